@@ -1,0 +1,83 @@
+"""Parameters of the controller: the gait plan (offline, flat ground) and the gains.
+
+Defaults are the paper's walking parameters (section III) and gains tuned on the shipped
+model. Every field states its unit and valid range; instances validate themselves.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from compliant_walk.errors import ConfigError
+from compliant_walk.params import check_fields, param
+
+GAIT_MODES = ("static", "quasi-dynamic")
+
+
+@dataclass(frozen=True)
+class GaitParams:
+    """The offline walking pattern, set as if the ground were flat (paper III)."""
+
+    mode: str = param("static", choices=GAIT_MODES, doc="static: CoM held over the stance foot; quasi-dynamic: III-C")
+    steps: int = param(10, lo=0, hi=10000, doc="number of swing steps; 0 stands in double support")
+    step_length_m: float = param(0.20, lo=-0.4, hi=0.4, unit="m", doc="forward distance between successive footholds")
+    step_width_m: float = param(0.30, lo=0.2, hi=0.45, unit="m", doc="lateral distance between the feet")
+    lift_height_m: float = param(0.20, lo=0.0, hi=0.35, unit="m", doc="swing-foot lift above the planned ground")
+    double_support_s: float = param(2.0, lo=0.2, hi=20.0, unit="s", doc="double support / CoM transfer time")
+    single_support_s: float = param(1.5, lo=0.3, hi=20.0, unit="s", doc="single support / swing time")
+
+    def __post_init__(self) -> None:
+        check_fields(self, "gait.")
+
+    @property
+    def cycle_s(self) -> float:
+        """One step: a transfer and a swing [s]."""
+        return self.double_support_s + self.single_support_s
+
+
+FIVE = 5  # gains per leg, in the order hip roll, hip pitch, knee, ankle pitch, ankle roll
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Gains and shaping constants; the scenario's ``[controller]`` table sets any of them."""
+
+    com_height_m: float = param(0.76, lo=0.55, hi=0.80, unit="m", doc="desired CoM height above the stance sole")
+    com_kp_xy: float = param(40.0, lo=0.0, hi=400.0, unit="1/s^2", doc="CoM regulator P gain, horizontal")
+    com_kd_xy: float = param(12.0, lo=0.0, hi=100.0, unit="1/s", doc="CoM regulator D gain, horizontal")
+    com_kp_z: float = param(100.0, lo=0.0, hi=1000.0, unit="1/s^2", doc="CoM regulator P gain, vertical")
+    com_kd_z: float = param(20.0, lo=0.0, hi=200.0, unit="1/s", doc="CoM regulator D gain, vertical")
+    com_error_limit_m: float = param(0.05, lo=0.005, hi=0.5, unit="m", doc="bound on the horizontal CoM error fed to the PD")
+    feedforward: bool = param(True, doc="use the desired CoM acceleration and velocity (1b feed-forward)")
+    stance_com_forward_m: float = param(0.04, lo=-0.1, hi=0.1, unit="m", doc="single-support CoM target ahead of the sole centre")
+    stance_com_inward_m: float = param(0.04, lo=-0.05, hi=0.07, unit="m", doc="single-support CoM target toward the other foot")
+    joint_damping_nms: float = param(1.0, lo=0.0, hi=50.0, unit="N m s/rad", doc="D of eq. (6)")
+    base_kp_nm_rad: float = param(300.0, lo=0.0, hi=5000.0, unit="N m/rad", doc="trunk roll/pitch stiffness at the stance hips")
+    base_kd_nms_rad: float = param(30.0, lo=0.0, hi=500.0, unit="N m s/rad", doc="trunk roll/pitch damping at the stance hips")
+    swing_kp: tuple = param((400.0, 400.0, 400.0, 150.0, 60.0), lo=0.0, hi=5000.0, length=FIVE, unit="N m/rad",
+                            doc="swing PD stiffness: hip roll, hip pitch, knee, ankle pitch, ankle roll")
+    swing_kd: tuple = param((12.0, 12.0, 12.0, 4.0, 2.0), lo=0.0, hi=200.0, length=FIVE, unit="N m s/rad",
+                            doc="swing PD damping, same joint order")
+    soften_from: float = param(0.75, lo=0.0, hi=1.0, doc="swing phase fraction after which the swing gains are lowered")
+    soften_leg_scale: float = param(0.3, lo=0.0, hi=1.0, doc="hip and knee gain factor at touchdown")
+    soften_ankle_scale: float = param(0.1, lo=0.0, hi=1.0, doc="ankle gain factor at touchdown")
+    swing_horizontal_fraction: float = param(0.85, lo=0.3, hi=1.0, doc="swing phase fraction by which the horizontal motion ends")
+    swing_pd_ramp_s: float = param(0.1, lo=0.0, hi=1.0, unit="s", doc="swing PD ramp-in after lift-off")
+    contact_ramp_s: float = param(0.3, lo=0.0, hi=2.0, unit="s", doc="corner-force ramp before lift-off and after touchdown")
+    corner_force_floor_n: float = param(10.0, lo=0.0, hi=100.0, unit="N", doc="least vertical force per supporting corner")
+    friction_coefficient: float = param(0.6, lo=0.05, hi=2.0, doc="assumed friction, bounds horizontal corner forces")
+    moment_weight: float = param(1.0, lo=1e-6, hi=1e6, doc="weight of the moment rows of eqs. (3)-(5) against the sum row")
+    force_regularisation: float = param(1e-4, lo=1e-9, hi=1.0, unit="1/m^2", doc="Tikhonov weight of the force QP")
+    early_touchdown: bool = param(True, doc="end single support when the swing foot is found in contact")
+    touchdown_force_n: float = param(60.0, lo=5.0, hi=600.0, unit="N", doc="estimated swing-foot force taken as touchdown")
+
+    def __post_init__(self) -> None:
+        check_fields(self, "controller.")
+        if self.com_kd_xy == 0.0 and self.com_kp_xy > 0.0:
+            raise ConfigError("com_kd_xy must be > 0 when com_kp_xy > 0 (an undamped CoM oscillates)",
+                              key="controller.com_kd_xy")
+
+
+def default_config() -> ControllerConfig:
+    """The gains the shipped scenarios use."""
+    return ControllerConfig()

@@ -1,0 +1,46 @@
+"""What crosses the boundary between the robot (or simulator) and the controller.
+
+The controller receives a :class:`SensorReading` (what TaeMu measured) and returns joint
+torques. It is never handed simulator state: no base position, no contact forces, no
+terrain. All arrays are in the joint order of ``compliant_walk.robot.names.JOINTS``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SensorReading:
+    """One sample of the robot's own sensors.
+
+    Attributes:
+        time_s: time of the sample [s].
+        joint_pos_rad: encoder angles of the 12 leg joints [rad].
+        joint_vel_rad_s: joint velocities [rad/s].
+        joint_torque_nm: measured joint torques (load cells) [N m].
+        imu_quat_wxyz: trunk orientation, unit quaternion (w, x, y, z), trunk to a
+            gravity-aligned frame (z up).
+        imu_gyro_rad_s: trunk angular velocity in the trunk frame [rad/s].
+    """
+
+    time_s: float
+    joint_pos_rad: np.ndarray
+    joint_vel_rad_s: np.ndarray
+    joint_torque_nm: np.ndarray
+    imu_quat_wxyz: np.ndarray
+    imu_gyro_rad_s: np.ndarray
+
+    def __post_init__(self) -> None:
+        for name, size in (
+            ("joint_pos_rad", 12),
+            ("joint_vel_rad_s", 12),
+            ("joint_torque_nm", 12),
+            ("imu_quat_wxyz", 4),
+            ("imu_gyro_rad_s", 3),
+        ):
+            value = getattr(self, name)
+            if np.shape(value) != (size,):
+                raise ValueError(f"SensorReading.{name} must have shape ({size},), got {np.shape(value)}")

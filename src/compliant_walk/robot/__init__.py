@@ -1,0 +1,41 @@
+"""The TaeMu-like biped: its MJCF and the names in it."""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+
+import mujoco
+
+from compliant_walk.errors import ModelError
+from compliant_walk.robot import names
+
+__all__ = ["names", "robot_xml_path", "load_robot_model", "require_id"]
+
+
+def robot_xml_path() -> Path:
+    """Path of the shipped MJCF of the robot alone (floor included, no terrain)."""
+    return Path(str(resources.files("compliant_walk.robot").joinpath("taemu.xml")))
+
+
+def load_robot_model() -> mujoco.MjModel:
+    """A fresh MjModel of the robot as shipped."""
+    return mujoco.MjModel.from_xml_path(str(robot_xml_path()))
+
+
+def require_id(model: mujoco.MjModel, obj: mujoco.mjtObj, name: str) -> int:
+    """Id of a named object, or a ModelError listing the names that exist."""
+    idx = mujoco.mj_name2id(model, obj, name)
+    if idx < 0:
+        count = {
+            mujoco.mjtObj.mjOBJ_BODY: model.nbody,
+            mujoco.mjtObj.mjOBJ_JOINT: model.njnt,
+            mujoco.mjtObj.mjOBJ_SITE: model.nsite,
+            mujoco.mjtObj.mjOBJ_GEOM: model.ngeom,
+            mujoco.mjtObj.mjOBJ_SENSOR: model.nsensor,
+            mujoco.mjtObj.mjOBJ_ACTUATOR: model.nu,
+        }.get(obj, 0)
+        available = [mujoco.mj_id2name(model, obj, i) for i in range(count)]
+        available = ", ".join(n for n in available if n)
+        raise ModelError(f"no {obj.name[6:].lower()} named '{name}'. Available: {available}")
+    return idx
