@@ -1,0 +1,156 @@
+"""The run log: what a simulation records, one row per 2 ms control cycle.
+
+A log is a mapping from names to numpy arrays (``log.npz`` on disk, a ``dict`` in memory).
+N is the number of control cycles, K the number of planned footsteps. This docstring is the
+contract between the simulator, which writes the log, and the analysis, which reads it.
+
+Frames: W is the simulator's world frame. S is the controller's support frame
+(gravity-aligned, axes parallel to W in the simulator, origin at the centre of the current
+support polygon on the sole plane), re-anchored at every change of support, so quantities
+in S jump at support switches. World position = value in S + ``support_origin_world``.
+
+Required keys
+    ``time`` (N,) s: time of the cycle.
+    ``support`` (N,) int: 0 double support, 1 left foot only, 2 right foot only.
+    ``step_index`` (N,) int: number of completed steps so far.
+    ``com_desired``, ``com_estimated`` (N, 3) m: desired and estimated CoM in S.
+    ``support_origin_world`` (N, 3) m: world position of S's origin, from the true sole
+        corners of the supporting feet.
+    ``com_true_world`` (N, 3) m: true CoM in W.
+    ``cop_desired`` (N, 3) m in S; ``cop_true_world`` (N, 3) m in W, from the simulated
+        contact forces (NaN rows when there is no contact force).
+    ``tau_desired``, ``tau_applied`` (N, 12) N m: joint torques, joint order of
+        ``compliant_walk.robot.names.JOINTS`` (left leg then right leg: hip_yaw, hip_roll,
+        hip_pitch, knee, ankle_pitch, ankle_roll).
+    ``corner_force_desired``, ``corner_force_true`` (N, 8) N: vertical (world z) force at
+        each sole corner, order of ``names.CORNER_SITES`` (left foot front_left,
+        front_right, back_right, back_left, then the right foot).
+    ``corner_pos_world`` (N, 8, 3) m: true corner positions in W.
+    ``supporting_corners`` (N, 8) bool: corners the controller treats as supporting.
+    ``q`` (N, 12) rad, ``qd`` (N, 12) rad/s: true joint angles and velocities.
+    ``base_pos`` (N, 3) m and ``base_quat`` (N, 4) wxyz: trunk pose in W.
+    ``controller_time_us`` (N,) us: wall time of each controller call.
+    ``footstep_plan`` (K, 3) m: planned sole-centre footholds in the plan frame (= W at
+        t = 0); ``footstep_side`` (K,) int: 0 left, 1 right.
+    ``joint_names`` (12,) str, ``corner_names`` (8,) str.
+    ``scenario`` 0-d str; ``control_period`` 0-d float s; ``physics_dt`` 0-d float s.
+
+Optional keys (terrain runs)
+    ``board_angle_deg`` (N,) deg: rocker-board tilt.
+    ``board_axis_world`` (2, 3) m: two points on the rocking axis.
+    ``board_corners_world`` (4, 3) m: board footprint at rest, in order around it.
+    ``terrain_type`` 0-d str.
+    ``sole_rpy_deg`` (N, 2, 3) deg: true roll, pitch, yaw of the left and right sole.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from compliant_walk.errors import CompliantWalkError
+
+Log = Mapping[str, Any]
+"""A run log: names to numpy arrays (a dict, or the NpzFile of ``np.load``)."""
+
+SUPPORT_DOUBLE = 0
+SUPPORT_LEFT = 1
+SUPPORT_RIGHT = 2
+
+# Shape of each key: "N" = number of cycles, "K" = number of footsteps, ints are fixed.
+_REQUIRED_SHAPES: dict[str, tuple[int | str, ...]] = {
+    "time": ("N",),
+    "support": ("N",),
+    "step_index": ("N",),
+    "com_desired": ("N", 3),
+    "com_estimated": ("N", 3),
+    "support_origin_world": ("N", 3),
+    "com_true_world": ("N", 3),
+    "cop_desired": ("N", 3),
+    "cop_true_world": ("N", 3),
+    "tau_desired": ("N", 12),
+    "tau_applied": ("N", 12),
+    "corner_force_desired": ("N", 8),
+    "corner_force_true": ("N", 8),
+    "corner_pos_world": ("N", 8, 3),
+    "supporting_corners": ("N", 8),
+    "q": ("N", 12),
+    "qd": ("N", 12),
+    "base_pos": ("N", 3),
+    "base_quat": ("N", 4),
+    "controller_time_us": ("N",),
+    "footstep_plan": ("K", 3),
+    "footstep_side": ("K",),
+    "joint_names": (12,),
+    "corner_names": (8,),
+    "scenario": (),
+    "control_period": (),
+    "physics_dt": (),
+}
+
+_OPTIONAL_SHAPES: dict[str, tuple[int | str, ...]] = {
+    "board_angle_deg": ("N",),
+    "board_axis_world": (2, 3),
+    "board_corners_world": (4, 3),
+    "terrain_type": (),
+    "sole_rpy_deg": ("N", 2, 3),
+}
+
+REQUIRED_KEYS: tuple[str, ...] = tuple(_REQUIRED_SHAPES)
+"""Keys every log must hold."""
+
+OPTIONAL_KEYS: tuple[str, ...] = tuple(_OPTIONAL_SHAPES)
+"""Keys a terrain run adds."""
+
+
+class LogFormatError(CompliantWalkError, ValueError):
+    """A log lacks a required key or holds an array of the wrong shape."""
+
+
+def _shape_text(spec: tuple[int | str, ...]) -> str:
+    return "(" + ", ".join(str(s) for s in spec) + ("," if len(spec) == 1 else "") + ")"
+
+
+def check_log(log: Log) -> None:
+    """Check a log against the format above.
+
+    Args:
+        log: the run log.
+
+    Raises:
+        LogFormatError (a ValueError): naming every missing key and every array whose
+            shape does not match (N taken from ``time``, K from ``footstep_plan``).
+    """
+    missing = [k for k in REQUIRED_KEYS if k not in log]
+    problems: list[str] = []
+    if missing:
+        problems.append("missing key(s): " + ", ".join(missing))
+    sizes: dict[str, int] = {}
+    for anchor, dim in (("time", "N"), ("footstep_plan", "K")):
+        if anchor in log and np.ndim(log[anchor]) >= 1:
+            sizes[dim] = int(np.shape(log[anchor])[0])
+    specs = {**_REQUIRED_SHAPES, **{k: v for k, v in _OPTIONAL_SHAPES.items() if k in log}}
+    for key, spec in specs.items():
+        if key not in log:
+            continue
+        shape = tuple(np.shape(log[key]))
+        ok = len(shape) == len(spec) and all(
+            s == (sizes.get(d, s) if isinstance(d, str) else d) for s, d in zip(shape, spec, strict=False)
+        )
+        if not ok:
+            problems.append(f"{key}: shape {shape}, expected {_shape_text(spec)} with {_sizes_text(sizes)}")
+    if problems:
+        raise LogFormatError("bad run log: " + "; ".join(problems))
+
+
+def _sizes_text(sizes: Mapping[str, int]) -> str:
+    return ", ".join(f"{k}={v}" for k, v in sizes.items()) or "no reference sizes"
+
+
+def n_rows(log: Log | None) -> int:
+    """Number of control cycles in a log (0 when it is None or has no ``time``)."""
+    if log is None or "time" not in log:
+        return 0
+    return int(np.size(log["time"]))

@@ -1,0 +1,198 @@
+"""The ``compliant-walk`` command: a thin layer over the Python API.
+
+    compliant-walk run [SCENARIO] [--steps N] [--out DIR]
+    compliant-walk scenarios
+    compliant-walk describe
+
+The same from Python::
+
+    from compliant_walk.scenarios import load_scenario
+    from compliant_walk.simulate import simulate
+    from compliant_walk.outputs import write_run
+
+    result = simulate(load_scenario("level"))
+    write_run(result, Path("runs/level"))   # summary.json, log.npz, figures/
+
+Exit codes of ``run``: 0 the run completed without a fall, 1 the robot fell or the run
+failed (outputs are still written), 2 bad input (nothing is written), 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, TextIO
+
+from compliant_walk.errors import ConfigError
+
+PROG = "compliant-walk"
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+def _error(message: str) -> int:
+    print(f"{PROG}: error: {message}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def _progress_printer(stream: TextIO) -> Callable[[float, float, int, int], None]:
+    """A progress callback that rewrites one terminal line: ``t = 12.3 / 38.0 s  steps 3/10``."""
+
+    def progress(sim_time_s: float, duration_s: float, steps_done: int, steps_total: int) -> None:
+        stream.write(f"\r  t = {sim_time_s:.1f} / {duration_s:.1f} s  steps {steps_done}/{steps_total}  ")
+        stream.flush()
+
+    return progress
+
+
+def _fmt(value: Any, unit: str = "", digits: int = 3) -> str:
+    """A summary value for people: numbers with a unit, null as 'n/a'."""
+    if value is None:
+        return "n/a"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int | float):
+        return f"{value:.{digits}g} {unit}".rstrip()
+    return str(value)
+
+
+def _print_summary(out_dir: Path, steps_total: int) -> None:
+    """The output directory and the key numbers of its summary.json, on stdout."""
+    print(f"outputs: {out_dir}")
+    try:
+        summary = json.loads((out_dir / "summary.json").read_text())
+    except (OSError, ValueError) as err:
+        print(f"  (summary.json unreadable: {err})")
+        return
+    fell = summary.get("fell")
+    fall = f" at t = {_fmt(summary.get('fall_time'), 's')}" if fell else ""
+    print(f"  fell:             {_fmt(fell)}{fall}")
+    print(f"  steps completed:  {summary.get('steps_completed', 'n/a')}/{steps_total}")
+    print(f"  simulated time:   {_fmt(summary.get('sim_time'), 's', 4)}")
+    print(f"  distance forward: {_fmt(summary.get('distance_forward'), 'm')}")
+    print(f"  CoM error RMS:    {_fmt(summary.get('com_error_rms'), 'm')}")
+    if summary.get("error"):
+        print(f"  error:            {summary['error']}")
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Validate the scenario, simulate it, write its outputs; see the module docstring for exit codes."""
+    from compliant_walk.outputs import default_out_dir, write_run
+    from compliant_walk.scenarios import load_scenario
+
+    try:
+        scenario = load_scenario(args.scenario)
+        if args.steps is not None:
+            try:
+                scenario = scenario.with_steps(args.steps)
+            except ConfigError as err:
+                raise ConfigError(err.detail, key=err.key, source="--steps") from None
+    except ConfigError as err:
+        return _error(str(err))
+    out_dir = Path(args.out) if args.out is not None else default_out_dir(scenario.name)
+    if out_dir.exists() and not out_dir.is_dir():
+        return _error(f"--out {out_dir}: exists and is not a directory")
+
+    from compliant_walk.simulate import simulate
+
+    tty = sys.stderr.isatty()
+    progress = _progress_printer(sys.stderr) if tty else None
+    try:
+        result = simulate(scenario, progress=progress)
+    except ConfigError as err:  # a scenario the plant or controller cannot build: still bad input
+        if tty:
+            sys.stderr.write("\n")
+        return _error(str(err))
+    except KeyboardInterrupt:  # interrupted before simulate could return a result
+        if tty:
+            sys.stderr.write("\n")
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if tty:
+        sys.stderr.write("\n")
+    try:
+        write_run(result, out_dir)
+    except OSError as err:
+        print(f"{PROG}: error: cannot write the outputs to {out_dir}: {err}", file=sys.stderr)
+        return EXIT_FAILED
+    _print_summary(out_dir, scenario.gait.steps)
+    if result.interrupted:
+        print(f"{PROG}: interrupted at t = {result.sim_time:.2f} s; partial outputs written", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if result.error:
+        print(f"{PROG}: the run failed: {result.error}", file=sys.stderr)
+        return EXIT_FAILED
+    return EXIT_FAILED if result.fell else EXIT_OK
+
+
+def cmd_scenarios(args: argparse.Namespace) -> int:
+    """One line per shipped scenario: name and description."""
+    from compliant_walk.scenarios import shipped_scenarios
+
+    try:
+        scenarios = shipped_scenarios()
+    except ConfigError as err:
+        return _error(str(err))
+    width = max((len(s.name) for s in scenarios), default=0)
+    for s in scenarios:
+        print(f"{s.name:<{width}}  {s.description}")
+    return EXIT_OK
+
+
+def cmd_describe(args: argparse.Namespace) -> int:
+    """Every scenario key with its default, valid range and meaning."""
+    from compliant_walk.scenarios import scenario_key_docs
+
+    rows = scenario_key_docs()
+    key_w = max(len(r[0]) for r in rows)
+    default_w = min(max(len(r[1]) for r in rows), 32)
+    print("Scenario file keys (TOML). A file states only what differs from the defaults.")
+    print("[[push]] tables state at least start and force.\n")
+    section = None
+    for key, default, valid, doc in rows:
+        head = key.split(".", 1)[0] if "." in key else ""
+        if head != section:
+            section = head
+            print(f"[{head}]" if head else "(top level)")
+        print(f"  {key:<{key_w}}  {default:<{default_w}}  {valid}  -- {doc}")
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``compliant-walk``."""
+    parser = argparse.ArgumentParser(prog=PROG, description="Passivity-based compliant walking of a "
+                                     "TaeMu-like biped, simulated in MuJoCo.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    run = sub.add_parser("run", help="simulate a scenario and write summary.json, log.npz and figures/",
+                         description="Simulate a scenario. Exit 0: completed; 1: the robot fell or the run "
+                         "failed (outputs still written); 2: bad input (nothing written); 130: interrupted.")
+    run.add_argument("scenario", nargs="?", default="level", metavar="SCENARIO",
+                     help="a shipped scenario name or the path of a .toml file (default: level)")
+    run.add_argument("--steps", type=int, default=None, metavar="N", help="override gait.steps")
+    run.add_argument("--out", default=None, metavar="DIR",
+                     help="output directory (default: runs/<scenario>-<YYYYmmdd-HHMMSS>/)")
+    run.set_defaults(func=cmd_run)
+    scen = sub.add_parser("scenarios", help="list the shipped scenarios")
+    scen.set_defaults(func=cmd_scenarios)
+    desc = sub.add_parser("describe", help="every scenario key with default, valid range and unit")
+    desc.set_defaults(func=cmd_describe)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``compliant-walk`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse exits on --help (0) and on bad usage (2)
+        return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return EXIT_BAD_INPUT
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,67 @@
+"""(1a) Desired CoM trajectory: constant height, cubic transfers between supports.
+
+References are anchored to a foot (the loaded one), not to the support frame, so that
+re-anchoring S at a support change moves nothing in the world. During a transfer from the
+anchor foot A to the next foot B, the CoM goes from its start point to B's target by a
+rest-to-rest cubic; the A-to-B vector is the one measured at phase entry, blended to the
+currently measured one over the transfer (DESIGN.md section 10). Positions are relative
+to the anchor's sole centre, in G axes [m].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from compliant_walk.controller.cubic import cubic_blend
+
+
+@dataclass
+class ComSegment:
+    """One piece of the desired CoM: a transfer (or a hold when start == end).
+
+    Attributes:
+        anchor: index of the anchor foot (0 left, 1 right).
+        t0_s: start time [s]; duration_s: transfer time [s].
+        start_rel_anchor: (3,) desired CoM at t0 relative to the anchor [m].
+        goal_rel_target: (3,) goal relative to the target foot [m].
+        target: index of the target foot (== anchor for a hold or a midpoint goal).
+        target_rel_anchor_entry: (3,) target-foot position relative to the anchor at t0 [m].
+        midpoint: if True the goal is relative to the midpoint of anchor and target.
+    """
+
+    anchor: int
+    t0_s: float
+    duration_s: float
+    start_rel_anchor: np.ndarray
+    goal_rel_target: np.ndarray
+    target: int
+    target_rel_anchor_entry: np.ndarray
+    midpoint: bool = False
+
+    def desired(self, t_s: float, target_rel_anchor_now: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Desired CoM relative to the anchor, its velocity and acceleration, at ``t_s``."""
+        tau = t_s - self.t0_s
+        w = min(1.0, max(0.0, tau / self.duration_s)) if self.duration_s > 0 else 1.0
+        foot = (1.0 - w) * self.target_rel_anchor_entry + w * target_rel_anchor_now
+        goal = (0.5 * foot if self.midpoint else foot) + self.goal_rel_target
+        h, dh, ddh = cubic_blend(tau, self.duration_s)
+        delta = goal - self.start_rel_anchor
+        return self.start_rel_anchor + h * delta, dh * delta, ddh * delta
+
+
+def hold(anchor: int, t0_s: float, point_rel_anchor: np.ndarray) -> ComSegment:
+    """A constant desired CoM relative to one foot."""
+    p = np.asarray(point_rel_anchor, dtype=float).copy()
+    return ComSegment(anchor=anchor, t0_s=t0_s, duration_s=0.0, start_rel_anchor=p,
+                      goal_rel_target=p, target=anchor, target_rel_anchor_entry=np.zeros(3))
+
+
+def stance_target(side: int, forward_m: float, inward_m: float, height_m: float) -> np.ndarray:
+    """The 'stable region' of a stance foot: CoM goal relative to its sole centre [m].
+
+    ``side`` 0 is the left foot, whose inside is -y; 1 the right foot (inside +y).
+    """
+    inward_sign = -1.0 if side == 0 else 1.0
+    return np.array([forward_m, inward_sign * inward_m, height_m])

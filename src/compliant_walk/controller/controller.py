@@ -1,0 +1,201 @@
+"""The compliant walking controller of the paper's Fig. 2, one call per 2 ms cycle.
+
+Data flows one way: sensor reading -> estimate (estimation) -> references (gait
+sequencer, CoM trajectory, swing trajectory) -> forces (CoM regulator, force distribution)
+-> torques (eq. 6, base moments, swing IK + PD). The controller owns its own MjModel of
+the robot (never the plant's) and receives nothing but :class:`SensorReading`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from compliant_walk.controller import com_trajectory as ct
+from compliant_walk.controller.com_regulator import ComRegulator, cop_from_force
+from compliant_walk.controller.config import ControllerConfig, GaitParams
+from compliant_walk.controller.contact_schedule import corner_bounds
+from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
+from compliant_walk.controller.force_distribution import DistributionWeights, distribute_forces
+from compliant_walk.controller.gait_sequencer import DOUBLE, SINGLE, GaitSequencer
+from compliant_walk.controller.joint_servo import SwingServo
+from compliant_walk.controller.joint_torques import base_orientation_moment, eq6_torques, hip_torques_for_trunk_moment
+from compliant_walk.controller.rotations import matrix_to_rpy, rpy_to_matrix
+from compliant_walk.controller.swing_ik import LegIK
+from compliant_walk.controller.swing_trajectory import SwingTrajectory
+from compliant_walk.controller.types import SensorReading
+from compliant_walk.robot import load_robot_model, names, require_id
+
+LEG = 6  # joints per leg in names.JOINTS; index 0 of each leg is the locked hip yaw
+ACTIVE_IN_LEG = slice(1, 6)
+YAW_LOCK_KP, YAW_LOCK_KD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
+
+
+@dataclass
+class Diagnostics:
+    """What the controller computed last cycle, for logging (support frame S unless noted)."""
+
+    support: int = 0                 # 0 double, 1 left only, 2 right only
+    step: int = 0
+    com_desired: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    com_estimated: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    cop_desired: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    corner_force_desired: np.ndarray = field(default_factory=lambda: np.zeros(8))
+    supporting_corners: np.ndarray = field(default_factory=lambda: np.zeros(8, bool))
+    ground_force: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+
+class CompliantWalkController:
+    """Maps one :class:`SensorReading` to 12 joint torques [N m] per call of :meth:`step`."""
+
+    def __init__(self, gait: GaitParams, config: ControllerConfig | None = None,
+                 model: mujoco.MjModel | None = None, control_period_s: float = 0.002):
+        self.gait = gait
+        self.control_period_s = control_period_s
+        self.config = config or ControllerConfig()
+        self.model = model if model is not None else load_robot_model()
+        cfg = self.config
+        self.estimator = KinematicEstimator(self.model)
+        self.sequencer = GaitSequencer(gait)
+        self.mass_kg = self.estimator.total_mass_kg
+        self.weight_n = self.mass_kg * 9.81
+        self.regulator = ComRegulator(
+            mass_kg=self.mass_kg, kp=np.array([cfg.com_kp_xy, cfg.com_kp_xy, cfg.com_kp_z]),
+            kd=np.array([cfg.com_kd_xy, cfg.com_kd_xy, cfg.com_kd_z]),
+            error_limit_m=cfg.com_error_limit_m, feedforward=cfg.feedforward)
+        self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation,
+                                           friction_coefficient=cfg.friction_coefficient)
+        self.servo = SwingServo(kp=np.array(cfg.swing_kp), kd=np.array(cfg.swing_kd), soften_from=cfg.soften_from,
+                                leg_scale=cfg.soften_leg_scale, ankle_scale=cfg.soften_ankle_scale,
+                                ramp_in_s=cfg.swing_pd_ramp_s)
+        self.ik = [LegIK(self.model, s) for s in names.SIDES]
+        act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.MOTORS]
+        self.torque_limit = self.model.actuator_ctrlrange[act, 1].copy()
+        active = [names.JOINTS.index(j) for j in names.ACTIVE_JOINTS]
+        self.active = np.array(active)
+        self.active_dofs = self.estimator.dof_adr[self.active]
+        self.com_segment: ct.ComSegment | None = None
+        self.swing: SwingTrajectory | None = None
+        self.swing_q_prev: np.ndarray | None = None
+        self.swing_pd_last = np.zeros(5)
+        self.landed = -1
+        self.diag = Diagnostics()
+
+    # ---------------------------------------------------------------- one cycle
+    def step(self, reading: SensorReading) -> np.ndarray:
+        """Joint torques [N m], order names.JOINTS, for one sensor reading."""
+        cfg, t = self.config, reading.time_s
+        state = self.estimator.update(reading)                      # sensors -> estimate
+        if self.sequencer.update(t):
+            self._enter_phase(t, state)
+        phase, elapsed = self.sequencer.phase, self.sequencer.elapsed_s(t)
+        bounds = corner_bounds(phase, elapsed, self.weight_n, cfg.corner_force_floor_n, cfg.contact_ramp_s, self.landed)
+        sup = bounds.supporting
+        origin = state.corners[sup].mean(axis=0)                    # S origin in G
+        anchor = self.com_segment.anchor
+        target_rel_anchor = state.sole_centres[self.com_segment.target] - state.sole_centres[anchor]
+        rel, vel_d, acc_d = self.com_segment.desired(t, target_rel_anchor)
+        com_d = state.sole_centres[anchor] + rel                    # references, in G
+        com_vel = state.com_vel - state.corner_vel[sup].mean(axis=0)
+        f_p = self.regulator.ground_force(com_d.copy(), vel_d, acc_d, state.com, com_vel)  # forces
+        depth = float(origin[2] - state.com[2])
+        cop = cop_from_force(f_p, depth)
+        sol = distribute_forces(state.corners - state.com, f_p, cop, bounds.lower, bounds.upper, self.weights)
+        tau = np.zeros(12)                                          # torques
+        jac = state.corner_minus_com_jac[:, :, self.active_dofs]
+        tau[self.active] = eq6_torques(jac, sol.forces, reading.joint_vel_rad_s[self.active], cfg.joint_damping_nms)
+        self._add_base_moment(tau, state, sol.forces[:, 2], bounds.feet)
+        self._add_swing_servo(tau, t, state, reading, phase)
+        for side in (0, 1):
+            k = LEG * side
+            tau[k] += -YAW_LOCK_KP * reading.joint_pos_rad[k] - YAW_LOCK_KD * reading.joint_vel_rad_s[k]
+        np.clip(tau, -self.torque_limit, self.torque_limit, out=tau)
+        self._record(phase, state, origin, com_d, cop, sol.forces[:, 2], sup, f_p)
+        return tau
+
+    # ---------------------------------------------------------------- phase entry
+    def _enter_phase(self, t: float, state: KinematicState) -> None:
+        cfg, phase = self.config, self.sequencer.phase
+        height = cfg.com_height_m
+        if phase.kind == SINGLE:
+            self.landed = -1
+            goal = ct.stance_target(phase.stance, cfg.stance_com_forward_m, cfg.stance_com_inward_m, height)
+            current = self._current_desired_rel(t, state, phase.stance)
+            self.com_segment = ct.hold(phase.stance, t, current if current is not None else goal)
+            swing, stance = phase.other, phase.stance
+            start = state.sole_centres[swing] - state.sole_centres[stance]
+            goal_foot = self.sequencer.foothold_offset(phase)
+            roll, pitch, _ = matrix_to_rpy(state.foot_rot[swing])
+            self.swing = SwingTrajectory(t0_s=t, duration_s=phase.duration_s, start=start, goal=goal_foot,
+                                         lift_height_m=self.gait.lift_height_m,
+                                         horizontal_fraction=cfg.swing_horizontal_fraction,
+                                         start_roll_pitch=np.array([roll, pitch]))
+            self.swing_q_prev = None
+            return
+        # double support: transfer from the loaded foot (anchor) toward `other`
+        self.landed = phase.other if self.swing is not None else -1
+        anchor, target = phase.stance, phase.other
+        start = self._current_desired_rel(t, state, anchor)
+        if start is None:  # first cycle: start from where the CoM is
+            start = state.com - state.sole_centres[anchor]
+        if phase.to_midpoint:
+            goal = np.array([0.0, 0.0, cfg.com_height_m])
+        else:
+            goal = ct.stance_target(target, cfg.stance_com_forward_m, cfg.stance_com_inward_m, height)
+        duration = phase.duration_s if np.isfinite(phase.duration_s) else self.gait.double_support_s
+        self.com_segment = ct.ComSegment(anchor=anchor, t0_s=t, duration_s=duration, start_rel_anchor=start,
+                                         goal_rel_target=goal, target=target,
+                                         target_rel_anchor_entry=state.sole_centres[target] - state.sole_centres[anchor],
+                                         midpoint=phase.to_midpoint)
+        self.swing = None
+
+    def _current_desired_rel(self, t: float, state: KinematicState, foot: int) -> np.ndarray | None:
+        """The desired CoM now, relative to ``foot``, for continuity across a phase change."""
+        seg = self.com_segment
+        if seg is None:
+            return None
+        rel, _, _ = seg.desired(t, state.sole_centres[seg.target] - state.sole_centres[seg.anchor])
+        return state.sole_centres[seg.anchor] + rel - state.sole_centres[foot]
+
+    # ---------------------------------------------------------------- torque terms
+    def _add_base_moment(self, tau: np.ndarray, state: KinematicState, fz: np.ndarray, feet) -> None:
+        cfg = self.config
+        moment = base_orientation_moment(state.trunk_rpy[:2], state.trunk_rate[:2], cfg.base_kp_nm_rad, cfg.base_kd_nms_rad)
+        load = np.array([fz[:4].sum(), fz[4:].sum()]) * np.array(feet, dtype=float)
+        share = load / max(load.sum(), 1e-9)
+        hips = hip_torques_for_trunk_moment(moment, share)
+        for side in (0, 1):
+            tau[LEG * side + 1] += hips[side, 0]   # hip roll
+            tau[LEG * side + 2] += hips[side, 1]   # hip pitch
+
+    def _add_swing_servo(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, phase) -> None:
+        if phase.kind != SINGLE or self.swing is None:
+            return
+        swing, stance = phase.other, phase.stance
+        rel, _, roll_pitch = self.swing.at(t)
+        sole_g = state.sole_centres[stance] + rel
+        yaw = matrix_to_rpy(state.trunk_rot)[2]
+        foot_g = rpy_to_matrix(roll_pitch[0], roll_pitch[1], yaw)
+        r_t = state.trunk_rot.T
+        foot_t = r_t @ foot_g
+        ik = self.ik[swing]
+        q_des = ik.solve(ik.ankle_from_sole(r_t @ sole_g, foot_t), foot_t)
+        qd_des = np.zeros(5) if self.swing_q_prev is None else (q_des - self.swing_q_prev) / self.control_period_s
+        self.swing_q_prev = q_des
+        leg = slice(LEG * swing + 1, LEG * swing + 6)
+        pd = self.servo.torque(q_des, qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg],
+                               self.swing.phase(t), t - self.swing.t0_s)
+        tau[leg] += pd
+
+    def _record(self, phase, state, origin, com_d, cop, fz, sup, f_p) -> None:
+        d = self.diag
+        d.support = 0 if phase.kind == DOUBLE else 1 + phase.stance
+        d.step = phase.step
+        d.com_desired = com_d - origin
+        d.com_estimated = state.com - origin
+        d.cop_desired = state.com + cop - origin
+        d.corner_force_desired = fz.copy()
+        d.supporting_corners = sup.copy()
+        d.ground_force = f_p

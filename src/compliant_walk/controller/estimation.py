@@ -1,0 +1,112 @@
+"""State estimation from the robot's own sensors: kinematics, CoM, contact Jacobians.
+
+The estimator owns a private MjData of the controller's model (never the plant's). Each
+cycle it poses that model from the encoders and the IMU, with the trunk at the origin of a
+gravity-aligned frame G (axes of the IMU's reference frame, z up). The support frame S of
+the paper (DESIGN.md section 3) is G translated to the centre of the supporting corners;
+:meth:`KinematicState.to_support` moves a point from G to S.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from compliant_walk.controller.rotations import matrix_to_rpy
+from compliant_walk.controller.types import SensorReading
+from compliant_walk.robot import names, require_id
+
+
+@dataclass
+class KinematicState:
+    """What the estimator knows this cycle; positions in G [m], velocities [m/s]."""
+
+    com: np.ndarray                 # (3,) CoM in G
+    corners: np.ndarray             # (8, 3) sole corners in G, order names.CORNER_SITES
+    sole_centres: np.ndarray        # (2, 3) left, right sole centres in G
+    foot_rot: np.ndarray            # (2, 3, 3) foot orientations in G
+    trunk_rot: np.ndarray           # (3, 3) trunk orientation in G (from the IMU)
+    corner_minus_com_jac: np.ndarray  # (8, 3, nv) d(r_corner - r_C)/dqvel
+    com_jac: np.ndarray             # (3, nv) d r_C / dqvel
+    corner_vel: np.ndarray          # (8, 3) corner velocities in G (trunk at rest in G)
+    com_vel: np.ndarray             # (3,) CoM velocity in G (trunk at rest in G)
+    trunk_rpy: np.ndarray           # (3,) roll, pitch, yaw [rad]
+    trunk_rate: np.ndarray          # (3,) trunk angular velocity in G [rad/s]
+
+
+class KinematicEstimator:
+    """Poses the controller's own model from a :class:`SensorReading`."""
+
+    def __init__(self, model: mujoco.MjModel):
+        self.model = model
+        self.data = mujoco.MjData(model)
+        obj = mujoco.mjtObj
+        self.trunk_id = require_id(model, obj.mjOBJ_BODY, names.TRUNK_BODY)
+        root = require_id(model, obj.mjOBJ_JOINT, names.ROOT_JOINT)
+        if model.jnt_type[root] != mujoco.mjtJoint.mjJNT_FREE:
+            raise ValueError(f"joint '{names.ROOT_JOINT}' must be a free joint")
+        joint_ids = [require_id(model, obj.mjOBJ_JOINT, j) for j in names.JOINTS]
+        self.qpos_adr = np.array([model.jnt_qposadr[j] for j in joint_ids])
+        self.dof_adr = np.array([model.jnt_dofadr[j] for j in joint_ids])
+        self.corner_ids = [require_id(model, obj.mjOBJ_SITE, s) for s in names.CORNER_SITES]
+        self.centre_ids = [require_id(model, obj.mjOBJ_SITE, names.SOLE_CENTRE_SITES[s]) for s in names.SIDES]
+        self.foot_ids = [require_id(model, obj.mjOBJ_BODY, names.FOOT_BODIES[s]) for s in names.SIDES]
+        imu = require_id(model, obj.mjOBJ_SITE, names.IMU_SITE)
+        self.imu_rot_in_trunk = _site_rot_in_body(model, imu)
+        self.total_mass_kg = float(model.body_subtreemass[self.trunk_id])
+        nv = model.nv
+        self._jac_site = np.zeros((3, nv))
+        self._jac_com = np.zeros((3, nv))
+        self._corner_jac = np.zeros((8, 3, nv))
+
+    def update(self, reading: SensorReading) -> KinematicState:
+        """Pose the model from one reading and return the kinematic state in G."""
+        m, d = self.model, self.data
+        quat_trunk = _trunk_quat_from_imu(reading.imu_quat_wxyz, self.imu_rot_in_trunk)
+        d.qpos[:3] = 0.0
+        d.qpos[3:7] = quat_trunk
+        d.qpos[self.qpos_adr] = reading.joint_pos_rad
+        d.qvel[:] = 0.0
+        gyro_trunk = self.imu_rot_in_trunk @ reading.imu_gyro_rad_s
+        d.qvel[3:6] = gyro_trunk
+        d.qvel[self.dof_adr] = reading.joint_vel_rad_s
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)  # Jacobians are stale without it (DESIGN.md section 10)
+        mujoco.mj_jacSubtreeCom(m, d, self._jac_com, self.trunk_id)
+        for k, site in enumerate(self.corner_ids):
+            mujoco.mj_jacSite(m, d, self._jac_site, None, site)
+            self._corner_jac[k] = self._jac_site
+        com_vel = self._jac_com @ d.qvel
+        corner_vel = self._corner_jac @ d.qvel
+        trunk_rot = d.xmat[self.trunk_id].reshape(3, 3).copy()
+        return KinematicState(
+            com=d.subtree_com[self.trunk_id].copy(),
+            corners=d.site_xpos[self.corner_ids].copy(),
+            sole_centres=d.site_xpos[self.centre_ids].copy(),
+            foot_rot=d.xmat[self.foot_ids].reshape(2, 3, 3).copy(),
+            trunk_rot=trunk_rot,
+            corner_minus_com_jac=self._corner_jac - self._jac_com[None],
+            com_jac=self._jac_com.copy(),
+            corner_vel=corner_vel,
+            com_vel=com_vel,
+            trunk_rpy=np.array(matrix_to_rpy(trunk_rot)),
+            trunk_rate=trunk_rot @ gyro_trunk,
+        )
+
+
+def _site_rot_in_body(model: mujoco.MjModel, site: int) -> np.ndarray:
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, model.site_quat[site])
+    return rot.reshape(3, 3)
+
+
+def _trunk_quat_from_imu(imu_quat: np.ndarray, imu_rot_in_trunk: np.ndarray) -> np.ndarray:
+    """Trunk orientation from the IMU's, given how the IMU is mounted in the trunk."""
+    r_imu = np.zeros(9)
+    mujoco.mju_quat2Mat(r_imu, np.asarray(imu_quat, dtype=float) / np.linalg.norm(imu_quat))
+    r_trunk = r_imu.reshape(3, 3) @ imu_rot_in_trunk.T
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, r_trunk.ravel())
+    return quat

@@ -1,0 +1,127 @@
+"""Gait sequencer: the offline footstep plan and the sequence of support phases.
+
+The plan is made once, offline, as if the ground were flat (blind walking). Feet start
+side by side, ``step_width_m`` apart; the right foot swings first; each foothold lands
+``step_length_m`` ahead of the other foot. Phases follow the plan's clock, except that a
+single support may end early when the controller finds the swing foot in contact.
+
+Phase kinds: ``DOUBLE`` (CoM transfer) and ``SINGLE`` (swing). Feet are 0 (left), 1 (right).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from compliant_walk.controller.config import GaitParams
+
+DOUBLE, SINGLE = "double", "single"
+LEFT, RIGHT = 0, 1
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One support phase of the plan.
+
+    Attributes:
+        kind: DOUBLE or SINGLE.
+        duration_s: planned duration [s] (inf for the final stance).
+        stance: foot that carries the robot in SINGLE, the loaded (anchor) foot in DOUBLE.
+        other: the swing foot in SINGLE, the foot the CoM moves to in DOUBLE.
+        step: number of swings completed before this phase.
+        foothold: index into the plan of the swing's goal (SINGLE only).
+        to_midpoint: DOUBLE only: the CoM goes between the feet rather than onto ``other``.
+        lifts_next: DOUBLE only: the foot that lifts off when this phase ends, or -1.
+    """
+
+    kind: str
+    duration_s: float
+    stance: int
+    other: int
+    step: int
+    foothold: int = -1
+    to_midpoint: bool = False
+    lifts_next: int = -1
+
+
+@dataclass(frozen=True)
+class FootstepPlan:
+    """Planned sole-centre footholds in the plan frame (flat ground) [m]."""
+
+    positions: np.ndarray  # (K, 3)
+    sides: np.ndarray      # (K,) 0 left, 1 right
+
+
+def make_plan(gait: GaitParams) -> tuple[FootstepPlan, list[Phase]]:
+    """The footholds and the phases of a walk of ``gait.steps`` steps."""
+    half = 0.5 * gait.step_width_m
+    positions = [(0.0, half, 0.0), (0.0, -half, 0.0)]
+    sides = [LEFT, RIGHT]
+    phases: list[Phase] = []
+    if gait.steps == 0:
+        phases.append(Phase(DOUBLE, math.inf, LEFT, RIGHT, 0, to_midpoint=True))
+        return FootstepPlan(np.array(positions), np.array(sides)), phases
+    phases.append(Phase(DOUBLE, gait.double_support_s, LEFT, LEFT, 0, lifts_next=RIGHT))
+    for k in range(gait.steps):
+        swing = RIGHT if k % 2 == 0 else LEFT
+        stance = 1 - swing
+        positions.append(((k + 1) * gait.step_length_m, half if swing == LEFT else -half, 0.0))
+        sides.append(swing)
+        phases.append(Phase(SINGLE, gait.single_support_s, stance, swing, k, foothold=len(positions) - 1))
+        last = k == gait.steps - 1
+        phases.append(Phase(DOUBLE, gait.double_support_s, stance, swing, k + 1,
+                            to_midpoint=last, lifts_next=-1 if last else stance))
+    phases.append(Phase(DOUBLE, math.inf, phases[-1].stance, phases[-1].other, gait.steps, to_midpoint=True))
+    return FootstepPlan(np.array(positions), np.array(sides)), phases
+
+
+def plan_duration_s(gait: GaitParams, settle_s: float = 1.0) -> float:
+    """Length of the finite phases plus a settling time [s]."""
+    _, phases = make_plan(gait)
+    finite = sum(p.duration_s for p in phases if math.isfinite(p.duration_s))
+    return finite + settle_s
+
+
+class GaitSequencer:
+    """Walks through the phases; ``update`` says when a new phase begins."""
+
+    def __init__(self, gait: GaitParams):
+        self.gait = gait
+        self.plan, self.phases = make_plan(gait)
+        self.index = 0
+        self.phase_start_s = 0.0
+        self.started = False
+
+    @property
+    def phase(self) -> Phase:
+        return self.phases[self.index]
+
+    def steps_completed(self) -> int:
+        return self.phase.step
+
+    def update(self, t_s: float, touchdown: bool = False) -> bool:
+        """Advance the phase at the plan's clock (or at an early touchdown); True if it changed."""
+        if not self.started:
+            self.started = True
+            self.phase_start_s = t_s
+            return True
+        phase = self.phase
+        ended = t_s - self.phase_start_s >= phase.duration_s - 1e-9
+        if phase.kind == SINGLE and touchdown:
+            ended = True
+        if ended and self.index + 1 < len(self.phases):
+            self.index += 1
+            self.phase_start_s = t_s
+            return True
+        return False
+
+    def elapsed_s(self, t_s: float) -> float:
+        return t_s - self.phase_start_s
+
+    def foothold_offset(self, phase: Phase) -> np.ndarray:
+        """Planned swing goal relative to the stance foot's planned foothold [m]."""
+        goal = self.plan.positions[phase.foothold]
+        stance_idx = max(i for i in range(phase.foothold) if self.plan.sides[i] == phase.stance)
+        return goal - self.plan.positions[stance_idx]

@@ -1,0 +1,38 @@
+"""Small rotation helpers (3x3 matrices, roll-pitch-yaw = Rz Ry Rx)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def rot_x(a: float) -> np.ndarray:
+    """Rotation about x by ``a`` [rad]."""
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rot_y(a: float) -> np.ndarray:
+    """Rotation about y by ``a`` [rad]."""
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rot_z(a: float) -> np.ndarray:
+    """Rotation about z by ``a`` [rad]."""
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """Rz(yaw) Ry(pitch) Rx(roll)."""
+    return rot_z(yaw) @ rot_y(pitch) @ rot_x(roll)
+
+
+def matrix_to_rpy(rot: np.ndarray) -> tuple[float, float, float]:
+    """Inverse of :func:`rpy_to_matrix` (roll, pitch, yaw) [rad]."""
+    pitch = math.asin(max(-1.0, min(1.0, -rot[2, 0])))
+    roll = math.atan2(rot[2, 1], rot[2, 2])
+    yaw = math.atan2(rot[1, 0], rot[0, 0])
+    return roll, pitch, yaw

@@ -1,0 +1,151 @@
+"""Writing a run's outputs: ``summary.json``, ``log.npz`` and ``figures/``.
+
+The summary and the log are written first, each atomically (to a temporary name, then
+renamed), so that a run that fails or is interrupted while plotting still leaves two valid
+files. Figures come last; a failure there is reported in one line on stderr and does not
+lose the rest.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import tempfile
+from collections.abc import Mapping
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+SUMMARY_FILE = "summary.json"
+LOG_FILE = "log.npz"
+FIGURES_DIR = "figures"
+RUNS_DIR = Path("runs")
+
+
+def default_out_dir(scenario_name: str, *, root: Path = RUNS_DIR, now: datetime | None = None) -> Path:
+    """``runs/<scenario>-<YYYYmmdd-HHMMSS>/``; a ``-2``, ``-3``... suffix if that already exists."""
+    stamp = (now or datetime.now()).strftime("%Y%m%d-%H%M%S")
+    base = root / f"{scenario_name}-{stamp}"
+    candidate, n = base, 1
+    while candidate.exists():
+        n += 1
+        candidate = base.with_name(f"{base.name}-{n}")
+    return candidate
+
+
+def to_jsonable(value: Any) -> Any:
+    """``value`` with numpy scalars and arrays made plain, and NaN / infinities made None (JSON null)."""
+    if isinstance(value, Mapping):
+        return {str(k): to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return to_jsonable(value.tolist())
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    if isinstance(value, int | np.integer):
+        return int(value)
+    if isinstance(value, float | np.floating):
+        value = float(value)
+        return value if math.isfinite(value) else None
+    if value is None or isinstance(value, str):
+        return value
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    return str(value)
+
+
+def _atomic_write(path: Path, write: Any, mode: str = "w") -> None:
+    """Call ``write(file)`` on a temporary file next to ``path``, then rename it to ``path``."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, mode) as fh:
+            write(fh)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _fallback_summary(result: Any) -> dict[str, Any]:
+    """The fields a RunResult carries itself, for when the metrics cannot be computed."""
+    return {
+        "scenario": result.scenario.name,
+        "fell": result.fell,
+        "fall_time": result.fall_time,
+        "steps_completed": result.steps_completed,
+        "sim_time": result.sim_time,
+    }
+
+
+def run_summary(result: Any) -> dict[str, Any]:
+    """The summary of a run: the metrics of :func:`compliant_walk.analysis.metrics.summarize`.
+
+    Adds ``interrupted`` and ``error`` (null unless the run stopped early). If the metrics
+    themselves fail (for example an empty log after an early crash), the RunResult's own
+    fields are returned with ``summary_error`` saying why.
+    """
+    try:
+        from compliant_walk.analysis.metrics import summarize
+
+        summary = dict(summarize(result))
+    except Exception as err:  # a summary of what is known beats none
+        summary = _fallback_summary(result)
+        summary["summary_error"] = f"{type(err).__name__}: {err}"
+    summary.setdefault("interrupted", bool(result.interrupted))
+    summary.setdefault("error", result.error)
+    return to_jsonable(summary)
+
+
+def write_summary(summary: Mapping[str, Any], out_dir: Path) -> Path:
+    """Write ``summary.json`` (indent 2, NaN as null) into ``out_dir``; return its path."""
+    path = Path(out_dir) / SUMMARY_FILE
+    text = json.dumps(to_jsonable(summary), indent=2, allow_nan=False) + "\n"
+    _atomic_write(path, lambda fh: fh.write(text))
+    return path
+
+
+def write_log(log: Mapping[str, Any], out_dir: Path) -> Path:
+    """Write ``log.npz`` (compressed, one array per named series) into ``out_dir``; return its path."""
+    path = Path(out_dir) / LOG_FILE
+    arrays = {str(k): np.asarray(v) for k, v in log.items()}
+    _atomic_write(path, lambda fh: np.savez_compressed(fh, **arrays), mode="wb")
+    return path
+
+
+def write_figures_safely(result: Any, out_dir: Path) -> Path | None:
+    """Write ``figures/``; on failure print one warning line to stderr and return None."""
+    fig_dir = Path(out_dir) / FIGURES_DIR
+    scenario = result.scenario
+    title = f"{scenario.name}: {scenario.description}" if scenario.description else scenario.name
+    try:
+        from compliant_walk.analysis.figures import write_figures
+
+        write_figures(result.log, fig_dir, title=title)
+    except Exception as err:  # figures are optional, the numbers are not
+        first_line = (str(err).splitlines() or [""])[0]
+        print(f"compliant-walk: warning: figures not written ({type(err).__name__}: {first_line})",
+              file=sys.stderr)
+        return None
+    return fig_dir
+
+
+def write_run(result: Any, out_dir: Path) -> Path:
+    """Write a run's outputs into ``out_dir`` (created if needed) and return ``out_dir``.
+
+    Order: ``summary.json``, ``log.npz``, then ``figures/``.
+
+    Args:
+        result: a :class:`compliant_walk.simulate.RunResult`.
+        out_dir: output directory.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_summary(run_summary(result), out_dir)
+    write_log(result.log, out_dir)
+    write_figures_safely(result, out_dir)
+    return out_dir

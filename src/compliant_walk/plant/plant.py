@@ -1,0 +1,143 @@
+"""The simulated robot: MuJoCo stepped at the physics rate, driven by joint torques only.
+
+The plant hands out :class:`SensorReading` objects (what the real robot measured) and takes
+torque commands, held between control cycles. Ground truth (base pose, true CoM, contact
+forces at each sole corner) is available through :meth:`MujocoPlant.truth`, for analysis
+only; the controller is never given it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from compliant_walk.controller.types import SensorReading
+from compliant_walk.plant.build import PlantOptions, TerrainBuilder, build_plant_model
+from compliant_walk.robot import names, require_id
+
+
+@dataclass(frozen=True)
+class Push:
+    """A force on the trunk: ``force_n`` (world) from ``start_s`` for ``duration_s``."""
+
+    start_s: float
+    duration_s: float
+    force_n: tuple[float, float, float]
+
+
+@dataclass
+class Truth:
+    """Simulator state for analysis, world frame [m, N]."""
+
+    com: np.ndarray
+    base_pos: np.ndarray
+    base_quat: np.ndarray
+    corner_pos: np.ndarray       # (8, 3)
+    corner_force: np.ndarray     # (8, 3) ground on robot at each corner sphere
+    cop: np.ndarray              # (3,) from all sole contacts, NaN without contact
+    foot_rot: np.ndarray         # (2, 3, 3)
+
+
+class MujocoPlant:
+    """MuJoCo model + data of the robot on its terrain."""
+
+    def __init__(self, options: PlantOptions | None = None, terrain: TerrainBuilder | None = None,
+                 pushes: tuple[Push, ...] = ()):
+        options = options or PlantOptions()
+        self.options = options
+        self.model = build_plant_model(options, terrain)
+        self.data = mujoco.MjData(self.model)
+        self.pushes = pushes
+        self.rng = np.random.default_rng(options.seed)
+        m, obj = self.model, mujoco.mjtObj
+        sensor = lambda n: m.sensor_adr[require_id(m, obj.mjOBJ_SENSOR, n)]  # noqa: E731
+        self._pos_adr = np.array([sensor(s) for s in names.JOINT_POS_SENSORS])
+        self._vel_adr = np.array([sensor(s) for s in names.JOINT_VEL_SENSORS])
+        self._trq_adr = np.array([sensor(s) for s in names.JOINT_TORQUE_SENSORS])
+        self._quat_adr = sensor(names.IMU_QUAT_SENSOR)
+        self._gyro_adr = sensor(names.IMU_GYRO_SENSOR)
+        self.trunk_id = require_id(m, obj.mjOBJ_BODY, names.TRUNK_BODY)
+        self.corner_sites = np.array([require_id(m, obj.mjOBJ_SITE, s) for s in names.CORNER_SITES])
+        self.corner_geoms = {require_id(m, obj.mjOBJ_GEOM, g): k for k, g in enumerate(names.CORNER_GEOMS)}
+        self.sole_geoms = {require_id(m, obj.mjOBJ_GEOM, names.FOOT_GEOMS[s]) for s in names.SIDES}
+        self.foot_ids = [require_id(m, obj.mjOBJ_BODY, names.FOOT_BODIES[s]) for s in names.SIDES]
+        joints = [require_id(m, obj.mjOBJ_JOINT, j) for j in names.JOINTS]
+        self.qpos_adr = np.array([m.jnt_qposadr[j] for j in joints])
+        self.motor_ids = np.array([require_id(m, obj.mjOBJ_ACTUATOR, a) for a in names.MOTORS])
+        self._force6 = np.zeros(6)
+
+    @property
+    def time_s(self) -> float:
+        return float(self.data.time)
+
+    def reset(self, joint_pos_rad: np.ndarray, base_pos_m: np.ndarray, base_quat_wxyz: np.ndarray) -> None:
+        """Place the robot at rest in the given pose."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:3] = base_pos_m
+        self.data.qpos[3:7] = base_quat_wxyz
+        self.data.qpos[self.qpos_adr] = joint_pos_rad
+        mujoco.mj_forward(self.model, self.data)
+
+    def read_sensors(self) -> SensorReading:
+        """The robot's own sensors, with the scenario's noise."""
+        s, opt = self.data.sensordata, self.options
+        q = s[self._pos_adr].copy()
+        gyro = s[self._gyro_adr:self._gyro_adr + 3].copy()
+        if opt.joint_noise_rad > 0:
+            q += self.rng.normal(0.0, opt.joint_noise_rad, 12)
+        if opt.gyro_noise_rad_s > 0:
+            gyro += self.rng.normal(0.0, opt.gyro_noise_rad_s, 3)
+        return SensorReading(time_s=self.time_s, joint_pos_rad=q, joint_vel_rad_s=s[self._vel_adr].copy(),
+                             joint_torque_nm=s[self._trq_adr].copy(),
+                             imu_quat_wxyz=s[self._quat_adr:self._quat_adr + 4].copy(), imu_gyro_rad_s=gyro)
+
+    def apply_torques(self, torque_nm: np.ndarray) -> None:
+        """Command joint torques (held until the next call); clipped by the motors' limits."""
+        self.data.ctrl[self.motor_ids] = torque_nm
+
+    def step(self, n_steps: int = 1) -> None:
+        """Advance the physics ``n_steps`` steps, applying any scheduled push."""
+        for _ in range(n_steps):
+            self._apply_pushes()
+            mujoco.mj_step(self.model, self.data)
+
+    def applied_torques(self) -> np.ndarray:
+        """Torques the actuators delivered last step [N m]."""
+        return self.data.actuator_force[self.motor_ids].copy()
+
+    def _apply_pushes(self) -> None:
+        t = self.data.time
+        force = np.zeros(3)
+        for push in self.pushes:
+            if push.start_s <= t < push.start_s + push.duration_s:
+                force += push.force_n
+        self.data.xfrc_applied[self.trunk_id, :3] = force
+
+    def truth(self) -> Truth:
+        """Ground truth for analysis (never for the controller)."""
+        m, d = self.model, self.data
+        corner_force = np.zeros((8, 3))
+        cop_num, cop_den = np.zeros(3), 0.0
+        for i in range(d.ncon):
+            con = d.contact[i]
+            g1, g2 = con.geom[0], con.geom[1]
+            robot = g2 if (g2 in self.corner_geoms or g2 in self.sole_geoms) else g1
+            if robot not in self.corner_geoms and robot not in self.sole_geoms:
+                continue
+            mujoco.mj_contactForce(m, d, i, self._force6)
+            frame = con.frame.reshape(3, 3)
+            f_world = frame.T @ self._force6[:3]
+            if robot == g1:
+                f_world = -f_world
+            if robot in self.corner_geoms:
+                corner_force[self.corner_geoms[robot]] += f_world
+            if f_world[2] > 0:
+                cop_num += con.pos * f_world[2]
+                cop_den += f_world[2]
+        cop = cop_num / cop_den if cop_den > 1e-6 else np.full(3, np.nan)
+        return Truth(com=d.subtree_com[self.trunk_id].copy(), base_pos=d.qpos[:3].copy(),
+                     base_quat=d.qpos[3:7].copy(), corner_pos=d.site_xpos[self.corner_sites].copy(),
+                     corner_force=corner_force, cop=cop,
+                     foot_rot=d.xmat[self.foot_ids].reshape(2, 3, 3).copy())

@@ -1,0 +1,64 @@
+"""A preallocated, per-control-cycle log of a run, turned into named numpy arrays.
+
+The keys and shapes are the contract documented in ``compliant_walk.analysis.log_format``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# key: (shape per row, dtype)
+ROW_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
+    "time": ((), np.float64),
+    "support": ((), np.int8),
+    "step_index": ((), np.int32),
+    "com_desired": ((3,), np.float64),
+    "com_estimated": ((3,), np.float64),
+    "com_true_world": ((3,), np.float64),
+    "support_origin_world": ((3,), np.float64),
+    "cop_desired": ((3,), np.float64),
+    "cop_true_world": ((3,), np.float64),
+    "tau_desired": ((12,), np.float64),
+    "tau_applied": ((12,), np.float64),
+    "corner_force_desired": ((8,), np.float64),
+    "corner_force_true": ((8,), np.float64),
+    "corner_pos_world": ((8, 3), np.float64),
+    "supporting_corners": ((8,), np.bool_),
+    "q": ((12,), np.float64),
+    "qd": ((12,), np.float64),
+    "base_pos": ((3,), np.float64),
+    "base_quat": ((4,), np.float64),
+    "controller_time_us": ((), np.float64),
+}
+
+
+class RunLog:
+    """Rows appended once per control cycle; :meth:`arrays` returns what was filled."""
+
+    def __init__(self, capacity: int, extra_fields: dict[str, tuple[tuple[int, ...], type]] | None = None):
+        self.fields = dict(ROW_FIELDS)
+        self.fields.update(extra_fields or {})
+        self.capacity = capacity
+        self.rows = 0
+        self._data = {k: np.zeros((capacity, *shape), dtype=dt) for k, (shape, dt) in self.fields.items()}
+        self.meta: dict[str, np.ndarray] = {}
+
+    def append(self, row: dict[str, object]) -> None:
+        """Store one cycle; every field must be given."""
+        if self.rows >= self.capacity:
+            self._grow()
+        i = self.rows
+        for key in self.fields:
+            self._data[key][i] = row[key]
+        self.rows += 1
+
+    def _grow(self) -> None:
+        for key, arr in self._data.items():
+            self._data[key] = np.concatenate([arr, np.zeros_like(arr)])
+        self.capacity *= 2
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The filled rows plus metadata, as a dict of arrays (copies)."""
+        out = {k: v[: self.rows].copy() for k, v in self._data.items()}
+        out.update(self.meta)
+        return out

@@ -1,0 +1,186 @@
+"""Reading scenarios from TOML: shipped ones by name, the user's by path.
+
+Every problem in a file (TOML syntax, unknown key, wrong type, out-of-range value) raises
+one :class:`~compliant_walk.errors.ConfigError` whose message names the file, the dotted
+key and what would have been valid, before anything runs.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from collections.abc import Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from compliant_walk.controller.config import ControllerConfig, GaitParams
+from compliant_walk.errors import ConfigError, UnknownScenarioError
+from compliant_walk.params import check_value, from_mapping
+from compliant_walk.scenarios.schema import (
+    GAIT_KEYS,
+    PUSH_REQUIRED,
+    QUASI_DYNAMIC_DEFAULTS,
+    TOP_LEVEL_KEYS,
+    PlantSpec,
+    PushSpec,
+    Scenario,
+    SimSpec,
+    gait_field,
+)
+from compliant_walk.scenarios.terrain import terrain_from_table
+
+_FIELD_TO_KEY = {field: key for key, field in GAIT_KEYS.items()}
+
+
+def _table(data: Mapping[str, Any], key: str, source: str | None) -> dict[str, Any] | None:
+    """The sub-table ``data[key]``, or None when absent; anything else than a table is an error."""
+    value = data.get(key)
+    if value is None:
+        return None
+    if not isinstance(value, Mapping):
+        raise ConfigError(f"expected a table [{key}], got {value!r}", key=key, source=source)
+    return dict(value)
+
+
+def _gait(table: Mapping[str, Any] | None, source: str | None) -> GaitParams:
+    """GaitParams from a ``[gait]`` table, with the quasi-dynamic defaults where the mode asks for them."""
+    table = dict(table or {})
+    values: dict[str, Any] = {}
+    for key, value in table.items():
+        if key not in GAIT_KEYS:
+            raise ConfigError(f"unknown key. Valid keys here: {', '.join(sorted(GAIT_KEYS))}",
+                              key=f"gait.{key}", source=source)
+        values[key] = check_value(gait_field(key), value, f"gait.{key}", source)
+    if values.get("mode") == "quasi-dynamic":
+        for key, default in QUASI_DYNAMIC_DEFAULTS.items():
+            values.setdefault(key, default)
+    try:
+        return GaitParams(**{GAIT_KEYS[key]: value for key, value in values.items()})
+    except ConfigError as err:  # cross-field checks: report the TOML key, not the field name
+        key = err.key
+        if key and key.startswith("gait."):
+            key = "gait." + _FIELD_TO_KEY.get(key[len("gait."):], key[len("gait."):])
+        raise ConfigError(err.detail, key=key, source=source) from None
+
+
+def _pushes(value: Any, source: str | None) -> tuple[PushSpec, ...]:
+    """The ``[[push]]`` array of tables."""
+    if value is None:
+        return ()
+    if isinstance(value, Mapping) or not isinstance(value, list) or not all(isinstance(v, Mapping) for v in value):
+        raise ConfigError("expected an array of tables, written [[push]] (one per push)", key="push", source=source)
+    pushes = []
+    for i, table in enumerate(value):
+        prefix = f"push[{i}]."
+        for key in PUSH_REQUIRED:
+            if key not in table:
+                raise ConfigError("required key missing; every [[push]] states start and force",
+                                  key=prefix + key, source=source)
+        pushes.append(from_mapping(PushSpec, table, prefix=prefix, source=source))
+    return tuple(pushes)
+
+
+def scenario_from_dict(data: Mapping[str, Any], source: str | None = None) -> Scenario:
+    """Build a validated :class:`Scenario` from the parsed contents of a scenario file.
+
+    Args:
+        data: the TOML document as a dict (``tomllib.load`` output).
+        source: file path for error messages and ``Scenario.source``; its stem is the
+            default name.
+
+    Raises:
+        ConfigError: the first problem found, naming ``source``, the dotted key and the valid range.
+    """
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"expected a table of scenario keys, got {type(data).__name__}", source=source)
+    for key in data:
+        if key not in TOP_LEVEL_KEYS:
+            raise ConfigError(f"unknown key. Valid top-level keys: {', '.join(TOP_LEVEL_KEYS)}",
+                              key=str(key), source=source)
+    default_name = re.sub(r"[^A-Za-z0-9._-]+", "-", Path(source).stem).strip("-.") if source else ""
+    default_name = default_name or "scenario"
+    name = data.get("name", default_name)
+    description = data.get("description", "")
+    for key, value in (("name", name), ("description", description)):
+        if not isinstance(value, str):
+            raise ConfigError(f"expected a string, got {value!r}", key=key, source=source)
+    # Build in file order of the format, so the first error reported is the first section's.
+    gait = _gait(_table(data, "gait", source), source)
+    terrain = terrain_from_table(_table(data, "terrain", source), source)
+    plant = from_mapping(PlantSpec, _table(data, "plant", source), prefix="plant.", source=source)
+    pushes = _pushes(data.get("push"), source)
+    sim = from_mapping(SimSpec, _table(data, "sim", source), prefix="sim.", source=source)
+    controller = from_mapping(ControllerConfig, _table(data, "controller", source), prefix="controller.",
+                              source=source)
+    return Scenario(name=name, description=description, gait=gait, terrain=terrain, plant=plant,
+                    pushes=pushes, sim=sim, controller=controller, source=source)
+
+
+def load_scenario_file(path: str | Path) -> Scenario:
+    """Read and validate one scenario TOML file.
+
+    Raises:
+        UnknownScenarioError: the file does not exist.
+        ConfigError: it is not valid TOML, or a value is unknown, mistyped or out of range.
+    """
+    path = Path(path)
+    source = str(path)
+    if not path.is_file():
+        raise UnknownScenarioError("no such scenario file", source=source)
+    try:
+        with path.open("rb") as fh:
+            data = tomllib.load(fh)
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"not valid TOML: {err}", source=source) from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ConfigError(f"cannot read the file: {err}", source=source) from None
+    return scenario_from_dict(data, source)
+
+
+def _shipped_files() -> dict[str, Path]:
+    """Shipped scenario files by file stem."""
+    folder = resources.files("compliant_walk.scenarios")
+    files = {}
+    for entry in folder.iterdir():
+        if entry.name.endswith(".toml") and entry.is_file():
+            files[entry.name[: -len(".toml")]] = Path(str(entry))
+    return dict(sorted(files.items()))
+
+
+def shipped_names() -> list[str]:
+    """Names of the shipped scenarios, sorted."""
+    return list(_shipped_files())
+
+
+def shipped_scenarios() -> list[Scenario]:
+    """Every shipped scenario, loaded and validated, sorted by name."""
+    scenarios = [load_scenario_file(path) for path in _shipped_files().values()]
+    return sorted(scenarios, key=lambda s: s.name)
+
+
+def _looks_like_path(text: str) -> bool:
+    return text.endswith(".toml") or "/" in text or "\\" in text
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """A shipped scenario by name (``"level"``), or the scenario in a TOML file by path.
+
+    A shipped name wins; otherwise a :class:`~pathlib.Path`, a string ending in ``.toml`` or
+    containing a path separator, or a string naming an existing file is read as a path.
+
+    Raises:
+        UnknownScenarioError: neither a shipped name nor an existing file; lists the shipped names.
+        ConfigError: the file is invalid (see :func:`scenario_from_dict`).
+    """
+    if isinstance(name_or_path, Path):
+        return load_scenario_file(name_or_path)
+    text = str(name_or_path)
+    shipped = _shipped_files()
+    if text in shipped:
+        return load_scenario_file(shipped[text])
+    if _looks_like_path(text) or Path(text).is_file():
+        return load_scenario_file(text)
+    raise UnknownScenarioError(f"unknown scenario {text!r}; shipped scenarios: {', '.join(shipped)} "
+                               "(or give the path of a .toml file)")
+

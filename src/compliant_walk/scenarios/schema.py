@@ -1,0 +1,203 @@
+"""What a scenario is: gait, terrain, plant deviations, pushes, simulation settings, gains.
+
+Every parameter is a frozen-dataclass field with a unit, a valid range and a default (the
+paper's values, flat ground, a perfect plant), so a scenario file states only what differs.
+Instances validate themselves; :mod:`compliant_walk.scenarios.loader` builds them from TOML.
+
+The TOML ``[gait]`` keys are shorter than the :class:`GaitParams` field names (no unit
+suffix); :data:`GAIT_KEYS` maps one onto the other.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from dataclasses import dataclass
+from typing import Any
+
+from compliant_walk.controller.config import ControllerConfig, GaitParams
+from compliant_walk.errors import ConfigError
+from compliant_walk.params import describe_range, field_docs, param
+from compliant_walk.scenarios.terrain import TerrainSpec, terrain_key_docs, validate_fields
+
+#: TOML key of ``[gait]`` -> field of :class:`GaitParams`.
+GAIT_KEYS: dict[str, str] = {
+    "mode": "mode",
+    "steps": "steps",
+    "step_length": "step_length_m",
+    "step_width": "step_width_m",
+    "lift_height": "lift_height_m",
+    "double_support": "double_support_s",
+    "single_support": "single_support_s",
+}
+
+#: Defaults that replace the GaitParams defaults when ``mode = "quasi-dynamic"`` (paper III-C),
+#: by TOML key. Values a file sets explicitly win.
+QUASI_DYNAMIC_DEFAULTS: dict[str, float] = {"step_width": 0.25, "double_support": 1.5, "single_support": 1.2}
+
+#: Top-level keys of a scenario file.
+TOP_LEVEL_KEYS = ("name", "description", "gait", "terrain", "plant", "push", "sim", "controller")
+
+NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
+
+
+@dataclass(frozen=True)
+class PlantSpec:
+    """Differences of the simulated robot from the controller's model; the controller is not told."""
+
+    mass_scale: float = param(1.0, lo=0.5, hi=2.0, doc="multiplies every link mass of the plant")
+    com_offset: tuple = param((0.0, 0.0, 0.0), lo=-0.1, hi=0.1, length=3, unit="m",
+                              doc="shift of the trunk's centre of mass, trunk frame x, y, z")
+    friction: float = param(1.0, lo=0.0, lo_open=True, hi=3.0, doc="sliding friction coefficient, sole on ground")
+    joint_noise: float = param(0.0, lo=0.0, hi=0.05, unit="rad", doc="std of the encoder noise")
+    gyro_noise: float = param(0.0, lo=0.0, hi=1.0, unit="rad/s", doc="std of the gyro noise")
+    lock_hip_yaw: bool = param(True, doc="lock both hip-yaw joints, as in the paper's walking experiments")
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "plant.")
+
+
+@dataclass(frozen=True)
+class PushSpec:
+    """A constant external force on the trunk over a time window (TOML ``[[push]]``, zero or more)."""
+
+    start: float = param(0.0, lo=0.0, hi=1e6, unit="s", doc="time the push begins (required in a file)")
+    duration: float = param(0.1, lo=0.0, lo_open=True, hi=5.0, unit="s", doc="how long the push lasts")
+    force: tuple = param((0.0, 0.0, 0.0), lo=-2000.0, hi=2000.0, length=3, unit="N",
+                         doc="force on the trunk, world frame x, y, z (required in a file)")
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "push.")
+
+    @property
+    def end(self) -> float:
+        """Time the push ends [s]."""
+        return self.start + self.duration
+
+
+#: Keys a ``[[push]]`` table must state (a push without them would silently do nothing).
+PUSH_REQUIRED = ("start", "force")
+
+CONTROL_PERIOD_TOL_S = 1e-9
+
+
+@dataclass(frozen=True)
+class SimSpec:
+    """Integration and timing settings."""
+
+    physics_dt: float = param(0.001, lo=0.0, lo_open=True, hi=0.002, unit="s", doc="MuJoCo time step")
+    control_period: float = param(0.002, lo=0.001, hi=0.01, unit="s",
+                                  doc="controller cycle; an integer multiple of physics_dt")
+    seed: int = param(0, lo=0, hi=2**32 - 1, doc="seed of the sensor-noise generator")
+    duration: float | None = param(None, lo=0.0, lo_open=True, hi=3600.0, unit="s",
+                                   doc="simulated time; unset: the length of the gait plan")
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "sim.")
+        ratio = self.control_period / self.physics_dt
+        n = round(ratio)
+        if n < 1 or abs(self.control_period - n * self.physics_dt) > CONTROL_PERIOD_TOL_S:
+            raise ConfigError(f"{self.control_period!r} is not an integer multiple of sim.physics_dt = "
+                              f"{self.physics_dt!r} (within {CONTROL_PERIOD_TOL_S:g} s); valid range "
+                              f"{describe_range(_field(SimSpec, 'control_period').metadata)}, a multiple of physics_dt",
+                              key="sim.control_period")
+
+    @property
+    def substeps(self) -> int:
+        """Physics steps per control cycle."""
+        return round(self.control_period / self.physics_dt)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One complete, validated experiment description.
+
+    Attributes:
+        name: short identifier, used in output directory names.
+        description: one line for humans.
+        gait: the offline walking pattern.
+        terrain: the ground (plant only).
+        plant: plant deviations from the controller's model (plant only).
+        pushes: external pushes on the trunk, in file order.
+        sim: integration and timing settings.
+        controller: gains and shaping constants.
+        source: the TOML file it came from, or None when built in Python.
+    """
+
+    name: str
+    description: str = ""
+    gait: GaitParams = dataclasses.field(default_factory=GaitParams)
+    terrain: TerrainSpec = dataclasses.field(default_factory=TerrainSpec)
+    plant: PlantSpec = dataclasses.field(default_factory=PlantSpec)
+    pushes: tuple[PushSpec, ...] = ()
+    sim: SimSpec = dataclasses.field(default_factory=SimSpec)
+    controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
+    source: str | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not NAME_PATTERN.match(self.name):
+            raise ConfigError(f"{self.name!r} is not a valid name; use letters, digits, '.', '_' and '-', "
+                              "starting with a letter or digit", key="name", source=self.source)
+        if not isinstance(self.description, str):
+            raise ConfigError(f"expected a string, got {self.description!r}", key="description", source=self.source)
+        object.__setattr__(self, "pushes", tuple(self.pushes))
+        for key, value, cls in (("gait", self.gait, GaitParams), ("terrain", self.terrain, TerrainSpec),
+                                ("plant", self.plant, PlantSpec), ("sim", self.sim, SimSpec),
+                                ("controller", self.controller, ControllerConfig)):
+            if not isinstance(value, cls):
+                raise TypeError(f"Scenario.{key} must be a {cls.__name__}, got {type(value).__name__}")
+        for push in self.pushes:
+            if not isinstance(push, PushSpec):
+                raise TypeError(f"Scenario.pushes must hold PushSpec, got {type(push).__name__}")
+
+    def with_steps(self, steps: int) -> Scenario:
+        """A copy with ``gait.steps`` replaced.
+
+        Raises:
+            ConfigError: ``steps`` is not an integer in the valid range (key ``gait.steps``).
+        """
+        return dataclasses.replace(self, gait=dataclasses.replace(self.gait, steps=steps))
+
+
+def _field(cls: type, name: str) -> dataclasses.Field:
+    return next(f for f in dataclasses.fields(cls) if f.name == name)
+
+
+def gait_field(toml_key: str) -> dataclasses.Field:
+    """The :class:`GaitParams` field behind a TOML ``[gait]`` key."""
+    return _field(GaitParams, GAIT_KEYS[toml_key])
+
+
+def _fmt_default(value: Any) -> str:
+    if value is None:
+        return "unset"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, tuple):
+        return "[" + ", ".join(_fmt_default(v) for v in value) + "]"
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def scenario_key_docs() -> list[tuple[str, str, str, str]]:
+    """(dotted TOML key, default, valid range, description) of every scenario key.
+
+    The reference of the scenario format, used by ``compliant-walk describe``.
+    """
+    rows: list[tuple[str, Any, str, str]] = [
+        ("name", "file name stem", "letters, digits, '.', '_', '-'", "short identifier, used in output paths"),
+        ("description", "", "a string", "one line for humans"),
+    ]
+    for key in GAIT_KEYS:
+        f = gait_field(key)
+        doc = f.metadata.get("doc", "")
+        if key in QUASI_DYNAMIC_DEFAULTS:
+            doc += f" (quasi-dynamic default {QUASI_DYNAMIC_DEFAULTS[key]:g})"
+        rows.append((f"gait.{key}", f.default, describe_range(f.metadata), doc))
+    rows += terrain_key_docs()
+    for section, cls in (("plant", PlantSpec), ("push", PushSpec), ("sim", SimSpec),
+                         ("controller", ControllerConfig)):
+        rows += [(f"{section}.{name}", default, valid, doc) for name, default, valid, doc in field_docs(cls)]
+    return [(key, _fmt_default(default), "true or false" if isinstance(default, bool) else valid, doc)
+            for key, default, valid, doc in rows]

@@ -1,0 +1,135 @@
+"""Run a scenario: the plant and the controller in closed loop, logged every control cycle.
+
+This is the only module that sees both sides of the sensor/torque boundary; it passes
+:class:`SensorReading` objects one way and torque commands the other, and records ground
+truth next to them for analysis.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from compliant_walk.controller.controller import CompliantWalkController
+from compliant_walk.controller.gait_sequencer import plan_duration_s
+from compliant_walk.plant.build import PlantOptions
+from compliant_walk.plant.plant import MujocoPlant, Push
+from compliant_walk.robot import load_robot_model, names
+from compliant_walk.run_log import RunLog
+from compliant_walk.standing_pose import standing_pose
+
+ProgressFn = Callable[[float, float, int, int], None]
+FALL_TRUNK_HEIGHT_M = 0.45
+FALL_TILT_DEG = 45.0
+
+
+@dataclass
+class RunResult:
+    """Everything a run produced."""
+
+    scenario: object
+    log: dict[str, np.ndarray]
+    fell: bool
+    fall_time: float | None
+    steps_completed: int
+    sim_time: float
+    wall_time_s: float
+    interrupted: bool = False
+    error: str | None = None
+
+
+def plant_options(scenario) -> PlantOptions:
+    p, s = scenario.plant, scenario.sim
+    return PlantOptions(mass_scale=p.mass_scale, com_offset_m=tuple(p.com_offset), friction=p.friction,
+                        joint_noise_rad=p.joint_noise, gyro_noise_rad_s=p.gyro_noise, lock_hip_yaw=p.lock_hip_yaw,
+                        physics_dt_s=s.physics_dt, seed=s.seed)
+
+
+def run_duration_s(scenario) -> float:
+    """Simulated time of a scenario [s]: ``sim.duration`` or the gait plan's length."""
+    return scenario.sim.duration if scenario.sim.duration else plan_duration_s(scenario.gait)
+
+
+def simulate(scenario, *, progress: ProgressFn | None = None, terrain=None, extra=None) -> RunResult:
+    """Simulate ``scenario`` to its end, a fall, an error or Ctrl-C; always returns a result."""
+    sim = scenario.sim
+    pushes = tuple(Push(p.start, p.duration, tuple(p.force)) for p in scenario.pushes)
+    plant = MujocoPlant(plant_options(scenario), terrain=terrain, pushes=pushes)
+    joints, base, quat = standing_pose(plant.model, scenario.gait.step_width_m, scenario.controller.com_height_m)
+    plant.reset(joints, base, quat)
+    controller = CompliantWalkController(scenario.gait, scenario.controller, model=load_robot_model(),
+                                         control_period_s=sim.control_period)
+    duration = run_duration_s(scenario)
+    substeps = max(1, round(sim.control_period / sim.physics_dt))
+    cycles = int(math.ceil(duration / sim.control_period))
+    log = RunLog(cycles + 1, extra.fields if extra else None)
+    log.meta.update(_metadata(scenario, controller))
+    fell, fall_time, interrupted, error = False, None, False, None
+    wall0 = time.perf_counter()
+    next_progress = 0.0
+    try:
+        for _ in range(cycles):
+            reading = plant.read_sensors()
+            truth = plant.truth()
+            t0 = time.perf_counter_ns()
+            torque = controller.step(reading)
+            elapsed_us = (time.perf_counter_ns() - t0) * 1e-3
+            plant.apply_torques(torque)
+            plant.step(substeps)
+            row = _row(reading, truth, controller, torque, plant, elapsed_us)
+            if extra:
+                row.update(extra.row(plant))
+            log.append(row)
+            if _fallen(truth):
+                fell, fall_time = True, float(reading.time_s)
+                break
+            if progress and reading.time_s >= next_progress:
+                progress(reading.time_s, duration, controller.sequencer.steps_completed(), scenario.gait.steps)
+                next_progress += 0.5
+    except KeyboardInterrupt:
+        interrupted = True
+    except Exception as exc:  # a crash is recorded, and the log of what ran is kept
+        error = f"{type(exc).__name__}: {exc}"
+    wall = time.perf_counter() - wall0
+    if progress:
+        progress(plant.time_s, duration, controller.sequencer.steps_completed(), scenario.gait.steps)
+    return RunResult(scenario=scenario, log=log.arrays(), fell=fell, fall_time=fall_time,
+                     steps_completed=controller.sequencer.steps_completed(), sim_time=plant.time_s,
+                     wall_time_s=wall, interrupted=interrupted, error=error)
+
+
+def _row(reading, truth, controller, torque, plant, elapsed_us) -> dict:
+    diag = controller.diag
+    sup = diag.supporting_corners
+    origin = truth.corner_pos[sup].mean(axis=0) if sup.any() else np.full(3, np.nan)
+    return {
+        "time": reading.time_s, "support": diag.support, "step_index": diag.step,
+        "com_desired": diag.com_desired, "com_estimated": diag.com_estimated, "com_true_world": truth.com,
+        "support_origin_world": origin, "cop_desired": diag.cop_desired, "cop_true_world": truth.cop,
+        "tau_desired": torque, "tau_applied": plant.applied_torques(),
+        "corner_force_desired": diag.corner_force_desired, "corner_force_true": truth.corner_force[:, 2],
+        "corner_pos_world": truth.corner_pos, "supporting_corners": sup,
+        "q": plant.data.qpos[plant.qpos_adr], "qd": plant.data.qvel[plant.qpos_adr - 1],
+        "base_pos": truth.base_pos, "base_quat": truth.base_quat, "controller_time_us": elapsed_us,
+    }
+
+
+def _fallen(truth) -> bool:
+    w, x, y, z = truth.base_quat
+    up_z = 1.0 - 2.0 * (x * x + y * y)  # z component of the trunk's z axis
+    tilt = math.degrees(math.acos(max(-1.0, min(1.0, up_z))))
+    return truth.base_pos[2] < FALL_TRUNK_HEIGHT_M or tilt > FALL_TILT_DEG
+
+
+def _metadata(scenario, controller) -> dict[str, np.ndarray]:
+    plan = controller.sequencer.plan
+    return {
+        "footstep_plan": plan.positions.copy(), "footstep_side": plan.sides.copy(),
+        "joint_names": np.array(names.JOINTS), "corner_names": np.array(names.CORNER_SITES),
+        "scenario": np.array(scenario.name), "control_period": np.array(scenario.sim.control_period),
+        "physics_dt": np.array(scenario.sim.physics_dt),
+    }

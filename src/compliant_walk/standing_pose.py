@@ -1,0 +1,42 @@
+"""The initial standing pose: feet flat, ``step_width_m`` apart, CoM at the walking height
+straight above the sole centres. Solved with the controller's leg IK on a scratch MjData.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from compliant_walk.controller.swing_ik import LegIK
+from compliant_walk.robot import names, require_id
+
+
+def standing_pose(model: mujoco.MjModel, step_width_m: float, com_height_m: float,
+                  iterations: int = 40) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(joint angles (12,) [rad], base position (3,) [m], base quaternion wxyz).
+
+    The sole centres end at world x = 0, y = +-step_width_m / 2, on the plane z = 0.
+    """
+    data = mujoco.MjData(model)
+    trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, names.TRUNK_BODY)
+    qpos_adr = [model.jnt_qposadr[require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in names.JOINTS]
+    iks = [LegIK(model, side) for side in names.SIDES]
+    z_trunk, x_feet = 0.78, 0.0
+    joints = np.zeros(12)
+    for _ in range(iterations):
+        for side, ik in enumerate(iks):
+            y = 0.5 * step_width_m * (1.0 if side == 0 else -1.0)
+            sole = np.array([x_feet, y, -z_trunk])
+            angles = ik.solve(ik.ankle_from_sole(sole, np.eye(3)), np.eye(3))
+            joints[6 * side + 1:6 * side + 6] = angles
+        data.qpos[:] = 0.0
+        data.qpos[2] = z_trunk
+        data.qpos[3] = 1.0
+        data.qpos[qpos_adr] = joints
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        com = data.subtree_com[trunk]
+        x_feet += com[0] - x_feet
+        z_trunk += com_height_m - com[2]
+    base = np.array([-x_feet, 0.0, z_trunk])
+    return joints.copy(), base, np.array([1.0, 0.0, 0.0, 0.0])
