@@ -99,11 +99,12 @@ def plot_com(log: Log, path: Path, title: str = "") -> Path:
             ax.plot(t[::k], estimated[::k, axis], color=ACTUAL, lw=1.2, label="estimated")
             ax.plot(t[::k], true[::k, axis], color="k", lw=0.8, ls="--", label="true")
         handles, _ = axes[0].get_legend_handles_labels()
-        axes[0].legend(handles=handles + support_legend_handles(), loc="upper left", ncol=2)
+        fig.legend(handles=handles + support_legend_handles(), loc="outside lower center", ncol=6)
         if has_board:
             figures_terrain.plot_board_angle(axes[2], log, k)
             shade_support(axes[2], t, log["support"])
-        figures_terrain.mark_rocking(axes, log)
+            figures_terrain.mark_rocking(axes, log)
+            axes[2].legend(loc="upper left")
         axes[0].set_title("CoM in the world frame (desired and estimated: support frame + its world origin)")
         axes[-1].set_xlabel("time [s]")
         return _save(fig, path)
@@ -121,8 +122,8 @@ def _footprint_polygons(log: Log) -> list[tuple[int, np.ndarray]]:
     return out
 
 
-def _limit_topview(ax: Axes, log: Log, margin: float = 0.15) -> None:
-    """View the footprints, CoM, plan and board with a margin [m]; stray CoP samples are cut off."""
+def _topview_limits(log: Log, margin: float = 0.15) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) x-y view [m] around footprints, CoM, plan and board; stray CoP samples fall outside."""
     parts = [np.asarray(log["corner_pos_world"], dtype=float)[:, :, :2].reshape(-1, 2),
              np.asarray(log["com_true_world"], dtype=float)[:, :2]]
     for key in ("footstep_plan", "board_corners_world"):
@@ -130,10 +131,9 @@ def _limit_topview(ax: Axes, log: Log, margin: float = 0.15) -> None:
             parts.append(np.asarray(log[key], dtype=float)[:, :2])
     xy = np.concatenate(parts)
     xy = xy[np.isfinite(xy).all(axis=1)]
-    if len(xy):
-        lo, hi = xy.min(axis=0) - margin, xy.max(axis=0) + margin
-        ax.set_xlim(lo[0], hi[0])
-        ax.set_ylim(lo[1], hi[1])
+    if not len(xy):
+        return np.array([-0.5, -0.5]), np.array([0.5, 0.5])
+    return xy.min(axis=0) - margin, xy.max(axis=0) + margin
 
 
 def plot_topview(log: Log, path: Path, title: str = "") -> Path:
@@ -142,8 +142,11 @@ def plot_topview(log: Log, path: Path, title: str = "") -> Path:
     cop_d = series.to_world(log, "cop_desired")
     cop = np.asarray(log["cop_true_world"], dtype=float)
     k = series.stride(len(com))
-    span = np.ptp(com[:, 0]) if len(com) and np.isfinite(com[:, 0]).all() else 1.0
-    with _figure(1, title, width=min(14.0, 6.0 + 3.5 * span), row_height=4.2, sharex=False) as (fig, axes):
+    lo, hi = _topview_limits(log)
+    dx, dy = hi - lo
+    ax_w = float(np.clip(5.0 * dx, 5.0, 12.0))  # in, axes width; equal aspect sets the height
+    ax_h = float(np.clip(ax_w * dy / dx, 2.5, 7.0))
+    with _figure(1, title, width=ax_w + 1.2, row_height=ax_h + 1.3, sharex=False) as (fig, axes):
         ax = axes[0]
         figures_terrain.draw_board_topview(ax, log)
         for foot, xy in _footprint_polygons(log):
@@ -151,7 +154,7 @@ def plot_topview(log: Log, path: Path, title: str = "") -> Path:
         if "footstep_plan" in log and np.size(log["footstep_plan"]):
             plan = np.asarray(log["footstep_plan"], dtype=float)
             ax.plot(plan[:, 0], plan[:, 1], "+", color="0.45", ms=7, label="planned footholds")
-        ax.plot(cop[::k, 0], cop[::k, 1], ".", color="tab:green", ms=2.0, alpha=0.35, label="actual CoP")
+        ax.plot(cop[::k, 0], cop[::k, 1], ".", color="tab:green", ms=3.0, alpha=0.45, label="actual CoP")
         ax.plot(cop_d[::k, 0], cop_d[::k, 1], color=DESIRED, lw=1.0, label="desired CoP")
         ax.plot(com[::k, 0], com[::k, 1], color="k", lw=1.6, label="CoM (true)")
         handles, _ = ax.get_legend_handles_labels()
@@ -159,8 +162,9 @@ def plot_topview(log: Log, path: Path, title: str = "") -> Path:
                     Patch(fill=False, ec=FOOT_COLOURS[1], label="right footprint")]
         handles += figures_terrain.board_legend_handles(log)
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=4, frameon=False)
-        _limit_topview(ax, log)
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("world x [m]")
         ax.set_ylabel("world y [m]")
         ax.set_title("Top view (world frame)")
@@ -179,7 +183,8 @@ def plot_right_leg_torques(log: Log, path: Path, title: str = "") -> Path:
             ax.plot(t[::k], _column(log, "tau_applied", "joint_names", joint, names.JOINTS)[::k],
                     color=ACTUAL, lw=0.9, ls="--", label="applied")
             ax.set_title(joint.replace("_", " "), loc="left", pad=2)
-        axes[0].legend(loc="upper right", ncol=2)
+        handles, _ = axes[0].get_legend_handles_labels()
+        fig.legend(handles=handles + support_legend_handles(), loc="outside lower center", ncol=5)
         axes[-1].set_xlabel("time [s]")
         return _save(fig, path)
 
@@ -197,7 +202,7 @@ def plot_right_foot_corner_forces(log: Log, path: Path, title: str = "") -> Path
                     color=ACTUAL, lw=0.9, ls="--", label="simulated")
             ax.set_title(corner.replace("_", " "), loc="left", pad=2)
         handles, _ = axes[0].get_legend_handles_labels()
-        axes[0].legend(handles=handles + support_legend_handles(), loc="upper right", ncol=5)
+        fig.legend(handles=handles + support_legend_handles(), loc="outside lower center", ncol=5)
         axes[-1].set_xlabel("time [s]")
         return _save(fig, path)
 

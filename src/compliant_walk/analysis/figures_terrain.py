@@ -37,19 +37,20 @@ def plot_board_angle(ax: Axes, log: Log, k: int = 1) -> None:
             label="board angle")
     ax.set_ylabel("board angle [deg]")
     ax.margins(x=0)
-    ax.legend(loc="upper left")
 
 
 def mark_rocking(axes: Sequence[Axes], log: Log) -> None:
-    """Red dashed vertical lines where the board started and finished rocking (Fig. 12)."""
+    """Red dashed vertical lines where the board started and finished rocking (Fig. 12).
+
+    The first line in the last panel carries the legend label "board rocking (between)".
+    """
     interval = series.board_rocking_interval(log)
     if interval is None:
         return
     for ax in axes:
-        for x in interval:
-            ax.axvline(x, color=BOARD_COLOUR, ls="--", lw=1.2)
-    axes[-1].text(interval[0], 1.0, " board rocking", color=BOARD_COLOUR, transform=axes[-1].get_xaxis_transform(),
-                  va="top", ha="left", fontsize=8.5)
+        for i, x in enumerate(interval):
+            label = "board rocking (between)" if ax is axes[-1] and i == 0 else None
+            ax.axvline(x, color=BOARD_COLOUR, ls="--", lw=1.2, label=label)
 
 
 def _axis_direction_is_x(log: Log) -> bool:
@@ -102,7 +103,8 @@ def plot_foot_adaptation(axes: Sequence[Axes], log: Log) -> None:
                 label="board angle" + ("" if board_here else " (tilts the other axis)"))
         ax.set_ylabel(f"{label} [deg]")
         ax.margins(x=0)
-        ax.legend(loc="upper left", ncol=3)
-    axes[0].set_title("Foot adaptation: sole attitude against the board")
     mark_rocking(axes, log)
+    for ax in axes:
+        ax.legend(loc="upper left", ncol=4, fontsize=8, framealpha=0.6)
+    axes[0].set_title("Foot adaptation: sole attitude against the board")
     axes[-1].set_xlabel("time [s]")

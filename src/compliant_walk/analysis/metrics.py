@@ -40,24 +40,26 @@ def _get(log: Log | None, *keys: str) -> list[np.ndarray] | None:
     return [np.asarray(log[k], dtype=float) for k in keys]
 
 
-def _first_last(x: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """First and last finite rows of a (N, ...) series."""
-    ok = np.flatnonzero(np.all(np.isfinite(x.reshape(len(x), -1)), axis=1))
-    return (x[ok[0]], x[ok[-1]]) if ok.size else None
+def _true_com_ends(log: Log) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(all rows, first finite row, last finite row) of ``com_true_world`` [m], or None."""
+    got = _get(log, "com_true_world")
+    if got is None:
+        return None
+    com = got[0]
+    ok = np.flatnonzero(np.all(np.isfinite(com), axis=1))
+    return (com, com[ok[0]], com[ok[-1]]) if ok.size else None
 
 
 def distance_forward(log: Log) -> float | None:
     """m: true world x travelled by the CoM, last sample minus first."""
-    got = _get(log, "com_true_world")
-    ends = got and _first_last(got[0])
-    return finite_float(ends[1][0] - ends[0][0]) if ends else None
+    ends = _true_com_ends(log)
+    return None if ends is None else finite_float(ends[2][0] - ends[1][0])
 
 
 def lateral_drift(log: Log) -> float | None:
     """m: true world y of the CoM at the end minus at the start."""
-    got = _get(log, "com_true_world")
-    ends = got and _first_last(got[0])
-    return finite_float(ends[1][1] - ends[0][1]) if ends else None
+    ends = _true_com_ends(log)
+    return None if ends is None else finite_float(ends[2][1] - ends[1][1])
 
 
 def _com_error(log: Log) -> np.ndarray | None:
@@ -175,9 +177,8 @@ def controller_time_us(log: Log) -> dict[str, float | None]:
 
 def com_drift_max(log: Log) -> float | None:
     """m: largest horizontal distance of the true CoM from its first value (standing)."""
-    got = _get(log, "com_true_world")
-    ends = got and _first_last(got[0])
-    return None if not ends else finite_max(np.linalg.norm(got[0][:, :2] - ends[0][:2], axis=1))
+    ends = _true_com_ends(log)
+    return None if ends is None else finite_max(np.linalg.norm(ends[0][:, :2] - ends[1][:2], axis=1))
 
 
 def trunk_tilt_max_deg(log: Log) -> float | None:
@@ -187,11 +188,17 @@ def trunk_tilt_max_deg(log: Log) -> float | None:
 
 
 def max_terrain_height_reached(log: Log) -> float | None:
-    """m: highest mean height of the supporting corners over all cycles (~0 on flat ground)."""
-    got = _get(log, "corner_pos_world", "supporting_corners")
+    """m: highest mean height of the supporting corners in contact, over all cycles (~0 on flat ground).
+
+    Corners count when the controller treats them as supporting and their simulated force
+    exceeds ``CONTACT_FORCE_MIN_N``, so a foot still in the air at a scheduled touchdown
+    does not count as ground stood on.
+    """
+    got = _get(log, "corner_pos_world", "supporting_corners", "corner_force_true")
     if got is None:
         return None
-    mask = np.asarray(log["supporting_corners"], dtype=bool)
+    with np.errstate(invalid="ignore"):
+        mask = np.asarray(log["supporting_corners"], dtype=bool) & (got[2] > CONTACT_FORCE_MIN_N)
     z = np.where(mask, got[0][:, :, 2], 0.0).sum(axis=1)
     count = mask.sum(axis=1)
     return finite_max(z[count > 0] / count[count > 0])

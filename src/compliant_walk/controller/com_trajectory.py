@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compliant_walk.controller.cubic import cubic_blend
+from compliant_walk.controller.cubic import BLENDS
 
 
 @dataclass
@@ -29,6 +29,7 @@ class ComSegment:
         target: index of the target foot (== anchor for a hold or a midpoint goal).
         target_rel_anchor_entry: (3,) target-foot position relative to the anchor at t0 [m].
         midpoint: if True the goal is relative to the midpoint of anchor and target.
+        profile: "cubic" (the paper) or "quintic" (no acceleration step at the ends).
     """
 
     anchor: int
@@ -39,6 +40,7 @@ class ComSegment:
     target: int
     target_rel_anchor_entry: np.ndarray
     midpoint: bool = False
+    profile: str = "cubic"
 
     def desired(self, t_s: float, target_rel_anchor_now: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired CoM relative to the anchor, its velocity and acceleration, at ``t_s``."""
@@ -46,7 +48,7 @@ class ComSegment:
         w = min(1.0, max(0.0, tau / self.duration_s)) if self.duration_s > 0 else 1.0
         foot = (1.0 - w) * self.target_rel_anchor_entry + w * target_rel_anchor_now
         goal = (0.5 * foot if self.midpoint else foot) + self.goal_rel_target
-        h, dh, ddh = cubic_blend(tau, self.duration_s)
+        h, dh, ddh = BLENDS[self.profile](tau, self.duration_s)
         delta = goal - self.start_rel_anchor
         return self.start_rel_anchor + h * delta, dh * delta, ddh * delta
 

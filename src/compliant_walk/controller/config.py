@@ -48,6 +48,8 @@ class ControllerConfig:
     com_kp_z: float = param(100.0, lo=0.0, hi=1000.0, unit="1/s^2", doc="CoM regulator P gain, vertical")
     com_kd_z: float = param(20.0, lo=0.0, hi=200.0, unit="1/s", doc="CoM regulator D gain, vertical")
     com_error_limit_m: float = param(0.05, lo=0.005, hi=0.5, unit="m", doc="bound on the horizontal CoM error fed to the PD")
+    com_profile: str = param("quintic", choices=("cubic", "quintic"),
+                             doc="CoM transfer profile: the paper's cubic, or a quintic without acceleration steps")
     feedforward: bool = param(True, doc="use the desired CoM acceleration and velocity (1b feed-forward)")
     stance_com_forward_m: float = param(0.04, lo=-0.1, hi=0.1, unit="m", doc="single-support CoM target ahead of the sole centre")
     stance_com_inward_m: float = param(0.04, lo=-0.05, hi=0.07, unit="m", doc="single-support CoM target toward the other foot")
@@ -63,7 +65,7 @@ class ControllerConfig:
     soften_ankle_scale: float = param(0.1, lo=0.0, hi=1.0, doc="ankle gain factor at touchdown")
     swing_horizontal_fraction: float = param(0.85, lo=0.3, hi=1.0, doc="swing phase fraction by which the horizontal motion ends")
     swing_pd_ramp_s: float = param(0.1, lo=0.0, hi=1.0, unit="s", doc="swing PD ramp-in after lift-off")
-    contact_ramp_s: float = param(0.3, lo=0.0, hi=2.0, unit="s", doc="corner-force ramp before lift-off and after touchdown")
+    contact_ramp_s: float = param(0.6, lo=0.0, hi=2.0, unit="s", doc="corner-force ramp before lift-off and after touchdown")
     corner_force_floor_n: float = param(10.0, lo=0.0, hi=100.0, unit="N", doc="least vertical force per supporting corner")
     friction_coefficient: float = param(0.6, lo=0.05, hi=2.0, doc="assumed friction, bounds horizontal corner forces")
     moment_weight: float = param(1.0, lo=1e-6, hi=1e6, doc="weight of the moment rows of eqs. (3)-(5) against the sum row")

@@ -17,6 +17,7 @@ from compliant_walk.controller import com_trajectory as ct
 from compliant_walk.controller.com_regulator import ComRegulator, cop_from_force
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.controller.contact_schedule import corner_bounds
+from compliant_walk.controller.cubic import ramp
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
 from compliant_walk.controller.force_distribution import DistributionWeights, distribute_forces
 from compliant_walk.controller.gait_sequencer import DOUBLE, SINGLE, GaitSequencer
@@ -81,6 +82,9 @@ class CompliantWalkController:
         self.swing_q_prev: np.ndarray | None = None
         self.swing_pd_last = np.zeros(5)
         self.landed = -1
+        self.support_weights = np.ones(8)
+        self.swing_leg_pd = np.zeros(5)   # last swing PD torque, ramped out after touchdown
+        self.swing_leg = -1
         self.diag = Diagnostics()
 
     # ---------------------------------------------------------------- one cycle
@@ -98,9 +102,13 @@ class CompliantWalkController:
         target_rel_anchor = state.sole_centres[self.com_segment.target] - state.sole_centres[anchor]
         rel, vel_d, acc_d = self.com_segment.desired(t, target_rel_anchor)
         com_d = state.sole_centres[anchor] + rel                    # references, in G
-        com_vel = state.com_vel - state.corner_vel[sup].mean(axis=0)
+        # the support moves with its loaded corners: weight them by last cycle's vertical forces,
+        # so a lifting or landing foot (near 0 N) does not jolt the CoM velocity estimate
+        w = self.support_weights * sup
+        w = w / w.sum() if w.sum() > 1e-9 else sup / sup.sum()
+        com_vel = state.com_vel - w @ state.corner_vel
         f_p = self.regulator.ground_force(com_d.copy(), vel_d, acc_d, state.com, com_vel)  # forces
-        depth = float(origin[2] - state.com[2])
+        depth = float(w @ state.corners[:, 2] - state.com[2])
         cop = cop_from_force(f_p, depth)
         sol = distribute_forces(state.corners - state.com, f_p, cop, bounds.lower, bounds.upper, self.weights)
         tau = np.zeros(12)                                          # torques
@@ -112,6 +120,7 @@ class CompliantWalkController:
             k = LEG * side
             tau[k] += -YAW_LOCK_KP * reading.joint_pos_rad[k] - YAW_LOCK_KD * reading.joint_vel_rad_s[k]
         np.clip(tau, -self.torque_limit, self.torque_limit, out=tau)
+        self.support_weights = np.maximum(sol.forces[:, 2], 0.0)
         self._record(phase, state, origin, com_d, cop, sol.forces[:, 2], sup, f_p)
         return tau
 
@@ -148,7 +157,7 @@ class CompliantWalkController:
         self.com_segment = ct.ComSegment(anchor=anchor, t0_s=t, duration_s=duration, start_rel_anchor=start,
                                          goal_rel_target=goal, target=target,
                                          target_rel_anchor_entry=state.sole_centres[target] - state.sole_centres[anchor],
-                                         midpoint=phase.to_midpoint)
+                                         midpoint=phase.to_midpoint, profile=cfg.com_profile)
         self.swing = None
 
     def _current_desired_rel(self, t: float, state: KinematicState, foot: int) -> np.ndarray | None:
@@ -172,6 +181,9 @@ class CompliantWalkController:
 
     def _add_swing_servo(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, phase) -> None:
         if phase.kind != SINGLE or self.swing is None:
+            if self.swing_leg >= 0 and phase.kind == DOUBLE:  # touchdown: fade the PD out, do not press on
+                fade = 1.0 - ramp(self.sequencer.elapsed_s(t), self.config.swing_pd_ramp_s)
+                tau[LEG * self.swing_leg + 1:LEG * self.swing_leg + 6] += fade * self.swing_leg_pd
             return
         swing, stance = phase.other, phase.stance
         rel, _, roll_pitch = self.swing.at(t)
@@ -188,6 +200,7 @@ class CompliantWalkController:
         pd = self.servo.torque(q_des, qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg],
                                self.swing.phase(t), t - self.swing.t0_s)
         tau[leg] += pd
+        self.swing_leg_pd, self.swing_leg = pd, swing
 
     def _record(self, phase, state, origin, com_d, cop, fz, sup, f_p) -> None:
         d = self.diag

@@ -1,4 +1,9 @@
-"""Cubic polynomials in time with zero end velocities, used by (1a) and (2a)."""
+"""Rest-to-rest polynomial blends in time, used by (1a) and (2a).
+
+The paper uses cubics (zero end velocities). A cubic's acceleration steps at both ends,
+and through the CoM regulator's feed-forward that step becomes a step in every joint
+torque at each phase change; the quintic (zero end velocity and acceleration) avoids it.
+"""
 
 from __future__ import annotations
 
@@ -16,6 +21,23 @@ def cubic_blend(t_s: float, duration_s: float) -> tuple[float, float, float]:
         return 0.0, 0.0, 0.0
     s = t_s / duration_s
     return 3.0 * s * s - 2.0 * s**3, 6.0 * s * (1.0 - s) / duration_s, (6.0 - 12.0 * s) / duration_s**2
+
+
+def quintic_blend(t_s: float, duration_s: float) -> tuple[float, float, float]:
+    """Like :func:`cubic_blend` with zero end accelerations too (10 s^3 - 15 s^4 + 6 s^5)."""
+    if duration_s <= 0.0 or t_s >= duration_s:
+        return 1.0, 0.0, 0.0
+    if t_s <= 0.0:
+        return 0.0, 0.0, 0.0
+    s = t_s / duration_s
+    s2 = s * s
+    h = s2 * s * (10.0 - 15.0 * s + 6.0 * s2)
+    dh = 30.0 * s2 * (1.0 - s) ** 2 / duration_s
+    ddh = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / duration_s**2
+    return h, dh, ddh
+
+
+BLENDS = {"cubic": cubic_blend, "quintic": quintic_blend}
 
 
 def cubic(t_s: float, duration_s: float, p0, p1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
