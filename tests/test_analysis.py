@@ -153,8 +153,17 @@ def test_metrics_recover_known_answers() -> None:
     assert metrics.com_error_max(log) == pytest.approx(0.05, abs=1e-12)
     assert metrics.com_error_rms(log) == pytest.approx(np.sqrt(((n - 1) * 0.005**2 + 0.05**2) / n), abs=1e-12)
     assert metrics.com_estimate_error_rms(log) == pytest.approx(0.002, abs=1e-12)
-    assert metrics.cop_margin_min(log) == pytest.approx(0.025, abs=1e-9)
-    assert metrics.cop_margin_min(synthetic_log(cop_outside=True)) == pytest.approx(-0.075, abs=1e-9)
+    assert metrics.cop_margin_planned_min(log) == pytest.approx(0.025, abs=1e-9)
+    assert metrics.cop_margin_planned_min(synthetic_log(cop_outside=True)) == pytest.approx(-0.075, abs=1e-9)
+    # physical polygon (feet bearing > 20 N): unload the 2-corner rows, whose far CoP is synthetic
+    physical = synthetic_log(cop_outside=True)
+    physical["corner_force_true"][(physical["time"] >= 3.6) & (physical["time"] < 3.7)] = 0.0
+    assert metrics.cop_margin_min(physical) == pytest.approx(-0.075, abs=1e-9)
+    unloaded_right = synthetic_log()
+    unloaded_right["corner_force_true"][:, 4:] = 0.0  # right foot in the air: its single support has no polygon
+    assert metrics.cop_margin_min(unloaded_right) == pytest.approx(metrics.cop_margin_planned_min(
+        {**unloaded_right, "supporting_corners": unloaded_right["supporting_corners"] & (unloaded_right["corner_force_true"] > 0)}),
+        abs=1e-9)
     assert metrics.corner_force_error_rms(log) == pytest.approx(5.0, abs=1e-9)
     assert metrics.foot_slip_max(log) == pytest.approx(0.005, abs=1e-9)  # 20 mm settling ignored
     assert metrics.torque_jump_max(log) == pytest.approx(7.0, abs=0.05)  # + smooth change <= 0.04 N m/cycle
@@ -197,7 +206,8 @@ def _result(log: dict[str, np.ndarray] | None) -> SimpleNamespace:
 def test_summarize_keys_and_json() -> None:
     """summary.json has exactly the agreed keys, is strict JSON, and carries the run's facts."""
     base = {"scenario", "fell", "fall_time", "steps_completed", "steps_planned", "sim_time", "distance_forward",
-            "com_error_rms", "com_error_max", "com_estimate_error_rms", "cop_margin_min", "corner_force_error_rms",
+            "com_error_rms", "com_error_max", "com_estimate_error_rms", "cop_margin_min", "cop_margin_planned_min",
+            "corner_force_error_rms",
             "foot_slip_max", "torque_jump_max", "torque_max", "controller_time_us", "real_time_factor",
             "com_drift_max", "trunk_tilt_max_deg", "interrupted", "error", "lateral_drift",
             "max_terrain_height_reached"}

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from compliant_walk.analysis import series
-from compliant_walk.analysis.geometry import signed_distances_to_hulls
+from compliant_walk.analysis.cop_margin import cop_margin_min, cop_margin_planned_min
 from compliant_walk.analysis.log_format import Log, n_rows
 from compliant_walk.analysis.series import finite_float, finite_max, finite_min, finite_rms
 
@@ -28,10 +28,6 @@ SLIP_SETTLE_S = 0.3
 
 CONTACT_FORCE_MIN_N = 1.0
 """N: a supporting corner counts as in contact above this simulated force."""
-
-MIN_POLYGON_CORNERS = 3
-"""Supporting corners needed for a support polygon."""
-
 
 def _get(log: Log | None, *keys: str) -> list[np.ndarray] | None:
     """The arrays under ``keys`` as floats, or None if the log is too short or lacks one."""
@@ -86,39 +82,6 @@ def com_estimate_error_rms(log: Log) -> float | None:
         return None
     est, true_w, origin = got
     return finite_rms(np.linalg.norm(est - (true_w - origin), axis=1))
-
-
-def cop_margins(log: Log) -> np.ndarray | None:
-    """Signed distance of the actual CoP inside the support polygon, per cycle.
-
-    The polygon is the convex hull of the horizontal true positions of the supporting
-    corners. Cycles without a CoP (NaN) or with fewer than 3 supporting corners are NaN.
-
-    Returns:
-        (N,) margins [m], negative outside; None when undefined.
-    """
-    got = _get(log, "cop_true_world", "corner_pos_world", "supporting_corners")
-    if got is None:
-        return None
-    cop, corners = got[0][:, :2], got[1][:, :, :2]
-    mask = np.asarray(log["supporting_corners"], dtype=bool)
-    out = np.full(len(cop), np.nan)
-    usable = np.all(np.isfinite(cop), axis=1) & (mask.sum(axis=1) >= MIN_POLYGON_CORNERS)
-    patterns = np.unique(mask[usable], axis=0) if usable.any() else []
-    for pattern in patterns:
-        rows = np.flatnonzero(usable & np.all(mask == pattern, axis=1))
-        pts = corners[rows][:, pattern]
-        good = np.all(np.isfinite(pts.reshape(len(rows), -1)), axis=1)
-        rows, pts = rows[good], pts[good]
-        if rows.size:
-            out[rows] = signed_distances_to_hulls(cop[rows], pts)
-    return out
-
-
-def cop_margin_min(log: Log) -> float | None:
-    """m: smallest signed distance of the actual CoP inside the support polygon."""
-    margins = cop_margins(log)
-    return None if margins is None else finite_min(margins)
 
 
 def corner_force_error_rms(log: Log) -> float | None:
@@ -228,6 +191,7 @@ METRICS: dict[str, Callable[[Log], MetricValue]] = {
     "com_error_max": com_error_max,
     "com_estimate_error_rms": com_estimate_error_rms,
     "cop_margin_min": cop_margin_min,
+    "cop_margin_planned_min": cop_margin_planned_min,
     "corner_force_error_rms": corner_force_error_rms,
     "foot_slip_max": foot_slip_max,
     "torque_jump_max": torque_jump_max,

@@ -67,7 +67,6 @@ class ControllerConfig:
     swing_pd_ramp_s: float = param(0.1, lo=0.0, hi=1.0, unit="s", doc="swing PD ramp-in after lift-off")
     contact_ramp_s: float = param(0.6, lo=0.0, hi=2.0, unit="s", doc="corner-force ramp before lift-off and after touchdown")
     corner_force_floor_n: float = param(10.0, lo=0.0, hi=100.0, unit="N", doc="least vertical force per supporting corner")
-    friction_coefficient: float = param(0.6, lo=0.05, hi=2.0, doc="assumed friction, bounds horizontal corner forces")
     moment_weight: float = param(1.0, lo=1e-6, hi=1e6, doc="weight of the moment rows of eqs. (3)-(5) against the sum row")
     force_regularisation: float = param(1e-4, lo=1e-9, hi=1.0, unit="1/m^2", doc="Tikhonov weight of the force QP")
     early_touchdown: bool = param(True, doc="end single support when the swing foot is found in contact")

@@ -8,6 +8,7 @@ the robot (never the plant's) and receives nothing but :class:`SensorReading`.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import mujoco
@@ -16,22 +17,31 @@ import numpy as np
 from compliant_walk.controller import com_trajectory as ct
 from compliant_walk.controller.com_regulator import ComRegulator, cop_from_force
 from compliant_walk.controller.config import ControllerConfig, GaitParams
+from compliant_walk.controller.contact_estimation import SwingContactObserver, leg_gravity_torque, sole_force_from_torque
 from compliant_walk.controller.contact_schedule import corner_bounds
 from compliant_walk.controller.cubic import ramp
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
 from compliant_walk.controller.force_distribution import DistributionWeights, distribute_forces
 from compliant_walk.controller.gait_sequencer import DOUBLE, SINGLE, GaitSequencer
 from compliant_walk.controller.joint_servo import SwingServo
-from compliant_walk.controller.joint_torques import base_orientation_moment, eq6_torques, hip_torques_for_trunk_moment
+from compliant_walk.controller.joint_torques import (
+    base_orientation_moment,
+    eq6_torques,
+    hip_torques_for_trunk_moment,
+    swing_gravity_correction,
+)
 from compliant_walk.controller.rotations import matrix_to_rpy, rpy_to_matrix
 from compliant_walk.controller.swing_ik import LegIK
 from compliant_walk.controller.swing_trajectory import SwingTrajectory
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import load_robot_model, names, require_id
 
+BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
 LEG = 6  # joints per leg in names.JOINTS; index 0 of each leg is the locked hip yaw
 ACTIVE_IN_LEG = slice(1, 6)
 YAW_LOCK_KP, YAW_LOCK_KD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
+OBSERVER_GAIN_PER_S = 100.0  # contact observer bandwidth [1/s]
+TOUCHDOWN_ARMED_FROM = 0.5  # swing phase from which the contact observer runs and may end the swing
 
 
 @dataclass
@@ -66,8 +76,7 @@ class CompliantWalkController:
             mass_kg=self.mass_kg, kp=np.array([cfg.com_kp_xy, cfg.com_kp_xy, cfg.com_kp_z]),
             kd=np.array([cfg.com_kd_xy, cfg.com_kd_xy, cfg.com_kd_z]),
             error_limit_m=cfg.com_error_limit_m, feedforward=cfg.feedforward)
-        self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation,
-                                           friction_coefficient=cfg.friction_coefficient)
+        self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation)
         self.servo = SwingServo(kp=np.array(cfg.swing_kp), kd=np.array(cfg.swing_kd), soften_from=cfg.soften_from,
                                 leg_scale=cfg.soften_leg_scale, ankle_scale=cfg.soften_ankle_scale,
                                 ramp_in_s=cfg.swing_pd_ramp_s)
@@ -83,46 +92,79 @@ class CompliantWalkController:
         self.swing_pd_last = np.zeros(5)
         self.landed = -1
         self.support_weights = np.ones(8)
+        self.swing_force_estimate = np.zeros(3)
+        self.observer = SwingContactObserver(OBSERVER_GAIN_PER_S, control_period_s)
         self.swing_leg_pd = np.zeros(5)   # last swing PD torque, ramped out after touchdown
         self.swing_leg = -1
         self.diag = Diagnostics()
+        self.block_ns = np.zeros(len(BLOCKS), dtype=np.int64)  # wall time of each block last cycle
 
     # ---------------------------------------------------------------- one cycle
     def step(self, reading: SensorReading) -> np.ndarray:
         """Joint torques [N m], order names.JOINTS, for one sensor reading."""
-        cfg, t = self.config, reading.time_s
+        cfg, t, clock = self.config, reading.time_s, time.perf_counter_ns
+        lap = self.block_ns
+        t0 = clock()
         state = self.estimator.update(reading)                      # sensors -> estimate
-        if self.sequencer.update(t):
+        t1 = clock()
+        touchdown = self._touchdown(t, state, reading)              # gait sequencer
+        if self.sequencer.update(t, touchdown):
             self._enter_phase(t, state)
         phase, elapsed = self.sequencer.phase, self.sequencer.elapsed_s(t)
         bounds = corner_bounds(phase, elapsed, self.weight_n, cfg.corner_force_floor_n, cfg.contact_ramp_s, self.landed)
         sup = bounds.supporting
-        origin = state.corners[sup].mean(axis=0)                    # S origin in G
-        anchor = self.com_segment.anchor
-        target_rel_anchor = state.sole_centres[self.com_segment.target] - state.sole_centres[anchor]
-        rel, vel_d, acc_d = self.com_segment.desired(t, target_rel_anchor)
-        com_d = state.sole_centres[anchor] + rel                    # references, in G
-        # the support moves with its loaded corners: weight them by last cycle's vertical forces,
-        # so a lifting or landing foot (near 0 N) does not jolt the CoM velocity estimate
+        t2 = clock()
+        seg = self.com_segment                                      # (1a) CoM reference, in G
+        rel, vel_d, acc_d = seg.desired(t, state.sole_centres[seg.target] - state.sole_centres[seg.anchor])
+        com_d = state.sole_centres[seg.anchor] + rel
+        t3 = clock()
+        # (1b) the support moves with its loaded corners: weight them by last cycle's vertical
+        # forces, so a lifting or landing foot (near 0 N) does not jolt the CoM velocity estimate
         w = self.support_weights * sup
-        w = w / w.sum() if w.sum() > 1e-9 else sup / sup.sum()
+        total = w.sum()
+        w = w / total if total > 1e-9 else sup / sup.sum()
         com_vel = state.com_vel - w @ state.corner_vel
-        f_p = self.regulator.ground_force(com_d.copy(), vel_d, acc_d, state.com, com_vel)  # forces
-        depth = float(w @ state.corners[:, 2] - state.com[2])
-        cop = cop_from_force(f_p, depth)
-        sol = distribute_forces(state.corners - state.com, f_p, cop, bounds.lower, bounds.upper, self.weights)
-        tau = np.zeros(12)                                          # torques
+        f_p = self.regulator.ground_force(com_d.copy(), vel_d, acc_d, state.com, com_vel)
+        cop = cop_from_force(f_p, float(w @ state.corners[:, 2] - state.com[2]))
+        t4 = clock()
+        sol = distribute_forces(state.corners - state.com, f_p, cop, bounds.lower, bounds.upper, self.weights)  # (1c)
+        t5 = clock()
+        tau = np.zeros(12)                                          # (1d) eq. (6) + base moments
         jac = state.corner_minus_com_jac[:, :, self.active_dofs]
         tau[self.active] = eq6_torques(jac, sol.forces, reading.joint_vel_rad_s[self.active], cfg.joint_damping_nms)
         self._add_base_moment(tau, state, sol.forces[:, 2], bounds.feet)
+        t6 = clock()
+        if phase.kind == SINGLE:                                    # (2) swing leg
+            swing_cols = self.active[5 * phase.other:5 * phase.other + 5]
+            tau[swing_cols] += swing_gravity_correction(state.com_jac[2, self.estimator.dof_adr[swing_cols]],
+                                                        self.weight_n, f_p[2])
         self._add_swing_servo(tau, t, state, reading, phase)
-        for side in (0, 1):
-            k = LEG * side
+        for k in (0, LEG):
             tau[k] += -YAW_LOCK_KP * reading.joint_pos_rad[k] - YAW_LOCK_KD * reading.joint_vel_rad_s[k]
         np.clip(tau, -self.torque_limit, self.torque_limit, out=tau)
         self.support_weights = np.maximum(sol.forces[:, 2], 0.0)
-        self._record(phase, state, origin, com_d, cop, sol.forces[:, 2], sup, f_p)
+        self._record(phase, state, com_d, cop, sol.forces[:, 2], sup, f_p)
+        t7 = clock()
+        lap[:] = (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5, t7 - t6)
         return tau
+
+    def _touchdown(self, t: float, state: KinematicState, reading: SensorReading) -> bool:
+        """Late in a swing, is the swing foot pressing on something? (measured torques only)"""
+        phase = self.sequencer.phase
+        self.swing_force_estimate = np.zeros(3)
+        if phase.kind != SINGLE or self.swing is None:
+            return False
+        if self.swing.phase(t) < TOUCHDOWN_ARMED_FROM:
+            return False
+        leg = self.active[5 * phase.other:5 * phase.other + 5]
+        dofs = self.estimator.dof_adr[leg]
+        gravity = leg_gravity_torque(state.com_jac[:, dofs], self.mass_kg)
+        external = self.observer.update(self.estimator.momentum(dofs), reading.joint_torque_nm[leg], gravity)
+        foot = slice(4 * phase.other, 4 * phase.other + 4)
+        sole_jac = (state.corner_minus_com_jac[foot].mean(axis=0) + state.com_jac)[:, dofs]
+        force = sole_force_from_torque(sole_jac, external)
+        self.swing_force_estimate = force
+        return self.config.early_touchdown and bool(force[2] > self.config.touchdown_force_n)
 
     # ---------------------------------------------------------------- phase entry
     def _enter_phase(self, t: float, state: KinematicState) -> None:
@@ -142,6 +184,7 @@ class CompliantWalkController:
                                          horizontal_fraction=cfg.swing_horizontal_fraction,
                                          start_roll_pitch=np.array([roll, pitch]))
             self.swing_q_prev = None
+            self.observer.reset()
             return
         # double support: transfer from the loaded foot (anchor) toward `other`
         self.landed = phase.other if self.swing is not None else -1
@@ -202,8 +245,9 @@ class CompliantWalkController:
         tau[leg] += pd
         self.swing_leg_pd, self.swing_leg = pd, swing
 
-    def _record(self, phase, state, origin, com_d, cop, fz, sup, f_p) -> None:
+    def _record(self, phase, state, com_d, cop, fz, sup, f_p) -> None:
         d = self.diag
+        origin = state.corners[sup].mean(axis=0)  # S origin in G: centre of the supporting corners
         d.support = 0 if phase.kind == DOUBLE else 1 + phase.stance
         d.step = phase.step
         d.com_desired = com_d - origin

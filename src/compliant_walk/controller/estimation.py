@@ -55,21 +55,26 @@ class KinematicEstimator:
         self.foot_ids = [require_id(model, obj.mjOBJ_BODY, names.FOOT_BODIES[s]) for s in names.SIDES]
         imu = require_id(model, obj.mjOBJ_SITE, names.IMU_SITE)
         self.imu_rot_in_trunk = _site_rot_in_body(model, imu)
+        self.imu_aligned = bool(np.allclose(self.imu_rot_in_trunk, np.eye(3)))
         self.total_mass_kg = float(model.body_subtreemass[self.trunk_id])
         nv = model.nv
         self._jac_site = np.zeros((3, nv))
         self._jac_com = np.zeros((3, nv))
         self._corner_jac = np.zeros((8, 3, nv))
+        self._mass_matrix = np.zeros((nv, nv))
 
     def update(self, reading: SensorReading) -> KinematicState:
         """Pose the model from one reading and return the kinematic state in G."""
         m, d = self.model, self.data
-        quat_trunk = _trunk_quat_from_imu(reading.imu_quat_wxyz, self.imu_rot_in_trunk)
+        if self.imu_aligned:
+            quat_trunk = reading.imu_quat_wxyz
+        else:
+            quat_trunk = _trunk_quat_from_imu(reading.imu_quat_wxyz, self.imu_rot_in_trunk)
         d.qpos[:3] = 0.0
         d.qpos[3:7] = quat_trunk
         d.qpos[self.qpos_adr] = reading.joint_pos_rad
         d.qvel[:] = 0.0
-        gyro_trunk = self.imu_rot_in_trunk @ reading.imu_gyro_rad_s
+        gyro_trunk = reading.imu_gyro_rad_s if self.imu_aligned else self.imu_rot_in_trunk @ reading.imu_gyro_rad_s
         d.qvel[3:6] = gyro_trunk
         d.qvel[self.dof_adr] = reading.joint_vel_rad_s
         mujoco.mj_kinematics(m, d)
@@ -94,6 +99,13 @@ class KinematicEstimator:
             trunk_rpy=np.array(matrix_to_rpy(trunk_rot)),
             trunk_rate=trunk_rot @ gyro_trunk,
         )
+
+
+    def momentum(self, dofs: np.ndarray) -> np.ndarray:
+        """Generalised momentum M[dofs, :] qvel of the last pose [kg m^2/s]."""
+        mujoco.mj_crb(self.model, self.data)
+        mujoco.mj_fullM(self.model, self.data, self._mass_matrix)
+        return self._mass_matrix[dofs] @ self.data.qvel
 
 
 def _site_rot_in_body(model: mujoco.MjModel, site: int) -> np.ndarray:

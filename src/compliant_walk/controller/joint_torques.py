@@ -16,7 +16,8 @@ import numpy as np
 def eq6_torques(corner_minus_com_jac: np.ndarray, corner_forces: np.ndarray,
                 joint_vel: np.ndarray, damping_nms: float) -> np.ndarray:
     """Eq. (6): (nj,) torques from (8, 3, nj) Jacobian columns and (8, 3) forces [N m]."""
-    return -np.einsum("kij,ki->j", corner_minus_com_jac, corner_forces) - damping_nms * joint_vel
+    n = corner_minus_com_jac.shape[-1]
+    return -(corner_forces.reshape(-1) @ corner_minus_com_jac.reshape(-1, n)) - damping_nms * joint_vel
 
 
 def base_orientation_moment(trunk_roll_pitch: np.ndarray, trunk_rate_xy: np.ndarray,
@@ -32,3 +33,14 @@ def hip_torques_for_trunk_moment(moment_xy: np.ndarray, load_share: np.ndarray) 
     -tau, hence the minus sign. Returns (2, 2): [side, (roll, pitch)] [N m].
     """
     return -load_share[:, None] * moment_xy[None, :]
+
+
+def swing_gravity_correction(com_jac_z_swing: np.ndarray, weight_n: float, vertical_force_n: float) -> np.ndarray:
+    """Torque that tops the swing leg's gravity compensation up to the full weight [N m].
+
+    Eq. (6) compensates the swing leg's gravity with the *desired* total force f_zP. When
+    the CoM regulator asks for less than m g (the CoM sits above its target, as it does
+    while the swing leg is lifted), the swing leg is under-compensated and sags onto the
+    ground early. This adds J_C,swing^T (m g - f_zP) e_z for the swing leg's joints only.
+    """
+    return (weight_n - vertical_force_n) * com_jac_z_swing

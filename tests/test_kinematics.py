@@ -1,0 +1,185 @@
+"""Kinematics the controller relies on: the CoM-relative contact Jacobian J_s of eq. (6),
+the analytic swing-leg IK and the initial standing pose.
+
+Tolerances (stated once, used below):
+* J_s against central finite differences of (corner - CoM) with a 1e-6 rad step:
+  1e-6 m/rad per entry (truncation ~1e-12, round-off ~1e-10).
+* IK round trip: 1e-9 rad per joint (the IK is analytic).
+* Standing pose: sole centres on z = 0 within 1e-6 m, CoM height within 1e-4 m.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from compliant_walk.controller.estimation import KinematicEstimator
+from compliant_walk.controller.swing_ik import LegIK
+from compliant_walk.controller.types import SensorReading
+from compliant_walk.robot import load_robot_model, names, require_id
+from compliant_walk.standing_pose import standing_pose
+
+FD_STEP_RAD = 1e-6
+JAC_TOL_M_RAD = 1e-6
+IK_TOL_RAD = 1e-9
+SOLE_Z_TOL_M = 1e-6
+COM_HEIGHT_TOL_M = 1e-4
+
+# Bent-leg ranges (inside the MJCF joint limits) per joint kind, [rad]; hip yaw is locked
+# in the walking scenarios but J_s must hold for any yaw, so it gets a small range too.
+BENT_LEG_RANGES = {
+    "hip_yaw": (-0.2, 0.2),
+    "hip_roll": (-0.3, 0.3),
+    "hip_pitch": (-0.9, 0.2),
+    "knee": (0.2, 1.5),
+    "ankle_pitch": (-0.6, 0.6),
+    "ankle_roll": (-0.3, 0.3),
+}
+
+
+@pytest.fixture(scope="module")
+def model() -> mujoco.MjModel:
+    return load_robot_model()
+
+
+def joint_ids(model: mujoco.MjModel) -> list[int]:
+    return [require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in names.JOINTS]
+
+
+def random_bent_legs(rng: np.random.Generator, yaw: bool = True) -> np.ndarray:
+    q = np.array([rng.uniform(*BENT_LEG_RANGES[j.split("_", 1)[1]]) for j in names.JOINTS])
+    if not yaw:
+        q[[0, 6]] = 0.0
+    return q
+
+
+def random_trunk_quat(rng: np.random.Generator, max_tilt_rad: float = 0.2) -> np.ndarray:
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    quat = np.zeros(4)
+    mujoco.mju_axisAngle2Quat(quat, axis, rng.uniform(0.0, max_tilt_rad))
+    return quat
+
+
+def reading_for_pose(model: mujoco.MjModel, trunk_quat: np.ndarray, joints: np.ndarray) -> SensorReading:
+    """The reading a still robot in this pose would give (IMU quaternion of the imu site)."""
+    data = mujoco.MjData(model)
+    data.qpos[3:7] = trunk_quat
+    data.qpos[[model.jnt_qposadr[j] for j in joint_ids(model)]] = joints
+    mujoco.mj_kinematics(model, data)
+    imu_quat = np.zeros(4)
+    mujoco.mju_mat2Quat(imu_quat, data.site_xmat[require_id(model, mujoco.mjtObj.mjOBJ_SITE, names.IMU_SITE)])
+    return SensorReading(time_s=0.0, joint_pos_rad=joints.copy(), joint_vel_rad_s=np.zeros(12),
+                         joint_torque_nm=np.zeros(12), imu_quat_wxyz=imu_quat, imu_gyro_rad_s=np.zeros(3))
+
+
+class CornerMinusCom:
+    """(corner - CoM) positions (8, 3) of a pose, computed on a scratch MjData (trunk at the origin)."""
+
+    def __init__(self, model: mujoco.MjModel):
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.qpos_adr = np.array([model.jnt_qposadr[j] for j in joint_ids(model)])
+        self.corners = [require_id(model, mujoco.mjtObj.mjOBJ_SITE, s) for s in names.CORNER_SITES]
+        self.trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, names.TRUNK_BODY)
+
+    def __call__(self, trunk_quat: np.ndarray, joints: np.ndarray) -> np.ndarray:
+        d = self.data
+        d.qpos[:] = 0.0
+        d.qpos[3:7] = trunk_quat
+        d.qpos[self.qpos_adr] = joints
+        mujoco.mj_kinematics(self.model, d)
+        mujoco.mj_comPos(self.model, d)
+        return d.site_xpos[self.corners] - d.subtree_com[self.trunk]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_corner_minus_com_jacobian_joint_columns_match_finite_differences(model, seed):
+    rng = np.random.default_rng(seed)
+    joints, quat = random_bent_legs(rng), random_trunk_quat(rng)
+    estimator = KinematicEstimator(load_robot_model())
+    state = estimator.update(reading_for_pose(model, quat, joints))
+    jac = state.corner_minus_com_jac
+    assert jac.shape == (8, 3, model.nv)
+    positions = CornerMinusCom(model)
+    np.testing.assert_allclose(positions(quat, joints), state.corners - state.com, atol=1e-12,
+                               err_msg="estimator's corners - CoM differ from MuJoCo's (1e-12 m)")
+    for k, dof in enumerate(estimator.dof_adr):
+        step = np.zeros(12)
+        step[k] = FD_STEP_RAD
+        fd = (positions(quat, joints + step) - positions(quat, joints - step)) / (2 * FD_STEP_RAD)
+        np.testing.assert_allclose(jac[:, :, dof], fd, rtol=0, atol=JAC_TOL_M_RAD,
+                                   err_msg=f"J_s column of {names.JOINTS[k]} (tolerance {JAC_TOL_M_RAD} m/rad)")
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+def test_corner_minus_com_jacobian_trunk_columns_match_finite_differences(model, seed):
+    """Translating the trunk moves corners and CoM alike (zero columns); rotating it about its
+    own axes (MuJoCo's free-joint angular DOFs are body-frame) matches finite differences."""
+    rng = np.random.default_rng(seed)
+    joints, quat = random_bent_legs(rng), random_trunk_quat(rng)
+    state = KinematicEstimator(load_robot_model()).update(reading_for_pose(model, quat, joints))
+    jac = state.corner_minus_com_jac
+    np.testing.assert_allclose(jac[:, :, 0:3], 0.0, atol=1e-12,
+                               err_msg="trunk translation must not change corner - CoM (1e-12 m/m)")
+    positions = CornerMinusCom(model)
+    for axis in range(3):
+        omega = np.zeros(3)
+        omega[axis] = 1.0
+        plus, minus = quat.copy(), quat.copy()
+        mujoco.mju_quatIntegrate(plus, omega, FD_STEP_RAD)
+        mujoco.mju_quatIntegrate(minus, omega, -FD_STEP_RAD)
+        fd = (positions(plus, joints) - positions(minus, joints)) / (2 * FD_STEP_RAD)
+        np.testing.assert_allclose(jac[:, :, 3 + axis], fd, rtol=0, atol=JAC_TOL_M_RAD,
+                                   err_msg=f"J_s column of trunk rotation axis {axis} (tolerance {JAC_TOL_M_RAD} m/rad)")
+
+
+@pytest.mark.parametrize("side", names.SIDES)
+def test_leg_ik_recovers_random_joint_angles_from_forward_kinematics(model, side):
+    rng = np.random.default_rng(10 + names.SIDES.index(side))
+    ik = LegIK(model, side)
+    positions = CornerMinusCom(model)  # reused for its scratch MjData and addresses
+    data = positions.data
+    obj = mujoco.mjtObj
+    sole = require_id(model, obj.mjOBJ_SITE, names.SOLE_CENTRE_SITES[side])
+    ankle = require_id(model, obj.mjOBJ_SITE, names.ANKLE_SITES[side])
+    foot = require_id(model, obj.mjOBJ_BODY, names.FOOT_BODIES[side])
+    lo, hi = model.jnt_range[joint_ids(model)].T
+    leg = slice(6 * names.SIDES.index(side) + 1, 6 * names.SIDES.index(side) + 6)
+    for _ in range(20):
+        joints = random_bent_legs(rng, yaw=False)
+        assert np.all(joints >= lo) and np.all(joints <= hi), "draws must stay inside the joint limits"
+        data.qpos[:] = 0.0
+        data.qpos[3] = 1.0  # trunk at the origin, upright: world = trunk frame
+        data.qpos[positions.qpos_adr] = joints
+        mujoco.mj_kinematics(model, data)
+        foot_rot = data.xmat[foot].reshape(3, 3).copy()
+        ankle_from_sole = ik.ankle_from_sole(data.site_xpos[sole].copy(), foot_rot)
+        np.testing.assert_allclose(ankle_from_sole, data.site_xpos[ankle], atol=IK_TOL_RAD,
+                                   err_msg="ankle point from the sole centre (1e-9 m)")
+        solved = ik.solve(ankle_from_sole, foot_rot)
+        np.testing.assert_allclose(solved, joints[leg], rtol=0, atol=IK_TOL_RAD,
+                                   err_msg=f"{side} leg IK round trip (tolerance {IK_TOL_RAD} rad)")
+
+
+@pytest.mark.parametrize(("width_m", "height_m"), [(0.30, 0.76), (0.25, 0.70)])
+def test_standing_pose_puts_soles_on_the_ground_and_com_at_the_requested_height(model, width_m, height_m):
+    joints, base, quat = standing_pose(model, width_m, height_m)
+    data = mujoco.MjData(model)
+    data.qpos[:3], data.qpos[3:7] = base, quat
+    data.qpos[[model.jnt_qposadr[j] for j in joint_ids(model)]] = joints
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    obj = mujoco.mjtObj
+    soles = data.site_xpos[[require_id(model, obj.mjOBJ_SITE, names.SOLE_CENTRE_SITES[s]) for s in names.SIDES]]
+    com = data.subtree_com[require_id(model, obj.mjOBJ_BODY, names.TRUNK_BODY)]
+    np.testing.assert_allclose(soles[:, 2], 0.0, atol=SOLE_Z_TOL_M, err_msg="sole centres on z = 0 (1e-6 m)")
+    assert abs(com[2] - height_m) < COM_HEIGHT_TOL_M, f"CoM height {com[2]:.6f} m, wanted {height_m} (1e-4 m)"
+    # the docstring's placement: soles at x = 0, y = +-width/2; CoM straight above them (1e-4 m)
+    np.testing.assert_allclose(soles[:, :2], [[0.0, width_m / 2], [0.0, -width_m / 2]], atol=COM_HEIGHT_TOL_M)
+    np.testing.assert_allclose(com[:2], 0.0, atol=COM_HEIGHT_TOL_M, err_msg="CoM above the sole centres (1e-4 m)")
+    # feet flat: each foot frame level with the ground (1e-6 rad, read as the z axis tilt)
+    for side in names.SIDES:
+        z_axis = data.xmat[require_id(model, obj.mjOBJ_BODY, names.FOOT_BODIES[side])].reshape(3, 3)[:, 2]
+        assert np.linalg.norm(z_axis - [0.0, 0.0, 1.0]) < 1e-6, f"{side} foot not flat"
