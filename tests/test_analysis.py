@@ -161,9 +161,9 @@ def test_metrics_recover_known_answers() -> None:
     assert metrics.cop_margin_min(physical) == pytest.approx(-0.075, abs=1e-9)
     unloaded_right = synthetic_log()
     unloaded_right["corner_force_true"][:, 4:] = 0.0  # right foot in the air: its single support has no polygon
-    assert metrics.cop_margin_min(unloaded_right) == pytest.approx(metrics.cop_margin_planned_min(
-        {**unloaded_right, "supporting_corners": unloaded_right["supporting_corners"] & (unloaded_right["corner_force_true"] > 0)}),
-        abs=1e-9)
+    loaded_only = unloaded_right["supporting_corners"] & (unloaded_right["corner_force_true"] > 0)
+    planned_loaded = metrics.cop_margin_planned_min({**unloaded_right, "supporting_corners": loaded_only})
+    assert metrics.cop_margin_min(unloaded_right) == pytest.approx(planned_loaded, abs=1e-9)
     assert metrics.corner_force_error_rms(log) == pytest.approx(5.0, abs=1e-9)
     assert metrics.foot_slip_max(log) == pytest.approx(0.005, abs=1e-9)  # 20 mm settling ignored
     assert metrics.torque_jump_max(log) == pytest.approx(7.0, abs=0.05)  # + smooth change <= 0.04 N m/cycle

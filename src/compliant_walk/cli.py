@@ -3,6 +3,7 @@
     compliant-walk run [SCENARIO] [--steps N] [--out DIR]
     compliant-walk scenarios
     compliant-walk describe
+    compliant-walk bench [SCENARIO] [--json FILE]
 
 The same from Python::
 
@@ -160,6 +161,25 @@ def cmd_describe(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Simulate a scenario once, timing every control cycle; print a table, optionally write JSON."""
+    from compliant_walk.bench import format_table, run_benchmark
+    from compliant_walk.scenarios import load_scenario
+
+    try:
+        scenario = load_scenario(args.scenario)
+        if args.steps is not None:
+            scenario = scenario.with_steps(args.steps)
+    except ConfigError as err:
+        return _error(str(err))
+    bench = run_benchmark(scenario)
+    print(format_table(bench))
+    if args.json:
+        Path(args.json).write_text(json.dumps(bench, indent=2) + "\n")
+        print(f"\nwrote {args.json}")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``compliant-walk``."""
     parser = argparse.ArgumentParser(prog=PROG, description="Passivity-based compliant walking of a "
@@ -176,6 +196,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=cmd_run)
     scen = sub.add_parser("scenarios", help="list the shipped scenarios")
     scen.set_defaults(func=cmd_scenarios)
+    bench = sub.add_parser("bench", help="time the controller per cycle and per block against mj_step")
+    bench.add_argument("scenario", nargs="?", default="level", metavar="SCENARIO")
+    bench.add_argument("--steps", type=int, default=None, metavar="N", help="override gait.steps")
+    bench.add_argument("--json", default=None, metavar="FILE", help="also write the results as JSON")
+    bench.set_defaults(func=cmd_bench)
     desc = sub.add_parser("describe", help="every scenario key with default, valid range and unit")
     desc.set_defaults(func=cmd_describe)
     return parser

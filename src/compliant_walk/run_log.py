@@ -29,6 +29,8 @@ ROW_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
     "base_pos": ((3,), np.float64),
     "base_quat": ((4,), np.float64),
     "controller_time_us": ((), np.float64),
+    "controller_block_us": ((7,), np.float32),
+    "physics_step_us": ((), np.float32),
 }
 
 

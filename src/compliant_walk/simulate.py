@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compliant_walk.controller.controller import CompliantWalkController
+from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
 from compliant_walk.controller.gait_sequencer import plan_duration_s
 from compliant_walk.plant.build import PlantOptions
 from compliant_walk.plant.plant import MujocoPlant, Push
@@ -80,7 +80,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None, terrain=None, extr
             elapsed_us = (time.perf_counter_ns() - t0) * 1e-3
             plant.apply_torques(torque)
             plant.step(substeps)
-            row = _row(reading, truth, controller, torque, plant, elapsed_us)
+            row = _row(reading, truth, controller, torque, plant, elapsed_us, substeps)
             if extra:
                 row.update(extra.row(plant))
             log.append(row)
@@ -102,7 +102,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None, terrain=None, extr
                      wall_time_s=wall, interrupted=interrupted, error=error)
 
 
-def _row(reading, truth, controller, torque, plant, elapsed_us) -> dict:
+def _row(reading, truth, controller, torque, plant, elapsed_us, substeps) -> dict:
     diag = controller.diag
     sup = diag.supporting_corners
     origin = truth.corner_pos[sup].mean(axis=0) if sup.any() else np.full(3, np.nan)
@@ -115,6 +115,7 @@ def _row(reading, truth, controller, torque, plant, elapsed_us) -> dict:
         "corner_pos_world": truth.corner_pos, "supporting_corners": sup,
         "q": plant.data.qpos[plant.qpos_adr], "qd": plant.data.qvel[plant.qpos_adr - 1],
         "base_pos": truth.base_pos, "base_quat": truth.base_quat, "controller_time_us": elapsed_us,
+        "controller_block_us": controller.block_ns * 1e-3, "physics_step_us": plant.last_step_ns * 1e-3 / substeps,
     }
 
 
@@ -132,4 +133,5 @@ def _metadata(scenario, controller) -> dict[str, np.ndarray]:
         "joint_names": np.array(names.JOINTS), "corner_names": np.array(names.CORNER_SITES),
         "scenario": np.array(scenario.name), "control_period": np.array(scenario.sim.control_period),
         "physics_dt": np.array(scenario.sim.physics_dt),
+        "controller_blocks": np.array(BLOCKS),
     }

@@ -8,6 +8,7 @@ only; the controller is never given it.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import mujoco
@@ -67,6 +68,7 @@ class MujocoPlant:
         self.qpos_adr = np.array([m.jnt_qposadr[j] for j in joints])
         self.motor_ids = np.array([require_id(m, obj.mjOBJ_ACTUATOR, a) for a in names.MOTORS])
         self._force6 = np.zeros(6)
+        self.last_step_ns = 0
 
     @property
     def time_s(self) -> float:
@@ -98,10 +100,17 @@ class MujocoPlant:
         self.data.ctrl[self.motor_ids] = torque_nm
 
     def step(self, n_steps: int = 1) -> None:
-        """Advance the physics ``n_steps`` steps, applying any scheduled push."""
+        """Advance the physics ``n_steps`` steps, applying any scheduled push.
+
+        ``last_step_ns`` keeps the wall time of the last call's mj_step calls alone.
+        """
+        elapsed = 0
         for _ in range(n_steps):
             self._apply_pushes()
+            t0 = time.perf_counter_ns()
             mujoco.mj_step(self.model, self.data)
+            elapsed += time.perf_counter_ns() - t0
+        self.last_step_ns = elapsed
 
     def applied_torques(self) -> np.ndarray:
         """Torques the actuators delivered last step [N m]."""

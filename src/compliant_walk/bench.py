@@ -1,0 +1,103 @@
+"""Benchmark of the closed loop: controller cost per cycle and per block, against the
+plant's own physics step measured in the same run (these machines are noisy, so ratios
+to a same-run reference are what compare across machines).
+
+    compliant-walk bench [SCENARIO] [--json FILE]
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+from typing import Any
+
+import numpy as np
+
+from compliant_walk.simulate import simulate
+
+# (name, summary key path, limit, "<=" or ">="): issue budgets, reported as met or not
+BUDGETS = (
+    ("controller median <= 100 us", ("controller_us", "median"), 100.0, "<="),
+    ("real-time factor >= 10", ("real_time_factor",), 10.0, ">="),
+)
+
+
+def _stats(values: np.ndarray) -> dict[str, float]:
+    values = np.asarray(values, dtype=float)
+    if values.size == 0:
+        return {"median": float("nan"), "p99": float("nan"), "max": float("nan")}
+    return {"median": float(np.median(values)), "p99": float(np.percentile(values, 99)), "max": float(values.max())}
+
+
+def machine() -> dict[str, Any]:
+    """CPU model, cores, Python and numpy's BLAS."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    blas = "unknown"
+    try:
+        config = np.show_config(mode="dicts")
+        blas = config.get("Build Dependencies", {}).get("blas", {}).get("name", "unknown")
+    except Exception:  # older numpy: no dict mode
+        pass
+    import mujoco
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "numpy": np.__version__,
+            "numpy_blas": blas, "mujoco": mujoco.__version__, "platform": platform.platform()}
+
+
+def run_benchmark(scenario) -> dict[str, Any]:
+    """Simulate ``scenario`` once and measure every cycle; returns the benchmark dict."""
+    result = simulate(scenario)
+    log = result.log
+    blocks = [str(b) for b in log["controller_blocks"]]
+    block_us = np.asarray(log["controller_block_us"], dtype=float)
+    controller = _stats(log["controller_time_us"])
+    mj_step = float(np.median(log["physics_step_us"]))
+    out: dict[str, Any] = {
+        "scenario": scenario.name,
+        "cycles": int(len(log["time"])),
+        "sim_time_s": result.sim_time,
+        "fell": result.fell,
+        "controller_us": controller,
+        "controller_blocks_us": {name: _stats(block_us[:, i]) for i, name in enumerate(blocks)},
+        "mj_step_us": mj_step,
+        "ratio_controller_to_mj_step": controller["median"] / mj_step if mj_step > 0 else None,
+        "real_time_factor": result.sim_time / result.wall_time_s if result.wall_time_s > 0 else None,
+        "torque_jump_max": float(np.abs(np.diff(log["tau_desired"], axis=0)).max()) if len(log["time"]) > 1 else None,
+        "machine": machine(),
+    }
+    out["budgets"] = {name: _check(out, path, limit, op) for name, path, limit, op in BUDGETS}
+    return out
+
+
+def _check(out: dict[str, Any], path: tuple[str, ...], limit: float, op: str) -> dict[str, Any]:
+    value: Any = out
+    for key in path:
+        value = value.get(key) if isinstance(value, dict) else None
+    met = value is not None and (value <= limit if op == "<=" else value >= limit)
+    return {"value": value, "limit": limit, "met": bool(met)}
+
+
+def format_table(bench: dict[str, Any]) -> str:
+    """The benchmark as a plain-text table (microseconds)."""
+    lines = [f"benchmark: {bench['scenario']}, {bench['cycles']} control cycles, {bench['sim_time_s']:.1f} s simulated",
+             f"machine:   {bench['machine']['cpu']} ({bench['machine']['cores']} cores), "
+             f"Python {bench['machine']['python']}, numpy {bench['machine']['numpy']} ({bench['machine']['numpy_blas']})",
+             "", f"{'':24s}{'median':>10s}{'p99':>10s}{'max':>10s}  [us]"]
+    c = bench["controller_us"]
+    lines.append(f"{'controller (total)':24s}{c['median']:10.1f}{c['p99']:10.1f}{c['max']:10.1f}")
+    for name, s in bench["controller_blocks_us"].items():
+        lines.append(f"{'  ' + name:24s}{s['median']:10.1f}{s['p99']:10.1f}{s['max']:10.1f}")
+    lines.append(f"{'mj_step (physics)':24s}{bench['mj_step_us']:10.1f}")
+    lines += ["", f"ratio controller / mj_step (medians): {bench['ratio_controller_to_mj_step']:.2f}",
+              f"real-time factor (closed loop):       {bench['real_time_factor']:.1f}",
+              f"largest desired-torque jump:          {bench['torque_jump_max']:.2f} N m per cycle", "", "budgets:"]
+    for name, b in bench["budgets"].items():
+        lines.append(f"  [{'met' if b['met'] else 'NOT met'}] {name} (measured {b['value']:.3g})")
+    return "\n".join(lines)
