@@ -16,6 +16,9 @@ import numpy as np
 
 from compliant_walk.controller.cubic import BLENDS
 
+_ZERO3 = np.zeros(3)
+_ZERO3.flags.writeable = False
+
 
 @dataclass
 class ComSegment:
@@ -45,8 +48,10 @@ class ComSegment:
     def desired(self, t_s: float, target_rel_anchor_now: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired CoM relative to the anchor, its velocity and acceleration, at ``t_s``."""
         tau = t_s - self.t0_s
-        w = min(1.0, max(0.0, tau / self.duration_s)) if self.duration_s > 0 else 1.0
-        foot = (1.0 - w) * self.target_rel_anchor_entry + w * target_rel_anchor_now
+        if self.duration_s <= 0.0:  # a hold
+            return self.start_rel_anchor, _ZERO3, _ZERO3
+        w = min(1.0, max(0.0, tau / self.duration_s))
+        foot = self.target_rel_anchor_entry + w * (target_rel_anchor_now - self.target_rel_anchor_entry)
         goal = (0.5 * foot if self.midpoint else foot) + self.goal_rel_target
         h, dh, ddh = BLENDS[self.profile](tau, self.duration_s)
         delta = goal - self.start_rel_anchor

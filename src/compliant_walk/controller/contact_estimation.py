@@ -53,5 +53,6 @@ def leg_gravity_torque(com_jac_leg: np.ndarray, mass_kg: float) -> np.ndarray:
 
 def sole_force_from_torque(sole_jac_leg: np.ndarray, external_torque: np.ndarray) -> np.ndarray:
     """Ground force on the sole [N] that best explains the leg's external torque."""
-    force, *_ = np.linalg.lstsq(sole_jac_leg.T, external_torque, rcond=None)
-    return force
+    # normal equations of J^T F = r (5 equations, 3 unknowns); J J^T is well conditioned
+    # away from a straight knee
+    return np.linalg.solve(sole_jac_leg @ sole_jac_leg.T, sole_jac_leg @ external_torque)

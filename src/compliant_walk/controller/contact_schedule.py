@@ -9,6 +9,7 @@ CoM law moves its leg (DESIGN.md section 10).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,6 +17,7 @@ import numpy as np
 from compliant_walk.controller.gait_sequencer import DOUBLE, Phase
 
 UNBOUNDED_N = 1e7
+_SUPPORTING = {feet: np.repeat(np.array(feet), 4) for feet in ((True, True), (True, False), (False, True))}
 
 
 @dataclass(frozen=True)
@@ -25,33 +27,27 @@ class CornerBounds:
     lower: np.ndarray
     upper: np.ndarray
     feet: tuple[bool, bool]
-
-    @property
-    def supporting(self) -> np.ndarray:
-        """(8,) True for corners of supporting feet."""
-        return np.repeat(np.array(self.feet), 4)
+    supporting: np.ndarray  # (8,) True for corners of supporting feet
 
 
 def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: float, ramp_s: float,
                   landed: int = -1) -> CornerBounds:
     """Bounds for the phase. ``landed`` is the foot that touched down at this phase's start."""
-    lower = np.zeros(8)
-    upper = np.zeros(8)
     if phase.kind == DOUBLE:
         feet = (True, True)
+        scales = [1.0, 1.0]
         for foot in (0, 1):
-            scale = 1.0
             if foot == landed:
-                scale = min(1.0, elapsed_s / ramp_s) if ramp_s > 0 else 1.0
-            if foot == phase.lifts_next and phase.duration_s < np.inf:
+                scales[foot] = min(1.0, elapsed_s / ramp_s) if ramp_s > 0 else 1.0
+            if foot == phase.lifts_next and phase.duration_s < math.inf:
                 remaining = phase.duration_s - elapsed_s
-                scale = min(scale, max(0.0, remaining / ramp_s) if ramp_s > 0 else 1.0)
-            sl = slice(4 * foot, 4 * foot + 4)
-            lower[sl] = floor_n * scale
-            upper[sl] = UNBOUNDED_N if scale >= 1.0 else floor_n * scale + scale * weight_n
+                scales[foot] = min(scales[foot], max(0.0, remaining / ramp_s) if ramp_s > 0 else 1.0)
+        lo = [floor_n * sc for sc in scales]
+        hi = [UNBOUNDED_N if sc >= 1.0 else floor_n * sc + sc * weight_n for sc in scales]
+        lower = np.repeat(lo, 4)
+        upper = np.repeat(hi, 4)
     else:
         feet = (phase.stance == 0, phase.stance == 1)
-        sl = slice(4 * phase.stance, 4 * phase.stance + 4)
-        lower[sl] = floor_n
-        upper[sl] = UNBOUNDED_N
-    return CornerBounds(lower=lower, upper=upper, feet=feet)
+        lower = _SUPPORTING[feet] * floor_n
+        upper = _SUPPORTING[feet] * UNBOUNDED_N
+    return CornerBounds(lower=lower, upper=upper, feet=feet, supporting=_SUPPORTING[feet])

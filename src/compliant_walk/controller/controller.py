@@ -37,6 +37,9 @@ from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import load_robot_model, names, require_id
 
 BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
+ONES8 = np.ones(8)
+HIP_ROLL_PITCH = [1, 2, 7, 8]  # left hip roll, pitch; right hip roll, pitch in names.JOINTS
+FOOT_SUM = np.kron(np.eye(2), np.ones(4))  # (2, 8): sums of the left and right corners
 LEG = 6  # joints per leg in names.JOINTS; index 0 of each leg is the locked hip yaw
 ACTIVE_IN_LEG = slice(1, 6)
 YAW_LOCK_KP, YAW_LOCK_KD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
@@ -58,6 +61,11 @@ class Diagnostics:
     ground_force: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
+def bounds_count(mask: np.ndarray) -> float:
+    """Number of True entries of an (8,) mask, as a float."""
+    return float(mask @ ONES8)
+
+
 class CompliantWalkController:
     """Maps one :class:`SensorReading` to 12 joint torques [N m] per call of :meth:`step`."""
 
@@ -73,8 +81,8 @@ class CompliantWalkController:
         self.mass_kg = self.estimator.total_mass_kg
         self.weight_n = self.mass_kg * 9.81
         self.regulator = ComRegulator(
-            mass_kg=self.mass_kg, kp=np.array([cfg.com_kp_xy, cfg.com_kp_xy, cfg.com_kp_z]),
-            kd=np.array([cfg.com_kd_xy, cfg.com_kd_xy, cfg.com_kd_z]),
+            mass_kg=self.mass_kg, kp=(cfg.com_kp_xy, cfg.com_kp_xy, cfg.com_kp_z),
+            kd=(cfg.com_kd_xy, cfg.com_kd_xy, cfg.com_kd_z),
             error_limit_m=cfg.com_error_limit_m, feedforward=cfg.feedforward)
         self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation)
         self.servo = SwingServo(kp=np.array(cfg.swing_kp), kd=np.array(cfg.swing_kd), soften_from=cfg.soften_from,
@@ -121,10 +129,10 @@ class CompliantWalkController:
         # (1b) the support moves with its loaded corners: weight them by last cycle's vertical
         # forces, so a lifting or landing foot (near 0 N) does not jolt the CoM velocity estimate
         w = self.support_weights * sup
-        total = w.sum()
-        w = w / total if total > 1e-9 else sup / sup.sum()
+        total = float(w @ ONES8)
+        w = w / total if total > 1e-9 else sup / bounds_count(sup)
         com_vel = state.com_vel - w @ state.corner_vel
-        f_p = self.regulator.ground_force(com_d.copy(), vel_d, acc_d, state.com, com_vel)
+        f_p = self.regulator.ground_force(com_d, vel_d, acc_d, state.com, com_vel)
         cop = cop_from_force(f_p, float(w @ state.corners[:, 2] - state.com[2]))
         t4 = clock()
         sol = distribute_forces(state.corners - state.com, f_p, cop, bounds.lower, bounds.upper, self.weights)  # (1c)
@@ -132,16 +140,18 @@ class CompliantWalkController:
         tau = np.zeros(12)                                          # (1d) eq. (6) + base moments
         jac = state.corner_minus_com_jac[:, :, self.active_dofs]
         tau[self.active] = eq6_torques(jac, sol.forces, reading.joint_vel_rad_s[self.active], cfg.joint_damping_nms)
-        self._add_base_moment(tau, state, sol.forces[:, 2], bounds.feet)
+        self._add_base_moment(tau, state, sol.forces[:, 2], bounds.supporting[::4])
         t6 = clock()
         if phase.kind == SINGLE:                                    # (2) swing leg
             swing_cols = self.active[5 * phase.other:5 * phase.other + 5]
             tau[swing_cols] += swing_gravity_correction(state.com_jac[2, self.estimator.dof_adr[swing_cols]],
                                                         self.weight_n, f_p[2])
         self._add_swing_servo(tau, t, state, reading, phase)
-        for k in (0, LEG):
-            tau[k] += -YAW_LOCK_KP * reading.joint_pos_rad[k] - YAW_LOCK_KD * reading.joint_vel_rad_s[k]
-        np.clip(tau, -self.torque_limit, self.torque_limit, out=tau)
+        q, qd = reading.joint_pos_rad, reading.joint_vel_rad_s
+        tau[0] -= YAW_LOCK_KP * float(q[0]) + YAW_LOCK_KD * float(qd[0])
+        tau[LEG] -= YAW_LOCK_KP * float(q[LEG]) + YAW_LOCK_KD * float(qd[LEG])
+        np.minimum(tau, self.torque_limit, out=tau)   # faster than np.clip on 12 numbers
+        np.maximum(tau, -self.torque_limit, out=tau)
         self.support_weights = np.maximum(sol.forces[:, 2], 0.0)
         self._record(phase, state, com_d, cop, sol.forces[:, 2], sup, f_p)
         t7 = clock()
@@ -178,7 +188,7 @@ class CompliantWalkController:
             swing, stance = phase.other, phase.stance
             start = state.sole_centres[swing] - state.sole_centres[stance]
             goal_foot = self.sequencer.foothold_offset(phase)
-            roll, pitch, _ = matrix_to_rpy(state.foot_rot[swing])
+            roll, pitch, _ = matrix_to_rpy(state.foot_rot[swing].tolist())
             self.swing = SwingTrajectory(t0_s=t, duration_s=phase.duration_s, start=start, goal=goal_foot,
                                          lift_height_m=self.gait.lift_height_m,
                                          horizontal_fraction=cfg.swing_horizontal_fraction,
@@ -215,12 +225,10 @@ class CompliantWalkController:
     def _add_base_moment(self, tau: np.ndarray, state: KinematicState, fz: np.ndarray, feet) -> None:
         cfg = self.config
         moment = base_orientation_moment(state.trunk_rpy[:2], state.trunk_rate[:2], cfg.base_kp_nm_rad, cfg.base_kd_nms_rad)
-        load = np.array([fz[:4].sum(), fz[4:].sum()]) * np.array(feet, dtype=float)
-        share = load / max(load.sum(), 1e-9)
+        load = (FOOT_SUM @ fz) * feet
+        share = load / max(float(load[0] + load[1]), 1e-9)
         hips = hip_torques_for_trunk_moment(moment, share)
-        for side in (0, 1):
-            tau[LEG * side + 1] += hips[side, 0]   # hip roll
-            tau[LEG * side + 2] += hips[side, 1]   # hip pitch
+        tau[HIP_ROLL_PITCH] += hips.ravel()  # (hip roll, hip pitch) of left, then right
 
     def _add_swing_servo(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, phase) -> None:
         if phase.kind != SINGLE or self.swing is None:
@@ -231,7 +239,7 @@ class CompliantWalkController:
         swing, stance = phase.other, phase.stance
         rel, _, roll_pitch = self.swing.at(t)
         sole_g = state.sole_centres[stance] + rel
-        yaw = matrix_to_rpy(state.trunk_rot)[2]
+        yaw = float(state.trunk_rpy[2])
         foot_g = rpy_to_matrix(roll_pitch[0], roll_pitch[1], yaw)
         r_t = state.trunk_rot.T
         foot_t = r_t @ foot_g
@@ -247,12 +255,12 @@ class CompliantWalkController:
 
     def _record(self, phase, state, com_d, cop, fz, sup, f_p) -> None:
         d = self.diag
-        origin = state.corners[sup].mean(axis=0)  # S origin in G: centre of the supporting corners
+        origin = (sup @ state.corners) / bounds_count(sup)  # S origin in G: centre of the supporting corners
         d.support = 0 if phase.kind == DOUBLE else 1 + phase.stance
         d.step = phase.step
         d.com_desired = com_d - origin
         d.com_estimated = state.com - origin
         d.cop_desired = state.com + cop - origin
-        d.corner_force_desired = fz.copy()
-        d.supporting_corners = sup.copy()
+        d.corner_force_desired = fz          # fresh arrays every cycle: no copies needed
+        d.supporting_corners = sup
         d.ground_force = f_p

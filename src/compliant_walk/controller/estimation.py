@@ -51,14 +51,16 @@ class KinematicEstimator:
         self.qpos_adr = np.array([model.jnt_qposadr[j] for j in joint_ids])
         self.dof_adr = np.array([model.jnt_dofadr[j] for j in joint_ids])
         self.corner_ids = [require_id(model, obj.mjOBJ_SITE, s) for s in names.CORNER_SITES]
-        self.centre_ids = [require_id(model, obj.mjOBJ_SITE, names.SOLE_CENTRE_SITES[s]) for s in names.SIDES]
+        self.point_ids = np.array(self.corner_ids + [require_id(model, obj.mjOBJ_SITE, names.SOLE_CENTRE_SITES[s])
+                                                     for s in names.SIDES])
         self.foot_ids = [require_id(model, obj.mjOBJ_BODY, names.FOOT_BODIES[s]) for s in names.SIDES]
         imu = require_id(model, obj.mjOBJ_SITE, names.IMU_SITE)
         self.imu_rot_in_trunk = _site_rot_in_body(model, imu)
         self.imu_aligned = bool(np.allclose(self.imu_rot_in_trunk, np.eye(3)))
         self.total_mass_kg = float(model.body_subtreemass[self.trunk_id])
         nv = model.nv
-        self._jac_site = np.zeros((3, nv))
+        self.data.qpos[:] = 0.0
+        self.data.qvel[:] = 0.0
         self._jac_com = np.zeros((3, nv))
         self._corner_jac = np.zeros((8, 3, nv))
         self._mass_matrix = np.zeros((nv, nv))
@@ -70,33 +72,31 @@ class KinematicEstimator:
             quat_trunk = reading.imu_quat_wxyz
         else:
             quat_trunk = _trunk_quat_from_imu(reading.imu_quat_wxyz, self.imu_rot_in_trunk)
-        d.qpos[:3] = 0.0
-        d.qpos[3:7] = quat_trunk
+        d.qpos[3:7] = quat_trunk      # the trunk stays at the origin of G (qpos[:3] = 0)
         d.qpos[self.qpos_adr] = reading.joint_pos_rad
-        d.qvel[:] = 0.0
         gyro_trunk = reading.imu_gyro_rad_s if self.imu_aligned else self.imu_rot_in_trunk @ reading.imu_gyro_rad_s
-        d.qvel[3:6] = gyro_trunk
+        d.qvel[3:6] = gyro_trunk      # qvel[:3] = 0: G moves with the trunk
         d.qvel[self.dof_adr] = reading.joint_vel_rad_s
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)  # Jacobians are stale without it (DESIGN.md section 10)
         mujoco.mj_jacSubtreeCom(m, d, self._jac_com, self.trunk_id)
         for k, site in enumerate(self.corner_ids):
-            mujoco.mj_jacSite(m, d, self._jac_site, None, site)
-            self._corner_jac[k] = self._jac_site
+            mujoco.mj_jacSite(m, d, self._corner_jac[k], None, site)
         com_vel = self._jac_com @ d.qvel
         corner_vel = self._corner_jac @ d.qvel
         trunk_rot = d.xmat[self.trunk_id].reshape(3, 3).copy()
+        points = d.site_xpos[self.point_ids]  # fancy indexing copies: 8 corners, 2 sole centres
         return KinematicState(
             com=d.subtree_com[self.trunk_id].copy(),
-            corners=d.site_xpos[self.corner_ids].copy(),
-            sole_centres=d.site_xpos[self.centre_ids].copy(),
-            foot_rot=d.xmat[self.foot_ids].reshape(2, 3, 3).copy(),
+            corners=points[:8],
+            sole_centres=points[8:],
+            foot_rot=d.xmat[self.foot_ids].reshape(2, 3, 3),
             trunk_rot=trunk_rot,
             corner_minus_com_jac=self._corner_jac - self._jac_com[None],
             com_jac=self._jac_com.copy(),
             corner_vel=corner_vel,
             com_vel=com_vel,
-            trunk_rpy=np.array(matrix_to_rpy(trunk_rot)),
+            trunk_rpy=np.array(matrix_to_rpy(trunk_rot.tolist())),  # lists: faster than numpy scalars
             trunk_rate=trunk_rot @ gyro_trunk,
         )
 

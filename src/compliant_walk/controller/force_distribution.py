@@ -30,6 +30,7 @@ N_CORNERS = 8
 _LENGTH_SCALE_M = 0.1  # moment rows are divided by this so all rows are in newtons
 _SENSE_WITH_EQ = np.array([0] * N_CORNERS + [5], dtype=np.int32)
 _SUM_ROW = np.ones((1, N_CORNERS))
+_ONES = np.ones(N_CORNERS)
 
 
 @dataclass(frozen=True)
@@ -72,9 +73,9 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
         lower_z, upper_z: (8,) bounds on each corner's vertical force [N].
     """
     fz_total = float(f_p[2])
-    if np.any(lower_z > upper_z) or not (lower_z.sum() - 1e-9 <= fz_total <= upper_z.sum() + 1e-9):
-        raise SolverError(f"vertical force {fz_total:.1f} N is outside the corner bounds "
-                          f"[{lower_z.sum():.1f}, {upper_z.sum():.1f}] N")
+    low, high = float(lower_z @ _ONES), float(upper_z @ _ONES)
+    if not (low - 1e-9 <= fz_total <= high + 1e-9):
+        raise SolverError(f"vertical force {fz_total:.1f} N is outside the corner bounds [{low:.1f}, {high:.1f}] N")
     w = weights
     rows = np.asarray(corners_from_com, dtype=float).T * (1.0 / _LENGTH_SCALE_M)  # (3, 8): x, y, z rows
     cop = np.asarray(cop_from_com, dtype=float) * (1.0 / _LENGTH_SCALE_M)
@@ -89,12 +90,12 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
     # whenever the vertical solution meets eq. (3) and z_P is the load-weighted depth of the
     # corners (then sum y_j f_xj = y_P f_xP and sum z_j f_xj = z_P f_xP), and it uses friction
     # uniformly: every corner has |f_t| / f_z = |f_tP| / f_zP. No QP is needed for them.
-    forces[:, :2] = np.outer(fz, f_p[:2] / fz_total)
+    forces[:, :2] = fz[:, None] * (f_p[:2] / fz_total)
     iterations = it_z
     cop_out = np.empty(3)
     cop_out[:2] = (corners_from_com[:, :2].T @ fz) / max(fz_total, 1e-9)
     cop_out[2] = cop_from_com[2]
-    return ForceSolution(forces=forces, cop_from_com=cop_out, total_error=forces.sum(axis=0) - f_p,
+    return ForceSolution(forces=forces, cop_from_com=cop_out, total_error=_ONES @ forces - f_p,
                          iterations=iterations)
 
 
