@@ -31,6 +31,7 @@ ROW_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
     "controller_time_us": ((), np.float64),
     "controller_block_us": ((7,), np.float32),
     "physics_step_us": ((), np.float32),
+    "sole_rpy_deg": ((2, 3), np.float32),
 }
 
 

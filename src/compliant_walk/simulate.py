@@ -16,8 +16,10 @@ import numpy as np
 
 from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
 from compliant_walk.controller.gait_sequencer import plan_duration_s
-from compliant_walk.plant.build import PlantOptions
+from compliant_walk.controller.rotations import matrix_to_rpy
+from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.plant import MujocoPlant, Push
+from compliant_walk.plant.terrain import BoardGeometry, add_rocker, add_step, board_geometry
 from compliant_walk.robot import load_robot_model, names
 from compliant_walk.run_log import RunLog
 from compliant_walk.standing_pose import standing_pose
@@ -54,10 +56,23 @@ def run_duration_s(scenario) -> float:
     return scenario.sim.duration if scenario.sim.duration else plan_duration_s(scenario.gait)
 
 
-def simulate(scenario, *, progress: ProgressFn | None = None, terrain=None, extra=None) -> RunResult:
+def terrain_of(scenario) -> tuple[TerrainBuilder | None, BoardGeometry | None]:
+    """The plant-side builder of the scenario's terrain, and the board's geometry if any."""
+    terrain = scenario.terrain
+    if terrain.type == "rocker":
+        board = board_geometry(terrain.rocker)
+        return (lambda spec: add_rocker(spec, board)), board
+    if terrain.type == "step":
+        step = terrain.step
+        return (lambda spec: add_step(spec, step.height, step.position, step.length)), None
+    return None, None
+
+
+def simulate(scenario, *, progress: ProgressFn | None = None) -> RunResult:
     """Simulate ``scenario`` to its end, a fall, an error or Ctrl-C; always returns a result."""
     sim = scenario.sim
     pushes = tuple(Push(p.start, p.duration, tuple(p.force)) for p in scenario.pushes)
+    terrain, board = terrain_of(scenario)
     plant = MujocoPlant(plant_options(scenario), terrain=terrain, pushes=pushes)
     joints, base, quat = standing_pose(plant.model, scenario.gait.step_width_m, scenario.controller.com_height_m)
     plant.reset(joints, base, quat)
@@ -66,8 +81,10 @@ def simulate(scenario, *, progress: ProgressFn | None = None, terrain=None, extr
     duration = run_duration_s(scenario)
     substeps = max(1, round(sim.control_period / sim.physics_dt))
     cycles = int(math.ceil(duration / sim.control_period))
-    log = RunLog(cycles + 1, extra.fields if extra else None)
+    log = RunLog(cycles + 1, {"board_angle_deg": ((), np.float64)} if board else None)
     log.meta.update(_metadata(scenario, controller))
+    if board:
+        log.meta.update({"board_axis_world": board.axis_world(), "board_corners_world": board.corners_world()})
     fell, fall_time, interrupted, error = False, None, False, None
     wall0 = time.perf_counter()
     next_progress = 0.0
@@ -81,8 +98,8 @@ def simulate(scenario, *, progress: ProgressFn | None = None, terrain=None, extr
             plant.apply_torques(torque)
             plant.step(substeps)
             row = _row(reading, truth, controller, torque, plant, elapsed_us, substeps)
-            if extra:
-                row.update(extra.row(plant))
+            if board:
+                row["board_angle_deg"] = plant.board_angle_deg()
             log.append(row)
             if _fallen(truth):
                 fell, fall_time = True, float(reading.time_s)
@@ -116,6 +133,7 @@ def _row(reading, truth, controller, torque, plant, elapsed_us, substeps) -> dic
         "q": plant.data.qpos[plant.qpos_adr], "qd": plant.data.qvel[plant.qpos_adr - 1],
         "base_pos": truth.base_pos, "base_quat": truth.base_quat, "controller_time_us": elapsed_us,
         "controller_block_us": controller.block_ns * 1e-3, "physics_step_us": plant.last_step_ns * 1e-3 / substeps,
+        "sole_rpy_deg": [np.degrees(matrix_to_rpy(r.tolist())) for r in truth.foot_rot],
     }
 
 
@@ -133,5 +151,5 @@ def _metadata(scenario, controller) -> dict[str, np.ndarray]:
         "joint_names": np.array(names.JOINTS), "corner_names": np.array(names.CORNER_SITES),
         "scenario": np.array(scenario.name), "control_period": np.array(scenario.sim.control_period),
         "physics_dt": np.array(scenario.sim.physics_dt),
-        "controller_blocks": np.array(BLOCKS),
+        "controller_blocks": np.array(BLOCKS), "terrain_type": np.array(scenario.terrain.type),
     }

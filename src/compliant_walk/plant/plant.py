@@ -8,6 +8,7 @@ only; the controller is never given it.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -16,6 +17,7 @@ import numpy as np
 
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder, build_plant_model
+from compliant_walk.plant.terrain import BOARD_HINGE
 from compliant_walk.robot import names, require_id
 
 
@@ -69,6 +71,9 @@ class MujocoPlant:
         self.motor_ids = np.array([require_id(m, obj.mjOBJ_ACTUATOR, a) for a in names.MOTORS])
         self._force6 = np.zeros(6)
         self.last_step_ns = 0
+        hinge = mujoco.mj_name2id(m, obj.mjOBJ_JOINT, BOARD_HINGE)
+        self.board_qpos_adr = int(m.jnt_qposadr[hinge]) if hinge >= 0 else None
+        self.board_rest_rad = float(m.jnt_range[hinge][0]) if hinge >= 0 else 0.0
 
     @property
     def time_s(self) -> float:
@@ -80,7 +85,15 @@ class MujocoPlant:
         self.data.qpos[:3] = base_pos_m
         self.data.qpos[3:7] = base_quat_wxyz
         self.data.qpos[self.qpos_adr] = joint_pos_rad
+        if self.board_qpos_adr is not None:  # the board starts at rest on its near limit
+            self.data.qpos[self.board_qpos_adr] = self.board_rest_rad
         mujoco.mj_forward(self.model, self.data)
+
+    def board_angle_deg(self) -> float:
+        """Rocker board tilt [deg] (NaN without a board): simulator state, for analysis only."""
+        if self.board_qpos_adr is None:
+            return float("nan")
+        return math.degrees(float(self.data.qpos[self.board_qpos_adr]))
 
     def read_sensors(self) -> SensorReading:
         """The robot's own sensors, with the scenario's noise."""

@@ -9,6 +9,7 @@ holds the type plus the one that applies.
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -18,6 +19,7 @@ from compliant_walk.params import check_value, field_docs, param
 
 TERRAIN_TYPES = ("flat", "rocker", "step")
 ROCKER_AXES = ("across", "along")
+MIN_BOARD_THICKNESS_M = 0.005
 
 
 def validate_fields(obj: Any, prefix: str) -> None:
@@ -50,6 +52,20 @@ class RockerSpec:
 
     def __post_init__(self) -> None:
         validate_fields(self, "terrain.")
+        half = 0.5 * (self.length if self.axis == "across" else self.width)
+        if self.underside_depth_m < MIN_BOARD_THICKNESS_M:
+            limit = math.degrees(math.asin(min(1.0, (self.axis_height - MIN_BOARD_THICKNESS_M) / half)))
+            raise ConfigError(f"{self.max_slope_deg!r} deg cannot be reached: a board {2 * half} m across its axis, "
+                              f"hinged {self.axis_height} m up, touches the floor before that; valid range "
+                              f"(0, {limit:.2f}) deg for this length and axis_height", key="terrain.max_slope_deg")
+
+    @property
+    def underside_depth_m(self) -> float:
+        """Board thickness below the axis (its top passes through the axis) so that the
+        edge rests on the floor exactly at ``max_slope_deg`` [m]."""
+        half = 0.5 * (self.length if self.axis == "across" else self.width)
+        slope = math.radians(self.max_slope_deg)
+        return (self.axis_height - half * math.sin(slope)) / math.cos(slope)
 
 
 @dataclass(frozen=True)
