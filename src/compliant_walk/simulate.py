@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
-from compliant_walk.controller.gait_sequencer import plan_duration_s
+from compliant_walk.controller.gait_sequencer import MAX_WAIT_S, plan_duration_s
 from compliant_walk.controller.rotations import matrix_to_rpy
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.plant import MujocoPlant, Push
@@ -51,9 +51,17 @@ def plant_options(scenario) -> PlantOptions:
                         physics_dt_s=s.physics_dt, seed=s.seed)
 
 
+SETTLE_S = 1.0  # time in the final stance after the last step before a run ends [s]
+
+
 def run_duration_s(scenario) -> float:
-    """Simulated time of a scenario [s]: ``sim.duration`` or the gait plan's length."""
-    return scenario.sim.duration if scenario.sim.duration else plan_duration_s(scenario.gait)
+    """Longest simulated time of a scenario [s]: ``sim.duration``, or the gait plan's length
+    plus the most the quasi-dynamic gait may wait for its CoM (a walk ends earlier, once it
+    has stood ``SETTLE_S`` in its final stance)."""
+    if scenario.sim.duration:
+        return scenario.sim.duration
+    wait = MAX_WAIT_S * scenario.gait.steps if scenario.gait.mode == "quasi-dynamic" else 0.0
+    return plan_duration_s(scenario.gait, SETTLE_S) + wait
 
 
 def terrain_of(scenario) -> tuple[TerrainBuilder | None, BoardGeometry | None]:
@@ -103,6 +111,8 @@ def simulate(scenario, *, progress: ProgressFn | None = None) -> RunResult:
             log.append(row)
             if _fallen(truth):
                 fell, fall_time = True, float(reading.time_s)
+                break
+            if not sim.duration and controller.sequencer.finished_since_s(reading.time_s) >= SETTLE_S:
                 break
             if progress and reading.time_s >= next_progress:
                 progress(reading.time_s, duration, controller.sequencer.steps_completed(), scenario.gait.steps)

@@ -1,5 +1,10 @@
 """(1a) Desired CoM trajectory: constant height, cubic transfers between supports.
 
+Quasi-dynamic gait (paper III-C): the desired CoM is switched to the centre of the next
+supporting foot as soon as the estimated CoM leaves the current foot
+(:func:`com_outside_foot`); the CoM regulator's bounded error turns that jump into a
+limited push.
+
 References are anchored to a foot (the loaded one), not to the support frame, so that
 re-anchoring S at a support change moves nothing in the world. During a transfer from the
 anchor foot A to the next foot B, the CoM goes from its start point to B's target by a
@@ -72,3 +77,19 @@ def stance_target(side: int, forward_m: float, inward_m: float, height_m: float)
     """
     inward_sign = -1.0 if side == 0 else 1.0
     return np.array([forward_m, inward_sign * inward_m, height_m])
+
+
+def com_outside_foot(com: np.ndarray, foot_corners: np.ndarray) -> bool:
+    """Has the CoM left the foot? Tested along gravity: the CoM's horizontal position against
+    the horizontal projection of the sole's four corners (cyclic order), in G [m].
+
+    On a tilted sole a test in the sole's own frame would be off by h sin(slope)
+    (6.6 cm at 0.76 m and 5 deg), so the projection is taken along gravity.
+    """
+    x, y = float(com[0]), float(com[1])
+    pts = foot_corners[:, :2].tolist()
+    signs = []
+    for k in range(4):
+        (x0, y0), (x1, y1) = pts[k], pts[(k + 1) % 4]
+        signs.append((x1 - x0) * (y - y0) - (y1 - y0) * (x - x0))
+    return not (all(v >= 0 for v in signs) or all(v <= 0 for v in signs))

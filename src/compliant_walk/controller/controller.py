@@ -17,22 +17,17 @@ import numpy as np
 from compliant_walk.controller import com_trajectory as ct
 from compliant_walk.controller.com_regulator import ComRegulator, cop_from_force
 from compliant_walk.controller.config import ControllerConfig, GaitParams
-from compliant_walk.controller.contact_estimation import SwingContactObserver, leg_gravity_torque, sole_force_from_torque
 from compliant_walk.controller.contact_schedule import corner_bounds
-from compliant_walk.controller.cubic import ramp
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
 from compliant_walk.controller.force_distribution import DistributionWeights, distribute_forces
 from compliant_walk.controller.gait_sequencer import DOUBLE, SINGLE, GaitSequencer
-from compliant_walk.controller.joint_servo import SwingServo
 from compliant_walk.controller.joint_torques import (
     base_orientation_moment,
     eq6_torques,
     hip_torques_for_trunk_moment,
     swing_gravity_correction,
 )
-from compliant_walk.controller.rotations import matrix_to_rpy, rpy_to_matrix
-from compliant_walk.controller.swing_ik import LegIK
-from compliant_walk.controller.swing_trajectory import SwingTrajectory
+from compliant_walk.controller.swing_leg import SwingLeg
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import load_robot_model, names, require_id
 
@@ -40,11 +35,10 @@ BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distri
 ONES8 = np.ones(8)
 HIP_ROLL_PITCH = [1, 2, 7, 8]  # left hip roll, pitch; right hip roll, pitch in names.JOINTS
 FOOT_SUM = np.kron(np.eye(2), np.ones(4))  # (2, 8): sums of the left and right corners
+QD_CONVERGED_M = 0.02  # quasi-dynamic: CoM error below which single support may start [m]
 LEG = 6  # joints per leg in names.JOINTS; index 0 of each leg is the locked hip yaw
 ACTIVE_IN_LEG = slice(1, 6)
 YAW_LOCK_KP, YAW_LOCK_KD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
-OBSERVER_GAIN_PER_S = 100.0  # contact observer bandwidth [1/s]
-TOUCHDOWN_ARMED_FROM = 0.5  # swing phase from which the contact observer runs and may end the swing
 
 
 @dataclass
@@ -85,25 +79,17 @@ class CompliantWalkController:
             kd=(cfg.com_kd_xy, cfg.com_kd_xy, cfg.com_kd_z),
             error_limit_m=cfg.com_error_limit_m, feedforward=cfg.feedforward)
         self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation)
-        self.servo = SwingServo(kp=np.array(cfg.swing_kp), kd=np.array(cfg.swing_kd), soften_from=cfg.soften_from,
-                                leg_scale=cfg.soften_leg_scale, ankle_scale=cfg.soften_ankle_scale,
-                                ramp_in_s=cfg.swing_pd_ramp_s)
-        self.ik = [LegIK(self.model, s) for s in names.SIDES]
+        self.quasi_dynamic = gait.mode == "quasi-dynamic"
+        self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, self.mass_kg, control_period_s)
         act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.MOTORS]
         self.torque_limit = self.model.actuator_ctrlrange[act, 1].copy()
         active = [names.JOINTS.index(j) for j in names.ACTIVE_JOINTS]
         self.active = np.array(active)
         self.active_dofs = self.estimator.dof_adr[self.active]
         self.com_segment: ct.ComSegment | None = None
-        self.swing: SwingTrajectory | None = None
-        self.swing_q_prev: np.ndarray | None = None
         self.swing_pd_last = np.zeros(5)
         self.landed = -1
         self.support_weights = np.ones(8)
-        self.swing_force_estimate = np.zeros(3)
-        self.observer = SwingContactObserver(OBSERVER_GAIN_PER_S, control_period_s)
-        self.swing_leg_pd = np.zeros(5)   # last swing PD torque, ramped out after touchdown
-        self.swing_leg = -1
         self.diag = Diagnostics()
         self.block_ns = np.zeros(len(BLOCKS), dtype=np.int64)  # wall time of each block last cycle
 
@@ -115,9 +101,11 @@ class CompliantWalkController:
         t0 = clock()
         state = self.estimator.update(reading)                      # sensors -> estimate
         t1 = clock()
-        touchdown = self._touchdown(t, state, reading)              # gait sequencer
-        if self.sequencer.update(t, touchdown):
+        touchdown = self.swing.touchdown(t, state, reading, self.estimator)  # gait sequencer
+        if self.sequencer.update(t, touchdown, ready=self._converged(state)):
             self._enter_phase(t, state)
+        elif self.quasi_dynamic:
+            self._quasi_dynamic_switch(t, state)
         phase, elapsed = self.sequencer.phase, self.sequencer.elapsed_s(t)
         bounds = corner_bounds(phase, elapsed, self.weight_n, cfg.corner_force_floor_n, cfg.contact_ramp_s, self.landed)
         sup = bounds.supporting
@@ -146,7 +134,7 @@ class CompliantWalkController:
             swing_cols = self.active[5 * phase.other:5 * phase.other + 5]
             tau[swing_cols] += swing_gravity_correction(state.com_jac[2, self.estimator.dof_adr[swing_cols]],
                                                         self.weight_n, f_p[2])
-        self._add_swing_servo(tau, t, state, reading, phase)
+        self.swing.add_torque(tau, t, state, reading)
         q, qd = reading.joint_pos_rad, reading.joint_vel_rad_s
         tau[0] -= YAW_LOCK_KP * float(q[0]) + YAW_LOCK_KD * float(qd[0])
         tau[LEG] -= YAW_LOCK_KP * float(q[LEG]) + YAW_LOCK_KD * float(qd[LEG])
@@ -158,46 +146,20 @@ class CompliantWalkController:
         lap[:] = (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5, t7 - t6)
         return tau
 
-    def _touchdown(self, t: float, state: KinematicState, reading: SensorReading) -> bool:
-        """Late in a swing, is the swing foot pressing on something? (measured torques only)"""
-        phase = self.sequencer.phase
-        self.swing_force_estimate = np.zeros(3)
-        if phase.kind != SINGLE or self.swing is None:
-            return False
-        if self.swing.phase(t) < TOUCHDOWN_ARMED_FROM:
-            return False
-        leg = self.active[5 * phase.other:5 * phase.other + 5]
-        dofs = self.estimator.dof_adr[leg]
-        gravity = leg_gravity_torque(state.com_jac[:, dofs], self.mass_kg)
-        external = self.observer.update(self.estimator.momentum(dofs), reading.joint_torque_nm[leg], gravity)
-        foot = slice(4 * phase.other, 4 * phase.other + 4)
-        sole_jac = (state.corner_minus_com_jac[foot].mean(axis=0) + state.com_jac)[:, dofs]
-        force = sole_force_from_torque(sole_jac, external)
-        self.swing_force_estimate = force
-        return self.config.early_touchdown and bool(force[2] > self.config.touchdown_force_n)
-
     # ---------------------------------------------------------------- phase entry
     def _enter_phase(self, t: float, state: KinematicState) -> None:
         cfg, phase = self.config, self.sequencer.phase
-        height = cfg.com_height_m
         if phase.kind == SINGLE:
             self.landed = -1
-            goal = ct.stance_target(phase.stance, cfg.stance_com_forward_m, cfg.stance_com_inward_m, height)
             current = self._current_desired_rel(t, state, phase.stance)
-            self.com_segment = ct.hold(phase.stance, t, current if current is not None else goal)
-            swing, stance = phase.other, phase.stance
-            start = state.sole_centres[swing] - state.sole_centres[stance]
-            goal_foot = self.sequencer.foothold_offset(phase)
-            roll, pitch, _ = matrix_to_rpy(state.foot_rot[swing].tolist())
-            self.swing = SwingTrajectory(t0_s=t, duration_s=phase.duration_s, start=start, goal=goal_foot,
-                                         lift_height_m=self.gait.lift_height_m,
-                                         horizontal_fraction=cfg.swing_horizontal_fraction,
-                                         start_roll_pitch=np.array([roll, pitch]))
-            self.swing_q_prev = None
-            self.observer.reset()
+            self.com_segment = ct.hold(phase.stance, t, current if current is not None else self._stance_goal(phase.stance))
+            self.swing.start(t, phase.other, phase.stance, self.sequencer.foothold_offset(phase), state,
+                             phase.duration_s)
             return
         # double support: transfer from the loaded foot (anchor) toward `other`
-        self.landed = phase.other if self.swing is not None else -1
+        self.landed = phase.other if self.swing.swinging else -1
+        if self.swing.swinging:
+            self.swing.land(t)
         anchor, target = phase.stance, phase.other
         start = self._current_desired_rel(t, state, anchor)
         if start is None:  # first cycle: start from where the CoM is
@@ -205,13 +167,35 @@ class CompliantWalkController:
         if phase.to_midpoint:
             goal = np.array([0.0, 0.0, cfg.com_height_m])
         else:
-            goal = ct.stance_target(target, cfg.stance_com_forward_m, cfg.stance_com_inward_m, height)
+            goal = self._stance_goal(target)
         duration = phase.duration_s if np.isfinite(phase.duration_s) else self.gait.double_support_s
         self.com_segment = ct.ComSegment(anchor=anchor, t0_s=t, duration_s=duration, start_rel_anchor=start,
                                          goal_rel_target=goal, target=target,
                                          target_rel_anchor_entry=state.sole_centres[target] - state.sole_centres[anchor],
                                          midpoint=phase.to_midpoint, profile=cfg.com_profile)
-        self.swing = None
+
+    def _converged(self, state: KinematicState) -> bool:
+        """Quasi-dynamic gait: single support starts only once the CoM has caught up."""
+        if not self.quasi_dynamic or self.com_segment is None:
+            return True
+        return float(np.hypot(*(self.diag.com_desired - self.diag.com_estimated)[:2])) < QD_CONVERGED_M
+
+    def _quasi_dynamic_switch(self, t: float, state: KinematicState) -> None:
+        """Paper III-C: once the estimated CoM leaves the loaded foot during a transfer, the
+        desired CoM jumps to the centre of the next supporting foot."""
+        phase, seg = self.sequencer.phase, self.com_segment
+        if phase.kind != DOUBLE or phase.to_midpoint or phase.stance == phase.other or seg.duration_s <= 0.0:
+            return
+        anchor = phase.stance
+        if ct.com_outside_foot(state.com, state.corners[4 * anchor:4 * anchor + 4]):
+            self.com_segment = ct.hold(phase.other, t, self._stance_goal(phase.other))
+
+    def _stance_goal(self, side: int) -> np.ndarray:
+        """The CoM goal over a stance foot: its stable region (static) or its centre (quasi-dynamic)."""
+        cfg = self.config
+        if self.quasi_dynamic:
+            return np.array([0.0, 0.0, cfg.com_height_m])
+        return ct.stance_target(side, cfg.stance_com_forward_m, cfg.stance_com_inward_m, cfg.com_height_m)
 
     def _current_desired_rel(self, t: float, state: KinematicState, foot: int) -> np.ndarray | None:
         """The desired CoM now, relative to ``foot``, for continuity across a phase change."""
@@ -229,29 +213,6 @@ class CompliantWalkController:
         share = load / max(float(load[0] + load[1]), 1e-9)
         hips = hip_torques_for_trunk_moment(moment, share)
         tau[HIP_ROLL_PITCH] += hips.ravel()  # (hip roll, hip pitch) of left, then right
-
-    def _add_swing_servo(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, phase) -> None:
-        if phase.kind != SINGLE or self.swing is None:
-            if self.swing_leg >= 0 and phase.kind == DOUBLE:  # touchdown: fade the PD out, do not press on
-                fade = 1.0 - ramp(self.sequencer.elapsed_s(t), self.config.swing_pd_ramp_s)
-                tau[LEG * self.swing_leg + 1:LEG * self.swing_leg + 6] += fade * self.swing_leg_pd
-            return
-        swing, stance = phase.other, phase.stance
-        rel, _, roll_pitch = self.swing.at(t)
-        sole_g = state.sole_centres[stance] + rel
-        yaw = float(state.trunk_rpy[2])
-        foot_g = rpy_to_matrix(roll_pitch[0], roll_pitch[1], yaw)
-        r_t = state.trunk_rot.T
-        foot_t = r_t @ foot_g
-        ik = self.ik[swing]
-        q_des = ik.solve(ik.ankle_from_sole(r_t @ sole_g, foot_t), foot_t)
-        qd_des = np.zeros(5) if self.swing_q_prev is None else (q_des - self.swing_q_prev) / self.control_period_s
-        self.swing_q_prev = q_des
-        leg = slice(LEG * swing + 1, LEG * swing + 6)
-        pd = self.servo.torque(q_des, qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg],
-                               self.swing.phase(t), t - self.swing.t0_s)
-        tau[leg] += pd
-        self.swing_leg_pd, self.swing_leg = pd, swing
 
     def _record(self, phase, state, com_d, cop, fz, sup, f_p) -> None:
         d = self.diag

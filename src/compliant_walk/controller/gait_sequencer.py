@@ -18,6 +18,7 @@ import numpy as np
 from compliant_walk.controller.config import GaitParams
 
 DOUBLE, SINGLE = "double", "single"
+MAX_WAIT_S = 1.0  # longest a double support waits for the CoM to converge [s]
 LEFT, RIGHT = 0, 1
 
 
@@ -101,16 +102,29 @@ class GaitSequencer:
     def steps_completed(self) -> int:
         return self.phase.step
 
-    def update(self, t_s: float, touchdown: bool = False) -> bool:
-        """Advance the phase at the plan's clock (or at an early touchdown); True if it changed."""
+    def finished_since_s(self, t_s: float) -> float:
+        """Time spent in the final stance [s]; 0 before it (or when standing)."""
+        if self.index + 1 < len(self.phases) or self.gait.steps == 0:
+            return 0.0
+        return t_s - self.phase_start_s
+
+    def update(self, t_s: float, touchdown: bool = False, ready: bool = True) -> bool:
+        """Advance the phase at the plan's clock (or at an early touchdown); True if it changed.
+
+        A double support whose time is up waits while ``ready`` is False (the CoM has not
+        converged yet), for at most ``MAX_WAIT_S``.
+        """
         if not self.started:
             self.started = True
             self.phase_start_s = t_s
             return True
         phase = self.phase
-        ended = t_s - self.phase_start_s >= phase.duration_s - 1e-9
+        elapsed = t_s - self.phase_start_s
+        ended = elapsed >= phase.duration_s - 1e-9
         if phase.kind == SINGLE and touchdown:
             ended = True
+        if phase.kind == DOUBLE and not ready and elapsed < phase.duration_s + MAX_WAIT_S:
+            ended = False
         if ended and self.index + 1 < len(self.phases):
             self.index += 1
             self.phase_start_s = t_s

@@ -1,0 +1,113 @@
+"""(2) The swing-leg controller: trajectory (2a), inverse kinematics (2b), joint servo (2c),
+and touchdown found from the measured joint torques (no sole sensors).
+
+The swing leg's torque is the CoM controller's output for its joints (eq. 6, which
+compensates its gravity) plus the PD computed here. At touchdown the PD is faded out, not
+carried into double support, so the leg does not keep pressing toward a planned height
+that the ground has already stopped it above (DESIGN.md section 10).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from compliant_walk.controller.config import ControllerConfig
+from compliant_walk.controller.contact_estimation import SwingContactObserver, leg_gravity_torque, sole_force_from_torque
+from compliant_walk.controller.cubic import ramp
+from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
+from compliant_walk.controller.joint_servo import SwingServo
+from compliant_walk.controller.rotations import matrix_to_rpy, rpy_to_matrix
+from compliant_walk.controller.swing_ik import LegIK
+from compliant_walk.controller.swing_trajectory import SwingTrajectory
+from compliant_walk.controller.types import SensorReading
+from compliant_walk.robot import names
+
+LEG = 6                      # joints per leg in names.JOINTS (index 0: the locked hip yaw)
+OBSERVER_GAIN_PER_S = 100.0  # contact observer bandwidth [1/s]
+TOUCHDOWN_ARMED_FROM = 0.5   # swing phase from which the observer runs and may end the swing
+
+
+class SwingLeg:
+    """One swing at a time: call :meth:`start` at lift-off, then :meth:`touchdown` and
+    :meth:`add_torque` every cycle; :meth:`land` at touchdown."""
+
+    def __init__(self, model: mujoco.MjModel, config: ControllerConfig, lift_height_m: float,
+                 mass_kg: float, control_period_s: float):
+        cfg = config
+        self.config = cfg
+        self.lift_height_m = lift_height_m
+        self.mass_kg = mass_kg
+        self.period_s = control_period_s
+        self.ik = [LegIK(model, s) for s in names.SIDES]
+        self.servo = SwingServo(kp=np.array(cfg.swing_kp), kd=np.array(cfg.swing_kd), soften_from=cfg.soften_from,
+                                leg_scale=cfg.soften_leg_scale, ankle_scale=cfg.soften_ankle_scale,
+                                ramp_in_s=cfg.swing_pd_ramp_s)
+        self.observer = SwingContactObserver(OBSERVER_GAIN_PER_S, control_period_s)
+        self.trajectory: SwingTrajectory | None = None
+        self.side = -1               # swinging leg, or the last one while its PD fades out
+        self.stance = -1
+        self.q_prev: np.ndarray | None = None
+        self.last_pd = np.zeros(5)
+        self.landed_at_s = 0.0
+        self.force_estimate = np.zeros(3)
+
+    @property
+    def swinging(self) -> bool:
+        return self.trajectory is not None
+
+    def start(self, t: float, swing: int, stance: int, goal_rel_stance: np.ndarray, state: KinematicState,
+              duration_s: float) -> None:
+        """Lift-off: a trajectory from where the foot is now to the planned foothold."""
+        roll, pitch, _ = matrix_to_rpy(state.foot_rot[swing].tolist())
+        self.trajectory = SwingTrajectory(
+            t0_s=t, duration_s=duration_s, start=state.sole_centres[swing] - state.sole_centres[stance],
+            goal=np.asarray(goal_rel_stance, dtype=float), lift_height_m=self.lift_height_m,
+            horizontal_fraction=self.config.swing_horizontal_fraction, start_roll_pitch=np.array([roll, pitch]))
+        self.side, self.stance = swing, stance
+        self.q_prev = None
+        self.observer.reset()
+
+    def land(self, t: float) -> None:
+        """Touchdown (planned or found): stop tracking; the PD fades out from here."""
+        self.trajectory = None
+        self.landed_at_s = t
+
+    def touchdown(self, t: float, state: KinematicState, reading: SensorReading, estimator: KinematicEstimator) -> bool:
+        """Late in the swing, is the foot pressing on something? From measured torques only."""
+        self.force_estimate = np.zeros(3)
+        if self.trajectory is None or self.trajectory.phase(t) < TOUCHDOWN_ARMED_FROM:
+            return False
+        leg = slice(LEG * self.side + 1, LEG * self.side + LEG)
+        dofs = estimator.dof_adr[leg]
+        gravity = leg_gravity_torque(state.com_jac[:, dofs], self.mass_kg)
+        external = self.observer.update(estimator.momentum(dofs), reading.joint_torque_nm[leg], gravity)
+        foot = slice(4 * self.side, 4 * self.side + 4)
+        sole_jac = (state.corner_minus_com_jac[foot].mean(axis=0) + state.com_jac)[:, dofs]
+        self.force_estimate = sole_force_from_torque(sole_jac, external)
+        return self.config.early_touchdown and bool(self.force_estimate[2] > self.config.touchdown_force_n)
+
+    def add_torque(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading) -> None:
+        """Add the swing PD (or its fade-out after touchdown) to ``tau`` (12,) [N m]."""
+        if self.side < 0:
+            return
+        leg = slice(LEG * self.side + 1, LEG * self.side + LEG)
+        if self.trajectory is None:  # landed: fade the PD out, do not press on
+            fade = 1.0 - ramp(t - self.landed_at_s, self.config.swing_pd_ramp_s)
+            if fade > 0.0:
+                tau[leg] += fade * self.last_pd
+            return
+        traj = self.trajectory
+        rel, _, roll_pitch = traj.at(t)
+        sole_g = state.sole_centres[self.stance] + rel
+        foot_g = rpy_to_matrix(roll_pitch[0], roll_pitch[1], float(state.trunk_rpy[2]))
+        r_t = state.trunk_rot.T
+        foot_t = r_t @ foot_g
+        ik = self.ik[self.side]
+        q_des = ik.solve(ik.ankle_from_sole(r_t @ sole_g, foot_t), foot_t)
+        qd_des = np.zeros(5) if self.q_prev is None else (q_des - self.q_prev) / self.period_s
+        self.q_prev = q_des
+        pd = self.servo.torque(q_des, qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg],
+                               traj.phase(t), t - traj.t0_s)
+        tau[leg] += pd
+        self.last_pd = pd
