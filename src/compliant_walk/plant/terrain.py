@@ -71,12 +71,14 @@ def add_rocker(spec: mujoco.MjSpec, board: BoardGeometry) -> None:
     """Add the board, its hinge and its contact surface to ``spec``."""
     cx, cy = board.centre_xy
     body = spec.worldbody.add_body(name=BOARD_BODY, pos=[cx, cy, board.axis_height_m])
+    limit = math.degrees(board.max_slope_rad) if spec.compiler.degree else board.max_slope_rad  # spec's unit
     body.add_joint(name=BOARD_HINGE, type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(board.hinge_axis),
-                   range=[-board.max_slope_rad, board.max_slope_rad], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                   range=[-limit, limit], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
                    damping=BOARD_HINGE_DAMPING)
     lx, ly, lz = board.length_m, board.width_m, board.thickness_m
     body.add_geom(name=BOARD_GEOM, type=mujoco.mjtGeom.mjGEOM_BOX, size=[lx / 2, ly / 2, lz / 2],
-                  pos=[0.0, 0.0, -lz / 2], contype=0, conaffinity=1, condim=3, rgba=[0.75, 0.55, 0.3, 1.0])
+                  pos=[0.0, 0.0, -lz / 2], contype=0, conaffinity=1, condim=3, rgba=[0.75, 0.55, 0.3, 1.0],
+                  density=0.0)  # the body's explicit inertial holds all the mass
     body.explicitinertial = True
     body.mass = board.mass_kg
     body.ipos = [0.0, 0.0, BOARD_COM_ABOVE_AXIS_M]

@@ -1,0 +1,148 @@
+"""Terrain lives in the plant only: the rocker board's physics, the controller's blindness
+to it, and blind walks across and along the board and over steps."""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from compliant_walk.analysis.metrics import summarize
+from compliant_walk.cli import main
+from compliant_walk.controller.controller import CompliantWalkController
+from compliant_walk.controller.types import SensorReading
+from compliant_walk.plant.plant import MujocoPlant
+from compliant_walk.plant.terrain import BOARD_HINGE, add_rocker, board_geometry
+from compliant_walk.robot import load_robot_model
+from compliant_walk.scenarios import load_scenario
+from compliant_walk.scenarios.terrain import RockerSpec
+from compliant_walk.simulate import plant_options, simulate, terrain_of
+from compliant_walk.standing_pose import standing_pose
+
+
+def _board_world(with_weight_at_x: float | None) -> tuple[mujoco.MjModel, mujoco.MjData, int]:
+    """A board alone on the floor, optionally with a 30 kg block dropped on it."""
+    spec = mujoco.MjSpec()
+    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.1], conaffinity=1)
+    add_rocker(spec, board_geometry(RockerSpec(position=(0.0, 0.0))))
+    if with_weight_at_x is not None:
+        block = spec.worldbody.add_body(pos=[with_weight_at_x, 0.0, 0.2])
+        block.add_freejoint()
+        block.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.05, 0.05, 0.05], mass=30.0, contype=1, conaffinity=0)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    return model, data, model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, BOARD_HINGE)]
+
+
+def test_unloaded_board_rests_at_its_limit():
+    model, data, adr = _board_world(None)
+    data.qpos[adr] = math.radians(0.5)  # nearly level, tipped a little toward +x
+    for _ in range(3000):
+        mujoco.mj_step(model, data)
+    # the board's centre of mass sits above the hinge: it falls to its limit and stays (0.8 deg soft limit)
+    assert math.degrees(data.qpos[adr]) == pytest.approx(5.0, abs=0.8)
+    assert abs(data.qvel[adr]) < 1e-3
+
+
+def test_board_tips_under_a_weight_beyond_its_axis():
+    model, data, adr = _board_world(with_weight_at_x=-0.4)  # the raised side, behind the axis
+    data.qpos[adr] = math.radians(5.0)  # resting on its +x limit: -x side up
+    for _ in range(3000):
+        mujoco.mj_step(model, data)
+    assert math.degrees(data.qpos[adr]) == pytest.approx(-5.0, abs=0.8)
+
+
+def test_terrain_never_reaches_the_controller():
+    # nothing in the controller's construction or cycle can carry terrain
+    params = list(inspect.signature(CompliantWalkController.__init__).parameters)
+    assert params == ["self", "gait", "config", "model", "control_period_s"]
+    assert list(inspect.signature(CompliantWalkController.step).parameters) == ["self", "reading"]
+    assert {f.name for f in dataclasses.fields(SensorReading)} == {
+        "time_s", "joint_pos_rad", "joint_vel_rad_s", "joint_torque_nm", "imu_quat_wxyz", "imu_gyro_rad_s"}
+    # the controller's model is the robot alone, never the plant's model with the board
+    robot = load_robot_model()
+    scenario = load_scenario("rocker-across")
+    plant = MujocoPlant(plant_options(scenario), terrain=terrain_of(scenario)[0])
+    assert plant.model.nbody == robot.nbody + 1  # the board
+    seen = []
+    original = CompliantWalkController.__init__
+
+    def spy(self, gait, config=None, model=None, control_period_s=0.002):
+        seen.append(model)
+        original(self, gait, config, model, control_period_s)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(CompliantWalkController, "__init__", spy)
+        simulate(dataclasses.replace(scenario, sim=dataclasses.replace(scenario.sim, duration=0.01)))
+    assert seen and seen[0].nbody == robot.nbody and seen[0] is not plant.model
+
+
+def test_same_start_on_flat_ground_and_before_the_board_gives_the_same_torques():
+    flat, rocker = load_scenario("level"), load_scenario("rocker-across")
+    torques = []
+    for scenario in (flat, rocker):
+        plant = MujocoPlant(plant_options(scenario), terrain=terrain_of(scenario)[0])
+        plant.reset(*standing_pose(plant.model, scenario.gait.step_width_m, scenario.controller.com_height_m))
+        controller = CompliantWalkController(scenario.gait, scenario.controller, model=load_robot_model())
+        torques.append(controller.step(plant.read_sensors()))
+    np.testing.assert_allclose(torques[0], torques[1], atol=1e-9)  # N m: the board is 0.4 m away, unseen
+
+
+def _with_board_at(scenario, x: float, steps: int | None = None):
+    rocker = dataclasses.replace(scenario.terrain.rocker, position=(x, 0.0))
+    scenario = dataclasses.replace(scenario, terrain=dataclasses.replace(scenario.terrain, rocker=rocker))
+    return scenario.with_steps(steps) if steps else scenario
+
+
+def test_short_rocker_across_walk_tips_the_board_without_falling():
+    result = simulate(_with_board_at(load_scenario("rocker-across"), 0.8, steps=6))
+    summary = summarize(result)
+    assert result.error is None and not result.fell
+    assert summary["board_tip_count"] >= 1  # limit to limit (within 0.5 deg of each limit)
+    assert summary["board_angle_min_deg"] < -4.5 and summary["board_angle_max_deg"] > 4.5
+
+
+def test_short_rocker_along_walk_climbs_and_rocks_the_board_without_falling():
+    result = simulate(_with_board_at(load_scenario("rocker-along"), 0.8, steps=6))
+    summary = summarize(result)
+    assert result.error is None and not result.fell
+    assert summary["board_tip_count"] >= 1
+    assert summary["max_terrain_height_reached"] > 0.04  # m: stood on the board, not beside it
+
+
+@pytest.mark.parametrize("centre_x", [0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15, 1.2])
+def test_blind_walk_crosses_the_board_wherever_it_lies(centre_x):
+    """Footholds land on the axis, on the edges and between them as the board moves."""
+    result = simulate(_with_board_at(load_scenario("rocker-across"), centre_x))
+    summary = summarize(result)
+    assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
+    assert result.steps_completed == 10
+    assert summary["board_tip_count"] >= 1
+    assert summary["distance_forward"] >= 0.8 * 10 * 0.2  # m
+
+
+@pytest.mark.parametrize("name", ["step-up", "step-down"])
+def test_blind_three_centimetre_steps_do_not_fall(name):
+    result = simulate(load_scenario(name))
+    assert result.error is None and not result.fell
+    assert result.steps_completed == 8
+
+
+@pytest.mark.parametrize("line, key", [
+    ("length = -1.0", "terrain.length"),
+    ("max_slope_deg = 45.0", "terrain.max_slope_deg"),
+    ('axis = "diagonal"', "terrain.axis"),
+    ("max_slope_deg = 10.0", "terrain.max_slope_deg"),  # the edge would hit the floor before 10 deg
+])
+def test_bad_rocker_values_exit_2_naming_the_key(tmp_path, capsys, line, key):
+    path = tmp_path / "bad.toml"
+    path.write_text(f'name = "bad"\n[terrain]\ntype = "rocker"\n{line}\n')
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert key in err and "bad.toml" in err
+    assert not out.exists()
