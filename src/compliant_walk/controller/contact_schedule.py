@@ -9,6 +9,7 @@ CoM law moves its leg (DESIGN.md section 10).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -18,6 +19,8 @@ from compliant_walk.controller.gait_sequencer import DOUBLE, Phase
 
 UNBOUNDED_N = 1e7
 _SUPPORTING = {feet: np.repeat(np.array(feet), 4) for feet in ((True, True), (True, False), (False, True))}
+for _mask in _SUPPORTING.values():
+    _mask.flags.writeable = False
 
 
 @dataclass(frozen=True)
@@ -44,10 +47,17 @@ def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: floa
                 scales[foot] = min(scales[foot], max(0.0, remaining / ramp_s) if ramp_s > 0 else 1.0)
         lo = [floor_n * sc for sc in scales]
         hi = [UNBOUNDED_N if sc >= 1.0 else floor_n * sc + sc * weight_n for sc in scales]
-        lower = np.repeat(lo, 4)
-        upper = np.repeat(hi, 4)
-    else:
-        feet = (phase.stance == 0, phase.stance == 1)
-        lower = _SUPPORTING[feet] * floor_n
-        upper = _SUPPORTING[feet] * UNBOUNDED_N
+        if scales == [1.0, 1.0]:
+            return _constant_bounds(feet, floor_n)
+        lower = np.array([lo[0]] * 4 + [lo[1]] * 4)
+        upper = np.array([hi[0]] * 4 + [hi[1]] * 4)
+        return CornerBounds(lower=lower, upper=upper, feet=feet, supporting=_SUPPORTING[feet])
+    return _constant_bounds((phase.stance == 0, phase.stance == 1), floor_n)
+
+
+@functools.lru_cache(maxsize=16)
+def _constant_bounds(feet: tuple[bool, bool], floor_n: float) -> CornerBounds:
+    """Bounds outside the ramps: the same every cycle, so built once (read-only arrays)."""
+    lower, upper = _SUPPORTING[feet] * floor_n, _SUPPORTING[feet] * UNBOUNDED_N
+    lower.flags.writeable = upper.flags.writeable = False
     return CornerBounds(lower=lower, upper=upper, feet=feet, supporting=_SUPPORTING[feet])

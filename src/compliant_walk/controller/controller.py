@@ -33,7 +33,6 @@ from compliant_walk.robot import load_robot_model, names, require_id
 
 BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
 ONES8 = np.ones(8)
-HIP_ROLL_PITCH = [1, 2, 7, 8]  # left hip roll, pitch; right hip roll, pitch in names.JOINTS
 FOOT_SUM = np.kron(np.eye(2), np.ones(4))  # (2, 8): sums of the left and right corners
 QD_CONVERGED_M = 0.02  # quasi-dynamic: CoM error below which single support may start [m]
 LEG = 6  # joints per leg in names.JOINTS; index 0 of each leg is the locked hip yaw
@@ -43,16 +42,36 @@ YAW_LOCK_KP, YAW_LOCK_KD = 200.0, 5.0  # holds the hip yaw should the plant not 
 
 @dataclass
 class Diagnostics:
-    """What the controller computed last cycle, for logging (support frame S unless noted)."""
+    """What the controller computed last cycle, for logging.
+
+    Vectors are kept in G (the gravity-aligned frame at the trunk) with the support
+    frame's origin; the S-frame values the log wants are derived only when read.
+    """
 
     support: int = 0                 # 0 double, 1 left only, 2 right only
     step: int = 0
-    com_desired: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    com_estimated: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    cop_desired: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    corner_force_desired: np.ndarray = field(default_factory=lambda: np.zeros(8))
+    origin_g: np.ndarray = field(default_factory=lambda: np.zeros(3))        # S origin in G [m]
+    com_desired_g: np.ndarray = field(default_factory=lambda: np.zeros(3))   # [m]
+    com_estimated_g: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [m]
+    cop_from_com: np.ndarray = field(default_factory=lambda: np.zeros(3))    # desired CoP - CoM [m]
+    corner_force_desired: np.ndarray = field(default_factory=lambda: np.zeros(8))  # vertical [N]
     supporting_corners: np.ndarray = field(default_factory=lambda: np.zeros(8, bool))
-    ground_force: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    ground_force: np.ndarray = field(default_factory=lambda: np.zeros(3))    # f_P [N]
+
+    @property
+    def com_desired(self) -> np.ndarray:
+        """Desired CoM in S [m]."""
+        return self.com_desired_g - self.origin_g
+
+    @property
+    def com_estimated(self) -> np.ndarray:
+        """Estimated CoM in S [m]."""
+        return self.com_estimated_g - self.origin_g
+
+    @property
+    def cop_desired(self) -> np.ndarray:
+        """Desired CoP in S [m]."""
+        return self.com_estimated_g + self.cop_from_com - self.origin_g
 
 
 def bounds_count(mask: np.ndarray) -> float:
@@ -208,20 +227,23 @@ class CompliantWalkController:
     # ---------------------------------------------------------------- torque terms
     def _add_base_moment(self, tau: np.ndarray, state: KinematicState, fz: np.ndarray, feet) -> None:
         cfg = self.config
-        moment = base_orientation_moment(state.trunk_rpy[:2], state.trunk_rate[:2], cfg.base_kp_nm_rad, cfg.base_kd_nms_rad)
-        load = (FOOT_SUM @ fz) * feet
-        share = load / max(float(load[0] + load[1]), 1e-9)
-        hips = hip_torques_for_trunk_moment(moment, share)
-        tau[HIP_ROLL_PITCH] += hips.ravel()  # (hip roll, hip pitch) of left, then right
+        roll, pitch, _ = state.trunk_rpy
+        rate_x, rate_y, _ = state.trunk_rate.tolist()
+        moment = base_orientation_moment((roll, pitch), (rate_x, rate_y), cfg.base_kp_nm_rad, cfg.base_kd_nms_rad)
+        left, right = (FOOT_SUM @ fz).tolist()
+        left, right = (left if feet[0] else 0.0), (right if feet[1] else 0.0)
+        total = max(left + right, 1e-9)
+        for hip, share in ((1, left / total), (LEG + 1, right / total)):  # hip roll, then hip pitch
+            roll_torque, pitch_torque = hip_torques_for_trunk_moment(moment, share)
+            tau[hip] += roll_torque
+            tau[hip + 1] += pitch_torque
 
     def _record(self, phase, state, com_d, cop, fz, sup, f_p) -> None:
         d = self.diag
-        origin = (sup @ state.corners) / bounds_count(sup)  # S origin in G: centre of the supporting corners
         d.support = 0 if phase.kind == DOUBLE else 1 + phase.stance
         d.step = phase.step
-        d.com_desired = com_d - origin
-        d.com_estimated = state.com - origin
-        d.cop_desired = state.com + cop - origin
+        d.origin_g = (sup @ state.corners) / bounds_count(sup)  # S origin: centre of the supporting corners
+        d.com_desired_g, d.com_estimated_g, d.cop_from_com = com_d, state.com, cop
         d.corner_force_desired = fz          # fresh arrays every cycle: no copies needed
         d.supporting_corners = sup
         d.ground_force = f_p

@@ -32,7 +32,7 @@ class KinematicState:
     com_jac: np.ndarray             # (3, nv) d r_C / dqvel
     corner_vel: np.ndarray          # (8, 3) corner velocities in G (trunk at rest in G)
     com_vel: np.ndarray             # (3,) CoM velocity in G (trunk at rest in G)
-    trunk_rpy: np.ndarray           # (3,) roll, pitch, yaw [rad]
+    trunk_rpy: tuple[float, float, float]  # roll, pitch, yaw [rad]
     trunk_rate: np.ndarray          # (3,) trunk angular velocity in G [rad/s]
 
 
@@ -50,6 +50,8 @@ class KinematicEstimator:
         joint_ids = [require_id(model, obj.mjOBJ_JOINT, j) for j in names.JOINTS]
         self.qpos_adr = np.array([model.jnt_qposadr[j] for j in joint_ids])
         self.dof_adr = np.array([model.jnt_dofadr[j] for j in joint_ids])
+        self.qpos_joints = _as_slice(self.qpos_adr)  # a slice when contiguous: faster to assign
+        self.dof_joints = _as_slice(self.dof_adr)
         self.corner_ids = [require_id(model, obj.mjOBJ_SITE, s) for s in names.CORNER_SITES]
         self.point_ids = np.array(self.corner_ids + [require_id(model, obj.mjOBJ_SITE, names.SOLE_CENTRE_SITES[s])
                                                      for s in names.SIDES])
@@ -73,10 +75,10 @@ class KinematicEstimator:
         else:
             quat_trunk = _trunk_quat_from_imu(reading.imu_quat_wxyz, self.imu_rot_in_trunk)
         d.qpos[3:7] = quat_trunk      # the trunk stays at the origin of G (qpos[:3] = 0)
-        d.qpos[self.qpos_adr] = reading.joint_pos_rad
+        d.qpos[self.qpos_joints] = reading.joint_pos_rad
         gyro_trunk = reading.imu_gyro_rad_s if self.imu_aligned else self.imu_rot_in_trunk @ reading.imu_gyro_rad_s
         d.qvel[3:6] = gyro_trunk      # qvel[:3] = 0: G moves with the trunk
-        d.qvel[self.dof_adr] = reading.joint_vel_rad_s
+        d.qvel[self.dof_joints] = reading.joint_vel_rad_s
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)  # Jacobians are stale without it (DESIGN.md section 10)
         mujoco.mj_jacSubtreeCom(m, d, self._jac_com, self.trunk_id)
@@ -96,7 +98,7 @@ class KinematicEstimator:
             com_jac=self._jac_com.copy(),
             corner_vel=corner_vel,
             com_vel=com_vel,
-            trunk_rpy=np.array(matrix_to_rpy(trunk_rot.tolist())),  # lists: faster than numpy scalars
+            trunk_rpy=matrix_to_rpy(trunk_rot.tolist()),  # floats from lists: faster than numpy scalars
             trunk_rate=trunk_rot @ gyro_trunk,
         )
 
@@ -106,6 +108,12 @@ class KinematicEstimator:
         mujoco.mj_crb(self.model, self.data)
         mujoco.mj_fullM(self.model, self.data, self._mass_matrix)
         return self._mass_matrix[dofs] @ self.data.qvel
+
+
+def _as_slice(index: np.ndarray) -> slice | np.ndarray:
+    if np.array_equal(index, np.arange(index[0], index[0] + len(index))):
+        return slice(int(index[0]), int(index[0]) + len(index))
+    return index
 
 
 def _site_rot_in_body(model: mujoco.MjModel, site: int) -> np.ndarray:

@@ -77,12 +77,11 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
     if not (low - 1e-9 <= fz_total <= high + 1e-9):
         raise SolverError(f"vertical force {fz_total:.1f} N is outside the corner bounds [{low:.1f}, {high:.1f}] N")
     w = weights
-    rows = np.asarray(corners_from_com, dtype=float).T * (1.0 / _LENGTH_SCALE_M)  # (3, 8): x, y, z rows
-    cop = np.asarray(cop_from_com, dtype=float) * (1.0 / _LENGTH_SCALE_M)
-    # eq. (3): rows x_S, y_S (moments, least squares) and 1 (sum, exact)
-    xy = rows[:2]
-    hessian = _hessian(xy, w.moment_weight, w.regularisation)
-    linear = (-2.0 * w.moment_weight * fz_total) * (cop[:2] @ xy)
+    # eq. (3): rows x_S, y_S (moments, least squares) and 1 (sum, exact); lengths in units of
+    # _LENGTH_SCALE_M so the moment rows are of order 1
+    xy = corners_from_com[:, :2].T * (1.0 / _LENGTH_SCALE_M)
+    hessian = (2.0 * w.moment_weight) * (xy.T @ xy) + (2.0 * (w.regularisation + 1e-9)) * _REG_EYE
+    linear = (-2.0 * w.moment_weight * fz_total / _LENGTH_SCALE_M) * (cop_from_com[:2] @ xy)
     fz, it_z = _daqp(hessian, linear, lower_z, upper_z, fz_total)
     forces = np.empty((N_CORNERS, 3))
     forces[:, 2] = fz
@@ -91,26 +90,19 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
     # corners (then sum y_j f_xj = y_P f_xP and sum z_j f_xj = z_P f_xP), and it uses friction
     # uniformly: every corner has |f_t| / f_z = |f_tP| / f_zP. No QP is needed for them.
     forces[:, :2] = fz[:, None] * (f_p[:2] / fz_total)
-    iterations = it_z
     cop_out = np.empty(3)
-    cop_out[:2] = (corners_from_com[:, :2].T @ fz) / max(fz_total, 1e-9)
+    cop_out[:2] = (fz @ corners_from_com[:, :2]) / fz_total
     cop_out[2] = cop_from_com[2]
-    return ForceSolution(forces=forces, cop_from_com=cop_out, total_error=_ONES @ forces - f_p,
-                         iterations=iterations)
+    return ForceSolution(forces=forces, cop_from_com=cop_out, total_error=_ONES @ forces - f_p, iterations=it_z)
 
 
 _REG_EYE = np.eye(N_CORNERS)
 
 
-def _hessian(rows: np.ndarray, weight: float, reg: float) -> np.ndarray:
-    """2 (weight rows^T rows + reg I); rows are scaled to order 1, so reg is relative."""
-    return 2.0 * (weight * (rows.T @ rows) + (reg + 1e-9) * _REG_EYE)
-
-
 def _daqp(hessian: np.ndarray, linear: np.ndarray, lower: np.ndarray, upper: np.ndarray,
           total: float) -> tuple[np.ndarray, int]:
     """min 1/2 x'Hx + f'x, lower <= x <= upper, sum x = total, with daqp."""
-    bu = np.empty(N_CORNERS + 1)
+    bu = np.empty(N_CORNERS + 1)   # (np.append is slower)
     bl = np.empty(N_CORNERS + 1)
     bu[:N_CORNERS] = upper
     bl[:N_CORNERS] = lower

@@ -20,19 +20,21 @@ def eq6_torques(corner_minus_com_jac: np.ndarray, corner_forces: np.ndarray,
     return -(corner_forces.reshape(-1) @ corner_minus_com_jac.reshape(-1, n)) - damping_nms * joint_vel
 
 
-def base_orientation_moment(trunk_roll_pitch: np.ndarray, trunk_rate_xy: np.ndarray,
-                            kp_nm_rad: float, kd_nms_rad: float) -> np.ndarray:
+def base_orientation_moment(trunk_roll_pitch: tuple[float, float], trunk_rate_xy: tuple[float, float],
+                            kp_nm_rad: float, kd_nms_rad: float) -> tuple[float, float]:
     """Desired (roll, pitch) moment on the trunk driving it upright [N m]."""
-    return -kp_nm_rad * trunk_roll_pitch - kd_nms_rad * trunk_rate_xy
+    return (-kp_nm_rad * trunk_roll_pitch[0] - kd_nms_rad * trunk_rate_xy[0],
+            -kp_nm_rad * trunk_roll_pitch[1] - kd_nms_rad * trunk_rate_xy[1])
 
 
-def hip_torques_for_trunk_moment(moment_xy: np.ndarray, load_share: np.ndarray) -> np.ndarray:
-    """Hip (roll, pitch) torques of (left, right) that exert ``moment_xy`` on the trunk.
+def hip_torques_for_trunk_moment(moment_xy: tuple[float, float], load_share: float) -> tuple[float, float]:
+    """(hip roll, hip pitch) torque of one supporting leg carrying ``load_share`` of the
+    weight, so that the supporting legs together exert ``moment_xy`` on the trunk [N m].
 
     A joint torque acts on the child link with +tau and on the parent (the trunk) with
-    -tau, hence the minus sign. Returns (2, 2): [side, (roll, pitch)] [N m].
+    -tau, hence the minus sign.
     """
-    return -load_share[:, None] * moment_xy[None, :]
+    return -load_share * moment_xy[0], -load_share * moment_xy[1]
 
 
 def swing_gravity_correction(com_jac_z_swing: np.ndarray, weight_n: float, vertical_force_n: float) -> np.ndarray:
