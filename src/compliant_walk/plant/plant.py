@@ -63,8 +63,12 @@ class MujocoPlant:
         self._gyro_adr = sensor(names.IMU_GYRO_SENSOR)
         self.trunk_id = require_id(m, obj.mjOBJ_BODY, names.TRUNK_BODY)
         self.corner_sites = np.array([require_id(m, obj.mjOBJ_SITE, s) for s in names.CORNER_SITES])
-        self.corner_geoms = {require_id(m, obj.mjOBJ_GEOM, g): k for k, g in enumerate(names.CORNER_GEOMS)}
-        self.sole_geoms = {require_id(m, obj.mjOBJ_GEOM, names.FOOT_GEOMS[s]) for s in names.SIDES}
+        # geom id -> 0..7 for the corner spheres, 8 for the sole boxes, -1 for anything else
+        self._sole_part = np.full(m.ngeom, -1)
+        for k, g in enumerate(names.CORNER_GEOMS):
+            self._sole_part[require_id(m, obj.mjOBJ_GEOM, g)] = k
+        for side in names.SIDES:
+            self._sole_part[require_id(m, obj.mjOBJ_GEOM, names.FOOT_GEOMS[side])] = 8
         self.foot_ids = [require_id(m, obj.mjOBJ_BODY, names.FOOT_BODIES[s]) for s in names.SIDES]
         joints = [require_id(m, obj.mjOBJ_JOINT, j) for j in names.JOINTS]
         self.qpos_adr = np.array([m.jnt_qposadr[j] for j in joints])
@@ -141,24 +145,25 @@ class MujocoPlant:
         """Ground truth for analysis (never for the controller)."""
         m, d = self.model, self.data
         corner_force = np.zeros((8, 3))
-        cop_num, cop_den = np.zeros(3), 0.0
-        for i in range(d.ncon):
-            con = d.contact[i]
-            g1, g2 = con.geom[0], con.geom[1]
-            robot = g2 if (g2 in self.corner_geoms or g2 in self.sole_geoms) else g1
-            if robot not in self.corner_geoms and robot not in self.sole_geoms:
-                continue
-            mujoco.mj_contactForce(m, d, i, self._force6)
-            frame = con.frame.reshape(3, 3)
-            f_world = frame.T @ self._force6[:3]
-            if robot == g1:
-                f_world = -f_world
-            if robot in self.corner_geoms:
-                corner_force[self.corner_geoms[robot]] += f_world
-            if f_world[2] > 0:
-                cop_num += con.pos * f_world[2]
-                cop_den += f_world[2]
-        cop = cop_num / cop_den if cop_den > 1e-6 else np.full(3, np.nan)
+        cop = np.full(3, np.nan)
+        n = d.ncon
+        if n:
+            geoms = d.contact.geom[:n]
+            robot_second = self._sole_part[geoms[:, 1]] >= 0  # which side of each contact is the robot's sole
+            part = np.where(robot_second, self._sole_part[geoms[:, 1]], self._sole_part[geoms[:, 0]])
+            ours = part >= 0
+            local = np.zeros((n, 3))
+            for i in np.flatnonzero(ours):
+                mujoco.mj_contactForce(m, d, int(i), self._force6)
+                local[i] = self._force6[:3]
+            # contact frame rows: normal, tangents; the force acts on geom 2, so negate for geom 1
+            f_world = np.einsum("nij,ni->nj", d.contact.frame[:n].reshape(n, 3, 3), local)
+            f_world[~robot_second] *= -1.0
+            corners = ours & (part < 8)
+            np.add.at(corner_force, part[corners], f_world[corners])
+            fz = np.where(ours, np.maximum(f_world[:, 2], 0.0), 0.0)
+            if fz.sum() > 1e-6:
+                cop = fz @ d.contact.pos[:n] / fz.sum()
         return Truth(com=d.subtree_com[self.trunk_id].copy(), base_pos=d.qpos[:3].copy(),
                      base_quat=d.qpos[3:7].copy(), corner_pos=d.site_xpos[self.corner_sites].copy(),
                      corner_force=corner_force, cop=cop,
