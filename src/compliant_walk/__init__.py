@@ -1,0 +1,48 @@
+"""compliant-walk: the passivity-based compliant walking controller of the TaeMu hydraulic
+biped, on a MuJoCo plant.
+
+    from compliant_walk import load_scenario, simulate, write_run
+
+    result = simulate(load_scenario("level"))      # or a path to your own .toml
+    print(result.fell, result.steps_completed)
+    write_run(result, Path("runs/level"))          # summary.json, log.npz, figures/
+
+The controller alone, for your own robot loop (sensor reading in, joint torques out)::
+
+    from compliant_walk import CompliantWalkController, GaitParams, SensorReading
+    controller = CompliantWalkController(GaitParams(steps=4))
+    torques = controller.step(SensorReading(...))   # every 2 ms
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+__version__ = "0.1.0"
+
+# Public names and the modules they live in. They are imported on first use, so that
+# importing the controller alone (say, on a robot) never loads the simulator side.
+_EXPORTS = {
+    "ControllerConfig": "compliant_walk.controller.config",
+    "GaitParams": "compliant_walk.controller.config",
+    "CompliantWalkController": "compliant_walk.controller.controller",
+    "SensorReading": "compliant_walk.controller.types",
+    "CompliantWalkError": "compliant_walk.errors",
+    "ConfigError": "compliant_walk.errors",
+    "ModelError": "compliant_walk.errors",
+    "SolverError": "compliant_walk.errors",
+    "write_run": "compliant_walk.outputs",
+    "load_scenario": "compliant_walk.scenarios",
+    "shipped_scenarios": "compliant_walk.scenarios",
+    "RunResult": "compliant_walk.simulate",
+    "simulate": "compliant_walk.simulate",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module 'compliant_walk' has no attribute {name!r}. Available: {', '.join(__all__)}")
