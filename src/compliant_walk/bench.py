@@ -7,18 +7,26 @@ to a same-run reference are what compare across machines).
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import platform
 from typing import Any
 
 import numpy as np
 
+from compliant_walk.bench_solvers import compare_solvers, recorder
 from compliant_walk.simulate import simulate
 
-# (name, summary key path, limit, "<=" or ">="): issue budgets, reported as met or not
+# (name, key path in the benchmark dict, limit, "<=" or ">="): reported as met or not
 BUDGETS = (
-    ("controller median <= 100 us", ("controller_us", "median"), 100.0, "<="),
-    ("real-time factor >= 10", ("real_time_factor",), 10.0, ">="),
+    ("controller median <= 100 us (foundation)", ("controller_us", "median"), 100.0, "<="),
+    ("real-time factor >= 10 (foundation)", ("real_time_factor",), 10.0, ">="),
+    ("controller median <= 40 us", ("controller_us", "median"), 40.0, "<="),
+    ("controller max <= 1000 us", ("controller_us", "max"), 1000.0, "<="),
+    ("ratio controller / mj_step <= 3", ("ratio_controller_to_mj_step",), 3.0, "<="),
+    ("real-time factor >= 25", ("real_time_factor",), 25.0, ">="),
+    ("torque jump <= 5 % of the largest torque", ("torque_jump_fraction",), 0.05, "<="),
+    ("force-distribution failures == 0", ("solver", "failures"), 0, "<="),
 )
 
 
@@ -51,8 +59,20 @@ def machine() -> dict[str, Any]:
             "numpy_blas": blas, "mujoco": mujoco.__version__, "platform": platform.platform()}
 
 
-def run_benchmark(scenario) -> dict[str, Any]:
-    """Simulate ``scenario`` once and measure every cycle; returns the benchmark dict."""
+def without_smooth_allocation(scenario):
+    """The same scenario with the contact ramps, the PD fades and the quintic CoM transfer off."""
+    controller = dataclasses.replace(scenario.controller, contact_ramp_s=0.0, swing_pd_ramp_s=0.0, com_profile="cubic")
+    return dataclasses.replace(scenario, controller=controller)
+
+
+def _jump(log) -> float | None:
+    tau = log["tau_desired"]
+    return float(np.abs(np.diff(tau, axis=0)).max()) if len(tau) > 1 else None
+
+
+def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
+    """Simulate ``scenario`` and measure every cycle; then, in a second run with smooth
+    allocation off, record the force-distribution problems and compare solvers on them."""
     result = simulate(scenario)
     log = result.log
     blocks = [str(b) for b in log["controller_blocks"]]
@@ -69,9 +89,16 @@ def run_benchmark(scenario) -> dict[str, Any]:
         "mj_step_us": mj_step,
         "ratio_controller_to_mj_step": controller["median"] / mj_step if mj_step > 0 else None,
         "real_time_factor": result.sim_time / result.wall_time_s if result.wall_time_s > 0 else None,
-        "torque_jump_max": float(np.abs(np.diff(log["tau_desired"], axis=0)).max()) if len(log["time"]) > 1 else None,
+        "torque_jump_max": _jump(log),
+        "torque_max": float(np.abs(log["tau_desired"]).max()),
         "machine": machine(),
     }
+    out["torque_jump_fraction"] = out["torque_jump_max"] / out["torque_max"] if out["torque_max"] else None
+    problems: list = []
+    rough = simulate(without_smooth_allocation(scenario),
+                     on_controller=lambda c: setattr(c, "distribute", recorder(problems)) if solvers else None)
+    out["torque_jump_max_without_smooth_allocation"] = _jump(rough.log)
+    out["solver"] = compare_solvers(problems) if solvers else {"skipped": True, "failures": 0}
     out["budgets"] = {name: _check(out, path, limit, op) for name, path, limit, op in BUDGETS}
     return out
 
@@ -97,7 +124,23 @@ def format_table(bench: dict[str, Any]) -> str:
     lines.append(f"{'mj_step (physics)':24s}{bench['mj_step_us']:10.1f}")
     lines += ["", f"ratio controller / mj_step (medians): {bench['ratio_controller_to_mj_step']:.2f}",
               f"real-time factor (closed loop):       {bench['real_time_factor']:.1f}",
-              f"largest desired-torque jump:          {bench['torque_jump_max']:.2f} N m per cycle", "", "budgets:"]
+              f"largest desired-torque jump:          {bench['torque_jump_max']:.2f} N m per cycle "
+              f"({100 * bench['torque_jump_fraction']:.1f} % of the largest torque, {bench['torque_max']:.0f} N m)",
+              f"  ... with smooth allocation off:     {bench['torque_jump_max_without_smooth_allocation']:.2f} N m per cycle"]
+    solver = bench.get("solver", {})
+    if solver.get("problems"):
+        lines += ["", f"force distribution, {solver['problems']} recorded vertical QPs:",
+                  f"{'':24s}{'median':>10s}{'max':>10s}{'max |f - f_best|':>20s}  [us, us, N]"]
+        for name in ("daqp", "quadprog", "proxsuite", "osqp"):
+            entry = solver.get(name, {})
+            if entry.get("available"):
+                lines.append(f"{'  ' + name:24s}{entry['median_us']:10.1f}{entry['max_us']:10.1f}"
+                             f"{entry['max_force_error_n']:20.2e}")
+            else:
+                lines.append(f"{'  ' + name:24s}  {entry.get('why', 'not run')}")
+        lines.append(f"  our solver's failures or iteration caps: {solver['failures']}")
+    lines += ["", "budgets:"]
     for name, b in bench["budgets"].items():
-        lines.append(f"  [{'met' if b['met'] else 'NOT met'}] {name} (measured {b['value']:.3g})")
+        value = "n/a" if b["value"] is None else f"{b['value']:.3g}"
+        lines.append(f"  [{'met' if b['met'] else 'NOT met'}] {name} (measured {value})")
     return "\n".join(lines)

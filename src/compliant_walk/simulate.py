@@ -76,8 +76,13 @@ def terrain_of(scenario) -> tuple[TerrainBuilder | None, BoardGeometry | None]:
     return None, None
 
 
-def simulate(scenario, *, progress: ProgressFn | None = None) -> RunResult:
-    """Simulate ``scenario`` to its end, a fall, an error or Ctrl-C; always returns a result."""
+def simulate(scenario, *, progress: ProgressFn | None = None,
+             on_controller: Callable[[CompliantWalkController], None] | None = None) -> RunResult:
+    """Simulate ``scenario`` to its end, a fall, an error or Ctrl-C; always returns a result.
+
+    ``on_controller`` is called once with the controller before the first cycle (to
+    instrument it, e.g. record its force-distribution problems).
+    """
     sim = scenario.sim
     pushes = tuple(Push(p.start, p.duration, tuple(p.force)) for p in scenario.pushes)
     terrain, board = terrain_of(scenario)
@@ -86,6 +91,8 @@ def simulate(scenario, *, progress: ProgressFn | None = None) -> RunResult:
     plant.reset(joints, base, quat)
     controller = CompliantWalkController(scenario.gait, scenario.controller, model=load_robot_model(),
                                          control_period_s=sim.control_period)
+    if on_controller:
+        on_controller(controller)
     duration = run_duration_s(scenario)
     substeps = max(1, round(sim.control_period / sim.physics_dt))
     cycles = int(math.ceil(duration / sim.control_period))

@@ -97,6 +97,7 @@ class CompliantWalkController:
             mass_kg=self.mass_kg, kp=(cfg.com_kp_xy, cfg.com_kp_xy, cfg.com_kp_z),
             kd=(cfg.com_kd_xy, cfg.com_kd_xy, cfg.com_kd_z),
             error_limit_m=cfg.com_error_limit_m, feedforward=cfg.feedforward)
+        self.distribute = distribute_forces  # (1c); replaceable, e.g. to record or compare solvers
         self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation)
         self.quasi_dynamic = gait.mode == "quasi-dynamic"
         self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, self.mass_kg, control_period_s)
@@ -142,7 +143,7 @@ class CompliantWalkController:
         f_p = self.regulator.ground_force(com_d, vel_d, acc_d, state.com, com_vel)
         cop = cop_from_force(f_p, float(w @ state.corners[:, 2] - state.com[2]))
         t4 = clock()
-        sol = distribute_forces(state.corners - state.com, f_p, cop, bounds.lower, bounds.upper, self.weights)  # (1c)
+        sol = self.distribute(state.corners - state.com, f_p, cop, bounds.lower, bounds.upper, self.weights)  # (1c)
         t5 = clock()
         tau = np.zeros(12)                                          # (1d) eq. (6) + base moments
         jac = state.corner_minus_com_jac[:, :, self.active_dofs]

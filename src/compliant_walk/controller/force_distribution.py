@@ -76,12 +76,7 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
     low, high = float(lower_z @ _ONES), float(upper_z @ _ONES)
     if not (low - 1e-9 <= fz_total <= high + 1e-9):
         raise SolverError(f"vertical force {fz_total:.1f} N is outside the corner bounds [{low:.1f}, {high:.1f}] N")
-    w = weights
-    # eq. (3): rows x_S, y_S (moments, least squares) and 1 (sum, exact); lengths in units of
-    # _LENGTH_SCALE_M so the moment rows are of order 1
-    xy = corners_from_com[:, :2].T * (1.0 / _LENGTH_SCALE_M)
-    hessian = (2.0 * w.moment_weight) * (xy.T @ xy) + (2.0 * (w.regularisation + 1e-9)) * _REG_EYE
-    linear = (-2.0 * w.moment_weight * fz_total / _LENGTH_SCALE_M) * (cop_from_com[:2] @ xy)
+    hessian, linear = vertical_qp(corners_from_com, fz_total, cop_from_com, weights)
     fz, it_z = _daqp(hessian, linear, lower_z, upper_z, fz_total)
     forces = np.empty((N_CORNERS, 3))
     forces[:, 2] = fz
@@ -97,6 +92,21 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
 
 
 _REG_EYE = np.eye(N_CORNERS)
+
+
+def vertical_qp(corners_from_com: np.ndarray, fz_total: float, cop_from_com: np.ndarray,
+                weights: DistributionWeights = _DEFAULT_WEIGHTS) -> tuple[np.ndarray, np.ndarray]:
+    """Hessian and linear term of the eq. (3) QP: min 1/2 f'Hf + c'f over the 8 vertical
+    forces (with sum f = f_zP and the corner bounds as constraints).
+
+    The moment rows x_S, y_S are fitted by weighted least squares, lengths in units of
+    ``_LENGTH_SCALE_M`` so the rows are of order 1, plus a small Tikhonov term.
+    """
+    w = weights
+    xy = corners_from_com[:, :2].T * (1.0 / _LENGTH_SCALE_M)
+    hessian = (2.0 * w.moment_weight) * (xy.T @ xy) + (2.0 * (w.regularisation + 1e-9)) * _REG_EYE
+    linear = (-2.0 * w.moment_weight * fz_total / _LENGTH_SCALE_M) * (cop_from_com[:2] @ xy)
+    return hessian, linear
 
 
 def _daqp(hessian: np.ndarray, linear: np.ndarray, lower: np.ndarray, upper: np.ndarray,

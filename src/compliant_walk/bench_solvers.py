@@ -1,0 +1,145 @@
+"""Our force-distribution solver against other QP solvers, on the problems of a real run.
+
+The vertical problem of eq. (3) is recorded every control cycle of a walk; each recorded
+problem is then solved again by daqp (ours, as the controller calls it), quadprog,
+proxsuite and OSQP where installed (the optional ``bench`` extra). Reported per solver:
+median and max solve time [us] and the largest corner-force difference [N] from the most
+exact solution (the one with the smallest KKT residual on that problem). ``failures``
+counts our solves that failed or hit an iteration cap: it must be 0.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import daqp
+import numpy as np
+
+from compliant_walk.controller import force_distribution as fd
+
+DAQP_ITERATION_CAP = 1000
+
+
+@dataclass(frozen=True)
+class VerticalProblem:
+    """min 1/2 f'Hf + c'f  s.t.  lower <= f <= upper, sum f = total  (8 corner forces [N])."""
+
+    hessian: np.ndarray
+    linear: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    total: float
+
+    def kkt_residual(self, f: np.ndarray) -> float:
+        """Largest violation of the constraints and of stationarity [N or N/m]: 0 at the optimum."""
+        viol = max(float(np.max(self.lower - f, initial=0.0)), float(np.max(f - self.upper, initial=0.0)),
+                   abs(float(f.sum() - self.total)))
+        grad = self.hessian @ f + self.linear
+        free = (f > self.lower + 1e-6) & (f < self.upper - 1e-6)
+        # on the free set the gradient must be equal (one multiplier of the sum row)
+        spread = float(np.ptp(grad[free])) if free.sum() > 1 else 0.0
+        return max(viol, spread * 1e-3)
+
+
+def recorder(problems: list[VerticalProblem]) -> Callable:
+    """A drop-in for the controller's ``distribute`` that records each vertical QP."""
+    def distribute(corners_from_com, f_p, cop_from_com, lower_z, upper_z, weights=fd._DEFAULT_WEIGHTS):
+        hessian, linear = fd.vertical_qp(corners_from_com, float(f_p[2]), cop_from_com, weights)
+        problems.append(VerticalProblem(hessian, linear, lower_z.copy(), upper_z.copy(), float(f_p[2])))
+        return fd.distribute_forces(corners_from_com, f_p, cop_from_com, lower_z, upper_z, weights)
+    return distribute
+
+
+def _daqp(p: VerticalProblem) -> tuple[np.ndarray | None, bool]:
+    x, _, flag, info = daqp.solve(p.hessian, p.linear, fd._SUM_ROW, np.append(p.upper, p.total),
+                                  np.append(p.lower, p.total), fd._SENSE_WITH_EQ, iter_limit=DAQP_ITERATION_CAP)
+    return (np.asarray(x), flag >= 1 and info["iterations"] < DAQP_ITERATION_CAP)
+
+
+def _quadprog() -> Callable | None:
+    try:
+        import quadprog
+    except ImportError:
+        return None
+    finite = 1e6  # quadprog has no infinite bounds: upper bounds above this are dropped
+
+    def solve(p: VerticalProblem):
+        eye = np.eye(8)
+        fixed = p.upper - p.lower < 1e-9          # corners held at a value (0 N when not supporting)
+        free = ~fixed
+        capped = free & (p.upper < finite)
+        c = np.vstack([np.ones(8), eye[fixed], eye[free], -eye[capped]]).T
+        b = np.concatenate([[p.total], p.lower[fixed], p.lower[free], -p.upper[capped]])
+        x = quadprog.solve_qp(p.hessian, -p.linear, c, b, meq=1 + int(fixed.sum()))[0]
+        return x, True
+    return solve
+
+
+def _proxsuite() -> Callable | None:
+    try:
+        import proxsuite
+    except ImportError:
+        return None
+
+    def solve(p: VerticalProblem):
+        upper = np.minimum(p.upper, 1e20)
+        res = proxsuite.proxqp.dense.solve(H=p.hessian, g=p.linear, A=np.ones((1, 8)), b=np.array([p.total]),
+                                           C=np.eye(8), l=p.lower, u=upper, eps_abs=1e-9)
+        solved = res.info.status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+        return np.asarray(res.x), solved
+    return solve
+
+
+def _osqp() -> Callable | None:
+    try:
+        import osqp
+        from scipy import sparse
+    except ImportError:
+        return None
+
+    def solve(p: VerticalProblem):
+        a = sparse.csc_matrix(np.vstack([np.ones((1, 8)), np.eye(8)]))
+        lo = np.concatenate([[p.total], p.lower])
+        hi = np.concatenate([[p.total], np.minimum(p.upper, 1e20)])
+        prob = osqp.OSQP()
+        prob.setup(sparse.csc_matrix(np.triu(p.hessian)), p.linear, a, lo, hi, verbose=False,
+                   eps_abs=1e-8, eps_rel=1e-8, max_iter=20000)
+        res = prob.solve()
+        return np.asarray(res.x), res.info.status_val == 1
+    return solve
+
+
+def compare_solvers(problems: list[VerticalProblem], max_problems: int = 2000) -> dict:
+    """Solve up to ``max_problems`` recorded problems (evenly spaced) with every solver."""
+    if not problems:
+        return {"problems": 0}
+    picked = [problems[i] for i in np.linspace(0, len(problems) - 1, min(max_problems, len(problems))).astype(int)]
+    solvers: dict[str, Callable | None] = {"daqp": _daqp, "quadprog": _quadprog(), "proxsuite": _proxsuite(),
+                                           "osqp": _osqp()}
+    solutions: dict[str, list] = {}
+    out: dict = {"problems": len(picked), "problems_recorded": len(problems)}
+    for name, solve in solvers.items():
+        if solve is None:
+            out[name] = {"available": False, "why": f"{name} is not installed (pip install 'compliant-walk[bench]')"}
+            continue
+        times, xs, ok = [], [], 0
+        for p in picked:
+            t0 = time.perf_counter_ns()
+            x, good = solve(p)
+            times.append((time.perf_counter_ns() - t0) * 1e-3)
+            xs.append(x)
+            ok += bool(good)
+        solutions[name] = xs
+        out[name] = {"available": True, "median_us": float(np.median(times)), "max_us": float(np.max(times)),
+                     "failed": len(picked) - ok}
+    errors = {name: 0.0 for name in solutions}
+    for k, p in enumerate(picked):
+        best = min(solutions, key=lambda n: p.kkt_residual(solutions[n][k]))
+        for name in solutions:
+            errors[name] = max(errors[name], float(np.max(np.abs(solutions[name][k] - solutions[best][k]))))
+    for name, err in errors.items():
+        out[name]["max_force_error_n"] = err
+    out["failures"] = out["daqp"]["failed"]
+    return out
