@@ -144,3 +144,35 @@ def format_table(bench: dict[str, Any]) -> str:
         value = "n/a" if b["value"] is None else f"{b['value']:.3g}"
         lines.append(f"  [{'met' if b['met'] else 'NOT met'}] {name} (measured {value})")
     return "\n".join(lines)
+
+
+def _rss_mb() -> float:
+    """Resident set size of this process now [MB] (Linux /proc)."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return float("nan")
+
+
+def run_memory_check(scenario, marks_s: tuple[float, ...] = (60.0, 600.0)) -> dict[str, Any]:
+    """Resident memory at simulated times ``marks_s`` and the size of the log of a long run."""
+    import io
+
+    rss: dict[str, float] = {"start": _rss_mb()}
+    pending = list(marks_s)
+
+    def progress(sim_time_s: float, duration_s: float, steps_done: int, steps_total: int) -> None:
+        while pending and sim_time_s >= pending[0]:
+            rss[f"{pending.pop(0):g} s"] = _rss_mb()
+
+    result = simulate(scenario, progress=progress)
+    log_mb = sum(np.asarray(v).nbytes for v in result.log.values()) / 2**20
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **result.log)
+    return {"scenario": scenario.name, "sim_time_s": result.sim_time, "wall_time_s": result.wall_time_s,
+            "fell": result.fell, "steps_completed": result.steps_completed, "rss_mb": rss,
+            "log_in_memory_mb": log_mb, "log_npz_mb": buffer.tell() / 2**20}

@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-# key: (shape per row, dtype)
+# key: (shape per row, dtype). Bulky series are float32 (7 significant digits: 0.1 um at
+# 2 m, 1e-5 N m at 100 N m), so a 10-minute walk logs in under 200 MB.
 ROW_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
     "time": ((), np.float64),
     "support": ((), np.int8),
@@ -17,18 +18,18 @@ ROW_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
     "com_true_world": ((3,), np.float64),
     "support_origin_world": ((3,), np.float64),
     "cop_desired": ((3,), np.float64),
-    "cop_true_world": ((3,), np.float64),
-    "tau_desired": ((12,), np.float64),
-    "tau_applied": ((12,), np.float64),
-    "corner_force_desired": ((8,), np.float64),
-    "corner_force_true": ((8,), np.float64),
-    "corner_pos_world": ((8, 3), np.float64),
+    "cop_true_world": ((3,), np.float32),
+    "tau_desired": ((12,), np.float32),
+    "tau_applied": ((12,), np.float32),
+    "corner_force_desired": ((8,), np.float32),
+    "corner_force_true": ((8,), np.float32),
+    "corner_pos_world": ((8, 3), np.float32),
     "supporting_corners": ((8,), np.bool_),
-    "q": ((12,), np.float64),
-    "qd": ((12,), np.float64),
+    "q": ((12,), np.float32),
+    "qd": ((12,), np.float32),
     "base_pos": ((3,), np.float64),
     "base_quat": ((4,), np.float64),
-    "controller_time_us": ((), np.float64),
+    "controller_time_us": ((), np.float32),
     "controller_block_us": ((7,), np.float32),
     "physics_step_us": ((), np.float32),
     "sole_rpy_deg": ((2, 3), np.float32),
