@@ -1,0 +1,291 @@
+"""A TSID inverse-dynamics balance controller on our MJCF, to time beside our controller.
+
+TSID (``tsid`` 1.7.1 with ``pin`` 3.4.0, optional extra ``peers``) is imported lazily: without
+it, :func:`peer_available` says why and :func:`measure_peer_cost` returns ``available: False``.
+
+Model conversion (checked against MuJoCo to 1e-13 on positions, frame velocities, inertia
+and gravity): ``pin.buildModelFromMJCF`` already turns ``<freejoint name="root">`` into a
+free-flyer joint, but places it at the trunk's MJCF ``pos`` (0, 0, 0.81 m), whereas MuJoCo's
+free-joint qpos is the trunk pose itself; the root joint placement is reset to identity so
+both configurations mean the same pose. Quaternions go from MuJoCo (w, x, y, z) to pinocchio
+(x, y, z, w). MuJoCo's free-joint qvel is (linear velocity of the trunk origin in the world
+frame, angular velocity in the trunk frame); pinocchio's is (linear, angular), both in the
+trunk (LOCAL) frame, so the linear part is rotated by R^T. Joint order is ``names.JOINTS`` in
+both models. Armature (0.05 kg m^2) is parsed by pinocchio and added by its CRBA.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import os
+import sys
+import time
+import warnings
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+
+from compliant_walk.robot import names, robot_xml_path
+
+INSTALL_HINT = "pip install 'compliant-walk[peers]' (Python 3.11: tsid 1.7.1, pin 3.4.0)"
+WHAT = ("TSID 1.7.1 InverseDynamicsFormulationAccForce: 2 Contact6d, CoM, trunk orientation, posture; "
+        "eiquadprog (SolverHQuadProgFast); same MJCF")
+
+# Sole corners in each foot frame [m], columns: front-left, front-right, back-right, back-left.
+SOLE_CORNERS_M = np.array([[0.15, 0.15, -0.10, -0.10], [0.075, -0.075, -0.075, 0.075], [-0.09] * 4])
+MU = 0.6
+F_MIN_N, F_MAX_N = 0.0, 1000.0
+KP_COM = 40.0          # [1/s^2]
+KP_CONTACT = 10.0      # [1/s^2]
+KP_TRUNK = 40.0        # [1/s^2]
+KP_POSTURE = 10.0      # [1/s^2]
+W_COM, W_TRUNK, W_POSTURE, W_FORCE_REG = 1.0, 1.0, 1e-3, 1e-5
+WARMUP_CYCLES = 10
+
+
+def _backends() -> tuple[Any, Any]:
+    """(tsid.tsid_pywrap, pinocchio); raises ImportError (or OSError) when they cannot load."""
+    with warnings.catch_warnings():  # pin 3.4 imports hppfcl, which asks to be called coal
+        warnings.simplefilter("ignore", DeprecationWarning)
+        import pinocchio as pin
+        import tsid.tsid_pywrap as tsid
+    return tsid, pin
+
+
+def peer_available() -> tuple[bool, str]:
+    """(True, versions) when TSID and pinocchio import, else (False, why and how to install)."""
+    try:
+        tsid, pin = _backends()
+    except (ImportError, OSError) as exc:
+        return False, f"tsid is not installed ({type(exc).__name__}: {exc}): {INSTALL_HINT}"
+    if not hasattr(pin, "buildModelFromMJCF") or not hasattr(tsid, "InverseDynamicsFormulationAccForce"):
+        return False, f"tsid/pinocchio too old (no buildModelFromMJCF): {INSTALL_HINT}"
+    return True, f"tsid {_version('tsid')}, pin {pin.__version__}"
+
+
+def _version(dist: str) -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version(dist)
+    except PackageNotFoundError:
+        return "unknown"
+
+
+@contextlib.contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    """Silence C++ writes to fd 1 (pinocchio's MJCF parser warns about textures on stdout)."""
+    try:
+        libc: Any = ctypes.CDLL(None)
+    except OSError:  # not a POSIX libc: leave stdout alone
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 1)
+        yield
+    finally:
+        libc.fflush(None)
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def mujoco_to_pinocchio(q_mj: np.ndarray, v_mj: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """MuJoCo qpos (19) / qvel (18) to pinocchio q (19) / v (18); see the module docstring."""
+    q_mj = np.asarray(q_mj, dtype=float)
+    v_mj = np.asarray(v_mj, dtype=float)
+    w, x, y, z = q_mj[3:7] / np.linalg.norm(q_mj[3:7])
+    rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                    [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                    [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    q = np.concatenate([q_mj[:3], (x, y, z, w), q_mj[7:19]])
+    v = np.concatenate([rot.T @ v_mj[:3], v_mj[3:6], v_mj[6:18]])
+    return q, v
+
+
+class TsidBalancePeer:
+    """TSID balance QP on both feet: CoM, trunk orientation and posture tasks, 8 corner contacts.
+
+    References (CoM [m], trunk orientation, joint posture [rad], foot placements) are taken from
+    the first state given to :meth:`step`, or set with :meth:`set_reference` / :meth:`anchor`.
+    """
+
+    def __init__(self) -> None:
+        ok, why = peer_available()
+        if not ok:
+            raise ImportError(why)
+        tsid, pin = _backends()
+        self._tsid, self._pin = tsid, pin
+        with _quiet_stdout():
+            model = pin.buildModelFromMJCF(str(robot_xml_path()))
+        root = model.getJointId(names.ROOT_JOINT)
+        if model.joints[root].shortname() != "JointModelFreeFlyer":
+            raise ValueError(f"root joint became {model.joints[root].shortname()}, expected a free flyer")
+        model.jointPlacements[root] = pin.SE3.Identity()
+        order = [model.names[i] for i in range(root + 1, model.njoints)]
+        if tuple(order) != names.JOINTS:
+            raise ValueError(f"pinocchio joint order {order} differs from names.JOINTS")
+        self.model = model
+        self._kin = model.createData()
+        self.robot = tsid.RobotWrapper(model, tsid.FLOATING_BASE_SYSTEM, False)
+        q0 = pin.neutral(model)
+        self.form = tsid.InverseDynamicsFormulationAccForce("tsid_peer", self.robot, False)
+        self.form.computeProblemData(0.0, q0, np.zeros(model.nv))
+        self.contacts = {}
+        for side in names.SIDES:
+            foot = names.FOOT_BODIES[side]
+            c = tsid.Contact6d(f"contact_{side}", self.robot, foot, SOLE_CORNERS_M, np.array([0.0, 0.0, 1.0]),
+                               MU, F_MIN_N, F_MAX_N)
+            c.setKp(KP_CONTACT * np.ones(6))
+            c.setKd(2.0 * np.sqrt(KP_CONTACT) * np.ones(6))
+            self.form.addRigidContact(c, W_FORCE_REG)
+            self.contacts[side] = c
+        self.com_task = tsid.TaskComEquality("com", self.robot)
+        self.com_task.setKp(KP_COM * np.ones(3))
+        self.com_task.setKd(2.0 * np.sqrt(KP_COM) * np.ones(3))
+        self.form.addMotionTask(self.com_task, W_COM, 1, 0.0)
+        self.trunk_task = tsid.TaskSE3Equality("trunk", self.robot, names.TRUNK_BODY)
+        self.trunk_task.setKp(KP_TRUNK * np.ones(6))
+        self.trunk_task.setKd(2.0 * np.sqrt(KP_TRUNK) * np.ones(6))
+        self.trunk_task.setMask(np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0]))  # (linear, angular): orientation only
+        self.form.addMotionTask(self.trunk_task, W_TRUNK, 1, 0.0)
+        self.posture_task = tsid.TaskJointPosture("posture", self.robot)
+        self.posture_task.setKp(KP_POSTURE * np.ones(self.robot.na))
+        self.posture_task.setKd(2.0 * np.sqrt(KP_POSTURE) * np.ones(self.robot.na))
+        self.form.addMotionTask(self.posture_task, W_POSTURE, 1, 0.0)
+        self.solver = tsid.SolverHQuadProgFast("eiquadprog")
+        self.solver.resize(self.form.nVar, self.form.nEq, self.form.nIn)
+        self._foot_ids = {s: model.getFrameId(names.FOOT_BODIES[s]) for s in names.SIDES}
+        self._trunk_id = model.getFrameId(names.TRUNK_BODY)
+        self._referenced = False
+        self._sol: Any = None
+        self.status = 0
+
+    def _sample(self, value: np.ndarray, dim: int) -> Any:
+        s = self._tsid.TrajectorySample(value.size, dim)
+        s.value(value)
+        s.derivative(np.zeros(dim))
+        s.second_derivative(np.zeros(dim))
+        return s
+
+    def anchor(self, q_mj: np.ndarray) -> None:
+        """Hold the feet where they are and the CoM where it is (zero velocity reference)."""
+        pin = self._pin
+        q, _ = mujoco_to_pinocchio(q_mj, np.zeros(self.model.nv))
+        pin.framesForwardKinematics(self.model, self._kin, q)
+        for side, c in self.contacts.items():
+            c.setReference(self._kin.oMf[self._foot_ids[side]])
+        self.com_task.setReference(self._sample(pin.centerOfMass(self.model, self._kin, q), 3))
+
+    def set_reference(self, q_mj: np.ndarray) -> None:
+        """All references from a MuJoCo qpos (19): feet, CoM, trunk orientation, joint posture."""
+        self.anchor(q_mj)
+        trunk = self._kin.oMf[self._trunk_id]
+        self.trunk_task.setReference(self._sample(self._tsid.SE3ToVector(trunk), 6))
+        self.posture_task.setReference(self._sample(np.asarray(q_mj[7:19], dtype=float), self.robot.na))
+        self._referenced = True
+
+    def step(self, q_mj: np.ndarray, v_mj: np.ndarray, t: float) -> tuple[np.ndarray, float, float]:
+        """One control cycle from a MuJoCo state at time ``t`` [s].
+
+        Returns (joint torques (12,) [N m] in ``names.JOINTS`` order, solve time [us], cycle
+        time [us]); the cycle is computeProblemData + solve + getActuatorForces (the state
+        conversion is not timed). ``self.status`` is the solver status (0: solved).
+        """
+        if not self._referenced:
+            self.set_reference(q_mj)
+        q, v = mujoco_to_pinocchio(q_mj, v_mj)
+        t0 = time.perf_counter_ns()
+        data = self.form.computeProblemData(float(t), q, v)
+        t1 = time.perf_counter_ns()
+        sol = self.solver.solve(data)
+        t2 = time.perf_counter_ns()
+        tau = self.form.getActuatorForces(sol)
+        t3 = time.perf_counter_ns()
+        self._sol = sol
+        self.status = int(sol.status)
+        return np.asarray(tau), (t2 - t1) * 1e-3, (t3 - t0) * 1e-3
+
+    def normal_forces(self) -> dict[str, float]:
+        """Normal contact force [N] of each foot in the last solution (sum of its 4 corners)."""
+        out = {}
+        for side, c in self.contacts.items():
+            out[side] = float(c.getNormalForce(self.form.getContactForce(c.name, self._sol)))
+        return out
+
+
+def log_states(log: dict[str, np.ndarray], rows: np.ndarray) -> Iterator[tuple[np.ndarray, np.ndarray, float]]:
+    """MuJoCo (qpos (19), qvel (18), time [s]) of the given rows of a run log.
+
+    The base velocity is central-differenced from ``base_pos`` [m] and ``base_quat`` (w, x, y,
+    z): linear in the world frame, angular in the trunk frame (MuJoCo's free-joint convention).
+    """
+    pos = np.asarray(log["base_pos"], dtype=float)
+    quat = np.asarray(log["base_quat"], dtype=float)
+    t = np.asarray(log["time"], dtype=float)
+    q_j = np.asarray(log["q"], dtype=float)
+    qd_j = np.asarray(log["qd"], dtype=float)
+    n = len(t)
+    for i in rows:
+        lo, hi = max(int(i) - 1, 0), min(int(i) + 1, n - 1)
+        dt = t[hi] - t[lo]
+        lin = (pos[hi] - pos[lo]) / dt if dt > 0 else np.zeros(3)
+        ang = _body_rate(quat[lo], quat[hi], dt) if dt > 0 else np.zeros(3)
+        qpos = np.concatenate([pos[i], quat[i], q_j[i]])
+        qvel = np.concatenate([lin, ang, qd_j[i]])
+        yield qpos, qvel, float(t[i])
+
+
+def _body_rate(qa: np.ndarray, qb: np.ndarray, dt: float) -> np.ndarray:
+    """Angular velocity [rad/s] in the body frame taking unit quaternion qa to qb in dt [s]."""
+    wa, xa, ya, za = qa
+    wb, xb, yb, zb = qb
+    # conj(qa) * qb, the rotation from a to b in a's frame
+    w = wa * wb + xa * xb + ya * yb + za * zb
+    vec = np.array([wa * xb - xa * wb - ya * zb + za * yb,
+                    wa * yb + xa * zb - ya * wb - za * xb,
+                    wa * zb - xa * yb + ya * xb - za * wb])
+    if w < 0:
+        w, vec = -w, -vec
+    s = np.linalg.norm(vec)
+    angle = 2.0 * np.arctan2(s, w)
+    return vec / s * angle / dt if s > 1e-12 else 2.0 * vec / dt
+
+
+def _stats(us: np.ndarray) -> dict[str, float]:
+    return {"median": float(np.median(us)), "p99": float(np.percentile(us, 99)), "max": float(np.max(us))}
+
+
+def measure_peer_cost(log: dict[str, np.ndarray], cycles: int = 2000) -> dict[str, Any]:
+    """Per-cycle cost [us] of the TSID peer replaying up to ``cycles`` evenly spaced log rows.
+
+    References come from the first row; before each row (untimed) the feet and CoM references
+    are re-anchored to that row's state, so every QP is a balance problem about the replayed
+    state. Never raises ImportError: without TSID returns ``{"available": False, "why": ...}``.
+    """
+    ok, why = peer_available()
+    if not ok:
+        return {"available": False, "why": why}
+    n = len(log["time"])
+    if n == 0:
+        return {"available": False, "why": "the run log has no rows"}
+    rows = np.unique(np.linspace(0, n - 1, min(cycles, n)).round().astype(int))
+    peer = TsidBalancePeer()
+    states = list(log_states(log, rows))
+    peer.set_reference(states[0][0])
+    for _ in range(WARMUP_CYCLES):
+        peer.step(states[0][0], states[0][1], states[0][2])
+    total, solve = np.empty(len(states)), np.empty(len(states))
+    failures = 0
+    for k, (qpos, qvel, t) in enumerate(states):
+        peer.anchor(qpos)
+        _, solve[k], total[k] = peer.step(qpos, qvel, t)
+        failures += peer.status != 0
+    return {"available": True, "per_cycle_us": _stats(total), "solve_us": _stats(solve), "cycles": len(states),
+            "failures": int(failures), "warmup_cycles": WARMUP_CYCLES,
+            "timed": "computeProblemData + solve + getActuatorForces (state conversion not timed)",
+            "versions": why, "what": WHAT}
