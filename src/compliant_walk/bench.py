@@ -159,15 +159,25 @@ def _rss_mb() -> float:
 
 
 def run_memory_check(scenario, marks_s: tuple[float, ...] = (60.0, 600.0)) -> dict[str, Any]:
-    """Resident memory at simulated times ``marks_s`` and the size of the log of a long run."""
+    """Resident memory at simulated times ``marks_s`` and the size of the log of a long run.
+
+    The log is allocated up front and its pages become resident as rows fill them, so RSS
+    grows by the log's row size per cycle; ``rss_minus_log_mb`` is everything else and must
+    stay flat.
+    """
     import io
 
-    rss: dict[str, float] = {"start": _rss_mb()}
+    from compliant_walk.run_log import ROW_FIELDS
+
+    row_bytes = sum(int(np.prod(shape, dtype=int)) * np.dtype(dt).itemsize for shape, dt in ROW_FIELDS.values())
+    rss: dict[str, dict[str, float]] = {"start": {"rss_mb": _rss_mb(), "log_filled_mb": 0.0}}
     pending = list(marks_s)
 
     def progress(sim_time_s: float, duration_s: float, steps_done: int, steps_total: int) -> None:
         while pending and sim_time_s >= pending[0]:
-            rss[f"{pending.pop(0):g} s"] = _rss_mb()
+            filled = sim_time_s / scenario.sim.control_period * row_bytes / 2**20
+            rss[f"{pending.pop(0):g} s"] = {"rss_mb": _rss_mb(), "log_filled_mb": filled,
+                                           "rss_minus_log_mb": _rss_mb() - filled}
 
     result = simulate(scenario, progress=progress)
     log_mb = sum(np.asarray(v).nbytes for v in result.log.values()) / 2**20
