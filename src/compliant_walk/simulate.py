@@ -16,7 +16,6 @@ import numpy as np
 
 from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
 from compliant_walk.controller.gait_sequencer import MAX_WAIT_S, plan_duration_s
-from compliant_walk.controller.rotations import matrix_to_rpy
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.plant import MujocoPlant, Push
 from compliant_walk.plant.terrain import BoardGeometry, add_rocker, add_step, board_geometry
@@ -150,8 +149,14 @@ def _row(reading, truth, controller, torque, plant, elapsed_us, substeps) -> dic
         "q": plant.data.qpos[plant.qpos_adr], "qd": plant.data.qvel[plant.qpos_adr - 1],
         "base_pos": truth.base_pos, "base_quat": truth.base_quat, "controller_time_us": elapsed_us,
         "controller_block_us": controller.block_ns * 1e-3, "physics_step_us": plant.last_step_ns * 1e-3 / substeps,
-        "sole_rpy_deg": [np.degrees(matrix_to_rpy(r.tolist())) for r in truth.foot_rot],
+        "sole_rpy_deg": _rpy_deg(truth.foot_rot),
     }
+
+
+def _rpy_deg(rot: np.ndarray) -> np.ndarray:
+    """(k, 3) roll, pitch, yaw [deg] of (k, 3, 3) rotation matrices (Rz Ry Rx)."""
+    return np.degrees(np.stack([np.arctan2(rot[:, 2, 1], rot[:, 2, 2]), -np.arcsin(np.clip(rot[:, 2, 0], -1.0, 1.0)),
+                                np.arctan2(rot[:, 1, 0], rot[:, 0, 0])], axis=1))
 
 
 def _fallen(truth) -> bool:

@@ -64,7 +64,7 @@ class MujocoPlant:
         self.trunk_id = require_id(m, obj.mjOBJ_BODY, names.TRUNK_BODY)
         self.corner_sites = np.array([require_id(m, obj.mjOBJ_SITE, s) for s in names.CORNER_SITES])
         # geom id -> 0..7 for the corner spheres, 8 for the sole boxes, -1 for anything else
-        self._sole_part = np.full(m.ngeom, -1)
+        self._sole_part = [-1] * m.ngeom
         for k, g in enumerate(names.CORNER_GEOMS):
             self._sole_part[require_id(m, obj.mjOBJ_GEOM, g)] = k
         for side in names.SIDES:
@@ -144,26 +144,31 @@ class MujocoPlant:
     def truth(self) -> Truth:
         """Ground truth for analysis (never for the controller)."""
         m, d = self.model, self.data
-        corner_force = np.zeros((8, 3))
-        cop = np.full(3, np.nan)
+        # per contact: which sole part (0-7 corner spheres, 8 sole boxes, or 9 for neither)
+        # and the force on the robot in world axes; rows 9 collect what is not ours
         n = d.ncon
+        forces = np.zeros((10, 3))
+        cop = np.full(3, np.nan)
         if n:
-            geoms = d.contact.geom[:n]
-            robot_second = self._sole_part[geoms[:, 1]] >= 0  # which side of each contact is the robot's sole
-            part = np.where(robot_second, self._sole_part[geoms[:, 1]], self._sole_part[geoms[:, 0]])
-            ours = part >= 0
-            local = np.zeros((n, 3))
-            for i in np.flatnonzero(ours):
-                mujoco.mj_contactForce(m, d, int(i), self._force6)
-                local[i] = self._force6[:3]
-            # contact frame rows: normal, tangents; the force acts on geom 2, so negate for geom 1
-            f_world = np.einsum("nij,ni->nj", d.contact.frame[:n].reshape(n, 3, 3), local)
-            f_world[~robot_second] *= -1.0
-            corners = ours & (part < 8)
-            np.add.at(corner_force, part[corners], f_world[corners])
-            fz = np.where(ours, np.maximum(f_world[:, 2], 0.0), 0.0)
-            if fz.sum() > 1e-6:
-                cop = fz @ d.contact.pos[:n] / fz.sum()
+            geoms = d.contact.geom[:n].tolist()
+            frames = d.contact.frame[:n]
+            part_of = self._sole_part
+            weighted, total_fz = np.zeros(3), 0.0
+            for i, (g1, g2) in enumerate(geoms):
+                part, sign = part_of[g2], 1.0  # the force acts on geom 2; negate it for geom 1
+                if part < 0:
+                    part, sign = part_of[g1], -1.0
+                if part < 0:
+                    continue
+                mujoco.mj_contactForce(m, d, i, self._force6)
+                f_world = sign * (self._force6[:3] @ frames[i].reshape(3, 3))  # frame rows: normal, tangents
+                forces[part] += f_world
+                if f_world[2] > 0.0:
+                    weighted += f_world[2] * d.contact.pos[i]
+                    total_fz += float(f_world[2])
+            if total_fz > 1e-6:
+                cop = weighted / total_fz
+        corner_force = forces[:8]
         return Truth(com=d.subtree_com[self.trunk_id].copy(), base_pos=d.qpos[:3].copy(),
                      base_quat=d.qpos[3:7].copy(), corner_pos=d.site_xpos[self.corner_sites].copy(),
                      corner_force=corner_force, cop=cop,
