@@ -1,6 +1,7 @@
 """The ``compliant-walk`` command: a thin layer over the Python API.
 
-    compliant-walk run [SCENARIO] [--steps N] [--out DIR]
+    compliant-walk run [SCENARIO] [--steps N] [--out DIR] [--video]
+    compliant-walk reproduce [--out DIR] [--quick] [--video]
     compliant-walk scenarios
     compliant-walk describe
     compliant-walk bench [SCENARIO] [--json FILE]
@@ -12,10 +13,13 @@ The same from Python::
     from compliant_walk.outputs import write_run
 
     result = simulate(load_scenario("level"))
-    write_run(result, Path("runs/level"))   # summary.json, log.npz, figures/
+    write_run(result, Path("runs/level"))   # summary.json, log.npz, figures/ (+ sequence.png)
+    write_run(result, Path("runs/level"), video=True)   # ... and video.mp4
 
 Exit codes of ``run``: 0 the run completed without a fall, 1 the robot fell or the run
 failed (outputs are still written), 2 bad input (nothing is written), 130 interrupted.
+Exit codes of ``reproduce``: 0 every experiment ran (a fall is a result), 1 one failed,
+2 bad input, 130 interrupted (see :mod:`compliant_walk.reproduce`).
 """
 
 from __future__ import annotations
@@ -114,10 +118,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     if tty:
         sys.stderr.write("\n")
     try:
-        write_run(result, out_dir)
+        write_run(result, out_dir, video=args.video)
     except OSError as err:
         print(f"{PROG}: error: cannot write the outputs to {out_dir}: {err}", file=sys.stderr)
         return EXIT_FAILED
+    except KeyboardInterrupt:  # while rendering: summary.json and log.npz are already written
+        print(f"\n{PROG}: interrupted while writing the outputs; summary.json and log.npz are in {out_dir}",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
     _print_summary(out_dir, scenario.gait.steps)
     if result.interrupted:
         print(f"{PROG}: interrupted at t = {result.sim_time:.2f} s; partial outputs written", file=sys.stderr)
@@ -126,6 +134,17 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(f"{PROG}: the run failed: {result.error}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_FAILED if result.fell else EXIT_OK
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    """Run the paper's experiments and write ``report.md``; see :mod:`compliant_walk.reproduce`."""
+    from compliant_walk.outputs import default_out_dir
+    from compliant_walk.reproduce import reproduce
+
+    out_dir = Path(args.out) if args.out is not None else default_out_dir("reproduce")
+    if out_dir.exists() and not out_dir.is_dir():
+        return _error(f"--out {out_dir}: exists and is not a directory")
+    return reproduce(out_dir, quick=args.quick, video=args.video)
 
 
 def cmd_scenarios(args: argparse.Namespace) -> int:
@@ -193,7 +212,19 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--steps", type=int, default=None, metavar="N", help="override gait.steps")
     run.add_argument("--out", default=None, metavar="DIR",
                      help="output directory (default: runs/<scenario>-<YYYYmmdd-HHMMSS>/)")
+    run.add_argument("--video", action="store_true",
+                     help="also write video.mp4 (30 fps, camera following the robot; needs imageio-ffmpeg)")
     run.set_defaults(func=cmd_run)
+    rep = sub.add_parser("reproduce", help="run the paper's experiments (III-A, III-B, III-C) and write report.md",
+                         description="Run level, rocker-across, rocker-along and rocker-along-static, write "
+                         "each one's outputs into DIR/<scenario>/ and DIR/report.md: every figure and a table, "
+                         "paper against ours. Exit 0: all ran (a fall is a result); 1: a run failed.")
+    rep.add_argument("--out", default=None, metavar="DIR",
+                     help="output directory (default: runs/reproduce-<YYYYmmdd-HHMMSS>/)")
+    rep.add_argument("--quick", action="store_true",
+                     help="a reduced version for tests: 3 steps per experiment and smaller pictures")
+    rep.add_argument("--video", action="store_true", help="also write each experiment's video.mp4")
+    rep.set_defaults(func=cmd_reproduce)
     scen = sub.add_parser("scenarios", help="list the shipped scenarios")
     scen.set_defaults(func=cmd_scenarios)
     bench = sub.add_parser("bench", help="time the controller per cycle and per block against mj_step")

@@ -1,9 +1,11 @@
-"""Writing a run's outputs: ``summary.json``, ``log.npz`` and ``figures/``.
+"""Writing a run's outputs: ``summary.json``, ``log.npz``, ``figures/`` and pictures.
 
 The summary and the log are written first, each atomically (to a temporary name, then
 renamed), so that a run that fails or is interrupted while plotting still leaves two valid
-files. Figures come last; a failure there is reported in one line on stderr and does not
-lose the rest.
+files. Figures come next, then the pictures rendered from the log
+(``figures/sequence.png`` and, on request, ``video.mp4``); a failure in either is reported
+in one line on stderr and does not lose the rest. Where no OpenGL is available the pictures
+are skipped with one line saying why.
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ import numpy as np
 SUMMARY_FILE = "summary.json"
 LOG_FILE = "log.npz"
 FIGURES_DIR = "figures"
+SEQUENCE_FILE = "sequence.png"
+VIDEO_FILE = "video.mp4"
 RUNS_DIR = Path("runs")
 
 
@@ -59,12 +63,19 @@ def to_jsonable(value: Any) -> Any:
     return str(value)
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def _atomic_write(path: Path, write: Any, mode: str = "w") -> None:
     """Call ``write(file)`` on a temporary file next to ``path``, then rename it to ``path``."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, mode) as fh:
             write(fh)
+        os.chmod(tmp, 0o644 & ~_umask())  # mkstemp makes it private; outputs are ordinary files
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -117,6 +128,12 @@ def write_log(log: Mapping[str, Any], out_dir: Path) -> Path:
     return path
 
 
+def _warn(what: str, err: BaseException) -> None:
+    """One line on stderr: ``what`` was not written, and the first line of why."""
+    first_line = (str(err).splitlines() or [""])[0]
+    print(f"compliant-walk: warning: {what} not written ({type(err).__name__}: {first_line})", file=sys.stderr)
+
+
 def write_figures_safely(result: Any, out_dir: Path) -> Path | None:
     """Write ``figures/``; on failure print one warning line to stderr and return None."""
     fig_dir = Path(out_dir) / FIGURES_DIR
@@ -127,25 +144,61 @@ def write_figures_safely(result: Any, out_dir: Path) -> Path | None:
 
         write_figures(result.log, fig_dir, title=title)
     except Exception as err:  # figures are optional, the numbers are not
-        first_line = (str(err).splitlines() or [""])[0]
-        print(f"compliant-walk: warning: figures not written ({type(err).__name__}: {first_line})",
-              file=sys.stderr)
+        _warn("figures", err)
         return None
     return fig_dir
 
 
-def write_run(result: Any, out_dir: Path) -> Path:
+def write_pictures_safely(result: Any, out_dir: Path, *, video: bool = False,
+                          sequence_size_px: tuple[int, int] | None = None) -> list[Path]:
+    """Render ``figures/sequence.png`` and, if ``video``, ``video.mp4``; return the paths written.
+
+    Nothing is rendered (silently) when the log holds no pose to render. Without OpenGL one
+    line on stderr says that the pictures were skipped and why; a failure of either picture
+    is reported in one line and does not stop the other. ``sequence_size_px`` is a frame's
+    (width, height) [px] in the sequence (default 320 x 480).
+    """
+    from compliant_walk import render
+
+    if not render.has_poses(result.log):
+        return []
+    available, why = render.pictures_available()
+    if not available:
+        names = f"{FIGURES_DIR}/{SEQUENCE_FILE}" + (f", {VIDEO_FILE}" if video else "")
+        print(f"compliant-walk: pictures skipped ({names}): {why}", file=sys.stderr)
+        return []
+    written: list[Path] = []
+    width, height = sequence_size_px or (320, 480)
+    try:
+        written.append(render.render_sequence(result.scenario, result.log, Path(out_dir) / FIGURES_DIR / SEQUENCE_FILE,
+                                              width=width, height=height))
+    except Exception as err:  # pictures are optional, the numbers are not
+        _warn(f"{FIGURES_DIR}/{SEQUENCE_FILE}", err)
+    if video:
+        try:
+            written.append(render.render_video(result.scenario, result.log, Path(out_dir) / VIDEO_FILE))
+        except Exception as err:
+            _warn(VIDEO_FILE, err)
+    return written
+
+
+def write_run(result: Any, out_dir: Path, *, video: bool = False,
+              sequence_size_px: tuple[int, int] | None = None) -> Path:
     """Write a run's outputs into ``out_dir`` (created if needed) and return ``out_dir``.
 
-    Order: ``summary.json``, ``log.npz``, then ``figures/``.
+    Order: ``summary.json``, ``log.npz``, ``figures/``, then ``figures/sequence.png`` and,
+    with ``video``, ``video.mp4`` (see :func:`write_pictures_safely`).
 
     Args:
         result: a :class:`compliant_walk.simulate.RunResult`.
         out_dir: output directory.
+        video: also render ``video.mp4`` (30 fps; needs imageio-ffmpeg, the "video" extra).
+        sequence_size_px: (width, height) of one frame of the picture sequence [px].
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     write_summary(run_summary(result), out_dir)
     write_log(result.log, out_dir)
     write_figures_safely(result, out_dir)
+    write_pictures_safely(result, out_dir, video=video, sequence_size_px=sequence_size_px)
     return out_dir
