@@ -19,7 +19,7 @@ from compliant_walk.scenarios import Scenario, load_scenario
 
 @dataclass
 class FakeResult:
-    """The fields of compliant_walk.simulate.RunResult that write_run reads."""
+    """The fields of compliant_walk.closed_loop.RunResult that write_run reads."""
 
     scenario: Scenario
     log: dict[str, np.ndarray] = field(default_factory=lambda: {"time": np.linspace(0.0, 1.0, 5),

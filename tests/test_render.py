@@ -14,9 +14,9 @@ from PIL import Image
 
 from compliant_walk import render
 from compliant_walk.cli import main
+from compliant_walk.closed_loop import RunResult, simulate
 from compliant_walk.outputs import write_run
 from compliant_walk.scenarios import load_scenario
-from compliant_walk.simulate import RunResult, simulate
 
 available, why_not = render.pictures_available()
 needs_pictures = pytest.mark.skipif(not available, reason=f"pictures unavailable here: {why_not}")
@@ -45,11 +45,13 @@ def test_pictures_available_answers_yes_or_no_with_a_reason_and_is_cached() -> N
     assert os.environ.get("MUJOCO_GL")  # set (to egl) unless the environment chose a backend
 
 
-def test_frame_times_are_every_2_s_and_stretched_beyond_12_frames() -> None:
+def test_frame_times_are_every_2_s_and_stretched_beyond_40_frames() -> None:
     times, interval = render.sequence_times(6.45)
     assert interval == 2.0 and times.tolist() == [0.0, 2.0, 4.0, 6.0]
-    times, interval = render.sequence_times(37.5)
-    assert interval == 4.0 and len(times) == 10 and times[-1] == 36.0
+    times, interval = render.sequence_times(37.5)  # a 10-step walk: every 2 s, in two rows
+    assert interval == 2.0 and len(times) == 19 and times[-1] == 36.0
+    assert render.sequence_size(19, 160, 240) == (10 * 160 + 9 * render.SEQUENCE_GAP_PX,
+                                                   2 * 240 + render.SEQUENCE_GAP_PX + render.SEQUENCE_TITLE_PX)
     assert len(render.sequence_times(3600.0)[0]) <= render.SEQUENCE_MAX_FRAMES
     assert render.video_frame_count(2.0, 30) == 61
 

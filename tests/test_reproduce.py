@@ -8,7 +8,7 @@ from typing import Any
 
 import pytest
 
-import compliant_walk.simulate
+import compliant_walk.closed_loop
 from compliant_walk import render
 from compliant_walk.cli import main
 from compliant_walk.report import compare
@@ -80,7 +80,7 @@ def test_a_run_that_raises_exits_1_and_still_writes_the_report(
     def broken(scenario: Any, *, progress: Any = None) -> None:
         raise RuntimeError("solver exploded")
 
-    monkeypatch.setattr(compliant_walk.simulate, "simulate", broken)
+    monkeypatch.setattr(compliant_walk.closed_loop, "simulate", broken)
     assert reproduce(tmp_path, quick=True, experiments=EXPERIMENTS[:1]) == 1
     assert "[1/1] level ... done in 0 s, FAILED: RuntimeError: solver exploded" in capsys.readouterr().err
     report = (tmp_path / "report.md").read_text()

@@ -29,8 +29,8 @@ def tsid_installed() -> None:
 @pytest.fixture(scope="module")
 def stand_log() -> dict[str, np.ndarray]:
     """Log of a 0.5 s ``stand`` run of our simulator."""
+    from compliant_walk.closed_loop import simulate
     from compliant_walk.scenarios import load_scenario
-    from compliant_walk.simulate import simulate
 
     sc = load_scenario("stand")
     sc = dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, duration=0.5))

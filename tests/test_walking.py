@@ -19,7 +19,9 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+import compliant_walk
 import compliant_walk.controller.controller as controller_module
+from compliant_walk.closed_loop import RunResult, simulate
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.controller.controller import CompliantWalkController
 from compliant_walk.controller.types import SensorReading
@@ -27,11 +29,10 @@ from compliant_walk.plant.build import PlantOptions
 from compliant_walk.plant.plant import MujocoPlant
 from compliant_walk.robot import load_robot_model
 from compliant_walk.scenarios import load_scenario
-from compliant_walk.simulate import RunResult, simulate
 from compliant_walk.standing_pose import standing_pose
 
 CONTROLLER_DIR = Path(controller_module.__file__).resolve().parent
-FORBIDDEN_MODULES = ("compliant_walk.plant", "compliant_walk.simulate")
+FORBIDDEN_MODULES = ("compliant_walk.plant", "compliant_walk.closed_loop")
 
 
 def stand_scenario(duration_s: float, **controller_changes):
@@ -218,6 +219,8 @@ def imported_modules(path: Path) -> list[str]:
                 module = node.module or ""
             names.append(module)
             names.extend(f"{module}.{alias.name}" for alias in node.names)
+            if module == "compliant_walk":  # the package's lazily imported public names
+                names.extend(compliant_walk._EXPORTS.get(alias.name, "") for alias in node.names)
         elif isinstance(node, ast.Call) and getattr(node.func, "attr", getattr(node.func, "id", "")) in (
                 "import_module", "__import__"):
             names.extend(a.value for a in node.args if isinstance(a, ast.Constant) and isinstance(a.value, str))
@@ -227,8 +230,9 @@ def imported_modules(path: Path) -> list[str]:
 def test_import_scan_finds_forbidden_imports_in_any_form(tmp_path):
     """The scanner of the test above flags each way of importing the plant (so it can fail)."""
     for source in ("import compliant_walk.plant.plant", "from compliant_walk.plant import plant",
-                   "from compliant_walk import simulate", "from ..plant.plant import MujocoPlant",
-                   "from .. import simulate", "importlib.import_module('compliant_walk.plant')"):
+                   "from compliant_walk import simulate", "from compliant_walk import closed_loop",
+                   "from ..plant.plant import MujocoPlant", "from .. import closed_loop",
+                   "importlib.import_module('compliant_walk.plant')"):
         path = tmp_path / "probe.py"
         path.write_text(source + "\n")
         assert any(n.startswith(FORBIDDEN_MODULES) for n in imported_modules(path)), source

@@ -35,8 +35,8 @@ _EXPORTS = {
     "write_run": "compliant_walk.outputs",
     "load_scenario": "compliant_walk.scenarios",
     "shipped_scenarios": "compliant_walk.scenarios",
-    "RunResult": "compliant_walk.simulate",
-    "simulate": "compliant_walk.simulate",
+    "RunResult": "compliant_walk.closed_loop",
+    "simulate": "compliant_walk.closed_loop",
 }
 
 __all__ = sorted(_EXPORTS)

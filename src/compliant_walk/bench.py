@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from compliant_walk.bench_solvers import compare_solvers, recorder
-from compliant_walk.simulate import simulate
+from compliant_walk.closed_loop import simulate
 
 # (name, key path in the benchmark dict, limit, "<=" or ">="): reported as met or not
 BUDGETS = (

@@ -9,7 +9,7 @@
 The same from Python::
 
     from compliant_walk.scenarios import load_scenario
-    from compliant_walk.simulate import simulate
+    from compliant_walk.closed_loop import simulate
     from compliant_walk.outputs import write_run
 
     result = simulate(load_scenario("level"))
@@ -100,7 +100,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if out_dir.exists() and not out_dir.is_dir():
         return _error(f"--out {out_dir}: exists and is not a directory")
 
-    from compliant_walk.simulate import simulate
+    from compliant_walk.closed_loop import simulate
 
     tty = sys.stderr.isatty()
     progress = _progress_printer(sys.stderr) if tty else None

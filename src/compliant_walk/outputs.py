@@ -190,7 +190,7 @@ def write_run(result: Any, out_dir: Path, *, video: bool = False,
     with ``video``, ``video.mp4`` (see :func:`write_pictures_safely`).
 
     Args:
-        result: a :class:`compliant_walk.simulate.RunResult`.
+        result: a :class:`compliant_walk.closed_loop.RunResult`.
         out_dir: output directory.
         video: also render ``video.mp4`` (30 fps; needs imageio-ffmpeg, the "video" extra).
         sequence_size_px: (width, height) of one frame of the picture sequence [px].

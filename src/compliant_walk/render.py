@@ -31,7 +31,8 @@ from compliant_walk.render_scene import FOLLOW_VIEW, POSE_KEYS, SIDE_VIEW, Log, 
 __all__ = ["POSE_KEYS", "PicturesUnavailable", "has_poses", "pictures_available", "render_sequence", "render_video",
            "sequence_size", "sequence_times", "video_frame_count"]
 
-SEQUENCE_MAX_FRAMES = 12
+SEQUENCE_MAX_FRAMES = 40
+SEQUENCE_PER_ROW = 10
 """Most frames in a picture sequence; longer runs get a longer interval."""
 
 SEQUENCE_GAP_PX = 4
@@ -127,8 +128,11 @@ def sequence_times(duration_s: float, interval_s: float = 2.0,
 
 
 def sequence_size(n_frames: int, width: int, height: int) -> tuple[int, int]:
-    """(width, height) of a picture sequence PNG of ``n_frames`` frames [px]."""
-    return n_frames * width + (n_frames - 1) * SEQUENCE_GAP_PX, height + SEQUENCE_TITLE_PX
+    """(width, height) of a picture sequence PNG of ``n_frames`` frames [px], in rows of
+    at most :data:`SEQUENCE_PER_ROW` frames."""
+    cols = min(n_frames, SEQUENCE_PER_ROW)
+    rows = math.ceil(n_frames / SEQUENCE_PER_ROW)
+    return cols * width + (cols - 1) * SEQUENCE_GAP_PX, rows * height + (rows - 1) * SEQUENCE_GAP_PX + SEQUENCE_TITLE_PX
 
 
 def _fmt_s(t: float) -> str:
@@ -151,25 +155,30 @@ def render_sequence(scenario: Any, log: Log, out_png: Path, interval_s: float = 
     times, interval = sequence_times(float(poser.time[-1]) - t0, interval_s)
     rows = [poser.index_at(t0 + t) for t in times]
     frames = list(_frames(poser, rows, SIDE_VIEW, width, height, shadows))
-    gap = np.full((height, SEQUENCE_GAP_PX, 3), 255, dtype=np.uint8)
-    strip = np.concatenate([x for f in frames for x in (gap, f)][1:], axis=1)
     total_w, total_h = sequence_size(len(frames), width, height)
+    grid = np.full((total_h - SEQUENCE_TITLE_PX, total_w, 3), 255, dtype=np.uint8)
+    for k, frame in enumerate(frames):  # rows of SEQUENCE_PER_ROW frames, read left to right, top to bottom
+        r, c = divmod(k, SEQUENCE_PER_ROW)
+        y, x = r * (height + SEQUENCE_GAP_PX), c * (width + SEQUENCE_GAP_PX)
+        grid[y:y + height, x:x + width] = frame
     dpi = 100
     fig = Figure(figsize=(total_w / dpi, total_h / dpi), dpi=dpi)
     FigureCanvasAgg(fig)
-    ax = fig.add_axes((0.0, 0.0, 1.0, height / total_h))
-    ax.imshow(strip, interpolation="nearest", aspect="auto")
+    ax = fig.add_axes((0.0, 0.0, 1.0, (total_h - SEQUENCE_TITLE_PX) / total_h))
+    ax.imshow(grid, interpolation="nearest", aspect="auto")
     ax.set_axis_off()
     name = getattr(scenario, "name", "run")
     every = f"every {_fmt_s(interval)}"
     if interval > interval_s + 1e-9:
         every += f" (not {_fmt_s(interval_s)}: at most {SEQUENCE_MAX_FRAMES} frames)"
-    fig.text(0.5, 1.0 - 0.5 * SEQUENCE_TITLE_PX / total_h, f"{name}: side view, {every}, left to right",
+    fig.text(0.5, 1.0 - 0.5 * SEQUENCE_TITLE_PX / total_h, f"{name}: side view, {every}, left to right, top to bottom",
              ha="center", va="center", fontsize=12)
     label = {"ha": "left", "va": "top", "fontsize": max(7.0, 11.0 * min(1.0, width / 320)),
              "bbox": {"facecolor": "white", "alpha": 0.75, "edgecolor": "none", "pad": 2}}
     for k, t in enumerate(times):  # each frame shows the first log row at or after t (2 ms cycles)
-        fig.text((k * (width + SEQUENCE_GAP_PX) + 6) / total_w, (height - 6) / total_h, f"t = {_fmt_s(float(t))}", **label)
+        r, c = divmod(k, SEQUENCE_PER_ROW)
+        top = total_h - SEQUENCE_TITLE_PX - r * (height + SEQUENCE_GAP_PX)
+        fig.text((c * (width + SEQUENCE_GAP_PX) + 6) / total_w, (top - 6) / total_h, f"t = {_fmt_s(float(t))}", **label)
     out_png = Path(out_png)
     out_png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out_png, dpi=dpi)

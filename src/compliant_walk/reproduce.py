@@ -77,9 +77,9 @@ def _describe(summary: dict[str, Any] | None, error: str | None) -> str:
 
 def run_experiment(experiment: Experiment, out_dir: Path, *, quick: bool, video: bool, stream: TextIO) -> Outcome:
     """Simulate one experiment and write its outputs into ``out_dir``; never raises but for Ctrl-C."""
+    from compliant_walk.closed_loop import simulate
     from compliant_walk.outputs import SUMMARY_FILE, write_run
     from compliant_walk.scenarios import load_scenario
-    from compliant_walk.simulate import simulate
 
     t0 = time.perf_counter()
     tty = stream.isatty()
