@@ -16,6 +16,7 @@ import numpy as np
 
 from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
 from compliant_walk.controller.gait_sequencer import MAX_WAIT_S, plan_duration_s
+from compliant_walk.controller.rotations import matrix_to_rpy
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.plant import MujocoPlant, Push
 from compliant_walk.plant.terrain import BoardGeometry, add_rocker, add_step, board_geometry
@@ -50,6 +51,8 @@ def plant_options(scenario) -> PlantOptions:
                         physics_dt_s=s.physics_dt, seed=s.seed)
 
 
+ONES8 = np.ones(8)
+NAN3 = np.full(3, np.nan)
 SETTLE_S = 1.0  # time in the final stance after the last step before a run ends [s]
 
 
@@ -138,25 +141,25 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
 def _row(reading, truth, controller, torque, plant, elapsed_us, substeps) -> dict:
     diag = controller.diag
     sup = diag.supporting_corners
-    origin = truth.corner_pos[sup].mean(axis=0) if sup.any() else np.full(3, np.nan)
+    count = float(sup @ ONES8)
+    origin = (sup @ truth.corner_pos) / count if count else NAN3
     return {
         "time": reading.time_s, "support": diag.support, "step_index": diag.step,
         "com_desired": diag.com_desired, "com_estimated": diag.com_estimated, "com_true_world": truth.com,
         "support_origin_world": origin, "cop_desired": diag.cop_desired, "cop_true_world": truth.cop,
         "tau_desired": torque, "tau_applied": plant.applied_torques(),
-        "corner_force_desired": diag.corner_force_desired, "corner_force_true": truth.corner_force[:, 2],
+        "corner_force_desired": diag.corner_force_desired, "corner_force_true": truth.corner_force_n,
         "corner_pos_world": truth.corner_pos, "supporting_corners": sup,
-        "q": plant.data.qpos[plant.qpos_adr], "qd": plant.data.qvel[plant.qpos_adr - 1],
+        "q": plant.data.qpos[plant.joint_qpos], "qd": plant.data.qvel[plant.joint_dofs],
         "base_pos": truth.base_pos, "base_quat": truth.base_quat, "controller_time_us": elapsed_us,
         "controller_block_us": controller.block_ns * 1e-3, "physics_step_us": plant.last_step_ns * 1e-3 / substeps,
         "sole_rpy_deg": _rpy_deg(truth.foot_rot),
     }
 
 
-def _rpy_deg(rot: np.ndarray) -> np.ndarray:
-    """(k, 3) roll, pitch, yaw [deg] of (k, 3, 3) rotation matrices (Rz Ry Rx)."""
-    return np.degrees(np.stack([np.arctan2(rot[:, 2, 1], rot[:, 2, 2]), -np.arcsin(np.clip(rot[:, 2, 0], -1.0, 1.0)),
-                                np.arctan2(rot[:, 1, 0], rot[:, 0, 0])], axis=1))
+def _rpy_deg(rot: np.ndarray) -> list[tuple[float, float, float]]:
+    """Roll, pitch, yaw [deg] of each of (k, 3, 3) rotation matrices (Rz Ry Rx)."""
+    return [tuple(math.degrees(a) for a in matrix_to_rpy(r)) for r in rot.tolist()]
 
 
 def _fallen(truth) -> bool:

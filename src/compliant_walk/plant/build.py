@@ -43,6 +43,7 @@ class PlantOptions:
 def build_plant_model(options: PlantOptions, terrain: TerrainBuilder | None = None) -> mujoco.MjModel:
     """Compile robot + terrain and apply the plant changes."""
     spec = mujoco.MjSpec.from_file(str(robot_xml_path()))
+    add_truth_sensors(spec)
     if terrain is not None:
         terrain(spec)
     model = spec.compile()
@@ -57,6 +58,28 @@ def build_plant_model(options: PlantOptions, terrain: TerrainBuilder | None = No
         if mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_EQUALITY, i).startswith("lock_"):
             model.eq_active0[i] = options.lock_hip_yaw
     return model
+
+
+TRUTH_TOUCH_SUFFIX = "_truth_touch"
+TRUTH_COM_SENSOR = "truth_com"
+TOUCH_RADIUS_M = 0.02  # around each corner sphere (radius 0.01 m): takes in its contacts
+
+
+def add_truth_sensors(spec: mujoco.MjSpec) -> None:
+    """Ground-truth sensors of the plant only (the robot has no sole sensors): a touch
+    sensor around each sole corner (normal contact force) and the true whole-body CoM.
+
+    MuJoCo computes them in C inside mj_step, which keeps the per-cycle ground truth cheap.
+    """
+    geoms = {g.name: g for g in spec.geoms}
+    for corner, site_name in zip(names.CORNER_GEOMS, names.CORNER_SITES, strict=True):
+        geom = geoms[corner]
+        site = geom.parent.add_site(name=site_name + TRUTH_TOUCH_SUFFIX, pos=list(geom.pos),
+                                    size=[TOUCH_RADIUS_M, 0, 0], group=5)
+        spec.add_sensor(name=site.name, type=mujoco.mjtSensor.mjSENS_TOUCH, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                        objname=site.name)
+    spec.add_sensor(name=TRUTH_COM_SENSOR, type=mujoco.mjtSensor.mjSENS_SUBTREECOM, objtype=mujoco.mjtObj.mjOBJ_BODY,
+                    objname=names.TRUNK_BODY)
 
 
 def _robot_bodies(model: mujoco.MjModel) -> np.ndarray:

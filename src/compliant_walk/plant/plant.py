@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller.types import SensorReading
-from compliant_walk.plant.build import PlantOptions, TerrainBuilder, build_plant_model
+from compliant_walk.plant.build import TRUTH_COM_SENSOR, TRUTH_TOUCH_SUFFIX, PlantOptions, TerrainBuilder, build_plant_model
 from compliant_walk.plant.terrain import BOARD_HINGE
 from compliant_walk.robot import names, require_id
 
@@ -38,9 +38,19 @@ class Truth:
     base_pos: np.ndarray
     base_quat: np.ndarray
     corner_pos: np.ndarray       # (8, 3)
-    corner_force: np.ndarray     # (8, 3) ground on robot at each corner sphere
-    cop: np.ndarray              # (3,) from all sole contacts, NaN without contact
+    corner_force_n: np.ndarray   # (8,) normal contact force at each sole corner [N]
+    cop: np.ndarray              # (3,) centre of the corner forces, NaN without contact
     foot_rot: np.ndarray         # (2, 3, 3)
+
+
+_ONES8 = np.ones(8)
+_NAN3 = np.full(3, np.nan)
+_NAN3.flags.writeable = False
+
+
+def _as_slice(index: np.ndarray) -> slice | np.ndarray:
+    start = int(index[0])
+    return slice(start, start + len(index)) if np.array_equal(index, np.arange(start, start + len(index))) else index
 
 
 class MujocoPlant:
@@ -63,17 +73,16 @@ class MujocoPlant:
         self._gyro_adr = sensor(names.IMU_GYRO_SENSOR)
         self.trunk_id = require_id(m, obj.mjOBJ_BODY, names.TRUNK_BODY)
         self.corner_sites = np.array([require_id(m, obj.mjOBJ_SITE, s) for s in names.CORNER_SITES])
-        # geom id -> 0..7 for the corner spheres, 8 for the sole boxes, -1 for anything else
-        self._sole_part = [-1] * m.ngeom
-        for k, g in enumerate(names.CORNER_GEOMS):
-            self._sole_part[require_id(m, obj.mjOBJ_GEOM, g)] = k
-        for side in names.SIDES:
-            self._sole_part[require_id(m, obj.mjOBJ_GEOM, names.FOOT_GEOMS[side])] = 8
+        self._touch_adr = np.array([sensor(c + TRUTH_TOUCH_SUFFIX) for c in names.CORNER_SITES])
+        self._com_adr = sensor(TRUTH_COM_SENSOR)
         self.foot_ids = [require_id(m, obj.mjOBJ_BODY, names.FOOT_BODIES[s]) for s in names.SIDES]
         joints = [require_id(m, obj.mjOBJ_JOINT, j) for j in names.JOINTS]
         self.qpos_adr = np.array([m.jnt_qposadr[j] for j in joints])
+        dofs = np.array([m.jnt_dofadr[j] for j in joints])
+        # slices when contiguous (they are in the shipped model): cheaper to read every cycle
+        self.joint_qpos = _as_slice(self.qpos_adr)
+        self.joint_dofs = _as_slice(dofs)
         self.motor_ids = np.array([require_id(m, obj.mjOBJ_ACTUATOR, a) for a in names.MOTORS])
-        self._force6 = np.zeros(6)
         self.last_step_ns = 0
         hinge = mujoco.mj_name2id(m, obj.mjOBJ_JOINT, BOARD_HINGE)
         self.board_qpos_adr = int(m.jnt_qposadr[hinge]) if hinge >= 0 else None
@@ -102,14 +111,14 @@ class MujocoPlant:
     def read_sensors(self) -> SensorReading:
         """The robot's own sensors, with the scenario's noise."""
         s, opt = self.data.sensordata, self.options
-        q = s[self._pos_adr].copy()
+        q = s[self._pos_adr]  # fancy indexing copies
         gyro = s[self._gyro_adr:self._gyro_adr + 3].copy()
         if opt.joint_noise_rad > 0:
             q += self.rng.normal(0.0, opt.joint_noise_rad, 12)
         if opt.gyro_noise_rad_s > 0:
             gyro += self.rng.normal(0.0, opt.gyro_noise_rad_s, 3)
-        return SensorReading(time_s=self.time_s, joint_pos_rad=q, joint_vel_rad_s=s[self._vel_adr].copy(),
-                             joint_torque_nm=s[self._trq_adr].copy(),
+        return SensorReading(time_s=self.time_s, joint_pos_rad=q, joint_vel_rad_s=s[self._vel_adr],
+                             joint_torque_nm=s[self._trq_adr],
                              imu_quat_wxyz=s[self._quat_adr:self._quat_adr + 4].copy(), imu_gyro_rad_s=gyro)
 
     def apply_torques(self, torque_nm: np.ndarray) -> None:
@@ -117,23 +126,23 @@ class MujocoPlant:
         self.data.ctrl[self.motor_ids] = torque_nm
 
     def step(self, n_steps: int = 1) -> None:
-        """Advance the physics ``n_steps`` steps, applying any scheduled push.
+        """Advance the physics ``n_steps`` steps (one control period), applying any push.
 
-        ``last_step_ns`` keeps the wall time of the last call's mj_step calls alone.
+        Pushes are applied at the resolution of a call (the control period, 2 ms).
+        ``last_step_ns`` keeps the wall time of the physics alone.
         """
-        elapsed = 0
-        for _ in range(n_steps):
-            self._apply_pushes()
-            t0 = time.perf_counter_ns()
-            mujoco.mj_step(self.model, self.data)
-            elapsed += time.perf_counter_ns() - t0
-        self.last_step_ns = elapsed
+        self._apply_pushes()
+        t0 = time.perf_counter_ns()
+        mujoco.mj_step(self.model, self.data, nstep=n_steps)
+        self.last_step_ns = time.perf_counter_ns() - t0
 
     def applied_torques(self) -> np.ndarray:
         """Torques the actuators delivered last step [N m]."""
         return self.data.actuator_force[self.motor_ids].copy()
 
     def _apply_pushes(self) -> None:
+        if not self.pushes:
+            return
         t = self.data.time
         force = np.zeros(3)
         for push in self.pushes:
@@ -142,34 +151,14 @@ class MujocoPlant:
         self.data.xfrc_applied[self.trunk_id, :3] = force
 
     def truth(self) -> Truth:
-        """Ground truth for analysis (never for the controller)."""
-        m, d = self.model, self.data
-        # per contact: which sole part (0-7 corner spheres, 8 sole boxes, or 9 for neither)
-        # and the force on the robot in world axes; rows 9 collect what is not ours
-        n = d.ncon
-        forces = np.zeros((10, 3))
-        cop = np.full(3, np.nan)
-        if n:
-            geoms = d.contact.geom[:n].tolist()
-            frames = d.contact.frame[:n]
-            part_of = self._sole_part
-            weighted, total_fz = np.zeros(3), 0.0
-            for i, (g1, g2) in enumerate(geoms):
-                part, sign = part_of[g2], 1.0  # the force acts on geom 2; negate it for geom 1
-                if part < 0:
-                    part, sign = part_of[g1], -1.0
-                if part < 0:
-                    continue
-                mujoco.mj_contactForce(m, d, i, self._force6)
-                f_world = sign * (self._force6[:3] @ frames[i].reshape(3, 3))  # frame rows: normal, tangents
-                forces[part] += f_world
-                if f_world[2] > 0.0:
-                    weighted += f_world[2] * d.contact.pos[i]
-                    total_fz += float(f_world[2])
-            if total_fz > 1e-6:
-                cop = weighted / total_fz
-        corner_force = forces[:8]
-        return Truth(com=d.subtree_com[self.trunk_id].copy(), base_pos=d.qpos[:3].copy(),
-                     base_quat=d.qpos[3:7].copy(), corner_pos=d.site_xpos[self.corner_sites].copy(),
-                     corner_force=corner_force, cop=cop,
-                     foot_rot=d.xmat[self.foot_ids].reshape(2, 3, 3).copy())
+        """Ground truth for analysis (never for the controller), from the plant-only truth
+        sensors that MuJoCo evaluates inside mj_step (see ``build.add_truth_sensors``)."""
+        d = self.data
+        sensors = d.sensordata
+        force = sensors[self._touch_adr]                   # normal force at each corner [N]
+        corners = d.site_xpos[self.corner_sites]           # fancy indexing copies
+        total = float(force @ _ONES8)
+        cop = force @ corners / total if total > 1e-6 else _NAN3
+        return Truth(com=sensors[self._com_adr:self._com_adr + 3].copy(), base_pos=d.qpos[:3].copy(),
+                     base_quat=d.qpos[3:7].copy(), corner_pos=corners, corner_force_n=force, cop=cop,
+                     foot_rot=d.xmat[self.foot_ids].reshape(2, 3, 3))
