@@ -45,10 +45,10 @@ class VerticalProblem:
 
 def recorder(problems: list[VerticalProblem]) -> Callable:
     """A drop-in for the controller's ``distribute`` that records each vertical QP."""
-    def distribute(corners_from_com, f_p, cop_from_com, lower_z, upper_z, weights=fd._DEFAULT_WEIGHTS):
+    def distribute(corners_from_com, f_p, cop_from_com, lower_z, upper_z, weights=fd._DEFAULT_WEIGHTS, solver=None):
         hessian, linear = fd.vertical_qp(corners_from_com, float(f_p[2]), cop_from_com, weights)
         problems.append(VerticalProblem(hessian, linear, lower_z.copy(), upper_z.copy(), float(f_p[2])))
-        return fd.distribute_forces(corners_from_com, f_p, cop_from_com, lower_z, upper_z, weights)
+        return fd.distribute_forces(corners_from_com, f_p, cop_from_com, lower_z, upper_z, weights, solver)
     return distribute
 
 

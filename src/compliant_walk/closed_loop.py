@@ -152,7 +152,7 @@ def _row(reading, truth, controller, torque, plant, elapsed_us, substeps) -> dic
         "corner_pos_world": truth.corner_pos, "supporting_corners": sup,
         "q": plant.data.qpos[plant.joint_qpos], "qd": plant.data.qvel[plant.joint_dofs],
         "base_pos": truth.base_pos, "base_quat": truth.base_quat, "controller_time_us": elapsed_us,
-        "controller_block_us": controller.block_ns * 1e-3, "physics_step_us": plant.last_step_ns * 1e-3 / substeps,
+        "controller_block_us": np.array(controller.block_ns) * 1e-3, "physics_step_us": plant.last_step_ns * 1e-3 / substeps,
         "sole_rpy_deg": _rpy_deg(truth.foot_rot),
     }
 

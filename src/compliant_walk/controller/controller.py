@@ -19,7 +19,7 @@ from compliant_walk.controller.com_regulator import ComRegulator, cop_from_force
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.controller.contact_schedule import corner_bounds
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
-from compliant_walk.controller.force_distribution import DistributionWeights, distribute_forces
+from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
 from compliant_walk.controller.gait_sequencer import DOUBLE, SINGLE, GaitSequencer
 from compliant_walk.controller.joint_torques import (
     base_orientation_moment,
@@ -98,6 +98,7 @@ class CompliantWalkController:
             kd=(cfg.com_kd_xy, cfg.com_kd_xy, cfg.com_kd_z),
             error_limit_m=cfg.com_error_limit_m, feedforward=cfg.feedforward)
         self.distribute = distribute_forces  # (1c); replaceable, e.g. to record or compare solvers
+        self.vertical_solver = VerticalSolver()
         self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation)
         self.quasi_dynamic = gait.mode == "quasi-dynamic"
         self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, self.mass_kg, control_period_s)
@@ -111,13 +112,12 @@ class CompliantWalkController:
         self.landed = -1
         self.support_weights = np.ones(8)
         self.diag = Diagnostics()
-        self.block_ns = np.zeros(len(BLOCKS), dtype=np.int64)  # wall time of each block last cycle
+        self.block_ns: tuple[int, ...] = (0,) * len(BLOCKS)  # wall time of each block last cycle [ns]
 
     # ---------------------------------------------------------------- one cycle
     def step(self, reading: SensorReading) -> np.ndarray:
         """Joint torques [N m], order names.JOINTS, for one sensor reading."""
         cfg, t, clock = self.config, reading.time_s, time.perf_counter_ns
-        lap = self.block_ns
         t0 = clock()
         state = self.estimator.update(reading)                      # sensors -> estimate
         t1 = clock()
@@ -143,7 +143,8 @@ class CompliantWalkController:
         f_p = self.regulator.ground_force(com_d, vel_d, acc_d, state.com, com_vel)
         cop = cop_from_force(f_p, float(w @ state.corners[:, 2] - state.com[2]))
         t4 = clock()
-        sol = self.distribute(state.corners - state.com, f_p, cop, bounds.lower, bounds.upper, self.weights)  # (1c)
+        sol = self.distribute(state.corners - state.com, f_p, cop, bounds.lower, bounds.upper, self.weights,
+                              self.vertical_solver)  # (1c)
         t5 = clock()
         tau = np.zeros(12)                                          # (1d) eq. (6) + base moments
         jac = state.corner_minus_com_jac[:, :, self.active_dofs]
@@ -163,7 +164,7 @@ class CompliantWalkController:
         self.support_weights = np.maximum(sol.forces[:, 2], 0.0)
         self._record(phase, state, com_d, cop, sol.forces[:, 2], sup, f_p)
         t7 = clock()
-        lap[:] = (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5, t7 - t6)
+        self.block_ns = (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5, t7 - t6)
         return tau
 
     # ---------------------------------------------------------------- phase entry

@@ -61,9 +61,26 @@ class DistributionWeights:
 _DEFAULT_WEIGHTS = DistributionWeights()
 
 
+class VerticalSolver:
+    """A daqp workspace kept across cycles: set up once, then only updated, and the last
+    active set is where the next solve starts (the problems change little per cycle)."""
+
+    def __init__(self) -> None:
+        self.model = daqp.Model()
+        self.ready = False
+
+    def solve(self, hessian: np.ndarray, linear: np.ndarray, bu: np.ndarray, bl: np.ndarray):
+        if not self.ready:
+            self.model.setup(hessian, linear, _SUM_ROW, bu, bl, _SENSE_WITH_EQ)
+            self.ready = True
+        else:
+            self.model.update(H=hessian, f=linear, bupper=bu, blower=bl)
+        return self.model.solve()
+
+
 def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_com: np.ndarray,
                       lower_z: np.ndarray, upper_z: np.ndarray,
-                      weights: DistributionWeights = _DEFAULT_WEIGHTS) -> ForceSolution:
+                      weights: DistributionWeights = _DEFAULT_WEIGHTS, solver: VerticalSolver | None = None) -> ForceSolution:
     """Distribute the desired ground applied force ``f_p`` at ``cop_from_com`` over 8 corners.
 
     Args:
@@ -71,13 +88,14 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
         f_p: (3,) desired ground applied force [N]; f_p[2] must lie within the bounds' sums.
         cop_from_com: (3,) desired CoP from the CoM [m] (z is the ground depth z_P).
         lower_z, upper_z: (8,) bounds on each corner's vertical force [N].
+        solver: a :class:`VerticalSolver` reused across calls (faster), or None for a one-shot solve.
     """
     fz_total = float(f_p[2])
     low, high = float(lower_z @ _ONES), float(upper_z @ _ONES)
     if not (low - 1e-9 <= fz_total <= high + 1e-9):
         raise SolverError(f"vertical force {fz_total:.1f} N is outside the corner bounds [{low:.1f}, {high:.1f}] N")
     hessian, linear = vertical_qp(corners_from_com, fz_total, cop_from_com, weights)
-    fz, it_z = _daqp(hessian, linear, lower_z, upper_z, fz_total)
+    fz, it_z = _daqp(hessian, linear, lower_z, upper_z, fz_total, solver)
     forces = np.empty((N_CORNERS, 3))
     forces[:, 2] = fz
     # eqs. (4), (5): f_xj = f_xP f_zj / f_zP. This meets all three rows of each exactly
@@ -110,14 +128,17 @@ def vertical_qp(corners_from_com: np.ndarray, fz_total: float, cop_from_com: np.
 
 
 def _daqp(hessian: np.ndarray, linear: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-          total: float) -> tuple[np.ndarray, int]:
+          total: float, solver: VerticalSolver | None = None) -> tuple[np.ndarray, int]:
     """min 1/2 x'Hx + f'x, lower <= x <= upper, sum x = total, with daqp."""
     bu = np.empty(N_CORNERS + 1)   # (np.append is slower)
     bl = np.empty(N_CORNERS + 1)
     bu[:N_CORNERS] = upper
     bl[:N_CORNERS] = lower
     bu[N_CORNERS] = bl[N_CORNERS] = total
-    x, _, flag, info = daqp.solve(hessian, linear, _SUM_ROW, bu, bl, _SENSE_WITH_EQ)
+    if solver is None:
+        x, _, flag, info = daqp.solve(hessian, linear, _SUM_ROW, bu, bl, _SENSE_WITH_EQ)
+    else:
+        x, _, flag, info = solver.solve(hessian, linear, bu, bl)
     if flag < 1:
         raise SolverError(f"daqp failed with exit flag {flag} after {info.get('iterations')} iterations")
     return x, int(info["iterations"])
