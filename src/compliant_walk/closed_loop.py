@@ -27,6 +27,7 @@ from compliant_walk.standing_pose import standing_pose
 ProgressFn = Callable[[float, float, int, int], None]
 FALL_TRUNK_HEIGHT_M = 0.45
 FALL_TILT_DEG = 45.0
+COS_FALL_TILT = math.cos(math.radians(FALL_TILT_DEG))
 
 
 @dataclass
@@ -163,10 +164,10 @@ def _rpy_deg(rot: np.ndarray) -> list[tuple[float, float, float]]:
 
 
 def _fallen(truth) -> bool:
-    w, x, y, z = truth.base_quat
-    up_z = 1.0 - 2.0 * (x * x + y * y)  # z component of the trunk's z axis
-    tilt = math.degrees(math.acos(max(-1.0, min(1.0, up_z))))
-    return truth.base_pos[2] < FALL_TRUNK_HEIGHT_M or tilt > FALL_TILT_DEG
+    """The trunk is below FALL_TRUNK_HEIGHT_M or tilted more than FALL_TILT_DEG (ground truth)."""
+    _, x, y, _ = truth.base_quat.tolist()
+    up_z = 1.0 - 2.0 * (x * x + y * y)  # z component of the trunk's z axis: cos(tilt)
+    return float(truth.base_pos[2]) < FALL_TRUNK_HEIGHT_M or up_z < COS_FALL_TILT
 
 
 def _metadata(scenario, controller) -> dict[str, np.ndarray]:

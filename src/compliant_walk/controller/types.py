@@ -41,6 +41,6 @@ class SensorReading:
             ("imu_quat_wxyz", 4),
             ("imu_gyro_rad_s", 3),
         ):
-            value = getattr(self, name)
-            if np.shape(value) != (size,):
-                raise ValueError(f"SensorReading.{name} must have shape ({size},), got {np.shape(value)}")
+            shape = getattr(getattr(self, name), "shape", None)
+            if shape != (size,):
+                raise ValueError(f"SensorReading.{name} must be a numpy array of shape ({size},), got {shape}")
