@@ -16,6 +16,7 @@ import numpy as np
 
 from compliant_walk.bench_solvers import compare_solvers, recorder
 from compliant_walk.closed_loop import simulate
+from compliant_walk.peers.tsid_peer import measure_peer_cost
 
 # (name, key path in the benchmark dict, limit, "<=" or ">="): reported as met or not
 BUDGETS = (
@@ -27,6 +28,7 @@ BUDGETS = (
     ("real-time factor >= 25", ("real_time_factor",), 25.0, ">="),
     ("torque jump <= 5 % of the largest torque", ("torque_jump_fraction",), 0.05, "<="),
     ("force-distribution failures == 0", ("solver", "failures"), 0, "<="),
+    ("controller <= 0.5 x the TSID peer's cost", ("ratio_controller_to_peer",), 0.5, "<="),
 )
 
 
@@ -99,6 +101,9 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
                      on_controller=lambda c: setattr(c, "distribute", recorder(problems)) if solvers else None)
     out["torque_jump_max_without_smooth_allocation"] = _jump(rough.log)
     out["solver"] = compare_solvers(problems) if solvers else {"skipped": True, "failures": 0}
+    out["peer"] = measure_peer_cost(log)
+    peer = out["peer"].get("per_cycle_us", {}).get("median") if out["peer"].get("available") else None
+    out["ratio_controller_to_peer"] = controller["median"] / peer if peer else None
     out["budgets"] = {name: _check(out, path, limit, op) for name, path, limit, op in BUDGETS}
     return out
 
@@ -139,9 +144,20 @@ def format_table(bench: dict[str, Any]) -> str:
             else:
                 lines.append(f"{'  ' + name:24s}  {entry.get('why', 'not run')}")
         lines.append(f"  our solver's failures or iteration caps: {solver['failures']}")
+    peer = bench.get("peer", {})
+    if peer.get("available"):
+        p = peer["per_cycle_us"]
+        lines += ["", f"peer: {peer.get('what', 'TSID')}",
+                  f"{'  TSID per cycle':24s}{p['median']:10.1f}{p['p99']:10.1f}{p['max']:10.1f}  [us] on {peer['cycles']} "
+                  f"replayed states; ours / peer (medians): {bench['ratio_controller_to_peer']:.2f}"]
+    else:
+        lines += ["", f"peer: not measured: {peer.get('why', 'unknown')}"]
     lines += ["", "budgets:"]
     for name, b in bench["budgets"].items():
-        value = "n/a" if b["value"] is None else f"{b['value']:.3g}"
+        if b["value"] is None:
+            lines.append(f"  [not measured] {name}")
+            continue
+        value = f"{b['value']:.3g}"
         lines.append(f"  [{'met' if b['met'] else 'NOT met'}] {name} (measured {value})")
     return "\n".join(lines)
 

@@ -181,8 +181,11 @@ def cmd_describe(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    """Simulate a scenario once, timing every control cycle; print a table, optionally write JSON."""
-    from compliant_walk.bench import format_table, run_benchmark
+    """Simulate a scenario, timing every control cycle; print a table, optionally write JSON.
+
+    With ``--memory``: resident memory at 1 and 10 simulated minutes and the log's size instead.
+    """
+    from compliant_walk.bench import format_table, run_benchmark, run_memory_check
     from compliant_walk.scenarios import load_scenario
 
     try:
@@ -191,8 +194,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
             scenario = scenario.with_steps(args.steps)
     except ConfigError as err:
         return _error(str(err))
-    bench = run_benchmark(scenario)
-    print(format_table(bench))
+    if args.memory:
+        bench = run_memory_check(scenario)
+        print(json.dumps(bench, indent=2))
+    else:
+        print(f"benchmarking {scenario.name}: a timed run, then a run with smooth allocation off ...", file=sys.stderr)
+        bench = run_benchmark(scenario)
+        print(format_table(bench))
     if args.json:
         Path(args.json).write_text(json.dumps(bench, indent=2) + "\n")
         print(f"\nwrote {args.json}")
@@ -231,6 +239,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("scenario", nargs="?", default="level", metavar="SCENARIO")
     bench.add_argument("--steps", type=int, default=None, metavar="N", help="override gait.steps")
     bench.add_argument("--json", default=None, metavar="FILE", help="also write the results as JSON")
+    bench.add_argument("--memory", action="store_true",
+                       help="report resident memory at 1 and 10 simulated minutes and the log size (use long-walk)")
     bench.set_defaults(func=cmd_bench)
     desc = sub.add_parser("describe", help="every scenario key with default, valid range and unit")
     desc.set_defaults(func=cmd_describe)
