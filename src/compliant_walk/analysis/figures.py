@@ -171,40 +171,37 @@ def plot_topview(log: Log, path: Path, title: str = "") -> Path:
         return _save(fig, path)
 
 
-def plot_right_leg_torques(log: Log, path: Path, title: str = "") -> Path:
-    """Desired against applied torque of the 5 active right-leg joints (Fig. 7)."""
+def _desired_against_actual(log: Log, path: Path, title: str, items: tuple[str, ...], keys: tuple[str, str],
+                            names_key: str, all_names: tuple[str, ...], ylabel: str, actual_label: str,
+                            row_height: float) -> Path:
+    """One panel per item: the log's desired series against its actual one, support shaded."""
     t = np.asarray(log["time"], dtype=float)
     k = series.stride(len(t))
-    with _figure(len(RIGHT_LEG_TORQUE_JOINTS), title, row_height=1.7) as (fig, axes):
-        for ax, joint in zip(axes, RIGHT_LEG_TORQUE_JOINTS, strict=True):
-            _time_axes(ax, log, "torque [N m]")
-            ax.plot(t[::k], _column(log, "tau_desired", "joint_names", joint, names.JOINTS)[::k],
+    desired_key, actual_key = keys
+    with _figure(len(items), title, row_height=row_height) as (fig, axes):
+        for ax, item in zip(axes, items, strict=True):
+            _time_axes(ax, log, ylabel)
+            ax.plot(t[::k], _column(log, desired_key, names_key, item, all_names)[::k],
                     color=DESIRED, lw=1.3, label="desired")
-            ax.plot(t[::k], _column(log, "tau_applied", "joint_names", joint, names.JOINTS)[::k],
-                    color=ACTUAL, lw=0.9, ls="--", label="applied")
-            ax.set_title(joint.replace("_", " "), loc="left", pad=2)
+            ax.plot(t[::k], _column(log, actual_key, names_key, item, all_names)[::k],
+                    color=ACTUAL, lw=0.9, ls="--", label=actual_label)
+            ax.set_title(item.replace("_", " "), loc="left", pad=2)
         handles, _ = axes[0].get_legend_handles_labels()
         fig.legend(handles=handles + support_legend_handles(), loc="outside lower center", ncol=5)
         axes[-1].set_xlabel("time [s]")
         return _save(fig, path)
+
+
+def plot_right_leg_torques(log: Log, path: Path, title: str = "") -> Path:
+    """Desired against applied torque of the 5 active right-leg joints (Fig. 7)."""
+    return _desired_against_actual(log, path, title, RIGHT_LEG_TORQUE_JOINTS, ("tau_desired", "tau_applied"),
+                                   "joint_names", names.JOINTS, "torque [N m]", "applied", row_height=1.7)
 
 
 def plot_right_foot_corner_forces(log: Log, path: Path, title: str = "") -> Path:
     """Desired against simulated vertical force at the 4 right-foot corners (Fig. 10)."""
-    t = np.asarray(log["time"], dtype=float)
-    k = series.stride(len(t))
-    with _figure(len(RIGHT_FOOT_CORNERS), title, row_height=1.9) as (fig, axes):
-        for ax, corner in zip(axes, RIGHT_FOOT_CORNERS, strict=True):
-            _time_axes(ax, log, "f_z [N]")
-            ax.plot(t[::k], _column(log, "corner_force_desired", "corner_names", corner, names.CORNER_SITES)[::k],
-                    color=DESIRED, lw=1.3, label="desired")
-            ax.plot(t[::k], _column(log, "corner_force_true", "corner_names", corner, names.CORNER_SITES)[::k],
-                    color=ACTUAL, lw=0.9, ls="--", label="simulated")
-            ax.set_title(corner.replace("_", " "), loc="left", pad=2)
-        handles, _ = axes[0].get_legend_handles_labels()
-        fig.legend(handles=handles + support_legend_handles(), loc="outside lower center", ncol=5)
-        axes[-1].set_xlabel("time [s]")
-        return _save(fig, path)
+    return _desired_against_actual(log, path, title, RIGHT_FOOT_CORNERS, ("corner_force_desired", "corner_force_true"),
+                                   "corner_names", names.CORNER_SITES, "f_z [N]", "simulated", row_height=1.9)
 
 
 def write_figures(log: Log, out_dir: Path, *, title: str = "") -> list[Path]:

@@ -22,9 +22,11 @@ Required keys
     ``tau_desired``, ``tau_applied`` (N, 12) N m: joint torques, joint order of
         ``compliant_walk.robot.names.JOINTS`` (left leg then right leg: hip_yaw, hip_roll,
         hip_pitch, knee, ankle_pitch, ankle_roll).
-    ``corner_force_desired``, ``corner_force_true`` (N, 8) N: vertical (world z) force at
-        each sole corner, order of ``names.CORNER_SITES`` (left foot front_left,
-        front_right, back_right, back_left, then the right foot).
+    ``corner_force_desired``, ``corner_force_true`` (N, 8) N: force at each sole corner,
+        order of ``names.CORNER_SITES`` (left foot front_left, front_right, back_right,
+        back_left, then the right foot). Desired: the vertical force of eq. (3). Simulated:
+        the normal contact force (a plant-only MuJoCo touch sensor around the corner),
+        which is the vertical force on level ground and within 0.4 % of it on a 5 deg board.
     ``corner_pos_world`` (N, 8, 3) m: true corner positions in W.
     ``supporting_corners`` (N, 8) bool: corners the controller treats as supporting.
     ``q`` (N, 12) rad, ``qd`` (N, 12) rad/s: true joint angles and velocities.
