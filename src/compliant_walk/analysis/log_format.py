@@ -17,8 +17,8 @@ Required keys
     ``support_origin_world`` (N, 3) m: world position of S's origin, from the true sole
         corners of the supporting feet.
     ``com_true_world`` (N, 3) m: true CoM in W.
-    ``cop_desired`` (N, 3) m in S; ``cop_true_world`` (N, 3) m in W, from the simulated
-        contact forces (NaN rows when there is no contact force).
+    ``cop_desired`` (N, 3) m in S; ``cop_true_world`` (N, 3) m in W: the centre of the
+        simulated corner forces at the true corner positions (NaN rows without contact).
     ``tau_desired``, ``tau_applied`` (N, 12) N m: joint torques, joint order of
         ``compliant_walk.robot.names.JOINTS`` (left leg then right leg: hip_yaw, hip_roll,
         hip_pitch, knee, ankle_pitch, ankle_roll).
