@@ -183,3 +183,18 @@ def test_standing_pose_puts_soles_on_the_ground_and_com_at_the_requested_height(
     for side in names.SIDES:
         z_axis = data.xmat[require_id(model, obj.mjOBJ_BODY, names.FOOT_BODIES[side])].reshape(3, 3)[:, 2]
         assert np.linalg.norm(z_axis - [0.0, 0.0, 1.0]) < 1e-6, f"{side} foot not flat"
+
+
+def test_standing_keyframe_matches_the_computed_standing_pose():
+    """The MJCF's 'stand' keyframe: soles flat on z = 0, 0.30 m apart, CoM 0.76 m up (1e-5 m)."""
+    model = load_robot_model()
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key(names.STAND_KEYFRAME).id)
+    mujoco.mj_forward(model, data)
+    left = data.site_xpos[model.site(names.SOLE_CENTRE_SITES["left"]).id]
+    right = data.site_xpos[model.site(names.SOLE_CENTRE_SITES["right"]).id]
+    np.testing.assert_allclose([left[2], right[2]], 0.0, atol=1e-5)
+    assert left[1] - right[1] == pytest.approx(0.30, abs=1e-5)
+    com = data.subtree_com[model.body(names.TRUNK_BODY).id]
+    assert com[2] == pytest.approx(0.76, abs=1e-5)
+    assert com[0] == pytest.approx(0.5 * (left[0] + right[0]), abs=1e-5)
