@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller import com_trajectory as ct
-from compliant_walk.controller.com_regulator import ComRegulator, cop_from_force
+from compliant_walk.controller.com_regulator import GRAVITY_M_S2, ComRegulator, cop_from_force
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.controller.contact_schedule import corner_bounds
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
@@ -92,7 +92,7 @@ class CompliantWalkController:
         self.estimator = KinematicEstimator(self.model)
         self.sequencer = GaitSequencer(gait)
         self.mass_kg = self.estimator.total_mass_kg
-        self.weight_n = self.mass_kg * 9.81
+        self.weight_n = self.mass_kg * GRAVITY_M_S2
         self.regulator = ComRegulator(
             mass_kg=self.mass_kg, kp=(cfg.com_kp_xy, cfg.com_kp_xy, cfg.com_kp_z),
             kd=(cfg.com_kd_xy, cfg.com_kd_xy, cfg.com_kd_z),
@@ -108,7 +108,6 @@ class CompliantWalkController:
         self.active = np.array(active)
         self.active_dofs = self.estimator.dof_adr[self.active]
         self.com_segment: ct.ComSegment | None = None
-        self.swing_pd_last = np.zeros(5)
         self.landed = -1
         self.support_weights = np.ones(8)
         self.diag = Diagnostics()
@@ -122,7 +121,7 @@ class CompliantWalkController:
         state = self.estimator.update(reading)                      # sensors -> estimate
         t1 = clock()
         touchdown = self.swing.touchdown(t, state, reading, self.estimator)  # gait sequencer
-        if self.sequencer.update(t, touchdown, ready=self._converged(state)):
+        if self.sequencer.update(t, touchdown, ready=self._converged()):
             self._enter_phase(t, state)
         elif self.quasi_dynamic:
             self._quasi_dynamic_switch(t, state)
@@ -195,7 +194,7 @@ class CompliantWalkController:
                                          target_rel_anchor_entry=state.sole_centres[target] - state.sole_centres[anchor],
                                          midpoint=phase.to_midpoint, profile=cfg.com_profile)
 
-    def _converged(self, state: KinematicState) -> bool:
+    def _converged(self) -> bool:
         """Quasi-dynamic gait: single support starts only once the CoM has caught up."""
         if not self.quasi_dynamic or self.com_segment is None:
             return True
