@@ -174,7 +174,7 @@ class CompliantWalkController:
             current = self._current_desired_rel(t, state, phase.stance)
             self.com_segment = ct.hold(phase.stance, t, current if current is not None else self._stance_goal(phase.stance))
             self.swing.start(t, phase.other, phase.stance, self.sequencer.foothold_offset(phase), state,
-                             phase.duration_s)
+                             phase.duration_s, self.estimator.foot_rotation(phase.other))
             return
         # double support: transfer from the loaded foot (anchor) toward `other`
         self.landed = phase.other if self.swing.swinging else -1

@@ -26,7 +26,6 @@ class KinematicState:
     com: np.ndarray                 # (3,) CoM in G
     corners: np.ndarray             # (8, 3) sole corners in G, order names.CORNER_SITES
     sole_centres: np.ndarray        # (2, 3) left, right sole centres in G
-    foot_rot: np.ndarray            # (2, 3, 3) foot orientations in G
     trunk_rot: np.ndarray           # (3, 3) trunk orientation in G (from the IMU)
     corner_minus_com_jac: np.ndarray  # (8, 3, nv) d(r_corner - r_C)/dqvel
     com_jac: np.ndarray             # (3, nv) d r_C / dqvel
@@ -92,7 +91,6 @@ class KinematicEstimator:
             com=d.subtree_com[self.trunk_id].copy(),
             corners=points[:8],
             sole_centres=points[8:],
-            foot_rot=d.xmat[self.foot_ids].reshape(2, 3, 3),
             trunk_rot=trunk_rot,
             corner_minus_com_jac=self._corner_jac - self._jac_com[None],
             com_jac=self._jac_com.copy(),
@@ -102,6 +100,10 @@ class KinematicEstimator:
             trunk_rate=trunk_rot @ gyro_trunk,
         )
 
+
+    def foot_rotation(self, side: int) -> np.ndarray:
+        """(3, 3) orientation in G of foot ``side`` (0 left, 1 right) in the last pose."""
+        return self.data.xmat[self.foot_ids[side]].reshape(3, 3).copy()
 
     def momentum(self, dofs: np.ndarray) -> np.ndarray:
         """Generalised momentum M[dofs, :] qvel of the last pose [kg m^2/s]."""

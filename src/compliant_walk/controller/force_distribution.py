@@ -19,6 +19,7 @@ The z problem is one small QP solved by daqp; a failed solve raises :class:`Solv
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import daqp
@@ -40,14 +41,20 @@ class ForceSolution:
     Attributes:
         forces: (8, 3) ground-on-robot force at each corner [N].
         cop_from_com: (3,) CoP the vertical forces realise, from the CoM [m].
-        total_error: (3,) sum of corner forces minus f_P [N].
+        desired_total: (3,) the f_P asked for; ``total_error`` is the sum of the corner
+            forces minus it [N].
         iterations: active-set iterations of the vertical QP.
     """
 
     forces: np.ndarray
     cop_from_com: np.ndarray
-    total_error: np.ndarray
     iterations: int
+    desired_total: np.ndarray  # f_P [N]
+
+    @property
+    def total_error(self) -> np.ndarray:
+        """(3,) sum of the corner forces minus f_P [N] (the exactness of the sum rows)."""
+        return _ONES @ self.forces - self.desired_total
 
 
 @dataclass(frozen=True)
@@ -106,10 +113,9 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
     cop_out = np.empty(3)
     cop_out[:2] = (fz @ corners_from_com[:, :2]) / fz_total
     cop_out[2] = cop_from_com[2]
-    return ForceSolution(forces=forces, cop_from_com=cop_out, total_error=_ONES @ forces - f_p, iterations=it_z)
+    return ForceSolution(forces=forces, cop_from_com=cop_out, iterations=it_z, desired_total=f_p)
 
 
-_REG_EYE = np.eye(N_CORNERS)
 
 
 def vertical_qp(corners_from_com: np.ndarray, fz_total: float, cop_from_com: np.ndarray,
@@ -121,10 +127,18 @@ def vertical_qp(corners_from_com: np.ndarray, fz_total: float, cop_from_com: np.
     ``_LENGTH_SCALE_M`` so the rows are of order 1, plus a small Tikhonov term.
     """
     w = weights
-    xy = corners_from_com[:, :2].T * (1.0 / _LENGTH_SCALE_M)
-    hessian = (2.0 * w.moment_weight) * (xy.T @ xy) + (2.0 * (w.regularisation + 1e-9)) * _REG_EYE
-    linear = (-2.0 * w.moment_weight * fz_total / _LENGTH_SCALE_M) * (cop_from_com[:2] @ xy)
+    xy = corners_from_com[:, :2] * (1.0 / _LENGTH_SCALE_M)  # (8, 2): the x_S, y_S rows, transposed
+    hessian = (2.0 * w.moment_weight) * (xy @ xy.T) + _regularisation(w.regularisation)
+    linear = (-2.0 * w.moment_weight * fz_total / _LENGTH_SCALE_M) * (xy @ cop_from_com[:2])
     return hessian, linear
+
+
+@functools.lru_cache(maxsize=8)
+def _regularisation(reg: float) -> np.ndarray:
+    """2 (reg + 1e-9) I, built once per weight (read-only)."""
+    matrix = 2.0 * (reg + 1e-9) * np.eye(N_CORNERS)
+    matrix.flags.writeable = False
+    return matrix
 
 
 def _daqp(hessian: np.ndarray, linear: np.ndarray, lower: np.ndarray, upper: np.ndarray,

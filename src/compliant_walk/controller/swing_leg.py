@@ -57,9 +57,10 @@ class SwingLeg:
         return self.trajectory is not None
 
     def start(self, t: float, swing: int, stance: int, goal_rel_stance: np.ndarray, state: KinematicState,
-              duration_s: float) -> None:
-        """Lift-off: a trajectory from where the foot is now to the planned foothold."""
-        roll, pitch, _ = matrix_to_rpy(state.foot_rot[swing].tolist())
+              duration_s: float, swing_foot_rot: np.ndarray) -> None:
+        """Lift-off: a trajectory from where the foot is now (``swing_foot_rot``: its
+        orientation in G) to the planned foothold."""
+        roll, pitch, _ = matrix_to_rpy(swing_foot_rot.tolist())
         self.trajectory = SwingTrajectory(
             t0_s=t, duration_s=duration_s, start=state.sole_centres[swing] - state.sole_centres[stance],
             goal=np.asarray(goal_rel_stance, dtype=float), lift_height_m=self.lift_height_m,
