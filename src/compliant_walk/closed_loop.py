@@ -21,7 +21,7 @@ from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.plant import MujocoPlant, Push
 from compliant_walk.plant.terrain import BoardGeometry, add_rocker, add_step, board_geometry
 from compliant_walk.robot import load_robot_model, names
-from compliant_walk.run_log import RunLog
+from compliant_walk.run_log import TERRAIN_FIELDS, RunLog
 from compliant_walk.standing_pose import standing_pose
 
 ProgressFn = Callable[[float, float, int, int], None]
@@ -99,7 +99,11 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     duration = run_duration_s(scenario)
     substeps = max(1, round(sim.control_period / sim.physics_dt))
     cycles = int(math.ceil(duration / sim.control_period))
-    log = RunLog(cycles + 1, {"board_angle_deg": ((), np.float64)} if board else None)
+    uneven = scenario.terrain.type != "flat"
+    extra = dict(TERRAIN_FIELDS) if uneven else {}
+    if board:
+        extra["board_angle_deg"] = ((), np.float64)
+    log = RunLog(cycles + 1, extra)
     log.meta.update(_metadata(scenario, controller))
     if board:
         log.meta.update({"board_axis_world": board.axis_world(), "board_corners_world": board.corners_world()})
@@ -118,6 +122,8 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
             row = _row(reading, truth, controller, torque, plant, elapsed_us, substeps)
             if board:
                 row["board_angle_deg"] = plant.board_angle_deg()
+            if uneven:
+                row["sole_rpy_deg"] = _rpy_deg(plant.foot_rotations())
             log.append(row)
             if _fallen(truth):
                 fell, fall_time = True, float(reading.time_s)
@@ -154,7 +160,6 @@ def _row(reading, truth, controller, torque, plant, elapsed_us, substeps) -> dic
         "q": plant.data.qpos[plant.joint_qpos], "qd": plant.data.qvel[plant.joint_dofs],
         "base_pos": truth.base_pos, "base_quat": truth.base_quat, "controller_time_us": elapsed_us,
         "controller_block_us": np.array(controller.block_ns) * 1e-3, "physics_step_us": plant.last_step_ns * 1e-3 / substeps,
-        "sole_rpy_deg": _rpy_deg(truth.foot_rot),
     }
 
 

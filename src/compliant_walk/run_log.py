@@ -32,8 +32,9 @@ ROW_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
     "controller_time_us": ((), np.float32),
     "controller_block_us": ((7,), np.float32),
     "physics_step_us": ((), np.float32),
-    "sole_rpy_deg": ((2, 3), np.float32),
 }
+# logged on uneven terrain only (the foot-adaptation figure): true sole roll, pitch, yaw [deg]
+TERRAIN_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {"sole_rpy_deg": ((2, 3), np.float32)}
 
 
 class RunLog:

@@ -42,7 +42,7 @@ Optional keys (terrain runs)
     ``board_axis_world`` (2, 3) m: two points on the rocking axis.
     ``board_corners_world`` (4, 3) m: board footprint at rest, in order around it.
     ``terrain_type`` 0-d str.
-    ``sole_rpy_deg`` (N, 2, 3) deg: true roll, pitch, yaw of the left and right sole.
+    ``sole_rpy_deg`` (N, 2, 3) deg: true roll, pitch, yaw of the left and right sole (terrain runs).
 """
 
 from __future__ import annotations

@@ -40,7 +40,6 @@ class Truth:
     corner_pos: np.ndarray       # (8, 3)
     corner_force_n: np.ndarray   # (8,) normal contact force at each sole corner [N]
     cop: np.ndarray              # (3,) centre of the corner forces, NaN without contact
-    foot_rot: np.ndarray         # (2, 3, 3)
 
 
 _ONES8 = np.ones(8)
@@ -150,6 +149,10 @@ class MujocoPlant:
                 force += push.force_n
         self.data.xfrc_applied[self.trunk_id, :3] = force
 
+    def foot_rotations(self) -> np.ndarray:
+        """(2, 3, 3) true orientation of the left and right foot (analysis only)."""
+        return self.data.xmat[self.foot_ids].reshape(2, 3, 3)
+
     def truth(self) -> Truth:
         """Ground truth for analysis (never for the controller), from the plant-only truth
         sensors that MuJoCo evaluates inside mj_step (see ``build.add_truth_sensors``)."""
@@ -160,5 +163,4 @@ class MujocoPlant:
         total = float(force @ _ONES8)
         cop = force @ corners / total if total > 1e-6 else _NAN3
         return Truth(com=sensors[self._com_adr:self._com_adr + 3].copy(), base_pos=d.qpos[:3].copy(),
-                     base_quat=d.qpos[3:7].copy(), corner_pos=corners, corner_force_n=force, cop=cop,
-                     foot_rot=d.xmat[self.foot_ids].reshape(2, 3, 3))
+                     base_quat=d.qpos[3:7].copy(), corner_pos=corners, corner_force_n=force, cop=cop)
