@@ -40,16 +40,23 @@ class ForceSolution:
 
     Attributes:
         forces: (8, 3) ground-on-robot force at each corner [N].
-        cop_from_com: (3,) CoP the vertical forces realise, from the CoM [m].
+        corners_from_com: (8, 3) the corner positions used, from the CoM [m].
         desired_total: (3,) the f_P asked for; ``total_error`` is the sum of the corner
             forces minus it [N].
         iterations: active-set iterations of the vertical QP.
     """
 
     forces: np.ndarray
-    cop_from_com: np.ndarray
+    corners_from_com: np.ndarray
     iterations: int
     desired_total: np.ndarray  # f_P [N]
+
+    @property
+    def cop_from_com(self) -> np.ndarray:
+        """(3,) the CoP the vertical forces realise, from the CoM [m] (z: the corners' mean depth)."""
+        fz = self.forces[:, 2]
+        cop = (fz @ self.corners_from_com) / float(fz @ _ONES)
+        return cop
 
     @property
     def total_error(self) -> np.ndarray:
@@ -110,10 +117,7 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
     # corners (then sum y_j f_xj = y_P f_xP and sum z_j f_xj = z_P f_xP), and it uses friction
     # uniformly: every corner has |f_t| / f_z = |f_tP| / f_zP. No QP is needed for them.
     forces[:, :2] = fz[:, None] * (f_p[:2] / fz_total)
-    cop_out = np.empty(3)
-    cop_out[:2] = (fz @ corners_from_com[:, :2]) / fz_total
-    cop_out[2] = cop_from_com[2]
-    return ForceSolution(forces=forces, cop_from_com=cop_out, iterations=it_z, desired_total=f_p)
+    return ForceSolution(forces=forces, corners_from_com=corners_from_com, iterations=it_z, desired_total=f_p)
 
 
 

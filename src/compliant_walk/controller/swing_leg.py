@@ -26,6 +26,8 @@ from compliant_walk.robot import names
 LEG = 6                      # joints per leg in names.JOINTS (index 0: the locked hip yaw)
 OBSERVER_GAIN_PER_S = 100.0  # contact observer bandwidth [1/s]
 TOUCHDOWN_ARMED_FROM = 0.5   # swing phase from which the observer runs and may end the swing
+_NO_FORCE = np.zeros(3)
+_NO_FORCE.flags.writeable = False
 
 
 class SwingLeg:
@@ -76,7 +78,7 @@ class SwingLeg:
 
     def touchdown(self, t: float, state: KinematicState, reading: SensorReading, estimator: KinematicEstimator) -> bool:
         """Late in the swing, is the foot pressing on something? From measured torques only."""
-        self.force_estimate = np.zeros(3)
+        self.force_estimate = _NO_FORCE
         if self.trajectory is None or self.trajectory.phase(t) < TOUCHDOWN_ARMED_FROM:
             return False
         leg = slice(LEG * self.side + 1, LEG * self.side + LEG)
