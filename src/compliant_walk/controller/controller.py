@@ -8,6 +8,7 @@ the robot (never the plant's) and receives nothing but :class:`SensorReading`.
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass, field
 
@@ -44,19 +45,24 @@ YAW_LOCK_KP, YAW_LOCK_KD = 200.0, 5.0  # holds the hip yaw should the plant not 
 class Diagnostics:
     """What the controller computed last cycle, for logging.
 
-    Vectors are kept in G (the gravity-aligned frame at the trunk) with the support
-    frame's origin; the S-frame values the log wants are derived only when read.
+    Vectors are kept in G (the gravity-aligned frame at the trunk); the support frame's
+    origin and the S-frame values the log wants are derived only when read.
     """
 
     support: int = 0                 # 0 double, 1 left only, 2 right only
     step: int = 0
-    origin_g: np.ndarray = field(default_factory=lambda: np.zeros(3))        # S origin in G [m]
+    corners_g: np.ndarray = field(default_factory=lambda: np.zeros((8, 3)))  # sole corners in G [m]
     com_desired_g: np.ndarray = field(default_factory=lambda: np.zeros(3))   # [m]
     com_estimated_g: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [m]
     cop_from_com: np.ndarray = field(default_factory=lambda: np.zeros(3))    # desired CoP - CoM [m]
     corner_force_desired: np.ndarray = field(default_factory=lambda: np.zeros(8))  # vertical [N]
     supporting_corners: np.ndarray = field(default_factory=lambda: np.zeros(8, bool))
     ground_force: np.ndarray = field(default_factory=lambda: np.zeros(3))    # f_P [N]
+
+    @functools.cached_property
+    def origin_g(self) -> np.ndarray:
+        """The support frame's origin in G: the centre of the supporting corners [m]."""
+        return (self.supporting_corners @ self.corners_g) / float(self.supporting_corners.sum())
 
     @property
     def com_desired(self) -> np.ndarray:
@@ -240,11 +246,7 @@ class CompliantWalkController:
             tau[hip + 1] += pitch_torque
 
     def _record(self, phase, state, com_d, cop, fz, sup, f_p) -> None:
-        d = self.diag
-        d.support = 0 if phase.kind == DOUBLE else 1 + phase.stance
-        d.step = phase.step
-        d.origin_g = (sup @ state.corners) / bounds_count(sup)  # S origin: centre of the supporting corners
-        d.com_desired_g, d.com_estimated_g, d.cop_from_com = com_d, state.com, cop
-        d.corner_force_desired = fz          # fresh arrays every cycle: no copies needed
-        d.supporting_corners = sup
-        d.ground_force = f_p
+        """A fresh Diagnostics each cycle (its derived values are cached on first read)."""
+        self.diag = Diagnostics(support=0 if phase.kind == DOUBLE else 1 + phase.stance, step=phase.step,
+                                corners_g=state.corners, com_desired_g=com_d, com_estimated_g=state.com,
+                                cop_from_com=cop, corner_force_desired=fz, supporting_corners=sup, ground_force=f_p)
