@@ -251,3 +251,18 @@ def test_sensor_noise_and_plant_mismatch_still_stand():
     com = result.log["com_true_world"]
     drift = np.linalg.norm(com[:, :2] - com[0, :2], axis=1).max()
     assert drift < 0.05, f"true CoM wandered {drift * 1e3:.1f} mm in 3 s (limit 50 mm)"
+
+
+def test_a_sideways_push_moves_the_standing_robot_and_it_recovers():
+    """A [[push]] reaches the plant: 150 N sideways for 0.1 s on the trunk moves the true CoM
+    (> 5 mm) and the standing robot recovers without falling (back within 1 cm in 3 s)."""
+    from compliant_walk.scenarios import scenario_from_dict
+
+    scenario = scenario_from_dict({"name": "push", "gait": {"steps": 0}, "sim": {"duration": 4.0},
+                                   "push": [{"start": 1.0, "duration": 0.1, "force": [0.0, 150.0, 0.0]}]})
+    result = simulate(scenario)
+    assert result.error is None and not result.fell
+    t, com_y = result.log["time"], result.log["com_true_world"][:, 1]
+    before = com_y[t < 1.0]
+    assert np.max(np.abs(com_y - before[-1])) > 0.005  # m: the push was felt
+    assert abs(com_y[-1] - before[-1]) < 0.01          # m: and recovered from
