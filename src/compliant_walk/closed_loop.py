@@ -99,7 +99,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     duration = run_duration_s(scenario)
     substeps = max(1, round(sim.control_period / sim.physics_dt))
     cycles = int(math.ceil(duration / sim.control_period))
-    uneven = scenario.terrain.type != "flat"
+    uneven = not scenario.terrain.is_flat
     extra = dict(TERRAIN_FIELDS) if uneven else {}
     if board:
         extra["board_angle_deg"] = ((), np.float64)
