@@ -76,9 +76,10 @@ def test_flipped_eq6_sign_collapses(monkeypatch):
     original = controller_module.eq6_torques
     calls = []
 
-    def flipped(jac, forces, joint_vel, damping):
+    def flipped(jac, forces, dofs, joints, joint_vel, damping):
         calls.append(1)
-        return -(original(jac, forces, joint_vel, damping) + damping * joint_vel) - damping * joint_vel
+        damping_torque = damping * joint_vel[joints]
+        return -(original(jac, forces, dofs, joints, joint_vel, damping) + damping_torque) - damping_torque
 
     monkeypatch.setattr(controller_module, "eq6_torques", flipped)
     result = completed(simulate(stand_scenario(2.0, base_kp_nm_rad=0.0, base_kd_nms_rad=0.0)), 2.0)

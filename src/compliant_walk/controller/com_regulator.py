@@ -10,10 +10,13 @@ the CoM, which fixes the CoP on the ground at depth z_P below the CoM:
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from compliant_walk.controller.jit import kernel
 
 GRAVITY_M_S2 = 9.81
 
@@ -30,27 +33,65 @@ class ComRegulator:
     min_vertical_fraction: float = 0.3   # f_zP is kept in [0.3, 2.5] m g
     max_vertical_fraction: float = 2.5
 
-    def ground_force(self, com_des: np.ndarray, vel_des: np.ndarray, acc_des: np.ndarray,
-                     com: np.ndarray, vel: np.ndarray) -> np.ndarray:
-        """Desired ground applied force f_P [N] in the support frame.
+    @functools.cached_property
+    def _gains(self) -> tuple[np.ndarray, np.ndarray]:
+        return np.array(self.kp, dtype=float), np.array(self.kd, dtype=float)
 
-        Written with Python floats: on 3-vectors they are several times faster than numpy.
+    def ground_force(self, reference: np.ndarray, com: np.ndarray, com_vel: np.ndarray, corners: np.ndarray,
+                     corner_vel: np.ndarray, last_fz: np.ndarray, supporting: np.ndarray,
+                     f_p: np.ndarray, cop: np.ndarray) -> None:
+        """Fill ``f_p`` (3,) [N] and ``cop`` (3,) from the CoM [m] for one cycle.
+
+        Args:
+            reference: (4, 3) rows from (1a): unused, desired velocity [m/s], acceleration
+                [m/s^2], desired CoM in G [m].
+            com, com_vel: (3,) estimated CoM [m] and its velocity [m/s] in G (trunk at rest).
+            corners, corner_vel: (8, 3) sole corners in G [m] and their velocities [m/s].
+            last_fz: (8,) last cycle's vertical corner forces [N]; supporting: (8,) mask.
+
+        The support moves with its loaded corners, so the CoM velocity is taken relative to
+        the corners weighted by last cycle's vertical forces (a lifting or landing foot near
+        0 N does not jolt it); the ground depth z_P is the same weighted corner height.
         """
-        ex, ey, ez = (com_des - com).tolist()
-        horizontal = math.hypot(ex, ey)
-        if horizontal > self.error_limit_m:
-            ex, ey = ex * self.error_limit_m / horizontal, ey * self.error_limit_m / horizontal
-        dvx, dvy, dvz = (vel_des - vel).tolist()
-        ax, ay, az = acc_des.tolist() if self.feedforward else (0.0, 0.0, 0.0)
-        kp, kd, m = self.kp, self.kd, self.mass_kg
-        weight = m * GRAVITY_M_S2
-        fz = m * (kp[2] * ez + kd[2] * dvz + az) + weight
-        fz = min(max(fz, self.min_vertical_fraction * weight), self.max_vertical_fraction * weight)
-        return np.array([m * (kp[0] * ex + kd[0] * dvx + ax), m * (kp[1] * ey + kd[1] * dvy + ay), fz])
+        kp, kd = self._gains
+        regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, kp, kd, self.mass_kg,
+                 self.error_limit_m, self.feedforward, self.min_vertical_fraction, self.max_vertical_fraction, f_p, cop)
 
 
-
-def cop_from_force(f_p: np.ndarray, ground_depth_m: float) -> np.ndarray:
-    """CoP of a force through the CoM, from the CoM; ``ground_depth_m`` = z_P < 0 [m]."""
-    fx, fy, fz = f_p.tolist()
-    return np.array([ground_depth_m * fx / fz, ground_depth_m * fy / fz, ground_depth_m])
+@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8, f8, b1, f8, f8, f8[:], f8[:])")
+def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, kp, kd, mass, error_limit, feedforward,
+             min_fraction, max_fraction, f_p, cop):
+    """(1b) as a kernel; see :meth:`ComRegulator.ground_force`."""
+    weights = np.zeros(8)
+    total = 0.0
+    for k in range(8):
+        if supporting[k]:
+            weights[k] = max(last_fz[k], 0.0)
+            total += weights[k]
+    if total <= 1e-9:  # no load known yet: the supporting corners alike
+        total = 0.0
+        for k in range(8):
+            weights[k] = 1.0 if supporting[k] else 0.0
+            total += weights[k]
+    support_vel = np.zeros(3)
+    depth = 0.0
+    for k in range(8):
+        w = weights[k] / total
+        for i in range(3):
+            support_vel[i] += w * corner_vel[k, i]
+        depth += w * corners[k, 2]
+    depth -= com[2]
+    error = np.empty(3)
+    for i in range(3):
+        error[i] = reference[3, i] - com[i]
+    horizontal = math.hypot(error[0], error[1])
+    if horizontal > error_limit:
+        error[0] *= error_limit / horizontal
+        error[1] *= error_limit / horizontal
+    for i in range(3):
+        acc = reference[2, i] if feedforward else 0.0
+        f_p[i] = mass * (kp[i] * error[i] + kd[i] * (reference[1, i] - (com_vel[i] - support_vel[i])) + acc)
+    weight = mass * GRAVITY_M_S2
+    f_p[2] = min(max(f_p[2] + weight, min_fraction * weight), max_fraction * weight)
+    # the force passes through the CoM: its CoP at depth z_P (from the CoM)
+    cop[0], cop[1], cop[2] = depth * f_p[0] / f_p[2], depth * f_p[1] / f_p[2], depth

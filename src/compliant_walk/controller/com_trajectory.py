@@ -19,10 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compliant_walk.controller.cubic import BLENDS
-
-_ZERO3 = np.zeros(3)
-_ZERO3.flags.writeable = False
+from compliant_walk.controller.cubic import cubic_blend, quintic_blend
+from compliant_walk.controller.jit import kernel
 
 
 @dataclass
@@ -52,15 +50,38 @@ class ComSegment:
 
     def desired(self, t_s: float, target_rel_anchor_now: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired CoM relative to the anchor, its velocity and acceleration, at ``t_s``."""
-        tau = t_s - self.t0_s
-        if self.duration_s <= 0.0:  # a hold
-            return self.start_rel_anchor, _ZERO3, _ZERO3
-        w = min(1.0, max(0.0, tau / self.duration_s))
-        foot = self.target_rel_anchor_entry + w * (target_rel_anchor_now - self.target_rel_anchor_entry)
-        goal = (0.5 * foot if self.midpoint else foot) + self.goal_rel_target
-        h, dh, ddh = BLENDS[self.profile](tau, self.duration_s)
-        delta = goal - self.start_rel_anchor
-        return self.start_rel_anchor + h * delta, dh * delta, ddh * delta
+        feet = np.zeros((2, 3))
+        feet[1] = target_rel_anchor_now
+        out = np.empty((4, 3))
+        self.desired_into(t_s, feet, out, anchor=0, target=1)
+        return out[0], out[1], out[2]
+
+    def desired_into(self, t_s: float, sole_centres: np.ndarray, out: np.ndarray, anchor: int = -1, target: int = -1) -> None:
+        """The controller's form of :meth:`desired`: from the (2, 3) sole centres in G, fill
+        ``out`` (4, 3) with the desired CoM relative to the anchor, its velocity, its
+        acceleration and the desired CoM in G [m, m/s, m/s^2, m]."""
+        segment_reference(t_s - self.t0_s, self.duration_s, self.start_rel_anchor, self.goal_rel_target,
+                          self.target_rel_anchor_entry, sole_centres, self.anchor if anchor < 0 else anchor,
+                          self.target if target < 0 else target, self.midpoint, self.profile == "quintic", out)
+
+
+@kernel("void(f8, f8, f8[:], f8[:], f8[:], f8[:, :], i8, i8, b1, b1, f8[:, :])")
+def segment_reference(tau, duration, start, goal_rel_target, target_entry, sole_centres, anchor, target, midpoint, quintic,
+                      out):
+    """Rows of ``out``: desired CoM from the anchor, velocity, acceleration, and CoM in G."""
+    if duration <= 0.0:  # a hold
+        for i in range(3):
+            out[0, i], out[1, i], out[2, i] = start[i], 0.0, 0.0
+    else:
+        w = min(1.0, max(0.0, tau / duration))
+        h, dh, ddh = quintic_blend(tau, duration) if quintic else cubic_blend(tau, duration)
+        for i in range(3):
+            now = sole_centres[target, i] - sole_centres[anchor, i]
+            foot = target_entry[i] + w * (now - target_entry[i])
+            delta = (0.5 * foot if midpoint else foot) + goal_rel_target[i] - start[i]
+            out[0, i], out[1, i], out[2, i] = start[i] + h * delta, dh * delta, ddh * delta
+    for i in range(3):
+        out[3, i] = sole_centres[anchor, i] + out[0, i]
 
 
 def hold(anchor: int, t0_s: float, point_rel_anchor: np.ndarray) -> ComSegment:

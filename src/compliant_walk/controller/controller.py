@@ -16,28 +16,19 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller import com_trajectory as ct
-from compliant_walk.controller.com_regulator import GRAVITY_M_S2, ComRegulator, cop_from_force
+from compliant_walk.controller.com_regulator import GRAVITY_M_S2, ComRegulator
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.controller.contact_schedule import corner_bounds
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
 from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
 from compliant_walk.controller.gait_sequencer import DOUBLE, SINGLE, GaitSequencer
-from compliant_walk.controller.joint_torques import (
-    base_orientation_moment,
-    eq6_torques,
-    hip_torques_for_trunk_moment,
-    swing_gravity_correction,
-)
+from compliant_walk.controller.joint_torques import assemble_torques, eq6_torques
 from compliant_walk.controller.swing_leg import SwingLeg
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import load_robot_model, names, require_id
 
 BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
-ONES8 = np.ones(8)
-FOOT_SUM = np.kron(np.eye(2), np.ones(4))  # (2, 8): sums of the left and right corners
 QD_CONVERGED_M = 0.02  # quasi-dynamic: CoM error below which single support may start [m]
-LEG = 6  # joints per leg in names.JOINTS; index 0 of each leg is the locked hip yaw
-ACTIVE_IN_LEG = slice(1, 6)
 YAW_LOCK_KP, YAW_LOCK_KD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
 
 
@@ -80,11 +71,6 @@ class Diagnostics:
         return self.com_estimated_g + self.cop_from_com - self.origin_g
 
 
-def bounds_count(mask: np.ndarray) -> float:
-    """Number of True entries of an (8,) mask, as a float."""
-    return float(mask @ ONES8)
-
-
 class CompliantWalkController:
     """Maps one :class:`SensorReading` to 12 joint torques [N m] per call of :meth:`step`."""
 
@@ -111,11 +97,11 @@ class CompliantWalkController:
         act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.MOTORS]
         self.torque_limit = self.model.actuator_ctrlrange[act, 1].copy()
         active = [names.JOINTS.index(j) for j in names.ACTIVE_JOINTS]
-        self.active = np.array(active)
+        self.active = np.array(active, dtype=np.int64)
         self.active_dofs = self.estimator.dof_adr[self.active]
         self.com_segment: ct.ComSegment | None = None
         self.landed = -1
-        self.support_weights = np.ones(8)
+        self.last_fz = np.ones(8)  # last cycle's vertical corner forces [N]: (1b) weights the support by them
         self.diag = Diagnostics()
         self.block_ns: tuple[int, ...] = (0,) * len(BLOCKS)  # wall time of each block last cycle [ns]
 
@@ -135,39 +121,29 @@ class CompliantWalkController:
         bounds = corner_bounds(phase, elapsed, self.weight_n, cfg.corner_force_floor_n, cfg.contact_ramp_s, self.landed)
         sup = bounds.supporting
         t2 = clock()
-        seg = self.com_segment                                      # (1a) CoM reference, in G
-        rel, vel_d, acc_d = seg.desired(t, state.sole_centres[seg.target] - state.sole_centres[seg.anchor])
-        com_d = state.sole_centres[seg.anchor] + rel
+        reference = np.empty((4, 3))                                # (1a) CoM reference, in G
+        self.com_segment.desired_into(t, state.sole_centres, reference)
         t3 = clock()
-        # (1b) the support moves with its loaded corners: weight them by last cycle's vertical
-        # forces, so a lifting or landing foot (near 0 N) does not jolt the CoM velocity estimate
-        w = self.support_weights * sup
-        total = float(w @ ONES8)
-        w = w / total if total > 1e-9 else sup / bounds_count(sup)
-        com_vel = state.com_vel - w @ state.corner_vel
-        f_p = self.regulator.ground_force(com_d, vel_d, acc_d, state.com, com_vel)
-        cop = cop_from_force(f_p, float(w @ state.corners[:, 2] - state.com[2]))
+        f_p, cop = np.empty(3), np.empty(3)                         # (1b)
+        self.regulator.ground_force(reference, state.com, state.com_vel, state.corners, state.corner_vel,
+                                    self.last_fz, sup, f_p, cop)
         t4 = clock()
-        sol = self.distribute(state.corners - state.com, f_p, cop, bounds.lower, bounds.upper, self.weights,
+        sol = self.distribute(state.corners_from_com, f_p, cop, bounds.lower, bounds.upper, self.weights,
                               self.vertical_solver)  # (1c)
         t5 = clock()
-        tau = np.zeros(12)                                          # (1d) eq. (6) + base moments
-        jac = state.corner_minus_com_jac[:, :, self.active_dofs]
-        tau[self.active] = eq6_torques(jac, sol.forces, reading.joint_vel_rad_s[self.active], cfg.joint_damping_nms)
-        self._add_base_moment(tau, state, sol.forces[:, 2], bounds.supporting[::4])
+        fz = sol.forces[:, 2].copy()                                # (1d) eq. (6) + trunk moment + swing top-up
+        qd = reading.joint_vel_rad_s
+        eq6 = eq6_torques(state.corner_minus_com_jac, sol.forces, self.active_dofs, self.active, qd, cfg.joint_damping_nms)
+        tau = np.empty(12)
+        assemble_torques(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, cfg.base_kp_nm_rad, cfg.base_kd_nms_rad,
+                         fz, sup, phase.other if phase.kind == SINGLE else -1, state.com_jac, self.estimator.dof_adr,
+                         self.weight_n - f_p[2], reading.joint_pos_rad, qd, YAW_LOCK_KP, YAW_LOCK_KD)
         t6 = clock()
-        if phase.kind == SINGLE:                                    # (2) swing leg
-            swing_cols = self.active[5 * phase.other:5 * phase.other + 5]
-            tau[swing_cols] += swing_gravity_correction(state.com_jac[2, self.estimator.dof_adr[swing_cols]],
-                                                        self.weight_n, f_p[2])
-        self.swing.add_torque(tau, t, state, reading)
-        q, qd = reading.joint_pos_rad, reading.joint_vel_rad_s
-        tau[0] -= YAW_LOCK_KP * float(q[0]) + YAW_LOCK_KD * float(qd[0])
-        tau[LEG] -= YAW_LOCK_KP * float(q[LEG]) + YAW_LOCK_KD * float(qd[LEG])
+        self.swing.add_torque(tau, t, state, reading)              # (2) swing leg
         np.minimum(tau, self.torque_limit, out=tau)   # faster than np.clip on 12 numbers
         np.maximum(tau, -self.torque_limit, out=tau)
-        self.support_weights = np.maximum(sol.forces[:, 2], 0.0)
-        self._record(phase, state, com_d, cop, sol.forces[:, 2], sup, f_p)
+        self.last_fz = fz
+        self._record(phase, state, reference[3], cop, fz, sup, f_p)
         t7 = clock()
         self.block_ns = (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5, t7 - t6)
         return tau
@@ -231,22 +207,8 @@ class CompliantWalkController:
         rel, _, _ = seg.desired(t, state.sole_centres[seg.target] - state.sole_centres[seg.anchor])
         return state.sole_centres[seg.anchor] + rel - state.sole_centres[foot]
 
-    # ---------------------------------------------------------------- torque terms
-    def _add_base_moment(self, tau: np.ndarray, state: KinematicState, fz: np.ndarray, feet) -> None:
-        cfg = self.config
-        roll, pitch, _ = state.trunk_rpy
-        rate_x, rate_y, _ = state.trunk_rate.tolist()
-        moment = base_orientation_moment((roll, pitch), (rate_x, rate_y), cfg.base_kp_nm_rad, cfg.base_kd_nms_rad)
-        left, right = (FOOT_SUM @ fz).tolist()
-        left, right = (left if feet[0] else 0.0), (right if feet[1] else 0.0)
-        total = max(left + right, 1e-9)
-        for hip, share in ((1, left / total), (LEG + 1, right / total)):  # hip roll, then hip pitch
-            roll_torque, pitch_torque = hip_torques_for_trunk_moment(moment, share)
-            tau[hip] += roll_torque
-            tau[hip + 1] += pitch_torque
-
     def _record(self, phase, state, com_d, cop, fz, sup, f_p) -> None:
         """A fresh Diagnostics each cycle (its derived values are cached on first read)."""
         self.diag = Diagnostics(support=0 if phase.kind == DOUBLE else 1 + phase.stance, step=phase.step,
-                                corners_g=state.corners, com_desired_g=com_d, com_estimated_g=state.com,
+                                corners_g=state.corners.copy(), com_desired_g=com_d, com_estimated_g=state.com.copy(),
                                 cop_from_com=cop, corner_force_desired=fz, supporting_corners=sup, ground_force=f_p)

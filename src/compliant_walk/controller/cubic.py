@@ -9,7 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from compliant_walk.controller.jit import kernel
 
+
+@kernel("UniTuple(f8, 3)(f8, f8)")
 def cubic_blend(t_s: float, duration_s: float) -> tuple[float, float, float]:
     """Blend h(t) from 0 to 1 over ``duration_s`` with h' = 0 at both ends.
 
@@ -20,9 +23,10 @@ def cubic_blend(t_s: float, duration_s: float) -> tuple[float, float, float]:
     if t_s <= 0.0:
         return 0.0, 0.0, 0.0
     s = t_s / duration_s
-    return 3.0 * s * s - 2.0 * s**3, 6.0 * s * (1.0 - s) / duration_s, (6.0 - 12.0 * s) / duration_s**2
+    return 3.0 * s * s - 2.0 * s * s * s, 6.0 * s * (1.0 - s) / duration_s, (6.0 - 12.0 * s) / (duration_s * duration_s)
 
 
+@kernel("UniTuple(f8, 3)(f8, f8)")
 def quintic_blend(t_s: float, duration_s: float) -> tuple[float, float, float]:
     """Like :func:`cubic_blend` with zero end accelerations too (10 s^3 - 15 s^4 + 6 s^5)."""
     if duration_s <= 0.0 or t_s >= duration_s:
@@ -33,7 +37,7 @@ def quintic_blend(t_s: float, duration_s: float) -> tuple[float, float, float]:
     s2 = s * s
     h = s2 * s * (10.0 - 15.0 * s + 6.0 * s2)
     dh = 30.0 * s2 * (1.0 - s) ** 2 / duration_s
-    ddh = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / duration_s**2
+    ddh = 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s) / (duration_s * duration_s)
     return h, dh, ddh
 
 

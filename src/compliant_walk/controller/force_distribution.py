@@ -19,12 +19,12 @@ The z problem is one small QP solved by daqp; a failed solve raises :class:`Solv
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import daqp
 import numpy as np
 
+from compliant_walk.controller.jit import kernel
 from compliant_walk.errors import SolverError
 
 N_CORNERS = 8
@@ -34,7 +34,7 @@ _SUM_ROW = np.ones((1, N_CORNERS))
 _ONES = np.ones(N_CORNERS)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class ForceSolution:
     """Corner forces and how well they meet eqs. (3)-(5).
 
@@ -77,19 +77,30 @@ _DEFAULT_WEIGHTS = DistributionWeights()
 
 class VerticalSolver:
     """A daqp workspace kept across cycles: set up once, then only updated, and the last
-    active set is where the next solve starts (the problems change little per cycle)."""
+    active set is where the next solve starts (the problems change little per cycle).
+    It owns the problem's buffers, refilled in place each cycle."""
 
-    def __init__(self) -> None:
-        self.model = daqp.Model()
+    def __init__(self, workspace: bool = True) -> None:
+        """``workspace=False``: no kept workspace, every :meth:`solve` is a one-shot call."""
+        self.model = daqp.Model() if workspace else None
         self.ready = False
+        self.hessian = np.zeros((N_CORNERS, N_CORNERS))
+        self.linear = np.zeros(N_CORNERS)
+        self.bu = np.zeros(N_CORNERS + 1)  # corner bounds, then the sum row (an equality)
+        self.bl = np.zeros(N_CORNERS + 1)
 
-    def solve(self, hessian: np.ndarray, linear: np.ndarray, bu: np.ndarray, bl: np.ndarray):
-        if not self.ready:
-            self.model.setup(hessian, linear, _SUM_ROW, bu, bl, _SENSE_WITH_EQ)
-            self.ready = True
+    def solve(self) -> tuple[np.ndarray, int, int]:
+        """Solve the problem in the buffers: (x, exit flag, iterations)."""
+        if self.model is None:  # one-shot
+            x, _, flag, info = daqp.solve(self.hessian, self.linear, _SUM_ROW, self.bu, self.bl, _SENSE_WITH_EQ)
+            return x, flag, info["iterations"]
+        if self.ready:
+            self.model.update(H=self.hessian, f=self.linear, bupper=self.bu, blower=self.bl)
         else:
-            self.model.update(H=hessian, f=linear, bupper=bu, blower=bl)
-        return self.model.solve()
+            self.model.setup(self.hessian, self.linear, _SUM_ROW, self.bu, self.bl, _SENSE_WITH_EQ)
+            self.ready = True
+        x, _, flag, info = self.model.solve()
+        return x, flag, info["iterations"]
 
 
 def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_com: np.ndarray,
@@ -105,59 +116,65 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
         solver: a :class:`VerticalSolver` reused across calls (faster), or None for a one-shot solve.
     """
     fz_total = float(f_p[2])
-    low, high = float(lower_z @ _ONES), float(upper_z @ _ONES)
+    qp = VerticalSolver(workspace=False) if solver is None else solver
+    low, high = vertical_problem(corners_from_com, fz_total, cop_from_com, lower_z, upper_z, weights.moment_weight,
+                                 weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu)
     if not (low - 1e-9 <= fz_total <= high + 1e-9):
         raise SolverError(f"vertical force {fz_total:.1f} N is outside the corner bounds [{low:.1f}, {high:.1f}] N")
-    hessian, linear = vertical_qp(corners_from_com, fz_total, cop_from_com, weights)
-    fz, it_z = _daqp(hessian, linear, lower_z, upper_z, fz_total, solver)
+    fz, flag, iterations = qp.solve()
+    if flag < 1:
+        raise SolverError(f"daqp failed with exit flag {flag} after {iterations} iterations")
     forces = np.empty((N_CORNERS, 3))
-    forces[:, 2] = fz
-    # eqs. (4), (5): f_xj = f_xP f_zj / f_zP. This meets all three rows of each exactly
-    # whenever the vertical solution meets eq. (3) and z_P is the load-weighted depth of the
-    # corners (then sum y_j f_xj = y_P f_xP and sum z_j f_xj = z_P f_xP), and it uses friction
-    # uniformly: every corner has |f_t| / f_z = |f_tP| / f_zP. No QP is needed for them.
-    forces[:, :2] = fz[:, None] * (f_p[:2] / fz_total)
-    return ForceSolution(forces=forces, corners_from_com=corners_from_com, iterations=it_z, desired_total=f_p)
-
-
+    horizontal_forces(fz, f_p, forces)
+    return ForceSolution(forces=forces, corners_from_com=corners_from_com, iterations=int(iterations), desired_total=f_p)
 
 
 def vertical_qp(corners_from_com: np.ndarray, fz_total: float, cop_from_com: np.ndarray,
                 weights: DistributionWeights = _DEFAULT_WEIGHTS) -> tuple[np.ndarray, np.ndarray]:
     """Hessian and linear term of the eq. (3) QP: min 1/2 f'Hf + c'f over the 8 vertical
-    forces (with sum f = f_zP and the corner bounds as constraints).
+    forces (with sum f = f_zP and the corner bounds as constraints)."""
+    qp = VerticalSolver(workspace=False)
+    vertical_problem(corners_from_com, fz_total, cop_from_com, np.zeros(N_CORNERS), np.zeros(N_CORNERS),
+                     weights.moment_weight, weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu)
+    return qp.hessian, qp.linear
+
+
+@kernel("UniTuple(f8, 2)(f8[:, :], f8, f8[:], f8[:], f8[:], f8, f8, f8[:, :], f8[:], f8[:], f8[:])")
+def vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, moment_weight, regularisation,
+                     hessian, linear, bl, bu):
+    """Fill the eq. (3) QP (a kernel); returns the sums of the lower and upper bounds [N].
 
     The moment rows x_S, y_S are fitted by weighted least squares, lengths in units of
-    ``_LENGTH_SCALE_M`` so the rows are of order 1, plus a small Tikhonov term.
+    ``_LENGTH_SCALE_M`` so the rows are of order 1, plus a small Tikhonov term:
+    H = 2 w X X' + 2 (reg + 1e-9) I, c = -2 w f_zP X p_xy / L with X the (8, 2) rows divided by L.
     """
-    w = weights
-    xy = corners_from_com[:, :2] * (1.0 / _LENGTH_SCALE_M)  # (8, 2): the x_S, y_S rows, transposed
-    hessian = (2.0 * w.moment_weight) * (xy @ xy.T) + _regularisation(w.regularisation)
-    linear = (-2.0 * w.moment_weight * fz_total / _LENGTH_SCALE_M) * (xy @ cop_from_com[:2])
-    return hessian, linear
+    scale = 1.0 / _LENGTH_SCALE_M
+    tikhonov = 2.0 * (regularisation + 1e-9)
+    px, py = cop_from_com[0] * scale, cop_from_com[1] * scale
+    low = high = 0.0
+    for j in range(N_CORNERS):
+        xj, yj = corners_from_com[j, 0] * scale, corners_from_com[j, 1] * scale
+        for k in range(N_CORNERS):
+            hessian[j, k] = 2.0 * moment_weight * (xj * corners_from_com[k, 0] * scale + yj * corners_from_com[k, 1] * scale)
+        hessian[j, j] += tikhonov
+        linear[j] = -2.0 * moment_weight * fz_total * (xj * px + yj * py)
+        bl[j], bu[j] = lower[j], upper[j]
+        low += lower[j]
+        high += upper[j]
+    bl[N_CORNERS] = bu[N_CORNERS] = fz_total
+    return low, high
 
 
-@functools.lru_cache(maxsize=8)
-def _regularisation(reg: float) -> np.ndarray:
-    """2 (reg + 1e-9) I, built once per weight (read-only)."""
-    matrix = 2.0 * (reg + 1e-9) * np.eye(N_CORNERS)
-    matrix.flags.writeable = False
-    return matrix
+@kernel("void(f8[:], f8[:], f8[:, :])")
+def horizontal_forces(fz, f_p, forces):
+    """Eqs. (4), (5): f_xj = f_xP f_zj / f_zP, f_yj likewise (a kernel filling ``forces``).
 
-
-def _daqp(hessian: np.ndarray, linear: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-          total: float, solver: VerticalSolver | None = None) -> tuple[np.ndarray, int]:
-    """min 1/2 x'Hx + f'x, lower <= x <= upper, sum x = total, with daqp."""
-    bu = np.empty(N_CORNERS + 1)   # (np.append is slower)
-    bl = np.empty(N_CORNERS + 1)
-    bu[:N_CORNERS] = upper
-    bl[:N_CORNERS] = lower
-    bu[N_CORNERS] = bl[N_CORNERS] = total
-    if solver is None:
-        x, _, flag, info = daqp.solve(hessian, linear, _SUM_ROW, bu, bl, _SENSE_WITH_EQ)
-    else:
-        x, _, flag, info = solver.solve(hessian, linear, bu, bl)
-    if flag < 1:
-        raise SolverError(f"daqp failed with exit flag {flag} after {info.get('iterations')} iterations")
-    return x, int(info["iterations"])
-
+    This meets all three rows of each exactly whenever the vertical solution meets eq. (3)
+    and z_P is the load-weighted depth of the corners (then sum y_j f_xj = y_P f_xP and
+    sum z_j f_xj = z_P f_xP), and it uses friction uniformly: every corner has
+    |f_t| / f_z = |f_tP| / f_zP. No QP is needed for them.
+    """
+    for j in range(N_CORNERS):
+        forces[j, 0] = fz[j] * f_p[0] / f_p[2]
+        forces[j, 1] = fz[j] * f_p[1] / f_p[2]
+        forces[j, 2] = fz[j]

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliant_walk.controller.cubic import ramp
+from compliant_walk.controller.jit import kernel
 
 
 @dataclass(frozen=True)
@@ -26,17 +27,23 @@ class SwingServo:
     ankle_scale: float = 0.1
     ramp_in_s: float = 0.1
 
-    def gain_scale(self, swing_phase: float) -> np.ndarray:
-        """(5,) factors on the gains at a swing phase in [0, 1]."""
-        if swing_phase <= self.soften_from or self.soften_from >= 1.0:
-            return np.ones(5)
-        w = (swing_phase - self.soften_from) / (1.0 - self.soften_from)
-        leg = 1.0 + w * (self.leg_scale - 1.0)
-        ankle = 1.0 + w * (self.ankle_scale - 1.0)
-        return np.array([leg, leg, leg, ankle, ankle])
-
     def torque(self, q_des: np.ndarray, qd_des: np.ndarray, q: np.ndarray, qd: np.ndarray,
-               swing_phase: float, since_lift_off_s: float) -> np.ndarray:
-        """PD torques [N m] for the five joints."""
-        scale = self.gain_scale(swing_phase) * ramp(since_lift_off_s, self.ramp_in_s)
-        return scale * (self.kp * (q_des - q) + self.kd * (qd_des - qd))
+               swing_phase: float, since_lift_off_s: float, out: np.ndarray | None = None) -> np.ndarray:
+        """PD torques [N m] for the five joints (into ``out`` if given)."""
+        out = np.empty(5) if out is None else out
+        servo_torque(q_des, qd_des, q, qd, self.kp, self.kd, self.soften_from, self.leg_scale, self.ankle_scale,
+                     ramp(since_lift_off_s, self.ramp_in_s), swing_phase, out)
+        return out
+
+
+@kernel("void(f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8, f8, f8, f8, f8, f8[:])")
+def servo_torque(q_des, qd_des, q, qd, kp, kd, soften_from, leg_scale, ankle_scale, ramp_in, swing_phase, out):
+    """scale x (Kp (q_d - q) + Kd (qd_d - qd)) for the five joints, the scale being the
+    lift-off ramp times the softening: after ``soften_from`` of the swing the hip and knee
+    gains fall linearly to ``leg_scale`` and the ankle gains to ``ankle_scale``."""
+    w = 0.0
+    if swing_phase > soften_from and soften_from < 1.0:
+        w = (swing_phase - soften_from) / (1.0 - soften_from)
+    for j in range(5):
+        soften = 1.0 + w * ((leg_scale if j < 3 else ankle_scale) - 1.0)
+        out[j] = ramp_in * soften * (kp[j] * (q_des[j] - q[j]) + kd[j] * (qd_des[j] - qd[j]))

@@ -12,37 +12,58 @@ from __future__ import annotations
 
 import numpy as np
 
+from compliant_walk.controller.jit import kernel
 
-def eq6_torques(corner_minus_com_jac: np.ndarray, corner_forces: np.ndarray,
-                joint_vel: np.ndarray, damping_nms: float) -> np.ndarray:
-    """Eq. (6): (nj,) torques from (8, 3, nj) Jacobian columns and (8, 3) forces [N m]."""
-    n = corner_minus_com_jac.shape[-1]
-    return -(corner_forces.reshape(-1) @ corner_minus_com_jac.reshape(-1, n)) - damping_nms * joint_vel
+LEG = 6  # joints per leg in names.JOINTS; index 0 of each leg is the hip yaw, 1 hip roll, 2 hip pitch
 
 
-def base_orientation_moment(trunk_roll_pitch: tuple[float, float], trunk_rate_xy: tuple[float, float],
-                            kp_nm_rad: float, kd_nms_rad: float) -> tuple[float, float]:
-    """Desired (roll, pitch) moment on the trunk driving it upright [N m]."""
-    return (-kp_nm_rad * trunk_roll_pitch[0] - kd_nms_rad * trunk_rate_xy[0],
-            -kp_nm_rad * trunk_roll_pitch[1] - kd_nms_rad * trunk_rate_xy[1])
+@kernel("f8[:](f8[:, :, :], f8[:, :], i8[:], i8[:], f8[:], f8)")
+def eq6_torques(corner_minus_com_jac, corner_forces, dofs, joints, joint_vel, damping_nms):
+    """Eq. (6) for the joints ``joints`` (their columns ``dofs`` of the (8, 3, nv) Jacobian):
+    -sum_j J_sj^T f_j - D qd [N m], from the (8, 3) corner forces and the (12,) joint velocities."""
+    tau = np.empty(dofs.shape[0])
+    for c in range(dofs.shape[0]):
+        acc = 0.0
+        for k in range(corner_forces.shape[0]):
+            for i in range(3):
+                acc += corner_minus_com_jac[k, i, dofs[c]] * corner_forces[k, i]
+        tau[c] = -acc - damping_nms * joint_vel[joints[c]]
+    return tau
 
 
-def hip_torques_for_trunk_moment(moment_xy: tuple[float, float], load_share: float) -> tuple[float, float]:
-    """(hip roll, hip pitch) torque of one supporting leg carrying ``load_share`` of the
-    weight, so that the supporting legs together exert ``moment_xy`` on the trunk [N m].
+@kernel("void(f8[:], f8[:], i8[:], f8[:], f8[:], f8, f8, f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8, f8)")
+def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, base_kp, base_kd, fz, supporting, swing_side, com_jac,
+                     dof_adr, missing_weight_n, joint_pos, joint_vel, yaw_kp, yaw_kd):
+    """Fill the (12,) ``tau`` [N m]: eq. (6) on ``joints``, the trunk-upright moment at the
+    supporting hips, the swing leg's gravity top-up, and the hip-yaw hold.
 
-    A joint torque acts on the child link with +tau and on the parent (the trunk) with
-    -tau, hence the minus sign.
+    * Trunk: the moment (-Kp roll - Kd wx, -Kp pitch - Kd wy) [N m] is shared by the
+      supporting legs in proportion to their vertical load; a joint torque acts on the
+      trunk (the parent) with -tau, hence each hip gets -share x moment.
+    * Swing leg (``swing_side`` 0 or 1, -1 in double support): eq. (6) compensates its
+      gravity with the *desired* total f_zP; when the regulator asks for less than m g the
+      leg sags onto the ground early, so J_C,swing^T (m g - f_zP) e_z is added to its joints
+      (``missing_weight_n`` = m g - f_zP).
+    * Hip yaw (locked in the plant): a PD holding it at zero, should the plant not lock it.
     """
-    return -load_share * moment_xy[0], -load_share * moment_xy[1]
+    for j in range(tau.shape[0]):
+        tau[j] = 0.0
+    for c in range(joints.shape[0]):
+        tau[joints[c]] = eq6[c]
+    moment_x = -base_kp * trunk_rpy[0] - base_kd * trunk_rate[0]
+    moment_y = -base_kp * trunk_rpy[1] - base_kd * trunk_rate[1]
+    load = np.zeros(2)
+    for k in range(8):
+        if supporting[k]:
+            load[k // 4] += fz[k]
+    total = max(load[0] + load[1], 1e-9)
+    for side in range(2):
+        share = load[side] / total
+        tau[LEG * side + 1] -= share * moment_x
+        tau[LEG * side + 2] -= share * moment_y
+    if swing_side >= 0:
+        for j in range(LEG * swing_side + 1, LEG * swing_side + LEG):
+            tau[j] += missing_weight_n * com_jac[2, dof_adr[j]]
+    for j in (0, LEG):
+        tau[j] -= yaw_kp * joint_pos[j] + yaw_kd * joint_vel[j]
 
-
-def swing_gravity_correction(com_jac_z_swing: np.ndarray, weight_n: float, vertical_force_n: float) -> np.ndarray:
-    """Torque that tops the swing leg's gravity compensation up to the full weight [N m].
-
-    Eq. (6) compensates the swing leg's gravity with the *desired* total force f_zP. When
-    the CoM regulator asks for less than m g (the CoM sits above its target, as it does
-    while the swing leg is lifted), the swing leg is under-compensated and sags onto the
-    ground early. This adds J_C,swing^T (m g - f_zP) e_z for the swing leg's joints only.
-    """
-    return (weight_n - vertical_force_n) * com_jac_z_swing

@@ -1,4 +1,4 @@
-"""Small rotation helpers (3x3 matrices, roll-pitch-yaw = Rz Ry Rx)."""
+"""Small rotation helpers (3x3 matrices, roll-pitch-yaw = Rz Ry Rx), usable from kernels."""
 
 from __future__ import annotations
 
@@ -6,27 +6,37 @@ import math
 
 import numpy as np
 
-
-def rot_x(a: float) -> np.ndarray:
-    """Rotation about x by ``a`` [rad]."""
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+from compliant_walk.controller.jit import kernel
 
 
-def rot_y(a: float) -> np.ndarray:
-    """Rotation about y by ``a`` [rad]."""
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-
-
-def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+@kernel("f8[:, :](f8, f8, f8)")
+def rpy_to_matrix(roll, pitch, yaw):
     """Rz(yaw) Ry(pitch) Rx(roll), written out."""
     cr, sr = math.cos(roll), math.sin(roll)
     cp, sp = math.cos(pitch), math.sin(pitch)
     cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
+    rot = np.empty((3, 3))
+    rot[0, 0], rot[0, 1], rot[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
+    rot[1, 0], rot[1, 1], rot[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
+    rot[2, 0], rot[2, 1], rot[2, 2] = -sp, cp * sr, cp * cr
+    return rot
+
+
+@kernel("f8[:, :](f8[:, :], f8[:, :])")
+def transpose_times(a, b):
+    """a^T b for 3x3 matrices (kernels do not call BLAS)."""
+    out = np.zeros((3, 3))
+    for i in range(3):
+        for j in range(3):
+            for k in range(3):
+                out[i, j] += a[k, i] * b[k, j]
+    return out
+
+
+@kernel("f8[:](f8[:, :], f8[:])")
+def times_vector(a, v):
+    """a v for a 3x3 matrix and a 3-vector."""
+    return np.array([a[i, 0] * v[0] + a[i, 1] * v[1] + a[i, 2] * v[2] for i in range(3)])
 
 
 def matrix_to_rpy(rot) -> tuple[float, float, float]:

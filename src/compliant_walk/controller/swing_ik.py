@@ -15,7 +15,8 @@ import math
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.rotations import rot_x, rot_y
+from compliant_walk.controller.jit import kernel
+from compliant_walk.controller.rotations import rpy_to_matrix, times_vector, transpose_times
 from compliant_walk.robot import names, require_id
 
 
@@ -42,26 +43,55 @@ class LegIK:
             foot_rot_in_trunk: desired 3x3 foot orientation in the trunk frame.
         Out-of-reach targets are pulled back along the hip-ankle line (knee straight).
         """
-        px, py, pz = np.asarray(ankle_in_trunk_m, dtype=float) - self.hip_in_trunk_m
-        roll = math.atan2(py, -pz)
-        xs = px
-        zs = -math.hypot(py, pz)
-        l1, l2 = self.thigh_m, self.shank_m
-        dist = math.hypot(xs, zs)
-        if dist > self.max_reach_m:
-            xs, zs = xs * self.max_reach_m / dist, zs * self.max_reach_m / dist
-            dist = self.max_reach_m
-        cos_knee = (dist * dist - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
-        knee = math.acos(min(1.0, max(-1.0, cos_knee)))
-        a_coef = l1 + l2 * math.cos(knee)
-        b_coef = l2 * math.sin(knee)
-        pitch = math.atan2(-xs, -zs) - math.atan2(b_coef, a_coef)
-        leg = rot_x(roll) @ rot_y(pitch + knee)
-        q = leg.T @ foot_rot_in_trunk
-        ankle_roll = math.atan2(-q[1, 2], q[1, 1])
-        ankle_pitch = math.atan2(-q[2, 0], q[0, 0])
-        return np.array([roll, pitch, knee, ankle_pitch, ankle_roll])
+        q = np.empty(5)
+        _solve(np.asarray(ankle_in_trunk_m, dtype=float), np.asarray(foot_rot_in_trunk, dtype=float),
+               self.hip_in_trunk_m, self.thigh_m, self.shank_m, self.max_reach_m, q)
+        return q
 
     def ankle_from_sole(self, sole_in_trunk_m: np.ndarray, foot_rot_in_trunk: np.ndarray) -> np.ndarray:
         """Ankle point that puts the sole centre at ``sole_in_trunk_m`` [m]."""
         return np.asarray(sole_in_trunk_m) - foot_rot_in_trunk @ self.sole_in_foot_m
+
+    def solve_sole_in_g(self, sole_g: np.ndarray, roll_pitch_yaw: np.ndarray, trunk_rot: np.ndarray, q: np.ndarray) -> None:
+        """The joint angles ``q`` (5,) that put the sole centre at ``sole_g`` [m] with the
+        orientation Rz(yaw) Ry(pitch) Rx(roll), both in G, given the trunk orientation in G."""
+        sole_ik_in_g(sole_g, roll_pitch_yaw, trunk_rot, self.hip_in_trunk_m, self.sole_in_foot_m, self.thigh_m,
+                     self.shank_m, self.max_reach_m, q)
+
+
+@kernel("void(f8[:], f8[:, :], f8[:], f8, f8, f8, f8[:])")
+def _solve(ankle_in_trunk, foot_rot_in_trunk, hip_in_trunk, thigh, shank, max_reach, q):
+    """The analytic IK (a kernel filling ``q``); see :meth:`LegIK.solve`."""
+    px = ankle_in_trunk[0] - hip_in_trunk[0]
+    py = ankle_in_trunk[1] - hip_in_trunk[1]
+    pz = ankle_in_trunk[2] - hip_in_trunk[2]
+    roll = math.atan2(py, -pz)
+    xs = px
+    zs = -math.hypot(py, pz)
+    dist = math.hypot(xs, zs)
+    if dist > max_reach:
+        xs, zs = xs * max_reach / dist, zs * max_reach / dist
+        dist = max_reach
+    cos_knee = (dist * dist - thigh * thigh - shank * shank) / (2.0 * thigh * shank)
+    knee = math.acos(min(1.0, max(-1.0, cos_knee)))
+    a_coef = thigh + shank * math.cos(knee)
+    b_coef = shank * math.sin(knee)
+    pitch = math.atan2(-xs, -zs) - math.atan2(b_coef, a_coef)
+    # the foot's orientation relative to the shank: (Rx(roll) Ry(pitch + knee))^T R_foot
+    ca, sa, cb, sb = math.cos(roll), math.sin(roll), math.cos(pitch + knee), math.sin(pitch + knee)
+    shank_rot = np.array([[cb, 0.0, sb], [sa * sb, ca, -sa * cb], [-ca * sb, sa, ca * cb]])
+    rel = transpose_times(shank_rot, foot_rot_in_trunk)
+    q[0], q[1], q[2] = roll, pitch, knee
+    q[3] = math.atan2(-rel[2, 0], rel[0, 0])   # ankle pitch
+    q[4] = math.atan2(-rel[1, 2], rel[1, 1])   # ankle roll
+
+
+@kernel("void(f8[:], f8[:], f8[:, :], f8[:], f8[:], f8, f8, f8, f8[:])")
+def sole_ik_in_g(sole_g, roll_pitch_yaw, trunk_rot, hip_in_trunk, sole_in_foot, thigh, shank, max_reach, q):
+    """:meth:`LegIK.solve_sole_in_g` as a kernel: targets moved into the trunk frame, then solved."""
+    foot_t = transpose_times(trunk_rot, rpy_to_matrix(roll_pitch_yaw[0], roll_pitch_yaw[1], roll_pitch_yaw[2]))
+    offset = times_vector(foot_t, sole_in_foot)
+    ankle_t = np.empty(3)
+    for i in range(3):
+        ankle_t[i] = trunk_rot[0, i] * sole_g[0] + trunk_rot[1, i] * sole_g[1] + trunk_rot[2, i] * sole_g[2] - offset[i]
+    _solve(ankle_t, foot_t, hip_in_trunk, thigh, shank, max_reach, q)

@@ -17,7 +17,7 @@ from compliant_walk.controller.contact_estimation import SwingContactObserver, l
 from compliant_walk.controller.cubic import ramp
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
 from compliant_walk.controller.joint_servo import SwingServo
-from compliant_walk.controller.rotations import matrix_to_rpy, rpy_to_matrix
+from compliant_walk.controller.rotations import matrix_to_rpy
 from compliant_walk.controller.swing_ik import LegIK
 from compliant_walk.controller.swing_trajectory import SwingTrajectory
 from compliant_walk.controller.types import SensorReading
@@ -53,6 +53,7 @@ class SwingLeg:
         self.last_pd = np.zeros(5)
         self.landed_at_s = 0.0
         self.force_estimate = np.zeros(3)
+        self._reference = np.zeros((3, 3))  # (2a) this cycle: sole position, velocity, orientation
 
     @property
     def swinging(self) -> bool:
@@ -100,17 +101,15 @@ class SwingLeg:
             if fade > 0.0:
                 tau[leg] += fade * self.last_pd
             return
-        traj = self.trajectory
-        rel, _, roll_pitch = traj.at(t)
-        sole_g = state.sole_centres[self.stance] + rel
-        foot_g = rpy_to_matrix(roll_pitch[0], roll_pitch[1], float(state.trunk_rpy[2]))
-        r_t = state.trunk_rot.T
-        foot_t = r_t @ foot_g
-        ik = self.ik[self.side]
-        q_des = ik.solve(ik.ankle_from_sole(r_t @ sole_g, foot_t), foot_t)
-        qd_des = np.zeros(5) if self.q_prev is None else (q_des - self.q_prev) / self.period_s
+        traj, ref = self.trajectory, self._reference
+        traj.at_into(t, ref)                              # (2a) sole from the stance sole, (roll, pitch, 0)
+        ref[0] += state.sole_centres[self.stance]         # the sole in G
+        ref[2, 2] = state.trunk_rpy[2]                    # the foot's yaw follows the trunk's
+        q_des = np.empty(5)
+        self.ik[self.side].solve_sole_in_g(ref[0], ref[2], state.trunk_rot, q_des)  # (2b)
+        qd_des = np.zeros(5) if self.q_prev is None else (q_des - self.q_prev) * (1.0 / self.period_s)
         self.q_prev = q_des
         pd = self.servo.torque(q_des, qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg],
-                               traj.phase(t), t - traj.t0_s)
+                               traj.phase(t), t - traj.t0_s)  # (2c)
         tau[leg] += pd
         self.last_pd = pd

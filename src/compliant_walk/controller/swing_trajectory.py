@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliant_walk.controller.cubic import cubic_blend
+from compliant_walk.controller.jit import kernel
 
 
 @dataclass(frozen=True)
@@ -35,22 +36,34 @@ class SwingTrajectory:
 
     def at(self, t_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired sole position [m], velocity [m/s] and (roll, pitch) [rad] at ``t_s``."""
-        tau = t_s - self.t0_s
-        pos = np.empty(3)
-        vel = np.empty(3)
-        h, dh, _ = cubic_blend(tau, self.horizontal_fraction * self.duration_s)
-        delta = self.goal[:2] - self.start[:2]
-        pos[:2] = self.start[:2] + h * delta
-        vel[:2] = dh * delta
-        top = max(self.start[2], self.goal[2]) + self.lift_height_m
-        half = 0.5 * self.duration_s
-        if tau < half:
-            h, dh, _ = cubic_blend(tau, half)
-            pos[2] = self.start[2] + h * (top - self.start[2])
-            vel[2] = dh * (top - self.start[2])
-        else:
-            h, dh, _ = cubic_blend(tau - half, half)
-            pos[2] = top + h * (self.goal[2] - top)
-            vel[2] = dh * (self.goal[2] - top)
-        w, _, _ = cubic_blend(tau, self.duration_s / 3.0)
-        return pos, vel, (1.0 - w) * self.start_roll_pitch
+        out = np.empty((3, 3))
+        self.at_into(t_s, out)
+        return out[0], out[1], out[2, :2]
+
+    def at_into(self, t_s: float, out: np.ndarray) -> None:
+        """:meth:`at` into the rows of ``out`` (3, 3): position, velocity, (roll, pitch, 0)."""
+        swing_reference(t_s - self.t0_s, self.duration_s, self.start, self.goal, self.lift_height_m,
+                        self.horizontal_fraction, self.start_roll_pitch, out)
+
+
+@kernel("void(f8, f8, f8[:], f8[:], f8, f8, f8[:], f8[:, :])")
+def swing_reference(tau, duration, start, goal, lift_height, horizontal_fraction, start_roll_pitch, out):
+    """The swing reference ``tau`` [s] after lift-off (a kernel filling ``out``, see :meth:`SwingTrajectory.at`)."""
+    h, dh, _ = cubic_blend(tau, horizontal_fraction * duration)
+    for i in range(2):
+        out[0, i] = start[i] + h * (goal[i] - start[i])
+        out[1, i] = dh * (goal[i] - start[i])
+    top = max(start[2], goal[2]) + lift_height
+    half = 0.5 * duration
+    if tau < half:
+        h, dh, _ = cubic_blend(tau, half)
+        out[0, 2] = start[2] + h * (top - start[2])
+        out[1, 2] = dh * (top - start[2])
+    else:
+        h, dh, _ = cubic_blend(tau - half, half)
+        out[0, 2] = top + h * (goal[2] - top)
+        out[1, 2] = dh * (goal[2] - top)
+    w, _, _ = cubic_blend(tau, duration / 3.0)
+    out[2, 0] = (1.0 - w) * start_roll_pitch[0]
+    out[2, 1] = (1.0 - w) * start_roll_pitch[1]
+    out[2, 2] = 0.0
