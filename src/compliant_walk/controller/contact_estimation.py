@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from compliant_walk.controller.jit import kernel
+
 GRAVITY_M_S2 = 9.81
 
 
@@ -29,30 +31,73 @@ class SwingContactObserver:
         self.p0 = np.zeros(5)
         self.integral = np.zeros(5)
         self.residual = np.zeros(5)
+        self.force = np.zeros(3)  # the sole force estimate of the last update [N]
         self.started = False
 
     def reset(self) -> None:
         self.started = False
-        self.residual = np.zeros(5)
+        self.residual[:] = 0.0
 
-    def update(self, momentum: np.ndarray, tau_measured: np.ndarray, gravity_torque: np.ndarray) -> np.ndarray:
-        """One cycle; returns the external torque estimate on the leg's joints [N m]."""
-        if not self.started:
-            self.p0 = momentum.copy()
-            self.integral = np.zeros(5)
-            self.started = True
-        self.integral += (tau_measured - gravity_torque + self.residual) * self.period
-        self.residual = self.gain * (momentum - self.p0 - self.integral)
-        return self.residual
-
-
-def leg_gravity_torque(com_jac_leg: np.ndarray, mass_kg: float) -> np.ndarray:
-    """Gravity torque of the leg's joints from the whole-body CoM Jacobian (3, 5) [N m]."""
-    return mass_kg * GRAVITY_M_S2 * com_jac_leg[2]
+    def update(self, momentum: np.ndarray, tau_measured: np.ndarray, corner_minus_com_jac: np.ndarray,
+               com_jac: np.ndarray, foot: int, dofs: np.ndarray, mass_kg: float) -> np.ndarray:
+        """One cycle for the leg of foot ``foot`` (its joints' columns ``dofs``): updates the
+        external-torque residual and returns the ground force on the sole [N] that best
+        explains it (a view of :attr:`force`, refilled next cycle)."""
+        observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs, mass_kg, self.gain,
+                              self.period, not self.started, self.p0, self.integral, self.residual, self.force)
+        self.started = True
+        return self.force
 
 
-def sole_force_from_torque(sole_jac_leg: np.ndarray, external_torque: np.ndarray) -> np.ndarray:
-    """Ground force on the sole [N] that best explains the leg's external torque."""
-    # normal equations of J^T F = r (5 equations, 3 unknowns); J J^T is well conditioned
-    # away from a straight knee
-    return np.linalg.solve(sole_jac_leg @ sole_jac_leg.T, sole_jac_leg @ external_torque)
+@kernel("void(f8[:, :], f8[:], f8[:])")
+def solve3(a, b, x):
+    """x = a^-1 b for a 3x3 matrix, by Cramer's rule (kernels do not call LAPACK)."""
+    c00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
+    c01 = a[1, 2] * a[2, 0] - a[1, 0] * a[2, 2]
+    c02 = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
+    det = a[0, 0] * c00 + a[0, 1] * c01 + a[0, 2] * c02
+    c10 = a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]
+    c11 = a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]
+    c12 = a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]
+    c20 = a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]
+    c21 = a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]
+    c22 = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+    x[0] = (c00 * b[0] + c10 * b[1] + c20 * b[2]) / det
+    x[1] = (c01 * b[0] + c11 * b[1] + c21 * b[2]) / det
+    x[2] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det
+
+
+@kernel("void(f8[:], f8[:], f8[:, :, :], f8[:, :], i8, i8[:], f8, f8, f8, b1, f8[:], f8[:], f8[:], f8[:])")
+def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs, mass, gain, period, first,
+                          p0, integral, residual, force):
+    """The observer step and the sole force (a kernel; the last four arguments are its state and output).
+
+    g = m g J_C,leg^T e_z is the leg's gravity torque; the sole's Jacobian is the mean of its
+    four corners' (their CoM-relative Jacobians plus the CoM's). F solves the normal
+    equations J J^T F = J r of J^T F = r (5 equations, 3 unknowns); J J^T is well
+    conditioned away from a straight knee.
+    """
+    n = dofs.shape[0]
+    if first:
+        for j in range(n):
+            p0[j] = momentum[j]
+            integral[j] = 0.0
+    for j in range(n):
+        gravity = mass * GRAVITY_M_S2 * com_jac[2, dofs[j]]
+        integral[j] += (tau_measured[j] - gravity + residual[j]) * period
+        residual[j] = gain * (momentum[j] - p0[j] - integral[j])
+    sole_jac = np.zeros((3, n))
+    for j in range(n):
+        for i in range(3):
+            acc = 0.0
+            for k in range(4 * foot, 4 * foot + 4):
+                acc += corner_minus_com_jac[k, i, dofs[j]]
+            sole_jac[i, j] = 0.25 * acc + com_jac[i, dofs[j]]
+    normal = np.zeros((3, 3))
+    rhs = np.zeros(3)
+    for a in range(3):
+        for j in range(n):
+            rhs[a] += sole_jac[a, j] * residual[j]
+            for b in range(3):
+                normal[a, b] += sole_jac[a, j] * sole_jac[b, j]
+    solve3(normal, rhs, force)

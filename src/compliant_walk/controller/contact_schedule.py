@@ -11,19 +11,19 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from compliant_walk.controller.gait_sequencer import DOUBLE, Phase
+from compliant_walk.controller.jit import kernel
 
 UNBOUNDED_N = 1e7
 # shared by every cycle: never written to (kernels cannot take read-only arrays)
 _SUPPORTING = {feet: np.repeat(np.array(feet), 4) for feet in ((True, True), (True, False), (False, True))}
 
 
-@dataclass(frozen=True)
-class CornerBounds:
+class CornerBounds(NamedTuple):
     """(8,) lower and upper vertical force per corner [N], and which feet support."""
 
     lower: np.ndarray
@@ -48,9 +48,8 @@ def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: floa
         hi = [UNBOUNDED_N if sc >= 1.0 else floor_n * sc + sc * weight_n for sc in scales]
         if scales == [1.0, 1.0]:
             return _constant_bounds(feet, floor_n)
-        lower = np.array([lo[0]] * 4 + [lo[1]] * 4)
-        upper = np.array([hi[0]] * 4 + [hi[1]] * 4)
-        return CornerBounds(lower=lower, upper=upper, feet=feet, supporting=_SUPPORTING[feet])
+        lower, upper = per_corner(lo[0], lo[1]), per_corner(hi[0], hi[1])
+        return CornerBounds(lower, upper, feet, _SUPPORTING[feet])
     return _constant_bounds((phase.stance == 0, phase.stance == 1), floor_n)
 
 
@@ -59,3 +58,12 @@ def _constant_bounds(feet: tuple[bool, bool], floor_n: float) -> CornerBounds:
     """Bounds outside the ramps: the same every cycle, so built once (shared: never written to)."""
     lower, upper = _SUPPORTING[feet] * floor_n, _SUPPORTING[feet] * UNBOUNDED_N
     return CornerBounds(lower=lower, upper=upper, feet=feet, supporting=_SUPPORTING[feet])
+
+
+@kernel("f8[:](f8, f8)")
+def per_corner(left, right):
+    """(8,) corner values from one value per foot (left corners first)."""
+    values = np.empty(8)
+    values[:4] = left
+    values[4:] = right
+    return values

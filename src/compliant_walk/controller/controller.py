@@ -8,9 +8,7 @@ the robot (never the plant's) and receives nothing but :class:`SensorReading`.
 
 from __future__ import annotations
 
-import functools
 import time
-from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -19,10 +17,11 @@ from compliant_walk.controller import com_trajectory as ct
 from compliant_walk.controller.com_regulator import GRAVITY_M_S2, ComRegulator
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.controller.contact_schedule import corner_bounds
+from compliant_walk.controller.diagnostics import Diagnostics
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
 from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
 from compliant_walk.controller.gait_sequencer import DOUBLE, SINGLE, GaitSequencer
-from compliant_walk.controller.joint_torques import assemble_torques, eq6_torques
+from compliant_walk.controller.joint_torques import assemble_torques, clamp, eq6_torques
 from compliant_walk.controller.swing_leg import SwingLeg
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import load_robot_model, names, require_id
@@ -30,45 +29,6 @@ from compliant_walk.robot import load_robot_model, names, require_id
 BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
 QD_CONVERGED_M = 0.02  # quasi-dynamic: CoM error below which single support may start [m]
 YAW_LOCK_KP, YAW_LOCK_KD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
-
-
-@dataclass
-class Diagnostics:
-    """What the controller computed last cycle, for logging.
-
-    Vectors are kept in G (the gravity-aligned frame at the trunk); the support frame's
-    origin and the S-frame values the log wants are derived only when read.
-    """
-
-    support: int = 0                 # 0 double, 1 left only, 2 right only
-    step: int = 0
-    corners_g: np.ndarray = field(default_factory=lambda: np.zeros((8, 3)))  # sole corners in G [m]
-    com_desired_g: np.ndarray = field(default_factory=lambda: np.zeros(3))   # [m]
-    com_estimated_g: np.ndarray = field(default_factory=lambda: np.zeros(3))  # [m]
-    cop_from_com: np.ndarray = field(default_factory=lambda: np.zeros(3))    # desired CoP - CoM [m]
-    corner_force_desired: np.ndarray = field(default_factory=lambda: np.zeros(8))  # vertical [N]
-    supporting_corners: np.ndarray = field(default_factory=lambda: np.zeros(8, bool))
-    ground_force: np.ndarray = field(default_factory=lambda: np.zeros(3))    # f_P [N]
-
-    @functools.cached_property
-    def origin_g(self) -> np.ndarray:
-        """The support frame's origin in G: the centre of the supporting corners [m]."""
-        return (self.supporting_corners @ self.corners_g) / float(self.supporting_corners.sum())
-
-    @property
-    def com_desired(self) -> np.ndarray:
-        """Desired CoM in S [m]."""
-        return self.com_desired_g - self.origin_g
-
-    @property
-    def com_estimated(self) -> np.ndarray:
-        """Estimated CoM in S [m]."""
-        return self.com_estimated_g - self.origin_g
-
-    @property
-    def cop_desired(self) -> np.ndarray:
-        """Desired CoP in S [m]."""
-        return self.com_estimated_g + self.cop_from_com - self.origin_g
 
 
 class CompliantWalkController:
@@ -131,7 +91,7 @@ class CompliantWalkController:
         sol = self.distribute(state.corners_from_com, f_p, cop, bounds.lower, bounds.upper, self.weights,
                               self.vertical_solver)  # (1c)
         t5 = clock()
-        fz = sol.forces[:, 2].copy()                                # (1d) eq. (6) + trunk moment + swing top-up
+        fz = sol.forces[:, 2]                                       # (1d) eq. (6) + trunk moment + swing top-up
         qd = reading.joint_vel_rad_s
         eq6 = eq6_torques(state.corner_minus_com_jac, sol.forces, self.active_dofs, self.active, qd, cfg.joint_damping_nms)
         tau = np.empty(12)
@@ -140,8 +100,7 @@ class CompliantWalkController:
                          self.weight_n - f_p[2], reading.joint_pos_rad, qd, YAW_LOCK_KP, YAW_LOCK_KD)
         t6 = clock()
         self.swing.add_torque(tau, t, state, reading)              # (2) swing leg
-        np.minimum(tau, self.torque_limit, out=tau)   # faster than np.clip on 12 numbers
-        np.maximum(tau, -self.torque_limit, out=tau)
+        clamp(tau, self.torque_limit)
         self.last_fz = fz
         self._record(phase, state, reference[3], cop, fz, sup, f_p)
         t7 = clock()
@@ -209,6 +168,5 @@ class CompliantWalkController:
 
     def _record(self, phase, state, com_d, cop, fz, sup, f_p) -> None:
         """A fresh Diagnostics each cycle (its derived values are cached on first read)."""
-        self.diag = Diagnostics(support=0 if phase.kind == DOUBLE else 1 + phase.stance, step=phase.step,
-                                corners_g=state.corners.copy(), com_desired_g=com_d, com_estimated_g=state.com.copy(),
-                                cop_from_com=cop, corner_force_desired=fz, supporting_corners=sup, ground_force=f_p)
+        self.diag = Diagnostics(0 if phase.kind == DOUBLE else 1 + phase.stance, phase.step, state.corners.copy(), com_d,
+                                state.com.copy(), cop, fz, sup, f_p)

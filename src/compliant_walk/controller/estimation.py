@@ -76,7 +76,8 @@ class KinematicEstimator:
         self._trunk_com, self._trunk_xmat = d.subtree_com[self.trunk_id], d.xmat[self.trunk_id]  # row views
         self._body_jacp = np.zeros((len(self.corner_bodies), 3, nv))
         self._body_jacr = np.zeros((len(self.corner_bodies), 3, nv))
-        self._mass_matrix = np.zeros((nv, nv))
+        self._body_jac_views = [(b, self._body_jacp[k], self._body_jacr[k]) for k, b in enumerate(self.corner_bodies)]
+        self._momentum = np.zeros(nv)
         self.state = KinematicState(nv)
 
     def update(self, reading: SensorReading) -> KinematicState:
@@ -95,8 +96,8 @@ class KinematicEstimator:
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)  # Jacobians are stale without it (DESIGN.md section 10)
         mujoco.mj_jacSubtreeCom(m, d, st.com_jac, self.trunk_id)
-        for k, body in enumerate(self.corner_bodies):
-            mujoco.mj_jacBody(m, d, self._body_jacp[k], self._body_jacr[k], body)
+        for body, jacp, jacr in self._body_jac_views:
+            mujoco.mj_jacBody(m, d, jacp, jacr, body)
         fill_state(self._site_xpos, self.point_ids, self._trunk_com, self._trunk_xmat,
                    self._xpos, self.body_slot_ids, self._body_jacp, self._body_jacr, self.corner_slot, qvel,
                    st.com_jac, st.com, st.corners, st.corners_from_com, st.sole_centres, st.trunk_rot,
@@ -110,8 +111,8 @@ class KinematicEstimator:
     def momentum(self, dofs: np.ndarray) -> np.ndarray:
         """Generalised momentum M[dofs, :] qvel of the last pose [kg m^2/s]."""
         mujoco.mj_crb(self.model, self.data)
-        mujoco.mj_fullM(self.model, self.data, self._mass_matrix)
-        return self._mass_matrix[dofs] @ self.data.qvel
+        mujoco.mj_mulM(self.model, self.data, self._momentum, self._qvel)
+        return self._momentum[dofs]
 
 
 def _as_slice(index: np.ndarray) -> slice | np.ndarray:

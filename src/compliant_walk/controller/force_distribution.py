@@ -20,6 +20,7 @@ The z problem is one small QP solved by daqp; a failed solve raises :class:`Solv
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import daqp
 import numpy as np
@@ -34,13 +35,12 @@ _SUM_ROW = np.ones((1, N_CORNERS))
 _ONES = np.ones(N_CORNERS)
 
 
-@dataclass(frozen=True, slots=True)
-class ForceSolution:
+class ForceSolution(NamedTuple):
     """Corner forces and how well they meet eqs. (3)-(5).
 
     Attributes:
         forces: (8, 3) ground-on-robot force at each corner [N].
-        corners_from_com: (8, 3) the corner positions used, from the CoM [m].
+        corners_from_com: (8, 3) the corner positions used, from the CoM [m] (the caller's array, not a copy).
         desired_total: (3,) the f_P asked for; ``total_error`` is the sum of the corner
             forces minus it [N].
         iterations: active-set iterations of the vertical QP.
@@ -126,7 +126,7 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
         raise SolverError(f"daqp failed with exit flag {flag} after {iterations} iterations")
     forces = np.empty((N_CORNERS, 3))
     horizontal_forces(fz, f_p, forces)
-    return ForceSolution(forces=forces, corners_from_com=corners_from_com, iterations=int(iterations), desired_total=f_p)
+    return ForceSolution(forces, corners_from_com, int(iterations), f_p)
 
 
 def vertical_qp(corners_from_com: np.ndarray, fz_total: float, cop_from_com: np.ndarray,

@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller.config import ControllerConfig
-from compliant_walk.controller.contact_estimation import SwingContactObserver, leg_gravity_torque, sole_force_from_torque
+from compliant_walk.controller.contact_estimation import SwingContactObserver
 from compliant_walk.controller.cubic import ramp
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
 from compliant_walk.controller.joint_servo import SwingServo
@@ -53,6 +53,7 @@ class SwingLeg:
         self.last_pd = np.zeros(5)
         self.landed_at_s = 0.0
         self.force_estimate = np.zeros(3)
+        self._legs = [slice(LEG * side + 1, LEG * side + LEG) for side in (0, 1)]  # active joints of a leg
         self._reference = np.zeros((3, 3))  # (2a) this cycle: sole position, velocity, orientation
 
     @property
@@ -82,20 +83,18 @@ class SwingLeg:
         self.force_estimate = _NO_FORCE
         if self.trajectory is None or self.trajectory.phase(t) < TOUCHDOWN_ARMED_FROM:
             return False
-        leg = slice(LEG * self.side + 1, LEG * self.side + LEG)
+        leg = self._legs[self.side]
         dofs = estimator.dof_adr[leg]
-        gravity = leg_gravity_torque(state.com_jac[:, dofs], self.mass_kg)
-        external = self.observer.update(estimator.momentum(dofs), reading.joint_torque_nm[leg], gravity)
-        foot = slice(4 * self.side, 4 * self.side + 4)
-        sole_jac = (state.corner_minus_com_jac[foot].mean(axis=0) + state.com_jac)[:, dofs]
-        self.force_estimate = sole_force_from_torque(sole_jac, external)
+        self.force_estimate = self.observer.update(estimator.momentum(dofs), reading.joint_torque_nm[leg],
+                                                   state.corner_minus_com_jac, state.com_jac, self.side, dofs,
+                                                   self.mass_kg)
         return self.config.early_touchdown and bool(self.force_estimate[2] > self.config.touchdown_force_n)
 
     def add_torque(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading) -> None:
         """Add the swing PD (or its fade-out after touchdown) to ``tau`` (12,) [N m]."""
         if self.side < 0:
             return
-        leg = slice(LEG * self.side + 1, LEG * self.side + LEG)
+        leg = self._legs[self.side]
         if self.trajectory is None:  # landed: fade the PD out, do not press on
             fade = 1.0 - ramp(t - self.landed_at_s, self.config.swing_pd_ramp_s)
             if fade > 0.0:
