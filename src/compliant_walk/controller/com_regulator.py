@@ -34,8 +34,11 @@ class ComRegulator:
     max_vertical_fraction: float = 2.5
 
     @functools.cached_property
-    def _gains(self) -> tuple[np.ndarray, np.ndarray]:
-        return np.array(self.kp, dtype=float), np.array(self.kd, dtype=float)
+    def _params(self) -> np.ndarray:
+        """The parameters as the kernel takes them: Kp (3), Kd (3), mass, error limit,
+        feed-forward (1 or 0), min and max vertical fraction."""
+        return np.array([*self.kp, *self.kd, self.mass_kg, self.error_limit_m, float(self.feedforward),
+                         self.min_vertical_fraction, self.max_vertical_fraction], dtype=float)
 
     def ground_force(self, reference: np.ndarray, com: np.ndarray, com_vel: np.ndarray, corners: np.ndarray,
                      corner_vel: np.ndarray, last_fz: np.ndarray, supporting: np.ndarray,
@@ -53,15 +56,14 @@ class ComRegulator:
         the corners weighted by last cycle's vertical forces (a lifting or landing foot near
         0 N does not jolt it); the ground depth z_P is the same weighted corner height.
         """
-        kp, kd = self._gains
-        regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, kp, kd, self.mass_kg,
-                 self.error_limit_m, self.feedforward, self.min_vertical_fraction, self.max_vertical_fraction, f_p, cop)
+        regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, self._params, f_p, cop)
 
 
-@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8, f8, b1, f8, f8, f8[:], f8[:])")
-def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, kp, kd, mass, error_limit, feedforward,
-             min_fraction, max_fraction, f_p, cop):
-    """(1b) as a kernel; see :meth:`ComRegulator.ground_force`."""
+@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8[:])")
+def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop):
+    """(1b) as a kernel; see :meth:`ComRegulator.ground_force` (``params``: its ``_params``)."""
+    kp, kd, mass, error_limit = params[0:3], params[3:6], params[6], params[7]
+    feedforward, min_fraction, max_fraction = params[8] > 0.5, params[9], params[10]
     weights = np.zeros(8)
     total = 0.0
     for k in range(8):

@@ -56,6 +56,7 @@ class CompliantWalkController:
         self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, self.mass_kg, control_period_s)
         act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.MOTORS]
         self.torque_limit = self.model.actuator_ctrlrange[act, 1].copy()
+        self._torque_gains = np.array([cfg.base_kp_nm_rad, cfg.base_kd_nms_rad, YAW_LOCK_KP, YAW_LOCK_KD])
         active = [names.JOINTS.index(j) for j in names.ACTIVE_JOINTS]
         self.active = np.array(active, dtype=np.int64)
         self.active_dofs = self.estimator.dof_adr[self.active]
@@ -95,9 +96,9 @@ class CompliantWalkController:
         qd = reading.joint_vel_rad_s
         eq6 = eq6_torques(state.corner_minus_com_jac, sol.forces, self.active_dofs, self.active, qd, cfg.joint_damping_nms)
         tau = np.empty(12)
-        assemble_torques(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, cfg.base_kp_nm_rad, cfg.base_kd_nms_rad,
-                         fz, sup, phase.other if phase.kind == SINGLE else -1, state.com_jac, self.estimator.dof_adr,
-                         self.weight_n - f_p[2], reading.joint_pos_rad, qd, YAW_LOCK_KP, YAW_LOCK_KD)
+        assemble_torques(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, fz, sup,
+                         phase.other if phase.kind == SINGLE else -1, state.com_jac, self.estimator.dof_adr,
+                         self.weight_n - f_p[2], reading.joint_pos_rad, qd, self._torque_gains)
         t6 = clock()
         self.swing.add_torque(tau, t, state, reading)              # (2) swing leg
         clamp(tau, self.torque_limit)

@@ -16,6 +16,12 @@ from compliant_walk.controller.jit import kernel
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import names, require_id
 
+# KinematicState's small arrays share one buffer (a kernel then takes one argument for all):
+# their offsets in it, in this order, and the buffer's size
+_SIZES = (3, 24, 24, 6, 9, 24, 3, 3, 3)
+_COM, _CORNERS, _FROM_COM, _SOLES, _ROT, _CORNER_VEL, _COM_VEL, _RPY, _RATE, _N_VECTORS = (
+    int(x) for x in np.cumsum((0,) + _SIZES))
+
 
 class KinematicState:
     """What the estimator knows this cycle; positions in G [m], velocities [m/s].
@@ -25,17 +31,18 @@ class KinematicState:
     """
 
     def __init__(self, nv: int):
-        self.com = np.zeros(3)                   # (3,) CoM in G
-        self.corners = np.zeros((8, 3))          # (8, 3) sole corners in G, order names.CORNER_SITES
-        self.corners_from_com = np.zeros((8, 3))  # (8, 3) corners minus CoM
-        self.sole_centres = np.zeros((2, 3))     # (2, 3) left, right sole centres in G
-        self.trunk_rot = np.zeros((3, 3))        # (3, 3) trunk orientation in G (from the IMU)
-        self.corner_minus_com_jac = np.zeros((8, 3, nv))  # d(r_corner - r_C)/dqvel
-        self.com_jac = np.zeros((3, nv))         # d r_C / dqvel
-        self.corner_vel = np.zeros((8, 3))       # corner velocities in G (trunk at rest in G)
-        self.com_vel = np.zeros(3)               # CoM velocity in G (trunk at rest in G)
-        self.trunk_rpy = np.zeros(3)             # roll, pitch, yaw [rad]
-        self.trunk_rate = np.zeros(3)            # trunk angular velocity in G [rad/s]
+        self.vectors = v = np.zeros(_N_VECTORS)  # the buffer behind the small arrays below
+        self.com = v[_COM:_CORNERS]                            # (3,) CoM in G
+        self.corners = v[_CORNERS:_FROM_COM].reshape(8, 3)     # (8, 3) sole corners in G, order names.CORNER_SITES
+        self.corners_from_com = v[_FROM_COM:_SOLES].reshape(8, 3)  # (8, 3) corners minus CoM
+        self.sole_centres = v[_SOLES:_ROT].reshape(2, 3)       # (2, 3) left, right sole centres in G
+        self.trunk_rot = v[_ROT:_CORNER_VEL].reshape(3, 3)     # (3, 3) trunk orientation in G (from the IMU)
+        self.corner_vel = v[_CORNER_VEL:_COM_VEL].reshape(8, 3)  # (8, 3) corner velocities in G (trunk at rest in G)
+        self.com_vel = v[_COM_VEL:_RPY]                        # (3,) CoM velocity in G (trunk at rest in G)
+        self.trunk_rpy = v[_RPY:_RATE]                         # (3,) roll, pitch, yaw [rad]
+        self.trunk_rate = v[_RATE:_N_VECTORS]                  # (3,) trunk angular velocity in G [rad/s]
+        self.corner_minus_com_jac = np.zeros((8, 3, nv))       # d(r_corner - r_C)/dqvel
+        self.com_jac = np.zeros((3, nv))                       # d r_C / dqvel
 
 
 class KinematicEstimator:
@@ -61,8 +68,8 @@ class KinematicEstimator:
         # each corner's Jacobian comes from its body's (one mj_jacBody per foot, not one call per corner)
         self.corner_bodies = sorted({int(model.site_bodyid[s]) for s in self.corner_ids})
         slots = [self.corner_bodies.index(int(model.site_bodyid[s])) for s in self.corner_ids]
-        self.corner_slot = np.array(slots, dtype=np.int64)
-        self.body_slot_ids = np.array(self.corner_bodies, dtype=np.int64)
+        # for the kernel, one index array: 10 point sites, then each corner's body slot, then each slot's body
+        self._ids = np.concatenate([self.point_ids, slots, self.corner_bodies]).astype(np.int64)
         imu = require_id(model, obj.mjOBJ_SITE, names.IMU_SITE)
         self.imu_rot_in_trunk = _site_rot_in_body(model, imu)
         self.imu_aligned = bool(np.allclose(self.imu_rot_in_trunk, np.eye(3)))
@@ -74,9 +81,8 @@ class KinematicEstimator:
         self._qpos, self._qvel, self._site_xpos = d.qpos, d.qvel, d.site_xpos
         self._xpos = d.xpos
         self._trunk_com, self._trunk_xmat = d.subtree_com[self.trunk_id], d.xmat[self.trunk_id]  # row views
-        self._body_jacp = np.zeros((len(self.corner_bodies), 3, nv))
-        self._body_jacr = np.zeros((len(self.corner_bodies), 3, nv))
-        self._body_jac_views = [(b, self._body_jacp[k], self._body_jacr[k]) for k, b in enumerate(self.corner_bodies)]
+        self._body_jac = np.zeros((len(self.corner_bodies), 2, 3, nv))  # per body: translational, rotational
+        self._body_jac_views = [(b, self._body_jac[k, 0], self._body_jac[k, 1]) for k, b in enumerate(self.corner_bodies)]
         self._momentum = np.zeros(nv)
         self.state = KinematicState(nv)
 
@@ -98,10 +104,8 @@ class KinematicEstimator:
         mujoco.mj_jacSubtreeCom(m, d, st.com_jac, self.trunk_id)
         for body, jacp, jacr in self._body_jac_views:
             mujoco.mj_jacBody(m, d, jacp, jacr, body)
-        fill_state(self._site_xpos, self.point_ids, self._trunk_com, self._trunk_xmat,
-                   self._xpos, self.body_slot_ids, self._body_jacp, self._body_jacr, self.corner_slot, qvel,
-                   st.com_jac, st.com, st.corners, st.corners_from_com, st.sole_centres, st.trunk_rot,
-                   st.corner_minus_com_jac, st.corner_vel, st.com_vel, st.trunk_rpy, st.trunk_rate)
+        fill_state(self._site_xpos, self._xpos, self._trunk_com, self._trunk_xmat, self._ids, self._body_jac, qvel,
+                   st.com_jac, st.corner_minus_com_jac, st.vectors)
         return st
 
     def foot_rotation(self, side: int) -> np.ndarray:
@@ -137,44 +141,48 @@ def _trunk_quat_from_imu(imu_quat: np.ndarray, imu_rot_in_trunk: np.ndarray) -> 
     return quat
 
 
-@kernel("void(f8[:, :], i8[:], f8[:], f8[:], f8[:, :], i8[:], f8[:, :, :], f8[:, :, :], i8[:], f8[:], f8[:, :],"
-        " f8[:], f8[:, :], f8[:, :], f8[:, :], f8[:, :], f8[:, :, :], f8[:, :], f8[:], f8[:], f8[:])")
-def fill_state(site_xpos, point_ids, subtree_com, trunk_xmat, xpos, body_ids, body_jacp, body_jacr, corner_slot, qvel,
-               com_jac, com, corners, corners_from_com, sole_centres, trunk_rot, corner_minus_com_jac, corner_vel,
-               com_vel, trunk_rpy, trunk_rate):
-    """The kinematic state from a posed model (a kernel; outputs are the arguments after ``com_jac``).
+@kernel("void(f8[:, :], f8[:, :], f8[:], f8[:], i8[:], f8[:, :, :, :], f8[:], f8[:, :], f8[:, :, :], f8[::1])")
+def fill_state(site_xpos, xpos, subtree_com, trunk_xmat, ids, body_jac, qvel, com_jac, corner_minus_com_jac, vectors):
+    """The kinematic state from a posed model (a kernel; fills ``corner_minus_com_jac`` and
+    the small arrays of :class:`KinematicState` in ``vectors``).
 
     A corner p on body b moves with v_p = v_b + w_b x (p - x_b), so its Jacobian is
     J_p = Jp_b - [p - x_b]x Jr_b, from the body's translational and rotational Jacobians.
     """
     nv = qvel.shape[0]
+    com, com_vel = vectors[_COM:_CORNERS], vectors[_COM_VEL:_RPY]
+    corners, from_com = vectors[_CORNERS:_FROM_COM].reshape((8, 3)), vectors[_FROM_COM:_SOLES].reshape((8, 3))
+    sole_centres, trunk_rot = vectors[_SOLES:_ROT].reshape((2, 3)), vectors[_ROT:_CORNER_VEL].reshape((3, 3))
+    corner_vel = vectors[_CORNER_VEL:_COM_VEL].reshape((8, 3))
+    trunk_rpy, trunk_rate = vectors[_RPY:_RATE], vectors[_RATE:_N_VECTORS]
     for i in range(3):
         com[i] = subtree_com[i]
         for j in range(3):
             trunk_rot[i, j] = trunk_xmat[3 * i + j]
     for k in range(8):
         for i in range(3):
-            corners[k, i] = site_xpos[point_ids[k], i]
-            corners_from_com[k, i] = corners[k, i] - com[i]
+            corners[k, i] = site_xpos[ids[k], i]
+            from_com[k, i] = corners[k, i] - com[i]
     for s in range(2):
         for i in range(3):
-            sole_centres[s, i] = site_xpos[point_ids[8 + s], i]
+            sole_centres[s, i] = site_xpos[ids[8 + s], i]
     for i in range(3):
         v = 0.0
         for c in range(nv):
             v += com_jac[i, c] * qvel[c]
         com_vel[i] = v
     for k in range(8):
-        b = corner_slot[k]
-        rx = corners[k, 0] - xpos[body_ids[b], 0]
-        ry = corners[k, 1] - xpos[body_ids[b], 1]
-        rz = corners[k, 2] - xpos[body_ids[b], 2]
+        b = ids[10 + k]           # the corner's body slot
+        body = ids[18 + b]
+        rx = corners[k, 0] - xpos[body, 0]
+        ry = corners[k, 1] - xpos[body, 1]
+        rz = corners[k, 2] - xpos[body, 2]
         vx = vy = vz = 0.0
         for c in range(nv):
-            wx, wy, wz = body_jacr[b, 0, c], body_jacr[b, 1, c], body_jacr[b, 2, c]
-            jx = body_jacp[b, 0, c] + wy * rz - wz * ry
-            jy = body_jacp[b, 1, c] + wz * rx - wx * rz
-            jz = body_jacp[b, 2, c] + wx * ry - wy * rx
+            wx, wy, wz = body_jac[b, 1, 0, c], body_jac[b, 1, 1, c], body_jac[b, 1, 2, c]
+            jx = body_jac[b, 0, 0, c] + wy * rz - wz * ry
+            jy = body_jac[b, 0, 1, c] + wz * rx - wx * rz
+            jz = body_jac[b, 0, 2, c] + wx * ry - wy * rx
             vx += jx * qvel[c]
             vy += jy * qvel[c]
             vz += jz * qvel[c]
@@ -186,6 +194,5 @@ def fill_state(site_xpos, point_ids, subtree_com, trunk_xmat, xpos, body_ids, bo
     trunk_rpy[1] = np.arcsin(max(-1.0, min(1.0, -trunk_rot[2, 0])))
     trunk_rpy[0] = np.arctan2(trunk_rot[2, 1], trunk_rot[2, 2])
     trunk_rpy[2] = np.arctan2(trunk_rot[1, 0], trunk_rot[0, 0])
-    gyro = qvel[3:6]
     for i in range(3):
-        trunk_rate[i] = trunk_rot[i, 0] * gyro[0] + trunk_rot[i, 1] * gyro[1] + trunk_rot[i, 2] * gyro[2]
+        trunk_rate[i] = trunk_rot[i, 0] * qvel[3] + trunk_rot[i, 1] * qvel[4] + trunk_rot[i, 2] * qvel[5]

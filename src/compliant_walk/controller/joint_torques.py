@@ -31,11 +31,12 @@ def eq6_torques(corner_minus_com_jac, corner_forces, dofs, joints, joint_vel, da
     return tau
 
 
-@kernel("void(f8[:], f8[:], i8[:], f8[:], f8[:], f8, f8, f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8, f8)")
-def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, base_kp, base_kd, fz, supporting, swing_side, com_jac,
-                     dof_adr, missing_weight_n, joint_pos, joint_vel, yaw_kp, yaw_kd):
+@kernel("void(f8[:], f8[:], i8[:], f8[:], f8[:], f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8[:])")
+def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_jac, dof_adr,
+                     missing_weight_n, joint_pos, joint_vel, gains):
     """Fill the (12,) ``tau`` [N m]: eq. (6) on ``joints``, the trunk-upright moment at the
-    supporting hips, the swing leg's gravity top-up, and the hip-yaw hold.
+    supporting hips, the swing leg's gravity top-up, and the hip-yaw hold; ``gains`` are
+    (trunk Kp [N m/rad], trunk Kd [N m s/rad], yaw Kp, yaw Kd).
 
     * Trunk: the moment (-Kp roll - Kd wx, -Kp pitch - Kd wy) [N m] is shared by the
       supporting legs in proportion to their vertical load; a joint torque acts on the
@@ -46,6 +47,7 @@ def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, base_kp, base_kd, 
       (``missing_weight_n`` = m g - f_zP).
     * Hip yaw (locked in the plant): a PD holding it at zero, should the plant not lock it.
     """
+    base_kp, base_kd, yaw_kp, yaw_kd = gains[0], gains[1], gains[2], gains[3]
     for j in range(tau.shape[0]):
         tau[j] = 0.0
     for c in range(joints.shape[0]):
