@@ -116,13 +116,21 @@ def test_short_rocker_along_walk_climbs_and_rocks_the_board_without_falling():
 
 @pytest.mark.parametrize("centre_x", [0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15, 1.2])
 def test_blind_walk_crosses_the_board_wherever_it_lies(centre_x):
-    """Footholds land on the axis, on the edges and between them as the board moves."""
+    """Footholds land on the axis, on the edges and between them as the board moves.
+
+    Torque jumps (largest one-cycle change of a desired torque): the shipped scenario (board
+    at 1.0 m) keeps them within 5 % of the largest desired torque (measured 3.8 %); at other
+    positions the board slams harder or a sole chatters on an edge, and they reach 8.2 %
+    (at 0.9 m), so 10 % is asserted there."""
     result = simulate(_with_board_at(load_scenario("rocker-across"), centre_x))
     summary = summarize(result)
     assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
     assert result.steps_completed == 10
     assert summary["board_tip_count"] >= 1
     assert summary["distance_forward"] >= 0.8 * 10 * 0.2  # m
+    jump, largest = summary["torque_jump_max"], summary["torque_max"]
+    limit = 0.05 if centre_x == 1.0 else 0.10
+    assert jump <= limit * largest, f"a torque jumped {jump:.2f} N m in one cycle (limit {limit:.0%} of {largest:.1f} N m)"
 
 
 @pytest.mark.parametrize("name", ["step-up", "step-down"])

@@ -101,6 +101,22 @@ def test_four_level_steps_walk_forward_without_falling():
     assert rms(com_error) <= 0.02, f"horizontal CoM tracking error RMS {rms(com_error) * 1e3:.1f} mm (limit 20 mm)"
 
 
+def test_smooth_allocation_keeps_every_torque_jump_under_5_percent_and_without_it_they_exceed_it():
+    """Four level steps: with the contact ramps, PD fades, f_P low-pass and quintic transfer
+    the largest one-cycle change of a desired torque is <= 5 % of the largest desired torque;
+    with all of them off (the paper's allocation) it is more than 20 %."""
+    from compliant_walk.bench import without_smooth_allocation
+
+    scenario = load_scenario("level").with_steps(4)
+    fractions = []
+    for case in (scenario, without_smooth_allocation(scenario)):
+        result = completed(simulate(case))
+        tau = result.log["tau_desired"]
+        fractions.append(float(np.abs(np.diff(tau, axis=0)).max() / np.abs(tau).max()))
+    assert fractions[0] <= 0.05, f"smooth allocation: a torque jumped {fractions[0]:.1%} of the largest (limit 5 %)"
+    assert fractions[1] > 0.20, f"without it the jump is only {fractions[1]:.1%} (expected > 20 %)"
+
+
 def test_reanchoring_keeps_desired_com_continuous_in_world():
     result = completed(simulate(load_scenario("level").with_steps(2)))
     assert not result.fell

@@ -62,8 +62,9 @@ def machine() -> dict[str, Any]:
 
 
 def without_smooth_allocation(scenario):
-    """The same scenario with the contact ramps, the PD fades and the quintic CoM transfer off."""
-    controller = dataclasses.replace(scenario.controller, contact_ramp_s=0.0, swing_pd_ramp_s=0.0, com_profile="cubic")
+    """The same scenario with the contact ramps, the PD fades, the f_P low-pass and the quintic CoM transfer off."""
+    controller = dataclasses.replace(scenario.controller, contact_ramp_s=0.0, swing_pd_ramp_s=0.0, com_profile="cubic",
+                                     force_filter_s=0.0)
     return dataclasses.replace(scenario, controller=controller)
 
 

@@ -66,7 +66,9 @@ class ControllerConfig:
     soften_ankle_scale: float = param(0.1, lo=0.0, hi=1.0, doc="ankle gain factor at touchdown")
     swing_horizontal_fraction: float = param(0.85, lo=0.3, hi=1.0, doc="swing phase fraction by which the horizontal motion ends")
     swing_pd_ramp_s: float = param(0.1, lo=0.0, hi=1.0, unit="s", doc="swing PD ramp-in after lift-off")
-    contact_ramp_s: float = param(0.6, lo=0.0, hi=2.0, unit="s", doc="corner-force ramp before lift-off and after touchdown")
+    contact_ramp_s: float = param(0.9, lo=0.0, hi=2.0, unit="s", doc="corner-force ramp before lift-off and after touchdown")
+    force_filter_s: float = param(0.02, lo=0.0, hi=0.2, unit="s",
+                                  doc="time constant of the low-pass on the CoM regulator's f_P (0: none, as in the paper)")
     corner_force_floor_n: float = param(10.0, lo=0.0, hi=100.0, unit="N", doc="least vertical force per supporting corner")
     moment_weight: float = param(1.0, lo=1e-6, hi=1e6, doc="weight of the moment rows of eqs. (3)-(5) against the sum row")
     force_regularisation: float = param(1e-4, lo=1e-9, hi=1.0, unit="1/m^2", doc="Tikhonov weight of the force QP")

@@ -48,7 +48,8 @@ class CompliantWalkController:
         self.regulator = ComRegulator(
             mass_kg=self.mass_kg, kp=(cfg.com_kp_xy, cfg.com_kp_xy, cfg.com_kp_z),
             kd=(cfg.com_kd_xy, cfg.com_kd_xy, cfg.com_kd_z),
-            error_limit_m=cfg.com_error_limit_m, feedforward=cfg.feedforward)
+            error_limit_m=cfg.com_error_limit_m, feedforward=cfg.feedforward, filter_s=cfg.force_filter_s,
+            period_s=control_period_s)
         self.distribute = distribute_forces  # (1c); replaceable, e.g. to record or compare solvers
         self.vertical_solver = VerticalSolver()
         self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation)
@@ -62,6 +63,7 @@ class CompliantWalkController:
         self.active_dofs = self.estimator.dof_adr[self.active]
         self.com_segment: ct.ComSegment | None = None
         self.landed = -1
+        self._last_f_p = np.zeros(3)  # last cycle's f_P [N] (zero: none yet)
         self.last_fz = np.ones(8)  # last cycle's vertical corner forces [N]: (1b) weights the support by them
         self.diag = Diagnostics()
         self.block_ns: tuple[int, ...] = (0,) * len(BLOCKS)  # wall time of each block last cycle [ns]
@@ -85,7 +87,7 @@ class CompliantWalkController:
         reference = np.empty((4, 3))                                # (1a) CoM reference, in G
         self.com_segment.desired_into(t, state.sole_centres, reference)
         t3 = clock()
-        f_p, cop = np.empty(3), np.empty(3)                         # (1b)
+        f_p, cop = self._last_f_p.copy(), np.empty(3)               # (1b), low-passed from last cycle's f_P
         self.regulator.ground_force(reference, state.com, state.com_vel, state.corners, state.corner_vel,
                                     self.last_fz, sup, f_p, cop)
         t4 = clock()
@@ -102,7 +104,7 @@ class CompliantWalkController:
         t6 = clock()
         self.swing.add_torque(tau, t, state, reading)              # (2) swing leg
         clamp(tau, self.torque_limit)
-        self.last_fz = fz
+        self.last_fz, self._last_f_p = fz, f_p
         self._record(phase, state, reference[3], cop, fz, sup, f_p)
         t7 = clock()
         self.block_ns = (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5, t7 - t6)
