@@ -16,7 +16,7 @@ import numpy as np
 
 from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
 from compliant_walk.controller.gait_sequencer import MAX_WAIT_S, plan_duration_s
-from compliant_walk.controller.rotations import matrix_to_rpy
+from compliant_walk.loop_log import LoopLog
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.plant import MujocoPlant, Push
 from compliant_walk.plant.terrain import BoardGeometry, add_rocker, add_step, board_geometry
@@ -52,8 +52,6 @@ def plant_options(scenario) -> PlantOptions:
                         physics_dt_s=s.physics_dt, seed=s.seed)
 
 
-ONES8 = np.ones(8)
-NAN3 = np.full(3, np.nan)
 SETTLE_S = 1.0  # time in the final stance after the last step before a run ends [s]
 
 
@@ -107,25 +105,22 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     log.meta.update(_metadata(scenario, controller))
     if board:
         log.meta.update({"board_axis_world": board.axis_world(), "board_corners_world": board.corners_world()})
+    rows = LoopLog(log, plant, controller, substeps)
+    clock = time.perf_counter_ns
     fell, fall_time, interrupted, error = False, None, False, None
     wall0 = time.perf_counter()
     next_progress = 0.0
     try:
         for _ in range(cycles):
             reading = plant.read_sensors()
-            truth = plant.truth()
-            t0 = time.perf_counter_ns()
+            fallen = _fallen(plant.trunk_pose())
+            t0 = clock()
             torque = controller.step(reading)
-            elapsed_us = (time.perf_counter_ns() - t0) * 1e-3
+            elapsed_us = (clock() - t0) * 1e-3
             plant.apply_torques(torque)
             plant.step(substeps)
-            row = _row(reading, truth, controller, torque, plant, elapsed_us, substeps)
-            if board:
-                row["board_angle_deg"] = plant.board_angle_deg()
-            if uneven:
-                row["sole_rpy_deg"] = _rpy_deg(plant.foot_rotations())
-            log.append(row)
-            if _fallen(truth):
+            rows.after_step(reading.time_s, torque, elapsed_us)
+            if fallen:
                 fell, fall_time = True, float(reading.time_s)
                 break
             if not sim.duration and controller.sequencer.finished_since_s(reading.time_s) >= SETTLE_S:
@@ -137,6 +132,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
         interrupted = True
     except Exception as exc:  # a crash is recorded, and the log of what ran is kept
         error = f"{type(exc).__name__}: {exc}"
+    rows.flush()  # the rows that ran, however the loop ended
     wall = time.perf_counter() - wall0
     if progress:
         progress(plant.time_s, duration, controller.sequencer.steps_completed(), scenario.gait.steps)
@@ -145,34 +141,11 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
                      wall_time_s=wall, interrupted=interrupted, error=error)
 
 
-def _row(reading, truth, controller, torque, plant, elapsed_us, substeps) -> dict:
-    diag = controller.diag
-    sup = diag.supporting_corners
-    count = float(sup @ ONES8)
-    origin = (sup @ truth.corner_pos) / count if count else NAN3
-    return {
-        "time": reading.time_s, "support": diag.support, "step_index": diag.step,
-        "com_desired": diag.com_desired, "com_estimated": diag.com_estimated, "com_true_world": truth.com,
-        "support_origin_world": origin, "cop_desired": diag.cop_desired, "cop_true_world": truth.cop,
-        "tau_desired": torque, "tau_applied": plant.applied_torques(),
-        "corner_force_desired": diag.corner_force_desired, "corner_force_true": truth.corner_force_n,
-        "corner_pos_world": truth.corner_pos, "supporting_corners": sup,
-        "q": plant.data.qpos[plant.joint_qpos], "qd": plant.data.qvel[plant.joint_dofs],
-        "base_pos": truth.base_pos, "base_quat": truth.base_quat, "controller_time_us": elapsed_us,
-        "controller_block_us": np.array(controller.block_ns) * 1e-3, "physics_step_us": plant.last_step_ns * 1e-3 / substeps,
-    }
-
-
-def _rpy_deg(rot: np.ndarray) -> list[tuple[float, float, float]]:
-    """Roll, pitch, yaw [deg] of each of (k, 3, 3) rotation matrices (Rz Ry Rx)."""
-    return [tuple(math.degrees(a) for a in matrix_to_rpy(r)) for r in rot.tolist()]
-
-
-def _fallen(truth) -> bool:
-    """The trunk is below FALL_TRUNK_HEIGHT_M or tilted more than FALL_TILT_DEG (ground truth)."""
-    _, x, y, _ = truth.base_quat.tolist()
+def _fallen(base: list[float]) -> bool:
+    """The trunk (position, quaternion wxyz) is below FALL_TRUNK_HEIGHT_M or tilted more than FALL_TILT_DEG."""
+    _, _, z, _, x, y, _ = base
     up_z = 1.0 - 2.0 * (x * x + y * y)  # z component of the trunk's z axis: cos(tilt)
-    return float(truth.base_pos[2]) < FALL_TRUNK_HEIGHT_M or up_z < COS_FALL_TILT
+    return z < FALL_TRUNK_HEIGHT_M or up_z < COS_FALL_TILT
 
 
 def _metadata(scenario, controller) -> dict[str, np.ndarray]:

@@ -48,6 +48,13 @@ class RunLog:
         self._data = {k: np.zeros((capacity, *shape), dtype=dt) for k, (shape, dt) in self.fields.items()}
         self.meta: dict[str, np.ndarray] = {}
 
+    @property
+    def columns(self) -> dict[str, np.ndarray]:
+        """The preallocated arrays, ``capacity`` rows each, for writing rows in place: fill
+        row ``rows`` field by field, then count it by raising ``rows``. Rows from ``rows`` on
+        are not part of the log. Growing replaces the arrays: size ``capacity`` up front."""
+        return self._data
+
     def append(self, row: dict[str, object]) -> None:
         """Store one cycle; every field must be given."""
         if self.rows >= self.capacity:

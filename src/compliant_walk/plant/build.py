@@ -62,14 +62,18 @@ def build_plant_model(options: PlantOptions, terrain: TerrainBuilder | None = No
 
 TRUTH_TOUCH_SUFFIX = "_truth_touch"
 TRUTH_COM_SENSOR = "truth_com"
+TRUTH_POS_SUFFIX = "_truth_pos"
 TOUCH_RADIUS_M = 0.02  # around each corner sphere (radius 0.01 m): takes in its contacts
 
 
 def add_truth_sensors(spec: mujoco.MjSpec) -> None:
     """Ground-truth sensors of the plant only (the robot has no sole sensors): a touch
-    sensor around each sole corner (normal contact force) and the true whole-body CoM.
+    sensor around each sole corner (normal contact force), the true whole-body CoM, and the
+    position of each sole corner site (a copy of its ``site_xpos``), in this order, so they
+    lie side by side in ``sensordata``.
 
-    MuJoCo computes them in C inside mj_step, which keeps the per-cycle ground truth cheap.
+    MuJoCo computes them in C inside mj_step, which keeps the per-cycle ground truth cheap:
+    one slice of ``sensordata`` holds all of it.
     """
     geoms = {g.name: g for g in spec.geoms}
     for corner, site_name in zip(names.CORNER_GEOMS, names.CORNER_SITES, strict=True):
@@ -80,6 +84,9 @@ def add_truth_sensors(spec: mujoco.MjSpec) -> None:
                         objname=site.name)
     spec.add_sensor(name=TRUTH_COM_SENSOR, type=mujoco.mjtSensor.mjSENS_SUBTREECOM, objtype=mujoco.mjtObj.mjOBJ_BODY,
                     objname=names.TRUNK_BODY)
+    for site_name in names.CORNER_SITES:
+        spec.add_sensor(name=site_name + TRUTH_POS_SUFFIX, type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
+                        objtype=mujoco.mjtObj.mjOBJ_SITE, objname=site_name)
 
 
 def _robot_bodies(model: mujoco.MjModel) -> np.ndarray:

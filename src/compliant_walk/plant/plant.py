@@ -16,7 +16,14 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller.types import SensorReading
-from compliant_walk.plant.build import TRUTH_COM_SENSOR, TRUTH_TOUCH_SUFFIX, PlantOptions, TerrainBuilder, build_plant_model
+from compliant_walk.plant.build import (
+    TRUTH_COM_SENSOR,
+    TRUTH_POS_SUFFIX,
+    TRUTH_TOUCH_SUFFIX,
+    PlantOptions,
+    TerrainBuilder,
+    build_plant_model,
+)
 from compliant_walk.plant.terrain import BOARD_HINGE
 from compliant_walk.robot import names, require_id
 
@@ -43,8 +50,14 @@ class Truth:
 
 
 _ONES8 = np.ones(8)
+# the arrays of a SensorReading in the plant's one copy of them (see ``MujocoPlant.read_sensors``)
+READING_SLICES = (slice(0, 12), slice(12, 24), slice(24, 36), slice(36, 40), slice(40, 43))
+# ``sensordata[MujocoPlant.truth_at]``: normal force at each sole corner (8) [N], the true CoM (3)
+# and the sole corners' positions (8 x 3) [m], world frame
+TRUTH_FORCE, TRUTH_COM, TRUTH_CORNERS = slice(0, 8), slice(8, 11), slice(11, 35)
 _NAN3 = np.full(3, np.nan)
 _NAN3.flags.writeable = False
+_new = object.__new__
 
 
 def _as_slice(index: np.ndarray) -> slice | np.ndarray:
@@ -65,15 +78,20 @@ class MujocoPlant:
         self.rng = np.random.default_rng(options.seed)
         m, obj = self.model, mujoco.mjtObj
         sensor = lambda n: m.sensor_adr[require_id(m, obj.mjOBJ_SENSOR, n)]  # noqa: E731
-        self._pos_adr = np.array([sensor(s) for s in names.JOINT_POS_SENSORS])
-        self._vel_adr = np.array([sensor(s) for s in names.JOINT_VEL_SENSORS])
-        self._trq_adr = np.array([sensor(s) for s in names.JOINT_TORQUE_SENSORS])
-        self._quat_adr = sensor(names.IMU_QUAT_SENSOR)
-        self._gyro_adr = sensor(names.IMU_GYRO_SENSOR)
+        # one gather of sensordata per reading: joint angles, velocities, torques (12 each),
+        # IMU quaternion (4), gyro (3); READING_SLICES cut the copy into the reading's arrays
+        self._reading_adr = np.concatenate([[sensor(s) for s in names.JOINT_POS_SENSORS],
+                                            [sensor(s) for s in names.JOINT_VEL_SENSORS],
+                                            [sensor(s) for s in names.JOINT_TORQUE_SENSORS],
+                                            sensor(names.IMU_QUAT_SENSOR) + np.arange(4),
+                                            sensor(names.IMU_GYRO_SENSOR) + np.arange(3)])
         self.trunk_id = require_id(m, obj.mjOBJ_BODY, names.TRUNK_BODY)
         self.corner_sites = np.array([require_id(m, obj.mjOBJ_SITE, s) for s in names.CORNER_SITES])
-        self._touch_adr = np.array([sensor(c + TRUTH_TOUCH_SUFFIX) for c in names.CORNER_SITES])
-        self._com_adr = sensor(TRUTH_COM_SENSOR)
+        # the plant-only truth sensors, side by side in sensordata: TRUTH_* cut them apart
+        truth = np.concatenate([[sensor(c + TRUTH_TOUCH_SUFFIX) for c in names.CORNER_SITES],
+                                sensor(TRUTH_COM_SENSOR) + np.arange(3),
+                                *[sensor(c + TRUTH_POS_SUFFIX) + np.arange(3) for c in names.CORNER_SITES]])
+        self.truth_at = _as_slice(truth)
         self.foot_ids = [require_id(m, obj.mjOBJ_BODY, names.FOOT_BODIES[s]) for s in names.SIDES]
         joints = [require_id(m, obj.mjOBJ_JOINT, j) for j in names.JOINTS]
         self.qpos_adr = np.array([m.jnt_qposadr[j] for j in joints])
@@ -82,7 +100,12 @@ class MujocoPlant:
         self.joint_qpos = _as_slice(self.qpos_adr)
         self.joint_dofs = _as_slice(dofs)
         self.motor_ids = np.array([require_id(m, obj.mjOBJ_ACTUATOR, a) for a in names.MOTORS])
+        self.motors = _as_slice(self.motor_ids)
         self.last_step_ns = 0
+        self._reading_checked = False
+        self._noisy = options.joint_noise_rad > 0 or options.gyro_noise_rad_s > 0
+        # views, read or written every cycle: MjData's buffers live as long as it does
+        self._trunk_pose, self._ctrl = self.data.qpos[:7], self.data.ctrl
         hinge = mujoco.mj_name2id(m, obj.mjOBJ_JOINT, BOARD_HINGE)
         self.board_qpos_adr = int(m.jnt_qposadr[hinge]) if hinge >= 0 else None
         self.board_rest_rad = float(m.jnt_range[hinge][0]) if hinge >= 0 else 0.0
@@ -108,21 +131,31 @@ class MujocoPlant:
         return math.degrees(float(self.data.qpos[self.board_qpos_adr]))
 
     def read_sensors(self) -> SensorReading:
-        """The robot's own sensors, with the scenario's noise."""
-        s, opt = self.data.sensordata, self.options
-        q = s[self._pos_adr]  # fancy indexing copies
-        gyro = s[self._gyro_adr:self._gyro_adr + 3].copy()
-        if opt.joint_noise_rad > 0:
-            q += self.rng.normal(0.0, opt.joint_noise_rad, 12)
-        if opt.gyro_noise_rad_s > 0:
-            gyro += self.rng.normal(0.0, opt.gyro_noise_rad_s, 3)
-        return SensorReading(time_s=self.time_s, joint_pos_rad=q, joint_vel_rad_s=s[self._vel_adr],
-                             joint_torque_nm=s[self._trq_adr],
-                             imu_quat_wxyz=s[self._quat_adr:self._quat_adr + 4].copy(), imu_gyro_rad_s=gyro)
+        """The robot's own sensors, with the scenario's noise; the reading owns its arrays
+        (views of one fresh copy), so nothing in it aliases the plant's MjData."""
+        s = self.data.sensordata[self._reading_adr]  # fancy indexing copies
+        q, gyro = s[READING_SLICES[0]], s[READING_SLICES[4]]
+        if self._noisy:
+            opt = self.options
+            if opt.joint_noise_rad > 0:
+                q += self.rng.normal(0.0, opt.joint_noise_rad, 12)
+            if opt.gyro_noise_rad_s > 0:
+                gyro += self.rng.normal(0.0, opt.gyro_noise_rad_s, 3)
+        # SensorReading(...) without its shape checks, which cost more than the rest of a
+        # reading (1.5 us a cycle): READING_SLICES fix the shapes, and the first reading
+        # goes through the checking constructor once
+        reading = _new(SensorReading)
+        reading.__dict__.update(time_s=float(self.data.time), joint_pos_rad=q, joint_vel_rad_s=s[READING_SLICES[1]],
+                                joint_torque_nm=s[READING_SLICES[2]], imu_quat_wxyz=s[READING_SLICES[3]],
+                                imu_gyro_rad_s=gyro)  # what the frozen dataclass's __init__ stores
+        if not self._reading_checked:
+            SensorReading(**vars(reading))
+            self._reading_checked = True
+        return reading
 
     def apply_torques(self, torque_nm: np.ndarray) -> None:
         """Command joint torques (held until the next call); clipped by the motors' limits."""
-        self.data.ctrl[self.motor_ids] = torque_nm
+        self._ctrl[self.motors] = torque_nm
 
     def step(self, n_steps: int = 1) -> None:
         """Advance the physics ``n_steps`` steps (one control period), applying any push.
@@ -130,24 +163,28 @@ class MujocoPlant:
         Pushes are applied at the resolution of a call (the control period, 2 ms).
         ``last_step_ns`` keeps the wall time of the physics alone.
         """
-        self._apply_pushes()
+        if self.pushes:
+            self._apply_pushes()
         t0 = time.perf_counter_ns()
-        mujoco.mj_step(self.model, self.data, nstep=n_steps)
+        mujoco.mj_step(self.model, self.data, n_steps)
         self.last_step_ns = time.perf_counter_ns() - t0
 
     def applied_torques(self) -> np.ndarray:
         """Torques the actuators delivered last step [N m]."""
-        return self.data.actuator_force[self.motor_ids].copy()
+        return self.data.actuator_force[self.motor_ids]  # fancy indexing copies
 
     def _apply_pushes(self) -> None:
-        if not self.pushes:
-            return
         t = self.data.time
         force = np.zeros(3)
         for push in self.pushes:
             if push.start_s <= t < push.start_s + push.duration_s:
                 force += push.force_n
         self.data.xfrc_applied[self.trunk_id, :3] = force
+
+    def trunk_pose(self) -> list[float]:
+        """True trunk position and orientation (quaternion wxyz), as floats: simulator
+        state, for analysis and the fall check only."""
+        return self._trunk_pose.tolist()
 
     def foot_rotations(self) -> np.ndarray:
         """(2, 3, 3) true orientation of the left and right foot (analysis only)."""
@@ -157,10 +194,10 @@ class MujocoPlant:
         """Ground truth for analysis (never for the controller), from the plant-only truth
         sensors that MuJoCo evaluates inside mj_step (see ``build.add_truth_sensors``)."""
         d = self.data
-        sensors = d.sensordata
-        force = sensors[self._touch_adr]                   # normal force at each corner [N]
-        corners = d.site_xpos[self.corner_sites]           # fancy indexing copies
+        sensed = d.sensordata[self.truth_at].copy()
+        force, corners = sensed[TRUTH_FORCE], sensed[TRUTH_CORNERS].reshape(8, 3)
         total = float(force @ _ONES8)
         cop = force @ corners / total if total > 1e-6 else _NAN3
-        return Truth(com=sensors[self._com_adr:self._com_adr + 3].copy(), base_pos=d.qpos[:3].copy(),
-                     base_quat=d.qpos[3:7].copy(), corner_pos=corners, corner_force_n=force, cop=cop)
+        base = d.qpos[:7].copy()
+        return Truth(com=sensed[TRUTH_COM], base_pos=base[:3], base_quat=base[3:], corner_pos=corners,
+                     corner_force_n=force, cop=cop)
