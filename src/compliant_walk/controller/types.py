@@ -34,13 +34,24 @@ class SensorReading:
     imu_gyro_rad_s: np.ndarray
 
     def __post_init__(self) -> None:
-        for name, size in (
-            ("joint_pos_rad", 12),
-            ("joint_vel_rad_s", 12),
-            ("joint_torque_nm", 12),
-            ("imu_quat_wxyz", 4),
-            ("imu_gyro_rad_s", 3),
-        ):
-            shape = getattr(getattr(self, name), "shape", None)
-            if shape != (size,):
-                raise ValueError(f"SensorReading.{name} must be a numpy array of shape ({size},), got {shape}")
+        # one comparison in the common case (this runs every 2 ms); the loop below names the culprit
+        try:
+            layout = ((self.joint_pos_rad.shape, self.joint_vel_rad_s.shape, self.joint_torque_nm.shape,
+                       self.imu_quat_wxyz.shape, self.imu_gyro_rad_s.shape),
+                      (self.joint_pos_rad.dtype, self.joint_vel_rad_s.dtype, self.joint_torque_nm.dtype,
+                       self.imu_quat_wxyz.dtype, self.imu_gyro_rad_s.dtype))
+        except AttributeError:
+            layout = None
+        if layout == _LAYOUT:
+            return
+        for name, size in _FIELDS:
+            value = getattr(self, name)
+            shape, dtype = getattr(value, "shape", None), getattr(value, "dtype", None)
+            if shape != (size,) or dtype != np.float64:
+                raise ValueError(f"SensorReading.{name} must be a float64 numpy array of shape ({size},), "
+                                 f"got shape {shape} and dtype {dtype}")
+
+
+_FIELDS = (("joint_pos_rad", 12), ("joint_vel_rad_s", 12), ("joint_torque_nm", 12), ("imu_quat_wxyz", 4),
+           ("imu_gyro_rad_s", 3))
+_LAYOUT = (tuple((size,) for _, size in _FIELDS), (np.dtype(np.float64),) * len(_FIELDS))

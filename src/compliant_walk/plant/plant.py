@@ -57,7 +57,6 @@ READING_SLICES = (slice(0, 12), slice(12, 24), slice(24, 36), slice(36, 40), sli
 TRUTH_FORCE, TRUTH_COM, TRUTH_CORNERS = slice(0, 8), slice(8, 11), slice(11, 35)
 _NAN3 = np.full(3, np.nan)
 _NAN3.flags.writeable = False
-_new = object.__new__
 
 
 def _as_slice(index: np.ndarray) -> slice | np.ndarray:
@@ -102,7 +101,6 @@ class MujocoPlant:
         self.motor_ids = np.array([require_id(m, obj.mjOBJ_ACTUATOR, a) for a in names.MOTORS])
         self.motors = _as_slice(self.motor_ids)
         self.last_step_ns = 0
-        self._reading_checked = False
         self._noisy = options.joint_noise_rad > 0 or options.gyro_noise_rad_s > 0
         # views, read or written every cycle: MjData's buffers live as long as it does
         self._trunk_pose, self._ctrl = self.data.qpos[:7], self.data.ctrl
@@ -141,17 +139,8 @@ class MujocoPlant:
                 q += self.rng.normal(0.0, opt.joint_noise_rad, 12)
             if opt.gyro_noise_rad_s > 0:
                 gyro += self.rng.normal(0.0, opt.gyro_noise_rad_s, 3)
-        # SensorReading(...) without its shape checks, which cost more than the rest of a
-        # reading (1.5 us a cycle): READING_SLICES fix the shapes, and the first reading
-        # goes through the checking constructor once
-        reading = _new(SensorReading)
-        reading.__dict__.update(time_s=float(self.data.time), joint_pos_rad=q, joint_vel_rad_s=s[READING_SLICES[1]],
-                                joint_torque_nm=s[READING_SLICES[2]], imu_quat_wxyz=s[READING_SLICES[3]],
-                                imu_gyro_rad_s=gyro)  # what the frozen dataclass's __init__ stores
-        if not self._reading_checked:
-            SensorReading(**vars(reading))
-            self._reading_checked = True
-        return reading
+        return SensorReading(float(self.data.time), q, s[READING_SLICES[1]], s[READING_SLICES[2]], s[READING_SLICES[3]],
+                             gyro)
 
     def apply_torques(self, torque_nm: np.ndarray) -> None:
         """Command joint torques (held until the next call); clipped by the motors' limits."""
