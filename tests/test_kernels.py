@@ -63,3 +63,26 @@ def test_controller_torques_are_the_same_with_the_compiler_off(tmp_path):
     assert uncompiled.shape == (len(readings), 12)
     difference = np.abs(uncompiled - np.array(torques)).max()
     assert difference <= TORQUE_TOL_NM, f"compiled and plain-Python torques differ by {difference:.3g} N m (limit 1e-9)"
+
+
+def test_warming_the_kernels_up_leaves_the_controller_unchanged(monkeypatch):
+    """The warm-up runs a throwaway twin; the controller itself gives the same torques (to
+    0 N m: the same code on the same inputs) as one built without warming up."""
+    import dataclasses
+
+    from compliant_walk.controller import warm_up
+    from compliant_walk.controller.controller import CompliantWalkController
+
+    scenario = load_scenario("level").with_steps(1)
+    monkeypatch.setattr(warm_up, "_done", False)
+    calls = []
+    original = warm_up.warm_up
+    monkeypatch.setattr("compliant_walk.controller.controller.warm_up_kernels",
+                        lambda c: (calls.append(1), original(c)))
+    warmed = CompliantWalkController(scenario.gait, scenario.controller, warm_up=True)
+    cold = CompliantWalkController(scenario.gait, scenario.controller, warm_up=False)
+    assert calls == [1] and warm_up._done
+    reading = warm_up.standing_reading(warmed.model)
+    for k in range(200):
+        r = dataclasses.replace(reading, time_s=0.002 * k)
+        np.testing.assert_array_equal(warmed.step(r), cold.step(r))

@@ -24,6 +24,7 @@ from compliant_walk.controller.gait_sequencer import DOUBLE, SINGLE, GaitSequenc
 from compliant_walk.controller.joint_torques import assemble_torques, clamp, eq6_torques
 from compliant_walk.controller.swing_leg import SwingLeg
 from compliant_walk.controller.types import SensorReading
+from compliant_walk.controller.warm_up import warm_up as warm_up_kernels
 from compliant_walk.robot import load_robot_model, names, require_id
 
 BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
@@ -35,7 +36,9 @@ class CompliantWalkController:
     """Maps one :class:`SensorReading` to 12 joint torques [N m] per call of :meth:`step`."""
 
     def __init__(self, gait: GaitParams, config: ControllerConfig | None = None,
-                 model: mujoco.MjModel | None = None, control_period_s: float = 0.002):
+                 model: mujoco.MjModel | None = None, control_period_s: float = 0.002, warm_up: bool = True):
+        """``warm_up``: call every compiled kernel once now (once per process), so that the
+        first cycle costs what the others do (see controller/warm_up.py)."""
         self.gait = gait
         self.control_period_s = control_period_s
         self.config = config or ControllerConfig()
@@ -67,6 +70,8 @@ class CompliantWalkController:
         self.last_fz = np.ones(8)  # last cycle's vertical corner forces [N]: (1b) weights the support by them
         self.diag = Diagnostics()
         self.block_ns: tuple[int, ...] = (0,) * len(BLOCKS)  # wall time of each block last cycle [ns]
+        if warm_up:
+            warm_up_kernels(self)
 
     # ---------------------------------------------------------------- one cycle
     def step(self, reading: SensorReading) -> np.ndarray:

@@ -1,0 +1,54 @@
+"""Calling every compiled kernel once before the first real cycle.
+
+A kernel's first call in a process costs 10-130 us (numba's dispatcher builds its caches
+for the argument types), which would make the first cycle, and the first swing, several
+times slower than the others. :func:`warm_up` runs a throwaway controller through one
+double-support cycle and one late-swing cycle (touchdown observer, swing trajectory, IK and
+servo included) on a standing reading, once per process.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mujoco
+import numpy as np
+
+from compliant_walk.controller.contact_schedule import per_corner
+from compliant_walk.controller.gait_sequencer import SINGLE
+from compliant_walk.controller.types import SensorReading
+from compliant_walk.robot import names
+
+_done = False
+
+
+def standing_reading(model: mujoco.MjModel, time_s: float = 0.0) -> SensorReading:
+    """What a still robot in the model's standing keyframe (or qpos0) would measure."""
+    try:
+        qpos = model.key(names.STAND_KEYFRAME).qpos
+    except KeyError:
+        qpos = model.qpos0
+    joints = np.array([qpos[model.jnt_qposadr[model.joint(j).id]] for j in names.JOINTS])
+    zeros = np.zeros(12)
+    return SensorReading(time_s, joints, zeros, zeros.copy(), np.array(qpos[3:7], dtype=float), np.zeros(3))
+
+
+def warm_up(controller) -> None:
+    """Run a copy of ``controller`` (a CompliantWalkController) through the kernels, once per process."""
+    global _done
+    if _done:
+        return
+    _done = True
+    twin = type(controller)(controller.gait, controller.config, model=controller.model,
+                            control_period_s=controller.control_period_s, warm_up=False)
+    reading = standing_reading(twin.model)
+    twin.step(reading)
+    per_corner(0.0, 0.0)  # used only while a contact ramps
+    swings = [i for i, phase in enumerate(twin.sequencer.phases) if phase.kind == SINGLE]
+    if not swings:
+        return
+    twin.sequencer.index = swings[0]
+    twin.sequencer.phase_start_s = reading.time_s
+    twin._enter_phase(reading.time_s, twin.estimator.update(reading))
+    late = dataclasses.replace(reading, time_s=reading.time_s + 0.9 * twin.sequencer.phase.duration_s)
+    twin.step(late)
