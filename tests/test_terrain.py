@@ -59,7 +59,7 @@ def test_board_tips_under_a_weight_beyond_its_axis():
 def test_terrain_never_reaches_the_controller():
     # nothing in the controller's construction or cycle can carry terrain
     params = list(inspect.signature(CompliantWalkController.__init__).parameters)
-    assert params == ["self", "gait", "config", "model", "control_period_s"]
+    assert params == ["self", "gait", "config", "model", "control_period_s", "warm_up"]  # warm_up: a bool
     assert list(inspect.signature(CompliantWalkController.step).parameters) == ["self", "reading"]
     assert {f.name for f in dataclasses.fields(SensorReading)} == {
         "time_s", "joint_pos_rad", "joint_vel_rad_s", "joint_torque_nm", "imu_quat_wxyz", "imu_gyro_rad_s"}
@@ -71,9 +71,9 @@ def test_terrain_never_reaches_the_controller():
     seen = []
     original = CompliantWalkController.__init__
 
-    def spy(self, gait, config=None, model=None, control_period_s=0.002):
+    def spy(self, gait, config=None, model=None, control_period_s=0.002, warm_up=True):
         seen.append(model)
-        original(self, gait, config, model, control_period_s)
+        original(self, gait, config, model, control_period_s, warm_up)
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(CompliantWalkController, "__init__", spy)
