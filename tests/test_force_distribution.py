@@ -197,3 +197,44 @@ def test_no_corner_uses_more_friction_than_the_demand_for_random_draws():
         demand = np.hypot(*f_p[:2]) / f_p[2]
         assert np.all(tangential <= demand * np.maximum(fz, 0.0) + BOUND_TOL_N), (
             f"draw {i}: corner friction use {np.round(tangential / np.maximum(fz, 1e-12), 3)} exceeds the demand's {demand:.3f}")
+
+
+def test_closed_form_on_a_guessed_active_set_is_daqps_optimum_or_declines():
+    """The controller solves eq. (3) in closed form on last cycle's active set when its KKT
+    check passes (equality_qp.py). On 3000 random problems (CoPs inside and far outside,
+    single and double support, ramped upper bounds) with the right guess, a random guess or
+    none, every accepted solution equals daqp's to 1e-6 N, and the right guess is accepted."""
+    import daqp
+
+    from compliant_walk.controller.equality_qp import active_set_of, optimum_on_active_set
+    from compliant_walk.controller.force_distribution import _SENSE_WITH_EQ, _SUM_ROW, vertical_qp
+
+    rng = np.random.default_rng(7)
+    accepted = right_guesses = right_accepted = 0
+    for _ in range(3000):
+        cop = cop_point(rng.uniform(-0.3, 0.3, 2))
+        total = rng.uniform(200.0, 900.0)
+        lower, upper = bounds(FLOOR_N, feet=[(True, True), (True, False), (False, True)][rng.integers(3)])
+        if rng.random() < 0.3:  # a landing foot's ramped upper bound
+            upper[4:] = np.minimum(upper[4:], rng.uniform(20.0, 150.0))
+        if not lower.sum() <= total <= upper.sum():
+            continue
+        hessian, linear = vertical_qp(CORNERS, total, cop)
+        best, _, flag, _ = daqp.solve(hessian, linear, _SUM_ROW, np.append(upper, total), np.append(lower, total),
+                                      _SENSE_WITH_EQ)
+        assert flag >= 1
+        guess = np.zeros(8, dtype=np.int64)
+        kind = rng.integers(3)
+        if kind == 0:
+            active_set_of(best, lower, upper, guess)
+        elif kind == 1:
+            guess = rng.integers(-1, 2, 8).astype(np.int64)
+        x = np.empty(8)
+        if optimum_on_active_set(hessian, linear, lower, upper, total, guess, x):
+            accepted += 1
+            np.testing.assert_allclose(x, best, rtol=0, atol=1e-6, err_msg="accepted closed form differs from daqp")
+        if kind == 0:
+            right_guesses += 1
+            right_accepted += bool(optimum_on_active_set(hessian, linear, lower, upper, total, guess, np.empty(8)))
+    assert accepted > 500
+    assert right_accepted >= 0.99 * right_guesses, f"the right active set was declined {right_guesses - right_accepted} times"

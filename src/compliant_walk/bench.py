@@ -137,13 +137,18 @@ def format_table(bench: dict[str, Any]) -> str:
     if solver.get("problems"):
         lines += ["", f"force distribution, {solver['problems']} recorded vertical QPs:",
                   f"{'':24s}{'median':>10s}{'max':>10s}{'max |f - f_best|':>20s}  [us, us, N]"]
-        for name in ("daqp", "quadprog", "proxsuite", "osqp"):
+        labels = {"ours": "ours (controller)", "daqp": "daqp (one-shot)"}
+        for name in ("ours", "daqp", "quadprog", "proxsuite", "osqp"):
             entry = solver.get(name, {})
             if entry.get("available"):
-                lines.append(f"{'  ' + name:24s}{entry['median_us']:10.1f}{entry['max_us']:10.1f}"
+                lines.append(f"{'  ' + labels.get(name, name):24s}{entry['median_us']:10.1f}{entry['max_us']:10.1f}"
                              f"{entry['max_force_error_n']:20.2e}")
             else:
                 lines.append(f"{'  ' + name:24s}  {entry.get('why', 'not run')}")
+        if "ours" in solver:
+            closed = 100 * solver["ours"]["closed_form_fraction"]
+            lines.append(f"  ours: closed form on last cycle's active set for {closed:.0f} %"
+                         f" of the {solver['problems_recorded']} problems in order, daqp for the rest")
         lines.append(f"  our solver's failures or iteration caps: {solver['failures']}")
     peer = bench.get("peer", {})
     if peer.get("available"):

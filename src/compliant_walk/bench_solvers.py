@@ -1,11 +1,13 @@
 """Our force-distribution solver against other QP solvers, on the problems of a real run.
 
-The vertical problem of eq. (3) is recorded every control cycle of a walk; each recorded
-problem is then solved again by daqp (ours, as the controller calls it), quadprog,
-proxsuite and OSQP where installed (the optional ``bench`` extra). Reported per solver:
-median and max solve time [us] and the largest corner-force difference [N] from the most
-exact solution (the one with the smallest KKT residual on that problem). ``failures``
-counts our solves that failed or hit an iteration cap: it must be 0.
+The vertical problem of eq. (3) is recorded every control cycle of a walk. "ours" solves
+every recorded problem in order the way the controller does (the closed form on last
+cycle's active set when its KKT check passes, daqp otherwise: equality_qp.py); a subset is
+then solved again one-shot by daqp, quadprog, proxsuite and OSQP where installed (the
+optional ``bench`` extra). Reported per solver: median and max solve time [us] and the
+largest corner-force difference [N] from the most exact solution (the one with the
+smallest KKT residual on that problem). ``failures`` counts our solves that failed or hit
+an iteration cap: it must be 0.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import daqp
 import numpy as np
 
 from compliant_walk.controller import force_distribution as fd
+from compliant_walk.controller.equality_qp import active_set_of, optimum_on_active_set
 
 DAQP_ITERATION_CAP = 1000
 
@@ -50,6 +53,28 @@ def recorder(problems: list[VerticalProblem]) -> Callable:
         problems.append(VerticalProblem(hessian, linear, lower_z.copy(), upper_z.copy(), float(f_p[2])))
         return fd.distribute_forces(corners_from_com, f_p, cop_from_com, lower_z, upper_z, weights, solver)
     return distribute
+
+
+def _controller_path(problems: list[VerticalProblem], picked: set[int]) -> tuple[list[float], dict[int, np.ndarray], int, int]:
+    """The controller's way, over every recorded problem in order: the closed form on last
+    cycle's active set when its KKT check passes, else daqp (then its active set is the next
+    guess). Returns the times [us], the solutions of the ``picked`` problems, daqp's failures
+    and how many problems the closed form solved."""
+    active = np.zeros(8, dtype=np.int64)
+    times, solutions, failures, closed = [], {}, 0, 0
+    for k, p in enumerate(problems):
+        t0 = time.perf_counter_ns()
+        x = np.empty(8)
+        if optimum_on_active_set(p.hessian, p.linear, p.lower, p.upper, p.total, active, x):
+            closed += 1
+        else:
+            x, good = _daqp(p)
+            failures += not good
+            active_set_of(x, p.lower, p.upper, active)
+        times.append((time.perf_counter_ns() - t0) * 1e-3)
+        if k in picked:
+            solutions[k] = x
+    return times, solutions, failures, closed
 
 
 def _daqp(p: VerticalProblem) -> tuple[np.ndarray | None, bool]:
@@ -115,11 +140,17 @@ def compare_solvers(problems: list[VerticalProblem], max_problems: int = 2000) -
     """Solve up to ``max_problems`` recorded problems (evenly spaced) with every solver."""
     if not problems:
         return {"problems": 0}
-    picked = [problems[i] for i in np.linspace(0, len(problems) - 1, min(max_problems, len(problems))).astype(int)]
+    indices = np.linspace(0, len(problems) - 1, min(max_problems, len(problems))).astype(int)
+    picked = [problems[i] for i in indices]
     solvers: dict[str, Callable | None] = {"daqp": _daqp, "quadprog": _quadprog(), "proxsuite": _proxsuite(),
                                            "osqp": _osqp()}
     solutions: dict[str, list] = {}
     out: dict = {"problems": len(picked), "problems_recorded": len(problems)}
+    times, ours, failures, closed = _controller_path(problems, set(indices.tolist()))
+    solutions["ours"] = [ours[i] for i in indices]
+    out["ours"] = {"available": True, "median_us": float(np.median(times)), "max_us": float(np.max(times)),
+                   "failed": failures, "over": "every recorded problem, in order",
+                   "closed_form_fraction": closed / len(problems)}
     for name, solve in solvers.items():
         if solve is None:
             out[name] = {"available": False, "why": f"{name} is not installed (pip install 'compliant-walk[bench]')"}
@@ -141,5 +172,5 @@ def compare_solvers(problems: list[VerticalProblem], max_problems: int = 2000) -
             errors[name] = max(errors[name], float(np.max(np.abs(solutions[name][k] - solutions[best][k]))))
     for name, err in errors.items():
         out[name]["max_force_error_n"] = err
-    out["failures"] = out["daqp"]["failed"]
+    out["failures"] = out["daqp"]["failed"] + out["ours"]["failed"]
     return out

@@ -14,7 +14,9 @@ coordinate rows (moments about the CoM) and a sum row. Here, per axis:
   without vertical load carries no horizontal force either.
 
 Positions are measured from the CoM [m]; forces are the ground's force on the robot [N].
-The z problem is one small QP solved by daqp; a failed solve raises :class:`SolverError`.
+The z problem is one small QP: solved in closed form when last cycle's active set still
+meets its KKT conditions (equality_qp.py), otherwise by daqp; a failed solve raises
+:class:`SolverError`.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from typing import NamedTuple
 import daqp
 import numpy as np
 
+from compliant_walk.controller.equality_qp import active_set_of, optimum_on_active_set
 from compliant_walk.controller.jit import kernel
 from compliant_walk.errors import SolverError
 
@@ -43,7 +46,8 @@ class ForceSolution(NamedTuple):
         corners_from_com: (8, 3) the corner positions used, from the CoM [m] (the caller's array, not a copy).
         desired_total: (3,) the f_P asked for; ``total_error`` is the sum of the corner
             forces minus it [N].
-        iterations: active-set iterations of the vertical QP.
+        iterations: active-set iterations of daqp (0 when last cycle's active set still
+            held: then it was solved in closed form, see equality_qp.py).
     """
 
     forces: np.ndarray
@@ -88,6 +92,7 @@ class VerticalSolver:
         self.linear = np.zeros(N_CORNERS)
         self.bu = np.zeros(N_CORNERS + 1)  # corner bounds, then the sum row (an equality)
         self.bl = np.zeros(N_CORNERS + 1)
+        self.active = np.zeros(N_CORNERS, dtype=np.int64)  # the last solution's active set (equality_qp.py)
 
     def solve(self) -> tuple[np.ndarray, int, int]:
         """Solve the problem in the buffers: (x, exit flag, iterations)."""
@@ -121,9 +126,14 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
                                  weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu)
     if not (low - 1e-9 <= fz_total <= high + 1e-9):
         raise SolverError(f"vertical force {fz_total:.1f} N is outside the corner bounds [{low:.1f}, {high:.1f}] N")
-    fz, flag, iterations = qp.solve()
-    if flag < 1:
-        raise SolverError(f"daqp failed with exit flag {flag} after {iterations} iterations")
+    fz = np.empty(N_CORNERS)
+    if optimum_on_active_set(qp.hessian, qp.linear, lower_z, upper_z, fz_total, qp.active, fz):
+        iterations = 0  # last cycle's active set still holds: closed form (equality_qp.py)
+    else:
+        fz, flag, iterations = qp.solve()
+        if flag < 1:
+            raise SolverError(f"daqp failed with exit flag {flag} after {iterations} iterations")
+        active_set_of(fz, lower_z, upper_z, qp.active)
     forces = np.empty((N_CORNERS, 3))
     horizontal_forces(fz, f_p, forces)
     return ForceSolution(forces, corners_from_com, int(iterations), f_p)

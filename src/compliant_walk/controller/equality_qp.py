@@ -1,0 +1,114 @@
+"""The eq. (3) QP solved in closed form on a guessed active set, checked by its KKT conditions.
+
+    min 1/2 f'Hf + c'f   s.t.  sum f = f_zP,  lower <= f <= upper
+
+The problem changes little from one cycle to the next, and so does the set of corners held
+at a bound. Given that guess (last cycle's active set), the corners in it, and those with
+``lower == upper`` (a foot that does not support: 0 N), are fixed at their bound; for the
+others the KKT system H_ff f_f + c_f + H_fx f_x + lambda 1 = 0, 1'f_f = f_zP - 1'f_x is
+solved by one Cholesky factorisation of H_ff. If the free corners lie within their bounds
+and every fixed corner's multiplier has the right sign (mu = (Hf + c)_j + lambda >= 0 at a
+lower bound, <= 0 at an upper one), the KKT conditions of the whole problem hold: this is
+its optimum, the point daqp would return. Otherwise the caller hands the problem to daqp
+and takes its active set as the next guess. On a walk most cycles pass the check.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from compliant_walk.controller.jit import kernel
+
+FIXED_TOL_N = 1e-9      # a corner with upper - lower below this is held at its bound [N]
+ACTIVE_TOL_N = 1e-6     # a solution this close to a bound is taken as on it [N]
+MULTIPLIER_TOL = 1e-9   # accepted wrong-sign multiplier (round-off) [N]
+
+
+@kernel("f8[:](f8[:, :], f8[:])")
+def _cholesky_solve(chol, b):
+    """(L L')^-1 b for a lower-triangular L."""
+    m = b.shape[0]
+    y = np.empty(m)
+    for i in range(m):
+        s = b[i]
+        for k in range(i):
+            s -= chol[i, k] * y[k]
+        y[i] = s / chol[i, i]
+    for i in range(m - 1, -1, -1):
+        s = y[i]
+        for k in range(i + 1, m):
+            s -= chol[k, i] * y[k]
+        y[i] = s / chol[i, i]
+    return y
+
+
+@kernel("b1(f8[:, :], f8[:], f8[:], f8[:], f8, i8[:], f8[:])")
+def optimum_on_active_set(hessian, linear, lower, upper, total, active, x):
+    """Fill ``x`` with the optimum when the corners with ``active`` -1 (+1) sit at their lower
+    (upper) bound and the others are free; True if the KKT conditions hold."""
+    n = x.shape[0]
+    free = np.empty(n, dtype=np.int64)
+    m = 0
+    remaining = total
+    for j in range(n):
+        if upper[j] - lower[j] < FIXED_TOL_N or active[j] < 0:
+            x[j] = lower[j]
+        elif active[j] > 0:
+            x[j] = upper[j]
+        else:
+            free[m] = j
+            m += 1
+            continue
+        remaining -= x[j]
+    if m == 0:
+        return False
+    # right-hand side -(c_f + H_fx f_x), and the Cholesky factor of H_ff (lower triangle)
+    chol = np.zeros((m, m))
+    rhs = np.empty(m)
+    for a in range(m):
+        ja = free[a]
+        acc = -linear[ja]
+        for j in range(n):
+            if upper[j] - lower[j] < FIXED_TOL_N or active[j] != 0:
+                acc -= hessian[ja, j] * x[j]
+        rhs[a] = acc
+        for b in range(a + 1):
+            s = hessian[ja, free[b]]
+            for k in range(b):
+                s -= chol[a, k] * chol[b, k]
+            if a == b:
+                if s <= 0.0:
+                    return False  # not positive definite: leave it to daqp
+                chol[a, a] = np.sqrt(s)
+            else:
+                chol[a, b] = s / chol[b, b]
+    y = _cholesky_solve(chol, rhs)          # H_ff^-1 (-(c_f + H_fx f_x))
+    z = _cholesky_solve(chol, np.ones(m))   # H_ff^-1 1
+    lam = (y.sum() - remaining) / z.sum()
+    for a in range(m):
+        j = free[a]
+        x[j] = y[a] - lam * z[a]
+        if x[j] < lower[j] or x[j] > upper[j]:
+            return False                     # primal infeasible
+    for j in range(n):
+        if active[j] == 0 or upper[j] - lower[j] < FIXED_TOL_N:
+            continue
+        mu = lam
+        for k in range(n):
+            mu += hessian[j, k] * x[k]
+        mu += linear[j]
+        if mu * active[j] > MULTIPLIER_TOL:   # wrong sign: the corner wants to leave its bound
+            return False
+    return True
+
+
+@kernel("void(f8[:], f8[:], f8[:], i8[:])")
+def active_set_of(x, lower, upper, active):
+    """The active set of a solution: -1 at the lower bound, +1 at the upper, 0 free."""
+    for j in range(x.shape[0]):
+        if x[j] <= lower[j] + ACTIVE_TOL_N:
+            active[j] = -1
+        elif x[j] >= upper[j] - ACTIVE_TOL_N:
+            active[j] = 1
+        else:
+            active[j] = 0
