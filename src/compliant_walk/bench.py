@@ -10,12 +10,14 @@ from __future__ import annotations
 import dataclasses
 import os
 import platform
+import time
 from typing import Any
 
 import numpy as np
 
 from compliant_walk.bench_solvers import compare_solvers, recorder
 from compliant_walk.closed_loop import simulate
+from compliant_walk.controller.controller import CompliantWalkController
 from compliant_walk.peers.tsid_peer import measure_peer_cost
 
 # (name, key path in the benchmark dict, limit, "<=" or ">="): reported as met or not
@@ -73,10 +75,41 @@ def _jump(log) -> float | None:
     return float(np.abs(np.diff(tau, axis=0)).max()) if len(tau) > 1 else None
 
 
+def _recording(readings: list):
+    """on_controller hook: keep every sensor reading the controller is given."""
+    def hook(controller) -> None:
+        step = controller.step
+
+        def recorded(reading):
+            readings.append(reading)
+            return step(reading)
+        controller.step = recorded
+    return hook
+
+
+class _Replay:
+    """A fresh controller stepped through a run's readings, each cycle timed; ``up_to(row)``
+    advances it to that row (called between the peer's timed cycles)."""
+
+    def __init__(self, scenario, readings: list):
+        self.controller = CompliantWalkController(scenario.gait, scenario.controller,
+                                                  control_period_s=scenario.sim.control_period)
+        self.readings, self.next, self.times_us = readings, 0, []
+
+    def up_to(self, row: int) -> None:
+        clock, step = time.perf_counter_ns, self.controller.step
+        for reading in self.readings[self.next:row + 1]:
+            t0 = clock()
+            step(reading)
+            self.times_us.append((clock() - t0) * 1e-3)
+        self.next = max(self.next, row + 1)
+
+
 def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
     """Simulate ``scenario`` and measure every cycle; then, in a second run with smooth
     allocation off, record the force-distribution problems and compare solvers on them."""
-    result = simulate(scenario)
+    readings: list = []
+    result = simulate(scenario, on_controller=_recording(readings))
     log = result.log
     blocks = [str(b) for b in log["controller_blocks"]]
     block_us = np.asarray(log["controller_block_us"], dtype=float)
@@ -102,9 +135,14 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
                      on_controller=lambda c: setattr(c, "distribute", recorder(problems)) if solvers else None)
     out["torque_jump_max_without_smooth_allocation"] = _jump(rough.log)
     out["solver"] = compare_solvers(problems) if solvers else {"skipped": True, "failures": 0}
-    out["peer"] = measure_peer_cost(log)
+    replay = _Replay(scenario, readings)
+    out["peer"] = measure_peer_cost(log, between=replay.up_to)
     peer = out["peer"].get("per_cycle_us", {}).get("median") if out["peer"].get("available") else None
-    out["ratio_controller_to_peer"] = controller["median"] / peer if peer else None
+    out["controller_replayed_us"] = _stats(np.array(replay.times_us)) if replay.times_us else None
+    # both replayed, in the same minutes: the comparison the budget uses
+    out["ratio_controller_to_peer"] = (out["controller_replayed_us"]["median"] / peer
+                                       if peer and replay.times_us else None)
+    out["ratio_controller_in_loop_to_peer"] = controller["median"] / peer if peer else None
     out["budgets"] = {name: _check(out, path, limit, op) for name, path, limit, op in BUDGETS}
     return out
 
@@ -152,10 +190,15 @@ def format_table(bench: dict[str, Any]) -> str:
         lines.append(f"  our solver's failures or iteration caps: {solver['failures']}")
     peer = bench.get("peer", {})
     if peer.get("available"):
-        p = peer["per_cycle_us"]
+        p, ours = peer["per_cycle_us"], bench.get("controller_replayed_us") or {}
         lines += ["", f"peer: {peer.get('what', 'TSID')}",
                   f"{'  TSID per cycle':24s}{p['median']:10.1f}{p['p99']:10.1f}{p['max']:10.1f}  [us] on {peer['cycles']} "
-                  f"replayed states; ours / peer (medians): {bench['ratio_controller_to_peer']:.2f}"]
+                  "replayed states"]
+        if ours:
+            lines += [f"{'  ours, replayed':24s}{ours['median']:10.1f}{ours['p99']:10.1f}{ours['max']:10.1f}  [us] every cycle, "
+                      "interleaved with the peer's",
+                      f"  ours / peer (medians): {bench['ratio_controller_to_peer']:.2f} replayed side by side, "
+                      f"{bench['ratio_controller_in_loop_to_peer']:.2f} with ours timed in the closed loop"]
     else:
         lines += ["", f"peer: not measured: {peer.get('why', 'unknown')}"]
     lines += ["", "budgets:"]

@@ -131,7 +131,7 @@ def _osqp() -> Callable | None:
         prob = osqp.OSQP()
         prob.setup(sparse.csc_matrix(np.triu(p.hessian)), p.linear, a, lo, hi, verbose=False,
                    eps_abs=1e-8, eps_rel=1e-8, max_iter=20000)
-        res = prob.solve()
+        res = prob.solve(raise_error=False)  # a failed solve is counted, not raised
         return np.asarray(res.x), res.info.status_val == 1
     return solve
 

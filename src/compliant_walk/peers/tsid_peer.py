@@ -22,7 +22,7 @@ import os
 import sys
 import time
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -260,12 +260,16 @@ def _stats(us: np.ndarray) -> dict[str, float]:
     return {"median": float(np.median(us)), "p99": float(np.percentile(us, 99)), "max": float(np.max(us))}
 
 
-def measure_peer_cost(log: dict[str, np.ndarray], cycles: int = 2000) -> dict[str, Any]:
+def measure_peer_cost(log: dict[str, np.ndarray], cycles: int = 2000,
+                      between: Callable[[int], None] | None = None) -> dict[str, Any]:
     """Per-cycle cost [us] of the TSID peer replaying up to ``cycles`` evenly spaced log rows.
 
     References come from the first row; before each row (untimed) the feet and CoM references
     are re-anchored to that row's state, so every QP is a balance problem about the replayed
-    state. Never raises ImportError: without TSID returns ``{"available": False, "why": ...}``.
+    state. ``between(row)``, if given, is called before each row's step (outside the peer's
+    timing): the benchmark replays its own controller there, so both are timed in the same
+    minutes of a noisy machine. Never raises ImportError: without TSID returns
+    ``{"available": False, "why": ...}``.
     """
     ok, why = peer_available()
     if not ok:
@@ -282,6 +286,8 @@ def measure_peer_cost(log: dict[str, np.ndarray], cycles: int = 2000) -> dict[st
     total, solve = np.empty(len(states)), np.empty(len(states))
     failures = 0
     for k, (qpos, qvel, t) in enumerate(states):
+        if between is not None:
+            between(int(rows[k]))
         peer.anchor(qpos)
         _, solve[k], total[k] = peer.step(qpos, qvel, t)
         failures += peer.status != 0

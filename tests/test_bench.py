@@ -1,0 +1,41 @@
+"""`compliant-walk bench`: the JSON carries every field the performance budget names.
+
+Timings are not judged here (tests never time anything); only that each number exists,
+is finite where it must be, and that a missing optional solver or peer says why.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+from compliant_walk.cli import main
+
+BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
+
+
+def test_bench_writes_every_field_of_the_budget(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    assert main(["bench", "level", "--steps", "1", "--json", str(out)]) == 0
+    table = capsys.readouterr().out
+    bench = json.loads(out.read_text())
+    for key in ("median", "p99", "max"):
+        assert math.isfinite(bench["controller_us"][key]) and bench["controller_us"][key] > 0
+        for block in BLOCKS:
+            assert math.isfinite(bench["controller_blocks_us"][block][key])
+    assert bench["mj_step_us"] > 0
+    assert bench["ratio_controller_to_mj_step"] == bench["controller_us"]["median"] / bench["mj_step_us"]
+    assert bench["real_time_factor"] > 0
+    assert bench["torque_jump_max"] > 0 and bench["torque_jump_max_without_smooth_allocation"] > bench["torque_jump_max"]
+    solver = bench["solver"]
+    assert solver["failures"] == 0
+    assert solver["ours"]["available"] and 0.0 <= solver["ours"]["closed_form_fraction"] <= 1.0
+    for name in ("daqp", "quadprog", "proxsuite", "osqp"):
+        entry = solver[name]
+        assert ("median_us" in entry and "max_force_error_n" in entry) if entry["available"] else entry["why"]
+    peer = bench["peer"]
+    assert (peer["per_cycle_us"]["median"] > 0 and bench["ratio_controller_to_peer"] > 0) if peer["available"] else peer["why"]
+    for key in ("cpu", "cores", "python", "numpy_blas"):
+        assert bench["machine"][key]
+    assert set(bench["budgets"]) and all({"value", "limit", "met"} <= set(b) for b in bench["budgets"].values())
+    assert "budgets:" in table and "mj_step" in table
