@@ -2,9 +2,10 @@
 
 Every kernel is ordinary Python that numba compiles; with ``NUMBA_DISABLE_JIT=1`` the same
 code runs uncompiled. A one-step level walk is recorded here (compiled), then its sensor
-readings are replayed through a fresh controller in a subprocess with the compiler off:
-the torques must agree to 1e-9 N m on every cycle (both are float64; only the order of
-floating-point operations may differ, and numba keeps it).
+readings are replayed through a fresh controller in a subprocess with the compiler off and
+no warm-up: the torques must agree to 1e-9 N m on every cycle (both are float64; only the
+order of floating-point operations may differ, and numba keeps it), so neither compiling
+nor warming up (which ran in this process) changes what the controller computes.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from compliant_walk.controller.estimation import fill_state
 assert not hasattr(fill_state, "signatures"), "the kernels must run uncompiled here"
 with open(sys.argv[1], "rb") as f:
     gait, config, period, readings = pickle.load(f)
-controller = CompliantWalkController(gait, config, control_period_s=period)
+controller = CompliantWalkController(gait, config, control_period_s=period, warm_up=False)
 np.save(sys.argv[2], np.array([controller.step(r) for r in readings]))
 """
 

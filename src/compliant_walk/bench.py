@@ -108,8 +108,7 @@ class _Replay:
 def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
     """Simulate ``scenario`` and measure every cycle; then, in a second run with smooth
     allocation off, record the force-distribution problems and compare solvers on them."""
-    readings: list = []
-    result = simulate(scenario, on_controller=_recording(readings))
+    result = simulate(scenario)
     log = result.log
     blocks = [str(b) for b in log["controller_blocks"]]
     block_us = np.asarray(log["controller_block_us"], dtype=float)
@@ -135,6 +134,8 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
                      on_controller=lambda c: setattr(c, "distribute", recorder(problems)) if solvers else None)
     out["torque_jump_max_without_smooth_allocation"] = _jump(rough.log)
     out["solver"] = compare_solvers(problems) if solvers else {"skipped": True, "failures": 0}
+    readings: list = []
+    simulate(scenario, on_controller=_recording(readings))  # the same run again (deterministic), untimed
     replay = _Replay(scenario, readings)
     out["peer"] = measure_peer_cost(log, between=replay.up_to)
     peer = out["peer"].get("per_cycle_us", {}).get("median") if out["peer"].get("available") else None

@@ -60,17 +60,19 @@ def _controller_path(problems: list[VerticalProblem], picked: set[int]) -> tuple
     cycle's active set when its KKT check passes, else daqp (then its active set is the next
     guess). Returns the times [us], the solutions of the ``picked`` problems, daqp's failures
     and how many problems the closed form solved."""
-    active = np.zeros(8, dtype=np.int64)
+    qp = fd.VerticalSolver()  # daqp's workspace, kept and warm-started as in the controller
     times, solutions, failures, closed = [], {}, 0, 0
     for k, p in enumerate(problems):
         t0 = time.perf_counter_ns()
+        qp.hessian[:], qp.linear[:] = p.hessian, p.linear  # the controller's kernel fills these in place
+        qp.bl[:8], qp.bu[:8], qp.bl[8], qp.bu[8] = p.lower, p.upper, p.total, p.total
         x = np.empty(8)
-        if optimum_on_active_set(p.hessian, p.linear, p.lower, p.upper, p.total, active, x):
+        if optimum_on_active_set(p.hessian, p.linear, p.lower, p.upper, p.total, qp.active, x):
             closed += 1
         else:
-            x, good = _daqp(p)
-            failures += not good
-            active_set_of(x, p.lower, p.upper, active)
+            x, flag, iterations = qp.solve()
+            failures += not (flag >= 1 and iterations < DAQP_ITERATION_CAP)
+            active_set_of(x, p.lower, p.upper, qp.active)
         times.append((time.perf_counter_ns() - t0) * 1e-3)
         if k in picked:
             solutions[k] = x

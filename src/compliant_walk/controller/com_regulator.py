@@ -74,7 +74,7 @@ class ComRegulator:
         regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, self._params, f_p, cop)
 
 
-@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8[:])")
+@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8[:])", writes=("f_p", "cop"))
 def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop):
     """(1b) as a kernel; see :meth:`ComRegulator.ground_force` (``params``: its ``_params``)."""
     kp, kd, mass, error_limit = params[0:3], params[3:6], params[6], params[7]

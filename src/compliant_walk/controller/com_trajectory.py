@@ -65,7 +65,7 @@ class ComSegment:
                           self.target if target < 0 else target, self.midpoint, self.profile == "quintic", out)
 
 
-@kernel("void(f8, f8, f8[:], f8[:], f8[:], f8[:, :], i8, i8, b1, b1, f8[:, :])")
+@kernel("void(f8, f8, f8[:], f8[:], f8[:], f8[:, :], i8, i8, b1, b1, f8[:, :])", writes=("out",))
 def segment_reference(tau, duration, start, goal_rel_target, target_entry, sole_centres, anchor, target, midpoint, quintic,
                       out):
     """Rows of ``out``: desired CoM from the anchor, velocity, acceleration, and CoM in G."""

@@ -49,7 +49,7 @@ class SwingContactObserver:
         return self.force
 
 
-@kernel("void(f8[:, :], f8[:], f8[:])")
+@kernel("void(f8[:, :], f8[:], f8[:])", writes=("x",))
 def solve3(a, b, x):
     """x = a^-1 b for a 3x3 matrix, by Cramer's rule (kernels do not call LAPACK)."""
     c00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
@@ -67,7 +67,8 @@ def solve3(a, b, x):
     x[2] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det
 
 
-@kernel("void(f8[:], f8[:], f8[:, :, :], f8[:, :], i8, i8[:], f8, f8, f8, b1, f8[:], f8[:], f8[:], f8[:])")
+@kernel("void(f8[:], f8[:], f8[:, :, :], f8[:, :], i8, i8[:], f8, f8, f8, b1, f8[:], f8[:], f8[:], f8[:])",
+        writes=("p0", "integral", "residual", "force"))
 def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs, mass, gain, period, first,
                           p0, integral, residual, force):
     """The observer step and the sole force (a kernel; the last four arguments are its state and output).

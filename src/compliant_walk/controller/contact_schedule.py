@@ -19,8 +19,10 @@ from compliant_walk.controller.gait_sequencer import DOUBLE, Phase
 from compliant_walk.controller.jit import kernel
 
 UNBOUNDED_N = 1e7
-# shared by every cycle: never written to (kernels cannot take read-only arrays)
+# shared by every cycle and every controller: read-only
 _SUPPORTING = {feet: np.repeat(np.array(feet), 4) for feet in ((True, True), (True, False), (False, True))}
+for _mask in _SUPPORTING.values():
+    _mask.flags.writeable = False
 
 
 class CornerBounds(NamedTuple):
@@ -55,8 +57,9 @@ def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: floa
 
 @functools.lru_cache(maxsize=16)
 def _constant_bounds(feet: tuple[bool, bool], floor_n: float) -> CornerBounds:
-    """Bounds outside the ramps: the same every cycle, so built once (shared: never written to)."""
+    """Bounds outside the ramps: the same every cycle, so built once (read-only arrays)."""
     lower, upper = _SUPPORTING[feet] * floor_n, _SUPPORTING[feet] * UNBOUNDED_N
+    lower.flags.writeable = upper.flags.writeable = False
     return CornerBounds(lower=lower, upper=upper, feet=feet, supporting=_SUPPORTING[feet])
 
 

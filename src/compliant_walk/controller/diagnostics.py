@@ -6,7 +6,8 @@ import numpy as np
 
 
 class Diagnostics:
-    """One cycle's references and forces (a fresh object each cycle; arrays not shared).
+    """One cycle's references and forces: a fresh object each cycle, whose arrays are not
+    reused by later cycles (``supporting_corners`` is a shared, read-only mask).
 
     Vectors are kept in G (the gravity-aligned frame at the trunk); the support frame's
     origin and the S-frame values the log wants are derived only when read.

@@ -42,7 +42,7 @@ def _cholesky_solve(chol, b):
     return y
 
 
-@kernel("b1(f8[:, :], f8[:], f8[:], f8[:], f8, i8[:], f8[:])")
+@kernel("b1(f8[:, :], f8[:], f8[:], f8[:], f8, i8[:], f8[:])", writes=("x",))
 def optimum_on_active_set(hessian, linear, lower, upper, total, active, x):
     """Fill ``x`` with the optimum when the corners with ``active`` -1 (+1) sit at their lower
     (upper) bound and the others are free; True if the KKT conditions hold."""
@@ -102,7 +102,7 @@ def optimum_on_active_set(hessian, linear, lower, upper, total, active, x):
     return True
 
 
-@kernel("void(f8[:], f8[:], f8[:], i8[:])")
+@kernel("void(f8[:], f8[:], f8[:], i8[:])", writes=("active",))
 def active_set_of(x, lower, upper, active):
     """The active set of a solution: -1 at the lower bound, +1 at the upper, 0 free."""
     for j in range(x.shape[0]):

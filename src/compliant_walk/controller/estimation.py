@@ -141,7 +141,8 @@ def _trunk_quat_from_imu(imu_quat: np.ndarray, imu_rot_in_trunk: np.ndarray) -> 
     return quat
 
 
-@kernel("void(f8[:, :], f8[:, :], f8[:], f8[:], i8[:], f8[:, :, :, :], f8[:], f8[:, :], f8[:, :, :], f8[::1])")
+@kernel("void(f8[:, :], f8[:, :], f8[:], f8[:], i8[:], f8[:, :, :, :], f8[:], f8[:, :], f8[:, :, :], f8[::1])",
+        writes=("corner_minus_com_jac", "vectors"))
 def fill_state(site_xpos, xpos, subtree_com, trunk_xmat, ids, body_jac, qvel, com_jac, corner_minus_com_jac, vectors):
     """The kinematic state from a posed model (a kernel; fills ``corner_minus_com_jac`` and
     the small arrays of :class:`KinematicState` in ``vectors``).

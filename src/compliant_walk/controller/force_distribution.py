@@ -43,7 +43,7 @@ class ForceSolution(NamedTuple):
 
     Attributes:
         forces: (8, 3) ground-on-robot force at each corner [N].
-        corners_from_com: (8, 3) the corner positions used, from the CoM [m] (the caller's array, not a copy).
+        corners_from_com: (8, 3) the corner positions used, from the CoM [m] (a copy).
         desired_total: (3,) the f_P asked for; ``total_error`` is the sum of the corner
             forces minus it [N].
         iterations: active-set iterations of daqp (0 when last cycle's active set still
@@ -136,7 +136,7 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
         active_set_of(fz, lower_z, upper_z, qp.active)
     forces = np.empty((N_CORNERS, 3))
     horizontal_forces(fz, f_p, forces)
-    return ForceSolution(forces, corners_from_com, int(iterations), f_p)
+    return ForceSolution(forces, corners_from_com.copy(), int(iterations), f_p)
 
 
 def vertical_qp(corners_from_com: np.ndarray, fz_total: float, cop_from_com: np.ndarray,
@@ -149,7 +149,8 @@ def vertical_qp(corners_from_com: np.ndarray, fz_total: float, cop_from_com: np.
     return qp.hessian, qp.linear
 
 
-@kernel("UniTuple(f8, 2)(f8[:, :], f8, f8[:], f8[:], f8[:], f8, f8, f8[:, :], f8[:], f8[:], f8[:])")
+@kernel("UniTuple(f8, 2)(f8[:, :], f8, f8[:], f8[:], f8[:], f8, f8, f8[:, :], f8[:], f8[:], f8[:])",
+        writes=("hessian", "linear", "bl", "bu"))
 def vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, moment_weight, regularisation,
                      hessian, linear, bl, bu):
     """Fill the eq. (3) QP (a kernel); returns the sums of the lower and upper bounds [N].
@@ -175,7 +176,7 @@ def vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, mom
     return low, high
 
 
-@kernel("void(f8[:], f8[:], f8[:, :])")
+@kernel("void(f8[:], f8[:], f8[:, :])", writes=("forces",))
 def horizontal_forces(fz, f_p, forces):
     """Eqs. (4), (5): f_xj = f_xP f_zj / f_zP, f_yj likewise (a kernel filling ``forces``).
 

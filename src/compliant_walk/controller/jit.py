@@ -2,15 +2,22 @@
 
 The controller's small dense arithmetic (3-vectors, 8 corners, an 8 x 3 x 18 Jacobian) is
 written as plain Python loops in *kernels*: functions that numba compiles ahead of the
-first cycle (an explicit signature compiles when the module is imported; ``cache=True``
-keeps the machine code between runs, next to the source). A cycle of numpy calls on such
-small arrays costs about 1 us per call in dispatch alone; a compiled kernel does a whole
-block's arithmetic in one call.
+first cycle (an explicit signature compiles when the module is imported; the machine code
+is cached on disk). A cycle of numpy calls on such small arrays costs about 1 us per call
+in dispatch alone; a compiled kernel does a whole block's arithmetic in one call.
 
-Every kernel is ordinary Python: set ``NUMBA_DISABLE_JIT=1`` to run (and step through)
-the same code uncompiled. Kernels write into arrays they are given where the caller keeps
-a buffer across cycles, since returning fresh arrays from compiled code costs more than
-passing them in.
+Every kernel is ordinary Python: set ``NUMBA_DISABLE_JIT=1`` to run (and step through) it
+uncompiled. One difference: compiled, a division by zero gives inf or nan (numpy's rule)
+where plain Python raises ZeroDivisionError. Kernels write into arrays they are given
+where the caller keeps a buffer across cycles, since returning fresh arrays from compiled
+code costs more than passing them in; the arrays a kernel writes are named in ``writes``,
+and every other array argument is read-only (so read-only inputs, e.g. a sensor buffer
+from middleware, are accepted, and a kernel cannot change what it was only shown).
+
+The cache: numba checks a cached kernel against its own file only, not against the
+kernels it calls in other files, so the cache lives in a directory named after a hash of
+every source file of this package's controller: editing any of them compiles afresh.
+``NUMBA_CACHE_DIR``, if set, is used as it is.
 
 Signature shorthands: ``f8[:]`` a float64 vector (any layout), ``f8[:, :]`` a matrix,
 ``i8[:]`` an int64 vector, ``b1[:]`` a bool vector.
@@ -18,9 +25,40 @@ Signature shorthands: ``f8[:]`` a float64 vector (any layout), ``f8[:, :]`` a ma
 
 from __future__ import annotations
 
+import hashlib
+import inspect
+import os
+from pathlib import Path
+
 import numba
+from numba.core import sigutils
 
 
-def kernel(signature: str):
-    """Decorator: compile ``signature`` now (at import), cache it on disk, release the GIL."""
-    return numba.njit(signature, cache=True, nogil=True, error_model="numpy", boundscheck=False)
+def _cache_dir() -> str:
+    sources = sorted(Path(__file__).parent.glob("*.py"))
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()[:16]
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return str(base / "compliant-walk" / f"numba-{numba.__version__}-{digest}")
+
+
+if not os.environ.get("NUMBA_CACHE_DIR"):
+    numba.config.CACHE_DIR = _cache_dir()
+
+
+def kernel(signature: str, writes: tuple[str, ...] = ()):
+    """Decorator: compile ``signature`` now (at import), cache it on disk, release the GIL.
+
+    Array arguments not named in ``writes`` are typed read-only.
+    """
+    def compile_kernel(fn):
+        names = list(inspect.signature(fn).parameters)
+        unknown = set(writes) - set(names)
+        if unknown:
+            raise ValueError(f"kernel {fn.__name__}: writes names no argument: {sorted(unknown)}; arguments: {names}")
+        args, result = sigutils.normalize_signature(signature)
+        if len(args) != len(names):
+            raise ValueError(f"kernel {fn.__name__}: {len(args)} types for {len(names)} arguments {names}")
+        typed = [t.copy(readonly=True) if isinstance(t, numba.types.Array) and name not in writes else t
+                 for name, t in zip(names, args, strict=True)]
+        return numba.njit(result(*typed), cache=True, nogil=True, error_model="numpy", boundscheck=False)(fn)
+    return compile_kernel

@@ -36,7 +36,7 @@ class SwingServo:
         return out
 
 
-@kernel("void(f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8, f8, f8, f8, f8, f8[:])")
+@kernel("void(f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8, f8, f8, f8, f8, f8[:])", writes=("out",))
 def servo_torque(q_des, qd_des, q, qd, kp, kd, soften_from, leg_scale, ankle_scale, ramp_in, swing_phase, out):
     """scale x (Kp (q_d - q) + Kd (qd_d - qd)) for the five joints, the scale being the
     lift-off ramp times the softening: after ``soften_from`` of the swing the hip and knee

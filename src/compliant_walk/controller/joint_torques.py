@@ -31,7 +31,7 @@ def eq6_torques(corner_minus_com_jac, corner_forces, dofs, joints, joint_vel, da
     return tau
 
 
-@kernel("void(f8[:], f8[:], i8[:], f8[:], f8[:], f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8[:])")
+@kernel("void(f8[:], f8[:], i8[:], f8[:], f8[:], f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8[:])", writes=("tau",))
 def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_jac, dof_adr,
                      missing_weight_n, joint_pos, joint_vel, gains):
     """Fill the (12,) ``tau`` [N m]: eq. (6) on ``joints``, the trunk-upright moment at the
@@ -71,7 +71,7 @@ def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, sw
 
 
 
-@kernel("void(f8[:], f8[:])")
+@kernel("void(f8[:], f8[:])", writes=("tau",))
 def clamp(tau, limit):
     """Clamp ``tau`` to [-limit, limit] in place [N m]."""
     for j in range(tau.shape[0]):

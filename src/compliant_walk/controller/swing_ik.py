@@ -59,7 +59,7 @@ class LegIK:
                      self.shank_m, self.max_reach_m, q)
 
 
-@kernel("void(f8[:], f8[:, :], f8[:], f8, f8, f8, f8[:])")
+@kernel("void(f8[:], f8[:, :], f8[:], f8, f8, f8, f8[:])", writes=("q",))
 def _solve(ankle_in_trunk, foot_rot_in_trunk, hip_in_trunk, thigh, shank, max_reach, q):
     """The analytic IK (a kernel filling ``q``); see :meth:`LegIK.solve`."""
     px = ankle_in_trunk[0] - hip_in_trunk[0]
@@ -86,7 +86,7 @@ def _solve(ankle_in_trunk, foot_rot_in_trunk, hip_in_trunk, thigh, shank, max_re
     q[4] = math.atan2(-rel[1, 2], rel[1, 1])   # ankle roll
 
 
-@kernel("void(f8[:], f8[:], f8[:, :], f8[:], f8[:], f8, f8, f8, f8[:])")
+@kernel("void(f8[:], f8[:], f8[:, :], f8[:], f8[:], f8, f8, f8, f8[:])", writes=("q",))
 def sole_ik_in_g(sole_g, roll_pitch_yaw, trunk_rot, hip_in_trunk, sole_in_foot, thigh, shank, max_reach, q):
     """:meth:`LegIK.solve_sole_in_g` as a kernel: targets moved into the trunk frame, then solved."""
     foot_t = transpose_times(trunk_rot, rpy_to_matrix(roll_pitch_yaw[0], roll_pitch_yaw[1], roll_pitch_yaw[2]))

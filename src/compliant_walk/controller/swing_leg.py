@@ -87,7 +87,7 @@ class SwingLeg:
         dofs = estimator.dof_adr[leg]
         self.force_estimate = self.observer.update(estimator.momentum(dofs), reading.joint_torque_nm[leg],
                                                    state.corner_minus_com_jac, state.com_jac, self.side, dofs,
-                                                   self.mass_kg)
+                                                   self.mass_kg).copy()
         return self.config.early_touchdown and bool(self.force_estimate[2] > self.config.touchdown_force_n)
 
     def add_torque(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading) -> None:

@@ -46,7 +46,7 @@ class SwingTrajectory:
                         self.horizontal_fraction, self.start_roll_pitch, out)
 
 
-@kernel("void(f8, f8, f8[:], f8[:], f8, f8, f8[:], f8[:, :])")
+@kernel("void(f8, f8, f8[:], f8[:], f8, f8, f8[:], f8[:, :])", writes=("out",))
 def swing_reference(tau, duration, start, goal, lift_height, horizontal_fraction, start_roll_pitch, out):
     """The swing reference ``tau`` [s] after lift-off (a kernel filling ``out``, see :meth:`SwingTrajectory.at`)."""
     h, dh, _ = cubic_blend(tau, horizontal_fraction * duration)
