@@ -198,3 +198,56 @@ def test_standing_keyframe_matches_the_computed_standing_pose():
     com = data.subtree_com[model.body(names.TRUNK_BODY).id]
     assert com[2] == pytest.approx(0.76, abs=1e-5)
     assert com[0] == pytest.approx(0.5 * (left[0] + right[0]), abs=1e-5)
+
+
+@pytest.mark.parametrize("seed", [5, 6])
+def test_estimated_velocities_and_trunk_attitude_match_mujocos_own_jacobians(model, seed):
+    """The estimator's kernel builds the corner Jacobians from the feet's; here corner and CoM
+    velocities are recomputed with mj_jacSite and mj_jacSubtreeCom on a separate MjData,
+    the trunk rate as R gyro and the attitude with matrix_to_rpy (1e-9 per entry)."""
+    from compliant_walk.controller.rotations import matrix_to_rpy
+
+    rng = np.random.default_rng(seed)
+    joints, quat = random_bent_legs(rng), random_trunk_quat(rng)
+    joint_vel, gyro = rng.normal(0.0, 1.0, 12), rng.normal(0.0, 0.5, 3)
+    reading = reading_for_pose(model, quat, joints)
+    reading = SensorReading(time_s=0.0, joint_pos_rad=reading.joint_pos_rad, joint_vel_rad_s=joint_vel,
+                            joint_torque_nm=np.zeros(12), imu_quat_wxyz=reading.imu_quat_wxyz, imu_gyro_rad_s=gyro)
+    estimator = KinematicEstimator(load_robot_model())
+    state = estimator.update(reading)
+    data = mujoco.MjData(model)
+    data.qpos[3:7] = estimator.data.qpos[3:7]
+    data.qpos[estimator.qpos_adr] = joints
+    data.qvel[3:6] = gyro
+    data.qvel[estimator.dof_adr] = joint_vel
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    jac = np.zeros((3, model.nv))
+    for k, site in enumerate(names.CORNER_SITES):
+        mujoco.mj_jacSite(model, data, jac, None, require_id(model, mujoco.mjtObj.mjOBJ_SITE, site))
+        np.testing.assert_allclose(state.corner_vel[k], jac @ data.qvel, rtol=0, atol=1e-9, err_msg=site)
+    trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, names.TRUNK_BODY)
+    mujoco.mj_jacSubtreeCom(model, data, jac, trunk)
+    np.testing.assert_allclose(state.com_vel, jac @ data.qvel, rtol=0, atol=1e-9)
+    rot = data.xmat[trunk].reshape(3, 3)
+    np.testing.assert_allclose(state.trunk_rate, rot @ gyro, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(state.trunk_rpy, matrix_to_rpy(rot), rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("side", names.SIDES)
+def test_leg_ik_from_a_sole_target_in_g_equals_the_trunk_frame_ik(model, side):
+    """solve_sole_in_g (the swing leg's kernel) against LegIK.solve on the same target moved
+    into the trunk frame by hand (1e-12 rad)."""
+    from compliant_walk.controller.rotations import rpy_to_matrix
+
+    rng = np.random.default_rng(20 + names.SIDES.index(side))
+    ik = LegIK(model, side)
+    for _ in range(20):
+        trunk_rot = rpy_to_matrix(*rng.uniform(-0.2, 0.2, 3))
+        rpy = np.array([*rng.uniform(-0.2, 0.2, 2), rng.uniform(-0.3, 0.3)])
+        sole_g = trunk_rot @ (ik.hip_in_trunk_m + np.array([rng.uniform(-0.2, 0.2), rng.uniform(-0.1, 0.1), -0.7]))
+        foot_t = trunk_rot.T @ rpy_to_matrix(*rpy)
+        expected = ik.solve(ik.ankle_from_sole(trunk_rot.T @ sole_g, foot_t), foot_t)
+        q = np.empty(5)
+        ik.solve_sole_in_g(sole_g, rpy, trunk_rot, q)
+        np.testing.assert_allclose(q, expected, rtol=0, atol=1e-12)
