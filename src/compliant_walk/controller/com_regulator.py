@@ -11,7 +11,8 @@ Beyond the paper: f_P passes through a first-order low-pass of time constant
 ``filter_s`` (0 turns it off, as in the paper). The D term sees the velocity of the CoM
 relative to the loaded corners, which changes within a few milliseconds when a rocker board
 hits its stop or a landing foot settles; unfiltered, that steps f_P and every joint torque
-with it (``compliant-walk bench`` reports the largest torque jump with and without).
+with it (``compliant-walk bench`` reports the largest torque jump with smooth allocation,
+this filter included, and without).
 """
 
 from __future__ import annotations
@@ -78,7 +79,7 @@ class ComRegulator:
 def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop):
     """(1b) as a kernel; see :meth:`ComRegulator.ground_force` (``params``: its ``_params``)."""
     kp, kd, mass, error_limit = params[0:3], params[3:6], params[6], params[7]
-    feedforward, min_fraction, max_fraction, alpha = params[8] > 0.5, params[9], params[10], params[11]
+    feedforward, min_fraction, max_fraction, alpha = params[8] != 0.0, params[9], params[10], params[11]
     last_f_p = f_p.copy()
     weights = np.zeros(8)
     total = 0.0

@@ -18,12 +18,14 @@ from __future__ import annotations
 import numpy as np
 
 from compliant_walk.controller.jit import kernel
+from compliant_walk.controller.linalg import solve3
 
 GRAVITY_M_S2 = 9.81
 
 
 class SwingContactObserver:
-    """Momentum observer of the external torque on one leg [N m]; reset at each lift-off."""
+    """Momentum observer of the external torque on one leg [N m], and the sole force [N] that
+    explains it; reset at each lift-off."""
 
     def __init__(self, gain_per_s: float, period_s: float):
         self.gain = gain_per_s
@@ -47,24 +49,6 @@ class SwingContactObserver:
                               self.period, not self.started, self.p0, self.integral, self.residual, self.force)
         self.started = True
         return self.force
-
-
-@kernel("void(f8[:, :], f8[:], f8[:])", writes=("x",))
-def solve3(a, b, x):
-    """x = a^-1 b for a 3x3 matrix, by Cramer's rule (kernels do not call LAPACK)."""
-    c00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
-    c01 = a[1, 2] * a[2, 0] - a[1, 0] * a[2, 2]
-    c02 = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
-    det = a[0, 0] * c00 + a[0, 1] * c01 + a[0, 2] * c02
-    c10 = a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]
-    c11 = a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]
-    c12 = a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]
-    c20 = a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]
-    c21 = a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]
-    c22 = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
-    x[0] = (c00 * b[0] + c10 * b[1] + c20 * b[2]) / det
-    x[1] = (c01 * b[0] + c11 * b[1] + c21 * b[2]) / det
-    x[2] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) / det
 
 
 @kernel("void(f8[:], f8[:], f8[:, :, :], f8[:, :], i8, i8[:], f8, f8, f8, b1, f8[:], f8[:], f8[:], f8[:])",

@@ -82,7 +82,7 @@ class CompliantWalkController:
         t1 = clock()
         touchdown = self.swing.touchdown(t, state, reading, self.estimator)  # gait sequencer
         if self.sequencer.update(t, touchdown, ready=self._converged()):
-            self._enter_phase(t, state)
+            self.enter_phase(t, state)
         elif self.quasi_dynamic:
             self._quasi_dynamic_switch(t, state)
         phase, elapsed = self.sequencer.phase, self.sequencer.elapsed_s(t)
@@ -116,7 +116,8 @@ class CompliantWalkController:
         return tau
 
     # ---------------------------------------------------------------- phase entry
-    def _enter_phase(self, t: float, state: KinematicState) -> None:
+    def enter_phase(self, t: float, state: KinematicState) -> None:
+        """Set up the sequencer's current phase at ``t``: the CoM segment, and at lift-off the swing."""
         cfg, phase = self.config, self.sequencer.phase
         if phase.kind == SINGLE:
             self.landed = -1

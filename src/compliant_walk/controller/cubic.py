@@ -41,9 +41,6 @@ def quintic_blend(t_s: float, duration_s: float) -> tuple[float, float, float]:
     return h, dh, ddh
 
 
-BLENDS = {"cubic": cubic_blend, "quintic": quintic_blend}
-
-
 def cubic(t_s: float, duration_s: float, p0, p1) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Position, velocity and acceleration of the cubic from p0 to p1 (rest to rest)."""
     h, dh, ddh = cubic_blend(t_s, duration_s)

@@ -18,28 +18,11 @@ from __future__ import annotations
 import numpy as np
 
 from compliant_walk.controller.jit import kernel
+from compliant_walk.controller.linalg import cholesky_solve
 
 FIXED_TOL_N = 1e-9      # a corner with upper - lower below this is held at its bound [N]
 ACTIVE_TOL_N = 1e-6     # a solution this close to a bound is taken as on it [N]
 MULTIPLIER_TOL = 1e-9   # accepted wrong-sign multiplier (round-off) [N]
-
-
-@kernel("f8[:](f8[:, :], f8[:])")
-def _cholesky_solve(chol, b):
-    """(L L')^-1 b for a lower-triangular L."""
-    m = b.shape[0]
-    y = np.empty(m)
-    for i in range(m):
-        s = b[i]
-        for k in range(i):
-            s -= chol[i, k] * y[k]
-        y[i] = s / chol[i, i]
-    for i in range(m - 1, -1, -1):
-        s = y[i]
-        for k in range(i + 1, m):
-            s -= chol[k, i] * y[k]
-        y[i] = s / chol[i, i]
-    return y
 
 
 @kernel("b1(f8[:, :], f8[:], f8[:], f8[:], f8, i8[:], f8[:])", writes=("x",))
@@ -82,8 +65,8 @@ def optimum_on_active_set(hessian, linear, lower, upper, total, active, x):
                 chol[a, a] = np.sqrt(s)
             else:
                 chol[a, b] = s / chol[b, b]
-    y = _cholesky_solve(chol, rhs)          # H_ff^-1 (-(c_f + H_fx f_x))
-    z = _cholesky_solve(chol, np.ones(m))   # H_ff^-1 1
+    y = cholesky_solve(chol, rhs)          # H_ff^-1 (-(c_f + H_fx f_x))
+    z = cholesky_solve(chol, np.ones(m))   # H_ff^-1 1
     lam = (y.sum() - remaining) / z.sum()
     for a in range(m):
         j = free[a]

@@ -3,8 +3,10 @@
 The estimator owns a private MjData of the controller's model (never the plant's). Each
 cycle it poses that model from the encoders and the IMU, with the trunk at the origin of a
 gravity-aligned frame G (axes of the IMU's reference frame, z up). The support frame S of
-the paper (DESIGN.md section 3) is G translated to the centre of the supporting corners;
-:meth:`KinematicState.to_support` moves a point from G to S.
+the paper (DESIGN.md section 3) is G translated to the centre of the supporting corners
+(the controller's Diagnostics derive S-frame values from G when they are read).
+
+The arithmetic after MuJoCo's kinematics is one kernel, :func:`fill_state`.
 """
 
 from __future__ import annotations
@@ -21,6 +23,9 @@ from compliant_walk.robot import names, require_id
 _SIZES = (3, 24, 24, 6, 9, 24, 3, 3, 3)
 _COM, _CORNERS, _FROM_COM, _SOLES, _ROT, _CORNER_VEL, _COM_VEL, _RPY, _RATE, _N_VECTORS = (
     int(x) for x in np.cumsum((0,) + _SIZES))
+# offsets in the estimator's index array: 8 corner and 2 sole-centre sites, then each corner's
+# body slot, then each slot's body id
+_SLOT_OF_CORNER, _BODY_OF_SLOT = 10, 18
 
 
 class KinematicState:
@@ -68,8 +73,9 @@ class KinematicEstimator:
         # each corner's Jacobian comes from its body's (one mj_jacBody per foot, not one call per corner)
         self.corner_bodies = sorted({int(model.site_bodyid[s]) for s in self.corner_ids})
         slots = [self.corner_bodies.index(int(model.site_bodyid[s])) for s in self.corner_ids]
-        # for the kernel, one index array: 10 point sites, then each corner's body slot, then each slot's body
+        # for the kernel, one index array: the 10 point sites, each corner's body slot, each slot's body
         self._ids = np.concatenate([self.point_ids, slots, self.corner_bodies]).astype(np.int64)
+        assert len(self.point_ids) == _SLOT_OF_CORNER and _SLOT_OF_CORNER + 8 == _BODY_OF_SLOT
         imu = require_id(model, obj.mjOBJ_SITE, names.IMU_SITE)
         self.imu_rot_in_trunk = _site_rot_in_body(model, imu)
         self.imu_aligned = bool(np.allclose(self.imu_rot_in_trunk, np.eye(3)))
@@ -173,8 +179,8 @@ def fill_state(site_xpos, xpos, subtree_com, trunk_xmat, ids, body_jac, qvel, co
             v += com_jac[i, c] * qvel[c]
         com_vel[i] = v
     for k in range(8):
-        b = ids[10 + k]           # the corner's body slot
-        body = ids[18 + b]
+        b = ids[_SLOT_OF_CORNER + k]   # the corner's body slot
+        body = ids[_BODY_OF_SLOT + b]
         rx = corners[k, 0] - xpos[body, 0]
         ry = corners[k, 1] - xpos[body, 1]
         rz = corners[k, 2] - xpos[body, 2]

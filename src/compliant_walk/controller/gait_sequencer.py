@@ -134,6 +134,13 @@ class GaitSequencer:
     def elapsed_s(self, t_s: float) -> float:
         return t_s - self.phase_start_s
 
+    def start_phase(self, index: int, t_s: float) -> Phase:
+        """Jump to phase ``index`` of the plan, started at ``t_s`` (for warming a controller up)."""
+        if not 0 <= index < len(self.phases):
+            raise ValueError(f"phase index must be in [0, {len(self.phases) - 1}], got {index}")
+        self.index, self.phase_start_s, self.started = index, t_s, True
+        return self.phase
+
     def foothold_offset(self, phase: Phase) -> np.ndarray:
         """Planned swing goal relative to the stance foot's planned foothold [m]."""
         goal = self.plan.positions[phase.foothold]

@@ -1,4 +1,4 @@
-"""Small rotation helpers (3x3 matrices, roll-pitch-yaw = Rz Ry Rx), usable from kernels."""
+"""Rotations: roll-pitch-yaw = Rz Ry Rx and back (the first also from kernels)."""
 
 from __future__ import annotations
 
@@ -20,23 +20,6 @@ def rpy_to_matrix(roll, pitch, yaw):
     rot[1, 0], rot[1, 1], rot[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
     rot[2, 0], rot[2, 1], rot[2, 2] = -sp, cp * sr, cp * cr
     return rot
-
-
-@kernel("f8[:, :](f8[:, :], f8[:, :])")
-def transpose_times(a, b):
-    """a^T b for 3x3 matrices (kernels do not call BLAS)."""
-    out = np.zeros((3, 3))
-    for i in range(3):
-        for j in range(3):
-            for k in range(3):
-                out[i, j] += a[k, i] * b[k, j]
-    return out
-
-
-@kernel("f8[:](f8[:, :], f8[:])")
-def times_vector(a, v):
-    """a v for a 3x3 matrix and a 3-vector."""
-    return np.array([a[i, 0] * v[0] + a[i, 1] * v[1] + a[i, 2] * v[2] for i in range(3)])
 
 
 def matrix_to_rpy(rot) -> tuple[float, float, float]:

@@ -16,7 +16,8 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller.jit import kernel
-from compliant_walk.controller.rotations import rpy_to_matrix, times_vector, transpose_times
+from compliant_walk.controller.linalg import times_vector, transpose_times
+from compliant_walk.controller.rotations import rpy_to_matrix
 from compliant_walk.robot import names, require_id
 
 

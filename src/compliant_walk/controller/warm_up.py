@@ -38,17 +38,14 @@ def warm_up(controller) -> None:
     global _done
     if _done:
         return
-    _done = True
     twin = type(controller)(controller.gait, controller.config, model=controller.model,
                             control_period_s=controller.control_period_s, warm_up=False)
     reading = standing_reading(twin.model)
     twin.step(reading)
     per_corner(0.0, 0.0)  # used only while a contact ramps
     swings = [i for i, phase in enumerate(twin.sequencer.phases) if phase.kind == SINGLE]
-    if not swings:
-        return
-    twin.sequencer.index = swings[0]
-    twin.sequencer.phase_start_s = reading.time_s
-    twin._enter_phase(reading.time_s, twin.estimator.update(reading))
-    late = dataclasses.replace(reading, time_s=reading.time_s + 0.9 * twin.sequencer.phase.duration_s)
-    twin.step(late)
+    if swings:
+        swing = twin.sequencer.start_phase(swings[0], reading.time_s)
+        twin.enter_phase(reading.time_s, twin.estimator.update(reading))
+        twin.step(dataclasses.replace(reading, time_s=reading.time_s + 0.9 * swing.duration_s))
+    _done = True
