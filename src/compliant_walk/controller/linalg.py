@@ -1,5 +1,5 @@
-"""Small dense linear algebra for the kernels (they do not call BLAS or LAPACK: numba's
-np.dot needs SciPy, and on 3 x 3 and 8 x 8 problems written-out loops are faster anyway)."""
+"""Small dense linear algebra for the kernels, written out: numba's np.dot and np.linalg
+need SciPy's BLAS and LAPACK, which the package does not depend on."""
 
 from __future__ import annotations
 
