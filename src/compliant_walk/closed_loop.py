@@ -7,6 +7,7 @@ truth next to them for analysis.
 
 from __future__ import annotations
 
+import gc
 import math
 import time
 from collections.abc import Callable
@@ -52,6 +53,7 @@ def plant_options(scenario) -> PlantOptions:
                         physics_dt_s=s.physics_dt, seed=s.seed)
 
 
+GC_EVERY_CYCLES = 500  # the loop collects the young generations once per simulated second
 SETTLE_S = 1.0  # time in the final stance after the last step before a run ends [s]
 
 
@@ -75,6 +77,28 @@ def terrain_of(scenario) -> tuple[TerrainBuilder | None, BoardGeometry | None]:
         step = terrain.step
         return (lambda spec: add_step(spec, step.height, step.position, step.length)), None
     return None, None
+
+
+def pause_collector() -> tuple[bool, bool]:
+    """What a real-time Python loop does with the garbage collector: collect once, move every
+    object alive now (modules, numba's and MuJoCo's) out of its reach (gc.freeze), and turn
+    automatic collection off; the loop collects the young generations between cycles, every
+    GC_EVERY_CYCLES. Left on, a collection lands inside a controller cycle now and then:
+    0.4-0.8 ms for the young generations, 34 ms for a full one over numba's 150,000 objects.
+    Returns (was the collector on, had the caller frozen objects), for :func:`resume_collector`."""
+    state = (gc.isenabled(), gc.get_freeze_count() > 0)
+    gc.collect()
+    gc.freeze()
+    gc.disable()
+    return state
+
+
+def resume_collector(state: tuple[bool, bool]) -> None:
+    was_on, caller_froze = state
+    if not caller_froze:  # else the caller's freeze stands (with ours added to it)
+        gc.unfreeze()
+    if was_on:
+        gc.enable()
 
 
 def simulate(scenario, *, progress: ProgressFn | None = None,
@@ -108,10 +132,13 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     rows = LoopLog(log, plant, controller, substeps)
     clock = time.perf_counter_ns
     fell, fall_time, interrupted, error = False, None, False, None
+    collector = pause_collector()
     wall0 = time.perf_counter()
     next_progress = 0.0
     try:
-        for _ in range(cycles):
+        for cycle in range(cycles):
+            if cycle % GC_EVERY_CYCLES == 0:
+                gc.collect(1)  # the young generations, between cycles (the collector is paused)
             reading = plant.read_sensors()
             fallen = _fallen(plant.trunk_pose())
             t0 = clock()
@@ -132,6 +159,8 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
         interrupted = True
     except Exception as exc:  # a crash is recorded, and the log of what ran is kept
         error = f"{type(exc).__name__}: {exc}"
+    finally:
+        resume_collector(collector)
     rows.flush()  # the rows that ran, however the loop ended
     wall = time.perf_counter() - wall0
     if progress:
