@@ -283,3 +283,27 @@ def test_a_sideways_push_moves_the_standing_robot_and_it_recovers():
     before = com_y[t < 1.0]
     assert np.max(np.abs(com_y - before[-1])) > 0.005  # m: the push was felt
     assert abs(com_y[-1] - before[-1]) < 0.01          # m: and recovered from
+
+
+def test_the_garbage_collector_is_off_inside_cycles_and_restored_after_a_run_even_a_failed_one():
+    """No collection may land inside a controller cycle (one over numba's objects costs tens of
+    milliseconds); the collector is back on, unfrozen, after the run, also when it crashed."""
+    import gc
+
+    seen = []
+
+    def hook(controller):
+        step = controller.step
+
+        def checked(reading):
+            seen.append(gc.isenabled())
+            if len(seen) == 300:
+                raise RuntimeError("a failure inside the loop")
+            return step(reading)
+        controller.step = checked
+
+    assert gc.isenabled()
+    result = simulate(stand_scenario(1.0), on_controller=hook)
+    assert result.error == "RuntimeError: a failure inside the loop"
+    assert len(seen) == 300 and not any(seen), "the collector was on during a cycle"
+    assert gc.isenabled() and gc.get_freeze_count() == 0
