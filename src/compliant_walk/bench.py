@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from compliant_walk.bench_solvers import compare_solvers, recorder
-from compliant_walk.closed_loop import simulate
+from compliant_walk.closed_loop import pause_collector, resume_collector, simulate
 from compliant_walk.controller.controller import CompliantWalkController
 from compliant_walk.peers.tsid_peer import measure_peer_cost
 
@@ -133,11 +133,19 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
     rough = simulate(without_smooth_allocation(scenario),
                      on_controller=lambda c: setattr(c, "distribute", recorder(problems)) if solvers else None)
     out["torque_jump_max_without_smooth_allocation"] = _jump(rough.log)
-    out["solver"] = compare_solvers(problems) if solvers else {"skipped": True, "failures": 0}
+    collector = pause_collector()  # as in the closed loop: no collection inside a timed call
+    try:
+        out["solver"] = compare_solvers(problems) if solvers else {"skipped": True, "failures": 0}
+    finally:
+        resume_collector(collector)
     readings: list = []
     simulate(scenario, on_controller=_recording(readings))  # the same run again (deterministic), untimed
     replay = _Replay(scenario, readings)
-    out["peer"] = measure_peer_cost(log, between=replay.up_to)
+    collector = pause_collector()
+    try:
+        out["peer"] = measure_peer_cost(log, between=replay.up_to)
+    finally:
+        resume_collector(collector)
     peer = out["peer"].get("per_cycle_us", {}).get("median") if out["peer"].get("available") else None
     out["controller_replayed_us"] = _stats(np.array(replay.times_us)) if replay.times_us else None
     # both replayed, in the same minutes: the comparison the budget uses
@@ -186,7 +194,7 @@ def format_table(bench: dict[str, Any]) -> str:
                 lines.append(f"{'  ' + name:24s}  {entry.get('why', 'not run')}")
         if "ours" in solver:
             closed = 100 * solver["ours"]["closed_form_fraction"]
-            lines.append(f"  ours: closed form on last cycle's active set for {closed:.0f} %"
+            lines.append(f"  ours: closed form on last cycle's active set for {closed:.1f} %"
                          f" of the {solver['problems_recorded']} problems in order, daqp for the rest")
         lines.append(f"  our solver's failures or iteration caps: {solver['failures']}")
     peer = bench.get("peer", {})
