@@ -68,7 +68,8 @@ class ComSegment:
 @kernel("void(f8, f8, f8[:], f8[:], f8[:], f8[:, :], i8, i8, b1, b1, f8[:, :])", writes=("out",))
 def segment_reference(tau, duration, start, goal_rel_target, target_entry, sole_centres, anchor, target, midpoint, quintic,
                       out):
-    """Rows of ``out``: desired CoM from the anchor, velocity, acceleration, and CoM in G."""
+    """Rows of ``out``: desired CoM from the anchor [m], velocity [m/s], acceleration [m/s^2],
+    and CoM in G [m]; ``tau`` [s] since the segment began, ``duration`` [s]."""
     if duration <= 0.0:  # a hold
         for i in range(3):
             out[0, i], out[1, i], out[2, i] = start[i], 0.0, 0.0

@@ -57,6 +57,9 @@ def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac,
                           p0, integral, residual, force):
     """The observer step and the sole force (a kernel; the last four arguments are its state and output).
 
+    Units: momentum [kg m^2/s per rad], torques [N m], mass [kg], gain [1/s], period [s],
+    force [N]; ``foot`` 0 left, 1 right; ``dofs`` the leg's five columns of the Jacobians.
+
     g = m g J_C,leg^T e_z is the leg's gravity torque; the sole's Jacobian is the mean of its
     four corners' (their CoM-relative Jacobians plus the CoM's). F solves the normal
     equations J J^T F = J r of J^T F = r (5 equations, 3 unknowns); J J^T is well

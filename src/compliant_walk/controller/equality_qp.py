@@ -71,8 +71,8 @@ def optimum_on_active_set(hessian, linear, lower, upper, total, active, x):
     for a in range(m):
         j = free[a]
         x[j] = y[a] - lam * z[a]
-        if x[j] < lower[j] or x[j] > upper[j]:
-            return False                     # primal infeasible
+        if not lower[j] <= x[j] <= upper[j]:
+            return False                     # primal infeasible (or nan)
     for j in range(n):
         if active[j] == 0 or upper[j] - lower[j] < FIXED_TOL_N:
             continue
@@ -80,7 +80,7 @@ def optimum_on_active_set(hessian, linear, lower, upper, total, active, x):
         for k in range(n):
             mu += hessian[j, k] * x[k]
         mu += linear[j]
-        if mu * active[j] > MULTIPLIER_TOL:   # wrong sign: the corner wants to leave its bound
+        if not mu * active[j] <= MULTIPLIER_TOL:   # wrong sign (or nan): the corner wants to leave its bound
             return False
     return True
 

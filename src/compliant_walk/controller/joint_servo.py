@@ -38,7 +38,8 @@ class SwingServo:
 
 @kernel("void(f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8, f8, f8, f8, f8, f8[:])", writes=("out",))
 def servo_torque(q_des, qd_des, q, qd, kp, kd, soften_from, leg_scale, ankle_scale, ramp_in, swing_phase, out):
-    """scale x (Kp (q_d - q) + Kd (qd_d - qd)) for the five joints, the scale being the
+    """scale x (Kp (q_d - q) + Kd (qd_d - qd)) [N m] for the five joints (angles [rad],
+    rates [rad/s], Kp [N m/rad], Kd [N m s/rad], swing phase in [0, 1]), the scale being the
     lift-off ramp times the softening: after ``soften_from`` of the swing the hip and knee
     gains fall linearly to ``leg_scale`` and the ankle gains to ``ankle_scale``."""
     w = 0.0

@@ -62,7 +62,8 @@ class LegIK:
 
 @kernel("void(f8[:], f8[:, :], f8[:], f8, f8, f8, f8[:])", writes=("q",))
 def _solve(ankle_in_trunk, foot_rot_in_trunk, hip_in_trunk, thigh, shank, max_reach, q):
-    """The analytic IK (a kernel filling ``q``); see :meth:`LegIK.solve`."""
+    """The analytic IK (a kernel filling ``q`` [rad]); see :meth:`LegIK.solve`. Positions and
+    the thigh, shank and reach lengths in metres, in the trunk frame."""
     px = ankle_in_trunk[0] - hip_in_trunk[0]
     py = ankle_in_trunk[1] - hip_in_trunk[1]
     pz = ankle_in_trunk[2] - hip_in_trunk[2]
@@ -89,7 +90,8 @@ def _solve(ankle_in_trunk, foot_rot_in_trunk, hip_in_trunk, thigh, shank, max_re
 
 @kernel("void(f8[:], f8[:], f8[:, :], f8[:], f8[:], f8, f8, f8, f8[:])", writes=("q",))
 def sole_ik_in_g(sole_g, roll_pitch_yaw, trunk_rot, hip_in_trunk, sole_in_foot, thigh, shank, max_reach, q):
-    """:meth:`LegIK.solve_sole_in_g` as a kernel: targets moved into the trunk frame, then solved."""
+    """:meth:`LegIK.solve_sole_in_g` as a kernel: targets moved into the trunk frame, then
+    solved (lengths [m], angles [rad])."""
     foot_t = transpose_times(trunk_rot, rpy_to_matrix(roll_pitch_yaw[0], roll_pitch_yaw[1], roll_pitch_yaw[2]))
     offset = times_vector(foot_t, sole_in_foot)
     ankle_t = np.empty(3)

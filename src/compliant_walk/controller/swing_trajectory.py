@@ -48,7 +48,8 @@ class SwingTrajectory:
 
 @kernel("void(f8, f8, f8[:], f8[:], f8, f8, f8[:], f8[:, :])", writes=("out",))
 def swing_reference(tau, duration, start, goal, lift_height, horizontal_fraction, start_roll_pitch, out):
-    """The swing reference ``tau`` [s] after lift-off (a kernel filling ``out``, see :meth:`SwingTrajectory.at`)."""
+    """The swing reference ``tau`` [s] after lift-off (a kernel filling ``out``, see
+    :meth:`SwingTrajectory.at`); positions [m], durations [s], angles [rad]."""
     h, dh, _ = cubic_blend(tau, horizontal_fraction * duration)
     for i in range(2):
         out[0, i] = start[i] + h * (goal[i] - start[i])
