@@ -28,6 +28,7 @@ from __future__ import annotations
 import hashlib
 import inspect
 import os
+import tempfile
 from pathlib import Path
 
 import numba
@@ -35,10 +36,20 @@ from numba.core import sigutils
 
 
 def _cache_dir() -> str:
+    """~/.cache/compliant-walk/numba-<numba version>-<hash of the sources>, or the same under
+    the temporary directory where the home cache cannot be written."""
     sources = sorted(Path(__file__).parent.glob("*.py"))
     digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()[:16]
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    return str(base / "compliant-walk" / f"numba-{numba.__version__}-{digest}")
+    name = Path("compliant-walk") / f"numba-{numba.__version__}-{digest}"
+    for base in (Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"), Path(tempfile.gettempdir())):
+        try:
+            (base / name).mkdir(parents=True, exist_ok=True)
+        except OSError:
+            continue
+        if os.access(base / name, os.W_OK):
+            return str(base / name)
+    raise RuntimeError(f"no writable directory for the compiled kernels; set NUMBA_CACHE_DIR (tried {name} under "
+                       "~/.cache and the temporary directory)")
 
 
 if not os.environ.get("NUMBA_CACHE_DIR"):
