@@ -133,16 +133,12 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
     rough = simulate(without_smooth_allocation(scenario),
                      on_controller=lambda c: setattr(c, "distribute", recorder(problems)) if solvers else None)
     out["torque_jump_max_without_smooth_allocation"] = _jump(rough.log)
-    collector = pause_collector()  # as in the closed loop: no collection inside a timed call
-    try:
-        out["solver"] = compare_solvers(problems) if solvers else {"skipped": True, "failures": 0}
-    finally:
-        resume_collector(collector)
     readings: list = []
     simulate(scenario, on_controller=_recording(readings))  # the same run again (deterministic), untimed
     replay = _Replay(scenario, readings)
-    collector = pause_collector()
+    collector = pause_collector()  # as in the closed loop: no collection inside a timed call
     try:
+        out["solver"] = compare_solvers(problems) if solvers else {"skipped": True, "failures": 0}
         out["peer"] = measure_peer_cost(log, between=replay.up_to)
     finally:
         resume_collector(collector)

@@ -20,7 +20,6 @@ import daqp
 import numpy as np
 
 from compliant_walk.controller import force_distribution as fd
-from compliant_walk.controller.equality_qp import active_set_of, optimum_on_active_set
 
 DAQP_ITERATION_CAP = 1000
 
@@ -47,11 +46,14 @@ class VerticalProblem:
 
 
 def recorder(problems: list[VerticalProblem]) -> Callable:
-    """A drop-in for the controller's ``distribute`` that records each vertical QP."""
+    """A drop-in for the controller's ``distribute`` that records each vertical QP (as the
+    solver's buffers hold it after the call)."""
     def distribute(corners_from_com, f_p, cop_from_com, lower_z, upper_z, weights=fd._DEFAULT_WEIGHTS, solver=None):
-        hessian, linear = fd.vertical_qp(corners_from_com, float(f_p[2]), cop_from_com, weights)
-        problems.append(VerticalProblem(hessian, linear, lower_z.copy(), upper_z.copy(), float(f_p[2])))
-        return fd.distribute_forces(corners_from_com, f_p, cop_from_com, lower_z, upper_z, weights, solver)
+        qp = solver if solver is not None else fd.VerticalSolver(workspace=False)
+        solution = fd.distribute_forces(corners_from_com, f_p, cop_from_com, lower_z, upper_z, weights, qp)
+        problems.append(VerticalProblem(qp.hessian.copy(), qp.linear.copy(), lower_z.copy(), upper_z.copy(),
+                                        float(f_p[2])))
+        return solution
     return distribute
 
 
@@ -60,19 +62,15 @@ def _controller_path(problems: list[VerticalProblem], picked: set[int]) -> tuple
     cycle's active set when its KKT check passes, else daqp (then its active set is the next
     guess). Returns the times [us], the solutions of the ``picked`` problems, daqp's failures
     and how many problems the closed form solved."""
-    qp = fd.VerticalSolver()  # daqp's workspace, kept and warm-started as in the controller
+    qp = fd.VerticalSolver()  # the controller's solver: closed form, else daqp's kept workspace
     times, solutions, failures, closed = [], {}, 0, 0
     for k, p in enumerate(problems):
         t0 = time.perf_counter_ns()
         qp.hessian[:], qp.linear[:] = p.hessian, p.linear  # the controller's kernel fills these in place
         qp.bl[:8], qp.bu[:8], qp.bl[8], qp.bu[8] = p.lower, p.upper, p.total, p.total
-        x = np.empty(8)
-        if optimum_on_active_set(p.hessian, p.linear, p.lower, p.upper, p.total, qp.active, x):
-            closed += 1
-        else:
-            x, flag, iterations = qp.solve()
-            failures += not (flag >= 1 and iterations < DAQP_ITERATION_CAP)
-            active_set_of(x, p.lower, p.upper, qp.active)
+        x, flag, iterations = qp.solve()
+        closed += qp.closed_form
+        failures += not (flag >= 1 and iterations < DAQP_ITERATION_CAP)
         times.append((time.perf_counter_ns() - t0) * 1e-3)
         if k in picked:
             solutions[k] = x

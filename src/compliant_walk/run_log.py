@@ -38,7 +38,7 @@ TERRAIN_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {"sole_rpy_deg": ((2, 
 
 
 class RunLog:
-    """Rows appended once per control cycle; :meth:`arrays` returns what was filled."""
+    """One row per control cycle, written in place (loop_log.py); :meth:`arrays` returns what was filled."""
 
     def __init__(self, capacity: int, extra_fields: dict[str, tuple[tuple[int, ...], type]] | None = None):
         self.fields = dict(ROW_FIELDS)
@@ -52,22 +52,8 @@ class RunLog:
     def columns(self) -> dict[str, np.ndarray]:
         """The preallocated arrays, ``capacity`` rows each, for writing rows in place: fill
         row ``rows`` field by field, then count it by raising ``rows``. Rows from ``rows`` on
-        are not part of the log. Growing replaces the arrays: size ``capacity`` up front."""
+        are not part of the log; ``capacity`` is fixed, so size it for the whole run."""
         return self._data
-
-    def append(self, row: dict[str, object]) -> None:
-        """Store one cycle; every field must be given."""
-        if self.rows >= self.capacity:
-            self._grow()
-        i = self.rows
-        for key in self.fields:
-            self._data[key][i] = row[key]
-        self.rows += 1
-
-    def _grow(self) -> None:
-        for key, arr in self._data.items():
-            self._data[key] = np.concatenate([arr, np.zeros_like(arr)])
-        self.capacity *= 2
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The filled rows plus metadata, as a dict of arrays (copies)."""

@@ -93,9 +93,25 @@ class VerticalSolver:
         self.bu = np.zeros(N_CORNERS + 1)  # corner bounds, then the sum row (an equality)
         self.bl = np.zeros(N_CORNERS + 1)
         self.active = np.zeros(N_CORNERS, dtype=np.int64)  # the last solution's active set (equality_qp.py)
+        self._lower, self._upper = self.bl[:N_CORNERS], self.bu[:N_CORNERS]  # views: the corner bounds
+        self.closed_form = False  # whether the last solve was the closed form
 
     def solve(self) -> tuple[np.ndarray, int, int]:
-        """Solve the problem in the buffers: (x, exit flag, iterations)."""
+        """Solve the problem in the buffers: (x, exit flag, iterations). First in closed form
+        on the last solution's active set, accepted when the KKT conditions hold (equality_qp.py;
+        then the flag is 1 and no daqp iterations ran); else by daqp, whose active set is the
+        next guess."""
+        x = np.empty(N_CORNERS)
+        self.closed_form = optimum_on_active_set(self.hessian, self.linear, self._lower, self._upper, self.bl[N_CORNERS],
+                                                 self.active, x)
+        if self.closed_form:
+            return x, 1, 0
+        x, flag, iterations = self._daqp()
+        if flag >= 1:
+            active_set_of(x, self._lower, self._upper, self.active)
+        return x, flag, iterations
+
+    def _daqp(self) -> tuple[np.ndarray, int, int]:
         if self.model is None:  # one-shot
             x, _, flag, info = daqp.solve(self.hessian, self.linear, _SUM_ROW, self.bu, self.bl, _SENSE_WITH_EQ)
             return x, flag, info["iterations"]
@@ -126,14 +142,9 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
                                  weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu)
     if not (low - 1e-9 <= fz_total <= high + 1e-9):
         raise SolverError(f"vertical force {fz_total:.1f} N is outside the corner bounds [{low:.1f}, {high:.1f}] N")
-    fz = np.empty(N_CORNERS)
-    if optimum_on_active_set(qp.hessian, qp.linear, lower_z, upper_z, fz_total, qp.active, fz):
-        iterations = 0  # last cycle's active set still holds: closed form (equality_qp.py)
-    else:
-        fz, flag, iterations = qp.solve()
-        if flag < 1:
-            raise SolverError(f"daqp failed with exit flag {flag} after {iterations} iterations")
-        active_set_of(fz, lower_z, upper_z, qp.active)
+    fz, flag, iterations = qp.solve()
+    if flag < 1:
+        raise SolverError(f"daqp failed with exit flag {flag} after {iterations} iterations")
     forces = np.empty((N_CORNERS, 3))
     horizontal_forces(fz, f_p, forces)
     return ForceSolution(forces, corners_from_com.copy(), int(iterations), f_p)
