@@ -2,7 +2,7 @@
 
 Most tests replace the simulator by a stand-in (``fake_simulate``) so that they test the
 command's own logic: validation before anything is written, exit codes, progress, outputs.
-One test runs the real simulator for 2 steps once ``compliant_walk.closed_loop`` exists.
+One test runs the real simulator for 2 steps once ``compliant_walk.sim.closed_loop`` exists.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from compliant_walk.scenarios import Scenario
 
 @dataclass
 class FakeResult:
-    """The fields of compliant_walk.closed_loop.RunResult the CLI and write_run use."""
+    """The fields of compliant_walk.sim.closed_loop.RunResult the CLI and write_run use."""
 
     scenario: Scenario
     log: dict[str, np.ndarray] = field(default_factory=lambda: {"time": np.arange(3) * 0.002})
@@ -58,7 +58,7 @@ def fake_simulate(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
         out_dir.mkdir(parents=True, exist_ok=True)
         (out_dir / "com.png").write_bytes(b"png")
 
-    for name, attrs in (("compliant_walk.closed_loop", {"simulate": simulate}),
+    for name, attrs in (("compliant_walk.sim.closed_loop", {"simulate": simulate}),
                         ("compliant_walk.analysis.metrics", {"summarize": summarize}),
                         ("compliant_walk.analysis.figures", {"write_figures": write_figures})):
         module = types.ModuleType(name)
@@ -169,8 +169,8 @@ def test_progress_is_one_updating_line_on_a_terminal(
 
 
 def test_a_real_two_step_run_writes_its_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    if importlib.util.find_spec("compliant_walk.closed_loop") is None:
-        pytest.skip("compliant_walk.closed_loop is missing")
+    if importlib.util.find_spec("compliant_walk.sim.closed_loop") is None:
+        pytest.skip("compliant_walk.sim.closed_loop is missing")
     out = tmp_path / "out"
     code = main(["run", "level", "--steps", "2", "--out", str(out)])
     assert code in (0, 1), capsys.readouterr().err

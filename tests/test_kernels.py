@@ -1,4 +1,4 @@
-"""The compiled kernels (controller/jit.py) compute what their plain Python computes.
+"""The compiled kernels (controller/kernels/jit.py) compute what their plain Python computes.
 
 Every kernel is ordinary Python that numba compiles; with ``NUMBA_DISABLE_JIT=1`` the same
 code runs uncompiled. A one-step level walk is recorded here (compiled), then its sensor
@@ -17,8 +17,8 @@ import sys
 
 import numpy as np
 
-from compliant_walk.closed_loop import simulate
 from compliant_walk.scenarios import load_scenario
+from compliant_walk.sim.closed_loop import simulate
 
 TORQUE_TOL_NM = 1e-9
 
@@ -71,8 +71,8 @@ def test_warming_the_kernels_up_leaves_the_controller_unchanged(monkeypatch):
     0 N m: the same code on the same inputs) as one built without warming up."""
     import dataclasses
 
-    from compliant_walk.controller import warm_up
     from compliant_walk.controller.controller import CompliantWalkController
+    from compliant_walk.controller.kernels import warm_up
 
     scenario = load_scenario("level").with_steps(1)
     monkeypatch.setattr(warm_up, "_done", False)

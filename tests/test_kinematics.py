@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from compliant_walk.controller.estimation import KinematicEstimator
-from compliant_walk.controller.swing_ik import LegIK
+from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import load_robot_model, names, require_id
-from compliant_walk.standing_pose import standing_pose
+from compliant_walk.sim.standing_pose import standing_pose
 
 FD_STEP_RAD = 1e-6
 JAC_TOL_M_RAD = 1e-6
@@ -205,7 +205,7 @@ def test_estimated_velocities_and_trunk_attitude_match_mujocos_own_jacobians(mod
     """The estimator's kernel builds the corner Jacobians from the feet's; here corner and CoM
     velocities are recomputed with mj_jacSite and mj_jacSubtreeCom on a separate MjData,
     the trunk rate as R gyro and the attitude with matrix_to_rpy (1e-9 per entry)."""
-    from compliant_walk.controller.rotations import matrix_to_rpy
+    from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 
     rng = np.random.default_rng(seed)
     joints, quat = random_bent_legs(rng), random_trunk_quat(rng)
@@ -238,7 +238,7 @@ def test_estimated_velocities_and_trunk_attitude_match_mujocos_own_jacobians(mod
 def test_leg_ik_from_a_sole_target_in_g_equals_the_trunk_frame_ik(model, side):
     """solve_sole_in_g (the swing leg's kernel) against LegIK.solve on the same target moved
     into the trunk frame by hand (1e-12 rad)."""
-    from compliant_walk.controller.rotations import rpy_to_matrix
+    from compliant_walk.controller.kernels.rotations import rpy_to_matrix
 
     rng = np.random.default_rng(20 + names.SIDES.index(side))
     ik = LegIK(model, side)

@@ -1,4 +1,4 @@
-"""The closed loop's log writer, ``compliant_walk.loop_log``.
+"""The closed loop's log writer, ``compliant_walk.sim.loop_log``.
 
 What it derives a block of rows at a time (the true CoP, the support origin, the controller's
 values in its support frame) must be, bit for bit, what the controller's ``Diagnostics`` and
@@ -13,14 +13,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from compliant_walk.closed_loop import plant_options, simulate
 from compliant_walk.controller.controller import CompliantWalkController
-from compliant_walk.loop_log import BLOCK_ROWS, LoopLog
 from compliant_walk.plant.plant import MujocoPlant
 from compliant_walk.robot import load_robot_model
-from compliant_walk.run_log import ROW_FIELDS, RunLog
 from compliant_walk.scenarios import load_scenario
-from compliant_walk.standing_pose import standing_pose
+from compliant_walk.sim.closed_loop import plant_options, simulate
+from compliant_walk.sim.loop_log import BLOCK_ROWS, LoopLog
+from compliant_walk.sim.run_log import ROW_FIELDS, RunLog
+from compliant_walk.sim.standing_pose import standing_pose
 
 TIMING = ("controller_time_us", "controller_block_us", "physics_step_us")
 

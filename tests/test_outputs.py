@@ -13,13 +13,13 @@ from typing import Any
 import numpy as np
 import pytest
 
-from compliant_walk.outputs import default_out_dir, to_jsonable, write_run
+from compliant_walk.outputs.run_files import default_out_dir, to_jsonable, write_run
 from compliant_walk.scenarios import Scenario, load_scenario
 
 
 @dataclass
 class FakeResult:
-    """The fields of compliant_walk.closed_loop.RunResult that write_run reads."""
+    """The fields of compliant_walk.sim.closed_loop.RunResult that write_run reads."""
 
     scenario: Scenario
     log: dict[str, np.ndarray] = field(default_factory=lambda: {"time": np.linspace(0.0, 1.0, 5),

@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from compliant_walk import render
 from compliant_walk.cli import main
-from compliant_walk.closed_loop import RunResult, simulate
-from compliant_walk.outputs import write_run
+from compliant_walk.outputs import render
+from compliant_walk.outputs.run_files import write_run
 from compliant_walk.scenarios import load_scenario
+from compliant_walk.sim.closed_loop import RunResult, simulate
 
 available, why_not = render.pictures_available()
 needs_pictures = pytest.mark.skipif(not available, reason=f"pictures unavailable here: {why_not}")

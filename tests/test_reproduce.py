@@ -8,11 +8,11 @@ from typing import Any
 
 import pytest
 
-import compliant_walk.closed_loop
-from compliant_walk import render
+import compliant_walk.sim.closed_loop
 from compliant_walk.cli import main
-from compliant_walk.report import compare
-from compliant_walk.reproduce import EXPERIMENTS, reproduce
+from compliant_walk.experiments.report import compare
+from compliant_walk.experiments.reproduce import EXPERIMENTS, reproduce
+from compliant_walk.outputs import render
 
 ROWS = ("CoM steady-state error", "Fall or not", "Board rocked", "Lateral drift", "Static gait climbs along the axis",
         "Corner force tracking")
@@ -80,7 +80,7 @@ def test_a_run_that_raises_exits_1_and_still_writes_the_report(
     def broken(scenario: Any, *, progress: Any = None) -> None:
         raise RuntimeError("solver exploded")
 
-    monkeypatch.setattr(compliant_walk.closed_loop, "simulate", broken)
+    monkeypatch.setattr(compliant_walk.sim.closed_loop, "simulate", broken)
     assert reproduce(tmp_path, quick=True, experiments=EXPERIMENTS[:1]) == 1
     assert "[1/1] level ... done in 0 s, FAILED: RuntimeError: solver exploded" in capsys.readouterr().err
     report = (tmp_path / "report.md").read_text()

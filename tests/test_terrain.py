@@ -13,7 +13,6 @@ import pytest
 
 from compliant_walk.analysis.metrics import summarize
 from compliant_walk.cli import main
-from compliant_walk.closed_loop import plant_options, simulate, terrain_of
 from compliant_walk.controller.controller import CompliantWalkController
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.plant.plant import MujocoPlant
@@ -21,7 +20,8 @@ from compliant_walk.plant.terrain import BOARD_HINGE, add_rocker, board_geometry
 from compliant_walk.robot import load_robot_model
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.scenarios.terrain import RockerSpec
-from compliant_walk.standing_pose import standing_pose
+from compliant_walk.sim.closed_loop import plant_options, simulate, terrain_of
+from compliant_walk.sim.standing_pose import standing_pose
 
 
 def _board_world(with_weight_at_x: float | None) -> tuple[mujoco.MjModel, mujoco.MjData, int]:

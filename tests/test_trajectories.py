@@ -18,7 +18,7 @@ from compliant_walk.controller.com_trajectory import ComSegment, hold, stance_ta
 from compliant_walk.controller.config import GaitParams
 from compliant_walk.controller.cubic import cubic, cubic_blend, quintic_blend
 from compliant_walk.controller.gait_sequencer import DOUBLE, LEFT, RIGHT, SINGLE, GaitSequencer, make_plan, plan_duration_s
-from compliant_walk.controller.swing_trajectory import SwingTrajectory
+from compliant_walk.controller.swing.swing_trajectory import SwingTrajectory
 
 TOL = 1e-12
 FD_STEP_S = 1e-6

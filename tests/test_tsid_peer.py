@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from compliant_walk.peers import tsid_peer
+from compliant_walk.bench import tsid_peer
 from compliant_walk.robot import load_robot_model
 
 ROBOT_MASS_KG = 62.25
@@ -29,8 +29,8 @@ def tsid_installed() -> None:
 @pytest.fixture(scope="module")
 def stand_log() -> dict[str, np.ndarray]:
     """Log of a 0.5 s ``stand`` run of our simulator."""
-    from compliant_walk.closed_loop import simulate
     from compliant_walk.scenarios import load_scenario
+    from compliant_walk.sim.closed_loop import simulate
 
     sc = load_scenario("stand")
     sc = dataclasses.replace(sc, sim=dataclasses.replace(sc.sim, duration=0.5))

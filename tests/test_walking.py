@@ -8,7 +8,6 @@ Tolerances are stated in each test.
 
 from __future__ import annotations
 
-import ast
 import dataclasses
 import inspect
 import subprocess
@@ -19,9 +18,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-import compliant_walk
 import compliant_walk.controller.controller as controller_module
-from compliant_walk.closed_loop import RunResult, simulate
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.controller.controller import CompliantWalkController
 from compliant_walk.controller.types import SensorReading
@@ -29,10 +26,13 @@ from compliant_walk.plant.build import PlantOptions
 from compliant_walk.plant.plant import MujocoPlant
 from compliant_walk.robot import load_robot_model
 from compliant_walk.scenarios import load_scenario
-from compliant_walk.standing_pose import standing_pose
+from compliant_walk.sim.closed_loop import RunResult, simulate
+from compliant_walk.sim.standing_pose import standing_pose
+from import_scan import imported_modules
 
 CONTROLLER_DIR = Path(controller_module.__file__).resolve().parent
-FORBIDDEN_MODULES = ("compliant_walk.plant", "compliant_walk.closed_loop")
+CONTROLLER_PACKAGE = "compliant_walk.controller"
+FORBIDDEN_MODULES = ("compliant_walk.plant", "compliant_walk.sim")
 
 
 def stand_scenario(duration_s: float, **controller_changes):
@@ -105,7 +105,7 @@ def test_smooth_allocation_keeps_every_torque_jump_under_5_percent_and_without_i
     """Four level steps: with the contact ramps, PD fades, f_P low-pass and quintic transfer
     the largest one-cycle change of a desired torque is <= 5 % of the largest desired torque;
     with all of them off (the paper's allocation) it is more than 20 %."""
-    from compliant_walk.bench import without_smooth_allocation
+    from compliant_walk.scenarios.transforms import without_smooth_allocation
 
     scenario = load_scenario("level").with_steps(4)
     fractions = []
@@ -208,7 +208,7 @@ def test_controller_inputs_are_sensor_readings_only():
     np.testing.assert_allclose(replayed, torques, rtol=0, atol=1e-9, err_msg="replayed torques (1e-9 N m)")
 
     # (c) statically, no controller module imports the plant or the simulation loop
-    modules = sorted(CONTROLLER_DIR.glob("*.py"))
+    modules = sorted(CONTROLLER_DIR.rglob("*.py"))
     assert len(modules) >= 10, f"found only {len(modules)} controller modules in {CONTROLLER_DIR}"
     for path in modules:
         for name in imported_modules(path):
@@ -220,41 +220,17 @@ def test_controller_inputs_are_sensor_readings_only():
     assert out.stdout.strip() == "[]", f"importing the controller loads {out.stdout.strip()}"
 
 
-def imported_modules(path: Path) -> list[str]:
-    """Absolute names of every module an import statement in ``path`` may load."""
-    package = "compliant_walk.controller"
-    names: list[str] = []
-    for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
-        if isinstance(node, ast.Import):
-            names.extend(alias.name for alias in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                parts = package.split(".")
-                base = ".".join(parts[:len(parts) - node.level + 1])
-                module = f"{base}.{node.module}" if node.module else base
-            else:
-                module = node.module or ""
-            names.append(module)
-            names.extend(f"{module}.{alias.name}" for alias in node.names)
-            if module == "compliant_walk":  # the package's lazily imported public names
-                names.extend(compliant_walk._EXPORTS.get(alias.name, "") for alias in node.names)
-        elif isinstance(node, ast.Call) and getattr(node.func, "attr", getattr(node.func, "id", "")) in (
-                "import_module", "__import__"):
-            names.extend(a.value for a in node.args if isinstance(a, ast.Constant) and isinstance(a.value, str))
-    return names
-
-
 def test_import_scan_finds_forbidden_imports_in_any_form(tmp_path):
     """The scanner of the test above flags each way of importing the plant (so it can fail)."""
     for source in ("import compliant_walk.plant.plant", "from compliant_walk.plant import plant",
-                   "from compliant_walk import simulate", "from compliant_walk import closed_loop",
-                   "from ..plant.plant import MujocoPlant", "from .. import closed_loop",
+                   "from compliant_walk import simulate", "from compliant_walk.sim import closed_loop",
+                   "from ..plant.plant import MujocoPlant", "from ..sim import closed_loop",
                    "importlib.import_module('compliant_walk.plant')"):
         path = tmp_path / "probe.py"
         path.write_text(source + "\n")
-        assert any(n.startswith(FORBIDDEN_MODULES) for n in imported_modules(path)), source
+        assert any(n.startswith(FORBIDDEN_MODULES) for n in imported_modules(path, CONTROLLER_PACKAGE)), source
     (tmp_path / "probe.py").write_text("from .types import SensorReading\nimport numpy as np\n")
-    assert not any(n.startswith(FORBIDDEN_MODULES) for n in imported_modules(tmp_path / "probe.py"))
+    assert not any(n.startswith(FORBIDDEN_MODULES) for n in imported_modules(tmp_path / "probe.py", CONTROLLER_PACKAGE))
 
 
 # ------------------------------------------------------------------ robustness

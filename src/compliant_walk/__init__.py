@@ -32,11 +32,11 @@ _EXPORTS = {
     "ConfigError": "compliant_walk.errors",
     "ModelError": "compliant_walk.errors",
     "SolverError": "compliant_walk.errors",
-    "write_run": "compliant_walk.outputs",
+    "write_run": "compliant_walk.outputs.run_files",
     "load_scenario": "compliant_walk.scenarios",
     "shipped_scenarios": "compliant_walk.scenarios",
-    "RunResult": "compliant_walk.closed_loop",
-    "simulate": "compliant_walk.closed_loop",
+    "RunResult": "compliant_walk.sim.closed_loop",
+    "simulate": "compliant_walk.sim.closed_loop",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -9,8 +9,8 @@
 The same from Python::
 
     from compliant_walk.scenarios import load_scenario
-    from compliant_walk.closed_loop import simulate
-    from compliant_walk.outputs import write_run
+    from compliant_walk.sim.closed_loop import simulate
+    from compliant_walk.outputs.run_files import write_run
 
     result = simulate(load_scenario("level"))
     write_run(result, Path("runs/level"))   # summary.json, log.npz, figures/ (+ sequence.png)
@@ -19,7 +19,7 @@ The same from Python::
 Exit codes of ``run``: 0 the run completed without a fall, 1 the robot fell or the run
 failed (outputs are still written), 2 bad input (nothing is written), 130 interrupted.
 Exit codes of ``reproduce``: 0 every experiment ran (a fall is a result), 1 one failed,
-2 bad input, 130 interrupted (see :mod:`compliant_walk.reproduce`).
+2 bad input, 130 interrupted (see :mod:`compliant_walk.experiments.reproduce`).
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def _print_summary(out_dir: Path, steps_total: int) -> None:
 
 def cmd_run(args: argparse.Namespace) -> int:
     """Validate the scenario, simulate it, write its outputs; see the module docstring for exit codes."""
-    from compliant_walk.outputs import default_out_dir, write_run
+    from compliant_walk.outputs.run_files import default_out_dir, write_run
     from compliant_walk.scenarios import load_scenario
 
     try:
@@ -100,7 +100,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if out_dir.exists() and not out_dir.is_dir():
         return _error(f"--out {out_dir}: exists and is not a directory")
 
-    from compliant_walk.closed_loop import simulate
+    from compliant_walk.sim.closed_loop import simulate
 
     tty = sys.stderr.isatty()
     progress = _progress_printer(sys.stderr) if tty else None
@@ -137,9 +137,9 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    """Run the paper's experiments and write ``report.md``; see :mod:`compliant_walk.reproduce`."""
-    from compliant_walk.outputs import default_out_dir
-    from compliant_walk.reproduce import reproduce
+    """Run the paper's experiments and write ``report.md``; see :mod:`compliant_walk.experiments.reproduce`."""
+    from compliant_walk.experiments.reproduce import reproduce
+    from compliant_walk.outputs.run_files import default_out_dir
 
     out_dir = Path(args.out) if args.out is not None else default_out_dir("reproduce")
     if out_dir.exists() and not out_dir.is_dir():
@@ -185,7 +185,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     With ``--memory``: resident memory at 1 and 10 simulated minutes and the log's size instead.
     """
-    from compliant_walk.bench import format_table, run_benchmark, run_memory_check
+    from compliant_walk.bench.bench import format_table, run_benchmark, run_memory_check
     from compliant_walk.scenarios import load_scenario
 
     try:

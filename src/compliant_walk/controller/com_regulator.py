@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compliant_walk.controller.jit import kernel
+from compliant_walk.controller.kernels.jit import kernel
 
 GRAVITY_M_S2 = 9.81
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliant_walk.controller.cubic import cubic_blend, quintic_blend
-from compliant_walk.controller.jit import kernel
+from compliant_walk.controller.kernels.jit import kernel
 
 
 @dataclass

@@ -16,7 +16,7 @@ from typing import NamedTuple
 import numpy as np
 
 from compliant_walk.controller.gait_sequencer import DOUBLE, Phase
-from compliant_walk.controller.jit import kernel
+from compliant_walk.controller.kernels.jit import kernel
 
 UNBOUNDED_N = 1e7
 # shared by every cycle and every controller: read-only

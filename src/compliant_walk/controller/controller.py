@@ -22,9 +22,9 @@ from compliant_walk.controller.estimation import KinematicEstimator, KinematicSt
 from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
 from compliant_walk.controller.gait_sequencer import DOUBLE, SINGLE, GaitSequencer
 from compliant_walk.controller.joint_torques import assemble_torques, clamp, eq6_torques
-from compliant_walk.controller.swing_leg import SwingLeg
+from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
+from compliant_walk.controller.swing.swing_leg import SwingLeg
 from compliant_walk.controller.types import SensorReading
-from compliant_walk.controller.warm_up import warm_up as warm_up_kernels
 from compliant_walk.robot import load_robot_model, names, require_id
 
 BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
@@ -38,7 +38,7 @@ class CompliantWalkController:
     def __init__(self, gait: GaitParams, config: ControllerConfig | None = None,
                  model: mujoco.MjModel | None = None, control_period_s: float = 0.002, warm_up: bool = True):
         """``warm_up``: call every compiled kernel once now (once per process), so that the
-        first cycle costs what the others do (see controller/warm_up.py)."""
+        first cycle costs what the others do (see controller/kernels/warm_up.py)."""
         self.gait = gait
         self.control_period_s = control_period_s
         self.config = config or ControllerConfig()

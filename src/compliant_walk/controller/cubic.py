@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliant_walk.controller.jit import kernel
+from compliant_walk.controller.kernels.jit import kernel
 
 
 @kernel("UniTuple(f8, 3)(f8, f8)")

@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliant_walk.controller.jit import kernel
-from compliant_walk.controller.linalg import cholesky_solve
+from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.linalg import cholesky_solve
 
 FIXED_TOL_N = 1e-9      # a corner with upper - lower below this is held at its bound [N]
 ACTIVE_TOL_N = 1e-6     # a solution this close to a bound is taken as on it [N]

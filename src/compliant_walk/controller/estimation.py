@@ -14,7 +14,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.jit import kernel
+from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import names, require_id
 

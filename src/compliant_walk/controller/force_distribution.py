@@ -28,7 +28,7 @@ import daqp
 import numpy as np
 
 from compliant_walk.controller.equality_qp import active_set_of, optimum_on_active_set
-from compliant_walk.controller.jit import kernel
+from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.errors import SolverError
 
 N_CORNERS = 8

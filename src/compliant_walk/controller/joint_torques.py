@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliant_walk.controller.jit import kernel
+from compliant_walk.controller.kernels.jit import kernel
 
 LEG = 6  # joints per leg in names.JOINTS; index 0 of each leg is the hip yaw, 1 hip roll, 2 hip pitch
 

@@ -132,7 +132,7 @@
 
   <keyframe>
     <!-- standing in double support: feet 0.30 m apart (the static gait's step width), soles
-         flat on z = 0, CoM 0.76 m above them (compliant_walk.standing_pose computes it) -->
+         flat on z = 0, CoM 0.76 m above them (compliant_walk.sim.standing_pose computes it) -->
     <key name="stand" qpos="-0.023789 0.000000 0.747556 1.000000 0.000000 0.000000 0.000000 0.000000 0.075893 -0.411189 0.826051 -0.414862 -0.075893 0.000000 -0.075893 -0.411189 0.826051 -0.414862 0.075893"/>
   </keyframe>
 

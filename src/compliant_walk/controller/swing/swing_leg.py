@@ -13,13 +13,13 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller.config import ControllerConfig
-from compliant_walk.controller.contact_estimation import SwingContactObserver
 from compliant_walk.controller.cubic import ramp
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
-from compliant_walk.controller.joint_servo import SwingServo
-from compliant_walk.controller.rotations import matrix_to_rpy
-from compliant_walk.controller.swing_ik import LegIK
-from compliant_walk.controller.swing_trajectory import SwingTrajectory
+from compliant_walk.controller.kernels.rotations import matrix_to_rpy
+from compliant_walk.controller.swing.contact_estimation import SwingContactObserver
+from compliant_walk.controller.swing.joint_servo import SwingServo
+from compliant_walk.controller.swing.swing_ik import LegIK
+from compliant_walk.controller.swing.swing_trajectory import SwingTrajectory
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import names
 

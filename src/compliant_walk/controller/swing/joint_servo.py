@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliant_walk.controller.cubic import ramp
-from compliant_walk.controller.jit import kernel
+from compliant_walk.controller.kernels.jit import kernel
 
 
 @dataclass(frozen=True)

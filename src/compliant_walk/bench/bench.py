@@ -7,7 +7,6 @@ to a same-run reference are what compare across machines).
 
 from __future__ import annotations
 
-import dataclasses
 import os
 import platform
 import time
@@ -15,10 +14,11 @@ from typing import Any
 
 import numpy as np
 
-from compliant_walk.bench_solvers import compare_solvers, recorder
-from compliant_walk.closed_loop import pause_collector, resume_collector, simulate
+from compliant_walk.bench.solvers import compare_solvers, recorder
+from compliant_walk.bench.tsid_peer import measure_peer_cost
 from compliant_walk.controller.controller import CompliantWalkController
-from compliant_walk.peers.tsid_peer import measure_peer_cost
+from compliant_walk.scenarios.transforms import without_smooth_allocation
+from compliant_walk.sim.closed_loop import pause_collector, resume_collector, simulate
 
 # (name, key path in the benchmark dict, limit, "<=" or ">="): reported as met or not
 BUDGETS = (
@@ -61,13 +61,6 @@ def machine() -> dict[str, Any]:
     import mujoco
     return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "numpy": np.__version__,
             "numpy_blas": blas, "mujoco": mujoco.__version__, "platform": platform.platform()}
-
-
-def without_smooth_allocation(scenario):
-    """The same scenario with the contact ramps, the PD fades, the f_P low-pass and the quintic CoM transfer off."""
-    controller = dataclasses.replace(scenario.controller, contact_ramp_s=0.0, swing_pd_ramp_s=0.0, com_profile="cubic",
-                                     force_filter_s=0.0)
-    return dataclasses.replace(scenario, controller=controller)
 
 
 def _jump(log) -> float | None:
@@ -237,7 +230,7 @@ def run_memory_check(scenario, marks_s: tuple[float, ...] = (60.0, 600.0)) -> di
     """
     import io
 
-    from compliant_walk.run_log import ROW_FIELDS
+    from compliant_walk.sim.run_log import ROW_FIELDS
 
     row_bytes = sum(int(np.prod(shape, dtype=int)) * np.dtype(dt).itemsize for shape, dt in ROW_FIELDS.values())
     rss: dict[str, dict[str, float]] = {"start": {"rss_mb": _rss_mb(), "log_filled_mb": 0.0}}

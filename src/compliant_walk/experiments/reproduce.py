@@ -3,7 +3,7 @@
 Runs III-A ``level``, III-B ``rocker-across``, III-C ``rocker-along`` and the static-gait
 variant ``rocker-along-static``; writes each run's outputs (summary.json, log.npz,
 figures/ with sequence.png) into ``DIR/<scenario>/`` and ``DIR/report.md`` with every
-figure and a table, paper against ours (:mod:`compliant_walk.report`). Progress goes to
+figure and a table, paper against ours (:mod:`compliant_walk.experiments.report`). Progress goes to
 stderr, one line per experiment::
 
     [2/4] rocker-across ... done in 12 s, no fall
@@ -77,9 +77,9 @@ def _describe(summary: dict[str, Any] | None, error: str | None) -> str:
 
 def run_experiment(experiment: Experiment, out_dir: Path, *, quick: bool, video: bool, stream: TextIO) -> Outcome:
     """Simulate one experiment and write its outputs into ``out_dir``; never raises but for Ctrl-C."""
-    from compliant_walk.closed_loop import simulate
-    from compliant_walk.outputs import SUMMARY_FILE, write_run
+    from compliant_walk.outputs.run_files import SUMMARY_FILE, write_run
     from compliant_walk.scenarios import load_scenario
+    from compliant_walk.sim.closed_loop import simulate
 
     t0 = time.perf_counter()
     tty = stream.isatty()
@@ -125,7 +125,7 @@ def reproduce(out_dir: Path, *, quick: bool = False, video: bool = False, stream
         video: also write each experiment's video.mp4 (ignored with ``quick``).
         stream: where progress goes (default: stderr).
     """
-    from compliant_walk.report import write_report
+    from compliant_walk.experiments.report import write_report
 
     stream = stream if stream is not None else sys.stderr
     out_dir = Path(out_dir)

@@ -158,7 +158,7 @@ def write_pictures_safely(result: Any, out_dir: Path, *, video: bool = False,
     is reported in one line and does not stop the other. ``sequence_size_px`` is a frame's
     (width, height) [px] in the sequence (default 320 x 480).
     """
-    from compliant_walk import render
+    from compliant_walk.outputs import render
 
     if not render.has_poses(result.log):
         return []
@@ -190,7 +190,7 @@ def write_run(result: Any, out_dir: Path, *, video: bool = False,
     with ``video``, ``video.mp4`` (see :func:`write_pictures_safely`).
 
     Args:
-        result: a :class:`compliant_walk.closed_loop.RunResult`.
+        result: a :class:`compliant_walk.sim.closed_loop.RunResult`.
         out_dir: output directory.
         video: also render ``video.mp4`` (30 fps; needs imageio-ffmpeg, the "video" extra).
         sequence_size_px: (width, height) of one frame of the picture sequence [px].

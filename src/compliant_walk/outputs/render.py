@@ -26,7 +26,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from compliant_walk.render_scene import FOLLOW_VIEW, POSE_KEYS, SIDE_VIEW, Log, Poser, View, has_poses
+from compliant_walk.outputs.render_scene import FOLLOW_VIEW, POSE_KEYS, SIDE_VIEW, Log, Poser, View, has_poses
 
 __all__ = ["POSE_KEYS", "PicturesUnavailable", "has_poses", "pictures_available", "render_sequence", "render_video",
            "sequence_size", "sequence_times", "video_frame_count"]

@@ -44,8 +44,8 @@ class Poser:
     """The plant model of a scenario, posed from the rows of a run's log."""
 
     def __init__(self, scenario: Any, log: Log, width: int, height: int):
-        from compliant_walk.closed_loop import plant_options, terrain_of
         from compliant_walk.plant.plant import MujocoPlant
+        from compliant_walk.sim.closed_loop import plant_options, terrain_of
 
         terrain = terrain_of(scenario)[0]
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.swing_ik import LegIK
+from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.robot import names, require_id
 
 

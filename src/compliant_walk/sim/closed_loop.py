@@ -17,13 +17,13 @@ import numpy as np
 
 from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
 from compliant_walk.controller.gait_sequencer import MAX_WAIT_S, plan_duration_s
-from compliant_walk.loop_log import LoopLog
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.plant import MujocoPlant, Push
 from compliant_walk.plant.terrain import BoardGeometry, add_rocker, add_step, board_geometry
 from compliant_walk.robot import load_robot_model, names
-from compliant_walk.run_log import TERRAIN_FIELDS, RunLog
-from compliant_walk.standing_pose import standing_pose
+from compliant_walk.sim.loop_log import LoopLog
+from compliant_walk.sim.run_log import TERRAIN_FIELDS, RunLog
+from compliant_walk.sim.standing_pose import standing_pose
 
 ProgressFn = Callable[[float, float, int, int], None]
 FALL_TRUNK_HEIGHT_M = 0.45

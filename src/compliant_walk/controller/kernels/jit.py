@@ -38,7 +38,7 @@ from numba.core import sigutils
 def _cache_dir() -> str:
     """~/.cache/compliant-walk/numba-<numba version>-<hash of the sources>, or the same under
     the temporary directory where the home cache cannot be written."""
-    sources = sorted(Path(__file__).parent.glob("*.py"))
+    sources = sorted(Path(__file__).parents[1].rglob("*.py"))  # the whole controller package
     digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()[:16]
     name = Path("compliant-walk") / f"numba-{numba.__version__}-{digest}"
     for base in (Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"), Path(tempfile.gettempdir())):

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from compliant_walk.controller.jit import kernel
+from compliant_walk.controller.kernels.jit import kernel
 
 
 @kernel("f8[:, :](f8, f8, f8)")

@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliant_walk.controller.jit import kernel
-from compliant_walk.controller.linalg import solve3
+from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.linalg import solve3
 
 GRAVITY_M_S2 = 9.81
 

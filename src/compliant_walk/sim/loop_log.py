@@ -15,9 +15,9 @@ import math
 import numpy as np
 
 from compliant_walk.controller.controller import CompliantWalkController
-from compliant_walk.controller.rotations import matrix_to_rpy
+from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.plant.plant import TRUTH_COM, TRUTH_CORNERS, TRUTH_FORCE, MujocoPlant
-from compliant_walk.run_log import RunLog
+from compliant_walk.sim.run_log import RunLog
 
 BLOCK_ROWS = 500  # rows staged before their derived fields are computed (1 s of a 2 ms loop)
 ONES8_COLUMN = np.ones((8, 1))

@@ -14,7 +14,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
-from compliant_walk.outputs import FIGURES_DIR, SEQUENCE_FILE, VIDEO_FILE
+from compliant_walk.outputs.run_files import FIGURES_DIR, SEQUENCE_FILE, VIDEO_FILE
 
 REPORT_FILE = "report.md"
 PAPER_COM_ERROR_M = 0.03
@@ -218,7 +218,7 @@ def _versions() -> str:
 
 def write_report(out_dir: Path, outcomes: Sequence[Any], *, quick: bool = False, quick_steps: int = 3,
                  complete: bool = True, now: datetime | None = None) -> Path:
-    """Write ``out_dir/report.md`` for ``outcomes`` (:class:`compliant_walk.reproduce.Outcome`); return its path."""
+    """Write ``out_dir/report.md`` for ``outcomes`` (:class:`compliant_walk.experiments.reproduce.Outcome`); return its path."""
     out_dir = Path(out_dir)
     rows = compare({o.experiment.scenario: o.summary for o in outcomes})
     stamp = (now or datetime.now()).strftime("%Y-%m-%d %H:%M")

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliant_walk.controller.jit import kernel
+from compliant_walk.controller.kernels.jit import kernel
 
 
 @kernel("f8[:, :](f8[:, :], f8[:, :])")

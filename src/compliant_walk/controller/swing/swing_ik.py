@@ -15,9 +15,9 @@ import math
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.jit import kernel
-from compliant_walk.controller.linalg import times_vector, transpose_times
-from compliant_walk.controller.rotations import rpy_to_matrix
+from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.linalg import times_vector, transpose_times
+from compliant_walk.controller.kernels.rotations import rpy_to_matrix
 from compliant_walk.robot import names, require_id
 
 
