@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -27,7 +28,22 @@ class PlantOptions:
         gyro_noise_rad_s: std of gyro noise [rad/s].
         lock_hip_yaw: lock both hip-yaw joints (the paper's walking set-up).
         physics_dt_s: physics time step [s].
-        seed: seed of the sensor-noise generator.
+        seed: seed of the sensor-noise generator (and, through streams of their own, of the
+            torque noise and the link masses).
+        control_period_s: the controller's cycle [s]: one :meth:`MujocoPlant.read_sensors`
+            and :meth:`MujocoPlant.step` per cycle; it sets the unit of ``sensor_delay_s``.
+        torque_bandwidth_hz: bandwidth of a first-order lag of the delivered torque, as a
+            hydraulic servo [Hz]; 0: none. MuJoCo integrates it per physics step (exactly).
+        torque_delay_s: transport delay of the torque command [s], rounded up to whole physics steps.
+        torque_noise_nm: std of noise added to each torque command, drawn once per control
+            cycle and held over it [N m].
+        sensor_delay_s: age of the readings the controller gets [s], rounded up to whole control periods.
+        encoder_resolution_rad: quantisation step of the joint angles [rad]; 0: none.
+        gyro_bias_rad_s: (3,) constant bias of the gyro, trunk frame [rad/s].
+        imu_tilt_bias_deg: (2,) roll, pitch bias of the IMU orientation [deg], about world x then y.
+        joint_friction_nm: Coulomb friction (MuJoCo ``dof_frictionloss``) of the 12 leg joints [N m].
+        link_mass_noise: relative std of a random factor on each robot link's mass and inertia.
+        ground_timeconst_s: MuJoCo solref time constant of the sole/ground contacts [s]; None: the model's.
     """
 
     mass_scale: float = 1.0
@@ -38,12 +54,48 @@ class PlantOptions:
     lock_hip_yaw: bool = True
     physics_dt_s: float = 0.001
     seed: int = 0
+    control_period_s: float = 0.002
+    torque_bandwidth_hz: float = 0.0
+    torque_delay_s: float = 0.0
+    torque_noise_nm: float = 0.0
+    sensor_delay_s: float = 0.0
+    encoder_resolution_rad: float = 0.0
+    gyro_bias_rad_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    imu_tilt_bias_deg: tuple[float, float] = (0.0, 0.0)
+    joint_friction_nm: float = 0.0
+    link_mass_noise: float = 0.0
+    ground_timeconst_s: float | None = None
+
+    @property
+    def torque_delay_steps(self) -> int:
+        """``torque_delay_s`` in physics steps, rounded up."""
+        return whole_periods(self.torque_delay_s, self.physics_dt_s)
+
+    @property
+    def sensor_delay_cycles(self) -> int:
+        """``sensor_delay_s`` in control periods, rounded up."""
+        return whole_periods(self.sensor_delay_s, self.control_period_s)
+
+
+ROUNDING_TOL = 1e-9  # a delay within this fraction of a whole number of periods is that number
+
+
+def whole_periods(delay_s: float, period_s: float) -> int:
+    """``delay_s`` in whole periods, rounded up (0.0021 s of 0.002 s periods: 2)."""
+    return max(0, math.ceil(delay_s / period_s - ROUNDING_TOL))
+
+
+#: Per-link mass factors are drawn within this many stds of 1 (so never below 0.1 at the largest std).
+MASS_NOISE_CLIP_STD = 3.0
+MASS_NOISE_STREAM = 1  # the stream of ``seed`` that draws the link masses (the sensor noise is seed alone)
 
 
 def build_plant_model(options: PlantOptions, terrain: TerrainBuilder | None = None) -> mujoco.MjModel:
     """Compile robot + terrain and apply the plant changes."""
     spec = mujoco.MjSpec.from_file(str(robot_xml_path()))
     add_truth_sensors(spec)
+    if options.torque_bandwidth_hz > 0:
+        add_torque_lag(spec, options.torque_bandwidth_hz)
     if terrain is not None:
         terrain(spec)
     model = spec.compile()
@@ -57,7 +109,32 @@ def build_plant_model(options: PlantOptions, terrain: TerrainBuilder | None = No
     for i in range(model.neq):
         if mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_EQUALITY, i).startswith("lock_"):
             model.eq_active0[i] = options.lock_hip_yaw
+    if options.link_mass_noise > 0:
+        rng = np.random.default_rng((options.seed, MASS_NOISE_STREAM))
+        clip = MASS_NOISE_CLIP_STD * options.link_mass_noise
+        factor = 1.0 + np.clip(rng.normal(0.0, options.link_mass_noise, len(robot_bodies)), -clip, clip)
+        model.body_mass[robot_bodies] *= factor
+        model.body_inertia[robot_bodies] *= factor[:, None]
+    if options.joint_friction_nm > 0:
+        dofs = [model.jnt_dofadr[require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in names.JOINTS]
+        model.dof_frictionloss[dofs] = options.joint_friction_nm
+    if options.ground_timeconst_s is not None:
+        # both sides of every contact pair: MuJoCo mixes the two geoms' solref by solmix
+        touching = (model.geom_contype != 0) | (model.geom_conaffinity != 0)
+        model.geom_solref[touching, 0] = options.ground_timeconst_s
     return model
+
+
+def add_torque_lag(spec: mujoco.MjSpec, bandwidth_hz: float) -> None:
+    """Every motor delivers its command through a first-order lag of time constant
+    1 / (2 pi bandwidth): MuJoCo's exact filter dynamics (``act`` integrated in closed form
+    each physics step), the force taken from the updated ``act`` (``actearly``), so the
+    delivered torque after k steps of a constant command u from 0 is u (1 - exp(-k dt / tau))."""
+    tau = 1.0 / (2.0 * math.pi * bandwidth_hz)
+    for actuator in spec.actuators:
+        actuator.dyntype = mujoco.mjtDyn.mjDYN_FILTEREXACT
+        actuator.dynprm[0] = tau
+        actuator.actearly = True
 
 
 TRUTH_TOUCH_SUFFIX = "_truth_touch"

@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller.types import SensorReading
+from compliant_walk.plant.actuators import CommandPath
 from compliant_walk.plant.build import (
     TRUTH_COM_SENSOR,
     TRUTH_POS_SUFFIX,
@@ -24,6 +25,7 @@ from compliant_walk.plant.build import (
     TerrainBuilder,
     build_plant_model,
 )
+from compliant_walk.plant.sensors import SensorPath
 from compliant_walk.plant.terrain import BOARD_HINGE
 from compliant_walk.robot import names, require_id
 
@@ -101,7 +103,9 @@ class MujocoPlant:
         self.motor_ids = np.array([require_id(m, obj.mjOBJ_ACTUATOR, a) for a in names.MOTORS])
         self.motors = _as_slice(self.motor_ids)
         self.last_step_ns = 0
-        self._noisy = options.joint_noise_rad > 0 or options.gyro_noise_rad_s > 0
+        self.sensors = SensorPath(options, self.rng)  # noise, quantisation, biases, delay
+        self.commands = CommandPath(options, m, self.data, self.motors)  # torque noise, delay
+        self._direct = self.commands.noise == 0 and not self.commands.delay_steps
         # views, read or written every cycle: MjData's buffers live as long as it does
         self._trunk_pose, self._ctrl = self.data.qpos[:7], self.data.ctrl
         hinge = mujoco.mj_name2id(m, obj.mjOBJ_JOINT, BOARD_HINGE)
@@ -121,6 +125,8 @@ class MujocoPlant:
         if self.board_qpos_adr is not None:  # the board starts at rest on its near limit
             self.data.qpos[self.board_qpos_adr] = self.board_rest_rad
         mujoco.mj_forward(self.model, self.data)
+        self.commands.reset()
+        self.sensors.samples.clear()
 
     def board_angle_deg(self) -> float:
         """Rocker board tilt [deg] (NaN without a board): simulator state, for analysis only."""
@@ -129,22 +135,21 @@ class MujocoPlant:
         return math.degrees(float(self.data.qpos[self.board_qpos_adr]))
 
     def read_sensors(self) -> SensorReading:
-        """The robot's own sensors, with the scenario's noise; the reading owns its arrays
-        (views of one fresh copy), so nothing in it aliases the plant's MjData."""
-        s = self.data.sensordata[self._reading_adr]  # fancy indexing copies
-        q, gyro = s[READING_SLICES[0]], s[READING_SLICES[4]]
-        if self._noisy:
-            opt = self.options
-            if opt.joint_noise_rad > 0:
-                q += self.rng.normal(0.0, opt.joint_noise_rad, 12)
-            if opt.gyro_noise_rad_s > 0:
-                gyro += self.rng.normal(0.0, opt.gyro_noise_rad_s, 3)
-        return SensorReading(float(self.data.time), q, s[READING_SLICES[1]], s[READING_SLICES[2]], s[READING_SLICES[3]],
-                             gyro)
+        """The robot's own sensors, as ``plant/sensors.py`` models them (noise, quantisation,
+        biases, a delay of whole cycles); stamped with the current time, so a delayed reading
+        holds values ``sensor_delay_cycles`` cycles old. The reading owns its arrays (views of
+        one fresh copy), so nothing in it aliases the plant's MjData."""
+        s = self.sensors(self.data.sensordata[self._reading_adr])  # fancy indexing copies
+        sl = READING_SLICES
+        return SensorReading(float(self.data.time), s[sl[0]], s[sl[1]], s[sl[2]], s[sl[3]], s[sl[4]])
 
     def apply_torques(self, torque_nm: np.ndarray) -> None:
-        """Command joint torques (held until the next call); clipped by the motors' limits."""
-        self._ctrl[self.motors] = torque_nm
+        """Command joint torques (held until the next call); clipped by the motors' limits,
+        with the scenario's torque noise and delay (``plant/actuators.py``)."""
+        if self._direct:
+            self._ctrl[self.motors] = torque_nm
+        else:
+            self.commands.command(torque_nm)
 
     def step(self, n_steps: int = 1) -> None:
         """Advance the physics ``n_steps`` steps (one control period), applying any push.
@@ -155,11 +160,14 @@ class MujocoPlant:
         if self.pushes:
             self._apply_pushes()
         t0 = time.perf_counter_ns()
-        mujoco.mj_step(self.model, self.data, n_steps)
+        if self._direct:
+            mujoco.mj_step(self.model, self.data, n_steps)
+        else:
+            self.commands.advance(n_steps)
         self.last_step_ns = time.perf_counter_ns() - t0
 
     def applied_torques(self) -> np.ndarray:
-        """Torques the actuators delivered last step [N m]."""
+        """Torques the actuators delivered last physics step [N m] (after noise, delay and lag)."""
         return self.data.actuator_force[self.motor_ids]  # fancy indexing copies
 
     def _apply_pushes(self) -> None:

@@ -108,13 +108,22 @@ def scenario_from_dict(data: Mapping[str, Any], source: str | None = None) -> Sc
     # Build in file order of the format, so the first error reported is the first section's.
     gait = _gait(_table(data, "gait", source), source)
     terrain = terrain_from_table(_table(data, "terrain", source), source)
-    plant = from_mapping(PlantSpec, _table(data, "plant", source), prefix="plant.", source=source)
+    plant = from_mapping(PlantSpec, _plant_table(_table(data, "plant", source)), prefix="plant.", source=source)
     pushes = _pushes(data.get("push"), source)
     sim = from_mapping(SimSpec, _table(data, "sim", source), prefix="sim.", source=source)
     controller = from_mapping(ControllerConfig, _table(data, "controller", source), prefix="controller.",
                               source=source)
     return Scenario(name=name, description=description, gait=gait, terrain=terrain, plant=plant,
                     pushes=pushes, sim=sim, controller=controller, source=source)
+
+
+def _plant_table(table: Mapping[str, Any]) -> dict[str, Any]:
+    """``[plant]`` with a single number for ``gyro_bias`` spread over its three axes."""
+    table = dict(table or {})
+    bias = table.get("gyro_bias")
+    if isinstance(bias, int | float) and not isinstance(bias, bool):
+        table["gyro_bias"] = [bias] * 3
+    return table
 
 
 def load_scenario_file(path: str | Path) -> Scenario:

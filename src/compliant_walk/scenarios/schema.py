@@ -52,8 +52,34 @@ class PlantSpec:
     joint_noise: float = param(0.0, lo=0.0, hi=0.05, unit="rad", doc="std of the encoder noise")
     gyro_noise: float = param(0.0, lo=0.0, hi=1.0, unit="rad/s", doc="std of the gyro noise")
     lock_hip_yaw: bool = param(True, doc="lock both hip-yaw joints, as in the paper's walking experiments")
+    torque_bandwidth_hz: float = param(0.0, lo=0.0, hi=1000.0, unit="Hz",
+                                       doc="first-order lag of every delivered torque, as a hydraulic servo "
+                                           "(time constant 1/(2 pi f), per physics step); 0: none")
+    torque_delay_s: float = param(0.0, lo=0.0, hi=0.1, unit="s",
+                                  doc="transport delay of the torque command, rounded up to whole sim.physics_dt")
+    torque_noise: float = param(0.0, lo=0.0, hi=50.0, unit="N m",
+                                doc="std of noise on each torque command, drawn once per control cycle")
+    sensor_delay_s: float = param(0.0, lo=0.0, hi=0.1, unit="s",
+                                  doc="age of every reading the controller gets, rounded up to whole "
+                                      "sim.control_period (0.002 s: one cycle)")
+    encoder_resolution: float = param(0.0, lo=0.0, hi=0.01, unit="rad",
+                                      doc="quantisation step of the joint angles; 0: none")
+    gyro_bias: tuple = param((0.0, 0.0, 0.0), lo=-0.5, hi=0.5, length=3, unit="rad/s",
+                             doc="constant gyro bias, trunk frame x, y, z (one number: the same on all three)")
+    imu_tilt_bias_deg: tuple = param((0.0, 0.0), lo=-10.0, hi=10.0, length=2, unit="deg",
+                                     doc="roll, pitch error of the IMU orientation, about world x then y")
+    joint_friction: float = param(0.0, lo=0.0, hi=50.0, unit="N m",
+                                  doc="Coulomb friction on each of the 12 leg joints (MuJoCo frictionloss)")
+    link_mass_noise: float = param(0.0, lo=0.0, hi=0.3,
+                                   doc="relative std of a random factor on each link's mass and inertia, "
+                                       "seeded by sim.seed, clipped to 3 std")
+    ground_stiffness: float | None = param(None, lo=0.002, hi=0.2, unit="s",
+                                           doc="MuJoCo solref time constant of the sole/ground contacts, "
+                                               "at least 2 sim.physics_dt (smaller: stiffer); unset: 0.02")
 
     def __post_init__(self) -> None:
+        if isinstance(self.gyro_bias, int | float) and not isinstance(self.gyro_bias, bool):
+            object.__setattr__(self, "gyro_bias", (self.gyro_bias,) * 3)
         validate_fields(self, "plant.")
 
 
@@ -149,6 +175,12 @@ class Scenario:
         for push in self.pushes:
             if not isinstance(push, PushSpec):
                 raise TypeError(f"Scenario.pushes must hold PushSpec, got {type(push).__name__}")
+        stiffness = self.plant.ground_stiffness
+        if stiffness is not None and stiffness < 2.0 * self.sim.physics_dt - 1e-12:
+            raise ConfigError(f"{stiffness!r} is below 2 sim.physics_dt = {2.0 * self.sim.physics_dt!r} s "
+                              "(MuJoCo would clamp it); valid range "
+                              f"{describe_range(_field(PlantSpec, 'ground_stiffness').metadata)}, at least "
+                              "2 sim.physics_dt", key="plant.ground_stiffness", source=self.source)
 
     def with_steps(self, steps: int) -> Scenario:
         """A copy with ``gait.steps`` replaced.
