@@ -12,15 +12,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliant_walk.controller.com_regulator import GRAVITY_M_S2, ComRegulator
+from compliant_walk.controller.com_regulator import ComRegulator
 from compliant_walk.controller.joint_torques import LEG, assemble_torques, eq6_torques
 
 TOL = 1e-9
+GRAVITY_M_S2 = 9.81
 
 
 def test_regulator_kernel_is_the_com_pd_with_feedforward_clipping_and_clamping():
     rng = np.random.default_rng(3)
-    reg = ComRegulator(mass_kg=62.25, kp=(40.0, 40.0, 100.0), kd=(12.0, 12.0, 20.0), error_limit_m=0.05)
+    reg = ComRegulator(mass_kg=62.25, gravity_m_s2=GRAVITY_M_S2, kp=(40.0, 40.0, 100.0), kd=(12.0, 12.0, 20.0),
+                       error_limit_m=0.05)
     for trial in range(200):
         reference = rng.normal(0.0, 0.05, (4, 3))
         com = reference[3] + rng.normal(0.0, 0.04 if trial % 2 else 0.2, 3)  # every other error beyond the limit
@@ -47,7 +49,8 @@ def test_regulator_kernel_is_the_com_pd_with_feedforward_clipping_and_clamping()
 
 
 def test_regulator_low_pass_moves_a_fraction_dt_over_tau_plus_dt_toward_the_new_force():
-    reg = ComRegulator(mass_kg=60.0, kp=(40.0, 40.0, 100.0), kd=(12.0, 12.0, 20.0), filter_s=0.018, period_s=0.002)
+    reg = ComRegulator(mass_kg=60.0, gravity_m_s2=GRAVITY_M_S2, kp=(40.0, 40.0, 100.0), kd=(12.0, 12.0, 20.0),
+                       filter_s=0.018, period_s=0.002)
     reference, com = np.zeros((4, 3)), np.array([0.01, 0.0, 0.0])
     corners = np.zeros((8, 3))
     corners[:, 2] = -0.76

@@ -11,7 +11,8 @@ in S jump at support switches. World position = value in S + ``support_origin_wo
 
 Required keys
     ``time`` (N,) s: time of the cycle.
-    ``support`` (N,) int: 0 double support, 1 left foot only, 2 right foot only.
+    ``support`` (N,) int: 0 double support, 1 left foot only, 2 right foot only
+        (``compliant_walk.controller.enums.Support``).
     ``step_index`` (N,) int: number of completed steps so far.
     ``com_desired``, ``com_estimated`` (N, 3) m: desired and estimated CoM in S.
     ``support_origin_world`` (N, 3) m: world position of S's origin, from the true sole
@@ -33,7 +34,8 @@ Required keys
     ``base_pos`` (N, 3) m and ``base_quat`` (N, 4) wxyz: trunk pose in W.
     ``controller_time_us`` (N,) us: wall time of each controller call.
     ``footstep_plan`` (K, 3) m: planned sole-centre footholds in the plan frame (= W at
-        t = 0); ``footstep_side`` (K,) int: 0 left, 1 right.
+        t = 0); ``footstep_side`` (K,) int: 0 left, 1 right
+        (``enums.Foot``).
     ``joint_names`` (12,) str, ``corner_names`` (8,) str.
     ``scenario`` 0-d str; ``control_period`` 0-d float s; ``physics_dt`` 0-d float s.
 
@@ -52,14 +54,14 @@ from typing import Any
 
 import numpy as np
 
+from compliant_walk.controller.enums import Support
 from compliant_walk.errors import CompliantWalkError
 
 Log = Mapping[str, Any]
 """A run log: names to numpy arrays (a dict, or the NpzFile of ``np.load``)."""
 
-SUPPORT_DOUBLE = 0
-SUPPORT_LEFT = 1
-SUPPORT_RIGHT = 2
+# the ``support`` codes, the controller's own (enums.Support)
+SUPPORT_DOUBLE, SUPPORT_LEFT, SUPPORT_RIGHT = Support.DOUBLE, Support.LEFT, Support.RIGHT
 
 # Shape of each key: "N" = number of cycles, "K" = number of footsteps, ints are fixed.
 _REQUIRED_SHAPES: dict[str, tuple[int | str, ...]] = {

@@ -11,7 +11,8 @@ import math
 
 import numpy as np
 
-from compliant_walk.analysis.log_format import SUPPORT_DOUBLE, Log
+from compliant_walk.analysis.log_format import Log
+from compliant_walk.controller.enums import Foot, Support
 
 MAX_PLOT_POINTS = 5000
 """At most this many points per plotted line."""
@@ -40,18 +41,18 @@ def intervals(mask: np.ndarray) -> list[tuple[int, int]]:
     return [(int(a), int(b)) for a, b in zip(starts, stops, strict=True)]
 
 
-def foot_supporting(log: Log, foot: int) -> np.ndarray:
+def foot_supporting(log: Log, foot: Foot | int) -> np.ndarray:
     """Whether a foot supports the robot, by the gait phase in ``support``.
 
     Args:
         log: run log.
-        foot: 0 left, 1 right.
+        foot: Foot.LEFT (0) or Foot.RIGHT (1).
 
     Returns:
         (N,) booleans: True in double support and in that foot's single support.
     """
     support = np.asarray(log["support"]).astype(int)
-    return (support == SUPPORT_DOUBLE) | (support == foot + 1)
+    return (support == Support.DOUBLE) | (support == Support.on(Foot(foot)))
 
 
 def sole_centres(log: Log) -> np.ndarray:

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliant_walk.controller.cubic import cubic_blend, quintic_blend
+from compliant_walk.controller.enums import Foot
 from compliant_walk.controller.kernels.jit import kernel
 
 
@@ -28,22 +29,22 @@ class ComSegment:
     """One piece of the desired CoM: a transfer (or a hold when start == end).
 
     Attributes:
-        anchor: index of the anchor foot (0 left, 1 right).
+        anchor: the anchor foot.
         t0_s: start time [s]; duration_s: transfer time [s].
         start_rel_anchor: (3,) desired CoM at t0 relative to the anchor [m].
         goal_rel_target: (3,) goal relative to the target foot [m].
-        target: index of the target foot (== anchor for a hold or a midpoint goal).
+        target: the target foot (== anchor for a hold or a midpoint goal).
         target_rel_anchor_entry: (3,) target-foot position relative to the anchor at t0 [m].
         midpoint: if True the goal is relative to the midpoint of anchor and target.
         profile: "cubic" (the paper) or "quintic" (no acceleration step at the ends).
     """
 
-    anchor: int
+    anchor: Foot
     t0_s: float
     duration_s: float
     start_rel_anchor: np.ndarray
     goal_rel_target: np.ndarray
-    target: int
+    target: Foot
     target_rel_anchor_entry: np.ndarray
     midpoint: bool = False
     profile: str = "cubic"
@@ -53,16 +54,18 @@ class ComSegment:
         feet = np.zeros((2, 3))
         feet[1] = target_rel_anchor_now
         out = np.empty((4, 3))
-        self.desired_into(t_s, feet, out, anchor=0, target=1)
+        self.desired_into(t_s, feet, out, anchor=Foot.LEFT, target=Foot.RIGHT)
         return out[0], out[1], out[2]
 
-    def desired_into(self, t_s: float, sole_centres: np.ndarray, out: np.ndarray, anchor: int = -1, target: int = -1) -> None:
+    def desired_into(self, t_s: float, sole_centres: np.ndarray, out: np.ndarray, anchor: Foot | None = None,
+                     target: Foot | None = None) -> None:
         """The controller's form of :meth:`desired`: from the (2, 3) sole centres in G, fill
         ``out`` (4, 3) with the desired CoM relative to the anchor, its velocity, its
-        acceleration and the desired CoM in G [m, m/s, m/s^2, m]."""
+        acceleration and the desired CoM in G [m, m/s, m/s^2, m]. ``anchor``, ``target``:
+        which rows of ``sole_centres`` are the two feet (None: the segment's own)."""
         segment_reference(t_s - self.t0_s, self.duration_s, self.start_rel_anchor, self.goal_rel_target,
-                          self.target_rel_anchor_entry, sole_centres, self.anchor if anchor < 0 else anchor,
-                          self.target if target < 0 else target, self.midpoint, self.profile == "quintic", out)
+                          self.target_rel_anchor_entry, sole_centres, int(self.anchor if anchor is None else anchor),
+                          int(self.target if target is None else target), self.midpoint, self.profile == "quintic", out)
 
 
 @kernel("void(f8, f8, f8[:], f8[:], f8[:], f8[:, :], i8, i8, b1, b1, f8[:, :])", writes=("out",))
@@ -85,19 +88,19 @@ def segment_reference(tau, duration, start, goal_rel_target, target_entry, sole_
         out[3, i] = sole_centres[anchor, i] + out[0, i]
 
 
-def hold(anchor: int, t0_s: float, point_rel_anchor: np.ndarray) -> ComSegment:
+def hold(anchor: Foot, t0_s: float, point_rel_anchor: np.ndarray) -> ComSegment:
     """A constant desired CoM relative to one foot."""
     p = np.asarray(point_rel_anchor, dtype=float).copy()
     return ComSegment(anchor=anchor, t0_s=t0_s, duration_s=0.0, start_rel_anchor=p,
                       goal_rel_target=p, target=anchor, target_rel_anchor_entry=np.zeros(3))
 
 
-def stance_target(side: int, forward_m: float, inward_m: float, height_m: float) -> np.ndarray:
+def stance_target(side: Foot, forward_m: float, inward_m: float, height_m: float) -> np.ndarray:
     """The 'stable region' of a stance foot: CoM goal relative to its sole centre [m].
 
-    ``side`` 0 is the left foot, whose inside is -y; 1 the right foot (inside +y).
+    The left foot's inside is -y, the right foot's +y.
     """
-    inward_sign = -1.0 if side == 0 else 1.0
+    inward_sign = -1.0 if side == Foot.LEFT else 1.0
     return np.array([forward_m, inward_sign * inward_m, height_m])
 
 

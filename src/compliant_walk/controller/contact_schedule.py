@@ -15,7 +15,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from compliant_walk.controller.gait_sequencer import DOUBLE, Phase
+from compliant_walk.controller.enums import Foot, PhaseKind
+from compliant_walk.controller.gait_sequencer import Phase
 from compliant_walk.controller.kernels.jit import kernel
 
 UNBOUNDED_N = 1e7
@@ -35,12 +36,12 @@ class CornerBounds(NamedTuple):
 
 
 def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: float, ramp_s: float,
-                  landed: int = -1) -> CornerBounds:
-    """Bounds for the phase. ``landed`` is the foot that touched down at this phase's start."""
-    if phase.kind == DOUBLE:
+                  landed: Foot | None = None) -> CornerBounds:
+    """Bounds for the phase. ``landed`` is the foot that touched down at this phase's start (None: none)."""
+    if phase.kind == PhaseKind.DOUBLE:
         feet = (True, True)
         scales = [1.0, 1.0]
-        for foot in (0, 1):
+        for foot in Foot:
             if foot == landed:
                 scales[foot] = min(1.0, elapsed_s / ramp_s) if ramp_s > 0 else 1.0
             if foot == phase.lifts_next and phase.duration_s < math.inf:
@@ -52,7 +53,7 @@ def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: floa
             return _constant_bounds(feet, floor_n)
         lower, upper = per_corner(lo[0], lo[1]), per_corner(hi[0], hi[1])
         return CornerBounds(lower, upper, feet, _SUPPORTING[feet])
-    return _constant_bounds((phase.stance == 0, phase.stance == 1), floor_n)
+    return _constant_bounds((phase.stance == Foot.LEFT, phase.stance == Foot.RIGHT), floor_n)
 
 
 @functools.lru_cache(maxsize=16)

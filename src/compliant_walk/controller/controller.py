@@ -14,13 +14,14 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller import com_trajectory as ct
-from compliant_walk.controller.com_regulator import GRAVITY_M_S2, ComRegulator
+from compliant_walk.controller.com_regulator import ComRegulator
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.controller.contact_schedule import corner_bounds
 from compliant_walk.controller.diagnostics import Diagnostics
+from compliant_walk.controller.enums import Foot, PhaseKind, Support, kernel_foot
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
 from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
-from compliant_walk.controller.gait_sequencer import DOUBLE, SINGLE, GaitSequencer
+from compliant_walk.controller.gait_sequencer import GaitSequencer
 from compliant_walk.controller.joint_torques import assemble_torques, clamp, eq6_torques
 from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
 from compliant_walk.controller.swing.swing_leg import SwingLeg
@@ -30,6 +31,14 @@ from compliant_walk.robot import load_robot_model, names, require_id
 BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
 QD_CONVERGED_M = 0.02  # quasi-dynamic: CoM error below which single support may start [m]
 YAW_LOCK_KP, YAW_LOCK_KD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
+
+
+def gravity_m_s2(model: mujoco.MjModel) -> float:
+    """The magnitude of the model's gravity [m/s^2]; it must point down (-z)."""
+    g = model.opt.gravity
+    if g[0] != 0.0 or g[1] != 0.0 or not g[2] < 0.0:
+        raise ValueError(f"the controller assumes gravity along -z, the model has {tuple(g)}")
+    return float(-g[2])
 
 
 class CompliantWalkController:
@@ -47,9 +56,10 @@ class CompliantWalkController:
         self.estimator = KinematicEstimator(self.model)
         self.sequencer = GaitSequencer(gait)
         self.mass_kg = self.estimator.total_mass_kg
-        self.weight_n = self.mass_kg * GRAVITY_M_S2
+        self.gravity_m_s2 = gravity_m_s2(self.model)
+        self.weight_n = self.mass_kg * self.gravity_m_s2
         self.regulator = ComRegulator(
-            mass_kg=self.mass_kg, kp=(cfg.com_kp_xy, cfg.com_kp_xy, cfg.com_kp_z),
+            mass_kg=self.mass_kg, gravity_m_s2=self.gravity_m_s2, kp=(cfg.com_kp_xy, cfg.com_kp_xy, cfg.com_kp_z),
             kd=(cfg.com_kd_xy, cfg.com_kd_xy, cfg.com_kd_z),
             error_limit_m=cfg.com_error_limit_m, feedforward=cfg.feedforward, filter_s=cfg.force_filter_s,
             period_s=control_period_s)
@@ -57,7 +67,8 @@ class CompliantWalkController:
         self.vertical_solver = VerticalSolver()
         self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation)
         self.quasi_dynamic = gait.mode == "quasi-dynamic"
-        self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, self.mass_kg, control_period_s)
+        self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, self.weight_n, control_period_s,
+                              self.estimator.dof_adr)
         act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.MOTORS]
         self.torque_limit = self.model.actuator_ctrlrange[act, 1].copy()
         self._torque_gains = np.array([cfg.base_kp_nm_rad, cfg.base_kd_nms_rad, YAW_LOCK_KP, YAW_LOCK_KD])
@@ -65,10 +76,8 @@ class CompliantWalkController:
         self.active = np.array(active, dtype=np.int64)
         self.active_dofs = self.estimator.dof_adr[self.active]
         self.com_segment: ct.ComSegment | None = None
-        self.landed = -1
-        self._last_f_p = np.zeros(3)  # last cycle's f_P [N] (zero: none yet)
-        self.last_fz = np.ones(8)  # last cycle's vertical corner forces [N]: (1b) weights the support by them
-        self.diag = Diagnostics()
+        self.landed: Foot | None = None  # the foot that touched down at this double support's start
+        self.diag = Diagnostics()  # what the last cycle computed, for the log only (the controller never reads it)
         self.block_ns: tuple[int, ...] = (0,) * len(BLOCKS)  # wall time of each block last cycle [ns]
         if warm_up:
             warm_up_kernels(self)
@@ -80,7 +89,8 @@ class CompliantWalkController:
         t0 = clock()
         state = self.estimator.update(reading)                      # sensors -> estimate
         t1 = clock()
-        touchdown = self.swing.touchdown(t, state, reading, self.estimator)  # gait sequencer
+        dofs = self.swing.observed_dofs(t)                          # gait sequencer: touchdown, readiness
+        touchdown = self.swing.touchdown(state, reading, None if dofs is None else self.estimator.momentum(dofs))
         if self.sequencer.update(t, touchdown, ready=self._converged()):
             self.enter_phase(t, state)
         elif self.quasi_dynamic:
@@ -92,9 +102,8 @@ class CompliantWalkController:
         reference = np.empty((4, 3))                                # (1a) CoM reference, in G
         self.com_segment.desired_into(t, state.sole_centres, reference)
         t3 = clock()
-        f_p, cop = self._last_f_p.copy(), np.empty(3)               # (1b), low-passed from last cycle's f_P
-        self.regulator.ground_force(reference, state.com, state.com_vel, state.corners, state.corner_vel,
-                                    self.last_fz, sup, f_p, cop)
+        f_p, cop = self.regulator.update(reference, state.com, state.com_vel, state.corners, state.corner_vel,
+                                         sup)                       # (1b), low-passed from last cycle's f_P
         t4 = clock()
         sol = self.distribute(state.corners_from_com, f_p, cop, bounds.lower, bounds.upper, self.weights,
                               self.vertical_solver)  # (1c)
@@ -104,12 +113,13 @@ class CompliantWalkController:
         eq6 = eq6_torques(state.corner_minus_com_jac, sol.forces, self.active_dofs, self.active, qd, cfg.joint_damping_nms)
         tau = np.empty(12)
         assemble_torques(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, fz, sup,
-                         phase.other if phase.kind == SINGLE else -1, state.com_jac, self.estimator.dof_adr,
+                         kernel_foot(phase.other if phase.kind == PhaseKind.SINGLE else None), state.com_jac,
+                         self.estimator.dof_adr,
                          self.weight_n - f_p[2], reading.joint_pos_rad, qd, self._torque_gains)
         t6 = clock()
         self.swing.add_torque(tau, t, state, reading)              # (2) swing leg
         clamp(tau, self.torque_limit)
-        self.last_fz, self._last_f_p = fz, f_p
+        self.regulator.loads_applied(fz)
         self._record(phase, state, reference[3], cop, fz, sup, f_p)
         t7 = clock()
         self.block_ns = (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5, t7 - t6)
@@ -119,15 +129,15 @@ class CompliantWalkController:
     def enter_phase(self, t: float, state: KinematicState) -> None:
         """Set up the sequencer's current phase at ``t``: the CoM segment, and at lift-off the swing."""
         cfg, phase = self.config, self.sequencer.phase
-        if phase.kind == SINGLE:
-            self.landed = -1
+        if phase.kind == PhaseKind.SINGLE:
+            self.landed = None
             current = self._current_desired_rel(t, state, phase.stance)
             self.com_segment = ct.hold(phase.stance, t, current if current is not None else self._stance_goal(phase.stance))
             self.swing.start(t, phase.other, phase.stance, self.sequencer.foothold_offset(phase), state,
                              phase.duration_s, self.estimator.foot_rotation(phase.other))
             return
         # double support: transfer from the loaded foot (anchor) toward `other`
-        self.landed = phase.other if self.swing.swinging else -1
+        self.landed = phase.other if self.swing.swinging else None
         if self.swing.swinging:
             self.swing.land(t)
         anchor, target = phase.stance, phase.other
@@ -145,29 +155,30 @@ class CompliantWalkController:
                                          midpoint=phase.to_midpoint, profile=cfg.com_profile)
 
     def _converged(self) -> bool:
-        """Quasi-dynamic gait: single support starts only once the CoM has caught up."""
+        """Quasi-dynamic gait: single support starts only once the CoM has caught up (the
+        regulator's horizontal error last cycle)."""
         if not self.quasi_dynamic or self.com_segment is None:
             return True
-        return float(np.hypot(*(self.diag.com_desired - self.diag.com_estimated)[:2])) < QD_CONVERGED_M
+        return self.regulator.converged(QD_CONVERGED_M)
 
     def _quasi_dynamic_switch(self, t: float, state: KinematicState) -> None:
         """Paper III-C: once the estimated CoM leaves the loaded foot during a transfer, the
         desired CoM jumps to the centre of the next supporting foot."""
         phase, seg = self.sequencer.phase, self.com_segment
-        if phase.kind != DOUBLE or phase.to_midpoint or phase.stance == phase.other or seg.duration_s <= 0.0:
+        if phase.kind != PhaseKind.DOUBLE or phase.to_midpoint or phase.stance == phase.other or seg.duration_s <= 0.0:
             return
         anchor = phase.stance
         if ct.com_outside_foot(state.com, state.corners[4 * anchor:4 * anchor + 4]):
             self.com_segment = ct.hold(phase.other, t, self._stance_goal(phase.other))
 
-    def _stance_goal(self, side: int) -> np.ndarray:
+    def _stance_goal(self, side: Foot) -> np.ndarray:
         """The CoM goal over a stance foot: its stable region (static) or its centre (quasi-dynamic)."""
         cfg = self.config
         if self.quasi_dynamic:
             return np.array([0.0, 0.0, cfg.com_height_m])
         return ct.stance_target(side, cfg.stance_com_forward_m, cfg.stance_com_inward_m, cfg.com_height_m)
 
-    def _current_desired_rel(self, t: float, state: KinematicState, foot: int) -> np.ndarray | None:
+    def _current_desired_rel(self, t: float, state: KinematicState, foot: Foot) -> np.ndarray | None:
         """The desired CoM now, relative to ``foot``, for continuity across a phase change."""
         seg = self.com_segment
         if seg is None:
@@ -177,5 +188,5 @@ class CompliantWalkController:
 
     def _record(self, phase, state, com_d, cop, fz, sup, f_p) -> None:
         """A fresh Diagnostics each cycle (its derived values are cached on first read)."""
-        self.diag = Diagnostics(0 if phase.kind == DOUBLE else 1 + phase.stance, phase.step, state.corners.copy(), com_d,
+        self.diag = Diagnostics(Support.of(phase.kind, phase.stance), phase.step, state.corners.copy(), com_d,
                                 state.com.copy(), cop, fz, sup, f_p)

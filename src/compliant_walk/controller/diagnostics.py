@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from compliant_walk.controller.enums import Support
+
 
 class Diagnostics:
     """One cycle's references and forces: a fresh object each cycle, whose arrays are not
@@ -13,7 +15,7 @@ class Diagnostics:
     origin and the S-frame values the log wants are derived only when read.
 
     Attributes:
-        support: 0 double support, 1 left foot only, 2 right foot only.
+        support: which feet support (Support: 0 double, 1 left foot only, 2 right foot only).
         step: swings completed.
         corners_g: (8, 3) sole corners in G [m].
         com_desired_g, com_estimated_g: (3,) desired and estimated CoM in G [m].
@@ -26,7 +28,7 @@ class Diagnostics:
     __slots__ = ("support", "step", "corners_g", "com_desired_g", "com_estimated_g", "cop_from_com",
                  "corner_force_desired", "supporting_corners", "ground_force", "_origin_g")
 
-    def __init__(self, support: int = 0, step: int = 0, corners_g: np.ndarray | None = None,
+    def __init__(self, support: Support = Support.DOUBLE, step: int = 0, corners_g: np.ndarray | None = None,
                  com_desired_g: np.ndarray | None = None, com_estimated_g: np.ndarray | None = None,
                  cop_from_com: np.ndarray | None = None, corner_force_desired: np.ndarray | None = None,
                  supporting_corners: np.ndarray | None = None, ground_force: np.ndarray | None = None):

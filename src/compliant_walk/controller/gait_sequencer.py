@@ -5,7 +5,8 @@ side by side, ``step_width_m`` apart; the right foot swings first; each foothold
 ``step_length_m`` ahead of the other foot. Phases follow the plan's clock, except that a
 single support may end early when the controller finds the swing foot in contact.
 
-Phase kinds: ``DOUBLE`` (CoM transfer) and ``SINGLE`` (swing). Feet are 0 (left), 1 (right).
+Phase kinds: ``DOUBLE`` (CoM transfer) and ``SINGLE`` (swing), members of
+:class:`~compliant_walk.controller.enums.PhaseKind`; feet are :class:`Foot` ``LEFT``, ``RIGHT``.
 """
 
 from __future__ import annotations
@@ -16,10 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliant_walk.controller.config import GaitParams
+from compliant_walk.controller.enums import Foot, PhaseKind
 
-DOUBLE, SINGLE = "double", "single"
+DOUBLE, SINGLE = PhaseKind.DOUBLE, PhaseKind.SINGLE
+LEFT, RIGHT = Foot.LEFT, Foot.RIGHT
 MAX_WAIT_S = 1.0  # longest a double support waits for the CoM to converge [s]
-LEFT, RIGHT = 0, 1
 
 
 @dataclass(frozen=True)
@@ -34,17 +36,17 @@ class Phase:
         step: number of swings completed before this phase.
         foothold: index into the plan of the swing's goal (SINGLE only).
         to_midpoint: DOUBLE only: the CoM goes between the feet rather than onto ``other``.
-        lifts_next: DOUBLE only: the foot that lifts off when this phase ends, or -1.
+        lifts_next: DOUBLE only: the foot that lifts off when this phase ends, or None.
     """
 
-    kind: str
+    kind: PhaseKind
     duration_s: float
-    stance: int
-    other: int
+    stance: Foot
+    other: Foot
     step: int
-    foothold: int = -1
+    foothold: int | None = None
     to_midpoint: bool = False
-    lifts_next: int = -1
+    lifts_next: Foot | None = None
 
 
 @dataclass(frozen=True)
@@ -52,7 +54,7 @@ class FootstepPlan:
     """Planned sole-centre footholds in the plan frame (flat ground) [m]."""
 
     positions: np.ndarray  # (K, 3)
-    sides: np.ndarray      # (K,) 0 left, 1 right
+    sides: np.ndarray      # (K,) int: Foot values, 0 left, 1 right
 
 
 def make_plan(gait: GaitParams) -> tuple[FootstepPlan, list[Phase]]:
@@ -63,19 +65,19 @@ def make_plan(gait: GaitParams) -> tuple[FootstepPlan, list[Phase]]:
     phases: list[Phase] = []
     if gait.steps == 0:
         phases.append(Phase(DOUBLE, math.inf, LEFT, RIGHT, 0, to_midpoint=True))
-        return FootstepPlan(np.array(positions), np.array(sides)), phases
+        return FootstepPlan(np.array(positions), np.array(sides, dtype=np.int64)), phases
     phases.append(Phase(DOUBLE, gait.double_support_s, LEFT, LEFT, 0, lifts_next=RIGHT))
     for k in range(gait.steps):
         swing = RIGHT if k % 2 == 0 else LEFT
-        stance = 1 - swing
+        stance = swing.other
         positions.append(((k + 1) * gait.step_length_m, half if swing == LEFT else -half, 0.0))
         sides.append(swing)
         phases.append(Phase(SINGLE, gait.single_support_s, stance, swing, k, foothold=len(positions) - 1))
         last = k == gait.steps - 1
         phases.append(Phase(DOUBLE, gait.double_support_s, stance, swing, k + 1,
-                            to_midpoint=last, lifts_next=-1 if last else stance))
+                            to_midpoint=last, lifts_next=None if last else stance))
     phases.append(Phase(DOUBLE, math.inf, phases[-1].stance, phases[-1].other, gait.steps, to_midpoint=True))
-    return FootstepPlan(np.array(positions), np.array(sides)), phases
+    return FootstepPlan(np.array(positions), np.array(sides, dtype=np.int64)), phases
 
 
 def plan_duration_s(gait: GaitParams, settle_s: float = 1.0) -> float:

@@ -17,10 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from compliant_walk.controller.enums import Foot
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.linalg import solve3
-
-GRAVITY_M_S2 = 9.81
 
 
 class SwingContactObserver:
@@ -41,23 +40,27 @@ class SwingContactObserver:
         self.residual[:] = 0.0
 
     def update(self, momentum: np.ndarray, tau_measured: np.ndarray, corner_minus_com_jac: np.ndarray,
-               com_jac: np.ndarray, foot: int, dofs: np.ndarray, mass_kg: float) -> np.ndarray:
-        """One cycle for the leg of foot ``foot`` (its joints' columns ``dofs``): updates the
-        external-torque residual and returns the ground force on the sole [N] that best
-        explains it (a view of :attr:`force`, refilled next cycle)."""
-        observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs, mass_kg, self.gain,
-                              self.period, not self.started, self.p0, self.integral, self.residual, self.force)
+               com_jac: np.ndarray, foot: Foot, dofs: np.ndarray, weight_n: float) -> np.ndarray:
+        """One cycle for the leg of ``foot`` (its joints' columns ``dofs``), from what the
+        caller hands over: the leg's generalised momentum M[dofs, :] qvel (computed by the
+        estimator, which owns the posed model), its measured torques, the Jacobians of the
+        estimate and the robot's weight m g [N]. Updates the external-torque residual and
+        returns the ground force on the sole [N] that best explains it (a view of
+        :attr:`force`, refilled next cycle)."""
+        observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac, int(foot), dofs, weight_n,
+                              self.gain, self.period, not self.started, self.p0, self.integral, self.residual,
+                              self.force)
         self.started = True
         return self.force
 
 
 @kernel("void(f8[:], f8[:], f8[:, :, :], f8[:, :], i8, i8[:], f8, f8, f8, b1, f8[:], f8[:], f8[:], f8[:])",
         writes=("p0", "integral", "residual", "force"))
-def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs, mass, gain, period, first,
-                          p0, integral, residual, force):
+def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs, weight, gain, period,
+                          first, p0, integral, residual, force):
     """The observer step and the sole force (a kernel; the last four arguments are its state and output).
 
-    Units: momentum [kg m^2/s per rad], torques [N m], mass [kg], gain [1/s], period [s],
+    Units: momentum [kg m^2/s per rad], torques [N m], weight m g [N], gain [1/s], period [s],
     force [N]; ``foot`` 0 left, 1 right; ``dofs`` the leg's five columns of the Jacobians.
 
     g = m g J_C,leg^T e_z is the leg's gravity torque; the sole's Jacobian is the mean of its
@@ -71,7 +74,7 @@ def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac,
             p0[j] = momentum[j]
             integral[j] = 0.0
     for j in range(n):
-        gravity = mass * GRAVITY_M_S2 * com_jac[2, dofs[j]]
+        gravity = weight * com_jac[2, dofs[j]]
         integral[j] += (tau_measured[j] - gravity + residual[j]) * period
         residual[j] = gain * (momentum[j] - p0[j] - integral[j])
     sole_jac = np.zeros((3, n))

@@ -14,7 +14,8 @@ import numpy as np
 
 from compliant_walk.controller.config import ControllerConfig
 from compliant_walk.controller.cubic import ramp
-from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
+from compliant_walk.controller.enums import Foot
+from compliant_walk.controller.estimation import KinematicState
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.swing.contact_estimation import SwingContactObserver
 from compliant_walk.controller.swing.joint_servo import SwingServo
@@ -35,11 +36,13 @@ class SwingLeg:
     :meth:`add_torque` every cycle; :meth:`land` at touchdown."""
 
     def __init__(self, model: mujoco.MjModel, config: ControllerConfig, lift_height_m: float,
-                 mass_kg: float, control_period_s: float):
+                 weight_n: float, control_period_s: float, dof_adr: np.ndarray):
+        """``weight_n``: the robot's weight m g [N]; ``dof_adr``: (12,) each joint's column in
+        the Jacobians (order names.JOINTS)."""
         cfg = config
         self.config = cfg
         self.lift_height_m = lift_height_m
-        self.mass_kg = mass_kg
+        self.weight_n = weight_n
         self.period_s = control_period_s
         self.ik = [LegIK(model, s) for s in names.SIDES]
         self.servo = SwingServo(kp=np.array(cfg.swing_kp), kd=np.array(cfg.swing_kd), soften_from=cfg.soften_from,
@@ -47,20 +50,21 @@ class SwingLeg:
                                 ramp_in_s=cfg.swing_pd_ramp_s)
         self.observer = SwingContactObserver(OBSERVER_GAIN_PER_S, control_period_s)
         self.trajectory: SwingTrajectory | None = None
-        self.side = -1               # swinging leg, or the last one while its PD fades out
-        self.stance = -1
+        self.side: Foot | None = None    # swinging leg, or the last one while its PD fades out
+        self.stance: Foot | None = None
         self.q_prev: np.ndarray | None = None
         self.last_pd = np.zeros(5)
         self.landed_at_s = 0.0
         self.force_estimate = np.zeros(3)
-        self._legs = [slice(LEG * side + 1, LEG * side + LEG) for side in (0, 1)]  # active joints of a leg
+        self._legs = [slice(LEG * side + 1, LEG * side + LEG) for side in Foot]  # active joints of a leg
+        self._leg_dofs = [np.ascontiguousarray(dof_adr[leg], dtype=np.int64) for leg in self._legs]
         self._reference = np.zeros((3, 3))  # (2a) this cycle: sole position, velocity, orientation
 
     @property
     def swinging(self) -> bool:
         return self.trajectory is not None
 
-    def start(self, t: float, swing: int, stance: int, goal_rel_stance: np.ndarray, state: KinematicState,
+    def start(self, t: float, swing: Foot, stance: Foot, goal_rel_stance: np.ndarray, state: KinematicState,
               duration_s: float, swing_foot_rot: np.ndarray) -> None:
         """Lift-off: a trajectory from where the foot is now (``swing_foot_rot``: its
         orientation in G) to the planned foothold."""
@@ -78,21 +82,29 @@ class SwingLeg:
         self.trajectory = None
         self.landed_at_s = t
 
-    def touchdown(self, t: float, state: KinematicState, reading: SensorReading, estimator: KinematicEstimator) -> bool:
-        """Late in the swing, is the foot pressing on something? From measured torques only."""
-        self.force_estimate = _NO_FORCE
+    def observed_dofs(self, t: float) -> np.ndarray | None:
+        """The swing leg's five Jacobian columns while the touchdown observer runs (late in the
+        swing), else None: the caller then hands :meth:`touchdown` their momentum."""
         if self.trajectory is None or self.trajectory.phase(t) < TOUCHDOWN_ARMED_FROM:
+            return None
+        return self._leg_dofs[self.side]
+
+    def touchdown(self, state: KinematicState, reading: SensorReading, momentum: np.ndarray | None) -> bool:
+        """Is the foot pressing on something? From measured torques only: ``momentum`` is the
+        generalised momentum M[dofs, :] qvel [kg m^2/s] of the columns :meth:`observed_dofs`
+        gave (None when it gave None: no observation this cycle)."""
+        self.force_estimate = _NO_FORCE
+        if momentum is None:
             return False
-        leg = self._legs[self.side]
-        dofs = estimator.dof_adr[leg]
-        self.force_estimate = self.observer.update(estimator.momentum(dofs), reading.joint_torque_nm[leg],
-                                                   state.corner_minus_com_jac, state.com_jac, self.side, dofs,
-                                                   self.mass_kg).copy()
+        side = self.side
+        self.force_estimate = self.observer.update(momentum, reading.joint_torque_nm[self._legs[side]],
+                                                   state.corner_minus_com_jac, state.com_jac, side,
+                                                   self._leg_dofs[side], self.weight_n).copy()
         return self.config.early_touchdown and bool(self.force_estimate[2] > self.config.touchdown_force_n)
 
     def add_torque(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading) -> None:
         """Add the swing PD (or its fade-out after touchdown) to ``tau`` (12,) [N m]."""
-        if self.side < 0:
+        if self.side is None:
             return
         leg = self._legs[self.side]
         if self.trajectory is None:  # landed: fade the PD out, do not press on
