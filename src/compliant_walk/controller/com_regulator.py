@@ -41,7 +41,7 @@ class ComRegulator:
     """(1b) with its state: gains fixed at construction, and last cycle's f_P (the low-pass's
     state), corner loads (which weight the support's velocity and depth) and CoM error.
 
-    The horizontal error is clipped to ``error_limit_m`` (DESIGN.md section 10).
+    The horizontal error is clipped to ``error_limit_m`` (docs/design.md, "Why the CoM error is saturated").
     """
 
     def __init__(self, *, mass_kg: float, gravity_m_s2: float, kp: tuple[float, float, float],

@@ -9,7 +9,7 @@ References are anchored to a foot (the loaded one), not to the support frame, so
 re-anchoring S at a support change moves nothing in the world. During a transfer from the
 anchor foot A to the next foot B, the CoM goes from its start point to B's target by a
 rest-to-rest cubic; the A-to-B vector is the one measured at phase entry, blended to the
-currently measured one over the transfer (DESIGN.md section 10). Positions are relative
+currently measured one over the transfer (docs/design.md, "(1a) CoM trajectory"). Positions are relative
 to the anchor's sole centre, in G axes [m].
 """
 

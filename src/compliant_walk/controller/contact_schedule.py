@@ -4,7 +4,7 @@ Smooth allocation (no torque spikes): a foot about to lift has its corner-force 
 ramped to zero over the last ``ramp_s`` of double support, and a foot that just landed
 has them ramped up over the first ``ramp_s``. Every supporting corner keeps a floor of
 ``floor_n`` (scaled by the landing ramp), so a landed foot is never left at 0 N while the
-CoM law moves its leg (DESIGN.md section 10).
+CoM law moves its leg (docs/design.md, "Smooth allocation").
 """
 
 from __future__ import annotations

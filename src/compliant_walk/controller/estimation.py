@@ -3,7 +3,7 @@
 The estimator owns a private MjData of the controller's model (never the plant's). Each
 cycle it poses that model from the encoders and the IMU, with the trunk at the origin of a
 gravity-aligned frame G (axes of the IMU's reference frame, z up). The support frame S of
-the paper (DESIGN.md section 3) is G translated to the centre of the supporting corners
+the paper (docs/design.md, "S, the support frame") is G translated to the centre of the supporting corners
 (the controller's Diagnostics derive S-frame values from G when they are read).
 
 The arithmetic after MuJoCo's kinematics is one kernel, :func:`fill_state`.
@@ -106,7 +106,7 @@ class KinematicEstimator:
         qvel[3:6] = gyro_trunk        # qvel[:3] = 0: G moves with the trunk
         qvel[self.dof_joints] = reading.joint_vel_rad_s
         mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)  # Jacobians are stale without it (DESIGN.md section 10)
+        mujoco.mj_comPos(m, d)  # Jacobians are stale without it (docs/design.md, "Jacobians, boards and other pitfalls")
         mujoco.mj_jacSubtreeCom(m, d, st.com_jac, self.trunk_id)
         for body, jacp, jacr in self._body_jac_views:
             mujoco.mj_jacBody(m, d, jacp, jacr, body)

@@ -8,7 +8,7 @@ coordinate rows (moments about the CoM) and a sum row. Here, per axis:
   (unilateral; ``upper = 0`` removes a corner that is not supporting, a finite upper
   bound ramps a lifting or landing foot). The solution is unique (a small Tikhonov
   term), so with the desired CoP outside the support polygon it is the force at the
-  closest feasible CoP, never an inflated total (DESIGN.md section 4).
+  closest feasible CoP, never an inflated total (docs/design.md, "(1c) Force distribution").
 * x (eq. 4) and y (eq. 5): in proportion to the vertical forces, which solves both exactly
   when the vertical solution meets eq. (3) (see the derivation in the code); a corner
   without vertical load carries no horizontal force either.

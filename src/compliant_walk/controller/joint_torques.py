@@ -1,4 +1,4 @@
-"""(1d) Joint torques, passivity-based: paper eq. (6) with the sign of DESIGN.md section 4.
+"""(1d) Joint torques, passivity-based: paper eq. (6) with the sign derived in (docs/design.md, "Sign of eq. (6)").
 
     tau = -J_s^T f_s - D qd,   J_s = d(r_Sj - r_C)/dq at fixed trunk pose
 

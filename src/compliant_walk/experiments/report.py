@@ -143,7 +143,8 @@ def _climb_row(s: Summary | None) -> Comparison:
     if up:
         remark = ("Our static gait climbed onto the board and did not fall; the paper's failed to climb because of the "
                   "large reaction force. A likely reason: our swing phase ends at an estimated early touchdown and drops "
-                  "the swing-leg PD (DESIGN.md section 10), so the foot does not keep pushing into the higher board.")
+                  'the swing-leg PD (docs/design.md, "Why the swing PD drops at touchdown"), so the foot does not keep '
+                  "pushing into the higher board.")
     return Comparison("Static gait climbs along the axis", "III-C, static gait", "no", ours,
                       _verdict(not up), f"stood >= {_cm(CLIMB_HEIGHT_M)} high without falling", remark)
 

@@ -204,7 +204,7 @@ def render_video(scenario: Any, log: Log, out_mp4: Path, fps: int = 30, width: i
     """Write an H.264 video of the run at ``fps`` frames per simulated second, following the true CoM.
 
     ``width`` and ``height`` [px] are rounded down to even numbers (H.264). Shadows are off
-    by default: about 4 times faster (DESIGN.md section 9). Progress is printed only when
+    by default: about 4 times faster (measured on 2 cores). Progress is printed only when
     stderr is a terminal. Returns ``out_mp4``; raises :class:`PicturesUnavailable` without
     imageio-ffmpeg.
     """

@@ -1,6 +1,6 @@
 <!--
   TaeMu-like biped for compliant-walk.
-  Numbers the paper does not give are declared assumptions (DESIGN.md section 8, README):
+  Numbers the paper does not give are declared assumptions (docs/design.md, "Model assumptions"; README):
   legs straight: sole 0 m, ankle axis 0.09 m, knee 0.45 m, hip 0.81 m, head 1.41 m;
   hips 0.20 m apart; sole 0.25 m x 0.15 m with the ankle 0.10 m in front of the heel;
   trunk+pelvis 32.25 kg, each leg 15 kg (hip links 1.0 + 1.5, thigh 6.0, shank 4.0,

@@ -4,7 +4,7 @@ and touchdown found from the measured joint torques (no sole sensors).
 The swing leg's torque is the CoM controller's output for its joints (eq. 6, which
 compensates its gravity) plus the PD computed here. At touchdown the PD is faded out, not
 carried into double support, so the leg does not keep pressing toward a planned height
-that the ground has already stopped it above (DESIGN.md section 10).
+that the ground has already stopped it above (docs/design.md, "Why the swing PD drops at touchdown").
 """
 
 from __future__ import annotations

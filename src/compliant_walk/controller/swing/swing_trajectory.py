@@ -1,7 +1,7 @@
 """(2a) Swing-foot trajectory: cubic in time from the lift-off pose to the planned foothold.
 
 Horizontal motion is a rest-to-rest cubic finished by ``horizontal_fraction`` of the swing,
-so the last part of the descent is vertical (DESIGN.md section 10). Height rises by a
+so the last part of the descent is vertical (docs/design.md, "Why the final descent is vertical"). Height rises by a
 cubic to ``lift_height_m`` above the higher of start and goal at mid-swing and falls by a
 cubic to the goal. The sole's roll and pitch are blended from their lift-off values to
 level over the first third of the swing. Positions are the sole centre relative to the
