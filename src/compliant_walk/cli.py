@@ -5,6 +5,7 @@
     compliant-walk scenarios
     compliant-walk describe
     compliant-walk bench [SCENARIO] [--json FILE]
+    compliant-walk sweep SWEEP.toml [--workers N] [--ray [ADDRESS]] [--out DIR] [--resume]
 
 The same from Python::
 
@@ -207,6 +208,28 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """Run a sweep file; see :mod:`compliant_walk.experiments.sweep.runner` for exit codes."""
+    from compliant_walk.experiments.sweep.runner import print_outcome, run_sweep_file
+    from compliant_walk.outputs.run_files import default_out_dir
+
+    if args.workers is not None and args.workers < 1:
+        return _error(f"--workers {args.workers}: expected an integer >= 1")
+    out_dir = Path(args.out) if args.out is not None else default_out_dir("sweep-" + Path(args.sweep).stem)
+    if out_dir.exists() and not out_dir.is_dir():
+        return _error(f"--out {out_dir}: exists and is not a directory")
+    try:
+        outcome = run_sweep_file(args.sweep, out_dir, workers=args.workers, use_ray=args.ray is not None,
+                                 ray_address=args.ray or None, resume=args.resume)
+    except ConfigError as err:
+        return _error(str(err))
+    print_outcome(outcome)
+    if outcome.interrupted:
+        print(f"{PROG}: interrupted; the finished runs are in {out_dir / 'results.csv'} (--resume continues)",
+              file=sys.stderr)
+    return outcome.exit_code
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``compliant-walk``."""
     parser = argparse.ArgumentParser(prog=PROG, description="Passivity-based compliant walking of a "
@@ -244,6 +267,17 @@ def build_parser() -> argparse.ArgumentParser:
     bench.set_defaults(func=cmd_bench)
     desc = sub.add_parser("describe", help="every scenario key with default, valid range and unit")
     desc.set_defaults(func=cmd_describe)
+    sw = sub.add_parser("sweep", help="many runs of a scenario over grids and random draws of its keys",
+                        description="Run the sweep file SWEEP.toml: results.csv (a row per run, written as runs "
+                        "finish), sweep.md (success rates, 95 %% Wilson intervals, plots). Exit 0: every run has a "
+                        "row; 1: a run raised an error; 2: bad input; 130: interrupted (--resume continues).")
+    sw.add_argument("sweep", metavar="SWEEP.toml", help="the sweep file")
+    sw.add_argument("--workers", type=int, default=None, metavar="N", help="parallel runs (default: the CPU count)")
+    sw.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+                    help="run on Ray: alone, a new local Ray; with ADDRESS, join that cluster (needs the sweep extra)")
+    sw.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/sweep-<name>-<time>/)")
+    sw.add_argument("--resume", action="store_true", help="continue the sweep in --out DIR, skipping finished runs")
+    sw.set_defaults(func=cmd_sweep)
     return parser
 
 
