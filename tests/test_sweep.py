@@ -148,3 +148,32 @@ def test_sweep_on_a_local_ray_instance(tmp_path):
     import ray
 
     assert not ray.is_initialized()  # the sweep shut down the Ray it started
+
+
+def test_ctrl_c_exits_130_keeping_the_finished_rows_and_resume_completes(tmp_path):
+    """SIGINT to the whole process group, as a terminal's Ctrl-C: the workers ignore it, the
+    parent stops them, keeps the rows of finished runs and exits 130."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    sweep = write(tmp_path, SMALL.format(runs=30))
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    cmd = [sys.executable, "-m", "compliant_walk", "sweep", str(sweep), "--out", str(out), "--workers", "2"]
+    proc = subprocess.Popen(cmd, env=env, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if (out / "results.csv").exists() and len((out / "results.csv").read_text().splitlines()) >= 3:
+            break
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "--resume" in err
+    kept = rows_of(out)
+    assert 2 <= len(kept) < 30 and all(r["success"] == "True" for r in kept)
+    assert "interrupted" in (out / "sweep.md").read_text()

@@ -6,6 +6,8 @@
     compliant-walk describe
     compliant-walk bench [SCENARIO] [--json FILE]
     compliant-walk sweep SWEEP.toml [--workers N] [--ray [ADDRESS]] [--out DIR] [--resume]
+    compliant-walk push-limit [SCENARIO] [--phase P] [--direction D] [--duration S] [--all] [--out DIR]
+    compliant-walk robustness [--runs N] [--workers N] [--ray [ADDRESS]] [--out DIR]
 
 The same from Python::
 
@@ -230,6 +232,65 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return outcome.exit_code
 
 
+def cmd_push_limit(args: argparse.Namespace) -> int:
+    """Bisect the largest survived push; print it beside its capture-point bound; write JSON (and a plot)."""
+    from compliant_walk.experiments.push_limit import PushDirection, PushPhase, push_limit, write_limits
+    from compliant_walk.outputs.run_files import default_out_dir
+
+    if not 0.0 < args.duration <= 5.0:
+        return _error(f"--duration {args.duration}: expected a time in (0, 5] s")
+    if args.depth < 0 or args.depth > 20:
+        return _error(f"--depth {args.depth}: expected an integer in [0, 20]")
+    out_dir = Path(args.out) if args.out is not None else default_out_dir("push-limit")
+    if out_dir.exists() and not out_dir.is_dir():
+        return _error(f"--out {out_dir}: exists and is not a directory")
+    cases = ([(p, d) for p in PushPhase for d in PushDirection] if args.all
+             else [(PushPhase(args.phase), PushDirection(args.direction))])
+    limits = []
+    try:
+        for phase, direction in cases:
+            limits.append(push_limit(args.scenario, phase, direction, args.duration, args.depth))
+            print(limits[-1].line(), flush=True)
+    except ConfigError as err:
+        return _error(str(err))
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        if limits:
+            write_limits(limits, out_dir, plot=args.all)
+        return EXIT_INTERRUPTED
+    path = write_limits(limits, out_dir, plot=args.all)
+    print(f"wrote {path}" + (f" and {out_dir / 'push_limits.png'}" if args.all else ""))
+    return EXIT_OK
+
+
+def cmd_robustness(args: argparse.Namespace) -> int:
+    """Single-factor limits and randomised runs; robustness.md (see experiments/robustness/suite.py)."""
+    from compliant_walk.experiments.robustness.suite import SCENARIOS, SuiteOptions, run_suite
+    from compliant_walk.outputs.run_files import default_out_dir
+
+    for name, value, lo in (("--runs", args.runs, 1), ("--workers", args.workers, 1), ("--depth", args.depth, 0),
+                            ("--limit-seeds", args.limit_seeds, 1), ("--steps", args.steps, 1)):
+        if value is not None and value < lo:
+            return _error(f"{name} {value}: expected an integer >= {lo}")
+    out_dir = Path(args.out) if args.out is not None else default_out_dir("robustness")
+    if out_dir.exists() and not out_dir.is_dir():
+        return _error(f"--out {out_dir}: exists and is not a directory")
+    scenarios = tuple(args.scenarios.split(",")) if args.scenarios else SCENARIOS
+    opts = SuiteOptions(out_dir=out_dir, runs=args.runs, workers=args.workers, use_ray=args.ray is not None,
+                        ray_address=args.ray or None, depth=args.depth, limit_seeds=args.limit_seeds,
+                        steps=args.steps, scenarios=scenarios,
+                        factors=tuple(args.factors.split(",")) if args.factors else None)
+    try:
+        _, outcomes, interrupted = run_suite(opts)
+    except ConfigError as err:
+        return _error(str(err))
+    print(f"outputs: {out_dir / 'robustness.md'}")
+    if interrupted:
+        print(f"{PROG}: interrupted; robustness.md covers what ran", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return EXIT_FAILED if any(o.errors for o in outcomes) else EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``compliant-walk``."""
     parser = argparse.ArgumentParser(prog=PROG, description="Passivity-based compliant walking of a "
@@ -278,6 +339,37 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/sweep-<name>-<time>/)")
     sw.add_argument("--resume", action="store_true", help="continue the sweep in --out DIR, skipping finished runs")
     sw.set_defaults(func=cmd_sweep)
+    pl = sub.add_parser("push-limit", help="the largest survived push, against the capture-point bound m omega d",
+                        description="Bisect the largest impulse [N s] of a push on the trunk the robot survives "
+                        "(no fall for 2 s after), beside the capture-point bound m*omega*d of the support at the "
+                        "push; writes DIR/push_limits.json (and push_limits.png with --all).")
+    pl.add_argument("scenario", nargs="?", default="level", metavar="SCENARIO",
+                    help="the walk pushed in double or single support (default: level); standing pushes `stand`")
+    pl.add_argument("--phase", choices=("standing", "double", "single"), default="standing")
+    pl.add_argument("--direction", choices=("forward", "backward", "left", "right"), default="forward")
+    pl.add_argument("--duration", type=float, default=0.1, metavar="S", help="push duration [s] (default 0.1)")
+    pl.add_argument("--depth", type=int, default=6, metavar="N", help="bisection halvings (default 6)")
+    pl.add_argument("--all", action="store_true", help="every phase and direction, and push_limits.png")
+    pl.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/push-limit-<time>/)")
+    pl.set_defaults(func=cmd_push_limit)
+    rb = sub.add_parser("robustness", help="single-factor limits and randomised runs under model error, noise, lag",
+                        description="The robustness suite: the limit of each factor alone (bisection on level), "
+                        "then level, rocker-across, step-up and step-down with every factor drawn at once within "
+                        "half of its range; writes DIR/robustness.md, limits.csv and a sweep per scenario.")
+    rb.add_argument("--runs", type=int, default=100, metavar="N", help="randomised runs per scenario (default 100)")
+    rb.add_argument("--workers", type=int, default=None, metavar="N", help="parallel runs (default: the CPU count)")
+    rb.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+                    help="run on Ray: alone, a new local Ray; with ADDRESS, join that cluster")
+    rb.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/robustness-<time>/)")
+    rb.add_argument("--depth", type=int, default=5, metavar="N", help="bisection halvings per factor (default 5)")
+    rb.add_argument("--limit-seeds", type=int, default=2, metavar="N",
+                    help="runs (noise seeds) per bisection value; a value walks when all do (default 2)")
+    rb.add_argument("--steps", type=int, default=None, metavar="N", help="override gait.steps of every walk")
+    rb.add_argument("--scenarios", default=None, metavar="A,B",
+                    help="comma-separated scenarios of the randomised runs (default: level,rocker-across,step-up,step-down)")
+    rb.add_argument("--factors", default=None, metavar="A,B",
+                    help='comma-separated factor names to bisect, e.g. "mass low,friction" (default: all)')
+    rb.set_defaults(func=cmd_robustness)
     return parser
 
 

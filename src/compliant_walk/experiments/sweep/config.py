@@ -9,6 +9,7 @@ seed = 0
 "plant.joint_noise" = { normal = [0.0, 0.002] }   # mean, std; clipped to the key's range
 "plant.friction" = { choice = [0.5, 0.7, 1.0] }
 "gait.step_length" = { grid = [0.1, 0.2, 0.3] }
+"plant.torque_bandwidth_hz" = { loguniform = [20.0, 200.0] }   # uniform in log(value), 0 < low
 "plant.com_offset[0]" = { uniform = [-0.02, 0.02] }   # one component of a vector key
 ```
 
@@ -45,13 +46,14 @@ class Distribution(enum.Enum):
     """How a varied key takes its values."""
 
     UNIFORM = "uniform"  # [low, high]
+    LOGUNIFORM = "loguniform"  # [low, high], 0 < low: uniform in log(value)
     NORMAL = "normal"  # [mean, std], clipped to the key's range
     CHOICE = "choice"  # [v1, v2, ...], drawn with equal probability
     GRID = "grid"  # [v1, v2, ...], every value, crossed with every other grid key
 
     @property
     def is_random(self) -> bool:
-        return self in (Distribution.UNIFORM, Distribution.NORMAL, Distribution.CHOICE)
+        return self is not Distribution.GRID
 
 
 @dataclass(frozen=True)
@@ -155,17 +157,19 @@ def _parse_vary(key: str, spec: Any, base: Mapping[str, Any], scenario_path: str
                           if length else "not a vector key; drop the [index]", key=key, source=source)
     kinds = {d.value: d for d in Distribution}
     if not isinstance(spec, Mapping) or len(spec) != 1 or next(iter(spec)) not in kinds:
-        raise ConfigError("expected one of {uniform = [a, b]}, {normal = [mean, std]}, {choice = [...]}, "
+        raise ConfigError("expected one of {uniform = [a, b]}, {loguniform = [a, b]}, {normal = [mean, std]}, {choice = [...]}, "
                           "{grid = [...]}", key=key, source=source)
     kind = kinds[next(iter(spec))]
     values = spec[kind.value]
     if not isinstance(values, list) or not values:
         raise ConfigError(f"{kind.value} expects a non-empty list", key=key, source=source)
-    if kind in (Distribution.UNIFORM, Distribution.NORMAL):
+    if kind in (Distribution.UNIFORM, Distribution.LOGUNIFORM, Distribution.NORMAL):
         if len(values) != 2 or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in values):
             raise ConfigError(f"{kind.value} expects two numbers", key=key, source=source)
         if kind is Distribution.UNIFORM and values[0] > values[1]:
             raise ConfigError(f"uniform expects [low, high] with low <= high, got {values}", key=key, source=source)
+        if kind is Distribution.LOGUNIFORM and not 0 < values[0] <= values[1]:
+            raise ConfigError(f"loguniform expects [low, high] with 0 < low <= high, got {values}", key=key, source=source)
         if kind is Distribution.NORMAL and values[1] < 0:
             raise ConfigError(f"normal expects [mean, std] with std >= 0, got {values}", key=key, source=source)
     checked = values[:1] if kind is Distribution.NORMAL else values

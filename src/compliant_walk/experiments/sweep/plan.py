@@ -28,6 +28,8 @@ class RunSpec:
 def _draw(vary: Vary, rng: np.random.Generator) -> float | int | str | bool:
     if vary.kind is Distribution.UNIFORM:
         return float(rng.uniform(*vary.values))
+    if vary.kind is Distribution.LOGUNIFORM:
+        return float(np.exp(rng.uniform(np.log(vary.values[0]), np.log(vary.values[1]))))
     if vary.kind is Distribution.NORMAL:
         value = float(rng.normal(*vary.values))
         lo = -np.inf if vary.lo is None else vary.lo

@@ -1,0 +1,78 @@
+"""The capture-point bound of a push: the largest impulse a robot that does not step can take.
+
+A push of impulse J [N s] on a robot of mass m leaves its CoM moving at v = J / m. With the
+linear inverted pendulum at CoM height z, omega = sqrt(g / z), the capture point
+x + v / omega must stay inside the support polygon, so the impulse is bounded by
+``m * omega * d``, d the distance from the CoM's ground projection to the polygon's edge
+in the push direction. m is the controller's model mass; d and z come from the log of an
+unpushed run at the push time (true CoM, true corners of the loaded feet).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from compliant_walk.analysis.cop_margin import loaded_corners
+from compliant_walk.analysis.geometry import convex_hull_2d
+from compliant_walk.robot import load_robot_model, names
+
+GRAVITY_M_S2 = 9.81
+
+
+@dataclass(frozen=True)
+class PushBound:
+    """The bound m * omega * d [N s] and its parts."""
+
+    mass_kg: float
+    com_height_m: float
+    omega_1_s: float
+    distance_m: float
+    bound_ns: float
+
+
+def model_mass_kg() -> float:
+    """Total mass of the controller's robot model [kg] (the subtree of the trunk)."""
+    model = load_robot_model()
+    import mujoco
+
+    trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, names.TRUNK_BODY)
+    return float(model.body_subtreemass[trunk])
+
+
+def ray_to_polygon_edge(point: np.ndarray, direction: np.ndarray, hull: np.ndarray) -> float:
+    """Distance [m] from ``point`` along the unit ``direction`` to the edge of the convex
+    polygon ``hull`` (counter-clockwise vertices); 0 when the point is outside it."""
+    best = math.inf
+    n = len(hull)
+    for i in range(n):
+        a, b = hull[i], hull[(i + 1) % n]
+        edge = b - a
+        if (edge[0] * (point[1] - a[1]) - edge[1] * (point[0] - a[0])) < 0:
+            return 0.0  # right of a counter-clockwise edge: outside
+        denom = direction[0] * edge[1] - direction[1] * edge[0]
+        if abs(denom) < 1e-12:
+            continue
+        diff = a - point
+        t = (diff[0] * edge[1] - diff[1] * edge[0]) / denom
+        s = (diff[0] * direction[1] - diff[1] * direction[0]) / denom
+        if t >= 0.0 and -1e-9 <= s <= 1.0 + 1e-9:
+            best = min(best, t)
+    return 0.0 if not math.isfinite(best) else float(best)
+
+
+def push_bound(log: dict, time_s: float, direction: np.ndarray, mass_kg: float) -> PushBound:
+    """The bound for a push starting at ``time_s`` in the unit world ``direction`` (x, y)."""
+    i = int(np.searchsorted(np.asarray(log["time"]), time_s))
+    i = min(i, len(log["time"]) - 1)
+    corners = np.asarray(log["corner_pos_world"])[i]
+    loaded = loaded_corners(log)[i]
+    com = np.asarray(log["com_true_world"])[i]
+    hull = convex_hull_2d(corners[loaded][:, :2])
+    distance = ray_to_polygon_edge(com[:2], np.asarray(direction, dtype=float)[:2], hull) if len(hull) >= 3 else 0.0
+    height = float(com[2] - corners[loaded][:, 2].mean()) if loaded.any() else float(com[2])
+    omega = math.sqrt(GRAVITY_M_S2 / height)
+    return PushBound(mass_kg=mass_kg, com_height_m=height, omega_1_s=omega, distance_m=distance,
+                     bound_ns=mass_kg * omega * distance)

@@ -1,0 +1,193 @@
+"""``compliant-walk push-limit``: the largest push the robot survives, against the capture-point bound.
+
+A push is a constant force on the trunk for ``duration_s`` (default 0.1 s), horizontal, in
+one of four world directions. It starts mid-phase: ``standing`` pushes the ``stand``
+scenario at STAND_PUSH_S; ``double`` and ``single`` push a walk of the given scenario in the
+middle of its second double support (the CoM moving from one foot to the other) or its
+second single support, timed from an unpushed run's log (a single support may end early
+at touchdown). Survived: no fall (and no error) for SURVIVE_S after the push. The largest
+survived impulse [N s] is found by bisection; the bound (m * omega * d,
+:mod:`compliant_walk.experiments.push_bound`) comes from the same unpushed run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from compliant_walk.errors import ConfigError
+from compliant_walk.experiments.push_bound import PushBound, model_mass_kg, push_bound
+from compliant_walk.scenarios import PushSpec, Scenario, load_scenario
+
+SURVIVE_S = 2.0  # s watched after the push ends
+STAND_PUSH_S = 1.0  # s, push time in the stand scenario (it has settled by then)
+WALK_STEPS = 4  # steps of the walk a double or single support push is made in
+DEFAULT_DEPTH = 6  # bisection halvings after the bracket is found
+MAX_BRACKET_DOUBLINGS = 4
+
+
+class PushPhase(enum.Enum):
+    STANDING = "standing"
+    DOUBLE = "double"
+    SINGLE = "single"
+
+
+class PushDirection(enum.Enum):
+    FORWARD = "forward"
+    BACKWARD = "backward"
+    LEFT = "left"
+    RIGHT = "right"
+
+    @property
+    def unit(self) -> np.ndarray:
+        return {"forward": np.array([1.0, 0.0]), "backward": np.array([-1.0, 0.0]),
+                "left": np.array([0.0, 1.0]), "right": np.array([0.0, -1.0])}[self.value]
+
+
+@dataclass(frozen=True)
+class PushLimit:
+    """The result of one phase and direction."""
+
+    scenario: str
+    phase: PushPhase
+    direction: PushDirection
+    duration_s: float
+    push_time_s: float
+    survived_ns: float
+    failed_ns: float | None
+    bound: PushBound
+    trials: tuple[tuple[float, bool], ...]
+
+    @property
+    def ratio(self) -> float | None:
+        return self.survived_ns / self.bound.bound_ns if self.bound.bound_ns > 0 else None
+
+    def to_json(self) -> dict:
+        return {"scenario": self.scenario, "phase": self.phase.value, "direction": self.direction.value,
+                "duration_s": self.duration_s, "push_time_s": self.push_time_s,
+                "largest_survived_impulse_ns": self.survived_ns, "smallest_failed_impulse_ns": self.failed_ns,
+                "bound_ns": self.bound.bound_ns, "ratio": self.ratio, "bound_parts": dataclasses.asdict(self.bound),
+                "trials": [{"impulse_ns": j, "survived": ok} for j, ok in self.trials]}
+
+    def line(self) -> str:
+        ratio = "n/a" if self.ratio is None else f"{self.ratio:.2f}"
+        return (f"{self.phase.value:8s} {self.direction.value:8s} largest survived {self.survived_ns:6.1f} N s, "
+                f"bound {self.bound.bound_ns:6.1f} N s (m {self.bound.mass_kg:.2f} kg, omega "
+                f"{self.bound.omega_1_s:.2f} 1/s, d {self.bound.distance_m * 100:.1f} cm), ratio {ratio}")
+
+
+def base_scenario(name: str, phase: PushPhase) -> Scenario:
+    """The scenario pushed: ``stand`` for standing, else ``name`` cut to WALK_STEPS steps."""
+    if phase is PushPhase.STANDING:
+        return load_scenario("stand")
+    scenario = load_scenario(name)
+    if scenario.gait.steps < 3:
+        raise ConfigError(f"a {phase.value}-support push needs a walk of at least 3 steps; "
+                          f"{scenario.name} has {scenario.gait.steps}", key="gait.steps", source=scenario.source)
+    return scenario.with_steps(min(scenario.gait.steps, WALK_STEPS))
+
+
+def _with(scenario: Scenario, duration: float, pushes: tuple[PushSpec, ...] = ()) -> Scenario:
+    return dataclasses.replace(scenario, pushes=tuple(scenario.pushes) + pushes,
+                               sim=dataclasses.replace(scenario.sim, duration=duration))
+
+
+def push_time_s(log: dict, phase: PushPhase) -> float:
+    """Middle of the phase pushed, from an unpushed run's log [s]."""
+    if phase is PushPhase.STANDING:
+        return STAND_PUSH_S
+    support = np.asarray(log["support"])
+    time = np.asarray(log["time"])
+    mask = support == 0 if phase is PushPhase.DOUBLE else support != 0
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    intervals = list(zip(edges[::2], edges[1::2], strict=True))
+    if len(intervals) < 2:
+        raise ConfigError(f"the walk has no second {phase.value} support to push in")
+    a, b = intervals[1]
+    return float(0.5 * (time[a] + time[b - 1]))
+
+
+def survives(scenario: Scenario, at_s: float, direction: PushDirection, impulse_ns: float, duration_s: float) -> bool:
+    """One pushed run: True when it neither falls nor fails within SURVIVE_S after the push."""
+    from compliant_walk.sim.closed_loop import simulate
+
+    force = impulse_ns / duration_s * direction.unit
+    push = PushSpec(start=at_s, duration=duration_s, force=(float(force[0]), float(force[1]), 0.0))
+    result = simulate(_with(scenario, at_s + duration_s + SURVIVE_S, (push,)))
+    if result.interrupted:
+        raise KeyboardInterrupt
+    return not result.fell and result.error is None
+
+
+def push_limit(scenario_name: str = "level", phase: PushPhase = PushPhase.STANDING,
+               direction: PushDirection = PushDirection.FORWARD, duration_s: float = 0.1,
+               depth: int = DEFAULT_DEPTH) -> PushLimit:
+    """Bisect the largest survived impulse of one phase and direction."""
+    from compliant_walk.sim.closed_loop import simulate
+
+    scenario = base_scenario(scenario_name, phase)
+    probe_end = STAND_PUSH_S + SURVIVE_S if phase is PushPhase.STANDING else None
+    reference = simulate(_with(scenario, probe_end) if probe_end else scenario)
+    if reference.fell or reference.error:
+        raise ConfigError(f"{scenario.name} falls or fails without a push; nothing to measure")
+    at = push_time_s(reference.log, phase)
+    bound = push_bound(reference.log, at, direction.unit, model_mass_kg())
+    trials: list[tuple[float, bool]] = []
+    lo, hi = 0.0, max(bound.bound_ns, 5.0)
+    for _ in range(MAX_BRACKET_DOUBLINGS):  # find an impulse that topples it
+        ok = survives(scenario, at, direction, hi, duration_s)
+        trials.append((hi, ok))
+        if not ok:
+            break
+        lo, hi = hi, 2.0 * hi
+    else:
+        hi = None
+    if hi is not None:
+        for _ in range(depth):
+            mid = 0.5 * (lo + hi)
+            ok = survives(scenario, at, direction, mid, duration_s)
+            trials.append((mid, ok))
+            lo, hi = (mid, hi) if ok else (lo, mid)
+    return PushLimit(scenario=scenario.name, phase=phase, direction=direction, duration_s=duration_s,
+                     push_time_s=at, survived_ns=lo, failed_ns=hi, bound=bound, trials=tuple(trials))
+
+
+def plot_limits(limits: list[PushLimit], path: Path) -> Path:
+    """push_limits.png: bars of the ratio (largest survived / bound) per phase and direction."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 3.8), dpi=110)
+    phases = [p for p in PushPhase if any(lim.phase is p for lim in limits)]
+    width = 0.8 / len(PushDirection)
+    for j, direction in enumerate(PushDirection):
+        ratios = [next((lim.ratio or 0.0 for lim in limits if lim.phase is p and lim.direction is direction), 0.0)
+                  for p in phases]
+        ax.bar(np.arange(len(phases)) + (j - 1.5) * width, ratios, width, label=direction.value)
+    ax.axhline(0.7, color="k", ls="--", lw=1, label="target 0.7")
+    ax.axhline(1.0, color="grey", ls=":", lw=1)
+    ax.set_xticks(np.arange(len(phases)), [p.value for p in phases])
+    ax.set_ylabel("largest survived / m omega d")
+    ax.set_title("push limits against the capture-point bound (0.1 s pushes on the trunk)")
+    ax.legend(fontsize=8, ncol=5, loc="upper center", bbox_to_anchor=(0.5, -0.12))
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def write_limits(limits: list[PushLimit], out_dir: Path, plot: bool) -> Path:
+    """push_limits.json (and push_limits.png with ``plot``) in ``out_dir``."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / "push_limits.json"
+    path.write_text(json.dumps([lim.to_json() for lim in limits], indent=2) + "\n")
+    if plot:
+        plot_limits(limits, out_dir / "push_limits.png")
+    return path

@@ -1,0 +1,89 @@
+"""Single-factor limits: for each factor alone, the farthest value from the ideal plant at
+which the scenario still walks (every one of ``seeds`` runs, different noise seeds), by
+bisection between the nominal value (walks) and the factor's far end.
+
+All factors advance together: one round is one batch on the sweep executor (the far ends
+first, then ``depth`` midpoints), so the workers stay busy. Every run is a row of
+``limits.csv`` (factor, value, seed and the run's summary).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from compliant_walk.experiments.robustness.factors import Factor
+from compliant_walk.experiments.sweep.config import build_scenario, scenario_file, with_value
+from compliant_walk.experiments.sweep.results import ResultsFile, header
+
+Batch = Callable[[list[tuple]], tuple[list[dict], bool]]
+
+
+@dataclass
+class Limit:
+    """A factor's bracket: ``good`` walked, ``bad`` did not (None: the far end walked)."""
+
+    factor: Factor
+    good: float
+    bad: float | None
+    evaluations: list[tuple[float, int, int]] = field(default_factory=list)  # value, walked, runs
+
+    @property
+    def reaches_target(self) -> bool:
+        return self.factor.reaches(self.good)
+
+
+def scenario_data(name: str, steps: int | None) -> tuple[str, dict]:
+    """The TOML path and data of a scenario, with ``gait.steps`` replaced when given."""
+    import tomllib
+
+    path = scenario_file(name, Path.cwd())
+    data = tomllib.loads(path.read_text())
+    if steps is not None:
+        data = with_value(data, "gait.steps", steps)
+    build_scenario(str(path), str(path), data)
+    return str(path), data
+
+
+def find_limits(factors: Sequence[Factor], scenario: str, out_dir: Path, batch: Batch, *, seeds: int = 2,
+                depth: int = 5, steps: int | None = None) -> tuple[list[Limit], bool]:
+    """Bisect every factor; returns the limits and whether Ctrl-C stopped it."""
+    path, base = scenario_data(scenario, steps)
+    columns = header(["factor", "value"], build_scenario(path, path, base))
+    results = ResultsFile(out_dir / "limits.csv", columns)
+    limits = [Limit(f, good=f.nominal, bad=f.worst) for f in factors]
+    counter = 0
+    try:
+        for round_ in range(depth + 1):
+            probes: dict[int, float] = {}
+            tasks = []
+            for i, lim in enumerate(limits):
+                if lim.bad is None:
+                    continue
+                value = lim.factor.worst if round_ == 0 else lim.factor.midpoint(lim.good, lim.bad)
+                probes[i] = value
+                for seed in range(seeds):
+                    data = with_value(with_value(base, lim.factor.key, value), "sim.seed", seed)
+                    tasks.append((counter, {"factor": lim.factor.name, "value": value}, seed, path, data))
+                    counter += 1
+            if not tasks:
+                break
+            rows, interrupted = batch(tasks)
+            for row in rows:
+                results.write(row)
+            if interrupted:
+                return limits, True
+            for i, value in probes.items():
+                mine = [r for r in rows if r["factor"] == limits[i].factor.name and r["value"] == value]
+                walked = sum(bool(r.get("success")) for r in mine)
+                limits[i].evaluations.append((value, walked, len(mine)))
+                if walked == len(mine) == seeds:
+                    limits[i].good = value
+                    if round_ == 0:
+                        limits[i].bad = None
+                else:
+                    limits[i].bad = value
+    finally:
+        results.close()
+    return limits, False

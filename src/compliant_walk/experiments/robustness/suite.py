@@ -1,0 +1,103 @@
+"""The robustness suite: single-factor limits, then randomised runs of each scenario with every
+factor drawn at once within half of its range (a sweep per scenario, ``DIR/<scenario>/``),
+then ``robustness.md``. Exit codes: 0 every run ran (a fall is a result), 1 a run raised,
+2 bad input, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from compliant_walk.experiments.robustness.factors import FACTORS, available, random_vary
+from compliant_walk.experiments.robustness.limits import Limit, find_limits
+from compliant_walk.experiments.sweep.config import load_sweep
+from compliant_walk.experiments.sweep.executor import run_local, run_ray
+from compliant_walk.experiments.sweep.runner import SweepOutcome, default_workers, execute
+
+SCENARIOS = ("level", "rocker-across", "step-up", "step-down")
+DEFAULT_RUNS = 100
+
+
+@dataclass(frozen=True)
+class SuiteOptions:
+    """What to run, and where."""
+
+    out_dir: Path
+    runs: int = DEFAULT_RUNS
+    workers: int | None = None
+    use_ray: bool = False
+    ray_address: str | None = None
+    limit_scenario: str = "level"
+    limit_seeds: int = 2
+    depth: int = 5
+    steps: int | None = None  # gait.steps of every walk (None: each scenario's own)
+    scenarios: tuple[str, ...] = SCENARIOS
+    seed: int = 0
+    factors: tuple[str, ...] | None = None  # names of the factors to bisect (None: all)
+
+
+def sweep_text(scenario: str, opts: SuiteOptions, vary: dict[str, tuple[float, float]]) -> str:
+    """The sweep file of one scenario's randomised runs."""
+    lines = [f'scenario = "{scenario}"', f"runs = {opts.runs}", f"seed = {opts.seed}", "[vary]"]
+    if opts.steps is not None:
+        lines.append(f'"gait.steps" = {{ grid = [{opts.steps}] }}')
+    for key, (lo, hi) in vary.items():
+        kind = "loguniform" if key.endswith("bandwidth_hz") else "uniform"
+        lines.append(f'"{key}" = {{ {kind} = [{lo!r}, {hi!r}] }}')
+    return "\n".join(lines) + "\n"
+
+
+def run_suite(opts: SuiteOptions, *, show_progress: bool | None = None) -> tuple[list[Limit], list[SweepOutcome], bool]:
+    """Limits and randomised sweeps into ``opts.out_dir``; returns them and whether interrupted."""
+    from compliant_walk.experiments.robustness.report import write_report
+
+    workers = opts.workers or default_workers()
+    factors, missing = available(FACTORS)
+    if opts.factors is not None:
+        unknown = set(opts.factors) - {f.name for f in FACTORS}
+        if unknown:
+            from compliant_walk.errors import ConfigError
+
+            raise ConfigError(f"unknown factor(s) {', '.join(sorted(unknown))}; factors: "
+                              + ", ".join(f.name for f in FACTORS), key="--factors")
+        factors = tuple(f for f in factors if f.name in opts.factors)
+    opts.out_dir.mkdir(parents=True, exist_ok=True)
+    started_ray = False
+    if opts.use_ray:
+        import ray
+
+        if not ray.is_initialized():
+            kwargs = {"num_cpus": workers} if opts.ray_address is None else {}
+            ray.init(address=opts.ray_address, include_dashboard=False, log_to_driver=False, **kwargs)
+            started_ray = True
+
+    def batch(tasks: list[tuple]) -> tuple[list[dict], bool]:
+        rows: list[dict] = []
+        if opts.use_ray:
+            interrupted = run_ray(tasks, rows.append, workers, opts.ray_address)
+        else:
+            interrupted = run_local(tasks, rows.append, min(workers, len(tasks)))
+        return rows, interrupted
+
+    outcomes: list[SweepOutcome] = []
+    try:
+        limits, interrupted = find_limits(factors, opts.limit_scenario, opts.out_dir, batch, seeds=opts.limit_seeds,
+                                          depth=opts.depth, steps=opts.steps)
+        vary = random_vary(factors)
+        for scenario in opts.scenarios if not interrupted else ():
+            path = opts.out_dir / f"{scenario}.sweep.toml"
+            path.write_text(sweep_text(scenario, opts, vary))
+            outcome = execute(load_sweep(path), opts.out_dir / scenario, workers=workers, use_ray=opts.use_ray,
+                              ray_address=opts.ray_address, resume=True, show_progress=show_progress)
+            outcomes.append(outcome)
+            if outcome.interrupted:
+                interrupted = True
+                break
+    finally:
+        if started_ray:
+            import ray
+
+            ray.shutdown()
+    write_report(opts, limits, outcomes, missing, interrupted)
+    return limits, outcomes, interrupted

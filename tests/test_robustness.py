@@ -1,0 +1,55 @@
+"""``compliant-walk robustness``: the factors, and a tiny real suite (2 factors, one halving,
+2 randomised runs of a 1-step walk) on the local process pool."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+
+from compliant_walk.cli import main
+from compliant_walk.experiments.robustness.factors import FACTORS, random_vary
+from compliant_walk.experiments.robustness.suite import SuiteOptions, run_suite
+
+
+def test_factor_targets_are_issue_9_item_1_and_half_ranges_lie_inside_them():
+    by_name = {f.name: f for f in FACTORS}
+    assert by_name["mass low"].target == 0.8 and by_name["mass high"].target == 1.2
+    assert by_name["friction"].target == 0.4 and by_name["joint noise"].target == 0.005
+    assert by_name["gyro noise"].target == 0.1 and by_name["torque bandwidth"].target == 20.0
+    for f in FACTORS:
+        assert f.reaches(f.target) and not f.reaches(f.nominal) and f.reaches(f.worst)
+    vary = random_vary(FACTORS)
+    assert vary["plant.mass_scale"] == (0.9, 1.1)
+    assert vary["plant.com_offset[0]"] == (-0.015, 0.015)
+
+
+def test_a_tiny_suite_writes_limits_randomised_runs_and_the_report(tmp_path):
+    opts = SuiteOptions(out_dir=tmp_path, runs=2, workers=2, depth=1, limit_seeds=1, steps=1,
+                        scenarios=("level",), factors=("mass high", "friction"))
+    limits, outcomes, interrupted = run_suite(opts, show_progress=False)
+    assert not interrupted and [lim.factor.name for lim in limits] == ["mass high", "friction"]
+    for lim in limits:  # the far end, then one midpoint unless the far end walked
+        assert len(lim.evaluations) == (1 if lim.bad is None else 2)
+    with (tmp_path / "limits.csv").open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == sum(len(lim.evaluations) for lim in limits)
+    (outcome,) = outcomes
+    assert outcome.planned == 2 and outcome.errors == 0
+    report = (tmp_path / "robustness.md").read_text()
+    assert "| mass high |" in report and "[level](level/sweep.md)" in report
+    assert (tmp_path / "robustness_limits.png").exists() and (tmp_path / "robustness_success.png").exists()
+
+
+def test_cli_rejects_bad_counts(tmp_path, capsys):
+    assert main(["robustness", "--runs", "0", "--out", str(tmp_path / "o")]) == 2
+    assert "--runs" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("bad", ["nope"])
+def test_unknown_factor_is_a_config_error(tmp_path, bad):
+    from compliant_walk.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="--factors"):
+        run_suite(SuiteOptions(out_dir=tmp_path, factors=(bad,)))
