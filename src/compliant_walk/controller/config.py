@@ -73,7 +73,26 @@ class ControllerConfig:
     moment_weight: float = param(1.0, lo=1e-6, hi=1e6, doc="weight of the moment rows of eqs. (3)-(5) against the sum row")
     force_regularisation: float = param(1e-4, lo=1e-9, hi=1.0, unit="1/m^2", doc="Tikhonov weight of the force QP")
     early_touchdown: bool = param(True, doc="end single support when the swing foot is found in contact")
-    touchdown_force_n: float = param(60.0, lo=5.0, hi=600.0, unit="N", doc="estimated swing-foot force taken as touchdown")
+    touchdown_force_n: float = param(60.0, lo=5.0, hi=600.0, unit="N",
+                                     doc="estimated swing-foot force, above its free-swing mean, taken as touchdown")
+    touchdown_filter_s: float = param(0.01, lo=0.0, hi=0.1, unit="s",
+                                      doc="time constant of the low-pass on the touchdown observer's force estimate")
+    touchdown_noise_factor: float = param(4.0, lo=0.0, hi=20.0,
+                                          doc="touchdown also needs the force above its free-swing mean by this many "
+                                              "free-swing standard deviations")
+    com_ki_xy: float = param(10.0, lo=0.0, hi=200.0, unit="1/s^3",
+                             doc="integral gain on the horizontal CoM error (a steady CoP offset, e.g. a CoM off the model's)")
+    com_ki_z: float = param(50.0, lo=0.0, hi=500.0, unit="1/s^3",
+                            doc="integral gain on the vertical CoM error (the weight estimate, e.g. a mass off the model's)")
+    com_integral_limit_m_s2: float = param(0.6, lo=0.0, hi=3.0, unit="m/s^2",
+                                           doc="bound on the horizontal integral correction (per kg of the model)")
+    weight_correction_limit: float = param(0.4, lo=0.0, hi=0.9,
+                                           doc="bound on the weight estimate's correction, as a fraction of the model's weight")
+    com_integral_leak_s: float = param(5.0, lo=0.0, hi=100.0, unit="s",
+                                       doc="time constant of the horizontal integral's leak (0: no leak)")
+    gyro_filter_s: float = param(0.01, lo=0.0, hi=0.1, unit="s", doc="time constant of the low-pass on the gyro (0: none)")
+    swing_anchor_filter_s: float = param(0.05, lo=0.0, hi=0.5, unit="s",
+                                         doc="time constant of the low-pass on the stance sole that anchors the swing reference")
 
     def __post_init__(self) -> None:
         check_fields(self, "controller.")

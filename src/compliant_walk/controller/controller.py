@@ -23,7 +23,9 @@ from compliant_walk.controller.estimation import KinematicEstimator, KinematicSt
 from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
 from compliant_walk.controller.gait_sequencer import GaitSequencer
 from compliant_walk.controller.joint_torques import assemble_torques, clamp, eq6_torques
+from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
+from compliant_walk.controller.model_error import ModelErrorEstimate
 from compliant_walk.controller.swing.swing_leg import SwingLeg
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import load_robot_model, names, require_id
@@ -53,7 +55,7 @@ class CompliantWalkController:
         self.config = config or ControllerConfig()
         self.model = model if model is not None else load_robot_model()
         cfg = self.config
-        self.estimator = KinematicEstimator(self.model)
+        self.estimator = KinematicEstimator(self.model, gyro_alpha=alpha_of(cfg.gyro_filter_s, control_period_s))
         self.sequencer = GaitSequencer(gait)
         self.mass_kg = self.estimator.total_mass_kg
         self.gravity_m_s2 = gravity_m_s2(self.model)
@@ -63,6 +65,10 @@ class CompliantWalkController:
             kd=(cfg.com_kd_xy, cfg.com_kd_xy, cfg.com_kd_z),
             error_limit_m=cfg.com_error_limit_m, feedforward=cfg.feedforward, filter_s=cfg.force_filter_s,
             period_s=control_period_s)
+        self.model_error = ModelErrorEstimate(  # the weight and a steady CoP offset, from the CoM error
+            mass_kg=self.mass_kg, gravity_m_s2=self.gravity_m_s2, ki_xy=cfg.com_ki_xy, ki_z=cfg.com_ki_z,
+            limit_xy_m_s2=cfg.com_integral_limit_m_s2, weight_fraction=cfg.weight_correction_limit,
+            leak_s=cfg.com_integral_leak_s, error_limit_m=cfg.com_error_limit_m, period_s=control_period_s)
         self.distribute = distribute_forces  # (1c); replaceable, e.g. to record or compare solvers
         self.vertical_solver = VerticalSolver()
         self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation)
@@ -89,6 +95,7 @@ class CompliantWalkController:
         t0 = clock()
         state = self.estimator.update(reading)                      # sensors -> estimate
         t1 = clock()
+        weight = self.swing.weight_n = self.model_error.weight_n   # the estimated weight [N] (last cycle's)
         dofs = self.swing.observed_dofs(t)                          # gait sequencer: touchdown, readiness
         touchdown = self.swing.touchdown(state, reading, None if dofs is None else self.estimator.momentum(dofs))
         if self.sequencer.update(t, touchdown, ready=self._converged()):
@@ -96,7 +103,7 @@ class CompliantWalkController:
         elif self.quasi_dynamic:
             self._quasi_dynamic_switch(t, state)
         phase, elapsed = self.sequencer.phase, self.sequencer.elapsed_s(t)
-        bounds = corner_bounds(phase, elapsed, self.weight_n, cfg.corner_force_floor_n, cfg.contact_ramp_s, self.landed)
+        bounds = corner_bounds(phase, elapsed, weight, cfg.corner_force_floor_n, cfg.contact_ramp_s, self.landed)
         sup = bounds.supporting
         t2 = clock()
         reference = np.empty((4, 3))                                # (1a) CoM reference, in G
@@ -104,6 +111,7 @@ class CompliantWalkController:
         t3 = clock()
         f_p, cop = self.regulator.update(reference, state.com, state.com_vel, state.corners, state.corner_vel,
                                          sup)                       # (1b), low-passed from last cycle's f_P
+        f_p = self.model_error.corrected(reference[3], state.com, f_p, cop)  # + the weight and CoP-offset estimate
         t4 = clock()
         sol = self.distribute(state.corners_from_com, f_p, cop, bounds.lower, bounds.upper, self.weights,
                               self.vertical_solver)  # (1c)
@@ -115,7 +123,7 @@ class CompliantWalkController:
         assemble_torques(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, fz, sup,
                          kernel_foot(phase.other if phase.kind == PhaseKind.SINGLE else None), state.com_jac,
                          self.estimator.dof_adr,
-                         self.weight_n - f_p[2], reading.joint_pos_rad, qd, self._torque_gains)
+                         weight - f_p[2], reading.joint_pos_rad, qd, self._torque_gains)
         t6 = clock()
         self.swing.add_torque(tau, t, state, reading)              # (2) swing leg
         clamp(tau, self.torque_limit)

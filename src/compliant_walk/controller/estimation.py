@@ -14,6 +14,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from compliant_walk.controller.kernels.filters import low_pass
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import names, require_id
@@ -53,8 +54,14 @@ class KinematicState:
 class KinematicEstimator:
     """Poses the controller's own model from a :class:`SensorReading`."""
 
-    def __init__(self, model: mujoco.MjModel):
+    def __init__(self, model: mujoco.MjModel, gyro_alpha: float = 1.0):
+        """``gyro_alpha``: the per-cycle gain of a first-order low-pass on the gyro (1: none);
+        the filtered rate is what every velocity of the state sees (CoM and corner
+        velocities, the trunk rate, the swing leg's momentum)."""
         self.model = model
+        self.gyro_alpha = gyro_alpha
+        self._gyro = np.zeros(3)
+        self._gyro_started = False
         self.data = d = mujoco.MjData(model)
         obj = mujoco.mjtObj
         self.trunk_id = require_id(model, obj.mjOBJ_BODY, names.TRUNK_BODY)
@@ -103,7 +110,12 @@ class KinematicEstimator:
         qpos, qvel = self._qpos, self._qvel
         qpos[3:7] = quat_trunk        # the trunk stays at the origin of G (qpos[:3] = 0)
         qpos[self.qpos_joints] = reading.joint_pos_rad
-        qvel[3:6] = gyro_trunk        # qvel[:3] = 0: G moves with the trunk
+        if self._gyro_started:
+            low_pass(self._gyro, gyro_trunk, self.gyro_alpha)
+        else:
+            self._gyro[:] = gyro_trunk
+            self._gyro_started = True
+        qvel[3:6] = self._gyro        # qvel[:3] = 0: G moves with the trunk
         qvel[self.dof_joints] = reading.joint_vel_rad_s
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)  # Jacobians are stale without it (docs/design.md, "Jacobians, boards and other pitfalls")

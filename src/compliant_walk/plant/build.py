@@ -122,6 +122,9 @@ def build_plant_model(options: PlantOptions, terrain: TerrainBuilder | None = No
         # both sides of every contact pair: MuJoCo mixes the two geoms' solref by solmix
         touching = (model.geom_contype != 0) | (model.geom_conaffinity != 0)
         model.geom_solref[touching, 0] = options.ground_timeconst_s
+    # derived constants (body_subtreemass, which mj_comPos's CoM and the subtreecom sensor
+    # use, and the rest) are computed at compile time: recompute them for the changed masses
+    mujoco.mj_setConst(model, mujoco.MjData(model))
     return model
 
 

@@ -11,6 +11,13 @@ g is the leg's gravity torque (m g J_C,leg^T e_z) and F the ground's force on th
 Coriolis terms are neglected (slow swing). F is then the least-squares solution of
 J_sole^T F = r over the leg's five joints. Unlike a static estimate, the observer sees an
 impact at once, through the momentum the ground takes out of the leg.
+
+Under sensor noise the residual is noisy too (it contains K p, and p takes the gyro
+through the trunk's inertia coupling, the encoders through M(q) and g(q)): measured on
+`level`, a free-swing standard deviation of 17 N at 0.005 rad of encoder noise and 25 N
+at 0.1 rad/s of gyro noise, against a 60 N threshold. The sole force is therefore passed
+through a first-order low-pass (``filter_alpha``), and the swing leg compares it with its
+own free-swing mean and spread (swing_leg.py).
 """
 
 from __future__ import annotations
@@ -26,9 +33,10 @@ class SwingContactObserver:
     """Momentum observer of the external torque on one leg [N m], and the sole force [N] that
     explains it; reset at each lift-off."""
 
-    def __init__(self, gain_per_s: float, period_s: float):
+    def __init__(self, gain_per_s: float, period_s: float, filter_alpha: float = 1.0):
         self.gain = gain_per_s
         self.period = period_s
+        self.filter_alpha = filter_alpha  # per-cycle gain of the low-pass on the force (1: none)
         self.p0 = np.zeros(5)
         self.integral = np.zeros(5)
         self.residual = np.zeros(5)
@@ -45,19 +53,19 @@ class SwingContactObserver:
         caller hands over: the leg's generalised momentum M[dofs, :] qvel (computed by the
         estimator, which owns the posed model), its measured torques, the Jacobians of the
         estimate and the robot's weight m g [N]. Updates the external-torque residual and
-        returns the ground force on the sole [N] that best explains it (a view of
-        :attr:`force`, refilled next cycle)."""
+        returns the ground force on the sole [N] that best explains it, low-passed (a view
+        of :attr:`force`, refilled next cycle)."""
         observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac, int(foot), dofs, weight_n,
-                              self.gain, self.period, not self.started, self.p0, self.integral, self.residual,
+                              self.gain, self.period, self.filter_alpha, not self.started, self.p0, self.integral, self.residual,
                               self.force)
         self.started = True
         return self.force
 
 
-@kernel("void(f8[:], f8[:], f8[:, :, :], f8[:, :], i8, i8[:], f8, f8, f8, b1, f8[:], f8[:], f8[:], f8[:])",
+@kernel("void(f8[:], f8[:], f8[:, :, :], f8[:, :], i8, i8[:], f8, f8, f8, f8, b1, f8[:], f8[:], f8[:], f8[:])",
         writes=("p0", "integral", "residual", "force"))
 def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs, weight, gain, period,
-                          first, p0, integral, residual, force):
+                          alpha, first, p0, integral, residual, force):
     """The observer step and the sole force (a kernel; the last four arguments are its state and output).
 
     Units: momentum [kg m^2/s per rad], torques [N m], weight m g [N], gain [1/s], period [s],
@@ -66,13 +74,16 @@ def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac,
     g = m g J_C,leg^T e_z is the leg's gravity torque; the sole's Jacobian is the mean of its
     four corners' (their CoM-relative Jacobians plus the CoM's). F solves the normal
     equations J J^T F = J r of J^T F = r (5 equations, 3 unknowns); J J^T is well
-    conditioned away from a straight knee.
+    conditioned away from a straight knee. ``force`` holds last cycle's (low-passed)
+    estimate on entry; ``alpha`` is the low-pass's gain per cycle (1: unfiltered).
     """
     n = dofs.shape[0]
     if first:
         for j in range(n):
             p0[j] = momentum[j]
             integral[j] = 0.0
+        for i in range(3):
+            force[i] = 0.0
     for j in range(n):
         gravity = weight * com_jac[2, dofs[j]]
         integral[j] += (tau_measured[j] - gravity + residual[j]) * period
@@ -91,4 +102,7 @@ def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac,
             rhs[a] += sole_jac[a, j] * residual[j]
             for b in range(3):
                 normal[a, b] += sole_jac[a, j] * sole_jac[b, j]
-    solve3(normal, rhs, force)
+    raw = np.empty(3)
+    solve3(normal, rhs, raw)
+    for i in range(3):
+        force[i] += alpha * (raw[i] - force[i])

@@ -16,6 +16,7 @@ from compliant_walk.controller.config import ControllerConfig
 from compliant_walk.controller.cubic import ramp
 from compliant_walk.controller.enums import Foot
 from compliant_walk.controller.estimation import KinematicState
+from compliant_walk.controller.kernels.filters import alpha_of, low_pass
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.swing.contact_estimation import SwingContactObserver
 from compliant_walk.controller.swing.joint_servo import SwingServo
@@ -26,7 +27,9 @@ from compliant_walk.robot import names
 
 LEG = 6                      # joints per leg in names.JOINTS (index 0: the locked hip yaw)
 OBSERVER_GAIN_PER_S = 100.0  # contact observer bandwidth [1/s]
-TOUCHDOWN_ARMED_FROM = 0.5   # swing phase from which the observer runs and may end the swing
+OBSERVER_FROM = 0.3          # swing phase from which the observer runs
+BASELINE_FROM = 0.35         # its free-swing mean and spread are taken from here ...
+TOUCHDOWN_ARMED_FROM = 0.5   # ... to here, from where it may end the swing
 _NO_FORCE = np.zeros(3)
 _NO_FORCE.flags.writeable = False
 
@@ -48,7 +51,12 @@ class SwingLeg:
         self.servo = SwingServo(kp=np.array(cfg.swing_kp), kd=np.array(cfg.swing_kd), soften_from=cfg.soften_from,
                                 leg_scale=cfg.soften_leg_scale, ankle_scale=cfg.soften_ankle_scale,
                                 ramp_in_s=cfg.swing_pd_ramp_s)
-        self.observer = SwingContactObserver(OBSERVER_GAIN_PER_S, control_period_s)
+        self.observer = SwingContactObserver(OBSERVER_GAIN_PER_S, control_period_s,
+                                             alpha_of(cfg.touchdown_filter_s, control_period_s))
+        self._anchor_alpha = alpha_of(cfg.swing_anchor_filter_s, control_period_s)
+        self._anchor = np.zeros(3)  # the stance sole centre in G, low-passed [m]
+        self._baseline = [0, 0.0, 0.0]  # free-swing samples: count, sum [N], sum of squares [N^2]
+        self._phase = 0.0  # the swing phase of the last observed_dofs call
         self.trajectory: SwingTrajectory | None = None
         self.side: Foot | None = None    # swinging leg, or the last one while its PD fades out
         self.stance: Foot | None = None
@@ -76,6 +84,8 @@ class SwingLeg:
         self.side, self.stance = swing, stance
         self.q_prev = None
         self.observer.reset()
+        self._anchor[:] = state.sole_centres[stance]
+        self._baseline = [0, 0.0, 0.0]
 
     def land(self, t: float) -> None:
         """Touchdown (planned or found): stop tracking; the PD fades out from here."""
@@ -85,14 +95,24 @@ class SwingLeg:
     def observed_dofs(self, t: float) -> np.ndarray | None:
         """The swing leg's five Jacobian columns while the touchdown observer runs (late in the
         swing), else None: the caller then hands :meth:`touchdown` their momentum."""
-        if self.trajectory is None or self.trajectory.phase(t) < TOUCHDOWN_ARMED_FROM:
+        if self.trajectory is None:
+            return None
+        self._phase = self.trajectory.phase(t)
+        if self._phase < OBSERVER_FROM:
             return None
         return self._leg_dofs[self.side]
 
     def touchdown(self, state: KinematicState, reading: SensorReading, momentum: np.ndarray | None) -> bool:
         """Is the foot pressing on something? From measured torques only: ``momentum`` is the
         generalised momentum M[dofs, :] qvel [kg m^2/s] of the columns :meth:`observed_dofs`
-        gave (None when it gave None: no observation this cycle)."""
+        gave (None when it gave None: no observation this cycle).
+
+        The observer's vertical force must exceed its own free-swing mean (taken between
+        swing phases BASELINE_FROM and TOUCHDOWN_ARMED_FROM) by ``touchdown_force_n`` and
+        by ``touchdown_noise_factor`` free-swing standard deviations: then a model error
+        (a mass 20 % off shifts the free-swing estimate by 8-15 N) or sensor noise does not
+        read as contact.
+        """
         self.force_estimate = _NO_FORCE
         if momentum is None:
             return False
@@ -100,7 +120,20 @@ class SwingLeg:
         self.force_estimate = self.observer.update(momentum, reading.joint_torque_nm[self._legs[side]],
                                                    state.corner_minus_com_jac, state.com_jac, side,
                                                    self._leg_dofs[side], self.weight_n).copy()
-        return self.config.early_touchdown and bool(self.force_estimate[2] > self.config.touchdown_force_n)
+        fz, base = float(self.force_estimate[2]), self._baseline
+        if self._phase < TOUCHDOWN_ARMED_FROM:
+            if self._phase >= BASELINE_FROM:
+                base[0] += 1
+                base[1] += fz
+                base[2] += fz * fz
+            return False
+        mean = spread = 0.0
+        if base[0] > 1:
+            mean = base[1] / base[0]
+            spread = max(base[2] / base[0] - mean * mean, 0.0) ** 0.5
+        cfg = self.config
+        threshold = max(cfg.touchdown_force_n, cfg.touchdown_noise_factor * spread)
+        return cfg.early_touchdown and fz - mean > threshold
 
     def add_torque(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading) -> None:
         """Add the swing PD (or its fade-out after touchdown) to ``tau`` (12,) [N m]."""
@@ -114,7 +147,8 @@ class SwingLeg:
             return
         traj, ref = self.trajectory, self._reference
         traj.at_into(t, ref)                              # (2a) sole from the stance sole, (roll, pitch, 0)
-        ref[0] += state.sole_centres[self.stance]         # the sole in G
+        low_pass(self._anchor, state.sole_centres[self.stance], self._anchor_alpha)
+        ref[0] += self._anchor                            # the sole in G (the anchor low-passed: encoder noise)
         ref[2, 2] = state.trunk_rpy[2]                    # the foot's yaw follows the trunk's
         q_des = np.empty(5)
         self.ik[self.side].solve_sole_in_g(ref[0], ref[2], state.trunk_rot, q_des)  # (2b)
