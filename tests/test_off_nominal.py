@@ -1,0 +1,77 @@
+"""Off the nominal point: the default controller walks on a plant whose mass, or whose
+encoders, differ from what the controller's model assumes (the controller is not told).
+
+Short runs (4 level steps, about 6 s of wall time each). What they guard: before the
+weight estimate (controller/model_error.py) a plant 20 % lighter than the model fell in
+the first step, and before the touchdown observer was low-passed and judged against its
+own free-swing spread, 0.005 rad of encoder noise ended a swing in mid-air (the robot fell
+in the second step).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mujoco
+import numpy as np
+import pytest
+
+from compliant_walk.controller.model_error import GRAVITY_M_S2, ModelErrorEstimate
+from compliant_walk.plant.build import PlantOptions, build_plant_model
+from compliant_walk.robot import names
+from compliant_walk.scenarios import load_scenario
+from compliant_walk.sim.closed_loop import simulate
+from compliant_walk.sim.standing_pose import standing_pose
+
+STEPS = 4
+COM_ERROR_MAX_M = 0.03  # the paper's hardware: a 3 cm steady CoM error
+
+
+def walk(**plant_changes):
+    base = load_scenario("level").with_steps(STEPS)
+    scenario = dataclasses.replace(base, plant=dataclasses.replace(base.plant, **plant_changes))
+    result = simulate(scenario)
+    assert result.error is None, f"the run crashed: {result.error}"
+    return result
+
+
+def horizontal_com_error(result) -> np.ndarray:
+    err = result.log["com_desired"] - result.log["com_estimated"]
+    return np.hypot(err[:, 0], err[:, 1])
+
+
+@pytest.mark.parametrize("changes", [{"mass_scale": 0.8}, {"joint_noise": 0.005}], ids=["mass-0.8", "encoder-noise"])
+def test_default_controller_walks_every_step_off_the_nominal_plant(changes):
+    result = walk(**changes)
+    assert not result.fell, f"fell at t = {result.fall_time} s"
+    assert result.steps_completed == STEPS
+    assert horizontal_com_error(result).max() < COM_ERROR_MAX_M
+    # the true CoM travelled forward about STEPS x step length (0.2 m), minus the last half step
+    true_com = result.log["com_true_world"]
+    assert true_com[-1, 0] - true_com[0, 0] > 0.5
+
+
+def test_weight_estimate_converges_to_the_weight_the_ground_carries_and_stays_bounded():
+    """The vertical integral alone: a CoM held 1 cm low (the plant heavier than the model)
+    raises the estimated weight, which the bound stops at (1 + fraction) x the model's."""
+    est = ModelErrorEstimate(mass_kg=60.0, ki_xy=10.0, ki_z=50.0, limit_xy_m_s2=0.6, weight_fraction=0.4,
+                             leak_s=5.0, error_limit_m=0.05, period_s=0.002)
+    f_p, cop = np.array([0.0, 0.0, 60.0 * GRAVITY_M_S2]), np.array([0.0, 0.0, -0.76])
+    for _ in range(500):  # 1 s at 1 cm: a_z = 50 x 0.01 x 1 = 0.5 m/s^2
+        est.correct(np.array([0.0, 0.0, 0.76]), np.array([0.0, 0.0, 0.75]), f_p.copy(), cop)
+    assert est.accel[2] == pytest.approx(0.5, rel=0.01)
+    for _ in range(50_000):
+        est.correct(np.array([0.03, 0.0, 0.76]), np.array([0.0, 0.0, 0.75]), f_p.copy(), cop)
+    assert est.weight_n == pytest.approx(1.4 * 60.0 * GRAVITY_M_S2)
+    assert np.hypot(*est.accel[:2]) <= 0.6 + 1e-12  # the horizontal integral's bound
+
+
+def test_a_lighter_plant_stands_in_the_same_pose_with_its_own_mass():
+    """mass_scale changes the plant's derived constants too: the same standing pose, and
+    the subtree mass that the true CoM (subtreecom sensor) is computed with."""
+    nominal, light = build_plant_model(PlantOptions(), None), build_plant_model(PlantOptions(mass_scale=0.8), None)
+    pose_nominal, pose_light = standing_pose(nominal, 0.3, 0.76), standing_pose(light, 0.3, 0.76)
+    for a, b in zip(pose_nominal, pose_light, strict=True):
+        np.testing.assert_allclose(a, b, atol=1e-9)
+    trunk = mujoco.mj_name2id(light, mujoco.mjtObj.mjOBJ_BODY, names.TRUNK_BODY)
+    assert light.body_subtreemass[trunk] == pytest.approx(0.8 * nominal.body_subtreemass[trunk])
