@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from compliant_walk.controller.model_error import GRAVITY_M_S2, ModelErrorEstimate
+from compliant_walk.controller.model_error import ModelErrorEstimate
 from compliant_walk.plant.build import PlantOptions, build_plant_model
 from compliant_walk.robot import names
 from compliant_walk.scenarios import load_scenario
@@ -54,15 +54,18 @@ def test_default_controller_walks_every_step_off_the_nominal_plant(changes):
 def test_weight_estimate_converges_to_the_weight_the_ground_carries_and_stays_bounded():
     """The vertical integral alone: a CoM held 1 cm low (the plant heavier than the model)
     raises the estimated weight, which the bound stops at (1 + fraction) x the model's."""
-    est = ModelErrorEstimate(mass_kg=60.0, ki_xy=10.0, ki_z=50.0, limit_xy_m_s2=0.6, weight_fraction=0.4,
+    g = 9.81
+    est = ModelErrorEstimate(mass_kg=60.0, gravity_m_s2=g, ki_xy=10.0, ki_z=50.0, limit_xy_m_s2=0.6, weight_fraction=0.4,
                              leak_s=5.0, error_limit_m=0.05, period_s=0.002)
-    f_p, cop = np.array([0.0, 0.0, 60.0 * GRAVITY_M_S2]), np.array([0.0, 0.0, -0.76])
+    f_p, cop = np.array([0.0, 0.0, 60.0 * g]), np.array([0.0, 0.0, -0.76])
     for _ in range(500):  # 1 s at 1 cm: a_z = 50 x 0.01 x 1 = 0.5 m/s^2
-        est.correct(np.array([0.0, 0.0, 0.76]), np.array([0.0, 0.0, 0.75]), f_p.copy(), cop)
+        out = est.corrected(np.array([0.0, 0.0, 0.76]), np.array([0.0, 0.0, 0.75]), f_p, cop)
     assert est.accel[2] == pytest.approx(0.5, rel=0.01)
+    assert out[2] == pytest.approx(f_p[2] + 60.0 * est.accel[2])  # f_p itself is left as it was
+    assert f_p[2] == 60.0 * g
     for _ in range(50_000):
-        est.correct(np.array([0.03, 0.0, 0.76]), np.array([0.0, 0.0, 0.75]), f_p.copy(), cop)
-    assert est.weight_n == pytest.approx(1.4 * 60.0 * GRAVITY_M_S2)
+        est.corrected(np.array([0.03, 0.0, 0.76]), np.array([0.0, 0.0, 0.75]), f_p, cop)
+    assert est.weight_n == pytest.approx(1.4 * 60.0 * g)
     assert np.hypot(*est.accel[:2]) <= 0.6 + 1e-12  # the horizontal integral's bound
 
 
