@@ -16,8 +16,7 @@ The controller alone, for your own robot loop (sensor reading in, joint torques 
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+import importlib  # nothing heavier here: a Ctrl-C at start-up should find compliant-walk's own code soon
 
 __version__ = "0.1.0"
 
@@ -42,7 +41,7 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> object:
     if name in _EXPORTS:
         return getattr(importlib.import_module(_EXPORTS[name]), name)
     raise AttributeError(f"module 'compliant_walk' has no attribute {name!r}. Available: {', '.join(__all__)}")

@@ -20,7 +20,10 @@ The same from Python::
     write_run(result, Path("runs/level"), video=True)   # ... and video.mp4
 
 Exit codes of ``run``: 0 the run completed without a fall, 1 the robot fell or the run
-failed (outputs are still written), 2 bad input (nothing is written), 130 interrupted.
+failed (outputs are still written), 2 bad input, including an ``--out`` that cannot be
+written (checked before the simulation; nothing is written), 130 interrupted (Ctrl-C at
+any moment: what ran is written with ``interrupted: true`` in summary.json, or, before the
+simulation has a result, nothing is written).
 Exit codes of ``reproduce``: 0 every experiment ran (a fall is a result), 1 one failed,
 2 bad input, 130 interrupted (see :mod:`compliant_walk.experiments.reproduce`).
 """
@@ -29,7 +32,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TextIO
@@ -85,10 +90,20 @@ def _print_summary(out_dir: Path, steps_total: int) -> None:
         print(f"  error:            {summary['error']}")
 
 
+def _out_dir_error(out_dir: Path, err: OSError) -> int:
+    reason = err.strerror or str(err)
+    return _error(f"--out {out_dir}: cannot write there ({reason}); choose another directory")
+
+
 def cmd_run(args: argparse.Namespace) -> int:
-    """Validate the scenario, simulate it, write its outputs; see the module docstring for exit codes."""
-    from compliant_walk.outputs.run_files import default_out_dir, write_run
+    """Validate the scenario and the output directory, simulate, write the outputs; see the
+    module docstring for exit codes. A Ctrl-C at any point exits 130: before the simulation
+    has a result with nothing written (the directory it made removed), after it with what
+    ran written and ``interrupted: true`` in summary.json."""
+    from compliant_walk.outputs.run_files import default_out_dir, prepare_out_dir, remove_created
     from compliant_walk.scenarios import load_scenario
+    from compliant_walk.sim.interrupts import caused_by_interrupt, deferred_interrupts
+    from compliant_walk.sim.run_length import check_run_length, long_run_warning
 
     try:
         scenario = load_scenario(args.scenario)
@@ -97,41 +112,87 @@ def cmd_run(args: argparse.Namespace) -> int:
                 scenario = scenario.with_steps(args.steps)
             except ConfigError as err:
                 raise ConfigError(err.detail, key=err.key, source="--steps") from None
+        duration = check_run_length(scenario)
     except ConfigError as err:
         return _error(str(err))
     out_dir = Path(args.out) if args.out is not None else default_out_dir(scenario.name)
     if out_dir.exists() and not out_dir.is_dir():
         return _error(f"--out {out_dir}: exists and is not a directory")
-
-    from compliant_walk.sim.closed_loop import simulate
-
-    tty = sys.stderr.isatty()
-    progress = _progress_printer(sys.stderr) if tty else None
     try:
-        result = simulate(scenario, progress=progress)
+        created = prepare_out_dir(out_dir)
+    except OSError as err:
+        return _out_dir_error(out_dir, err)
+    warning = long_run_warning(scenario, duration)
+    if warning:
+        print(f"{PROG}: {warning}", file=sys.stderr)
+    tty = sys.stderr.isatty()
+    result = None
+    try:
+        if not _load_simulator():
+            return _interrupted_at_start_up(created)
+        from compliant_walk.sim.closed_loop import simulate
+
+        result = simulate(scenario, progress=_progress_printer(sys.stderr) if tty else None)
     except ConfigError as err:  # a scenario the plant or controller cannot build: still bad input
+        remove_created(created)
         if tty:
             sys.stderr.write("\n")
         return _error(str(err))
-    except KeyboardInterrupt:  # interrupted before simulate could return a result
+    except Exception as err:  # a Ctrl-C that a C extension turned into another error, or a bug
+        if not caused_by_interrupt(err):
+            raise
+        return _interrupted_at_start_up(created)
+    except KeyboardInterrupt:
+        if result is None:  # start-up (imports, kernel compilation) or building the run
+            return _interrupted_at_start_up(created)
+        result.interrupted = True  # after the simulation returned: write what ran
+    with deferred_interrupts() as stop:  # from here on a Ctrl-C stops nothing halfway
         if tty:
-            sys.stderr.write("\n")
-        print(f"{PROG}: interrupted", file=sys.stderr)
+            sys.stderr.write(f"\n  writing the outputs to {out_dir} ...\n")
+        code = _write_outputs(result, out_dir, args, scenario.gait.steps)
+    if stop.requested and code != EXIT_INTERRUPTED:  # after the outputs were complete
+        print(f"{PROG}: interrupted; the outputs in {out_dir} are complete", file=sys.stderr)
         return EXIT_INTERRUPTED
-    if tty:
-        sys.stderr.write("\n")
+    return code
+
+
+def _load_simulator() -> bool:
+    """Import the simulator, whose kernels numba compiles or loads from its cache on import,
+    with Ctrl-C deferred: a KeyboardInterrupt inside llvmlite's callbacks is lost or crashes
+    the process (segmentation fault). False if a Ctrl-C came meanwhile."""
+    from compliant_walk.sim.interrupts import deferred_interrupts
+
+    with deferred_interrupts() as loading:
+        import compliant_walk.sim.closed_loop  # noqa: F401
+    return not loading.requested
+
+
+def _interrupted_at_start_up(created: list[Path]) -> int:
+    from compliant_walk.outputs.run_files import remove_created
+
+    _ignore_further_interrupts()
+    remove_created(created)
+    print(f"\n{PROG}: interrupted before the simulation had a result; nothing written", file=sys.stderr)
+    return EXIT_INTERRUPTED
+
+
+def _write_outputs(result: Any, out_dir: Path, args: argparse.Namespace, steps_total: int) -> int:
+    """Write a simulated run's outputs and say how it went; the exit code of ``run``."""
+    from compliant_walk.outputs.run_files import WritingInterrupted, write_run
+
     try:
         write_run(result, out_dir, video=args.video)
+    except WritingInterrupted as err:
+        print(f"{PROG}: interrupted while writing the outputs; complete in {out_dir}: "
+              f"{', '.join(err.written) or 'nothing'}", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except OSError as err:
         print(f"{PROG}: error: cannot write the outputs to {out_dir}: {err}", file=sys.stderr)
         return EXIT_FAILED
-    except KeyboardInterrupt:  # while rendering: summary.json and log.npz are already written
-        print(f"\n{PROG}: interrupted while writing the outputs; summary.json and log.npz are in {out_dir}",
-              file=sys.stderr)
-        return EXIT_INTERRUPTED
-    _print_summary(out_dir, scenario.gait.steps)
+    _print_summary(out_dir, steps_total)
     if result.interrupted:
-        print(f"{PROG}: interrupted at t = {result.sim_time:.2f} s; partial outputs written", file=sys.stderr)
+        print(f"{PROG}: interrupted at t = {result.sim_time:.2f} s; the outputs of what ran are written",
+              file=sys.stderr)
         return EXIT_INTERRUPTED
     if result.error:
         print(f"{PROG}: the run failed: {result.error}", file=sys.stderr)
@@ -141,12 +202,21 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     """Run the paper's experiments and write ``report.md``; see :mod:`compliant_walk.experiments.reproduce`."""
-    from compliant_walk.experiments.reproduce import reproduce
-    from compliant_walk.outputs.run_files import default_out_dir
+    from compliant_walk.outputs.run_files import default_out_dir, prepare_out_dir
 
     out_dir = Path(args.out) if args.out is not None else default_out_dir("reproduce")
     if out_dir.exists() and not out_dir.is_dir():
         return _error(f"--out {out_dir}: exists and is not a directory")
+    try:
+        created = prepare_out_dir(out_dir)
+    except OSError as err:
+        return _out_dir_error(out_dir, err)
+    try:
+        if not _load_simulator():
+            return _interrupted_at_start_up(created)
+        from compliant_walk.experiments.reproduce import reproduce
+    except KeyboardInterrupt:
+        return _interrupted_at_start_up(created)
     return reproduce(out_dir, quick=args.quick, video=args.video)
 
 
@@ -373,17 +443,52 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_AS_PROGRAM = [False]  # main() was called as the program (argv None), not from Python
+
+
+def _ignore_further_interrupts() -> None:
+    """As the program, once it is on its way out: a further Ctrl-C is ignored, so that it can
+    neither interrupt the last message nor kill the exiting interpreter by SIGINT."""
+    if _AS_PROGRAM[0] and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _caused_by_interrupt(err: BaseException) -> bool:
+    from compliant_walk.sim.interrupts import caused_by_interrupt
+
+    return caused_by_interrupt(err)
+
+
+def _interrupted() -> int:
+    _ignore_further_interrupts()
+    print(f"\n{PROG}: interrupted", file=sys.stderr)
+    return EXIT_INTERRUPTED
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run ``compliant-walk`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
-    parser = build_parser()
+    """Run ``compliant-walk`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code.
+
+    Called without ``argv`` (as the program), it ignores Ctrl-C once it returns, while the
+    interpreter exits."""
+    _AS_PROGRAM[0] = argv is None
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # argparse exits on --help (0) and on bad usage (2)
-        return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT
-    if args.command is None:
-        parser.print_help(sys.stderr)
-        return EXIT_BAD_INPUT
-    return args.func(args)
+        parser = build_parser()
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as exc:  # argparse exits on --help (0) and on bad usage (2)
+            return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT
+        if args.command is None:
+            parser.print_help(sys.stderr)
+            return EXIT_BAD_INPUT
+        return args.func(args)
+    except KeyboardInterrupt:  # anywhere a command does not handle it itself: start-up, say
+        return _interrupted()
+    except Exception as err:  # a Ctrl-C that a C extension's import turned into an ImportError
+        if not _caused_by_interrupt(err):
+            raise
+        return _interrupted()
+    finally:
+        _ignore_further_interrupts()
 
 
 if __name__ == "__main__":

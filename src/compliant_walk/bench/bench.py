@@ -224,8 +224,8 @@ def _rss_mb() -> float:
 def run_memory_check(scenario, marks_s: tuple[float, ...] = (60.0, 600.0)) -> dict[str, Any]:
     """Resident memory at simulated times ``marks_s`` and the size of the log of a long run.
 
-    The log is allocated up front and its pages become resident as rows fill them, so RSS
-    grows by the log's row size per cycle; ``rss_minus_log_mb`` is everything else and must
+    The log grows in chunks of 60 s as rows arrive (``sim.run_log.RunLog``), so RSS grows by
+    the log's row size per cycle (up to a chunk ahead); ``rss_minus_log_mb`` is everything else and must
     stay flat.
     """
     import io

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from compliant_walk.errors import ConfigError
+from compliant_walk.sim.interrupts import deferred_interrupts
 
 QUICK_STEPS = 3
 """Steps per experiment with ``--quick`` (the paper's walks have 10 to 12)."""
@@ -77,7 +78,7 @@ def _describe(summary: dict[str, Any] | None, error: str | None) -> str:
 
 def run_experiment(experiment: Experiment, out_dir: Path, *, quick: bool, video: bool, stream: TextIO) -> Outcome:
     """Simulate one experiment and write its outputs into ``out_dir``; never raises but for Ctrl-C."""
-    from compliant_walk.outputs.run_files import SUMMARY_FILE, write_run
+    from compliant_walk.outputs.run_files import SUMMARY_FILE, WritingInterrupted, write_run
     from compliant_walk.scenarios import load_scenario
     from compliant_walk.sim.closed_loop import simulate
 
@@ -105,14 +106,17 @@ def run_experiment(experiment: Experiment, out_dir: Path, *, quick: bool, video:
             stream.write("\n")
     if result is None:
         return Outcome(experiment, out_dir, None, time.perf_counter() - t0, scenario.gait.steps, error)
+    interrupted = bool(result.interrupted)
     try:
-        write_run(result, out_dir, video=video and not quick, sequence_size_px=QUICK_SEQUENCE_PX if quick else None)
+        try:
+            write_run(result, out_dir, video=video and not quick, sequence_size_px=QUICK_SEQUENCE_PX if quick else None)
+        except WritingInterrupted:  # the summary and the log are whole; the rest was skipped
+            interrupted = True
         summary = json.loads((out_dir / SUMMARY_FILE).read_text())
     except (OSError, ValueError) as err:
         return Outcome(experiment, out_dir, None, time.perf_counter() - t0, scenario.gait.steps,
                        f"cannot write the outputs: {err}")
-    return Outcome(experiment, out_dir, summary, time.perf_counter() - t0, scenario.gait.steps, error,
-                   bool(result.interrupted))
+    return Outcome(experiment, out_dir, summary, time.perf_counter() - t0, scenario.gait.steps, error, interrupted)
 
 
 def reproduce(out_dir: Path, *, quick: bool = False, video: bool = False, stream: TextIO | None = None,
@@ -148,7 +152,9 @@ def reproduce(out_dir: Path, *, quick: bool = False, video: bool = False, stream
         if outcome.interrupted:
             interrupted = True
             break
-    report = write_report(out_dir, outcomes, quick=quick, quick_steps=QUICK_STEPS, complete=not interrupted)
+    with deferred_interrupts() as late:  # the report is written whole, a Ctrl-C or not
+        report = write_report(out_dir, outcomes, quick=quick, quick_steps=QUICK_STEPS, complete=not interrupted)
+    interrupted = interrupted or late.requested
     print(f"report: {report}")
     if interrupted:
         return EXIT_INTERRUPTED

@@ -1,8 +1,10 @@
-"""Writing a run's outputs: ``summary.json``, ``log.npz``, ``figures/`` and pictures.
+"""Writing a run's outputs: ``log.npz``, ``summary.json``, ``figures/`` and pictures.
 
-The summary and the log are written first, each atomically (to a temporary name, then
-renamed), so that a run that fails or is interrupted while plotting still leaves two valid
-files. Figures come next, then the pictures rendered from the log
+The log and then the summary are written first, each atomically (to a temporary name, then
+renamed), so that a summary never stands without its log and a run that fails or is
+interrupted while plotting still leaves two valid files. A Ctrl-C while writing finishes the
+file in hand, skips what remains and rewrites the summary with ``interrupted: true`` (see
+:func:`write_run`). Figures come next, then the pictures rendered from the log
 (``figures/sequence.png`` and, on request, ``video.mp4``); a failure in either is reported
 in one line on stderr and does not lose the rest. Where no OpenGL is available the pictures
 are skipped with one line saying why.
@@ -22,6 +24,8 @@ from typing import Any
 
 import numpy as np
 
+from compliant_walk.sim.interrupts import InterruptRequest, deferred_interrupts
+
 SUMMARY_FILE = "summary.json"
 LOG_FILE = "log.npz"
 FIGURES_DIR = "figures"
@@ -39,6 +43,38 @@ def default_out_dir(scenario_name: str, *, root: Path = RUNS_DIR, now: datetime 
         n += 1
         candidate = base.with_name(f"{base.name}-{n}")
     return candidate
+
+
+def prepare_out_dir(out_dir: Path) -> list[Path]:
+    """Create ``out_dir`` (and missing parents) and prove a file can be written in it, before
+    a run starts (``os.access`` alone says yes to root on a read-only directory, so a probe
+    file is created and removed). Returns the directories it created, deepest first, for
+    :func:`remove_created`.
+
+    Raises:
+        OSError: it cannot be created or written (a parent is a file, no permission, ...).
+    """
+    out_dir = Path(out_dir)
+    created, path = [], out_dir
+    while not path.exists() and path != path.parent:
+        created.append(path)
+        path = path.parent
+    if out_dir.exists() and not out_dir.is_dir():
+        raise NotADirectoryError(f"{out_dir} exists and is not a directory")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    fd, probe = tempfile.mkstemp(dir=out_dir, prefix=".write-probe.")
+    os.close(fd)
+    os.unlink(probe)
+    return created
+
+
+def remove_created(created: list[Path]) -> None:
+    """Remove the directories :func:`prepare_out_dir` created, where still empty (nothing written)."""
+    for path in created:
+        try:
+            path.rmdir()
+        except OSError:
+            return
 
 
 def to_jsonable(value: Any) -> Any:
@@ -150,13 +186,15 @@ def write_figures_safely(result: Any, out_dir: Path) -> Path | None:
 
 
 def write_pictures_safely(result: Any, out_dir: Path, *, video: bool = False,
-                          sequence_size_px: tuple[int, int] | None = None) -> list[Path]:
+                          sequence_size_px: tuple[int, int] | None = None,
+                          stop: InterruptRequest | None = None) -> list[Path]:
     """Render ``figures/sequence.png`` and, if ``video``, ``video.mp4``; return the paths written.
 
     Nothing is rendered (silently) when the log holds no pose to render. Without OpenGL one
     line on stderr says that the pictures were skipped and why; a failure of either picture
     is reported in one line and does not stop the other. ``sequence_size_px`` is a frame's
-    (width, height) [px] in the sequence (default 320 x 480).
+    (width, height) [px] in the sequence (default 320 x 480). The video is skipped once
+    ``stop`` is requested.
     """
     from compliant_walk.outputs import render
 
@@ -174,7 +212,7 @@ def write_pictures_safely(result: Any, out_dir: Path, *, video: bool = False,
                                               width=width, height=height))
     except Exception as err:  # pictures are optional, the numbers are not
         _warn(f"{FIGURES_DIR}/{SEQUENCE_FILE}", err)
-    if video:
+    if video and not (stop and stop.requested):
         try:
             written.append(render.render_video(result.scenario, result.log, Path(out_dir) / VIDEO_FILE))
         except Exception as err:
@@ -182,12 +220,30 @@ def write_pictures_safely(result: Any, out_dir: Path, *, video: bool = False,
     return written
 
 
+class WritingInterrupted(KeyboardInterrupt):
+    """Ctrl-C came while a run's outputs were written; ``written`` names the files (and
+    ``figures/``) that are complete in ``out_dir``, the summary among them with ``interrupted: true``."""
+
+    def __init__(self, out_dir: Path, written: list[str]):
+        super().__init__(f"interrupted while writing the outputs to {out_dir}")
+        self.out_dir, self.written = out_dir, written
+
+
+def present_outputs(out_dir: Path) -> list[str]:
+    """The output files (and ``figures/``) that exist in ``out_dir``, in writing order."""
+    names = (LOG_FILE, SUMMARY_FILE, FIGURES_DIR, VIDEO_FILE)
+    return [n for n in names if (Path(out_dir) / n).exists()]
+
+
 def write_run(result: Any, out_dir: Path, *, video: bool = False,
               sequence_size_px: tuple[int, int] | None = None) -> Path:
     """Write a run's outputs into ``out_dir`` (created if needed) and return ``out_dir``.
 
-    Order: ``summary.json``, ``log.npz``, ``figures/``, then ``figures/sequence.png`` and,
-    with ``video``, ``video.mp4`` (see :func:`write_pictures_safely`).
+    Order: ``log.npz``, ``summary.json``, ``figures/``, then ``figures/sequence.png`` and,
+    with ``video``, ``video.mp4`` (see :func:`write_pictures_safely`). A Ctrl-C meanwhile
+    does not interrupt a file: the one in hand is finished, the rest skipped, the summary
+    (re)written with ``interrupted: true``, and then :class:`WritingInterrupted` (a
+    KeyboardInterrupt) is raised.
 
     Args:
         result: a :class:`compliant_walk.sim.closed_loop.RunResult`.
@@ -197,8 +253,18 @@ def write_run(result: Any, out_dir: Path, *, video: bool = False,
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    write_summary(run_summary(result), out_dir)
-    write_log(result.log, out_dir)
-    write_figures_safely(result, out_dir)
-    write_pictures_safely(result, out_dir, video=video, sequence_size_px=sequence_size_px)
+    with deferred_interrupts() as stop:
+        write_log(result.log, out_dir)
+        summary = run_summary(result)
+        summary["interrupted"] = bool(summary.get("interrupted")) or stop.requested
+        write_summary(summary, out_dir)
+        if not stop.requested:
+            write_figures_safely(result, out_dir)
+        if not stop.requested:
+            write_pictures_safely(result, out_dir, video=video, sequence_size_px=sequence_size_px, stop=stop)
+        if stop.requested and not summary["interrupted"]:
+            summary["interrupted"] = True
+            write_summary(summary, out_dir)
+    if stop.requested:
+        raise WritingInterrupted(out_dir, present_outputs(out_dir))
     return out_dir

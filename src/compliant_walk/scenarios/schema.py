@@ -105,6 +105,8 @@ class PushSpec:
 PUSH_REQUIRED = ("start", "force")
 
 CONTROL_PERIOD_TOL_S = 1e-9
+#: Longest simulated time of a run [s], set by sim.duration or by the gait plan (10 h).
+MAX_RUN_S = 36000.0
 
 
 @dataclass(frozen=True)
@@ -115,8 +117,9 @@ class SimSpec:
     control_period: float = param(0.002, lo=0.001, hi=0.01, unit="s",
                                   doc="controller cycle; an integer multiple of physics_dt")
     seed: int = param(0, lo=0, hi=2**32 - 1, doc="seed of the sensor-noise generator")
-    duration: float | None = param(None, lo=0.0, lo_open=True, hi=3600.0, unit="s",
-                                   doc="simulated time; unset: the length of the gait plan")
+    duration: float | None = param(None, lo=0.0, lo_open=True, hi=MAX_RUN_S, unit="s",
+                                   doc="simulated time; unset: the length of the gait plan (which must "
+                                       "also end within this range)")
 
     def __post_init__(self) -> None:
         validate_fields(self, "sim.")

@@ -16,13 +16,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
-from compliant_walk.controller.gait_sequencer import MAX_WAIT_S, plan_duration_s
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.plant import MujocoPlant, Push
 from compliant_walk.plant.terrain import BoardGeometry, add_rocker, add_step, board_geometry
 from compliant_walk.robot import load_robot_model, names
+from compliant_walk.sim.interrupts import caused_by_interrupt, deferred_interrupts
 from compliant_walk.sim.loop_log import LoopLog
-from compliant_walk.sim.run_log import TERRAIN_FIELDS, RunLog
+from compliant_walk.sim.run_length import SETTLE_S, check_run_length
+from compliant_walk.sim.run_length import run_duration_s as run_duration_s  # where it was before
+from compliant_walk.sim.run_log import CHUNK_ROWS, TERRAIN_FIELDS, RunLog
 from compliant_walk.sim.standing_pose import standing_pose
 
 ProgressFn = Callable[[float, float, int, int], None]
@@ -59,19 +61,6 @@ def plant_options(scenario) -> PlantOptions:
 
 
 GC_EVERY_CYCLES = 500  # the loop collects the young generations once per simulated second
-SETTLE_S = 1.0  # time in the final stance after the last step before a run ends [s]
-
-
-def run_duration_s(scenario) -> float:
-    """Longest simulated time of a scenario [s]: ``sim.duration``, or the gait plan's length
-    plus the most the quasi-dynamic gait may wait for its CoM (a walk ends earlier, once it
-    has stood ``SETTLE_S`` in its final stance)."""
-    if scenario.sim.duration:
-        return scenario.sim.duration
-    wait = MAX_WAIT_S * scenario.gait.steps if scenario.gait.mode == "quasi-dynamic" else 0.0
-    return plan_duration_s(scenario.gait, SETTLE_S) + wait
-
-
 def terrain_of(scenario) -> tuple[TerrainBuilder | None, BoardGeometry | None]:
     """The plant-side builder of the scenario's terrain, and the board's geometry if any."""
     terrain = scenario.terrain
@@ -111,8 +100,13 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     """Simulate ``scenario`` to its end, a fall, an error or Ctrl-C; always returns a result.
 
     ``on_controller`` is called once with the controller before the first cycle (to
-    instrument it, e.g. record its force-distribution problems).
+    instrument it, e.g. record its force-distribution problems). A Ctrl-C in the loop ends
+    the run with ``interrupted`` set; one while the log is completed is deferred to its end.
+
+    Raises:
+        ConfigError: the gait plan runs past the longest run (``run_length.MAX_RUN_S``).
     """
+    duration = check_run_length(scenario)
     sim = scenario.sim
     pushes = tuple(Push(p.start, p.duration, tuple(p.force)) for p in scenario.pushes)
     terrain, board = terrain_of(scenario)
@@ -123,14 +117,13 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
                                          control_period_s=sim.control_period)
     if on_controller:
         on_controller(controller)
-    duration = run_duration_s(scenario)
     substeps = max(1, round(sim.control_period / sim.physics_dt))
     cycles = int(math.ceil(duration / sim.control_period))
     uneven = not scenario.terrain.is_flat
     extra = dict(TERRAIN_FIELDS) if uneven else {}
     if board:
         extra["board_angle_deg"] = ((), np.float64)
-    log = RunLog(cycles + 1, extra)
+    log = RunLog(min(cycles + 1, CHUNK_ROWS), extra)  # grows by CHUNK_ROWS as rows arrive
     log.meta.update(_metadata(scenario, controller))
     if board:
         log.meta.update({"board_axis_world": board.axis_world(), "board_corners_world": board.corners_world()})
@@ -163,16 +156,22 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     except KeyboardInterrupt:
         interrupted = True
     except Exception as exc:  # a crash is recorded, and the log of what ran is kept
-        error = f"{type(exc).__name__}: {exc}"
+        if caused_by_interrupt(exc):  # a Ctrl-C that a C extension's callback re-raised as another error
+            interrupted = True
+        else:
+            error = f"{type(exc).__name__}: {exc}"
     finally:
         resume_collector(collector)
-    rows.flush()  # the rows that ran, however the loop ended
-    wall = time.perf_counter() - wall0
-    if progress:
-        progress(plant.time_s, duration, controller.sequencer.steps_completed(), scenario.gait.steps)
-    return RunResult(scenario=scenario, log=log.arrays(), fell=fell, fall_time=fall_time,
-                     steps_completed=controller.sequencer.steps_completed(), sim_time=plant.time_s,
-                     wall_time_s=wall, interrupted=interrupted, error=error)
+    with deferred_interrupts() as late:  # what ran is kept whole, whenever a Ctrl-C comes now
+        rows.flush()  # the rows that ran, however the loop ended
+        wall = time.perf_counter() - wall0
+        if progress:
+            progress(plant.time_s, duration, controller.sequencer.steps_completed(), scenario.gait.steps)
+        result = RunResult(scenario=scenario, log=log.arrays(), fell=fell, fall_time=fall_time,
+                           steps_completed=controller.sequencer.steps_completed(), sim_time=plant.time_s,
+                           wall_time_s=wall, interrupted=interrupted, error=error)
+    result.interrupted = result.interrupted or late.requested
+    return result
 
 
 def _fallen(base: list[float]) -> bool:

@@ -1,7 +1,7 @@
 """Writing the closed loop's run log, one control cycle at a time, cheaply.
 
 A cycle costs one copy per source array (the controller's outputs, a snapshot of the plant
-after the physics step), written in place into preallocated arrays: no row dict, and no
+after the physics step), written in place into the log's current chunk (``RunLog.window``): no row dict, and no
 arithmetic. What the log derives from several sources (the true CoP, the support origin,
 the controller's values in its support frame S) is staged in float64 and derived a block
 of rows at a time with the same numpy operations as row by row, so bit for bit the same
@@ -44,7 +44,8 @@ class LoopLog:
     however it ends. A row interrupted halfway is never counted."""
 
     def __init__(self, log: RunLog, plant: MujocoPlant, controller: CompliantWalkController, substeps: int):
-        self.log, self.cols, self.plant, self.controller, self.substeps = log, log.columns, plant, controller, substeps
+        self.log, self.plant, self.controller, self.substeps = log, plant, controller, substeps
+        self.cols, self.base = log.window(BLOCK_ROWS)  # row r of the log is row r - base of cols
         self.stage = {k: np.zeros((BLOCK_ROWS, *shape), dtype=dt) for k, (shape, dt) in STAGED.items()}
         self.rows = log.rows  # complete rows; from log.rows on, staged and not yet derived
         self.numbers: list[tuple] = []  # of the staged rows: NUMBERS, then the controller's block_ns
@@ -64,16 +65,19 @@ class LoopLog:
 
     def after_step(self, time_s: float, torque: np.ndarray, elapsed_us: float) -> None:
         """Complete the row of this cycle (``time_s``: its reading's)."""
-        i, c, stage, snap, controller = self.rows, self.cols, self.stage, self.snapshots, self.controller
+        i, stage, snap, controller = self.rows, self.stage, self.snapshots, self.controller
         diag = controller.diag
         j = i - self.log.rows
+        if j == 0:  # a block's first row: the arrays that hold the whole block
+            self.cols, self.base = self.log.window(BLOCK_ROWS)
+        c, r = self.cols, i - self.base
         stage["supporting"][j] = diag.supporting_corners
         stage["corners_g"][j] = diag.corners_g
         stage["com_desired_g"][j] = diag.com_desired_g
         stage["com_estimated_g"][j] = diag.com_estimated_g
         stage["cop_from_com"][j] = diag.cop_from_com
-        c["corner_force_desired"][i] = diag.corner_force_desired
-        c["tau_desired"][i] = torque
+        c["corner_force_desired"][r] = diag.corner_force_desired
+        c["tau_desired"][r] = torque
         snap["qpos"][j + 1] = self.qpos_now
         snap["qvel"][j + 1] = self.qvel_now
         snap["truth"][j + 1] = self.truth_now
@@ -81,9 +85,9 @@ class LoopLog:
         # numbers are immutable: kept as they are, turned into arrays a block at a time
         self.numbers.append((time_s, diag.support, diag.step, elapsed_us, self.plant.last_step_ns, *controller.block_ns))
         if self.board:
-            c["board_angle_deg"][i] = self.plant.board_angle_deg()
+            c["board_angle_deg"][r] = self.plant.board_angle_deg()
         if self.uneven:
-            c["sole_rpy_deg"][i] = _rpy_deg(self.plant.foot_rotations())
+            c["sole_rpy_deg"][r] = _rpy_deg(self.plant.foot_rotations())
         self.rows = i + 1
         if j + 1 == BLOCK_ROWS:
             self.flush()
@@ -95,8 +99,8 @@ class LoopLog:
         if k:
             numbers = np.array(self.numbers[:k], dtype=np.float64)  # exact: integers below 2**53
             staged = {key: v[:k] for key, v in self.stage.items()}
-            _derive(self.cols, slice(start, end), staged, {key: v[:k + 1] for key, v in self.snapshots.items()},
-                    numbers, self.substeps)
+            shots = {key: v[:k + 1] for key, v in self.snapshots.items()}
+            _derive(self.cols, slice(start - self.base, end - self.base), staged, shots, numbers, self.substeps)
             self.log.rows = end
             self.numbers.clear()
             for v in self.snapshots.values():  # the next block's first row starts from the last snapshot

@@ -1,4 +1,4 @@
-"""A preallocated, per-control-cycle log of a run, turned into named numpy arrays.
+"""A per-control-cycle log of a run, allocated in chunks as rows arrive, turned into named numpy arrays.
 
 The keys and shapes are the contract documented in ``compliant_walk.analysis.log_format``.
 """
@@ -37,26 +37,60 @@ ROW_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
 TERRAIN_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {"sole_rpy_deg": ((2, 3), np.float32)}
 
 
-class RunLog:
-    """One row per control cycle, written in place (loop_log.py); :meth:`arrays` returns what was filled."""
+#: rows per chunk of a growing log: 60 s of a 2 ms loop (about 18 MB)
+CHUNK_ROWS = 30_000
 
-    def __init__(self, capacity: int, extra_fields: dict[str, tuple[tuple[int, ...], type]] | None = None):
+
+def row_bytes(fields: dict[str, tuple[tuple[int, ...], type]] | None = None) -> int:
+    """Bytes of one row of ``fields`` (default :data:`ROW_FIELDS`)."""
+    fields = ROW_FIELDS if fields is None else fields
+    return sum(int(np.prod(shape, dtype=int)) * np.dtype(dt).itemsize for shape, dt in fields.values())
+
+
+class RunLog:
+    """One row per control cycle, written in place (loop_log.py); :meth:`arrays` returns what was filled.
+
+    The rows live in chunks of ``chunk_rows`` (allocated as rows arrive), so a run's memory
+    follows what ran, not what it might run. A writer asks :meth:`window` for the arrays that
+    hold the next rows.
+    """
+
+    def __init__(self, chunk_rows: int = CHUNK_ROWS, extra_fields: dict[str, tuple[tuple[int, ...], type]] | None = None):
+        if chunk_rows < 1:
+            raise ValueError(f"chunk_rows must be at least 1, got {chunk_rows}")
         self.fields = dict(ROW_FIELDS)
         self.fields.update(extra_fields or {})
-        self.capacity = capacity
+        self.chunk_rows = chunk_rows
         self.rows = 0
-        self._data = {k: np.zeros((capacity, *shape), dtype=dt) for k, (shape, dt) in self.fields.items()}
+        self._chunks: list[tuple[int, dict[str, np.ndarray]]] = []  # (first row, arrays), in row order
         self.meta: dict[str, np.ndarray] = {}
 
     @property
-    def columns(self) -> dict[str, np.ndarray]:
-        """The preallocated arrays, ``capacity`` rows each, for writing rows in place: fill
-        row ``rows`` field by field, then count it by raising ``rows``. Rows from ``rows`` on
-        are not part of the log; ``capacity`` is fixed, so size it for the whole run."""
-        return self._data
+    def allocated_rows(self) -> int:
+        """Rows the chunks can hold, used or not."""
+        return sum(len(c["time"]) for _, c in self._chunks)
+
+    def window(self, rows: int) -> tuple[dict[str, np.ndarray], int]:
+        """(arrays, base): arrays that hold rows ``self.rows`` to ``self.rows + rows - 1`` at
+        their index minus ``base``; a new chunk starts at ``self.rows`` when the last has no room."""
+        if self._chunks:
+            base, arrays = self._chunks[-1]
+            if self.rows + rows <= base + len(arrays["time"]):
+                return arrays, base
+        size = max(rows, self.chunk_rows)
+        arrays = {k: np.zeros((size, *shape), dtype=dt) for k, (shape, dt) in self.fields.items()}
+        self._chunks.append((self.rows, arrays))
+        return arrays, self.rows
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The filled rows plus metadata, as a dict of arrays (copies)."""
-        out = {k: v[: self.rows].copy() for k, v in self._data.items()}
+        parts = []
+        for k, (base, arrays) in enumerate(self._chunks):
+            end = self._chunks[k + 1][0] if k + 1 < len(self._chunks) else self.rows
+            parts.append((arrays, min(end, self.rows) - base))
+        out = {}
+        for key, (shape, dt) in self.fields.items():
+            pieces = [arrays[key][:n] for arrays, n in parts if n > 0]
+            out[key] = np.concatenate(pieces) if pieces else np.zeros((0, *shape), dtype=dt)
         out.update(self.meta)
         return out

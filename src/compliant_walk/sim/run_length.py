@@ -1,0 +1,58 @@
+"""How long a run may last, and what its log will need.
+
+One limit holds for the simulated time of every run, whether ``sim.duration`` sets it or
+the gait plan does: :data:`MAX_RUN_S` (``sim.duration``'s range ends there too). The log
+grows as rows arrive (``RunLog``), so memory follows what ran; a run longer than
+:data:`LONG_RUN_S` is worth a warning with what its whole log would take.
+"""
+
+from __future__ import annotations
+
+from compliant_walk.controller.gait_sequencer import MAX_WAIT_S, plan_duration_s
+from compliant_walk.errors import ConfigError
+from compliant_walk.scenarios.schema import MAX_RUN_S
+from compliant_walk.sim.run_log import ROW_FIELDS, TERRAIN_FIELDS, row_bytes
+
+SETTLE_S = 1.0  # time in the final stance after the last step before a run ends [s]
+LONG_RUN_S = 3600.0  # runs longer than this get a warning with their log's size [s]
+BOARD_ROW_BYTES = 8  # board_angle_deg, float64, on a rocker
+
+
+def run_duration_s(scenario) -> float:
+    """Longest simulated time of a scenario [s]: ``sim.duration``, or the gait plan's length
+    plus the most the quasi-dynamic gait may wait for its CoM (a walk ends earlier, once it
+    has stood ``SETTLE_S`` in its final stance)."""
+    if scenario.sim.duration:
+        return scenario.sim.duration
+    wait = MAX_WAIT_S * scenario.gait.steps if scenario.gait.mode == "quasi-dynamic" else 0.0
+    return plan_duration_s(scenario.gait, SETTLE_S) + wait
+
+
+def check_run_length(scenario) -> float:
+    """The run's longest simulated time [s]; a ConfigError naming ``gait.steps`` if the plan
+    runs past :data:`MAX_RUN_S` (``sim.duration`` is range-checked against it already)."""
+    duration = run_duration_s(scenario)
+    if duration > MAX_RUN_S:
+        per_step = (duration - run_duration_s(scenario.with_steps(0))) / max(scenario.gait.steps, 1)
+        most = int((MAX_RUN_S - run_duration_s(scenario.with_steps(0))) // per_step) if per_step > 0 else 0
+        raise ConfigError(f"{scenario.gait.steps} steps take up to {duration:.0f} s, longer than a run may last "
+                          f"({MAX_RUN_S:.0f} s); at this step timing at most {most} steps",
+                          key="gait.steps", source=scenario.source)
+    return duration
+
+
+def log_size_mb(scenario, duration_s: float | None = None) -> float:
+    """Memory the whole log of a run of ``duration_s`` (default: its longest) needs [MB]."""
+    duration_s = run_duration_s(scenario) if duration_s is None else duration_s
+    per_row = row_bytes(ROW_FIELDS)
+    if not scenario.terrain.is_flat:
+        per_row += row_bytes(TERRAIN_FIELDS) + (BOARD_ROW_BYTES if scenario.terrain.type == "rocker" else 0)
+    return duration_s / scenario.sim.control_period * per_row / 1e6
+
+
+def long_run_warning(scenario, duration_s: float) -> str | None:
+    """One line for a run longer than :data:`LONG_RUN_S`, else None."""
+    if duration_s <= LONG_RUN_S:
+        return None
+    return (f"warning: this run may simulate {duration_s:.0f} s ({duration_s / 3600:.1f} h); its log grows "
+            f"to about {log_size_mb(scenario, duration_s):.0f} MB in memory if it runs to the end")
