@@ -39,7 +39,9 @@ Required keys
     ``joint_names`` (12,) str, ``corner_names`` (8,) str.
     ``scenario`` 0-d str; ``control_period`` 0-d float s; ``physics_dt`` 0-d float s.
 
-Optional keys (terrain runs)
+Optional keys (every simulated run writes the first two)
+    ``controller_mode`` (N,) int: 0 normal, 1 safe mode (``controller.safe_mode.ControllerMode``).
+    ``sensor_fault`` (N,) bool: the cycle's sensor reading was bad and replaced by the last good one.
     ``board_angle_deg`` (N,) deg: rocker-board tilt.
     ``board_axis_world`` (2, 3) m: two points on the rocking axis.
     ``board_corners_world`` (4, 3) m: board footprint at rest, in order around it.
@@ -95,6 +97,8 @@ _REQUIRED_SHAPES: dict[str, tuple[int | str, ...]] = {
 }
 
 _OPTIONAL_SHAPES: dict[str, tuple[int | str, ...]] = {
+    "controller_mode": ("N",),
+    "sensor_fault": ("N",),
     "board_angle_deg": ("N",),
     "board_axis_world": (2, 3),
     "board_corners_world": (4, 3),
@@ -106,7 +110,7 @@ REQUIRED_KEYS: tuple[str, ...] = tuple(_REQUIRED_SHAPES)
 """Keys every log must hold."""
 
 OPTIONAL_KEYS: tuple[str, ...] = tuple(_OPTIONAL_SHAPES)
-"""Keys a terrain run adds."""
+"""Keys a simulated run adds (the controller mode, the fault flag) and a terrain run adds."""
 
 
 class LogFormatError(CompliantWalkError, ValueError):

@@ -219,11 +219,13 @@ def summarize(result: Any) -> dict[str, Any]:
         result: a simulation result with attributes ``scenario`` (``.name``,
             ``.gait.steps``, ``.gait.step_length_m``), ``log``, ``fell``, ``fall_time`` [s or
             None], ``steps_completed``, ``sim_time`` [s], ``wall_time_s`` [s],
-            ``interrupted`` and ``error`` (None, or an exception or message).
+            ``interrupted`` and ``error`` (None, or an exception or message); optionally
+            ``sensor_faults``, ``safe_mode_time`` [s or None] and ``safe_mode_reason``.
 
     Returns:
         A JSON-able dict: the run's facts, every entry of :data:`METRICS`, the board
         metrics when the log has a board, ``real_time_factor`` (simulated over wall time),
+        ``sensor_faults`` (bad readings), ``safe_mode_time`` [s or None], ``safe_mode_reason``,
         ``interrupted`` and ``error`` (str or None). Undefined values are None.
     """
     log = result.log if result.log is not None else {}
@@ -246,6 +248,9 @@ def summarize(result: Any) -> dict[str, Any]:
         for name, metric in BOARD_METRICS.items():
             out[name] = metric(log)
     out["real_time_factor"] = finite_float(sim_time / wall) if sim_time is not None and wall else None
+    out["sensor_faults"] = int(getattr(result, "sensor_faults", 0))
+    out["safe_mode_time"] = finite_float(getattr(result, "safe_mode_time", None))
+    out["safe_mode_reason"] = getattr(result, "safe_mode_reason", None)
     out["interrupted"] = bool(result.interrupted)
     out["error"] = None if result.error is None else str(result.error)
     return out

@@ -22,10 +22,12 @@ from compliant_walk.controller.enums import Foot, PhaseKind, Support, kernel_foo
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
 from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
 from compliant_walk.controller.gait_sequencer import GaitSequencer
-from compliant_walk.controller.joint_torques import assemble_torques, clamp, eq6_torques
+from compliant_walk.controller.joint_torques import assemble_torques, eq6_torques
 from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
 from compliant_walk.controller.model_error import ModelErrorEstimate
+from compliant_walk.controller.safe_mode import ControllerMode, SafeReason, clamp_finite, damping_torques, estimate_fallen
+from compliant_walk.controller.sensor_check import SafetyLimits, SensorCheck
 from compliant_walk.controller.swing.swing_leg import SwingLeg
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import load_robot_model, names, require_id
@@ -47,9 +49,11 @@ class CompliantWalkController:
     """Maps one :class:`SensorReading` to 12 joint torques [N m] per call of :meth:`step`."""
 
     def __init__(self, gait: GaitParams, config: ControllerConfig | None = None,
-                 model: mujoco.MjModel | None = None, control_period_s: float = 0.002, warm_up: bool = True):
+                 model: mujoco.MjModel | None = None, control_period_s: float = 0.002, warm_up: bool = True,
+                 limits: SafetyLimits | None = None):
         """``warm_up``: call every compiled kernel once now (once per process), so that the
-        first cycle costs what the others do (see controller/kernels/warm_up.py)."""
+        first cycle costs what the others do (see controller/kernels/warm_up.py).
+        ``limits``: what a reading may be and when to enter safe mode (controller/safe_mode.py)."""
         self.gait = gait
         self.control_period_s = control_period_s
         self.config = config or ControllerConfig()
@@ -85,12 +89,68 @@ class CompliantWalkController:
         self.landed: Foot | None = None  # the foot that touched down at this double support's start
         self.diag = Diagnostics()  # what the last cycle computed, for the log only (the controller never reads it)
         self.block_ns: tuple[int, ...] = (0,) * len(BLOCKS)  # wall time of each block last cycle [ns]
+        self.limits = limits or SafetyLimits()
+        joints = [require_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in names.JOINTS]
+        self.sensor_check = SensorCheck(self.limits, self.model.jnt_range[joints], control_period_s)
+        self.mode = ControllerMode.NORMAL
+        self.safe_reason = SafeReason.NONE
+        self.safe_since_s: float | None = None  # time safe mode was entered [s]
+        self.failure: str | None = None         # what failed, for SafeReason.FAILURE
+        self.reading_fault = False              # whether this cycle's reading was bad
+        self._cos_fall_tilt = float(np.cos(np.radians(self.limits.fall_tilt_deg)))
+        self._safe_tau = np.zeros(12)
         if warm_up:
             warm_up_kernels(self)
 
     # ---------------------------------------------------------------- one cycle
     def step(self, reading: SensorReading) -> np.ndarray:
-        """Joint torques [N m], order names.JOINTS, for one sensor reading."""
+        """Joint torques [N m], order names.JOINTS, for one sensor reading: always finite and
+        within the torque limits; never raises. A bad reading is ridden through on the last
+        good one; too many in a row, a fall seen in the estimate or a failed cycle enter safe
+        mode (controller/sensor_check.py, controller/safe_mode.py)."""
+        check = self.sensor_check
+        used = check.admit(reading)
+        self.reading_fault = used is not reading
+        if self.mode is ControllerMode.SAFE:
+            return self._safe_torques()
+        if check.too_many:
+            return self._enter_safe(SafeReason.SENSOR_FAULTS, check.last_time_s)
+        if used is None:  # no good reading yet: nothing to control with
+            return self._safe_torques()
+        try:
+            tau = self._control(used)
+        except Exception as exc:  # a controller on a robot must not stop sending torques
+            self.failure = f"{type(exc).__name__}: {exc}"
+            return self._enter_safe(SafeReason.FAILURE, used.time_s)
+        if not clamp_finite(tau, self.torque_limit):
+            self.failure = "non-finite torque"
+            return self._enter_safe(SafeReason.FAILURE, used.time_s)
+        st = self.estimator.state
+        if estimate_fallen(st.trunk_rot, st.com, st.sole_centres, self._cos_fall_tilt, self.limits.fall_com_height_m):
+            return self._enter_safe(SafeReason.FALL, used.time_s)
+        return tau
+
+    def _enter_safe(self, reason: SafeReason, t: float) -> np.ndarray:
+        self.mode, self.safe_reason, self.safe_since_s = ControllerMode.SAFE, reason, float(t)
+        return self._safe_torques()
+
+    def _safe_torques(self) -> np.ndarray:
+        """Joint damping on the last good joint velocities (zero before any), within limits."""
+        good = self.sensor_check.last_good
+        tau = self._safe_tau
+        if good is None:
+            tau[:] = 0.0
+        else:
+            damping_torques(tau, good.joint_vel_rad_s, self.limits.safe_damping_nms_rad, self.torque_limit)
+        return tau.copy()
+
+    @property
+    def sensor_faults(self) -> int:
+        """Bad readings so far."""
+        return self.sensor_check.faults
+
+    def _control(self, reading: SensorReading) -> np.ndarray:
+        """The walking controller's cycle on a checked reading (may raise; :meth:`step` catches)."""
         cfg, t, clock = self.config, reading.time_s, time.perf_counter_ns
         t0 = clock()
         state = self.estimator.update(reading)                      # sensors -> estimate
@@ -125,8 +185,7 @@ class CompliantWalkController:
                          self.estimator.dof_adr,
                          weight - f_p[2], reading.joint_pos_rad, qd, self._torque_gains)
         t6 = clock()
-        self.swing.add_torque(tau, t, state, reading)              # (2) swing leg
-        clamp(tau, self.torque_limit)
+        self.swing.add_torque(tau, t, state, reading)              # (2) swing leg (clamped by step)
         self.regulator.loads_applied(fz)
         self._record(phase, state, reference[3], cop, fz, sup, f_p)
         t7 = clock()

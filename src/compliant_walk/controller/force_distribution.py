@@ -15,7 +15,9 @@ coordinate rows (moments about the CoM) and a sum row. Here, per axis:
 
 Positions are measured from the CoM [m]; forces are the ground's force on the robot [N].
 The z problem is one small QP: solved in closed form when last cycle's active set still
-meets its KKT conditions (equality_qp.py), otherwise by daqp; a failed solve raises
+meets its KKT conditions (equality_qp.py), otherwise by daqp. A total outside what the
+bounds allow is clipped to the nearest one they do, and a failed daqp solve falls back
+to a feasible split (:func:`feasible_split`); only a non-finite total raises
 :class:`SolverError`.
 """
 
@@ -131,7 +133,8 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
 
     Args:
         corners_from_com: (8, 3) corner positions minus the CoM [m].
-        f_p: (3,) desired ground applied force [N]; f_p[2] must lie within the bounds' sums.
+        f_p: (3,) desired ground applied force [N]; an f_p[2] outside the bounds' sums is
+            clipped into them (the solution's ``desired_total`` is then the clipped f_P).
         cop_from_com: (3,) desired CoP from the CoM [m] (z is the ground depth z_P).
         lower_z, upper_z: (8,) bounds on each corner's vertical force [N].
         solver: a :class:`VerticalSolver` reused across calls (faster), or None for a one-shot solve.
@@ -141,10 +144,18 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
     low, high = vertical_problem(corners_from_com, fz_total, cop_from_com, lower_z, upper_z, weights.moment_weight,
                                  weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu)
     if not (low - 1e-9 <= fz_total <= high + 1e-9):
-        raise SolverError(f"vertical force {fz_total:.1f} N is outside the corner bounds [{low:.1f}, {high:.1f}] N")
+        # the nearest feasible total: f_zP clipped into the bounds' sums (e.g. a short double
+        # support ramps the lifting foot down faster than the CoM law unloads it)
+        if not (np.isfinite(fz_total) and low <= high):
+            raise SolverError(f"vertical force {fz_total:.1f} N, corner bounds [{low:.1f}, {high:.1f}] N")
+        fz_total = min(max(fz_total, low), high)
+        f_p = np.array([f_p[0], f_p[1], fz_total])
+        vertical_problem(corners_from_com, fz_total, cop_from_com, lower_z, upper_z, weights.moment_weight,
+                         weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu)
     fz, flag, iterations = qp.solve()
-    if flag < 1:
-        raise SolverError(f"daqp failed with exit flag {flag} after {iterations} iterations")
+    if flag < 1:  # a feasible point: the lower bounds plus the rest in proportion to each corner's room
+        fz = feasible_split(fz_total, qp.bl[:N_CORNERS], qp.bu[:N_CORNERS])
+        qp.ready = False  # set the workspace up afresh next cycle
     forces = np.empty((N_CORNERS, 3))
     horizontal_forces(fz, f_p, forces)
     return ForceSolution(forces, corners_from_com.copy(), int(iterations), f_p)
@@ -185,6 +196,15 @@ def vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, mom
         high += upper[j]
     bl[N_CORNERS] = bu[N_CORNERS] = fz_total
     return low, high
+
+
+def feasible_split(total: float, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Vertical corner forces that meet the bounds and sum to ``total`` [N] (which must lie
+    within the bounds' sums): each corner's lower bound, plus the rest shared in proportion
+    to its room ``upper - lower``. The fallback when the QP fails."""
+    room = upper - lower
+    spare = total - float(lower.sum())
+    return lower + room * (spare / max(float(room.sum()), 1e-12))
 
 
 @kernel("void(f8[:], f8[:], f8[:, :])", writes=("forces",))

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
+from compliant_walk.controller.safe_mode import SafeReason
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.plant import MujocoPlant, Push
 from compliant_walk.plant.terrain import BoardGeometry, add_rocker, add_step, board_geometry
@@ -46,6 +47,9 @@ class RunResult:
     wall_time_s: float
     interrupted: bool = False
     error: str | None = None
+    sensor_faults: int = 0                # bad sensor readings the controller rode through or stopped on
+    safe_mode_time: float | None = None   # when the controller entered safe mode [s], or None
+    safe_mode_reason: str | None = None   # why (a SafeReason name, lower case), or None
 
 
 def plant_options(scenario) -> PlantOptions:
@@ -148,6 +152,9 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
             if fallen:
                 fell, fall_time = True, float(reading.time_s)
                 break
+            if controller.safe_reason is SafeReason.FALL:  # the controller saw the fall first
+                fell, fall_time = True, controller.safe_since_s
+                break
             if not sim.duration and controller.sequencer.finished_since_s(reading.time_s) >= SETTLE_S:
                 break
             if progress and reading.time_s >= next_progress:
@@ -169,7 +176,10 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
             progress(plant.time_s, duration, controller.sequencer.steps_completed(), scenario.gait.steps)
         result = RunResult(scenario=scenario, log=log.arrays(), fell=fell, fall_time=fall_time,
                            steps_completed=controller.sequencer.steps_completed(), sim_time=plant.time_s,
-                           wall_time_s=wall, interrupted=interrupted, error=error)
+                           wall_time_s=wall, interrupted=interrupted, error=error,
+                           sensor_faults=controller.sensor_faults, safe_mode_time=controller.safe_since_s,
+                           safe_mode_reason=(controller.safe_reason.name.lower()
+                                             if controller.safe_since_s is not None else None))
     result.interrupted = result.interrupted or late.requested
     return result
 

@@ -31,7 +31,7 @@ STAGED: dict[str, tuple[tuple[int, ...], type]] = {
     "cop_from_com": ((3,), np.float64),
 }
 # each row's numbers, in LoopLog.numbers: then the controller's block_ns
-NUMBERS = ("time", "support", "step_index", "controller_time_us", "physics_step_ns")
+NUMBERS = ("time", "support", "step_index", "controller_time_us", "physics_step_ns", "controller_mode", "sensor_fault")
 
 
 class LoopLog:
@@ -83,7 +83,8 @@ class LoopLog:
         snap["truth"][j + 1] = self.truth_now
         snap["tau"][j + 1] = self.tau_now
         # numbers are immutable: kept as they are, turned into arrays a block at a time
-        self.numbers.append((time_s, diag.support, diag.step, elapsed_us, self.plant.last_step_ns, *controller.block_ns))
+        self.numbers.append((time_s, diag.support, diag.step, elapsed_us, self.plant.last_step_ns, controller.mode,
+                             controller.reading_fault, *controller.block_ns))
         if self.board:
             c["board_angle_deg"][r] = self.plant.board_angle_deg()
         if self.uneven:
@@ -127,6 +128,8 @@ def _derive(c: dict[str, np.ndarray], rows: slice, s: dict[str, np.ndarray], sna
     for k, name in enumerate(NUMBERS[:4]):
         c[name][rows] = numbers[:, k]
     c["physics_step_us"][rows] = numbers[:, 4] * 1e-3 / substeps
+    c["controller_mode"][rows] = numbers[:, 5]
+    c["sensor_fault"][rows] = numbers[:, 6]
     c["controller_block_us"][rows] = numbers[:, len(NUMBERS):] * 1e-3
     qpos = snap["qpos"]
     c["base_pos"][rows], c["base_quat"][rows] = qpos[:-1, :3], qpos[:-1, 3:7]  # at the reading

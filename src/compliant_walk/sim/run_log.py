@@ -32,6 +32,8 @@ ROW_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
     "controller_time_us": ((), np.float32),
     "controller_block_us": ((7,), np.float32),
     "physics_step_us": ((), np.float32),
+    "controller_mode": ((), np.int8),
+    "sensor_fault": ((), np.bool_),
 }
 # logged on uneven terrain only (the foot-adaptation figure): true sole roll, pitch, yaw [deg]
 TERRAIN_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {"sole_rpy_deg": ((2, 3), np.float32)}

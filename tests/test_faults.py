@@ -1,0 +1,213 @@
+"""Faults never become NaN torques: bad readings are ridden through, then safe mode.
+
+Readings of a real 1-step closed-loop walk are recorded once; each fault is injected
+into a fresh controller replaying them, once in double and once in single support.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from compliant_walk.controller.controller import CompliantWalkController
+from compliant_walk.controller.force_distribution import distribute_forces
+from compliant_walk.controller.safe_mode import ControllerMode, SafeReason
+from compliant_walk.controller.sensor_check import Fault, SafetyLimits, SensorCheck
+from compliant_walk.errors import ConfigError
+from compliant_walk.scenarios import load_scenario
+from compliant_walk.scenarios.schema import PushSpec
+from compliant_walk.sim.closed_loop import simulate
+
+
+def _nan_angle(r):
+    q = r.joint_pos_rad.copy()
+    q[3] = np.nan
+    return dataclasses.replace(r, joint_pos_rad=q)
+
+
+def _inf_gyro(r):
+    return dataclasses.replace(r, imu_gyro_rad_s=np.array([0.0, np.inf, 0.0]))
+
+
+def _nan_time(r):
+    return dataclasses.replace(r, time_s=float("nan"))
+
+
+def _stale_time(r):
+    return dataclasses.replace(r, time_s=r.time_s - 0.004)  # before the last accepted reading
+
+
+def _fast_joint(r):
+    qd = r.joint_vel_rad_s.copy()
+    qd[9] = 1e6
+    return dataclasses.replace(r, joint_vel_rad_s=qd)
+
+
+def _bad_quat(r):
+    return dataclasses.replace(r, imu_quat_wxyz=r.imu_quat_wxyz * 1.5)
+
+
+FAULTS = {"nan_angle": (_nan_angle, Fault.JOINT_ANGLE), "inf_gyro": (_inf_gyro, Fault.GYRO),
+          "nan_time": (_nan_time, Fault.TIME), "stale_time": (_stale_time, Fault.TIME),
+          "fast_joint": (_fast_joint, Fault.JOINT_VELOCITY), "bad_quat": (_bad_quat, Fault.QUATERNION)}
+
+
+@pytest.fixture(scope="module")
+def recorded():
+    """(scenario, readings, support per reading) of a 1-step level walk."""
+    scenario = load_scenario("level").with_steps(1)
+    readings = []
+
+    def record(controller):
+        step = controller.step
+        controller.step = lambda reading: (readings.append(reading), step(reading))[1]
+
+    result = simulate(scenario, on_controller=record)
+    assert result.error is None and not result.fell and result.sensor_faults == 0
+    return scenario, readings, np.asarray(result.log["support"])
+
+
+def _replayed(scenario, readings, upto):
+    controller = CompliantWalkController(scenario.gait, scenario.controller, control_period_s=scenario.sim.control_period)
+    for r in readings[:upto]:
+        controller.step(r)
+    return controller
+
+
+def _within_limits(controller, tau):
+    assert tau.shape == (12,) and np.all(np.isfinite(tau))
+    assert np.all(np.abs(tau) <= controller.torque_limit + 1e-12)
+
+
+def _cycle_in(support, phase):
+    """A cycle in the middle of the first double support (after 1 s) or of the swing."""
+    cycles = np.flatnonzero(support == 0 if phase == "double" else support != 0)
+    cycles = cycles[cycles > 500] if phase == "double" else cycles
+    return int(cycles[len(cycles) // 2])
+
+
+@pytest.mark.parametrize("phase", ["double", "single"])
+@pytest.mark.parametrize("fault", sorted(FAULTS))
+def test_one_bad_reading_is_ridden_through_and_three_enter_safe_mode(recorded, fault, phase):
+    scenario, readings, support = recorded
+    inject, bit = FAULTS[fault]
+    k = _cycle_in(support, phase)
+    controller = _replayed(scenario, readings, k)
+    tau = controller.step(inject(readings[k]))
+    _within_limits(controller, tau)
+    assert controller.mode is ControllerMode.NORMAL and controller.sensor_faults == 1
+    assert controller.sensor_check.last_fault & bit and controller.reading_fault
+    # one bad cycle: its torques stay close to the good neighbours' (held on the last good reading)
+    good = _replayed(scenario, readings, k)
+    assert np.abs(tau - good.step(readings[k])).max() < 5.0
+    for r in readings[k + 1:k + 20]:  # back to good readings: normal, no further faults
+        _within_limits(controller, controller.step(r))
+    assert controller.mode is ControllerMode.NORMAL and controller.sensor_faults == 1
+    # faults_to_safe (3) bad readings in a row: safe mode, damping only
+    n = controller.limits.faults_to_safe
+    start = k + 20
+    for i, r in enumerate(readings[start:start + n]):
+        tau = controller.step(inject(r))
+        _within_limits(controller, tau)
+        assert (controller.mode is ControllerMode.SAFE) == (i == n - 1)
+    assert controller.safe_reason is SafeReason.SENSOR_FAULTS and controller.sensor_faults == 1 + n
+    assert controller.safe_since_s == pytest.approx(readings[start + n - 1].time_s, abs=0.01)
+    last_good_qd = readings[start - 1].joint_vel_rad_s
+    np.testing.assert_allclose(tau, np.clip(-controller.limits.safe_damping_nms_rad * last_good_qd,
+                                            -controller.torque_limit, controller.torque_limit))
+    for r in readings[start + n:start + n + 5]:  # safe mode stays, whatever comes
+        _within_limits(controller, controller.step(r))
+        _within_limits(controller, controller.step(inject(r)))
+    assert controller.mode is ControllerMode.SAFE
+
+
+def test_a_fall_seen_by_the_imu_enters_safe_mode(recorded):
+    scenario, readings, support = recorded
+    k = _cycle_in(support, "single")
+    controller = _replayed(scenario, readings, k)
+    tilt = np.radians(35.0)  # beyond fall_tilt_deg = 30
+    tilted = dataclasses.replace(readings[k], imu_quat_wxyz=np.array([np.cos(tilt / 2), np.sin(tilt / 2), 0.0, 0.0]))
+    tau = controller.step(tilted)
+    _within_limits(controller, tau)
+    assert controller.mode is ControllerMode.SAFE and controller.safe_reason is SafeReason.FALL
+    assert controller.sensor_faults == 0
+
+
+def test_the_first_reading_bad_gives_zero_torque(recorded):
+    scenario, readings, _ = recorded
+    controller = _replayed(scenario, readings, 0)
+    tau = controller.step(_nan_angle(readings[0]))
+    np.testing.assert_array_equal(tau, np.zeros(12))
+    _within_limits(controller, controller.step(readings[1]))
+    assert controller.mode is ControllerMode.NORMAL and controller.sensor_faults == 1
+
+
+def test_a_closed_loop_walk_with_single_bad_readings_still_walks():
+    """One bad reading of each kind, in double and in single support, spread over a 2-step walk."""
+    scenario = load_scenario("level").with_steps(2)
+    kinds = sorted(FAULTS)
+    times = {}  # reading time [s] -> fault
+
+    def inject(controller):
+        step, count = controller.step, [0]
+
+        def faulty(reading):
+            count[0] += 1
+            if count[0] % 300 == 0 and len(times) < 2 * len(kinds):
+                times[reading.time_s] = kinds[len(times) % len(kinds)]
+                reading = FAULTS[times[reading.time_s]][0](reading)
+            return step(reading)
+        controller.step = faulty
+
+    result = simulate(scenario, on_controller=inject)
+    assert result.error is None and not result.fell and result.steps_completed == 2
+    assert result.sensor_faults == len(times) == 2 * len(kinds) and result.safe_mode_time is None
+    log = result.log
+    support_at = {t: int(log["support"][np.argmin(np.abs(log["time"] - t))]) for t in times}
+    assert {0} < set(support_at.values()), "faults must fall in double and in single support"
+    assert int(log["sensor_fault"].sum()) == len(times) and not np.any(log["controller_mode"])
+
+
+def test_the_closed_loop_ends_when_the_controller_sees_a_fall():
+    """A 150 N s sideways push (about 5 x the capture-point bound) topples the standing
+    robot: the controller sees the fall in its own estimate, enters safe mode, and the run
+    ends there, a fall, with finite torques within limits throughout."""
+    scenario = load_scenario("level").with_steps(1)
+    scenario = dataclasses.replace(scenario, pushes=(PushSpec(start=1.0, duration=0.25, force=(0.0, 600.0, 0.0)),))
+    result = simulate(scenario)
+    assert result.error is None and result.fell and result.safe_mode_reason == "fall"
+    assert result.fall_time == result.safe_mode_time and 1.0 < result.fall_time < 3.0
+    assert result.log["controller_mode"][-1] == ControllerMode.SAFE
+    tau = result.log["tau_desired"]
+    assert np.all(np.isfinite(tau)) and np.all(np.abs(tau) <= 300.0 + 1e-3)
+
+
+def test_an_infeasible_vertical_force_is_clipped_to_the_nearest_feasible_one():
+    """The case of issue 9: f_zP = 651.4 N with corner bounds summing to [8.9, 551.7] N."""
+    corners = np.array([[0.1, 0.2, -0.76], [0.1, 0.1, -0.76], [-0.1, 0.1, -0.76], [-0.1, 0.2, -0.76],
+                        [0.1, -0.1, -0.76], [0.1, -0.2, -0.76], [-0.1, -0.2, -0.76], [-0.1, -0.1, -0.76]])
+    lower = np.r_[np.full(4, 2.225), np.zeros(4)]
+    upper = np.r_[np.full(4, 137.925), np.zeros(4)]
+    sol = distribute_forces(corners, np.array([5.0, 0.0, 651.4]), np.array([0.0, 0.15, -0.76]), lower, upper)
+    fz = sol.forces[:, 2]
+    assert np.all(fz >= lower - 1e-6) and np.all(fz <= upper + 1e-6)
+    assert fz.sum() == pytest.approx(upper.sum(), abs=1e-6) and sol.desired_total[2] == pytest.approx(551.7)
+
+
+def test_short_phases_once_infeasible_run_to_their_end():
+    """double_support 0.3 s and single_support 0.4 s made the force distribution infeasible
+    and aborted the run; now the run completes (whether it falls is a result)."""
+    scenario = load_scenario("level").with_steps(2)
+    gait = dataclasses.replace(scenario.gait, double_support_s=0.3, single_support_s=0.4)
+    result = simulate(dataclasses.replace(scenario, gait=gait))
+    assert result.error is None and result.safe_mode_reason != "failure"
+    assert np.all(np.isfinite(result.log["tau_desired"]))
+
+
+def test_safety_limits_are_validated():
+    with pytest.raises(ConfigError, match="faults_to_safe"):
+        SafetyLimits(faults_to_safe=0)
+    check = SensorCheck(SafetyLimits(), np.tile([-1.0, 1.0], (12, 1)), 0.002)
+    assert check.bounds.shape == (28,)
