@@ -69,10 +69,3 @@ def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, sw
     for j in (0, LEG):
         tau[j] -= yaw_kp * joint_pos[j] + yaw_kd * joint_vel[j]
 
-
-
-@kernel("void(f8[:], f8[:])", writes=("tau",))
-def clamp(tau, limit):
-    """Clamp ``tau`` to [-limit, limit] in place [N m]."""
-    for j in range(tau.shape[0]):
-        tau[j] = min(max(tau[j], -limit[j]), limit[j])
