@@ -304,23 +304,28 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def cmd_push_limit(args: argparse.Namespace) -> int:
     """Bisect the largest survived push; print it beside its capture-point bound; write JSON (and a plot)."""
-    from compliant_walk.experiments.push_limit import PushDirection, PushPhase, push_limit, write_limits
+    from compliant_walk.experiments.push_limit import PushDirection, PushPhase, push_limits, write_limits
     from compliant_walk.outputs.run_files import default_out_dir
 
     if not 0.0 < args.duration <= 5.0:
         return _error(f"--duration {args.duration}: expected a time in (0, 5] s")
     if args.depth < 0 or args.depth > 20:
         return _error(f"--depth {args.depth}: expected an integer in [0, 20]")
+    if args.workers < 1:
+        return _error(f"--workers {args.workers}: expected an integer >= 1")
     out_dir = Path(args.out) if args.out is not None else default_out_dir("push-limit")
     if out_dir.exists() and not out_dir.is_dir():
         return _error(f"--out {out_dir}: exists and is not a directory")
     cases = ([(p, d) for p in PushPhase for d in PushDirection] if args.all
              else [(PushPhase(args.phase), PushDirection(args.direction))])
-    limits = []
+    limits: list = []
+
+    def show(limit) -> None:
+        limits.append(limit)
+        print(limit.line(), flush=True)
+
     try:
-        for phase, direction in cases:
-            limits.append(push_limit(args.scenario, phase, direction, args.duration, args.depth))
-            print(limits[-1].line(), flush=True)
+        limits = push_limits(cases, args.scenario, args.duration, args.depth, args.workers, show)
     except ConfigError as err:
         return _error(str(err))
     except KeyboardInterrupt:
@@ -420,6 +425,7 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--duration", type=float, default=0.1, metavar="S", help="push duration [s] (default 0.1)")
     pl.add_argument("--depth", type=int, default=6, metavar="N", help="bisection halvings (default 6)")
     pl.add_argument("--all", action="store_true", help="every phase and direction, and push_limits.png")
+    pl.add_argument("--workers", type=int, default=1, metavar="N", help="cases in parallel with --all (default 1)")
     pl.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/push-limit-<time>/)")
     pl.set_defaults(func=cmd_push_limit)
     rb = sub.add_parser("robustness", help="single-factor limits and randomised runs under model error, noise, lag",

@@ -15,7 +15,11 @@ from __future__ import annotations
 import dataclasses
 import enum
 import json
+import os
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
@@ -155,6 +159,41 @@ def push_limit(scenario_name: str = "level", phase: PushPhase = PushPhase.STANDI
             lo, hi = (mid, hi) if ok else (lo, mid)
     return PushLimit(scenario=scenario.name, phase=phase, direction=direction, duration_s=duration_s,
                      push_time_s=at, survived_ns=lo, failed_ns=hi, bound=bound, trials=tuple(trials))
+
+
+def _case(args: tuple[str, str, str, float, int]) -> PushLimit:
+    name, phase, direction, duration_s, depth = args
+    return push_limit(name, PushPhase(phase), PushDirection(direction), duration_s, depth)
+
+
+def push_limits(cases: list[tuple[PushPhase, PushDirection]], scenario_name: str, duration_s: float, depth: int,
+                workers: int, on_result: Callable[[PushLimit], None]) -> list[PushLimit]:
+    """Every case, on ``workers`` spawned processes (one case each at a time); results in case order.
+
+    Ctrl-C stops the workers and raises KeyboardInterrupt after ``on_result`` saw what finished.
+    """
+    from compliant_walk.experiments.sweep.executor import THREAD_ENV, init_worker
+
+    if workers <= 1 or len(cases) <= 1:
+        out = []
+        for phase, direction in cases:
+            out.append(push_limit(scenario_name, phase, direction, duration_s, depth))
+            on_result(out[-1])
+        return out
+    os.environ.update(THREAD_ENV)
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(cases)), mp_context=get_context("spawn"),
+                               initializer=init_worker)
+    futures = [pool.submit(_case, (scenario_name, p.value, d.value, duration_s, depth)) for p, d in cases]
+    try:
+        for future in as_completed(futures):
+            on_result(future.result())
+    except KeyboardInterrupt:
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in list((getattr(pool, "_processes", None) or {}).values()):
+            proc.terminate()
+        raise
+    pool.shutdown(wait=True)
+    return [f.result() for f in futures]
 
 
 def plot_limits(limits: list[PushLimit], path: Path) -> Path:

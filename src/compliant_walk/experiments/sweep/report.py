@@ -89,6 +89,9 @@ def _plot(path: Path, key: str, groups: list[tuple[str, float | None, list[dict]
         errs_hi.append(hi - k / n)
     fig, ax = plt.subplots(figsize=(5.5, 3.5), dpi=110)
     ax.errorbar(xs, rates, yerr=[errs_lo, errs_hi], fmt="o-", capsize=4)
+    for x, rate, (_, _, group) in zip(xs, rates, groups, strict=True):
+        ax.annotate(f"{sum(_ok(r) for r in group)}/{len(group)}", (x, rate), textcoords="offset points",
+                    xytext=(0, 6), ha="center", fontsize=7)
     if not numeric:
         ax.set_xticks(xs, [label for label, _, _ in groups])
     ax.set_ylim(-0.05, 1.05)
