@@ -39,6 +39,11 @@ def test_a_tiny_suite_writes_limits_randomised_runs_and_the_report(tmp_path):
     report = (tmp_path / "robustness.md").read_text()
     assert "| mass high |" in report and "[level](level/sweep.md)" in report
     assert (tmp_path / "robustness_limits.png").exists() and (tmp_path / "robustness_success.png").exists()
+    again, outcomes, _ = run_suite(opts, show_progress=False)  # a rerun replays limits.csv, resumes the sweep
+    assert [(a.good, a.bad) for a in again] == [(b.good, b.bad) for b in limits]
+    assert outcomes[0].ran == 0 and outcomes[0].skipped == 2
+    with (tmp_path / "limits.csv").open(newline="") as fh:
+        assert len(list(csv.DictReader(fh))) == len(rows)
 
 
 def test_cli_rejects_bad_counts(tmp_path, capsys):

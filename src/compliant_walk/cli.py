@@ -410,7 +410,8 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("sweep", metavar="SWEEP.toml", help="the sweep file")
     sw.add_argument("--workers", type=int, default=None, metavar="N", help="parallel runs (default: the CPU count)")
     sw.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
-                    help="run on Ray: alone, a new local Ray; with ADDRESS, join that cluster (needs the sweep extra)")
+                    help="run on Ray: alone, a new local Ray; with ADDRESS, join that cluster (needs the sweep extra); "
+                    "write it after SWEEP.toml, or as --ray=ADDRESS")
     sw.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/sweep-<name>-<time>/)")
     sw.add_argument("--resume", action="store_true", help="continue the sweep in --out DIR, skipping finished runs")
     sw.set_defaults(func=cmd_sweep)

@@ -4,7 +4,8 @@ bisection between the nominal value (walks) and the factor's far end.
 
 All factors advance together: one round is one batch on the sweep executor (the far ends
 first, then ``depth`` midpoints), so the workers stay busy. Every run is a row of
-``limits.csv`` (factor, value, seed and the run's summary).
+``limits.csv`` (factor, value, seed and the run's summary); a rerun into the same
+directory reuses the runs already there.
 """
 
 from __future__ import annotations
@@ -15,9 +16,25 @@ from pathlib import Path
 
 from compliant_walk.experiments.robustness.factors import Factor
 from compliant_walk.experiments.sweep.config import build_scenario, scenario_file, with_value
-from compliant_walk.experiments.sweep.results import ResultsFile, header
+from compliant_walk.experiments.sweep.results import ResultsFile, header, read_rows
 
 Batch = Callable[[list[tuple]], tuple[list[dict], bool]]
+LIMITS_FILE = "limits.csv"
+
+
+def _finished(path: Path) -> dict[tuple[str, float, int], dict]:
+    """Runs already in limits.csv by (factor, value, seed): a rerun into the same directory
+    replays them (the bisection is deterministic given its outcomes) instead of running them."""
+    if not path.exists():
+        return {}
+    out = {}
+    for row in read_rows(path):
+        try:
+            out[(row["factor"], float(row["value"]), int(row["seed"]))] = {**row, "value": float(row["value"]),
+                                                                          "success": row["success"] == "True"}
+        except (KeyError, ValueError):
+            continue
+    return out
 
 
 @dataclass
@@ -51,7 +68,8 @@ def find_limits(factors: Sequence[Factor], scenario: str, out_dir: Path, batch: 
     """Bisect every factor; returns the limits and whether Ctrl-C stopped it."""
     path, base = scenario_data(scenario, steps)
     columns = header(["factor", "value"], build_scenario(path, path, base))
-    results = ResultsFile(out_dir / "limits.csv", columns)
+    done = _finished(out_dir / LIMITS_FILE)
+    results = ResultsFile(out_dir / LIMITS_FILE, columns)
     limits = [Limit(f, good=f.nominal, bad=f.worst) for f in factors]
     counter = 0
     try:
@@ -69,9 +87,12 @@ def find_limits(factors: Sequence[Factor], scenario: str, out_dir: Path, batch: 
                     counter += 1
             if not tasks:
                 break
-            rows, interrupted = batch(tasks)
-            for row in rows:
+            rows = [done[k] for t in tasks if (k := (t[1]["factor"], t[1]["value"], t[2])) in done]
+            todo = [t for t in tasks if (t[1]["factor"], t[1]["value"], t[2]) not in done]
+            new, interrupted = batch(todo) if todo else ([], False)
+            for row in new:
                 results.write(row)
+            rows += new
             if interrupted:
                 return limits, True
             for i, value in probes.items():

@@ -69,8 +69,8 @@ def _plots(out_dir: Path, limits: list[Limit], rates: list[tuple[str, int, int]]
         xs = np.arange(len(rates))
         ps = [k / n if n else 0.0 for _, k, n in rates]
         cis = [wilson_interval(k, n) for _, k, n in rates]
-        ax.errorbar(xs, ps, yerr=[[p - lo for p, (lo, _) in zip(ps, cis, strict=True)],
-                                  [hi - p for p, (_, hi) in zip(ps, cis, strict=True)]], fmt="o", capsize=5)
+        ax.errorbar(xs, ps, yerr=[[max(0.0, p - lo) for p, (lo, _) in zip(ps, cis, strict=True)],
+                                  [max(0.0, hi - p) for p, (_, hi) in zip(ps, cis, strict=True)]], fmt="o", capsize=5)
         ax.axhline(SUCCESS_TARGET, color="k", ls="--", lw=1, label="target 95 %")
         ax.set_xticks(xs, [name for name, _, _ in rates])
         ax.set_ylim(-0.05, 1.05)

@@ -85,8 +85,8 @@ def _plot(path: Path, key: str, groups: list[tuple[str, float | None, list[dict]
         k, n = sum(_ok(r) for r in group), len(group)
         lo, hi = wilson_interval(k, n)
         rates.append(k / n)
-        errs_lo.append(k / n - lo)
-        errs_hi.append(hi - k / n)
+        errs_lo.append(max(0.0, k / n - lo))  # rounding can put the bound a hair inside the rate
+        errs_hi.append(max(0.0, hi - k / n))
     fig, ax = plt.subplots(figsize=(5.5, 3.5), dpi=110)
     ax.errorbar(xs, rates, yerr=[errs_lo, errs_hi], fmt="o-", capsize=4)
     for x, rate, (_, _, group) in zip(xs, rates, groups, strict=True):
@@ -133,8 +133,11 @@ def write_report(out_dir: Path, config: SweepConfig, rows: Sequence[dict], *, pl
         lines.append("")
         if plots and groups:
             name = plot_name(vary.key)
-            _plot(out_dir / name, vary.key, groups)
-            lines += [f"![success against {name[len('success_'):-4]}]({name})", ""]
+            try:
+                _plot(out_dir / name, vary.key, groups)
+                lines += [f"![success against {name[len('success_'):-4]}]({name})", ""]
+            except Exception as err:  # a plot that fails loses the plot, never the report
+                lines += [f"(plot skipped: {type(err).__name__}: {err})", ""]
     failed = [r for r in rows if r.get("error")][:10]
     if failed:
         lines += ["## Errors (first 10)", ""] + [f"- run {r.get('run')}: {r.get('error')}" for r in failed] + [""]
