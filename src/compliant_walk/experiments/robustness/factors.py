@@ -20,7 +20,8 @@ class Factor:
     """One factor's bisection: from ``nominal`` (walks) toward ``worst``.
 
     ``geometric`` bisects on a log scale (a bandwidth, where 20 Hz to 40 Hz matters as much
-    as 40 Hz to 80 Hz).
+    as 40 Hz to 80 Hz). Only ``noisy`` factors run several seeds per value; the others are
+    deterministic (one run says it).
     """
 
     name: str
@@ -31,6 +32,7 @@ class Factor:
     half: tuple[float, float]
     unit: str = ""
     geometric: bool = False
+    noisy: bool = False  # the plant draws from sim.seed: several seeds per value are needed
 
     def midpoint(self, good: float, bad: float) -> float:
         if self.geometric:
@@ -52,8 +54,8 @@ FACTORS: tuple[Factor, ...] = (
     Factor("CoM offset x", "plant.com_offset[0]", 0.0, 0.1, 0.03, (-0.015, 0.015), "m"),
     Factor("CoM offset y", "plant.com_offset[1]", 0.0, 0.1, 0.03, (-0.015, 0.015), "m"),
     Factor("friction", "plant.friction", 1.0, 0.05, 0.4, (0.7, 1.0)),
-    Factor("joint noise", "plant.joint_noise", 0.0, 0.05, 0.005, (0.0, 0.0025), "rad"),
-    Factor("gyro noise", "plant.gyro_noise", 0.0, 1.0, 0.1, (0.0, 0.05), "rad/s"),
+    Factor("joint noise", "plant.joint_noise", 0.0, 0.05, 0.005, (0.0, 0.0025), "rad", noisy=True),
+    Factor("gyro noise", "plant.gyro_noise", 0.0, 1.0, 0.1, (0.0, 0.05), "rad/s", noisy=True),
     # lower bandwidth is more lag; half of the range from ideal to 20 Hz: no lag to 40 Hz
     Factor("torque bandwidth", "plant.torque_bandwidth_hz", 1000.0, 1.0, 20.0, (40.0, 1000.0), "Hz", geometric=True),
     # rounded up to whole control periods: any delay in (0, 0.002] s is one cycle

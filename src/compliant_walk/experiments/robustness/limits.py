@@ -1,5 +1,6 @@
 """Single-factor limits: for each factor alone, the farthest value from the ideal plant at
-which the scenario still walks (every one of ``seeds`` runs, different noise seeds), by
+which the scenario still walks (for a noise factor, every one of ``seeds`` runs with
+different noise seeds; the other factors are deterministic and run once), by
 bisection between the nominal value (walks) and the factor's far end.
 
 All factors advance together: one round is one batch on the sweep executor (the far ends
@@ -81,7 +82,7 @@ def find_limits(factors: Sequence[Factor], scenario: str, out_dir: Path, batch: 
                     continue
                 value = lim.factor.worst if round_ == 0 else lim.factor.midpoint(lim.good, lim.bad)
                 probes[i] = value
-                for seed in range(seeds):
+                for seed in range(seeds if lim.factor.noisy else 1):
                     data = with_value(with_value(base, lim.factor.key, value), "sim.seed", seed)
                     tasks.append((counter, {"factor": lim.factor.name, "value": value}, seed, path, data))
                     counter += 1
@@ -99,7 +100,7 @@ def find_limits(factors: Sequence[Factor], scenario: str, out_dir: Path, batch: 
                 mine = [r for r in rows if r["factor"] == limits[i].factor.name and r["value"] == value]
                 walked = sum(bool(r.get("success")) for r in mine)
                 limits[i].evaluations.append((value, walked, len(mine)))
-                if walked == len(mine) == seeds:
+                if walked == len(mine) == (seeds if limits[i].factor.noisy else 1):
                     limits[i].good = value
                     if round_ == 0:
                         limits[i].bad = None

@@ -90,8 +90,9 @@ def write_report(opts, limits: list[Limit], outcomes, missing, interrupted: bool
     steps = "each scenario's own steps" if opts.steps is None else f"{opts.steps} steps"
     lines = ["# Robustness", "",
              f"Single-factor limits on `{opts.limit_scenario}` ({steps}): bisection between the ideal plant and "
-             f"the factor's far end, {opts.depth} halvings; a value walks when all {opts.limit_seeds} runs (noise "
-             "seeds 0, 1, ...) complete every step without a fall or error. Every run is a row of `limits.csv`."]
+             f"the factor's far end, {opts.depth} halvings; a value walks when its run completes every step without "
+             f"a fall or error (for the noise factors: all {opts.limit_seeds} runs, noise seeds 0, 1, ...). "
+             "Every run is a row of `limits.csv`."]
     if interrupted:
         lines += ["", "**Interrupted**: the tables cover what ran."]
     lines += [""] + limit_rows(limits)

@@ -2,8 +2,8 @@
 
 The columns are fixed when the file is created: ``run``, ``seed``, the varied keys,
 ``success``, every summary field (nested ones as dotted names), then ``error``,
-``traceback``, ``wall_time_s``, ``pid`` and ``extra`` (JSON of any field a newer summary
-has that the header lacks). ``--resume`` reads the finished run indices back and appends.
+``summary_error``, ``traceback``, ``wall_time_s``, ``cpu_time_s`` (the worker's CPU time for
+the run), ``pid`` and ``extra`` (JSON of any field a newer summary has that the header lacks). ``--resume`` reads the finished run indices back and appends.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from compliant_walk.experiments.sweep.worker import flatten
 
 RESULTS_FILE = "results.csv"
 SWEEP_COPY = "sweep.toml"
-TAIL_COLUMNS = ("error", "summary_error", "traceback", "wall_time_s", "pid", "extra")
+TAIL_COLUMNS = ("error", "summary_error", "traceback", "wall_time_s", "cpu_time_s", "pid", "extra")
 
 
 def summary_columns(scenario: Any) -> list[str]:

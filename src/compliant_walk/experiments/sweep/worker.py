@@ -51,7 +51,7 @@ def run_one(task: tuple[int, dict, int, str, dict]) -> dict[str, Any]:
     """
     index, params, seed, scenario_path, data = task
     row: dict[str, Any] = {"run": index, "seed": seed, **params}
-    wall0 = time.perf_counter()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     try:
         from compliant_walk.outputs.run_files import run_summary
         from compliant_walk.scenarios import scenario_from_dict
@@ -63,6 +63,7 @@ def run_one(task: tuple[int, dict, int, str, dict]) -> dict[str, Any]:
         row["error"] = f"{type(exc).__name__}: {exc}"
         row["traceback"] = traceback.format_exc(limit=3)[-500:]
     row["wall_time_s"] = round(time.perf_counter() - wall0, 3)
+    row["cpu_time_s"] = round(time.process_time() - cpu0, 3)  # this process's CPU time: wall minus waiting for a core
     row["success"] = is_success(row)
     row["pid"] = os.getpid()
     return row
