@@ -3,7 +3,8 @@
 The columns are fixed when the file is created: ``run``, ``seed``, the varied keys,
 ``success``, every summary field (nested ones as dotted names), then ``error``,
 ``summary_error``, ``traceback``, ``wall_time_s``, ``cpu_time_s`` (the worker's CPU time for
-the run), ``pid`` and ``extra`` (JSON of any field a newer summary has that the header lacks). ``--resume`` reads the finished run indices back and appends.
+the run), ``pid`` and ``extra`` (JSON of any field a newer summary has that the header
+lacks). ``--resume`` reads the finished run indices back and appends.
 """
 
 from __future__ import annotations
