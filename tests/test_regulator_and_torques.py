@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from compliant_walk.controller.com_regulator import ComRegulator
-from compliant_walk.controller.joint_torques import LEG, assemble_torques, eq6_torques
+from compliant_walk.controller.joint_torques import assemble_torques, eq6_torques
+from compliant_walk.robot.names import LEG
 
 TOL = 1e-9
 GRAVITY_M_S2 = 9.81

@@ -2,7 +2,9 @@
 
     f_P = m (rdd_d + Kp (r_d - r_C) + Kd (rd_d - rd_C)) + m g e_z
 
-feed-forward + PD + gravity compensation. The desired ground applied force passes through
+feed-forward + PD + gravity compensation; with ``feedforward`` off the desired
+acceleration rdd_d and velocity rd_d are both dropped (a PD on position toward a still
+target, plus gravity). The desired ground applied force passes through
 the CoM, which fixes the CoP on the ground at depth z_P below the CoM:
 
     x_P = z_P f_xP / f_zP,   y_P = z_P f_yP / f_zP   (measured from the CoM).
@@ -21,6 +23,7 @@ import math
 
 import numpy as np
 
+from compliant_walk.controller.com_trajectory import REF_ACC, REF_POS, REF_VEL
 from compliant_walk.controller.kernels.jit import kernel
 
 # the kernel's parameter vector: where each parameter sits in it
@@ -32,8 +35,6 @@ P_FEEDFORWARD = 9            # 1: the desired acceleration and velocity are fed 
 P_MIN_FRACTION, P_MAX_FRACTION = 10, 11  # f_zP kept in [min, max] m g
 P_ALPHA = 12                 # the low-pass's gain per cycle, dt / (filter_s + dt) (1: no filter)
 N_PARAMS = 13
-# rows of the (4, 3) reference from (1a) (com_trajectory.segment_reference)
-R_REL, R_VEL, R_ACC, R_POS = 0, 1, 2, 3  # desired CoM from the anchor, velocity, acceleration, CoM in G
 N_CORNERS = 8
 
 
@@ -111,8 +112,8 @@ class ComRegulator:
         explicitly (the regulator's own is neither read nor changed).
 
         Args:
-            reference: (4, 3) rows from (1a): desired CoM from the anchor (unused), desired
-                velocity [m/s], acceleration [m/s^2], desired CoM in G [m].
+            reference: (4, 3) from (1a), rows ``com_trajectory.REF_*``: desired CoM from the
+                anchor (unused), desired velocity [m/s], acceleration [m/s^2], desired CoM in G [m].
             com, com_vel: (3,) estimated CoM [m] and its velocity [m/s] in G (trunk at rest).
             corners, corner_vel: (8, 3) sole corners in G [m] and their velocities [m/s].
             last_fz: (8,) last cycle's vertical corner forces [N]; supporting: (8,) bool mask.
@@ -170,15 +171,15 @@ def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, 
     depth -= com[2]
     error = np.empty(3)
     for i in range(3):
-        error[i] = reference[R_POS, i] - com[i]
+        error[i] = reference[REF_POS, i] - com[i]
     error_xy[0], error_xy[1] = error[0], error[1]
     horizontal = math.hypot(error[0], error[1])
     if horizontal > error_limit:
         error[0] *= error_limit / horizontal
         error[1] *= error_limit / horizontal
     for i in range(3):
-        acc = reference[R_ACC, i] if feedforward else 0.0
-        vel = reference[R_VEL, i]
+        acc = reference[REF_ACC, i] if feedforward else 0.0
+        vel = reference[REF_VEL, i] if feedforward else 0.0
         f_p[i] = mass * (params[P_KP + i] * error[i] + params[P_KD + i] * (vel - (com_vel[i] - support_vel[i])) + acc)
     weight = mass * params[P_GRAVITY]
     f_p[2] = min(max(f_p[2] + weight, min_fraction * weight), max_fraction * weight)

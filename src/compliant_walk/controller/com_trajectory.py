@@ -23,6 +23,10 @@ from compliant_walk.controller.cubic import cubic_blend, quintic_blend
 from compliant_walk.controller.enums import Foot
 from compliant_walk.controller.kernels.jit import kernel
 
+# rows of the (4, 3) reference that segment_reference fills (and the CoM regulator reads)
+REF_REL, REF_VEL, REF_ACC, REF_POS = 0, 1, 2, 3  # CoM from the anchor [m], velocity [m/s], acceleration [m/s^2], CoM in G [m]
+N_REF_ROWS = 4
+
 
 @dataclass
 class ComSegment:
@@ -49,43 +53,52 @@ class ComSegment:
     midpoint: bool = False
     profile: str = "cubic"
 
+    def __post_init__(self) -> None:
+        for name in ("start_rel_anchor", "goal_rel_target", "target_rel_anchor_entry"):  # read by index in the kernel
+            value = getattr(self, name)
+            if np.shape(value) != (3,) or np.asarray(value).dtype != np.float64:
+                raise ValueError(f"ComSegment.{name} must be a float64 array of shape (3,), got {value!r}")
+
     def desired(self, t_s: float, target_rel_anchor_now: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired CoM relative to the anchor, its velocity and acceleration, at ``t_s``."""
         feet = np.zeros((2, 3))
         feet[1] = target_rel_anchor_now
-        out = np.empty((4, 3))
+        out = np.empty((N_REF_ROWS, 3))
         self.desired_into(t_s, feet, out, anchor=Foot.LEFT, target=Foot.RIGHT)
-        return out[0], out[1], out[2]
+        return out[REF_REL], out[REF_VEL], out[REF_ACC]
 
     def desired_into(self, t_s: float, sole_centres: np.ndarray, out: np.ndarray, anchor: Foot | None = None,
                      target: Foot | None = None) -> None:
         """The controller's form of :meth:`desired`: from the (2, 3) sole centres in G, fill
         ``out`` (4, 3) with the desired CoM relative to the anchor, its velocity, its
-        acceleration and the desired CoM in G [m, m/s, m/s^2, m]. ``anchor``, ``target``:
-        which rows of ``sole_centres`` are the two feet (None: the segment's own)."""
+        acceleration and the desired CoM in G [m, m/s, m/s^2, m] (rows ``REF_*``). ``anchor``,
+        ``target``: which rows of ``sole_centres`` are the two feet (None: the segment's own)."""
+        if out.shape != (N_REF_ROWS, 3) or sole_centres.shape != (2, 3):  # the kernel checks no bounds
+            raise ValueError(f"desired_into: out {out.shape} must be ({N_REF_ROWS}, 3), sole_centres "
+                             f"{sole_centres.shape} (2, 3)")
         segment_reference(t_s - self.t0_s, self.duration_s, self.start_rel_anchor, self.goal_rel_target,
                           self.target_rel_anchor_entry, sole_centres, int(self.anchor if anchor is None else anchor),
                           int(self.target if target is None else target), self.midpoint, self.profile == "quintic", out)
 
 
 @kernel("void(f8, f8, f8[:], f8[:], f8[:], f8[:, :], i8, i8, b1, b1, f8[:, :])", writes=("out",))
-def segment_reference(tau, duration, start, goal_rel_target, target_entry, sole_centres, anchor, target, midpoint, quintic,
-                      out):
+def segment_reference(elapsed_s, duration, start, goal_rel_target, target_entry, sole_centres, anchor, target, midpoint,
+                      quintic, out):
     """Rows of ``out``: desired CoM from the anchor [m], velocity [m/s], acceleration [m/s^2],
-    and CoM in G [m]; ``tau`` [s] since the segment began, ``duration`` [s]."""
+    and CoM in G [m]; ``elapsed_s`` time since the segment began [s], ``duration`` [s]."""
     if duration <= 0.0:  # a hold
         for i in range(3):
-            out[0, i], out[1, i], out[2, i] = start[i], 0.0, 0.0
+            out[REF_REL, i], out[REF_VEL, i], out[REF_ACC, i] = start[i], 0.0, 0.0
     else:
-        w = min(1.0, max(0.0, tau / duration))
-        h, dh, ddh = quintic_blend(tau, duration) if quintic else cubic_blend(tau, duration)
+        w = min(1.0, max(0.0, elapsed_s / duration))
+        h, dh, ddh = quintic_blend(elapsed_s, duration) if quintic else cubic_blend(elapsed_s, duration)
         for i in range(3):
             now = sole_centres[target, i] - sole_centres[anchor, i]
             foot = target_entry[i] + w * (now - target_entry[i])
             delta = (0.5 * foot if midpoint else foot) + goal_rel_target[i] - start[i]
-            out[0, i], out[1, i], out[2, i] = start[i] + h * delta, dh * delta, ddh * delta
+            out[REF_REL, i], out[REF_VEL, i], out[REF_ACC, i] = start[i] + h * delta, dh * delta, ddh * delta
     for i in range(3):
-        out[3, i] = sole_centres[anchor, i] + out[0, i]
+        out[REF_POS, i] = sole_centres[anchor, i] + out[REF_REL, i]
 
 
 def hold(anchor: Foot, t0_s: float, point_rel_anchor: np.ndarray) -> ComSegment:

@@ -22,7 +22,7 @@ from compliant_walk.controller.enums import Foot, PhaseKind, Support, kernel_foo
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
 from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
 from compliant_walk.controller.gait_sequencer import GaitSequencer
-from compliant_walk.controller.joint_torques import assemble_torques, eq6_torques
+from compliant_walk.controller.joint_torques import assemble_torques, check_torque_layout, eq6_torques, torque_gains
 from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
 from compliant_walk.controller.model_error import ModelErrorEstimate
@@ -81,10 +81,13 @@ class CompliantWalkController:
                               self.estimator.dof_adr)
         act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.MOTORS]
         self.torque_limit = self.model.actuator_ctrlrange[act, 1].copy()
-        self._torque_gains = np.array([cfg.base_kp_nm_rad, cfg.base_kd_nms_rad, YAW_LOCK_KP, YAW_LOCK_KD])
+        self._torque_gains = torque_gains(cfg.base_kp_nm_rad, cfg.base_kd_nms_rad, YAW_LOCK_KP, YAW_LOCK_KD)
         active = [names.JOINTS.index(j) for j in names.ACTIVE_JOINTS]
         self.active = np.array(active, dtype=np.int64)
         self.active_dofs = self.estimator.dof_adr[self.active]
+        check_torque_layout(self.active, self.active_dofs, self.estimator.dof_adr, self._torque_gains, self.model.nv)
+        if self.torque_limit.shape != (len(names.JOINTS),):
+            raise ValueError(f"expected {len(names.JOINTS)} motors, got {self.torque_limit.shape}")
         self.com_segment: ct.ComSegment | None = None
         self.landed: Foot | None = None  # the foot that touched down at this double support's start
         self.diag = Diagnostics()  # what the last cycle computed, for the log only (the controller never reads it)
@@ -166,12 +169,12 @@ class CompliantWalkController:
         bounds = corner_bounds(phase, elapsed, weight, cfg.corner_force_floor_n, cfg.contact_ramp_s, self.landed)
         sup = bounds.supporting
         t2 = clock()
-        reference = np.empty((4, 3))                                # (1a) CoM reference, in G
+        reference = np.empty((ct.N_REF_ROWS, 3))                    # (1a) CoM reference, in G
         self.com_segment.desired_into(t, state.sole_centres, reference)
         t3 = clock()
         f_p, cop = self.regulator.update(reference, state.com, state.com_vel, state.corners, state.corner_vel,
                                          sup)                       # (1b), low-passed from last cycle's f_P
-        f_p = self.model_error.corrected(reference[3], state.com, f_p, cop)  # + the weight and CoP-offset estimate
+        f_p = self.model_error.corrected(reference[ct.REF_POS], state.com, f_p, cop)  # + the weight and CoP-offset estimate
         t4 = clock()
         sol = self.distribute(state.corners_from_com, f_p, cop, bounds.lower, bounds.upper, self.weights,
                               self.vertical_solver)  # (1c)
@@ -187,7 +190,7 @@ class CompliantWalkController:
         t6 = clock()
         self.swing.add_torque(tau, t, state, reading)              # (2) swing leg (clamped by step)
         self.regulator.loads_applied(fz)
-        self._record(phase, state, reference[3], cop, fz, sup, f_p)
+        self._record(phase, state, reference[ct.REF_POS], cop, fz, sup, f_p)
         t7 = clock()
         self.block_ns = (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5, t7 - t6)
         return tau

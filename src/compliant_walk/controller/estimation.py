@@ -26,7 +26,8 @@ _COM, _CORNERS, _FROM_COM, _SOLES, _ROT, _CORNER_VEL, _COM_VEL, _RPY, _RATE, _N_
     int(x) for x in np.cumsum((0,) + _SIZES))
 # offsets in the estimator's index array: 8 corner and 2 sole-centre sites, then each corner's
 # body slot, then each slot's body id
-_SLOT_OF_CORNER, _BODY_OF_SLOT = 10, 18
+_SOLE_OF_FOOT, _SLOT_OF_CORNER, _BODY_OF_SLOT = 8, 10, 18
+_JAC_P, _JAC_R = 0, 1  # per body in the body Jacobians: translational, rotational (3, nv) each
 
 
 class KinematicState:
@@ -82,7 +83,8 @@ class KinematicEstimator:
         slots = [self.corner_bodies.index(int(model.site_bodyid[s])) for s in self.corner_ids]
         # for the kernel, one index array: the 10 point sites, each corner's body slot, each slot's body
         self._ids = np.concatenate([self.point_ids, slots, self.corner_bodies]).astype(np.int64)
-        assert len(self.point_ids) == _SLOT_OF_CORNER and _SLOT_OF_CORNER + 8 == _BODY_OF_SLOT
+        assert len(self.corner_ids) == _SOLE_OF_FOOT and len(self.point_ids) == _SLOT_OF_CORNER
+        assert _SLOT_OF_CORNER + len(self.corner_ids) == _BODY_OF_SLOT
         imu = require_id(model, obj.mjOBJ_SITE, names.IMU_SITE)
         self.imu_rot_in_trunk = _site_rot_in_body(model, imu)
         self.imu_aligned = bool(np.allclose(self.imu_rot_in_trunk, np.eye(3)))
@@ -95,7 +97,8 @@ class KinematicEstimator:
         self._xpos = d.xpos
         self._trunk_com, self._trunk_xmat = d.subtree_com[self.trunk_id], d.xmat[self.trunk_id]  # row views
         self._body_jac = np.zeros((len(self.corner_bodies), 2, 3, nv))  # per body: translational, rotational
-        self._body_jac_views = [(b, self._body_jac[k, 0], self._body_jac[k, 1]) for k, b in enumerate(self.corner_bodies)]
+        self._body_jac_views = [(b, self._body_jac[k, _JAC_P], self._body_jac[k, _JAC_R])
+                                for k, b in enumerate(self.corner_bodies)]
         self._momentum = np.zeros(nv)
         self.state = KinematicState(nv)
 
@@ -184,7 +187,7 @@ def fill_state(site_xpos, xpos, subtree_com, trunk_xmat, ids, body_jac, qvel, co
             from_com[k, i] = corners[k, i] - com[i]
     for s in range(2):
         for i in range(3):
-            sole_centres[s, i] = site_xpos[ids[8 + s], i]
+            sole_centres[s, i] = site_xpos[ids[_SOLE_OF_FOOT + s], i]
     for i in range(3):
         v = 0.0
         for c in range(nv):
@@ -198,10 +201,10 @@ def fill_state(site_xpos, xpos, subtree_com, trunk_xmat, ids, body_jac, qvel, co
         rz = corners[k, 2] - xpos[body, 2]
         vx = vy = vz = 0.0
         for c in range(nv):
-            wx, wy, wz = body_jac[b, 1, 0, c], body_jac[b, 1, 1, c], body_jac[b, 1, 2, c]
-            jx = body_jac[b, 0, 0, c] + wy * rz - wz * ry
-            jy = body_jac[b, 0, 1, c] + wz * rx - wx * rz
-            jz = body_jac[b, 0, 2, c] + wx * ry - wy * rx
+            wx, wy, wz = body_jac[b, _JAC_R, 0, c], body_jac[b, _JAC_R, 1, c], body_jac[b, _JAC_R, 2, c]
+            jx = body_jac[b, _JAC_P, 0, c] + wy * rz - wz * ry
+            jy = body_jac[b, _JAC_P, 1, c] + wz * rx - wx * rz
+            jz = body_jac[b, _JAC_P, 2, c] + wx * ry - wy * rx
             vx += jx * qvel[c]
             vy += jy * qvel[c]
             vz += jz * qvel[c]

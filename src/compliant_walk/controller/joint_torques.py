@@ -13,8 +13,40 @@ from __future__ import annotations
 import numpy as np
 
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.robot.names import JOINTS, LEG
 
-LEG = 6  # joints per leg in names.JOINTS; index 0 of each leg is the hip yaw, 1 hip roll, 2 hip pitch
+# a leg's joints from its first (names.LEG_JOINT_KINDS): 0 hip yaw, 1 hip roll, 2 hip pitch
+HIP_YAW, HIP_ROLL, HIP_PITCH = 0, 1, 2
+# the gains vector assemble_torques reads
+G_BASE_KP, G_BASE_KD, G_YAW_KP, G_YAW_KD = 0, 1, 2, 3  # trunk [N m/rad, N m s/rad], hip-yaw hold [same]
+N_GAINS = 4
+N_CORNERS = 8
+
+
+def torque_gains(base_kp_nm_rad: float, base_kd_nms_rad: float, yaw_kp_nm_rad: float, yaw_kd_nms_rad: float) -> np.ndarray:
+    """The (4,) gains vector of :func:`assemble_torques`, read-only."""
+    gains = np.empty(N_GAINS)
+    gains[G_BASE_KP], gains[G_BASE_KD], gains[G_YAW_KP], gains[G_YAW_KD] = (base_kp_nm_rad, base_kd_nms_rad,
+                                                                              yaw_kp_nm_rad, yaw_kd_nms_rad)
+    gains.flags.writeable = False
+    return gains
+
+
+def check_torque_layout(joints: np.ndarray, dofs: np.ndarray, dof_adr: np.ndarray, gains: np.ndarray, nv: int) -> None:
+    """Check, once, the arrays the controller hands :func:`eq6_torques` and
+    :func:`assemble_torques` every cycle (the kernels check no bounds): ``joints`` indices
+    into names.JOINTS, ``dofs`` their columns, ``dof_adr`` (12,) every joint's column (all
+    int64, columns below ``nv``) and the (4,) float64 ``gains``."""
+    n = len(JOINTS)
+    for name, value, length in (("joints", joints, None), ("dofs", dofs, joints.shape[0]), ("dof_adr", dof_adr, n)):
+        if value.dtype != np.int64 or value.ndim != 1 or (length is not None and value.shape[0] != length):
+            raise ValueError(f"{name} must be an int64 vector of length {length}, got {value.dtype} {value.shape}")
+    if joints.size and not (0 <= joints.min() and joints.max() < n):
+        raise ValueError(f"joints must index the {n} joints, got {joints}")
+    if dof_adr.size and not (0 <= dof_adr.min() and dof_adr.max() < nv and 0 <= dofs.min() and dofs.max() < nv):
+        raise ValueError(f"Jacobian columns must be in [0, {nv}), got {dof_adr} and {dofs}")
+    if gains.shape != (N_GAINS,) or gains.dtype != np.float64:
+        raise ValueError(f"gains must be a float64 vector of length {N_GAINS}, got {gains.dtype} {gains.shape}")
 
 
 @kernel("f8[:](f8[:, :, :], f8[:, :], i8[:], i8[:], f8[:], f8)")
@@ -36,7 +68,8 @@ def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, sw
                      missing_weight_n, joint_pos, joint_vel, gains):
     """Fill the (12,) ``tau`` [N m]: eq. (6) on ``joints``, the trunk-upright moment at the
     supporting hips, the swing leg's gravity top-up, and the hip-yaw hold; ``gains`` are
-    (trunk Kp [N m/rad], trunk Kd [N m s/rad], yaw Kp, yaw Kd).
+    (trunk Kp [N m/rad], trunk Kd [N m s/rad], yaw Kp, yaw Kd) at the indices ``G_*``
+    (:func:`torque_gains`).
 
     * Trunk: the moment (-Kp roll - Kd wx, -Kp pitch - Kd wy) [N m] is shared by the
       supporting legs in proportion to their vertical load; a joint torque acts on the
@@ -47,7 +80,7 @@ def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, sw
       (``missing_weight_n`` = m g - f_zP).
     * Hip yaw (locked in the plant): a PD holding it at zero, should the plant not lock it.
     """
-    base_kp, base_kd, yaw_kp, yaw_kd = gains[0], gains[1], gains[2], gains[3]
+    base_kp, base_kd, yaw_kp, yaw_kd = gains[G_BASE_KP], gains[G_BASE_KD], gains[G_YAW_KP], gains[G_YAW_KD]
     for j in range(tau.shape[0]):
         tau[j] = 0.0
     for c in range(joints.shape[0]):
@@ -55,17 +88,17 @@ def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, sw
     moment_x = -base_kp * trunk_rpy[0] - base_kd * trunk_rate[0]
     moment_y = -base_kp * trunk_rpy[1] - base_kd * trunk_rate[1]
     load = np.zeros(2)
-    for k in range(8):
+    for k in range(N_CORNERS):
         if supporting[k]:
-            load[k // 4] += fz[k]
+            load[k // (N_CORNERS // 2)] += fz[k]
     total = max(load[0] + load[1], 1e-9)
     for side in range(2):
         share = load[side] / total
-        tau[LEG * side + 1] -= share * moment_x
-        tau[LEG * side + 2] -= share * moment_y
+        tau[LEG * side + HIP_ROLL] -= share * moment_x
+        tau[LEG * side + HIP_PITCH] -= share * moment_y
     if swing_side >= 0:
-        for j in range(LEG * swing_side + 1, LEG * swing_side + LEG):
+        for j in range(LEG * swing_side + HIP_ROLL, LEG * swing_side + LEG):
             tau[j] += missing_weight_n * com_jac[2, dof_adr[j]]
-    for j in (0, LEG):
+    for j in (HIP_YAW, LEG + HIP_YAW):
         tau[j] -= yaw_kp * joint_pos[j] + yaw_kd * joint_vel[j]
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 SIDES = ("left", "right")
 LEG_JOINT_KINDS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+LEG = len(LEG_JOINT_KINDS)  # joints per leg: leg s holds JOINTS[LEG * s:LEG * s + LEG], its hip yaw first
 
 JOINTS = tuple(f"{side}_{kind}" for side in SIDES for kind in LEG_JOINT_KINDS)
 LOCKED_JOINTS = ("left_hip_yaw", "right_hip_yaw")

@@ -28,6 +28,12 @@ from compliant_walk.controller.enums import Foot
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.linalg import solve3
 
+LEG_JOINTS = 5        # the observed joints of a leg: hip roll, hip pitch, knee, ankle pitch, ankle roll
+CORNERS_PER_FOOT = 4  # a foot's corners in the (8, ...) corner arrays: 4 foot .. 4 foot + 3
+# rows of the observer's (3, 5) state
+S_P0, S_INTEGRAL, S_RESIDUAL = 0, 1, 2  # momentum at the start, the integral, the residual r
+N_STATE_ROWS = 3
+
 
 class SwingContactObserver:
     """Momentum observer of the external torque on one leg [N m], and the sole force [N] that
@@ -37,9 +43,9 @@ class SwingContactObserver:
         self.gain = gain_per_s
         self.period = period_s
         self.filter_alpha = filter_alpha  # per-cycle gain of the low-pass on the force (1: none)
-        self.p0 = np.zeros(5)
-        self.integral = np.zeros(5)
-        self.residual = np.zeros(5)
+        self.state = np.zeros((N_STATE_ROWS, LEG_JOINTS))  # rows S_*, one column per observed joint
+        self.p0, self.integral, self.residual = (self.state[S_P0], self.state[S_INTEGRAL],
+                                                 self.state[S_RESIDUAL])  # views of the rows
         self.force = np.zeros(3)  # the sole force estimate of the last update [N]
         self.started = False
 
@@ -55,18 +61,32 @@ class SwingContactObserver:
         estimate and the robot's weight m g [N]. Updates the external-torque residual and
         returns the ground force on the sole [N] that best explains it, low-passed (a view
         of :attr:`force`, refilled next cycle)."""
+        if not self.started:  # once a swing: what the kernel reads by index (it checks no bounds)
+            _check(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs)
         observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac, int(foot), dofs, weight_n,
-                              self.gain, self.period, self.filter_alpha, not self.started, self.p0, self.integral, self.residual,
-                              self.force)
+                              self.gain, self.period, self.filter_alpha, not self.started, self.state, self.force)
         self.started = True
         return self.force
 
 
-@kernel("void(f8[:], f8[:], f8[:, :, :], f8[:, :], i8, i8[:], f8, f8, f8, f8, b1, f8[:], f8[:], f8[:], f8[:])",
-        writes=("p0", "integral", "residual", "force"))
+def _check(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs) -> None:
+    nv = com_jac.shape[1]
+    if (momentum.shape, tau_measured.shape, dofs.shape) != ((LEG_JOINTS,),) * 3 or dofs.dtype != np.int64:
+        raise ValueError(f"momentum, torques and int64 dofs of the {LEG_JOINTS} leg joints expected, got "
+                         f"{momentum.shape}, {tau_measured.shape}, {dofs.dtype} {dofs.shape}")
+    if corner_minus_com_jac.shape != (2 * CORNERS_PER_FOOT, 3, nv) or com_jac.shape != (3, nv):
+        raise ValueError(f"Jacobians of shape (8, 3, nv) and (3, nv) expected, got {corner_minus_com_jac.shape} "
+                         f"and {com_jac.shape}")
+    if foot not in (Foot.LEFT, Foot.RIGHT) or not (0 <= dofs.min() and dofs.max() < nv):
+        raise ValueError(f"foot {foot!r} or dofs {dofs} out of range (nv = {nv})")
+
+
+@kernel("void(f8[:], f8[:], f8[:, :, :], f8[:, :], i8, i8[:], f8, f8, f8, f8, b1, f8[:, :], f8[:])",
+        writes=("state", "force"))
 def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs, weight, gain, period,
-                          alpha, first, p0, integral, residual, force):
-    """The observer step and the sole force (a kernel; the last four arguments are its state and output).
+                          alpha, first, state, force):
+    """The observer step and the sole force (a kernel; ``state`` (3, 5), rows ``S_*``, is kept
+    across cycles, ``force`` its output).
 
     Units: momentum [kg m^2/s per rad], torques [N m], weight m g [N], gain [1/s], period [s],
     force [N]; ``foot`` 0 left, 1 right; ``dofs`` the leg's five columns of the Jacobians.
@@ -80,26 +100,26 @@ def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac,
     n = dofs.shape[0]
     if first:
         for j in range(n):
-            p0[j] = momentum[j]
-            integral[j] = 0.0
+            state[S_P0, j] = momentum[j]
+            state[S_INTEGRAL, j] = 0.0
         for i in range(3):
             force[i] = 0.0
     for j in range(n):
         gravity = weight * com_jac[2, dofs[j]]
-        integral[j] += (tau_measured[j] - gravity + residual[j]) * period
-        residual[j] = gain * (momentum[j] - p0[j] - integral[j])
+        state[S_INTEGRAL, j] += (tau_measured[j] - gravity + state[S_RESIDUAL, j]) * period
+        state[S_RESIDUAL, j] = gain * (momentum[j] - state[S_P0, j] - state[S_INTEGRAL, j])
     sole_jac = np.zeros((3, n))
     for j in range(n):
         for i in range(3):
             acc = 0.0
-            for k in range(4 * foot, 4 * foot + 4):
+            for k in range(CORNERS_PER_FOOT * foot, CORNERS_PER_FOOT * (foot + 1)):
                 acc += corner_minus_com_jac[k, i, dofs[j]]
-            sole_jac[i, j] = 0.25 * acc + com_jac[i, dofs[j]]
+            sole_jac[i, j] = acc / CORNERS_PER_FOOT + com_jac[i, dofs[j]]
     normal = np.zeros((3, 3))
     rhs = np.zeros(3)
     for a in range(3):
         for j in range(n):
-            rhs[a] += sole_jac[a, j] * residual[j]
+            rhs[a] += sole_jac[a, j] * state[S_RESIDUAL, j]
             for b in range(3):
                 normal[a, b] += sole_jac[a, j] * sole_jac[b, j]
     raw = np.empty(3)

@@ -15,6 +15,9 @@ import numpy as np
 from compliant_walk.controller.cubic import ramp
 from compliant_walk.controller.kernels.jit import kernel
 
+N_JOINTS = 5    # a leg's servoed joints: hip roll, hip pitch, knee, ankle pitch, ankle roll
+FIRST_ANKLE = 3  # joints before it soften to leg_scale, the ankles from it to ankle_scale
+
 
 @dataclass(frozen=True)
 class SwingServo:
@@ -27,10 +30,16 @@ class SwingServo:
     ankle_scale: float = 0.1
     ramp_in_s: float = 0.1
 
+    def __post_init__(self) -> None:
+        for name in ("kp", "kd"):  # read by index in the kernel
+            value = getattr(self, name)
+            if np.shape(value) != (N_JOINTS,) or np.asarray(value).dtype != np.float64:
+                raise ValueError(f"SwingServo.{name} must be a float64 array of shape ({N_JOINTS},), got {value!r}")
+
     def torque(self, q_des: np.ndarray, qd_des: np.ndarray, q: np.ndarray, qd: np.ndarray,
                swing_phase: float, since_lift_off_s: float, out: np.ndarray | None = None) -> np.ndarray:
         """PD torques [N m] for the five joints (into ``out`` if given)."""
-        out = np.empty(5) if out is None else out
+        out = np.empty(N_JOINTS) if out is None else out
         servo_torque(q_des, qd_des, q, qd, self.kp, self.kd, self.soften_from, self.leg_scale, self.ankle_scale,
                      ramp(since_lift_off_s, self.ramp_in_s), swing_phase, out)
         return out
@@ -45,6 +54,6 @@ def servo_torque(q_des, qd_des, q, qd, kp, kd, soften_from, leg_scale, ankle_sca
     w = 0.0
     if swing_phase > soften_from and soften_from < 1.0:
         w = (swing_phase - soften_from) / (1.0 - soften_from)
-    for j in range(5):
-        soften = 1.0 + w * ((leg_scale if j < 3 else ankle_scale) - 1.0)
+    for j in range(N_JOINTS):
+        soften = 1.0 + w * ((leg_scale if j < FIRST_ANKLE else ankle_scale) - 1.0)
         out[j] = ramp_in * soften * (kp[j] * (q_des[j] - q[j]) + kd[j] * (qd_des[j] - qd[j]))

@@ -21,11 +21,10 @@ from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.swing.contact_estimation import SwingContactObserver
 from compliant_walk.controller.swing.joint_servo import SwingServo
 from compliant_walk.controller.swing.swing_ik import LegIK
-from compliant_walk.controller.swing.swing_trajectory import SwingTrajectory
+from compliant_walk.controller.swing.swing_trajectory import N_SW_ROWS, SW_POS, SW_RPY, SwingTrajectory
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import names
 
-LEG = 6                      # joints per leg in names.JOINTS (index 0: the locked hip yaw)
 OBSERVER_GAIN_PER_S = 100.0  # contact observer bandwidth [1/s]
 OBSERVER_FROM = 0.3          # swing phase from which the observer runs
 BASELINE_FROM = 0.35         # its free-swing mean and spread are taken from here ...
@@ -48,8 +47,8 @@ class SwingLeg:
         self.weight_n = weight_n
         self.period_s = control_period_s
         self.ik = [LegIK(model, s) for s in names.SIDES]
-        self.servo = SwingServo(kp=np.array(cfg.swing_kp), kd=np.array(cfg.swing_kd), soften_from=cfg.soften_from,
-                                leg_scale=cfg.soften_leg_scale, ankle_scale=cfg.soften_ankle_scale,
+        self.servo = SwingServo(kp=np.array(cfg.swing_kp, dtype=float), kd=np.array(cfg.swing_kd, dtype=float),
+                                soften_from=cfg.soften_from, leg_scale=cfg.soften_leg_scale, ankle_scale=cfg.soften_ankle_scale,
                                 ramp_in_s=cfg.swing_pd_ramp_s)
         self.observer = SwingContactObserver(OBSERVER_GAIN_PER_S, control_period_s,
                                              alpha_of(cfg.touchdown_filter_s, control_period_s))
@@ -64,9 +63,9 @@ class SwingLeg:
         self.last_pd = np.zeros(5)
         self.landed_at_s = 0.0
         self.force_estimate = np.zeros(3)
-        self._legs = [slice(LEG * side + 1, LEG * side + LEG) for side in Foot]  # active joints of a leg
+        self._legs = [slice(names.LEG * side + 1, names.LEG * side + names.LEG) for side in Foot]  # active joints of a leg
         self._leg_dofs = [np.ascontiguousarray(dof_adr[leg], dtype=np.int64) for leg in self._legs]
-        self._reference = np.zeros((3, 3))  # (2a) this cycle: sole position, velocity, orientation
+        self._reference = np.zeros((N_SW_ROWS, 3))  # (2a) this cycle: sole position, velocity, orientation
 
     @property
     def swinging(self) -> bool:
@@ -148,10 +147,10 @@ class SwingLeg:
         traj, ref = self.trajectory, self._reference
         traj.at_into(t, ref)                              # (2a) sole from the stance sole, (roll, pitch, 0)
         low_pass(self._anchor, state.sole_centres[self.stance], self._anchor_alpha)
-        ref[0] += self._anchor                            # the sole in G (the anchor low-passed: encoder noise)
-        ref[2, 2] = state.trunk_rpy[2]                    # the foot's yaw follows the trunk's
+        ref[SW_POS] += self._anchor                       # the sole in G (the anchor low-passed: encoder noise)
+        ref[SW_RPY, 2] = state.trunk_rpy[2]               # the foot's yaw follows the trunk's
         q_des = np.empty(5)
-        self.ik[self.side].solve_sole_in_g(ref[0], ref[2], state.trunk_rot, q_des)  # (2b)
+        self.ik[self.side].solve_sole_in_g(ref[SW_POS], ref[SW_RPY], state.trunk_rot, q_des)  # (2b)
         qd_des = np.zeros(5) if self.q_prev is None else (q_des - self.q_prev) * (1.0 / self.period_s)
         self.q_prev = q_des
         pd = self.servo.torque(q_des, qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg],

@@ -17,6 +17,10 @@ import numpy as np
 from compliant_walk.controller.cubic import cubic_blend
 from compliant_walk.controller.kernels.jit import kernel
 
+# rows of the (3, 3) reference that swing_reference fills
+SW_POS, SW_VEL, SW_RPY = 0, 1, 2  # sole position [m], velocity [m/s], (roll, pitch, 0) [rad]
+N_SW_ROWS = 3
+
 
 @dataclass(frozen=True)
 class SwingTrajectory:
@@ -30,41 +34,49 @@ class SwingTrajectory:
     horizontal_fraction: float
     start_roll_pitch: np.ndarray
 
+    def __post_init__(self) -> None:
+        for name, size in (("start", 3), ("goal", 3), ("start_roll_pitch", 2)):  # what the kernel reads by index
+            value = getattr(self, name)
+            if np.shape(value) != (size,) or np.asarray(value).dtype != np.float64:
+                raise ValueError(f"SwingTrajectory.{name} must be a float64 array of shape ({size},), got {value!r}")
+
     def phase(self, t_s: float) -> float:
         """Fraction of the swing elapsed, clamped to [0, 1]."""
         return min(1.0, max(0.0, (t_s - self.t0_s) / self.duration_s))
 
     def at(self, t_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired sole position [m], velocity [m/s] and (roll, pitch) [rad] at ``t_s``."""
-        out = np.empty((3, 3))
+        out = np.empty((N_SW_ROWS, 3))
         self.at_into(t_s, out)
-        return out[0], out[1], out[2, :2]
+        return out[SW_POS], out[SW_VEL], out[SW_RPY, :2]
 
     def at_into(self, t_s: float, out: np.ndarray) -> None:
-        """:meth:`at` into the rows of ``out`` (3, 3): position, velocity, (roll, pitch, 0)."""
+        """:meth:`at` into the rows ``SW_*`` of ``out`` (3, 3): position, velocity, (roll, pitch, 0)."""
+        if out.shape != (N_SW_ROWS, 3):  # the kernel checks no bounds
+            raise ValueError(f"at_into: out has shape {out.shape}, expected ({N_SW_ROWS}, 3)")
         swing_reference(t_s - self.t0_s, self.duration_s, self.start, self.goal, self.lift_height_m,
                         self.horizontal_fraction, self.start_roll_pitch, out)
 
 
 @kernel("void(f8, f8, f8[:], f8[:], f8, f8, f8[:], f8[:, :])", writes=("out",))
-def swing_reference(tau, duration, start, goal, lift_height, horizontal_fraction, start_roll_pitch, out):
-    """The swing reference ``tau`` [s] after lift-off (a kernel filling ``out``, see
+def swing_reference(elapsed_s, duration, start, goal, lift_height, horizontal_fraction, start_roll_pitch, out):
+    """The swing reference ``elapsed_s`` [s] after lift-off (a kernel filling ``out``, see
     :meth:`SwingTrajectory.at`); positions [m], durations [s], angles [rad]."""
-    h, dh, _ = cubic_blend(tau, horizontal_fraction * duration)
+    h, dh, _ = cubic_blend(elapsed_s, horizontal_fraction * duration)
     for i in range(2):
-        out[0, i] = start[i] + h * (goal[i] - start[i])
-        out[1, i] = dh * (goal[i] - start[i])
+        out[SW_POS, i] = start[i] + h * (goal[i] - start[i])
+        out[SW_VEL, i] = dh * (goal[i] - start[i])
     top = max(start[2], goal[2]) + lift_height
     half = 0.5 * duration
-    if tau < half:
-        h, dh, _ = cubic_blend(tau, half)
-        out[0, 2] = start[2] + h * (top - start[2])
-        out[1, 2] = dh * (top - start[2])
+    if elapsed_s < half:
+        h, dh, _ = cubic_blend(elapsed_s, half)
+        out[SW_POS, 2] = start[2] + h * (top - start[2])
+        out[SW_VEL, 2] = dh * (top - start[2])
     else:
-        h, dh, _ = cubic_blend(tau - half, half)
-        out[0, 2] = top + h * (goal[2] - top)
-        out[1, 2] = dh * (goal[2] - top)
-    w, _, _ = cubic_blend(tau, duration / 3.0)
-    out[2, 0] = (1.0 - w) * start_roll_pitch[0]
-    out[2, 1] = (1.0 - w) * start_roll_pitch[1]
-    out[2, 2] = 0.0
+        h, dh, _ = cubic_blend(elapsed_s - half, half)
+        out[SW_POS, 2] = top + h * (goal[2] - top)
+        out[SW_VEL, 2] = dh * (goal[2] - top)
+    w, _, _ = cubic_blend(elapsed_s, duration / 3.0)
+    out[SW_RPY, 0] = (1.0 - w) * start_roll_pitch[0]
+    out[SW_RPY, 1] = (1.0 - w) * start_roll_pitch[1]
+    out[SW_RPY, 2] = 0.0

@@ -1,0 +1,68 @@
+"""What crosses into the compiled kernels: the documented meaning of their packed inputs,
+and the shapes their Python wrappers check (the kernels check no bounds).
+
+Tolerance 1e-9 N.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from compliant_walk.controller.com_regulator import ComRegulator
+from compliant_walk.controller.com_trajectory import REF_ACC, REF_POS, REF_VEL, ComSegment
+from compliant_walk.controller.enums import Foot
+from compliant_walk.controller.joint_torques import G_BASE_KD, G_BASE_KP, G_YAW_KD, G_YAW_KP, torque_gains
+from compliant_walk.controller.swing.joint_servo import SwingServo
+from compliant_walk.controller.swing.swing_trajectory import SwingTrajectory
+
+TOL = 1e-9
+MASS_KG, KD = 60.0, 12.0
+
+
+def _force(feedforward: bool, row: int, value: float) -> np.ndarray:
+    """f_P with the CoM on its target and at rest, one reference row (x) set to ``value``."""
+    reg = ComRegulator(mass_kg=MASS_KG, gravity_m_s2=9.81, kp=(40.0, 40.0, 100.0), kd=(KD, KD, 20.0),
+                       feedforward=feedforward)
+    reference = np.zeros((4, 3))
+    reference[row, 0] = value
+    reference[REF_POS] = 0.0
+    corners = np.zeros((8, 3))
+    corners[:, 2] = -0.76
+    f_p, cop = np.zeros(3), np.empty(3)
+    reg.ground_force(reference, np.zeros(3), np.zeros(3), corners, np.zeros((8, 3)), np.ones(8), np.ones(8, bool),
+                     f_p, cop)
+    return f_p
+
+
+def test_feedforward_gates_both_the_desired_acceleration_and_the_desired_velocity():
+    """ControllerConfig.feedforward: 'use the desired CoM acceleration and velocity'."""
+    assert _force(True, REF_ACC, 0.5)[0] == pytest.approx(MASS_KG * 0.5, abs=TOL)
+    assert _force(True, REF_VEL, 0.2)[0] == pytest.approx(MASS_KG * KD * 0.2, abs=TOL)
+    assert _force(False, REF_ACC, 0.5)[0] == pytest.approx(0.0, abs=TOL), "acceleration not fed forward when off"
+    assert _force(False, REF_VEL, 0.2)[0] == pytest.approx(0.0, abs=TOL), "velocity not fed forward when off"
+
+
+def test_the_gains_vector_is_filled_by_name():
+    gains = torque_gains(1.0, 2.0, 3.0, 4.0)
+    assert [gains[i] for i in (G_BASE_KP, G_BASE_KD, G_YAW_KP, G_YAW_KD)] == [1.0, 2.0, 3.0, 4.0]
+    assert not gains.flags.writeable
+
+
+def test_wrappers_reject_arrays_of_the_wrong_shape():
+    reg = ComRegulator(mass_kg=MASS_KG, gravity_m_s2=9.81, kp=(1.0, 1.0, 1.0), kd=(1.0, 1.0, 1.0))
+    with pytest.raises(ValueError, match="shapes"):
+        reg.ground_force(np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.zeros((8, 3)), np.zeros((8, 3)), np.ones(8),
+                         np.ones(8, bool), np.zeros(3), np.empty(3))
+    with pytest.raises(ValueError, match="start_rel_anchor"):
+        ComSegment(anchor=Foot.LEFT, t0_s=0.0, duration_s=1.0, start_rel_anchor=np.zeros(2), goal_rel_target=np.zeros(3),
+                   target=Foot.RIGHT, target_rel_anchor_entry=np.zeros(3))
+    segment = ComSegment(anchor=Foot.LEFT, t0_s=0.0, duration_s=1.0, start_rel_anchor=np.zeros(3),
+                         goal_rel_target=np.zeros(3), target=Foot.RIGHT, target_rel_anchor_entry=np.zeros(3))
+    with pytest.raises(ValueError, match="out"):
+        segment.desired_into(0.5, np.zeros((2, 3)), np.empty((3, 3)))
+    with pytest.raises(ValueError, match="start_roll_pitch"):
+        SwingTrajectory(t0_s=0.0, duration_s=1.0, start=np.zeros(3), goal=np.zeros(3), lift_height_m=0.1,
+                        horizontal_fraction=0.8, start_roll_pitch=np.zeros(3))
+    with pytest.raises(ValueError, match="kp"):
+        SwingServo(kp=np.ones(4), kd=np.ones(5))
