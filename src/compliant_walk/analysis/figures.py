@@ -34,8 +34,8 @@ ACTUAL = "tab:blue"
 FOOT_COLOURS = ("tab:blue", "tab:orange")  # left, right
 RC = {"font.size": 10, "axes.titlesize": 10.5, "axes.labelsize": 10, "legend.fontsize": 8.5,
       "xtick.labelsize": 9, "ytick.labelsize": 9, "axes.grid": True, "grid.alpha": 0.3}
-RIGHT_LEG_TORQUE_JOINTS = ("right_hip_roll", "right_hip_pitch", "right_knee", "right_ankle_pitch", "right_ankle_roll")
-RIGHT_FOOT_CORNERS = tuple(c for c in names.CORNER_SITES if c.startswith("right_"))
+RIGHT_LEG_TORQUE_JOINTS = tuple(j for j in names.LEG_JOINTS["right"] if j in names.ACTIVE_JOINTS)
+RIGHT_FOOT_CORNERS = names.FOOT_CORNER_SITES["right"]
 
 
 @contextmanager

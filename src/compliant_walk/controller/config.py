@@ -53,8 +53,9 @@ class ControllerConfig:
     feedforward: bool = param(True, doc="use the desired CoM acceleration and velocity (1b feed-forward)")
     stance_com_forward_m: float = param(0.04, lo=-0.1, hi=0.1, unit="m", doc="single-support CoM target ahead of the sole centre")
     stance_com_inward_m: float = param(0.04, lo=-0.05, hi=0.07, unit="m", doc="single-support CoM target toward the other foot")
-    joint_damping_nms: float = param(5.0, lo=0.0, hi=50.0, unit="N m s/rad",
-                                     doc="D of eq. (6); damps the legs when the board stops at a limit")
+    joint_damping_nms_rad: float = param(5.0, lo=0.0, hi=50.0, unit="N m s/rad",
+                                         doc="D of eq. (6); damps the legs when the board stops at a limit "
+                                             "(scenario files may also spell it joint_damping_nms)")
     base_kp_nm_rad: float = param(300.0, lo=0.0, hi=5000.0, unit="N m/rad", doc="trunk roll/pitch stiffness at the stance hips")
     base_kd_nms_rad: float = param(30.0, lo=0.0, hi=500.0, unit="N m s/rad", doc="trunk roll/pitch damping at the stance hips")
     swing_kp: tuple = param((400.0, 400.0, 400.0, 150.0, 60.0), lo=0.0, hi=5000.0, length=FIVE, unit="N m/rad",

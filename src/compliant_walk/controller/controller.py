@@ -34,7 +34,7 @@ from compliant_walk.robot import load_robot_model, names, require_id
 
 BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
 QD_CONVERGED_M = 0.02  # quasi-dynamic: CoM error below which single support may start [m]
-YAW_LOCK_KP, YAW_LOCK_KD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
+YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
 
 
 def gravity_m_s2(model: mujoco.MjModel) -> float:
@@ -81,7 +81,8 @@ class CompliantWalkController:
                               self.estimator.dof_adr)
         act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.MOTORS]
         self.torque_limit = self.model.actuator_ctrlrange[act, 1].copy()
-        self._torque_gains = torque_gains(cfg.base_kp_nm_rad, cfg.base_kd_nms_rad, YAW_LOCK_KP, YAW_LOCK_KD)
+        self._torque_gains = torque_gains(cfg.base_kp_nm_rad, cfg.base_kd_nms_rad, YAW_LOCK_KP_NM_RAD,
+                                          YAW_LOCK_KD_NMS_RAD)
         active = [names.JOINTS.index(j) for j in names.ACTIVE_JOINTS]
         self.active = np.array(active, dtype=np.int64)
         self.active_dofs = self.estimator.dof_adr[self.active]
@@ -181,7 +182,8 @@ class CompliantWalkController:
         t5 = clock()
         fz = sol.forces[:, 2]                                       # (1d) eq. (6) + trunk moment + swing top-up
         qd = reading.joint_vel_rad_s
-        eq6 = eq6_torques(state.corner_minus_com_jac, sol.forces, self.active_dofs, self.active, qd, cfg.joint_damping_nms)
+        eq6 = eq6_torques(state.corner_minus_com_jac, sol.forces, self.active_dofs, self.active, qd,
+                          cfg.joint_damping_nms_rad)
         tau = np.empty(12)
         assemble_torques(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, fz, sup,
                          kernel_foot(phase.other if phase.kind == PhaseKind.SINGLE else None), state.com_jac,

@@ -16,8 +16,9 @@ import numpy as np
 
 from compliant_walk.controller.kernels.filters import low_pass
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.types import SensorReading
-from compliant_walk.robot import names, require_id
+from compliant_walk.robot import as_slice, names, require_id
 
 # KinematicState's small arrays share one buffer (a kernel then takes one argument for all):
 # their offsets in it, in this order, and the buffer's size
@@ -72,8 +73,8 @@ class KinematicEstimator:
         joint_ids = [require_id(model, obj.mjOBJ_JOINT, j) for j in names.JOINTS]
         self.qpos_adr = np.array([model.jnt_qposadr[j] for j in joint_ids], dtype=np.int64)
         self.dof_adr = np.array([model.jnt_dofadr[j] for j in joint_ids], dtype=np.int64)  # int64: kernels take i8
-        self.qpos_joints = _as_slice(self.qpos_adr)  # a slice when contiguous: faster to assign
-        self.dof_joints = _as_slice(self.dof_adr)
+        self.qpos_joints = as_slice(self.qpos_adr)  # a slice when contiguous: faster to assign
+        self.dof_joints = as_slice(self.dof_adr)
         self.corner_ids = [require_id(model, obj.mjOBJ_SITE, s) for s in names.CORNER_SITES]
         self.point_ids = np.array(self.corner_ids + [require_id(model, obj.mjOBJ_SITE, names.SOLE_CENTRE_SITES[s])
                                                      for s in names.SIDES], dtype=np.int64)
@@ -138,12 +139,6 @@ class KinematicEstimator:
         mujoco.mj_crb(self.model, self.data)
         mujoco.mj_mulM(self.model, self.data, self._momentum, self._qvel)
         return self._momentum[dofs]
-
-
-def _as_slice(index: np.ndarray) -> slice | np.ndarray:
-    if np.array_equal(index, np.arange(index[0], index[0] + len(index))):
-        return slice(int(index[0]), int(index[0]) + len(index))
-    return index
 
 
 def _site_rot_in_body(model: mujoco.MjModel, site: int) -> np.ndarray:
@@ -212,9 +207,6 @@ def fill_state(site_xpos, xpos, subtree_com, trunk_xmat, ids, body_jac, qvel, co
             corner_minus_com_jac[k, 1, c] = jy - com_jac[1, c]
             corner_minus_com_jac[k, 2, c] = jz - com_jac[2, c]
         corner_vel[k, 0], corner_vel[k, 1], corner_vel[k, 2] = vx, vy, vz
-    # roll, pitch, yaw of R = Rz Ry Rx (rotations.matrix_to_rpy)
-    trunk_rpy[1] = np.arcsin(max(-1.0, min(1.0, -trunk_rot[2, 0])))
-    trunk_rpy[0] = np.arctan2(trunk_rot[2, 1], trunk_rot[2, 2])
-    trunk_rpy[2] = np.arctan2(trunk_rot[1, 0], trunk_rot[0, 0])
+    trunk_rpy[0], trunk_rpy[1], trunk_rpy[2] = matrix_to_rpy(trunk_rot)  # R = Rz Ry Rx
     for i in range(3):
         trunk_rate[i] = trunk_rot[i, 0] * qvel[3] + trunk_rot[i, 1] * qvel[4] + trunk_rot[i, 2] * qvel[5]

@@ -50,7 +50,7 @@ def check_torque_layout(joints: np.ndarray, dofs: np.ndarray, dof_adr: np.ndarra
 
 
 @kernel("f8[:](f8[:, :, :], f8[:, :], i8[:], i8[:], f8[:], f8)")
-def eq6_torques(corner_minus_com_jac, corner_forces, dofs, joints, joint_vel, damping_nms):
+def eq6_torques(corner_minus_com_jac, corner_forces, dofs, joints, joint_vel, damping_nms_rad):
     """Eq. (6) for the joints ``joints`` (their columns ``dofs`` of the (8, 3, nv) Jacobian):
     -sum_j J_sj^T f_j - D qd [N m], from the (8, 3) corner forces and the (12,) joint velocities."""
     tau = np.empty(dofs.shape[0])
@@ -59,7 +59,7 @@ def eq6_torques(corner_minus_com_jac, corner_forces, dofs, joints, joint_vel, da
         for k in range(corner_forces.shape[0]):
             for i in range(3):
                 acc += corner_minus_com_jac[k, i, dofs[c]] * corner_forces[k, i]
-        tau[c] = -acc - damping_nms * joint_vel[joints[c]]
+        tau[c] = -acc - damping_nms_rad * joint_vel[joints[c]]
     return tau
 
 

@@ -27,7 +27,7 @@ from compliant_walk.plant.build import (
 )
 from compliant_walk.plant.sensors import SensorPath
 from compliant_walk.plant.terrain import BOARD_HINGE
-from compliant_walk.robot import names, require_id
+from compliant_walk.robot import as_slice, names, require_id
 
 
 @dataclass(frozen=True)
@@ -61,11 +61,6 @@ _NAN3 = np.full(3, np.nan)
 _NAN3.flags.writeable = False
 
 
-def _as_slice(index: np.ndarray) -> slice | np.ndarray:
-    start = int(index[0])
-    return slice(start, start + len(index)) if np.array_equal(index, np.arange(start, start + len(index))) else index
-
-
 class MujocoPlant:
     """MuJoCo model + data of the robot on its terrain."""
 
@@ -92,16 +87,16 @@ class MujocoPlant:
         truth = np.concatenate([[sensor(c + TRUTH_TOUCH_SUFFIX) for c in names.CORNER_SITES],
                                 sensor(TRUTH_COM_SENSOR) + np.arange(3),
                                 *[sensor(c + TRUTH_POS_SUFFIX) + np.arange(3) for c in names.CORNER_SITES]])
-        self.truth_at = _as_slice(truth)
+        self.truth_at = as_slice(truth)
         self.foot_ids = [require_id(m, obj.mjOBJ_BODY, names.FOOT_BODIES[s]) for s in names.SIDES]
         joints = [require_id(m, obj.mjOBJ_JOINT, j) for j in names.JOINTS]
         self.qpos_adr = np.array([m.jnt_qposadr[j] for j in joints])
         dofs = np.array([m.jnt_dofadr[j] for j in joints])
         # slices when contiguous (they are in the shipped model): cheaper to read every cycle
-        self.joint_qpos = _as_slice(self.qpos_adr)
-        self.joint_dofs = _as_slice(dofs)
+        self.joint_qpos = as_slice(self.qpos_adr)
+        self.joint_dofs = as_slice(dofs)
         self.motor_ids = np.array([require_id(m, obj.mjOBJ_ACTUATOR, a) for a in names.MOTORS])
-        self.motors = _as_slice(self.motor_ids)
+        self.motors = as_slice(self.motor_ids)
         self.last_step_ns = 0
         self.sensors = SensorPath(options, self.rng)  # noise, quantisation, biases, delay
         self.commands = CommandPath(options, m, self.data, self.motors)  # torque noise, delay

@@ -6,11 +6,12 @@ from importlib import resources
 from pathlib import Path
 
 import mujoco
+import numpy as np
 
 from compliant_walk.errors import ModelError
 from compliant_walk.robot import names
 
-__all__ = ["names", "robot_xml_path", "load_robot_model", "require_id"]
+__all__ = ["names", "robot_xml_path", "load_robot_model", "require_id", "as_slice"]
 
 
 def robot_xml_path() -> Path:
@@ -39,3 +40,10 @@ def require_id(model: mujoco.MjModel, obj: mujoco.mjtObj, name: str) -> int:
         available = ", ".join(n for n in available if n)
         raise ModelError(f"no {obj.name[6:].lower()} named '{name}'. Available: {available}")
     return idx
+
+
+def as_slice(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` (ids or addresses into a model array) as a slice when they are consecutive
+    and increasing (assigning through a slice is faster), else unchanged."""
+    start = int(index[0])
+    return slice(start, start + len(index)) if np.array_equal(index, np.arange(start, start + len(index))) else index

@@ -7,6 +7,7 @@ key and what would have been valid, before anything runs.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 import tomllib
 from collections.abc import Mapping
@@ -31,6 +32,8 @@ from compliant_walk.scenarios.schema import (
 from compliant_walk.scenarios.terrain import terrain_from_table
 
 _FIELD_TO_KEY = {field: key for key, field in GAIT_KEYS.items()}
+# [controller] keys accepted under an older name: alias -> the field's name
+CONTROLLER_KEY_ALIASES = {"joint_damping_nms": "joint_damping_nms_rad"}
 
 
 def _table(data: Mapping[str, Any], key: str, source: str | None) -> dict[str, Any] | None:
@@ -111,10 +114,24 @@ def scenario_from_dict(data: Mapping[str, Any], source: str | None = None) -> Sc
     plant = from_mapping(PlantSpec, _plant_table(_table(data, "plant", source)), prefix="plant.", source=source)
     pushes = _pushes(data.get("push"), source)
     sim = from_mapping(SimSpec, _table(data, "sim", source), prefix="sim.", source=source)
-    controller = from_mapping(ControllerConfig, _table(data, "controller", source), prefix="controller.",
-                              source=source)
+    controller = from_mapping(ControllerConfig, _controller_table(_table(data, "controller", source), source),
+                              prefix="controller.", source=source)
     return Scenario(name=name, description=description, gait=gait, terrain=terrain, plant=plant,
                     pushes=pushes, sim=sim, controller=controller, source=source)
+
+
+def _controller_table(table: Mapping[str, Any] | None, source: str | None) -> dict[str, Any]:
+    """``[controller]`` with each alias (``CONTROLLER_KEY_ALIASES``) renamed to its field;
+    an alias and its field both given is an error."""
+    table = dict(table or {})
+    for alias, field in CONTROLLER_KEY_ALIASES.items():
+        if alias in table:
+            if field in table:
+                raise ConfigError(f"give either {field} or its older name {alias}, not both",
+                                  key=f"controller.{alias}", source=source)
+            spec = next(f for f in dataclasses.fields(ControllerConfig) if f.name == field)
+            table[field] = check_value(spec, table.pop(alias), f"controller.{alias}", source)  # errors name the alias
+    return table
 
 
 def _plant_table(table: Mapping[str, Any]) -> dict[str, Any]:

@@ -163,4 +163,4 @@ def _divide(num: np.ndarray, den: np.ndarray, ok: np.ndarray) -> np.ndarray:
 
 def _rpy_deg(rot: np.ndarray) -> list[tuple[float, float, float]]:
     """Roll, pitch, yaw [deg] of each of (k, 3, 3) rotation matrices (Rz Ry Rx)."""
-    return [tuple(math.degrees(a) for a in matrix_to_rpy(r)) for r in rot.tolist()]
+    return [tuple(math.degrees(a) for a in matrix_to_rpy(r)) for r in rot]

@@ -1,4 +1,4 @@
-"""Rotations: roll-pitch-yaw = Rz Ry Rx and back (the first also from kernels)."""
+"""Rotations: roll-pitch-yaw = Rz Ry Rx and back, the project's one place for both (kernels)."""
 
 from __future__ import annotations
 
@@ -22,9 +22,11 @@ def rpy_to_matrix(roll, pitch, yaw):
     return rot
 
 
-def matrix_to_rpy(rot) -> tuple[float, float, float]:
-    """Inverse of :func:`rpy_to_matrix` (roll, pitch, yaw) [rad]; ``rot`` 3x3 array or nested lists."""
-    pitch = math.asin(max(-1.0, min(1.0, -rot[2][0])))
-    roll = math.atan2(rot[2][1], rot[2][2])
-    yaw = math.atan2(rot[1][0], rot[0][0])
+@kernel("UniTuple(f8, 3)(f8[:, :])")
+def matrix_to_rpy(rot):
+    """Inverse of :func:`rpy_to_matrix`: (roll, pitch, yaw) [rad] of a 3x3 float64 rotation
+    matrix, pitch in [-pi/2, pi/2]."""
+    pitch = math.asin(max(-1.0, min(1.0, -rot[2, 0])))
+    roll = math.atan2(rot[2, 1], rot[2, 2])
+    yaw = math.atan2(rot[1, 0], rot[0, 0])
     return roll, pitch, yaw

@@ -29,9 +29,9 @@ class LegIK:
             raise ValueError(f"side must be one of {names.SIDES}, got {side!r}")
         body = lambda n: require_id(model, mujoco.mjtObj.mjOBJ_BODY, n)  # noqa: E731
         self.side = side
-        self.hip_in_trunk_m = model.body_pos[body(f"{side}_hip_yaw_link")].copy()
-        self.thigh_m = float(-model.body_pos[body(f"{side}_shank")][2])
-        self.shank_m = float(-model.body_pos[body(f"{side}_ankle_link")][2])
+        self.hip_in_trunk_m = model.body_pos[body(names.HIP_BODIES[side])].copy()
+        self.thigh_m = float(-model.body_pos[body(names.SHANK_BODIES[side])][2])
+        self.shank_m = float(-model.body_pos[body(names.ANKLE_BODIES[side])][2])
         site = require_id(model, mujoco.mjtObj.mjOBJ_SITE, names.SOLE_CENTRE_SITES[side])
         self.sole_in_foot_m = model.site_pos[site].copy()
         self.max_reach_m = self.thigh_m + self.shank_m - 1e-4

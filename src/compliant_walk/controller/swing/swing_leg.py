@@ -75,7 +75,7 @@ class SwingLeg:
               duration_s: float, swing_foot_rot: np.ndarray) -> None:
         """Lift-off: a trajectory from where the foot is now (``swing_foot_rot``: its
         orientation in G) to the planned foothold."""
-        roll, pitch, _ = matrix_to_rpy(swing_foot_rot.tolist())
+        roll, pitch, _ = matrix_to_rpy(swing_foot_rot)
         self.trajectory = SwingTrajectory(
             t0_s=t, duration_s=duration_s, start=state.sole_centres[swing] - state.sole_centres[stance],
             goal=np.asarray(goal_rel_stance, dtype=float), lift_height_m=self.lift_height_m,
