@@ -1,7 +1,9 @@
 """`compliant-walk bench`: the JSON carries every field the performance budget names.
 
 Timings are not judged here (tests never time anything); only that each number exists,
-is finite where it must be, and that a missing optional solver or peer says why.
+is finite where it must be, that the controller-to-mj_step ratio comes from an mj_step
+median timed in the same run and is the one printed, that each budget judges the number
+the JSON reports, and that a missing optional solver or peer says why.
 """
 
 from __future__ import annotations
@@ -9,6 +11,7 @@ from __future__ import annotations
 import json
 import math
 
+from compliant_walk.bench.bench import BUDGETS
 from compliant_walk.cli import main
 
 BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
@@ -23,8 +26,20 @@ def test_bench_writes_every_field_of_the_budget(tmp_path, capsys):
         assert math.isfinite(bench["controller_us"][key]) and bench["controller_us"][key] > 0
         for block in BLOCKS:
             assert math.isfinite(bench["controller_blocks_us"][block][key])
-    assert bench["mj_step_us"] > 0
-    assert bench["ratio_controller_to_mj_step"] == bench["controller_us"]["median"] / bench["mj_step_us"]
+    # the plant's mj_step, timed in this same run, and the controller's cost against it
+    assert math.isfinite(bench["mj_step_us"]) and bench["mj_step_us"] > 0
+    ratio = bench["ratio_controller_to_mj_step"]
+    assert math.isfinite(ratio) and ratio > 0
+    assert f"ratio controller / mj_step (medians): {ratio:.2f}" in table
+    # each budget judges the number the JSON reports, by its own limit
+    for name, path, limit, op in BUDGETS:
+        value = bench
+        for key in path:
+            value = value[key]
+        budget = bench["budgets"][name]
+        assert budget["value"] == value and budget["limit"] == limit, name
+        if value is not None:
+            assert budget["met"] == (value <= limit if op == "<=" else value >= limit), name
     assert bench["real_time_factor"] > 0
     assert bench["torque_jump_max"] > 0 and bench["torque_jump_max_without_smooth_allocation"] > bench["torque_jump_max"]
     solver = bench["solver"]

@@ -6,7 +6,7 @@ front-right, back-right, back-left), positions measured from the CoM.
 
 Tolerances (stated once, used below):
 * total vertical force: exact equality in the QP, checked to 1e-6 N;
-* total horizontal force (weighted least squares): 0.5 N;
+* total horizontal force (the closed form of eqs. (4), (5), exact given the vertical sum): 1e-9 N;
 * realised CoP against the desired (or the closest feasible) CoP: 1 mm;
 * bounds (vertical force bounds, friction): 1e-9 N of slack for the solver's round-off.
 """
@@ -24,7 +24,7 @@ FOOT_Y_M = 0.15
 FLOOR_N = 10.0          # the controller's least force per supporting corner
 UNBOUNDED_N = 1e7
 FZ_TOL_N = 1e-6
-FXY_TOL_N = 0.5
+FXY_TOL_N = 1e-9
 COP_TOL_M = 1e-3
 BOUND_TOL_N = 1e-9
 MU = 0.6  # a friction coefficient to test against (the plant's sole friction is 1.0)
@@ -75,7 +75,7 @@ def test_cop_inside_reproduces_total_force_and_cop(f_p, cop_xy, lower_n):
     sol = distribute_forces(CORNERS, f_p, cop_point(cop_xy), lower, upper)
     total = sol.forces.sum(axis=0)
     assert abs(total[2] - f_p[2]) <= FZ_TOL_N, f"vertical total {total[2]} N != {f_p[2]} N (1e-6 N)"
-    np.testing.assert_allclose(total[:2], f_p[:2], atol=FXY_TOL_N, err_msg="horizontal total (0.5 N)")
+    np.testing.assert_allclose(total[:2], f_p[:2], atol=FXY_TOL_N, err_msg="horizontal total (1e-9 N)")
     np.testing.assert_allclose(sol.total_error, total - f_p, atol=1e-9, err_msg="reported total error")
     np.testing.assert_allclose(realised_cop_xy(sol.forces), cop_xy, atol=COP_TOL_M, err_msg="realised CoP (1 mm)")
     np.testing.assert_allclose(sol.cop_from_com[:2], cop_xy, atol=COP_TOL_M, err_msg="reported CoP (1 mm)")
@@ -153,7 +153,7 @@ def test_single_support_puts_no_force_on_the_lifted_foot(stance):
     np.testing.assert_allclose(sol.forces[lifted], 0.0, atol=BOUND_TOL_N,
                                err_msg="lifted foot must carry no force, vertical or horizontal (1e-9 N)")
     assert abs(sol.forces[:, 2].sum() - f_p[2]) <= FZ_TOL_N, "stance foot carries all of f_zP (1e-6 N)"
-    np.testing.assert_allclose(sol.forces[:, :2].sum(axis=0), f_p[:2], atol=FXY_TOL_N, err_msg="horizontal (0.5 N)")
+    np.testing.assert_allclose(sol.forces[:, :2].sum(axis=0), f_p[:2], atol=FXY_TOL_N, err_msg="horizontal (1e-9 N)")
     np.testing.assert_allclose(realised_cop_xy(sol.forces), cop_xy, atol=COP_TOL_M, err_msg="CoP in the stance foot (1 mm)")
 
 

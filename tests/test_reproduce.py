@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 import compliant_walk.sim.closed_loop
@@ -28,15 +30,16 @@ def level_like(**changes: Any) -> dict[str, Any]:
 
 def test_reproduce_quick_writes_a_report_embedding_every_figure_and_the_paper_table(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The files and table of a quick run; then, from the same run's logs (true values, not the
+    report's numbers), the physics behind each row it reports (:func:`assert_quick_physics`)."""
     assert main(["reproduce", "--quick", "--out", str(tmp_path)]) == 0
     err = capsys.readouterr().err
     for k, e in enumerate(EXPERIMENTS, start=1):
-        assert re.search(rf"\[{k}/4\] {e.scenario} \.\.\. done in \d+ s, (no fall|fell)", err), err
+        assert re.search(rf"\[{k}/4\] {e.scenario} \.\.\. done in \d+ s, no fall\n", err), err
     report = (tmp_path / "report.md").read_text()
-    assert "Reduced run" in report and "3 steps" in report
+    assert "Reduced run" in report and "3 to 6 steps" in report
     for row in ROWS:
         assert f"| {row} |" in report, row
-    assert re.search(r"\| (agrees|differs|n/a) \|", report)
     embedded = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", report)
     assert all((tmp_path / p).is_file() for p in embedded), [p for p in embedded if not (tmp_path / p).is_file()]
     for e in EXPERIMENTS:
@@ -44,6 +47,54 @@ def test_reproduce_quick_writes_a_report_embedding_every_figure_and_the_paper_ta
         if render.pictures_available()[0]:
             assert f"{e.scenario}/figures/sequence.png" in embedded
         assert (tmp_path / e.scenario / "summary.json").is_file()
+    assert_quick_physics(tmp_path, report)
+
+
+def loaded_sole_height(log) -> float:
+    """m: the highest mean true height of the sole corners carrying >= 20 N, over the run."""
+    z, force = log["corner_pos_world"][:, :, 2], log["corner_force_true"]
+    loaded = force >= 20.0
+    count = loaded.sum(axis=1)
+    return float(np.max(np.where(loaded, z, 0.0).sum(axis=1)[count > 0] / count[count > 0]))
+
+
+def assert_quick_physics(out: Path, report: str) -> None:
+    """Each row's claim, checked on the quick run's logs.
+
+    * every run: no fall, every planned step taken (3, and 6 for III-B);
+    * III-A: the largest horizontal distance of the estimated from the desired CoM <= 3 cm
+      (the paper's hardware error, the report's rule);
+    * III-B: the board tips limit to limit at least once: its angle is within 0.5 deg of
+      one stop (-5 deg) and later within 0.5 deg of the other (+5 deg);
+    * III-C, both gaits: the robot climbs the board (axis 7 cm high): the loaded sole
+      corners (>= 20 N) stand >= 4 cm high on average at some time, and the true CoM rises
+      >= 4 cm above its start;
+    * the report's rows say so: III-A's CoM row and the no-fall rows agree, and the static
+      gait's rows say it climbed (where the paper's failed to).
+    """
+    logs = {e.scenario: np.load(out / e.scenario / "log.npz") for e in EXPERIMENTS}
+    for e in EXPERIMENTS:
+        summary = json.loads((out / e.scenario / "summary.json").read_text())
+        assert not summary["fell"], f"{e.scenario} fell at t = {summary['fall_time']} s"
+        assert summary["steps_completed"] == e.quick_steps, f"{e.scenario}: {summary['steps_completed']} steps"
+    level = logs["level"]
+    error = np.linalg.norm((level["com_desired"] - level["com_estimated"])[:, :2], axis=1).max()
+    assert error <= 0.03, f"III-A: CoM error reached {error * 100:.2f} cm (limit 3 cm)"
+    angle = logs["rocker-across"]["board_angle_deg"]
+    low, high = np.flatnonzero(angle <= -4.5), np.flatnonzero(angle >= 4.5)
+    assert low.size and high.size and (high.max() > low.min() or low.max() > high.min()), (
+        f"III-B: the board did not tip limit to limit (it spanned {angle.min():.2f} to {angle.max():.2f} deg)")
+    for name in ("rocker-along", "rocker-along-static"):
+        log = logs[name]
+        height = loaded_sole_height(log)
+        rise = log["com_true_world"][:, 2].max() - log["com_true_world"][0, 2]
+        assert height >= 0.04, f"{name}: the loaded soles stood at most {height * 100:.2f} cm high (need >= 4 cm)"
+        assert rise >= 0.04, f"{name}: the true CoM rose only {rise * 100:.2f} cm (need >= 4 cm)"
+    assert "| CoM steady-state error | III-A | 3 cm (hardware) | RMS" in report
+    assert re.search(r"\| CoM steady-state error \| III-A \|[^\n]*\| agrees \|", report)
+    for section in ("III-A", "III-B", "III-C"):
+        assert re.search(rf"\| Fall or not \| {section} \| no fall \| no fall, \d+/\d+ steps \| agrees \|", report), section
+    assert re.search(r"\| Static gait climbs along the axis \| III-C, static gait \| no \| yes: stood [\d.]+ cm high", report)
 
 
 def test_a_walk_like_the_papers_agrees_on_every_row() -> None:
@@ -68,6 +119,18 @@ def test_where_ours_differs_the_row_says_so_in_a_sentence() -> None:
     assert by["Static gait climbs along the axis", "III-C, static gait"].verdict == "differs"
     assert by["Corner force tracking", "III-A (simulation)"].verdict == "differs"
     assert all(r.remark.endswith(".") for r in rows if r.verdict == "differs")
+
+
+@pytest.mark.parametrize("drift_m, level_m, verdict", [
+    (0.0116, 0.0014, "agrees"),   # the full run: 1.16 cm against level's 0.14 cm
+    (0.0060, 0.0030, "differs"),  # more than 5 mm but only twice the level walk's
+    (0.0040, 0.0, "differs"),     # under 5 mm
+    (-0.0080, 0.0010, "agrees"),  # either way
+])
+def test_a_lateral_drift_counts_when_over_5_mm_and_3_times_the_level_walks(drift_m, level_m, verdict) -> None:
+    rows = compare({"level": level_like(lateral_drift=level_m), "rocker-across": level_like(lateral_drift=drift_m)})
+    (row,) = [r for r in rows if r.quantity == "Lateral drift"]
+    assert row.verdict == verdict, row
 
 
 def test_an_experiment_that_did_not_run_is_n_a() -> None:

@@ -1,5 +1,5 @@
 """Terrain lives in the plant only: the rocker board's physics, the controller's blindness
-to it, and blind walks across and along the board and over steps."""
+to it, and blind walks across and along the board (steps: tests/test_steps.py)."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ from compliant_walk.plant.terrain import BOARD_HINGE, add_rocker, board_geometry
 from compliant_walk.robot import load_robot_model
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.scenarios.terrain import RockerSpec
-from compliant_walk.sim.closed_loop import plant_options, simulate, terrain_of
+from compliant_walk.sim.closed_loop import RunResult, plant_options, simulate, terrain_of
 from compliant_walk.sim.standing_pose import standing_pose
 
 
@@ -115,30 +115,58 @@ def test_short_rocker_along_walk_climbs_and_rocks_the_board_without_falling():
     assert summary["max_terrain_height_reached"] > 0.04  # m: stood on the board, not beside it
 
 
-@pytest.mark.parametrize("centre_x", [0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15, 1.2])
-def test_blind_walk_crosses_the_board_wherever_it_lies(centre_x):
-    """Footholds land on the axis, on the edges and between them as the board moves.
+BOARD_CENTRES_M = (0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15, 1.2)
+TORQUE_JUMP_LIMIT = 0.05
+"""The smooth-allocation requirement: no desired torque changes by more than 5 % of the
+largest desired torque in one 2 ms cycle (the README's and the bench's budget)."""
+_board_runs: dict[float, tuple[RunResult, dict]] = {}
 
-    Torque jumps (largest one-cycle change of a desired torque): the shipped scenario (board
-    at 1.0 m) keeps them within 5 % of the largest desired torque (measured 3.8 %); at other
-    positions the board slams harder or a sole chatters on an edge, and they reach 8.2 %
-    (at 0.9 m), so 10 % is asserted there."""
-    result = simulate(_with_board_at(load_scenario("rocker-across"), centre_x))
-    summary = summarize(result)
+
+def board_run(centre_x: float) -> tuple[RunResult, dict]:
+    """The full rocker-across walk with the board centre at ``centre_x`` [m], simulated once
+    per test session and shared by the two tests below (the log is dropped, the summary kept)."""
+    if centre_x not in _board_runs:
+        result = simulate(_with_board_at(load_scenario("rocker-across"), centre_x))
+        _board_runs[centre_x] = (dataclasses.replace(result, log={}), summarize(result))
+    return _board_runs[centre_x]
+
+
+@pytest.mark.parametrize("centre_x", BOARD_CENTRES_M)
+def test_blind_walk_crosses_the_board_wherever_it_lies(centre_x):
+    """Footholds land on the axis, on the edges and between them as the board moves: no fall,
+    all 10 steps, the board tips limit to limit, and the CoM goes >= 80 % of 2 m forward."""
+    result, summary = board_run(centre_x)
     assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
     assert result.steps_completed == 10
     assert summary["board_tip_count"] >= 1
     assert summary["distance_forward"] >= 0.8 * 10 * 0.2  # m
+
+
+# measured on a 2-core x86-64 machine: the largest one-cycle change / the largest desired torque
+_JUMP_MISSES = {
+    0.9: "8.2 % (6.9 of 84.8 N m)", 0.95: "6.5 % (5.3 of 81.1 N m)", 1.1: "5.5 % (4.6 of 84.9 N m)",
+    1.15: "6.8 % (5.5 of 81.2 N m)"}
+
+
+def _jump_case(x: float):
+    if x not in _JUMP_MISSES:
+        return x
+    return pytest.param(x, marks=pytest.mark.xfail(strict=True, reason=(
+        f"misses the 5 % requirement, measured {_JUMP_MISSES[x]}: the controller does not meet it with the board "
+        "here; where in the walk the jump arises has not been isolated")))
+
+
+@pytest.mark.parametrize("centre_x", [_jump_case(x) for x in BOARD_CENTRES_M])
+def test_torque_jumps_stay_within_5_percent_wherever_the_board_lies(centre_x):
+    """The largest one-cycle change of a desired torque is <= 5 % of the largest desired
+    torque. Measured 3.8-4.1 % at 0.8, 0.85, 1.0, 1.05 and 1.2 m; the positions that miss are
+    marked xfail(strict): the test fails if one starts to meet 5 % (then remove its mark) or
+    if a position without a mark misses."""
+    result, summary = board_run(centre_x)
+    assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
     jump, largest = summary["torque_jump_max"], summary["torque_max"]
-    limit = 0.05 if centre_x == 1.0 else 0.10
-    assert jump <= limit * largest, f"a torque jumped {jump:.2f} N m in one cycle (limit {limit:.0%} of {largest:.1f} N m)"
-
-
-@pytest.mark.parametrize("name", ["step-up", "step-down"])
-def test_blind_three_centimetre_steps_do_not_fall(name):
-    result = simulate(load_scenario(name))
-    assert result.error is None and not result.fell
-    assert result.steps_completed == 8
+    assert jump <= TORQUE_JUMP_LIMIT * largest, (
+        f"a torque jumped {jump:.2f} N m in one cycle, {jump / largest:.1%} of {largest:.1f} N m (limit 5 %)")
 
 
 @pytest.mark.parametrize("line, key", [

@@ -389,7 +389,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default=None, metavar="DIR",
                      help="output directory (default: runs/reproduce-<YYYYmmdd-HHMMSS>/)")
     rep.add_argument("--quick", action="store_true",
-                     help="a reduced version for tests: 3 steps per experiment and smaller pictures")
+                     help="a reduced version for tests: 3 steps per experiment (6 across the board) and smaller pictures")
     rep.add_argument("--video", action="store_true", help="also write each experiment's video.mp4")
     rep.set_defaults(func=cmd_reproduce)
     scen = sub.add_parser("scenarios", help="list the shipped scenarios")

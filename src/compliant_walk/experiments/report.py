@@ -19,8 +19,13 @@ from compliant_walk.outputs.run_files import FIGURES_DIR, SEQUENCE_FILE, VIDEO_F
 REPORT_FILE = "report.md"
 PAPER_COM_ERROR_M = 0.03
 """m: the paper's steady-state CoM error on hardware (III-A)."""
-DRIFT_MIN_M = 0.01
-"""m: sideways CoM displacement that we count as a lateral drift."""
+DRIFT_MIN_M = 0.005
+"""m: the least sideways CoM displacement that counts as a lateral drift, and
+:data:`DRIFT_OVER_LEVEL` the least multiple of the level walk's. The paper puts its
+footprints' drift down to the board ("the unanticipated slope"), so a drift must be the
+board's: clearly more than the same gait drifts on level ground (3 times), and not lost
+in the foot placement (half a centimetre: foot slip on level ground reaches 5.8 mm)."""
+DRIFT_OVER_LEVEL = 3.0
 CLIMB_HEIGHT_M = 0.04
 """m: sole height that counts as having climbed onto the board (its axis is 0.07 m high)."""
 CORNER_FORCE_RMS_N = 15.0
@@ -122,15 +127,18 @@ def _board_row(s: Summary | None) -> Comparison:
 
 
 def _drift_row(s: Summary | None, level: Summary | None) -> Comparison:
+    rule = (f"sideways CoM displacement, start to end, either way >= {_cm(DRIFT_MIN_M)} and "
+            f">= {DRIFT_OVER_LEVEL:.0f} x the level walk's")
     d = _num(s, "lateral_drift")
     if d is None:
-        return Comparison("Lateral drift", "III-B", "footprints drift laterally", "n/a", "n/a", "sideways drift >= 1 cm")
+        return Comparison("Lateral drift", "III-B", "footprints drift laterally", "n/a", "n/a", rule)
     ref = _num(level, "lateral_drift")
     ours = f"{_cm(abs(d))} to the {'left' if d > 0 else 'right'}" + (f" (level: {_cm(abs(ref))})" if ref is not None else "")
-    ok = abs(d) >= DRIFT_MIN_M
-    remark = "" if ok else f"Ours drifted only {_cm(abs(d))} sideways, less than the 1 cm we count as a drift."
-    return Comparison("Lateral drift", "III-B", "footprints drift laterally", ours, _verdict(ok),
-                      "sideways CoM displacement, start to end, either way >= 1 cm", remark)
+    least = max(DRIFT_MIN_M, DRIFT_OVER_LEVEL * abs(ref)) if ref is not None else DRIFT_MIN_M
+    ok = abs(d) >= least
+    remark = "" if ok else (f"Ours drifted only {_cm(abs(d))} sideways, less than the {_cm(least)} we count as the "
+                            "board's drift.")
+    return Comparison("Lateral drift", "III-B", "footprints drift laterally", ours, _verdict(ok), rule, remark)
 
 
 def _climb_row(s: Summary | None) -> Comparison:
@@ -217,7 +225,7 @@ def _versions() -> str:
     return f"compliant-walk {ours}, MuJoCo {mujoco.__version__}"
 
 
-def write_report(out_dir: Path, outcomes: Sequence[Any], *, quick: bool = False, quick_steps: int = 3,
+def write_report(out_dir: Path, outcomes: Sequence[Any], *, quick: bool = False,
                  complete: bool = True, now: datetime | None = None) -> Path:
     """Write ``out_dir/report.md`` for ``outcomes`` (:class:`compliant_walk.experiments.reproduce.Outcome`); return its path."""
     out_dir = Path(out_dir)
@@ -227,9 +235,11 @@ def write_report(out_dir: Path, outcomes: Sequence[Any], *, quick: bool = False,
              f"Written {stamp} by `compliant-walk reproduce{' --quick' if quick else ''}` ({_versions()}). "
              "Blind walks: the controller assumes flat ground and its gait is set offline, as in the paper.", ""]
     if quick:
-        lines += [f"> **Reduced run (`--quick`).** Each experiment walked only {quick_steps} steps (the paper's walks "
-                  "are 10 to 12) and the pictures are smaller, so the robot hardly reaches the board: the verdicts "
-                  "below are not a comparison with the paper. Run `compliant-walk reproduce` for that.", ""]
+        steps = sorted({o.steps_planned for o in outcomes if o.steps_planned is not None})
+        walked = "a few" if not steps else str(steps[0]) if len(steps) == 1 else f"{steps[0]} to {steps[-1]}"
+        lines += [f"> **Reduced run (`--quick`).** Each experiment walked only {walked} steps (the paper's walks "
+                  "are 10 to 12), enough to reach the board, and the pictures are smaller: the verdicts below are "
+                  "not a comparison with the paper. Run `compliant-walk reproduce` for that.", ""]
     if not complete:
         lines += ["> **Incomplete.** The command was interrupted; experiments that did not run show n/a.", ""]
     lines += ["## Paper vs ours", ""]
@@ -250,7 +260,7 @@ def write_report(out_dir: Path, outcomes: Sequence[Any], *, quick: bool = False,
         e, rel = o.experiment, o.out_dir.relative_to(out_dir) if o.out_dir.is_relative_to(out_dir) else o.out_dir
         lines += ["", f"## {e.section}: {e.title} (`{e.scenario}`)", "",
                   f"Outputs in [`{rel}/`]({rel}/); alone: `compliant-walk run {e.scenario}"
-                  f"{f' --steps {quick_steps}' if quick else ''}`."]
+                  f"{f' --steps {o.steps_planned}' if quick and o.steps_planned else ''}`."]
         if o.error:
             lines += ["", f"**The run failed:** {o.error}"]
         if (o.out_dir / VIDEO_FILE).is_file():

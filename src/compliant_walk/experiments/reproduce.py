@@ -25,7 +25,8 @@ from compliant_walk.errors import ConfigError
 from compliant_walk.sim.interrupts import deferred_interrupts
 
 QUICK_STEPS = 3
-"""Steps per experiment with ``--quick`` (the paper's walks have 10 to 12)."""
+"""Steps per experiment with ``--quick`` (the paper's walks have 10 to 12), unless the
+experiment needs more to show what its rows judge (:attr:`Experiment.quick_steps`)."""
 
 QUICK_SEQUENCE_PX = (160, 240)
 """(width, height) of one picture-sequence frame with ``--quick`` [px]."""
@@ -35,16 +36,23 @@ EXIT_OK, EXIT_FAILED, EXIT_INTERRUPTED = 0, 1, 130
 
 @dataclass(frozen=True)
 class Experiment:
-    """One of the paper's experiments: its section, our scenario, and what it is."""
+    """One of the paper's experiments: its section, our scenario, and what it is.
+
+    ``quick_steps``: steps with ``--quick``, the fewest that still show the physics its
+    report rows judge (the board across the walk tips only once the CoM crosses its axis,
+    at t = 18.5 s, during the fifth step's transfer: 6 steps).
+    """
 
     section: str
     scenario: str
     title: str
+    quick_steps: int = QUICK_STEPS
 
 
 EXPERIMENTS: tuple[Experiment, ...] = (
     Experiment("III-A", "level", "Blind static walk on level ground"),
-    Experiment("III-B", "rocker-across", "Blind static walk across a rocker board (at right angles to its axis)"),
+    Experiment("III-B", "rocker-across", "Blind static walk across a rocker board (at right angles to its axis)",
+               quick_steps=6),
     Experiment("III-C", "rocker-along", "Blind quasi-dynamic walk along the rocker board's axis"),
     Experiment("III-C, static gait", "rocker-along-static", "The same walk along the axis with the static gait"),
 )
@@ -87,7 +95,7 @@ def run_experiment(experiment: Experiment, out_dir: Path, *, quick: bool, video:
     try:
         scenario = load_scenario(experiment.scenario)
         if quick:
-            scenario = scenario.with_steps(QUICK_STEPS)
+            scenario = scenario.with_steps(experiment.quick_steps)
     except ConfigError as err:
         return Outcome(experiment, out_dir, None, time.perf_counter() - t0, error=str(err))
 
@@ -125,7 +133,7 @@ def reproduce(out_dir: Path, *, quick: bool = False, video: bool = False, stream
 
     Args:
         out_dir: output directory (created if needed).
-        quick: a reduced version for tests: :data:`QUICK_STEPS` steps each, smaller pictures, no video.
+        quick: a reduced version for tests: :attr:`Experiment.quick_steps` steps each, smaller pictures, no video.
         video: also write each experiment's video.mp4 (ignored with ``quick``).
         stream: where progress goes (default: stderr).
     """
@@ -153,7 +161,7 @@ def reproduce(out_dir: Path, *, quick: bool = False, video: bool = False, stream
             interrupted = True
             break
     with deferred_interrupts() as late:  # the report is written whole, a Ctrl-C or not
-        report = write_report(out_dir, outcomes, quick=quick, quick_steps=QUICK_STEPS, complete=not interrupted)
+        report = write_report(out_dir, outcomes, quick=quick, complete=not interrupted)
     interrupted = interrupted or late.requested
     print(f"report: {report}")
     if interrupted:
