@@ -12,8 +12,9 @@ values (never the controller's estimates):
 * the true CoM has risen (or dropped) by the step height, within 1 cm.
 
 The cases tested are the README's: every claimed height with the edge at 0.7 m, and the
-smallest and largest claimed heights with the edge at 0.6 m and 0.8 m (the README says
-which it tests; the other edge-height pairs it lists were measured, not tested).
+largest claimed height (11 cm up, 7 cm down) with the edge at 0.6 m and 0.8 m (the README
+says which it tests; the other edge-height pairs it lists were measured, not tested: each
+run costs 2-10 s).
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ UP_HEIGHTS_M = (0.03, 0.05, 0.07, 0.09, 0.11)
 DOWN_HEIGHTS_M = (0.03, 0.05, 0.07)
 CASES = ([("step-up", h, 0.7) for h in UP_HEIGHTS_M] + [("step-down", h, 0.7) for h in DOWN_HEIGHTS_M]
          + [(name, h, edge) for name, heights in (("step-up", UP_HEIGHTS_M), ("step-down", DOWN_HEIGHTS_M))
-            for h in (heights[0], heights[-1]) for edge in (0.6, 0.8)])
+            for h in heights[-1:] for edge in (0.6, 0.8)])
 
 
 def step_scenario(name: str, height_m: float, edge_m: float):

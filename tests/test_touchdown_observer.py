@@ -1,0 +1,155 @@
+"""Touchdown without sole sensors: the swing leg's momentum observer (controller/swing/).
+
+The swing leg is driven through a known motion on the controller's own model, the trunk
+held still: for each 2 ms cycle the joint angles, velocities and accelerations are known
+in closed form, and the "measured" joint torques are what the leg's rigid-body dynamics
+need for that motion (MuJoCo's mass matrix, bias and passive forces on the controller's
+model), minus J_sole^T f when the ground pushes on the sole centre with a known force f.
+The swing leg sees only SensorReadings built from them, as in the closed loop.
+
+Claims (requirements) and what was measured:
+* a 150 N vertical ground force (with 25 N and -15 N of friction) is detected as touchdown
+  (estimated vertical force > ``touchdown_force_n``, 60 N) within 20 ms (10 cycles) of
+  its onset, and never before it, with the leg moving at touchdown speeds (up to
+  0.94 rad/s) or fast (up to 3.8 rad/s in every joint at once; the shipped level gait's
+  swing peaks at 3.1 rad/s at the knee, 1.8 rad/s at the hip); measured 4 ms slow and
+  6-18 ms fast, at four points of the motion's cycle;
+* at touchdown speeds the estimated force is within 10 % of the applied 150 N (15 N) on
+  every axis from 60 ms after the onset (6 time constants of the observer's 100/s
+  bandwidth); measured within 7.9 N;
+* in free swing, no force and the leg moving fast, no touchdown is found over the armed
+  half of the swing: the estimated vertical force stays under the 60 N threshold (measured
+  at most 35 N). The observer neglects the Coriolis terms, whose error grows with the
+  square of the joint speeds: up to -87 N (a pull) and +35 N at 3.8 rad/s, 6 N at 0.94 rad/s.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from compliant_walk.controller.config import ControllerConfig
+from compliant_walk.controller.estimation import KinematicEstimator
+from compliant_walk.controller.swing.swing_leg import SwingLeg
+from compliant_walk.controller.types import SensorReading
+from compliant_walk.robot import load_robot_model, names, require_id
+from compliant_walk.sim.standing_pose import standing_pose
+
+PERIOD_S = 0.002
+SWING_S = 1.0           # the swing's duration; the observer is armed over its second half
+ARMED_FROM_S = 0.5
+RIGHT = 1
+RIGHT_ACTIVE = slice(7, 12)  # right hip roll .. ankle roll in names.JOINTS
+AMPLITUDE_RAD = np.array([0.05, 0.30, 0.30, 0.25, 0.05])  # fast: up to 3.8 rad/s at 2 Hz
+FREQUENCY_HZ = 2.0
+FAST, TOUCHDOWN_SPEED = 1.0, 0.25     # scales of the amplitudes
+PHASES_RAD = (0.0, 0.5 * math.pi, math.pi, 1.5 * math.pi)  # where in its cycle the motion starts
+CONTACT_FORCE_N = np.array([25.0, -15.0, 150.0])
+CONTACT_AT_S = 0.7
+DETECT_WITHIN_S = 0.020
+CONVERGED_AFTER_S = 0.060
+FORCE_TOL_N = 0.10 * 150.0
+
+
+class LegBench:
+    """The controller's model with the trunk held at the origin, the right leg moving."""
+
+    def __init__(self, scale: float = FAST, phase_rad: float = 0.0) -> None:
+        self.amplitude_rad, self.phase_rad = scale * AMPLITUDE_RAD, phase_rad
+        self.model = load_robot_model()
+        self.data = mujoco.MjData(self.model)
+        self.q0, _, _ = standing_pose(self.model, 0.30, 0.76)
+        obj = mujoco.mjtObj
+        joints = [require_id(self.model, obj.mjOBJ_JOINT, j) for j in names.JOINTS]
+        self.qpos_adr = np.array([self.model.jnt_qposadr[j] for j in joints])
+        self.dof_adr = np.array([self.model.jnt_dofadr[j] for j in joints])
+        self.sole = require_id(self.model, obj.mjOBJ_SITE, names.SOLE_CENTRE_SITES["right"])
+        self.inertial = np.zeros(self.model.nv)
+        self.jac = np.zeros((3, self.model.nv))
+
+    def motion(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(12,) joint angles [rad], velocities [rad/s], accelerations [rad/s^2] at ``t``."""
+        w, a, at = 2.0 * math.pi * FREQUENCY_HZ, self.amplitude_rad, 2.0 * math.pi * FREQUENCY_HZ * t + self.phase_rad
+        q, qd, qdd = self.q0.copy(), np.zeros(12), np.zeros(12)
+        q[RIGHT_ACTIVE] += a * math.sin(at)
+        qd[RIGHT_ACTIVE] = a * w * math.cos(at)
+        qdd[RIGHT_ACTIVE] = -a * w * w * math.sin(at)
+        return q, qd, qdd
+
+    def reading(self, t: float, sole_force_n: np.ndarray) -> SensorReading:
+        """The sensors at ``t``: the torques the motion needs with ``sole_force_n`` on the sole."""
+        m, d = self.model, self.data
+        q, qd, qdd = self.motion(t)
+        d.qpos[:] = 0.0
+        d.qpos[3] = 1.0                        # trunk upright at the origin, held still
+        d.qpos[self.qpos_adr] = q
+        d.qvel[:] = 0.0
+        d.qvel[self.dof_adr] = qd
+        mujoco.mj_forward(m, d)
+        qacc = np.zeros(m.nv)
+        qacc[self.dof_adr] = qdd
+        mujoco.mj_mulM(m, d, self.inertial, qacc)
+        mujoco.mj_jacSite(m, d, self.jac, None, self.sole)
+        generalised = self.inertial + d.qfrc_bias - d.qfrc_passive - self.jac.T @ sole_force_n
+        tau = generalised[self.dof_adr]
+        tau[:6] = 0.0                          # the stance leg's torques are not the observer's
+        return SensorReading(time_s=t, joint_pos_rad=q, joint_vel_rad_s=qd, joint_torque_nm=tau,
+                             imu_quat_wxyz=np.array([1.0, 0.0, 0.0, 0.0]), imu_gyro_rad_s=np.zeros(3))
+
+
+def run_swing(force_from_s: float | None, scale: float, phase_rad: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Drive one swing of the right leg; return times [s], touchdown flags and force estimates [N]."""
+    bench, config = LegBench(scale, phase_rad), ControllerConfig()
+    estimator = KinematicEstimator(bench.model)
+    swing = SwingLeg(bench.model, config, 0.2, estimator.total_mass_kg, PERIOD_S)
+    state = estimator.update(bench.reading(0.0, np.zeros(3)))
+    swing.start(0.0, RIGHT, 0, np.array([0.2, -0.3, 0.0]), state, SWING_S, estimator.foot_rotation(RIGHT))
+    times, found, estimates = [], [], []
+    for k in range(int(round(ARMED_FROM_S / PERIOD_S)), int(round(SWING_S / PERIOD_S))):
+        t = k * PERIOD_S
+        force = CONTACT_FORCE_N if force_from_s is not None and t >= force_from_s - 1e-12 else np.zeros(3)
+        reading = bench.reading(t, force)
+        state = estimator.update(reading)
+        found.append(swing.touchdown(t, state, reading, estimator))
+        times.append(t)
+        estimates.append(np.array(swing.force_estimate, copy=True))
+    return np.array(times), np.array(found), np.array(estimates)
+
+
+def peak_speed(scale: float) -> float:
+    bench = LegBench(scale)
+    return max(np.abs(bench.motion(t)[1][RIGHT_ACTIVE]).max() for t in np.arange(ARMED_FROM_S, SWING_S, PERIOD_S))
+
+
+def test_the_bench_leg_moves_fast_or_at_touchdown_speed():
+    """Guard on the cases below: fast is faster than the shipped gait's swing (3.1 rad/s)."""
+    assert peak_speed(FAST) >= 3.7 and peak_speed(TOUCHDOWN_SPEED) <= 1.0
+
+
+@pytest.mark.parametrize("phase_rad", PHASES_RAD)
+@pytest.mark.parametrize("scale", [TOUCHDOWN_SPEED, FAST], ids=["touchdown-speed", "fast"])
+def test_observer_detects_a_known_sole_force_within_20_ms(scale, phase_rad):
+    times, found, _ = run_swing(CONTACT_AT_S, scale, phase_rad)
+    assert not found[times < CONTACT_AT_S - 1e-12].any(), "touchdown found before the ground force began"
+    assert found.any(), "the ground force was never found"
+    delay = times[np.argmax(found)] - CONTACT_AT_S
+    assert delay <= DETECT_WITHIN_S, f"touchdown found {delay * 1e3:.0f} ms after the force's onset (limit 20 ms)"
+
+
+@pytest.mark.parametrize("phase_rad", PHASES_RAD)
+def test_at_touchdown_speed_the_force_estimate_is_within_10_percent_after_60_ms(phase_rad):
+    times, _, estimates = run_swing(CONTACT_AT_S, TOUCHDOWN_SPEED, phase_rad)
+    settled = times >= CONTACT_AT_S + CONVERGED_AFTER_S
+    error = np.abs(estimates[settled] - CONTACT_FORCE_N).max(axis=0)
+    assert np.all(error <= FORCE_TOL_N), f"force estimate off by {np.round(error, 2)} N after 60 ms (limit 15 N)"
+
+
+@pytest.mark.parametrize("phase_rad", PHASES_RAD)
+def test_observer_finds_no_touchdown_in_free_swing_with_the_leg_moving_fast(phase_rad):
+    times, found, estimates = run_swing(None, FAST, phase_rad)
+    threshold = ControllerConfig().touchdown_force_n
+    assert not found.any(), f"touchdown found in free swing at t = {times[np.argmax(found)]:.3f} s"
+    assert estimates[:, 2].max() < threshold, f"free swing: estimated vertical force reached {estimates[:, 2].max():.1f} N"
