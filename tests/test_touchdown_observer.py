@@ -33,6 +33,7 @@ import pytest
 
 from compliant_walk.controller.config import ControllerConfig
 from compliant_walk.controller.estimation import KinematicEstimator
+from compliant_walk.controller.gait_sequencer import LEFT, RIGHT
 from compliant_walk.controller.swing.swing_leg import SwingLeg
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import load_robot_model, names, require_id
@@ -41,7 +42,6 @@ from compliant_walk.sim.standing_pose import standing_pose
 PERIOD_S = 0.002
 SWING_S = 1.0           # the swing's duration; the observer is armed over its second half
 ARMED_FROM_S = 0.5
-RIGHT = 1
 RIGHT_ACTIVE = slice(7, 12)  # right hip roll .. ankle roll in names.JOINTS
 AMPLITUDE_RAD = np.array([0.05, 0.30, 0.30, 0.25, 0.05])  # fast: up to 3.8 rad/s at 2 Hz
 FREQUENCY_HZ = 2.0
@@ -104,16 +104,18 @@ def run_swing(force_from_s: float | None, scale: float, phase_rad: float) -> tup
     """Drive one swing of the right leg; return times [s], touchdown flags and force estimates [N]."""
     bench, config = LegBench(scale, phase_rad), ControllerConfig()
     estimator = KinematicEstimator(bench.model)
-    swing = SwingLeg(bench.model, config, 0.2, estimator.total_mass_kg, PERIOD_S)
+    weight_n = estimator.total_mass_kg * float(np.linalg.norm(bench.model.opt.gravity))
+    swing = SwingLeg(bench.model, config, 0.2, weight_n, PERIOD_S, estimator.dof_adr)
     state = estimator.update(bench.reading(0.0, np.zeros(3)))
-    swing.start(0.0, RIGHT, 0, np.array([0.2, -0.3, 0.0]), state, SWING_S, estimator.foot_rotation(RIGHT))
+    swing.start(0.0, RIGHT, LEFT, np.array([0.2, -0.3, 0.0]), state, SWING_S, estimator.foot_rotation(RIGHT))
     times, found, estimates = [], [], []
     for k in range(int(round(ARMED_FROM_S / PERIOD_S)), int(round(SWING_S / PERIOD_S))):
         t = k * PERIOD_S
         force = CONTACT_FORCE_N if force_from_s is not None and t >= force_from_s - 1e-12 else np.zeros(3)
         reading = bench.reading(t, force)
         state = estimator.update(reading)
-        found.append(swing.touchdown(t, state, reading, estimator))
+        dofs = swing.observed_dofs(t)  # as the controller calls it
+        found.append(swing.touchdown(state, reading, None if dofs is None else estimator.momentum(dofs)))
         times.append(t)
         estimates.append(np.array(swing.force_estimate, copy=True))
     return np.array(times), np.array(found), np.array(estimates)
