@@ -153,7 +153,7 @@ def _jump_case(x: float):
         return x
     return pytest.param(x, marks=pytest.mark.xfail(strict=True, reason=(
         f"misses the 5 % requirement, measured {_JUMP_MISSES[x]}: the controller does not meet it with the board "
-        "here; where in the walk the jump arises has not been isolated")))
+        "here (at 0.9 m a sole chatters on the board's edge, docs/benchmarks.md; elsewhere not isolated)")))
 
 
 @pytest.mark.parametrize("centre_x", [_jump_case(x) for x in BOARD_CENTRES_M])

@@ -47,6 +47,7 @@ AMPLITUDE_RAD = np.array([0.05, 0.30, 0.30, 0.25, 0.05])  # fast: up to 3.8 rad/
 FREQUENCY_HZ = 2.0
 FAST, TOUCHDOWN_SPEED = 1.0, 0.25     # scales of the amplitudes
 PHASES_RAD = (0.0, 0.5 * math.pi, math.pi, 1.5 * math.pi)  # where in its cycle the motion starts
+PHASE_IDS = ("from-0deg", "from-90deg", "from-180deg", "from-270deg")
 CONTACT_FORCE_N = np.array([25.0, -15.0, 150.0])
 CONTACT_AT_S = 0.7
 DETECT_WITHIN_S = 0.020
@@ -131,7 +132,7 @@ def test_the_bench_leg_moves_fast_or_at_touchdown_speed():
     assert peak_speed(FAST) >= 3.7 and peak_speed(TOUCHDOWN_SPEED) <= 1.0
 
 
-@pytest.mark.parametrize("phase_rad", PHASES_RAD)
+@pytest.mark.parametrize("phase_rad", PHASES_RAD, ids=PHASE_IDS)
 @pytest.mark.parametrize("scale", [TOUCHDOWN_SPEED, FAST], ids=["touchdown-speed", "fast"])
 def test_observer_detects_a_known_sole_force_within_20_ms(scale, phase_rad):
     times, found, _ = run_swing(CONTACT_AT_S, scale, phase_rad)
@@ -141,7 +142,7 @@ def test_observer_detects_a_known_sole_force_within_20_ms(scale, phase_rad):
     assert delay <= DETECT_WITHIN_S, f"touchdown found {delay * 1e3:.0f} ms after the force's onset (limit 20 ms)"
 
 
-@pytest.mark.parametrize("phase_rad", PHASES_RAD)
+@pytest.mark.parametrize("phase_rad", PHASES_RAD, ids=PHASE_IDS)
 def test_at_touchdown_speed_the_force_estimate_is_within_10_percent_after_60_ms(phase_rad):
     times, _, estimates = run_swing(CONTACT_AT_S, TOUCHDOWN_SPEED, phase_rad)
     settled = times >= CONTACT_AT_S + CONVERGED_AFTER_S
@@ -149,7 +150,7 @@ def test_at_touchdown_speed_the_force_estimate_is_within_10_percent_after_60_ms(
     assert np.all(error <= FORCE_TOL_N), f"force estimate off by {np.round(error, 2)} N after 60 ms (limit 15 N)"
 
 
-@pytest.mark.parametrize("phase_rad", PHASES_RAD)
+@pytest.mark.parametrize("phase_rad", PHASES_RAD, ids=PHASE_IDS)
 def test_observer_finds_no_touchdown_in_free_swing_with_the_leg_moving_fast(phase_rad):
     times, found, estimates = run_swing(None, FAST, phase_rad)
     threshold = ControllerConfig().touchdown_force_n
