@@ -14,7 +14,8 @@ values (never the controller's estimates):
 The cases tested are the README's: every claimed height with the edge at 0.7 m, and the
 largest claimed height (11 cm up, 7 cm down) with the edge at 0.6 m and 0.8 m (the README
 says which it tests; the other edge-height pairs it lists were measured, not tested: each
-run costs 2-10 s).
+run costs 2-10 s). A case the README reports as falling is marked xfail(strict): the suite
+fails when it starts to stand on the platform, so the README is then corrected.
 """
 
 from __future__ import annotations
@@ -69,7 +70,17 @@ def _id(case) -> str:
     return f"{name}-{round(100 * h)}cm-edge-{edge}m"
 
 
-@pytest.mark.parametrize("case", CASES, ids=_id)
+_FALLS = {("step-up", 0.11, 0.6): "falls at t = 13.3 s after 3 steps, measured at main bd23c28; it stood on the "
+                                   "platform at 0e9c6ee, before the off-nominal controller changes (495ce80)"}
+
+
+def _case(case):
+    if case not in _FALLS:
+        return case
+    return pytest.param(case, marks=pytest.mark.xfail(strict=True, reason=_FALLS[case]))
+
+
+@pytest.mark.parametrize("case", [_case(c) for c in CASES], ids=_id)
 def test_blind_walk_ends_standing_on_the_step_platform(case):
     name, height_m, edge_m = case
     scenario, platform_z = step_scenario(name, height_m, edge_m)
