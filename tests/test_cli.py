@@ -86,7 +86,7 @@ def test_python_dash_m_compliant_walk_lists_the_scenarios() -> None:
 def test_describe_documents_every_section_with_ranges(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["describe"]) == 0
     out = capsys.readouterr().out
-    for text in ("gait.step_length", "[-0.4, 0.4] m", "terrain.max_slope_deg", "plant.friction",
+    for text in ("gait.step_length", "[-0.2, 0.35] m", "terrain.max_slope_deg", "plant.friction",
                  "push.force", "sim.control_period", "controller.com_kp_xy"):
         assert text in out
 
@@ -98,6 +98,9 @@ def test_no_command_is_bad_usage(capsys: pytest.CaptureFixture[str]) -> None:
 
 @pytest.mark.parametrize(("text", "key"), [
     ("[gait]\nstep_length = 0.9\n", "gait.step_length"),
+    ("[gait]\ndouble_support = 1.0\nsingle_support = 0.75\n", "gait.single_support"),  # a combination
+    ('[gait]\nmode = "quasi-dynamic"\nstep_width = 0.3\n', "gait.step_width"),      # per mode
+    ("[controller]\ncontact_ramp_s = 1.6\n[gait]\ndouble_support = 1.5\n", "controller.contact_ramp_s"),
     ("[gait]\nsteps = \"ten\"\n", "gait.steps"),
     ("[gait]\nspeed = 1\n", "gait.speed"),
     ('[terrain]\ntype = "rocker"\nlength = -1.2\n', "terrain.length"),

@@ -11,14 +11,18 @@ import dataclasses
 import numpy as np
 import pytest
 
+from compliant_walk.controller import config as config_module
 from compliant_walk.controller.controller import CompliantWalkController
 from compliant_walk.controller.force_distribution import distribute_forces
 from compliant_walk.controller.safe_mode import ControllerMode, SafeReason
 from compliant_walk.controller.sensor_check import Fault, SafetyLimits, SensorCheck
 from compliant_walk.errors import ConfigError
+from compliant_walk.plant.plant import MujocoPlant
+from compliant_walk.robot import load_robot_model
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.scenarios.schema import PushSpec
-from compliant_walk.sim.closed_loop import simulate
+from compliant_walk.sim.closed_loop import plant_options, simulate
+from compliant_walk.sim.standing_pose import standing_pose
 
 
 def _nan_angle(r):
@@ -196,14 +200,46 @@ def test_an_infeasible_vertical_force_is_clipped_to_the_nearest_feasible_one():
     assert fz.sum() == pytest.approx(upper.sum(), abs=1e-6) and sol.desired_total[2] == pytest.approx(551.7)
 
 
-def test_short_phases_once_infeasible_run_to_their_end():
-    """double_support 0.3 s and single_support 0.4 s made the force distribution infeasible
-    and aborted the run; now the run completes (whether it falls is a result)."""
+def test_the_once_aborting_short_phases_run_on_in_closed_loop(monkeypatch):
+    """double_support 0.3 s with single_support 0.4 s raised SolverError ("vertical force
+    651.4 N is outside the corner bounds [8.9, 551.7] N") and aborted the run. The gait
+    region now rejects such a gait; built past that check, it shows the fallback: the
+    vertical force is clipped to the nearest feasible one, and the closed loop runs on
+    (a fall is a result, not a crash)."""
     scenario = load_scenario("level").with_steps(2)
+    with pytest.raises(ConfigError, match="double_support"):
+        dataclasses.replace(scenario.gait, double_support_s=0.3, single_support_s=0.4)
+    monkeypatch.setattr(config_module, "check_fields", lambda *args: None)
+    monkeypatch.setattr(config_module, "check_gait_region", lambda gait: None)
     gait = dataclasses.replace(scenario.gait, double_support_s=0.3, single_support_s=0.4)
-    result = simulate(dataclasses.replace(scenario, gait=gait))
-    assert result.error is None and result.safe_mode_reason != "failure"
-    assert np.all(np.isfinite(result.log["tau_desired"]))
+    monkeypatch.undo()
+    plant = MujocoPlant(plant_options(scenario))
+    plant.reset(*standing_pose(plant.model, gait.step_width_m, scenario.controller.com_height_m))
+    controller = CompliantWalkController(gait, scenario.controller, model=load_robot_model())
+    clipped = []
+    distribute = controller.distribute
+
+    def recorded(corners, f_p, cop, lower, upper, *args):
+        sol = distribute(corners, f_p, cop, lower, upper, *args)
+        clipped.append(sol.desired_total[2] != f_p[2])
+        return sol
+    controller.distribute = recorded
+    for _ in range(1000):  # 2 s: both steps, or a fall
+        tau = controller.step(plant.read_sensors())
+        _within_limits(controller, tau)
+        plant.apply_torques(tau)
+        plant.step(2)
+    assert sum(clipped) > 0, "the case must make the vertical force infeasible"
+    assert controller.safe_reason is not SafeReason.FAILURE, controller.failure
+
+
+def test_a_contact_ramp_longer_than_the_double_support_is_rejected():
+    scenario = load_scenario("level")
+    config = dataclasses.replace(scenario.controller, contact_ramp_s=1.5)
+    gait = dataclasses.replace(scenario.gait, double_support_s=1.0, single_support_s=1.5)
+    with pytest.raises(ConfigError, match="gait.double_support") as info:
+        dataclasses.replace(scenario, gait=gait, controller=config)
+    assert info.value.key == "controller.contact_ramp_s"
 
 
 def test_safety_limits_are_validated():

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from compliant_walk.controller.gait_region import check_gait_region
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import check_fields, param
 
@@ -20,14 +21,16 @@ class GaitParams:
 
     mode: str = param("static", choices=GAIT_MODES, doc="static: CoM held over the stance foot; quasi-dynamic: III-C")
     steps: int = param(10, lo=0, hi=10000, doc="number of swing steps; 0 stands in double support")
-    step_length_m: float = param(0.20, lo=-0.4, hi=0.4, unit="m", doc="forward distance between successive footholds")
-    step_width_m: float = param(0.30, lo=0.2, hi=0.45, unit="m", doc="lateral distance between the feet")
-    lift_height_m: float = param(0.20, lo=0.0, hi=0.35, unit="m", doc="swing-foot lift above the planned ground")
-    double_support_s: float = param(2.0, lo=0.2, hi=20.0, unit="s", doc="double support / CoM transfer time")
-    single_support_s: float = param(1.5, lo=0.3, hi=20.0, unit="s", doc="single support / swing time")
+    # the ranges are the union over both modes of what walks; check_gait_region narrows them per mode
+    step_length_m: float = param(0.20, lo=-0.2, hi=0.35, unit="m", doc="forward distance between successive footholds")
+    step_width_m: float = param(0.30, lo=0.2, hi=0.35, unit="m", doc="lateral distance between the feet")
+    lift_height_m: float = param(0.20, lo=0.05, hi=0.3, unit="m", doc="swing-foot lift above the planned ground")
+    double_support_s: float = param(2.0, lo=1.0, hi=5.0, unit="s", doc="double support / CoM transfer time")
+    single_support_s: float = param(1.5, lo=0.75, hi=5.0, unit="s", doc="single support / swing time")
 
     def __post_init__(self) -> None:
         check_fields(self, "gait.")
+        check_gait_region(self)  # per mode, and the combinations (controller/gait_region.py)
 
     @property
     def cycle_s(self) -> float:

@@ -178,6 +178,11 @@ class Scenario:
         for push in self.pushes:
             if not isinstance(push, PushSpec):
                 raise TypeError(f"Scenario.pushes must hold PushSpec, got {type(push).__name__}")
+        if self.gait.steps and self.controller.contact_ramp_s > self.gait.double_support_s:
+            raise ConfigError(f"{self.controller.contact_ramp_s!r} s is longer than gait.double_support = "
+                              f"{self.gait.double_support_s!r} s: a foot's load ramps over part of one double "
+                              "support; valid range [0, gait.double_support] s",
+                              key="controller.contact_ramp_s", source=self.source)
         stiffness = self.plant.ground_stiffness
         if stiffness is not None and stiffness < 2.0 * self.sim.physics_dt - 1e-12:
             raise ConfigError(f"{stiffness!r} is below 2 sim.physics_dt = {2.0 * self.sim.physics_dt!r} s "
