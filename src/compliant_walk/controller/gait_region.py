@@ -2,7 +2,7 @@
 
 Measured on level ground (4 steps a run, one value or one corner at a time, the shipped
 gains): outside these ranges, or these combinations, a walk fell, so such a gait is
-rejected instead of run. Per mode, each key's range [lo, hi], and three rules:
+rejected instead of run (docs/design.md, "Gait values that walk"). Per mode, each key's range [lo, hi], and three rules:
 
 * a step (double + single support) of at least ``MIN_STEP_TIME_S`` (static: 1.0 s of
   double support with 0.75 s of single support fell in the first step; 1.0 + 1.0 walks);

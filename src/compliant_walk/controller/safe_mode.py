@@ -6,7 +6,8 @@ fallen (the IMU's trunk tilt beyond ``fall_tilt_deg``, or the estimated CoM less
 ``fall_com_height_m`` above the lower sole), or when a cycle failed in a way it could not
 recover from (an exception, or a non-finite torque). In safe mode every joint is damped,
 tau = -D_safe qd, with the last good joint velocities, clamped to the torque limits: the
-torques are always finite and within limits, and nothing raises.
+torques are always finite and within limits, and nothing raises (docs/design.md,
+"Faults and safe mode").
 """
 
 from __future__ import annotations
