@@ -26,6 +26,7 @@ from compliant_walk.controller.kernels.jit import kernel
 # rows of the (4, 3) reference that segment_reference fills (and the CoM regulator reads)
 REF_REL, REF_VEL, REF_ACC, REF_POS = 0, 1, 2, 3  # CoM from the anchor [m], velocity [m/s], acceleration [m/s^2], CoM in G [m]
 N_REF_ROWS = 4
+_REF_SHAPE = (N_REF_ROWS, 3)
 
 
 @dataclass
@@ -73,9 +74,8 @@ class ComSegment:
         ``out`` (4, 3) with the desired CoM relative to the anchor, its velocity, its
         acceleration and the desired CoM in G [m, m/s, m/s^2, m] (rows ``REF_*``). ``anchor``,
         ``target``: which rows of ``sole_centres`` are the two feet (None: the segment's own)."""
-        if out.shape != (N_REF_ROWS, 3) or sole_centres.shape != (2, 3):  # the kernel checks no bounds
-            raise ValueError(f"desired_into: out {out.shape} must be ({N_REF_ROWS}, 3), sole_centres "
-                             f"{sole_centres.shape} (2, 3)")
+        if out.shape != _REF_SHAPE:  # the kernel writes it without bounds checks (sole_centres: the estimator's)
+            raise ValueError(f"desired_into: out has shape {out.shape}, expected {_REF_SHAPE}")
         segment_reference(t_s - self.t0_s, self.duration_s, self.start_rel_anchor, self.goal_rel_target,
                           self.target_rel_anchor_entry, sole_centres, int(self.anchor if anchor is None else anchor),
                           int(self.target if target is None else target), self.midpoint, self.profile == "quintic", out)

@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from compliant_walk.controller.enums import Foot, PhaseKind
+from compliant_walk.controller.enums import DOUBLE, FEET, LEFT, RIGHT, Foot
 from compliant_walk.controller.gait_sequencer import Phase
 from compliant_walk.controller.kernels.jit import kernel
 
@@ -38,10 +38,10 @@ class CornerBounds(NamedTuple):
 def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: float, ramp_s: float,
                   landed: Foot | None = None) -> CornerBounds:
     """Bounds for the phase. ``landed`` is the foot that touched down at this phase's start (None: none)."""
-    if phase.kind == PhaseKind.DOUBLE:
+    if phase.kind == DOUBLE:
         feet = (True, True)
         scales = [1.0, 1.0]
-        for foot in Foot:
+        for foot in FEET:
             if foot == landed:
                 scales[foot] = min(1.0, elapsed_s / ramp_s) if ramp_s > 0 else 1.0
             if foot == phase.lifts_next and phase.duration_s < math.inf:
@@ -53,7 +53,7 @@ def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: floa
             return _constant_bounds(feet, floor_n)
         lower, upper = per_corner(lo[0], lo[1]), per_corner(hi[0], hi[1])
         return CornerBounds(lower, upper, feet, _SUPPORTING[feet])
-    return _constant_bounds((phase.stance == Foot.LEFT, phase.stance == Foot.RIGHT), floor_n)
+    return _constant_bounds((phase.stance == LEFT, phase.stance == RIGHT), floor_n)
 
 
 @functools.lru_cache(maxsize=16)

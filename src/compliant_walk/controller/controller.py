@@ -18,7 +18,7 @@ from compliant_walk.controller.com_regulator import ComRegulator
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.controller.contact_schedule import corner_bounds
 from compliant_walk.controller.diagnostics import Diagnostics
-from compliant_walk.controller.enums import Foot, PhaseKind, Support, kernel_foot
+from compliant_walk.controller.enums import DOUBLE, SINGLE, Foot, kernel_foot
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
 from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
 from compliant_walk.controller.gait_sequencer import GaitSequencer
@@ -186,7 +186,7 @@ class CompliantWalkController:
                           cfg.joint_damping_nms_rad)
         tau = np.empty(12)
         assemble_torques(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, fz, sup,
-                         kernel_foot(phase.other if phase.kind == PhaseKind.SINGLE else None), state.com_jac,
+                         kernel_foot(phase.swing_foot), state.com_jac,
                          self.estimator.dof_adr,
                          weight - f_p[2], reading.joint_pos_rad, qd, self._torque_gains)
         t6 = clock()
@@ -201,7 +201,7 @@ class CompliantWalkController:
     def enter_phase(self, t: float, state: KinematicState) -> None:
         """Set up the sequencer's current phase at ``t``: the CoM segment, and at lift-off the swing."""
         cfg, phase = self.config, self.sequencer.phase
-        if phase.kind == PhaseKind.SINGLE:
+        if phase.kind == SINGLE:
             self.landed = None
             current = self._current_desired_rel(t, state, phase.stance)
             self.com_segment = ct.hold(phase.stance, t, current if current is not None else self._stance_goal(phase.stance))
@@ -237,7 +237,7 @@ class CompliantWalkController:
         """Paper III-C: once the estimated CoM leaves the loaded foot during a transfer, the
         desired CoM jumps to the centre of the next supporting foot."""
         phase, seg = self.sequencer.phase, self.com_segment
-        if phase.kind != PhaseKind.DOUBLE or phase.to_midpoint or phase.stance == phase.other or seg.duration_s <= 0.0:
+        if phase.kind != DOUBLE or phase.to_midpoint or phase.stance == phase.other or seg.duration_s <= 0.0:
             return
         anchor = phase.stance
         if ct.com_outside_foot(state.com, state.corners[4 * anchor:4 * anchor + 4]):
@@ -260,5 +260,5 @@ class CompliantWalkController:
 
     def _record(self, phase, state, com_d, cop, fz, sup, f_p) -> None:
         """A fresh Diagnostics each cycle (its derived values are cached on first read)."""
-        self.diag = Diagnostics(Support.of(phase.kind, phase.stance), phase.step, state.corners.copy(), com_d,
+        self.diag = Diagnostics(phase.support, phase.step, state.corners.copy(), com_d,
                                 state.com.copy(), cop, fz, sup, f_p)

@@ -4,6 +4,10 @@ They are ``IntEnum``s, so a foot indexes the (2, ...) per-foot arrays and the ru
 ``support`` column keeps its integer codes (0 double, 1 left, 2 right). "No foot" is
 ``None`` at the Python level; a compiled kernel that needs it as an integer gets -1
 (:data:`NO_FOOT`), converted where the kernel is called.
+Reading a member through its class (``Foot.LEFT``) costs a few hundred ns on Python 3.11, a
+module-level alias (``LEFT`` below) one global lookup: the per-cycle code uses the aliases.
+A member handed to a compiled kernel makes numba's dispatch tens of microseconds slower
+than an ``int``: convert with ``int()`` (or :func:`kernel_foot`) at the call.
 """
 
 from __future__ import annotations
@@ -48,6 +52,11 @@ class Support(IntEnum):
     def of(cls, kind: PhaseKind, stance: Foot) -> Support:
         """The support of a phase of kind ``kind`` whose stance foot is ``stance``."""
         return cls.DOUBLE if kind == PhaseKind.DOUBLE else cls.on(stance)
+
+
+LEFT, RIGHT = Foot.LEFT, Foot.RIGHT
+FEET = (LEFT, RIGHT)
+DOUBLE, SINGLE = PhaseKind.DOUBLE, PhaseKind.SINGLE
 
 
 def kernel_foot(foot: Foot | None) -> int:

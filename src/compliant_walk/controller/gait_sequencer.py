@@ -11,16 +11,15 @@ Phase kinds: ``DOUBLE`` (CoM transfer) and ``SINGLE`` (swing), members of
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from compliant_walk.controller.config import GaitParams
-from compliant_walk.controller.enums import Foot, PhaseKind
+from compliant_walk.controller.enums import DOUBLE, LEFT, RIGHT, SINGLE, Foot, PhaseKind, Support  # also importable from here
 
-DOUBLE, SINGLE = PhaseKind.DOUBLE, PhaseKind.SINGLE
-LEFT, RIGHT = Foot.LEFT, Foot.RIGHT
 MAX_WAIT_S = 1.0  # longest a double support waits for the CoM to converge [s]
 
 
@@ -47,6 +46,16 @@ class Phase:
     foothold: int | None = None
     to_midpoint: bool = False
     lifts_next: Foot | None = None
+
+    @functools.cached_property
+    def support(self) -> Support:
+        """The support code of the phase (the log's ``support``), computed once."""
+        return Support.of(self.kind, self.stance)
+
+    @functools.cached_property
+    def swing_foot(self) -> Foot | None:
+        """The swinging foot in SINGLE, None in DOUBLE."""
+        return self.other if self.kind == SINGLE else None
 
 
 @dataclass(frozen=True)
