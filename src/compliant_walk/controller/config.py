@@ -94,6 +94,12 @@ class ControllerConfig:
                                            doc="bound on the weight estimate's correction, as a fraction of the model's weight")
     com_integral_leak_s: float = param(5.0, lo=0.0, hi=100.0, unit="s",
                                        doc="time constant of the horizontal integral's leak (0: no leak)")
+    lift_off_capture_tolerance_m: float = param(
+        0.03, lo=0.005, hi=0.5, unit="m",
+        doc="static gait: the foot that lifts next is unloaded only while the horizontal capture-point error "
+            "(CoM error + velocity error / omega) is below this; otherwise the lift-off waits")
+    lift_off_max_wait_s: float = param(3.0, lo=0.0, hi=20.0, unit="s",
+                                       doc="static gait: the longest a lift-off waits for the capture point (0: never)")
     gyro_filter_s: float = param(0.01, lo=0.0, hi=0.1, unit="s", doc="time constant of the low-pass on the gyro (0: none)")
     swing_anchor_filter_s: float = param(0.05, lo=0.0, hi=0.5, unit="s",
                                          doc="time constant of the low-pass on the stance sole that anchors the swing reference")

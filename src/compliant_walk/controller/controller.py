@@ -8,6 +8,7 @@ the robot (never the plant's) and receives nothing but :class:`SensorReading`.
 
 from __future__ import annotations
 
+import math
 import time
 
 import mujoco
@@ -25,6 +26,7 @@ from compliant_walk.controller.gait_sequencer import GaitSequencer
 from compliant_walk.controller.joint_torques import assemble_torques, check_torque_layout, eq6_torques, torque_gains
 from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
+from compliant_walk.controller.lift_off import capture_error
 from compliant_walk.controller.model_error import ModelErrorEstimate
 from compliant_walk.controller.safe_mode import ControllerMode, SafeReason, clamp_finite, damping_torques, estimate_fallen
 from compliant_walk.controller.sensor_check import SafetyLimits, SensorCheck
@@ -90,6 +92,10 @@ class CompliantWalkController:
         if self.torque_limit.shape != (len(names.JOINTS),):
             raise ValueError(f"expected {len(names.JOINTS)} motors, got {self.torque_limit.shape}")
         self.com_segment: ct.ComSegment | None = None
+        self._reference = np.zeros((ct.N_REF_ROWS, 3))  # (1a) this cycle's CoM reference (rows: com_trajectory.segment_reference)
+        self._omega = math.sqrt(self.gravity_m_s2 / cfg.com_height_m)  # the LIP's natural frequency [1/s]
+        self._waited_s = 0.0  # how long this double support's lift-off has waited [s]
+        self.lift_off_error_m = 0.0  # the capture-point error last judged before a lift-off [m]
         self.landed: Foot | None = None  # the foot that touched down at this double support's start
         self.diag = Diagnostics()  # what the last cycle computed, for the log only (the controller never reads it)
         self.block_ns: tuple[int, ...] = (0,) * len(BLOCKS)  # wall time of each block last cycle [ns]
@@ -162,6 +168,8 @@ class CompliantWalkController:
         weight = self.swing.weight_n = self.model_error.weight_n   # the estimated weight [N] (last cycle's)
         dofs = self.swing.observed_dofs(t)                          # gait sequencer: touchdown, readiness
         touchdown = self.swing.touchdown(state, reading, None if dofs is None else self.estimator.momentum(dofs))
+        if not self.quasi_dynamic:
+            self._hold_lift_off(t, state)
         if self.sequencer.update(t, touchdown, ready=self._converged()):
             self.enter_phase(t, state)
         elif self.quasi_dynamic:
@@ -170,7 +178,7 @@ class CompliantWalkController:
         bounds = corner_bounds(phase, elapsed, weight, cfg.corner_force_floor_n, cfg.contact_ramp_s, self.landed)
         sup = bounds.supporting
         t2 = clock()
-        reference = np.empty((ct.N_REF_ROWS, 3))                    # (1a) CoM reference, in G
+        reference = self._reference                                 # (1a) CoM reference, in G
         self.com_segment.desired_into(t, state.sole_centres, reference)
         t3 = clock()
         f_p, cop = self.regulator.update(reference, state.com, state.com_vel, state.corners, state.corner_vel,
@@ -209,6 +217,7 @@ class CompliantWalkController:
                              phase.duration_s, self.estimator.foot_rotation(phase.other))
             return
         # double support: transfer from the loaded foot (anchor) toward `other`
+        self._waited_s = 0.0
         self.landed = phase.other if self.swing.swinging else None
         if self.swing.swinging:
             self.swing.land(t)
@@ -225,6 +234,29 @@ class CompliantWalkController:
                                          goal_rel_target=goal, target=target,
                                          target_rel_anchor_entry=state.sole_centres[target] - state.sole_centres[anchor],
                                          midpoint=phase.to_midpoint, profile=cfg.com_profile)
+
+    def _hold_lift_off(self, t: float, state: KinematicState) -> None:
+        """Static gait: the foot that lifts next is unloaded (its corner bounds ramp to zero
+        over the last ``contact_ramp_s`` of the double support) and lifted only while the
+        capture point is where single support needs it: within
+        ``lift_off_capture_tolerance_m`` of the desired one (r_d + v_d / omega, the CoM
+        reference of last cycle). Otherwise the phase clock runs back (at the rate it
+        runs), so the foot is loaded again along its ramp and the lift-off waits, for at most
+        ``lift_off_max_wait_s``; the CoM reference goes on to its goal meanwhile. A push in
+        double support then delays the step instead of toppling the robot; so does a CoM
+        that lags its reference (e.g. a rocker board that tips under the robot)."""
+        cfg, seq = self.config, self.sequencer
+        phase = seq.phase
+        if phase.kind != PhaseKind.DOUBLE or phase.lifts_next is None or self._waited_s >= cfg.lift_off_max_wait_s:
+            return
+        earliest = phase.duration_s - cfg.contact_ramp_s
+        if seq.elapsed_s(t) < earliest:
+            return
+        self.lift_off_error_m = error = capture_error(self._reference, state.com, state.com_vel, state.corner_vel,
+                                                      int(phase.lifts_next.other), self._omega)
+        if error > cfg.lift_off_capture_tolerance_m:
+            seq.hold_back(2.0 * self.control_period_s, t, earliest)  # back one period, and the one to come
+            self._waited_s += self.control_period_s
 
     def _converged(self) -> bool:
         """Quasi-dynamic gait: single support starts only once the CoM has caught up (the

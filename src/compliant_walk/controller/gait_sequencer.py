@@ -145,6 +145,13 @@ class GaitSequencer:
     def elapsed_s(self, t_s: float) -> float:
         return t_s - self.phase_start_s
 
+    def hold_back(self, by_s: float, t_s: float, earliest_elapsed_s: float) -> None:
+        """Run the current phase's clock back by ``by_s`` [s] at ``t_s``, to no less than
+        ``earliest_elapsed_s`` [s] into the phase: what is planned on it (the end of the phase,
+        a foot's unloading ramp) comes that much later."""
+        elapsed = t_s - self.phase_start_s
+        self.phase_start_s += max(0.0, min(by_s, elapsed - earliest_elapsed_s))
+
     def start_phase(self, index: int, t_s: float) -> Phase:
         """Jump to phase ``index`` of the plan, started at ``t_s`` (for warming a controller up)."""
         if not 0 <= index < len(self.phases):

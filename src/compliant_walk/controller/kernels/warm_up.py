@@ -16,6 +16,7 @@ import numpy as np
 
 from compliant_walk.controller.contact_schedule import per_corner
 from compliant_walk.controller.gait_sequencer import SINGLE
+from compliant_walk.controller.lift_off import capture_error
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import names
 
@@ -43,6 +44,7 @@ def warm_up(controller) -> None:
     reading = standing_reading(twin.model)
     twin.step(reading)
     per_corner(0.0, 0.0)  # used only while a contact ramps
+    capture_error(np.zeros((4, 3)), np.zeros(3), np.zeros(3), np.zeros((8, 3)), 0, 1.0)  # only before a lift-off
     swings = [i for i, phase in enumerate(twin.sequencer.phases) if phase.kind == SINGLE]
     if swings:
         swing = twin.sequencer.start_phase(swings[0], reading.time_s)
