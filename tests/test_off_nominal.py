@@ -1,11 +1,12 @@
 """Off the nominal point: the default controller walks on a plant whose mass, or whose
 encoders, differ from what the controller's model assumes (the controller is not told).
 
-Short runs (4 level steps, about 6 s of wall time each). What they guard: before the
-weight estimate (controller/model_error.py) a plant 20 % lighter than the model fell in
-the first step, and before the touchdown observer was low-passed and judged against its
-own free-swing spread, 0.005 rad of encoder noise ended a swing in mid-air (the robot fell
-in the second step).
+Short runs (2-4 level steps, a few seconds of wall time each). What they guard: before
+the weight estimate (controller/model_error.py) a plant 20 % lighter than the model fell
+in the first step, and before the touchdown observer was low-passed and judged against
+its own free-swing spread, 0.005 rad of encoder noise ended a swing in mid-air (the robot
+fell in the second step); the static gait lifted a foot on the plan's clock wherever the
+CoM was.
 """
 
 from __future__ import annotations
@@ -16,10 +17,12 @@ import mujoco
 import numpy as np
 import pytest
 
+from compliant_walk.controller.enums import Support
 from compliant_walk.controller.model_error import ModelErrorEstimate
 from compliant_walk.plant.build import PlantOptions, build_plant_model
 from compliant_walk.robot import names
 from compliant_walk.scenarios import load_scenario
+from compliant_walk.scenarios.schema import PushSpec
 from compliant_walk.sim.closed_loop import simulate
 from compliant_walk.sim.standing_pose import standing_pose
 
@@ -78,3 +81,24 @@ def test_a_lighter_plant_stands_in_the_same_pose_with_its_own_mass():
         np.testing.assert_allclose(a, b, atol=1e-9)
     trunk = mujoco.mj_name2id(light, mujoco.mjtObj.mjOBJ_BODY, names.TRUNK_BODY)
     assert light.body_subtreemass[trunk] == pytest.approx(0.8 * nominal.body_subtreemass[trunk])
+
+
+def first_time_of(result, support: Support) -> float:
+    rows = np.nonzero(result.log["support"] == int(support))[0]
+    return float(result.log["time"][rows[0]]) if len(rows) else float("inf")
+
+
+def test_a_push_in_double_support_delays_the_next_lift_off_and_the_walk_goes_on():
+    """15 N s sideways (toward the left foot) at t = 5.0 s, while the CoM moves onto the
+    right foot; by the plan the left foot lifts at 5.5 s. The static gait waits until the
+    capture point is back near its reference (measured: lift-off at 5.86 s), and the walk
+    goes on; with the wait turned off it lifts on the plan's clock."""
+    base = load_scenario("level").with_steps(2)
+    pushed = dataclasses.replace(base, pushes=(PushSpec(start=5.0, duration=0.1, force=(0.0, 150.0, 0.0)),))
+    result = simulate(pushed)
+    assert result.error is None and not result.fell and result.steps_completed == 2
+    planned = base.gait.double_support_s * 2 + base.gait.single_support_s  # 5.5 s
+    assert first_time_of(result, Support.RIGHT) > planned + 0.1
+    no_wait = simulate(dataclasses.replace(pushed, controller=dataclasses.replace(pushed.controller,
+                                                                                  lift_off_max_wait_s=0.0)))
+    assert first_time_of(no_wait, Support.RIGHT) == pytest.approx(planned, abs=0.003)
