@@ -1,11 +1,11 @@
 """What the controller's model gets wrong, estimated from the CoM error the regulator leaves.
 
-The (1b) regulator's gravity term is m g with the *model's* mass m, and its CoP follows the
-*model's* CoM. On a robot 20 % lighter than its model, eq. (6) then compensates 20 % too
-much gravity: the legs extend until the knees are straight (measured: the CoM 3.8 cm above
-its reference, the regulator asking for 375 N of a 488 N weight) and the stance leg has
-no authority left in single support. On a trunk whose CoM sits a few centimetres off the
-model's, the CoP the regulator asks for is off by as much.
+The (1b) regulator's gravity term is m g with the *model's* mass m, and eq. (6) compensates
+gravity with the sum of the corner forces: on a plant 20 % lighter than its model the legs
+get 20 % more gravity torque than they need (measured on `level` without this block: the
+CoM 2 cm above its reference, the horizontal error up to 3 cm, torque jumps of 25 N m at
+the phase changes). On a trunk whose CoM sits a few centimetres off the model's, the CoP
+the regulator asks for is off the true CoM by as much.
 
 Both leave a steady CoM error, which this block integrates into a correction of f_P:
 
