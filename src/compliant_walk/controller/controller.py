@@ -249,7 +249,7 @@ class CompliantWalkController:
         phase = seq.phase
         if phase.kind != PhaseKind.DOUBLE or phase.lifts_next is None or self._waited_s >= cfg.lift_off_max_wait_s:
             return
-        earliest = phase.duration_s - cfg.contact_ramp_s
+        earliest = max(phase.duration_s - cfg.contact_ramp_s, 0.0)  # the ramp's start, or the phase's
         if seq.elapsed_s(t) < earliest:
             return
         self.lift_off_error_m = error = capture_error(self._reference, state.com, state.com_vel, state.corner_vel,
