@@ -242,14 +242,18 @@ class CompliantWalkController:
         ``lift_off_capture_tolerance_m`` of the desired one (r_d + v_d / omega, the CoM
         reference of last cycle). Otherwise the phase clock runs back (at the rate it
         runs), so the foot is loaded again along its ramp and the lift-off waits, for at most
-        ``lift_off_max_wait_s``; the CoM reference goes on to its goal meanwhile. A push in
+        ``lift_off_max_wait_s``; the CoM reference goes on to its goal meanwhile. In a double
+        support shorter than two ramps the clock never runs back into the first
+        ``contact_ramp_s``, where the foot that just landed is still being loaded. A push in
         double support then delays the step instead of toppling the robot; so does a CoM
         that lags its reference (e.g. a rocker board that tips under the robot)."""
         cfg, seq = self.config, self.sequencer
         phase = seq.phase
         if phase.kind != PhaseKind.DOUBLE or phase.lifts_next is None or self._waited_s >= cfg.lift_off_max_wait_s:
             return
-        earliest = max(phase.duration_s - cfg.contact_ramp_s, 0.0)  # the ramp's start, or the phase's
+        # the lifting foot's ramp starts here; the clock never runs back into the landed foot's ramp
+        earliest = max(phase.duration_s - cfg.contact_ramp_s,
+                       min(cfg.contact_ramp_s, phase.duration_s) if self.landed is not None else 0.0)
         if seq.elapsed_s(t) < earliest:
             return
         self.lift_off_error_m = error = capture_error(self._reference, state.com, state.com_vel, state.corner_vel,
