@@ -95,7 +95,7 @@ class ControllerConfig:
     com_integral_leak_s: float = param(5.0, lo=0.0, hi=100.0, unit="s",
                                        doc="time constant of the horizontal integral's leak (0: no leak)")
     lift_off_capture_tolerance_m: float = param(
-        0.03, lo=0.005, hi=0.5, unit="m",
+        0.05, lo=0.005, hi=0.5, unit="m",
         doc="static gait: the foot that lifts next is unloaded only while the horizontal capture-point error "
             "(CoM error + velocity error / omega) is below this; otherwise the lift-off waits")
     lift_off_max_wait_s: float = param(3.0, lo=0.0, hi=20.0, unit="s",
