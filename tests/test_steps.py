@@ -70,8 +70,9 @@ def _id(case) -> str:
     return f"{name}-{round(100 * h)}cm-edge-{edge}m"
 
 
-_FALLS = {("step-up", 0.11, 0.6): "falls at t = 13.3 s after 3 steps, measured at main bd23c28; it stood on the "
-                                   "platform at 0e9c6ee, before the off-nominal controller changes (495ce80)"}
+# cases known to fall, with why (none now: 11 cm up at 0.6 m fell after the first off-nominal
+# changes and stands on the platform again since the static gait's lift-off waits for the CoM)
+_FALLS: dict[tuple[str, float, float], str] = {}
 
 
 def _case(case):
