@@ -249,7 +249,7 @@ class CompliantWalkController:
         that lags its reference (e.g. a rocker board that tips under the robot)."""
         cfg, seq = self.config, self.sequencer
         phase = seq.phase
-        if phase.kind != PhaseKind.DOUBLE or phase.lifts_next is None or self._waited_s >= cfg.lift_off_max_wait_s:
+        if phase.kind != DOUBLE or phase.lifts_next is None or self._waited_s >= cfg.lift_off_max_wait_s:
             return
         # the lifting foot's ramp starts here; the clock never runs back into the landed foot's ramp
         earliest = max(phase.duration_s - cfg.contact_ramp_s,
