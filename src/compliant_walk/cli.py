@@ -35,59 +35,20 @@ import json
 import signal
 import sys
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any
 
-from compliant_walk.errors import ConfigError
+from compliant_walk.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, ConfigError
+from compliant_walk.experiments.commands import add_study_commands
+from compliant_walk.outputs.console import print_summary, progress_printer
 
 PROG = "compliant-walk"
-EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
 def _error(message: str) -> int:
     print(f"{PROG}: error: {message}", file=sys.stderr)
     return EXIT_BAD_INPUT
-
-
-def _progress_printer(stream: TextIO) -> Callable[[float, float, int, int], None]:
-    """A progress callback that rewrites one terminal line: ``t = 12.3 / 38.0 s  steps 3/10``."""
-
-    def progress(sim_time_s: float, duration_s: float, steps_done: int, steps_total: int) -> None:
-        stream.write(f"\r  t = {sim_time_s:.1f} / {duration_s:.1f} s  steps {steps_done}/{steps_total}  ")
-        stream.flush()
-
-    return progress
-
-
-def _fmt(value: Any, unit: str = "", digits: int = 3) -> str:
-    """A summary value for people: numbers with a unit, null as 'n/a'."""
-    if value is None:
-        return "n/a"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, int | float):
-        return f"{value:.{digits}g} {unit}".rstrip()
-    return str(value)
-
-
-def _print_summary(out_dir: Path, steps_total: int) -> None:
-    """The output directory and the key numbers of its summary.json, on stdout."""
-    print(f"outputs: {out_dir}")
-    try:
-        summary = json.loads((out_dir / "summary.json").read_text())
-    except (OSError, ValueError) as err:
-        print(f"  (summary.json unreadable: {err})")
-        return
-    fell = summary.get("fell")
-    fall = f" at t = {_fmt(summary.get('fall_time'), 's')}" if fell else ""
-    print(f"  fell:             {_fmt(fell)}{fall}")
-    print(f"  steps completed:  {summary.get('steps_completed', 'n/a')}/{steps_total}")
-    print(f"  simulated time:   {_fmt(summary.get('sim_time'), 's', 4)}")
-    print(f"  distance forward: {_fmt(summary.get('distance_forward'), 'm')}")
-    print(f"  CoM error RMS:    {_fmt(summary.get('com_error_rms'), 'm')}")
-    if summary.get("error"):
-        print(f"  error:            {summary['error']}")
 
 
 def _out_dir_error(out_dir: Path, err: OSError) -> int:
@@ -132,7 +93,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             return _interrupted_at_start_up(created)
         from compliant_walk.sim.closed_loop import simulate
 
-        result = simulate(scenario, progress=_progress_printer(sys.stderr) if tty else None)
+        result = simulate(scenario, progress=progress_printer(sys.stderr) if tty else None)
     except ConfigError as err:  # a scenario the plant or controller cannot build: still bad input
         remove_created(created)
         if tty:
@@ -189,7 +150,7 @@ def _write_outputs(result: Any, out_dir: Path, args: argparse.Namespace, steps_t
     except OSError as err:
         print(f"{PROG}: error: cannot write the outputs to {out_dir}: {err}", file=sys.stderr)
         return EXIT_FAILED
-    _print_summary(out_dir, steps_total)
+    print_summary(out_dir, steps_total)
     if result.interrupted:
         print(f"{PROG}: interrupted at t = {result.sim_time:.2f} s; the outputs of what ran are written",
               file=sys.stderr)
@@ -280,92 +241,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def cmd_sweep(args: argparse.Namespace) -> int:
-    """Run a sweep file; see :mod:`compliant_walk.experiments.sweep.runner` for exit codes."""
-    from compliant_walk.experiments.sweep.runner import print_outcome, run_sweep_file
-    from compliant_walk.outputs.run_files import default_out_dir
-
-    if args.workers is not None and args.workers < 1:
-        return _error(f"--workers {args.workers}: expected an integer >= 1")
-    out_dir = Path(args.out) if args.out is not None else default_out_dir("sweep-" + Path(args.sweep).stem)
-    if out_dir.exists() and not out_dir.is_dir():
-        return _error(f"--out {out_dir}: exists and is not a directory")
-    try:
-        outcome = run_sweep_file(args.sweep, out_dir, workers=args.workers, use_ray=args.ray is not None,
-                                 ray_address=args.ray or None, resume=args.resume)
-    except ConfigError as err:
-        return _error(str(err))
-    print_outcome(outcome)
-    if outcome.interrupted:
-        print(f"{PROG}: interrupted; the finished runs are in {out_dir / 'results.csv'} (--resume continues)",
-              file=sys.stderr)
-    return outcome.exit_code
-
-
-def cmd_push_limit(args: argparse.Namespace) -> int:
-    """Bisect the largest survived push; print it beside its capture-point bound; write JSON (and a plot)."""
-    from compliant_walk.experiments.push_limit import PushDirection, PushPhase, push_limits, write_limits
-    from compliant_walk.outputs.run_files import default_out_dir
-
-    if not 0.0 < args.duration <= 5.0:
-        return _error(f"--duration {args.duration}: expected a time in (0, 5] s")
-    if args.depth < 0 or args.depth > 20:
-        return _error(f"--depth {args.depth}: expected an integer in [0, 20]")
-    if args.workers < 1:
-        return _error(f"--workers {args.workers}: expected an integer >= 1")
-    out_dir = Path(args.out) if args.out is not None else default_out_dir("push-limit")
-    if out_dir.exists() and not out_dir.is_dir():
-        return _error(f"--out {out_dir}: exists and is not a directory")
-    cases = ([(p, d) for p in PushPhase for d in PushDirection] if args.all
-             else [(PushPhase(args.phase), PushDirection(args.direction))])
-    limits: list = []
-
-    def show(limit) -> None:
-        limits.append(limit)
-        print(limit.line(), flush=True)
-
-    try:
-        limits = push_limits(cases, args.scenario, args.duration, args.depth, args.workers, show)
-    except ConfigError as err:
-        return _error(str(err))
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        if limits:
-            write_limits(limits, out_dir, plot=args.all)
-        return EXIT_INTERRUPTED
-    path = write_limits(limits, out_dir, plot=args.all)
-    print(f"wrote {path}" + (f" and {out_dir / 'push_limits.png'}" if args.all else ""))
-    return EXIT_OK
-
-
-def cmd_robustness(args: argparse.Namespace) -> int:
-    """Single-factor limits and randomised runs; robustness.md (see experiments/robustness/suite.py)."""
-    from compliant_walk.experiments.robustness.suite import SCENARIOS, SuiteOptions, run_suite
-    from compliant_walk.outputs.run_files import default_out_dir
-
-    for name, value, lo in (("--runs", args.runs, 1), ("--workers", args.workers, 1), ("--depth", args.depth, 0),
-                            ("--limit-seeds", args.limit_seeds, 1), ("--steps", args.steps, 1)):
-        if value is not None and value < lo:
-            return _error(f"{name} {value}: expected an integer >= {lo}")
-    out_dir = Path(args.out) if args.out is not None else default_out_dir("robustness")
-    if out_dir.exists() and not out_dir.is_dir():
-        return _error(f"--out {out_dir}: exists and is not a directory")
-    scenarios = tuple(args.scenarios.split(",")) if args.scenarios else SCENARIOS
-    opts = SuiteOptions(out_dir=out_dir, runs=args.runs, workers=args.workers, use_ray=args.ray is not None,
-                        ray_address=args.ray or None, depth=args.depth, limit_seeds=args.limit_seeds,
-                        steps=args.steps, scenarios=scenarios,
-                        factors=tuple(args.factors.split(",")) if args.factors else None)
-    try:
-        _, outcomes, interrupted = run_suite(opts)
-    except ConfigError as err:
-        return _error(str(err))
-    print(f"outputs: {out_dir / 'robustness.md'}")
-    if interrupted:
-        print(f"{PROG}: interrupted; robustness.md covers what ran", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    return EXIT_FAILED if any(o.errors for o in outcomes) else EXIT_OK
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``compliant-walk``."""
     parser = argparse.ArgumentParser(prog=PROG, description="Passivity-based compliant walking of a "
@@ -403,50 +278,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.set_defaults(func=cmd_bench)
     desc = sub.add_parser("describe", help="every scenario key with default, valid range and unit")
     desc.set_defaults(func=cmd_describe)
-    sw = sub.add_parser("sweep", help="many runs of a scenario over grids and random draws of its keys",
-                        description="Run the sweep file SWEEP.toml: results.csv (a row per run, written as runs "
-                        "finish), sweep.md (success rates, 95 %% Wilson intervals, plots). Exit 0: every run has a "
-                        "row; 1: a run raised an error; 2: bad input; 130: interrupted (--resume continues).")
-    sw.add_argument("sweep", metavar="SWEEP.toml", help="the sweep file")
-    sw.add_argument("--workers", type=int, default=None, metavar="N", help="parallel runs (default: the CPU count)")
-    sw.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
-                    help="run on Ray: alone, a new local Ray; with ADDRESS, join that cluster (needs the sweep extra); "
-                    "write it after SWEEP.toml, or as --ray=ADDRESS")
-    sw.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/sweep-<name>-<time>/)")
-    sw.add_argument("--resume", action="store_true", help="continue the sweep in --out DIR, skipping finished runs")
-    sw.set_defaults(func=cmd_sweep)
-    pl = sub.add_parser("push-limit", help="the largest survived push, against the capture-point bound m omega d",
-                        description="Bisect the largest impulse [N s] of a push on the trunk the robot survives "
-                        "(no fall for 2 s after), beside the capture-point bound m*omega*d of the support at the "
-                        "push; writes DIR/push_limits.json (and push_limits.png with --all).")
-    pl.add_argument("scenario", nargs="?", default="level", metavar="SCENARIO",
-                    help="the walk pushed in double or single support (default: level); standing pushes `stand`")
-    pl.add_argument("--phase", choices=("standing", "double", "single"), default="standing")
-    pl.add_argument("--direction", choices=("forward", "backward", "left", "right"), default="forward")
-    pl.add_argument("--duration", type=float, default=0.1, metavar="S", help="push duration [s] (default 0.1)")
-    pl.add_argument("--depth", type=int, default=6, metavar="N", help="bisection halvings (default 6)")
-    pl.add_argument("--all", action="store_true", help="every phase and direction, and push_limits.png")
-    pl.add_argument("--workers", type=int, default=1, metavar="N", help="cases in parallel with --all (default 1)")
-    pl.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/push-limit-<time>/)")
-    pl.set_defaults(func=cmd_push_limit)
-    rb = sub.add_parser("robustness", help="single-factor limits and randomised runs under model error, noise, lag",
-                        description="The robustness suite: the limit of each factor alone (bisection on level), "
-                        "then level, rocker-across, step-up and step-down with every factor drawn at once within "
-                        "half of its range; writes DIR/robustness.md, limits.csv and a sweep per scenario.")
-    rb.add_argument("--runs", type=int, default=100, metavar="N", help="randomised runs per scenario (default 100)")
-    rb.add_argument("--workers", type=int, default=None, metavar="N", help="parallel runs (default: the CPU count)")
-    rb.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
-                    help="run on Ray: alone, a new local Ray; with ADDRESS, join that cluster")
-    rb.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/robustness-<time>/)")
-    rb.add_argument("--depth", type=int, default=5, metavar="N", help="bisection halvings per factor (default 5)")
-    rb.add_argument("--limit-seeds", type=int, default=2, metavar="N",
-                    help="runs (noise seeds) per bisection value; a value walks when all do (default 2)")
-    rb.add_argument("--steps", type=int, default=None, metavar="N", help="override gait.steps of every walk")
-    rb.add_argument("--scenarios", default=None, metavar="A,B",
-                    help="comma-separated scenarios of the randomised runs (default: level,rocker-across,step-up,step-down)")
-    rb.add_argument("--factors", default=None, metavar="A,B",
-                    help='comma-separated factor names to bisect, e.g. "mass low,friction" (default: all)')
-    rb.set_defaults(func=cmd_robustness)
+    add_study_commands(sub, _error)
     return parser
 
 

@@ -7,6 +7,10 @@ came from (file, key) and what would have been valid.
 
 from __future__ import annotations
 
+#: Exit codes of the ``compliant-walk`` commands: done; failed (or the robot fell); bad input
+#: (nothing written); interrupted by Ctrl-C (what ran is written).
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
 
 class CompliantWalkError(Exception):
     """Base class of all errors raised by compliant-walk."""

@@ -1,0 +1,153 @@
+"""The study commands of ``compliant-walk``: ``sweep``, ``push-limit`` and ``robustness``.
+
+Each is a thin layer over its module (:mod:`compliant_walk.experiments.sweep`,
+:mod:`compliant_walk.experiments.push_limit`, :mod:`compliant_walk.experiments.robustness`);
+:func:`add_study_commands` adds their parsers to the program's (``compliant_walk.cli``),
+which passes in how a bad-input message is printed (``error`` returns the exit code 2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+from compliant_walk.errors import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, ConfigError
+
+PROG = "compliant-walk"
+ErrorFn = Callable[[str], int]
+
+
+def cmd_sweep(args: argparse.Namespace, error: ErrorFn) -> int:
+    """Run a sweep file; see :mod:`compliant_walk.experiments.sweep.runner` for exit codes."""
+    from compliant_walk.experiments.sweep.runner import print_outcome, run_sweep_file
+    from compliant_walk.outputs.run_files import default_out_dir
+
+    if args.workers is not None and args.workers < 1:
+        return error(f"--workers {args.workers}: expected an integer >= 1")
+    out_dir = Path(args.out) if args.out is not None else default_out_dir("sweep-" + Path(args.sweep).stem)
+    if out_dir.exists() and not out_dir.is_dir():
+        return error(f"--out {out_dir}: exists and is not a directory")
+    try:
+        outcome = run_sweep_file(args.sweep, out_dir, workers=args.workers, use_ray=args.ray is not None,
+                                 ray_address=args.ray or None, resume=args.resume)
+    except ConfigError as err:
+        return error(str(err))
+    print_outcome(outcome)
+    if outcome.interrupted:
+        print(f"{PROG}: interrupted; the finished runs are in {out_dir / 'results.csv'} (--resume continues)",
+              file=sys.stderr)
+    return outcome.exit_code
+
+
+def cmd_push_limit(args: argparse.Namespace, error: ErrorFn) -> int:
+    """Bisect the largest survived push; print it beside its capture-point bound; write JSON (and a plot)."""
+    from compliant_walk.experiments.push_limit import PushDirection, PushPhase, push_limits, write_limits
+    from compliant_walk.outputs.run_files import default_out_dir
+
+    if not 0.0 < args.duration <= 5.0:
+        return error(f"--duration {args.duration}: expected a time in (0, 5] s")
+    if args.depth < 0 or args.depth > 20:
+        return error(f"--depth {args.depth}: expected an integer in [0, 20]")
+    if args.workers < 1:
+        return error(f"--workers {args.workers}: expected an integer >= 1")
+    out_dir = Path(args.out) if args.out is not None else default_out_dir("push-limit")
+    if out_dir.exists() and not out_dir.is_dir():
+        return error(f"--out {out_dir}: exists and is not a directory")
+    cases = ([(p, d) for p in PushPhase for d in PushDirection] if args.all
+             else [(PushPhase(args.phase), PushDirection(args.direction))])
+    limits: list = []
+
+    def show(limit) -> None:
+        limits.append(limit)
+        print(limit.line(), flush=True)
+
+    try:
+        limits = push_limits(cases, args.scenario, args.duration, args.depth, args.workers, show)
+    except ConfigError as err:
+        return error(str(err))
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        if limits:
+            write_limits(limits, out_dir, plot=args.all)
+        return EXIT_INTERRUPTED
+    path = write_limits(limits, out_dir, plot=args.all)
+    print(f"wrote {path}" + (f" and {out_dir / 'push_limits.png'}" if args.all else ""))
+    return EXIT_OK
+
+
+def cmd_robustness(args: argparse.Namespace, error: ErrorFn) -> int:
+    """Single-factor limits and randomised runs; robustness.md (see experiments/robustness/suite.py)."""
+    from compliant_walk.experiments.robustness.suite import SCENARIOS, SuiteOptions, run_suite
+    from compliant_walk.outputs.run_files import default_out_dir
+
+    for name, value, lo in (("--runs", args.runs, 1), ("--workers", args.workers, 1), ("--depth", args.depth, 0),
+                            ("--limit-seeds", args.limit_seeds, 1), ("--steps", args.steps, 1)):
+        if value is not None and value < lo:
+            return error(f"{name} {value}: expected an integer >= {lo}")
+    out_dir = Path(args.out) if args.out is not None else default_out_dir("robustness")
+    if out_dir.exists() and not out_dir.is_dir():
+        return error(f"--out {out_dir}: exists and is not a directory")
+    scenarios = tuple(args.scenarios.split(",")) if args.scenarios else SCENARIOS
+    opts = SuiteOptions(out_dir=out_dir, runs=args.runs, workers=args.workers, use_ray=args.ray is not None,
+                        ray_address=args.ray or None, depth=args.depth, limit_seeds=args.limit_seeds,
+                        steps=args.steps, scenarios=scenarios,
+                        factors=tuple(args.factors.split(",")) if args.factors else None)
+    try:
+        _, outcomes, interrupted = run_suite(opts)
+    except ConfigError as err:
+        return error(str(err))
+    print(f"outputs: {out_dir / 'robustness.md'}")
+    if interrupted:
+        print(f"{PROG}: interrupted; robustness.md covers what ran", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return EXIT_FAILED if any(o.errors for o in outcomes) else EXIT_OK
+
+
+def add_study_commands(sub, error: ErrorFn) -> None:
+    """Add the ``sweep``, ``push-limit`` and ``robustness`` parsers to the subparsers ``sub``."""
+    sw = sub.add_parser("sweep", help="many runs of a scenario over grids and random draws of its keys",
+                        description="Run the sweep file SWEEP.toml: results.csv (a row per run, written as runs "
+                        "finish), sweep.md (success rates, 95 %% Wilson intervals, plots). Exit 0: every run has a "
+                        "row; 1: a run raised an error; 2: bad input; 130: interrupted (--resume continues).")
+    sw.add_argument("sweep", metavar="SWEEP.toml", help="the sweep file")
+    sw.add_argument("--workers", type=int, default=None, metavar="N", help="parallel runs (default: the CPU count)")
+    sw.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+                    help="run on Ray: alone, a new local Ray; with ADDRESS, join that cluster (needs the sweep extra); "
+                    "write it after SWEEP.toml, or as --ray=ADDRESS")
+    sw.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/sweep-<name>-<time>/)")
+    sw.add_argument("--resume", action="store_true", help="continue the sweep in --out DIR, skipping finished runs")
+    sw.set_defaults(func=lambda args: cmd_sweep(args, error))
+    pl = sub.add_parser("push-limit", help="the largest survived push, against the capture-point bound m omega d",
+                        description="Bisect the largest impulse [N s] of a push on the trunk the robot survives "
+                        "(no fall for 2 s after), beside the capture-point bound m*omega*d of the support at the "
+                        "push; writes DIR/push_limits.json (and push_limits.png with --all).")
+    pl.add_argument("scenario", nargs="?", default="level", metavar="SCENARIO",
+                    help="the walk pushed in double or single support (default: level); standing pushes `stand`")
+    pl.add_argument("--phase", choices=("standing", "double", "single"), default="standing")
+    pl.add_argument("--direction", choices=("forward", "backward", "left", "right"), default="forward")
+    pl.add_argument("--duration", type=float, default=0.1, metavar="S", help="push duration [s] (default 0.1)")
+    pl.add_argument("--depth", type=int, default=6, metavar="N", help="bisection halvings (default 6)")
+    pl.add_argument("--all", action="store_true", help="every phase and direction, and push_limits.png")
+    pl.add_argument("--workers", type=int, default=1, metavar="N", help="cases in parallel with --all (default 1)")
+    pl.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/push-limit-<time>/)")
+    pl.set_defaults(func=lambda args: cmd_push_limit(args, error))
+    rb = sub.add_parser("robustness", help="single-factor limits and randomised runs under model error, noise, lag",
+                        description="The robustness suite: the limit of each factor alone (bisection on level), "
+                        "then level, rocker-across, step-up and step-down with every factor drawn at once within "
+                        "half of its range; writes DIR/robustness.md, limits.csv and a sweep per scenario.")
+    rb.add_argument("--runs", type=int, default=100, metavar="N", help="randomised runs per scenario (default 100)")
+    rb.add_argument("--workers", type=int, default=None, metavar="N", help="parallel runs (default: the CPU count)")
+    rb.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+                    help="run on Ray: alone, a new local Ray; with ADDRESS, join that cluster")
+    rb.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/robustness-<time>/)")
+    rb.add_argument("--depth", type=int, default=5, metavar="N", help="bisection halvings per factor (default 5)")
+    rb.add_argument("--limit-seeds", type=int, default=2, metavar="N",
+                    help="runs (noise seeds) per bisection value; a value walks when all do (default 2)")
+    rb.add_argument("--steps", type=int, default=None, metavar="N", help="override gait.steps of every walk")
+    rb.add_argument("--scenarios", default=None, metavar="A,B",
+                    help="comma-separated scenarios of the randomised runs (default: level,rocker-across,step-up,step-down)")
+    rb.add_argument("--factors", default=None, metavar="A,B",
+                    help='comma-separated factor names to bisect, e.g. "mass low,friction" (default: all)')
+    rb.set_defaults(func=lambda args: cmd_robustness(args, error))
