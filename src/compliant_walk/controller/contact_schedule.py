@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from compliant_walk.controller.enums import DOUBLE, FEET, LEFT, RIGHT, Foot
+from compliant_walk.controller.enums import DOUBLE, LEFT, RIGHT, Foot
 from compliant_walk.controller.gait_sequencer import Phase
 from compliant_walk.controller.kernels.jit import kernel
 
@@ -38,22 +38,42 @@ class CornerBounds(NamedTuple):
 def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: float, ramp_s: float,
                   landed: Foot | None = None) -> CornerBounds:
     """Bounds for the phase. ``landed`` is the foot that touched down at this phase's start (None: none)."""
-    if phase.kind == DOUBLE:
-        feet = (True, True)
-        scales = [1.0, 1.0]
-        for foot in FEET:
-            if foot == landed:
-                scales[foot] = min(1.0, elapsed_s / ramp_s) if ramp_s > 0 else 1.0
-            if foot == phase.lifts_next and phase.duration_s < math.inf:
-                remaining = phase.duration_s - elapsed_s
-                scales[foot] = min(scales[foot], max(0.0, remaining / ramp_s) if ramp_s > 0 else 1.0)
-        lo = [floor_n * sc for sc in scales]
-        hi = [UNBOUNDED_N if sc >= 1.0 else floor_n * sc + sc * weight_n for sc in scales]
-        if scales == [1.0, 1.0]:
-            return _constant_bounds(feet, floor_n)
-        lower, upper = per_corner(lo[0], lo[1]), per_corner(hi[0], hi[1])
-        return CornerBounds(lower, upper, feet, _SUPPORTING[feet])
-    return _constant_bounds((phase.stance == LEFT, phase.stance == RIGHT), floor_n)
+    if phase.kind != DOUBLE:
+        return _constant_bounds((phase.stance == LEFT, phase.stance == RIGHT), floor_n)
+    lifts = phase.lifts_next
+    if ramp_s <= 0.0:  # no ramps: bounds switch at the phase change (the paper's allocation)
+        return _constant_bounds(_BOTH, floor_n)
+    landing = landed is not None and elapsed_s < ramp_s
+    lifting = lifts is not None and phase.duration_s < math.inf and phase.duration_s - elapsed_s < ramp_s
+    if not (landing or lifting):  # outside both ramps: the same every cycle
+        return _constant_bounds(_BOTH, floor_n)
+    bounds = ramped_bounds(elapsed_s, phase.duration_s, ramp_s, floor_n, weight_n,
+                           int(landed) if landing else -1, int(lifts) if lifting else -1)
+    return CornerBounds(bounds[0], bounds[1], _BOTH, _SUPPORTING[_BOTH])
+
+
+_BOTH = (True, True)
+
+
+@kernel("f8[:, :](f8, f8, f8, f8, f8, i8, i8)")
+def ramped_bounds(elapsed_s, duration_s, ramp_s, floor_n, weight_n, landed, lifting):
+    """(2, 8) lower and upper corner bounds [N] of a double support inside a ramp: the
+    ``landed`` foot's scale rises as elapsed / ramp, the ``lifting`` foot's falls as
+    remaining / ramp (-1: no such foot; ``ramp_s`` > 0 here). A scale below 1 bounds a
+    corner by floor * scale + scale * weight; at 1 it is unbounded."""
+    scales = np.ones(2)
+    if landed >= 0:
+        scales[landed] = min(1.0, elapsed_s / ramp_s)
+    if lifting >= 0:
+        scales[lifting] = min(scales[lifting], max(0.0, (duration_s - elapsed_s) / ramp_s))
+    out = np.empty((2, 8))
+    for foot in range(2):
+        sc = scales[foot]
+        hi = UNBOUNDED_N if sc >= 1.0 else floor_n * sc + sc * weight_n
+        for k in range(4):
+            out[0, 4 * foot + k] = floor_n * sc
+            out[1, 4 * foot + k] = hi
+    return out
 
 
 @functools.lru_cache(maxsize=16)
@@ -62,12 +82,3 @@ def _constant_bounds(feet: tuple[bool, bool], floor_n: float) -> CornerBounds:
     lower, upper = _SUPPORTING[feet] * floor_n, _SUPPORTING[feet] * UNBOUNDED_N
     lower.flags.writeable = upper.flags.writeable = False
     return CornerBounds(lower=lower, upper=upper, feet=feet, supporting=_SUPPORTING[feet])
-
-
-@kernel("f8[:](f8, f8)")
-def per_corner(left, right):
-    """(8,) corner values from one value per foot (left corners first)."""
-    values = np.empty(8)
-    values[:4] = left
-    values[4:] = right
-    return values

@@ -19,7 +19,7 @@ from compliant_walk.controller.com_regulator import ComRegulator
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.controller.contact_schedule import corner_bounds
 from compliant_walk.controller.diagnostics import Diagnostics
-from compliant_walk.controller.enums import DOUBLE, SINGLE, Foot, kernel_foot
+from compliant_walk.controller.enums import DOUBLE, SINGLE, Foot
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
 from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
 from compliant_walk.controller.gait_sequencer import GaitSequencer
@@ -28,7 +28,14 @@ from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
 from compliant_walk.controller.lift_off import capture_error
 from compliant_walk.controller.model_error import ModelErrorEstimate
-from compliant_walk.controller.safe_mode import ControllerMode, SafeReason, clamp_finite, damping_torques, estimate_fallen
+from compliant_walk.controller.safe_mode import (
+    FALL_IN_ESTIMATE,
+    TORQUE_NOT_FINITE,
+    ControllerMode,
+    SafeReason,
+    damping_torques,
+    finish_torques,
+)
 from compliant_walk.controller.sensor_check import SafetyLimits, SensorCheck
 from compliant_walk.controller.swing.swing_leg import SwingLeg
 from compliant_walk.controller.types import SensorReading
@@ -132,11 +139,13 @@ class CompliantWalkController:
         except Exception as exc:  # a controller on a robot must not stop sending torques
             self.failure = f"{type(exc).__name__}: {exc}"
             return self._enter_safe(SafeReason.FAILURE, used.time_s)
-        if not clamp_finite(tau, self.torque_limit):
+        st = self.estimator.state
+        verdict = finish_torques(tau, self.torque_limit, st.trunk_rot, st.com, st.sole_centres, self._cos_fall_tilt,
+                                 self.limits.fall_com_height_m)
+        if verdict == TORQUE_NOT_FINITE:
             self.failure = "non-finite torque"
             return self._enter_safe(SafeReason.FAILURE, used.time_s)
-        st = self.estimator.state
-        if estimate_fallen(st.trunk_rot, st.com, st.sole_centres, self._cos_fall_tilt, self.limits.fall_com_height_m):
+        if verdict == FALL_IN_ESTIMATE:
             return self._enter_safe(SafeReason.FALL, used.time_s)
         return tau
 
@@ -194,7 +203,7 @@ class CompliantWalkController:
                           cfg.joint_damping_nms_rad)
         tau = np.empty(12)
         assemble_torques(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, fz, sup,
-                         kernel_foot(phase.swing_foot), state.com_jac,
+                         phase.swing_index, state.com_jac,
                          self.estimator.dof_adr,
                          weight - f_p[2], reading.joint_pos_rad, qd, self._torque_gains)
         t6 = clock()

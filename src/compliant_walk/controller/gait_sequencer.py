@@ -18,7 +18,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliant_walk.controller.config import GaitParams
-from compliant_walk.controller.enums import DOUBLE, LEFT, RIGHT, SINGLE, Foot, PhaseKind, Support  # also importable from here
+from compliant_walk.controller.enums import (  # also importable from here
+    DOUBLE,
+    LEFT,
+    RIGHT,
+    SINGLE,
+    Foot,
+    PhaseKind,
+    Support,
+    kernel_foot,
+)
 
 MAX_WAIT_S = 1.0  # longest a double support waits for the CoM to converge [s]
 
@@ -56,6 +65,11 @@ class Phase:
     def swing_foot(self) -> Foot | None:
         """The swinging foot in SINGLE, None in DOUBLE."""
         return self.other if self.kind == SINGLE else None
+
+    @functools.cached_property
+    def swing_index(self) -> int:
+        """:attr:`swing_foot` as a kernel takes it (an int; -1 in DOUBLE), computed once."""
+        return kernel_foot(self.swing_foot)
 
 
 @dataclass(frozen=True)

@@ -69,3 +69,18 @@ def clamp_finite(tau, limit):
         for j in range(tau.shape[0]):
             tau[j] = 0.0
     return ok
+
+
+TORQUES_OK, TORQUE_NOT_FINITE, FALL_IN_ESTIMATE = 0, 1, 2  # what finish_torques found
+
+
+@kernel("i8(f8[:], f8[:], f8[:, :], f8[:], f8[:, :], f8, f8)", writes=("tau",))
+def finish_torques(tau, limit, trunk_rot, com, sole_centres, cos_tilt_limit, height_limit_m):
+    """The end of a cycle in one call: :func:`clamp_finite` on ``tau``, then
+    :func:`estimate_fallen` on the estimate. TORQUE_NOT_FINITE (``tau`` zeroed) or
+    FALL_IN_ESTIMATE, else TORQUES_OK."""
+    if not clamp_finite(tau, limit):
+        return TORQUE_NOT_FINITE
+    if estimate_fallen(trunk_rot, com, sole_centres, cos_tilt_limit, height_limit_m):
+        return FALL_IN_ESTIMATE
+    return TORQUES_OK

@@ -14,7 +14,7 @@ import dataclasses
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.contact_schedule import per_corner
+from compliant_walk.controller.contact_schedule import ramped_bounds
 from compliant_walk.controller.gait_sequencer import SINGLE
 from compliant_walk.controller.lift_off import capture_error
 from compliant_walk.controller.types import SensorReading
@@ -43,7 +43,7 @@ def warm_up(controller) -> None:
                             control_period_s=controller.control_period_s, warm_up=False)
     reading = standing_reading(twin.model)
     twin.step(reading)
-    per_corner(0.0, 0.0)  # used only while a contact ramps
+    ramped_bounds(0.5, 2.0, 0.9, 10.0, 600.0, 0, 1)  # used only while a contact ramps
     capture_error(np.zeros((4, 3)), np.zeros(3), np.zeros(3), np.zeros((8, 3)), 0, 1.0)  # only before a lift-off
     swings = [i for i, phase in enumerate(twin.sequencer.phases) if phase.kind == SINGLE]
     if swings:
