@@ -25,6 +25,7 @@ import numpy as np
 
 from compliant_walk.controller.com_trajectory import REF_ACC, REF_POS, REF_VEL
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.model_error import ModelErrorEstimate, correct_f_p
 
 # the kernel's parameter vector: where each parameter sits in it
 P_KP, P_KD = 0, 3            # Kp x, y, z [1/s^2] at 0..2; Kd x, y, z [1/s] at 3..5
@@ -81,7 +82,8 @@ class ComRegulator:
         return self.mass_kg * self.gravity_m_s2
 
     def update(self, reference: np.ndarray, com: np.ndarray, com_vel: np.ndarray, corners: np.ndarray,
-               corner_vel: np.ndarray, supporting: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+               corner_vel: np.ndarray, supporting: np.ndarray,
+               estimate: ModelErrorEstimate | None = None) -> tuple[np.ndarray, np.ndarray]:
         """This cycle's f_P (3,) [N] and CoP (3,) [m, from the CoM], fresh arrays, from the
         regulator's state (see :meth:`ground_force` for the arguments); call
         :meth:`loads_applied` once the corner forces are known."""
@@ -89,10 +91,15 @@ class ComRegulator:
         if not self._checked:  # the controller passes the same buffers every cycle: their shapes once
             _check(reference, com, com_vel, corners, corner_vel, self.corner_loads, supporting, f_p, cop)
             self._checked = True
-        regulate(reference, com, com_vel, corners, corner_vel, self.corner_loads, supporting, self.params, f_p, cop,
-                 self.error_xy)
         self.f_p = f_p
-        return f_p, cop
+        if estimate is None:
+            regulate(reference, com, com_vel, corners, corner_vel, self.corner_loads, supporting, self.params, f_p, cop,
+                     self.error_xy)
+            return f_p, cop
+        corrected = np.empty(3)  # one call for both blocks (numba's dispatch costs about 1 us per call here)
+        regulate_corrected(reference, com, com_vel, corners, corner_vel, self.corner_loads, supporting, self.params,
+                           f_p, cop, self.error_xy, estimate.params, estimate.accel, corrected)
+        return corrected, cop
 
     def loads_applied(self, corner_fz: np.ndarray) -> None:
         """This cycle's (8,) vertical corner forces [N]: the next :meth:`update` weights the
@@ -188,3 +195,14 @@ def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, 
             f_p[i] = last_f_p[i] + alpha * (f_p[i] - last_f_p[i])
     # the force passes through the CoM: its CoP at depth z_P (from the CoM)
     cop[0], cop[1], cop[2] = depth * f_p[0] / f_p[2], depth * f_p[1] / f_p[2], depth
+
+
+@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:])",
+        writes=("f_p", "cop", "error_xy", "accel", "corrected"))
+def regulate_corrected(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop, error_xy,
+                       estimate_params, accel, corrected):
+    """:func:`regulate`, then the model-error estimate's :func:`correct_f_p` on its f_P:
+    ``f_p`` is the regulator's (low-passed) f_P, ``corrected`` f_P + m a [N]; ``cop`` is
+    that of ``corrected``. ``estimate_params`` and ``accel``: :class:`ModelErrorEstimate`'s."""
+    regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop, error_xy)
+    correct_f_p(reference[REF_POS], com, estimate_params, accel, f_p, corrected, cop)

@@ -191,8 +191,7 @@ class CompliantWalkController:
         self.com_segment.desired_into(t, state.sole_centres, reference)
         t3 = clock()
         f_p, cop = self.regulator.update(reference, state.com, state.com_vel, state.corners, state.corner_vel,
-                                         sup)                       # (1b), low-passed from last cycle's f_P
-        f_p = self.model_error.corrected(reference[ct.REF_POS], state.com, f_p, cop)  # + the weight and CoP-offset estimate
+                                         sup, self.model_error)     # (1b), low-passed, + the weight and CoP-offset estimate
         t4 = clock()
         sol = self.distribute(state.corners_from_com, f_p, cop, bounds.lower, bounds.upper, self.weights,
                               self.vertical_solver)  # (1c)

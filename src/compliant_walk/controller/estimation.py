@@ -14,7 +14,6 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.kernels.filters import low_pass
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.types import SensorReading
@@ -74,7 +73,6 @@ class KinematicEstimator:
         self.qpos_adr = np.array([model.jnt_qposadr[j] for j in joint_ids], dtype=np.int64)
         self.dof_adr = np.array([model.jnt_dofadr[j] for j in joint_ids], dtype=np.int64)  # int64: kernels take i8
         self.qpos_joints = as_slice(self.qpos_adr)  # a slice when contiguous: faster to assign
-        self.dof_joints = as_slice(self.dof_adr)
         self.corner_ids = [require_id(model, obj.mjOBJ_SITE, s) for s in names.CORNER_SITES]
         self.point_ids = np.array(self.corner_ids + [require_id(model, obj.mjOBJ_SITE, names.SOLE_CENTRE_SITES[s])
                                                      for s in names.SIDES], dtype=np.int64)
@@ -114,19 +112,17 @@ class KinematicEstimator:
         qpos, qvel = self._qpos, self._qvel
         qpos[3:7] = quat_trunk        # the trunk stays at the origin of G (qpos[:3] = 0)
         qpos[self.qpos_joints] = reading.joint_pos_rad
-        if self._gyro_started:
-            low_pass(self._gyro, gyro_trunk, self.gyro_alpha)
-        else:
-            self._gyro[:] = gyro_trunk
-            self._gyro_started = True
-        qvel[3:6] = self._gyro        # qvel[:3] = 0: G moves with the trunk
-        qvel[self.dof_joints] = reading.joint_vel_rad_s
+        alpha = self.gyro_alpha if self._gyro_started else 1.0  # the first reading starts the low-pass
+        self._gyro_started = True
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)  # Jacobians are stale without it (docs/design.md, "Jacobians, boards and other pitfalls")
         mujoco.mj_jacSubtreeCom(m, d, st.com_jac, self.trunk_id)
         for body, jacp, jacr in self._body_jac_views:
             mujoco.mj_jacBody(m, d, jacp, jacr, body)
-        fill_state(self._site_xpos, self._xpos, self._trunk_com, self._trunk_xmat, self._ids, self._body_jac, qvel,
+        # qvel (the gyro low-passed, then the joint velocities; qvel[:3] = 0: G moves with the trunk) is
+        # filled by the kernel too: mj_kinematics and the Jacobians do not read it
+        fill_state(self._site_xpos, self._xpos, self._trunk_com, self._trunk_xmat, self._ids, self._body_jac,
+                   gyro_trunk, self._gyro, alpha, reading.joint_vel_rad_s, self.dof_adr, qvel,
                    st.com_jac, st.corner_minus_com_jac, st.vectors)
         return st
 
@@ -157,16 +153,25 @@ def _trunk_quat_from_imu(imu_quat: np.ndarray, imu_rot_in_trunk: np.ndarray) -> 
     return quat
 
 
-@kernel("void(f8[:, :], f8[:, :], f8[:], f8[:], i8[:], f8[:, :, :, :], f8[:], f8[:, :], f8[:, :, :], f8[::1])",
-        writes=("corner_minus_com_jac", "vectors"))
-def fill_state(site_xpos, xpos, subtree_com, trunk_xmat, ids, body_jac, qvel, com_jac, corner_minus_com_jac, vectors):
+@kernel("void(f8[:, :], f8[:, :], f8[:], f8[:], i8[:], f8[:, :, :, :], f8[:], f8[:], f8, f8[:], i8[:], f8[:], "
+        "f8[:, :], f8[:, :, :], f8[::1])",
+        writes=("gyro_state", "qvel", "corner_minus_com_jac", "vectors"))
+def fill_state(site_xpos, xpos, subtree_com, trunk_xmat, ids, body_jac, gyro, gyro_state, gyro_alpha, joint_vel,
+               dof_adr, qvel, com_jac, corner_minus_com_jac, vectors):
     """The kinematic state from a posed model (a kernel; fills ``corner_minus_com_jac`` and
-    the small arrays of :class:`KinematicState` in ``vectors``).
+    the small arrays of :class:`KinematicState` in ``vectors``). First the velocities:
+    ``gyro_state`` += ``gyro_alpha`` (``gyro`` - ``gyro_state``) (the trunk's rate [rad/s],
+    low-passed) into qvel[3:6], ``joint_vel`` [rad/s] into qvel at ``dof_adr``.
 
     A corner p on body b moves with v_p = v_b + w_b x (p - x_b), so its Jacobian is
     J_p = Jp_b - [p - x_b]x Jr_b, from the body's translational and rotational Jacobians.
     """
     nv = qvel.shape[0]
+    for i in range(3):
+        gyro_state[i] += gyro_alpha * (gyro[i] - gyro_state[i])
+        qvel[3 + i] = gyro_state[i]
+    for j in range(joint_vel.shape[0]):
+        qvel[dof_adr[j]] = joint_vel[j]
     com, com_vel = vectors[_COM:_CORNERS], vectors[_COM_VEL:_RPY]
     corners, from_com = vectors[_CORNERS:_FROM_COM].reshape((8, 3)), vectors[_FROM_COM:_SOLES].reshape((8, 3))
     sole_centres, trunk_rot = vectors[_SOLES:_ROT].reshape((2, 3)), vectors[_ROT:_CORNER_VEL].reshape((3, 3))
