@@ -17,9 +17,8 @@ import numpy as np
 
 from compliant_walk.analysis.cop_margin import loaded_corners
 from compliant_walk.analysis.geometry import convex_hull_2d
+from compliant_walk.controller.controller import gravity_m_s2
 from compliant_walk.robot import load_robot_model, names
-
-GRAVITY_M_S2 = 9.81
 
 
 @dataclass(frozen=True)
@@ -40,6 +39,11 @@ def model_mass_kg() -> float:
 
     trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, names.TRUNK_BODY)
     return float(model.body_subtreemass[trunk])
+
+
+def model_gravity_m_s2() -> float:
+    """The magnitude of the robot model's gravity [m/s^2] (as the controller takes it)."""
+    return gravity_m_s2(load_robot_model())
 
 
 def ray_to_polygon_edge(point: np.ndarray, direction: np.ndarray, hull: np.ndarray) -> float:
@@ -63,8 +67,10 @@ def ray_to_polygon_edge(point: np.ndarray, direction: np.ndarray, hull: np.ndarr
     return 0.0 if not math.isfinite(best) else float(best)
 
 
-def push_bound(log: dict, time_s: float, direction: np.ndarray, mass_kg: float) -> PushBound:
-    """The bound for a push starting at ``time_s`` in the unit world ``direction`` (x, y)."""
+def push_bound(log: dict, time_s: float, direction: np.ndarray, mass_kg: float,
+               gravity_m_s2: float | None = None) -> PushBound:
+    """The bound for a push starting at ``time_s`` in the unit world ``direction`` (x, y);
+    ``gravity_m_s2`` [m/s^2] defaults to the robot model's."""
     i = int(np.searchsorted(np.asarray(log["time"]), time_s))
     i = min(i, len(log["time"]) - 1)
     corners = np.asarray(log["corner_pos_world"])[i]
@@ -73,6 +79,7 @@ def push_bound(log: dict, time_s: float, direction: np.ndarray, mass_kg: float) 
     hull = convex_hull_2d(corners[loaded][:, :2])
     distance = ray_to_polygon_edge(com[:2], np.asarray(direction, dtype=float)[:2], hull) if len(hull) >= 3 else 0.0
     height = float(com[2] - corners[loaded][:, 2].mean()) if loaded.any() else float(com[2])
-    omega = math.sqrt(GRAVITY_M_S2 / height)
+    g = model_gravity_m_s2() if gravity_m_s2 is None else gravity_m_s2
+    omega = math.sqrt(g / height)
     return PushBound(mass_kg=mass_kg, com_height_m=height, omega_1_s=omega, distance_m=distance,
                      bound_ns=mass_kg * omega * distance)
