@@ -61,7 +61,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     module docstring for exit codes. A Ctrl-C at any point exits 130: before the simulation
     has a result with nothing written (the directory it made removed), after it with what
     ran written and ``interrupted: true`` in summary.json."""
-    from compliant_walk.outputs.run_files import default_out_dir, prepare_out_dir, remove_created
+    from compliant_walk.outputs.run_files import chosen_out_dir, prepare_out_dir, remove_created
     from compliant_walk.scenarios import load_scenario
     from compliant_walk.sim.interrupts import caused_by_interrupt, deferred_interrupts
     from compliant_walk.sim.run_length import check_run_length, long_run_warning
@@ -74,11 +74,9 @@ def cmd_run(args: argparse.Namespace) -> int:
             except ConfigError as err:
                 raise ConfigError(err.detail, key=err.key, source="--steps") from None
         duration = check_run_length(scenario)
+        out_dir = chosen_out_dir(args.out, scenario.name)
     except ConfigError as err:
         return _error(str(err))
-    out_dir = Path(args.out) if args.out is not None else default_out_dir(scenario.name)
-    if out_dir.exists() and not out_dir.is_dir():
-        return _error(f"--out {out_dir}: exists and is not a directory")
     try:
         created = prepare_out_dir(out_dir)
     except OSError as err:
@@ -163,11 +161,12 @@ def _write_outputs(result: Any, out_dir: Path, args: argparse.Namespace, steps_t
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     """Run the paper's experiments and write ``report.md``; see :mod:`compliant_walk.experiments.reproduce`."""
-    from compliant_walk.outputs.run_files import default_out_dir, prepare_out_dir
+    from compliant_walk.outputs.run_files import chosen_out_dir, prepare_out_dir
 
-    out_dir = Path(args.out) if args.out is not None else default_out_dir("reproduce")
-    if out_dir.exists() and not out_dir.is_dir():
-        return _error(f"--out {out_dir}: exists and is not a directory")
+    try:
+        out_dir = chosen_out_dir(args.out, "reproduce")
+    except ConfigError as err:
+        return _error(str(err))
     try:
         created = prepare_out_dir(out_dir)
     except OSError as err:

@@ -22,13 +22,14 @@ ErrorFn = Callable[[str], int]
 def cmd_sweep(args: argparse.Namespace, error: ErrorFn) -> int:
     """Run a sweep file; see :mod:`compliant_walk.experiments.sweep.runner` for exit codes."""
     from compliant_walk.experiments.sweep.runner import print_outcome, run_sweep_file
-    from compliant_walk.outputs.run_files import default_out_dir
+    from compliant_walk.outputs.run_files import chosen_out_dir
 
     if args.workers is not None and args.workers < 1:
         return error(f"--workers {args.workers}: expected an integer >= 1")
-    out_dir = Path(args.out) if args.out is not None else default_out_dir("sweep-" + Path(args.sweep).stem)
-    if out_dir.exists() and not out_dir.is_dir():
-        return error(f"--out {out_dir}: exists and is not a directory")
+    try:
+        out_dir = chosen_out_dir(args.out, "sweep-" + Path(args.sweep).stem)
+    except ConfigError as err:
+        return error(str(err))
     try:
         outcome = run_sweep_file(args.sweep, out_dir, workers=args.workers, use_ray=args.ray is not None,
                                  ray_address=args.ray or None, resume=args.resume)
@@ -44,7 +45,7 @@ def cmd_sweep(args: argparse.Namespace, error: ErrorFn) -> int:
 def cmd_push_limit(args: argparse.Namespace, error: ErrorFn) -> int:
     """Bisect the largest survived push; print it beside its capture-point bound; write JSON (and a plot)."""
     from compliant_walk.experiments.push_limit import PushDirection, PushPhase, push_limits, write_limits
-    from compliant_walk.outputs.run_files import default_out_dir
+    from compliant_walk.outputs.run_files import chosen_out_dir
 
     if not 0.0 < args.duration <= 5.0:
         return error(f"--duration {args.duration}: expected a time in (0, 5] s")
@@ -52,9 +53,10 @@ def cmd_push_limit(args: argparse.Namespace, error: ErrorFn) -> int:
         return error(f"--depth {args.depth}: expected an integer in [0, 20]")
     if args.workers < 1:
         return error(f"--workers {args.workers}: expected an integer >= 1")
-    out_dir = Path(args.out) if args.out is not None else default_out_dir("push-limit")
-    if out_dir.exists() and not out_dir.is_dir():
-        return error(f"--out {out_dir}: exists and is not a directory")
+    try:
+        out_dir = chosen_out_dir(args.out, "push-limit")
+    except ConfigError as err:
+        return error(str(err))
     cases = ([(p, d) for p in PushPhase for d in PushDirection] if args.all
              else [(PushPhase(args.phase), PushDirection(args.direction))])
     limits: list = []
@@ -80,15 +82,16 @@ def cmd_push_limit(args: argparse.Namespace, error: ErrorFn) -> int:
 def cmd_robustness(args: argparse.Namespace, error: ErrorFn) -> int:
     """Single-factor limits and randomised runs; robustness.md (see experiments/robustness/suite.py)."""
     from compliant_walk.experiments.robustness.suite import SCENARIOS, SuiteOptions, run_suite
-    from compliant_walk.outputs.run_files import default_out_dir
+    from compliant_walk.outputs.run_files import chosen_out_dir
 
     for name, value, lo in (("--runs", args.runs, 1), ("--workers", args.workers, 1), ("--depth", args.depth, 0),
                             ("--limit-seeds", args.limit_seeds, 1), ("--steps", args.steps, 1)):
         if value is not None and value < lo:
             return error(f"{name} {value}: expected an integer >= {lo}")
-    out_dir = Path(args.out) if args.out is not None else default_out_dir("robustness")
-    if out_dir.exists() and not out_dir.is_dir():
-        return error(f"--out {out_dir}: exists and is not a directory")
+    try:
+        out_dir = chosen_out_dir(args.out, "robustness")
+    except ConfigError as err:
+        return error(str(err))
     scenarios = tuple(args.scenarios.split(",")) if args.scenarios else SCENARIOS
     opts = SuiteOptions(out_dir=out_dir, runs=args.runs, workers=args.workers, use_ray=args.ray is not None,
                         ray_address=args.ray or None, depth=args.depth, limit_seeds=args.limit_seeds,

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from compliant_walk.errors import ConfigError
 from compliant_walk.sim.interrupts import InterruptRequest, deferred_interrupts
 
 SUMMARY_FILE = "summary.json"
@@ -43,6 +44,19 @@ def default_out_dir(scenario_name: str, *, root: Path = RUNS_DIR, now: datetime 
         n += 1
         candidate = base.with_name(f"{base.name}-{n}")
     return candidate
+
+
+def chosen_out_dir(out: str | Path | None, default_name: str) -> Path:
+    """A command's output directory: ``--out`` as given, else :func:`default_out_dir` of
+    ``default_name``.
+
+    Raises:
+        ConfigError: it names something that exists and is not a directory.
+    """
+    out_dir = Path(out) if out is not None else default_out_dir(default_name)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ConfigError("exists and is not a directory", source=f"--out {out_dir}")
+    return out_dir
 
 
 def prepare_out_dir(out_dir: Path) -> list[Path]:
