@@ -34,6 +34,11 @@ import numpy as np
 
 from compliant_walk.controller.kernels.jit import kernel
 
+# the kernel's parameter vector, by name: integral gains [1/s^3], bounds on the horizontal and
+# vertical corrections [m/s^2], 1 / leak time [1/s], the error limit [m], period [s], mass [kg]
+P_KI_XY, P_KI_Z, P_LIMIT_XY, P_LIMIT_Z, P_LEAK, P_ERROR_LIMIT, P_PERIOD, P_MASS = range(8)
+N_PARAMS = 8
+
 
 class ModelErrorEstimate:
     """Owns the integral state ``accel`` (3,) [m/s^2]: the correction of f_P per kg."""
@@ -49,8 +54,11 @@ class ModelErrorEstimate:
             raise ValueError("mass_kg, gravity_m_s2 and period_s must be > 0 and leak_s >= 0")
         self.mass_kg, self.gravity_m_s2 = float(mass_kg), float(gravity_m_s2)
         self.accel = np.zeros(3)
-        params = np.array([ki_xy, ki_z, limit_xy_m_s2, weight_fraction * gravity_m_s2,
-                           1.0 / leak_s if leak_s > 0.0 else 0.0, error_limit_m, period_s, mass_kg], dtype=float)
+        params = np.empty(N_PARAMS)
+        params[P_KI_XY], params[P_KI_Z] = ki_xy, ki_z
+        params[P_LIMIT_XY], params[P_LIMIT_Z] = limit_xy_m_s2, weight_fraction * gravity_m_s2
+        params[P_LEAK] = 1.0 / leak_s if leak_s > 0.0 else 0.0
+        params[P_ERROR_LIMIT], params[P_PERIOD], params[P_MASS] = error_limit_m, period_s, mass_kg
         params.flags.writeable = False
         self.params = params
 
@@ -73,8 +81,8 @@ def correct_f_p(com_desired, com, params, accel, f_p, out, cop):
     """One cycle of :class:`ModelErrorEstimate` (a kernel). ``params``: ki_xy, ki_z [1/s^3],
     horizontal bound [m/s^2], vertical bound [m/s^2], 1 / leak time [1/s], error limit [m],
     period [s], model mass [kg]."""
-    ki_xy, ki_z, limit_xy, limit_z, leak, error_limit, dt, mass = (params[0], params[1], params[2], params[3],
-                                                                  params[4], params[5], params[6], params[7])
+    ki_xy, ki_z, limit_xy, limit_z = params[P_KI_XY], params[P_KI_Z], params[P_LIMIT_XY], params[P_LIMIT_Z]
+    leak, error_limit, dt, mass = params[P_LEAK], params[P_ERROR_LIMIT], params[P_PERIOD], params[P_MASS]
     ex, ey = com_desired[0] - com[0], com_desired[1] - com[1]
     horizontal = math.hypot(ex, ey)
     if horizontal > error_limit:
