@@ -97,7 +97,7 @@ class ComRegulator:
                      self.error_xy)
             return f_p, cop
         corrected = np.empty(3)  # one call for both blocks (numba's dispatch costs about 1 us per call here)
-        regulate_corrected(reference, com, com_vel, corners, corner_vel, self.corner_loads, supporting, self.params,
+        regulate_corrected.unchecked(reference, com, com_vel, corners, corner_vel, self.corner_loads, supporting, self.params,
                            f_p, cop, self.error_xy, estimate.params, estimate.accel, corrected)
         return corrected, cop
 

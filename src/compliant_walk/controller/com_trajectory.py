@@ -76,7 +76,7 @@ class ComSegment:
         ``target``: which rows of ``sole_centres`` are the two feet (None: the segment's own)."""
         if out.shape != _REF_SHAPE:  # the kernel writes it without bounds checks (sole_centres: the estimator's)
             raise ValueError(f"desired_into: out has shape {out.shape}, expected {_REF_SHAPE}")
-        segment_reference(t_s - self.t0_s, self.duration_s, self.start_rel_anchor, self.goal_rel_target,
+        segment_reference.unchecked(t_s - self.t0_s, self.duration_s, self.start_rel_anchor, self.goal_rel_target,
                           self.target_rel_anchor_entry, sole_centres, int(self.anchor if anchor is None else anchor),
                           int(self.target if target is None else target), self.midpoint, self.profile == "quintic", out)
 

@@ -47,7 +47,7 @@ def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: floa
     lifting = lifts is not None and phase.duration_s < math.inf and phase.duration_s - elapsed_s < ramp_s
     if not (landing or lifting):  # outside both ramps: the same every cycle
         return _constant_bounds(_BOTH, floor_n)
-    bounds = ramped_bounds(elapsed_s, phase.duration_s, ramp_s, floor_n, weight_n,
+    bounds = ramped_bounds.unchecked(elapsed_s, phase.duration_s, ramp_s, floor_n, weight_n,
                            int(landed) if landing else -1, int(lifts) if lifting else -1)
     return CornerBounds(bounds[0], bounds[1], _BOTH, _SUPPORTING[_BOTH])
 

@@ -140,7 +140,7 @@ class CompliantWalkController:
             self.failure = f"{type(exc).__name__}: {exc}"
             return self._enter_safe(SafeReason.FAILURE, used.time_s)
         st = self.estimator.state
-        verdict = finish_torques(tau, self.torque_limit, st.trunk_rot, st.com, st.sole_centres, self._cos_fall_tilt,
+        verdict = finish_torques.unchecked(tau, self.torque_limit, st.trunk_rot, st.com, st.sole_centres, self._cos_fall_tilt,
                                  self.limits.fall_com_height_m)
         if verdict == TORQUE_NOT_FINITE:
             self.failure = "non-finite torque"
@@ -198,10 +198,10 @@ class CompliantWalkController:
         t5 = clock()
         fz = sol.forces[:, 2]                                       # (1d) eq. (6) + trunk moment + swing top-up
         qd = reading.joint_vel_rad_s
-        eq6 = eq6_torques(state.corner_minus_com_jac, sol.forces, self.active_dofs, self.active, qd,
+        eq6 = eq6_torques.unchecked(state.corner_minus_com_jac, sol.forces, self.active_dofs, self.active, qd,
                           cfg.joint_damping_nms_rad)
         tau = np.empty(12)
-        assemble_torques(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, fz, sup,
+        assemble_torques.unchecked(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, fz, sup,
                          phase.swing_index, state.com_jac,
                          self.estimator.dof_adr,
                          weight - f_p[2], reading.joint_pos_rad, qd, self._torque_gains)
@@ -264,7 +264,7 @@ class CompliantWalkController:
                        min(cfg.contact_ramp_s, phase.duration_s) if self.landed is not None else 0.0)
         if seq.elapsed_s(t) < earliest:
             return
-        self.lift_off_error_m = error = capture_error(self._reference, state.com, state.com_vel, state.corner_vel,
+        self.lift_off_error_m = error = capture_error.unchecked(self._reference, state.com, state.com_vel, state.corner_vel,
                                                       int(phase.lifts_next.other), self._omega)
         if error > cfg.lift_off_capture_tolerance_m:
             seq.hold_back(2.0 * self.control_period_s, t, earliest)  # back one period, and the one to come
@@ -303,6 +303,5 @@ class CompliantWalkController:
         return state.sole_centres[seg.anchor] + rel - state.sole_centres[foot]
 
     def _record(self, phase, state, com_d, cop, fz, sup, f_p) -> None:
-        """A fresh Diagnostics each cycle (its derived values are cached on first read)."""
-        self.diag = Diagnostics(phase.support, phase.step, state.corners.copy(), com_d,
-                                state.com.copy(), cop, fz, sup, f_p)
+        """The log's view of this cycle (valid until the next; its derived values are cached on first read)."""
+        self.diag.record(phase.support, phase.step, state.corners, com_d, state.com, cop, fz, sup, f_p)

@@ -8,8 +8,10 @@ from compliant_walk.controller.enums import Support
 
 
 class Diagnostics:
-    """One cycle's references and forces: a fresh object each cycle, whose arrays are not
-    reused by later cycles (``supporting_corners`` is a shared, read-only mask).
+    """One cycle's references and forces. The controller keeps one and refills it each cycle
+    (:meth:`record`) with views of its own buffers, so what it holds is valid until the next
+    ``step``: copy what you keep (the loop's log does). ``supporting_corners`` is a shared,
+    read-only mask.
 
     Vectors are kept in G (the gravity-aligned frame at the trunk); the support frame's
     origin and the S-frame values the log wants are derived only when read.
@@ -42,6 +44,14 @@ class Diagnostics:
         self.supporting_corners = np.ones(8, bool) if supporting_corners is None else supporting_corners
         self.ground_force = np.zeros(3) if ground_force is None else ground_force
         self._origin_g: np.ndarray | None = None
+
+    def record(self, support: Support, step: int, corners_g: np.ndarray, com_desired_g: np.ndarray,
+               com_estimated_g: np.ndarray, cop_from_com: np.ndarray, corner_force_desired: np.ndarray,
+               supporting_corners: np.ndarray, ground_force: np.ndarray) -> None:
+        """This cycle's values (no copies: about 0.3 us, where a fresh object with copies cost 1.5 us)."""
+        self.support, self.step, self.corners_g, self.com_desired_g = support, step, corners_g, com_desired_g
+        self.com_estimated_g, self.cop_from_com, self.corner_force_desired = com_estimated_g, cop_from_com, corner_force_desired
+        self.supporting_corners, self.ground_force, self._origin_g = supporting_corners, ground_force, None
 
     @property
     def origin_g(self) -> np.ndarray:

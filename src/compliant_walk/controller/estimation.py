@@ -121,7 +121,7 @@ class KinematicEstimator:
             mujoco.mj_jacBody(m, d, jacp, jacr, body)
         # qvel (the gyro low-passed, then the joint velocities; qvel[:3] = 0: G moves with the trunk) is
         # filled by the kernel too: mj_kinematics and the Jacobians do not read it
-        fill_state(self._site_xpos, self._xpos, self._trunk_com, self._trunk_xmat, self._ids, self._body_jac,
+        fill_state.unchecked(self._site_xpos, self._xpos, self._trunk_com, self._trunk_xmat, self._ids, self._body_jac,
                    gyro_trunk, self._gyro, alpha, reading.joint_vel_rad_s, self.dof_adr, qvel,
                    st.com_jac, st.corner_minus_com_jac, st.vectors)
         return st

@@ -104,8 +104,8 @@ class VerticalSolver:
         then the flag is 1 and no daqp iterations ran); else by daqp, whose active set is the
         next guess."""
         x = np.empty(N_CORNERS)
-        self.closed_form = optimum_on_active_set(self.hessian, self.linear, self._lower, self._upper, self.bl[N_CORNERS],
-                                                 self.active, x)
+        self.closed_form = optimum_on_active_set.unchecked(self.hessian, self.linear, self._lower, self._upper,
+                                                           self.bl[N_CORNERS], self.active, x)  # own buffers
         if self.closed_form:
             return x, 1, 0
         x, flag, iterations = self._daqp()

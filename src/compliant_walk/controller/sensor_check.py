@@ -85,7 +85,7 @@ class SensorCheck:
         """The reading to use this cycle: ``reading`` itself when good; else the last good
         reading at a usable time (None when there is none yet). Counts the faults."""
         r = reading
-        bits = reading_faults(r.time_s, self.last_time_s, r.joint_pos_rad, r.joint_vel_rad_s, r.joint_torque_nm,
+        bits = reading_faults.unchecked(r.time_s, self.last_time_s, r.joint_pos_rad, r.joint_vel_rad_s, r.joint_torque_nm,
                               r.imu_quat_wxyz, r.imu_gyro_rad_s, self.bounds)
         if bits == 0:
             self.consecutive = 0

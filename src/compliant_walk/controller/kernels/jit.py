@@ -19,6 +19,14 @@ kernels it calls in other files, so the cache lives in a directory named after a
 every source file of this package's controller: editing any of them compiles afresh.
 ``NUMBA_CACHE_DIR``, if set, is used as it is.
 
+Calling a kernel checks each argument's type against its signature (about 60 ns an array
+here). The controller's cycle calls ``kernel.unchecked(...)`` instead: the same machine
+code without that check (about half the call's cost; a wrong dtype still raises, a wrong
+number of dimensions or layout does not). It is used only where every argument was
+checked once: the controller's own buffers (checked when built) and the arrays of a
+:class:`~compliant_walk.controller.types.SensorReading` (checked when it is made).
+Everything else, tests and callers outside the cycle, calls the checked kernel.
+
 Signature shorthands: ``f8[:]`` a float64 vector (any layout), ``f8[:, :]`` a matrix,
 ``i8[:]`` an int64 vector, ``b1[:]`` a bool vector.
 """
@@ -71,5 +79,8 @@ def kernel(signature: str, writes: tuple[str, ...] = ()):
             raise ValueError(f"kernel {fn.__name__}: {len(args)} types for {len(names)} arguments {names}")
         typed = [t.copy(readonly=True) if isinstance(t, numba.types.Array) and name not in writes else t
                  for name, t in zip(names, args, strict=True)]
-        return numba.njit(result(*typed), cache=True, nogil=True, error_model="numpy", boundscheck=False)(fn)
+        compiled = numba.njit(result(*typed), cache=True, nogil=True, error_model="numpy", boundscheck=False)(fn)
+        overloads = getattr(compiled, "overloads", None)  # None when NUMBA_DISABLE_JIT=1: a plain function
+        compiled.unchecked = compiled if overloads is None else overloads[compiled.signatures[0]].entry_point
+        return compiled
     return compile_kernel

@@ -40,7 +40,7 @@ class SwingServo:
                swing_phase: float, since_lift_off_s: float, out: np.ndarray | None = None) -> np.ndarray:
         """PD torques [N m] for the five joints (into ``out`` if given)."""
         out = np.empty(N_JOINTS) if out is None else out
-        servo_torque(q_des, qd_des, q, qd, self.kp, self.kd, self.soften_from, self.leg_scale, self.ankle_scale,
+        servo_torque.unchecked(q_des, qd_des, q, qd, self.kp, self.kd, self.soften_from, self.leg_scale, self.ankle_scale,
                      ramp(since_lift_off_s, self.ramp_in_s), swing_phase, out)
         return out
 

@@ -56,7 +56,7 @@ class LegIK:
     def solve_sole_in_g(self, sole_g: np.ndarray, roll_pitch_yaw: np.ndarray, trunk_rot: np.ndarray, q: np.ndarray) -> None:
         """The joint angles ``q`` (5,) that put the sole centre at ``sole_g`` [m] with the
         orientation Rz(yaw) Ry(pitch) Rx(roll), both in G, given the trunk orientation in G."""
-        sole_ik_in_g(sole_g, roll_pitch_yaw, trunk_rot, self.hip_in_trunk_m, self.sole_in_foot_m, self.thigh_m,
+        sole_ik_in_g.unchecked(sole_g, roll_pitch_yaw, trunk_rot, self.hip_in_trunk_m, self.sole_in_foot_m, self.thigh_m,
                      self.shank_m, self.max_reach_m, q)
 
 

@@ -146,7 +146,7 @@ class SwingLeg:
             return
         traj, ref = self.trajectory, self._reference
         traj.at_into(t, ref)                              # (2a) sole from the stance sole, (roll, pitch, 0)
-        low_pass(self._anchor, state.sole_centres[self.stance], self._anchor_alpha)
+        low_pass.unchecked(self._anchor, state.sole_centres[self.stance], self._anchor_alpha)
         ref[SW_POS] += self._anchor                       # the sole in G (the anchor low-passed: encoder noise)
         ref[SW_RPY, 2] = state.trunk_rpy[2]               # the foot's yaw follows the trunk's
         q_des = np.empty(5)

@@ -54,7 +54,7 @@ class SwingTrajectory:
         """:meth:`at` into the rows ``SW_*`` of ``out`` (3, 3): position, velocity, (roll, pitch, 0)."""
         if out.shape != (N_SW_ROWS, 3):  # the kernel checks no bounds
             raise ValueError(f"at_into: out has shape {out.shape}, expected ({N_SW_ROWS}, 3)")
-        swing_reference(t_s - self.t0_s, self.duration_s, self.start, self.goal, self.lift_height_m,
+        swing_reference.unchecked(t_s - self.t0_s, self.duration_s, self.start, self.goal, self.lift_height_m,
                         self.horizontal_fraction, self.start_roll_pitch, out)
 
 
