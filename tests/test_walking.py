@@ -81,6 +81,7 @@ def test_flipped_eq6_sign_collapses(monkeypatch):
         damping_torque = damping * joint_vel[joints]
         return -(original(jac, forces, dofs, joints, joint_vel, damping) + damping_torque) - damping_torque
 
+    flipped.unchecked = flipped  # the cycle calls kernels' unchecked entry points (controller/kernels/jit.py)
     monkeypatch.setattr(controller_module, "eq6_torques", flipped)
     result = completed(simulate(stand_scenario(2.0, base_kp_nm_rad=0.0, base_kd_nms_rad=0.0)), 2.0)
     assert calls, "the controller must compute its torques through eq6_torques"
