@@ -4,6 +4,7 @@ sweep.md, and small real sweeps on the local process pool and on a local Ray ins
 from __future__ import annotations
 
 import csv
+import os
 from pathlib import Path
 
 import pytest
@@ -148,6 +149,64 @@ def test_sweep_on_a_local_ray_instance(tmp_path):
     import ray
 
     assert not ray.is_initialized()  # the sweep shut down the Ray it started
+
+
+def test_sweep_joins_a_running_ray_cluster_by_its_address(tmp_path):
+    """`ray start --head --block` in its own process group (so that only this cluster is
+    stopped afterwards), then `sweep --ray HOST:PORT` runs on it."""
+    import shutil
+    import signal
+    import socket
+    import subprocess
+    import sys
+    import tempfile
+    import time
+
+    pytest.importorskip("ray")
+    ray_cli = shutil.which("ray") or str(Path(sys.executable).with_name("ray"))
+    with socket.socket() as s:  # a free port
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    temp = tempfile.mkdtemp(prefix="cw-ray-")  # short: Ray's socket paths must fit 107 characters
+    env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
+    head = subprocess.Popen([ray_cli, "start", "--head", "--block", f"--port={port}", "--num-cpus=1",
+                             "--include-dashboard=false", f"--temp-dir={temp}"], env=env, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=1).close()
+                break
+            except OSError:
+                assert head.poll() is None, "ray start --head exited"
+                time.sleep(0.5)
+        sweep = write(tmp_path, SMALL.format(runs=2))
+        out = tmp_path / "out"
+        assert main(["sweep", str(sweep), f"--ray=127.0.0.1:{port}", "--out", str(out)]) == 0
+        rows = rows_of(out)
+        assert sorted(int(r["run"]) for r in rows) == [0, 1] and all(r["success"] == "True" for r in rows)
+    finally:
+        os.killpg(head.pid, signal.SIGKILL)  # the cluster's processes share the group (SIGTERM's stop takes 30 s)
+        head.wait(timeout=60)
+        shutil.rmtree(temp, ignore_errors=True)
+
+
+def test_a_ray_address_where_nothing_answers_is_a_clear_error_before_anything_is_written(tmp_path, capsys):
+    pytest.importorskip("ray")
+    import socket
+
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    sweep = write(tmp_path, SMALL.format(runs=2))
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep), f"--ray=127.0.0.1:{port}", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"no Ray cluster answers at 127.0.0.1:{port}" in err and "ray start --head" in err
+    assert main(["sweep", str(sweep), "--ray=nonsense", "--out", str(out)]) == 2
+    assert "is not HOST:PORT" in capsys.readouterr().err
+    assert not out.exists()
 
 
 def test_ctrl_c_exits_130_keeping_the_finished_rows_and_resume_completes(tmp_path):

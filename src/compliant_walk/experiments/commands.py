@@ -19,6 +19,14 @@ PROG = "compliant-walk"
 ErrorFn = Callable[[str], int]
 
 
+def _check_ray(args: argparse.Namespace) -> None:
+    """With --ray: Ray installed and the address answering, before any output is made."""
+    if args.ray is not None:
+        from compliant_walk.experiments.sweep.executor import check_ray_address
+
+        check_ray_address(args.ray or None)
+
+
 def cmd_sweep(args: argparse.Namespace, error: ErrorFn) -> int:
     """Run a sweep file; see :mod:`compliant_walk.experiments.sweep.runner` for exit codes."""
     from compliant_walk.experiments.sweep.runner import print_outcome, run_sweep_file
@@ -27,6 +35,7 @@ def cmd_sweep(args: argparse.Namespace, error: ErrorFn) -> int:
     if args.workers is not None and args.workers < 1:
         return error(f"--workers {args.workers}: expected an integer >= 1")
     try:
+        _check_ray(args)
         out_dir = chosen_out_dir(args.out, "sweep-" + Path(args.sweep).stem)
     except ConfigError as err:
         return error(str(err))
@@ -89,6 +98,7 @@ def cmd_robustness(args: argparse.Namespace, error: ErrorFn) -> int:
         if value is not None and value < lo:
             return error(f"{name} {value}: expected an integer >= {lo}")
     try:
+        _check_ray(args)
         out_dir = chosen_out_dir(args.out, "robustness")
     except ConfigError as err:
         return error(str(err))

@@ -12,7 +12,7 @@ from pathlib import Path
 from compliant_walk.experiments.robustness.factors import FACTORS, available, random_vary
 from compliant_walk.experiments.robustness.limits import Limit, find_limits
 from compliant_walk.experiments.sweep.config import load_sweep
-from compliant_walk.experiments.sweep.executor import run_local, run_ray
+from compliant_walk.experiments.sweep.executor import run_local, run_ray, start_ray
 from compliant_walk.experiments.sweep.runner import SweepOutcome, default_workers, execute
 
 SCENARIOS = ("level", "rocker-across", "step-up", "step-down")
@@ -62,15 +62,8 @@ def run_suite(opts: SuiteOptions, *, show_progress: bool | None = None) -> tuple
             raise ConfigError(f"unknown factor(s) {', '.join(sorted(unknown))}; factors: "
                               + ", ".join(f.name for f in FACTORS), key="--factors")
         factors = tuple(f for f in factors if f.name in opts.factors)
+    started_ray = start_ray(workers, opts.ray_address) if opts.use_ray else False  # a bad address: nothing written
     opts.out_dir.mkdir(parents=True, exist_ok=True)
-    started_ray = False
-    if opts.use_ray:
-        import ray
-
-        if not ray.is_initialized():
-            kwargs = {"num_cpus": workers} if opts.ray_address is None else {}
-            ray.init(address=opts.ray_address, include_dashboard=False, log_to_driver=False, **kwargs)
-            started_ray = True
 
     def batch(tasks: list[tuple]) -> tuple[list[dict], bool]:
         rows: list[dict] = []

@@ -9,6 +9,7 @@ workers and returns ``True`` (interrupted); the rows already handed over are kep
 from __future__ import annotations
 
 import os
+import socket
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -19,6 +20,7 @@ from compliant_walk.experiments.sweep.worker import THREAD_ENV, init_worker, run
 
 Task = tuple[int, dict, int, str, dict]
 OnRow = Callable[[dict[str, Any]], None]
+RAY_CONNECT_TIMEOUT_S = 3.0  # how long --ray ADDRESS may take to answer [s]
 ATTEMPTS = 2  # a run whose worker process dies is tried this often before it becomes an error row
 
 
@@ -76,22 +78,54 @@ def run_local(tasks: Sequence[Task], on_row: OnRow, workers: int) -> bool:
     return False
 
 
+def check_ray_address(address: str | None) -> None:
+    """Raise a :class:`ConfigError` (key ``--ray``) before anything runs when Ray is not
+    installed, or when ``address`` (``HOST:PORT`` or ``ray://HOST:PORT``; None or "" for a new
+    local Ray, "auto" for the one ``RAY_ADDRESS`` or ``ray start`` names) is not of that form or
+    no server answers there within ``RAY_CONNECT_TIMEOUT_S`` (Ray itself would wait minutes)."""
+    from compliant_walk.errors import ConfigError
+
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        raise ConfigError("--ray needs Ray: pip install 'compliant-walk[sweep]'", key="--ray") from None
+    if not address or address == "auto":
+        return
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise ConfigError(f"{address!r} is not HOST:PORT (e.g. 127.0.0.1:6379, or ray://HOST:10001 for a Ray "
+                          "client server); leave ADDRESS out to start a local Ray", key="--ray")
+    try:
+        socket.create_connection((host, int(port)), timeout=RAY_CONNECT_TIMEOUT_S).close()
+    except OSError as err:
+        raise ConfigError(f"no Ray cluster answers at {address} ({err}); start one there with "
+                          f"`ray start --head --port {port}`, or leave ADDRESS out to start a local Ray",
+                          key="--ray") from None
+
+
+def start_ray(workers: int, address: str | None) -> bool:
+    """Connect to Ray unless this process already is: a new local Ray with ``workers`` CPUs
+    (``address`` None) or the cluster at ``address`` (checked first, :func:`check_ray_address`).
+    True when this call started the connection (the caller then shuts it down)."""
+    check_ray_address(address)
+    import ray
+
+    if ray.is_initialized():
+        return False
+    kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
+                              "runtime_env": {"env_vars": dict(THREAD_ENV)}}
+    if not address:
+        kwargs["num_cpus"] = workers
+    ray.init(address=address or None, **kwargs)
+    return True
+
+
 def run_ray(tasks: Sequence[Task], on_row: OnRow, workers: int, address: str | None) -> bool:
     """Run ``tasks`` as Ray tasks: on a new local Ray with ``workers`` CPUs (``address`` None)
     or on the cluster at ``address``. True when interrupted by Ctrl-C."""
-    try:
-        import ray
-    except ImportError:
-        from compliant_walk.errors import ConfigError
+    started = start_ray(workers, address)
+    import ray
 
-        raise ConfigError("--ray needs Ray: pip install 'compliant-walk[sweep]'", key="--ray") from None
-    started = not ray.is_initialized()
-    if started:
-        kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
-                                  "runtime_env": {"env_vars": dict(THREAD_ENV)}}
-        if address is None:
-            kwargs["num_cpus"] = workers
-        ray.init(address=address, **kwargs)
     remote = ray.remote(num_cpus=1, max_retries=ATTEMPTS - 1)(run_one)
     refs = {remote.remote(task): task for task in tasks}
     try:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from compliant_walk.experiments.sweep.config import SweepConfig, build_scenario, load_sweep
-from compliant_walk.experiments.sweep.executor import run_local, run_ray
+from compliant_walk.experiments.sweep.executor import check_ray_address, run_local, run_ray
 from compliant_walk.experiments.sweep.plan import plan_runs, run_data
 from compliant_walk.experiments.sweep.progress import Progress
 from compliant_walk.experiments.sweep.report import write_report
@@ -53,8 +53,11 @@ def execute(config: SweepConfig, out_dir: Path, *, workers: int | None = None, u
 
     Raises:
         ConfigError: before anything is written (results.csv exists without ``resume``, or
-            ``resume`` of a different sweep, or ``--ray`` without Ray installed).
+            ``resume`` of a different sweep, or ``--ray`` without Ray installed or with an
+            address where no Ray answers).
     """
+    if use_ray:
+        check_ray_address(ray_address)
     workers = workers or default_workers()
     runs = plan_runs(config)
     base = build_scenario(config.source, config.scenario_path, config.base)
