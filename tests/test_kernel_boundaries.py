@@ -13,6 +13,7 @@ from compliant_walk.controller.com_regulator import ComRegulator
 from compliant_walk.controller.com_trajectory import REF_ACC, REF_POS, REF_VEL, ComSegment
 from compliant_walk.controller.enums import Foot
 from compliant_walk.controller.joint_torques import G_BASE_KD, G_BASE_KP, G_YAW_KD, G_YAW_KP, torque_gains
+from compliant_walk.controller.lift_off import capture_error
 from compliant_walk.controller.swing.joint_servo import SwingServo
 from compliant_walk.controller.swing.swing_trajectory import SwingTrajectory
 
@@ -66,3 +67,15 @@ def test_wrappers_reject_arrays_of_the_wrong_shape():
                         horizontal_fraction=0.8, start_roll_pitch=np.zeros(3))
     with pytest.raises(ValueError, match="kp"):
         SwingServo(kp=np.ones(4), kd=np.ones(5))
+
+
+def test_the_unchecked_entry_point_is_the_same_machine_code_and_still_rejects_a_wrong_dtype():
+    """The cycle calls ``kernel.unchecked`` (controller/kernels/jit.py): the same result as the
+    checked call, bit for bit; a float32 array is still refused (a TypeError, not garbage)."""
+    rng = np.random.default_rng(0)
+    reference, com, com_vel, corner_vel = rng.normal(size=(4, 3)), rng.normal(size=3), rng.normal(size=3), \
+        rng.normal(size=(8, 3))
+    checked = capture_error(reference, com, com_vel, corner_vel, 1, 3.6)
+    assert capture_error.unchecked(reference, com, com_vel, corner_vel, 1, 3.6) == checked
+    with pytest.raises(TypeError):
+        capture_error.unchecked(reference.astype(np.float32), com, com_vel, corner_vel, 1, 3.6)
