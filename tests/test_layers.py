@@ -1,9 +1,9 @@
 """The package is layered, and imports point only down the layers.
 
 From the bottom: ``errors`` (0), ``params`` (1), ``robot`` (2), ``controller`` (3), ``plant``
-and ``scenarios`` (4), ``sim`` and ``analysis`` (5), ``outputs`` (6), ``experiments`` and
-``bench`` (7), the command line ``cli`` (8) and ``python -m`` (9). A module may import its own package and any lower
-layer; two packages of one layer do not import each other.
+and ``scenarios`` (4), ``sim`` and ``analysis`` (5), ``outputs`` (6), ``experiments``,
+``bench`` and ``viewer`` (7), the command line ``cli`` (8) and ``python -m`` (9). A module may
+import its own package and any lower layer; two packages of one layer do not import each other.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ LAYERS = {
     "plant": 4, "scenarios": 4,
     "sim": 5, "analysis": 5,
     "outputs": 6,
-    "experiments": 7, "bench": 7,
+    "experiments": 7, "bench": 7, "viewer": 7,
     "cli": 8, "__main__": 9,
 }
 ROOT_MODULES = {"cli.py", "errors.py", "params.py", "__init__.py", "__main__.py"}

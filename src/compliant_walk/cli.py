@@ -8,6 +8,7 @@
     compliant-walk sweep SWEEP.toml [--workers N] [--ray [ADDRESS]] [--out DIR] [--resume]
     compliant-walk push-limit [SCENARIO] [--phase P] [--direction D] [--duration S] [--all] [--out DIR]
     compliant-walk robustness [--runs N] [--workers N] [--ray [ADDRESS]] [--out DIR]
+    compliant-walk view [SCENARIO] [--speed X] [--duration S] [--steps N] [--out DIR]
 
 The same from Python::
 
@@ -39,9 +40,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from compliant_walk.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, ConfigError
+from compliant_walk.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK, ConfigError
 from compliant_walk.experiments.commands import add_study_commands
-from compliant_walk.outputs.console import print_summary, progress_printer
+from compliant_walk.outputs.console import progress_printer
+from compliant_walk.viewer.command import add_view_command
 
 PROG = "compliant-walk"
 
@@ -137,26 +139,9 @@ def _interrupted_at_start_up(created: list[Path]) -> int:
 
 def _write_outputs(result: Any, out_dir: Path, args: argparse.Namespace, steps_total: int) -> int:
     """Write a simulated run's outputs and say how it went; the exit code of ``run``."""
-    from compliant_walk.outputs.run_files import WritingInterrupted, write_run
+    from compliant_walk.outputs.run_report import write_and_report
 
-    try:
-        write_run(result, out_dir, video=args.video)
-    except WritingInterrupted as err:
-        print(f"{PROG}: interrupted while writing the outputs; complete in {out_dir}: "
-              f"{', '.join(err.written) or 'nothing'}", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except OSError as err:
-        print(f"{PROG}: error: cannot write the outputs to {out_dir}: {err}", file=sys.stderr)
-        return EXIT_FAILED
-    print_summary(out_dir, steps_total)
-    if result.interrupted:
-        print(f"{PROG}: interrupted at t = {result.sim_time:.2f} s; the outputs of what ran are written",
-              file=sys.stderr)
-        return EXIT_INTERRUPTED
-    if result.error:
-        print(f"{PROG}: the run failed: {result.error}", file=sys.stderr)
-        return EXIT_FAILED
-    return EXIT_FAILED if result.fell else EXIT_OK
+    return write_and_report(result, out_dir, video=args.video, steps_total=steps_total)
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
@@ -278,6 +263,7 @@ def build_parser() -> argparse.ArgumentParser:
     desc = sub.add_parser("describe", help="every scenario key with default, valid range and unit")
     desc.set_defaults(func=cmd_describe)
     add_study_commands(sub, _error)
+    add_view_command(sub, _error)
     return parser
 
 

@@ -146,7 +146,8 @@ def _fallback_summary(result: Any) -> dict[str, Any]:
 def run_summary(result: Any) -> dict[str, Any]:
     """The summary of a run: the metrics of :func:`compliant_walk.analysis.metrics.summarize`.
 
-    Adds ``interrupted`` and ``error`` (null unless the run stopped early). If the metrics
+    Adds ``interrupted`` and ``error`` (null unless the run stopped early) and ``stopped_early``
+    (true when ``compliant-walk view``'s window closed before the scenario ended). If the metrics
     themselves fail (for example an empty log after an early crash), the RunResult's own
     fields are returned with ``summary_error`` saying why.
     """
@@ -159,6 +160,7 @@ def run_summary(result: Any) -> dict[str, Any]:
         summary["summary_error"] = f"{type(err).__name__}: {err}"
     summary.setdefault("interrupted", bool(result.interrupted))
     summary.setdefault("error", result.error)
+    summary.setdefault("stopped_early", bool(getattr(result, "stopped_early", False)))  # the viewer closed first
     return to_jsonable(summary)
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -59,6 +60,9 @@ READING_SLICES = (slice(0, 12), slice(12, 24), slice(24, 36), slice(36, 40), sli
 TRUTH_FORCE, TRUTH_COM, TRUTH_CORNERS = slice(0, 8), slice(8, 11), slice(11, 35)
 _NAN3 = np.full(3, np.nan)
 _NAN3.flags.writeable = False
+#: Called before every physics step with the model and data; adds external forces to
+#: ``data.xfrc_applied`` (which the plant zeroes first), e.g. the viewer's mouse perturbation.
+Disturbance = Callable[[mujoco.MjModel, mujoco.MjData], None]
 
 
 class MujocoPlant:
@@ -106,6 +110,7 @@ class MujocoPlant:
         hinge = mujoco.mj_name2id(m, obj.mjOBJ_JOINT, BOARD_HINGE)
         self.board_qpos_adr = int(m.jnt_qposadr[hinge]) if hinge >= 0 else None
         self.board_rest_rad = float(m.jnt_range[hinge][0]) if hinge >= 0 else 0.0
+        self.disturbance: Disturbance | None = None  # see step()
 
     @property
     def time_s(self) -> float:
@@ -150,8 +155,13 @@ class MujocoPlant:
         """Advance the physics ``n_steps`` steps (one control period), applying any push.
 
         Pushes are applied at the resolution of a call (the control period, 2 ms).
-        ``last_step_ns`` keeps the wall time of the physics alone.
+        ``last_step_ns`` keeps the wall time of the physics alone. With a ``disturbance``
+        set, the physics runs one step at a time: before each, ``xfrc_applied`` is zeroed,
+        the push (if any) put back on the trunk and the disturbance called.
         """
+        if self.disturbance is not None:
+            self._step_disturbed(n_steps, self.disturbance)
+            return
         if self.pushes:
             self._apply_pushes()
         t0 = time.perf_counter_ns()
@@ -161,17 +171,34 @@ class MujocoPlant:
             self.commands.advance(n_steps)
         self.last_step_ns = time.perf_counter_ns() - t0
 
+    def _step_disturbed(self, n_steps: int, disturbance: Disturbance) -> None:
+        m, d = self.model, self.data
+        push = self._push_force(d.time) if self.pushes else None
+        t0 = time.perf_counter_ns()
+        for _ in range(n_steps):
+            d.xfrc_applied[:] = 0.0
+            if push is not None:
+                d.xfrc_applied[self.trunk_id, :3] = push
+            disturbance(m, d)
+            if self._direct:
+                mujoco.mj_step(m, d)
+            else:
+                self.commands.advance(1)
+        self.last_step_ns = time.perf_counter_ns() - t0
+
     def applied_torques(self) -> np.ndarray:
         """Torques the actuators delivered last physics step [N m] (after noise, delay and lag)."""
         return self.data.actuator_force[self.motor_ids]  # fancy indexing copies
 
-    def _apply_pushes(self) -> None:
-        t = self.data.time
+    def _push_force(self, t: float) -> np.ndarray:
         force = np.zeros(3)
         for push in self.pushes:
             if push.start_s <= t < push.start_s + push.duration_s:
                 force += push.force_n
-        self.data.xfrc_applied[self.trunk_id, :3] = force
+        return force
+
+    def _apply_pushes(self) -> None:
+        self.data.xfrc_applied[self.trunk_id, :3] = self._push_force(self.data.time)
 
     def trunk_pose(self) -> list[float]:
         """True trunk position and orientation (quaternion wxyz), as floats: simulator

@@ -12,6 +12,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -50,6 +51,18 @@ class RunResult:
     sensor_faults: int = 0                # bad sensor readings the controller rode through or stopped on
     safe_mode_time: float | None = None   # when the controller entered safe mode [s], or None
     safe_mode_reason: str | None = None   # why (a SafeReason name, lower case), or None
+    stopped_early: bool = False           # a LoopWatcher ended the run (the viewer's window was closed)
+
+
+class LoopWatcher(Protocol):
+    """Something that follows the loop as it runs (the live viewer): given the plant and the
+    controller once, before the first cycle, then called after every cycle; returning False
+    ends the run there. It may set ``plant.disturbance`` (forces on the plant, every physics
+    step); it never hands the controller anything."""
+
+    def attach(self, plant: MujocoPlant, controller: CompliantWalkController) -> None: ...
+
+    def after_cycle(self, time_s: float) -> bool: ...
 
 
 def plant_options(scenario) -> PlantOptions:
@@ -100,11 +113,13 @@ def resume_collector(state: tuple[bool, bool]) -> None:
 
 
 def simulate(scenario, *, progress: ProgressFn | None = None,
-             on_controller: Callable[[CompliantWalkController], None] | None = None) -> RunResult:
+             on_controller: Callable[[CompliantWalkController], None] | None = None,
+             watcher: LoopWatcher | None = None) -> RunResult:
     """Simulate ``scenario`` to its end, a fall, an error or Ctrl-C; always returns a result.
 
     ``on_controller`` is called once with the controller before the first cycle (to
-    instrument it, e.g. record its force-distribution problems). A Ctrl-C in the loop ends
+    instrument it, e.g. record its force-distribution problems); ``watcher`` follows the
+    loop and may end it (see :class:`LoopWatcher`). A Ctrl-C in the loop ends
     the run with ``interrupted`` set; one while the log is completed is deferred to its end.
 
     Raises:
@@ -121,6 +136,8 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
                                          control_period_s=sim.control_period)
     if on_controller:
         on_controller(controller)
+    if watcher is not None:
+        watcher.attach(plant, controller)
     substeps = max(1, round(sim.control_period / sim.physics_dt))
     cycles = int(math.ceil(duration / sim.control_period))
     uneven = not scenario.terrain.is_flat
@@ -133,7 +150,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
         log.meta.update({"board_axis_world": board.axis_world(), "board_corners_world": board.corners_world()})
     rows = LoopLog(log, plant, controller, substeps)
     clock = time.perf_counter_ns
-    fell, fall_time, interrupted, error = False, None, False, None
+    fell, fall_time, interrupted, error, stopped = False, None, False, None, False
     collector = pause_collector()
     wall0 = time.perf_counter()
     next_progress = 0.0
@@ -157,6 +174,9 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
                 break
             if not sim.duration and controller.sequencer.finished_since_s(reading.time_s) >= SETTLE_S:
                 break
+            if watcher is not None and not watcher.after_cycle(reading.time_s):
+                stopped = True
+                break
             if progress and reading.time_s >= next_progress:
                 progress(reading.time_s, duration, controller.sequencer.steps_completed(), scenario.gait.steps)
                 next_progress += 0.5
@@ -179,7 +199,8 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
                            wall_time_s=wall, interrupted=interrupted, error=error,
                            sensor_faults=controller.sensor_faults, safe_mode_time=controller.safe_since_s,
                            safe_mode_reason=(controller.safe_reason.name.lower()
-                                             if controller.safe_since_s is not None else None))
+                                             if controller.safe_since_s is not None else None),
+                           stopped_early=stopped)
     result.interrupted = result.interrupted or late.requested
     return result
 

@@ -1,0 +1,143 @@
+"""The closed loop in MuJoCo's passive viewer: paced to real time (times ``speed``), with the
+window's mouse perturbation acting on the plant and the support marks drawn.
+
+:class:`LiveViewer` is a ``LoopWatcher`` of :func:`compliant_walk.sim.closed_loop.simulate`:
+the loop stays the one ``run`` uses, and the controller still gets only sensor readings.
+The window shows a copy of the plant's state, refreshed ``REFRESH_HZ`` times a (wall)
+second; at each refresh the viewer's perturbation (which the window's thread changes as
+the mouse drags) is copied, and the plant applies it with ``mjv_applyPerturbForce`` before
+every physics step (``MujocoPlant.disturbance``): the spring force MuJoCo's viewer uses,
+from the dragged reference to the body's pose at that step.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+import mujoco
+
+from compliant_walk.viewer.marks import draw_marks, marks_of
+
+REFRESH_HZ = 60.0          # window refreshes per wall-clock second
+MAX_LAG_S = 0.25           # behind the pace by more than this (a slow machine, a stalled window):
+                           # the pacing restarts from now instead of racing to catch up
+SLEEP_MIN_S = 0.001        # ahead of the pace by less than this: no sleep
+PERTURB_FIELDS = ("select", "flexselect", "skinselect", "active", "active2", "refpos", "refquat", "refselpos",
+                  "localpos", "localmass", "scale")
+HELP = ("double-click a body to select it; Ctrl + right-drag pushes it, Ctrl + left-drag twists it; "
+        "close the window to write the outputs")
+
+
+class ViewerUnavailable(RuntimeError):
+    """No window can be opened here; the message says why."""
+
+
+def display_problem() -> str | None:
+    """Why no window can be opened here (no display), or None when one may be."""
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        return "no display (neither DISPLAY nor WAYLAND_DISPLAY is set)"
+    return None
+
+
+def copy_perturb(src: mujoco.MjvPerturb, dst: mujoco.MjvPerturb) -> None:
+    """Copy what ``mjv_applyPerturbForce`` reads from one perturbation to another."""
+    for name in PERTURB_FIELDS:
+        setattr(dst, name, getattr(src, name))
+
+
+class LiveViewer:
+    """Shows the loop in a passive viewer window; see the module docstring.
+
+    Args:
+        speed: simulated seconds per wall-clock second (1: real time; the loop cannot run
+            faster than the machine allows).
+        duration_s: end the run, and close the window, at this simulated time [s]; None:
+            at the scenario's end, and the window stays open until it is closed.
+    """
+
+    def __init__(self, speed: float = 1.0, duration_s: float | None = None):
+        self.speed, self.duration_s = speed, duration_s
+        self.handle = None
+        self.plant = self.controller = None
+        self.perturb = mujoco.MjvPerturb()  # the loop's copy of the window's perturbation
+        self.wall0, self.sim0, self.next_refresh = 0.0, None, 0.0
+        self.refreshes = 0
+
+    def attach(self, plant, controller) -> None:
+        """Open the window on the plant's model and data (ViewerUnavailable if it cannot)."""
+        import mujoco.viewer
+
+        problem = display_problem()
+        if problem:
+            raise ViewerUnavailable(problem)
+        try:
+            self.handle = mujoco.viewer.launch_passive(plant.model, plant.data, show_left_ui=False)
+        except Exception as err:  # GLFW cannot open a window, no mjpython on macOS, ...
+            raise ViewerUnavailable(f"{type(err).__name__}: {(str(err).splitlines() or [''])[0]}") from err
+        self.plant, self.controller = plant, controller
+        with self.handle.lock():
+            cam = self.handle.cam
+            cam.type, cam.trackbodyid = mujoco.mjtCamera.mjCAMERA_TRACKING, plant.trunk_id
+            cam.distance, cam.azimuth, cam.elevation = 3.0, 140.0, -14.0
+            self.handle.opt.flags[mujoco.mjtVisFlag.mjVIS_TRANSPARENT] = 1  # the CoM mark inside the trunk shows
+        plant.disturbance = self._disturb
+        self.sim0 = None  # the pace starts at the first cycle (the loop's own start-up is not paced)
+
+    def _disturb(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        mujoco.mjv_applyPerturbForce(model, data, self.perturb)
+
+    def running(self) -> bool:
+        return self.handle is not None and self.handle.is_running()
+
+    def refresh(self, marks: bool = True) -> None:
+        """Take the window's perturbation, redraw the marks, show the plant's current state."""
+        with self.handle.lock():
+            copy_perturb(self.handle.perturb, self.perturb)
+            if marks:
+                truth = self.plant.truth()
+                draw_marks(self.handle.user_scn, marks_of(self.controller.diag, truth.corner_pos, truth.cop))
+        self.handle.sync()
+        self.refreshes += 1
+
+    def after_cycle(self, time_s: float) -> bool:
+        """Refresh the window when due and keep the pace; False (end the run) once the
+        window is closed or ``duration_s`` is reached."""
+        t = self.plant.time_s
+        if self.duration_s is not None and t >= self.duration_s - 1e-9:
+            return False
+        now = time.perf_counter()
+        if self.sim0 is None:
+            self.wall0, self.sim0 = now, t
+        if now >= self.next_refresh:
+            if not self.handle.is_running():
+                return False
+            self.refresh()
+            self.next_refresh = now + 1.0 / REFRESH_HZ
+        ahead = self.wall0 + (t - self.sim0) / self.speed - now
+        if ahead > SLEEP_MIN_S:
+            time.sleep(ahead)
+        elif ahead < -MAX_LAG_S:
+            self.wall0, self.sim0 = now, t
+        return True
+
+    def hold(self) -> None:
+        """After the run: show its last state until the window is closed (at once with a
+        ``duration_s``); a Ctrl-C stops waiting."""
+        if self.plant is not None:
+            self.plant.disturbance = None
+        if self.duration_s is not None or not self.running():
+            return
+        try:
+            while self.handle.is_running():
+                self.refresh(marks=False)
+                time.sleep(1.0 / 30.0)
+        except KeyboardInterrupt:
+            pass
+
+    def close(self) -> None:
+        """Close the window (a process that exits with it open may crash on the way out)."""
+        if self.handle is not None:
+            self.handle.close()
+            self.handle = None
