@@ -12,6 +12,7 @@ import json
 import os
 import random
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -154,6 +155,29 @@ def test_view_runs_paced_under_xvfb_and_writes_the_outputs_when_it_closes(displa
     # paced at half real time: 0.8 simulated seconds take at least 1.6 s of wall time
     assert summary["real_time_factor"] <= 0.5 * 1.03
     assert "--duration reached at t = 0.80 s" in proc.stderr
+
+
+@needs_xvfb
+def test_at_the_scenario_end_the_window_stays_until_closed_and_ctrl_c_writes_the_outputs(
+        display: str, tmp_path: Path) -> None:
+    out, short = tmp_path / "view", tmp_path / "short.toml"
+    short.write_text('name = "short"\n[gait]\nsteps = 0\n[sim]\nduration = 0.5\n')
+    proc = subprocess.Popen([sys.executable, "-m", "compliant_walk", "view", str(short), "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env(display))
+    try:
+        line = ""
+        while "the run ended at t = 0.50 s; close the window" not in line:
+            line = proc.stderr.readline()
+            assert line, "the viewer exited before the scenario ended"
+        time.sleep(0.5)
+        assert proc.poll() is None  # still showing the last state
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["stopped_early"] is False and summary["fell"] is False
 
 
 @needs_xvfb

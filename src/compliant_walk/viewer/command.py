@@ -64,6 +64,7 @@ def cmd_view(args: argparse.Namespace, error: ErrorFn) -> int:
     except OSError as err:
         return error(f"--out {out_dir}: cannot write there ({err.strerror or err}); choose another directory")
     viewer = LiveViewer(speed=args.speed, duration_s=args.duration)
+    stopped_holding, result = False, None
     try:
         with deferred_interrupts() as loading:  # numba's kernels load on import (see cli._load_simulator)
             from compliant_walk.sim.closed_loop import simulate
@@ -71,7 +72,12 @@ def cmd_view(args: argparse.Namespace, error: ErrorFn) -> int:
             raise KeyboardInterrupt
         print(f"{PROG}: viewing {scenario.name} at {args.speed:g} x real time; {HELP}", file=sys.stderr)
         result = simulate(scenario, watcher=viewer)
-        viewer.hold()
+        if not (result.interrupted or result.stopped_early) and viewer.running() and args.duration is None:
+            how = f"the robot fell at t = {result.fall_time:.2f} s" if result.fell else \
+                f"the run ended at t = {result.sim_time:.2f} s"
+            print(f"{PROG}: {how}; close the window to write the outputs", file=sys.stderr)
+        if not result.interrupted:
+            stopped_holding = viewer.hold()
     except ViewerUnavailable as err:
         remove_created(created)
         return error(f"view cannot open a window: {err}; {_instead(args.scenario)}")
@@ -79,9 +85,11 @@ def cmd_view(args: argparse.Namespace, error: ErrorFn) -> int:
         remove_created(created)
         return error(str(err))
     except KeyboardInterrupt:
-        remove_created(created)
-        print(f"\n{PROG}: interrupted before the simulation had a result; nothing written", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        if result is None:
+            remove_created(created)
+            print(f"\n{PROG}: interrupted before the simulation had a result; nothing written", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        stopped_holding = True  # after the simulation returned: write what ran
     finally:
         viewer.close()
     if result.stopped_early:
@@ -90,7 +98,7 @@ def cmd_view(args: argparse.Namespace, error: ErrorFn) -> int:
         print(f"{PROG}: {why} at t = {result.sim_time:.2f} s; writing what ran", file=sys.stderr)
     with deferred_interrupts() as stop:
         code = write_and_report(result, out_dir, video=False, steps_total=scenario.gait.steps)
-    if stop.requested and code != EXIT_INTERRUPTED:
+    if (stop.requested or stopped_holding) and code != EXIT_INTERRUPTED:
         print(f"{PROG}: interrupted; the outputs in {out_dir} are complete", file=sys.stderr)
         return EXIT_INTERRUPTED
     return code

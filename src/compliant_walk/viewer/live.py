@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 import time
+import warnings
 
 import mujoco
 
@@ -24,6 +26,7 @@ REFRESH_HZ = 60.0          # window refreshes per wall-clock second
 MAX_LAG_S = 0.25           # behind the pace by more than this (a slow machine, a stalled window):
                            # the pacing restarts from now instead of racing to catch up
 SLEEP_MIN_S = 0.001        # ahead of the pace by less than this: no sleep
+CLOSE_WAIT_S = 10.0        # the longest close() waits for the window's thread to end
 PERTURB_FIELDS = ("select", "flexselect", "skinselect", "active", "active2", "refpos", "refquat", "refselpos",
                   "localpos", "localmass", "scale")
 HELP = ("double-click a body to select it; Ctrl + right-drag pushes it, Ctrl + left-drag twists it; "
@@ -35,9 +38,26 @@ class ViewerUnavailable(RuntimeError):
 
 
 def display_problem() -> str | None:
-    """Why no window can be opened here (no display), or None when one may be."""
+    """Why no window can be opened here (no display, or GLFW cannot open it), or None.
+
+    GLFW is tried here, in this thread, because the viewer's own start-up ends the process
+    (exit status 1) when GLFW fails in its thread."""
     if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         return "no display (neither DISPLAY nor WAYLAND_DISPLAY is set)"
+    try:
+        import glfw
+    except Exception as err:  # mujoco installs glfw; a broken install is reported, not raised
+        return f"GLFW cannot be loaded ({type(err).__name__}: {err})"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            ok = bool(glfw.init())
+        except Exception as err:  # glfw raises instead of warning when told to
+            ok, caught = False, [err]
+    if not ok:
+        why = (str(getattr(caught[0], "message", caught[0])) if caught else "glfw.init() failed")
+        return f"GLFW cannot open the display: {why}"
+    glfw.terminate()
     return None
 
 
@@ -64,6 +84,7 @@ class LiveViewer:
         self.perturb = mujoco.MjvPerturb()  # the loop's copy of the window's perturbation
         self.wall0, self.sim0, self.next_refresh = 0.0, None, 0.0
         self.refreshes = 0
+        self.window_threads: list[threading.Thread] = []  # the window's own thread, started by launch_passive
 
     def attach(self, plant, controller) -> None:
         """Open the window on the plant's model and data (ViewerUnavailable if it cannot)."""
@@ -72,8 +93,10 @@ class LiveViewer:
         problem = display_problem()
         if problem:
             raise ViewerUnavailable(problem)
+        before = set(threading.enumerate())
         try:
             self.handle = mujoco.viewer.launch_passive(plant.model, plant.data, show_left_ui=False)
+            self.window_threads = [t for t in threading.enumerate() if t not in before]
         except Exception as err:  # GLFW cannot open a window, no mjpython on macOS, ...
             raise ViewerUnavailable(f"{type(err).__name__}: {(str(err).splitlines() or [''])[0]}") from err
         self.plant, self.controller = plant, controller
@@ -122,22 +145,27 @@ class LiveViewer:
             self.wall0, self.sim0 = now, t
         return True
 
-    def hold(self) -> None:
+    def hold(self) -> bool:
         """After the run: show its last state until the window is closed (at once with a
-        ``duration_s``); a Ctrl-C stops waiting."""
+        ``duration_s``). A Ctrl-C stops waiting: True if one did."""
         if self.plant is not None:
             self.plant.disturbance = None
         if self.duration_s is not None or not self.running():
-            return
+            return False
         try:
             while self.handle.is_running():
                 self.refresh(marks=False)
                 time.sleep(1.0 / 30.0)
         except KeyboardInterrupt:
-            pass
+            return True
+        return False
 
     def close(self) -> None:
-        """Close the window (a process that exits with it open may crash on the way out)."""
+        """Close the window and wait for its thread to end (a process that exits while the
+        window's thread still tears down can crash on the way out: seen as SIGSEGV)."""
         if self.handle is not None:
             self.handle.close()
             self.handle = None
+        for thread in self.window_threads:
+            thread.join(timeout=CLOSE_WAIT_S)
+        self.window_threads = []
