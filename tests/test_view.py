@@ -190,7 +190,9 @@ def test_dragging_the_trunk_in_the_viewer_pushes_the_plant_on_every_physics_step
         rows[pull] = json.loads(proc.stdout.strip().splitlines()[-1])
     still, dragged = rows["0"], rows["0.08"]
     assert still["steps"] == 2 * still["cycles"] and still["forced"] == 0 and still["y_shift_m"] < 1e-6
-    # 0.4 s of drag is 400 physics steps; the window hands the grab over at its next refresh (1/60 s)
-    assert 400 - 2 * 20 <= dragged["forced"] <= 400
+    # 0.4 s of drag is 400 physics steps; the grab and the release reach the loop at the next
+    # refresh (about 1/60 s of wall time apart), so each end may be late by up to a refresh or two
+    refresh_steps = dragged["steps"] / dragged["refreshes"]
+    assert abs(dragged["forced"] - 400) <= 2 * refresh_steps
     assert dragged["y_shift_m"] > 0.01
     assert still["refreshes"] > 20
