@@ -53,7 +53,8 @@ def test_summary_and_log_survive_a_figure_failure_with_a_one_line_warning(
     out = write_run(FakeResult(load_scenario("level")), tmp_path / "run")
     summary = json.loads((out / "summary.json").read_text())
     assert summary == {"scenario": "level", "fell": True, "cop_margin_min": None,
-                       "controller_time_us": {"median": 12.5, "p99": 40}, "interrupted": False, "error": None}
+                       "controller_time_us": {"median": 12.5, "p99": 40}, "interrupted": False, "error": None,
+                       "stopped_early": False}
     with np.load(out / "log.npz") as log:
         assert sorted(log.files) == ["com/true", "time"]
         np.testing.assert_allclose(log["time"], np.linspace(0.0, 1.0, 5), atol=1e-15)
