@@ -50,7 +50,7 @@ def test_rows_equal_the_row_by_row_values_bit_for_bit():
                "corner_force_desired": diag.corner_force_desired, "tau_desired": torque,
                "tau_applied": plant.applied_torques(), "q": plant.data.qpos[plant.joint_qpos],
                "qd": plant.data.qvel[plant.joint_dofs], "controller_mode": controller.mode,
-               "sensor_fault": controller.reading_fault}
+               "sensor_fault": controller.reading_fault, "com_odometry": controller.odometry.com}
         for key, value in row.items():
             expected.setdefault(key, []).append(np.array(value, copy=True))
     rows.flush()

@@ -22,7 +22,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch, Polygon  # noqa: E402
 
-from compliant_walk.analysis import figures_terrain, series  # noqa: E402
+from compliant_walk.analysis import figures_terrain, odometry, series  # noqa: E402
 from compliant_walk.analysis.log_format import SUPPORT_LEFT, SUPPORT_RIGHT, Log, check_log  # noqa: E402
 from compliant_walk.robot import names  # noqa: E402
 
@@ -214,8 +214,8 @@ def write_figures(log: Log, out_dir: Path, *, title: str = "") -> list[Path]:
 
     Returns:
         Paths of the PNGs written: com, topview, torques_right_leg,
-        corner_forces_right_foot, and foot_adaptation when the log has ``sole_rpy_deg``
-        and ``board_angle_deg``.
+        corner_forces_right_foot, odometry when the log has ``com_odometry``, and
+        foot_adaptation when the log has ``sole_rpy_deg`` and ``board_angle_deg``.
     """
     check_log(log)
     out_dir = Path(out_dir)
@@ -226,6 +226,12 @@ def write_figures(log: Log, out_dir: Path, *, title: str = "") -> list[Path]:
         plot_right_leg_torques(log, out_dir / "torques_right_leg.png", title),
         plot_right_foot_corner_forces(log, out_dir / "corner_forces_right_foot.png", title),
     ]
+    if "com_odometry" in log:
+        with _figure(2, title, row_height=3.2, sharex=False) as (fig, axes):
+            odometry.draw_odometry(axes, log)
+            shade_support(axes[1], log["time"], log["support"])
+            axes[1].legend(handles=support_legend_handles(), loc="upper left", fontsize=8)
+            paths.append(_save(fig, out_dir / "odometry.png"))
     if "sole_rpy_deg" in log and "board_angle_deg" in log:
         with _figure(2, title, row_height=2.4) as (fig, axes):
             figures_terrain.plot_foot_adaptation(axes, log)

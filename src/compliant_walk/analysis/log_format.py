@@ -39,9 +39,11 @@ Required keys
     ``joint_names`` (12,) str, ``corner_names`` (8,) str.
     ``scenario`` 0-d str; ``control_period`` 0-d float s; ``physics_dt`` 0-d float s.
 
-Optional keys (every simulated run writes the first two)
+Optional keys (every simulated run writes the first three)
     ``controller_mode`` (N,) int: 0 normal, 1 safe mode (``controller.safe_mode.ControllerMode``).
     ``sensor_fault`` (N,) bool: the cycle's sensor reading was bad and replaced by the last good one.
+    ``com_odometry`` (N, 3) m: the controller's leg-odometry CoM in the start frame O (origin
+        at the midpoint of the sole centres at t = 0, axes of W; controller/odometry.py).
     ``board_angle_deg`` (N,) deg: rocker-board tilt.
     ``board_axis_world`` (2, 3) m: two points on the rocking axis.
     ``board_corners_world`` (4, 3) m: board footprint at rest, in order around it.
@@ -99,6 +101,7 @@ _REQUIRED_SHAPES: dict[str, tuple[int | str, ...]] = {
 _OPTIONAL_SHAPES: dict[str, tuple[int | str, ...]] = {
     "controller_mode": ("N",),
     "sensor_fault": ("N",),
+    "com_odometry": ("N", 3),
     "board_angle_deg": ("N",),
     "board_axis_world": (2, 3),
     "board_corners_world": (4, 3),

@@ -16,6 +16,7 @@ import numpy as np
 from compliant_walk.analysis import series
 from compliant_walk.analysis.cop_margin import cop_margin_min, cop_margin_planned_min
 from compliant_walk.analysis.log_format import Log, n_rows
+from compliant_walk.analysis.odometry import odometry_error_final, odometry_error_max
 from compliant_walk.analysis.series import finite_float, finite_max, finite_min, finite_rms
 
 MetricValue = float | int | dict[str, float | None] | None
@@ -201,6 +202,8 @@ METRICS: dict[str, Callable[[Log], MetricValue]] = {
     "trunk_tilt_max_deg": trunk_tilt_max_deg,
     "lateral_drift": lateral_drift,
     "max_terrain_height_reached": max_terrain_height_reached,
+    "odometry_error_final": odometry_error_final,
+    "odometry_error_max": odometry_error_max,
 }
 """Metrics of every run, by summary.json name."""
 

@@ -28,6 +28,7 @@ from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
 from compliant_walk.controller.lift_off import capture_error
 from compliant_walk.controller.model_error import ModelErrorEstimate
+from compliant_walk.controller.odometry import LegOdometry
 from compliant_walk.controller.safe_mode import (
     FALL_IN_ESTIMATE,
     TORQUE_NOT_FINITE,
@@ -104,6 +105,7 @@ class CompliantWalkController:
         self._waited_s = 0.0  # how long this double support's lift-off has waited [s]
         self.lift_off_error_m = 0.0  # the capture-point error last judged before a lift-off [m]
         self.landed: Foot | None = None  # the foot that touched down at this double support's start
+        self.odometry = LegOdometry()  # where the robot is in the walk's start frame, from its sensors
         self.diag = Diagnostics()  # what the last cycle computed, for the log only (the controller never reads it)
         self.block_ns: tuple[int, ...] = (0,) * len(BLOCKS)  # wall time of each block last cycle [ns]
         self.limits = limits or SafetyLimits()
@@ -208,6 +210,7 @@ class CompliantWalkController:
         t6 = clock()
         self.swing.add_torque(tau, t, state, reading)              # (2) swing leg (clamped by step)
         self.regulator.loads_applied(fz)
+        self.odometry.update(state.sole_centres, state.com, fz, sup)
         self._record(phase, state, reference[ct.REF_POS], cop, fz, sup, f_p)
         t7 = clock()
         self.block_ns = (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5, t7 - t6)

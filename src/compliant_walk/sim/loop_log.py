@@ -78,6 +78,7 @@ class LoopLog:
         stage["cop_from_com"][j] = diag.cop_from_com
         c["corner_force_desired"][r] = diag.corner_force_desired
         c["tau_desired"][r] = torque
+        c["com_odometry"][r] = controller.odometry.com
         snap["qpos"][j + 1] = self.qpos_now
         snap["qvel"][j + 1] = self.qvel_now
         snap["truth"][j + 1] = self.truth_now

@@ -34,6 +34,7 @@ ROW_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
     "physics_step_us": ((), np.float32),
     "controller_mode": ((), np.int8),
     "sensor_fault": ((), np.bool_),
+    "com_odometry": ((3,), np.float64),
 }
 # logged on uneven terrain only (the foot-adaptation figure): true sole roll, pitch, yaw [deg]
 TERRAIN_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {"sole_rpy_deg": ((2, 3), np.float32)}

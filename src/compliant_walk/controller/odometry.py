@@ -1,0 +1,73 @@
+"""Leg odometry: where the robot is in the walk's start frame O, from its own sensors only.
+
+O has the axes of the IMU's reference frame (those of G) and its origin at the midpoint of
+the two sole centres at the first cycle. Each foot has an estimated position in O. A foot
+that supports the robot is assumed not to slip, so its estimate stays; the trunk (the
+origin of G) is then where the supporting feet say it is, ``o = sum_i w_i (p_i - s_i)``,
+with ``s_i`` the sole centre in G from the encoders and ``w_i`` foot i's share of this
+cycle's desired vertical load. A foot that does not support (the swing foot) follows the
+kinematics, ``p_i = o + s_i``, and lands where they put it. The estimated CoM in O is
+``o + r_C`` (docs/design.md, "Leg odometry").
+
+What it cannot see: a stance foot that slips or a board that moves under it is walked on as
+if fixed, and yaw comes from the IMU as it is (a drifting yaw drifts the path).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from compliant_walk.controller.kernels.jit import kernel
+
+N_ODOMETRY = 9  # the buffer: feet (2, 3) in O, then the CoM in O (3,)
+
+
+class LegOdometry:
+    """The feet and the CoM in O [m]; :meth:`update` once a cycle, after the force distribution."""
+
+    def __init__(self) -> None:
+        self.buffer = np.zeros(N_ODOMETRY)
+        self.feet = self.buffer[:6].reshape(2, 3)  # (2, 3) left, right sole centres in O [m]
+        self.com = self.buffer[6:]                 # (3,) the estimated CoM in O [m]
+        self.started = False
+
+    def update(self, sole_centres: np.ndarray, com: np.ndarray, corner_fz: np.ndarray,
+               supporting: np.ndarray) -> None:
+        """``sole_centres`` (2, 3) and ``com`` (3,) in G [m] (the estimator's), ``corner_fz``
+        (8,) this cycle's desired vertical corner forces [N], ``supporting`` (8,) bool."""
+        odometry_step.unchecked(self.buffer, sole_centres, com, corner_fz, supporting, not self.started)
+        self.started = True
+
+
+@kernel("void(f8[::1], f8[:, :], f8[:], f8[:], b1[:], b1)", writes=("buffer",))
+def odometry_step(buffer, sole_centres, com, corner_fz, supporting, first):
+    """One cycle of :class:`LegOdometry` on its ``buffer`` (feet in O, then the CoM in O)."""
+    if first:  # O: the midpoint of the soles now
+        for i in range(3):
+            mid = 0.5 * (sole_centres[0, i] + sole_centres[1, i])
+            buffer[i] = sole_centres[0, i] - mid
+            buffer[3 + i] = sole_centres[1, i] - mid
+    load = np.zeros(2)
+    planted = np.zeros(2, dtype=np.bool_)
+    for k in range(8):
+        if supporting[k]:
+            planted[k // 4] = True
+            load[k // 4] += max(corner_fz[k], 0.0)
+    total = load[0] + load[1]
+    share = np.zeros(2)
+    if total > 0.0:
+        share[0], share[1] = load[0] / total, load[1] / total
+    elif planted[0] and planted[1]:
+        share[0] = share[1] = 0.5
+    elif planted[0]:
+        share[0] = 1.0
+    else:
+        share[1] = 1.0
+    for i in range(3):  # the trunk in O, from the feet that carry it
+        o = 0.0
+        for f in range(2):
+            o += share[f] * (buffer[3 * f + i] - sole_centres[f, i])
+        for f in range(2):
+            if not planted[f] or share[f] == 0.0:  # an unloaded foot follows the kinematics
+                buffer[3 * f + i] = o + sole_centres[f, i]
+        buffer[6 + i] = o + com[i]
