@@ -45,7 +45,9 @@ FIVE = 5  # gains per leg, in the order hip roll, hip pitch, knee, ankle pitch, 
 class ControllerConfig:
     """Gains and shaping constants; the scenario's ``[controller]`` table sets any of them."""
 
-    com_height_m: float = param(0.76, lo=0.55, hi=0.80, unit="m", doc="desired CoM height above the stance sole")
+    com_height_m: float = param(0.76, lo=0.3, hi=1.5, unit="m",
+                                 doc="desired CoM height above the stance sole (a scenario also checks it against its "
+                                     "robot: TaeMu [0.55, 0.8] m)")
     com_kp_xy: float = param(40.0, lo=0.0, hi=400.0, unit="1/s^2", doc="CoM regulator P gain, horizontal")
     com_kd_xy: float = param(12.0, lo=0.0, hi=100.0, unit="1/s", doc="CoM regulator D gain, horizontal")
     com_kp_z: float = param(100.0, lo=0.0, hi=1000.0, unit="1/s^2", doc="CoM regulator P gain, vertical")

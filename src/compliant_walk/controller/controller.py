@@ -40,7 +40,8 @@ from compliant_walk.controller.safe_mode import (
 from compliant_walk.controller.sensor_check import SafetyLimits, SensorCheck
 from compliant_walk.controller.swing.swing_leg import SwingLeg
 from compliant_walk.controller.types import SensorReading
-from compliant_walk.robot import load_robot_model, names, require_id
+from compliant_walk.robot import load_robot_model, require_id
+from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
 BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
 QD_CONVERGED_M = 0.02  # quasi-dynamic: CoM error below which single support may start [m]
@@ -60,16 +61,19 @@ class CompliantWalkController:
 
     def __init__(self, gait: GaitParams, config: ControllerConfig | None = None,
                  model: mujoco.MjModel | None = None, control_period_s: float = 0.002, warm_up: bool = True,
-                 limits: SafetyLimits | None = None):
+                 limits: SafetyLimits | None = None, robot: RobotNames = TAEMU_NAMES):
         """``warm_up``: call every compiled kernel once now (once per process), so that the
         first cycle costs what the others do (see controller/kernels/warm_up.py).
-        ``limits``: what a reading may be and when to enter safe mode (controller/safe_mode.py)."""
+        ``limits``: what a reading may be and when to enter safe mode (controller/safe_mode.py).
+        ``robot``: the names in ``model`` (the shipped TaeMu's by default, with its model)."""
         self.gait = gait
         self.control_period_s = control_period_s
         self.config = config or ControllerConfig()
         self.model = model if model is not None else load_robot_model()
+        self.names = names = robot
         cfg = self.config
-        self.estimator = KinematicEstimator(self.model, gyro_alpha=alpha_of(cfg.gyro_filter_s, control_period_s))
+        self.estimator = KinematicEstimator(self.model, gyro_alpha=alpha_of(cfg.gyro_filter_s, control_period_s),
+                                            robot=names)
         self.sequencer = GaitSequencer(gait)
         self.mass_kg = self.estimator.total_mass_kg
         self.gravity_m_s2 = gravity_m_s2(self.model)
@@ -88,17 +92,17 @@ class CompliantWalkController:
         self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation)
         self.quasi_dynamic = gait.mode == "quasi-dynamic"
         self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, self.weight_n, control_period_s,
-                              self.estimator.dof_adr)
-        act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.MOTORS]
+                              self.estimator.dof_adr, names)
+        act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.motors]
         self.torque_limit = self.model.actuator_ctrlrange[act, 1].copy()
         self._torque_gains = torque_gains(cfg.base_kp_nm_rad, cfg.base_kd_nms_rad, YAW_LOCK_KP_NM_RAD,
                                           YAW_LOCK_KD_NMS_RAD)
-        active = [names.JOINTS.index(j) for j in names.ACTIVE_JOINTS]
+        active = [names.joints.index(j) for j in names.active_joints]
         self.active = np.array(active, dtype=np.int64)
         self.active_dofs = self.estimator.dof_adr[self.active]
         check_torque_layout(self.active, self.active_dofs, self.estimator.dof_adr, self._torque_gains, self.model.nv)
-        if self.torque_limit.shape != (len(names.JOINTS),):
-            raise ValueError(f"expected {len(names.JOINTS)} motors, got {self.torque_limit.shape}")
+        if self.torque_limit.shape != (len(names.joints),):
+            raise ValueError(f"expected {len(names.joints)} motors, got {self.torque_limit.shape}")
         self.com_segment: ct.ComSegment | None = None
         self._reference = np.zeros((ct.N_REF_ROWS, 3))  # (1a) this cycle's CoM reference (rows: com_trajectory.segment_reference)
         self._omega = math.sqrt(self.gravity_m_s2 / cfg.com_height_m)  # the LIP's natural frequency [1/s]
@@ -109,7 +113,7 @@ class CompliantWalkController:
         self.diag = Diagnostics()  # what the last cycle computed, for the log only (the controller never reads it)
         self.block_ns: tuple[int, ...] = (0,) * len(BLOCKS)  # wall time of each block last cycle [ns]
         self.limits = limits or SafetyLimits()
-        joints = [require_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in names.JOINTS]
+        joints = [require_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in names.joints]
         self.sensor_check = SensorCheck(self.limits, self.model.jnt_range[joints], control_period_s)
         self.mode = ControllerMode.NORMAL
         self.safe_reason = SafeReason.NONE
@@ -123,7 +127,7 @@ class CompliantWalkController:
 
     # ---------------------------------------------------------------- one cycle
     def step(self, reading: SensorReading) -> np.ndarray:
-        """Joint torques [N m], order names.JOINTS, for one sensor reading: always finite and
+        """Joint torques [N m], order names.JOINTS (``robot.joints``), for one sensor reading: always finite and
         within the torque limits; never raises. A bad reading is ridden through on the last
         good one; too many in a row, a fall seen in the estimate or a failed cycle enter safe
         mode (controller/sensor_check.py, controller/safe_mode.py)."""

@@ -18,6 +18,7 @@ from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import as_slice, names, require_id
+from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
 # KinematicState's small arrays share one buffer (a kernel then takes one argument for all):
 # their offsets in it, in this order, and the buffer's size
@@ -55,28 +56,28 @@ class KinematicState:
 class KinematicEstimator:
     """Poses the controller's own model from a :class:`SensorReading`."""
 
-    def __init__(self, model: mujoco.MjModel, gyro_alpha: float = 1.0):
+    def __init__(self, model: mujoco.MjModel, gyro_alpha: float = 1.0, robot: RobotNames = TAEMU_NAMES):
         """``gyro_alpha``: the per-cycle gain of a first-order low-pass on the gyro (1: none);
         the filtered rate is what every velocity of the state sees (CoM and corner
-        velocities, the trunk rate, the swing leg's momentum)."""
+        velocities, the trunk rate, the swing leg's momentum). ``robot``: the names in ``model``."""
         self.model = model
         self.gyro_alpha = gyro_alpha
         self._gyro = np.zeros(3)
         self._gyro_started = False
         self.data = d = mujoco.MjData(model)
         obj = mujoco.mjtObj
-        self.trunk_id = require_id(model, obj.mjOBJ_BODY, names.TRUNK_BODY)
-        root = require_id(model, obj.mjOBJ_JOINT, names.ROOT_JOINT)
+        self.trunk_id = require_id(model, obj.mjOBJ_BODY, robot.trunk_body)
+        root = require_id(model, obj.mjOBJ_JOINT, robot.root_joint)
         if model.jnt_type[root] != mujoco.mjtJoint.mjJNT_FREE:
-            raise ValueError(f"joint '{names.ROOT_JOINT}' must be a free joint")
-        joint_ids = [require_id(model, obj.mjOBJ_JOINT, j) for j in names.JOINTS]
+            raise ValueError(f"joint '{robot.root_joint}' must be a free joint")
+        joint_ids = [require_id(model, obj.mjOBJ_JOINT, j) for j in robot.joints]
         self.qpos_adr = np.array([model.jnt_qposadr[j] for j in joint_ids], dtype=np.int64)
         self.dof_adr = np.array([model.jnt_dofadr[j] for j in joint_ids], dtype=np.int64)  # int64: kernels take i8
         self.qpos_joints = as_slice(self.qpos_adr)  # a slice when contiguous: faster to assign
-        self.corner_ids = [require_id(model, obj.mjOBJ_SITE, s) for s in names.CORNER_SITES]
-        self.point_ids = np.array(self.corner_ids + [require_id(model, obj.mjOBJ_SITE, names.SOLE_CENTRE_SITES[s])
+        self.corner_ids = [require_id(model, obj.mjOBJ_SITE, s) for s in robot.corner_sites]
+        self.point_ids = np.array(self.corner_ids + [require_id(model, obj.mjOBJ_SITE, robot.sole_centre_sites[s])
                                                      for s in names.SIDES], dtype=np.int64)
-        self.foot_ids = [require_id(model, obj.mjOBJ_BODY, names.FOOT_BODIES[s]) for s in names.SIDES]
+        self.foot_ids = [require_id(model, obj.mjOBJ_BODY, robot.foot_body[s]) for s in names.SIDES]
         # each corner's Jacobian comes from its body's (one mj_jacBody per foot, not one call per corner)
         self.corner_bodies = sorted({int(model.site_bodyid[s]) for s in self.corner_ids})
         slots = [self.corner_bodies.index(int(model.site_bodyid[s])) for s in self.corner_ids]
@@ -84,7 +85,7 @@ class KinematicEstimator:
         self._ids = np.concatenate([self.point_ids, slots, self.corner_bodies]).astype(np.int64)
         assert len(self.corner_ids) == _SOLE_OF_FOOT and len(self.point_ids) == _SLOT_OF_CORNER
         assert _SLOT_OF_CORNER + len(self.corner_ids) == _BODY_OF_SLOT
-        imu = require_id(model, obj.mjOBJ_SITE, names.IMU_SITE)
+        imu = require_id(model, obj.mjOBJ_SITE, robot.imu_site)
         self.imu_rot_in_trunk = _site_rot_in_body(model, imu)
         self.imu_aligned = bool(np.allclose(self.imu_rot_in_trunk, np.eye(3)))
         self.total_mass_kg = float(model.body_subtreemass[self.trunk_id])

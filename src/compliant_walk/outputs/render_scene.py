@@ -56,7 +56,7 @@ class Poser:
 
         if not has_poses(log):
             raise ValueError(f"the log lacks the series needed to pose the robot: {', '.join(POSE_KEYS)}")
-        plant = MujocoPlant(plant_options(scenario), terrain=scene)
+        plant = MujocoPlant(plant_options(scenario), terrain=scene, robot=scenario.robot)
         self.model, self.data = plant.model, plant.data
         self.model.vis.global_.offwidth = max(int(self.model.vis.global_.offwidth), width)
         self.model.vis.global_.offheight = max(int(self.model.vis.global_.offheight), height)

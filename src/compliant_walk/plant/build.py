@@ -1,5 +1,6 @@
-"""Build the plant's MjModel: the robot as shipped, changed only as the scenario's
-``[plant]`` section says, plus the terrain. The controller never sees this model.
+"""Build the plant's MjModel: the robot of the scenario's description (TaeMu as shipped by
+default), changed only as the scenario's ``[plant]`` section says, plus the terrain. The
+controller never sees this model.
 """
 
 from __future__ import annotations
@@ -11,7 +12,10 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from compliant_walk.robot import names, require_id, robot_xml_path
+from compliant_walk.robot import require_id
+from compliant_walk.robot.adapter import robot_names, robot_spec
+from compliant_walk.robot.description import TAEMU, RobotDescription
+from compliant_walk.robot.robot_names import RobotNames
 
 TerrainBuilder = Callable[[mujoco.MjSpec], None]
 
@@ -90,20 +94,22 @@ MASS_NOISE_CLIP_STD = 3.0
 MASS_NOISE_STREAM = 1  # the stream of ``seed`` that draws the link masses (the sensor noise is seed alone)
 
 
-def build_plant_model(options: PlantOptions, terrain: TerrainBuilder | None = None) -> mujoco.MjModel:
+def build_plant_model(options: PlantOptions, terrain: TerrainBuilder | None = None,
+                      robot: RobotDescription = TAEMU) -> mujoco.MjModel:
     """Compile robot + terrain and apply the plant changes."""
-    spec = mujoco.MjSpec.from_file(str(robot_xml_path()))
-    add_truth_sensors(spec)
+    spec = robot_spec(robot)
+    names = robot_names(robot)
+    add_truth_sensors(spec, names)
     if options.torque_bandwidth_hz > 0:
         add_torque_lag(spec, options.torque_bandwidth_hz)
     if terrain is not None:
         terrain(spec)
     model = spec.compile()
     model.opt.timestep = options.physics_dt_s
-    robot_bodies = _robot_bodies(model)
+    robot_bodies = _robot_bodies(model, names)
     model.body_mass[robot_bodies] *= options.mass_scale
     model.body_inertia[robot_bodies] *= options.mass_scale
-    trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, names.TRUNK_BODY)
+    trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, names.trunk_body)
     model.body_ipos[trunk] += np.asarray(options.com_offset_m)
     model.geom_friction[:, 0] *= options.friction
     for i in range(model.neq):
@@ -116,7 +122,7 @@ def build_plant_model(options: PlantOptions, terrain: TerrainBuilder | None = No
         model.body_mass[robot_bodies] *= factor
         model.body_inertia[robot_bodies] *= factor[:, None]
     if options.joint_friction_nm > 0:
-        dofs = [model.jnt_dofadr[require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in names.JOINTS]
+        dofs = [model.jnt_dofadr[require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in names.joints]
         model.dof_frictionloss[dofs] = options.joint_friction_nm
     if options.ground_timeconst_s is not None:
         # both sides of every contact pair: MuJoCo mixes the two geoms' solref by solmix
@@ -146,7 +152,7 @@ TRUTH_POS_SUFFIX = "_truth_pos"
 TOUCH_RADIUS_M = 0.02  # around each corner sphere (radius 0.01 m): takes in its contacts
 
 
-def add_truth_sensors(spec: mujoco.MjSpec) -> None:
+def add_truth_sensors(spec: mujoco.MjSpec, names: RobotNames) -> None:
     """Ground-truth sensors of the plant only (the robot has no sole sensors): a touch
     sensor around each sole corner (normal contact force), the true whole-body CoM, and the
     position of each sole corner site (a copy of its ``site_xpos``), in this order, so they
@@ -156,22 +162,22 @@ def add_truth_sensors(spec: mujoco.MjSpec) -> None:
     one slice of ``sensordata`` holds all of it.
     """
     geoms = {g.name: g for g in spec.geoms}
-    for corner, site_name in zip(names.CORNER_GEOMS, names.CORNER_SITES, strict=True):
+    for corner, site_name in zip(names.corner_geoms, names.corner_sites, strict=True):
         geom = geoms[corner]
         site = geom.parent.add_site(name=site_name + TRUTH_TOUCH_SUFFIX, pos=list(geom.pos),
                                     size=[TOUCH_RADIUS_M, 0, 0], group=5)
         spec.add_sensor(name=site.name, type=mujoco.mjtSensor.mjSENS_TOUCH, objtype=mujoco.mjtObj.mjOBJ_SITE,
                         objname=site.name)
     spec.add_sensor(name=TRUTH_COM_SENSOR, type=mujoco.mjtSensor.mjSENS_SUBTREECOM, objtype=mujoco.mjtObj.mjOBJ_BODY,
-                    objname=names.TRUNK_BODY)
-    for site_name in names.CORNER_SITES:
+                    objname=names.trunk_body)
+    for site_name in names.corner_sites:
         spec.add_sensor(name=site_name + TRUTH_POS_SUFFIX, type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
                         objtype=mujoco.mjtObj.mjOBJ_SITE, objname=site_name)
 
 
-def _robot_bodies(model: mujoco.MjModel) -> np.ndarray:
+def _robot_bodies(model: mujoco.MjModel, names: RobotNames) -> np.ndarray:
     """Ids of the trunk and every body below it."""
-    trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, names.TRUNK_BODY)
+    trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, names.trunk_body)
     ids = [b for b in range(model.nbody) if _has_ancestor(model, b, trunk)]
     return np.array(ids)
 

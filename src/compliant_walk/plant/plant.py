@@ -28,7 +28,9 @@ from compliant_walk.plant.build import (
 )
 from compliant_walk.plant.sensors import SensorPath
 from compliant_walk.plant.terrain import BOARD_HINGE
-from compliant_walk.robot import as_slice, names, require_id
+from compliant_walk.robot import as_slice, require_id
+from compliant_walk.robot.adapter import robot_names
+from compliant_walk.robot.description import TAEMU, RobotDescription
 
 
 @dataclass(frozen=True)
@@ -69,10 +71,12 @@ class MujocoPlant:
     """MuJoCo model + data of the robot on its terrain."""
 
     def __init__(self, options: PlantOptions | None = None, terrain: TerrainBuilder | None = None,
-                 pushes: tuple[Push, ...] = ()):
+                 pushes: tuple[Push, ...] = (), robot: RobotDescription = TAEMU):
+        """``robot``: the robot's description (the shipped TaeMu by default)."""
         options = options or PlantOptions()
         self.options = options
-        self.model = build_plant_model(options, terrain)
+        self.model = build_plant_model(options, terrain, robot)
+        self.names = names = robot_names(robot)
         self.data = mujoco.MjData(self.model)
         self.pushes = pushes
         self.rng = np.random.default_rng(options.seed)
@@ -80,26 +84,26 @@ class MujocoPlant:
         sensor = lambda n: m.sensor_adr[require_id(m, obj.mjOBJ_SENSOR, n)]  # noqa: E731
         # one gather of sensordata per reading: joint angles, velocities, torques (12 each),
         # IMU quaternion (4), gyro (3); READING_SLICES cut the copy into the reading's arrays
-        self._reading_adr = np.concatenate([[sensor(s) for s in names.JOINT_POS_SENSORS],
-                                            [sensor(s) for s in names.JOINT_VEL_SENSORS],
-                                            [sensor(s) for s in names.JOINT_TORQUE_SENSORS],
-                                            sensor(names.IMU_QUAT_SENSOR) + np.arange(4),
-                                            sensor(names.IMU_GYRO_SENSOR) + np.arange(3)])
-        self.trunk_id = require_id(m, obj.mjOBJ_BODY, names.TRUNK_BODY)
-        self.corner_sites = np.array([require_id(m, obj.mjOBJ_SITE, s) for s in names.CORNER_SITES])
+        self._reading_adr = np.concatenate([[sensor(s) for s in names.joint_pos_sensors],
+                                            [sensor(s) for s in names.joint_vel_sensors],
+                                            [sensor(s) for s in names.joint_torque_sensors],
+                                            sensor(names.imu_quat_sensor) + np.arange(4),
+                                            sensor(names.imu_gyro_sensor) + np.arange(3)])
+        self.trunk_id = require_id(m, obj.mjOBJ_BODY, names.trunk_body)
+        self.corner_sites = np.array([require_id(m, obj.mjOBJ_SITE, s) for s in names.corner_sites])
         # the plant-only truth sensors, side by side in sensordata: TRUTH_* cut them apart
-        truth = np.concatenate([[sensor(c + TRUTH_TOUCH_SUFFIX) for c in names.CORNER_SITES],
+        truth = np.concatenate([[sensor(c + TRUTH_TOUCH_SUFFIX) for c in names.corner_sites],
                                 sensor(TRUTH_COM_SENSOR) + np.arange(3),
-                                *[sensor(c + TRUTH_POS_SUFFIX) + np.arange(3) for c in names.CORNER_SITES]])
+                                *[sensor(c + TRUTH_POS_SUFFIX) + np.arange(3) for c in names.corner_sites]])
         self.truth_at = as_slice(truth)
-        self.foot_ids = [require_id(m, obj.mjOBJ_BODY, names.FOOT_BODIES[s]) for s in names.SIDES]
-        joints = [require_id(m, obj.mjOBJ_JOINT, j) for j in names.JOINTS]
+        self.foot_ids = [require_id(m, obj.mjOBJ_BODY, names.foot_body[s]) for s in ('left', 'right')]
+        joints = [require_id(m, obj.mjOBJ_JOINT, j) for j in names.joints]
         self.qpos_adr = np.array([m.jnt_qposadr[j] for j in joints])
         dofs = np.array([m.jnt_dofadr[j] for j in joints])
         # slices when contiguous (they are in the shipped model): cheaper to read every cycle
         self.joint_qpos = as_slice(self.qpos_adr)
         self.joint_dofs = as_slice(dofs)
-        self.motor_ids = np.array([require_id(m, obj.mjOBJ_ACTUATOR, a) for a in names.MOTORS])
+        self.motor_ids = np.array([require_id(m, obj.mjOBJ_ACTUATOR, a) for a in names.motors])
         self.motors = as_slice(self.motor_ids)
         self.last_step_ns = 0
         self.sensors = SensorPath(options, self.rng)  # noise, quantisation, biases, delay

@@ -1,4 +1,5 @@
-"""The TaeMu-like biped: its MJCF and the names in it."""
+"""The robot: the shipped TaeMu-like biped's MJCF and names, and any other robot through a
+description (``robot/description.py``) compiled by ``robot/adapter.py``."""
 
 from __future__ import annotations
 
@@ -14,14 +15,20 @@ from compliant_walk.robot import names
 __all__ = ["names", "robot_xml_path", "load_robot_model", "require_id", "as_slice"]
 
 
+
 def robot_xml_path() -> Path:
     """Path of the shipped MJCF of the robot alone (floor included, no terrain)."""
     return Path(str(resources.files("compliant_walk.robot").joinpath("taemu.xml")))
 
 
-def load_robot_model() -> mujoco.MjModel:
-    """A fresh MjModel of the robot as shipped."""
-    return mujoco.MjModel.from_xml_path(str(robot_xml_path()))
+def load_robot_model(description=None) -> mujoco.MjModel:
+    """A fresh MjModel of the robot alone: ``description`` (a RobotDescription), or the
+    shipped TaeMu when None."""
+    if description is None or description.prepared:
+        return mujoco.MjModel.from_xml_path(str(robot_xml_path() if description is None else description.file))
+    from compliant_walk.robot.adapter import robot_spec
+
+    return robot_spec(description).compile()
 
 
 def require_id(model: mujoco.MjModel, obj: mujoco.mjtObj, name: str) -> int:

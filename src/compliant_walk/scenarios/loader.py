@@ -18,6 +18,9 @@ from typing import Any
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.errors import ConfigError, UnknownScenarioError
 from compliant_walk.params import check_value, from_mapping
+from compliant_walk.robot.adapter import check_robot
+from compliant_walk.robot.description import TAEMU, RobotDescription, load_robot
+from compliant_walk.scenarios.robot_defaults import scaled_defaults
 from compliant_walk.scenarios.schema import (
     GAIT_KEYS,
     PUSH_REQUIRED,
@@ -46,9 +49,24 @@ def _table(data: Mapping[str, Any], key: str, source: str | None) -> dict[str, A
     return dict(value)
 
 
-def _gait(table: Mapping[str, Any] | None, source: str | None) -> GaitParams:
-    """GaitParams from a ``[gait]`` table, with the quasi-dynamic defaults where the mode asks for them."""
+def _robot(table: Mapping[str, Any] | None, source: str | None) -> RobotDescription:
+    """The description a ``[robot]`` table names (``model``), its names checked against its file."""
     table = dict(table or {})
+    for key in table:
+        if key != "model":
+            raise ConfigError("unknown key. Valid keys here: model", key=f"robot.{key}", source=source)
+    if "model" not in table:
+        return TAEMU
+    robot = load_robot(table["model"], Path(source).parent if source else None, scenario=source)
+    check_robot(robot)
+    return robot
+
+
+def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescription = TAEMU) -> GaitParams:
+    """GaitParams from a ``[gait]`` table, with the quasi-dynamic defaults where the mode asks
+    for them, and the robot's scaled defaults (scenarios/robot_defaults.py) for keys not given."""
+    table = dict(table or {})
+    robot_gait = scaled_defaults(robot)[0]
     values: dict[str, Any] = {}
     for key, value in table.items():
         if key not in GAIT_KEYS:
@@ -56,8 +74,11 @@ def _gait(table: Mapping[str, Any] | None, source: str | None) -> GaitParams:
                               key=f"gait.{key}", source=source)
         values[key] = check_value(gait_field(key), value, f"gait.{key}", source)
     if values.get("mode") == "quasi-dynamic":
-        for key, default in QUASI_DYNAMIC_DEFAULTS.items():
-            values.setdefault(key, default)
+        for key, default in QUASI_DYNAMIC_DEFAULTS.items():  # scaled as the robot's static default is
+            ratio = robot_gait[key] / getattr(GaitParams(), GAIT_KEYS[key]) if key in robot_gait else 1.0
+            values.setdefault(key, round(default * ratio, 3))
+    for key, default in robot_gait.items():
+        values.setdefault(key, default)
     try:
         return GaitParams(**{GAIT_KEYS[key]: value for key, value in values.items()})
     except ConfigError as err:  # cross-field checks: report the TOML key, not the field name
@@ -109,15 +130,16 @@ def scenario_from_dict(data: Mapping[str, Any], source: str | None = None) -> Sc
         if not isinstance(value, str):
             raise ConfigError(f"expected a string, got {value!r}", key=key, source=source)
     # Build in file order of the format, so the first error reported is the first section's.
-    gait = _gait(_table(data, "gait", source), source)
+    robot = _robot(_table(data, "robot", source), source)
+    gait = _gait(_table(data, "gait", source), source, robot)
     terrain = terrain_from_table(_table(data, "terrain", source), source)
     plant = from_mapping(PlantSpec, _plant_table(_table(data, "plant", source)), prefix="plant.", source=source)
     pushes = _pushes(data.get("push"), source)
     sim = from_mapping(SimSpec, _table(data, "sim", source), prefix="sim.", source=source)
-    controller = from_mapping(ControllerConfig, _controller_table(_table(data, "controller", source), source),
-                              prefix="controller.", source=source)
+    controller_table = {**scaled_defaults(robot)[1], **_controller_table(_table(data, "controller", source), source)}
+    controller = from_mapping(ControllerConfig, controller_table, prefix="controller.", source=source)
     return Scenario(name=name, description=description, gait=gait, terrain=terrain, plant=plant,
-                    pushes=pushes, sim=sim, controller=controller, source=source)
+                    pushes=pushes, sim=sim, controller=controller, source=source, robot=robot)
 
 
 def _controller_table(table: Mapping[str, Any] | None, source: str | None) -> dict[str, Any]:

@@ -18,6 +18,8 @@ from typing import Any
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import describe_range, field_docs, param
+from compliant_walk.robot.description import TAEMU, RobotDescription
+from compliant_walk.scenarios.robot_defaults import com_height_range_m
 from compliant_walk.scenarios.terrain import TerrainSpec, terrain_key_docs, validate_fields
 
 #: TOML key of ``[gait]`` -> field of :class:`GaitParams`.
@@ -36,7 +38,7 @@ GAIT_KEYS: dict[str, str] = {
 QUASI_DYNAMIC_DEFAULTS: dict[str, float] = {"step_width": 0.25, "double_support": 1.5, "single_support": 1.2}
 
 #: Top-level keys of a scenario file.
-TOP_LEVEL_KEYS = ("name", "description", "gait", "terrain", "plant", "push", "sim", "controller")
+TOP_LEVEL_KEYS = ("name", "description", "gait", "terrain", "plant", "push", "sim", "controller", "robot")
 
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 
@@ -150,6 +152,7 @@ class Scenario:
         pushes: external pushes on the trunk, in file order.
         sim: integration and timing settings.
         controller: gains and shaping constants.
+        robot: the robot's description (``[robot] model``; the shipped TaeMu by default).
         source: the TOML file it came from, or None when built in Python.
     """
 
@@ -162,6 +165,7 @@ class Scenario:
     sim: SimSpec = dataclasses.field(default_factory=SimSpec)
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
     source: str | None = None
+    robot: RobotDescription = TAEMU
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not NAME_PATTERN.match(self.name):
@@ -183,6 +187,12 @@ class Scenario:
                               f"{self.gait.double_support_s!r} s: a foot's load ramps over part of one double "
                               "support; valid range [0, gait.double_support] s",
                               key="controller.contact_ramp_s", source=self.source)
+        if not isinstance(self.robot, RobotDescription):
+            raise TypeError(f"Scenario.robot must be a RobotDescription, got {type(self.robot).__name__}")
+        lo, hi = com_height_range_m(self.robot)
+        if not lo <= self.controller.com_height_m <= hi:
+            raise ConfigError(f"{self.controller.com_height_m!r} is out of range for the robot {self.robot.name}; "
+                              f"valid range [{lo:g}, {hi:g}] m", key="controller.com_height_m", source=self.source)
         stiffness = self.plant.ground_stiffness
         if stiffness is not None and stiffness < 2.0 * self.sim.physics_dt - 1e-12:
             raise ConfigError(f"{stiffness!r} is below 2 sim.physics_dt = {2.0 * self.sim.physics_dt!r} s "
@@ -228,6 +238,8 @@ def scenario_key_docs() -> list[tuple[str, str, str, str]]:
     rows: list[tuple[str, Any, str, str]] = [
         ("name", "file name stem", "letters, digits, '.', '_', '-'", "short identifier, used in output paths"),
         ("description", "", "a string", "one line for humans"),
+        ("robot.model", "taemu", '"taemu", "talos", "g1" or a robot TOML path',
+         "the robot (README.md, 'Use it on your own robot'); gait and gain defaults follow it"),
     ]
     for key in GAIT_KEYS:
         f = gait_field(key)

@@ -21,7 +21,8 @@ from compliant_walk.controller.safe_mode import SafeReason
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.plant import MujocoPlant, Push
 from compliant_walk.plant.terrain import BoardGeometry, add_rocker, add_step, board_geometry
-from compliant_walk.robot import load_robot_model, names
+from compliant_walk.robot import load_robot_model
+from compliant_walk.robot.adapter import robot_names
 from compliant_walk.sim.interrupts import caused_by_interrupt, deferred_interrupts
 from compliant_walk.sim.loop_log import LoopLog
 from compliant_walk.sim.run_length import SETTLE_S, check_run_length
@@ -129,11 +130,12 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     sim = scenario.sim
     pushes = tuple(Push(p.start, p.duration, tuple(p.force)) for p in scenario.pushes)
     terrain, board = terrain_of(scenario)
-    plant = MujocoPlant(plant_options(scenario), terrain=terrain, pushes=pushes)
-    joints, base, quat = standing_pose(plant.model, scenario.gait.step_width_m, scenario.controller.com_height_m)
+    plant = MujocoPlant(plant_options(scenario), terrain=terrain, pushes=pushes, robot=scenario.robot)
+    joints, base, quat = standing_pose(plant.model, scenario.gait.step_width_m, scenario.controller.com_height_m,
+                                       robot=plant.names)
     plant.reset(joints, base, quat)
-    controller = CompliantWalkController(scenario.gait, scenario.controller, model=load_robot_model(),
-                                         control_period_s=sim.control_period)
+    controller = CompliantWalkController(scenario.gait, scenario.controller, model=load_robot_model(scenario.robot),
+                                         control_period_s=sim.control_period, robot=robot_names(scenario.robot))
     if on_controller:
         on_controller(controller)
     if watcher is not None:
@@ -216,7 +218,7 @@ def _metadata(scenario, controller) -> dict[str, np.ndarray]:
     plan = controller.sequencer.plan
     return {
         "footstep_plan": plan.positions.copy(), "footstep_side": plan.sides.copy(),
-        "joint_names": np.array(names.JOINTS), "corner_names": np.array(names.CORNER_SITES),
+        "joint_names": np.array(controller.names.joints), "corner_names": np.array(controller.names.corner_sites),
         "scenario": np.array(scenario.name), "control_period": np.array(scenario.sim.control_period),
         "physics_dt": np.array(scenario.sim.physics_dt),
         "controller_blocks": np.array(BLOCKS), "terrain_type": np.array(scenario.terrain.type),

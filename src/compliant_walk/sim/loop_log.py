@@ -52,8 +52,12 @@ class LoopLog:
         # a snapshot copies live views: MjData's arrays are views of buffers that live as long
         # as it does, so these always show the current state
         d = plant.data
-        self.qpos_now = _live(d.qpos, _joined(slice(0, 7), plant.joint_qpos))  # trunk pose, joint angles
-        self.qvel_now = _live(d.qvel, plant.joint_dofs)
+        # a robot whose joint order is not the model's (e.g. a pitch-roll-yaw hip listed as yaw, roll,
+        # pitch) is read through the span its joints fill and put in order when rows are derived
+        joint_qpos, self.q_order = _span(plant.joint_qpos)
+        joint_dofs, self.qd_order = _span(plant.joint_dofs)
+        self.qpos_now = _live(d.qpos, _joined(slice(0, 7), joint_qpos))  # trunk pose, joint angles
+        self.qvel_now = _live(d.qvel, joint_dofs)
         self.truth_now = _live(d.sensordata, plant.truth_at)  # cut by plant.TRUTH_*
         self.tau_now = _live(d.actuator_force, plant.motors)  # the applied torques
         now = {"qpos": self.qpos_now, "qvel": self.qvel_now, "truth": self.truth_now, "tau": self.tau_now}
@@ -102,7 +106,8 @@ class LoopLog:
             numbers = np.array(self.numbers[:k], dtype=np.float64)  # exact: integers below 2**53
             staged = {key: v[:k] for key, v in self.stage.items()}
             shots = {key: v[:k + 1] for key, v in self.snapshots.items()}
-            _derive(self.cols, slice(start - self.base, end - self.base), staged, shots, numbers, self.substeps)
+            _derive(self.cols, slice(start - self.base, end - self.base), staged, shots, numbers, self.substeps,
+                    (self.q_order, self.qd_order))
             self.log.rows = end
             self.numbers.clear()
             for v in self.snapshots.values():  # the next block's first row starts from the last snapshot
@@ -114,6 +119,16 @@ def _joined(first: slice, second: slice | np.ndarray) -> slice | np.ndarray:
     return slice(first.start, second.stop) if isinstance(second, slice) and second.start == first.stop else second
 
 
+def _span(index: slice | np.ndarray) -> tuple[slice | np.ndarray, np.ndarray | None]:
+    """``index`` as (the slice it fills, the order within it), or (slice, None) when it is one."""
+    if isinstance(index, slice):
+        return index, None
+    start, stop = int(np.min(index)), int(np.max(index)) + 1
+    if stop - start != len(index) or len(set(index.tolist())) != len(index):
+        return index, None  # not a permutation of a span: _live refuses it
+    return slice(start, stop), np.asarray(index) - start
+
+
 def _live(array: np.ndarray, index: slice | np.ndarray) -> np.ndarray:
     """``array[index]`` as a view, which follows ``array``: ``index`` must be a slice."""
     if not isinstance(index, slice):
@@ -122,7 +137,7 @@ def _live(array: np.ndarray, index: slice | np.ndarray) -> np.ndarray:
 
 
 def _derive(c: dict[str, np.ndarray], rows: slice, s: dict[str, np.ndarray], snap: dict[str, np.ndarray],
-            numbers: np.ndarray, substeps: int) -> None:
+            numbers: np.ndarray, substeps: int, orders: tuple = (None, None)) -> None:
     """Fields of ``rows`` from the staged ``s``, the ``snap`` shots (one more than rows) and
     ``numbers``: what ``Diagnostics`` and ``MujocoPlant.truth`` compute for one row, e.g.
     ``force @ corners / total`` becomes a stacked matmul."""
@@ -134,7 +149,10 @@ def _derive(c: dict[str, np.ndarray], rows: slice, s: dict[str, np.ndarray], sna
     c["controller_block_us"][rows] = numbers[:, len(NUMBERS):] * 1e-3
     qpos = snap["qpos"]
     c["base_pos"][rows], c["base_quat"][rows] = qpos[:-1, :3], qpos[:-1, 3:7]  # at the reading
-    c["q"][rows], c["qd"][rows], c["tau_applied"][rows] = qpos[1:, 7:], snap["qvel"][1:], snap["tau"][1:]  # after the step
+    q, qd = qpos[1:, 7:], snap["qvel"][1:]
+    if orders[0] is not None:
+        q, qd = q[:, orders[0]], qd[:, orders[1]]
+    c["q"][rows], c["qd"][rows], c["tau_applied"][rows] = q, qd, snap["tau"][1:]  # after the step
     truth = snap["truth"][:-1]
     force = np.ascontiguousarray(truth[:, TRUTH_FORCE])
     corners = np.ascontiguousarray(truth[:, TRUTH_CORNERS]).reshape(-1, 8, 3)

@@ -7,27 +7,28 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.swing.swing_ik import LegIK
+from compliant_walk.controller.swing.differential_ik import leg_ik
 from compliant_walk.robot import names, require_id
+from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
 
 def standing_pose(model: mujoco.MjModel, step_width_m: float, com_height_m: float,
-                  iterations: int = 40) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                  iterations: int = 40, robot: RobotNames = TAEMU_NAMES) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(joint angles (12,) [rad], base position (3,) [m], base quaternion wxyz).
 
     The sole centres end at world x = 0, y = +-step_width_m / 2, on the plane z = 0.
     """
     data = mujoco.MjData(model)
-    trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, names.TRUNK_BODY)
-    qpos_adr = [model.jnt_qposadr[require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in names.JOINTS]
-    iks = [LegIK(model, side) for side in names.SIDES]
+    trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, robot.trunk_body)
+    qpos_adr = [model.jnt_qposadr[require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in robot.joints]
+    iks = [leg_ik(model, side, robot) for side in names.SIDES]
     z_trunk, x_feet = 0.78, 0.0
     joints = np.zeros(12)
     for _ in range(iterations):
         for side, ik in enumerate(iks):
             y = 0.5 * step_width_m * (1.0 if side == 0 else -1.0)
             sole = np.array([x_feet, y, -z_trunk])
-            angles = ik.solve(ik.ankle_from_sole(sole, np.eye(3)), np.eye(3))
+            angles = ik.sole_angles(sole, np.eye(3))
             joints[6 * side + 1:6 * side + 6] = angles
         data.qpos[:] = 0.0
         data.qpos[2] = z_trunk

@@ -18,18 +18,18 @@ from compliant_walk.controller.contact_schedule import ramped_bounds
 from compliant_walk.controller.gait_sequencer import SINGLE
 from compliant_walk.controller.lift_off import capture_error
 from compliant_walk.controller.types import SensorReading
-from compliant_walk.robot import names
+from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
 _done = False
 
 
-def standing_reading(model: mujoco.MjModel, time_s: float = 0.0) -> SensorReading:
+def standing_reading(model: mujoco.MjModel, time_s: float = 0.0, robot: RobotNames = TAEMU_NAMES) -> SensorReading:
     """What a still robot in the model's standing keyframe (or qpos0) would measure."""
     try:
-        qpos = model.key(names.STAND_KEYFRAME).qpos
+        qpos = model.key(robot.stand_keyframe).qpos
     except KeyError:
         qpos = model.qpos0
-    joints = np.array([qpos[model.jnt_qposadr[model.joint(j).id]] for j in names.JOINTS])
+    joints = np.array([qpos[model.jnt_qposadr[model.joint(j).id]] for j in robot.joints])
     zeros = np.zeros(12)
     return SensorReading(time_s, joints, zeros, zeros.copy(), np.array(qpos[3:7], dtype=float), np.zeros(3))
 
@@ -40,8 +40,8 @@ def warm_up(controller) -> None:
     if _done:
         return
     twin = type(controller)(controller.gait, controller.config, model=controller.model,
-                            control_period_s=controller.control_period_s, warm_up=False)
-    reading = standing_reading(twin.model)
+                            control_period_s=controller.control_period_s, warm_up=False, robot=controller.names)
+    reading = standing_reading(twin.model, robot=twin.names)
     twin.step(reading)
     ramped_bounds(0.5, 2.0, 0.9, 10.0, 600.0, 0, 1)  # used only while a contact ramps
     capture_error(np.zeros((4, 3)), np.zeros(3), np.zeros(3), np.zeros((8, 3)), 0, 1.0)  # only before a lift-off

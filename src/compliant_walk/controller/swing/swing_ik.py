@@ -5,7 +5,10 @@ ankle roll (x), with the three hip axes meeting at the hip point and the two ank
 the ankle point. With the hip yaw fixed, the five remaining joints place the ankle point
 (3) and set the sole's pitch and roll (2); the sole's yaw follows.
 
-Geometry is read from the controller's own MjModel, never from constants.
+Geometry is read from the controller's own MjModel, never from constants: the joint
+anchors at the zero pose, the trunk at the origin. A leg whose axes or anchors do not fit
+this chain (e.g. a pitch-roll-yaw hip) gets the differential IK of
+``swing/differential_ik.py`` instead (:func:`leg_ik`).
 """
 
 from __future__ import annotations
@@ -19,22 +22,56 @@ from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.linalg import times_vector, transpose_times
 from compliant_walk.controller.kernels.rotations import rpy_to_matrix
 from compliant_walk.robot import names, require_id
+from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
+
+AXES = ((0, 0, 1), (1, 0, 0), (0, 1, 0), (0, 1, 0), (0, 1, 0), (1, 0, 0))  # yaw, roll, pitch, knee, ankle pitch, roll
+AXIS_TOL = 1e-6  # [rad, m]: how far the zero pose may be from the chain the closed form solves
+
+
+class NotAnalytic(ValueError):
+    """The leg does not have the yaw-roll-pitch hip, straight zero pose and crossing axes of the closed form."""
 
 
 class LegIK:
     """Analytic IK of one leg, in the trunk frame."""
 
-    def __init__(self, model: mujoco.MjModel, side: str):
+    def __init__(self, model: mujoco.MjModel, side: str, robot: RobotNames = TAEMU_NAMES):
+        """Raises NotAnalytic when the leg's zero pose does not fit the closed form."""
         if side not in names.SIDES:
             raise ValueError(f"side must be one of {names.SIDES}, got {side!r}")
-        body = lambda n: require_id(model, mujoco.mjtObj.mjOBJ_BODY, n)  # noqa: E731
         self.side = side
-        self.hip_in_trunk_m = model.body_pos[body(names.HIP_BODIES[side])].copy()
-        self.thigh_m = float(-model.body_pos[body(names.SHANK_BODIES[side])][2])
-        self.shank_m = float(-model.body_pos[body(names.ANKLE_BODIES[side])][2])
-        site = require_id(model, mujoco.mjtObj.mjOBJ_SITE, names.SOLE_CENTRE_SITES[side])
-        self.sole_in_foot_m = model.site_pos[site].copy()
+        leg = robot.leg_joints[side]
+        joints = [require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in leg]
+        data = mujoco.MjData(model)
+        data.qpos[:] = model.qpos0
+        data.qpos[:3] = 0.0                  # the trunk at the origin, level
+        data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
+        mujoco.mj_kinematics(model, data)
+        trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, robot.trunk_body)
+        rot_t = data.xmat[trunk].reshape(3, 3)
+        anchors = [rot_t.T @ (data.xanchor[j] - data.xpos[trunk]) for j in joints]
+        axes = [rot_t.T @ data.xaxis[j] for j in joints]
+        foot = int(model.jnt_bodyid[joints[5]])
+        fits = (all(np.allclose(a, b, atol=AXIS_TOL) for a, b in zip(axes, AXES, strict=True))
+                and np.allclose(anchors[1], anchors[2], atol=AXIS_TOL) and np.allclose(anchors[4], anchors[5], atol=AXIS_TOL)
+                and np.allclose(anchors[3][:2], anchors[2][:2], atol=AXIS_TOL)
+                and np.allclose(anchors[4][:2], anchors[2][:2], atol=AXIS_TOL)
+                and np.allclose(data.xmat[foot].reshape(3, 3), rot_t, atol=AXIS_TOL))
+        if not fits:
+            raise NotAnalytic(f"leg {side}: not a yaw-roll-pitch hip with a straight zero pose")
+        self.hip_in_trunk_m = anchors[2].copy()
+        self.thigh_m = float(anchors[2][2] - anchors[3][2])
+        self.shank_m = float(anchors[3][2] - anchors[4][2])
+        site = require_id(model, mujoco.mjtObj.mjOBJ_SITE, robot.sole_centre_sites[side])
+        foot_origin = rot_t.T @ (data.xpos[foot] - data.xpos[trunk])
+        # the sole centre from the ankle point, foot frame (the foot body's origin is that point in TaeMu)
+        self.sole_in_foot_m = model.site_pos[site].copy() + (foot_origin - anchors[4])
         self.max_reach_m = self.thigh_m + self.shank_m - 1e-4
+
+    def sole_angles(self, sole_in_trunk_m: np.ndarray, foot_rot_in_trunk: np.ndarray) -> np.ndarray:
+        """Joint angles (hip roll, hip pitch, knee, ankle pitch, ankle roll) [rad] that put
+        the sole centre at ``sole_in_trunk_m`` [m] with the foot orientation given, trunk frame."""
+        return self.solve(self.ankle_from_sole(sole_in_trunk_m, foot_rot_in_trunk), foot_rot_in_trunk)
 
     def solve(self, ankle_in_trunk_m: np.ndarray, foot_rot_in_trunk: np.ndarray) -> np.ndarray:
         """Joint angles (hip roll, hip pitch, knee, ankle pitch, ankle roll) [rad].

@@ -19,11 +19,12 @@ from compliant_walk.controller.estimation import KinematicState
 from compliant_walk.controller.kernels.filters import alpha_of, low_pass
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.swing.contact_estimation import SwingContactObserver
+from compliant_walk.controller.swing.differential_ik import leg_ik
 from compliant_walk.controller.swing.joint_servo import SwingServo
-from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.controller.swing.swing_trajectory import N_SW_ROWS, SW_POS, SW_RPY, SwingTrajectory
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import names
+from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
 OBSERVER_GAIN_PER_S = 100.0  # contact observer bandwidth [1/s]
 OBSERVER_FROM = 0.3          # swing phase from which the observer runs
@@ -38,7 +39,7 @@ class SwingLeg:
     :meth:`add_torque` every cycle; :meth:`land` at touchdown."""
 
     def __init__(self, model: mujoco.MjModel, config: ControllerConfig, lift_height_m: float,
-                 weight_n: float, control_period_s: float, dof_adr: np.ndarray):
+                 weight_n: float, control_period_s: float, dof_adr: np.ndarray, robot: RobotNames = TAEMU_NAMES):
         """``weight_n``: the robot's weight m g [N]; ``dof_adr``: (12,) each joint's column in
         the Jacobians (order names.JOINTS)."""
         cfg = config
@@ -46,7 +47,7 @@ class SwingLeg:
         self.lift_height_m = lift_height_m
         self.weight_n = weight_n
         self.period_s = control_period_s
-        self.ik = [LegIK(model, s) for s in names.SIDES]
+        self.ik = [leg_ik(model, s, robot) for s in names.SIDES]
         self.servo = SwingServo(kp=np.array(cfg.swing_kp, dtype=float), kd=np.array(cfg.swing_kd, dtype=float),
                                 soften_from=cfg.soften_from, leg_scale=cfg.soften_leg_scale, ankle_scale=cfg.soften_ankle_scale,
                                 ramp_in_s=cfg.swing_pd_ramp_s)

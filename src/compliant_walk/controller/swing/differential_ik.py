@@ -1,0 +1,92 @@
+"""(2b) Swing-leg inverse kinematics for any six-joint leg: damped least squares on the
+controller's own MjModel.
+
+Used where the closed form of ``swing_ik.py`` does not fit (e.g. a pitch-roll-yaw hip, or
+a zero pose with bent links). With the hip yaw held at its angle, the other five joints
+place the sole centre (3) and set the sole's roll and pitch (2), the trunk frame's x and y
+components of the orientation error; the sole's yaw follows, as in the closed form. Each
+call starts from the last solution, so a swing costs a few iterations per cycle.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from compliant_walk.controller.kernels.rotations import rpy_to_matrix
+from compliant_walk.controller.swing.swing_ik import LegIK, NotAnalytic
+from compliant_walk.robot import require_id
+from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
+
+DAMPING = 1e-3        # the least-squares damping lambda^2 [m^2]
+TOLERANCE = 1e-10     # stop when the squared error is below this [m^2, rad^2]
+MAX_ITERATIONS = 20
+MAX_STEP_RAD = 0.2    # the largest joint change of one iteration [rad]
+# the first solve starts from bent knees (a straight leg is singular): hip roll, pitch, knee, ankle pitch, roll [rad]
+SEED_RAD = (0.0, -0.4, 0.8, -0.4, 0.0)
+
+
+class DifferentialLegIK:
+    """Numerical IK of one leg, in the trunk frame (the trunk at the origin of a scratch MjData)."""
+
+    def __init__(self, model: mujoco.MjModel, side: str, robot: RobotNames = TAEMU_NAMES):
+        self.model, self.side = model, side
+        self.data = mujoco.MjData(model)
+        self.data.qpos[:] = model.qpos0
+        self.data.qpos[:3] = 0.0
+        self.data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
+        joints = [require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in robot.leg_joints[side]]
+        self.qpos_adr = np.array([model.jnt_qposadr[j] for j in joints[1:]])
+        self.dofs = np.array([model.jnt_dofadr[j] for j in joints[1:]])
+        self.range = model.jnt_range[joints[1:]].copy()
+        self.site = require_id(model, mujoco.mjtObj.mjOBJ_SITE, robot.sole_centre_sites[side])
+        self.q = np.clip(np.array(SEED_RAD), self.range[:, 0], self.range[:, 1])
+        self._jacp, self._jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+        trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, robot.trunk_body)
+        mujoco.mj_kinematics(model, self.data)
+        zero = self.data.site_xpos[self.site].copy()
+        hip = self.data.xanchor[joints[2]].copy()
+        self.max_reach_m = float(np.linalg.norm(zero - hip))  # hip to sole centre at the zero pose (straight)
+        self.trunk = trunk
+
+    def sole_angles(self, sole_in_trunk_m: np.ndarray, foot_rot_in_trunk: np.ndarray) -> np.ndarray:
+        """Joint angles (hip roll, hip pitch, knee, ankle pitch, ankle roll) [rad] that put
+        the sole centre at ``sole_in_trunk_m`` [m] with the foot orientation given (trunk frame)."""
+        m, d, q = self.model, self.data, self.q
+        target = np.asarray(sole_in_trunk_m, dtype=float)
+        rot_des = np.asarray(foot_rot_in_trunk, dtype=float)
+        error = np.empty(5)
+        for _ in range(MAX_ITERATIONS):
+            d.qpos[self.qpos_adr] = q
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            rot = d.site_xmat[self.site].reshape(3, 3)
+            error[:3] = target - d.site_xpos[self.site]
+            # orientation error: 0.5 sum_i r_i x r_des_i, its x and y components (roll, pitch)
+            error[3:] = 0.5 * (np.cross(rot[:, 0], rot_des[:, 0]) + np.cross(rot[:, 1], rot_des[:, 1])
+                               + np.cross(rot[:, 2], rot_des[:, 2]))[:2]
+            if error @ error < TOLERANCE:
+                break
+            mujoco.mj_jacSite(m, d, self._jacp, self._jacr, self.site)
+            jac = np.vstack([self._jacp[:, self.dofs], self._jacr[:2, self.dofs]])
+            step = jac.T @ np.linalg.solve(jac @ jac.T + DAMPING * np.eye(5), error)
+            largest = np.abs(step).max()
+            if largest > MAX_STEP_RAD:
+                step *= MAX_STEP_RAD / largest
+            np.clip(q + step, self.range[:, 0], self.range[:, 1], out=q)
+        return q.copy()
+
+    def solve_sole_in_g(self, sole_g: np.ndarray, roll_pitch_yaw: np.ndarray, trunk_rot: np.ndarray,
+                        q: np.ndarray) -> None:
+        """As ``LegIK.solve_sole_in_g``: ``q`` (5,) for the sole centre at ``sole_g`` [m] with
+        the orientation Rz(yaw) Ry(pitch) Rx(roll), both in G, given the trunk orientation in G."""
+        foot_t = trunk_rot.T @ rpy_to_matrix(roll_pitch_yaw[0], roll_pitch_yaw[1], roll_pitch_yaw[2])
+        q[:] = self.sole_angles(trunk_rot.T @ sole_g, foot_t)
+
+
+def leg_ik(model: mujoco.MjModel, side: str, robot: RobotNames = TAEMU_NAMES):
+    """The closed-form IK where the leg fits it, else the differential one."""
+    try:
+        return LegIK(model, side, robot)
+    except NotAnalytic:
+        return DifferentialLegIK(model, side, robot)

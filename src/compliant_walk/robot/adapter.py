@@ -1,0 +1,262 @@
+"""A robot description compiled into the model the plant and the controller use.
+
+The shipped TaeMu MJCF is used as it is. Any other MJCF or URDF is changed, in an MjSpec,
+into the same form: a free joint on the trunk, every joint that is not a leg joint held
+fixed at its angle (the joint removed, its child body turned by that angle), torque
+motors on the 12 leg joints (limits: the file's effort limits unless the description
+gives others), the two hip yaws lockable, four contact spheres and sites at each sole's
+corners, an IMU site on the trunk, the sensors of ``robot/robot_names.py`` and a floor.
+The robot's own geoms are kept for the picture only (they do not collide).
+"""
+
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from compliant_walk.errors import ConfigError
+from compliant_walk.robot.description import RobotDescription
+from compliant_walk.robot.robot_names import CORNER_KINDS, SIDES, RobotNames
+
+CONTACT_RADIUS_M = 0.01   # the corner spheres (as TaeMu's)
+SOLE_BOX_GAP_M = 0.003    # the sole box sits this far above the sole plane (as TaeMu's): for edges
+CONTACT_FRICTION = (1.0, 0.005, 0.0001)
+_URDF_COMPILER = '<mujoco><compiler strippath="false" fusestatic="false" discardvisual="true"/></mujoco>'
+
+
+def robot_spec(desc: RobotDescription) -> mujoco.MjSpec:
+    """A fresh MjSpec of the robot alone (with the floor), ready for the plant's additions."""
+    if desc.prepared:
+        return mujoco.MjSpec.from_file(desc.file)
+    spec = _read(desc)
+    first = spec.compile()  # joint limits and efforts as the compiler read them
+    _check_names(desc, first)
+    names = _names_in(desc, first)
+    trunk = spec.body(desc.trunk)
+    if not any(j.type == mujoco.mjtJoint.mjJNT_FREE for j in trunk.joints):
+        for joint in list(trunk.joints):
+            spec.delete(joint)
+        trunk.add_freejoint(name=names.root_joint)
+    else:
+        next(j for j in trunk.joints if j.type == mujoco.mjtJoint.mjJNT_FREE).name = names.root_joint
+    _hold_joints(spec, desc, first)
+    for geom in spec.geoms:
+        geom.contype, geom.conaffinity, geom.group = 0, 0, 1
+    for joint in desc.legs:
+        j = spec.joint(joint)
+        j.armature, j.damping = desc.joint_armature, [desc.joint_damping, 0.0, 0.0]
+    _add_soles(spec, desc, first, names)
+    _add_imu(spec, desc, first, names)
+    _add_motors_and_sensors(spec, desc, first, names)
+    _add_floor(spec, names)
+    spec.option.timestep = 0.001
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    return spec
+
+
+@lru_cache(maxsize=16)
+def robot_names(desc: RobotDescription) -> RobotNames:
+    """The names of ``desc``'s model (checked against the file); the feet are the bodies of the ankle-roll joints."""
+    if desc.prepared:
+        return RobotNames()
+    model = _read(desc).compile()
+    _check_names(desc, model)
+    return _names_in(desc, model)
+
+
+def check_robot(desc: RobotDescription) -> None:
+    """Raise the ConfigError of the first name in ``desc`` that its file lacks (compiles the file)."""
+    robot_names(desc)
+
+
+def _names_in(desc: RobotDescription, model: mujoco.MjModel) -> RobotNames:
+    feet = tuple(model.body(int(model.jnt_bodyid[model.joint(desc.legs[6 * s + 5]).id])).name for s in range(2))
+    return RobotNames(joints=desc.legs, trunk_body=desc.trunk, foot_bodies=feet)
+
+
+def _read(desc: RobotDescription) -> mujoco.MjSpec:
+    try:
+        if not desc.is_urdf:
+            return mujoco.MjSpec.from_file(desc.file)
+        text = Path(desc.file).read_text()
+        for package, folder in desc.packages:
+            text = text.replace(f"package://{package}/", f"{folder}/")
+        text, count = re.subn(r"(<robot\b[^>]*>)", lambda m: m.group(1) + _URDF_COMPILER, text, count=1)
+        if not count:
+            raise ValueError("no <robot> element")
+        return mujoco.MjSpec.from_string(text)
+    except (ValueError, OSError) as exc:
+        raise ConfigError(f"{desc.file} does not compile in MuJoCo: {exc}", key="file", source=desc.source) from None
+
+
+def _names(model: mujoco.MjModel, obj: mujoco.mjtObj, count: int) -> list[str]:
+    return [n for n in (mujoco.mj_id2name(model, obj, i) for i in range(count)) if n]
+
+
+def _check_names(desc: RobotDescription, model: mujoco.MjModel) -> None:
+    """Every name the description gives exists in the file: else one ConfigError listing the file's names."""
+    obj = mujoco.mjtObj
+    joints = _names(model, obj.mjOBJ_JOINT, model.njnt)
+    bodies = _names(model, obj.mjOBJ_BODY, model.nbody)
+    sites = _names(model, obj.mjOBJ_SITE, model.nsite)
+
+    def need(name: str, have: list[str], what: str, key: str) -> None:
+        if name not in have:
+            raise ConfigError(f"{desc.file} has no {what} named {name!r}; its {what}s: {', '.join(have) or 'none'}",
+                              key=key, source=desc.source)
+
+    for i, joint in enumerate(desc.legs):
+        need(joint, joints, "joint", f"legs.{SIDES[i // 6]}[{i % 6}]")
+        if model.jnt_type[model.joint(joint).id] != mujoco.mjtJoint.mjJNT_HINGE:
+            raise ConfigError(f"joint {joint!r} is not a hinge", key=f"legs.{SIDES[i // 6]}[{i % 6}]", source=desc.source)
+    need(desc.trunk, bodies, "body", "trunk")
+    if desc.imu not in sites and desc.imu not in bodies:
+        raise ConfigError(f"{desc.file} has no site or body named {desc.imu!r}; its sites: {', '.join(sites) or 'none'}; "
+                          f"its bodies: {', '.join(bodies)}", key="imu", source=desc.source)
+    for s, corners in enumerate(desc.corners):
+        for k, site in enumerate(corners):
+            need(site, sites, "site", f"sole.corners.{SIDES[s]}[{k}]")
+    for joint, _ in desc.hold:
+        need(joint, joints, "joint", f"hold.{joint}")
+
+
+def _axis_angle_quat(axis: np.ndarray, angle: float) -> np.ndarray:
+    quat = np.zeros(4)
+    mujoco.mju_axisAngle2Quat(quat, np.asarray(axis, dtype=float) / np.linalg.norm(axis), angle)
+    return quat
+
+
+def _hold_joints(spec: mujoco.MjSpec, desc: RobotDescription, model: mujoco.MjModel) -> None:
+    """Remove every joint below the trunk that is not a leg joint, turning (or moving) its
+    child body to the held angle (or position) from the description, else 0."""
+    held = dict(desc.hold)
+    for joint in list(spec.joints):
+        if joint.name in desc.legs or joint.type == mujoco.mjtJoint.mjJNT_FREE:
+            continue
+        body = joint.parent
+        angle = held.get(joint.name, 0.0)
+        if angle and joint.type == mujoco.mjtJoint.mjJNT_HINGE:
+            turn = _axis_angle_quat(joint.axis, angle)
+            rot = np.zeros(9)
+            mujoco.mju_quat2Mat(rot, turn)
+            anchor = np.asarray(joint.pos, dtype=float)
+            body_rot = np.zeros(9)
+            mujoco.mju_quat2Mat(body_rot, np.asarray(body.quat, dtype=float))
+            body.pos = np.asarray(body.pos) + body_rot.reshape(3, 3) @ (anchor - rot.reshape(3, 3) @ anchor)
+            quat = np.zeros(4)
+            mujoco.mju_mulQuat(quat, np.asarray(body.quat, dtype=float), turn)
+            body.quat = quat
+        elif angle and joint.type == mujoco.mjtJoint.mjJNT_SLIDE:
+            body_rot = np.zeros(9)
+            mujoco.mju_quat2Mat(body_rot, np.asarray(body.quat, dtype=float))
+            body.pos = np.asarray(body.pos) + body_rot.reshape(3, 3) @ (angle * np.asarray(joint.axis, dtype=float))
+        spec.delete(joint)
+
+
+def _corner_points(desc: RobotDescription, model: mujoco.MjModel, side: int) -> np.ndarray:
+    """(4, 3) the sole corners in the foot body's frame, order CORNER_KINDS."""
+    if desc.corners:
+        points = []
+        foot = int(model.jnt_bodyid[model.joint(desc.legs[6 * side + 5]).id])
+        for site in desc.corners[side]:
+            sid = model.site(site).id
+            if int(model.site_bodyid[sid]) != foot:
+                raise ConfigError(f"site {site!r} is not on the foot body {model.body(foot).name!r}",
+                                  key=f"sole.corners.{SIDES[side]}", source=desc.source)
+            points.append(model.site_pos[sid].copy())
+        return np.array(points)
+    sole = desc.sole
+    cx, cy, cz = sole.centre_m
+    cy = cy if side == 0 else -cy
+    hx, hy = 0.5 * sole.length_m, 0.5 * sole.width_m
+    signs = {"front_left": (1, 1), "front_right": (1, -1), "back_right": (-1, -1), "back_left": (-1, 1)}
+    return np.array([[cx + sx * hx, cy + sy * hy, cz] for sx, sy in (signs[k] for k in CORNER_KINDS)])
+
+
+def _add_soles(spec: mujoco.MjSpec, desc: RobotDescription, model: mujoco.MjModel, names: RobotNames) -> None:
+    for s, side in enumerate(SIDES):
+        foot = spec.body(names.foot_bodies[s])
+        corners = _corner_points(desc, model, s)
+        centre = corners.mean(axis=0)
+        for kind, point in zip(CORNER_KINDS, corners, strict=True):
+            foot.add_site(name=f"{side}_sole_{kind}", pos=point, size=[0.005, 0, 0])
+            foot.add_geom(name=f"{side}_contact_{kind}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[CONTACT_RADIUS_M, 0, 0],
+                          pos=point + [0.0, 0.0, CONTACT_RADIUS_M], contype=1, conaffinity=0, condim=3,
+                          friction=CONTACT_FRICTION, group=0, rgba=[0.2, 0.2, 0.2, 1])
+        half = 0.5 * (corners.max(axis=0) - corners.min(axis=0))
+        foot.add_geom(name=names.foot_geoms[side], type=mujoco.mjtGeom.mjGEOM_BOX,
+                      size=[half[0], half[1], 0.015], pos=centre + [0.0, 0.0, SOLE_BOX_GAP_M + 0.015],
+                      contype=1, conaffinity=0, condim=3, friction=CONTACT_FRICTION, group=0, rgba=[0.2, 0.2, 0.2, 1])
+        foot.add_site(name=names.sole_centre_sites[side], pos=centre, size=[0.005, 0, 0])
+
+
+def _frame_in_trunk(model: mujoco.MjModel, trunk: int, body: int, pos: np.ndarray, quat: np.ndarray):
+    """A frame (pos, quat in ``body``) expressed in ``trunk``'s frame, at the model's qpos0."""
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    rot_t = data.xmat[trunk].reshape(3, 3)
+    rot_b = data.xmat[body].reshape(3, 3)
+    frame_rot = np.zeros(9)
+    mujoco.mju_quat2Mat(frame_rot, quat)
+    world_pos = data.xpos[body] + rot_b @ pos
+    rel_rot = rot_t.T @ rot_b @ frame_rot.reshape(3, 3)
+    rel_quat = np.zeros(4)
+    mujoco.mju_mat2Quat(rel_quat, rel_rot.ravel())
+    return rot_t.T @ (world_pos - data.xpos[trunk]), rel_quat
+
+
+def _add_imu(spec: mujoco.MjSpec, desc: RobotDescription, model: mujoco.MjModel, names: RobotNames) -> None:
+    """The IMU site on the trunk, where the description's site or body is (at the held angles)."""
+    held = _compiled_held(spec)
+    trunk = held.body(desc.trunk).id
+    if mujoco.mj_name2id(held, mujoco.mjtObj.mjOBJ_SITE, desc.imu) >= 0:
+        site = held.site(desc.imu)
+        pos, quat = _frame_in_trunk(held, trunk, int(held.site_bodyid[site.id]), site.pos, site.quat)
+    else:
+        pos, quat = _frame_in_trunk(held, trunk, held.body(desc.imu).id, np.zeros(3), np.array([1.0, 0, 0, 0]))
+    spec.body(desc.trunk).add_site(name=names.imu_site, pos=pos, quat=quat, size=[0.01, 0, 0])
+
+
+def _compiled_held(spec: mujoco.MjSpec) -> mujoco.MjModel:
+    return spec.copy().compile()
+
+
+def _add_motors_and_sensors(spec: mujoco.MjSpec, desc: RobotDescription, model: mujoco.MjModel,
+                            names: RobotNames) -> None:
+    limits = dict(desc.torque_limits_nm)
+    for joint, motor in zip(names.joints, names.motors, strict=True):
+        jid = model.joint(joint).id
+        limit = limits.get(joint)
+        if limit is None:
+            if not model.jnt_actfrclimited[jid]:
+                raise ConfigError(f"joint {joint!r} has no effort limit in {desc.file}: give one in [torque_limits]",
+                                  key=f"torque_limits.{joint}", source=desc.source)
+            limit = float(model.jnt_actfrcrange[jid][1])
+        spec.joint(joint).actfrclimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        act = spec.add_actuator(name=motor, target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act.set_to_motor()
+        act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.ctrlrange = [-limit, limit]
+    for yaw in names.locked_joints:
+        spec.add_equality(name=names.lock_equality(yaw), type=mujoco.mjtEq.mjEQ_JOINT, name1=yaw,
+                          objtype=mujoco.mjtObj.mjOBJ_JOINT)
+    sens, obj = mujoco.mjtSensor, mujoco.mjtObj
+    spec.add_sensor(name=names.imu_quat_sensor, type=sens.mjSENS_FRAMEQUAT, objtype=obj.mjOBJ_SITE, objname=names.imu_site)
+    spec.add_sensor(name=names.imu_gyro_sensor, type=sens.mjSENS_GYRO, objtype=obj.mjOBJ_SITE, objname=names.imu_site)
+    for kind, sensor_names in ((sens.mjSENS_JOINTPOS, names.joint_pos_sensors), (sens.mjSENS_JOINTVEL, names.joint_vel_sensors)):
+        for joint, sensor in zip(names.joints, sensor_names, strict=True):
+            spec.add_sensor(name=sensor, type=kind, objtype=obj.mjOBJ_JOINT, objname=joint)
+    for motor, sensor in zip(names.motors, names.joint_torque_sensors, strict=True):
+        spec.add_sensor(name=sensor, type=sens.mjSENS_ACTUATORFRC, objtype=obj.mjOBJ_ACTUATOR, objname=motor)
+
+
+def _add_floor(spec: mujoco.MjSpec, names: RobotNames) -> None:
+    if any(g.name == names.floor_geom for g in spec.geoms):
+        return
+    spec.worldbody.add_geom(name=names.floor_geom, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05], contype=0,
+                            conaffinity=1, condim=3, friction=CONTACT_FRICTION, rgba=[0.3, 0.35, 0.4, 1])
+    spec.worldbody.add_light(name="sun", pos=[0, 0, 4], dir=[0, 0.3, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
