@@ -192,9 +192,16 @@ def _desired_against_actual(log: Log, path: Path, title: str, items: tuple[str, 
         return _save(fig, path)
 
 
+def _logged_names(log: Log, key: str, fallback: tuple[str, ...]) -> tuple[str, ...]:
+    """The log's joint or corner names (another robot's joints have other names), else ``fallback``."""
+    return tuple(str(s) for s in np.asarray(log[key]).ravel()) if key in log else fallback
+
+
 def plot_right_leg_torques(log: Log, path: Path, title: str = "") -> Path:
     """Desired against applied torque of the 5 active right-leg joints (Fig. 7)."""
-    return _desired_against_actual(log, path, title, RIGHT_LEG_TORQUE_JOINTS, ("tau_desired", "tau_applied"),
+    joints = _logged_names(log, "joint_names", names.JOINTS)
+    right = joints[names.LEG + 1:2 * names.LEG] if joints != names.JOINTS else RIGHT_LEG_TORQUE_JOINTS  # hip yaw locked
+    return _desired_against_actual(log, path, title, right, ("tau_desired", "tau_applied"),
                                    "joint_names", names.JOINTS, "torque [N m]", "applied", row_height=1.7)
 
 

@@ -259,4 +259,6 @@ def _add_floor(spec: mujoco.MjSpec, names: RobotNames) -> None:
         return
     spec.worldbody.add_geom(name=names.floor_geom, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05], contype=0,
                             conaffinity=1, condim=3, friction=CONTACT_FRICTION, rgba=[0.3, 0.35, 0.4, 1])
+    if any(light.name == "sun" for light in spec.lights):
+        return
     spec.worldbody.add_light(name="sun", pos=[0, 0, 4], dir=[0, 0.3, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)

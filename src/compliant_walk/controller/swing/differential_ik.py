@@ -3,8 +3,8 @@ controller's own MjModel.
 
 Used where the closed form of ``swing_ik.py`` does not fit (e.g. a pitch-roll-yaw hip, or
 a zero pose with bent links). With the hip yaw held at its angle, the other five joints
-place the sole centre (3) and set the sole's roll and pitch (2), the trunk frame's x and y
-components of the orientation error; the sole's yaw follows, as in the closed form. Each
+place the sole centre (3) and tilt the sole (its roll and pitch about the vertical, 2); the
+sole's yaw follows, as in the closed form. Each
 call starts from the last solution, so a swing costs a few iterations per cycle.
 """
 
@@ -24,6 +24,8 @@ MAX_ITERATIONS = 20
 MAX_STEP_RAD = 0.2    # the largest joint change of one iteration [rad]
 # the first solve starts from bent knees (a straight leg is singular): hip roll, pitch, knee, ankle pitch, roll [rad]
 SEED_RAD = (0.0, -0.4, 0.8, -0.4, 0.0)
+_UP = np.array([0.0, 0.0, 1.0])
+_UP.flags.writeable = False
 
 
 class DifferentialLegIK:
@@ -49,27 +51,32 @@ class DifferentialLegIK:
         self.max_reach_m = float(np.linalg.norm(zero - hip))  # hip to sole centre at the zero pose (straight)
         self.trunk = trunk
 
-    def sole_angles(self, sole_in_trunk_m: np.ndarray, foot_rot_in_trunk: np.ndarray) -> np.ndarray:
+    def sole_angles(self, sole_in_trunk_m: np.ndarray, foot_rot_in_trunk: np.ndarray,
+                    vertical_in_trunk: np.ndarray = _UP) -> np.ndarray:
         """Joint angles (hip roll, hip pitch, knee, ankle pitch, ankle roll) [rad] that put
-        the sole centre at ``sole_in_trunk_m`` [m] with the foot orientation given (trunk frame)."""
+        the sole centre at ``sole_in_trunk_m`` [m] and give the foot the tilt (roll and
+        pitch about the vertical ``vertical_in_trunk``) of ``foot_rot_in_trunk``, trunk frame;
+        the foot's yaw follows from the held hip yaw."""
         m, d, q = self.model, self.data, self.q
         target = np.asarray(sole_in_trunk_m, dtype=float)
-        rot_des = np.asarray(foot_rot_in_trunk, dtype=float)
-        error = np.empty(5)
+        up = np.asarray(vertical_in_trunk, dtype=float)
+        up_in_foot = np.asarray(foot_rot_in_trunk, dtype=float).T @ up  # the vertical, desired foot frame
+        project = np.eye(3) - np.outer(up, up)  # rotations about the vertical are left free
+        error = np.empty(6)
+        jac = np.empty((6, len(self.dofs)))
         for _ in range(MAX_ITERATIONS):
             d.qpos[self.qpos_adr] = q
             mujoco.mj_kinematics(m, d)
-            mujoco.mj_comPos(m, d)
-            rot = d.site_xmat[self.site].reshape(3, 3)
             error[:3] = target - d.site_xpos[self.site]
-            # orientation error: 0.5 sum_i r_i x r_des_i, its x and y components (roll, pitch)
-            error[3:] = 0.5 * (np.cross(rot[:, 0], rot_des[:, 0]) + np.cross(rot[:, 1], rot_des[:, 1])
-                               + np.cross(rot[:, 2], rot_des[:, 2]))[:2]
+            # the rotation that turns the desired foot's vertical, as the foot now holds it, onto the vertical
+            error[3:] = np.cross(d.site_xmat[self.site].reshape(3, 3) @ up_in_foot, up)
             if error @ error < TOLERANCE:
                 break
+            mujoco.mj_comPos(m, d)
             mujoco.mj_jacSite(m, d, self._jacp, self._jacr, self.site)
-            jac = np.vstack([self._jacp[:, self.dofs], self._jacr[:2, self.dofs]])
-            step = jac.T @ np.linalg.solve(jac @ jac.T + DAMPING * np.eye(5), error)
+            jac[:3] = self._jacp[:, self.dofs]
+            jac[3:] = project @ self._jacr[:, self.dofs]
+            step = jac.T @ np.linalg.solve(jac @ jac.T + DAMPING * np.eye(6), error)
             largest = np.abs(step).max()
             if largest > MAX_STEP_RAD:
                 step *= MAX_STEP_RAD / largest
@@ -79,9 +86,9 @@ class DifferentialLegIK:
     def solve_sole_in_g(self, sole_g: np.ndarray, roll_pitch_yaw: np.ndarray, trunk_rot: np.ndarray,
                         q: np.ndarray) -> None:
         """As ``LegIK.solve_sole_in_g``: ``q`` (5,) for the sole centre at ``sole_g`` [m] with
-        the orientation Rz(yaw) Ry(pitch) Rx(roll), both in G, given the trunk orientation in G."""
+        the roll and pitch of Rz(yaw) Ry(pitch) Rx(roll), both in G, given the trunk orientation in G."""
         foot_t = trunk_rot.T @ rpy_to_matrix(roll_pitch_yaw[0], roll_pitch_yaw[1], roll_pitch_yaw[2])
-        q[:] = self.sole_angles(trunk_rot.T @ sole_g, foot_t)
+        q[:] = self.sole_angles(trunk_rot.T @ sole_g, foot_t, trunk_rot[2])
 
 
 def leg_ik(model: mujoco.MjModel, side: str, robot: RobotNames = TAEMU_NAMES):
