@@ -167,15 +167,20 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 def cmd_scenarios(args: argparse.Namespace) -> int:
     """One line per shipped scenario: name and description."""
-    from compliant_walk.scenarios import shipped_scenarios
+    from compliant_walk.robot.description import ROBOT_DATA_PACKAGE
+    from compliant_walk.scenarios import load_scenario, shipped_names
 
-    try:
-        scenarios = shipped_scenarios()
-    except ConfigError as err:
-        return _error(str(err))
-    width = max((len(s.name) for s in scenarios), default=0)
-    for s in scenarios:
-        print(f"{s.name:<{width}}  {s.description}")
+    lines = []
+    for name in shipped_names():
+        try:
+            lines.append((name, load_scenario(name).description))
+        except ConfigError as err:
+            if ROBOT_DATA_PACKAGE not in str(err):
+                return _error(str(err))
+            lines.append((name, "(its robot needs the optional extra: pip install 'compliant-walk[robots]')"))
+    width = max((len(name) for name, _ in lines), default=0)
+    for name, description in lines:
+        print(f"{name:<{width}}  {description}")
     return EXIT_OK
 
 
