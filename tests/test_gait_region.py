@@ -19,7 +19,10 @@ from compliant_walk.sim.closed_loop import simulate
 FIELDS = {"step_length": "step_length_m", "step_width": "step_width_m", "lift_height": "lift_height_m",
           "double_support": "double_support_s", "single_support": "single_support_s"}
 NOMINAL = {"static": {}, "quasi-dynamic": {"mode": "quasi-dynamic", "step_width_m": 0.25,
-                                            "double_support_s": 1.5, "single_support_s": 1.2}}
+                                            "double_support_s": 1.5, "single_support_s": 1.2},
+           "dynamic": {"mode": "dynamic", "step_length_m": 0.4, "step_width_m": 0.25, "lift_height_m": 0.06,
+                       "double_support_s": 0.15, "single_support_s": 0.6}}
+SCENARIO = {"static": "level", "quasi-dynamic": "level", "dynamic": "dynamic"}  # the dynamic gait's own gains
 OUTSIDE_BY = 0.01  # m or s past a bound
 
 
@@ -42,7 +45,7 @@ def test_a_value_just_outside_a_bound_is_rejected_naming_the_key(mode, key, end)
 @pytest.mark.parametrize(("mode", "key", "end"), BOUNDS)
 def test_a_value_at_a_bound_walks(mode, key, end):
     gait = _gait(mode, **{FIELDS[key]: RANGES[mode][key][end]})
-    scenario = load_scenario("level")
+    scenario = load_scenario(SCENARIO[mode])
     result = simulate(dataclasses.replace(scenario, gait=gait))
     assert result.error is None and not result.fell and result.steps_completed == 3, (mode, key, end, result.fall_time)
 

@@ -142,7 +142,7 @@ def test_an_unknown_key_is_named_with_the_valid_keys(tmp_path: Path, text: str, 
 
 
 @pytest.mark.parametrize(("text", "key", "expected"), [
-    ('[gait]\nstep_length = "long"', "gait.step_length", "[-0.2, 0.35] m"),
+    ('[gait]\nstep_length = "long"', "gait.step_length", "[-0.2, 0.4] m"),
     ("[gait]\nsteps = 2.5", "gait.steps", "[0, 10000]"),
     ('[gait]\nmode = "run"', "gait.mode", '"static", "quasi-dynamic"'),
     ("[plant]\nlock_hip_yaw = 1", "plant.lock_hip_yaw", "true or false"),
@@ -157,9 +157,9 @@ def test_a_wrong_type_is_named_with_what_was_expected(tmp_path: Path, text: str,
 
 
 @pytest.mark.parametrize(("text", "key", "valid"), [
-    ("[gait]\nstep_length = 0.9", "gait.step_length", "valid range [-0.2, 0.35] m"),
+    ("[gait]\nstep_length = 0.9", "gait.step_length", "valid range [-0.2, 0.4] m"),
     ("[gait]\nsteps = -1", "gait.steps", "[0, 10000]"),
-    ("[gait]\ndouble_support = 0.1", "gait.double_support", "[1.0, 5.0] s"),
+    ("[gait]\ndouble_support = 0.05", "gait.double_support", "[0.1, 5.0] s"),
     ("[plant]\nfriction = 0", "plant.friction", "(0.0, 3.0]"),
     ("[plant]\ncom_offset = [0, 0.2, 0]", "plant.com_offset", "[-0.1, 0.1] m"),
     ("[sim]\nphysics_dt = 0.005", "sim.physics_dt", "(0.0, 0.002] s"),
@@ -173,7 +173,7 @@ def test_an_out_of_range_value_is_named_with_its_valid_range(tmp_path: Path, tex
 
 def test_the_message_reads_file_key_value_and_range(tmp_path: Path) -> None:
     message = config_error(tmp_path, "[gait]\nstep_length = 0.9")
-    assert message == f"{tmp_path / 'my.toml'}: key 'gait.step_length': 0.9 is out of range; valid range [-0.2, 0.35] m"
+    assert message == f"{tmp_path / 'my.toml'}: key 'gait.step_length': 0.9 is out of range; valid range [-0.2, 0.4] m"
 
 
 @pytest.mark.parametrize(("lines", "key", "valid"), [

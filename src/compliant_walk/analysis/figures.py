@@ -2,7 +2,8 @@
 
 ``com.png`` (paper Figs. 5, 8, 12, 15), ``topview.png`` (Figs. 6, 9, 13, 16),
 ``torques_right_leg.png`` (Fig. 7), ``corner_forces_right_foot.png`` (Fig. 10) and, for
-rocker-board runs with sole attitudes, ``foot_adaptation.png``. Support phases are shaded
+rocker-board runs with sole attitudes, ``foot_adaptation.png``, and for dynamic runs
+``dcm.png`` (analysis/figures_dcm.py). Support phases are shaded
 as in the paper: light grey right-leg support, dark grey left-leg support, white double
 support. Long logs are decimated to at most ``series.MAX_PLOT_POINTS`` points per line.
 """
@@ -22,7 +23,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch, Polygon  # noqa: E402
 
-from compliant_walk.analysis import figures_terrain, odometry, series  # noqa: E402
+from compliant_walk.analysis import figures_dcm, figures_terrain, odometry, series  # noqa: E402
 from compliant_walk.analysis.log_format import SUPPORT_LEFT, SUPPORT_RIGHT, Log, check_log  # noqa: E402
 from compliant_walk.robot import names  # noqa: E402
 
@@ -221,8 +222,9 @@ def write_figures(log: Log, out_dir: Path, *, title: str = "") -> list[Path]:
 
     Returns:
         Paths of the PNGs written: com, topview, torques_right_leg,
-        corner_forces_right_foot, odometry when the log has ``com_odometry``, and
-        foot_adaptation when the log has ``sole_rpy_deg`` and ``board_angle_deg``.
+        corner_forces_right_foot, odometry when the log has ``com_odometry``,
+        foot_adaptation when the log has ``sole_rpy_deg`` and ``board_angle_deg``, and dcm
+        when it has ``dcm_desired``.
     """
     check_log(log)
     out_dir = Path(out_dir)
@@ -245,4 +247,7 @@ def write_figures(log: Log, out_dir: Path, *, title: str = "") -> list[Path]:
             for ax in axes:
                 shade_support(ax, log["time"], log["support"])
             paths.append(_save(fig, out_dir / "foot_adaptation.png"))
+    if "dcm_desired" in log:
+        paths.append(figures_dcm.plot_dcm(log, out_dir / "dcm.png", title, _figure, _save, _time_axes,
+                                          support_legend_handles))
     return paths

@@ -49,6 +49,8 @@ Optional keys (every simulated run writes the first three)
     ``board_corners_world`` (4, 3) m: board footprint at rest, in order around it.
     ``terrain_type`` 0-d str.
     ``sole_rpy_deg`` (N, 2, 3) deg: true roll, pitch, yaw of the left and right sole (terrain runs).
+    ``dcm_desired``, ``dcm_estimated`` (N, 3) m in S: the DCM reference and the measured DCM
+        x + xd / omega (dynamic gait; z is the CoM's height).
 """
 
 from __future__ import annotations
@@ -107,6 +109,8 @@ _OPTIONAL_SHAPES: dict[str, tuple[int | str, ...]] = {
     "board_corners_world": (4, 3),
     "terrain_type": (),
     "sole_rpy_deg": ("N", 2, 3),
+    "dcm_desired": ("N", 3),
+    "dcm_estimated": ("N", 3),
 }
 
 REQUIRED_KEYS: tuple[str, ...] = tuple(_REQUIRED_SHAPES)

@@ -15,6 +15,7 @@ import numpy as np
 
 from compliant_walk.analysis import series
 from compliant_walk.analysis.cop_margin import cop_margin_min, cop_margin_planned_min
+from compliant_walk.analysis.gait_speed import cop_desired_inside_fraction, cop_desired_margin_min, mean_speed_m_s
 from compliant_walk.analysis.log_format import Log, n_rows
 from compliant_walk.analysis.odometry import odometry_error_final, odometry_error_max
 from compliant_walk.analysis.series import finite_float, finite_max, finite_min, finite_rms
@@ -204,6 +205,9 @@ METRICS: dict[str, Callable[[Log], MetricValue]] = {
     "max_terrain_height_reached": max_terrain_height_reached,
     "odometry_error_final": odometry_error_final,
     "odometry_error_max": odometry_error_max,
+    "mean_speed_m_s": mean_speed_m_s,
+    "cop_desired_margin_min": cop_desired_margin_min,
+    "cop_desired_inside_fraction": cop_desired_inside_fraction,
 }
 """Metrics of every run, by summary.json name."""
 

@@ -12,21 +12,23 @@ from compliant_walk.controller.gait_region import check_gait_region
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import check_fields, param
 
-GAIT_MODES = ("static", "quasi-dynamic")
+GAIT_MODES = ("static", "quasi-dynamic", "dynamic")
 
 
 @dataclass(frozen=True)
 class GaitParams:
     """The offline walking pattern, set as if the ground were flat (paper III)."""
 
-    mode: str = param("static", choices=GAIT_MODES, doc="static: CoM held over the stance foot; quasi-dynamic: III-C")
+    mode: str = param("static", choices=GAIT_MODES,
+                      doc="static: CoM held over the stance foot; quasi-dynamic: III-C; dynamic: a DCM "
+                          "reference tracked by a DCM law (docs/design.md, 'Dynamic walking (DCM)')")
     steps: int = param(10, lo=0, hi=10000, doc="number of swing steps; 0 stands in double support")
-    # the ranges are the union over both modes of what walks; check_gait_region narrows them per mode
-    step_length_m: float = param(0.20, lo=-0.2, hi=0.35, unit="m", doc="forward distance between successive footholds")
+    # the ranges are the union over the modes of what walks; check_gait_region narrows them per mode
+    step_length_m: float = param(0.20, lo=-0.2, hi=0.4, unit="m", doc="forward distance between successive footholds")
     step_width_m: float = param(0.30, lo=0.2, hi=0.35, unit="m", doc="lateral distance between the feet")
-    lift_height_m: float = param(0.20, lo=0.05, hi=0.3, unit="m", doc="swing-foot lift above the planned ground")
-    double_support_s: float = param(2.0, lo=1.0, hi=5.0, unit="s", doc="double support / CoM transfer time")
-    single_support_s: float = param(1.5, lo=0.75, hi=5.0, unit="s", doc="single support / swing time")
+    lift_height_m: float = param(0.20, lo=0.03, hi=0.3, unit="m", doc="swing-foot lift above the planned ground")
+    double_support_s: float = param(2.0, lo=0.1, hi=5.0, unit="s", doc="double support / CoM transfer time")
+    single_support_s: float = param(1.5, lo=0.4, hi=5.0, unit="s", doc="single support / swing time")
 
     def __post_init__(self) -> None:
         check_fields(self, "gait.")
@@ -105,6 +107,10 @@ class ControllerConfig:
     gyro_filter_s: float = param(0.01, lo=0.0, hi=0.1, unit="s", doc="time constant of the low-pass on the gyro (0: none)")
     swing_anchor_filter_s: float = param(0.05, lo=0.0, hi=0.5, unit="s",
                                          doc="time constant of the low-pass on the stance sole that anchors the swing reference")
+    dcm_gain_per_s: float = param(3.0, lo=0.0, hi=30.0, unit="1/s",
+                                  doc="dynamic gait: k of the DCM law, the rate at which a DCM error decays")
+    dcm_ki_per_s2: float = param(2.25, lo=0.0, hi=50.0, unit="1/s^2",
+                                 doc="dynamic gait: gain on the DCM error's leaky integral (a steady lag of the DCM)")
 
     def __post_init__(self) -> None:
         check_fields(self, "controller.")

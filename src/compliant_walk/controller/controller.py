@@ -18,6 +18,7 @@ from compliant_walk.controller import com_trajectory as ct
 from compliant_walk.controller.com_regulator import ComRegulator
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.controller.contact_schedule import corner_bounds
+from compliant_walk.controller.dcm_gait import DcmGait, contact_ramp_s
 from compliant_walk.controller.diagnostics import Diagnostics
 from compliant_walk.controller.enums import DOUBLE, SINGLE, Foot
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
@@ -91,8 +92,12 @@ class CompliantWalkController:
         self.vertical_solver = VerticalSolver()
         self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation)
         self.quasi_dynamic = gait.mode == "quasi-dynamic"
+        # the dynamic gait: a DCM reference and law instead of (1a), (1b) (docs/design.md, "Dynamic walking (DCM)")
+        self.dcm = (DcmGait(self.sequencer, cfg, self.mass_kg, self.gravity_m_s2, control_period_s)
+                    if gait.mode == "dynamic" and gait.steps > 0 else None)
+        self._ramp_s = contact_ramp_s(cfg, gait.double_support_s) if self.dcm is not None else cfg.contact_ramp_s
         self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, self.weight_n, control_period_s,
-                              self.estimator.dof_adr, names)
+                              self.estimator.dof_adr, names, predict_anchor=gait.mode == "dynamic")
         act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.motors]
         self.torque_limit = self.model.actuator_ctrlrange[act, 1].copy()
         self._torque_gains = torque_gains(cfg.base_kp_nm_rad, cfg.base_kd_nms_rad, YAW_LOCK_KP_NM_RAD,
@@ -183,21 +188,26 @@ class CompliantWalkController:
         weight = self.swing.weight_n = self.model_error.weight_n   # the estimated weight [N] (last cycle's)
         dofs = self.swing.observed_dofs(t)                          # gait sequencer: touchdown, readiness
         touchdown = self.swing.touchdown(state, reading, None if dofs is None else self.estimator.momentum(dofs))
-        if not self.quasi_dynamic:
+        if not self.quasi_dynamic and self.dcm is None:
             self._hold_lift_off(t, state)
         if self.sequencer.update(t, touchdown, ready=self._converged()):
             self.enter_phase(t, state)
         elif self.quasi_dynamic:
             self._quasi_dynamic_switch(t, state)
         phase, elapsed = self.sequencer.phase, self.sequencer.elapsed_s(t)
-        bounds = corner_bounds(phase, elapsed, weight, cfg.corner_force_floor_n, cfg.contact_ramp_s, self.landed)
+        bounds = corner_bounds(phase, elapsed, weight, cfg.corner_force_floor_n, self._ramp_s, self.landed)
         sup = bounds.supporting
         t2 = clock()
-        reference = self._reference                                 # (1a) CoM reference, in G
-        self.com_segment.desired_into(t, state.sole_centres, reference)
-        t3 = clock()
-        f_p, cop = self.regulator.update(reference, state.com, state.com_vel, state.corners, state.corner_vel,
-                                         sup, self.model_error)     # (1b), low-passed, + the weight and CoP-offset estimate
+        reference, dcm = self._reference, self.dcm                  # (1a) CoM reference, in G
+        if dcm is None:
+            self.com_segment.desired_into(t, state.sole_centres, reference)
+            t3 = clock()
+            f_p, cop = self.regulator.update(reference, state.com, state.com_vel, state.corners, state.corner_vel,
+                                             sup, self.model_error)  # (1b), low-passed, + the weight and CoP-offset estimate
+        else:  # the dynamic gait: its DCM reference and law, one call (docs/design.md, "Dynamic walking (DCM)")
+            t3 = clock()
+            f_p, cop = dcm.update(t, state, sup, self.model_error, reference)
+        regulator = self.regulator if dcm is None else dcm.regulator
         t4 = clock()
         sol = self.distribute(state.corners_from_com, f_p, cop, bounds.lower, bounds.upper, self.weights,
                               self.vertical_solver)  # (1c)
@@ -213,7 +223,7 @@ class CompliantWalkController:
                          weight - f_p[2], reading.joint_pos_rad, qd, self._torque_gains)
         t6 = clock()
         self.swing.add_torque(tau, t, state, reading)              # (2) swing leg (clamped by step)
-        self.regulator.loads_applied(fz)
+        regulator.loads_applied(fz)
         self.odometry.update(state.sole_centres, state.com, fz, sup)
         self._record(phase, state, reference[ct.REF_POS], cop, fz, sup, f_p)
         t7 = clock()

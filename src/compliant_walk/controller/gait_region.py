@@ -28,6 +28,9 @@ RANGES: dict[str, dict[str, tuple[float, float]]] = {
                "double_support": (1.0, 5.0), "single_support": (0.75, 5.0)},
     "quasi-dynamic": {"step_length": (-0.2, 0.25), "step_width": (0.2, 0.275), "lift_height": (0.05, 0.25),
                       "double_support": (1.25, 5.0), "single_support": (0.75, 3.0)},
+    # the DCM gait has only its ranges (no combination rules: every corner of them walks)
+    "dynamic": {"step_length": (0.0, 0.4), "step_width": (0.2, 0.3), "lift_height": (0.03, 0.1),
+                "double_support": (0.1, 0.2), "single_support": (0.55, 0.7)},
 }
 MIN_STEP_TIME_S = 2.0      # double_support + single_support [s]
 SHORT_DOUBLE_SUPPORT_S = 1.5  # a double support shorter than this [s] makes a short step
@@ -40,6 +43,8 @@ MAX_BACKWARD_LIFT_M = 0.2  # lift_height of a backward step [m]
 def region_text(mode: str) -> str:
     """The valid region of ``mode`` in words."""
     ranges = ", ".join(f"{k} [{lo}, {hi}] {KEYS[k][1]}" for k, (lo, hi) in RANGES[mode].items())
+    if mode not in SHORT_STEP_S:
+        return f"the {mode} gait walks with {ranges}"
     return (f"the {mode} gait walks with {ranges}; double_support + single_support >= {MIN_STEP_TIME_S} s, and "
             f"when double_support < {SHORT_DOUBLE_SUPPORT_S} s or double_support + single_support < "
             f"{SHORT_STEP_S[mode]} s: step_length in [0, {SHORT_STEP_LENGTH_M}] m and step_width <= "
@@ -57,6 +62,8 @@ def check_gait_region(gait) -> None:
         if not lo <= value <= hi:
             raise ConfigError(f"{value!r} is outside what the {mode} gait walks with, [{lo}, {hi}] {KEYS[key][1]} "
                               f"(valid region: {region_text(mode)})", key=f"gait.{KEYS[key][0]}")
+    if mode not in SHORT_STEP_S:  # the dynamic gait: its ranges only
+        return
     step_s = gait.double_support_s + gait.single_support_s
     if step_s < MIN_STEP_TIME_S - 1e-9:
         raise ConfigError(f"double_support + single_support = {step_s:g} s is below {MIN_STEP_TIME_S} s, too short "

@@ -30,6 +30,8 @@ from compliant_walk.controller.enums import (  # also importable from here
 )
 
 MAX_WAIT_S = 1.0  # longest a double support waits for the CoM to converge [s]
+# the dynamic gait's first and last double supports: the DCM starts from rest and comes to rest [s]
+DYNAMIC_START_S, DYNAMIC_STOP_S = 0.8, 0.8
 
 
 @dataclass(frozen=True)
@@ -89,7 +91,9 @@ def make_plan(gait: GaitParams) -> tuple[FootstepPlan, list[Phase]]:
     if gait.steps == 0:
         phases.append(Phase(DOUBLE, math.inf, LEFT, RIGHT, 0, to_midpoint=True))
         return FootstepPlan(np.array(positions), np.array(sides, dtype=np.int64)), phases
-    phases.append(Phase(DOUBLE, gait.double_support_s, LEFT, LEFT, 0, lifts_next=RIGHT))
+    dynamic = gait.mode == "dynamic"
+    phases.append(Phase(DOUBLE, DYNAMIC_START_S if dynamic else gait.double_support_s, LEFT, LEFT, 0,
+                        lifts_next=RIGHT))
     for k in range(gait.steps):
         swing = RIGHT if k % 2 == 0 else LEFT
         stance = swing.other
@@ -97,7 +101,7 @@ def make_plan(gait: GaitParams) -> tuple[FootstepPlan, list[Phase]]:
         sides.append(swing)
         phases.append(Phase(SINGLE, gait.single_support_s, stance, swing, k, foothold=len(positions) - 1))
         last = k == gait.steps - 1
-        phases.append(Phase(DOUBLE, gait.double_support_s, stance, swing, k + 1,
+        phases.append(Phase(DOUBLE, DYNAMIC_STOP_S if dynamic and last else gait.double_support_s, stance, swing, k + 1,
                             to_midpoint=last, lifts_next=None if last else stance))
     phases.append(Phase(DOUBLE, math.inf, phases[-1].stance, phases[-1].other, gait.steps, to_midpoint=True))
     return FootstepPlan(np.array(positions), np.array(sides, dtype=np.int64)), phases

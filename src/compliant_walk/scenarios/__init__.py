@@ -12,6 +12,7 @@ from compliant_walk.scenarios.loader import (
     shipped_scenarios,
 )
 from compliant_walk.scenarios.schema import (
+    DYNAMIC_DEFAULTS,
     GAIT_KEYS,
     QUASI_DYNAMIC_DEFAULTS,
     PlantSpec,
@@ -23,6 +24,7 @@ from compliant_walk.scenarios.schema import (
 from compliant_walk.scenarios.terrain import RockerSpec, StepSpec, TerrainSpec
 
 __all__ = [
+    "DYNAMIC_DEFAULTS",
     "GAIT_KEYS",
     "QUASI_DYNAMIC_DEFAULTS",
     "PlantSpec",

@@ -22,9 +22,10 @@ from compliant_walk.robot.adapter import check_robot
 from compliant_walk.robot.description import TAEMU, RobotDescription, load_robot
 from compliant_walk.scenarios.robot_defaults import scaled_defaults
 from compliant_walk.scenarios.schema import (
+    DYNAMIC_CONTROLLER_DEFAULTS,
     GAIT_KEYS,
+    MODE_DEFAULTS,
     PUSH_REQUIRED,
-    QUASI_DYNAMIC_DEFAULTS,
     TOP_LEVEL_KEYS,
     PlantSpec,
     PushSpec,
@@ -63,8 +64,8 @@ def _robot(table: Mapping[str, Any] | None, source: str | None) -> RobotDescript
 
 
 def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescription = TAEMU) -> GaitParams:
-    """GaitParams from a ``[gait]`` table, with the quasi-dynamic defaults where the mode asks
-    for them, and the robot's scaled defaults (scenarios/robot_defaults.py) for keys not given."""
+    """GaitParams from a ``[gait]`` table, with the mode's own defaults (quasi-dynamic, dynamic)
+    where it has them, and the robot's scaled defaults (scenarios/robot_defaults.py) for keys not given."""
     table = dict(table or {})
     robot_gait = scaled_defaults(robot)[0]
     values: dict[str, Any] = {}
@@ -73,10 +74,13 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
             raise ConfigError(f"unknown key. Valid keys here: {', '.join(sorted(GAIT_KEYS))}",
                               key=f"gait.{key}", source=source)
         values[key] = check_value(gait_field(key), value, f"gait.{key}", source)
-    if values.get("mode") == "quasi-dynamic":
-        for key, default in QUASI_DYNAMIC_DEFAULTS.items():  # scaled as the robot's static default is
-            ratio = robot_gait[key] / getattr(GaitParams(), GAIT_KEYS[key]) if key in robot_gait else 1.0
-            values.setdefault(key, round(default * ratio, 3))
+    mode = values.get("mode")
+    if mode == "dynamic" and robot != TAEMU:
+        raise ConfigError(f"the dynamic gait is measured on the shipped TaeMu model only, not on {robot.name!r}; "
+                          'valid here: "static", "quasi-dynamic"', key="gait.mode", source=source)
+    for key, default in MODE_DEFAULTS.get(mode, {}).items():  # scaled as the robot's static default is
+        ratio = robot_gait[key] / getattr(GaitParams(), GAIT_KEYS[key]) if key in robot_gait else 1.0
+        values.setdefault(key, round(default * ratio, 3))
     for key, default in robot_gait.items():
         values.setdefault(key, default)
     try:
@@ -136,8 +140,10 @@ def scenario_from_dict(data: Mapping[str, Any], source: str | None = None) -> Sc
     plant = from_mapping(PlantSpec, _plant_table(_table(data, "plant", source)), prefix="plant.", source=source)
     pushes = _pushes(data.get("push"), source)
     sim = from_mapping(SimSpec, _table(data, "sim", source), prefix="sim.", source=source)
-    controller_table = {**scaled_defaults(robot)[1], **_controller_table(_table(data, "controller", source), source)}
-    controller = from_mapping(ControllerConfig, controller_table, prefix="controller.", source=source)
+    table = {**scaled_defaults(robot)[1], **_controller_table(_table(data, "controller", source), source)}
+    if gait.mode == "dynamic":  # the dynamic gait's own defaults, under what the file sets
+        table = {**DYNAMIC_CONTROLLER_DEFAULTS, **table}
+    controller = from_mapping(ControllerConfig, table, prefix="controller.", source=source)
     return Scenario(name=name, description=description, gait=gait, terrain=terrain, plant=plant,
                     pushes=pushes, sim=sim, controller=controller, source=source, robot=robot)
 

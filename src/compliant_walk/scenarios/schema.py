@@ -37,6 +37,21 @@ GAIT_KEYS: dict[str, str] = {
 #: by TOML key. Values a file sets explicitly win.
 QUASI_DYNAMIC_DEFAULTS: dict[str, float] = {"step_width": 0.25, "double_support": 1.5, "single_support": 1.2}
 
+#: Defaults that replace the GaitParams defaults when ``mode = "dynamic"`` (the DCM gait), by
+#: TOML key: 0.4 m per 0.75 s step, about 0.53 m/s. Values a file sets explicitly win.
+DYNAMIC_DEFAULTS: dict[str, float] = {"step_length": 0.4, "step_width": 0.25, "lift_height": 0.06,
+                                      "double_support": 0.15, "single_support": 0.6}
+#: ``[controller]`` defaults of the dynamic gait, by key (values a file sets win): a lower CoM
+#: for the reach of 0.4 m steps, a stiffer trunk and a better damped, faster-settling swing
+#: (docs/design.md, "Dynamic walking (DCM)").
+DYNAMIC_CONTROLLER_DEFAULTS: dict[str, object] = {
+    "com_height_m": 0.64, "base_kp_nm_rad": 1500.0, "base_kd_nms_rad": 100.0,
+    "swing_kp": (800.0, 800.0, 800.0, 200.0, 60.0), "swing_kd": (60.0, 60.0, 45.0, 6.0, 2.0),
+    "swing_horizontal_fraction": 0.7, "soften_from": 0.85,
+    "swing_anchor_filter_s": 0.05}
+#: The defaults of each mode that has its own, by mode.
+MODE_DEFAULTS: dict[str, dict[str, float]] = {"quasi-dynamic": QUASI_DYNAMIC_DEFAULTS, "dynamic": DYNAMIC_DEFAULTS}
+
 #: Top-level keys of a scenario file.
 TOP_LEVEL_KEYS = ("name", "description", "gait", "terrain", "plant", "push", "sim", "controller", "robot")
 
@@ -182,7 +197,8 @@ class Scenario:
         for push in self.pushes:
             if not isinstance(push, PushSpec):
                 raise TypeError(f"Scenario.pushes must hold PushSpec, got {type(push).__name__}")
-        if self.gait.steps and self.controller.contact_ramp_s > self.gait.double_support_s:
+        ramps_capped = self.gait.mode == "dynamic"  # the DCM gait ramps over at most half a double support
+        if self.gait.steps and not ramps_capped and self.controller.contact_ramp_s > self.gait.double_support_s:
             raise ConfigError(f"{self.controller.contact_ramp_s!r} s is longer than gait.double_support = "
                               f"{self.gait.double_support_s!r} s: a foot's load ramps over part of one double "
                               "support; valid range [0, gait.double_support] s",
@@ -244,8 +260,9 @@ def scenario_key_docs() -> list[tuple[str, str, str, str]]:
     for key in GAIT_KEYS:
         f = gait_field(key)
         doc = f.metadata.get("doc", "")
-        if key in QUASI_DYNAMIC_DEFAULTS:
-            doc += f" (quasi-dynamic default {QUASI_DYNAMIC_DEFAULTS[key]:g})"
+        for mode, defaults in MODE_DEFAULTS.items():
+            if key in defaults:
+                doc += f" ({mode} default {defaults[key]:g})"
         rows.append((f"gait.{key}", f.default, describe_range(f.metadata), doc))
     rows += terrain_key_docs()
     for section, cls in (("plant", PlantSpec), ("push", PushSpec), ("sim", SimSpec),

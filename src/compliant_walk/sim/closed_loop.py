@@ -27,7 +27,7 @@ from compliant_walk.sim.interrupts import caused_by_interrupt, deferred_interrup
 from compliant_walk.sim.loop_log import LoopLog
 from compliant_walk.sim.run_length import SETTLE_S, check_run_length
 from compliant_walk.sim.run_length import run_duration_s as run_duration_s  # where it was before
-from compliant_walk.sim.run_log import CHUNK_ROWS, TERRAIN_FIELDS, RunLog
+from compliant_walk.sim.run_log import CHUNK_ROWS, DCM_FIELDS, TERRAIN_FIELDS, RunLog
 from compliant_walk.sim.standing_pose import standing_pose
 
 ProgressFn = Callable[[float, float, int, int], None]
@@ -146,6 +146,8 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     extra = dict(TERRAIN_FIELDS) if uneven else {}
     if board:
         extra["board_angle_deg"] = ((), np.float64)
+    if controller.dcm is not None:
+        extra.update(DCM_FIELDS)
     log = RunLog(min(cycles + 1, CHUNK_ROWS), extra)  # grows by CHUNK_ROWS as rows arrive
     log.meta.update(_metadata(scenario, controller))
     if board:

@@ -66,6 +66,9 @@ class LoopLog:
         for k, v in now.items():
             self.snapshots[k][0] = v
         self.board, self.uneven = "board_angle_deg" in self.cols, "sole_rpy_deg" in self.cols
+        self.dcm = controller.dcm if "dcm_desired" in self.cols else None
+        if self.dcm is not None:  # the dynamic gait's DCM, in G, derived into S a block at a time
+            self.stage.update({k: np.zeros((BLOCK_ROWS, 3)) for k in ("dcm_desired_g", "dcm_estimated_g")})
 
     def after_step(self, time_s: float, torque: np.ndarray, elapsed_us: float) -> None:
         """Complete the row of this cycle (``time_s``: its reading's)."""
@@ -94,6 +97,9 @@ class LoopLog:
             c["board_angle_deg"][r] = self.plant.board_angle_deg()
         if self.uneven:
             c["sole_rpy_deg"][r] = _rpy_deg(self.plant.foot_rotations())
+        if self.dcm is not None:
+            stage["dcm_desired_g"][j] = self.dcm.dcm_desired()
+            stage["dcm_estimated_g"][j] = self.dcm.dcm_estimated()
         self.rows = i + 1
         if j + 1 == BLOCK_ROWS:
             self.flush()
@@ -171,6 +177,9 @@ def _derive(c: dict[str, np.ndarray], rows: slice, s: dict[str, np.ndarray], sna
     c["com_desired"][rows] = s["com_desired_g"] - origin_g
     c["com_estimated"][rows] = s["com_estimated_g"] - origin_g
     c["cop_desired"][rows] = s["com_estimated_g"] + s["cop_from_com"] - origin_g
+    if "dcm_desired_g" in s:
+        c["dcm_desired"][rows] = s["dcm_desired_g"] - origin_g
+        c["dcm_estimated"][rows] = s["dcm_estimated_g"] - origin_g
 
 
 def _divide(num: np.ndarray, den: np.ndarray, ok: np.ndarray) -> np.ndarray:

@@ -11,7 +11,7 @@ from __future__ import annotations
 from compliant_walk.controller.gait_sequencer import MAX_WAIT_S, plan_duration_s
 from compliant_walk.errors import ConfigError
 from compliant_walk.scenarios.schema import MAX_RUN_S
-from compliant_walk.sim.run_log import ROW_FIELDS, TERRAIN_FIELDS, row_bytes
+from compliant_walk.sim.run_log import DCM_FIELDS, ROW_FIELDS, TERRAIN_FIELDS, row_bytes
 
 SETTLE_S = 1.0  # time in the final stance after the last step before a run ends [s]
 LONG_RUN_S = 3600.0  # runs longer than this get a warning with their log's size [s]
@@ -47,6 +47,8 @@ def log_size_mb(scenario, duration_s: float | None = None) -> float:
     per_row = row_bytes(ROW_FIELDS)
     if not scenario.terrain.is_flat:
         per_row += row_bytes(TERRAIN_FIELDS) + (BOARD_ROW_BYTES if scenario.terrain.type == "rocker" else 0)
+    if scenario.gait.mode == "dynamic":
+        per_row += row_bytes(DCM_FIELDS)
     return duration_s / scenario.sim.control_period * per_row / 1e6
 
 

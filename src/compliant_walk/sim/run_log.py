@@ -38,6 +38,9 @@ ROW_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
 }
 # logged on uneven terrain only (the foot-adaptation figure): true sole roll, pitch, yaw [deg]
 TERRAIN_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {"sole_rpy_deg": ((2, 3), np.float32)}
+# logged in the dynamic gait only (the DCM figure): the DCM reference and the measured DCM, in S [m]
+DCM_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {"dcm_desired": ((3,), np.float64),
+                                                      "dcm_estimated": ((3,), np.float64)}
 
 
 #: rows per chunk of a growing log: 60 s of a 2 ms loop (about 18 MB)

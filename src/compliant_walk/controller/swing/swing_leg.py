@@ -18,9 +18,11 @@ from compliant_walk.controller.enums import Foot
 from compliant_walk.controller.estimation import KinematicState
 from compliant_walk.controller.kernels.filters import alpha_of, low_pass
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
+from compliant_walk.controller.swing import swing_cycle as sc
 from compliant_walk.controller.swing.contact_estimation import SwingContactObserver
 from compliant_walk.controller.swing.differential_ik import leg_ik
 from compliant_walk.controller.swing.joint_servo import SwingServo
+from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.controller.swing.swing_trajectory import N_SW_ROWS, SW_POS, SW_RPY, SwingTrajectory
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import names
@@ -39,9 +41,11 @@ class SwingLeg:
     :meth:`add_torque` every cycle; :meth:`land` at touchdown."""
 
     def __init__(self, model: mujoco.MjModel, config: ControllerConfig, lift_height_m: float,
-                 weight_n: float, control_period_s: float, dof_adr: np.ndarray, robot: RobotNames = TAEMU_NAMES):
+                 weight_n: float, control_period_s: float, dof_adr: np.ndarray, robot: RobotNames = TAEMU_NAMES,
+                 predict_anchor: bool = False):
         """``weight_n``: the robot's weight m g [N]; ``dof_adr``: (12,) each joint's column in
-        the Jacobians (order names.JOINTS)."""
+        the Jacobians (order names.JOINTS); ``predict_anchor``: the stance anchor's filter
+        moves with the stance sole's velocity (swing_cycle.py; the dynamic gait)."""
         cfg = config
         self.config = cfg
         self.lift_height_m = lift_height_m
@@ -60,10 +64,20 @@ class SwingLeg:
         self.trajectory: SwingTrajectory | None = None
         self.side: Foot | None = None    # swinging leg, or the last one while its PD fades out
         self.stance: Foot | None = None
-        self.q_prev: np.ndarray | None = None
-        self.last_pd = np.zeros(5)
         self.landed_at_s = 0.0
         self.force_estimate = np.zeros(3)
+        self._joints = np.zeros((sc.N_JOINT_ROWS, 5))  # swing_cycle's joint buffer (rows sc.J_*)
+        self._has_prev = False  # whether its row J_PREV holds last cycle's targets
+        self.last_pd = self._joints[sc.J_PD]  # the swing PD of the last swing cycle [N m] (faded out after touchdown)
+        self._path = np.zeros((3, 3))  # this swing's start, goal and lift-off roll and pitch (rows sc.PATH_*)
+        self._geometry = [np.array([ik.hip_in_trunk_m, ik.sole_in_foot_m]) if isinstance(ik, LegIK) else None
+                          for ik in self.ik]  # per leg, rows sc.GEO_* (None: not the closed-form IK)
+        self._gains = np.array([self.servo.kp, self.servo.kd])
+        p = self._params = np.zeros(sc.N_PARAMS)  # swing_cycle's parameters
+        p[sc.P_ALPHA], p[sc.P_PERIOD], p[sc.P_RAMP_IN] = self._anchor_alpha, control_period_s, cfg.swing_pd_ramp_s
+        p[sc.P_SOFTEN_FROM], p[sc.P_LEG_SCALE], p[sc.P_ANKLE_SCALE] = (cfg.soften_from, cfg.soften_leg_scale,
+                                                                       cfg.soften_ankle_scale)
+        p[sc.P_PREDICT] = 1.0 if predict_anchor else 0.0
         self._legs = [slice(names.LEG * side + 1, names.LEG * side + names.LEG) for side in Foot]  # active joints of a leg
         self._leg_dofs = [np.ascontiguousarray(dof_adr[leg], dtype=np.int64) for leg in self._legs]
         self._reference = np.zeros((N_SW_ROWS, 3))  # (2a) this cycle: sole position, velocity, orientation
@@ -82,7 +96,13 @@ class SwingLeg:
             goal=np.asarray(goal_rel_stance, dtype=float), lift_height_m=self.lift_height_m,
             horizontal_fraction=self.config.swing_horizontal_fraction, start_roll_pitch=np.array([roll, pitch]))
         self.side, self.stance = swing, stance
-        self.q_prev = None
+        traj, ik, p = self.trajectory, self.ik[swing], self._params  # swing_cycle's parameters of this swing
+        p[sc.P_DURATION], p[sc.P_LIFT], p[sc.P_HORIZONTAL] = traj.duration_s, traj.lift_height_m, traj.horizontal_fraction
+        if isinstance(ik, LegIK):
+            p[sc.P_THIGH], p[sc.P_SHANK], p[sc.P_REACH] = ik.thigh_m, ik.shank_m, ik.max_reach_m
+        self._path[sc.PATH_START], self._path[sc.PATH_GOAL] = traj.start, traj.goal
+        self._path[sc.PATH_ROLL_PITCH, :2] = traj.start_roll_pitch
+        self._has_prev = False
         self.observer.reset()
         self._anchor[:] = state.sole_centres[stance]
         self._baseline = [0, 0.0, 0.0]
@@ -145,16 +165,30 @@ class SwingLeg:
             if fade > 0.0:
                 tau[leg] += fade * self.last_pd
             return
-        traj, ref = self.trajectory, self._reference
+        side = self.side
+        if self._geometry[side] is None:  # the differential IK: the same steps, one call each
+            self._swing_steps(tau, t, state, reading, leg)
+            return
+        sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._params, self._path, self._anchor,  # (2a)-(2c), one kernel
+                                 state.sole_centres[self.stance], state.corner_vel, int(self.stance),
+                                 float(state.trunk_rpy[2]), state.trunk_rot, self._geometry[side], self._joints,
+                                 self._has_prev, reading.joint_pos_rad, reading.joint_vel_rad_s,
+                                 names.LEG * int(side) + 1, self._gains, self._reference, tau)
+        self._has_prev = True
+
+    def _swing_steps(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, leg: slice) -> None:
+        """(2a)-(2c) as swing_cycle does them, for a leg whose IK is not the closed-form kernel's."""
+        traj, ref, joints = self.trajectory, self._reference, self._joints
         traj.at_into(t, ref)                              # (2a) sole from the stance sole, (roll, pitch, 0)
         low_pass.unchecked(self._anchor, state.sole_centres[self.stance], self._anchor_alpha)
         ref[SW_POS] += self._anchor                       # the sole in G (the anchor low-passed: encoder noise)
         ref[SW_RPY, 2] = state.trunk_rpy[2]               # the foot's yaw follows the trunk's
         q_des = np.empty(5)
         self.ik[self.side].solve_sole_in_g(ref[SW_POS], ref[SW_RPY], state.trunk_rot, q_des)  # (2b)
-        qd_des = np.zeros(5) if self.q_prev is None else (q_des - self.q_prev) * (1.0 / self.period_s)
-        self.q_prev = q_des
+        qd_des = (q_des - joints[sc.J_PREV]) * (1.0 / self.period_s) if self._has_prev else np.zeros(5)
+        joints[sc.J_PREV] = q_des
+        self._has_prev = True
         pd = self.servo.torque(q_des, qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg],
                                traj.phase(t), t - traj.t0_s)  # (2c)
         tau[leg] += pd
-        self.last_pd = pd
+        self.last_pd[:] = pd

@@ -1,0 +1,77 @@
+"""Dynamic gait: what the controller runs instead of (1a) and (1b) when ``mode = "dynamic"``.
+
+The DCM reference of the sequencer's current phase (controller/dcm_plan.py) and the DCM law
+(controller/dcm_regulator.py), with the buffers they share across cycles. The force
+distribution (1c), the torques (1d) and the swing leg (2) are the other gaits' own.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from compliant_walk.controller.config import ControllerConfig
+from compliant_walk.controller.dcm_plan import N_REF_ROWS, R_XI, build_plan, dcm_reference
+from compliant_walk.controller.dcm_regulator import O_XI, P_COM_HEIGHT, P_OMEGA, DcmRegulator, dcm_force
+from compliant_walk.controller.gait_sequencer import GaitSequencer
+from compliant_walk.controller.kernels.jit import kernel
+
+RAMP_SHARE = 0.5  # a foot's load ramps over at most this share of a double support
+DCM_INTEGRAL_LEAK_S = 5.0  # time constant of the DCM error integral's leak [s]
+
+
+def contact_ramp_s(config: ControllerConfig, double_support_s: float) -> float:
+    """The corner-load ramp of the dynamic gait [s]: ``contact_ramp_s``, but at most half a
+    double support (the landing foot's ramp up, then the leaving foot's ramp down)."""
+    return min(config.contact_ramp_s, RAMP_SHARE * double_support_s)
+
+
+class DcmGait:
+    """The reference and the law of the dynamic gait, one kernel call per cycle (the bench
+    reports its time under com_regulator)."""
+
+    def __init__(self, sequencer: GaitSequencer, config: ControllerConfig, mass_kg: float, gravity_m_s2: float,
+                 period_s: float):
+        self.omega_per_s = math.sqrt(gravity_m_s2 / config.com_height_m)
+        self.com_height_m = config.com_height_m
+        self.sequencer = sequencer
+        self.table = build_plan(sequencer.plan, sequencer.phases, self.omega_per_s)
+        self.regulator = DcmRegulator(mass_kg=mass_kg, gravity_m_s2=gravity_m_s2, omega_per_s=self.omega_per_s,
+                                      gain_per_s=config.dcm_gain_per_s, kp_z=config.com_kp_z, kd_z=config.com_kd_z,
+                                      filter_s=config.force_filter_s, period_s=period_s,
+                                      ki_per_s2=config.dcm_ki_per_s2, leak_s=DCM_INTEGRAL_LEAK_S,
+                                      com_height_m=config.com_height_m)
+        self.reference = np.zeros((N_REF_ROWS, 3))  # this cycle's rows dcm_plan.R_*, in G
+
+    def update(self, t: float, state, supporting: np.ndarray, estimate,
+               com_reference: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """This cycle's reference and f_P (3,) [N] with its CoP (3,) [m, from the CoM] (fresh
+        arrays), in one kernel call: ``state`` the estimator's KinematicState, ``supporting``
+        the (8,) corner mask, ``estimate`` the ModelErrorEstimate; ``com_reference`` (4, 3)
+        receives the CoM reference in the rows of com_trajectory (REF_POS, REF_VEL)."""
+        seq, reg = self.sequencer, self.regulator
+        out, cop = np.empty(3), np.empty(3)
+        dcm_cycle.unchecked(self.table, seq.index, t - seq.phase_start_s, state.sole_centres, state.com, state.com_vel,
+                            state.corners, state.corner_vel, reg.corner_loads, supporting, reg.params, reg.state,
+                            estimate.params, estimate.accel, self.reference, com_reference, out, cop)
+        return out, cop
+
+    def dcm_estimated(self) -> np.ndarray:
+        """The DCM measured last cycle, in G [m] (z: the CoM's height)."""
+        return self.regulator.state[O_XI]
+
+    def dcm_desired(self) -> np.ndarray:
+        """The DCM reference of last cycle, in G [m]."""
+        return self.reference[R_XI]
+
+
+@kernel("void(f8[:, :], i8, f8, f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:, :], f8[:], "
+        "f8[:], f8[:, :], f8[:, :], f8[:], f8[:])", writes=("state", "accel", "reference", "com_reference", "out", "cop"))
+def dcm_cycle(table, index, elapsed_s, sole_centres, com, com_vel, corners, corner_vel, last_fz, supporting, params,
+              state, estimate_params, accel, reference, com_reference, out, cop):
+    """``dcm_plan.dcm_reference`` then ``dcm_regulator.dcm_force``, one call (the arguments are theirs)."""
+    dcm_reference(table, index, elapsed_s, params[P_OMEGA], params[P_COM_HEIGHT], sole_centres, reference,
+                  com_reference)
+    dcm_force(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, state, estimate_params,
+              accel, out, cop)

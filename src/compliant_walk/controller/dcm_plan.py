@@ -1,0 +1,200 @@
+"""Dynamic gait: the DCM (capture point) reference planned from the footsteps.
+
+Linear inverted pendulum at constant height z_c, omega = sqrt(g / z_c). The divergent
+component of motion xi = x + xd / omega obeys xi_dot = omega (xi - p), p the VRP (here the
+CoP of the point-mass model). Planned offline from the gait sequencer's footholds, as in
+Englsberger, Ott and Albu-Schaeffer, T-RO 2015 (docs/design.md, "Dynamic walking (DCM)"):
+
+* VRP waypoints r_0 (between the starting feet), r_1 ... r_N (the stance foot of each
+  swing, its sole centre), r_{N+1} (between the last two footholds, where the walk ends).
+* Backward recursion from the final rest xi = r_{N+1}: step i holds its VRP r_i for one step
+  time T = T_ss + T_ds (from the middle of one double support to the middle of the next),
+  xi_ini_i = r_i + exp(-omega T) (xi_eos_i - r_i), xi_eos_i = xi_ini_{i+1}.
+* Single support on r_i: xi(t) = r_i + exp(omega t) (xi_ss_ini - r_i), the virtual
+  trajectory itself.
+* Double support (continuous): a cubic Hermite polynomial in time from the DCM and its
+  velocity omega (xi - r_i) at the end of the single support to those of the next single
+  support's start on r_{i+1}; its VRP p = xi - xi_dot / omega moves from r_i to r_{i+1}.
+  The first double support starts at rest on r_0, the last one ends at rest on r_{N+1}.
+
+The CoM reference follows from x_dot = omega (xi - x), integrated in closed form from rest
+on r_0 (for a polynomial xi the particular solution is xi - xi'/omega + xi''/omega^2 -
+xi'''/omega^3). Positions are horizontal, in the plan frame; per cycle :func:`dcm_reference`
+re-expresses them in G through the feet the robot stands on (the offset of each foot's
+measured sole centre from its planned foothold, blended from one foot to the other over a
+double support), so nothing is referred to the world.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from compliant_walk.controller.com_trajectory import REF_ACC, REF_POS, REF_REL, REF_VEL
+from compliant_walk.controller.enums import DOUBLE, LEFT, SINGLE
+from compliant_walk.controller.gait_sequencer import FootstepPlan, Phase
+from compliant_walk.controller.kernels.jit import kernel
+
+# kinds of a phase's piece of the reference
+K_EXP, K_HERMITE, K_HOLD = 0, 1, 2
+# columns of a row of the plan table (one row per phase of the gait sequencer)
+C_KIND, C_DURATION = 0, 1
+C_VRP = 2         # (2) the VRP of a single support, the rest point of a hold [m]
+C_XI0, C_V0 = 4, 6  # (2, 2) DCM [m] and its velocity [m/s] at the phase's start
+C_XI1, C_V1 = 8, 10  # (2, 2) the same at the end (Hermite only)
+C_COM0 = 12       # (2) CoM at the phase's start [m]
+C_FEET = 14       # (2, 2) planned footholds of the left and right foot during the phase [m]
+C_WEIGHT0, C_WEIGHT1 = 18, 19  # the left foot's share of the plan-to-G offset at the start and the end
+N_COLS = 20
+# rows of the (6, 3) reference dcm_reference fills, in G
+R_XI, R_XI_DOT, R_COM, R_COM_VEL, R_VRP, R_OFFSET = 0, 1, 2, 3, 4, 5
+N_REF_ROWS = 6
+MIDPOINT = 0.5  # the left foot's share of the offset between two feet
+
+
+def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float) -> np.ndarray:
+    """The (P, N_COLS) table of the reference, one row per phase of ``phases`` (a gait
+    sequencer's plan of a walk of at least one step), columns ``C_*``."""
+    swings = [p for p in phases if p.kind == SINGLE]
+    if not swings:
+        raise ValueError("the DCM plan needs at least one step")
+    pos = plan.positions[:, :2]
+    n = len(swings)
+    # VRP waypoints: r_0 between the starting feet, r_i the stance foot of swing i - 1, r_{N+1} the end
+    stance_foothold = _stance_footholds(plan, swings)
+    r = np.zeros((n + 2, 2))
+    r[0] = 0.5 * (pos[0] + pos[1])
+    for i, k in enumerate(stance_foothold):
+        r[i + 1] = pos[k]
+    r[n + 1] = 0.5 * (pos[swings[-1].foothold] + pos[stance_foothold[-1]])
+    t_ss = swings[0].duration_s
+    t_ds = next(p.duration_s for p in phases[1:] if p.kind == DOUBLE)
+    step = t_ss + t_ds
+    decay = math.exp(-omega * step)
+    eos = np.zeros((n + 2, 2))  # eos[i]: DCM at the end of step i's virtual trajectory
+    eos[n] = r[n + 1]
+    for i in range(n, 1, -1):
+        eos[i - 1] = r[i] + decay * (eos[i] - r[i])
+    half = math.exp(-omega * 0.5 * t_ds)
+    ss_end = np.array([r[i + 1] + half * (eos[i + 1] - r[i + 1]) for i in range(n)])
+    ss_ini = np.array([r[i + 1] + math.exp(-omega * t_ss) * (ss_end[i] - r[i + 1]) for i in range(n)])
+    table = np.zeros((len(phases), N_COLS))
+    feet = np.array([pos[0], pos[1]])  # current foothold of each foot
+    swing_i = 0
+    com = r[0].copy()
+    for j, phase in enumerate(phases):
+        row = table[j]
+        row[C_FEET:C_FEET + 4] = feet.ravel()
+        if phase.kind == SINGLE:
+            row[C_KIND], row[C_DURATION] = K_EXP, phase.duration_s
+            row[C_VRP:C_VRP + 2] = r[swing_i + 1]
+            row[C_XI0:C_XI0 + 2] = ss_ini[swing_i]
+            row[C_V0:C_V0 + 2] = omega * (ss_ini[swing_i] - r[swing_i + 1])
+            row[C_WEIGHT0] = row[C_WEIGHT1] = 1.0 if phase.stance == LEFT else 0.0
+            feet[int(phase.other)] = pos[phase.foothold]
+            swing_i += 1
+        elif not math.isfinite(phase.duration_s):
+            row[C_KIND], row[C_DURATION] = K_HOLD, 0.0
+            row[C_VRP:C_VRP + 2] = row[C_XI0:C_XI0 + 2] = r[n + 1]
+            row[C_WEIGHT0] = row[C_WEIGHT1] = MIDPOINT
+        else:
+            row[C_KIND], row[C_DURATION] = K_HERMITE, phase.duration_s
+            first, last = swing_i == 0, swing_i == n
+            xi0 = r[0] if first else ss_end[swing_i - 1]
+            v0 = np.zeros(2) if first else omega * (xi0 - r[swing_i])
+            xi1 = r[n + 1] if last else ss_ini[swing_i]
+            v1 = np.zeros(2) if last else omega * (xi1 - r[swing_i + 1])
+            row[C_XI0:C_XI0 + 2], row[C_V0:C_V0 + 2] = xi0, v0
+            row[C_XI1:C_XI1 + 2], row[C_V1:C_V1 + 2] = xi1, v1
+            before = MIDPOINT if first else (1.0 if swings[swing_i - 1].stance == LEFT else 0.0)
+            after = MIDPOINT if last else (1.0 if swings[swing_i].stance == LEFT else 0.0)
+            row[C_WEIGHT0], row[C_WEIGHT1] = before, after
+        row[C_COM0:C_COM0 + 2] = com
+        if math.isfinite(phase.duration_s):
+            out = np.zeros((N_REF_ROWS, 3))
+            plan_reference(row, phase.duration_s, omega, out)
+            com = out[R_COM, :2].copy()
+    return table
+
+
+def _stance_footholds(plan: FootstepPlan, swings: list[Phase]) -> list[int]:
+    """For each swing, the index in the plan of its stance foot's foothold."""
+    out = []
+    for p in swings:
+        out.append(max(i for i in range(p.foothold) if plan.sides[i] == p.stance))
+    return out
+
+
+@kernel("void(f8[:], f8, f8, f8[:, :])", writes=("out",))
+def plan_reference(row, elapsed_s, omega, out):
+    """Rows R_XI .. R_VRP of ``out`` (x, y only) in the plan frame, ``elapsed_s`` [s] into
+    the phase of ``row`` (clamped to its duration); positions [m], velocities [m/s]."""
+    kind, duration = row[C_KIND], row[C_DURATION]
+    t = min(max(elapsed_s, 0.0), duration)
+    for i in range(2):
+        x0 = row[C_COM0 + i]
+        if kind == K_EXP:
+            r = row[C_VRP + i]
+            a = row[C_XI0 + i] - r
+            grow, fade = math.exp(omega * t), math.exp(-omega * t)
+            xi, xi_dot, vrp = r + grow * a, omega * grow * a, r
+            b = x0 - r - 0.5 * a
+            com = r + 0.5 * a * grow + b * fade
+            com_vel = 0.5 * omega * a * grow - omega * b * fade
+        elif kind == K_HERMITE:
+            p0, v0, p1, v1 = row[C_XI0 + i], row[C_V0 + i], row[C_XI1 + i], row[C_V1 + i]
+            d = duration
+            c2 = (3.0 * (p1 - p0) - (2.0 * v0 + v1) * d) / (d * d)
+            c3 = (2.0 * (p0 - p1) + (v0 + v1) * d) / (d * d * d)
+            xi = p0 + t * (v0 + t * (c2 + t * c3))
+            xi_dot = v0 + t * (2.0 * c2 + 3.0 * t * c3)
+            xi_dd = 2.0 * c2 + 6.0 * t * c3
+            vrp = xi - xi_dot / omega
+            # particular solution q = xi - xi'/w + xi''/w^2 - xi'''/w^3, and q at t = 0
+            q = xi - xi_dot / omega + xi_dd / omega ** 2 - 6.0 * c3 / omega ** 3
+            q_dot = xi_dot - xi_dd / omega + 6.0 * c3 / omega ** 2
+            q0 = p0 - v0 / omega + 2.0 * c2 / omega ** 2 - 6.0 * c3 / omega ** 3
+            fade = math.exp(-omega * t)
+            com = q + (x0 - q0) * fade
+            com_vel = q_dot - omega * (x0 - q0) * fade
+        else:
+            xi, xi_dot, vrp = row[C_XI0 + i], 0.0, row[C_XI0 + i]
+            fade = math.exp(-omega * max(elapsed_s, 0.0))
+            com = xi + (x0 - xi) * fade
+            com_vel = -omega * (x0 - xi) * fade
+        out[R_XI, i], out[R_XI_DOT, i], out[R_COM, i] = xi, xi_dot, com
+        out[R_COM_VEL, i], out[R_VRP, i] = com_vel, vrp
+
+
+@kernel("void(f8[:, :], i8, f8, f8, f8, f8[:, :], f8[:, :], f8[:, :])", writes=("out", "com_reference"))
+def dcm_reference(table, index, elapsed_s, omega, com_height, sole_centres, out, com_reference):
+    """This cycle's reference in G: rows ``R_*`` of ``out`` (6, 3): DCM [m], its velocity
+    [m/s], CoM [m] (z: ``com_height`` above the feet) and its velocity, VRP [m] (z: the
+    feet's height), and the plan-to-G offset [m]. ``index``: the phase, ``elapsed_s`` [s]
+    into it; ``sole_centres`` (2, 3): the measured sole centres in G. ``com_reference``
+    (4, 3) receives the CoM reference in the rows of com_trajectory (REF_POS the CoM in G,
+    REF_VEL its velocity, REF_REL and REF_ACC zero)."""
+    row = table[index]
+    plan_reference(row, elapsed_s, omega, out)
+    duration = row[C_DURATION]
+    s = 1.0
+    if duration > 0.0:
+        u = min(max(elapsed_s / duration, 0.0), 1.0)
+        s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)  # a quintic blend of the offset over the phase
+    w_left = row[C_WEIGHT0] + s * (row[C_WEIGHT1] - row[C_WEIGHT0])
+    for i in range(3):
+        plan_left = row[C_FEET + i] if i < 2 else 0.0
+        plan_right = row[C_FEET + 2 + i] if i < 2 else 0.0
+        out[R_OFFSET, i] = (w_left * (sole_centres[0, i] - plan_left)
+                            + (1.0 - w_left) * (sole_centres[1, i] - plan_right))
+    ground = out[R_OFFSET, 2]
+    for k in (R_XI, R_COM, R_VRP):
+        out[k, 0] += out[R_OFFSET, 0]
+        out[k, 1] += out[R_OFFSET, 1]
+    out[R_XI, 2] = out[R_COM, 2] = ground + com_height
+    out[R_VRP, 2] = ground
+    out[R_XI_DOT, 2] = out[R_COM_VEL, 2] = 0.0
+    for i in range(3):
+        com_reference[REF_POS, i], com_reference[REF_VEL, i] = out[R_COM, i], out[R_COM_VEL, i]
+        com_reference[REF_REL, i] = com_reference[REF_ACC, i] = 0.0

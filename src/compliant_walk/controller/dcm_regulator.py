@@ -1,0 +1,219 @@
+"""Dynamic gait: the DCM law, whose output is the desired ground applied force f_P of (1b).
+
+With the measured DCM xi = x + xd / omega (x the estimated CoM, xd its velocity relative to
+the loaded corners, so the trunk's unmeasured velocity cancels) and the reference xi_ref,
+xi_dot_ref of :mod:`compliant_walk.controller.dcm_plan`:
+
+    e     = xi - xi_ref,   I += dt (e - I / leak)                        (I bounded, leaky)
+    p_cmd = xi + (k e + k_i I - xi_dot_ref) / omega                      (the commanded CoP)
+    f_z   = m (g + Kp_z (z_d - z) - Kd_z zd)                            (height control)
+    f_xy  = f_z (x - p_cmd) / h                                         (h: CoM height over the CoP)
+
+which is f_P = m omega^2 (x - p_cmd) + m g e_z at h = z_c. With xi_dot = omega (xi - p) the
+DCM error then obeys e' = -k e - k_i I (k_i = 0: it decays as exp(-k t)); the integral takes
+out the steady lag the LIP model leaves (docs/design.md, "Dynamic walking (DCM)"). f_P passes the
+regulator's low-pass (``force_filter_s``) and the weight estimate's vertical correction
+(controller/model_error.py; its horizontal integral is not used here), and the CoP it
+implies is clipped to the support polygon (the hull of the supporting corners, shrunk by
+``CLIP_MARGIN_M``): the force distribution (1c) and the torques (1d) then run unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from compliant_walk.controller.dcm_plan import R_COM, R_XI, R_XI_DOT
+from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.model_error import ModelErrorEstimate, correct_f_p
+
+CLIP_MARGIN_M = 0.01  # the commanded CoP stays this far inside the support polygon [m]
+# the kernel's parameter vector
+(P_GAIN, P_OMEGA, P_MASS, P_GRAVITY, P_KP_Z, P_KD_Z, P_ALPHA, P_MARGIN, P_MIN_FRACTION, P_MAX_FRACTION,
+ P_KI, P_LEAK, P_INTEGRAL_LIMIT, P_PERIOD, P_COM_HEIGHT) = range(15)
+N_PARAMS = 15
+N_CORNERS = 8
+# rows of the (6, 3) state: last cycle's f_P before the clip [N] (the low-pass's), the DCM error's
+# integral [m s] (x, y), a scratch row, then what the law computed: the measured DCM, the
+# commanded CoP before and after the clip, in G [m]
+S_F_P, S_INTEGRAL, S_SCRATCH, O_XI, O_P_CMD, O_P_CLIPPED = range(6)
+N_STATE_ROWS = 6
+
+
+class DcmRegulator:
+    """The DCM law with its state: last cycle's f_P (the low-pass's) and corner loads."""
+
+    def __init__(self, *, mass_kg: float, gravity_m_s2: float, omega_per_s: float, gain_per_s: float,
+                 kp_z: float, kd_z: float, filter_s: float, period_s: float, ki_per_s2: float = 0.0,
+                 leak_s: float = 0.0, integral_limit_m: float = 0.1, com_height_m: float = 0.64,
+                 min_vertical_fraction: float = 0.3, max_vertical_fraction: float = 2.5):
+        """``omega_per_s``: the pendulum's sqrt(g / z_c) [1/s]; ``gain_per_s``: k, the DCM
+        error's decay rate [1/s]; ``kp_z``, ``kd_z``: height gains [1/s^2, 1/s];
+        ``filter_s``: the low-pass's time constant [s] (0: none)."""
+        if min(mass_kg, gravity_m_s2, omega_per_s, period_s) <= 0.0 or gain_per_s < 0.0 or filter_s < 0.0:
+            raise ValueError("mass, gravity, omega and period must be > 0, gain and filter >= 0")
+        params = np.empty(N_PARAMS)
+        params[P_GAIN], params[P_OMEGA], params[P_MASS], params[P_GRAVITY] = gain_per_s, omega_per_s, mass_kg, gravity_m_s2
+        params[P_KP_Z], params[P_KD_Z] = kp_z, kd_z
+        params[P_ALPHA] = period_s / (filter_s + period_s)
+        params[P_MARGIN] = CLIP_MARGIN_M
+        params[P_MIN_FRACTION], params[P_MAX_FRACTION] = min_vertical_fraction, max_vertical_fraction
+        params[P_KI], params[P_LEAK] = ki_per_s2, 1.0 / leak_s if leak_s > 0.0 else 0.0
+        params[P_INTEGRAL_LIMIT], params[P_PERIOD], params[P_COM_HEIGHT] = integral_limit_m, period_s, com_height_m
+        params.flags.writeable = False
+        self.params = params
+        self.state = np.zeros((N_STATE_ROWS, 3))  # rows S_* and O_* (f_zP = 0: no f_P yet)
+        self.corner_loads = np.ones(N_CORNERS)  # last cycle's vertical corner forces [N]
+
+    def update(self, reference: np.ndarray, com: np.ndarray, com_vel: np.ndarray, corners: np.ndarray,
+               corner_vel: np.ndarray, supporting: np.ndarray,
+               estimate: ModelErrorEstimate) -> tuple[np.ndarray, np.ndarray]:
+        """This cycle's f_P (3,) [N] and CoP (3,) [m, from the CoM] (fresh arrays) from the
+        (6, 3) reference of ``dcm_plan.dcm_reference`` and the estimate (arrays as in
+        :meth:`ComRegulator.update`); call :meth:`loads_applied` once the corner forces are known."""
+        out, cop = np.empty(3), np.empty(3)
+        dcm_force(reference, com, com_vel, corners, corner_vel, self.corner_loads, supporting, self.params,
+                  self.state, estimate.params, estimate.accel, out, cop)
+        return out, cop
+
+    @property
+    def points(self) -> np.ndarray:
+        """(3, 3) last cycle's measured DCM, commanded CoP and clipped CoP, in G [m] (rows of the state)."""
+        return self.state[O_XI:O_P_CLIPPED + 1]
+
+    def loads_applied(self, corner_fz: np.ndarray) -> None:
+        """This cycle's (8,) vertical corner forces [N] (kept, not copied)."""
+        if corner_fz.shape != (N_CORNERS,):
+            raise ValueError(f"corner loads must have shape ({N_CORNERS},), got {corner_fz.shape}")
+        self.corner_loads = corner_fz
+
+
+@kernel("f8(f8[:], f8[:], f8[:])")
+def _cross(o, a, b):
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+@kernel("UniTuple(f8, 2)(f8, f8, f8[:, :], b1[:], f8)")
+def clip_to_support(x, y, corners, supporting, margin):
+    """The point of the support polygon (the convex hull of the supporting corners' x, y,
+    shrunk by ``margin`` [m]) nearest to (x, y) [m]: (x, y) itself when inside."""
+    pts = np.empty((N_CORNERS, 2))
+    n = 0
+    for k in range(N_CORNERS):
+        if supporting[k]:
+            pts[n, 0], pts[n, 1] = corners[k, 0], corners[k, 1]
+            n += 1
+    if n < 3:
+        return x, y
+    for a in range(1, n):  # sort by x, then y (insertion sort: at most 8 points)
+        px, py = pts[a, 0], pts[a, 1]
+        b = a - 1
+        while b >= 0 and (pts[b, 0] > px or (pts[b, 0] == px and pts[b, 1] > py)):
+            pts[b + 1, 0], pts[b + 1, 1] = pts[b, 0], pts[b, 1]
+            b -= 1
+        pts[b + 1, 0], pts[b + 1, 1] = px, py
+    hull = np.empty((2 * N_CORNERS, 2))  # Andrew's monotone chain, counter-clockwise
+    h = 0
+    for a in range(n):
+        while h >= 2 and _cross(hull[h - 2], hull[h - 1], pts[a]) <= 1e-12:
+            h -= 1
+        hull[h, 0], hull[h, 1] = pts[a, 0], pts[a, 1]
+        h += 1
+    lower = h + 1
+    for a in range(n - 2, -1, -1):
+        while h >= lower and _cross(hull[h - 2], hull[h - 1], pts[a]) <= 1e-12:
+            h -= 1
+        hull[h, 0], hull[h, 1] = pts[a, 0], pts[a, 1]
+        h += 1
+    h -= 1  # the last point repeats the first
+    if h < 3:
+        return x, y
+    normals = np.empty((h, 3))  # inward unit normal and offset of each edge, shrunk by the margin
+    for e in range(h):
+        dx, dy = hull[(e + 1) % h, 0] - hull[e, 0], hull[(e + 1) % h, 1] - hull[e, 1]
+        length = math.hypot(dx, dy)
+        nx, ny = -dy / length, dx / length
+        normals[e, 0], normals[e, 1], normals[e, 2] = nx, ny, nx * hull[e, 0] + ny * hull[e, 1] + margin
+    inside = True
+    for e in range(h):
+        if normals[e, 0] * x + normals[e, 1] * y < normals[e, 2]:
+            inside = False
+    if inside:
+        return x, y
+    shrunk = np.empty((h, 2))  # vertex e: where the shrunk edges e - 1 and e meet
+    for e in range(h):
+        a1, b1, c1 = normals[e - 1, 0], normals[e - 1, 1], normals[e - 1, 2]
+        a2, b2, c2 = normals[e, 0], normals[e, 1], normals[e, 2]
+        det = a1 * b2 - a2 * b1
+        if abs(det) < 1e-12:
+            shrunk[e, 0], shrunk[e, 1] = hull[e, 0], hull[e, 1]
+        else:
+            shrunk[e, 0], shrunk[e, 1] = (c1 * b2 - c2 * b1) / det, (a1 * c2 - a2 * c1) / det
+    best, bx, by = 1e300, x, y
+    for e in range(h):
+        ax, ay = shrunk[e, 0], shrunk[e, 1]
+        ex, ey = shrunk[(e + 1) % h, 0] - ax, shrunk[(e + 1) % h, 1] - ay
+        span = ex * ex + ey * ey
+        u = 0.0 if span <= 1e-18 else min(max(((x - ax) * ex + (y - ay) * ey) / span, 0.0), 1.0)
+        qx, qy = ax + u * ex, ay + u * ey
+        d = (qx - x) ** 2 + (qy - y) ** 2
+        if d < best:
+            best, bx, by = d, qx, qy
+    return bx, by
+
+
+@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:, :], f8[:], f8[:], f8[:], f8[:])",
+        writes=("state", "accel", "out", "cop"))
+def dcm_force(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, state, estimate_params,
+              accel, out, cop):
+    """One cycle of :class:`DcmRegulator` (a kernel): ``state`` rows ``S_*``, ``O_*`` (kept
+    across cycles: the low-pass's f_P and the integral), ``out`` receives f_P [N] and ``cop``
+    its CoP from the CoM [m] (z: the ground's depth)."""
+    f_p, integral, desired, points = state[S_F_P], state[S_INTEGRAL], state[S_SCRATCH], state[O_XI:]
+    gain, omega, mass, gravity = params[P_GAIN], params[P_OMEGA], params[P_MASS], params[P_GRAVITY]
+    weights = np.zeros(N_CORNERS)
+    total = 0.0
+    for k in range(N_CORNERS):
+        if supporting[k]:
+            weights[k] = max(last_fz[k], 0.0)
+            total += weights[k]
+    if total <= 1e-9:
+        total = 0.0
+        for k in range(N_CORNERS):
+            weights[k] = 1.0 if supporting[k] else 0.0
+            total += weights[k]
+    support_vel = np.zeros(3)
+    ground = 0.0
+    for k in range(N_CORNERS):
+        w = weights[k] / total
+        for i in range(3):
+            support_vel[i] += w * corner_vel[k, i]
+        ground += w * corners[k, 2]
+    height = max(com[2] - ground, 0.1)
+    weight = mass * gravity
+    vz = com_vel[2] - support_vel[2]
+    fz = mass * (gravity + params[P_KP_Z] * (reference[R_COM, 2] - com[2]) - params[P_KD_Z] * vz)
+    fz = min(max(fz, params[P_MIN_FRACTION] * weight), params[P_MAX_FRACTION] * weight)
+    new = np.empty(3)
+    for i in range(2):
+        xi = com[i] + (com_vel[i] - support_vel[i]) / omega
+        error = xi - reference[R_XI, i]
+        integral[i] += params[P_PERIOD] * (error - params[P_LEAK] * integral[i])
+        bound = params[P_INTEGRAL_LIMIT]
+        integral[i] = min(max(integral[i], -bound), bound)
+        p_cmd = xi + (gain * error + params[P_KI] * integral[i] - reference[R_XI_DOT, i]) / omega
+        points[0, i], points[1, i] = xi, p_cmd
+        new[i] = fz * (com[i] - p_cmd) / height
+    new[2] = fz
+    points[0, 2], points[1, 2] = com[2], ground
+    alpha = params[P_ALPHA] if f_p[2] > 0.0 else 1.0
+    for i in range(3):
+        f_p[i] += alpha * (new[i] - f_p[i])
+    desired[0], desired[1], desired[2] = com[0], com[1], reference[R_COM, 2]  # the weight only
+    cop[2] = ground - com[2]
+    correct_f_p(desired, com, estimate_params, accel, f_p, out, cop)
+    px, py = clip_to_support(com[0] + cop[0], com[1] + cop[1], corners, supporting, params[P_MARGIN])
+    points[2, 0], points[2, 1], points[2, 2] = px, py, ground
+    cop[0], cop[1] = px - com[0], py - com[1]
+    out[0], out[1] = out[2] * cop[0] / cop[2], out[2] * cop[1] / cop[2]

@@ -1,0 +1,79 @@
+"""One cycle of the swing leg's (2a)-(2c) as a single kernel.
+
+The same arithmetic as calling, in turn, the trajectory (``swing_reference``), the anchor's
+low-pass (``low_pass``), the IK (``sole_ik_in_g``), the desired joint rates by difference
+and the servo (``servo_torque``) with its lift-off ramp, in one compiled call instead of a
+dozen numpy and dispatch calls: 9 us a swing cycle before, 3-4 us after (measured in the
+dynamic gait, whose median cycle is a swing cycle). Its inputs are packed into a few
+arrays, since numba's dispatch costs about 0.1 us per argument.
+"""
+
+from __future__ import annotations
+
+from compliant_walk.controller.kernels.filters import low_pass
+from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.swing.joint_servo import N_JOINTS, servo_torque
+from compliant_walk.controller.swing.swing_ik import sole_ik_in_g
+from compliant_walk.controller.swing.swing_trajectory import SW_POS, SW_RPY, swing_reference
+
+# the parameter vector: the swing's duration [s], lift [m] and horizontal fraction; the
+# anchor's low-pass gain; the leg's thigh, shank and reach [m]; the control period [s]; the
+# servo's softening (phase, hip/knee and ankle scales) and ramp-in time [s]; 1 where the
+# anchor's filter predicts with the stance sole's velocity (the dynamic gait), 0 where not
+(P_DURATION, P_LIFT, P_HORIZONTAL, P_ALPHA, P_THIGH, P_SHANK, P_REACH, P_PERIOD, P_SOFTEN_FROM, P_LEG_SCALE,
+ P_ANKLE_SCALE, P_RAMP_IN, P_PREDICT) = range(13)
+N_PARAMS = 13
+CORNERS_PER_FOOT = 4
+# rows of the (3, 3) path: the sole's start and goal from the stance sole [m], its lift-off (roll, pitch, 0) [rad]
+PATH_START, PATH_GOAL, PATH_ROLL_PITCH = 0, 1, 2
+# rows of the (2, 3) leg geometry: the hip in the trunk frame, the sole centre in the foot frame [m]
+GEO_HIP, GEO_SOLE = 0, 1
+# rows of the (4, 5) joint buffer: last cycle's targets [rad], this cycle's targets [rad], rates [rad/s], PD [N m]
+J_PREV, J_DES, J_RATE, J_PD = 0, 1, 2, 3
+N_JOINT_ROWS = 4
+
+
+@kernel("void(f8, f8[:], f8[:, :], f8[:], f8[:], f8[:, :], i8, f8, f8[:, :], f8[:, :], f8[:, :], b1, f8[:], f8[:],"
+        " i8, f8[:, :], f8[:, :], f8[:])", writes=("anchor", "joints", "ref", "tau"))
+def swing_cycle(elapsed_s, params, path, anchor, stance_sole, corner_vel, stance, trunk_yaw, trunk_rot, geometry,
+                joints, has_prev, q, qd, first_joint, gains, ref, tau):
+    """The swing PD (row ``J_PD`` of ``joints``) [N m], added to ``tau`` (12,) at
+    ``first_joint``, ``elapsed_s`` [s] after lift-off. ``ref`` (3, 3) receives the sole
+    reference in G, ``anchor`` the low-passed stance sole [m]; ``has_prev``: whether row
+    ``J_PREV`` holds last cycle's targets (else the desired rates are zero); ``gains``
+    (2, 5): Kp [N m/rad], Kd [N m s/rad]. With ``P_PREDICT`` set, the anchor's filter is
+    complementary: it moves with the ``stance`` foot's corner velocity (``corner_vel`` (8, 3)
+    in G [m/s], from the joint rates) and is pulled to the measured sole by the low-pass,
+    so it has the low-pass's noise rejection without its lag (v tau: 2.5 cm at 0.5 m/s
+    and 0.05 s)."""
+    duration = params[P_DURATION]
+    swing_reference(elapsed_s, duration, path[PATH_START], path[PATH_GOAL], params[P_LIFT], params[P_HORIZONTAL],
+                    path[PATH_ROLL_PITCH, :2], ref)
+    if params[P_PREDICT] != 0.0:
+        dt = params[P_PERIOD]
+        for i in range(3):
+            v = 0.0
+            for k in range(CORNERS_PER_FOOT * stance, CORNERS_PER_FOOT * (stance + 1)):
+                v += corner_vel[k, i]
+            anchor[i] += dt * v / CORNERS_PER_FOOT
+    low_pass(anchor, stance_sole, params[P_ALPHA])
+    for i in range(3):
+        ref[SW_POS, i] += anchor[i]
+    ref[SW_RPY, 2] = trunk_yaw
+    sole_ik_in_g(ref[SW_POS], ref[SW_RPY], trunk_rot, geometry[GEO_HIP], geometry[GEO_SOLE], params[P_THIGH],
+                 params[P_SHANK], params[P_REACH], joints[J_DES])
+    rate = 1.0 / params[P_PERIOD]
+    for j in range(N_JOINTS):
+        joints[J_RATE, j] = (joints[J_DES, j] - joints[J_PREV, j]) * rate if has_prev else 0.0
+        joints[J_PREV, j] = joints[J_DES, j]
+    ramp_s = params[P_RAMP_IN]  # the lift-off ramp (controller/cubic.py's ramp)
+    if ramp_s <= 0.0:
+        ramp_in = 1.0 if elapsed_s >= 0.0 else 0.0
+    else:
+        ramp_in = min(1.0, max(0.0, elapsed_s / ramp_s))
+    phase = min(1.0, max(0.0, elapsed_s / duration))
+    servo_torque(joints[J_DES], joints[J_RATE], q[first_joint:first_joint + N_JOINTS],
+                 qd[first_joint:first_joint + N_JOINTS], gains[0], gains[1], params[P_SOFTEN_FROM],
+                 params[P_LEG_SCALE], params[P_ANKLE_SCALE], ramp_in, phase, joints[J_PD])
+    for j in range(N_JOINTS):
+        tau[first_joint + j] += joints[J_PD, j]
