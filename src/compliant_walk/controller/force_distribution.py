@@ -76,6 +76,7 @@ class DistributionWeights:
 
     moment_weight: float = 1.0
     regularisation: float = 1e-4
+    through_com: bool = False  # horizontal forces from the realised CoP, so the total passes through the CoM
 
 
 _DEFAULT_WEIGHTS = DistributionWeights()
@@ -157,6 +158,9 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
         fz = feasible_split(fz_total, qp.bl[:N_CORNERS], qp.bu[:N_CORNERS])
         qp.ready = False  # set the workspace up afresh next cycle
     forces = np.empty((N_CORNERS, 3))
+    if weights.through_com:
+        f_p = np.array([f_p[0], f_p[1], fz_total])
+        through_com_forces(fz, corners_from_com, f_p)
     horizontal_forces(fz, f_p, forces)
     return ForceSolution(forces, corners_from_com.copy(), int(iterations), f_p)
 
@@ -205,6 +209,32 @@ def feasible_split(total: float, lower: np.ndarray, upper: np.ndarray) -> np.nda
     room = upper - lower
     spare = total - float(lower.sum())
     return lower + room * (spare / max(float(room.sum()), 1e-12))
+
+
+@kernel("void(f8[:], f8[:, :], f8[:])", writes=("f_p",))
+def through_com_forces(fz, corners_from_com, f_p):
+    """Set the horizontal part of ``f_p`` to that of a force through the CoM at the CoP the
+    vertical forces ``fz`` realise: f_hP = f_zP p_h / z_P, with (p_h, z_P) the load-weighted
+    corner position from the CoM (a kernel; ``f_p[2]`` must be the sum of ``fz``).
+
+    Where the desired CoP is inside the support this is f_P itself (to the QP's
+    regularisation, about 1e-4 of the CoP); where it lies outside, the vertical QP stops
+    the CoP at the support's edge but eqs. (4), (5) would still apply the whole f_hP, and
+    the ground force would then miss the CoM: its moment tips the robot (a forward push
+    standing: 50 N m, the trunk pitched 30 deg and the robot fell over its toes). Through
+    the CoM, the horizontal force is the largest the realised CoP can carry without
+    turning the robot (docs/design.md, "Horizontal force through the CoM")."""
+    px = py = pz = 0.0
+    total = 0.0
+    for j in range(N_CORNERS):
+        px += fz[j] * corners_from_com[j, 0]
+        py += fz[j] * corners_from_com[j, 1]
+        pz += fz[j] * corners_from_com[j, 2]
+        total += fz[j]
+    if total <= 1e-9 or pz >= -1e-9 * total:  # no load, or the corners not below the CoM: keep f_hP
+        return
+    f_p[0] = f_p[2] * px / pz
+    f_p[1] = f_p[2] * py / pz
 
 
 @kernel("void(f8[:], f8[:], f8[:, :])", writes=("forces",))
