@@ -1,11 +1,15 @@
 """The capture-point bound of a push: the largest impulse a robot that does not step can take.
 
-A push of impulse J [N s] on a robot of mass m leaves its CoM moving at v = J / m. With the
+A push of impulse J [N s] on a robot of mass m adds J / m to its CoM velocity. With the
 linear inverted pendulum at CoM height z, omega = sqrt(g / z), the capture point
-x + v / omega must stay inside the support polygon, so the impulse is bounded by
-``m * omega * d``, d the distance from the CoM's ground projection to the polygon's edge
-in the push direction. m is the controller's model mass; d and z come from the log of an
-unpushed run at the push time (true CoM, true corners of the loaded feet).
+xi = x + v / omega must stay inside the support polygon; the push moves it by
+J / (m omega), so the impulse is bounded by ``m * omega * d``, d the distance from the
+capture point before the push to the polygon's edge in the push direction. For a robot at
+rest xi is the CoM's ground projection; in a walk the CoM moves (0.2 m/s sideways in the
+middle of a transfer), and its capture point is that far (5.6 cm) closer to one edge and
+farther from the other. m is the controller's model mass; x, v and z come from the log of
+an unpushed run at the push time (true CoM and its velocity, true corners of the loaded
+feet). ``distance_from_com_m`` keeps the CoM's own distance, for comparison.
 """
 
 from __future__ import annotations
@@ -28,8 +32,15 @@ class PushBound:
     mass_kg: float
     com_height_m: float
     omega_1_s: float
-    distance_m: float
+    distance_m: float          # from the capture point before the push to the edge [m]
     bound_ns: float
+    com_speed_m_s: float = 0.0          # the true CoM's horizontal velocity along the push [m/s]
+    distance_from_com_m: float = 0.0    # from the CoM's projection to the edge [m]
+
+    @property
+    def com_bound_ns(self) -> float:
+        """m omega d with d from the CoM instead of the capture point [N s] (the bound of a robot at rest there)."""
+        return self.mass_kg * self.omega_1_s * self.distance_from_com_m
 
 
 def model_mass_kg() -> float:
@@ -76,10 +87,31 @@ def push_bound(log: dict, time_s: float, direction: np.ndarray, mass_kg: float,
     corners = np.asarray(log["corner_pos_world"])[i]
     loaded = loaded_corners(log)[i]
     com = np.asarray(log["com_true_world"])[i]
+    velocity = com_velocity(log, i)
     hull = convex_hull_2d(corners[loaded][:, :2])
-    distance = ray_to_polygon_edge(com[:2], np.asarray(direction, dtype=float)[:2], hull) if len(hull) >= 3 else 0.0
     height = float(com[2] - corners[loaded][:, 2].mean()) if loaded.any() else float(com[2])
     g = model_gravity_m_s2() if gravity_m_s2 is None else gravity_m_s2
     omega = math.sqrt(g / height)
+    unit = np.asarray(direction, dtype=float)[:2]
+    capture = com[:2] + velocity / omega
+    if len(hull) >= 3:
+        from_com, distance = ray_to_polygon_edge(com[:2], unit, hull), ray_to_polygon_edge(capture, unit, hull)
+    else:
+        from_com = distance = 0.0
     return PushBound(mass_kg=mass_kg, com_height_m=height, omega_1_s=omega, distance_m=distance,
-                     bound_ns=mass_kg * omega * distance)
+                     bound_ns=mass_kg * omega * distance, com_speed_m_s=float(velocity @ unit),
+                     distance_from_com_m=from_com)
+
+
+VELOCITY_WINDOW_S = 0.01  # the CoM velocity is a central difference over +-this [s]
+
+
+def com_velocity(log: dict, i: int) -> np.ndarray:
+    """(2,) the true CoM's horizontal velocity [m/s] at row ``i``: a central difference over
+    +-VELOCITY_WINDOW_S (one-sided at the log's ends; zero for a one-row log)."""
+    time, com = np.asarray(log["time"]), np.asarray(log["com_true_world"])
+    a = int(np.searchsorted(time, time[i] - VELOCITY_WINDOW_S))
+    b = min(int(np.searchsorted(time, time[i] + VELOCITY_WINDOW_S)), len(time) - 1)
+    if b <= a:
+        return np.zeros(2)
+    return (com[b, :2] - com[a, :2]) / float(time[b] - time[a])

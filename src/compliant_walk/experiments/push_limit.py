@@ -76,13 +76,17 @@ class PushLimit:
                 "duration_s": self.duration_s, "push_time_s": self.push_time_s,
                 "largest_survived_impulse_ns": self.survived_ns, "smallest_failed_impulse_ns": self.failed_ns,
                 "bound_ns": self.bound.bound_ns, "ratio": self.ratio, "bound_parts": dataclasses.asdict(self.bound),
+                "com_bound_ns": self.bound.com_bound_ns,
+                "ratio_to_com_bound": (self.survived_ns / self.bound.com_bound_ns
+                                       if self.bound.com_bound_ns > 0 else None),
                 "trials": [{"impulse_ns": j, "survived": ok} for j, ok in self.trials]}
 
     def line(self) -> str:
         ratio = "n/a" if self.ratio is None else f"{self.ratio:.2f}"
         return (f"{self.phase.value:8s} {self.direction.value:8s} largest survived {self.survived_ns:6.1f} N s, "
                 f"bound {self.bound.bound_ns:6.1f} N s (m {self.bound.mass_kg:.2f} kg, omega "
-                f"{self.bound.omega_1_s:.2f} 1/s, d {self.bound.distance_m * 100:.1f} cm), ratio {ratio}")
+                f"{self.bound.omega_1_s:.2f} 1/s, d {self.bound.distance_m * 100:.1f} cm from the capture point, "
+                f"{self.bound.distance_from_com_m * 100:.1f} cm from the CoM), ratio {ratio}")
 
 
 def base_scenario(name: str, phase: PushPhase) -> Scenario:
