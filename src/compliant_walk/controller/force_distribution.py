@@ -159,9 +159,10 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
         qp.ready = False  # set the workspace up afresh next cycle
     forces = np.empty((N_CORNERS, 3))
     if weights.through_com:
-        f_p = np.array([f_p[0], f_p[1], fz_total])
-        through_com_forces(fz, corners_from_com, f_p)
-    horizontal_forces(fz, f_p, forces)
+        f_p = f_p.copy()  # the caller's f_P is not changed; f_p[2] is fz_total (clipped above if it was not)
+        through_com_forces(fz, corners_from_com, f_p, forces)
+    else:
+        horizontal_forces(fz, f_p, forces)
     return ForceSolution(forces, corners_from_com.copy(), int(iterations), f_p)
 
 
@@ -211,11 +212,12 @@ def feasible_split(total: float, lower: np.ndarray, upper: np.ndarray) -> np.nda
     return lower + room * (spare / max(float(room.sum()), 1e-12))
 
 
-@kernel("void(f8[:], f8[:, :], f8[:])", writes=("f_p",))
-def through_com_forces(fz, corners_from_com, f_p):
+@kernel("void(f8[:], f8[:, :], f8[:], f8[:, :])", writes=("f_p", "forces"))
+def through_com_forces(fz, corners_from_com, f_p, forces):
     """Set the horizontal part of ``f_p`` to that of a force through the CoM at the CoP the
-    vertical forces ``fz`` realise: f_hP = f_zP p_h / z_P, with (p_h, z_P) the load-weighted
-    corner position from the CoM (a kernel; ``f_p[2]`` must be the sum of ``fz``).
+    vertical forces ``fz`` realise, f_hP = f_zP p_h / z_P with (p_h, z_P) the load-weighted
+    corner position from the CoM, then fill ``forces`` as :func:`horizontal_forces` does
+    (one kernel; ``f_p[2]`` must be the sum of ``fz``).
 
     Where the desired CoP is inside the support this is f_P itself (to the QP's
     regularisation, about 1e-4 of the CoP); where it lies outside, the vertical QP stops
@@ -231,10 +233,13 @@ def through_com_forces(fz, corners_from_com, f_p):
         py += fz[j] * corners_from_com[j, 1]
         pz += fz[j] * corners_from_com[j, 2]
         total += fz[j]
-    if total <= 1e-9 or pz >= -1e-9 * total:  # no load, or the corners not below the CoM: keep f_hP
-        return
-    f_p[0] = f_p[2] * px / pz
-    f_p[1] = f_p[2] * py / pz
+    if total > 1e-9 and pz < -1e-9 * total:  # else (no load, or the corners not below the CoM) f_hP is kept
+        f_p[0] = f_p[2] * px / pz
+        f_p[1] = f_p[2] * py / pz
+    for j in range(N_CORNERS):
+        forces[j, 0] = fz[j] * f_p[0] / f_p[2]
+        forces[j, 1] = fz[j] * f_p[1] / f_p[2]
+        forces[j, 2] = fz[j]
 
 
 @kernel("void(f8[:], f8[:], f8[:, :])", writes=("forces",))
