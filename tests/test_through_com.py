@@ -16,6 +16,8 @@ import pytest
 
 from compliant_walk.controller.force_distribution import DistributionWeights, distribute_forces
 from compliant_walk.experiments.push_limit import PushDirection, PushPhase, base_scenario, survives
+from compliant_walk.scenarios import load_scenario
+from compliant_walk.sim.closed_loop import simulate
 
 COM_HEIGHT_M = 0.76
 THROUGH = DistributionWeights(through_com=True)
@@ -71,3 +73,28 @@ def test_a_standing_forward_push_is_survived_only_with_the_force_through_the_com
     """17 N s forward (0.61 of the 28 N s bound): the old distribution fell at 11.8 N s."""
     assert survives(_standing(True), 1.0, PushDirection.FORWARD, 17.0, 0.1)
     assert not survives(_standing(False), 1.0, PushDirection.FORWARD, 17.0, 0.1)
+
+
+def _off_nominal(name: str, steps: int, plant: dict, gait: dict, through_com: bool):
+    base = load_scenario(name).with_steps(steps)
+    return dataclasses.replace(base, plant=dataclasses.replace(base.plant, **plant),
+                               gait=dataclasses.replace(base.gait, **gait),
+                               controller=dataclasses.replace(base.controller, force_through_com=through_com))
+
+
+# issue cases that fell before the force went through the CoM: (scenario, steps, plant, gait)
+OFF_NOMINAL = {
+    "rocker-across-com-3cm-forward": ("rocker-across", 6, {"com_offset": (0.03, 0.0, 0.0)}, {}),
+    "level-mass-0.8-step-back-0.2": ("level", 4, {"mass_scale": 0.8}, {"step_length_m": -0.2}),
+}
+
+
+@pytest.mark.parametrize("case", list(OFF_NOMINAL))
+def test_off_nominal_cases_walk_with_the_force_through_the_com_and_fell_without(case):
+    """Each fell at step 5 (rocker-across, 19.3 s) or step 3 (level, 11.9 s) before."""
+    name, steps, plant, gait = OFF_NOMINAL[case]
+    result = simulate(_off_nominal(name, steps, plant, gait, True))
+    assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
+    assert result.steps_completed == steps
+    old = simulate(_off_nominal(name, steps, plant, gait, False))
+    assert old.fell, "the guard: without the force through the CoM this case fell"
