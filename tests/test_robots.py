@@ -16,6 +16,7 @@ from compliant_walk.cli import main
 from compliant_walk.controller.swing.differential_ik import DifferentialLegIK, leg_ik
 from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.errors import EXIT_BAD_INPUT, ConfigError
+from compliant_walk.plant.build import PlantOptions, build_plant_model
 from compliant_walk.robot import load_robot_model, names, robot_xml_path
 from compliant_walk.robot.adapter import robot_names
 from compliant_walk.robot.description import TAEMU, load_robot
@@ -186,6 +187,8 @@ def test_talos_and_g1_compile_with_the_urdfs_effort_limits(robot: str, mass_kg: 
     assert model.body_subtreemass[model.body(n.trunk_body).id] == pytest.approx(mass_kg, abs=0.01)
     assert model.actuator_ctrlrange[:6, 1].tolist() == pytest.approx(limits)
     assert np.array_equal(model.actuator_ctrlrange[:6], model.actuator_ctrlrange[6:])
+    plant = build_plant_model(PlantOptions(), None, desc)  # the same robot, with the URDF's geoms for pictures
+    assert plant.body_subtreemass[plant.body(n.trunk_body).id] == pytest.approx(mass_kg, abs=0.01) and plant.ngeom > model.ngeom
     # TALOS's leg fits the closed-form IK; G1's pitch-roll-yaw hip gets the differential one
     assert type(leg_ik(model, "left", n)) is (LegIK if robot == "talos" else DifferentialLegIK)
 

@@ -22,13 +22,14 @@ def robot_xml_path() -> Path:
 
 
 def load_robot_model(description=None) -> mujoco.MjModel:
-    """A fresh MjModel of the robot alone: ``description`` (a RobotDescription), or the
+    """A fresh MjModel of the robot alone, as the controller uses it: ``description`` (a
+    RobotDescription; the file's own geoms dropped, they only show in pictures), or the
     shipped TaeMu when None."""
     if description is None or description.prepared:
         return mujoco.MjModel.from_xml_path(str(robot_xml_path() if description is None else description.file))
     from compliant_walk.robot.adapter import robot_spec
 
-    return robot_spec(description).compile()
+    return robot_spec(description, visual=False).compile()
 
 
 def require_id(model: mujoco.MjModel, obj: mujoco.mjtObj, name: str) -> int:

@@ -25,11 +25,12 @@ from compliant_walk.robot.robot_names import CORNER_KINDS, SIDES, RobotNames
 CONTACT_RADIUS_M = 0.01   # the corner spheres (as TaeMu's)
 SOLE_BOX_GAP_M = 0.003    # the sole box sits this far above the sole plane (as TaeMu's): for edges
 CONTACT_FRICTION = (1.0, 0.005, 0.0001)
-_URDF_COMPILER = '<mujoco><compiler strippath="false" fusestatic="false" discardvisual="true"/></mujoco>'
+_URDF_COMPILER = '<mujoco><compiler strippath="false" fusestatic="false" discardvisual="false"/></mujoco>'
 
 
-def robot_spec(desc: RobotDescription) -> mujoco.MjSpec:
-    """A fresh MjSpec of the robot alone (with the floor), ready for the plant's additions."""
+def robot_spec(desc: RobotDescription, visual: bool = True) -> mujoco.MjSpec:
+    """A fresh MjSpec of the robot alone (with the floor), ready for the plant's additions.
+    ``visual``: keep the file's own geoms (for pictures; the controller's model drops them)."""
     if desc.prepared:
         return mujoco.MjSpec.from_file(desc.file)
     spec = _read(desc)
@@ -53,6 +54,8 @@ def robot_spec(desc: RobotDescription) -> mujoco.MjSpec:
     _add_imu(spec, desc, first, names)
     _add_motors_and_sensors(spec, desc, first, names)
     _add_floor(spec, names)
+    spec.compiler.fusestatic = True  # held bodies into their parents: fewer bodies to pose each cycle
+    spec.compiler.discardvisual = not visual  # the file's geoms collide with nothing: only pictures need them
     spec.option.timestep = 0.001
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     return spec
