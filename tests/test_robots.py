@@ -202,3 +202,13 @@ def test_talos_and_g1_walk_two_steps(name: str) -> None:
     assert not result.fell and result.error is None and result.steps_completed == 2
     com = np.asarray(result.log["com_true_world"])
     assert com[-1, 0] > scenario.gait.step_length_m  # it went forward
+
+
+@needs_robot_data
+def test_g1s_derived_quasi_dynamic_width_is_rejected_saying_it_was_derived(tmp_path: Path) -> None:
+    path = tmp_path / "qd.toml"
+    path.write_text('[robot]\nmodel = "g1"\n[gait]\nmode = "quasi-dynamic"\n')
+    with pytest.raises(ConfigError, match=r"gait.step_width.*0.178.*derived defaults.*set the key in \[gait\]"):
+        load_scenario_file(path)
+    path.write_text('[robot]\nmodel = "g1"\n[gait]\nmode = "quasi-dynamic"\nstep_width = 0.2\n')
+    assert load_scenario_file(path).gait.step_width_m == 0.2

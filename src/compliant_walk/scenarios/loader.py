@@ -89,7 +89,12 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
         key = err.key
         if key and key.startswith("gait."):
             key = "gait." + _FIELD_TO_KEY.get(key[len("gait."):], key[len("gait."):])
-        raise ConfigError(err.detail, key=key, source=source) from None
+        detail = err.detail
+        derived = [k for k in robot_gait if k not in table]
+        if derived:  # the region is TaeMu's measured one: a derived value may fall outside it
+            detail += (f" (the robot {robot.name}'s derived defaults: "
+                       + ", ".join(f"{k} = {values[k]:g}" for k in derived) + "; set the key in [gait])")
+        raise ConfigError(detail, key=key, source=source) from None
 
 
 def _pushes(value: Any, source: str | None) -> tuple[PushSpec, ...]:
