@@ -1,7 +1,8 @@
-"""The study commands of ``compliant-walk``: ``sweep``, ``push-limit`` and ``robustness``.
+"""The study commands of ``compliant-walk``: ``sweep``, ``push-limit``, ``robustness`` and ``tune``.
 
 Each is a thin layer over its module (:mod:`compliant_walk.experiments.sweep`,
-:mod:`compliant_walk.experiments.push_limit`, :mod:`compliant_walk.experiments.robustness`);
+:mod:`compliant_walk.experiments.push_limit`, :mod:`compliant_walk.experiments.robustness`,
+:mod:`compliant_walk.experiments.tune`);
 :func:`add_study_commands` adds their parsers to the program's (``compliant_walk.cli``),
 which passes in how a bad-input message is printed (``error`` returns the exit code 2).
 """
@@ -118,8 +119,50 @@ def cmd_robustness(args: argparse.Namespace, error: ErrorFn) -> int:
     return EXIT_FAILED if any(o.errors for o in outcomes) else EXIT_OK
 
 
+def cmd_tune(args: argparse.Namespace, error: ErrorFn) -> int:
+    """CMA-ES over [controller] gains on a scenario suite (see experiments/tune/search.py)."""
+    from compliant_walk.experiments.sweep.runner import default_workers
+    from compliant_walk.experiments.tune.report import write_plot, write_report, write_tuned
+    from compliant_walk.experiments.tune.search import TuneOptions, Tuner, print_line
+    from compliant_walk.outputs.run_files import chosen_out_dir, prepare_out_dir
+    from compliant_walk.sim.interrupts import deferred_interrupts
+
+    try:
+        out_dir = chosen_out_dir(args.out, "tune-" + "-".join(Path(s).stem for s in args.scenarios)[:60])
+        opts = TuneOptions(scenarios=tuple(args.scenarios), out_dir=out_dir,
+                           gains=tuple(g for g in (args.gains or "").split(",") if g), bounds=tuple(args.bound or ()),
+                           budget=args.budget, popsize=args.popsize, seed=args.seed, sigma=args.sigma, steps=args.steps,
+                           workers=default_workers() if args.workers is None else args.workers, use_ray=args.ray is not None,
+                           ray_address=args.ray or None, resume=args.resume)
+        tuner = Tuner(opts, say=print_line)
+    except ConfigError as err:
+        return error(str(err))
+    try:
+        prepare_out_dir(out_dir)
+    except OSError as err:
+        return error(f"--out {out_dir}: cannot write there ({err.strerror or err}); choose another directory")
+    try:
+        outcome = tuner.run()
+    except ConfigError as err:  # the settings of a resumed tuning differ, or its log does not match
+        return error(str(err))
+    with deferred_interrupts() as stop:
+        write_tuned(outcome, out_dir)
+        report = write_report(outcome, out_dir, tuner.objective, args.budget, args.seed)
+        write_plot(outcome, out_dir)
+    best, before = outcome.best, outcome.evaluations[0] if outcome.evaluations else None
+    print(f"outputs: {report}")
+    if best is not None and before is not None and before.cost is not None:
+        print(f"  score {before.cost:.4g} with the suite's own gains, {best.cost:.4g} with the best "
+              f"(evaluation {best.number} of {len(outcome.scored)} scored)")
+    if outcome.interrupted or stop.requested:
+        print(f"{PROG}: interrupted; every finished run is in {out_dir / 'evaluations.jsonl'} (--resume continues)",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return EXIT_FAILED if outcome.errors else EXIT_OK
+
+
 def add_study_commands(sub, error: ErrorFn) -> None:
-    """Add the ``sweep``, ``push-limit`` and ``robustness`` parsers to the subparsers ``sub``."""
+    """Add the ``sweep``, ``push-limit``, ``robustness`` and ``tune`` parsers to the subparsers ``sub``."""
     sw = sub.add_parser("sweep", help="many runs of a scenario over grids and random draws of its keys",
                         description="Run the sweep file SWEEP.toml: results.csv (a row per run, written as runs "
                         "finish), sweep.md (success rates, 95 %% Wilson intervals, plots). Exit 0: every run has a "
@@ -164,3 +207,29 @@ def add_study_commands(sub, error: ErrorFn) -> None:
     rb.add_argument("--factors", default=None, metavar="A,B",
                     help='comma-separated factor names to bisect, e.g. "mass low,friction" (default: all)')
     rb.set_defaults(func=lambda args: cmd_robustness(args, error))
+    tu = sub.add_parser("tune", help="CMA-ES over [controller] gains, scored on a suite of scenarios",
+                        description="Tune named [controller] gains with CMA-ES on the scenarios given: each candidate "
+                        "runs every scenario (on the sweep executor) and scores the mean of their costs (a fall "
+                        "dominates, then CoM error, torque jumps, foot slip). Writes DIR/tuned-<scenario>.toml, "
+                        "tune.md (before / after), tune.png (progress) and evaluations.jsonl (every run; --resume "
+                        "continues from it). Exit 0: done; 1: a run raised an error; 2: bad input; 130: interrupted.")
+    tu.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="shipped scenario names or .toml paths")
+    tu.add_argument("--gains", default=None, metavar="A,B",
+                    help="comma-separated [controller] keys to tune, a vector's component as swing_kp[3] "
+                    "(default: com_kp_xy,com_kd_xy,com_ki_xy,base_kp_nm_rad,base_kd_nms_rad)")
+    tu.add_argument("--bound", action="append", default=None, metavar="KEY=LO:HI",
+                    help="bounds of one tuned gain (repeat for others; default: half to twice its value)")
+    tu.add_argument("--budget", type=int, default=40, metavar="N",
+                    help="candidate gain sets to evaluate, rounded up to whole generations (default 40)")
+    tu.add_argument("--popsize", type=int, default=None, metavar="N",
+                    help="candidates per generation (default: CMA-ES's 4 + 3 ln(number of gains))")
+    tu.add_argument("--seed", type=int, default=0, metavar="N", help="CMA-ES's seed (default 0)")
+    tu.add_argument("--sigma", type=float, default=0.25, metavar="S",
+                    help="CMA-ES's initial step, as a fraction of each gain's span (default 0.25)")
+    tu.add_argument("--steps", type=int, default=None, metavar="N", help="override gait.steps of every scenario")
+    tu.add_argument("--workers", type=int, default=None, metavar="N", help="parallel runs (default: the CPU count)")
+    tu.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
+                    help="run on Ray: alone, a new local Ray; with ADDRESS, join that cluster (needs the sweep extra)")
+    tu.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/tune-<scenarios>-<time>/)")
+    tu.add_argument("--resume", action="store_true", help="continue the tuning in --out DIR from its evaluations.jsonl")
+    tu.set_defaults(func=lambda args: cmd_tune(args, error))
