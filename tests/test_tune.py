@@ -6,6 +6,10 @@ correctly, resumed where a run was lost and continued to a larger budget, and ba
 from __future__ import annotations
 
 import json
+import os
+import signal
+import subprocess
+import sys
 import tomllib
 from pathlib import Path
 
@@ -19,6 +23,7 @@ from compliant_walk.experiments.tune.space import DEFAULT_GAINS, parse_gains, tu
 
 pytest.importorskip("cma")
 
+SRC = Path(__file__).resolve().parents[1] / "src"
 WALK = {"fell": False, "steps_completed": 2, "steps_planned": 2, "error": None,
         "com_error_rms": 0.004, "torque_jump_max": 5.0, "foot_slip_max": 0.001}
 
@@ -116,6 +121,33 @@ def _rows_lenient(out: Path) -> list[dict]:
         except json.JSONDecodeError:
             continue
     return rows
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_ctrl_c_keeps_every_finished_run_and_resume_finishes_the_tuning(short: Path, tmp_path: Path) -> None:
+    out = tmp_path / "tune"
+    args = ["tune", str(short), "--gains", "com_kp_xy,com_kd_xy", "--popsize", "2", "--workers", "1", "--out", str(out)]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")]))
+    proc = subprocess.Popen([sys.executable, "-m", "compliant_walk", *args, "--budget", "20"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        line = ""
+        while "generation 1/10" not in line:
+            line = proc.stderr.readline()
+            assert line, "tune ended before its first generation"
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert "--resume continues" in err
+    kept = _rows_lenient(out)
+    assert {0, 1, 2} <= {r["eval"] for r in kept}
+    assert "Interrupted" in (out / "tune.md").read_text()
+    assert main([*args, "--budget", "4", "--resume"]) == 0
+    rows = _rows_lenient(out)
+    assert sorted(r["eval"] for r in rows)[:5] == [0, 1, 2, 3, 4]
+    assert all(any(r == k for r in rows) for k in kept)  # what was kept stays as it was
 
 
 @pytest.mark.parametrize("extra, says", [

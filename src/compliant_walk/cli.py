@@ -8,6 +8,8 @@
     compliant-walk sweep SWEEP.toml [--workers N] [--ray [ADDRESS]] [--out DIR] [--resume]
     compliant-walk push-limit [SCENARIO] [--phase P] [--direction D] [--duration S] [--all] [--out DIR]
     compliant-walk robustness [--runs N] [--workers N] [--ray [ADDRESS]] [--out DIR]
+    compliant-walk tune SCENARIO... [--gains A,B] [--bound K=LO:HI] [--budget N] [--workers N] [--ray [ADDRESS]]
+                       [--out DIR] [--resume]
     compliant-walk view [SCENARIO] [--speed X] [--duration S] [--steps N] [--out DIR]
 
 The same from Python::

@@ -1,9 +1,10 @@
 """What a tuning writes: the tuned scenario files, ``tune.md`` (before / after) and ``tune.png``.
 
-``tuned-<scenario>.toml``: each scenario of the suite as its file had it, with the best gains
-in ``[controller]`` and ``-tuned`` added to its name. The best gain set is the one of lowest
-score among all scored evaluations, the suite's own gains included: a tuning that finds
-nothing better says so and writes the gains unchanged.
+``tuned-<scenario>.toml``: each scenario of the suite as its file has it (a ``--steps`` of
+the tuning is not kept), with the best gains in ``[controller]`` and ``-tuned`` added to its
+name. The best gain set is the one of lowest score among all scored evaluations, the
+suite's own gains included: a tuning that finds nothing better says so and writes the gains
+unchanged.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ def write_tuned(outcome: TuneOutcome, out_dir: Path) -> list[Path]:
         return []
     paths = []
     for member in outcome.suite:
-        data = data_with(member, best.gains)
+        data = data_with(member, best.gains, original=True)  # without --steps
         data["name"] = f"{member.name}-tuned"
         description = data.get("description", "")
         data["description"] = f"{description} (gains from compliant-walk tune)".strip()

@@ -52,11 +52,13 @@ class TuneOptions:
 
 @dataclass(frozen=True)
 class Member:
-    """One scenario of the suite: its name, file and TOML data (``--steps`` applied)."""
+    """One scenario of the suite: its name, file, TOML data as run (``--steps`` applied) and
+    as the file has it."""
 
     name: str
     path: str
     data: dict
+    original: dict
 
 
 @dataclass
@@ -106,18 +108,20 @@ def load_suite(refs: tuple[str, ...], steps: int | None) -> list[Member]:
             data = tomllib.loads(path.read_text())
         except (tomllib.TOMLDecodeError, OSError, UnicodeDecodeError) as err:
             raise ConfigError(f"not a readable TOML file: {err}", source=str(path)) from None
+        original = data
         if steps is not None:
             data = with_value(data, "gait.steps", steps)
         scenario = scenario_from_dict(data, str(path))
         if scenario.name in names:
             raise ConfigError("named twice in the suite", source=ref)
         names.add(scenario.name)
-        suite.append(Member(scenario.name, str(path), data))
+        suite.append(Member(scenario.name, str(path), data, original))
     return suite
 
 
-def data_with(member: Member, gains: dict[str, float]) -> dict:
-    data = member.data
+def data_with(member: Member, gains: dict[str, float], *, original: bool = False) -> dict:
+    """The member's scenario data (as run, or as its file has it) with ``gains`` in ``[controller]``."""
+    data = member.original if original else member.data
     for key, value in gains.items():
         data = with_value(data, f"controller.{key}", value)
     return data
@@ -163,6 +167,10 @@ class Tuner:
                               source="--sigma")
         if opts.workers < 1:
             raise ConfigError(f"expected an integer >= 1, got {opts.workers}", source="--workers")
+        try:
+            import cma  # noqa: F401
+        except ImportError:
+            raise ConfigError("tune needs the cma package: pip install 'compliant-walk[tune]'", source="tune") from None
         self.opts, self.objective, self.say = opts, objective or Objective(), say or (lambda line: None)
         self.suite = load_suite(opts.scenarios, opts.steps)
         base = scenario_from_dict(self.suite[0].data, self.suite[0].path).controller
