@@ -81,10 +81,13 @@ def cmd_run(args: argparse.Namespace) -> int:
         out_dir = chosen_out_dir(args.out, scenario.name)
     except ConfigError as err:
         return _error(str(err))
-    try:
-        created = prepare_out_dir(out_dir)
-    except OSError as err:
-        return _out_dir_error(out_dir, err)
+    with deferred_interrupts() as probing:  # a Ctrl-C while the directory is made and probed: removed again
+        try:
+            created = prepare_out_dir(out_dir)
+        except OSError as err:
+            return _out_dir_error(out_dir, err)
+    if probing.requested:
+        return _interrupted_at_start_up(created)
     warning = long_run_warning(scenario, duration)
     if warning:
         print(f"{PROG}: {warning}", file=sys.stderr)

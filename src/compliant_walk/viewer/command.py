@@ -59,10 +59,15 @@ def cmd_view(args: argparse.Namespace, error: ErrorFn) -> int:
     problem = display_problem()
     if problem:
         return error(f"view needs a display: {problem}; {_instead(args.scenario)}")
-    try:
-        created = prepare_out_dir(out_dir)
-    except OSError as err:
-        return error(f"--out {out_dir}: cannot write there ({err.strerror or err}); choose another directory")
+    with deferred_interrupts() as probing:  # a Ctrl-C while the directory is made and probed: removed again
+        try:
+            created = prepare_out_dir(out_dir)
+        except OSError as err:
+            return error(f"--out {out_dir}: cannot write there ({err.strerror or err}); choose another directory")
+    if probing.requested:
+        remove_created(created)
+        print(f"\n{PROG}: interrupted before the simulation had a result; nothing written", file=sys.stderr)
+        return EXIT_INTERRUPTED
     viewer = LiveViewer(speed=args.speed, duration_s=args.duration)
     stopped_holding, result = False, None
     try:
