@@ -64,3 +64,23 @@ def test_on_level_ground_the_odometry_stays_within_1_cm_of_the_true_com_over_fou
     assert travelled > 0.7, f"the walk must cover about 0.8 m (it covered {travelled:.3f} m)"
     assert err[0] < 1e-3, f"O starts at the soles' midpoint: first-row error {err[0] * 1e3:.2f} mm"
     assert err.max() < LEVEL_TOL_M, f"odometry error reached {err.max() * 1e3:.1f} mm (limit 10 mm)"
+
+
+def test_what_a_lightly_loaded_foot_slides_is_not_handed_on_when_the_load_moves_onto_it():
+    """The right foot carries 10 % and slides 1 cm forward over 10 cycles (the trunk stays);
+    then the load moves onto it. The trunk estimate stays within 2 mm of where it is
+    (taking the slipping foot's kinematics at face value would put it 9 mm off)."""
+    feet = np.array([[0.0, 0.15, 0.0], [0.0, -0.15, 0.0]])
+    trunk = np.array([0.0, 0.0, 0.8])
+    odo = LegOdometry()
+    light_right = np.r_[np.full(4, 135.0), np.full(4, 15.0)]
+    odo.update(_soles(trunk, feet), np.zeros(3), light_right, BOTH)
+    for k in range(1, 11):
+        slid = feet.copy()
+        slid[1, 0] = 0.001 * k
+        odo.update(_soles(trunk, slid), np.zeros(3), light_right, BOTH)
+    for k in range(1, 11):
+        share = 0.1 + 0.08 * k
+        odo.update(_soles(trunk, slid), np.zeros(3), np.r_[np.full(4, 150 * (1 - share)), np.full(4, 150 * share)],
+                   BOTH)
+    assert abs(odo.com[0] - 0.0) < 0.002, f"trunk estimate {odo.com[0] * 1e3:.2f} mm off (limit 2 mm)"

@@ -73,6 +73,8 @@ def check_value(field: dataclasses.Field, value: Any, key: str, source: str | No
             raise ConfigError(f"expected a string, got {value!r}", key=key, source=source)
         return value
     if isinstance(default, tuple) or meta.get("length"):
+        if default is None and value is None:  # an optional list of numbers, not given
+            return None
         n = meta.get("length") or len(default)
         if not isinstance(value, list | tuple) or len(value) != n:
             raise ConfigError(f"expected {describe_range(meta)}, got {value!r}", key=key, source=source)

@@ -48,6 +48,7 @@ Optional keys (every simulated run writes the first three)
     ``board_axis_world`` (2, 3) m: two points on the rocking axis.
     ``board_corners_world`` (4, 3) m: board footprint at rest, in order around it.
     ``terrain_type`` 0-d str.
+    ``gait_goal`` (3,) m, m, deg: the ``[gait] goal`` of a walk to a goal, in the start frame O.
     ``sole_rpy_deg`` (N, 2, 3) deg: true roll, pitch, yaw of the left and right sole (terrain runs).
     ``dcm_desired``, ``dcm_estimated`` (N, 3) m in S: the DCM reference and the measured DCM
         x + xd / omega (dynamic gait; z is the CoM's height).
@@ -108,6 +109,7 @@ _OPTIONAL_SHAPES: dict[str, tuple[int | str, ...]] = {
     "board_axis_world": (2, 3),
     "board_corners_world": (4, 3),
     "terrain_type": (),
+    "gait_goal": (3,),
     "sole_rpy_deg": ("N", 2, 3),
     "dcm_desired": ("N", 3),
     "dcm_estimated": ("N", 3),

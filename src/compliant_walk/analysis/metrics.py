@@ -17,7 +17,7 @@ from compliant_walk.analysis import series
 from compliant_walk.analysis.cop_margin import cop_margin_min, cop_margin_planned_min
 from compliant_walk.analysis.gait_speed import cop_desired_inside_fraction, cop_desired_margin_min, mean_speed_m_s
 from compliant_walk.analysis.log_format import Log, n_rows
-from compliant_walk.analysis.odometry import odometry_error_final, odometry_error_max
+from compliant_walk.analysis.odometry import goal_error, odometry_error_final, odometry_error_max
 from compliant_walk.analysis.series import finite_float, finite_max, finite_min, finite_rms
 
 MetricValue = float | int | dict[str, float | None] | None
@@ -208,6 +208,7 @@ METRICS: dict[str, Callable[[Log], MetricValue]] = {
     "mean_speed_m_s": mean_speed_m_s,
     "cop_desired_margin_min": cop_desired_margin_min,
     "cop_desired_inside_fraction": cop_desired_inside_fraction,
+    "goal_error": goal_error,
 }
 """Metrics of every run, by summary.json name."""
 

@@ -46,6 +46,17 @@ def odometry_error_max(log: Log) -> float | None:
     return None if err is None or not np.isfinite(err).any() else finite_float(np.nanmax(err))
 
 
+def goal_error(log: Log) -> float | None:
+    """m: horizontal distance from the true CoM at the end to ``[gait] goal``, in O (None
+    without a goal)."""
+    paths = _paths(log)
+    if paths is None or "gait_goal" not in log:
+        return None
+    goal = np.asarray(log["gait_goal"], dtype=float)
+    end = paths[2][-1]
+    return finite_float(np.hypot(end[0] - goal[0], end[1] - goal[1]))
+
+
 def draw_odometry(axes, log: Log) -> None:
     """``odometry.png``'s two panels on ``axes`` (matplotlib Axes): the top view of the
     estimated and true CoM paths in O, and the horizontal error against time."""
@@ -58,10 +69,13 @@ def draw_odometry(axes, log: Log) -> None:
     top.plot(est[:, 0], est[:, 1], color="tab:orange", lw=1.2, ls="--", label="odometry (controller)")
     top.plot(true[-1, 0], true[-1, 1], "o", color="k", ms=4)
     top.plot(est[-1, 0], est[-1, 1], "o", color="tab:orange", ms=4)
+    if "gait_goal" in log:
+        goal = np.asarray(log["gait_goal"], dtype=float)
+        top.plot(goal[0], goal[1], "x", color="tab:green", ms=9, mew=2, label="goal")
     top.set_xlabel("x in O [m]")
     top.set_ylabel("y in O [m]")
     top.set_aspect("equal", adjustable="datalim")
-    top.legend(loc="best", fontsize=8)
+    top.legend(loc="best", fontsize=8)  # after every labelled line
     err_ax.plot(t, 1e3 * np.hypot(est[:, 0] - true[:, 0], est[:, 1] - true[:, 1]), color="tab:red", lw=1.0)
     err_ax.set_xlabel("time [s]")
     err_ax.set_ylabel("horizontal CoM error [mm]")

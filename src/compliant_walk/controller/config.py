@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from compliant_walk.controller.footsteps import swings_to_goal
 from compliant_walk.controller.gait_region import check_gait_region
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import check_fields, param
@@ -29,15 +30,38 @@ class GaitParams:
     lift_height_m: float = param(0.20, lo=0.03, hi=0.3, unit="m", doc="swing-foot lift above the planned ground")
     double_support_s: float = param(2.0, lo=0.1, hi=5.0, unit="s", doc="double support / CoM transfer time")
     single_support_s: float = param(1.5, lo=0.4, hi=5.0, unit="s", doc="single support / swing time")
+    goal: tuple | None = param(None, lo=-180.0, hi=180.0, length=3, unit="m, m, deg",
+                               doc="walk to x, y [m] (|x|, |y| <= 20) with yaw [deg] (0: turning is not supported), "
+                                   "in the start frame; footholds from the robot's own odometry; steps follow from it")
 
     def __post_init__(self) -> None:
         check_fields(self, "gait.")
+        if self.goal is not None:
+            check_goal(self)
         check_gait_region(self)  # per mode, and the combinations (controller/gait_region.py)
 
     @property
     def cycle_s(self) -> float:
         """One step: a transfer and a swing [s]."""
         return self.double_support_s + self.single_support_s
+
+
+GOAL_MAX_M = 20.0  # |x| and |y| of a goal [m]
+
+
+def check_goal(gait: GaitParams) -> None:
+    """A goal the plan can walk to: yaw 0, within GOAL_MAX_M, and ``steps`` the swings it takes."""
+    x, y, yaw = gait.goal
+    if yaw != 0.0:
+        raise ConfigError(f"yaw {yaw!r} deg: turning needs the hip-yaw joints, which this controller does not "
+                          "drive yet; valid yaw: 0", key="gait.goal")
+    if abs(x) > GOAL_MAX_M or abs(y) > GOAL_MAX_M:
+        raise ConfigError(f"[{x!r}, {y!r}] m is farther than {GOAL_MAX_M} m in x or y; valid: each in "
+                          f"[-{GOAL_MAX_M}, {GOAL_MAX_M}] m", key="gait.goal")
+    need = swings_to_goal((x, y), gait.step_length_m)
+    if gait.steps != need:
+        raise ConfigError(f"the walk to [{x!r}, {y!r}] m takes {need} steps (step_length {gait.step_length_m!r} m); "
+                          f"got steps = {gait.steps}: leave steps out or set it to {need}", key="gait.steps")
 
 
 FIVE = 5  # gains per leg, in the order hip roll, hip pitch, knee, ankle pitch, ankle roll

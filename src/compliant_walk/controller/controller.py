@@ -239,7 +239,7 @@ class CompliantWalkController:
             self.landed = None
             current = self._current_desired_rel(t, state, phase.stance)
             self.com_segment = ct.hold(phase.stance, t, current if current is not None else self._stance_goal(phase.stance))
-            self.swing.start(t, phase.other, phase.stance, self.sequencer.foothold_offset(phase), state,
+            self.swing.start(t, phase.other, phase.stance, self._foothold_offset(phase), state,
                              phase.duration_s, self.estimator.foot_rotation(phase.other))
             return
         # double support: transfer from the loaded foot (anchor) toward `other`
@@ -260,6 +260,16 @@ class CompliantWalkController:
                                          goal_rel_target=goal, target=target,
                                          target_rel_anchor_entry=state.sole_centres[target] - state.sole_centres[anchor],
                                          midpoint=phase.to_midpoint, profile=cfg.com_profile)
+
+    def _foothold_offset(self, phase) -> np.ndarray:
+        """The swing's goal from the stance sole [m]: the plan's, or with a goal the planned
+        foothold from where the odometry has the stance foot (so each step corrects the drift
+        of the steps before it; blind: at the stance foot's height)."""
+        if self.gait.goal is None or not self.odometry.started:
+            return self.sequencer.foothold_offset(phase)
+        offset = self.sequencer.plan.positions[phase.foothold] - self.odometry.feet[phase.stance]
+        offset[2] = 0.0
+        return offset
 
     def _hold_lift_off(self, t: float, state: KinematicState) -> None:
         """Static gait: the foot that lifts next is unloaded (its corner bounds ramp to zero

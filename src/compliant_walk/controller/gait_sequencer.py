@@ -28,6 +28,7 @@ from compliant_walk.controller.enums import (  # also importable from here
     Support,
     kernel_foot,
 )
+from compliant_walk.controller.footsteps import goal_footholds
 
 MAX_WAIT_S = 1.0  # longest a double support waits for the CoM to converge [s]
 # the dynamic gait's first and last double supports: the DCM starts from rest and comes to rest [s]
@@ -91,13 +92,19 @@ def make_plan(gait: GaitParams) -> tuple[FootstepPlan, list[Phase]]:
     if gait.steps == 0:
         phases.append(Phase(DOUBLE, math.inf, LEFT, RIGHT, 0, to_midpoint=True))
         return FootstepPlan(np.array(positions), np.array(sides, dtype=np.int64)), phases
+    if gait.goal is not None:  # footholds toward the goal (controller/footsteps.py)
+        swing_positions, swing_sides = goal_footholds(gait.goal[:2], gait.step_length_m, gait.step_width_m)
+    else:  # the paper's plan: each foothold step_length ahead of the other foot, the right foot first
+        swing_sides = [RIGHT if k % 2 == 0 else LEFT for k in range(gait.steps)]
+        swing_positions = [((k + 1) * gait.step_length_m, half if swing_sides[k] == LEFT else -half, 0.0)
+                          for k in range(gait.steps)]
     dynamic = gait.mode == "dynamic"
-    phases.append(Phase(DOUBLE, DYNAMIC_START_S if dynamic else gait.double_support_s, LEFT, LEFT, 0,
-                        lifts_next=RIGHT))
+    phases.append(Phase(DOUBLE, DYNAMIC_START_S if dynamic else gait.double_support_s, swing_sides[0].other,
+                        swing_sides[0].other, 0, lifts_next=swing_sides[0]))
     for k in range(gait.steps):
-        swing = RIGHT if k % 2 == 0 else LEFT
+        swing = swing_sides[k]
         stance = swing.other
-        positions.append(((k + 1) * gait.step_length_m, half if swing == LEFT else -half, 0.0))
+        positions.append(tuple(swing_positions[k]))
         sides.append(swing)
         phases.append(Phase(SINGLE, gait.single_support_s, stance, swing, k, foothold=len(positions) - 1))
         last = k == gait.steps - 1

@@ -1,13 +1,16 @@
 """Leg odometry: where the robot is in the walk's start frame O, from its own sensors only.
 
 O has the axes of the IMU's reference frame (those of G) and its origin at the midpoint of
-the two sole centres at the first cycle. Each foot has an estimated position in O. A foot
-that supports the robot is assumed not to slip, so its estimate stays; the trunk (the
-origin of G) is then where the supporting feet say it is, ``o = sum_i w_i (p_i - s_i)``,
+the two sole centres at the first cycle. Each foot has an estimated position p_i in O. The
+trunk (the origin of G) is where the supporting feet say it is, ``o = sum_i w_i (p_i - s_i)``,
 with ``s_i`` the sole centre in G from the encoders and ``w_i`` foot i's share of this
-cycle's desired vertical load. A foot that does not support (the swing foot) follows the
-kinematics, ``p_i = o + s_i``, and lands where they put it. The estimated CoM in O is
-``o + r_C`` (docs/design.md, "Leg odometry").
+cycle's desired vertical load. Then each foot's estimate moves toward where the kinematics
+put it, ``p_i += (1 - w_i) (o + s_i - p_i)``: a foot that carries everything stays (it does
+not slip), one that carries nothing (the swing foot) follows the kinematics and lands where
+they put it, and in between the lighter foot is the one that gives way. So what a lightly
+loaded foot slides, or what a board carries it, is not handed on to the trunk when the
+load moves onto that foot. The estimated CoM in O is ``o + r_C`` (docs/design.md,
+"Leg odometry").
 
 What it cannot see: a stance foot that slips or a board that moves under it is walked on as
 if fixed, and yaw comes from the IMU as it is (a drifting yaw drifts the path).
@@ -67,7 +70,7 @@ def odometry_step(buffer, sole_centres, com, corner_fz, supporting, first):
         o = 0.0
         for f in range(2):
             o += share[f] * (buffer[3 * f + i] - sole_centres[f, i])
-        for f in range(2):
-            if not planted[f] or share[f] == 0.0:  # an unloaded foot follows the kinematics
-                buffer[3 * f + i] = o + sole_centres[f, i]
+        for f in range(2):  # each foot moves toward where the kinematics put it, the more the less it carries
+            follow = 1.0 if not planted[f] else 1.0 - share[f]
+            buffer[3 * f + i] += follow * (o + sole_centres[f, i] - buffer[3 * f + i])
         buffer[6 + i] = o + com[i]

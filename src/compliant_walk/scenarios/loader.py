@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from compliant_walk.controller.config import ControllerConfig, GaitParams
+from compliant_walk.controller.footsteps import swings_to_goal
 from compliant_walk.errors import ConfigError, UnknownScenarioError
 from compliant_walk.params import check_value, from_mapping
 from compliant_walk.robot.adapter import check_robot
@@ -83,6 +84,9 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
         values.setdefault(key, round(default * ratio, 3))
     for key, default in robot_gait.items():
         values.setdefault(key, default)
+    if values.get("goal") is not None and "steps" not in values:  # the steps follow from the goal
+        length = values.get("step_length", gait_field("step_length").default)
+        values["steps"] = swings_to_goal(values["goal"][:2], length)
     try:
         return GaitParams(**{GAIT_KEYS[key]: value for key, value in values.items()})
     except ConfigError as err:  # cross-field checks: report the TOML key, not the field name

@@ -31,6 +31,7 @@ GAIT_KEYS: dict[str, str] = {
     "lift_height": "lift_height_m",
     "double_support": "double_support_s",
     "single_support": "single_support_s",
+    "goal": "goal",
 }
 
 #: Defaults that replace the GaitParams defaults when ``mode = "quasi-dynamic"`` (paper III-C),

@@ -224,4 +224,5 @@ def _metadata(scenario, controller) -> dict[str, np.ndarray]:
         "scenario": np.array(scenario.name), "control_period": np.array(scenario.sim.control_period),
         "physics_dt": np.array(scenario.sim.physics_dt),
         "controller_blocks": np.array(BLOCKS), "terrain_type": np.array(scenario.terrain.type),
+        **({} if scenario.gait.goal is None else {"gait_goal": np.array(scenario.gait.goal, dtype=float)}),
     }
