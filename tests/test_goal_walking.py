@@ -78,3 +78,20 @@ def test_a_goal_with_a_turn_or_the_wrong_step_count_is_a_clear_error(tmp_path, c
     path.write_text('name = "far"\n[gait]\ngoal = [25.0, 0.0, 0.0]\n')
     assert main(["run", str(path), "--out", str(out)]) == 2
     assert "gait.goal" in capsys.readouterr().err
+
+
+def test_walking_backward_the_single_support_com_target_leads_backward():
+    """The stance CoM target sits 4 cm toward the walking direction: behind the sole when
+    walking backward. With it in front, 4 steps back with the trunk's CoM 1.35 cm forward of
+    the model fell at the fourth step (15.6 s); with it behind they walk."""
+    from compliant_walk.controller.controller import CompliantWalkController
+    from compliant_walk.controller.enums import Foot
+
+    back = CompliantWalkController(GaitParams(steps=4, step_length_m=-0.2), warm_up=False)
+    ahead = CompliantWalkController(GaitParams(steps=4), warm_up=False)
+    assert back._stance_goal(Foot.LEFT)[0] == pytest.approx(-0.04) and ahead._stance_goal(Foot.LEFT)[0] == 0.04
+    base = load_scenario("level")
+    plant = dataclasses.replace(base.plant, com_offset=(0.0135, 0.0, 0.0))
+    scenario = dataclasses.replace(base, gait=GaitParams(steps=4, step_length_m=-0.2), plant=plant)
+    result = simulate(scenario)
+    assert result.error is None and not result.fell and result.steps_completed == 4

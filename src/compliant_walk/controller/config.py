@@ -82,7 +82,9 @@ class ControllerConfig:
     com_profile: str = param("quintic", choices=("cubic", "quintic"),
                              doc="CoM transfer profile: the paper's cubic, or a quintic without acceleration steps")
     feedforward: bool = param(True, doc="use the desired CoM acceleration and velocity (1b feed-forward)")
-    stance_com_forward_m: float = param(0.04, lo=-0.1, hi=0.1, unit="m", doc="single-support CoM target ahead of the sole centre")
+    stance_com_forward_m: float = param(0.04, lo=-0.1, hi=0.1, unit="m",
+                                        doc="single-support CoM target ahead of the sole centre in the walking "
+                                            "direction (behind it when walking backward)")
     stance_com_inward_m: float = param(0.04, lo=-0.05, hi=0.07, unit="m", doc="single-support CoM target toward the other foot")
     joint_damping_nms_rad: float = param(5.0, lo=0.0, hi=50.0, unit="N m s/rad",
                                          doc="D of eq. (6); damps the legs when the board stops at a limit "

@@ -113,6 +113,9 @@ class CompliantWalkController:
         self._reference = np.zeros((ct.N_REF_ROWS, 3))  # (1a) this cycle's CoM reference (rows: com_trajectory.segment_reference)
         self._omega = math.sqrt(self.gravity_m_s2 / cfg.com_height_m)  # the LIP's natural frequency [1/s]
         self._waited_s = 0.0  # how long this double support's lift-off has waited [s]
+        # the single-support CoM target leads in the walking direction: behind the sole walking backward
+        backward = gait.step_length_m < 0 if gait.goal is None else gait.goal[0] < 0
+        self._travel_sign = -1.0 if backward else 1.0
         self.lift_off_error_m = 0.0  # the capture-point error last judged before a lift-off [m]
         self.landed: Foot | None = None  # the foot that touched down at this double support's start
         self.odometry = LegOdometry()  # where the robot is in the walk's start frame, from its sensors
@@ -320,7 +323,8 @@ class CompliantWalkController:
         cfg = self.config
         if self.quasi_dynamic:
             return np.array([0.0, 0.0, cfg.com_height_m])
-        return ct.stance_target(side, cfg.stance_com_forward_m, cfg.stance_com_inward_m, cfg.com_height_m)
+        return ct.stance_target(side, self._travel_sign * cfg.stance_com_forward_m, cfg.stance_com_inward_m,
+                                cfg.com_height_m)
 
     def _current_desired_rel(self, t: float, state: KinematicState, foot: Foot) -> np.ndarray | None:
         """The desired CoM now, relative to ``foot``, for continuity across a phase change."""
