@@ -95,3 +95,17 @@ def test_walking_backward_the_single_support_com_target_leads_backward():
     scenario = dataclasses.replace(base, gait=GaitParams(steps=4, step_length_m=-0.2), plant=plant)
     result = simulate(scenario)
     assert result.error is None and not result.fell and result.steps_completed == 4
+
+
+@pytest.mark.parametrize("mode, x", [("quasi-dynamic", -0.6), ("dynamic", -0.2)])
+def test_a_backward_goal_the_mode_does_not_walk_is_rejected(mode, x):
+    steps = swings_to_goal((x, 0.0), 0.2)
+    with pytest.raises(ConfigError, match="walks backward"):
+        GaitParams(mode=mode, goal=(x, 0.0, 0.0), steps=steps)
+
+
+def test_a_diagonal_goal_is_rejected_in_the_quasi_dynamic_gait_only():
+    with pytest.raises(ConfigError, match="diagonal"):
+        GaitParams(mode="quasi-dynamic", goal=(0.4, -0.1, 0.0), steps=swings_to_goal((0.4, -0.1), 0.2),
+                   step_width_m=0.25, double_support_s=1.5, single_support_s=1.2)
+    GaitParams(goal=(0.4, -0.1, 0.0), steps=swings_to_goal((0.4, -0.1), 0.2))  # static: walks (README)

@@ -47,6 +47,9 @@ class GaitParams:
 
 
 GOAL_MAX_M = 20.0  # |x| and |y| of a goal [m]
+GOAL_LEAST_X_M = {"quasi-dynamic": -0.4, "dynamic": 0.0}  # the farthest back a goal walks, per mode [m]
+GOAL_BACKWARD_FALLS = {"quasi-dynamic": "a goal 0.6 m back fell at its third step",
+                       "dynamic": "a goal 1 m back fell in the first step"}
 
 
 def check_goal(gait: GaitParams) -> None:
@@ -58,6 +61,14 @@ def check_goal(gait: GaitParams) -> None:
     if abs(x) > GOAL_MAX_M or abs(y) > GOAL_MAX_M:
         raise ConfigError(f"[{x!r}, {y!r}] m is farther than {GOAL_MAX_M} m in x or y; valid: each in "
                           f"[-{GOAL_MAX_M}, {GOAL_MAX_M}] m", key="gait.goal")
+    least_x = GOAL_LEAST_X_M.get(gait.mode)
+    if least_x is not None and x < least_x:
+        raise ConfigError(f"x {x!r} m: the {gait.mode} gait walks backward to at most {abs(least_x)} m "
+                          f"(measured: {GOAL_BACKWARD_FALLS[gait.mode]}); valid x >= {least_x} m", key="gait.goal")
+    if gait.mode == "quasi-dynamic" and x != 0.0 and y != 0.0:
+        raise ConfigError(f"[{x!r}, {y!r}] m: the quasi-dynamic gait walks to a goal straight ahead, behind or to "
+                          "the side, not on a diagonal (measured: [0.4, -0.1] and [0.8, 0.3] fell at the second "
+                          "step); valid: x = 0 or y = 0 (the static and dynamic gaits walk diagonals)", key="gait.goal")
     need = swings_to_goal((x, y), gait.step_length_m)
     if gait.steps != need:
         raise ConfigError(f"the walk to [{x!r}, {y!r}] m takes {need} steps (step_length {gait.step_length_m!r} m); "
