@@ -66,17 +66,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     has a result with nothing written (the directory it made removed), after it with what
     ran written and ``interrupted: true`` in summary.json."""
     from compliant_walk.outputs.run_files import chosen_out_dir, prepare_out_dir, remove_created
-    from compliant_walk.scenarios import load_scenario
+    from compliant_walk.scenarios import load_scenario_with_steps
     from compliant_walk.sim.interrupts import caused_by_interrupt, deferred_interrupts
     from compliant_walk.sim.run_length import check_run_length, long_run_warning
 
     try:
-        scenario = load_scenario(args.scenario)
-        if args.steps is not None:
-            try:
-                scenario = scenario.with_steps(args.steps)
-            except ConfigError as err:
-                raise ConfigError(err.detail, key=err.key, source="--steps") from None
+        scenario = load_scenario_with_steps(args.scenario, args.steps)
         duration = check_run_length(scenario)
         out_dir = chosen_out_dir(args.out, scenario.name)
     except ConfigError as err:
@@ -214,12 +209,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
     With ``--memory``: resident memory at 1 and 10 simulated minutes and the log's size instead.
     """
     from compliant_walk.bench.bench import format_table, run_benchmark, run_memory_check
-    from compliant_walk.scenarios import load_scenario
+    from compliant_walk.scenarios import load_scenario_with_steps
 
     try:
-        scenario = load_scenario(args.scenario)
-        if args.steps is not None:
-            scenario = scenario.with_steps(args.steps)
+        scenario = load_scenario_with_steps(args.scenario, args.steps)
     except ConfigError as err:
         return _error(str(err))
     if args.memory:

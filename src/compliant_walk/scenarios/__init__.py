@@ -7,6 +7,7 @@ prints every key with its default, valid range and unit.
 from compliant_walk.scenarios.loader import (
     load_scenario,
     load_scenario_file,
+    load_scenario_with_steps,
     scenario_from_dict,
     shipped_names,
     shipped_scenarios,
@@ -24,6 +25,7 @@ from compliant_walk.scenarios.schema import (
 from compliant_walk.scenarios.terrain import RockerSpec, StepSpec, TerrainSpec
 
 __all__ = [
+    "load_scenario_with_steps",
     "DYNAMIC_DEFAULTS",
     "GAIT_KEYS",
     "QUASI_DYNAMIC_DEFAULTS",

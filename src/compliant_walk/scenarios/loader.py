@@ -247,3 +247,14 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     raise UnknownScenarioError(f"unknown scenario {text!r}; shipped scenarios: {', '.join(shipped)} "
                                "(or give the path of a .toml file)")
 
+
+def load_scenario_with_steps(name_or_path: str | Path, steps: int | None) -> Scenario:
+    """:func:`load_scenario`, then ``steps`` swings instead of the file's when given (a
+    command's ``--steps``: an error it causes names ``--steps`` as its source)."""
+    scenario = load_scenario(name_or_path)
+    if steps is None:
+        return scenario
+    try:
+        return scenario.with_steps(steps)
+    except ConfigError as err:
+        raise ConfigError(err.detail, key=err.key, source="--steps") from None

@@ -24,7 +24,7 @@ def _instead(scenario: str) -> str:
 
 
 def _scenario(args: argparse.Namespace):
-    from compliant_walk.scenarios import load_scenario
+    from compliant_walk.scenarios import load_scenario_with_steps
     from compliant_walk.scenarios.schema import MAX_RUN_S
     from compliant_walk.sim.run_length import check_run_length
 
@@ -34,12 +34,7 @@ def _scenario(args: argparse.Namespace):
                           source=f"--speed {args.speed:g}")
     if args.duration is not None and not 0.0 < args.duration <= MAX_RUN_S:
         raise ConfigError(f"expected a simulated time in (0, {MAX_RUN_S:.0f}] s", source=f"--duration {args.duration:g}")
-    scenario = load_scenario(args.scenario)
-    if args.steps is not None:
-        try:
-            scenario = scenario.with_steps(args.steps)
-        except ConfigError as err:
-            raise ConfigError(err.detail, key=err.key, source="--steps") from None
+    scenario = load_scenario_with_steps(args.scenario, args.steps)
     check_run_length(scenario)
     return scenario
 
