@@ -63,8 +63,11 @@ class SwingContactObserver:
         of :attr:`force`, refilled next cycle)."""
         if not self.started:  # once a swing: what the kernel reads by index (it checks no bounds)
             _check(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs)
-        observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac, int(foot), dofs, weight_n,
-                              self.gain, self.period, self.filter_alpha, not self.started, self.state, self.force)
+        # the kernel's unchecked entry (kernels/jit.py): the arrays are the estimator's and the
+        # reading's, and their shapes were checked above at the swing's first update
+        observe_swing_contact.unchecked(momentum, tau_measured, corner_minus_com_jac, com_jac, int(foot), dofs, weight_n,
+                                        self.gain, self.period, self.filter_alpha, not self.started, self.state,
+                                        self.force)
         self.started = True
         return self.force
 
