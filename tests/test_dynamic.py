@@ -124,6 +124,17 @@ def test_a_dcm_ahead_of_its_reference_gets_a_restoring_ground_force():
     assert np.abs(error[(t > 0.7) & (t < 0.8)]).max() < 0.01
 
 
+@pytest.mark.parametrize("width_m", [0.2, 0.3])
+def test_the_hardest_corner_of_the_dynamic_region_walks(width_m):
+    """The longest, highest step in the shortest single support and the longest double
+    support (0.55 s single support fell here, so the region starts at 0.6 s)."""
+    scenario = _dynamic(4)
+    gait = dataclasses.replace(scenario.gait, step_length_m=0.4, single_support_s=0.6, double_support_s=0.2,
+                               lift_height_m=0.1, step_width_m=width_m)
+    result = simulate(dataclasses.replace(scenario, gait=gait))
+    assert result.error is None and not result.fell and result.steps_completed == 4, result.fall_time
+
+
 @pytest.mark.parametrize(("text", "key", "words"), [
     ('[gait]\nmode = "dynamic"\nsingle_support = 0.9\n', "gait.single_support", "dynamic gait walks with"),
     ('[gait]\nmode = "dynamic"\ndouble_support = 0.5\n', "gait.double_support", "[0.1, 0.2] s"),

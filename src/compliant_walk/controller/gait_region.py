@@ -28,9 +28,10 @@ RANGES: dict[str, dict[str, tuple[float, float]]] = {
                "double_support": (1.0, 5.0), "single_support": (0.75, 5.0)},
     "quasi-dynamic": {"step_length": (-0.2, 0.25), "step_width": (0.2, 0.275), "lift_height": (0.05, 0.25),
                       "double_support": (1.25, 5.0), "single_support": (0.75, 3.0)},
-    # the DCM gait has only its ranges (no combination rules: every corner of them walks)
+    # the DCM gait has only its ranges: all 32 corners of them walked 4 steps (single support
+    # 0.55 s fell at 4 of its 16 corners, 0.5 s with the nominal values)
     "dynamic": {"step_length": (0.0, 0.4), "step_width": (0.2, 0.3), "lift_height": (0.03, 0.1),
-                "double_support": (0.1, 0.2), "single_support": (0.55, 0.7)},
+                "double_support": (0.1, 0.2), "single_support": (0.6, 0.7)},
 }
 MIN_STEP_TIME_S = 2.0      # double_support + single_support [s]
 SHORT_DOUBLE_SUPPORT_S = 1.5  # a double support shorter than this [s] makes a short step
