@@ -48,8 +48,7 @@ DYNAMIC_DEFAULTS: dict[str, float] = {"step_length": 0.4, "step_width": 0.25, "l
 DYNAMIC_CONTROLLER_DEFAULTS: dict[str, object] = {
     "com_height_m": 0.64, "base_kp_nm_rad": 1500.0, "base_kd_nms_rad": 100.0,
     "swing_kp": (800.0, 800.0, 800.0, 200.0, 60.0), "swing_kd": (60.0, 60.0, 45.0, 6.0, 2.0),
-    "swing_horizontal_fraction": 0.7, "soften_from": 0.85,
-    "swing_anchor_filter_s": 0.05}
+    "swing_horizontal_fraction": 0.7, "soften_from": 0.85}
 #: The defaults of each mode that has its own, by mode.
 MODE_DEFAULTS: dict[str, dict[str, float]] = {"quasi-dynamic": QUASI_DYNAMIC_DEFAULTS, "dynamic": DYNAMIC_DEFAULTS}
 
@@ -268,6 +267,9 @@ def scenario_key_docs() -> list[tuple[str, str, str, str]]:
     rows += terrain_key_docs()
     for section, cls in (("plant", PlantSpec), ("push", PushSpec), ("sim", SimSpec),
                          ("controller", ControllerConfig)):
-        rows += [(f"{section}.{name}", default, valid, doc) for name, default, valid, doc in field_docs(cls)]
+        rows += [(f"{section}.{name}", default, valid,
+                  doc + (f" (dynamic default {_fmt_default(DYNAMIC_CONTROLLER_DEFAULTS[name])})"
+                         if section == "controller" and name in DYNAMIC_CONTROLLER_DEFAULTS else ""))
+                 for name, default, valid, doc in field_docs(cls)]
     return [(key, _fmt_default(default), "true or false" if isinstance(default, bool) else valid, doc)
             for key, default, valid, doc in rows]
