@@ -99,8 +99,8 @@ def test_no_command_is_bad_usage(capsys: pytest.CaptureFixture[str]) -> None:
 @pytest.mark.parametrize(("text", "key"), [
     ("[gait]\nstep_length = 0.9\n", "gait.step_length"),
     ("[gait]\ndouble_support = 1.0\nsingle_support = 0.75\n", "gait.single_support"),  # a combination
-    ('[gait]\nmode = "quasi-dynamic"\nstep_width = 0.3\n', "gait.step_width"),      # per mode
-    ("[controller]\ncontact_ramp_s = 1.6\n[gait]\ndouble_support = 1.5\n", "controller.contact_ramp_s"),
+    ('[gait]\nmode = "quasi-dynamic"\nstep_width = 0.4\n', "gait.step_width"),      # per mode
+    ('[gait]\nmode = "quasi-dynamic"\nsingle_support = 0.6\ndouble_support = 1.0\n', "gait.double_support"),
     ("[gait]\nsteps = \"ten\"\n", "gait.steps"),
     ("[gait]\nspeed = 1\n", "gait.speed"),
     ('[terrain]\ntype = "rocker"\nlength = -1.2\n', "terrain.length"),

@@ -205,7 +205,9 @@ def test_the_once_aborting_short_phases_run_on_in_closed_loop(monkeypatch):
     651.4 N is outside the corner bounds [8.9, 551.7] N") and aborted the run. The gait
     region now rejects such a gait; built past that check, it shows the fallback: the
     vertical force is clipped to the nearest feasible one, and the closed loop runs on
-    (a fall is a result, not a crash)."""
+    (a fall is a result, not a crash). The ramps then ran 0.9 s, longer than the phase (now
+    a ramp is cut to the double support), which is what made the force infeasible: the
+    controller is given that ramp here."""
     scenario = load_scenario("level").with_steps(2)
     with pytest.raises(ConfigError, match="double_support"):
         dataclasses.replace(scenario.gait, double_support_s=0.3, single_support_s=0.4)
@@ -216,6 +218,7 @@ def test_the_once_aborting_short_phases_run_on_in_closed_loop(monkeypatch):
     plant = MujocoPlant(plant_options(scenario))
     plant.reset(*standing_pose(plant.model, gait.step_width_m, scenario.controller.com_height_m))
     controller = CompliantWalkController(gait, scenario.controller, model=load_robot_model())
+    controller.ramp_s = scenario.controller.contact_ramp_s  # 0.9 s, past the cut to the 0.3 s double support
     clipped = []
     distribute = controller.distribute
 
@@ -233,13 +236,14 @@ def test_the_once_aborting_short_phases_run_on_in_closed_loop(monkeypatch):
     assert controller.safe_reason is not SafeReason.FAILURE, controller.failure
 
 
-def test_a_contact_ramp_longer_than_the_double_support_is_rejected():
+def test_a_contact_ramp_longer_than_the_double_support_is_shortened_to_fit_it():
     scenario = load_scenario("level")
     config = dataclasses.replace(scenario.controller, contact_ramp_s=1.5)
     gait = dataclasses.replace(scenario.gait, double_support_s=1.0, single_support_s=1.5)
-    with pytest.raises(ConfigError, match="gait.double_support") as info:
-        dataclasses.replace(scenario, gait=gait, controller=config)
-    assert info.value.key == "controller.contact_ramp_s"
+    dataclasses.replace(scenario, gait=gait, controller=config)  # accepted: no ConfigError
+    assert CompliantWalkController(gait, config, warm_up=False).ramp_s == 1.0
+    qd = dataclasses.replace(gait, mode="quasi-dynamic", step_width_m=0.25)
+    assert CompliantWalkController(qd, config, warm_up=False).ramp_s == 0.75
 
 
 def test_safety_limits_are_validated():

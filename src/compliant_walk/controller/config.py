@@ -26,7 +26,7 @@ class GaitParams:
     steps: int = param(10, lo=0, hi=10000, doc="number of swing steps; 0 stands in double support")
     # the ranges are the union over the modes of what walks; check_gait_region narrows them per mode
     step_length_m: float = param(0.20, lo=-0.2, hi=0.4, unit="m", doc="forward distance between successive footholds")
-    step_width_m: float = param(0.30, lo=0.2, hi=0.35, unit="m", doc="lateral distance between the feet")
+    step_width_m: float = param(0.30, lo=0.125, hi=0.45, unit="m", doc="lateral distance between the feet")
     lift_height_m: float = param(0.20, lo=0.03, hi=0.3, unit="m", doc="swing-foot lift above the planned ground")
     double_support_s: float = param(2.0, lo=0.1, hi=5.0, unit="s", doc="double support / CoM transfer time")
     single_support_s: float = param(1.5, lo=0.4, hi=5.0, unit="s", doc="single support / swing time")
@@ -111,7 +111,9 @@ class ControllerConfig:
     soften_ankle_scale: float = param(0.1, lo=0.0, hi=1.0, doc="ankle gain factor at touchdown")
     swing_horizontal_fraction: float = param(0.85, lo=0.3, hi=1.0, doc="swing phase fraction by which the horizontal motion ends")
     swing_pd_ramp_s: float = param(0.1, lo=0.0, hi=1.0, unit="s", doc="swing PD ramp-in after lift-off")
-    contact_ramp_s: float = param(0.9, lo=0.0, hi=2.0, unit="s", doc="corner-force ramp before lift-off and after touchdown")
+    contact_ramp_s: float = param(0.9, lo=0.0, hi=2.0, unit="s",
+                                  doc="corner-force ramp before lift-off and after touchdown (at most the double "
+                                      "support, quasi-dynamic 0.75 of it)")
     force_filter_s: float = param(0.02, lo=0.0, hi=0.2, unit="s",
                                   doc="time constant of the low-pass on the CoM regulator's f_P (0: none, as in the paper)")
     corner_force_floor_n: float = param(10.0, lo=0.0, hi=100.0, unit="N", doc="least vertical force per supporting corner")
@@ -139,10 +141,21 @@ class ControllerConfig:
                                        doc="time constant of the horizontal integral's leak (0: no leak)")
     lift_off_capture_tolerance_m: float = param(
         0.05, lo=0.005, hi=0.5, unit="m",
-        doc="static gait: the foot that lifts next is unloaded only while the horizontal capture-point error "
+        doc="the foot that lifts next is unloaded only while the horizontal capture-point error "
             "(CoM error + velocity error / omega) is below this; otherwise the lift-off waits")
     lift_off_max_wait_s: float = param(3.0, lo=0.0, hi=20.0, unit="s",
-                                       doc="static gait: the longest a lift-off waits for the capture point (0: never)")
+                                       doc="the longest a lift-off waits for the capture point (0: never)")
+    touchdown_knee_min_deg: float = param(
+        25.0, lo=0.0, hi=60.0, unit="deg",
+        doc="the CoM walks lower than com_height_m where the plan's footholds need it: the swing knee bent at "
+            "least this at touchdown (controller/reach.py; the paper's gaits reach theirs with 30 and 27 deg)")
+    quasi_dynamic_inward_m: float = param(
+        0.02, lo=-0.05, hi=0.07, unit="m",
+        doc="quasi-dynamic gait: the CoM goal over the next foot, this far from its centre toward the other foot "
+            "(the paper: 0)")
+    quasi_dynamic_transfer_s: float = param(
+        1.5, lo=0.0, hi=5.0, unit="s",
+        doc="quasi-dynamic gait: the shortest CoM transfer; in a shorter double support the lift-off waits for it")
     gyro_filter_s: float = param(0.01, lo=0.0, hi=0.1, unit="s", doc="time constant of the low-pass on the gyro (0: none)")
     swing_anchor_filter_s: float = param(0.05, lo=0.0, hi=0.5, unit="s",
                                          doc="time constant of the low-pass on the stance sole that anchors the swing reference")

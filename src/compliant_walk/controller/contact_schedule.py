@@ -20,6 +20,19 @@ from compliant_walk.controller.gait_sequencer import Phase
 from compliant_walk.controller.kernels.jit import kernel
 
 UNBOUNDED_N = 1e7
+# the longest ramp, as a fraction of the double support, per gait mode: the static gait's CoM
+# transfer ends with its double support, so a ramp may take all of it (the two ramps overlap);
+# the quasi-dynamic transfer can outlast a short double support and its lift-off then waits
+# where the landed foot's ramp ends, so there the lifting foot must still carry a third of
+# its load (docs/design.md, "Gait values that walk")
+MAX_RAMP_FRACTION = {"static": 1.0, "quasi-dynamic": 0.75}
+
+
+def ramp_within(ramp_s: float, double_support_s: float, mode: str) -> float:
+    """The ramp time [s] used in a double support of ``double_support_s`` [s] of gait ``mode``:
+    ``ramp_s``, at most the mode's ``MAX_RAMP_FRACTION`` of the double support."""
+    return min(ramp_s, MAX_RAMP_FRACTION.get(mode, 1.0) * double_support_s)
+
 # shared by every cycle and every controller: read-only
 _SUPPORTING = {feet: np.repeat(np.array(feet), 4) for feet in ((True, True), (True, False), (False, True))}
 for _mask in _SUPPORTING.values():

@@ -17,7 +17,7 @@ import numpy as np
 from compliant_walk.controller import com_trajectory as ct
 from compliant_walk.controller.com_regulator import ComRegulator
 from compliant_walk.controller.config import ControllerConfig, GaitParams
-from compliant_walk.controller.contact_schedule import corner_bounds
+from compliant_walk.controller.contact_schedule import corner_bounds, ramp_within
 from compliant_walk.controller.dcm_gait import DcmGait, contact_ramp_s
 from compliant_walk.controller.diagnostics import Diagnostics
 from compliant_walk.controller.enums import DOUBLE, SINGLE, Foot
@@ -30,6 +30,7 @@ from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
 from compliant_walk.controller.lift_off import capture_error
 from compliant_walk.controller.model_error import ModelErrorEstimate
 from compliant_walk.controller.odometry import LegOdometry
+from compliant_walk.controller.reach import LegGeometry, walking_config
 from compliant_walk.controller.safe_mode import (
     FALL_IN_ESTIMATE,
     TORQUE_NOT_FINITE,
@@ -69,10 +70,9 @@ class CompliantWalkController:
         ``robot``: the names in ``model`` (the shipped TaeMu's by default, with its model)."""
         self.gait = gait
         self.control_period_s = control_period_s
-        self.config = config or ControllerConfig()
         self.model = model if model is not None else load_robot_model()
         self.names = names = robot
-        cfg = self.config
+        self.config = cfg = walking_config(config or ControllerConfig(), gait, LegGeometry.from_model(self.model, names))
         self.estimator = KinematicEstimator(self.model, gyro_alpha=alpha_of(cfg.gyro_filter_s, control_period_s),
                                             robot=names)
         self.sequencer = GaitSequencer(gait)
@@ -96,7 +96,8 @@ class CompliantWalkController:
         # the dynamic gait: a DCM reference and law instead of (1a), (1b) (docs/design.md, "Dynamic walking (DCM)")
         self.dcm = (DcmGait(self.sequencer, cfg, self.mass_kg, self.gravity_m_s2, control_period_s)
                     if gait.mode == "dynamic" and gait.steps > 0 else None)
-        self._ramp_s = contact_ramp_s(cfg, gait.double_support_s) if self.dcm is not None else cfg.contact_ramp_s
+        self.ramp_s = (contact_ramp_s(cfg, gait.double_support_s) if self.dcm is not None  # the corner-force ramps [s]
+                       else ramp_within(cfg.contact_ramp_s, gait.double_support_s, gait.mode))
         self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, self.weight_n, control_period_s,
                               self.estimator.dof_adr, names, predict_anchor=gait.mode == "dynamic")
         act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.motors]
@@ -111,6 +112,7 @@ class CompliantWalkController:
             raise ValueError(f"expected {len(names.joints)} motors, got {self.torque_limit.shape}")
         self.com_segment: ct.ComSegment | None = None
         self._reference = np.zeros((ct.N_REF_ROWS, 3))  # (1a) this cycle's CoM reference (rows: com_trajectory.segment_reference)
+        self._goal = np.zeros((ct.N_REF_ROWS, 3))  # quasi-dynamic: the CoM segment's end, that a lift-off waits for
         self._omega = math.sqrt(self.gravity_m_s2 / cfg.com_height_m)  # the LIP's natural frequency [1/s]
         self._waited_s = 0.0  # how long this double support's lift-off has waited [s]
         # the single-support CoM target leads in the walking direction: behind the sole walking backward
@@ -192,14 +194,14 @@ class CompliantWalkController:
         weight = self.swing.weight_n = self.model_error.weight_n   # the estimated weight [N] (last cycle's)
         dofs = self.swing.observed_dofs(t)                          # gait sequencer: touchdown, readiness
         touchdown = self.swing.touchdown(state, reading, None if dofs is None else self.estimator.momentum(dofs))
-        if not self.quasi_dynamic and self.dcm is None:
+        if self.dcm is None:
             self._hold_lift_off(t, state)
         if self.sequencer.update(t, touchdown, ready=self._converged()):
             self.enter_phase(t, state)
         elif self.quasi_dynamic:
             self._quasi_dynamic_switch(t, state)
         phase, elapsed = self.sequencer.phase, self.sequencer.elapsed_s(t)
-        bounds = corner_bounds(phase, elapsed, weight, cfg.corner_force_floor_n, self._ramp_s, self.landed)
+        bounds = corner_bounds(phase, elapsed, weight, cfg.corner_force_floor_n, self.ramp_s, self.landed)
         sup = bounds.supporting
         t2 = clock()
         reference, dcm = self._reference, self.dcm                  # (1a) CoM reference, in G
@@ -259,6 +261,8 @@ class CompliantWalkController:
         else:
             goal = self._stance_goal(target)
         duration = phase.duration_s if np.isfinite(phase.duration_s) else self.gait.double_support_s
+        if self.quasi_dynamic:  # a short double support still moves the CoM this slowly; its lift-off waits for it
+            duration = max(duration, cfg.quasi_dynamic_transfer_s)
         self.com_segment = ct.ComSegment(anchor=anchor, t0_s=t, duration_s=duration, start_rel_anchor=start,
                                          goal_rel_target=goal, target=target,
                                          target_rel_anchor_entry=state.sole_centres[target] - state.sole_centres[anchor],
@@ -275,15 +279,17 @@ class CompliantWalkController:
         return offset
 
     def _hold_lift_off(self, t: float, state: KinematicState) -> None:
-        """Static gait: the foot that lifts next is unloaded (its corner bounds ramp to zero
-        over the last ``contact_ramp_s`` of the double support) and lifted only while the
-        capture point is where single support needs it: within
-        ``lift_off_capture_tolerance_m`` of the desired one (r_d + v_d / omega, the CoM
-        reference of last cycle). Otherwise the phase clock runs back (at the rate it
-        runs), so the foot is loaded again along its ramp and the lift-off waits, for at most
+        """The foot that lifts next is unloaded (its corner bounds ramp to zero over the last
+        ``ramp_s`` of the double support) and lifted only while the capture point is where
+        single support needs it: within ``lift_off_capture_tolerance_m`` of the desired one
+        (static gait: r_d + v_d / omega of the CoM reference of last cycle; quasi-dynamic
+        gait: the end of the CoM segment, the next foot's goal once the CoM has left the
+        loaded foot, as its transfer may outlast the double support). Otherwise the phase
+        clock runs back (at the rate it runs), so the foot is loaded again along its ramp and
+        the lift-off waits, for at most
         ``lift_off_max_wait_s``; the CoM reference goes on to its goal meanwhile. In a double
         support shorter than two ramps the clock never runs back into the first
-        ``contact_ramp_s``, where the foot that just landed is still being loaded. A push in
+        ``ramp_s``, where the foot that just landed is still being loaded. A push in
         double support then delays the step instead of toppling the robot; so does a CoM
         that lags its reference (e.g. a rocker board that tips under the robot)."""
         cfg, seq = self.config, self.sequencer
@@ -291,11 +297,15 @@ class CompliantWalkController:
         if phase.kind != DOUBLE or phase.lifts_next is None or self._waited_s >= cfg.lift_off_max_wait_s:
             return
         # the lifting foot's ramp starts here; the clock never runs back into the landed foot's ramp
-        earliest = max(phase.duration_s - cfg.contact_ramp_s,
-                       min(cfg.contact_ramp_s, phase.duration_s) if self.landed is not None else 0.0)
+        ramp = self.ramp_s
+        earliest = max(phase.duration_s - ramp, min(ramp, phase.duration_s) if self.landed is not None else 0.0)
         if seq.elapsed_s(t) < earliest:
             return
-        self.lift_off_error_m = error = capture_error.unchecked(self._reference, state.com, state.com_vel, state.corner_vel,
+        reference = self._reference
+        if self.quasi_dynamic:
+            seg, reference = self.com_segment, self._goal
+            seg.desired_into(seg.t0_s + seg.duration_s, state.sole_centres, reference)
+        self.lift_off_error_m = error = capture_error.unchecked(reference, state.com, state.com_vel, state.corner_vel,
                                                       int(phase.lifts_next.other), self._omega)
         if error > cfg.lift_off_capture_tolerance_m:
             seq.hold_back(2.0 * self.control_period_s, t, earliest)  # back one period, and the one to come
@@ -319,10 +329,11 @@ class CompliantWalkController:
             self.com_segment = ct.hold(phase.other, t, self._stance_goal(phase.other))
 
     def _stance_goal(self, side: Foot) -> np.ndarray:
-        """The CoM goal over a stance foot: its stable region (static) or its centre (quasi-dynamic)."""
+        """The CoM goal over a stance foot: its stable region (static) or near its centre
+        (quasi-dynamic: ``quasi_dynamic_inward_m`` toward the other foot)."""
         cfg = self.config
         if self.quasi_dynamic:
-            return np.array([0.0, 0.0, cfg.com_height_m])
+            return ct.stance_target(side, 0.0, cfg.quasi_dynamic_inward_m, cfg.com_height_m)
         return ct.stance_target(side, self._travel_sign * cfg.stance_com_forward_m, cfg.stance_com_inward_m,
                                 cfg.com_height_m)
 

@@ -197,12 +197,6 @@ class Scenario:
         for push in self.pushes:
             if not isinstance(push, PushSpec):
                 raise TypeError(f"Scenario.pushes must hold PushSpec, got {type(push).__name__}")
-        ramps_capped = self.gait.mode == "dynamic"  # the DCM gait ramps over at most half a double support
-        if self.gait.steps and not ramps_capped and self.controller.contact_ramp_s > self.gait.double_support_s:
-            raise ConfigError(f"{self.controller.contact_ramp_s!r} s is longer than gait.double_support = "
-                              f"{self.gait.double_support_s!r} s: a foot's load ramps over part of one double "
-                              "support; valid range [0, gait.double_support] s",
-                              key="controller.contact_ramp_s", source=self.source)
         if not isinstance(self.robot, RobotDescription):
             raise TypeError(f"Scenario.robot must be a RobotDescription, got {type(self.robot).__name__}")
         lo, hi = com_height_range_m(self.robot)

@@ -20,11 +20,15 @@ BOARD_ROW_BYTES = 8  # board_angle_deg, float64, on a rocker
 
 def run_duration_s(scenario) -> float:
     """Longest simulated time of a scenario [s]: ``sim.duration``, or the gait plan's length
-    plus the most the quasi-dynamic gait may wait for its CoM (a walk ends earlier, once it
-    has stood ``SETTLE_S`` in its final stance)."""
+    plus the most the quasi-dynamic gait may wait for its CoM: at the end of each double
+    support, and through a transfer longer than the double support (a walk ends earlier,
+    once it has stood ``SETTLE_S`` in its final stance)."""
     if scenario.sim.duration:
         return scenario.sim.duration
-    wait = MAX_WAIT_S * scenario.gait.steps if scenario.gait.mode == "quasi-dynamic" else 0.0
+    gait, wait = scenario.gait, 0.0
+    if gait.mode == "quasi-dynamic":
+        transfer = max(0.0, scenario.controller.quasi_dynamic_transfer_s - gait.double_support_s)
+        wait = (MAX_WAIT_S + transfer) * gait.steps
     return plan_duration_s(scenario.gait, SETTLE_S) + wait
 
 
