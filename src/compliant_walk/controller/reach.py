@@ -25,7 +25,8 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller.config import ControllerConfig, GaitParams
-from compliant_walk.robot import TAEMU_NAMES, RobotNames, names, require_id
+from compliant_walk.robot import names, require_id
+from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
 LOWEST_COM_FRACTION = 0.75  # the CoM is lowered to no less than this fraction of com_height_m
 
