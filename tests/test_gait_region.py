@@ -16,10 +16,11 @@ import pytest
 from compliant_walk.controller.config import GaitParams
 from compliant_walk.controller.gait_region import (
     BACKWARD_WIDTH_M,
+    FAR_QD_MIN_LIFT_M,
     MAX_BACKWARD_LIFT_M,
     RANGES,
+    SHORT_QD_LIFT_M,
     SHORT_QD_MIN_DOUBLE_SUPPORT_S,
-    SHORT_QD_MIN_LIFT_M,
     SHORT_STEP_LENGTH_M,
     SHORT_STEP_WIDTH_M,
     is_short_step,
@@ -104,8 +105,12 @@ OUTSIDE_RULES = [
     (QD, {"single_support_s": 0.7, "step_width_m": SHORT_STEP_WIDTH_M[QD] + 0.01}, "gait.step_width_m", "short step"),
     (QD, {"single_support_s": 0.7, "double_support_s": SHORT_QD_MIN_DOUBLE_SUPPORT_S - 0.01},
      "gait.double_support_s", "double support"),
-    (QD, {"single_support_s": 0.7, "lift_height_m": SHORT_QD_MIN_LIFT_M - 0.01}, "gait.lift_height_m",
+    (QD, {"single_support_s": 0.7, "lift_height_m": SHORT_QD_LIFT_M[0] - 0.01}, "gait.lift_height_m",
      "short step"),
+    (QD, {"single_support_s": 0.7, "lift_height_m": SHORT_QD_LIFT_M[1] + 0.01}, "gait.lift_height_m",
+     "short step"),
+    (QD, {"step_length_m": 0.3, "step_width_m": 0.375, "lift_height_m": FAR_QD_MIN_LIFT_M - 0.01},
+     "gait.lift_height_m", "lifts at least"),
     ("static", {"step_length_m": -0.1, "lift_height_m": MAX_BACKWARD_LIFT_M + 0.01}, "gait.lift_height_m",
      "backward"),
     (QD, {"step_length_m": -0.1, "step_width_m": BACKWARD_WIDTH_M[0] - 0.01}, "gait.step_width_m", "backward"),
@@ -129,7 +134,8 @@ def test_a_combination_outside_the_region_is_rejected_naming_its_keys(mode, valu
     ("static", {"step_length_m": -0.2, "lift_height_m": MAX_BACKWARD_LIFT_M}),  # backward, the highest lift
     ("static", {"step_length_m": 0.35, "step_width_m": 0.45, "lift_height_m": 0.3}),
     (QD, {"double_support_s": 0.75, "single_support_s": 0.75}),         # the shortest quasi-dynamic step
-    (QD, {"single_support_s": 0.6, "step_width_m": SHORT_STEP_WIDTH_M[QD], "lift_height_m": SHORT_QD_MIN_LIFT_M}),
+    (QD, {"single_support_s": 0.6, "step_width_m": SHORT_STEP_WIDTH_M[QD], "lift_height_m": SHORT_QD_LIFT_M[0]}),
+    (QD, {"step_length_m": 0.3, "step_width_m": 0.375, "lift_height_m": FAR_QD_MIN_LIFT_M, "double_support_s": 0.75}),
 ])
 def test_a_combination_at_the_region_edge_walks(mode, values):
     gait = _gait(mode, **values)

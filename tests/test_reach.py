@@ -2,7 +2,7 @@
 
 The leg's lengths come from the model (0.36 m thigh and shank, hips 0.10 m off the
 trunk's centre, the ankle 0.09 m above the sole and 0.025 m behind its centre). The
-paper's gaits keep the walking height 0.76 m (their touchdown knee, 30 and 27 degrees, is
+paper's gaits keep the walking height 0.76 m (their touchdown knee, 30 and 28 degrees, is
 measured in the closed loop too: 30 and 31); a wider or longer step lowers it so that the
 knee is bent at least ``touchdown_knee_min_deg`` at touchdown; a backward step does not.
 """

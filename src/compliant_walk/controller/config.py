@@ -148,7 +148,7 @@ class ControllerConfig:
     touchdown_knee_min_deg: float = param(
         25.0, lo=0.0, hi=60.0, unit="deg",
         doc="the CoM walks lower than com_height_m where the plan's footholds need it: the swing knee bent at "
-            "least this at touchdown (controller/reach.py; the paper's gaits reach theirs with 30 and 27 deg)")
+            "least this at touchdown (controller/reach.py; the paper's gaits reach theirs with 30 and 28 deg)")
     quasi_dynamic_inward_m: float = param(
         0.02, lo=-0.05, hi=0.07, unit="m",
         doc="quasi-dynamic gait: the CoM goal over the next foot, this far from its centre toward the other foot "

@@ -4,12 +4,14 @@ Measured on level ground (6 steps a run; each key alone over its range, the pair
 paper's values +-50 %, and the combinations below; docs/design.md, "Gait values that
 walk"): outside these ranges, or these combinations, a walk fell, so such a gait is
 rejected instead of run. Per mode, each key's range [lo, hi], and for the static and
-quasi-dynamic gaits three rules:
+quasi-dynamic gaits these rules:
 
 * a step (double + single support) of at least the mode's ``MIN_STEP_TIME_S``;
 * a short step (see :data:`SHORT`) goes forward, at most ``SHORT_STEP_LENGTH_M``, and is at
   most the mode's ``SHORT_STEP_WIDTH_M`` wide; a quasi-dynamic one also keeps a double support of at
-  least ``SHORT_QD_MIN_DOUBLE_SUPPORT_S`` and lifts at least ``SHORT_QD_MIN_LIFT_M``;
+  least ``SHORT_QD_MIN_DOUBLE_SUPPORT_S`` and lifts ``SHORT_QD_LIFT_M``;
+* a quasi-dynamic far step (longer than ``FAR_QD_STEP_M[0]`` and wider than
+  ``FAR_QD_STEP_M[1]``) lifts at least ``FAR_QD_MIN_LIFT_M``;
 * a backward step (step_length < 0) lifts the foot at most ``MAX_BACKWARD_LIFT_M`` and is
   ``BACKWARD_WIDTH_M`` wide.
 """
@@ -43,7 +45,9 @@ SHORT_STEP_LENGTH_M = 0.2  # step_length of a short step: in [0, this] [m]
 # step_width of a short step: at most this [m] (quasi-dynamic 1.5 s + 0.6 s, 0.3 m wide lifting 0.15 m fell)
 SHORT_STEP_WIDTH_M = {"static": 0.3, "quasi-dynamic": 0.25}
 SHORT_QD_MIN_DOUBLE_SUPPORT_S = 1.5  # quasi-dynamic short step: double support at least [s] (1.3 + 0.6 s fell)
-SHORT_QD_MIN_LIFT_M = 0.15  # quasi-dynamic short step: lift_height at least [m]
+SHORT_QD_LIFT_M = (0.15, 0.2)  # quasi-dynamic short step: lift_height in [m] (0.6 s lifting 0.1 m, 0.3 m fell)
+FAR_QD_STEP_M = (0.25, 0.3)  # a quasi-dynamic step longer and wider than these [m] is far
+FAR_QD_MIN_LIFT_M = 0.15     # a far quasi-dynamic step lifts at least [m] (0.3 m x 0.375 m, 0.1 m, 0.75 s fell)
 MAX_BACKWARD_LIFT_M = 0.2  # lift_height of a backward step [m] (static -0.2 m with 0.25 m fell)
 BACKWARD_WIDTH_M = (0.25, 0.35)  # step_width of a backward step [m] (static -0.2 m at 0.15 m, 0.45 m fell)
 _EPS = 1e-9
@@ -55,12 +59,14 @@ def region_text(mode: str) -> str:
     if mode not in MIN_STEP_TIME_S:
         return f"the {mode} gait walks with {ranges}"
     short = " or ".join(part for part in (_short_words(mode)) if part)
-    extra = (f", double_support >= {SHORT_QD_MIN_DOUBLE_SUPPORT_S} s and lift_height >= {SHORT_QD_MIN_LIFT_M} m"
-             if mode == "quasi-dynamic" else "")
+    extra = (f", double_support >= {SHORT_QD_MIN_DOUBLE_SUPPORT_S} s and lift_height in "
+             f"[{SHORT_QD_LIFT_M[0]}, {SHORT_QD_LIFT_M[1]}] m" if mode == "quasi-dynamic" else "")
+    far = (f"; when step_length > {FAR_QD_STEP_M[0]} m and step_width > {FAR_QD_STEP_M[1]} m: lift_height >= "
+           f"{FAR_QD_MIN_LIFT_M} m" if mode == "quasi-dynamic" else "")
     return (f"the {mode} gait walks with {ranges}; double_support + single_support >= {MIN_STEP_TIME_S[mode]} s; "
             f"when {short}: step_length in [0, {SHORT_STEP_LENGTH_M}] m, step_width <= {SHORT_STEP_WIDTH_M[mode]} m{extra}; "
             f"when step_length < 0: lift_height <= {MAX_BACKWARD_LIFT_M} m and step_width in "
-            f"[{BACKWARD_WIDTH_M[0]}, {BACKWARD_WIDTH_M[1]}] m")
+            f"[{BACKWARD_WIDTH_M[0]}, {BACKWARD_WIDTH_M[1]}] m{far}")
 
 
 def _short_words(mode: str) -> list[str]:
@@ -110,9 +116,15 @@ def check_gait_region(gait) -> None:
         if mode == "quasi-dynamic" and ds < SHORT_QD_MIN_DOUBLE_SUPPORT_S - _EPS:
             _fail(gait, f"gait.double_support {ds:g} s with gait.single_support {ss:g} s", "double_support",
                   f"a short single support needs a double support of at least {SHORT_QD_MIN_DOUBLE_SUPPORT_S} s")
-        if mode == "quasi-dynamic" and lift < SHORT_QD_MIN_LIFT_M - _EPS:
+        lo, hi = SHORT_QD_LIFT_M
+        if mode == "quasi-dynamic" and not lo - _EPS <= lift <= hi + _EPS:
             _fail(gait, f"gait.lift_height {lift!r} m {short}", "lift_height",
-                  f"a short step lifts at least {SHORT_QD_MIN_LIFT_M} m")
+                  f"a short step lifts [{lo}, {hi}] m")
+    if (mode == "quasi-dynamic" and length > FAR_QD_STEP_M[0] + _EPS and width > FAR_QD_STEP_M[1] + _EPS
+            and lift < FAR_QD_MIN_LIFT_M - _EPS):
+        _fail(gait, f"gait.lift_height {lift!r} m with gait.step_length {length!r} m and gait.step_width {width!r} m",
+              "lift_height", f"a step longer than {FAR_QD_STEP_M[0]} m and wider than {FAR_QD_STEP_M[1]} m lifts "
+              f"at least {FAR_QD_MIN_LIFT_M} m")
     if length < 0:
         if lift > MAX_BACKWARD_LIFT_M + _EPS:
             _fail(gait, f"gait.lift_height {lift!r} m with gait.step_length {length!r} m", "lift_height",
