@@ -205,10 +205,15 @@ def test_talos_and_g1_walk_two_steps(name: str) -> None:
 
 
 @needs_robot_data
-def test_g1s_derived_quasi_dynamic_width_is_rejected_saying_it_was_derived(tmp_path: Path) -> None:
+def test_g1s_derived_quasi_dynamic_double_support_is_rejected_saying_it_was_derived(tmp_path: Path) -> None:
+    """G1's derived quasi-dynamic gait is inside the region; with a 0.6 s single support set,
+    its derived double support (under 1.5 s) is not, and the error says it was derived."""
     path = tmp_path / "qd.toml"
     path.write_text('[robot]\nmodel = "g1"\n[gait]\nmode = "quasi-dynamic"\n')
-    with pytest.raises(ConfigError, match=r"gait.step_width.*0.178.*derived defaults.*set the key in \[gait\]"):
+    assert load_scenario_file(path).gait.mode == "quasi-dynamic"
+    path.write_text('[robot]\nmodel = "g1"\n[gait]\nmode = "quasi-dynamic"\nsingle_support = 0.6\n')
+    with pytest.raises(ConfigError, match=r"gait.double_support.*derived defaults.*set the key in \[gait\]"):
         load_scenario_file(path)
-    path.write_text('[robot]\nmodel = "g1"\n[gait]\nmode = "quasi-dynamic"\nstep_width = 0.2\n')
-    assert load_scenario_file(path).gait.step_width_m == 0.2
+    path.write_text('[robot]\nmodel = "g1"\n[gait]\nmode = "quasi-dynamic"\nsingle_support = 0.6\n'
+                    'double_support = 1.5\n')
+    assert load_scenario_file(path).gait.double_support_s == 1.5
