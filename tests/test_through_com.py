@@ -63,31 +63,10 @@ def test_a_cop_outside_the_support_gets_the_force_through_the_com(f_p):
     assert np.abs(moment_about_com(old)).max() > 20.0  # the guard: without it the force misses the CoM
 
 
-def test_a_cop_short_of_the_desired_moves_each_foots_floor_toward_it():
-    """A forward demand beyond the toes: without the floor's move the 10 N floors of the
-    heel corners hold the realised CoP 1.7 cm behind the toes; with it each foot keeps
-    its 40 N, on its two toe corners, and the CoP reaches the toe line (1e-3 m)."""
-    f_p = (-300.0, 0.0, 600.0)
-    cop = -COM_HEIGHT_M * np.array(f_p[:2]) / f_p[2]
-    moved = solve(f_p, cop, DistributionWeights(through_com=True, floor_toward_cop=True))
-    kept = solve(f_p, cop)
-    fz = moved.forces[:, 2]
-    assert moved.cop_from_com[0] == pytest.approx(0.125, abs=1e-3)
-    assert kept.cop_from_com[0] < 0.125 - 0.015
-    for foot in (slice(0, 4), slice(4, 8)):
-        assert fz[foot].sum() >= 40.0 - 1e-6  # the foot's floor is kept
-    assert np.abs(moment_about_com(moved)).max() < 1e-9
-    inside = solve((20.0, -15.0, 610.0), -COM_HEIGHT_M * np.array([20.0, -15.0]) / 610.0,
-                   DistributionWeights(through_com=True, floor_toward_cop=True))
-    np.testing.assert_array_equal(inside.forces, solve((20.0, -15.0, 610.0),
-                                                       -COM_HEIGHT_M * np.array([20.0, -15.0]) / 610.0).forces)
-
-
 def _standing(through_com: bool):
     scenario = base_scenario("level", PushPhase.STANDING)
     return dataclasses.replace(scenario, controller=dataclasses.replace(scenario.controller,
-                                                                        force_through_com=through_com,
-                                                                        corner_floor_toward_cop=through_com))
+                                                                        force_through_com=through_com))
 
 
 def test_a_standing_forward_push_is_survived_only_with_the_force_through_the_com():
@@ -100,8 +79,7 @@ def _off_nominal(name: str, steps: int, plant: dict, gait: dict, through_com: bo
     base = load_scenario(name).with_steps(steps)
     return dataclasses.replace(base, plant=dataclasses.replace(base.plant, **plant),
                                gait=dataclasses.replace(base.gait, **gait),
-                               controller=dataclasses.replace(base.controller, force_through_com=through_com,
-                                                              corner_floor_toward_cop=through_com))
+                               controller=dataclasses.replace(base.controller, force_through_com=through_com))
 
 
 # issue cases that fell before the force went through the CoM: (scenario, steps, plant, gait)
