@@ -119,9 +119,6 @@ class ControllerConfig:
     corner_force_floor_n: float = param(10.0, lo=0.0, hi=100.0, unit="N", doc="least vertical force per supporting corner")
     force_through_com: bool = param(True, doc="horizontal ground force from the CoP the corner forces realise, "
                                               "so the total passes through the CoM when the desired CoP is outside")
-    corner_floor_toward_cop: bool = param(True, doc="with force_through_com: where the realised CoP falls short of "
-                                                    "the desired, each foot's corner floors move to its two corners "
-                                                    "nearest the desired CoP")
     moment_weight: float = param(1.0, lo=1e-6, hi=1e6, doc="weight of the moment rows of eqs. (3)-(5) against the sum row")
     force_regularisation: float = param(1e-4, lo=1e-9, hi=1.0, unit="1/m^2", doc="Tikhonov weight of the force QP")
     early_touchdown: bool = param(True, doc="end single support when the swing foot is found in contact")

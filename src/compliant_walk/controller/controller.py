@@ -91,8 +91,7 @@ class CompliantWalkController:
         self.distribute = distribute_forces  # (1c); replaceable, e.g. to record or compare solvers
         self.vertical_solver = VerticalSolver()
         self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation,
-                                           through_com=cfg.force_through_com,
-                                           floor_toward_cop=cfg.corner_floor_toward_cop)
+                                           through_com=cfg.force_through_com)
         self.quasi_dynamic = gait.mode == "quasi-dynamic"
         # the dynamic gait: a DCM reference and law instead of (1a), (1b) (docs/design.md, "Dynamic walking (DCM)")
         self.dcm = (DcmGait(self.sequencer, cfg, self.mass_kg, self.gravity_m_s2, control_period_s)

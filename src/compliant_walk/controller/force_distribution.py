@@ -23,7 +23,6 @@ to a feasible split (:func:`feasible_split`); only a non-finite total raises
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -78,7 +77,6 @@ class DistributionWeights:
     moment_weight: float = 1.0
     regularisation: float = 1e-4
     through_com: bool = False  # horizontal forces from the realised CoP, so the total passes through the CoM
-    floor_toward_cop: bool = False  # with through_com: a CoP short of the desired moves each foot's floor toward it
 
 
 _DEFAULT_WEIGHTS = DistributionWeights()
@@ -143,7 +141,6 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
         solver: a :class:`VerticalSolver` reused across calls (faster), or None for a one-shot solve.
     """
     fz_total = float(f_p[2])
-    f_p_in_x, f_p_in_y = f_p[0], f_p[1]
     qp = VerticalSolver(workspace=False) if solver is None else solver
     low, high = vertical_problem(corners_from_com, fz_total, cop_from_com, lower_z, upper_z, weights.moment_weight,
                                  weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu)
@@ -163,19 +160,7 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
     forces = np.empty((N_CORNERS, 3))
     if weights.through_com:
         f_p = f_p.copy()  # the caller's f_P is not changed; f_p[2] is fz_total (clipped above if it was not)
-        short_m = through_com_forces(fz, corners_from_com, cop_from_com, f_p, forces)
-        if weights.floor_toward_cop and short_m > FLOOR_SHIFT_FROM_M:
-            lower = np.empty(N_CORNERS)
-            floor_toward_cop(fz, corners_from_com, cop_from_com, lower_z, upper_z, lower)
-            vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper_z, weights.moment_weight,
-                             weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu)
-            fz, flag, more = qp.solve()
-            iterations += more
-            if flag < 1:
-                fz = feasible_split(fz_total, qp.bl[:N_CORNERS], qp.bu[:N_CORNERS])
-                qp.ready = False
-            f_p[0], f_p[1] = f_p_in_x, f_p_in_y
-            through_com_forces(fz, corners_from_com, cop_from_com, f_p, forces)
+        through_com_forces(fz, corners_from_com, f_p, forces)
     else:
         horizontal_forces(fz, f_p, forces)
     return ForceSolution(forces, corners_from_com.copy(), int(iterations), f_p)
@@ -227,61 +212,12 @@ def feasible_split(total: float, lower: np.ndarray, upper: np.ndarray) -> np.nda
     return lower + room * (spare / max(float(room.sum()), 1e-12))
 
 
-FLOOR_SHIFT_FROM_M = 0.001  # the realised CoP this far short of the desired starts moving the floors [m]
-FLOOR_SHIFT_OVER_M = 0.01   # ... and has moved them all the way this much farther [m]
-
-
-@kernel("void(f8[:], f8[:, :], f8[:], f8[:], f8[:], f8[:])", writes=("lower",))
-def floor_toward_cop(fz, corners_from_com, cop_from_com, base_lower, upper, lower):
-    """Lower corner bounds [N] that move each foot's floor toward the desired CoP (a kernel).
-
-    u is the unit direction from the CoP the vertical forces ``fz`` realise to the desired
-    ``cop_from_com``; short by s metres. Each foot keeps the sum of its ``base_lower``, but
-    shared by its two corners farthest along u (half each, within ``upper``), blended in
-    over s from FLOOR_SHIFT_FROM_M to FLOOR_SHIFT_FROM_M + FLOOR_SHIFT_OVER_M: a foot still
-    carries its floor, and the other foot's floor no longer pulls the CoP back from the
-    edge it is pushed toward (docs/design.md, "Horizontal force through the CoM")."""
-    px = py = total = 0.0
-    for j in range(N_CORNERS):
-        px += fz[j] * corners_from_com[j, 0]
-        py += fz[j] * corners_from_com[j, 1]
-        total += fz[j]
-    for j in range(N_CORNERS):
-        lower[j] = base_lower[j]
-    if total <= 1e-9:
-        return
-    dx, dy = cop_from_com[0] - px / total, cop_from_com[1] - py / total
-    short = math.hypot(dx, dy)
-    blend = min(1.0, max(0.0, (short - FLOOR_SHIFT_FROM_M) / FLOOR_SHIFT_OVER_M))
-    if blend <= 0.0:
-        return
-    ux, uy = dx / short, dy / short
-    for foot in range(2):
-        first = 4 * foot
-        foot_floor = 0.0
-        for k in range(4):
-            foot_floor += base_lower[first + k]
-        if foot_floor <= 0.0:
-            continue
-        a = b = -1
-        for k in range(first, first + 4):  # the two corners farthest along u
-            along = corners_from_com[k, 0] * ux + corners_from_com[k, 1] * uy
-            if a < 0 or along > corners_from_com[a, 0] * ux + corners_from_com[a, 1] * uy:
-                b, a = a, k
-            elif b < 0 or along > corners_from_com[b, 0] * ux + corners_from_com[b, 1] * uy:
-                b = k
-        for k in range(first, first + 4):
-            target = min(0.5 * foot_floor, upper[k]) if (k == a or k == b) else 0.0
-            lower[k] = (1.0 - blend) * base_lower[k] + blend * target
-
-
-@kernel("f8(f8[:], f8[:, :], f8[:], f8[:], f8[:, :])", writes=("f_p", "forces"))
-def through_com_forces(fz, corners_from_com, cop_from_com, f_p, forces):
+@kernel("void(f8[:], f8[:, :], f8[:], f8[:, :])", writes=("f_p", "forces"))
+def through_com_forces(fz, corners_from_com, f_p, forces):
     """Set the horizontal part of ``f_p`` to that of a force through the CoM at the CoP the
     vertical forces ``fz`` realise, f_hP = f_zP p_h / z_P with (p_h, z_P) the load-weighted
     corner position from the CoM, then fill ``forces`` as :func:`horizontal_forces` does
-    (one kernel; ``f_p[2]`` must be the sum of ``fz``). Returns how far [m] the realised
-    CoP falls short of the desired ``cop_from_com`` (horizontally; 0 without load).
+    (one kernel; ``f_p[2]`` must be the sum of ``fz``).
 
     Where the desired CoP is inside the support this is f_P itself (to the QP's
     regularisation, about 1e-4 of the CoP); where it lies outside, the vertical QP stops
@@ -304,9 +240,6 @@ def through_com_forces(fz, corners_from_com, cop_from_com, f_p, forces):
         forces[j, 0] = fz[j] * f_p[0] / f_p[2]
         forces[j, 1] = fz[j] * f_p[1] / f_p[2]
         forces[j, 2] = fz[j]
-    if total <= 1e-9:
-        return 0.0
-    return math.hypot(cop_from_com[0] - px / total, cop_from_com[1] - py / total)
 
 
 @kernel("void(f8[:], f8[:], f8[:, :])", writes=("forces",))
