@@ -148,15 +148,11 @@ def _check(*arrays: np.ndarray) -> None:
         raise ValueError(f"ComRegulator.ground_force: shapes {shapes}, expected {_SHAPES}")
 
 
-@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8[:], f8[:])",
-        writes=("f_p", "cop", "error_xy"))
-def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop, error_xy):
-    """(1b) as a kernel; see :meth:`ComRegulator.ground_force` (``params``: :attr:`ComRegulator.params`,
-    indexed by the ``P_*`` constants)."""
-    mass, error_limit = params[P_MASS], params[P_ERROR_LIMIT]
-    feedforward, alpha = params[P_FEEDFORWARD] != 0.0, params[P_ALPHA]
-    min_fraction, max_fraction = params[P_MIN_FRACTION], params[P_MAX_FRACTION]
-    last_f_p = f_p.copy()
+@kernel("f8(f8[:, :], f8[:, :], f8[:], b1[:], f8[:])", writes=("support_vel",))
+def support_motion(corners, corner_vel, last_fz, supporting, support_vel):
+    """The support's velocity (into ``support_vel`` (3,), [m/s]) and height [m] in G: the
+    supporting corners' velocities and heights weighted by last cycle's vertical loads (by
+    the corners alike while no load is known yet). Shared with the DCM law."""
     weights = np.zeros(N_CORNERS)
     total = 0.0
     for k in range(N_CORNERS):
@@ -168,14 +164,28 @@ def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, 
         for k in range(N_CORNERS):
             weights[k] = 1.0 if supporting[k] else 0.0
             total += weights[k]
-    support_vel = np.zeros(3)
-    depth = 0.0
+    for i in range(3):
+        support_vel[i] = 0.0
+    height = 0.0
     for k in range(N_CORNERS):
         w = weights[k] / total
         for i in range(3):
             support_vel[i] += w * corner_vel[k, i]
-        depth += w * corners[k, 2]
-    depth -= com[2]
+        height += w * corners[k, 2]
+    return height
+
+
+@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8[:], f8[:])",
+        writes=("f_p", "cop", "error_xy"))
+def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop, error_xy):
+    """(1b) as a kernel; see :meth:`ComRegulator.ground_force` (``params``: :attr:`ComRegulator.params`,
+    indexed by the ``P_*`` constants)."""
+    mass, error_limit = params[P_MASS], params[P_ERROR_LIMIT]
+    feedforward, alpha = params[P_FEEDFORWARD] != 0.0, params[P_ALPHA]
+    min_fraction, max_fraction = params[P_MIN_FRACTION], params[P_MAX_FRACTION]
+    last_f_p = f_p.copy()
+    support_vel = np.zeros(3)
+    depth = support_motion(corners, corner_vel, last_fz, supporting, support_vel) - com[2]
     error = np.empty(3)
     for i in range(3):
         error[i] = reference[REF_POS, i] - com[i]

@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 
+from compliant_walk.controller.com_regulator import support_motion
 from compliant_walk.controller.dcm_plan import R_COM, R_XI, R_XI_DOT
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.model_error import ModelErrorEstimate, correct_f_p
@@ -172,24 +173,8 @@ def dcm_force(reference, com, com_vel, corners, corner_vel, last_fz, supporting,
     its CoP from the CoM [m] (z: the ground's depth)."""
     f_p, integral, desired, points = state[S_F_P], state[S_INTEGRAL], state[S_SCRATCH], state[O_XI:]
     gain, omega, mass, gravity = params[P_GAIN], params[P_OMEGA], params[P_MASS], params[P_GRAVITY]
-    weights = np.zeros(N_CORNERS)
-    total = 0.0
-    for k in range(N_CORNERS):
-        if supporting[k]:
-            weights[k] = max(last_fz[k], 0.0)
-            total += weights[k]
-    if total <= 1e-9:
-        total = 0.0
-        for k in range(N_CORNERS):
-            weights[k] = 1.0 if supporting[k] else 0.0
-            total += weights[k]
     support_vel = np.zeros(3)
-    ground = 0.0
-    for k in range(N_CORNERS):
-        w = weights[k] / total
-        for i in range(3):
-            support_vel[i] += w * corner_vel[k, i]
-        ground += w * corners[k, 2]
+    ground = support_motion(corners, corner_vel, last_fz, supporting, support_vel)
     height = max(com[2] - ground, 0.1)
     weight = mass * gravity
     vz = com_vel[2] - support_vel[2]
