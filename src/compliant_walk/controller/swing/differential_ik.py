@@ -21,6 +21,10 @@ from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 DAMPING = 1e-3        # the least-squares damping lambda^2 [m^2]
 TOLERANCE = 1e-10     # stop when the squared error is below this [m^2, rad^2]
 MAX_ITERATIONS = 20
+# per control cycle (warm-started from the last cycle's solution): a looser stop and at most this many
+# iterations (a target the leg cannot reach exactly would otherwise take all MAX_ITERATIONS every cycle)
+CYCLE_TOLERANCE, CYCLE_ITERATIONS = 1e-8, 3
+MIN_STEP_RAD = 1e-7   # stop when an iteration changes no joint by more than this [rad] (the best fit found)
 MAX_STEP_RAD = 0.2    # the largest joint change of one iteration [rad]
 # the first solve starts from bent knees (a straight leg is singular): hip roll, pitch, knee, ankle pitch, roll [rad]
 SEED_RAD = (0.0, -0.4, 0.8, -0.4, 0.0)
@@ -44,6 +48,7 @@ class DifferentialLegIK:
         self.site = require_id(model, mujoco.mjtObj.mjOBJ_SITE, robot.sole_centre_sites[side])
         self.q = np.clip(np.array(SEED_RAD), self.range[:, 0], self.range[:, 1])
         self._jacp, self._jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+        self._damping = DAMPING * np.eye(6)
         trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, robot.trunk_body)
         mujoco.mj_kinematics(model, self.data)
         zero = self.data.site_xpos[self.site].copy()
@@ -52,11 +57,13 @@ class DifferentialLegIK:
         self.trunk = trunk
 
     def sole_angles(self, sole_in_trunk_m: np.ndarray, foot_rot_in_trunk: np.ndarray,
-                    vertical_in_trunk: np.ndarray = _UP) -> np.ndarray:
+                    vertical_in_trunk: np.ndarray = _UP, tolerance: float = TOLERANCE,
+                    iterations: int = MAX_ITERATIONS) -> np.ndarray:
         """Joint angles (hip roll, hip pitch, knee, ankle pitch, ankle roll) [rad] that put
         the sole centre at ``sole_in_trunk_m`` [m] and give the foot the tilt (roll and
         pitch about the vertical ``vertical_in_trunk``) of ``foot_rot_in_trunk``, trunk frame;
-        the foot's yaw follows from the held hip yaw."""
+        the foot's yaw follows from the held hip yaw. Stops once the squared error is below
+        ``tolerance`` [m^2, rad^2] or after ``iterations``."""
         m, d, q = self.model, self.data, self.q
         target = np.asarray(sole_in_trunk_m, dtype=float)
         up = np.asarray(vertical_in_trunk, dtype=float)
@@ -64,23 +71,27 @@ class DifferentialLegIK:
         project = np.eye(3) - np.outer(up, up)  # rotations about the vertical are left free
         error = np.empty(6)
         jac = np.empty((6, len(self.dofs)))
-        for _ in range(MAX_ITERATIONS):
+        for _ in range(iterations):
             d.qpos[self.qpos_adr] = q
             mujoco.mj_kinematics(m, d)
             error[:3] = target - d.site_xpos[self.site]
             # the rotation that turns the desired foot's vertical, as the foot now holds it, onto the vertical
-            error[3:] = np.cross(d.site_xmat[self.site].reshape(3, 3) @ up_in_foot, up)
-            if error @ error < TOLERANCE:
+            u = d.site_xmat[self.site].reshape(3, 3) @ up_in_foot
+            error[3], error[4], error[5] = (u[1] * up[2] - u[2] * up[1], u[2] * up[0] - u[0] * up[2],
+                                            u[0] * up[1] - u[1] * up[0])  # u x up (np.cross costs ~10 us)
+            if error @ error < tolerance:
                 break
             mujoco.mj_comPos(m, d)
             mujoco.mj_jacSite(m, d, self._jacp, self._jacr, self.site)
             jac[:3] = self._jacp[:, self.dofs]
             jac[3:] = project @ self._jacr[:, self.dofs]
-            step = jac.T @ np.linalg.solve(jac @ jac.T + DAMPING * np.eye(6), error)
+            step = jac.T @ np.linalg.solve(jac @ jac.T + self._damping, error)
             largest = np.abs(step).max()
             if largest > MAX_STEP_RAD:
                 step *= MAX_STEP_RAD / largest
             np.clip(q + step, self.range[:, 0], self.range[:, 1], out=q)
+            if largest < MIN_STEP_RAD:
+                break
         return q.copy()
 
     def solve_sole_in_g(self, sole_g: np.ndarray, roll_pitch_yaw: np.ndarray, trunk_rot: np.ndarray,
@@ -88,7 +99,7 @@ class DifferentialLegIK:
         """As ``LegIK.solve_sole_in_g``: ``q`` (5,) for the sole centre at ``sole_g`` [m] with
         the roll and pitch of Rz(yaw) Ry(pitch) Rx(roll), both in G, given the trunk orientation in G."""
         foot_t = trunk_rot.T @ rpy_to_matrix(roll_pitch_yaw[0], roll_pitch_yaw[1], roll_pitch_yaw[2])
-        q[:] = self.sole_angles(trunk_rot.T @ sole_g, foot_t, trunk_rot[2])
+        q[:] = self.sole_angles(trunk_rot.T @ sole_g, foot_t, trunk_rot[2], CYCLE_TOLERANCE, CYCLE_ITERATIONS)
 
 
 def leg_ik(model: mujoco.MjModel, side: str, robot: RobotNames = TAEMU_NAMES):
