@@ -123,3 +123,27 @@ def test_measure_peer_cost_reports_positive_timings(tsid_installed: None, stand_
         assert 0 < stats["median"] <= stats["p99"] <= stats["max"]
     assert out["solve_us"]["median"] <= out["per_cycle_us"]["median"]
     assert "TSID 1.7.1" in out["what"]
+
+
+def test_the_peer_on_talos_stands_on_the_controllers_model_and_carries_its_weight(tsid_installed: None) -> None:
+    """`bench talos-level`'s peer: TSID built from the controller's own TALOS model (legs
+    only, the upper body held). Standing, its contact forces carry the model's weight
+    (885.6 N) to 1 %, and the solver succeeds; TaeMu's corners from its model are the constant."""
+    from compliant_walk.robot.robot_names import RobotNames
+    from compliant_walk.scenarios import load_scenario
+    from compliant_walk.sim.closed_loop import simulate
+
+    scenario = load_scenario("talos-level").with_steps(0)
+    scenario = dataclasses.replace(scenario, sim=dataclasses.replace(scenario.sim, duration=0.3))
+    log = simulate(scenario).log
+    peer = tsid_peer.TsidBalancePeer(scenario.robot)
+    states = list(tsid_peer.log_states(log, np.array([50, 100, 140])))
+    peer.set_reference(states[0][0])
+    for qpos, qvel, t in states:
+        peer.step(qpos, qvel, t)
+    model = load_robot_model(scenario.robot)
+    weight = float(sum(model.body_mass)) * -model.opt.gravity[2]
+    assert peer.status == 0
+    assert sum(peer.normal_forces().values()) == pytest.approx(weight, rel=0.01)
+    corners = tsid_peer._sole_corners_in_feet(load_robot_model(), RobotNames())
+    np.testing.assert_allclose(corners["left"], tsid_peer.SOLE_CORNERS_M, atol=1e-12)

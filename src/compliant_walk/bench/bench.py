@@ -17,6 +17,8 @@ import numpy as np
 from compliant_walk.bench.solvers import compare_solvers, recorder
 from compliant_walk.bench.tsid_peer import measure_peer_cost
 from compliant_walk.controller.controller import CompliantWalkController
+from compliant_walk.robot import load_robot_model
+from compliant_walk.robot.adapter import robot_names
 from compliant_walk.scenarios.transforms import without_smooth_allocation
 from compliant_walk.sim.closed_loop import pause_collector, resume_collector, simulate
 
@@ -89,7 +91,9 @@ class _Replay:
 
     def __init__(self, scenario, readings: list):
         self.controller = CompliantWalkController(scenario.gait, scenario.controller,
-                                                  control_period_s=scenario.sim.control_period)
+                                                  model=load_robot_model(scenario.robot),
+                                                  control_period_s=scenario.sim.control_period,
+                                                  robot=robot_names(scenario.robot))  # as the closed loop builds it
         self.readings, self.next, self.times_us = readings, 0, []
 
     def up_to(self, row: int) -> None:
@@ -135,7 +139,7 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
     collector = pause_collector()  # as in the closed loop: no collection inside a timed call
     try:
         out["solver"] = compare_solvers(problems) if solvers else {"skipped": True, "failures": 0}
-        out["peer"] = measure_peer_cost(log, between=replay.up_to)
+        out["peer"] = measure_peer_cost(log, between=replay.up_to, robot=scenario.robot)
     finally:
         resume_collector(collector)
     peer = out["peer"].get("per_cycle_us", {}).get("median") if out["peer"].get("available") else None

@@ -1,4 +1,6 @@
-"""A TSID inverse-dynamics balance controller on our MJCF, to time beside our controller.
+"""A TSID inverse-dynamics balance controller on the controller's own model of the robot
+(TaeMu's MJCF, or another robot's, legs only, written from its description), to time
+beside our controller.
 
 TSID (``tsid`` 1.7.1 with ``pin`` 3.4.0, optional extra ``peers``) is imported lazily: without
 it, :func:`peer_available` says why and :func:`measure_peer_cost` returns ``available: False``.
@@ -20,18 +22,23 @@ import contextlib
 import ctypes
 import os
 import sys
+import tempfile
 import time
 import warnings
 from collections.abc import Callable, Iterator
+from pathlib import Path
 from typing import Any
 
+import mujoco
 import numpy as np
 
-from compliant_walk.robot import names, robot_xml_path
+from compliant_walk.robot import load_robot_model, names, require_id, robot_xml_path
+from compliant_walk.robot.adapter import robot_names
+from compliant_walk.robot.robot_names import RobotNames
 
 INSTALL_HINT = "pip install 'compliant-walk[peers]' (Python 3.11: tsid 1.7.1, pin 3.4.0)"
 WHAT = ("TSID 1.7.1 InverseDynamicsFormulationAccForce: 2 Contact6d, CoM, trunk orientation, posture; "
-        "eiquadprog (SolverHQuadProgFast); same MJCF")
+        "eiquadprog (SolverHQuadProgFast); the controller's own model of the robot")
 
 # Sole corners in each foot frame [m], columns: front-left, front-right, back-right, back-left.
 SOLE_CORNERS_M = np.array([[0.15, 0.15, -0.10, -0.10], [0.075, -0.075, -0.075, 0.075], [-0.09] * 4])
@@ -43,6 +50,35 @@ KP_TRUNK = 40.0        # [1/s^2]
 KP_POSTURE = 10.0      # [1/s^2]
 W_COM, W_TRUNK, W_POSTURE, W_FORCE_REG = 1.0, 1.0, 1e-3, 1e-5
 WARMUP_CYCLES = 10
+
+
+@contextlib.contextmanager
+def _robot_mjcf(robot: Any) -> Iterator[Path]:
+    """The MJCF file of ``robot``'s controller model: TaeMu's shipped file, or a temporary
+    one written from the robot description (removed afterwards)."""
+    if robot is None or robot.prepared:
+        yield robot_xml_path()
+        return
+    from compliant_walk.robot.adapter import robot_spec
+
+    with tempfile.TemporaryDirectory(prefix="cw-tsid-") as tmp:
+        path = Path(tmp) / "robot.xml"
+        path.write_text(robot_spec(robot, visual=False).to_xml())
+        yield path
+
+
+def _sole_corners_in_feet(model: mujoco.MjModel, rn: RobotNames) -> dict[str, np.ndarray]:
+    """Each foot's four corner sites in its body frame [m], (3, 4) columns front-left,
+    front-right, back-right, back-left, from the controller's model (TaeMu's equal
+    SOLE_CORNERS_M)."""
+    out = {}
+    for side in names.SIDES:
+        foot = require_id(model, mujoco.mjtObj.mjOBJ_BODY, rn.foot_body[side])
+        sites = [require_id(model, mujoco.mjtObj.mjOBJ_SITE, n) for n in rn.foot_corner_sites[side]]
+        if any(int(model.site_bodyid[i]) != foot for i in sites):
+            raise ValueError(f"the {side} corner sites are not on the foot body {rn.foot_body[side]}")
+        out[side] = np.array([model.site_pos[i] for i in sites]).T.copy()
+    return out
 
 
 def _backends() -> tuple[Any, Any]:
@@ -114,21 +150,26 @@ class TsidBalancePeer:
     the first state given to :meth:`step`, or set with :meth:`set_reference` / :meth:`anchor`.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, robot: Any = None) -> None:
+        """``robot``: the scenario's RobotDescription (None or TaeMu's: the shipped MJCF). Any
+        other robot is converted from the controller's own MjModel of it (legs only, the
+        upper body held), written as MJCF for pinocchio, so both controllers see one model."""
         ok, why = peer_available()
         if not ok:
             raise ImportError(why)
         tsid, pin = _backends()
         self._tsid, self._pin = tsid, pin
-        with _quiet_stdout():
-            model = pin.buildModelFromMJCF(str(robot_xml_path()))
-        root = model.getJointId(names.ROOT_JOINT)
+        rn = RobotNames() if robot is None else robot_names(robot)
+        with _quiet_stdout(), _robot_mjcf(robot) as path:
+            model = pin.buildModelFromMJCF(str(path))
+        root = model.getJointId(rn.root_joint)
         if model.joints[root].shortname() != "JointModelFreeFlyer":
             raise ValueError(f"root joint became {model.joints[root].shortname()}, expected a free flyer")
         model.jointPlacements[root] = pin.SE3.Identity()
         order = [model.names[i] for i in range(root + 1, model.njoints)]
-        if tuple(order) != names.JOINTS:
-            raise ValueError(f"pinocchio joint order {order} differs from names.JOINTS")
+        if tuple(order) != rn.joints:
+            raise ValueError(f"pinocchio joint order {order} differs from the robot's leg joints {rn.joints}")
+        sole_corners = _sole_corners_in_feet(load_robot_model(robot), rn)
         self.model = model
         self._kin = model.createData()
         self.robot = tsid.RobotWrapper(model, tsid.FLOATING_BASE_SYSTEM, False)
@@ -137,8 +178,8 @@ class TsidBalancePeer:
         self.form.computeProblemData(0.0, q0, np.zeros(model.nv))
         self.contacts = {}
         for side in names.SIDES:
-            foot = names.FOOT_BODIES[side]
-            c = tsid.Contact6d(f"contact_{side}", self.robot, foot, SOLE_CORNERS_M, np.array([0.0, 0.0, 1.0]),
+            foot = rn.foot_body[side]
+            c = tsid.Contact6d(f"contact_{side}", self.robot, foot, sole_corners[side], np.array([0.0, 0.0, 1.0]),
                                MU, F_MIN_N, F_MAX_N)
             c.setKp(KP_CONTACT * np.ones(6))
             c.setKd(2.0 * np.sqrt(KP_CONTACT) * np.ones(6))
@@ -148,7 +189,7 @@ class TsidBalancePeer:
         self.com_task.setKp(KP_COM * np.ones(3))
         self.com_task.setKd(2.0 * np.sqrt(KP_COM) * np.ones(3))
         self.form.addMotionTask(self.com_task, W_COM, 1, 0.0)
-        self.trunk_task = tsid.TaskSE3Equality("trunk", self.robot, names.TRUNK_BODY)
+        self.trunk_task = tsid.TaskSE3Equality("trunk", self.robot, rn.trunk_body)
         self.trunk_task.setKp(KP_TRUNK * np.ones(6))
         self.trunk_task.setKd(2.0 * np.sqrt(KP_TRUNK) * np.ones(6))
         self.trunk_task.setMask(np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0]))  # (linear, angular): orientation only
@@ -159,8 +200,8 @@ class TsidBalancePeer:
         self.form.addMotionTask(self.posture_task, W_POSTURE, 1, 0.0)
         self.solver = tsid.SolverHQuadProgFast("eiquadprog")
         self.solver.resize(self.form.nVar, self.form.nEq, self.form.nIn)
-        self._foot_ids = {s: model.getFrameId(names.FOOT_BODIES[s]) for s in names.SIDES}
-        self._trunk_id = model.getFrameId(names.TRUNK_BODY)
+        self._foot_ids = {s: model.getFrameId(rn.foot_body[s]) for s in names.SIDES}
+        self._trunk_id = model.getFrameId(rn.trunk_body)
         self._referenced = False
         self._sol: Any = None
         self.status = 0
@@ -261,8 +302,9 @@ def _stats(us: np.ndarray) -> dict[str, float]:
 
 
 def measure_peer_cost(log: dict[str, np.ndarray], cycles: int = 2000,
-                      between: Callable[[int], None] | None = None) -> dict[str, Any]:
-    """Per-cycle cost [us] of the TSID peer replaying up to ``cycles`` evenly spaced log rows.
+                      between: Callable[[int], None] | None = None, robot: Any = None) -> dict[str, Any]:
+    """Per-cycle cost [us] of the TSID peer replaying up to ``cycles`` evenly spaced log rows
+    (``robot``: the run's RobotDescription; None: TaeMu).
 
     References come from the first row; before each row (untimed) the feet and CoM references
     are re-anchored to that row's state, so every QP is a balance problem about the replayed
@@ -278,7 +320,7 @@ def measure_peer_cost(log: dict[str, np.ndarray], cycles: int = 2000,
     if n == 0:
         return {"available": False, "why": "the run log has no rows"}
     rows = np.unique(np.linspace(0, n - 1, min(cycles, n)).round().astype(int))
-    peer = TsidBalancePeer()
+    peer = TsidBalancePeer(robot)
     states = list(log_states(log, rows))
     peer.set_reference(states[0][0])
     for _ in range(WARMUP_CYCLES):
