@@ -217,3 +217,14 @@ def test_g1s_derived_quasi_dynamic_double_support_is_rejected_saying_it_was_deri
     path.write_text('[robot]\nmodel = "g1"\n[gait]\nmode = "quasi-dynamic"\nsingle_support = 0.6\n'
                     'double_support = 1.5\n')
     assert load_scenario_file(path).gait.double_support_s == 1.5
+
+
+@needs_robot_data
+@pytest.mark.parametrize("model", ["talos", "g1"])
+def test_the_dynamic_gait_on_another_robot_is_a_clear_error(tmp_path: Path, model: str) -> None:
+    """The DCM gait walks on TaeMu only (TALOS fell at its third step with the scaled gait)."""
+    path = tmp_path / f"{model}-dynamic.toml"
+    path.write_text(f'[robot]\nmodel = "{model}"\n[gait]\nmode = "dynamic"\n')
+    with pytest.raises(ConfigError, match="TALOS with its scaled defaults fell") as err:
+        load_scenario_file(path)
+    assert err.value.key == "gait.mode" and str(path) in str(err.value)

@@ -77,8 +77,9 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
         values[key] = check_value(gait_field(key), value, f"gait.{key}", source)
     mode = values.get("mode")
     if mode == "dynamic" and robot != TAEMU:
-        raise ConfigError(f"the dynamic gait is measured on the shipped TaeMu model only, not on {robot.name!r}; "
-                          'valid here: "static", "quasi-dynamic"', key="gait.mode", source=source)
+        raise ConfigError(f"the dynamic gait walks on the shipped TaeMu model only, not on {robot.name!r} (measured: "
+                          "TALOS with its scaled defaults fell at the third step; G1's scaled step is outside the "
+                          'gait\'s region); valid here: "static", "quasi-dynamic"', key="gait.mode", source=source)
     for key, default in MODE_DEFAULTS.get(mode, {}).items():  # scaled as the robot's static default is
         ratio = robot_gait[key] / getattr(GaitParams(), GAIT_KEYS[key]) if key in robot_gait else 1.0
         values.setdefault(key, round(default * ratio, 3))
