@@ -12,6 +12,7 @@ import pytest
 from compliant_walk.cli import main
 from compliant_walk.experiments.push_bound import model_mass_kg, push_bound, ray_to_polygon_edge
 from compliant_walk.experiments.push_limit import PushDirection, PushPhase, push_limit, push_time_s
+from compliant_walk.scenarios import load_scenario
 
 SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0], [0.0, 2.0]])  # counter-clockwise
 
@@ -60,6 +61,7 @@ def test_push_time_is_the_middle_of_the_second_phase_of_its_kind():
 
 def test_model_mass_is_the_robot_total():
     assert model_mass_kg() == pytest.approx(62.25, abs=0.01)
+    assert model_mass_kg(load_scenario("level").robot) == pytest.approx(62.25, abs=0.01)
 
 
 def test_a_standing_forward_push_bisection_against_its_bound():

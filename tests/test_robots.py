@@ -228,3 +228,12 @@ def test_the_dynamic_gait_on_another_robot_is_a_clear_error(tmp_path: Path, mode
     with pytest.raises(ConfigError, match="TALOS with its scaled defaults fell") as err:
         load_scenario_file(path)
     assert err.value.key == "gait.mode" and str(path) in str(err.value)
+
+
+@needs_robot_data
+def test_the_push_bound_takes_the_robots_own_mass() -> None:
+    """push-limit on TALOS: its bound m omega d uses TALOS's 90.3 kg, not TaeMu's 62.25 kg."""
+    from compliant_walk.experiments.push_bound import model_mass_kg
+    from compliant_walk.scenarios import load_scenario
+
+    assert model_mass_kg(load_scenario("talos-level").robot) == pytest.approx(90.3, abs=0.1)

@@ -43,12 +43,16 @@ class PushBound:
         return self.mass_kg * self.omega_1_s * self.distance_from_com_m
 
 
-def model_mass_kg() -> float:
-    """Total mass of the controller's robot model [kg] (the subtree of the trunk)."""
-    model = load_robot_model()
+def model_mass_kg(robot=None) -> float:
+    """Total mass of the controller's model of ``robot`` (a RobotDescription; None: TaeMu)
+    [kg]: the subtree of its trunk."""
     import mujoco
 
-    trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, names.TRUNK_BODY)
+    from compliant_walk.robot.adapter import robot_names
+
+    model = load_robot_model(robot)
+    trunk_body = names.TRUNK_BODY if robot is None else robot_names(robot).trunk_body
+    trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, trunk_body)
     return float(model.body_subtreemass[trunk])
 
 

@@ -144,7 +144,7 @@ def push_limit(scenario_name: str = "level", phase: PushPhase = PushPhase.STANDI
     if reference.fell or reference.error:
         raise ConfigError(f"{scenario.name} falls or fails without a push; nothing to measure")
     at = push_time_s(reference.log, phase)
-    bound = push_bound(reference.log, at, direction.unit, model_mass_kg())
+    bound = push_bound(reference.log, at, direction.unit, model_mass_kg(scenario.robot))
     trials: list[tuple[float, bool]] = []
     lo, hi = 0.0, max(bound.bound_ns, 5.0)
     for _ in range(MAX_BRACKET_DOUBLINGS):  # find an impulse that topples it
