@@ -78,6 +78,10 @@ def test_a_goal_with_a_turn_or_the_wrong_step_count_is_a_clear_error(tmp_path, c
     path.write_text('name = "far"\n[gait]\ngoal = [25.0, 0.0, 0.0]\n')
     assert main(["run", str(path), "--out", str(out)]) == 2
     assert "gait.goal" in capsys.readouterr().err
+    path.write_text('name = "zero"\n[gait]\ngoal = [1.0, 0.0, 0.0]\nstep_length = 0.0\n')
+    assert main(["run", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "gait.step_length" in err and "not 0" in err and "turn.toml" in err and not out.exists()
 
 
 def test_walking_backward_the_single_support_com_target_leads_backward():

@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from compliant_walk.controller.enums import LEFT, RIGHT, Foot
+from compliant_walk.errors import ConfigError
 
 LATERAL_STEP_M = 0.05  # the most a swing moves a foot sideways [m]
 EPS_M = 1e-9
@@ -25,6 +26,9 @@ EPS_M = 1e-9
 def _counts(goal_xy: tuple[float, float], step_length_m: float) -> tuple[int, int, int]:
     """(forward swings, sideways pairs, swings in all, the closing one included)."""
     dx, dy = goal_xy
+    if abs(dx) > EPS_M and abs(step_length_m) < EPS_M:
+        raise ConfigError(f"0 m with a goal {dx!r} m ahead or behind: with a goal, |step_length| is the longest "
+                          "forward or backward swing; valid: not 0", key="gait.step_length")
     n_x = math.ceil(abs(dx) / abs(step_length_m) - EPS_M) if abs(dx) > EPS_M else 0
     pairs = math.ceil(abs(dy) / LATERAL_STEP_M - EPS_M) if abs(dy) > EPS_M else 0
     advancing = max(n_x, 2 * pairs)

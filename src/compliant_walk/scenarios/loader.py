@@ -87,7 +87,10 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
         values.setdefault(key, default)
     if values.get("goal") is not None and "steps" not in values:  # the steps follow from the goal
         length = values.get("step_length", gait_field("step_length").default)
-        values["steps"] = swings_to_goal(values["goal"][:2], length)
+        try:
+            values["steps"] = swings_to_goal(values["goal"][:2], length)
+        except ConfigError as err:
+            raise ConfigError(err.detail, key=err.key, source=source) from None
     try:
         return GaitParams(**{GAIT_KEYS[key]: value for key, value in values.items()})
     except ConfigError as err:  # cross-field checks: report the TOML key, not the field name
