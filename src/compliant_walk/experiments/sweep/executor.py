@@ -78,6 +78,17 @@ def run_local(tasks: Sequence[Task], on_row: OnRow, workers: int) -> bool:
     return False
 
 
+def require_ray():
+    """The ``ray`` module, or a :class:`ConfigError` (key ``--ray``) naming the extra that installs it."""
+    try:
+        import ray
+    except ImportError:
+        from compliant_walk.errors import ConfigError
+
+        raise ConfigError("--ray needs Ray: pip install 'compliant-walk[sweep]'", key="--ray") from None
+    return ray
+
+
 def check_ray_address(address: str | None) -> None:
     """Raise a :class:`ConfigError` (key ``--ray``) before anything runs when Ray is not
     installed, or when ``address`` (``HOST:PORT`` or ``ray://HOST:PORT``; None or "" for a new
@@ -85,10 +96,7 @@ def check_ray_address(address: str | None) -> None:
     no server answers there within ``RAY_CONNECT_TIMEOUT_S`` (Ray itself would wait minutes)."""
     from compliant_walk.errors import ConfigError
 
-    try:
-        import ray  # noqa: F401
-    except ImportError:
-        raise ConfigError("--ray needs Ray: pip install 'compliant-walk[sweep]'", key="--ray") from None
+    require_ray()
     if not address or address == "auto":
         return
     host, sep, port = address.removeprefix("ray://").rpartition(":")
@@ -107,11 +115,10 @@ def start_ray(workers: int, address: str | None) -> bool:
     """Connect to Ray unless this process already is: a new local Ray with ``workers`` CPUs
     (``address`` None) or the cluster at ``address`` (checked first, :func:`check_ray_address`).
     True when this call started the connection (the caller then shuts it down)."""
-    check_ray_address(address)
-    import ray
-
-    if ray.is_initialized():
+    ray = require_ray()
+    if ray.is_initialized():  # already connected (the suite's later batches): nothing to check again
         return False
+    check_ray_address(address)
     kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
                               "runtime_env": {"env_vars": dict(THREAD_ENV)}}
     if not address:
