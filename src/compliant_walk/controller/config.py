@@ -8,12 +8,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from compliant_walk.controller.footsteps import swings_to_goal
+from compliant_walk.controller.footsteps import swings_to_waypoints
 from compliant_walk.controller.gait_region import check_gait_region
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import check_fields, param
 
 GAIT_MODES = ("static", "quasi-dynamic", "dynamic")
+TURN_STEP_DEFAULT_DEG = 15.0  # the turn per swing toward a goal's yaw [deg] (docs/design.md, "Turning")
+TURN_STEP_MAX_DEG = 30.0      # the sharpest turn per swing accepted [deg]
 
 
 @dataclass(frozen=True)
@@ -31,8 +33,13 @@ class GaitParams:
     double_support_s: float = param(2.0, lo=0.1, hi=5.0, unit="s", doc="double support / CoM transfer time")
     single_support_s: float = param(1.5, lo=0.4, hi=5.0, unit="s", doc="single support / swing time")
     goal: tuple | None = param(None, lo=-180.0, hi=180.0, length=3, unit="m, m, deg",
-                               doc="walk to x, y [m] (|x|, |y| <= 20) with yaw [deg] (0: turning is not supported), "
-                                   "in the start frame; footholds from the robot's own odometry; steps follow from it")
+                               doc="walk to x, y [m] (|x|, |y| <= 20) and turn to yaw [deg] (yaw != 0 needs "
+                                   "[plant] lock_hip_yaw = false), in the start frame; or a list of such waypoints, "
+                                   "reached in turn; footholds from the robot's own odometry; steps follow from it")
+    turn_step_deg: float = param(TURN_STEP_DEFAULT_DEG, lo=1.0, hi=TURN_STEP_MAX_DEG, unit="deg",
+                                 doc="the most a swing turns a foot in yaw past the other, turning toward a goal's yaw")
+    #: the waypoints of ``goal = [[x, y, yaw], ...]`` (``goal`` is then the last); None: the goal alone
+    waypoints: tuple | None = None
 
     def __post_init__(self) -> None:
         check_fields(self, "gait.")
@@ -41,26 +48,54 @@ class GaitParams:
         check_gait_region(self)  # per mode, and the combinations (controller/gait_region.py)
 
     @property
+    def route(self) -> tuple[tuple[float, float, float], ...]:
+        """The poses the walk goes through, in turn (x [m], y [m], yaw [deg]); empty without a goal."""
+        if self.waypoints is not None:
+            return tuple(self.waypoints)
+        return () if self.goal is None else (tuple(self.goal),)
+
+    @property
+    def turns(self) -> bool:
+        """Whether the walk turns (a waypoint's yaw is not 0)."""
+        return any(w[2] != 0.0 for w in self.route)
+
+    @property
     def cycle_s(self) -> float:
         """One step: a transfer and a swing [s]."""
         return self.double_support_s + self.single_support_s
 
 
-GOAL_MAX_M = 20.0  # |x| and |y| of a goal [m]
+GOAL_MAX_M = 20.0
+MAX_WAYPOINTS = 50
+#: why a mode does not turn: what was measured (docs/design.md, "Turning")
+TURN_FALLS = {"quasi-dynamic": "not tried yet", "dynamic": "not tried yet"}  # |x| and |y| of a goal [m]
 GOAL_LEAST_X_M = {"quasi-dynamic": -0.4, "dynamic": 0.0}  # the farthest back a goal walks, per mode [m]
 GOAL_BACKWARD_FALLS = {"quasi-dynamic": "a goal 0.6 m back fell at its third step",
                        "dynamic": "a goal 1 m back fell in the first step"}
 
 
 def check_goal(gait: GaitParams) -> None:
-    """A goal the plan can walk to: yaw 0, within GOAL_MAX_M, and ``steps`` the swings it takes."""
+    """A goal (or waypoints) the plan can walk to: within GOAL_MAX_M, turning only in the modes
+    that turn, and ``steps`` the swings it takes. Whether the hip yaw is free to turn is the
+    scenario's check (scenarios/schema.py)."""
+    route = gait.route
+    if gait.waypoints is not None:
+        if not 1 <= len(route) <= MAX_WAYPOINTS:
+            raise ConfigError(f"{len(route)} waypoints; valid: 1 to {MAX_WAYPOINTS}", key="gait.goal")
+        if tuple(route[-1]) != tuple(gait.goal):
+            raise ValueError("GaitParams.goal must be the last of its waypoints")
+    for i, (x, y, yaw) in enumerate(route):
+        key = "gait.goal" if gait.waypoints is None else f"gait.goal[{i}]"
+        if abs(x) > GOAL_MAX_M or abs(y) > GOAL_MAX_M:
+            raise ConfigError(f"[{x!r}, {y!r}] m is farther than {GOAL_MAX_M} m in x or y; valid: each in "
+                              f"[-{GOAL_MAX_M}, {GOAL_MAX_M}] m", key=key)
+        if yaw != 0.0 and gait.mode in TURN_FALLS:
+            raise ConfigError(f"yaw {yaw!r} deg: the {gait.mode} gait does not turn (measured: {TURN_FALLS[gait.mode]}); "
+                              'valid here: yaw 0, or mode = "static"', key=key)
+    if gait.waypoints is not None and gait.mode != "static":
+        raise ConfigError(f"waypoints: the {gait.mode} gait walks to one goal [x, y, yaw]; a list of waypoints is "
+                          'walked in mode = "static" only', key="gait.goal")
     x, y, yaw = gait.goal
-    if yaw != 0.0:
-        raise ConfigError(f"yaw {yaw!r} deg: turning needs the hip-yaw joints, which this controller does not "
-                          "drive yet; valid yaw: 0", key="gait.goal")
-    if abs(x) > GOAL_MAX_M or abs(y) > GOAL_MAX_M:
-        raise ConfigError(f"[{x!r}, {y!r}] m is farther than {GOAL_MAX_M} m in x or y; valid: each in "
-                          f"[-{GOAL_MAX_M}, {GOAL_MAX_M}] m", key="gait.goal")
     least_x = GOAL_LEAST_X_M.get(gait.mode)
     if least_x is not None and x < least_x:
         raise ConfigError(f"x {x!r} m: the {gait.mode} gait walks backward to at most {abs(least_x)} m "
@@ -69,10 +104,12 @@ def check_goal(gait: GaitParams) -> None:
         raise ConfigError(f"[{x!r}, {y!r}] m: the quasi-dynamic gait walks to a goal straight ahead, behind or to "
                           "the side, not on a diagonal (measured: [0.4, -0.1] and [0.8, 0.3] fell at the second "
                           "step); valid: x = 0 or y = 0 (the static and dynamic gaits walk diagonals)", key="gait.goal")
-    need = swings_to_goal((x, y), gait.step_length_m)
+    need = swings_to_waypoints(route, gait.step_length_m, gait.step_width_m, gait.turn_step_deg)
     if gait.steps != need:
-        raise ConfigError(f"the walk to [{x!r}, {y!r}] m takes {need} steps (step_length {gait.step_length_m!r} m); "
-                          f"got steps = {gait.steps}: leave steps out or set it to {need}", key="gait.steps")
+        where = f"[{x!r}, {y!r}] m" if gait.waypoints is None else f"{len(route)} waypoints"
+        raise ConfigError(f"the walk to {where} takes {need} steps (step_length {gait.step_length_m!r} m, turn_step "
+                          f"{gait.turn_step_deg!r} deg); got steps = {gait.steps}: leave steps out or set it to {need}",
+                          key="gait.steps")
 
 
 FIVE = 5  # gains per leg, in the order hip roll, hip pitch, knee, ankle pitch, ankle roll
@@ -163,6 +200,18 @@ class ControllerConfig:
                                   doc="dynamic gait: k of the DCM law, the rate at which a DCM error decays")
     dcm_ki_per_s2: float = param(2.25, lo=0.0, hi=50.0, unit="1/s^2",
                                  doc="dynamic gait: gain on the DCM error's leaky integral (a steady lag of the DCM)")
+
+    drive_hip_yaw: bool = param(False, doc="the robot's hip-yaw joints are free (set from [plant] lock_hip_yaw): the "
+                                           "stance hips turn the trunk to its yaw reference and the swing servo "
+                                           "turns the swing foot (docs/design.md, 'Turning')")
+    trunk_yaw_kp_nm_rad: float = param(300.0, lo=0.0, hi=5000.0, unit="N m/rad",
+                                       doc="with drive_hip_yaw: trunk yaw stiffness at the stance hips")
+    trunk_yaw_kd_nms_rad: float = param(30.0, lo=0.0, hi=500.0, unit="N m s/rad",
+                                        doc="with drive_hip_yaw: trunk yaw damping at the stance hips")
+    swing_yaw_kp_nm_rad: float = param(200.0, lo=0.0, hi=5000.0, unit="N m/rad",
+                                       doc="with drive_hip_yaw: swing hip-yaw servo stiffness")
+    swing_yaw_kd_nms_rad: float = param(8.0, lo=0.0, hi=200.0, unit="N m s/rad",
+                                        doc="with drive_hip_yaw: swing hip-yaw servo damping")
 
     def __post_init__(self) -> None:
         check_fields(self, "controller.")

@@ -24,7 +24,14 @@ from compliant_walk.controller.enums import DOUBLE, SINGLE, Foot
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
 from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
 from compliant_walk.controller.gait_sequencer import GaitSequencer
-from compliant_walk.controller.joint_torques import assemble_torques, check_torque_layout, eq6_torques, torque_gains
+from compliant_walk.controller.joint_torques import (
+    Y_REF,
+    assemble_torques,
+    check_torque_layout,
+    eq6_torques,
+    torque_gains,
+    yaw_vector,
+)
 from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
 from compliant_walk.controller.lift_off import capture_error
@@ -48,6 +55,11 @@ from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
 QD_CONVERGED_M = 0.02  # quasi-dynamic: CoM error below which single support may start [m]
 YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
+
+
+def _wrap(angle_rad: float) -> float:
+    """The angle in [-pi, pi] [rad]."""
+    return math.atan2(math.sin(angle_rad), math.cos(angle_rad))
 
 
 def gravity_m_s2(model: mujoco.MjModel) -> float:
@@ -98,13 +110,19 @@ class CompliantWalkController:
                     if gait.mode == "dynamic" and gait.steps > 0 else None)
         self.ramp_s = (contact_ramp_s(cfg, gait.double_support_s) if self.dcm is not None  # the corner-force ramps [s]
                        else ramp_within(cfg.contact_ramp_s, gait.double_support_s, gait.mode))
+        self.drive_yaw = cfg.drive_hip_yaw  # turning (docs/design.md, "Turning")
+        if gait.turns and not self.drive_yaw:
+            raise ValueError("a plan that turns needs the hip yaw driven (ControllerConfig.drive_hip_yaw)")
         self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, self.weight_n, control_period_s,
-                              self.estimator.dof_adr, names, predict_anchor=gait.mode == "dynamic")
+                              self.estimator.dof_adr, names, predict_anchor=gait.mode == "dynamic",
+                              drive_yaw=self.drive_yaw)
+        self._yaw = yaw_vector(self.drive_yaw, cfg.trunk_yaw_kp_nm_rad, cfg.trunk_yaw_kd_nms_rad)
+        self._yaw_ramp = (0.0, 0.0, 0.0, 0.0)  # the trunk yaw reference's ramp: t0 [s], duration [s], from, to [rad]
         act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.motors]
         self.torque_limit = self.model.actuator_ctrlrange[act, 1].copy()
         self._torque_gains = torque_gains(cfg.base_kp_nm_rad, cfg.base_kd_nms_rad, YAW_LOCK_KP_NM_RAD,
                                           YAW_LOCK_KD_NMS_RAD)
-        active = [names.joints.index(j) for j in names.active_joints]
+        active = [names.joints.index(j) for j in (names.joints if self.drive_yaw else names.active_joints)]
         self.active = np.array(active, dtype=np.int64)
         self.active_dofs = self.estimator.dof_adr[self.active]
         check_torque_layout(self.active, self.active_dofs, self.estimator.dof_adr, self._torque_gains, self.model.nv)
@@ -223,10 +241,12 @@ class CompliantWalkController:
         eq6 = eq6_torques.unchecked(state.corner_minus_com_jac, sol.forces, self.active_dofs, self.active, qd,
                           cfg.joint_damping_nms_rad)
         tau = np.empty(12)
+        if self.drive_yaw:
+            self._yaw[Y_REF] = self._trunk_yaw_reference(t)
         assemble_torques.unchecked(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, fz, sup,
                          phase.swing_index, state.com_jac,
                          self.estimator.dof_adr,
-                         weight - f_p[2], reading.joint_pos_rad, qd, self._torque_gains)
+                         weight - f_p[2], reading.joint_pos_rad, qd, self._torque_gains, self._yaw)
         t6 = clock()
         self.swing.add_torque(tau, t, state, reading)              # (2) swing leg (clamped by step)
         regulator.loads_applied(fz)
@@ -244,8 +264,13 @@ class CompliantWalkController:
             self.landed = None
             current = self._current_desired_rel(t, state, phase.stance)
             self.com_segment = ct.hold(phase.stance, t, current if current is not None else self._stance_goal(phase.stance))
+            goal_yaw = self.sequencer.planned_yaw_rad(phase.foothold)
             self.swing.start(t, phase.other, phase.stance, self._foothold_offset(phase), state,
-                             phase.duration_s, self.estimator.foot_rotation(phase.other))
+                             phase.duration_s, self.estimator.foot_rotation(phase.other), goal_yaw)
+            if self.drive_yaw:  # the trunk turns over the swing to between the stance foot and the foothold
+                stance_yaw = self.sequencer.planned_yaw_rad(self.sequencer.stance_foothold(phase))
+                start = self._trunk_yaw_reference(t)
+                self._yaw_ramp = (t, phase.duration_s, start, start + _wrap(0.5 * (stance_yaw + goal_yaw) - start))
             return
         # double support: transfer from the loaded foot (anchor) toward `other`
         self._waited_s = 0.0
@@ -267,6 +292,12 @@ class CompliantWalkController:
                                          goal_rel_target=goal, target=target,
                                          target_rel_anchor_entry=state.sole_centres[target] - state.sole_centres[anchor],
                                          midpoint=phase.to_midpoint, profile=cfg.com_profile)
+
+    def _trunk_yaw_reference(self, t: float) -> float:
+        """The trunk's yaw reference at ``t`` [rad]: a cubic over each swing (set at its lift-off)."""
+        t0, duration, start, end = self._yaw_ramp
+        w = min(1.0, max(0.0, (t - t0) / duration)) if duration > 0.0 else 1.0
+        return start + (3.0 - 2.0 * w) * w * w * (end - start)
 
     def _foothold_offset(self, phase) -> np.ndarray:
         """The swing's goal from the stance sole [m]: the plan's, or with a goal the planned
@@ -333,9 +364,16 @@ class CompliantWalkController:
         (quasi-dynamic: ``quasi_dynamic_inward_m`` toward the other foot)."""
         cfg = self.config
         if self.quasi_dynamic:
-            return ct.stance_target(side, 0.0, cfg.quasi_dynamic_inward_m, cfg.com_height_m)
-        return ct.stance_target(side, self._travel_sign * cfg.stance_com_forward_m, cfg.stance_com_inward_m,
-                                cfg.com_height_m)
+            goal = ct.stance_target(side, 0.0, cfg.quasi_dynamic_inward_m, cfg.com_height_m)
+        else:
+            goal = ct.stance_target(side, self._travel_sign * cfg.stance_com_forward_m, cfg.stance_com_inward_m,
+                                    cfg.com_height_m)
+        if self.drive_yaw:  # in the foot's heading (it has turned)
+            rot = self.estimator.foot_rotation(side)
+            yaw = math.atan2(rot[1, 0], rot[0, 0])
+            c, s = math.cos(yaw), math.sin(yaw)
+            goal[0], goal[1] = c * goal[0] - s * goal[1], s * goal[0] + c * goal[1]
+        return goal
 
     def _current_desired_rel(self, t: float, state: KinematicState, foot: Foot) -> np.ndarray | None:
         """The desired CoM now, relative to ``foot``, for continuity across a phase change."""

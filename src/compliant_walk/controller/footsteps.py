@@ -60,3 +60,79 @@ def goal_footholds(goal_xy: tuple[float, float], step_length_m: float,
         positions.append((x, y + (half if side == LEFT else -half), 0.0))
         sides.append(side)
     return np.array(positions).reshape(-1, 3), sides
+
+
+def _rotate(x: float, y: float, yaw_rad: float) -> tuple[float, float]:
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+    return c * x - s * y, s * x + c * y
+
+
+def wrap_deg(angle_deg: float) -> float:
+    """The angle in (-180, 180] [deg]: a turn takes the shorter way round."""
+    wrapped = math.fmod(angle_deg + 180.0, 360.0)
+    wrapped = wrapped + 360.0 if wrapped <= 0.0 else wrapped
+    return wrapped - 180.0
+
+
+def turn_swings(turn_deg: float, turn_step_deg: float) -> int:
+    """Swings of a turn in place by ``turn_deg`` [deg] (shorter way round): each lands its foot
+    ``turn_step_deg`` [deg] further round than the other, and a closing one brings the feet side by side."""
+    turn = abs(wrap_deg(turn_deg))
+    return 0 if turn < 1e-9 else math.ceil(turn / turn_step_deg - EPS_M) + 1
+
+
+def waypoint_footholds(waypoints, step_length_m: float, step_width_m: float, turn_step_deg: float,
+                       ) -> tuple[np.ndarray, np.ndarray, list[Foot]]:
+    """The swings' footholds (K, 3) [m], their yaws (K,) [rad] and the swinging foot of each,
+    in the plan frame, for a walk through ``waypoints`` ((x [m], y [m], yaw [deg]), ...) in turn.
+
+    Each waypoint is two segments, each ending with the feet side by side at its pose (the
+    midpoint of the soles, the feet's common yaw): first the translation, planned as
+    :func:`goal_footholds` does in the frame of the heading the robot has there (forward,
+    sideways, diagonal), then a turn in place about the midpoint to the waypoint's yaw, the
+    shorter way round: swing k lands its foot at the pose turned by k of the turn's
+    equal parts (each at most ``turn_step_deg``), so the feet are never more than that apart
+    in yaw, and a closing swing brings the other foot beside it. The feet alternate
+    throughout; where a segment must lead with the foot that swung last (a sideways
+    translation leads with the foot on the side of the motion), the other foot first steps
+    in place (docs/design.md, "Turning")."""
+    half = 0.5 * step_width_m
+    x = y = yaw = 0.0  # the midpoint pose [m, m, rad]
+    positions: list[tuple[float, float, float]] = []
+    yaws: list[float] = []
+    sides: list[Foot] = []
+
+    def place(side: Foot, mx: float, my: float, myaw: float) -> None:
+        ox, oy = _rotate(0.0, half if side == LEFT else -half, myaw)
+        positions.append((mx + ox, my + oy, 0.0))
+        yaws.append(myaw)
+        sides.append(side)
+
+    for wx, wy, wyaw_deg in waypoints:
+        lx, ly = _rotate(wx - x, wy - y, -yaw)  # the translation in the heading's frame
+        local, local_sides = goal_footholds((lx, ly), step_length_m, step_width_m)
+        if local_sides and abs(ly) <= EPS_M and sides and local_sides[0] == sides[-1]:
+            local_sides = [s.other for s in local_sides]  # straight ahead or behind: either foot may lead
+            local[:, 1] = -local[:, 1]
+        if local_sides and sides and local_sides[0] == sides[-1]:
+            place(sides[-1].other, x, y, yaw)  # the other foot steps in place, so that the feet alternate
+        for p, side in zip(local, local_sides, strict=True):
+            px, py = _rotate(float(p[0]), float(p[1]), yaw)
+            positions.append((x + px, y + py, 0.0))
+            yaws.append(yaw)
+            sides.append(side)
+        if local_sides:
+            x, y = wx, wy
+        turn = math.radians(wrap_deg(wyaw_deg - math.degrees(yaw)))
+        n = turn_swings(math.degrees(turn), turn_step_deg)
+        first = (LEFT if turn > 0.0 else RIGHT) if not sides else sides[-1].other
+        for k in range(1, n + 1):
+            side = first if k % 2 == 1 else first.other
+            place(side, x, y, yaw + turn * min(k, n - 1) / (n - 1))
+        yaw += turn
+    return np.array(positions).reshape(-1, 3), np.array(yaws), sides
+
+
+def swings_to_waypoints(waypoints, step_length_m: float, step_width_m: float, turn_step_deg: float) -> int:
+    """How many swings the walk through ``waypoints`` takes (0: nowhere to go)."""
+    return len(waypoint_footholds(waypoints, step_length_m, step_width_m, turn_step_deg)[2])

@@ -28,7 +28,7 @@ from compliant_walk.controller.enums import (  # also importable from here
     Support,
     kernel_foot,
 )
-from compliant_walk.controller.footsteps import goal_footholds
+from compliant_walk.controller.footsteps import waypoint_footholds
 
 MAX_WAIT_S = 1.0  # longest a double support waits for the CoM to converge [s]
 # the dynamic gait's first and last double supports: the DCM starts from rest and comes to rest [s]
@@ -81,6 +81,7 @@ class FootstepPlan:
 
     positions: np.ndarray  # (K, 3)
     sides: np.ndarray      # (K,) int: Foot values, 0 left, 1 right
+    yaws: np.ndarray | None = None  # (K,) each foothold's yaw in the plan frame [rad]; None: all 0
 
 
 def make_plan(gait: GaitParams) -> tuple[FootstepPlan, list[Phase]]:
@@ -88,12 +89,15 @@ def make_plan(gait: GaitParams) -> tuple[FootstepPlan, list[Phase]]:
     half = 0.5 * gait.step_width_m
     positions = [(0.0, half, 0.0), (0.0, -half, 0.0)]
     sides = [LEFT, RIGHT]
+    yaws = [0.0, 0.0]
     phases: list[Phase] = []
     if gait.steps == 0:
         phases.append(Phase(DOUBLE, math.inf, LEFT, RIGHT, 0, to_midpoint=True))
         return FootstepPlan(np.array(positions), np.array(sides, dtype=np.int64)), phases
     if gait.goal is not None:  # footholds toward the goal (controller/footsteps.py)
-        swing_positions, swing_sides = goal_footholds(gait.goal[:2], gait.step_length_m, gait.step_width_m)
+        swing_positions, swing_yaws, swing_sides = waypoint_footholds(gait.route, gait.step_length_m,
+                                                                      gait.step_width_m, gait.turn_step_deg)
+        yaws += [float(v) for v in swing_yaws]
     else:  # the paper's plan: each foothold step_length ahead of the other foot, the right foot first
         swing_sides = [RIGHT if k % 2 == 0 else LEFT for k in range(gait.steps)]
         swing_positions = [((k + 1) * gait.step_length_m, half if swing_sides[k] == LEFT else -half, 0.0)
@@ -111,7 +115,8 @@ def make_plan(gait: GaitParams) -> tuple[FootstepPlan, list[Phase]]:
         phases.append(Phase(DOUBLE, DYNAMIC_STOP_S if dynamic and last else gait.double_support_s, stance, swing, k + 1,
                             to_midpoint=last, lifts_next=None if last else stance))
     phases.append(Phase(DOUBLE, math.inf, phases[-1].stance, phases[-1].other, gait.steps, to_midpoint=True))
-    return FootstepPlan(np.array(positions), np.array(sides, dtype=np.int64)), phases
+    turning = any(v != 0.0 for v in yaws)
+    return FootstepPlan(np.array(positions), np.array(sides, dtype=np.int64), np.array(yaws) if turning else None), phases
 
 
 def plan_duration_s(gait: GaitParams, settle_s: float = 1.0) -> float:
@@ -187,5 +192,12 @@ class GaitSequencer:
     def foothold_offset(self, phase: Phase) -> np.ndarray:
         """Planned swing goal relative to the stance foot's planned foothold [m]."""
         goal = self.plan.positions[phase.foothold]
-        stance_idx = max(i for i in range(phase.foothold) if self.plan.sides[i] == phase.stance)
-        return goal - self.plan.positions[stance_idx]
+        return goal - self.plan.positions[self.stance_foothold(phase)]
+
+    def stance_foothold(self, phase: Phase) -> int:
+        """The index in the plan of the stance foot's foothold during ``phase`` (a swing)."""
+        return max(i for i in range(phase.foothold) if self.plan.sides[i] == phase.stance)
+
+    def planned_yaw_rad(self, foothold: int) -> float:
+        """The yaw of foothold ``foothold`` in the plan frame [rad] (0 in a plan that does not turn)."""
+        return 0.0 if self.plan.yaws is None else float(self.plan.yaws[foothold])

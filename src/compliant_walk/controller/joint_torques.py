@@ -21,6 +21,17 @@ HIP_YAW, HIP_ROLL, HIP_PITCH = 0, 1, 2
 G_BASE_KP, G_BASE_KD, G_YAW_KP, G_YAW_KD = 0, 1, 2, 3  # trunk [N m/rad, N m s/rad], hip-yaw hold [same]
 N_GAINS = 4
 N_CORNERS = 8
+# the yaw vector assemble_torques reads: 1 where the controller drives the hip yaws (else 0: the hold),
+# the trunk's yaw reference [rad], the trunk-yaw stiffness [N m/rad] and damping [N m s/rad]
+Y_DRIVE, Y_REF, Y_KP, Y_KD = 0, 1, 2, 3
+N_YAW = 4
+
+
+def yaw_vector(drive: bool, kp_nm_rad: float, kd_nms_rad: float) -> np.ndarray:
+    """The (4,) yaw vector of :func:`assemble_torques` (its reference at 0; the controller moves it)."""
+    yaw = np.zeros(N_YAW)
+    yaw[Y_DRIVE], yaw[Y_KP], yaw[Y_KD] = 1.0 if drive else 0.0, kp_nm_rad, kd_nms_rad
+    return yaw
 
 
 def torque_gains(base_kp_nm_rad: float, base_kd_nms_rad: float, yaw_kp_nm_rad: float, yaw_kd_nms_rad: float) -> np.ndarray:
@@ -63,9 +74,10 @@ def eq6_torques(corner_minus_com_jac, corner_forces, dofs, joints, joint_vel, da
     return tau
 
 
-@kernel("void(f8[:], f8[:], i8[:], f8[:], f8[:], f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8[:])", writes=("tau",))
+@kernel("void(f8[:], f8[:], i8[:], f8[:], f8[:], f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8[:], f8[:])",
+        writes=("tau",))
 def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_jac, dof_adr,
-                     missing_weight_n, joint_pos, joint_vel, gains):
+                     missing_weight_n, joint_pos, joint_vel, gains, yaw):
     """Fill the (12,) ``tau`` [N m]: eq. (6) on ``joints``, the trunk-upright moment at the
     supporting hips, the swing leg's gravity top-up, and the hip-yaw hold; ``gains`` are
     (trunk Kp [N m/rad], trunk Kd [N m s/rad], yaw Kp, yaw Kd) at the indices ``G_*``
@@ -78,15 +90,29 @@ def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, sw
       gravity with the *desired* total f_zP; when the regulator asks for less than m g the
       leg sags onto the ground early, so J_C,swing^T (m g - f_zP) e_z is added to its joints
       (``missing_weight_n`` = m g - f_zP).
-    * Hip yaw (locked in the plant): a PD holding it at zero, should the plant not lock it.
+    * Hip yaw, ``yaw`` (:func:`yaw_vector`) at ``Y_DRIVE`` 0 (locked in the plant): a PD holding
+      it at zero, should the plant not lock it. At 1 (free: turning, docs/design.md, "Turning"):
+      the trunk's yaw moment -Kp (yaw - yaw_ref) - Kd w_z [N m] is shared by the supporting
+      hip yaws as the roll and pitch moments are (the swing leg's hip yaw is the swing
+      servo's), and the trunk rates of the roll and pitch damping are taken in the trunk's
+      heading frame (G turned by the trunk's yaw), the frame the hip roll and pitch turn in.
     """
     base_kp, base_kd, yaw_kp, yaw_kd = gains[G_BASE_KP], gains[G_BASE_KD], gains[G_YAW_KP], gains[G_YAW_KD]
     for j in range(tau.shape[0]):
         tau[j] = 0.0
     for c in range(joints.shape[0]):
         tau[joints[c]] = eq6[c]
-    moment_x = -base_kp * trunk_rpy[0] - base_kd * trunk_rate[0]
-    moment_y = -base_kp * trunk_rpy[1] - base_kd * trunk_rate[1]
+    drive = yaw[Y_DRIVE] != 0.0
+    rate_x, rate_y = trunk_rate[0], trunk_rate[1]
+    moment_z = 0.0
+    if drive:  # the rates in the heading frame; the trunk's yaw moment
+        cy, sy = np.cos(trunk_rpy[2]), np.sin(trunk_rpy[2])
+        rate_x, rate_y = cy * trunk_rate[0] + sy * trunk_rate[1], -sy * trunk_rate[0] + cy * trunk_rate[1]
+        error = trunk_rpy[2] - yaw[Y_REF]
+        error = np.arctan2(np.sin(error), np.cos(error))
+        moment_z = -yaw[Y_KP] * error - yaw[Y_KD] * trunk_rate[2]
+    moment_x = -base_kp * trunk_rpy[0] - base_kd * rate_x
+    moment_y = -base_kp * trunk_rpy[1] - base_kd * rate_y
     load = np.zeros(2)
     for k in range(N_CORNERS):
         if supporting[k]:
@@ -96,9 +122,12 @@ def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, sw
         share = load[side] / total
         tau[LEG * side + HIP_ROLL] -= share * moment_x
         tau[LEG * side + HIP_PITCH] -= share * moment_y
+        if drive and side != swing_side:
+            tau[LEG * side + HIP_YAW] -= share * moment_z
     if swing_side >= 0:
         for j in range(LEG * swing_side + HIP_ROLL, LEG * swing_side + LEG):
             tau[j] += missing_weight_n * com_jac[2, dof_adr[j]]
-    for j in (HIP_YAW, LEG + HIP_YAW):
-        tau[j] -= yaw_kp * joint_pos[j] + yaw_kd * joint_vel[j]
+    if not drive:
+        for j in (HIP_YAW, LEG + HIP_YAW):
+            tau[j] -= yaw_kp * joint_pos[j] + yaw_kd * joint_vel[j]
 

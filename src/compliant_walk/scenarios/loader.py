@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from compliant_walk.controller.config import ControllerConfig, GaitParams
-from compliant_walk.controller.footsteps import swings_to_goal
+from compliant_walk.controller.footsteps import swings_to_waypoints
 from compliant_walk.errors import ConfigError, UnknownScenarioError
 from compliant_walk.params import check_value, from_mapping
 from compliant_walk.robot.adapter import check_robot
@@ -74,6 +74,14 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
         if key not in GAIT_KEYS:
             raise ConfigError(f"unknown key. Valid keys here: {', '.join(sorted(GAIT_KEYS))}",
                               key=f"gait.{key}", source=source)
+        if key == "goal" and _is_waypoints(value):
+            values["waypoints"] = tuple(check_value(gait_field(key), v, f"gait.goal[{i}]", source)
+                                        for i, v in enumerate(value))
+            values[key] = values["waypoints"][-1] if values["waypoints"] else None
+            if not values["waypoints"]:
+                raise ConfigError("an empty list of waypoints; give [x, y, yaw] or [[x, y, yaw], ...]",
+                                  key="gait.goal", source=source)
+            continue
         values[key] = check_value(gait_field(key), value, f"gait.{key}", source)
     mode = values.get("mode")
     if mode == "dynamic" and robot != TAEMU:
@@ -86,13 +94,16 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
     for key, default in robot_gait.items():
         values.setdefault(key, default)
     if values.get("goal") is not None and "steps" not in values:  # the steps follow from the goal
+        route = values.get("waypoints") or (values["goal"],)
         length = values.get("step_length", gait_field("step_length").default)
+        width = values.get("step_width", gait_field("step_width").default)
+        turn = values.get("turn_step", gait_field("turn_step").default)
         try:
-            values["steps"] = swings_to_goal(values["goal"][:2], length)
+            values["steps"] = swings_to_waypoints(route, length, width, turn)
         except ConfigError as err:
             raise ConfigError(err.detail, key=err.key, source=source) from None
     try:
-        return GaitParams(**{GAIT_KEYS[key]: value for key, value in values.items()})
+        return GaitParams(**{GAIT_KEYS.get(key, key): value for key, value in values.items()})
     except ConfigError as err:  # cross-field checks: report the TOML key, not the field name
         key = err.key
         if key and key.startswith("gait."):
@@ -103,6 +114,11 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
             detail += (f" (the robot {robot.name}'s derived defaults: "
                        + ", ".join(f"{k} = {values[k]:g}" for k in derived) + "; set the key in [gait])")
         raise ConfigError(detail, key=key, source=source) from None
+
+
+def _is_waypoints(value: Any) -> bool:
+    """``goal = [[x, y, yaw], ...]`` (a list of lists) rather than ``[x, y, yaw]``."""
+    return isinstance(value, list | tuple) and all(isinstance(v, list | tuple) for v in value)
 
 
 def _pushes(value: Any, source: str | None) -> tuple[PushSpec, ...]:

@@ -32,6 +32,7 @@ GAIT_KEYS: dict[str, str] = {
     "double_support": "double_support_s",
     "single_support": "single_support_s",
     "goal": "goal",
+    "turn_step": "turn_step_deg",
 }
 
 #: Defaults that replace the GaitParams defaults when ``mode = "quasi-dynamic"`` (paper III-C),
@@ -199,6 +200,7 @@ class Scenario:
                 raise TypeError(f"Scenario.pushes must hold PushSpec, got {type(push).__name__}")
         if not isinstance(self.robot, RobotDescription):
             raise TypeError(f"Scenario.robot must be a RobotDescription, got {type(self.robot).__name__}")
+        self._check_turning()
         lo, hi = com_height_range_m(self.robot)
         if not lo <= self.controller.com_height_m <= hi:
             raise ConfigError(f"{self.controller.com_height_m!r} is out of range for the robot {self.robot.name}; "
@@ -209,6 +211,25 @@ class Scenario:
                               "(MuJoCo would clamp it); valid range "
                               f"{describe_range(_field(PlantSpec, 'ground_stiffness').metadata)}, at least "
                               "2 sim.physics_dt", key="plant.ground_stiffness", source=self.source)
+
+    def _check_turning(self) -> None:
+        """The controller drives the hip yaws where the plant leaves them free (TaeMu's legs:
+        the closed-form swing IK with the hip yaw; docs/design.md, "Turning"); a goal's yaw
+        needs them free."""
+        drive = not self.plant.lock_hip_yaw and self.robot == TAEMU
+        if self.controller.drive_hip_yaw != drive:
+            object.__setattr__(self, "controller", dataclasses.replace(self.controller, drive_hip_yaw=drive))
+        if not self.gait.turns:
+            return
+        yaws = ", ".join(f"{w[2]:g}" for w in self.gait.route)
+        if self.plant.lock_hip_yaw:
+            raise ConfigError(f"yaw {yaws} deg: turning needs the hip-yaw joints, and plant.lock_hip_yaw = true "
+                              "locks them; set [plant] lock_hip_yaw = false to turn, or valid yaw here: 0",
+                              key="gait.goal", source=self.source)
+        if self.robot != TAEMU:
+            raise ConfigError(f"yaw {yaws} deg: turning is driven on the shipped TaeMu model only, not on "
+                              f"{self.robot.name!r} (its swing IK does not drive the hip yaw); valid yaw here: 0",
+                              key="gait.goal", source=self.source)
 
     def with_steps(self, steps: int) -> Scenario:
         """A copy with ``gait.steps`` replaced.

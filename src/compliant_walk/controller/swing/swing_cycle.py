@@ -10,19 +10,24 @@ arrays, since numba's dispatch costs about 0.1 us per argument.
 
 from __future__ import annotations
 
+from compliant_walk.controller.cubic import cubic_blend
 from compliant_walk.controller.kernels.filters import low_pass
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.swing.joint_servo import N_JOINTS, servo_torque
-from compliant_walk.controller.swing.swing_ik import sole_ik_in_g
+from compliant_walk.controller.swing.swing_ik import sole_ik_in_g, sole_ik_in_g_yaw
 from compliant_walk.controller.swing.swing_trajectory import SW_POS, SW_RPY, swing_reference
 
 # the parameter vector: the swing's duration [s], lift [m] and horizontal fraction; the
 # anchor's low-pass gain; the leg's thigh, shank and reach [m]; the control period [s]; the
 # servo's softening (phase, hip/knee and ankle scales) and ramp-in time [s]; 1 where the
-# anchor's filter predicts with the stance sole's velocity (the dynamic gait), 0 where not
+# anchor's filter predicts with the stance sole's velocity (the dynamic gait), 0 where not; 1 where the
+# hip yaw is driven (turning), the sole's yaw in G at lift-off and at the foothold [rad] and the hip-yaw
+# servo's Kp [N m/rad] and Kd [N m s/rad]
 (P_DURATION, P_LIFT, P_HORIZONTAL, P_ALPHA, P_THIGH, P_SHANK, P_REACH, P_PERIOD, P_SOFTEN_FROM, P_LEG_SCALE,
- P_ANKLE_SCALE, P_RAMP_IN, P_PREDICT) = range(13)
-N_PARAMS = 13
+ P_ANKLE_SCALE, P_RAMP_IN, P_PREDICT, P_DRIVE_YAW, P_YAW_START, P_YAW_GOAL, P_YAW_KP, P_YAW_KD) = range(18)
+N_PARAMS = 18
+# the (3,) hip-yaw buffer: last cycle's target [rad], this cycle's rate [rad/s], its PD [N m]
+Y_PREV, Y_RATE, Y_PD = 0, 1, 2
 CORNERS_PER_FOOT = 4
 # rows of the (3, 3) path: the sole's start and goal from the stance sole [m], its lift-off (roll, pitch, 0) [rad]
 PATH_START, PATH_GOAL, PATH_ROLL_PITCH = 0, 1, 2
@@ -34,9 +39,9 @@ N_JOINT_ROWS = 4
 
 
 @kernel("void(f8, f8[:], f8[:, :], f8[:], f8[:], f8[:, :], i8, f8, f8[:, :], f8[:, :], f8[:, :], b1, f8[:], f8[:],"
-        " i8, f8[:, :], f8[:, :], f8[:])", writes=("anchor", "joints", "ref", "tau"))
+        " i8, f8[:, :], f8[:, :], f8[:], f8[:])", writes=("anchor", "joints", "ref", "tau", "yaw_joint"))
 def swing_cycle(elapsed_s, params, path, anchor, stance_sole, corner_vel, stance, trunk_yaw, trunk_rot, geometry,
-                joints, has_prev, q, qd, first_joint, gains, ref, tau):
+                joints, has_prev, q, qd, first_joint, gains, ref, tau, yaw_joint):
     """The swing PD (row ``J_PD`` of ``joints``) [N m], added to ``tau`` (12,) at
     ``first_joint``, ``elapsed_s`` [s] after lift-off. ``ref`` (3, 3) receives the sole
     reference in G, ``anchor`` the low-passed stance sole [m]; ``has_prev``: whether row
@@ -45,7 +50,11 @@ def swing_cycle(elapsed_s, params, path, anchor, stance_sole, corner_vel, stance
     complementary: it moves with the ``stance`` foot's corner velocity (``corner_vel`` (8, 3)
     in G [m/s], from the joint rates) and is pulled to the measured sole by the low-pass,
     so it has the low-pass's noise rejection without its lag (v tau: 2.5 cm at 0.5 m/s
-    and 0.05 s)."""
+    and 0.05 s). With ``P_DRIVE_YAW`` set the sole's yaw goes from ``P_YAW_START`` to
+    ``P_YAW_GOAL`` with the horizontal motion, the hip yaw (joint ``first_joint`` - 1) comes
+    from the IK and gets its own PD (``yaw_joint``, rows ``Y_*``), ramped in and softened as
+    the hip's; without it the sole's yaw follows ``trunk_yaw`` [rad] and the hip yaw is left
+    to the hold of joint_torques.py."""
     duration = params[P_DURATION]
     swing_reference(elapsed_s, duration, path[PATH_START], path[PATH_GOAL], params[P_LIFT], params[P_HORIZONTAL],
                     path[PATH_ROLL_PITCH, :2], ref)
@@ -59,9 +68,17 @@ def swing_cycle(elapsed_s, params, path, anchor, stance_sole, corner_vel, stance
     low_pass(anchor, stance_sole, params[P_ALPHA])
     for i in range(3):
         ref[SW_POS, i] += anchor[i]
-    ref[SW_RPY, 2] = trunk_yaw
-    sole_ik_in_g(ref[SW_POS], ref[SW_RPY], trunk_rot, geometry[GEO_HIP], geometry[GEO_SOLE], params[P_THIGH],
-                 params[P_SHANK], params[P_REACH], joints[J_DES])
+    drive_yaw = params[P_DRIVE_YAW] != 0.0
+    hip_yaw = 0.0
+    if drive_yaw:
+        h, _, _ = cubic_blend(elapsed_s, params[P_HORIZONTAL] * duration)
+        ref[SW_RPY, 2] = params[P_YAW_START] + h * (params[P_YAW_GOAL] - params[P_YAW_START])
+        hip_yaw = sole_ik_in_g_yaw(ref[SW_POS], ref[SW_RPY], trunk_rot, geometry[GEO_HIP], geometry[GEO_SOLE],
+                                   params[P_THIGH], params[P_SHANK], params[P_REACH], joints[J_DES])
+    else:
+        ref[SW_RPY, 2] = trunk_yaw
+        sole_ik_in_g(ref[SW_POS], ref[SW_RPY], trunk_rot, geometry[GEO_HIP], geometry[GEO_SOLE], params[P_THIGH],
+                     params[P_SHANK], params[P_REACH], joints[J_DES])
     rate = 1.0 / params[P_PERIOD]
     for j in range(N_JOINTS):
         joints[J_RATE, j] = (joints[J_DES, j] - joints[J_PREV, j]) * rate if has_prev else 0.0
@@ -77,3 +94,12 @@ def swing_cycle(elapsed_s, params, path, anchor, stance_sole, corner_vel, stance
                  params[P_LEG_SCALE], params[P_ANKLE_SCALE], ramp_in, phase, joints[J_PD])
     for j in range(N_JOINTS):
         tau[first_joint + j] += joints[J_PD, j]
+    if drive_yaw:  # the hip yaw's PD, scaled as the hip's (servo_torque)
+        yaw_joint[Y_RATE] = (hip_yaw - yaw_joint[Y_PREV]) * rate if has_prev else 0.0
+        yaw_joint[Y_PREV] = hip_yaw
+        soften_from = params[P_SOFTEN_FROM]
+        w = (phase - soften_from) / (1.0 - soften_from) if phase > soften_from and soften_from < 1.0 else 0.0
+        scale = ramp_in * (1.0 + w * (params[P_LEG_SCALE] - 1.0))
+        j = first_joint - 1
+        yaw_joint[Y_PD] = scale * (params[P_YAW_KP] * (hip_yaw - q[j]) + params[P_YAW_KD] * (yaw_joint[Y_RATE] - qd[j]))
+        tau[j] += yaw_joint[Y_PD]

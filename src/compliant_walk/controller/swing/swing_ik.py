@@ -60,6 +60,8 @@ class LegIK:
         if not fits:
             raise NotAnalytic(f"leg {side}: not a yaw-roll-pitch hip with a straight zero pose")
         self.hip_in_trunk_m = anchors[2].copy()
+        # whether the hip yaw turns the leg about the hip point (sole_ik_in_g_yaw needs it)
+        self.yaw_through_hip = bool(np.allclose(anchors[0][:2], anchors[2][:2], atol=AXIS_TOL))
         self.thigh_m = float(anchors[2][2] - anchors[3][2])
         self.shank_m = float(anchors[3][2] - anchors[4][2])
         site = require_id(model, mujoco.mjtObj.mjOBJ_SITE, robot.sole_centre_sites[side])
@@ -135,3 +137,29 @@ def sole_ik_in_g(sole_g, roll_pitch_yaw, trunk_rot, hip_in_trunk, sole_in_foot, 
     for i in range(3):
         ankle_t[i] = trunk_rot[0, i] * sole_g[0] + trunk_rot[1, i] * sole_g[1] + trunk_rot[2, i] * sole_g[2] - offset[i]
     _solve(ankle_t, foot_t, hip_in_trunk, thigh, shank, max_reach, q)
+
+
+@kernel("f8(f8[:], f8[:], f8[:, :], f8[:], f8[:], f8, f8, f8, f8[:])", writes=("q",))
+def sole_ik_in_g_yaw(sole_g, roll_pitch_yaw, trunk_rot, hip_in_trunk, sole_in_foot, thigh, shank, max_reach, q):
+    """:func:`sole_ik_in_g` with the hip yaw free (turning): returns the hip yaw [rad] that
+    turns the leg to the foot's yaw in the trunk frame, and fills ``q`` (5,) with the other
+    joints, solved in the frame the hip yaw turns (the hip yaw axis passes through the hip
+    point, as LegIK checks: the roll and pitch axes meet it there). The sole's orientation
+    is Rz(yaw) Ry(pitch) Rx(roll) in G (docs/design.md, "Turning")."""
+    foot_t = transpose_times(trunk_rot, rpy_to_matrix(roll_pitch_yaw[0], roll_pitch_yaw[1], roll_pitch_yaw[2]))
+    hip_yaw = math.atan2(foot_t[1, 0], foot_t[0, 0])
+    offset = times_vector(foot_t, sole_in_foot)
+    ankle_t = np.empty(3)
+    for i in range(3):
+        ankle_t[i] = trunk_rot[0, i] * sole_g[0] + trunk_rot[1, i] * sole_g[1] + trunk_rot[2, i] * sole_g[2] - offset[i]
+    c, s = math.cos(hip_yaw), math.sin(hip_yaw)
+    dx, dy = ankle_t[0] - hip_in_trunk[0], ankle_t[1] - hip_in_trunk[1]
+    ankle_t[0] = hip_in_trunk[0] + c * dx + s * dy  # Rz(-hip_yaw) about the hip point
+    ankle_t[1] = hip_in_trunk[1] - s * dx + c * dy
+    foot_h = np.empty((3, 3))
+    for j in range(3):
+        foot_h[0, j] = c * foot_t[0, j] + s * foot_t[1, j]
+        foot_h[1, j] = -s * foot_t[0, j] + c * foot_t[1, j]
+        foot_h[2, j] = foot_t[2, j]
+    _solve(ankle_t, foot_h, hip_in_trunk, thigh, shank, max_reach, q)
+    return hip_yaw

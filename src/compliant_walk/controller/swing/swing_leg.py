@@ -42,10 +42,12 @@ class SwingLeg:
 
     def __init__(self, model: mujoco.MjModel, config: ControllerConfig, lift_height_m: float,
                  weight_n: float, control_period_s: float, dof_adr: np.ndarray, robot: RobotNames = TAEMU_NAMES,
-                 predict_anchor: bool = False):
+                 predict_anchor: bool = False, drive_yaw: bool = False):
         """``weight_n``: the robot's weight m g [N]; ``dof_adr``: (12,) each joint's column in
         the Jacobians (order names.JOINTS); ``predict_anchor``: the stance anchor's filter
-        moves with the stance sole's velocity (swing_cycle.py; the dynamic gait)."""
+        moves with the stance sole's velocity (swing_cycle.py; the dynamic gait); ``drive_yaw``:
+        the hip yaw is free and servoed to turn the foot to its foothold's yaw (the closed-form
+        IK only, with the hip yaw axis through the hip point; docs/design.md, "Turning")."""
         cfg = config
         self.config = cfg
         self.lift_height_m = lift_height_m
@@ -78,6 +80,12 @@ class SwingLeg:
         p[sc.P_SOFTEN_FROM], p[sc.P_LEG_SCALE], p[sc.P_ANKLE_SCALE] = (cfg.soften_from, cfg.soften_leg_scale,
                                                                        cfg.soften_ankle_scale)
         p[sc.P_PREDICT] = 1.0 if predict_anchor else 0.0
+        if drive_yaw and not all(isinstance(ik, LegIK) and ik.yaw_through_hip for ik in self.ik):
+            raise ValueError("driving the hip yaw needs the closed-form IK with the hip yaw axis through the hip point")
+        self.drive_yaw = drive_yaw
+        p[sc.P_DRIVE_YAW] = 1.0 if drive_yaw else 0.0
+        p[sc.P_YAW_KP], p[sc.P_YAW_KD] = cfg.swing_yaw_kp_nm_rad, cfg.swing_yaw_kd_nms_rad
+        self._yaw_joint = np.zeros(3)  # swing_cycle's hip-yaw buffer (rows sc.Y_*)
         self._legs = [slice(names.LEG * side + 1, names.LEG * side + names.LEG) for side in Foot]  # active joints of a leg
         self._leg_dofs = [np.ascontiguousarray(dof_adr[leg], dtype=np.int64) for leg in self._legs]
         self._reference = np.zeros((N_SW_ROWS, 3))  # (2a) this cycle: sole position, velocity, orientation
@@ -87,10 +95,13 @@ class SwingLeg:
         return self.trajectory is not None
 
     def start(self, t: float, swing: Foot, stance: Foot, goal_rel_stance: np.ndarray, state: KinematicState,
-              duration_s: float, swing_foot_rot: np.ndarray) -> None:
+              duration_s: float, swing_foot_rot: np.ndarray, goal_yaw_rad: float = 0.0) -> None:
         """Lift-off: a trajectory from where the foot is now (``swing_foot_rot``: its
-        orientation in G) to the planned foothold."""
-        roll, pitch, _ = matrix_to_rpy(swing_foot_rot)
+        orientation in G) to the planned foothold (``goal_yaw_rad``: its yaw in G, where the
+        hip yaw is driven; the foot turns the shorter way to it)."""
+        roll, pitch, yaw = matrix_to_rpy(swing_foot_rot)
+        turn = goal_yaw_rad - yaw
+        self._params[sc.P_YAW_START], self._params[sc.P_YAW_GOAL] = yaw, yaw + np.arctan2(np.sin(turn), np.cos(turn))
         self.trajectory = SwingTrajectory(
             t0_s=t, duration_s=duration_s, start=state.sole_centres[swing] - state.sole_centres[stance],
             goal=np.asarray(goal_rel_stance, dtype=float), lift_height_m=self.lift_height_m,
@@ -164,6 +175,8 @@ class SwingLeg:
             fade = 1.0 - ramp(t - self.landed_at_s, self.config.swing_pd_ramp_s)
             if fade > 0.0:
                 tau[leg] += fade * self.last_pd
+                if self.drive_yaw:
+                    tau[names.LEG * int(self.side)] += fade * self._yaw_joint[sc.Y_PD]
             return
         side = self.side
         if self._geometry[side] is None:  # the differential IK: the same steps, one call each
@@ -173,7 +186,7 @@ class SwingLeg:
                                  state.sole_centres[self.stance], state.corner_vel, int(self.stance),
                                  float(state.trunk_rpy[2]), state.trunk_rot, self._geometry[side], self._joints,
                                  self._has_prev, reading.joint_pos_rad, reading.joint_vel_rad_s,
-                                 names.LEG * int(side) + 1, self._gains, self._reference, tau)
+                                 names.LEG * int(side) + 1, self._gains, self._reference, tau, self._yaw_joint)
         self._has_prev = True
 
     def _swing_steps(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, leg: slice) -> None:
