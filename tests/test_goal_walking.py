@@ -18,6 +18,7 @@ from compliant_walk.controller.config import GaitParams
 from compliant_walk.controller.footsteps import LATERAL_STEP_M, goal_footholds, swings_to_goal
 from compliant_walk.errors import ConfigError
 from compliant_walk.scenarios import load_scenario
+from compliant_walk.scenarios.loader import scenario_from_dict
 from compliant_walk.sim.closed_loop import simulate
 
 GOAL_TOL_M = 0.03
@@ -65,8 +66,8 @@ def test_a_goal_2_m_ahead_over_a_rocker_board_is_reached_within_3_cm(name):
 
 
 def test_a_goal_with_a_turn_or_the_wrong_step_count_is_a_clear_error(tmp_path, capsys):
-    with pytest.raises(ConfigError, match="turning"):
-        GaitParams(goal=(1.0, 0.0, 90.0), steps=6)
+    with pytest.raises(ConfigError, match="lock_hip_yaw"):  # turning needs the hip yaw free (tests/test_turning.py)
+        scenario_from_dict({"gait": {"goal": [1.0, 0.0, 90.0]}})
     with pytest.raises(ConfigError, match="takes 6 steps"):
         GaitParams(goal=(1.0, 0.0, 0.0), steps=10)
     path = tmp_path / "turn.toml"

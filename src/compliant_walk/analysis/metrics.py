@@ -18,8 +18,8 @@ from compliant_walk.analysis.cop_margin import cop_margin_min, cop_margin_planne
 from compliant_walk.analysis.gait_speed import cop_desired_inside_fraction, cop_desired_margin_min, mean_speed_m_s
 from compliant_walk.analysis.log_format import Log, n_rows
 from compliant_walk.analysis.odometry import goal_error, odometry_error_final, odometry_error_max
-from compliant_walk.analysis.turning import feet_yaw_error_deg, yaw_error_deg
 from compliant_walk.analysis.series import finite_float, finite_max, finite_min, finite_rms
+from compliant_walk.analysis.turning import feet_yaw_error_deg, yaw_error_deg
 
 MetricValue = float | int | dict[str, float | None] | None
 
