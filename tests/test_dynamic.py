@@ -96,6 +96,13 @@ def test_the_dynamic_gait_walks_8_steps_at_half_a_metre_per_second(tmp_path: Pat
     assert summary["com_error_rms"] < 0.05 and summary["torque_jump_max"] < 60.0, summary
     paths = write_figures(result.log, tmp_path)
     assert tmp_path / "dcm.png" in paths and (tmp_path / "dcm.png").stat().st_size > 10_000
+    # at rest after the closing step the true CoM stays over the middle of the feet: within
+    # 2.5 cm of the final support centre, 1 cm sideways (without it the feet rested 0.4 m apart,
+    # the rear ankle on its -1 rad limit, and the CoM drifted 3.6 cm sideways by the end of this
+    # run, still rising)
+    corners = np.asarray(result.log["corner_pos_world"])[-1, :, :2]
+    off = np.asarray(result.log["com_true_world"])[-1, :2] - corners.mean(axis=0)
+    assert np.linalg.norm(off) < 0.025 and abs(off[1]) < 0.01, off
 
 
 def test_a_dcm_ahead_of_its_reference_gets_a_restoring_ground_force():
