@@ -12,13 +12,29 @@ import math
 import numpy as np
 
 from compliant_walk.controller.config import ControllerConfig
-from compliant_walk.controller.dcm_plan import N_REF_ROWS, R_XI, build_plan, dcm_reference
+from compliant_walk.controller.dcm_plan import (
+    C_COM0,
+    C_DURATION,
+    C_KIND,
+    C_V0,
+    C_XI0,
+    K_EXP,
+    K_HERMITE,
+    N_REF_ROWS,
+    R_COM,
+    R_XI,
+    R_XI_DOT,
+    build_plan,
+    dcm_reference,
+    plan_reference,
+)
 from compliant_walk.controller.dcm_regulator import O_XI, P_COM_HEIGHT, P_OMEGA, DcmRegulator, dcm_force
 from compliant_walk.controller.gait_sequencer import GaitSequencer
 from compliant_walk.controller.kernels.jit import kernel
 
 RAMP_SHARE = 0.5  # a foot's load ramps over at most this share of a double support
 DCM_INTEGRAL_LEAK_S = 5.0  # time constant of the DCM error integral's leak [s]
+EARLY_TOUCHDOWN_S = 0.03  # a single support this much shorter than planned ended at an early touchdown [s]
 
 
 def contact_ramp_s(config: ControllerConfig, double_support_s: float) -> float:
@@ -43,6 +59,11 @@ class DcmGait:
                                       ki_per_s2=config.dcm_ki_per_s2, leak_s=DCM_INTEGRAL_LEAK_S,
                                       com_height_m=config.com_height_m)
         self.reference = np.zeros((N_REF_ROWS, 3))  # this cycle's rows dcm_plan.R_*, in G
+        self._index, self._phase_start_s = sequencer.index, sequencer.phase_start_s  # the phase of last cycle
+        self._scratch = np.zeros((N_REF_ROWS, 3))
+        self._held_s = 0.0  # how long this double support is held after an early touchdown [s]
+        self._ramp_s = contact_ramp_s(config, sequencer.gait.double_support_s)
+        self.early_touchdowns = 0  # double supports re-planned after an early touchdown
 
     def update(self, t: float, state, supporting: np.ndarray, estimate,
                com_reference: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -51,11 +72,50 @@ class DcmGait:
         the (8,) corner mask, ``estimate`` the ModelErrorEstimate; ``com_reference`` (4, 3)
         receives the CoM reference in the rows of com_trajectory (REF_POS, REF_VEL)."""
         seq, reg = self.sequencer, self.regulator
+        if seq.index != self._index:
+            self._phase_changed(seq.index, seq.phase_start_s)
+        elapsed = t - self._phase_start_s
+        if self._held_s > 0.0:
+            self._hold(t, elapsed)
         out, cop = np.empty(3), np.empty(3)
-        dcm_cycle.unchecked(self.table, seq.index, t - seq.phase_start_s, state.sole_centres, state.com, state.com_vel,
+        dcm_cycle.unchecked(self.table, seq.index, elapsed, state.sole_centres, state.com, state.com_vel,
                             state.corners, state.corner_vel, reg.corner_loads, supporting, reg.params, reg.state,
                             estimate.params, estimate.accel, self.reference, com_reference, out, cop)
         return out, cop
+
+    def _phase_changed(self, index: int, start_s: float) -> None:
+        """A new phase began at ``start_s`` [s]. After a single support cut short by an early
+        touchdown (by d seconds), the double support's DCM piece starts where the single
+        support's reference stood at the touchdown (its DCM, velocity and CoM) instead of at
+        its planned end, ahead of it, and lasts d longer: the reference keeps the plan's timing
+        and does not jump. The sequencer's double support is held for those d seconds with
+        both feet loaded (:meth:`_hold`; docs/design.md, "Dynamic gait on terrain")."""
+        table, previous = self.table, self._index
+        self._index, self._phase_start_s, began_s = index, start_s, self._phase_start_s
+        self._held_s = 0.0
+        if index != previous + 1 or table[index, C_KIND] != K_HERMITE or table[previous, C_KIND] != K_EXP:
+            return
+        lasted_s = start_s - began_s
+        early_s = table[previous, C_DURATION] - lasted_s
+        if early_s < EARLY_TOUCHDOWN_S:
+            return
+        ref, row = self._scratch, table[index]
+        plan_reference(table[previous], lasted_s, self.omega_per_s, ref)
+        row[C_XI0:C_XI0 + 2], row[C_V0:C_V0 + 2], row[C_COM0:C_COM0 + 2] = ref[R_XI, :2], ref[R_XI_DOT, :2], ref[R_COM, :2]
+        row[C_DURATION] += early_s
+        self._held_s = early_s
+        if index + 1 < len(table):  # the next phase's CoM starts where this one's now ends
+            plan_reference(row, row[C_DURATION], self.omega_per_s, ref)
+            table[index + 1, C_COM0:C_COM0 + 2] = ref[R_COM, :2]
+        self.early_touchdowns += 1
+
+    def _hold(self, t: float, elapsed_s: float) -> None:
+        """Hold the sequencer's double support at the end of the landing foot's load ramp for
+        the time an early touchdown cut from the single support (``elapsed_s`` [s]: this
+        double support's time by the DCM's clock)."""
+        seq = self.sequencer
+        target = min(elapsed_s, self._ramp_s) if elapsed_s < self._ramp_s + self._held_s else elapsed_s - self._held_s
+        seq.hold_back(seq.elapsed_s(t) - target, t, 0.0)
 
     def dcm_estimated(self) -> np.ndarray:
         """The DCM measured last cycle, in G [m] (z: the CoM's height)."""

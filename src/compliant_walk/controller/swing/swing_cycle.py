@@ -22,10 +22,10 @@ from compliant_walk.controller.swing.swing_trajectory import SW_POS, SW_RPY, swi
 # servo's softening (phase, hip/knee and ankle scales) and ramp-in time [s]; 1 where the
 # anchor's filter predicts with the stance sole's velocity (the dynamic gait), 0 where not; 1 where the
 # hip yaw is driven (turning), the sole's yaw in G at lift-off and at the foothold [rad] and the hip-yaw
-# servo's Kp [N m/rad] and Kd [N m s/rad]
+# servo's Kp [N m/rad] and Kd [N m s/rad]; a climb's clearance [m] (swing_trajectory.py; 0: no climbs)
 (P_DURATION, P_LIFT, P_HORIZONTAL, P_ALPHA, P_THIGH, P_SHANK, P_REACH, P_PERIOD, P_SOFTEN_FROM, P_LEG_SCALE,
- P_ANKLE_SCALE, P_RAMP_IN, P_PREDICT, P_DRIVE_YAW, P_YAW_START, P_YAW_GOAL, P_YAW_KP, P_YAW_KD) = range(18)
-N_PARAMS = 18
+ P_ANKLE_SCALE, P_RAMP_IN, P_PREDICT, P_DRIVE_YAW, P_YAW_START, P_YAW_GOAL, P_YAW_KP, P_YAW_KD, P_CLIMB) = range(19)
+N_PARAMS = 19
 # the (3,) hip-yaw buffer: last cycle's target [rad], this cycle's rate [rad/s], its PD [N m]
 Y_PREV, Y_RATE, Y_PD = 0, 1, 2
 CORNERS_PER_FOOT = 4
@@ -57,7 +57,7 @@ def swing_cycle(elapsed_s, params, path, anchor, stance_sole, corner_vel, stance
     to the hold of joint_torques.py."""
     duration = params[P_DURATION]
     swing_reference(elapsed_s, duration, path[PATH_START], path[PATH_GOAL], params[P_LIFT], params[P_HORIZONTAL],
-                    path[PATH_ROLL_PITCH, :2], ref)
+                    path[PATH_ROLL_PITCH, :2], params[P_CLIMB], ref)
     if params[P_PREDICT] != 0.0:
         dt = params[P_PERIOD]
         for i in range(3):

@@ -28,6 +28,7 @@ from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import names
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
+CLIMB_CLEARANCE_M = 0.001  # the dynamic gait's climb: the sole this far above a higher goal before it moves on (2 cm fell)
 OBSERVER_GAIN_PER_S = 100.0  # contact observer bandwidth [1/s]
 OBSERVER_FROM = 0.3          # swing phase from which the observer runs
 BASELINE_FROM = 0.35         # its free-swing mean and spread are taken from here ...
@@ -45,7 +46,8 @@ class SwingLeg:
                  predict_anchor: bool = False, drive_yaw: bool = False):
         """``weight_n``: the robot's weight m g [N]; ``dof_adr``: (12,) each joint's column in
         the Jacobians (order names.JOINTS); ``predict_anchor``: the stance anchor's filter
-        moves with the stance sole's velocity (swing_cycle.py; the dynamic gait); ``drive_yaw``:
+        moves with the stance sole's velocity (swing_cycle.py; the dynamic gait), and a swing
+        to a higher goal climbs first (swing_trajectory.py); ``drive_yaw``:
         the hip yaw is free and servoed to turn the foot to its foothold's yaw (the closed-form
         IK only, with the hip yaw axis through the hip point; docs/design.md, "Turning")."""
         cfg = config
@@ -60,6 +62,7 @@ class SwingLeg:
         self.observer = SwingContactObserver(OBSERVER_GAIN_PER_S, control_period_s,
                                              alpha_of(cfg.touchdown_filter_s, control_period_s))
         self._anchor_alpha = alpha_of(cfg.swing_anchor_filter_s, control_period_s)
+        self._climb_m = CLIMB_CLEARANCE_M if predict_anchor else 0.0
         self._anchor = np.zeros(3)  # the stance sole centre in G, low-passed [m]
         self._baseline = [0, 0.0, 0.0]  # free-swing samples: count, sum [N], sum of squares [N^2]
         self._phase = 0.0  # the swing phase of the last observed_dofs call
@@ -86,6 +89,7 @@ class SwingLeg:
         p[sc.P_DRIVE_YAW] = 1.0 if drive_yaw else 0.0
         p[sc.P_YAW_KP], p[sc.P_YAW_KD] = cfg.swing_yaw_kp_nm_rad, cfg.swing_yaw_kd_nms_rad
         self._yaw_joint = np.zeros(3)  # swing_cycle's hip-yaw buffer (rows sc.Y_*)
+        p[sc.P_CLIMB] = self._climb_m
         self._legs = [slice(names.LEG * side + 1, names.LEG * side + names.LEG) for side in Foot]  # active joints of a leg
         self._leg_dofs = [np.ascontiguousarray(dof_adr[leg], dtype=np.int64) for leg in self._legs]
         self._reference = np.zeros((N_SW_ROWS, 3))  # (2a) this cycle: sole position, velocity, orientation
@@ -105,7 +109,8 @@ class SwingLeg:
         self.trajectory = SwingTrajectory(
             t0_s=t, duration_s=duration_s, start=state.sole_centres[swing] - state.sole_centres[stance],
             goal=np.asarray(goal_rel_stance, dtype=float), lift_height_m=self.lift_height_m,
-            horizontal_fraction=self.config.swing_horizontal_fraction, start_roll_pitch=np.array([roll, pitch]))
+            horizontal_fraction=self.config.swing_horizontal_fraction, start_roll_pitch=np.array([roll, pitch]),
+            climb_clearance_m=self._climb_m)
         self.side, self.stance = swing, stance
         traj, ik, p = self.trajectory, self.ik[swing], self._params  # swing_cycle's parameters of this swing
         p[sc.P_DURATION], p[sc.P_LIFT], p[sc.P_HORIZONTAL] = traj.duration_s, traj.lift_height_m, traj.horizontal_fraction

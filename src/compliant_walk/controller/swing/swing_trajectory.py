@@ -6,10 +6,18 @@ cubic to ``lift_height_m`` above the higher of start and goal at mid-swing and f
 cubic to the goal. The sole's roll and pitch are blended from their lift-off values to
 level over the first third of the swing. Positions are the sole centre relative to the
 stance sole centre, in G axes [m].
+
+A climb (``climb_clearance_m`` > 0, the dynamic gait): when the goal is more than
+``CLIMB_MIN_RISE_M`` above the start (the stance foot stands higher than the swing foot: a
+step up the controller's kinematics see), the horizontal motion waits until the height
+reference has risen to the goal's height plus the clearance, then takes the same share of
+the rest of the swing; so a toe that lifts off just before an unseen edge rises above it
+before it moves toward it (docs/design.md, "Dynamic gait on terrain").
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,6 +28,7 @@ from compliant_walk.controller.kernels.jit import kernel
 # rows of the (3, 3) reference that swing_reference fills
 SW_POS, SW_VEL, SW_RPY = 0, 1, 2  # sole position [m], velocity [m/s], (roll, pitch, 0) [rad]
 N_SW_ROWS = 3
+CLIMB_MIN_RISE_M = 0.01  # a goal this much above the start [m] makes a swing a climb (when climbs are on)
 
 
 @dataclass(frozen=True)
@@ -33,6 +42,7 @@ class SwingTrajectory:
     lift_height_m: float
     horizontal_fraction: float
     start_roll_pitch: np.ndarray
+    climb_clearance_m: float = 0.0
 
     def __post_init__(self) -> None:
         for name, size in (("start", 3), ("goal", 3), ("start_roll_pitch", 2)):  # what the kernel reads by index
@@ -55,19 +65,25 @@ class SwingTrajectory:
         if out.shape != (N_SW_ROWS, 3):  # the kernel checks no bounds
             raise ValueError(f"at_into: out has shape {out.shape}, expected ({N_SW_ROWS}, 3)")
         swing_reference.unchecked(t_s - self.t0_s, self.duration_s, self.start, self.goal, self.lift_height_m,
-                        self.horizontal_fraction, self.start_roll_pitch, out)
+                        self.horizontal_fraction, self.start_roll_pitch, self.climb_clearance_m, out)
 
 
-@kernel("void(f8, f8, f8[:], f8[:], f8, f8, f8[:], f8[:, :])", writes=("out",))
-def swing_reference(elapsed_s, duration, start, goal, lift_height, horizontal_fraction, start_roll_pitch, out):
+@kernel("void(f8, f8, f8[:], f8[:], f8, f8, f8[:], f8, f8[:, :])", writes=("out",))
+def swing_reference(elapsed_s, duration, start, goal, lift_height, horizontal_fraction, start_roll_pitch,
+                    climb_clearance, out):
     """The swing reference ``elapsed_s`` [s] after lift-off (a kernel filling ``out``, see
     :meth:`SwingTrajectory.at`); positions [m], durations [s], angles [rad]."""
-    h, dh, _ = cubic_blend(elapsed_s, horizontal_fraction * duration)
+    top = max(start[2], goal[2]) + lift_height
+    half = 0.5 * duration
+    delay = 0.0  # a climb: the horizontal motion waits for the height (module docstring)
+    rise = goal[2] - start[2]
+    if climb_clearance > 0.0 and rise > CLIMB_MIN_RISE_M:
+        y = min((rise + climb_clearance) / (top - start[2]), 1.0)
+        delay = half * (0.5 - math.sin(math.asin(1.0 - 2.0 * y) / 3.0))  # the rising cubic's inverse at y
+    h, dh, _ = cubic_blend(elapsed_s - delay, horizontal_fraction * (duration - delay))
     for i in range(2):
         out[SW_POS, i] = start[i] + h * (goal[i] - start[i])
         out[SW_VEL, i] = dh * (goal[i] - start[i])
-    top = max(start[2], goal[2]) + lift_height
-    half = 0.5 * duration
     if elapsed_s < half:
         h, dh, _ = cubic_blend(elapsed_s, half)
         out[SW_POS, 2] = start[2] + h * (top - start[2])
