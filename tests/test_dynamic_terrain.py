@@ -3,15 +3,19 @@
 What is asserted is what was measured to work (README, docs/design.md "Dynamic gait on
 terrain"): the step-up walk ends standing on the platform, judged by true heights (every
 sole corner at the platform's 3 cm within 3 mm, 5 cm beyond the edge, loaded; the true CoM
-risen by 3 cm within 1 cm). The rocker-board walk falls (measured at every board position
-tried), so only that it runs to its end without a crash and reaches the board is asserted.
-The swing's climb is checked on the trajectory itself.
+risen by 3 cm within 1 cm); the rocker-board walk (0.25 m steps) does not fall, tips the
+board limit to limit and ends on the floor beyond it. With the gait's own 0.4 m steps the
+board walk falls at every position measured; that run is asserted only to end without a
+crash. The swing's climb is checked on the trajectory itself.
 """
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
+from compliant_walk.analysis.metrics import summarize
 from compliant_walk.controller.swing.swing_trajectory import SwingTrajectory
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.sim.closed_loop import simulate
@@ -37,15 +41,26 @@ def test_the_dynamic_walk_up_a_blind_3_cm_step_ends_standing_on_the_platform():
     assert abs(com[-1, 2] - com[0, 2] - platform) <= COM_RISE_TOL_M
 
 
-def test_the_dynamic_walk_across_a_blind_rocker_board_runs_without_a_crash_and_reaches_the_board():
+def test_the_dynamic_walk_across_a_blind_rocker_board_tips_it_and_walks_off_its_far_end():
     scenario = load_scenario("rocker-across-dynamic")
-    assert scenario.gait.mode == "dynamic" and scenario.terrain.rocker.max_slope_deg == 5.0
+    board = scenario.terrain.rocker
+    assert scenario.gait.mode == "dynamic" and board.max_slope_deg == 5.0
     result = simulate(scenario)
-    assert result.error is None, result.error
-    corners = np.asarray(result.log["corner_pos_world"])
-    near = scenario.terrain.rocker.position[0] - 0.5 * scenario.terrain.rocker.length
-    on_board = (corners[:, :, 0] > near + 0.05) & (corners[:, :, 2] > 0.015)  # 2 cm up at the low edge
-    assert on_board.any(), "a foot must reach the board"
+    assert result.error is None and not result.fell, result.fall_time
+    assert result.steps_completed == scenario.gait.steps
+    summary = summarize(result)
+    assert summary["board_tip_count"] >= 1
+    assert summary["board_angle_min_deg"] < -4.5 and summary["board_angle_max_deg"] > 4.5
+    corners = np.asarray(result.log["corner_pos_world"])[-1]
+    assert corners[:, 0].min() > board.position[0] + 0.5 * board.length and np.abs(corners[:, 2]).max() < 0.003
+
+
+def test_the_rocker_board_at_the_gaits_own_step_length_ends_without_a_crash():
+    """0.4 m steps fall on the board (README); the run must still end with a result, not a traceback."""
+    scenario = load_scenario("rocker-across-dynamic")
+    gait = dataclasses.replace(scenario.gait, step_length_m=0.4, steps=6)
+    result = simulate(dataclasses.replace(scenario, gait=gait))
+    assert result.error is None and len(result.log["time"]) > 0
 
 
 def _swing(goal_z: float, climb_m: float) -> SwingTrajectory:

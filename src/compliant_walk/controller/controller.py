@@ -214,6 +214,8 @@ class CompliantWalkController:
         touchdown = self.swing.touchdown(state, reading, None if dofs is None else self.estimator.momentum(dofs))
         if self.dcm is None:
             self._hold_lift_off(t, state)
+        elif not touchdown:
+            self.dcm.wait_for_touchdown(t, self.control_period_s, state.sole_centres)
         if self.sequencer.update(t, touchdown, ready=self._converged()):
             self.enter_phase(t, state)
         elif self.quasi_dynamic:

@@ -29,11 +29,14 @@ from compliant_walk.controller.dcm_plan import (
     plan_reference,
 )
 from compliant_walk.controller.dcm_regulator import O_XI, P_COM_HEIGHT, P_OMEGA, DcmRegulator, dcm_force
+from compliant_walk.controller.enums import SINGLE
 from compliant_walk.controller.gait_sequencer import GaitSequencer
 from compliant_walk.controller.kernels.jit import kernel
 
 RAMP_SHARE = 0.5  # a foot's load ramps over at most this share of a double support
 DCM_INTEGRAL_LEAK_S = 5.0  # time constant of the DCM error integral's leak [s]
+LATE_TOUCHDOWN_MAX_S = 0.15  # a single support waits at most this long for a late touchdown [s]
+LATE_HEIGHT_M = 0.01  # ... while the swing sole is more than this above the stance sole [m]
 EARLY_TOUCHDOWN_S = 0.03  # a single support this much shorter than planned ended at an early touchdown [s]
 
 
@@ -62,6 +65,7 @@ class DcmGait:
         self._index, self._phase_start_s = sequencer.index, sequencer.phase_start_s  # the phase of last cycle
         self._scratch = np.zeros((N_REF_ROWS, 3))
         self._held_s = 0.0  # how long this double support is held after an early touchdown [s]
+        self._late_s = 0.0  # how long this single support has waited for its touchdown [s]
         self._ramp_s = contact_ramp_s(config, sequencer.gait.double_support_s)
         self.early_touchdowns = 0  # double supports re-planned after an early touchdown
 
@@ -108,6 +112,25 @@ class DcmGait:
             plan_reference(row, row[C_DURATION], self.omega_per_s, ref)
             table[index + 1, C_COM0:C_COM0 + 2] = ref[R_COM, :2]
         self.early_touchdowns += 1
+
+    def wait_for_touchdown(self, t: float, period_s: float, sole_centres: np.ndarray) -> None:
+        """A single support whose time is up while its swing sole is still more than
+        ``LATE_HEIGHT_M`` above the stance sole (``sole_centres`` (2, 3) in G [m], the
+        controller's kinematics) and no touchdown was seen goes on for at most
+        ``LATE_TOUCHDOWN_MAX_S`` (the sequencer's clock held just short of its end; the swing
+        holds its foothold, the DCM reference its end): a swing that lags its reference lands
+        before its load ramps up (docs/design.md, "Dynamic gait on terrain")."""
+        seq = self.sequencer
+        phase = seq.phase
+        if phase.kind != SINGLE:
+            self._late_s = 0.0
+            return
+        target = phase.duration_s - 0.5 * period_s
+        elapsed = seq.elapsed_s(t)
+        if (elapsed > target and self._late_s < LATE_TOUCHDOWN_MAX_S
+                and sole_centres[int(phase.other), 2] - sole_centres[int(phase.stance), 2] > LATE_HEIGHT_M):
+            seq.hold_back(elapsed - target, t, 0.0)
+            self._late_s += elapsed - target
 
     def _hold(self, t: float, elapsed_s: float) -> None:
         """Hold the sequencer's double support at the end of the landing foot's load ramp for

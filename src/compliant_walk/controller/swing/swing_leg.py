@@ -23,7 +23,13 @@ from compliant_walk.controller.swing.contact_estimation import SwingContactObser
 from compliant_walk.controller.swing.differential_ik import leg_ik
 from compliant_walk.controller.swing.joint_servo import SwingServo
 from compliant_walk.controller.swing.swing_ik import LegIK
-from compliant_walk.controller.swing.swing_trajectory import N_SW_ROWS, SW_POS, SW_RPY, SwingTrajectory
+from compliant_walk.controller.swing.swing_trajectory import (
+    CLIMB_MIN_RISE_M,
+    N_SW_ROWS,
+    SW_POS,
+    SW_RPY,
+    SwingTrajectory,
+)
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import names
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
@@ -33,6 +39,9 @@ OBSERVER_GAIN_PER_S = 100.0  # contact observer bandwidth [1/s]
 OBSERVER_FROM = 0.3          # swing phase from which the observer runs
 BASELINE_FROM = 0.35         # its free-swing mean and spread are taken from here ...
 TOUCHDOWN_ARMED_FROM = 0.5   # ... to here, from where it may end the swing
+# a climb's (swing_trajectory.py) horizontal motion runs late in the swing: its baseline and arming
+# come later (armed from 0.5, its fast forward motion read as contact at phase 0.52-0.67, 4-6 cm up)
+CLIMB_BASELINE_FROM, CLIMB_ARMED_FROM = 0.55, 0.75
 _NO_FORCE = np.zeros(3)
 _NO_FORCE.flags.writeable = False
 
@@ -63,6 +72,7 @@ class SwingLeg:
                                              alpha_of(cfg.touchdown_filter_s, control_period_s))
         self._anchor_alpha = alpha_of(cfg.swing_anchor_filter_s, control_period_s)
         self._climb_m = CLIMB_CLEARANCE_M if predict_anchor else 0.0
+        self._window = (BASELINE_FROM, TOUCHDOWN_ARMED_FROM)  # this swing's baseline start and arming phase
         self._anchor = np.zeros(3)  # the stance sole centre in G, low-passed [m]
         self._baseline = [0, 0.0, 0.0]  # free-swing samples: count, sum [N], sum of squares [N^2]
         self._phase = 0.0  # the swing phase of the last observed_dofs call
@@ -120,6 +130,8 @@ class SwingLeg:
         self._path[sc.PATH_ROLL_PITCH, :2] = traj.start_roll_pitch
         self._has_prev = False
         self.observer.reset()
+        climb = self._climb_m > 0.0 and traj.goal[2] - traj.start[2] > CLIMB_MIN_RISE_M
+        self._window = (CLIMB_BASELINE_FROM, CLIMB_ARMED_FROM) if climb else (BASELINE_FROM, TOUCHDOWN_ARMED_FROM)
         self._anchor[:] = state.sole_centres[stance]
         self._baseline = [0, 0.0, 0.0]
 
@@ -157,8 +169,8 @@ class SwingLeg:
                                                    state.corner_minus_com_jac, state.com_jac, side,
                                                    self._leg_dofs[side], self.weight_n).copy()
         fz, base = float(self.force_estimate[2]), self._baseline
-        if self._phase < TOUCHDOWN_ARMED_FROM:
-            if self._phase >= BASELINE_FROM:
+        if self._phase < self._window[1]:
+            if self._phase >= self._window[0]:
                 base[0] += 1
                 base[1] += fz
                 base[2] += fz * fz

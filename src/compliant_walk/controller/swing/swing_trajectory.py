@@ -10,8 +10,8 @@ stance sole centre, in G axes [m].
 A climb (``climb_clearance_m`` > 0, the dynamic gait): when the goal is more than
 ``CLIMB_MIN_RISE_M`` above the start (the stance foot stands higher than the swing foot: a
 step up the controller's kinematics see), the horizontal motion waits until the height
-reference has risen to the goal's height plus the clearance, then takes the same share of
-the rest of the swing; so a toe that lifts off just before an unseen edge rises above it
+reference has risen to the goal's height plus the clearance, then takes
+``CLIMB_HORIZONTAL_FRACTION`` of the rest of the swing; so a toe that lifts off just before an unseen edge rises above it
 before it moves toward it (docs/design.md, "Dynamic gait on terrain").
 """
 
@@ -29,6 +29,7 @@ from compliant_walk.controller.kernels.jit import kernel
 SW_POS, SW_VEL, SW_RPY = 0, 1, 2  # sole position [m], velocity [m/s], (roll, pitch, 0) [rad]
 N_SW_ROWS = 3
 CLIMB_MIN_RISE_M = 0.01  # a goal this much above the start [m] makes a swing a climb (when climbs are on)
+CLIMB_HORIZONTAL_FRACTION = 0.85  # a climb's horizontal motion takes this share of the swing left after its wait
 
 
 @dataclass(frozen=True)
@@ -80,7 +81,8 @@ def swing_reference(elapsed_s, duration, start, goal, lift_height, horizontal_fr
     if climb_clearance > 0.0 and rise > CLIMB_MIN_RISE_M:
         y = min((rise + climb_clearance) / (top - start[2]), 1.0)
         delay = half * (0.5 - math.sin(math.asin(1.0 - 2.0 * y) / 3.0))  # the rising cubic's inverse at y
-    h, dh, _ = cubic_blend(elapsed_s - delay, horizontal_fraction * (duration - delay))
+    fraction = CLIMB_HORIZONTAL_FRACTION if delay > 0.0 else horizontal_fraction
+    h, dh, _ = cubic_blend(elapsed_s - delay, fraction * (duration - delay))
     for i in range(2):
         out[SW_POS, i] = start[i] + h * (goal[i] - start[i])
         out[SW_VEL, i] = dh * (goal[i] - start[i])
