@@ -6,7 +6,8 @@ sole corner at the platform's 3 cm within 3 mm, 5 cm beyond the edge, loaded; th
 risen by 3 cm within 1 cm); the rocker-board walk (0.25 m steps) does not fall, tips the
 board limit to limit and ends on the floor beyond it. With the gait's own 0.4 m steps the
 board walk falls at every position measured; that run is asserted only to end without a
-crash. The swing's climb is checked on the trajectory itself.
+crash. The swing's climb is checked on the trajectory itself, the early-touchdown re-plan
+on the DCM plan's rows and the late-touchdown wait on the sequencer's clock.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import pytest
 
 from compliant_walk.analysis.metrics import summarize
 from compliant_walk.controller.swing.swing_trajectory import SwingTrajectory
@@ -81,3 +83,60 @@ def test_a_climbing_swing_rises_to_the_goal_height_before_it_moves_forward():
     assert np.abs(np.array([flat.at(t)[0][0] for t in times[1:60]]) - flat.start[0]).max() > 1e-4  # without: at once
     level = _swing(-0.03, 0.001)  # goal level with the start: the climb changes nothing
     assert all(np.array_equal(level.at(t)[0], _swing(-0.03, 0.0).at(t)[0]) for t in times)
+
+
+def _dcm_gait():
+    from compliant_walk.controller.dcm_gait import DcmGait
+    from compliant_walk.controller.gait_sequencer import GaitSequencer
+
+    scenario = load_scenario("dynamic")
+    sequencer = GaitSequencer(dataclasses.replace(scenario.gait, steps=4))
+    return sequencer, DcmGait(sequencer, scenario.controller, 62.25, 9.81, 0.002)
+
+
+def test_after_an_early_touchdown_the_dcm_reference_goes_on_from_where_it_stood_in_the_plans_time():
+    """A single support cut 0.12 s short: the double support's piece starts at the single
+    support's reference at the touchdown (no jump), lasts 0.12 s longer and ends where the
+    planned one did; the sequencer's double support is held that long with both feet loaded."""
+    from compliant_walk.controller import dcm_plan as dp
+
+    sequencer, gait = _dcm_gait()
+    table, omega = gait.table, gait.omega_per_s
+    planned_ds = table[2].copy()
+    t_ss, t_ds, early = table[1, dp.C_DURATION], table[2, dp.C_DURATION], 0.12
+    sequencer.start_phase(1, 0.8)
+    gait._phase_changed(1, 0.8)
+    sequencer.start_phase(2, 0.8 + t_ss - early)  # the touchdown, early
+    gait._phase_changed(2, 0.8 + t_ss - early)
+    at_touchdown, ds_start, ds_end, planned_end = (np.zeros((dp.N_REF_ROWS, 3)) for _ in range(4))
+    dp.plan_reference(table[1], t_ss - early, omega, at_touchdown)
+    dp.plan_reference(table[2], 0.0, omega, ds_start)
+    dp.plan_reference(table[2], t_ds + early, omega, ds_end)
+    dp.plan_reference(planned_ds, t_ds, omega, planned_end)
+    assert np.allclose(ds_start[:4, :2], at_touchdown[:4, :2], atol=1e-12)  # DCM, its rate, CoM, its rate
+    assert np.allclose(ds_end[dp.R_XI, :2], planned_end[dp.R_XI, :2], atol=1e-12)
+    assert abs(table[2, dp.C_DURATION] - (t_ds + early)) < 1e-12 and gait.early_touchdowns == 1
+    start = sequencer.phase_start_s
+    for k in range(1, 200):  # the sequencer's clock stops at the end of the landing ramp for 0.12 s
+        t = start + 0.002 * k
+        gait._hold(t, t - start)
+        assert abs(sequencer.elapsed_s(t) - max(min(t - start, gait._ramp_s), t - start - early)) < 1e-9
+
+
+@pytest.mark.parametrize(("swing_up_m", "waits"), [(0.05, True), (0.005, False)])
+def test_a_single_support_waits_for_a_swing_sole_still_above_the_stance_sole_for_at_most_0_15_s(swing_up_m, waits):
+    from compliant_walk.controller.dcm_gait import LATE_TOUCHDOWN_MAX_S
+
+    sequencer, gait = _dcm_gait()
+    phase = sequencer.start_phase(1, 0.8)
+    soles = np.zeros((2, 3))
+    soles[int(phase.other), 2] = swing_up_m
+    ended_s = None
+    for k in range(1, 500):
+        t = 0.8 + 0.002 * k
+        gait.wait_for_touchdown(t, 0.002, soles)
+        if sequencer.update(t):
+            ended_s = t - 0.8
+            break
+    expected = phase.duration_s + (LATE_TOUCHDOWN_MAX_S if waits else 0.0)
+    assert ended_s == pytest.approx(expected, abs=0.005)
