@@ -238,3 +238,34 @@ def test_closed_form_on_a_guessed_active_set_is_daqps_optimum_or_declines():
             right_accepted += bool(optimum_on_active_set(hessian, linear, lower, upper, total, guess, np.empty(8)))
     assert accepted > 500
     assert right_accepted >= 0.99 * right_guesses, f"the right active set was declined {right_guesses - right_accepted} times"
+
+
+def test_smoothing_spreads_a_switch_of_the_allocation_over_cycles_and_settles_on_the_unsmoothed_optimum():
+    """The sum and moment rows fix three combinations of the eight vertical forces; the rest
+    (the null space of those rows) is the QP's choice, and it switches when a corner leaves
+    its bound. A kept solver with ``smoothing`` pulls the forces toward last cycle's, so that
+    choice moves gradually: the desired CoP moves from over the right foot (the left corners
+    on their 10 N floor) toward the middle, and the first cycle moves the null-space part less
+    than a quarter as far as the unsmoothed optimum does, while the CoP lands within 1 mm and
+    the sum within 1e-6 N. Repeating the demand settles on the unsmoothed optimum (1e-3 N in
+    200 cycles). A one-shot solve (no solver kept) knows no last cycle: the unsmoothed optimum."""
+    from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver
+    lower, upper = bounds()
+    f_p = np.array([0.0, 0.0, 610.0])
+    smooth, plain = DistributionWeights(smoothing=1e-3), DistributionWeights()
+    before, after = cop_point((0.0, -0.16)), cop_point((0.0, -0.12))
+    rows = np.vstack([np.ones(8), CORNERS[:, 0], CORNERS[:, 1]])
+    null = np.eye(8) - np.linalg.pinv(rows) @ rows
+    solver = VerticalSolver()
+    start = distribute_forces(CORNERS, f_p, before, lower, upper, smooth, solver).forces[:, 2]
+    np.testing.assert_allclose(start, distribute_forces(CORNERS, f_p, before, lower, upper, plain).forces[:, 2], atol=1e-6)
+    target = distribute_forces(CORNERS, f_p, after, lower, upper, plain).forces
+    first = distribute_forces(CORNERS, f_p, after, lower, upper, smooth, solver).forces
+    assert np.linalg.norm(null @ (first[:, 2] - start)) < 0.25 * np.linalg.norm(null @ (target[:, 2] - start))
+    assert np.linalg.norm(realised_cop_xy(first) - after[:2]) < COP_TOL_M
+    assert abs(first[:, 2].sum() - f_p[2]) < FZ_TOL_N
+    for _ in range(200):
+        last = distribute_forces(CORNERS, f_p, after, lower, upper, smooth, solver).forces
+    np.testing.assert_allclose(last, target, atol=1e-3)
+    one_shot = distribute_forces(CORNERS, f_p, after, lower, upper, smooth).forces
+    np.testing.assert_allclose(one_shot, target, atol=1e-9)

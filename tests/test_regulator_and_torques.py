@@ -88,3 +88,29 @@ def test_torque_kernels_are_eq6_plus_the_trunk_moment_swing_top_up_and_yaw_hold(
             expected[legs] += 37.0 * com_jac[2, dof_adr[legs]]
         expected[[0, LEG]] -= 200.0 * q[[0, LEG]] + 5.0 * qd[[0, LEG]]
         np.testing.assert_allclose(tau, expected, rtol=0, atol=TOL)
+
+
+def test_support_velocity_low_pass_lags_a_step_in_the_supports_velocity_by_dt_over_tau_plus_dt():
+    """With ``support_filter_s`` the D term sees the support's velocity low-passed: the first
+    cycle takes it as measured, a step then moves it dt / (tau + dt) of the way per cycle
+    (0.02 s and 2 ms: 1/11). Tolerance 1e-9 N."""
+    reg = ComRegulator(mass_kg=60.0, gravity_m_s2=GRAVITY_M_S2, kp=(40.0, 40.0, 100.0), kd=(12.0, 12.0, 20.0),
+                       support_filter_s=0.02, period_s=0.002)
+    reference, com, corners = np.zeros((4, 3)), np.zeros(3), np.zeros((8, 3))
+    corners[:, 2] = -0.76
+    reference[3] = com
+
+    def f_x(corner_vx: float) -> float:
+        corner_vel = np.zeros((8, 3))
+        corner_vel[:, 0] = corner_vx
+        f_p, _ = reg.update(reference, com, np.zeros(3), corners, corner_vel, np.ones(8, bool))
+        return float(f_p[0])
+
+    assert abs(f_x(0.0)) < TOL
+    # the support moves at 0.1 m/s: the CoM's velocity relative to it is -0.1 m/s, D term +12 * 0.1 m/s^2
+    assert abs(f_x(0.1) - 60.0 * 12.0 * 0.1 / 11.0) < TOL
+    unfiltered = ComRegulator(mass_kg=60.0, gravity_m_s2=GRAVITY_M_S2, kp=(40.0, 40.0, 100.0), kd=(12.0, 12.0, 20.0))
+    corner_vel = np.zeros((8, 3))
+    corner_vel[:, 0] = 0.1
+    f_p, _ = unfiltered.update(reference, com, np.zeros(3), corners, corner_vel, np.ones(8, bool))
+    assert abs(f_p[0] - 60.0 * 12.0 * 0.1) < TOL

@@ -35,7 +35,8 @@ P_ERROR_LIMIT = 8            # bound on the horizontal CoM error [m]
 P_FEEDFORWARD = 9            # 1: the desired acceleration and velocity are fed forward; 0: not
 P_MIN_FRACTION, P_MAX_FRACTION = 10, 11  # f_zP kept in [min, max] m g
 P_ALPHA = 12                 # the low-pass's gain per cycle, dt / (filter_s + dt) (1: no filter)
-N_PARAMS = 13
+P_SUPPORT_ALPHA = 13         # the support velocity's low-pass gain per cycle, dt / (support_filter_s + dt)
+N_PARAMS = 14
 N_CORNERS = 8
 
 
@@ -49,13 +50,15 @@ class ComRegulator:
     def __init__(self, *, mass_kg: float, gravity_m_s2: float, kp: tuple[float, float, float],
                  kd: tuple[float, float, float], error_limit_m: float = 0.05, feedforward: bool = True,
                  min_vertical_fraction: float = 0.3, max_vertical_fraction: float = 2.5, filter_s: float = 0.0,
-                 period_s: float = 0.002):
+                 period_s: float = 0.002, support_filter_s: float = 0.0):
         """Gains: ``kp``, ``kd`` for x, y, z [1/s^2, 1/s]; ``feedforward``: whether the desired
         CoM acceleration and velocity enter f_P; f_zP is kept in [min, max] fraction of m g;
-        ``filter_s``: time constant of the low-pass on f_P [s] (0: none); ``period_s``: the
-        control period [s]."""
-        if filter_s < 0.0 or period_s <= 0.0:
-            raise ValueError(f"filter_s must be >= 0 and period_s > 0, got {filter_s} and {period_s}")
+        ``filter_s``: time constant of the low-pass on f_P [s] (0: none); ``support_filter_s``:
+        that of the low-pass on the support's velocity, which the D term subtracts (0: none);
+        ``period_s``: the control period [s]."""
+        if filter_s < 0.0 or support_filter_s < 0.0 or period_s <= 0.0:
+            raise ValueError(f"filter_s and support_filter_s must be >= 0 and period_s > 0, got {filter_s}, "
+                             f"{support_filter_s} and {period_s}")
         if mass_kg <= 0.0 or gravity_m_s2 <= 0.0:
             raise ValueError(f"mass_kg and gravity_m_s2 must be > 0, got {mass_kg} and {gravity_m_s2}")
         self.mass_kg, self.gravity_m_s2 = float(mass_kg), float(gravity_m_s2)
@@ -63,17 +66,20 @@ class ComRegulator:
         self.error_limit_m, self.feedforward = float(error_limit_m), bool(feedforward)
         self.min_vertical_fraction, self.max_vertical_fraction = float(min_vertical_fraction), float(max_vertical_fraction)
         self.filter_s, self.period_s = float(filter_s), float(period_s)
+        self.support_filter_s = float(support_filter_s)
         params = np.empty(N_PARAMS)
         params[P_KP:P_KP + 3], params[P_KD:P_KD + 3] = self.kp, self.kd
         params[P_MASS], params[P_GRAVITY], params[P_ERROR_LIMIT] = self.mass_kg, self.gravity_m_s2, self.error_limit_m
         params[P_FEEDFORWARD] = 1.0 if self.feedforward else 0.0
         params[P_MIN_FRACTION], params[P_MAX_FRACTION] = self.min_vertical_fraction, self.max_vertical_fraction
         params[P_ALPHA] = self.period_s / (self.filter_s + self.period_s)
+        params[P_SUPPORT_ALPHA] = self.period_s / (self.support_filter_s + self.period_s)
         params.flags.writeable = False
         self.params = params
         self.f_p = np.zeros(3)                  # last cycle's f_P [N] (f_zP = 0: none yet, no filtering)
         self.corner_loads = np.ones(N_CORNERS)  # last cycle's vertical corner forces [N] (none yet: alike)
         self.error_xy = np.zeros(2)             # last cycle's horizontal CoM error, desired - estimated [m]
+        self.support_vel = np.full(3, np.nan)   # the low-passed support velocity [m/s] (nan: none yet)
         self._checked = False
 
     @property
@@ -94,11 +100,11 @@ class ComRegulator:
         self.f_p = f_p
         if estimate is None:
             regulate(reference, com, com_vel, corners, corner_vel, self.corner_loads, supporting, self.params, f_p, cop,
-                     self.error_xy)
+                     self.error_xy, self.support_vel)
             return f_p, cop
         corrected = np.empty(3)  # one call for both blocks (numba's dispatch costs about 1 us per call here)
         regulate_corrected.unchecked(reference, com, com_vel, corners, corner_vel, self.corner_loads, supporting, self.params,
-                           f_p, cop, self.error_xy, estimate.params, estimate.accel, corrected)
+                           f_p, cop, self.error_xy, self.support_vel, estimate.params, estimate.accel, corrected)
         return corrected, cop
 
     def loads_applied(self, corner_fz: np.ndarray) -> None:
@@ -134,7 +140,7 @@ class ComRegulator:
         """
         _check(reference, com, com_vel, corners, corner_vel, last_fz, supporting, f_p, cop)
         regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, self.params, f_p, cop,
-                 _SCRATCH_ERROR if error_xy is None else error_xy)
+                 _SCRATCH_ERROR if error_xy is None else error_xy, np.full(3, np.nan))
 
 
 _SCRATCH_ERROR = np.zeros(2)
@@ -175,17 +181,22 @@ def support_motion(corners, corner_vel, last_fz, supporting, support_vel):
     return height
 
 
-@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8[:], f8[:])",
-        writes=("f_p", "cop", "error_xy"))
-def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop, error_xy):
+@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8[:], f8[:], f8[:])",
+        writes=("f_p", "cop", "error_xy", "support_vel"))
+def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop, error_xy,
+             support_vel):
     """(1b) as a kernel; see :meth:`ComRegulator.ground_force` (``params``: :attr:`ComRegulator.params`,
-    indexed by the ``P_*`` constants)."""
+    indexed by the ``P_*`` constants). ``support_vel`` (3,) holds last cycle's low-passed
+    support velocity [m/s] (nan: none yet, then this cycle's is taken as it is), this cycle's on return."""
     mass, error_limit = params[P_MASS], params[P_ERROR_LIMIT]
     feedforward, alpha = params[P_FEEDFORWARD] != 0.0, params[P_ALPHA]
     min_fraction, max_fraction = params[P_MIN_FRACTION], params[P_MAX_FRACTION]
     last_f_p = f_p.copy()
-    support_vel = np.zeros(3)
-    depth = support_motion(corners, corner_vel, last_fz, supporting, support_vel) - com[2]
+    measured = np.zeros(3)
+    depth = support_motion(corners, corner_vel, last_fz, supporting, measured) - com[2]
+    beta = params[P_SUPPORT_ALPHA] if np.isfinite(support_vel[0]) else 1.0
+    for i in range(3):
+        support_vel[i] = measured[i] if beta >= 1.0 else support_vel[i] + beta * (measured[i] - support_vel[i])
     error = np.empty(3)
     for i in range(3):
         error[i] = reference[REF_POS, i] - com[i]
@@ -207,12 +218,12 @@ def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, 
     cop[0], cop[1], cop[2] = depth * f_p[0] / f_p[2], depth * f_p[1] / f_p[2], depth
 
 
-@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:])",
-        writes=("f_p", "cop", "error_xy", "accel", "corrected"))
+@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], "
+        "f8[:])", writes=("f_p", "cop", "error_xy", "support_vel", "accel", "corrected"))
 def regulate_corrected(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop, error_xy,
-                       estimate_params, accel, corrected):
+                       support_vel, estimate_params, accel, corrected):
     """:func:`regulate`, then the model-error estimate's :func:`correct_f_p` on its f_P:
     ``f_p`` is the regulator's (low-passed) f_P, ``corrected`` f_P + m a [N]; ``cop`` is
     that of ``corrected``. ``estimate_params`` and ``accel``: :class:`ModelErrorEstimate`'s."""
-    regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop, error_xy)
+    regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop, error_xy, support_vel)
     correct_f_p(reference[REF_POS], com, estimate_params, accel, f_p, corrected, cop)

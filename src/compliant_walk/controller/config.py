@@ -153,11 +153,16 @@ class ControllerConfig:
                                       "support, quasi-dynamic 0.75 of it)")
     force_filter_s: float = param(0.02, lo=0.0, hi=0.2, unit="s",
                                   doc="time constant of the low-pass on the CoM regulator's f_P (0: none, as in the paper)")
+    support_filter_s: float = param(0.0, lo=0.0, hi=0.2, unit="s",
+                                    doc="time constant of the low-pass on the support's velocity in the CoM regulator's "
+                                        "D term (0: none)")
     corner_force_floor_n: float = param(10.0, lo=0.0, hi=100.0, unit="N", doc="least vertical force per supporting corner")
     force_through_com: bool = param(True, doc="horizontal ground force from the CoP the corner forces realise, "
                                               "so the total passes through the CoM when the desired CoP is outside")
     moment_weight: float = param(1.0, lo=1e-6, hi=1e6, doc="weight of the moment rows of eqs. (3)-(5) against the sum row")
     force_regularisation: float = param(1e-4, lo=1e-9, hi=1.0, unit="1/m^2", doc="Tikhonov weight of the force QP")
+    force_smoothing: float = param(1e-3, lo=0.0, hi=1.0, unit="1/m^2",
+                                   doc="weight of the force QP's pull toward last cycle's corner forces (0: none)")
     early_touchdown: bool = param(True, doc="end single support when the swing foot is found in contact")
     touchdown_force_n: float = param(60.0, lo=5.0, hi=600.0, unit="N",
                                      doc="estimated swing-foot force, above its free-swing mean, taken as touchdown")

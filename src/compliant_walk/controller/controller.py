@@ -95,6 +95,7 @@ class CompliantWalkController:
             mass_kg=self.mass_kg, gravity_m_s2=self.gravity_m_s2, kp=(cfg.com_kp_xy, cfg.com_kp_xy, cfg.com_kp_z),
             kd=(cfg.com_kd_xy, cfg.com_kd_xy, cfg.com_kd_z),
             error_limit_m=cfg.com_error_limit_m, feedforward=cfg.feedforward, filter_s=cfg.force_filter_s,
+            support_filter_s=cfg.support_filter_s,
             period_s=control_period_s)
         self.model_error = ModelErrorEstimate(  # the weight and a steady CoP offset, from the CoM error
             mass_kg=self.mass_kg, gravity_m_s2=self.gravity_m_s2, ki_xy=cfg.com_ki_xy, ki_z=cfg.com_ki_z,
@@ -103,7 +104,7 @@ class CompliantWalkController:
         self.distribute = distribute_forces  # (1c); replaceable, e.g. to record or compare solvers
         self.vertical_solver = VerticalSolver()
         self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation,
-                                           through_com=cfg.force_through_com)
+                                           through_com=cfg.force_through_com, smoothing=cfg.force_smoothing)
         self.quasi_dynamic = gait.mode == "quasi-dynamic"
         # the dynamic gait: a DCM reference and law instead of (1a), (1b) (docs/design.md, "Dynamic walking (DCM)")
         self.dcm = (DcmGait(self.sequencer, cfg, self.mass_kg, self.gravity_m_s2, control_period_s)

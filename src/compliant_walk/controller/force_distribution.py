@@ -77,6 +77,7 @@ class DistributionWeights:
     moment_weight: float = 1.0
     regularisation: float = 1e-4
     through_com: bool = False  # horizontal forces from the realised CoP, so the total passes through the CoM
+    smoothing: float = 0.0  # weight pulling the vertical forces toward last cycle's, as regularisation's units
 
 
 _DEFAULT_WEIGHTS = DistributionWeights()
@@ -98,6 +99,8 @@ class VerticalSolver:
         self.active = np.zeros(N_CORNERS, dtype=np.int64)  # the last solution's active set (equality_qp.py)
         self._lower, self._upper = self.bl[:N_CORNERS], self.bu[:N_CORNERS]  # views: the corner bounds
         self.closed_form = False  # whether the last solve was the closed form
+        self.previous = np.zeros(N_CORNERS)  # the last solution's vertical forces [N] (for the smoothing term)
+        self.has_previous = False
 
     def solve(self) -> tuple[np.ndarray, int, int]:
         """Solve the problem in the buffers: (x, exit flag, iterations). First in closed form
@@ -142,8 +145,9 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
     """
     fz_total = float(f_p[2])
     qp = VerticalSolver(workspace=False) if solver is None else solver
+    smoothing = weights.smoothing if qp.has_previous else 0.0
     low, high = vertical_problem(corners_from_com, fz_total, cop_from_com, lower_z, upper_z, weights.moment_weight,
-                                 weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu)
+                                 weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu, qp.previous, smoothing)
     if not (low - 1e-9 <= fz_total <= high + 1e-9):
         # the nearest feasible total: f_zP clipped into the bounds' sums (e.g. a short double
         # support ramps the lifting foot down faster than the CoM law unloads it)
@@ -152,11 +156,13 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
         fz_total = min(max(fz_total, low), high)
         f_p = np.array([f_p[0], f_p[1], fz_total])
         vertical_problem(corners_from_com, fz_total, cop_from_com, lower_z, upper_z, weights.moment_weight,
-                         weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu)
+                         weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu, qp.previous, smoothing)
     fz, flag, iterations = qp.solve()
     if flag < 1:  # a feasible point: the lower bounds plus the rest in proportion to each corner's room
         fz = feasible_split(fz_total, qp.bl[:N_CORNERS], qp.bu[:N_CORNERS])
         qp.ready = False  # set the workspace up afresh next cycle
+    qp.previous[:] = fz
+    qp.has_previous = True
     forces = np.empty((N_CORNERS, 3))
     if weights.through_com:
         f_p = f_p.copy()  # the caller's f_P is not changed; f_p[2] is fz_total (clipped above if it was not)
@@ -172,19 +178,23 @@ def vertical_qp(corners_from_com: np.ndarray, fz_total: float, cop_from_com: np.
     forces (with sum f = f_zP and the corner bounds as constraints)."""
     qp = VerticalSolver(workspace=False)
     vertical_problem(corners_from_com, fz_total, cop_from_com, np.zeros(N_CORNERS), np.zeros(N_CORNERS),
-                     weights.moment_weight, weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu)
+                     weights.moment_weight, weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu, qp.previous, 0.0)
     return qp.hessian, qp.linear
 
 
-@kernel("UniTuple(f8, 2)(f8[:, :], f8, f8[:], f8[:], f8[:], f8, f8, f8[:, :], f8[:], f8[:], f8[:])",
+@kernel("UniTuple(f8, 2)(f8[:, :], f8, f8[:], f8[:], f8[:], f8, f8, f8[:, :], f8[:], f8[:], f8[:], f8[:], f8)",
         writes=("hessian", "linear", "bl", "bu"))
 def vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, moment_weight, regularisation,
-                     hessian, linear, bl, bu):
+                     hessian, linear, bl, bu, previous, smoothing):
     """Fill the eq. (3) QP (a kernel); returns the sums of the lower and upper bounds [N].
 
     The moment rows x_S, y_S are fitted by weighted least squares, lengths in units of
-    ``_LENGTH_SCALE_M`` so the rows are of order 1, plus a small Tikhonov term:
-    H = 2 w X X' + 2 (reg + 1e-9) I, c = -2 w f_zP X p_xy / L with X the (8, 2) rows divided by L.
+    ``_LENGTH_SCALE_M`` so the rows are of order 1, plus a small Tikhonov term and a
+    smoothing term toward ``previous``, last cycle's forces (s = ``smoothing``, 0: none):
+    H = 2 w X X' + 2 (reg + s + 1e-9) I, c = -2 w f_zP X p_xy / L - 2 s f_prev with X the
+    (8, 2) rows divided by L. The three rows fix three of the eight forces' combinations;
+    the Tikhonov term picks the rest (the smallest forces), and the smoothing term lets that
+    choice move only gradually (docs/design.md, "Smoothing the corner forces").
     """
     scale = 1.0 / _LENGTH_SCALE_M
     tikhonov = 2.0 * (regularisation + 1e-9)
@@ -194,8 +204,8 @@ def vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, mom
         xj, yj = corners_from_com[j, 0] * scale, corners_from_com[j, 1] * scale
         for k in range(N_CORNERS):
             hessian[j, k] = 2.0 * moment_weight * (xj * corners_from_com[k, 0] * scale + yj * corners_from_com[k, 1] * scale)
-        hessian[j, j] += tikhonov
-        linear[j] = -2.0 * moment_weight * fz_total * (xj * px + yj * py)
+        hessian[j, j] += tikhonov + 2.0 * smoothing
+        linear[j] = -2.0 * moment_weight * fz_total * (xj * px + yj * py) - 2.0 * smoothing * previous[j]
         bl[j], bu[j] = lower[j], upper[j]
         low += lower[j]
         high += upper[j]
