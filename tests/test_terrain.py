@@ -143,24 +143,33 @@ def test_blind_walk_crosses_the_board_wherever_it_lies(centre_x):
     assert summary["distance_forward"] >= 0.8 * 10 * 0.2  # m
 
 
-# measured on a 2-core x86-64 machine: the largest one-cycle change / the largest desired torque
+# measured on a 2-core x86-64 machine: the largest one-cycle change / the largest desired
+# torque, and where in the walk it arises (docs/design.md, "Smoothing the corner forces")
+_SLAM = ("in double support while the board slams into its stop ({rate}), which changes the support's "
+         "velocity within a few cycles; [controller] support_filter_s = 0.04 meets 5 % there but lowers the "
+         "push limits, so it is off")
+_EDGE = ("at {t}, where the sole rests on the board's edge: the true corner forces ({true}) are far from the "
+         "desired ({desired}), and the ankle-roll torque chatters cycle to cycle")
 _JUMP_MISSES = {
-    0.85: "5.6 % (4.6 of 81.6 N m)", 0.9: "7.0 % (5.6 of 80.6 N m)", 0.95: "8.9 % (7.3 of 81.3 N m)",
-    1.05: "8.7 % (7.1 of 81.2 N m)", 1.1: "6.5 % (5.6 of 85.8 N m)", 1.15: "8.0 % (6.5 of 81.4 N m)"}
+    0.85: "6.6 % (5.4 of 81.9 N m), left hip roll at t = 15.49 s, " + _SLAM.format(rate="45 deg/s"),
+    0.9: "5.8 % (4.7 of 80.5 N m), right ankle roll " + _EDGE.format(t="t = 25.94 s", true="right foot 0 N",
+                                                                     desired="513 N"),
+    1.05: "8.2 % (6.8 of 82.3 N m), right hip roll at t = 18.95 s, " + _SLAM.format(rate="66 deg/s"),
+    1.1: "6.6 % (5.3 of 80.6 N m), left ankle roll " + _EDGE.format(t="t = 29.47 s", true="left foot 90 N",
+                                                                    desired="516 N"),
+}
 
 
 def _jump_case(x: float):
     if x not in _JUMP_MISSES:
         return x
-    return pytest.param(x, marks=pytest.mark.xfail(strict=True, reason=(
-        f"misses the 5 % requirement, measured {_JUMP_MISSES[x]}: the controller does not meet it with the board "
-        "here (where in the walk the jump arises has not been isolated)")))
+    return pytest.param(x, marks=pytest.mark.xfail(strict=True, reason=f"misses the 5 % requirement: {_JUMP_MISSES[x]}"))
 
 
 @pytest.mark.parametrize("centre_x", [_jump_case(x) for x in BOARD_CENTRES_M])
 def test_torque_jumps_stay_within_5_percent_wherever_the_board_lies(centre_x):
     """The largest one-cycle change of a desired torque is <= 5 % of the largest desired
-    torque. Measured 4.1-4.4 % at 0.8, 1.0 and 1.2 m; the positions that miss are
+    torque. Measured 4.1-4.5 % at 0.8, 0.95, 1.0, 1.15 and 1.2 m; the positions that miss are
     marked xfail(strict): the test fails if one starts to meet 5 % (then remove its mark) or
     if a position without a mark misses."""
     result, summary = board_run(centre_x)
