@@ -108,14 +108,13 @@ def test_a_goal_yaw_with_the_hip_yaw_locked_is_an_error_naming_both_keys_and_the
 
 
 @pytest.mark.parametrize("text, key, words", [
-    ("[gait]\nturn_step = 40.0", "gait.turn_step", f"[1.0, {TURN_STEP_MAX_DEG}] deg"),
+    ("[gait]\nturn_step = 50.0", "gait.turn_step", f"[1.0, {TURN_STEP_MAX_DEG}] deg"),
     ("[gait]\ngoal = []", "gait.goal", "empty"),
     ("[gait]\ngoal = [[1.0, 0.0, 0.0], [1.0, 0.0]]", "gait.goal[1]", "3 numbers"),
-    ('[gait]\nmode = "dynamic"\ngoal = [1.0, 0.0, 45.0]\n[plant]\nlock_hip_yaw = false', "gait.goal",
-     "does not turn"),
-    ('[gait]\nmode = "quasi-dynamic"\ngoal = [0.0, 0.0, 45.0]\n[plant]\nlock_hip_yaw = false', "gait.goal",
-     "does not turn"),
-    ('[gait]\nmode = "dynamic"\ngoal = [[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]]', "gait.goal", "waypoints"),
+    ('[gait]\nmode = "dynamic"\ngoal = [[1.0, 0.0, 180.0], [2.0, 0.0, 0.0]]\n[plant]\nlock_hip_yaw = false',
+     "gait.goal[1]", "walks backward"),
+    ('[gait]\nmode = "quasi-dynamic"\ngoal = [[0.0, 0.0, 90.0], [0.5, 0.5, 90.0]]\n[plant]\nlock_hip_yaw = false',
+     "gait.goal[1]", "diagonal"),
 ])
 def test_bad_turning_keys_are_clear_errors(tmp_path, text, key, words):
     path = tmp_path / "bad.toml"
@@ -144,3 +143,16 @@ def test_turn_in_place_turns_90_deg_within_5_deg_measured_on_the_true_trunk_and_
     assert summary["yaw_error_deg"] <= YAW_TOL_DEG, f"trunk {summary['yaw_error_deg']:.1f} deg off 90"
     assert summary["feet_yaw_error_deg"] <= YAW_TOL_DEG, f"a foot {summary['feet_yaw_error_deg']:.1f} deg off 90"
     assert summary["goal_error"] < 0.03, "turned in place, about the start's midpoint"
+
+
+def test_walk_square_walks_a_1_m_square_by_waypoints_and_ends_within_5_cm_of_the_start():
+    scenario = load_scenario("walk-square")
+    assert len(scenario.gait.route) == 4 and scenario.gait.goal[:2] == (0.0, 0.0)
+    result = simulate(scenario)
+    summary = summarize(result)
+    assert result.error is None and not result.fell and result.steps_completed == scenario.gait.steps
+    assert summary["goal_error"] < 0.05, f"ended {summary['goal_error'] * 100:.1f} cm from the start (limit 5 cm)"
+    assert summary["yaw_error_deg"] <= YAW_TOL_DEG and summary["feet_yaw_error_deg"] <= YAW_TOL_DEG
+    com = result.log["com_true_world"]
+    origin = result.log["corner_pos_world"][0].mean(axis=0)
+    assert com[:, 0].max() - origin[0] > 0.9 and com[:, 1].max() - origin[1] > 0.9, "it went round the square"

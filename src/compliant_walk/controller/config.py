@@ -8,14 +8,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from compliant_walk.controller.footsteps import swings_to_waypoints
+from compliant_walk.controller.footsteps import route_translations, swings_to_waypoints
 from compliant_walk.controller.gait_region import check_gait_region
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import check_fields, param
 
 GAIT_MODES = ("static", "quasi-dynamic", "dynamic")
 TURN_STEP_DEFAULT_DEG = 15.0  # the turn per swing toward a goal's yaw [deg] (docs/design.md, "Turning")
-TURN_STEP_MAX_DEG = 30.0      # the sharpest turn per swing accepted [deg]
+# the sharpest turn per swing accepted [deg]: 45 turns 90 and 180 deg in every mode (feet within 2.3 deg of the
+# goal); 60 puts the swing foot 30 deg from the trunk, past the hip yaw's 28.6 deg: feet 8-22 deg off at 180 deg
+TURN_STEP_MAX_DEG = 45.0
 
 
 @dataclass(frozen=True)
@@ -65,45 +67,41 @@ class GaitParams:
         return self.double_support_s + self.single_support_s
 
 
-GOAL_MAX_M = 20.0
+GOAL_MAX_M = 20.0  # |x| and |y| of a goal [m]
 MAX_WAYPOINTS = 50
-#: why a mode does not turn: what was measured (docs/design.md, "Turning")
-TURN_FALLS = {"quasi-dynamic": "not tried yet", "dynamic": "not tried yet"}  # |x| and |y| of a goal [m]
 GOAL_LEAST_X_M = {"quasi-dynamic": -0.4, "dynamic": 0.0}  # the farthest back a goal walks, per mode [m]
 GOAL_BACKWARD_FALLS = {"quasi-dynamic": "a goal 0.6 m back fell at its third step",
                        "dynamic": "a goal 1 m back fell in the first step"}
 
 
 def check_goal(gait: GaitParams) -> None:
-    """A goal (or waypoints) the plan can walk to: within GOAL_MAX_M, turning only in the modes
-    that turn, and ``steps`` the swings it takes. Whether the hip yaw is free to turn is the
-    scenario's check (scenarios/schema.py)."""
+    """A goal (or waypoints) the plan can walk to: within GOAL_MAX_M, each leg of it (in its own
+    heading) one the mode walks, and ``steps`` the swings it takes. Whether the hip yaw is free
+    to turn is the scenario's check (scenarios/schema.py)."""
     route = gait.route
     if gait.waypoints is not None:
         if not 1 <= len(route) <= MAX_WAYPOINTS:
             raise ConfigError(f"{len(route)} waypoints; valid: 1 to {MAX_WAYPOINTS}", key="gait.goal")
         if tuple(route[-1]) != tuple(gait.goal):
             raise ValueError("GaitParams.goal must be the last of its waypoints")
-    for i, (x, y, yaw) in enumerate(route):
+    for i, (x, y, _) in enumerate(route):
         key = "gait.goal" if gait.waypoints is None else f"gait.goal[{i}]"
         if abs(x) > GOAL_MAX_M or abs(y) > GOAL_MAX_M:
             raise ConfigError(f"[{x!r}, {y!r}] m is farther than {GOAL_MAX_M} m in x or y; valid: each in "
                               f"[-{GOAL_MAX_M}, {GOAL_MAX_M}] m", key=key)
-        if yaw != 0.0 and gait.mode in TURN_FALLS:
-            raise ConfigError(f"yaw {yaw!r} deg: the {gait.mode} gait does not turn (measured: {TURN_FALLS[gait.mode]}); "
-                              'valid here: yaw 0, or mode = "static"', key=key)
-    if gait.waypoints is not None and gait.mode != "static":
-        raise ConfigError(f"waypoints: the {gait.mode} gait walks to one goal [x, y, yaw]; a list of waypoints is "
-                          'walked in mode = "static" only', key="gait.goal")
-    x, y, yaw = gait.goal
-    least_x = GOAL_LEAST_X_M.get(gait.mode)
-    if least_x is not None and x < least_x:
-        raise ConfigError(f"x {x!r} m: the {gait.mode} gait walks backward to at most {abs(least_x)} m "
-                          f"(measured: {GOAL_BACKWARD_FALLS[gait.mode]}); valid x >= {least_x} m", key="gait.goal")
-    if gait.mode == "quasi-dynamic" and x != 0.0 and y != 0.0:
-        raise ConfigError(f"[{x!r}, {y!r}] m: the quasi-dynamic gait walks to a goal straight ahead, behind or to "
-                          "the side, not on a diagonal (measured: [0.4, -0.1] and [0.8, 0.3] fell at the second "
-                          "step); valid: x = 0 or y = 0 (the static and dynamic gaits walk diagonals)", key="gait.goal")
+    for i, (x, y) in enumerate(route_translations(route)):  # each leg of the walk, in its own heading
+        key = "gait.goal" if gait.waypoints is None else f"gait.goal[{i}]"
+        where = "" if gait.waypoints is None else " (this waypoint from the last, in the heading there)"
+        least_x = GOAL_LEAST_X_M.get(gait.mode)
+        if least_x is not None and x < least_x - 1e-9:
+            raise ConfigError(f"x {x!r} m{where}: the {gait.mode} gait walks backward to at most {abs(least_x)} m "
+                              f"(measured: {GOAL_BACKWARD_FALLS[gait.mode]}); valid x >= {least_x} m", key=key)
+        if gait.mode == "quasi-dynamic" and abs(x) > 1e-9 and abs(y) > 1e-9:
+            raise ConfigError(f"[{x!r}, {y!r}] m{where}: the quasi-dynamic gait walks to a goal straight ahead, behind "
+                              "or to the side, not on a diagonal (measured: [0.4, -0.1] and [0.8, 0.3] fell at the "
+                              "second step); valid: x = 0 or y = 0 (the static and dynamic gaits walk diagonals)",
+                              key=key)
+    x, y, _ = gait.goal
     need = swings_to_waypoints(route, gait.step_length_m, gait.step_width_m, gait.turn_step_deg)
     if gait.steps != need:
         where = f"[{x!r}, {y!r}] m" if gait.waypoints is None else f"{len(route)} waypoints"

@@ -48,6 +48,7 @@ from compliant_walk.controller.safe_mode import (
 )
 from compliant_walk.controller.sensor_check import SafetyLimits, SensorCheck
 from compliant_walk.controller.swing.swing_leg import SwingLeg
+from compliant_walk.controller.turning import TrunkYawReference, heading_rad, turned_xy
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import load_robot_model, require_id
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
@@ -55,11 +56,6 @@ from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
 QD_CONVERGED_M = 0.02  # quasi-dynamic: CoM error below which single support may start [m]
 YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
-
-
-def _wrap(angle_rad: float) -> float:
-    """The angle in [-pi, pi] [rad]."""
-    return math.atan2(math.sin(angle_rad), math.cos(angle_rad))
 
 
 def gravity_m_s2(model: mujoco.MjModel) -> float:
@@ -118,7 +114,7 @@ class CompliantWalkController:
                               self.estimator.dof_adr, names, predict_anchor=gait.mode == "dynamic",
                               drive_yaw=self.drive_yaw)
         self._yaw = yaw_vector(self.drive_yaw, cfg.trunk_yaw_kp_nm_rad, cfg.trunk_yaw_kd_nms_rad)
-        self._yaw_ramp = (0.0, 0.0, 0.0, 0.0)  # the trunk yaw reference's ramp: t0 [s], duration [s], from, to [rad]
+        self.trunk_yaw = TrunkYawReference()
         act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.motors]
         self.torque_limit = self.model.actuator_ctrlrange[act, 1].copy()
         self._torque_gains = torque_gains(cfg.base_kp_nm_rad, cfg.base_kd_nms_rad, YAW_LOCK_KP_NM_RAD,
@@ -245,7 +241,7 @@ class CompliantWalkController:
                           cfg.joint_damping_nms_rad)
         tau = np.empty(12)
         if self.drive_yaw:
-            self._yaw[Y_REF] = self._trunk_yaw_reference(t)
+            self._yaw[Y_REF] = self.trunk_yaw.at(t)
         assemble_torques.unchecked(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, fz, sup,
                          phase.swing_index, state.com_jac,
                          self.estimator.dof_adr,
@@ -272,8 +268,7 @@ class CompliantWalkController:
                              phase.duration_s, self.estimator.foot_rotation(phase.other), goal_yaw)
             if self.drive_yaw:  # the trunk turns over the swing to between the stance foot and the foothold
                 stance_yaw = self.sequencer.planned_yaw_rad(self.sequencer.stance_foothold(phase))
-                start = self._trunk_yaw_reference(t)
-                self._yaw_ramp = (t, phase.duration_s, start, start + _wrap(0.5 * (stance_yaw + goal_yaw) - start))
+                self.trunk_yaw.swing(t, phase.duration_s, stance_yaw, goal_yaw)
             return
         # double support: transfer from the loaded foot (anchor) toward `other`
         self._waited_s = 0.0
@@ -295,12 +290,6 @@ class CompliantWalkController:
                                          goal_rel_target=goal, target=target,
                                          target_rel_anchor_entry=state.sole_centres[target] - state.sole_centres[anchor],
                                          midpoint=phase.to_midpoint, profile=cfg.com_profile)
-
-    def _trunk_yaw_reference(self, t: float) -> float:
-        """The trunk's yaw reference at ``t`` [rad]: a cubic over each swing (set at its lift-off)."""
-        t0, duration, start, end = self._yaw_ramp
-        w = min(1.0, max(0.0, (t - t0) / duration)) if duration > 0.0 else 1.0
-        return start + (3.0 - 2.0 * w) * w * w * (end - start)
 
     def _foothold_offset(self, phase) -> np.ndarray:
         """The swing's goal from the stance sole [m]: the plan's, or with a goal the planned
@@ -372,10 +361,7 @@ class CompliantWalkController:
             goal = ct.stance_target(side, self._travel_sign * cfg.stance_com_forward_m, cfg.stance_com_inward_m,
                                     cfg.com_height_m)
         if self.drive_yaw:  # in the foot's heading (it has turned)
-            rot = self.estimator.foot_rotation(side)
-            yaw = math.atan2(rot[1, 0], rot[0, 0])
-            c, s = math.cos(yaw), math.sin(yaw)
-            goal[0], goal[1] = c * goal[0] - s * goal[1], s * goal[0] + c * goal[1]
+            turned_xy(goal, heading_rad(self.estimator.foot_rotation(side)))
         return goal
 
     def _current_desired_rel(self, t: float, state: KinematicState, foot: Foot) -> np.ndarray | None:

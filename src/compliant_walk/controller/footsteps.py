@@ -133,6 +133,18 @@ def waypoint_footholds(waypoints, step_length_m: float, step_width_m: float, tur
     return np.array(positions).reshape(-1, 3), np.array(yaws), sides
 
 
+def route_translations(waypoints) -> list[tuple[float, float]]:
+    """Each waypoint's translation in the frame of the heading the robot has when it starts
+    it (forward x, left y) [m]: what :func:`waypoint_footholds` walks before it turns."""
+    x = y = yaw = 0.0
+    out = []
+    for wx, wy, wyaw_deg in waypoints:
+        out.append(_rotate(wx - x, wy - y, -yaw))
+        x, y = wx, wy
+        yaw += math.radians(wrap_deg(wyaw_deg - math.degrees(yaw)))
+    return out
+
+
 def swings_to_waypoints(waypoints, step_length_m: float, step_width_m: float, turn_step_deg: float) -> int:
     """How many swings the walk through ``waypoints`` takes (0: nowhere to go)."""
     return len(waypoint_footholds(waypoints, step_length_m, step_width_m, turn_step_deg)[2])
