@@ -76,7 +76,7 @@ def test_torque_kernels_are_eq6_plus_the_trunk_moment_swing_top_up_and_yaw_hold(
         np.testing.assert_allclose(eq6, expected_eq6, rtol=0, atol=TOL)
         tau = np.empty(12)
         assemble_torques(tau, eq6, active, rpy, rate, fz, supporting, swing, com_jac, dof_adr, 37.0, q, qd,
-                         np.array([300.0, 30.0, 200.0, 5.0]), np.zeros(4))
+                         np.array([300.0, 30.0, 200.0, 5.0]), np.zeros(8))
         expected = np.zeros(12)
         expected[active] = expected_eq6
         moment = -300.0 * rpy[:2] - 30.0 * rate[:2]

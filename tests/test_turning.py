@@ -156,3 +156,52 @@ def test_walk_square_walks_a_1_m_square_by_waypoints_and_ends_within_5_cm_of_the
     com = result.log["com_true_world"]
     origin = result.log["corner_pos_world"][0].mean(axis=0)
     assert com[:, 0].max() - origin[0] > 0.9 and com[:, 1].max() - origin[1] > 0.9, "it went round the square"
+
+
+def test_with_the_hip_yaw_driven_the_stance_hips_share_the_trunk_yaw_moment_and_damp_in_the_heading_frame():
+    from compliant_walk.controller.joint_torques import (
+        Y_DURATION,
+        Y_END,
+        Y_START,
+        Y_T0,
+        Y_TIME,
+        assemble_torques,
+        yaw_vector,
+    )
+
+    rng = np.random.default_rng(7)
+    nv, active, dof_adr = 18, np.arange(12), np.arange(6, 18)
+    eq6, com_jac = rng.normal(0, 5.0, 12), rng.normal(0, 0.3, (3, nv))
+    q, qd = rng.normal(0, 0.3, 12), rng.normal(0, 1.0, 12)
+    rpy, rate, fz = np.array([0.01, -0.02, 1.2]), np.array([0.3, -0.2, 0.1]), rng.uniform(10, 200, 8)
+    yaw = yaw_vector(True, 300.0, 30.0)
+    yaw[Y_T0], yaw[Y_DURATION], yaw[Y_START], yaw[Y_END], yaw[Y_TIME] = 1.0, 2.0, 0.8, 1.6, 2.0  # halfway: 1.2
+    for swing in (-1, 0):
+        supporting = np.ones(8, bool) if swing < 0 else np.repeat([False, True], 4)
+        tau = np.empty(12)
+        assemble_torques(tau, eq6, active, rpy, rate, fz, supporting, swing, com_jac, dof_adr, 0.0, q, qd,
+                         np.array([300.0, 30.0, 200.0, 5.0]), yaw)
+        c, s = math.cos(rpy[2]), math.sin(rpy[2])
+        heading_rate = np.array([c * rate[0] + s * rate[1], -s * rate[0] + c * rate[1]])
+        moment = -300.0 * rpy[:2] - 30.0 * heading_rate
+        moment_z = -300.0 * (rpy[2] - 1.2) - 30.0 * rate[2]
+        loads = np.array([fz[:4] @ supporting[:4], fz[4:] @ supporting[4:]])
+        expected = eq6.copy()
+        for side in (0, 1):
+            share = loads[side] / loads.sum()
+            expected[6 * side + 1:6 * side + 3] -= share * moment
+            if side != swing:
+                expected[6 * side] -= share * moment_z
+        np.testing.assert_allclose(tau, expected, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("mode", ["dynamic", "quasi-dynamic"])
+def test_the_dynamic_and_quasi_dynamic_gaits_turn_90_deg_in_place_within_5_deg(mode):
+    scenario = scenario_from_dict({"name": f"turn-{mode}", "gait": {"mode": mode, "goal": [0.0, 0.0, -90.0],
+                                                                    "turn_step": 45.0},
+                                   "plant": {"lock_hip_yaw": False}})
+    result = simulate(scenario)
+    summary = summarize(result)
+    assert result.error is None and not result.fell and result.steps_completed == scenario.gait.steps == 3
+    assert summary["yaw_error_deg"] <= YAW_TOL_DEG and summary["feet_yaw_error_deg"] <= YAW_TOL_DEG
+    assert summary["goal_error"] < 0.03

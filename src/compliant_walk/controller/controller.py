@@ -25,7 +25,7 @@ from compliant_walk.controller.estimation import KinematicEstimator, KinematicSt
 from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
 from compliant_walk.controller.gait_sequencer import GaitSequencer
 from compliant_walk.controller.joint_torques import (
-    Y_REF,
+    Y_TIME,
     assemble_torques,
     check_torque_layout,
     eq6_torques,
@@ -114,7 +114,7 @@ class CompliantWalkController:
                               self.estimator.dof_adr, names, predict_anchor=gait.mode == "dynamic",
                               drive_yaw=self.drive_yaw)
         self._yaw = yaw_vector(self.drive_yaw, cfg.trunk_yaw_kp_nm_rad, cfg.trunk_yaw_kd_nms_rad)
-        self.trunk_yaw = TrunkYawReference()
+        self.trunk_yaw = TrunkYawReference(self._yaw)
         act = [require_id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) for a in names.motors]
         self.torque_limit = self.model.actuator_ctrlrange[act, 1].copy()
         self._torque_gains = torque_gains(cfg.base_kp_nm_rad, cfg.base_kd_nms_rad, YAW_LOCK_KP_NM_RAD,
@@ -240,8 +240,7 @@ class CompliantWalkController:
         eq6 = eq6_torques.unchecked(state.corner_minus_com_jac, sol.forces, self.active_dofs, self.active, qd,
                           cfg.joint_damping_nms_rad)
         tau = np.empty(12)
-        if self.drive_yaw:
-            self._yaw[Y_REF] = self.trunk_yaw.at(t)
+        self._yaw[Y_TIME] = t  # the kernel evaluates the trunk's yaw reference at it
         assemble_torques.unchecked(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, fz, sup,
                          phase.swing_index, state.com_jac,
                          self.estimator.dof_adr,

@@ -22,13 +22,23 @@ G_BASE_KP, G_BASE_KD, G_YAW_KP, G_YAW_KD = 0, 1, 2, 3  # trunk [N m/rad, N m s/r
 N_GAINS = 4
 N_CORNERS = 8
 # the yaw vector assemble_torques reads: 1 where the controller drives the hip yaws (else 0: the hold),
-# the trunk's yaw reference [rad], the trunk-yaw stiffness [N m/rad] and damping [N m s/rad]
-Y_DRIVE, Y_REF, Y_KP, Y_KD = 0, 1, 2, 3
-N_YAW = 4
+# the trunk-yaw stiffness [N m/rad] and damping [N m s/rad], this cycle's time [s], and the trunk yaw
+# reference's ramp (controller/turning.py): its start time [s], duration [s], start and end [rad]
+Y_DRIVE, Y_KP, Y_KD, Y_TIME, Y_T0, Y_DURATION, Y_START, Y_END = range(8)
+N_YAW = 8
+
+
+@kernel("f8(f8[:])")
+def yaw_reference(yaw):
+    """The trunk's yaw reference [rad] at ``yaw[Y_TIME]``: a cubic from ``Y_START`` to ``Y_END``
+    over ``Y_DURATION`` from ``Y_T0`` (the end at once when the duration is 0)."""
+    duration = yaw[Y_DURATION]
+    w = min(1.0, max(0.0, (yaw[Y_TIME] - yaw[Y_T0]) / duration)) if duration > 0.0 else 1.0
+    return yaw[Y_START] + (3.0 - 2.0 * w) * w * w * (yaw[Y_END] - yaw[Y_START])
 
 
 def yaw_vector(drive: bool, kp_nm_rad: float, kd_nms_rad: float) -> np.ndarray:
-    """The (4,) yaw vector of :func:`assemble_torques` (its reference at 0; the controller moves it)."""
+    """The (8,) yaw vector of :func:`assemble_torques` (its reference at 0; the controller moves it)."""
     yaw = np.zeros(N_YAW)
     yaw[Y_DRIVE], yaw[Y_KP], yaw[Y_KD] = 1.0 if drive else 0.0, kp_nm_rad, kd_nms_rad
     return yaw
@@ -92,7 +102,7 @@ def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, sw
       (``missing_weight_n`` = m g - f_zP).
     * Hip yaw, ``yaw`` (:func:`yaw_vector`) at ``Y_DRIVE`` 0 (locked in the plant): a PD holding
       it at zero, should the plant not lock it. At 1 (free: turning, docs/design.md, "Turning"):
-      the trunk's yaw moment -Kp (yaw - yaw_ref) - Kd w_z [N m] is shared by the supporting
+      the trunk's yaw moment -Kp (yaw - yaw_ref) - Kd w_z [N m] (yaw_ref: :func:`yaw_reference`) is shared by the supporting
       hip yaws as the roll and pitch moments are (the swing leg's hip yaw is the swing
       servo's), and the trunk rates of the roll and pitch damping are taken in the trunk's
       heading frame (G turned by the trunk's yaw), the frame the hip roll and pitch turn in.
@@ -108,7 +118,7 @@ def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, sw
     if drive:  # the rates in the heading frame; the trunk's yaw moment
         cy, sy = np.cos(trunk_rpy[2]), np.sin(trunk_rpy[2])
         rate_x, rate_y = cy * trunk_rate[0] + sy * trunk_rate[1], -sy * trunk_rate[0] + cy * trunk_rate[1]
-        error = trunk_rpy[2] - yaw[Y_REF]
+        error = trunk_rpy[2] - yaw_reference(yaw)
         error = np.arctan2(np.sin(error), np.cos(error))
         moment_z = -yaw[Y_KP] * error - yaw[Y_KD] * trunk_rate[2]
     moment_x = -base_kp * trunk_rpy[0] - base_kd * rate_x

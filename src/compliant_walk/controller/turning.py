@@ -1,4 +1,4 @@
-"""The trunk's yaw reference while turning (docs/design.md, "Turning").
+"""The trunk's yaw reference while turning (docs/design.md, "Turning"), and small helpers.
 
 Over each swing the reference turns, by a cubic, from where it is to midway between the
 stance foot's planned yaw and the swing's foothold yaw; in double support it holds. The
@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from compliant_walk.controller.joint_torques import Y_DURATION, Y_END, Y_START, Y_T0, Y_TIME, yaw_reference
 
 
 def wrap_rad(angle_rad: float) -> float:
@@ -30,19 +32,20 @@ def turned_xy(vector: np.ndarray, yaw_rad: float) -> np.ndarray:
 
 
 class TrunkYawReference:
-    """The trunk's yaw reference [rad] in G: :meth:`swing` at each lift-off, :meth:`at` each cycle."""
+    """The trunk's yaw reference [rad] in G, kept in the yaw vector of joint_torques.py (whose
+    kernel evaluates it each cycle): :meth:`swing` at each lift-off."""
 
-    def __init__(self) -> None:
-        self._t0_s, self._duration_s, self._start, self._end = 0.0, 0.0, 0.0, 0.0
+    def __init__(self, yaw: np.ndarray) -> None:
+        self.yaw = yaw  # the (8,) yaw vector of joint_torques.assemble_torques
 
     def swing(self, t_s: float, duration_s: float, stance_yaw_rad: float, foothold_yaw_rad: float) -> None:
         """A swing of ``duration_s`` [s] begins at ``t_s`` [s]: turn to between the two yaws [rad]."""
         start = self.at(t_s)
-        self._t0_s, self._duration_s, self._start = t_s, duration_s, start
-        self._end = start + wrap_rad(0.5 * (stance_yaw_rad + foothold_yaw_rad) - start)
+        yaw = self.yaw
+        yaw[Y_T0], yaw[Y_DURATION], yaw[Y_START] = t_s, duration_s, start
+        yaw[Y_END] = start + wrap_rad(0.5 * (stance_yaw_rad + foothold_yaw_rad) - start)
 
     def at(self, t_s: float) -> float:
-        """The reference at ``t_s`` [s] [rad] (a few float operations: it runs every cycle)."""
-        duration = self._duration_s
-        w = min(1.0, max(0.0, (t_s - self._t0_s) / duration)) if duration > 0.0 else 1.0
-        return self._start + (3.0 - 2.0 * w) * w * w * (self._end - self._start)
+        """The reference at ``t_s`` [s] [rad]."""
+        self.yaw[Y_TIME] = t_s
+        return yaw_reference(self.yaw)
