@@ -110,6 +110,7 @@ def test_a_goal_yaw_with_the_hip_yaw_locked_is_an_error_naming_both_keys_and_the
 @pytest.mark.parametrize("text, key, words", [
     ("[gait]\nturn_step = 50.0", "gait.turn_step", f"[1.0, {TURN_STEP_MAX_DEG}] deg"),
     ("[gait]\ngoal = []", "gait.goal", "empty"),
+    ("[controller]\ndrive_hip_yaw = true", "controller.drive_hip_yaw", "plant.lock_hip_yaw"),
     ("[gait]\ngoal = [[1.0, 0.0, 0.0], [1.0, 0.0]]", "gait.goal[1]", "3 numbers"),
     ('[gait]\nmode = "dynamic"\ngoal = [[1.0, 0.0, 180.0], [2.0, 0.0, 0.0]]\n[plant]\nlock_hip_yaw = false',
      "gait.goal[1]", "walks backward"),

@@ -204,7 +204,8 @@ class ControllerConfig:
     dcm_ki_per_s2: float = param(2.25, lo=0.0, hi=50.0, unit="1/s^2",
                                  doc="dynamic gait: gain on the DCM error's leaky integral (a steady lag of the DCM)")
 
-    drive_hip_yaw: bool = param(False, doc="the robot's hip-yaw joints are free (set from [plant] lock_hip_yaw): the "
+    drive_hip_yaw: bool = param(False, doc="the robot's hip-yaw joints are free (set from [plant] lock_hip_yaw, not "
+                                           "in a file): the "
                                            "stance hips turn the trunk to its yaw reference and the swing servo "
                                            "turns the swing foot (docs/design.md, 'Turning')")
     trunk_yaw_kp_nm_rad: float = param(300.0, lo=0.0, hi=5000.0, unit="N m/rad",

@@ -181,6 +181,9 @@ def _controller_table(table: Mapping[str, Any] | None, source: str | None) -> di
     """``[controller]`` with each alias (``CONTROLLER_KEY_ALIASES``) renamed to its field;
     an alias and its field both given is an error."""
     table = dict(table or {})
+    if "drive_hip_yaw" in table:
+        raise ConfigError("follows [plant] lock_hip_yaw (the controller drives the hip yaws where the plant leaves "
+                          "them free); set plant.lock_hip_yaw instead", key="controller.drive_hip_yaw", source=source)
     for alias, field in CONTROLLER_KEY_ALIASES.items():
         if alias in table:
             if field in table:
