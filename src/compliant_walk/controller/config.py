@@ -203,6 +203,21 @@ class ControllerConfig:
                                   doc="dynamic gait: k of the DCM law, the rate at which a DCM error decays")
     dcm_ki_per_s2: float = param(2.25, lo=0.0, hi=50.0, unit="1/s^2",
                                  doc="dynamic gait: gain on the DCM error's leaky integral (a steady lag of the DCM)")
+    step_recovery: bool = param(True, doc="dynamic gait: move the swing's foothold mid-swing when the DCM "
+                                          "predicted at touchdown is off its reference by more than "
+                                          "recovery_trigger_m (docs/design.md, 'Stepping to recover')")
+    recovery_trigger_m: float = param(0.08, lo=0.005, hi=0.5, unit="m",
+                                      doc="dynamic gait: the predicted touchdown DCM error (largest of x, y) "
+                                          "from which a swing steps to recover")
+    recovery_max_step_m: float = param(0.55, lo=0.0, hi=0.8, unit="m",
+                                       doc="dynamic gait: a recovery foothold at most this far ahead of or "
+                                           "behind the stance sole centre")
+    recovery_min_width_m: float = param(0.18, lo=0.0, hi=0.6, unit="m",
+                                        doc="dynamic gait: a recovery foothold at least this far beside the "
+                                            "stance sole centre, toward its own side (the legs never cross)")
+    recovery_max_width_m: float = param(0.45, lo=0.0, hi=0.8, unit="m",
+                                        doc="dynamic gait: a recovery foothold at most this far beside the stance "
+                                            "sole centre")
 
     drive_hip_yaw: bool = param(False, doc="the robot's hip-yaw joints are free (set from [plant] lock_hip_yaw, not "
                                            "in a file): the "
@@ -219,6 +234,10 @@ class ControllerConfig:
 
     def __post_init__(self) -> None:
         check_fields(self, "controller.")
+        if self.recovery_min_width_m > self.recovery_max_width_m:
+            raise ConfigError(f"recovery_min_width_m ({self.recovery_min_width_m} m) must not exceed "
+                              f"recovery_max_width_m ({self.recovery_max_width_m} m)",
+                              key="controller.recovery_min_width_m")
         if self.com_kd_xy == 0.0 and self.com_kp_xy > 0.0:
             raise ConfigError("com_kd_xy must be > 0 when com_kp_xy > 0 (an undamped CoM oscillates)",
                               key="controller.com_kd_xy")

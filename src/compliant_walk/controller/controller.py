@@ -47,6 +47,7 @@ from compliant_walk.controller.safe_mode import (
     finish_torques,
 )
 from compliant_walk.controller.sensor_check import SafetyLimits, SensorCheck
+from compliant_walk.controller.step_recovery import StepRecovery
 from compliant_walk.controller.swing.swing_leg import SwingLeg
 from compliant_walk.controller.turning import TrunkYawReference, heading_rad, turned_xy
 from compliant_walk.controller.types import SensorReading
@@ -105,6 +106,9 @@ class CompliantWalkController:
         # the dynamic gait: a DCM reference and law instead of (1a), (1b) (docs/design.md, "Dynamic walking (DCM)")
         self.dcm = (DcmGait(self.sequencer, cfg, self.mass_kg, self.gravity_m_s2, control_period_s)
                     if gait.mode == "dynamic" and gait.steps > 0 else None)
+        # stepping to recover, in the dynamic gait (docs/design.md, "Stepping to recover")
+        self.recovery = (StepRecovery(cfg, self.dcm.omega_per_s) if self.dcm is not None and cfg.step_recovery
+                         else None)
         self.ramp_s = (contact_ramp_s(cfg, gait.double_support_s) if self.dcm is not None  # the corner-force ramps [s]
                        else ramp_within(cfg.contact_ramp_s, gait.double_support_s, gait.mode))
         self.drive_yaw = cfg.drive_hip_yaw  # turning (docs/design.md, "Turning")
@@ -230,6 +234,9 @@ class CompliantWalkController:
         else:  # the dynamic gait: its DCM reference and law, one call (docs/design.md, "Dynamic walking (DCM)")
             t3 = clock()
             f_p, cop = dcm.update(t, state, sup, self.model_error, reference)
+            if self.recovery is not None and phase.kind == SINGLE and self.swing.swinging:
+                self.recovery.update(elapsed, phase.duration_s, t, phase.other, self.swing, dcm, state.corners, sup,
+                                     state.trunk_rpy)
         regulator = self.regulator if dcm is None else dcm.regulator
         t4 = clock()
         sol = self.distribute(state.corners_from_com, f_p, cop, bounds.lower, bounds.upper, self.weights,
@@ -268,6 +275,8 @@ class CompliantWalkController:
             if self.drive_yaw:  # the trunk turns over the swing to between the stance foot and the foothold
                 stance_yaw = self.sequencer.planned_yaw_rad(self.sequencer.stance_foothold(phase))
                 self.trunk_yaw.swing(t, phase.duration_s, stance_yaw, goal_yaw)
+            if self.recovery is not None:
+                self.recovery.reset(self.swing.goal_rel_stance())
             return
         # double support: transfer from the loaded foot (anchor) toward `other`
         self._waited_s = 0.0

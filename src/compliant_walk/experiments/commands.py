@@ -76,7 +76,8 @@ def cmd_push_limit(args: argparse.Namespace, error: ErrorFn) -> int:
         print(limit.line(), flush=True)
 
     try:
-        limits = push_limits(cases, args.scenario, args.duration, args.depth, args.workers, show)
+        recovery = None if args.step_recovery is None else args.step_recovery == "on"
+        limits = push_limits(cases, args.scenario, args.duration, args.depth, args.workers, show, recovery)
     except ConfigError as err:
         return error(str(err))
     except KeyboardInterrupt:
@@ -186,6 +187,8 @@ def add_study_commands(sub, error: ErrorFn) -> None:
     pl.add_argument("--duration", type=float, default=0.1, metavar="S", help="push duration [s] (default 0.1)")
     pl.add_argument("--depth", type=int, default=6, metavar="N", help="bisection halvings (default 6)")
     pl.add_argument("--all", action="store_true", help="every phase and direction, and push_limits.png")
+    pl.add_argument("--step-recovery", choices=("on", "off"), default=None,
+                    help="set the walk's [controller] step_recovery (dynamic gait; default: the scenario's)")
     pl.add_argument("--workers", type=int, default=1, metavar="N", help="cases in parallel with --all (default 1)")
     pl.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/push-limit-<time>/)")
     pl.set_defaults(func=lambda args: cmd_push_limit(args, error))

@@ -9,7 +9,9 @@ rest xi is the CoM's ground projection; in a walk the CoM moves (0.2 m/s sideway
 middle of a transfer), and its capture point is that far (5.6 cm) closer to one edge and
 farther from the other. m is the controller's model mass; x, v and z come from the log of
 an unpushed run at the push time (true CoM and its velocity, true corners of the loaded
-feet). ``distance_from_com_m`` keeps the CoM's own distance, for comparison.
+feet). ``distance_from_com_m`` keeps the CoM's own distance, for comparison, and
+``standing_distance_m`` the distance from the middle of the support (the mean of the hull's
+vertices): the bound of standing still there, which a push a stepping robot survives may exceed.
 """
 
 from __future__ import annotations
@@ -36,11 +38,18 @@ class PushBound:
     bound_ns: float
     com_speed_m_s: float = 0.0          # the true CoM's horizontal velocity along the push [m/s]
     distance_from_com_m: float = 0.0    # from the CoM's projection to the edge [m]
+    standing_distance_m: float = 0.0    # from the support polygon's centroid to the edge [m]
 
     @property
     def com_bound_ns(self) -> float:
         """m omega d with d from the CoM instead of the capture point [N s] (the bound of a robot at rest there)."""
         return self.mass_kg * self.omega_1_s * self.distance_from_com_m
+
+    @property
+    def standing_bound_ns(self) -> float:
+        """m omega d with d from the centroid of the support at the push [N s]: the bound of
+        standing still on that support (in single support, on the stance foot alone) and not stepping."""
+        return self.mass_kg * self.omega_1_s * self.standing_distance_m
 
 
 def model_mass_kg(robot=None) -> float:
@@ -102,9 +111,10 @@ def push_bound(log: dict, time_s: float, direction: np.ndarray, mass_kg: float,
         from_com, distance = ray_to_polygon_edge(com[:2], unit, hull), ray_to_polygon_edge(capture, unit, hull)
     else:
         from_com = distance = 0.0
+    standing = ray_to_polygon_edge(hull.mean(axis=0), unit, hull) if len(hull) >= 3 else 0.0
     return PushBound(mass_kg=mass_kg, com_height_m=height, omega_1_s=omega, distance_m=distance,
                      bound_ns=mass_kg * omega * distance, com_speed_m_s=float(velocity @ unit),
-                     distance_from_com_m=from_com)
+                     distance_from_com_m=from_com, standing_distance_m=standing)
 
 
 VELOCITY_WINDOW_S = 0.01  # the CoM velocity is a central difference over +-this [s]

@@ -66,10 +66,17 @@ class PushLimit:
     failed_ns: float | None
     bound: PushBound
     trials: tuple[tuple[float, bool], ...]
+    step_recovery: bool | None = None  # [controller] step_recovery as run (None: the scenario's own)
 
     @property
     def ratio(self) -> float | None:
         return self.survived_ns / self.bound.bound_ns if self.bound.bound_ns > 0 else None
+
+    @property
+    def standing_ratio(self) -> float | None:
+        """The largest survived impulse over the bound of standing still on the support at the push."""
+        bound = self.bound.standing_bound_ns
+        return self.survived_ns / bound if bound > 0 else None
 
     def to_json(self) -> dict:
         return {"scenario": self.scenario, "phase": self.phase.value, "direction": self.direction.value,
@@ -77,23 +84,31 @@ class PushLimit:
                 "largest_survived_impulse_ns": self.survived_ns, "smallest_failed_impulse_ns": self.failed_ns,
                 "bound_ns": self.bound.bound_ns, "ratio": self.ratio, "bound_parts": dataclasses.asdict(self.bound),
                 "com_bound_ns": self.bound.com_bound_ns,
+                "standing_bound_ns": self.bound.standing_bound_ns, "ratio_to_standing_bound": self.standing_ratio,
+                "step_recovery": self.step_recovery,
                 "ratio_to_com_bound": (self.survived_ns / self.bound.com_bound_ns
                                        if self.bound.com_bound_ns > 0 else None),
                 "trials": [{"impulse_ns": j, "survived": ok} for j, ok in self.trials]}
 
     def line(self) -> str:
         ratio = "n/a" if self.ratio is None else f"{self.ratio:.2f}"
+        standing = "n/a" if self.standing_ratio is None else f"{self.standing_ratio:.2f}"
         return (f"{self.phase.value:8s} {self.direction.value:8s} largest survived {self.survived_ns:6.1f} N s, "
                 f"bound {self.bound.bound_ns:6.1f} N s (m {self.bound.mass_kg:.2f} kg, omega "
                 f"{self.bound.omega_1_s:.2f} 1/s, d {self.bound.distance_m * 100:.1f} cm from the capture point, "
-                f"{self.bound.distance_from_com_m * 100:.1f} cm from the CoM), ratio {ratio}")
+                f"{self.bound.distance_from_com_m * 100:.1f} cm from the CoM), ratio {ratio}; standing still on "
+                f"this support {self.bound.standing_bound_ns:.1f} N s, ratio {standing}")
 
 
-def base_scenario(name: str, phase: PushPhase) -> Scenario:
-    """The scenario pushed: ``stand`` for standing, else ``name`` cut to WALK_STEPS steps."""
+def base_scenario(name: str, phase: PushPhase, step_recovery: bool | None = None) -> Scenario:
+    """The scenario pushed: ``stand`` for standing, else ``name`` cut to WALK_STEPS steps;
+    ``step_recovery`` (not None) replaces its ``[controller] step_recovery``."""
     if phase is PushPhase.STANDING:
         return load_scenario("stand")
     scenario = load_scenario(name)
+    if step_recovery is not None:
+        scenario = dataclasses.replace(scenario, controller=dataclasses.replace(scenario.controller,
+                                                                                step_recovery=step_recovery))
     if scenario.gait.steps < 3:
         raise ConfigError(f"a {phase.value}-support push needs a walk of at least 3 steps; "
                           f"{scenario.name} has {scenario.gait.steps}", key="gait.steps", source=scenario.source)
@@ -134,11 +149,12 @@ def survives(scenario: Scenario, at_s: float, direction: PushDirection, impulse_
 
 def push_limit(scenario_name: str = "level", phase: PushPhase = PushPhase.STANDING,
                direction: PushDirection = PushDirection.FORWARD, duration_s: float = 0.1,
-               depth: int = DEFAULT_DEPTH) -> PushLimit:
-    """Bisect the largest survived impulse of one phase and direction."""
+               depth: int = DEFAULT_DEPTH, step_recovery: bool | None = None) -> PushLimit:
+    """Bisect the largest survived impulse of one phase and direction (``step_recovery``: see
+    :func:`base_scenario`)."""
     from compliant_walk.sim.closed_loop import simulate
 
-    scenario = base_scenario(scenario_name, phase)
+    scenario = base_scenario(scenario_name, phase, step_recovery)
     probe_end = STAND_PUSH_S + SURVIVE_S if phase is PushPhase.STANDING else None
     reference = simulate(_with(scenario, probe_end) if probe_end else scenario)
     if reference.fell or reference.error:
@@ -162,16 +178,18 @@ def push_limit(scenario_name: str = "level", phase: PushPhase = PushPhase.STANDI
             trials.append((mid, ok))
             lo, hi = (mid, hi) if ok else (lo, mid)
     return PushLimit(scenario=scenario.name, phase=phase, direction=direction, duration_s=duration_s,
-                     push_time_s=at, survived_ns=lo, failed_ns=hi, bound=bound, trials=tuple(trials))
+                     push_time_s=at, survived_ns=lo, failed_ns=hi, bound=bound, trials=tuple(trials),
+                     step_recovery=step_recovery)
 
 
-def _case(args: tuple[str, str, str, float, int]) -> PushLimit:
-    name, phase, direction, duration_s, depth = args
-    return push_limit(name, PushPhase(phase), PushDirection(direction), duration_s, depth)
+def _case(args: tuple[str, str, str, float, int, bool | None]) -> PushLimit:
+    name, phase, direction, duration_s, depth, step_recovery = args
+    return push_limit(name, PushPhase(phase), PushDirection(direction), duration_s, depth, step_recovery)
 
 
 def push_limits(cases: list[tuple[PushPhase, PushDirection]], scenario_name: str, duration_s: float, depth: int,
-                workers: int, on_result: Callable[[PushLimit], None]) -> list[PushLimit]:
+                workers: int, on_result: Callable[[PushLimit], None],
+                step_recovery: bool | None = None) -> list[PushLimit]:
     """Every case, on ``workers`` spawned processes (one case each at a time); results in case order.
 
     Ctrl-C stops the workers and raises KeyboardInterrupt after ``on_result`` saw what finished.
@@ -181,13 +199,14 @@ def push_limits(cases: list[tuple[PushPhase, PushDirection]], scenario_name: str
     if workers <= 1 or len(cases) <= 1:
         out = []
         for phase, direction in cases:
-            out.append(push_limit(scenario_name, phase, direction, duration_s, depth))
+            out.append(push_limit(scenario_name, phase, direction, duration_s, depth, step_recovery))
             on_result(out[-1])
         return out
     os.environ.update(THREAD_ENV)
     pool = ProcessPoolExecutor(max_workers=min(workers, len(cases)), mp_context=get_context("spawn"),
                                initializer=init_worker)
-    futures = [pool.submit(_case, (scenario_name, p.value, d.value, duration_s, depth)) for p, d in cases]
+    futures = [pool.submit(_case, (scenario_name, p.value, d.value, duration_s, depth, step_recovery))
+               for p, d in cases]
     try:
         for future in as_completed(futures):
             on_result(future.result())

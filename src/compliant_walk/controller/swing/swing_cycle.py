@@ -14,6 +14,7 @@ from compliant_walk.controller.cubic import cubic_blend
 from compliant_walk.controller.kernels.filters import low_pass
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.swing.joint_servo import N_JOINTS, servo_torque
+from compliant_walk.controller.swing.retarget import add_shift
 from compliant_walk.controller.swing.swing_ik import sole_ik_in_g, sole_ik_in_g_yaw
 from compliant_walk.controller.swing.swing_trajectory import SW_POS, SW_RPY, swing_reference
 
@@ -22,14 +23,17 @@ from compliant_walk.controller.swing.swing_trajectory import SW_POS, SW_RPY, swi
 # servo's softening (phase, hip/knee and ankle scales) and ramp-in time [s]; 1 where the
 # anchor's filter predicts with the stance sole's velocity (the dynamic gait), 0 where not; 1 where the
 # hip yaw is driven (turning), the sole's yaw in G at lift-off and at the foothold [rad] and the hip-yaw
-# servo's Kp [N m/rad] and Kd [N m s/rad]; a climb's clearance [m] (swing_trajectory.py; 0: no climbs)
+# servo's Kp [N m/rad] and Kd [N m s/rad]; a climb's clearance [m] (swing_trajectory.py; 0: no climbs); the two
+# times [s after lift-off] of a mid-swing retarget's shift (controller/swing/retarget.py)
 (P_DURATION, P_LIFT, P_HORIZONTAL, P_ALPHA, P_THIGH, P_SHANK, P_REACH, P_PERIOD, P_SOFTEN_FROM, P_LEG_SCALE,
- P_ANKLE_SCALE, P_RAMP_IN, P_PREDICT, P_DRIVE_YAW, P_YAW_START, P_YAW_GOAL, P_YAW_KP, P_YAW_KD, P_CLIMB) = range(19)
-N_PARAMS = 19
+ P_ANKLE_SCALE, P_RAMP_IN, P_PREDICT, P_DRIVE_YAW, P_YAW_START, P_YAW_GOAL, P_YAW_KP, P_YAW_KD, P_CLIMB,
+ P_SHIFT_TIMES) = range(20)
+N_PARAMS = 21  # P_SHIFT_TIMES takes two
 # the (3,) hip-yaw buffer: last cycle's target [rad], this cycle's rate [rad/s], its PD [N m]
 Y_PREV, Y_RATE, Y_PD = 0, 1, 2
 CORNERS_PER_FOOT = 4
-# rows of the (3, 3) path: the sole's start and goal from the stance sole [m], its lift-off (roll, pitch, 0) [rad]
+# rows of the (6, 3) path: the sole's start and goal from the stance sole [m], its lift-off (roll, pitch, 0) [rad],
+# then a retarget's shift (rows retarget.PATH_SHIFT*)
 PATH_START, PATH_GOAL, PATH_ROLL_PITCH = 0, 1, 2
 # rows of the (2, 3) leg geometry: the hip in the trunk frame, the sole centre in the foot frame [m]
 GEO_HIP, GEO_SOLE = 0, 1
@@ -58,6 +62,7 @@ def swing_cycle(elapsed_s, params, path, anchor, stance_sole, corner_vel, stance
     duration = params[P_DURATION]
     swing_reference(elapsed_s, duration, path[PATH_START], path[PATH_GOAL], params[P_LIFT], params[P_HORIZONTAL],
                     path[PATH_ROLL_PITCH, :2], params[P_CLIMB], ref)
+    add_shift(elapsed_s, path, params[P_SHIFT_TIMES:P_SHIFT_TIMES + 2], ref)
     if params[P_PREDICT] != 0.0:
         dt = params[P_PERIOD]
         for i in range(3):

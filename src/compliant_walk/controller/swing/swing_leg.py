@@ -18,6 +18,7 @@ from compliant_walk.controller.enums import Foot
 from compliant_walk.controller.estimation import KinematicState
 from compliant_walk.controller.kernels.filters import alpha_of, low_pass
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
+from compliant_walk.controller.swing import retarget as rt
 from compliant_walk.controller.swing import swing_cycle as sc
 from compliant_walk.controller.swing.contact_estimation import SwingContactObserver
 from compliant_walk.controller.swing.differential_ik import leg_ik
@@ -84,7 +85,7 @@ class SwingLeg:
         self._joints = np.zeros((sc.N_JOINT_ROWS, 5))  # swing_cycle's joint buffer (rows sc.J_*)
         self._has_prev = False  # whether its row J_PREV holds last cycle's targets
         self.last_pd = self._joints[sc.J_PD]  # the swing PD of the last swing cycle [N m] (faded out after touchdown)
-        self._path = np.zeros((3, 3))  # this swing's start, goal and lift-off roll and pitch (rows sc.PATH_*)
+        self._path = np.zeros((rt.N_PATH_ROWS, 3))  # start, goal, roll and pitch, shift (sc.PATH_*, rt.PATH_*)
         self._geometry = [np.array([ik.hip_in_trunk_m, ik.sole_in_foot_m]) if isinstance(ik, LegIK) else None
                           for ik in self.ik]  # per leg, rows sc.GEO_* (None: not the closed-form IK)
         self._gains = np.array([self.servo.kp, self.servo.kd])
@@ -128,12 +129,30 @@ class SwingLeg:
             p[sc.P_THIGH], p[sc.P_SHANK], p[sc.P_REACH] = ik.thigh_m, ik.shank_m, ik.max_reach_m
         self._path[sc.PATH_START], self._path[sc.PATH_GOAL] = traj.start, traj.goal
         self._path[sc.PATH_ROLL_PITCH, :2] = traj.start_roll_pitch
+        rt.clear_shift(self._path, self._shift_times)
         self._has_prev = False
         self.observer.reset()
         climb = self._climb_m > 0.0 and traj.goal[2] - traj.start[2] > CLIMB_MIN_RISE_M
         self._window = (CLIMB_BASELINE_FROM, CLIMB_ARMED_FROM) if climb else (BASELINE_FROM, TOUCHDOWN_ARMED_FROM)
         self._anchor[:] = state.sole_centres[stance]
         self._baseline = [0, 0.0, 0.0]
+
+    @property
+    def _shift_times(self) -> np.ndarray:
+        return self._params[sc.P_SHIFT_TIMES:sc.P_SHIFT_TIMES + 2]
+
+    def goal_rel_stance(self) -> np.ndarray:
+        """(3,) where this swing now lands, from the stance sole [m]: its goal plus any retarget's shift."""
+        return self._path[sc.PATH_GOAL] + self._path[rt.PATH_SHIFT1]
+
+    def retarget(self, t: float, goal_rel_stance: np.ndarray, by_s: float) -> None:
+        """Move this swing's goal (x, y from the stance sole [m]) from now, smoothly, to be
+        there ``by_s`` [s] after lift-off (docs/design.md, "Stepping to recover")."""
+        traj = self.trajectory
+        if traj is None:
+            return
+        shift = np.asarray(goal_rel_stance, dtype=float)[:2] - self._path[sc.PATH_GOAL, :2]
+        rt.retarget(self._path, self._shift_times, t - traj.t0_s, by_s, shift)
 
     def land(self, t: float) -> None:
         """Touchdown (planned or found): stop tracking; the PD fades out from here."""
@@ -210,6 +229,7 @@ class SwingLeg:
         """(2a)-(2c) as swing_cycle does them, for a leg whose IK is not the closed-form kernel's."""
         traj, ref, joints = self.trajectory, self._reference, self._joints
         traj.at_into(t, ref)                              # (2a) sole from the stance sole, (roll, pitch, 0)
+        rt.add_shift(t - traj.t0_s, self._path, self._shift_times, ref)  # a retarget's shift
         low_pass.unchecked(self._anchor, state.sole_centres[self.stance], self._anchor_alpha)
         ref[SW_POS] += self._anchor                       # the sole in G (the anchor low-passed: encoder noise)
         ref[SW_RPY, 2] = state.trunk_rpy[2]               # the foot's yaw follows the trunk's

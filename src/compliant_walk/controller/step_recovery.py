@@ -1,0 +1,156 @@
+"""Dynamic gait: stepping to recover, a capture-based move of the swing's foothold mid-swing.
+
+From the controller's own estimate only (docs/design.md, "Stepping to recover"): with e the
+DCM error (measured DCM minus its reference, in G) and r the reference's VRP on the stance
+foot, the DCM law commands the CoP p = r + e (1 + k / omega) + k_i I / omega, clipped to the
+stance foot; with xi_dot = omega (xi - p) the error then obeys
+
+    e' = omega (e - c(e)),   c(e) = clip(e (1 + k / omega) + k_i I / omega)
+
+(per axis, the clip to the stance foot's extent about r, less the law's 1 cm margin). An
+unclipped law decays the error at rate k; a clipped one lets it grow. :func:`touchdown_dcm_error`
+integrates this to the end of the planned single support: e_td, the error the DCM will have
+at touchdown with the ankle doing what it can. The plan's reference is re-expressed through
+the landed foot (dcm_plan.dcm_reference), so a foot that lands d off its foothold moves the
+reference's DCM by d over the double support that follows: landing it e_td off cancels
+the error. :func:`capture_foothold` therefore places the foothold at the planned one plus
+e_td, within the kinematic limits (forward and back at most ``recovery_max_step_m`` from
+the stance sole, beside it between ``recovery_min_width_m`` and ``recovery_max_width_m``
+toward the swing foot's own side, so the legs never cross), and :class:`StepRecovery`
+retargets the swing (controller/swing/retarget.py) once the largest component of e_td has
+exceeded ``recovery_trigger_m`` for PERSIST_CYCLES cycles in a row, between EARLIEST_SHARE
+and LATEST_SHARE of the single support, and again each time the foothold it needs moves by
+RETARGET_STEP_M. The foothold moves by e_td less a deadband of half the trigger per axis:
+what is left the next double support absorbs, as it does the walk's own error (the DCM
+error swings by +-5 cm within each nominal step, with the CoP at the heel late in it).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from compliant_walk.controller.config import ControllerConfig
+from compliant_walk.controller.dcm_plan import R_VRP, R_XI
+from compliant_walk.controller.dcm_regulator import CLIP_MARGIN_M, O_XI, S_INTEGRAL
+from compliant_walk.controller.enums import LEFT, Foot
+from compliant_walk.controller.kernels.jit import kernel
+
+P_GAIN, P_KI, P_OMEGA, P_MARGIN = range(4)  # the prediction's parameters: k [1/s], k_i [1/s^2], omega [1/s], margin [m]
+N_PARAMS = 4
+N_CORNERS = 8
+EULER_STEP_S = 0.005  # the prediction's integration step [s]
+RETARGET_STEP_M = 0.005  # a swing is retargeted again once the foothold it needs moved this far [m]
+EARLIEST_SHARE = 0.1  # no retarget before this share of the single support (the DCM settles from the transfer) ...
+LATEST_SHARE = 0.85  # ... nor after this share ...
+SETTLE_S = 0.12      # ... and a retarget's shift is done this long after it (at least) ...
+HORIZONTAL_CAP_SHARE = 0.9  # ... and by this share of the single support at the latest
+PERSIST_CYCLES = 5  # a swing is first retargeted once the trigger was exceeded this many cycles in a row
+DEADBAND_SHARE = 0.5  # the foothold moves by the predicted error less this share of the trigger, per axis
+
+
+@kernel("f8(f8[:, :], f8[:, :], f8[:, :], b1[:], f8[:], f8, f8[:])", writes=("out",))
+def touchdown_dcm_error(regulator_state, reference, corners, supporting, params, remaining_s, out):
+    """The DCM error predicted at touchdown, ``remaining_s`` [s] from now, into ``out`` (2,)
+    [m, G]; returns its largest component's magnitude [m]. ``regulator_state``: the DCM
+    law's state (rows dcm_regulator.O_XI, S_INTEGRAL); ``reference``: this cycle's DCM
+    reference (rows dcm_plan.R_XI, R_VRP); ``corners`` (8, 3) in G with the ``supporting``
+    mask: the stance foot."""
+    omega, gain, ki, margin = params[P_OMEGA], params[P_GAIN], params[P_KI], params[P_MARGIN]
+    n = max(1, int(math.ceil(remaining_s / EULER_STEP_S)))
+    h = max(remaining_s, 0.0) / n
+    largest = 0.0
+    for i in range(2):
+        r = reference[R_VRP, i]
+        lo, hi = 1e300, -1e300
+        for k in range(N_CORNERS):
+            if supporting[k]:
+                lo, hi = min(lo, corners[k, i]), max(hi, corners[k, i])
+        if hi < lo:  # no support: nothing to clip to
+            lo, hi = r, r
+        lo, hi = lo - r + margin, hi - r - margin
+        if hi < lo:
+            lo = hi = 0.5 * (lo + hi)
+        e = regulator_state[O_XI, i] - reference[R_XI, i]
+        bias = ki * regulator_state[S_INTEGRAL, i] / omega
+        for _ in range(n):
+            c = min(max(e * (1.0 + gain / omega) + bias, lo), hi)
+            e += h * omega * (e - c)
+        out[i] = e
+        largest = max(largest, abs(e))
+    return largest
+
+
+def capture_foothold(planned_rel_stance: np.ndarray, touchdown_error: np.ndarray, swing: Foot,
+                     config: ControllerConfig, heading_rad: float = 0.0) -> np.ndarray:
+    """(2,) the recovery foothold's x, y from the stance sole centre [m, G]: the planned one
+    (``planned_rel_stance``, x, y) moved by the predicted touchdown DCM error
+    (``touchdown_error``, x, y [m]), within the kinematic limits of ``config`` for the
+    ``swing`` foot (its side: +y for the left foot), taken along the robot's heading
+    ``heading_rad`` [rad, yaw in G]."""
+    c, s = math.cos(heading_rad), math.sin(heading_rad)
+    gx = float(planned_rel_stance[0] + touchdown_error[0])
+    gy = float(planned_rel_stance[1] + touchdown_error[1])
+    x, y = c * gx + s * gy, -s * gx + c * gy  # in the heading frame
+    reach = config.recovery_max_step_m
+    x = min(max(x, -reach), reach)
+    side = 1.0 if swing == LEFT else -1.0
+    y = side * min(max(side * y, config.recovery_min_width_m), config.recovery_max_width_m)
+    return np.array([c * x - s * y, s * x + c * y])
+
+
+class StepRecovery:
+    """The per-swing state of stepping to recover: call :meth:`reset` at each lift-off and
+    :meth:`update` every single-support cycle after the DCM law."""
+
+    def __init__(self, config: ControllerConfig, omega_per_s: float):
+        self.config = config
+        params = np.empty(N_PARAMS)
+        params[P_GAIN], params[P_KI], params[P_OMEGA] = config.dcm_gain_per_s, config.dcm_ki_per_s2, omega_per_s
+        params[P_MARGIN] = CLIP_MARGIN_M
+        params.flags.writeable = False
+        self.params = params
+        self.error = np.zeros(2)  # the last predicted touchdown DCM error [m, G]
+        self.active = False  # whether this swing has been retargeted
+        self.foothold = np.zeros(2)  # where it was sent last, from the stance sole [m]
+        self.planned = np.zeros(2)  # its planned foothold, from the stance sole [m]
+        self._over = 0  # cycles in a row the trigger was exceeded (before this swing's first retarget)
+        self.steps = 0  # swings retargeted so far
+        self.largest_shift_m = 0.0  # the largest distance a foothold was moved [m]
+
+    def reset(self, planned_rel_stance: np.ndarray) -> None:
+        """A new swing toward ``planned_rel_stance`` (from the stance sole [m])."""
+        self.active = False
+        self._over = 0
+        self.planned[:] = planned_rel_stance[:2]
+
+    def update(self, elapsed_s: float, duration_s: float, t: float, swing_foot: Foot, swing_leg, dcm,
+               corners: np.ndarray, supporting: np.ndarray, trunk_rpy: np.ndarray) -> None:
+        """One single-support cycle ``elapsed_s`` [s] into a swing of ``duration_s``: predict
+        the touchdown DCM error from ``dcm`` (a DcmGait, updated this cycle) and the stance
+        ``corners`` (8, 3) with the ``supporting`` mask, and retarget ``swing_leg`` (a
+        SwingLeg) when it needs it; the limits are along the trunk's yaw (``trunk_rpy`` [rad])."""
+        if elapsed_s > LATEST_SHARE * duration_s or elapsed_s < EARLIEST_SHARE * duration_s:
+            return
+        largest = touchdown_dcm_error.unchecked(dcm.regulator.state, dcm.reference, corners, supporting, self.params,
+                                                duration_s - elapsed_s, self.error)
+        trigger = self.config.recovery_trigger_m
+        if not self.active:
+            self._over = self._over + 1 if largest >= trigger else 0
+            if self._over < PERSIST_CYCLES:
+                return
+        band = DEADBAND_SHARE * trigger
+        moved = self.error - np.clip(self.error, -band, band)
+        goal = capture_foothold(self.planned, moved, swing_foot, self.config, float(trunk_rpy[2]))
+        if self.active and abs(goal[0] - self.foothold[0]) < RETARGET_STEP_M and \
+                abs(goal[1] - self.foothold[1]) < RETARGET_STEP_M:
+            return
+        if not self.active:
+            self.steps += 1
+        self.active = True
+        self.foothold[:] = goal
+        self.largest_shift_m = max(self.largest_shift_m, float(np.hypot(*(goal - self.planned))))
+        horizontal = self.config.swing_horizontal_fraction * duration_s
+        by_s = min(max(horizontal, elapsed_s + SETTLE_S), HORIZONTAL_CAP_SHARE * duration_s)
+        swing_leg.retarget(t, goal, by_s)
