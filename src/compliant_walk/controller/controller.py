@@ -235,8 +235,7 @@ class CompliantWalkController:
             t3 = clock()
             f_p, cop = dcm.update(t, state, sup, self.model_error, reference)
             if self.recovery is not None and phase.kind == SINGLE and self.swing.swinging:
-                self.recovery.update(elapsed, phase.duration_s, t, phase.other, self.swing, dcm, state.corners, sup,
-                                     state.trunk_rpy)
+                self.recovery.update(elapsed, phase.duration_s, t, phase.other, self.swing, dcm, state.corners, sup)
         regulator = self.regulator if dcm is None else dcm.regulator
         t4 = clock()
         sol = self.distribute(state.corners_from_com, f_p, cop, bounds.lower, bounds.upper, self.weights,
@@ -276,7 +275,8 @@ class CompliantWalkController:
                 stance_yaw = self.sequencer.planned_yaw_rad(self.sequencer.stance_foothold(phase))
                 self.trunk_yaw.swing(t, phase.duration_s, stance_yaw, goal_yaw)
             if self.recovery is not None:
-                self.recovery.reset(self.swing.goal_rel_stance())
+                self.recovery.reset(self.swing.goal_rel_stance(),
+                                    self.sequencer.planned_yaw_rad(self.sequencer.stance_foothold(phase)))
             return
         # double support: transfer from the loaded foot (anchor) toward `other`
         self._waited_s = 0.0

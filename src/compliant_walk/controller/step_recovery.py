@@ -115,22 +115,25 @@ class StepRecovery:
         self.active = False  # whether this swing has been retargeted
         self.foothold = np.zeros(2)  # where it was sent last, from the stance sole [m]
         self.planned = np.zeros(2)  # its planned foothold, from the stance sole [m]
+        self.heading_rad = 0.0  # the stance foot's planned yaw, along which the limits lie [rad]
         self._over = 0  # cycles in a row the trigger was exceeded (before this swing's first retarget)
         self.steps = 0  # swings retargeted so far
         self.largest_shift_m = 0.0  # the largest distance a foothold was moved [m]
 
-    def reset(self, planned_rel_stance: np.ndarray) -> None:
-        """A new swing toward ``planned_rel_stance`` (from the stance sole [m])."""
+    def reset(self, planned_rel_stance: np.ndarray, heading_rad: float = 0.0) -> None:
+        """A new swing toward ``planned_rel_stance`` (from the stance sole [m]), its limits
+        along the stance foot's planned yaw ``heading_rad`` [rad]."""
         self.active = False
+        self.heading_rad = heading_rad
         self._over = 0
         self.planned[:] = planned_rel_stance[:2]
 
     def update(self, elapsed_s: float, duration_s: float, t: float, swing_foot: Foot, swing_leg, dcm,
-               corners: np.ndarray, supporting: np.ndarray, trunk_rpy: np.ndarray) -> None:
+               corners: np.ndarray, supporting: np.ndarray) -> None:
         """One single-support cycle ``elapsed_s`` [s] into a swing of ``duration_s``: predict
         the touchdown DCM error from ``dcm`` (a DcmGait, updated this cycle) and the stance
         ``corners`` (8, 3) with the ``supporting`` mask, and retarget ``swing_leg`` (a
-        SwingLeg) when it needs it; the limits are along the trunk's yaw (``trunk_rpy`` [rad])."""
+        SwingLeg) when it needs it."""
         if elapsed_s > LATEST_SHARE * duration_s or elapsed_s < EARLIEST_SHARE * duration_s:
             return
         largest = touchdown_dcm_error.unchecked(dcm.regulator.state, dcm.reference, corners, supporting, self.params,
@@ -142,7 +145,7 @@ class StepRecovery:
                 return
         band = DEADBAND_SHARE * trigger
         moved = self.error - np.clip(self.error, -band, band)
-        goal = capture_foothold(self.planned, moved, swing_foot, self.config, float(trunk_rpy[2]))
+        goal = capture_foothold(self.planned, moved, swing_foot, self.config, self.heading_rad)
         if self.active and abs(goal[0] - self.foothold[0]) < RETARGET_STEP_M and \
                 abs(goal[1] - self.foothold[1]) < RETARGET_STEP_M:
             return
