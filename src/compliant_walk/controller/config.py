@@ -215,6 +215,10 @@ class ControllerConfig:
     recovery_min_width_m: float = param(0.18, lo=0.0, hi=0.6, unit="m",
                                         doc="dynamic gait: a recovery foothold at least this far beside the "
                                             "stance sole centre, toward its own side (the legs never cross)")
+    recovery_max_inward_m: float = param(0.0, lo=0.0, hi=0.4, unit="m",
+                                         doc="dynamic gait: a recovery foothold at most this much closer to the "
+                                             "stance foot than planned (0: never inward; with mass x 0.9 and encoder "
+                                             "noise inward steps near the end of a walk fell)")
     recovery_max_width_m: float = param(0.45, lo=0.0, hi=0.8, unit="m",
                                         doc="dynamic gait: a recovery foothold at most this far beside the stance "
                                             "sole centre")

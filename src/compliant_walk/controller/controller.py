@@ -275,8 +275,9 @@ class CompliantWalkController:
                 stance_yaw = self.sequencer.planned_yaw_rad(self.sequencer.stance_foothold(phase))
                 self.trunk_yaw.swing(t, phase.duration_s, stance_yaw, goal_yaw)
             if self.recovery is not None:
-                self.recovery.reset(self.swing.goal_rel_stance(),
-                                    self.sequencer.planned_yaw_rad(self.sequencer.stance_foothold(phase)))
+                seq = self.sequencer
+                last = seq.index + 1 < len(seq.phases) and seq.phases[seq.index + 1].to_midpoint
+                self.recovery.reset(self.swing.goal_rel_stance(), seq.planned_yaw_rad(seq.stance_foothold(phase)), last)
             return
         # double support: transfer from the loaded foot (anchor) toward `other`
         self._waited_s = 0.0

@@ -16,7 +16,8 @@ reference's DCM by d over the double support that follows: landing it e_td off c
 the error. :func:`capture_foothold` therefore places the foothold at the planned one plus
 e_td, within the kinematic limits (forward and back at most ``recovery_max_step_m`` from
 the stance sole, beside it between ``recovery_min_width_m`` and ``recovery_max_width_m``
-toward the swing foot's own side, so the legs never cross), and :class:`StepRecovery`
+toward the swing foot's own side, so the legs never cross, and at most
+``recovery_max_inward_m`` inward of the planned width, by default not at all), and :class:`StepRecovery`
 retargets the swing (controller/swing/retarget.py) once the largest component of e_td has
 exceeded ``recovery_trigger_m`` for PERSIST_CYCLES cycles in a row, between EARLIEST_SHARE
 and LATEST_SHARE of the single support, and again each time the foothold it needs moves by
@@ -93,10 +94,14 @@ def capture_foothold(planned_rel_stance: np.ndarray, touchdown_error: np.ndarray
     gx = float(planned_rel_stance[0] + touchdown_error[0])
     gy = float(planned_rel_stance[1] + touchdown_error[1])
     x, y = c * gx + s * gy, -s * gx + c * gy  # in the heading frame
+    px, py = c * planned_rel_stance[0] + s * planned_rel_stance[1], -s * planned_rel_stance[0] + c * planned_rel_stance[1]
     reach = config.recovery_max_step_m
-    x = min(max(x, -reach), reach)
+    bound = max(reach, abs(px))  # a planned foothold is never pulled in
+    x = min(max(x, -bound), bound)
     side = 1.0 if swing == LEFT else -1.0
-    y = side * min(max(side * y, config.recovery_min_width_m), config.recovery_max_width_m)
+    width = side * float(py)  # the planned width, beside the stance foot toward the swing foot's side
+    inner = min(max(config.recovery_min_width_m, width - config.recovery_max_inward_m), width)
+    y = side * min(max(side * y, inner), max(config.recovery_max_width_m, width))
     return np.array([c * x - s * y, s * x + c * y])
 
 
@@ -113,6 +118,7 @@ class StepRecovery:
         self.params = params
         self.error = np.zeros(2)  # the last predicted touchdown DCM error [m, G]
         self.active = False  # whether this swing has been retargeted
+        self.enabled = True  # whether this swing may be (not the walk's last)
         self.foothold = np.zeros(2)  # where it was sent last, from the stance sole [m]
         self.planned = np.zeros(2)  # its planned foothold, from the stance sole [m]
         self.heading_rad = 0.0  # the stance foot's planned yaw, along which the limits lie [rad]
@@ -120,9 +126,12 @@ class StepRecovery:
         self.steps = 0  # swings retargeted so far
         self.largest_shift_m = 0.0  # the largest distance a foothold was moved [m]
 
-    def reset(self, planned_rel_stance: np.ndarray, heading_rad: float = 0.0) -> None:
+    def reset(self, planned_rel_stance: np.ndarray, heading_rad: float = 0.0, last: bool = False) -> None:
         """A new swing toward ``planned_rel_stance`` (from the stance sole [m]), its limits
-        along the stance foot's planned yaw ``heading_rad`` [rad]."""
+        along the stance foot's planned yaw ``heading_rad`` [rad]; ``last``: the walk's last
+        swing, which closes it and is never retargeted (its 0.8 s double support to rest
+        absorbs the error; with mass x 0.9 and encoder noise its start tripped the trigger)."""
+        self.enabled = not last
         self.active = False
         self.heading_rad = heading_rad
         self._over = 0
@@ -134,7 +143,7 @@ class StepRecovery:
         the touchdown DCM error from ``dcm`` (a DcmGait, updated this cycle) and the stance
         ``corners`` (8, 3) with the ``supporting`` mask, and retarget ``swing_leg`` (a
         SwingLeg) when it needs it."""
-        if elapsed_s > LATEST_SHARE * duration_s or elapsed_s < EARLIEST_SHARE * duration_s:
+        if not self.enabled or elapsed_s > LATEST_SHARE * duration_s or elapsed_s < EARLIEST_SHARE * duration_s:
             return
         largest = touchdown_dcm_error.unchecked(dcm.regulator.state, dcm.reference, corners, supporting, self.params,
                                                 duration_s - elapsed_s, self.error)
