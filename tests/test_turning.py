@@ -206,3 +206,14 @@ def test_the_dynamic_and_quasi_dynamic_gaits_turn_90_deg_in_place_within_5_deg(m
     assert result.error is None and not result.fell and result.steps_completed == scenario.gait.steps == 3
     assert summary["yaw_error_deg"] <= YAW_TOL_DEG and summary["feet_yaw_error_deg"] <= YAW_TOL_DEG
     assert summary["goal_error"] < 0.03
+
+
+@pytest.mark.parametrize("turn_step, yaw", [(1.0, 3.0), (45.0, 180.0)])
+def test_the_bounds_of_turn_step_walk_in_the_static_gait(turn_step, yaw):
+    """Every accepted turn_step turns: its two ends (a 60 deg step left a sole 22.5 deg off at 180 deg)."""
+    scenario = scenario_from_dict({"name": "turn-bound", "gait": {"goal": [0.0, 0.0, yaw], "turn_step": turn_step},
+                                   "plant": {"lock_hip_yaw": False}})
+    result = simulate(scenario)
+    summary = summarize(result)
+    assert result.error is None and not result.fell and result.steps_completed == scenario.gait.steps
+    assert summary["yaw_error_deg"] <= YAW_TOL_DEG and summary["feet_yaw_error_deg"] <= YAW_TOL_DEG
