@@ -131,6 +131,8 @@ class ControllerConfig:
     stance_com_forward_m: float = param(0.04, lo=-0.1, hi=0.1, unit="m",
                                         doc="single-support CoM target ahead of the sole centre in the walking "
                                             "direction (behind it when walking backward)")
+    stance_goal_shift_limit_m: float = param(0.04, lo=0.0, hi=0.1, unit="m", doc="bound on the shift of each CoM "
+                                             "goal by the CoM offset the horizontal integral measures (0: no shift)")
     stance_com_inward_m: float = param(0.04, lo=-0.05, hi=0.07, unit="m", doc="single-support CoM target toward the other foot")
     joint_damping_nms_rad: float = param(5.0, lo=0.0, hi=50.0, unit="N m s/rad",
                                          doc="D of eq. (6); damps the legs when the board stops at a limit "
@@ -155,6 +157,14 @@ class ControllerConfig:
                                     doc="time constant of the low-pass on the support's velocity in the CoM regulator's "
                                         "D term (0: none)")
     corner_force_floor_n: float = param(10.0, lo=0.0, hi=100.0, unit="N", doc="least vertical force per supporting corner")
+    floor_relief_least: float = param(0.2, lo=0.0, hi=1.0, doc="least factor on the corner floor while the desired "
+                                      "CoP lies outside the support (1: the floor never gives way)")
+    floor_relief_start_m: float = param(0.01, lo=0.0, hi=0.5, unit="m", doc="desired CoP this far from the realised "
+                                        "one before the corner floor starts to give way")
+    floor_relief_span_m: float = param(0.02, lo=1e-3, hi=0.5, unit="m", doc="further distance over which the floor "
+                                       "reaches its least factor")
+    floor_relief_ramp_s: float = param(0.02, lo=0.0, hi=1.0, unit="s", doc="time the floor's factor takes at least "
+                                       "to move from 1 to 0")
     force_through_com: bool = param(True, doc="horizontal ground force from the CoP the corner forces realise, "
                                               "so the total passes through the CoM when the desired CoP is outside")
     moment_weight: float = param(1.0, lo=1e-6, hi=1e6, doc="weight of the moment rows of eqs. (3)-(5) against the sum row")

@@ -34,6 +34,8 @@ from compliant_walk.controller.joint_torques import (
 )
 from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
+from compliant_walk.controller.floor_relief import floor_scale
+from compliant_walk.controller.model_error import offset_shift
 from compliant_walk.controller.lift_off import capture_error
 from compliant_walk.controller.model_error import ModelErrorEstimate
 from compliant_walk.controller.odometry import LegOdometry
@@ -152,6 +154,9 @@ class CompliantWalkController:
         self.reading_fault = False              # whether this cycle's reading was bad
         self._cos_fall_tilt = float(np.cos(np.radians(self.limits.fall_tilt_deg)))
         self._safe_tau = np.zeros(12)
+        self.floor_scale = 1.0  # the corner-force floor's factor (controller/floor_relief.py)
+        self._floor_rate = control_period_s / max(cfg.floor_relief_ramp_s, 1e-9)
+        self._lower = np.zeros(8)
         if warm_up:
             warm_up_kernels(self)
 
@@ -237,8 +242,16 @@ class CompliantWalkController:
             if self.recovery is not None and phase.kind == SINGLE and self.swing.swinging:
                 self.recovery.update(elapsed, phase.duration_s, t, phase.other, self.swing, dcm, state.corners, sup)
         regulator = self.regulator if dcm is None else dcm.regulator
+        lower = bounds.lower
+        if cfg.floor_relief_least < 1.0:  # the floor gives way while the CoP asked for is outside (floor_relief.py)
+            self.floor_scale = s = floor_scale.unchecked(regulator.corner_loads, state.corners_from_com, cop, self.floor_scale,
+                                                         cfg.floor_relief_start_m, cfg.floor_relief_span_m,
+                                                         cfg.floor_relief_least, self._floor_rate)
+            if s < 1.0:
+                lower = np.multiply(lower, s, out=self._lower)
+
         t4 = clock()
-        sol = self.distribute(state.corners_from_com, f_p, cop, bounds.lower, bounds.upper, self.weights,
+        sol = self.distribute(state.corners_from_com, f_p, cop, lower, bounds.upper, self.weights,
                               self.vertical_solver)  # (1c)
         t5 = clock()
         fz = sol.forces[:, 2]                                       # (1d) eq. (6) + trunk moment + swing top-up
@@ -371,6 +384,9 @@ class CompliantWalkController:
                                     cfg.com_height_m)
         if self.drive_yaw:  # in the foot's heading (it has turned)
             turned_xy(goal, heading_rad(self.estimator.foot_rotation(side)))
+        if cfg.stance_goal_shift_limit_m > 0.0:  # the true CoM, not the estimate, onto the goal (docs/design.md, "Weight and CoP-offset estimate")
+            goal[:2] += offset_shift(self.model_error.accel, cfg.com_height_m / self.gravity_m_s2,
+                                     cfg.stance_goal_shift_limit_m)
         return goal
 
     def _current_desired_rel(self, t: float, state: KinematicState, foot: Foot) -> np.ndarray | None:

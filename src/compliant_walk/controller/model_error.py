@@ -97,3 +97,14 @@ def correct_f_p(com_desired, com, params, accel, f_p, out, cop):
     for i in range(3):
         out[i] = f_p[i] + mass * accel[i]
     cop[0], cop[1] = cop[2] * out[0] / out[2], cop[2] * out[1] / out[2]
+
+
+def offset_shift(accel: np.ndarray, height_per_g_s2: float, limit_m: float) -> np.ndarray:
+    """(2,) how far the estimated CoM sits from the true one [m], from the horizontal
+    integral: in steady support the CoP is under the true CoM, and the integral's a_h moves
+    the CoP from the estimate by -z a_h / g, so true - estimate = -z a_h / g; the CoM goal
+    of the estimate moves by the opposite, z a_h / g, so the true CoM reaches the goal.
+    ``height_per_g_s2``: z / g [s^2]; the shift's length is clipped to ``limit_m`` [m]."""
+    shift = height_per_g_s2 * np.asarray(accel[:2], dtype=float)
+    norm = float(np.hypot(shift[0], shift[1]))
+    return shift * (limit_m / norm) if norm > limit_m else shift

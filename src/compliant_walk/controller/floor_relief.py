@@ -1,0 +1,49 @@
+"""The corner-force floor gives way while the desired CoP lies outside the support.
+
+Every supporting corner keeps a least vertical force, ``corner_force_floor_n`` (10 N), so a
+foot is never left unloaded. When a push asks for a CoP beyond the support's edge the
+vertical QP puts the load on the corners at that edge and leaves the others at their floor:
+standing, the six other corners' 60 N held the realised CoP 1.5-2.5 cm behind the toes, and
+in double support the rear foot's four and the front foot's two back corners held it 3 cm
+behind the front toes (docs/design.md, "Push limits"). A floor of 2 N everywhere moved it to
+the edge but fell on ``rocker-along``, so here the floor is lowered only while the push
+lasts: by how far the CoP the regulator asks for lies from the one last cycle's corner
+forces realised,
+
+    s = 1 - (1 - least) clip((d - start) / span, 0, 1),   floor = s corner_force_floor_n
+
+(d [m] the horizontal distance; nominal walks stay below ``start``), moved toward its
+target by at most ``rate`` per cycle so the bounds, and the torques with them, change
+smoothly.
+"""
+
+from __future__ import annotations
+
+import math
+
+from compliant_walk.controller.kernels.jit import kernel
+
+N_CORNERS = 8
+
+
+@kernel("f8(f8[:], f8[:, :], f8[:], f8, f8, f8, f8, f8)")
+def floor_scale(last_fz, corners_from_com, cop_from_com, last_scale, start_m, span_m, least, rate):
+    """This cycle's floor factor in [least, 1]: ``last_fz`` (8,) last cycle's vertical corner
+    forces [N], ``corners_from_com`` (8, 3) [m], ``cop_from_com`` (3,) the desired CoP from
+    the CoM [m], ``last_scale`` last cycle's factor, ``start_m`` and ``span_m`` [m] where the
+    factor starts to drop and over what distance it reaches ``least``, ``rate`` the most it
+    changes in one cycle."""
+    total = px = py = 0.0
+    for j in range(N_CORNERS):
+        f = max(last_fz[j], 0.0)
+        total += f
+        px += f * corners_from_com[j, 0]
+        py += f * corners_from_com[j, 1]
+    if total <= 1e-9:
+        target = 1.0
+    else:
+        d = math.hypot(cop_from_com[0] - px / total, cop_from_com[1] - py / total)
+        target = 1.0 - (1.0 - least) * min(max((d - start_m) / span_m, 0.0), 1.0)
+    return min(max(target, last_scale - rate), last_scale + rate)
+
+
