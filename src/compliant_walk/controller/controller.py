@@ -22,6 +22,7 @@ from compliant_walk.controller.dcm_gait import DcmGait, contact_ramp_s
 from compliant_walk.controller.diagnostics import Diagnostics
 from compliant_walk.controller.enums import DOUBLE, SINGLE, Foot
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
+from compliant_walk.controller.floor_relief import floor_scale
 from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
 from compliant_walk.controller.gait_sequencer import GaitSequencer
 from compliant_walk.controller.joint_torques import (
@@ -34,10 +35,8 @@ from compliant_walk.controller.joint_torques import (
 )
 from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
-from compliant_walk.controller.floor_relief import floor_scale
-from compliant_walk.controller.model_error import offset_shift
 from compliant_walk.controller.lift_off import capture_error
-from compliant_walk.controller.model_error import ModelErrorEstimate
+from compliant_walk.controller.model_error import ModelErrorEstimate, offset_shift
 from compliant_walk.controller.odometry import LegOdometry
 from compliant_walk.controller.reach import LegGeometry, walking_config
 from compliant_walk.controller.safe_mode import (
@@ -384,7 +383,8 @@ class CompliantWalkController:
                                     cfg.com_height_m)
         if self.drive_yaw:  # in the foot's heading (it has turned)
             turned_xy(goal, heading_rad(self.estimator.foot_rotation(side)))
-        if cfg.stance_goal_shift_limit_m > 0.0:  # the true CoM, not the estimate, onto the goal (docs/design.md, "Weight and CoP-offset estimate")
+        if cfg.stance_goal_shift_limit_m > 0.0:  # the true CoM onto the goal, not the estimate
+            # (docs/design.md, "Weight and CoP-offset estimate")
             goal[:2] += offset_shift(self.model_error.accel, cfg.com_height_m / self.gravity_m_s2,
                                      cfg.stance_goal_shift_limit_m)
         return goal
