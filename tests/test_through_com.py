@@ -97,6 +97,9 @@ def test_off_nominal_cases_walk_with_the_force_through_the_com_and_fell_without(
     assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
     assert result.steps_completed == steps
     old = _off_nominal(name, steps, plant, gait, False)
+    # as before: the corner floor held and no CoM goal shift (both came later and also help this case)
+    old = dataclasses.replace(old, controller=dataclasses.replace(old.controller, floor_relief_least=1.0,
+                                                                  stance_goal_shift_limit_m=0.0))
     if gait.get("step_length_m", 0.0) < 0:  # as before: the stance CoM target in front while walking backward
         old = dataclasses.replace(old, controller=dataclasses.replace(old.controller, stance_com_forward_m=-0.04))
     assert simulate(old).fell, "the guard: without the force through the CoM this case fell"

@@ -165,6 +165,8 @@ class ControllerConfig:
                                        "reaches its least factor")
     floor_relief_ramp_s: float = param(0.02, lo=0.0, hi=1.0, unit="s", doc="time the floor's factor takes at least "
                                        "to move from 1 to 0")
+    floor_relief_trunk_least: float = param(0.0, lo=0.0, hi=1.0, doc="factor on the trunk's roll/pitch gains when "
+                                            "the floor is at its least (they follow the floor's factor; 1: never lowered)")
     force_through_com: bool = param(True, doc="horizontal ground force from the CoP the corner forces realise, "
                                               "so the total passes through the CoM when the desired CoP is outside")
     moment_weight: float = param(1.0, lo=1e-6, hi=1e6, doc="weight of the moment rows of eqs. (3)-(5) against the sum row")

@@ -22,7 +22,7 @@ from compliant_walk.controller.dcm_gait import DcmGait, contact_ramp_s
 from compliant_walk.controller.diagnostics import Diagnostics
 from compliant_walk.controller.enums import DOUBLE, SINGLE, Foot
 from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
-from compliant_walk.controller.floor_relief import floor_scale
+from compliant_walk.controller.floor_relief import floor_scale, trunk_gains
 from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
 from compliant_walk.controller.gait_sequencer import GaitSequencer
 from compliant_walk.controller.joint_torques import (
@@ -156,6 +156,8 @@ class CompliantWalkController:
         self.floor_scale = 1.0  # the corner-force floor's factor (controller/floor_relief.py)
         self._floor_rate = control_period_s / max(cfg.floor_relief_ramp_s, 1e-9)
         self._lower = np.zeros(8)
+        self._gains = self._torque_gains  # this cycle's trunk gains: the configured, or lowered (floor_relief.py)
+        self._gains_now = self._torque_gains.copy()
         if warm_up:
             warm_up_kernels(self)
 
@@ -248,6 +250,9 @@ class CompliantWalkController:
                                                          cfg.floor_relief_least, self._floor_rate)
             if s < 1.0:
                 lower = np.multiply(lower, s, out=self._lower)
+            if s < 1.0 or self._gains is not self._torque_gains:  # the trunk's PD gives way with it
+                self._gains = trunk_gains(self._torque_gains, self._gains_now, s, cfg.floor_relief_least,
+                                          cfg.floor_relief_trunk_least)
 
         t4 = clock()
         sol = self.distribute(state.corners_from_com, f_p, cop, lower, bounds.upper, self.weights,
@@ -262,7 +267,7 @@ class CompliantWalkController:
         assemble_torques.unchecked(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, fz, sup,
                          phase.swing_index, state.com_jac,
                          self.estimator.dof_adr,
-                         weight - f_p[2], reading.joint_pos_rad, qd, self._torque_gains, self._yaw)
+                         weight - f_p[2], reading.joint_pos_rad, qd, self._gains, self._yaw)
         t6 = clock()
         self.swing.add_torque(tau, t, state, reading)              # (2) swing leg (clamped by step)
         regulator.loads_applied(fz)

@@ -14,13 +14,16 @@ forces realised,
 
 (d [m] the horizontal distance; nominal walks stay below ``start``), moved toward its
 target by at most ``rate`` per cycle so the bounds, and the torques with them, change
-smoothly.
+smoothly. The trunk's roll/pitch PD of (1d) gives way with it (:func:`trunk_gains`).
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+
+from compliant_walk.controller.joint_torques import G_BASE_KD, G_BASE_KP
 from compliant_walk.controller.kernels.jit import kernel
 
 N_CORNERS = 8
@@ -47,3 +50,20 @@ def floor_scale(last_fz, corners_from_com, cop_from_com, last_scale, start_m, sp
     return min(max(target, last_scale - rate), last_scale + rate)
 
 
+
+
+def trunk_gains(configured: np.ndarray, buffer: np.ndarray, scale: float, least: float, trunk_least: float) -> np.ndarray:
+    """The gains vector of (1d)'s trunk PD for this cycle: ``configured`` while the floor
+    holds (``scale`` 1), else a copy in ``buffer`` with the roll/pitch stiffness and damping
+    times ``trunk_least + (1 - trunk_least) (scale - least) / (1 - least)``.
+
+    While a push saturates the CoP, the trunk PD pulling a trunk that the push pitched
+    forward back upright turns the ground force behind the CoM: the CoM decelerated at
+    65-90 % of what the CoP at the toes gives (double support, 19 N s forward); with the
+    gains lowered the trunk keeps its lean and the braking is the pendulum's."""
+    if scale >= 1.0:
+        return configured
+    f = trunk_least + (1.0 - trunk_least) * min(max((scale - least) / max(1.0 - least, 1e-9), 0.0), 1.0)
+    buffer[G_BASE_KP] = f * configured[G_BASE_KP]
+    buffer[G_BASE_KD] = f * configured[G_BASE_KD]
+    return buffer
