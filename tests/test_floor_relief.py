@@ -5,8 +5,8 @@ controller/model_error.py; docs/design.md, "Push limits" and "Weight and CoP-off
 Checked: the floor factor stays 1 while the desired CoP is where the corner forces put it,
 drops to its least value when the CoP asked for is 3 cm or more away, and moves by at most
 its rate per cycle; the goal shift is z a_h / g, clipped; in closed loop a standing forward
-push of 0.75 of its capture-point bound and a double-support forward push of 0.70 are
-survived with the floor giving way and fall without.
+push of 0.75 of its capture-point bound and a double-support forward push of 0.74 are
+survived with the floor (and the trunk's PD with it) giving way, and fall without.
 """
 
 from __future__ import annotations
@@ -16,9 +16,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from compliant_walk.controller.floor_relief import floor_scale
+from compliant_walk.controller.floor_relief import floor_scale, trunk_gains
+from compliant_walk.controller.joint_torques import G_BASE_KD, G_BASE_KP, G_YAW_KP, torque_gains
 from compliant_walk.controller.model_error import offset_shift
-from compliant_walk.experiments.push_limit import PushDirection, PushPhase, base_scenario, survives
+from compliant_walk.experiments.push_limit import PushDirection, PushPhase, base_scenario, push_time_s, survives
+from compliant_walk.sim.closed_loop import simulate
 
 LEAST, START_M, SPAN_M = 0.2, 0.01, 0.02
 
@@ -49,6 +51,16 @@ def test_the_floor_gives_way_as_the_desired_cop_leaves_the_support():
     assert floor_scale(np.zeros(8), corners(), far, 0.5, START_M, SPAN_M, LEAST, 1.0) == 1.0  # no load known: holds
 
 
+def test_the_trunk_gains_follow_the_floor_factor():
+    configured = torque_gains(300.0, 30.0, 50.0, 5.0)
+    buffer = configured.copy()
+    assert trunk_gains(configured, buffer, 1.0, LEAST, 0.0) is configured
+    half = trunk_gains(configured, buffer, 0.5 * (1 + LEAST), LEAST, 0.0)
+    assert (half[G_BASE_KP], half[G_BASE_KD], half[G_YAW_KP]) == pytest.approx((150.0, 15.0, 50.0))
+    least = trunk_gains(configured, buffer, LEAST, LEAST, 0.1)
+    assert (least[G_BASE_KP], least[G_BASE_KD]) == pytest.approx((30.0, 3.0))
+
+
 def test_the_goal_shift_is_the_offset_the_integral_measures_and_is_bounded():
     z_per_g = 0.76 / 9.81
     np.testing.assert_allclose(offset_shift(np.array([0.0, 0.3, 0.1]), z_per_g, 0.04), [0.0, 0.3 * z_per_g])
@@ -61,9 +73,10 @@ def _with_floor(phase: PushPhase, relief: bool):
     return dataclasses.replace(base, controller=dataclasses.replace(base.controller, floor_relief_least=least))
 
 
-@pytest.mark.parametrize("phase, at_s, impulse_ns", [(PushPhase.STANDING, 1.0, 21.0), (PushPhase.DOUBLE, 4.499, 19.0)],
-                         ids=["standing-0.75", "double-0.70"])
-def test_a_forward_push_is_survived_only_with_the_floor_giving_way(phase, at_s, impulse_ns):
+@pytest.mark.parametrize("phase, impulse_ns", [(PushPhase.STANDING, 21.0), (PushPhase.DOUBLE, 20.0)],
+                         ids=["standing-0.75", "double-0.74"])
+def test_a_forward_push_is_survived_only_with_the_floor_giving_way(phase, impulse_ns):
     """Bounds 28.0 and 27.1 N s; with the 10 N floor kept these fell (0.69 and 0.62 measured)."""
+    at_s = 1.0 if phase is PushPhase.STANDING else push_time_s(simulate(_with_floor(phase, True)).log, phase)
     assert survives(_with_floor(phase, True), at_s, PushDirection.FORWARD, impulse_ns, 0.1)
     assert not survives(_with_floor(phase, False), at_s, PushDirection.FORWARD, impulse_ns, 0.1)

@@ -251,8 +251,9 @@ class CompliantWalkController:
             if s < 1.0:
                 lower = np.multiply(lower, s, out=self._lower)
             if s < 1.0 or self._gains is not self._torque_gains:  # the trunk's PD gives way with it
-                self._gains = trunk_gains(self._torque_gains, self._gains_now, s, cfg.floor_relief_least,
-                                          cfg.floor_relief_trunk_least)
+                both = bounds.feet[0] and bounds.feet[1]  # in single support it cost backward pushes: kept there
+                self._gains = trunk_gains(self._torque_gains, self._gains_now, s if both else 1.0,
+                                          cfg.floor_relief_least, cfg.floor_relief_trunk_least)
 
         t4 = clock()
         sol = self.distribute(state.corners_from_com, f_p, cop, lower, bounds.upper, self.weights,

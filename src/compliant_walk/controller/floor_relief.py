@@ -14,7 +14,8 @@ forces realised,
 
 (d [m] the horizontal distance; nominal walks stay below ``start``), moved toward its
 target by at most ``rate`` per cycle so the bounds, and the torques with them, change
-smoothly. The trunk's roll/pitch PD of (1d) gives way with it (:func:`trunk_gains`).
+smoothly. While both feet support, the trunk's roll/pitch PD of (1d) gives way with it
+(:func:`trunk_gains`; in single support that cost backward pushes, so it is kept there).
 """
 
 from __future__ import annotations
