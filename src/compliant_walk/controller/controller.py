@@ -244,7 +244,8 @@ class CompliantWalkController:
                 self.recovery.update(elapsed, phase.duration_s, t, phase.other, self.swing, dcm, state.corners, sup)
         regulator = self.regulator if dcm is None else dcm.regulator
         lower = bounds.lower
-        if cfg.floor_relief_least < 1.0:  # the floor gives way while the CoP asked for is outside (floor_relief.py)
+        if dcm is None and cfg.floor_relief_least < 1.0:  # the floor gives way while the CoP asked for is outside
+            # (controller/floor_relief.py; the static and quasi-dynamic gaits only)
             self.floor_scale = s = floor_scale.unchecked(regulator.corner_loads, state.corners_from_com, cop, self.floor_scale,
                                                          cfg.floor_relief_start_m, cfg.floor_relief_span_m,
                                                          cfg.floor_relief_least, self._floor_rate)
@@ -254,7 +255,6 @@ class CompliantWalkController:
                 both = bounds.feet[0] and bounds.feet[1]  # in single support it cost backward pushes: kept there
                 self._gains = trunk_gains(self._torque_gains, self._gains_now, s if both else 1.0,
                                           cfg.floor_relief_least, cfg.floor_relief_trunk_least)
-
         t4 = clock()
         sol = self.distribute(state.corners_from_com, f_p, cop, lower, bounds.upper, self.weights,
                               self.vertical_solver)  # (1c)

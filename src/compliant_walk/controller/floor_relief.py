@@ -14,8 +14,9 @@ forces realised,
 
 (d [m] the horizontal distance; nominal walks stay below ``start``), moved toward its
 target by at most ``rate`` per cycle so the bounds, and the torques with them, change
-smoothly. While both feet support, the trunk's roll/pitch PD of (1d) gives way with it
-(:func:`trunk_gains`; in single support that cost backward pushes, so it is kept there).
+smoothly (the static and quasi-dynamic gaits; the dynamic gait keeps its floor). While
+both feet support, the trunk's roll/pitch PD of (1d) gives way with it (:func:`trunk_gains`;
+in single support that cost backward pushes, so it is kept there).
 """
 
 from __future__ import annotations
@@ -49,8 +50,6 @@ def floor_scale(last_fz, corners_from_com, cop_from_com, last_scale, start_m, sp
         d = math.hypot(cop_from_com[0] - px / total, cop_from_com[1] - py / total)
         target = 1.0 - (1.0 - least) * min(max((d - start_m) / span_m, 0.0), 1.0)
     return min(max(target, last_scale - rate), last_scale + rate)
-
-
 
 
 def trunk_gains(configured: np.ndarray, buffer: np.ndarray, scale: float, least: float, trunk_least: float) -> np.ndarray:
