@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from compliant_walk.controller.com_regulator import ComRegulator
-from compliant_walk.controller.joint_torques import assemble_torques, eq6_torques
+from compliant_walk.controller.joint_torques import assemble_torques, cycle_torques, eq6_into
 from compliant_walk.robot.names import LEG
 
 TOL = 1e-9
@@ -71,12 +71,19 @@ def test_torque_kernels_are_eq6_plus_the_trunk_moment_swing_top_up_and_yaw_hold(
         com_jac, q, qd = rng.normal(0, 0.3, (3, nv)), rng.normal(0, 0.3, 12), rng.normal(0, 1.0, 12)
         rpy, rate, fz = rng.normal(0, 0.05, 3), rng.normal(0, 0.2, 3), rng.uniform(10, 200, 8)
         supporting = np.ones(8, bool) if swing < 0 else np.repeat([swing == 1, swing == 0], 4)
-        eq6 = eq6_torques(jac, forces, dof_adr[active], active, qd, 5.0)
+        forces[:, 2] = fz
+        full = np.full(12, np.nan)
+        eq6_into(full, jac, forces, active, dof_adr, qd, 5.0)
         expected_eq6 = -(forces.reshape(-1) @ jac.reshape(-1, nv))[dof_adr[active]] - 5.0 * qd[active]
-        np.testing.assert_allclose(eq6, expected_eq6, rtol=0, atol=TOL)
-        tau = np.empty(12)
-        assemble_torques(tau, eq6, active, rpy, rate, fz, supporting, swing, com_jac, dof_adr, 37.0, q, qd,
-                         np.array([300.0, 30.0, 200.0, 5.0]), np.zeros(8))
+        np.testing.assert_allclose(full[active], expected_eq6, rtol=0, atol=TOL)
+        assert np.all(np.delete(full, active) == 0.0)
+        eq6 = full[active]
+        tau, fused = np.empty(12), np.full(12, np.nan)
+        gains, yaw = np.array([300.0, 30.0, 200.0, 5.0]), np.zeros(8)
+        assemble_torques(tau, eq6, active, rpy, rate, fz, supporting, swing, com_jac, dof_adr, 37.0, q, qd, gains, yaw)
+        cycle_torques(fused, jac, forces, active, dof_adr, q, qd, 5.0, rpy, rate, supporting, swing, com_jac, 37.0,
+                      gains, yaw)
+        np.testing.assert_array_equal(fused, tau)  # the controller's one call: the same arithmetic
         expected = np.zeros(12)
         expected[active] = expected_eq6
         moment = -300.0 * rpy[:2] - 30.0 * rate[:2]

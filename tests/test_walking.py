@@ -21,6 +21,7 @@ import numpy as np
 import compliant_walk.controller.controller as controller_module
 from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.controller.controller import CompliantWalkController
+from compliant_walk.controller.joint_torques import eq6_into
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.plant.build import PlantOptions
 from compliant_walk.plant.plant import MujocoPlant
@@ -73,18 +74,21 @@ def test_standing_holds_posture_with_eq6_only():
 def test_flipped_eq6_sign_collapses(monkeypatch):
     """The same stand with the sign of -J^T f flipped (damping kept) must fail within 2 s,
     so the sign check above can fail."""
-    original = controller_module.eq6_torques
+    original = controller_module.cycle_torques
     calls = []
 
-    def flipped(jac, forces, dofs, joints, joint_vel, damping):
+    def flipped(tau, jac, forces, joints, dof_adr, joint_pos, joint_vel, damping, *rest):
         calls.append(1)
-        damping_torque = damping * joint_vel[joints]
-        return -(original(jac, forces, dofs, joints, joint_vel, damping) + damping_torque) - damping_torque
+        original(tau, jac, forces, joints, dof_adr, joint_pos, joint_vel, damping, *rest)
+        eq6 = np.zeros(12)
+        eq6_into(eq6, jac, forces, joints, dof_adr, joint_vel, damping)
+        minus_jt_f = eq6[joints] + damping * joint_vel[joints]  # eq. (6) without its damping: -J^T f
+        tau[joints] -= 2.0 * minus_jt_f                         # now +J^T f - D qd
 
     flipped.unchecked = flipped  # the cycle calls kernels' unchecked entry points (controller/kernels/jit.py)
-    monkeypatch.setattr(controller_module, "eq6_torques", flipped)
+    monkeypatch.setattr(controller_module, "cycle_torques", flipped)
     result = completed(simulate(stand_scenario(2.0, base_kp_nm_rad=0.0, base_kd_nms_rad=0.0)), 2.0)
-    assert calls, "the controller must compute its torques through eq6_torques"
+    assert calls, "the controller must compute its torques through cycle_torques"
     drop = result.log["base_pos"][0, 2] - result.log["base_pos"][:, 2].min()
     assert result.fell or drop > 0.05, f"flipped eq. (6) still stood: trunk dropped only {drop * 1e3:.1f} mm (need > 50 mm)"
 

@@ -27,9 +27,8 @@ from compliant_walk.controller.force_distribution import DistributionWeights, Ve
 from compliant_walk.controller.gait_sequencer import GaitSequencer
 from compliant_walk.controller.joint_torques import (
     Y_TIME,
-    assemble_torques,
     check_torque_layout,
-    eq6_torques,
+    cycle_torques,
     torque_gains,
     yaw_vector,
 )
@@ -260,15 +259,12 @@ class CompliantWalkController:
                               self.vertical_solver)  # (1c)
         t5 = clock()
         fz = sol.forces[:, 2]                                       # (1d) eq. (6) + trunk moment + swing top-up
-        qd = reading.joint_vel_rad_s
-        eq6 = eq6_torques.unchecked(state.corner_minus_com_jac, sol.forces, self.active_dofs, self.active, qd,
-                          cfg.joint_damping_nms_rad)
         tau = np.empty(12)
         self._yaw[Y_TIME] = t  # the kernel evaluates the trunk's yaw reference at it
-        assemble_torques.unchecked(tau, eq6, self.active, state.trunk_rpy, state.trunk_rate, fz, sup,
-                         phase.swing_index, state.com_jac,
-                         self.estimator.dof_adr,
-                         weight - f_p[2], reading.joint_pos_rad, qd, self._gains, self._yaw)
+        cycle_torques.unchecked(tau, state.corner_minus_com_jac, sol.forces, self.active, self.estimator.dof_adr,
+                                reading.joint_pos_rad, reading.joint_vel_rad_s, cfg.joint_damping_nms_rad,
+                                state.trunk_rpy, state.trunk_rate, sup, phase.swing_index, state.com_jac,
+                                weight - f_p[2], self._gains, self._yaw)
         t6 = clock()
         self.swing.add_torque(tau, t, state, reading)              # (2) swing leg (clamped by step)
         regulator.loads_applied(fz)

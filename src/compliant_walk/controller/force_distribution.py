@@ -29,12 +29,11 @@ from typing import NamedTuple
 import daqp
 import numpy as np
 
+from compliant_walk.controller import force_kernels as fk
 from compliant_walk.controller.equality_qp import active_set_of, optimum_on_active_set
-from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.errors import SolverError
 
-N_CORNERS = 8
-_LENGTH_SCALE_M = 0.1  # moment rows are divided by this so all rows are in newtons
+N_CORNERS = fk.N_CORNERS
 _SENSE_WITH_EQ = np.array([0] * N_CORNERS + [5], dtype=np.int32)
 _SUM_ROW = np.ones((1, N_CORNERS))
 _ONES = np.ones(N_CORNERS)
@@ -92,14 +91,17 @@ class VerticalSolver:
         """``workspace=False``: no kept workspace, every :meth:`solve` is a one-shot call."""
         self.model = daqp.Model() if workspace else None
         self.ready = False
-        self.hessian = np.zeros((N_CORNERS, N_CORNERS))
-        self.linear = np.zeros(N_CORNERS)
-        self.bu = np.zeros(N_CORNERS + 1)  # corner bounds, then the sum row (an equality)
-        self.bl = np.zeros(N_CORNERS + 1)
+        # the problem's arrays: named views of one buffer (force_kernels.py)
+        self.buffer = b = np.zeros(fk.N_BUFFER)
+        self.hessian = b[fk.HESSIAN:fk.LINEAR].reshape(N_CORNERS, N_CORNERS)
+        self.linear = b[fk.LINEAR:fk.LOWER]
+        self.bl = b[fk.LOWER:fk.UPPER]  # corner bounds, then the sum row (an equality)
+        self.bu = b[fk.UPPER:fk.PREVIOUS]
+        self.previous = b[fk.PREVIOUS:fk.SOLUTION]  # the last solution's vertical forces [N] (for the smoothing term)
+        self.bound_sums = b[fk.BOUND_SUMS:fk.N_BUFFER]  # the sums of the corners' lower and upper bounds [N]
         self.active = np.zeros(N_CORNERS, dtype=np.int64)  # the last solution's active set (equality_qp.py)
         self._lower, self._upper = self.bl[:N_CORNERS], self.bu[:N_CORNERS]  # views: the corner bounds
         self.closed_form = False  # whether the last solve was the closed form
-        self.previous = np.zeros(N_CORNERS)  # the last solution's vertical forces [N] (for the smoothing term)
         self.has_previous = False
 
     def solve(self) -> tuple[np.ndarray, int, int]:
@@ -143,33 +145,33 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
         lower_z, upper_z: (8,) bounds on each corner's vertical force [N].
         solver: a :class:`VerticalSolver` reused across calls (faster), or None for a one-shot solve.
     """
-    fz_total = float(f_p[2])
     qp = VerticalSolver(workspace=False) if solver is None else solver
     smoothing = weights.smoothing if qp.has_previous else 0.0
-    low, high = vertical_problem(corners_from_com, fz_total, cop_from_com, lower_z, upper_z, weights.moment_weight,
-                                 weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu, qp.previous, smoothing)
-    if not (low - 1e-9 <= fz_total <= high + 1e-9):
-        # the nearest feasible total: f_zP clipped into the bounds' sums (e.g. a short double
-        # support ramps the lifting foot down faster than the CoM law unloads it)
-        if not (np.isfinite(fz_total) and low <= high):
-            raise SolverError(f"vertical force {fz_total:.1f} N, corner bounds [{low:.1f}, {high:.1f}] N")
-        fz_total = min(max(fz_total, low), high)
-        f_p = np.array([f_p[0], f_p[1], fz_total])
-        vertical_problem(corners_from_com, fz_total, cop_from_com, lower_z, upper_z, weights.moment_weight,
-                         weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu, qp.previous, smoothing)
-    fz, flag, iterations = qp.solve()
-    if flag < 1:  # a feasible point: the lower bounds plus the rest in proportion to each corner's room
-        fz = feasible_split(fz_total, qp.bl[:N_CORNERS], qp.bu[:N_CORNERS])
+    desired = f_p.copy()  # f_P as solved for: clipped, or through the CoM (the caller's is not changed)
+    forces = np.empty((N_CORNERS, 3))
+    # one call on a cycle where last cycle's active set still holds (most cycles; docs/design.md, "Cost per cycle")
+    status = fk.distribute_in_closed_form(corners_from_com, cop_from_com, lower_z, upper_z, desired, qp.buffer,
+                                          qp.active, forces, weights.moment_weight, weights.regularisation, smoothing,
+                                          weights.through_com)
+    qp.closed_form = status == fk.SOLVED
+    qp.has_previous = True
+    if status == fk.SOLVED:
+        return ForceSolution(forces, corners_from_com.copy(), 0, desired)
+    if status == fk.NO_FEASIBLE_TOTAL:
+        low, high = qp.bound_sums
+        raise SolverError(f"vertical force {float(f_p[2]):.1f} N, corner bounds [{low:.1f}, {high:.1f}] N")
+    fz, flag, iterations = qp._daqp()  # the closed form declined: daqp, its active set the next guess
+    if flag >= 1:
+        active_set_of(fz, qp._lower, qp._upper, qp.active)
+    else:  # a feasible point: the lower bounds plus the rest in proportion to each corner's room
+        fz = feasible_split(float(desired[2]), qp.bl[:N_CORNERS], qp.bu[:N_CORNERS])
         qp.ready = False  # set the workspace up afresh next cycle
     qp.previous[:] = fz
-    qp.has_previous = True
-    forces = np.empty((N_CORNERS, 3))
     if weights.through_com:
-        f_p = f_p.copy()  # the caller's f_P is not changed; f_p[2] is fz_total (clipped above if it was not)
-        through_com_forces(fz, corners_from_com, f_p, forces)
+        fk.through_com_forces(fz, corners_from_com, desired, forces)
     else:
-        horizontal_forces(fz, f_p, forces)
-    return ForceSolution(forces, corners_from_com.copy(), int(iterations), f_p)
+        fk.horizontal_forces(fz, desired, forces)
+    return ForceSolution(forces, corners_from_com.copy(), int(iterations), desired)
 
 
 def vertical_qp(corners_from_com: np.ndarray, fz_total: float, cop_from_com: np.ndarray,
@@ -177,40 +179,9 @@ def vertical_qp(corners_from_com: np.ndarray, fz_total: float, cop_from_com: np.
     """Hessian and linear term of the eq. (3) QP: min 1/2 f'Hf + c'f over the 8 vertical
     forces (with sum f = f_zP and the corner bounds as constraints)."""
     qp = VerticalSolver(workspace=False)
-    vertical_problem(corners_from_com, fz_total, cop_from_com, np.zeros(N_CORNERS), np.zeros(N_CORNERS),
-                     weights.moment_weight, weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu, qp.previous, 0.0)
+    fk.vertical_problem(corners_from_com, fz_total, cop_from_com, np.zeros(N_CORNERS), np.zeros(N_CORNERS),
+                        weights.moment_weight, weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu, qp.previous, 0.0)
     return qp.hessian, qp.linear
-
-
-@kernel("UniTuple(f8, 2)(f8[:, :], f8, f8[:], f8[:], f8[:], f8, f8, f8[:, :], f8[:], f8[:], f8[:], f8[:], f8)",
-        writes=("hessian", "linear", "bl", "bu"))
-def vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, moment_weight, regularisation,
-                     hessian, linear, bl, bu, previous, smoothing):
-    """Fill the eq. (3) QP (a kernel); returns the sums of the lower and upper bounds [N].
-
-    The moment rows x_S, y_S are fitted by weighted least squares, lengths in units of
-    ``_LENGTH_SCALE_M`` so the rows are of order 1, plus a small Tikhonov term and a
-    smoothing term toward ``previous``, last cycle's forces (s = ``smoothing``, 0: none):
-    H = 2 w X X' + 2 (reg + s + 1e-9) I, c = -2 w f_zP X p_xy / L - 2 s f_prev with X the
-    (8, 2) rows divided by L. The three rows fix three of the eight forces' combinations;
-    the Tikhonov term picks the rest (the smallest forces), and the smoothing term lets that
-    choice move only gradually (docs/design.md, "Smoothing the corner forces").
-    """
-    scale = 1.0 / _LENGTH_SCALE_M
-    tikhonov = 2.0 * (regularisation + 1e-9)
-    px, py = cop_from_com[0] * scale, cop_from_com[1] * scale
-    low = high = 0.0
-    for j in range(N_CORNERS):
-        xj, yj = corners_from_com[j, 0] * scale, corners_from_com[j, 1] * scale
-        for k in range(N_CORNERS):
-            hessian[j, k] = 2.0 * moment_weight * (xj * corners_from_com[k, 0] * scale + yj * corners_from_com[k, 1] * scale)
-        hessian[j, j] += tikhonov + 2.0 * smoothing
-        linear[j] = -2.0 * moment_weight * fz_total * (xj * px + yj * py) - 2.0 * smoothing * previous[j]
-        bl[j], bu[j] = lower[j], upper[j]
-        low += lower[j]
-        high += upper[j]
-    bl[N_CORNERS] = bu[N_CORNERS] = fz_total
-    return low, high
 
 
 def feasible_split(total: float, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
@@ -222,46 +193,3 @@ def feasible_split(total: float, lower: np.ndarray, upper: np.ndarray) -> np.nda
     return lower + room * (spare / max(float(room.sum()), 1e-12))
 
 
-@kernel("void(f8[:], f8[:, :], f8[:], f8[:, :])", writes=("f_p", "forces"))
-def through_com_forces(fz, corners_from_com, f_p, forces):
-    """Set the horizontal part of ``f_p`` to that of a force through the CoM at the CoP the
-    vertical forces ``fz`` realise, f_hP = f_zP p_h / z_P with (p_h, z_P) the load-weighted
-    corner position from the CoM, then fill ``forces`` as :func:`horizontal_forces` does
-    (one kernel; ``f_p[2]`` must be the sum of ``fz``).
-
-    Where the desired CoP is inside the support this is f_P itself (to the QP's
-    regularisation, about 1e-4 of the CoP); where it lies outside, the vertical QP stops
-    the CoP at the support's edge but eqs. (4), (5) would still apply the whole f_hP, and
-    the ground force would then miss the CoM: its moment tips the robot (a forward push
-    standing: 50 N m, the trunk pitched 30 deg and the robot fell over its toes). Through
-    the CoM, the horizontal force is the largest the realised CoP can carry without
-    turning the robot (docs/design.md, "Horizontal force through the CoM")."""
-    px = py = pz = 0.0
-    total = 0.0
-    for j in range(N_CORNERS):
-        px += fz[j] * corners_from_com[j, 0]
-        py += fz[j] * corners_from_com[j, 1]
-        pz += fz[j] * corners_from_com[j, 2]
-        total += fz[j]
-    if total > 1e-9 and pz < -1e-9 * total:  # else (no load, or the corners not below the CoM) f_hP is kept
-        f_p[0] = f_p[2] * px / pz
-        f_p[1] = f_p[2] * py / pz
-    for j in range(N_CORNERS):
-        forces[j, 0] = fz[j] * f_p[0] / f_p[2]
-        forces[j, 1] = fz[j] * f_p[1] / f_p[2]
-        forces[j, 2] = fz[j]
-
-
-@kernel("void(f8[:], f8[:], f8[:, :])", writes=("forces",))
-def horizontal_forces(fz, f_p, forces):
-    """Eqs. (4), (5): f_xj = f_xP f_zj / f_zP, f_yj likewise (a kernel filling ``forces``).
-
-    This meets all three rows of each exactly whenever the vertical solution meets eq. (3)
-    and z_P is the load-weighted depth of the corners (then sum y_j f_xj = y_P f_xP and
-    sum z_j f_xj = z_P f_xP), and it uses friction uniformly: every corner has
-    |f_t| / f_z = |f_tP| / f_zP. No QP is needed for them.
-    """
-    for j in range(N_CORNERS):
-        forces[j, 0] = fz[j] * f_p[0] / f_p[2]
-        forces[j, 1] = fz[j] * f_p[1] / f_p[2]
-        forces[j, 2] = fz[j]

@@ -17,7 +17,7 @@ from compliant_walk.robot.names import JOINTS, LEG
 
 # a leg's joints from its first (names.LEG_JOINT_KINDS): 0 hip yaw, 1 hip roll, 2 hip pitch
 HIP_YAW, HIP_ROLL, HIP_PITCH = 0, 1, 2
-# the gains vector assemble_torques reads
+# the gains vector assemble_torques and cycle_torques read
 G_BASE_KP, G_BASE_KD, G_YAW_KP, G_YAW_KD = 0, 1, 2, 3  # trunk [N m/rad, N m s/rad], hip-yaw hold [same]
 N_GAINS = 4
 N_CORNERS = 8
@@ -54,8 +54,8 @@ def torque_gains(base_kp_nm_rad: float, base_kd_nms_rad: float, yaw_kp_nm_rad: f
 
 
 def check_torque_layout(joints: np.ndarray, dofs: np.ndarray, dof_adr: np.ndarray, gains: np.ndarray, nv: int) -> None:
-    """Check, once, the arrays the controller hands :func:`eq6_torques` and
-    :func:`assemble_torques` every cycle (the kernels check no bounds): ``joints`` indices
+    """Check, once, the arrays the controller hands :func:`cycle_torques`
+    every cycle (the kernels check no bounds): ``joints`` indices
     into names.JOINTS, ``dofs`` their columns, ``dof_adr`` (12,) every joint's column (all
     int64, columns below ``nv``) and the (4,) float64 ``gains``."""
     n = len(JOINTS)
@@ -68,20 +68,6 @@ def check_torque_layout(joints: np.ndarray, dofs: np.ndarray, dof_adr: np.ndarra
         raise ValueError(f"Jacobian columns must be in [0, {nv}), got {dof_adr} and {dofs}")
     if gains.shape != (N_GAINS,) or gains.dtype != np.float64:
         raise ValueError(f"gains must be a float64 vector of length {N_GAINS}, got {gains.dtype} {gains.shape}")
-
-
-@kernel("f8[:](f8[:, :, :], f8[:, :], i8[:], i8[:], f8[:], f8)")
-def eq6_torques(corner_minus_com_jac, corner_forces, dofs, joints, joint_vel, damping_nms_rad):
-    """Eq. (6) for the joints ``joints`` (their columns ``dofs`` of the (8, 3, nv) Jacobian):
-    -sum_j J_sj^T f_j - D qd [N m], from the (8, 3) corner forces and the (12,) joint velocities."""
-    tau = np.empty(dofs.shape[0])
-    for c in range(dofs.shape[0]):
-        acc = 0.0
-        for k in range(corner_forces.shape[0]):
-            for i in range(3):
-                acc += corner_minus_com_jac[k, i, dofs[c]] * corner_forces[k, i]
-        tau[c] = -acc - damping_nms_rad * joint_vel[joints[c]]
-    return tau
 
 
 @kernel("void(f8[:], f8[:], i8[:], f8[:], f8[:], f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8[:], f8[:])",
@@ -107,11 +93,20 @@ def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, sw
       servo's), and the trunk rates of the roll and pitch damping are taken in the trunk's
       heading frame (G turned by the trunk's yaw), the frame the hip roll and pitch turn in.
     """
-    base_kp, base_kd, yaw_kp, yaw_kd = gains[G_BASE_KP], gains[G_BASE_KD], gains[G_YAW_KP], gains[G_YAW_KD]
     for j in range(tau.shape[0]):
         tau[j] = 0.0
     for c in range(joints.shape[0]):
         tau[joints[c]] = eq6[c]
+    add_base_terms(tau, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_jac, dof_adr, missing_weight_n,
+                   joint_pos, joint_vel, gains, yaw)
+
+
+@kernel("void(f8[:], f8[:], f8[:], f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8[:], f8[:])", writes=("tau",))
+def add_base_terms(tau, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_jac, dof_adr, missing_weight_n,
+                   joint_pos, joint_vel, gains, yaw):
+    """Add to ``tau`` [N m] what :func:`assemble_torques` adds to eq. (6): the trunk moment, the
+    swing top-up and the hip-yaw terms, from the (8,) vertical corner loads ``fz`` [N]."""
+    base_kp, base_kd, yaw_kp, yaw_kd = gains[G_BASE_KP], gains[G_BASE_KD], gains[G_YAW_KP], gains[G_YAW_KD]
     drive = yaw[Y_DRIVE] != 0.0
     rate_x, rate_y = trunk_rate[0], trunk_rate[1]
     moment_z = 0.0
@@ -123,13 +118,16 @@ def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, sw
         moment_z = -yaw[Y_KP] * error - yaw[Y_KD] * trunk_rate[2]
     moment_x = -base_kp * trunk_rpy[0] - base_kd * rate_x
     moment_y = -base_kp * trunk_rpy[1] - base_kd * rate_y
-    load = np.zeros(2)
+    load_left = load_right = 0.0  # the supporting corners' vertical load per foot [N]
     for k in range(N_CORNERS):
         if supporting[k]:
-            load[k // (N_CORNERS // 2)] += fz[k]
-    total = max(load[0] + load[1], 1e-9)
+            if k < N_CORNERS // 2:
+                load_left += fz[k]
+            else:
+                load_right += fz[k]
+    total = max(load_left + load_right, 1e-9)
     for side in range(2):
-        share = load[side] / total
+        share = (load_left if side == 0 else load_right) / total
         tau[LEG * side + HIP_ROLL] -= share * moment_x
         tau[LEG * side + HIP_PITCH] -= share * moment_y
         if drive and side != swing_side:
@@ -141,3 +139,32 @@ def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, sw
         for j in (HIP_YAW, LEG + HIP_YAW):
             tau[j] -= yaw_kp * joint_pos[j] + yaw_kd * joint_vel[j]
 
+
+
+@kernel("void(f8[:], f8[:, :, :], f8[:, :], i8[:], i8[:], f8[:], f8)", writes=("tau",))
+def eq6_into(tau, corner_minus_com_jac, corner_forces, joints, dof_adr, joint_vel, damping_nms_rad):
+    """Fill the (12,) ``tau`` [N m] with eq. (6) on the joints ``joints`` (their columns
+    ``dof_adr[joints]`` of the (8, 3, nv) Jacobian), -sum_j J_sj^T f_j - D qd, from the (8, 3)
+    corner forces and the (12,) joint velocities; 0 on the other joints."""
+    for j in range(tau.shape[0]):
+        tau[j] = 0.0
+    for c in range(joints.shape[0]):
+        joint = joints[c]
+        column = dof_adr[joint]
+        acc = 0.0
+        for k in range(corner_forces.shape[0]):
+            for i in range(3):
+                acc += corner_minus_com_jac[k, i, column] * corner_forces[k, i]
+        tau[joint] = -acc - damping_nms_rad * joint_vel[joint]
+
+
+@kernel("void(f8[:], f8[:, :, :], f8[:, :], i8[:], i8[:], f8[:], f8[:], f8, f8[:], f8[:], b1[:], i8, f8[:, :], f8, "
+        "f8[:], f8[:])", writes=("tau",))
+def cycle_torques(tau, corner_minus_com_jac, corner_forces, joints, dof_adr, joint_pos, joint_vel, damping_nms_rad,
+                  trunk_rpy, trunk_rate, supporting, swing_side, com_jac, missing_weight_n, gains, yaw):
+    """The controller's (1d) in one call (docs/design.md, "Cost per cycle"): :func:`eq6_into`,
+    then :func:`add_base_terms` with the z column of ``corner_forces`` as the vertical loads;
+    the same torques as :func:`eq6_into` followed by :func:`assemble_torques`."""
+    eq6_into(tau, corner_minus_com_jac, corner_forces, joints, dof_adr, joint_vel, damping_nms_rad)
+    add_base_terms(tau, trunk_rpy, trunk_rate, corner_forces[:, 2], supporting, swing_side, com_jac, dof_adr,
+                   missing_weight_n, joint_pos, joint_vel, gains, yaw)

@@ -1,0 +1,138 @@
+"""The kernels of the force distribution (controller/force_distribution.py), and the one call
+that does a cycle's whole distribution when the closed form holds.
+
+A :class:`~compliant_walk.controller.force_distribution.VerticalSolver` keeps its problem's
+arrays (Hessian, linear term, bounds, last cycle's forces, the solution and the bounds' sums)
+in one buffer, at the offsets below, so that :func:`distribute_in_closed_form` takes one
+argument for all of them: each array argument of a compiled call costs about 0.1-0.15 us
+(docs/design.md, "Cost per cycle").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from compliant_walk.controller.equality_qp import optimum_on_active_set
+from compliant_walk.controller.kernels.jit import kernel
+
+N_CORNERS = 8
+_LENGTH_SCALE_M = 0.1  # moment rows are divided by this so all rows are in newtons
+# the solver's buffer: (8, 8) Hessian, (8,) linear term, (9,) lower and (9,) upper bounds (the
+# corners', then the sum row's), (8,) last cycle's forces [N], (8,) the solution [N], and the
+# sums of the corners' lower and upper bounds [N]
+_SIZES = (N_CORNERS * N_CORNERS, N_CORNERS, N_CORNERS + 1, N_CORNERS + 1, N_CORNERS, N_CORNERS, 2)
+HESSIAN, LINEAR, LOWER, UPPER, PREVIOUS, SOLUTION, BOUND_SUMS, N_BUFFER = (int(x) for x in np.cumsum((0,) + _SIZES))
+# what distribute_in_closed_form did
+SOLVED, NEEDS_QP, NO_FEASIBLE_TOTAL = 0, 1, 2
+
+
+@kernel("UniTuple(f8, 2)(f8[:, :], f8, f8[:], f8[:], f8[:], f8, f8, f8[:, :], f8[:], f8[:], f8[:], f8[:], f8)",
+        writes=("hessian", "linear", "bl", "bu"))
+def vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, moment_weight, regularisation,
+                     hessian, linear, bl, bu, previous, smoothing):
+    """Fill the eq. (3) QP (a kernel); returns the sums of the lower and upper bounds [N].
+
+    The moment rows x_S, y_S are fitted by weighted least squares, lengths in units of
+    ``_LENGTH_SCALE_M`` so the rows are of order 1, plus a small Tikhonov term and a
+    smoothing term toward ``previous``, last cycle's forces (s = ``smoothing``, 0: none):
+    H = 2 w X X' + 2 (reg + s + 1e-9) I, c = -2 w f_zP X p_xy / L - 2 s f_prev with X the
+    (8, 2) rows divided by L. The three rows fix three of the eight forces' combinations;
+    the Tikhonov term picks the rest (the smallest forces), and the smoothing term lets that
+    choice move only gradually (docs/design.md, "Smoothing the corner forces").
+    """
+    scale = 1.0 / _LENGTH_SCALE_M
+    tikhonov = 2.0 * (regularisation + 1e-9)
+    px, py = cop_from_com[0] * scale, cop_from_com[1] * scale
+    low = high = 0.0
+    for j in range(N_CORNERS):
+        xj, yj = corners_from_com[j, 0] * scale, corners_from_com[j, 1] * scale
+        for k in range(N_CORNERS):
+            hessian[j, k] = 2.0 * moment_weight * (xj * corners_from_com[k, 0] * scale + yj * corners_from_com[k, 1] * scale)
+        hessian[j, j] += tikhonov + 2.0 * smoothing
+        linear[j] = -2.0 * moment_weight * fz_total * (xj * px + yj * py) - 2.0 * smoothing * previous[j]
+        bl[j], bu[j] = lower[j], upper[j]
+        low += lower[j]
+        high += upper[j]
+    bl[N_CORNERS] = bu[N_CORNERS] = fz_total
+    return low, high
+
+
+@kernel("void(f8[:], f8[:, :], f8[:], f8[:, :])", writes=("f_p", "forces"))
+def through_com_forces(fz, corners_from_com, f_p, forces):
+    """Set the horizontal part of ``f_p`` to that of a force through the CoM at the CoP the
+    vertical forces ``fz`` realise, f_hP = f_zP p_h / z_P with (p_h, z_P) the load-weighted
+    corner position from the CoM, then fill ``forces`` as :func:`horizontal_forces` does
+    (one kernel; ``f_p[2]`` must be the sum of ``fz``).
+
+    Where the desired CoP is inside the support this is f_P itself (to the QP's
+    regularisation, about 1e-4 of the CoP); where it lies outside, the vertical QP stops
+    the CoP at the support's edge but eqs. (4), (5) would still apply the whole f_hP, and
+    the ground force would then miss the CoM: its moment tips the robot (a forward push
+    standing: 50 N m, the trunk pitched 30 deg and the robot fell over its toes). Through
+    the CoM, the horizontal force is the largest the realised CoP can carry without
+    turning the robot (docs/design.md, "Horizontal force through the CoM")."""
+    px = py = pz = 0.0
+    total = 0.0
+    for j in range(N_CORNERS):
+        px += fz[j] * corners_from_com[j, 0]
+        py += fz[j] * corners_from_com[j, 1]
+        pz += fz[j] * corners_from_com[j, 2]
+        total += fz[j]
+    if total > 1e-9 and pz < -1e-9 * total:  # else (no load, or the corners not below the CoM) f_hP is kept
+        f_p[0] = f_p[2] * px / pz
+        f_p[1] = f_p[2] * py / pz
+    for j in range(N_CORNERS):
+        forces[j, 0] = fz[j] * f_p[0] / f_p[2]
+        forces[j, 1] = fz[j] * f_p[1] / f_p[2]
+        forces[j, 2] = fz[j]
+
+
+@kernel("void(f8[:], f8[:], f8[:, :])", writes=("forces",))
+def horizontal_forces(fz, f_p, forces):
+    """Eqs. (4), (5): f_xj = f_xP f_zj / f_zP, f_yj likewise (a kernel filling ``forces``).
+
+    This meets all three rows of each exactly whenever the vertical solution meets eq. (3)
+    and z_P is the load-weighted depth of the corners (then sum y_j f_xj = y_P f_xP and
+    sum z_j f_xj = z_P f_xP), and it uses friction uniformly: every corner has
+    |f_t| / f_z = |f_tP| / f_zP. No QP is needed for them.
+    """
+    for j in range(N_CORNERS):
+        forces[j, 0] = fz[j] * f_p[0] / f_p[2]
+        forces[j, 1] = fz[j] * f_p[1] / f_p[2]
+        forces[j, 2] = fz[j]
+
+
+@kernel("i8(f8[:, :], f8[:], f8[:], f8[:], f8[:], f8[::1], i8[:], f8[:, :], f8, f8, f8, b1)",
+        writes=("f_p", "buffer", "forces"))
+def distribute_in_closed_form(corners_from_com, cop_from_com, lower, upper, f_p, buffer, active, forces,
+                              moment_weight, regularisation, smoothing, through_com):
+    """A cycle's distribution in one call (a kernel): fill the eq. (3) problem into ``buffer``
+    (:func:`vertical_problem`), clip ``f_p[2]`` into the bounds' sums when it lies more than
+    1e-9 N outside them (and fill the problem afresh), then solve it in closed form on the
+    active set ``active`` (equality_qp.py). SOLVED: the solution and last cycle's forces in
+    ``buffer`` and ``forces`` are filled (:func:`through_com_forces` or
+    :func:`horizontal_forces`, which may change ``f_p``). NEEDS_QP: the closed form
+    declined; the problem is in ``buffer`` for daqp. NO_FEASIBLE_TOTAL: ``f_p[2]`` is not
+    finite or the bounds cross (their sums are in ``buffer`` at BOUND_SUMS)."""
+    hessian = buffer[HESSIAN:LINEAR].reshape((N_CORNERS, N_CORNERS))
+    linear, bl, bu = buffer[LINEAR:LOWER], buffer[LOWER:UPPER], buffer[UPPER:PREVIOUS]
+    previous, x = buffer[PREVIOUS:SOLUTION], buffer[SOLUTION:BOUND_SUMS]
+    fz_total = f_p[2]
+    low, high = vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, moment_weight,
+                                 regularisation, hessian, linear, bl, bu, previous, smoothing)
+    buffer[BOUND_SUMS], buffer[BOUND_SUMS + 1] = low, high
+    if not (low - 1e-9 <= fz_total <= high + 1e-9):
+        if not (np.isfinite(fz_total) and low <= high):
+            return NO_FEASIBLE_TOTAL
+        f_p[2] = fz_total = min(max(fz_total, low), high)
+        vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, moment_weight, regularisation,
+                         hessian, linear, bl, bu, previous, smoothing)
+    if not optimum_on_active_set(hessian, linear, bl[:N_CORNERS], bu[:N_CORNERS], bl[N_CORNERS], active, x):
+        return NEEDS_QP
+    for j in range(N_CORNERS):
+        previous[j] = x[j]
+    if through_com:
+        through_com_forces(x, corners_from_com, f_p, forces)
+    else:
+        horizontal_forces(x, f_p, forces)
+    return SOLVED
