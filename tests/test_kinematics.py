@@ -234,6 +234,24 @@ def test_estimated_velocities_and_trunk_attitude_match_mujocos_own_jacobians(mod
     np.testing.assert_allclose(state.trunk_rpy, matrix_to_rpy(rot), rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("seed", [7, 8])
+def test_the_estimators_jacobians_are_mujocos(model, seed):
+    """The estimator computes the CoM and foot Jacobians in its kernel from cdof (three MuJoCo
+    calls fewer a cycle); they must be mj_jacSubtreeCom's and, through the feet's, the corner
+    Jacobians mj_jacSite's, to 1e-12 per entry (the replayed walks gave identical bits)."""
+    rng = np.random.default_rng(seed)
+    reading = reading_for_pose(model, random_trunk_quat(rng), random_bent_legs(rng))
+    estimator = KinematicEstimator(load_robot_model())
+    state = estimator.update(reading)
+    m, d = estimator.model, estimator.data
+    com_jac, jac = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    mujoco.mj_jacSubtreeCom(m, d, com_jac, estimator.trunk_id)
+    np.testing.assert_allclose(state.com_jac, com_jac, rtol=0, atol=1e-12)
+    for k, site in enumerate(names.CORNER_SITES):
+        mujoco.mj_jacSite(m, d, jac, None, require_id(m, mujoco.mjtObj.mjOBJ_SITE, site))
+        np.testing.assert_allclose(state.corner_minus_com_jac[k], jac - com_jac, rtol=0, atol=1e-12, err_msg=site)
+
+
 @pytest.mark.parametrize("side", names.SIDES)
 def test_leg_ik_from_a_sole_target_in_g_equals_the_trunk_frame_ik(model, side):
     """solve_sole_in_g (the swing leg's kernel) against LegIK.solve on the same target moved

@@ -97,8 +97,9 @@ class KinematicEstimator:
         self._xpos = d.xpos
         self._trunk_com, self._trunk_xmat = d.subtree_com[self.trunk_id], d.xmat[self.trunk_id]  # row views
         self._body_jac = np.zeros((len(self.corner_bodies), 2, 3, nv))  # per body: translational, rotational
-        self._body_jac_views = [(b, self._body_jac[k, _JAC_P], self._body_jac[k, _JAC_R])
-                                for k, b in enumerate(self.corner_bodies)]
+        self._cdof, self._xipos = d.cdof, d.xipos
+        self._chain, self._subtree_mass = _dof_chains(model, self.trunk_id)
+        self._inverse_mass = 1.0 / model.body_subtreemass[self.trunk_id]  # as mj_jacSubtreeCom scales
         self._momentum = np.zeros(nv)
         self.state = KinematicState(nv)
 
@@ -116,15 +117,14 @@ class KinematicEstimator:
         alpha = self.gyro_alpha if self._gyro_started else 1.0  # the first reading starts the low-pass
         self._gyro_started = True
         mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)  # Jacobians are stale without it (docs/design.md, "Jacobians, boards and other pitfalls")
-        mujoco.mj_jacSubtreeCom(m, d, st.com_jac, self.trunk_id)
-        for body, jacp, jacr in self._body_jac_views:
-            mujoco.mj_jacBody(m, d, jacp, jacr, body)
-        # qvel (the gyro low-passed, then the joint velocities; qvel[:3] = 0: G moves with the trunk) is
-        # filled by the kernel too: mj_kinematics and the Jacobians do not read it
-        fill_state.unchecked(self._site_xpos, self._xpos, self._trunk_com, self._trunk_xmat, self._ids, self._body_jac,
-                   gyro_trunk, self._gyro, alpha, reading.joint_vel_rad_s, self.dof_adr, qvel,
-                   st.com_jac, st.corner_minus_com_jac, st.vectors)
+        mujoco.mj_comPos(m, d)  # the Jacobians need its cdof (docs/design.md, "Jacobians, boards and other pitfalls")
+        # the Jacobians are the kernel's, from cdof as mj_jacSubtreeCom and mj_jacBody compute them (the same
+        # arithmetic, three MuJoCo calls fewer; docs/design.md, "Cost per cycle"); qvel (the gyro low-passed,
+        # then the joint velocities; qvel[:3] = 0: G moves with the trunk) is filled by the kernel too
+        fill_state.unchecked(self._site_xpos, self._xpos, self._xipos, self._cdof, self._trunk_com, self._trunk_xmat,
+                             self._ids, self._chain, self._subtree_mass, self.trunk_id, self._inverse_mass,
+                             self._body_jac, gyro_trunk, self._gyro, alpha, reading.joint_vel_rad_s, self.dof_adr,
+                             qvel, st.com_jac, st.corner_minus_com_jac, st.vectors)
         return st
 
     def foot_rotation(self, side: int) -> np.ndarray:
@@ -136,6 +136,43 @@ class KinematicEstimator:
         mujoco.mj_crb(self.model, self.data)
         mujoco.mj_mulM(self.model, self.data, self._momentum, self._qvel)
         return self._momentum[dofs]
+
+
+def _dof_chains(model: mujoco.MjModel, trunk: int) -> tuple[np.ndarray, np.ndarray]:
+    """For the bodies of the trunk's subtree (trunk first; MuJoCo numbers a subtree's bodies
+    consecutively): (n, nv) 1 where a dof moves the body (its dof ancestor chain, as mj_jac
+    walks it), and (n,) their masses [kg]. Every such body's root must be the trunk."""
+    bodies = [trunk]
+    for b in range(trunk + 1, model.nbody):
+        if model.body_parentid[b] < trunk:
+            break
+        bodies.append(b)
+    chain = np.zeros((len(bodies), model.nv), dtype=np.int64)
+    for row, b in enumerate(bodies):
+        if model.body_rootid[b] != trunk:
+            raise ValueError(f"body {b} is not in the trunk's tree (its root is body {model.body_rootid[b]})")
+        while b and not model.body_dofnum[b]:  # a body without dofs moves with its parent
+            b = model.body_parentid[b]
+        i = model.body_dofadr[b] + model.body_dofnum[b] - 1 if b else -1
+        while i >= 0:
+            chain[row, i] = 1
+            i = model.dof_parentid[i]
+    return chain, model.body_mass[bodies].copy()
+
+
+@kernel("void(f8[:, :], i8[:], f8[:], f8[:], f8[:, :])", writes=("jacp",))
+def point_jacobian(cdof, chain, point, com, jacp):
+    """Fill ``jacp``, the (3, nv) translational Jacobian of ``point`` [m] on a body whose dofs are
+    ``chain`` (1: the dof moves the body), as mj_jac computes it: column i is
+    cdof_lin + cdof_ang x (point - com), with ``com`` the tree's CoM (subtree_com of its root)."""
+    ox, oy, oz = point[0] - com[0], point[1] - com[1], point[2] - com[2]
+    for i in range(cdof.shape[0]):
+        if chain[i]:
+            jacp[0, i] = cdof[i, 3] + (cdof[i, 1] * oz - cdof[i, 2] * oy)
+            jacp[1, i] = cdof[i, 4] + (cdof[i, 2] * ox - cdof[i, 0] * oz)
+            jacp[2, i] = cdof[i, 5] + (cdof[i, 0] * oy - cdof[i, 1] * ox)
+        else:
+            jacp[0, i] = jacp[1, i] = jacp[2, i] = 0.0
 
 
 def _site_rot_in_body(model: mujoco.MjModel, site: int) -> np.ndarray:
@@ -154,18 +191,23 @@ def _trunk_quat_from_imu(imu_quat: np.ndarray, imu_rot_in_trunk: np.ndarray) -> 
     return quat
 
 
-@kernel("void(f8[:, :], f8[:, :], f8[:], f8[:], i8[:], f8[:, :, :, :], f8[:], f8[:], f8, f8[:], i8[:], f8[:], "
-        "f8[:, :], f8[:, :, :], f8[::1])",
-        writes=("gyro_state", "qvel", "corner_minus_com_jac", "vectors"))
-def fill_state(site_xpos, xpos, subtree_com, trunk_xmat, ids, body_jac, gyro, gyro_state, gyro_alpha, joint_vel,
-               dof_adr, qvel, com_jac, corner_minus_com_jac, vectors):
-    """The kinematic state from a posed model (a kernel; fills ``corner_minus_com_jac`` and
-    the small arrays of :class:`KinematicState` in ``vectors``). First the velocities:
-    ``gyro_state`` += ``gyro_alpha`` (``gyro`` - ``gyro_state``) (the trunk's rate [rad/s],
-    low-passed) into qvel[3:6], ``joint_vel`` [rad/s] into qvel at ``dof_adr``.
+@kernel("void(f8[:, :], f8[:, :], f8[:, :], f8[:, :], f8[:], f8[:], i8[:], i8[:, :], f8[:], i8, f8, f8[:, :, :, :], "
+        "f8[:], f8[:], f8, f8[:], i8[:], f8[:], f8[:, :], f8[:, :, :], f8[::1])",
+        writes=("body_jac", "gyro_state", "qvel", "com_jac", "corner_minus_com_jac", "vectors"))
+def fill_state(site_xpos, xpos, xipos, cdof, subtree_com, trunk_xmat, ids, chain, subtree_mass, trunk, inverse_mass,
+               body_jac, gyro, gyro_state, gyro_alpha, joint_vel, dof_adr, qvel, com_jac, corner_minus_com_jac,
+               vectors):
+    """The kinematic state from a posed model (a kernel; fills ``com_jac``,
+    ``corner_minus_com_jac`` and the small arrays of :class:`KinematicState` in ``vectors``).
+    First the velocities: ``gyro_state`` += ``gyro_alpha`` (``gyro`` - ``gyro_state``) (the
+    trunk's rate [rad/s], low-passed) into qvel[3:6], ``joint_vel`` [rad/s] into qvel at ``dof_adr``.
 
-    A corner p on body b moves with v_p = v_b + w_b x (p - x_b), so its Jacobian is
-    J_p = Jp_b - [p - x_b]x Jr_b, from the body's translational and rotational Jacobians.
+    The CoM Jacobian is mj_jacSubtreeCom's: sum over the trunk's subtree (``chain``,
+    ``subtree_mass``: :func:`_dof_chains`) of each body's mass times the Jacobian of its CoM
+    ``xipos``, times ``inverse_mass`` (1 / the subtree's mass). Each corner body's
+    translational and rotational Jacobians (into ``body_jac``) are mj_jacBody's. A corner p
+    on body b moves with v_p = v_b + w_b x (p - x_b), so its Jacobian is
+    J_p = Jp_b - [p - x_b]x Jr_b.
     """
     nv = qvel.shape[0]
     for i in range(3):
@@ -189,11 +231,28 @@ def fill_state(site_xpos, xpos, subtree_com, trunk_xmat, ids, body_jac, gyro, gy
     for s in range(2):
         for i in range(3):
             sole_centres[s, i] = site_xpos[ids[_SOLE_OF_FOOT + s], i]
+    body_jacp = np.empty((3, nv))
+    for i in range(3):
+        for c in range(nv):
+            com_jac[i, c] = 0.0
+    for row in range(chain.shape[0]):
+        point_jacobian(cdof, chain[row], xipos[trunk + row], subtree_com, body_jacp)
+        for i in range(3):
+            for c in range(nv):
+                com_jac[i, c] += body_jacp[i, c] * subtree_mass[row]
     for i in range(3):
         v = 0.0
         for c in range(nv):
+            com_jac[i, c] *= inverse_mass
             v += com_jac[i, c] * qvel[c]
         com_vel[i] = v
+    for slot in range(body_jac.shape[0]):
+        body = ids[_BODY_OF_SLOT + slot]
+        body_chain = chain[body - trunk]
+        point_jacobian(cdof, body_chain, xpos[body], subtree_com, body_jac[slot, _JAC_P])
+        for c in range(nv):
+            for i in range(3):
+                body_jac[slot, _JAC_R, i, c] = cdof[c, i] if body_chain[c] else 0.0
     for k in range(8):
         b = ids[_SLOT_OF_CORNER + k]   # the corner's body slot
         body = ids[_BODY_OF_SLOT + b]
