@@ -140,39 +140,33 @@ class KinematicEstimator:
 
 def _dof_chains(model: mujoco.MjModel, trunk: int) -> tuple[np.ndarray, np.ndarray]:
     """For the bodies of the trunk's subtree (trunk first; MuJoCo numbers a subtree's bodies
-    consecutively): (n, nv) 1 where a dof moves the body (its dof ancestor chain, as mj_jac
-    walks it), and (n,) their masses [kg]. Every such body's root must be the trunk."""
+    consecutively): (n, nv) the dofs that move each body (its dof ancestor chain, as mj_jac
+    walks it), then -1, and (n,) their masses [kg]. Every such body's root must be the trunk."""
     bodies = [trunk]
     for b in range(trunk + 1, model.nbody):
         if model.body_parentid[b] < trunk:
             break
         bodies.append(b)
-    chain = np.zeros((len(bodies), model.nv), dtype=np.int64)
+    chain = np.full((len(bodies), model.nv), -1, dtype=np.int64)
     for row, b in enumerate(bodies):
         if model.body_rootid[b] != trunk:
             raise ValueError(f"body {b} is not in the trunk's tree (its root is body {model.body_rootid[b]})")
         while b and not model.body_dofnum[b]:  # a body without dofs moves with its parent
             b = model.body_parentid[b]
-        i = model.body_dofadr[b] + model.body_dofnum[b] - 1 if b else -1
+        i, n = (model.body_dofadr[b] + model.body_dofnum[b] - 1 if b else -1), 0
         while i >= 0:
-            chain[row, i] = 1
+            chain[row, n], n = i, n + 1
             i = model.dof_parentid[i]
     return chain, model.body_mass[bodies].copy()
 
 
-@kernel("void(f8[:, :], i8[:], f8[:], f8[:], f8[:, :])", writes=("jacp",))
-def point_jacobian(cdof, chain, point, com, jacp):
-    """Fill ``jacp``, the (3, nv) translational Jacobian of ``point`` [m] on a body whose dofs are
-    ``chain`` (1: the dof moves the body), as mj_jac computes it: column i is
-    cdof_lin + cdof_ang x (point - com), with ``com`` the tree's CoM (subtree_com of its root)."""
-    ox, oy, oz = point[0] - com[0], point[1] - com[1], point[2] - com[2]
-    for i in range(cdof.shape[0]):
-        if chain[i]:
-            jacp[0, i] = cdof[i, 3] + (cdof[i, 1] * oz - cdof[i, 2] * oy)
-            jacp[1, i] = cdof[i, 4] + (cdof[i, 2] * ox - cdof[i, 0] * oz)
-            jacp[2, i] = cdof[i, 5] + (cdof[i, 0] * oy - cdof[i, 1] * ox)
-        else:
-            jacp[0, i] = jacp[1, i] = jacp[2, i] = 0.0
+@kernel("UniTuple(f8, 3)(f8[:, :], i8, f8, f8, f8)")
+def jacobian_column(cdof, dof, ox, oy, oz):
+    """Column ``dof`` of the translational Jacobian of a point at offset (ox, oy, oz) [m] from its
+    tree's CoM, on a body the dof moves, as mj_jac computes it: cdof_lin + cdof_ang x offset."""
+    return (cdof[dof, 3] + (cdof[dof, 1] * oz - cdof[dof, 2] * oy),
+            cdof[dof, 4] + (cdof[dof, 2] * ox - cdof[dof, 0] * oz),
+            cdof[dof, 5] + (cdof[dof, 0] * oy - cdof[dof, 1] * ox))
 
 
 def _site_rot_in_body(model: mujoco.MjModel, site: int) -> np.ndarray:
@@ -231,28 +225,37 @@ def fill_state(site_xpos, xpos, xipos, cdof, subtree_com, trunk_xmat, ids, chain
     for s in range(2):
         for i in range(3):
             sole_centres[s, i] = site_xpos[ids[_SOLE_OF_FOOT + s], i]
-    body_jacp = np.empty((3, nv))
     for i in range(3):
         for c in range(nv):
             com_jac[i, c] = 0.0
-    for row in range(chain.shape[0]):
-        point_jacobian(cdof, chain[row], xipos[trunk + row], subtree_com, body_jacp)
-        for i in range(3):
-            for c in range(nv):
-                com_jac[i, c] += body_jacp[i, c] * subtree_mass[row]
+    for row in range(chain.shape[0]):  # mj_jacSubtreeCom: the bodies' CoM Jacobians, mass-weighted
+        body, mass = trunk + row, subtree_mass[row]
+        ox, oy, oz = xipos[body, 0] - subtree_com[0], xipos[body, 1] - subtree_com[1], xipos[body, 2] - subtree_com[2]
+        for n in range(nv):
+            c = chain[row, n]
+            if c < 0:
+                break
+            jx, jy, jz = jacobian_column(cdof, c, ox, oy, oz)
+            com_jac[0, c] += jx * mass
+            com_jac[1, c] += jy * mass
+            com_jac[2, c] += jz * mass
     for i in range(3):
         v = 0.0
         for c in range(nv):
             com_jac[i, c] *= inverse_mass
             v += com_jac[i, c] * qvel[c]
         com_vel[i] = v
-    for slot in range(body_jac.shape[0]):
+    for slot in range(body_jac.shape[0]):  # mj_jacBody (the other columns stay 0)
         body = ids[_BODY_OF_SLOT + slot]
-        body_chain = chain[body - trunk]
-        point_jacobian(cdof, body_chain, xpos[body], subtree_com, body_jac[slot, _JAC_P])
-        for c in range(nv):
+        ox, oy, oz = xpos[body, 0] - subtree_com[0], xpos[body, 1] - subtree_com[1], xpos[body, 2] - subtree_com[2]
+        for n in range(nv):
+            c = chain[body - trunk, n]
+            if c < 0:
+                break
+            jx, jy, jz = jacobian_column(cdof, c, ox, oy, oz)
+            body_jac[slot, _JAC_P, 0, c], body_jac[slot, _JAC_P, 1, c], body_jac[slot, _JAC_P, 2, c] = jx, jy, jz
             for i in range(3):
-                body_jac[slot, _JAC_R, i, c] = cdof[c, i] if body_chain[c] else 0.0
+                body_jac[slot, _JAC_R, i, c] = cdof[c, i]
     for k in range(8):
         b = ids[_SLOT_OF_CORNER + k]   # the corner's body slot
         body = ids[_BODY_OF_SLOT + b]
