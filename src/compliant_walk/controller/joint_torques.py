@@ -70,37 +70,6 @@ def check_torque_layout(joints: np.ndarray, dofs: np.ndarray, dof_adr: np.ndarra
         raise ValueError(f"gains must be a float64 vector of length {N_GAINS}, got {gains.dtype} {gains.shape}")
 
 
-@kernel("void(f8[:], f8[:], i8[:], f8[:], f8[:], f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8[:], f8[:])",
-        writes=("tau",))
-def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_jac, dof_adr,
-                     missing_weight_n, joint_pos, joint_vel, gains, yaw):
-    """Fill the (12,) ``tau`` [N m]: eq. (6) on ``joints``, the trunk-upright moment at the
-    supporting hips, the swing leg's gravity top-up, and the hip-yaw hold; ``gains`` are
-    (trunk Kp [N m/rad], trunk Kd [N m s/rad], yaw Kp, yaw Kd) at the indices ``G_*``
-    (:func:`torque_gains`).
-
-    * Trunk: the moment (-Kp roll - Kd wx, -Kp pitch - Kd wy) [N m] is shared by the
-      supporting legs in proportion to their vertical load; a joint torque acts on the
-      trunk (the parent) with -tau, hence each hip gets -share x moment.
-    * Swing leg (``swing_side`` 0 or 1, -1 in double support): eq. (6) compensates its
-      gravity with the *desired* total f_zP; when the regulator asks for less than m g the
-      leg sags onto the ground early, so J_C,swing^T (m g - f_zP) e_z is added to its joints
-      (``missing_weight_n`` = m g - f_zP).
-    * Hip yaw, ``yaw`` (:func:`yaw_vector`) at ``Y_DRIVE`` 0 (locked in the plant): a PD holding
-      it at zero, should the plant not lock it. At 1 (free: turning, docs/design.md, "Turning"):
-      the trunk's yaw moment -Kp (yaw - yaw_ref) - Kd w_z [N m] (yaw_ref: :func:`yaw_reference`) is shared by the supporting
-      hip yaws as the roll and pitch moments are (the swing leg's hip yaw is the swing
-      servo's), and the trunk rates of the roll and pitch damping are taken in the trunk's
-      heading frame (G turned by the trunk's yaw), the frame the hip roll and pitch turn in.
-    """
-    for j in range(tau.shape[0]):
-        tau[j] = 0.0
-    for c in range(joints.shape[0]):
-        tau[joints[c]] = eq6[c]
-    add_base_terms(tau, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_jac, dof_adr, missing_weight_n,
-                   joint_pos, joint_vel, gains, yaw)
-
-
 @kernel("void(f8[:], f8[:], f8[:], f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8[:], f8[:])", writes=("tau",))
 def add_base_terms(tau, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_jac, dof_adr, missing_weight_n,
                    joint_pos, joint_vel, gains, yaw):
@@ -139,6 +108,37 @@ def add_base_terms(tau, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_j
         for j in (HIP_YAW, LEG + HIP_YAW):
             tau[j] -= yaw_kp * joint_pos[j] + yaw_kd * joint_vel[j]
 
+
+
+@kernel("void(f8[:], f8[:], i8[:], f8[:], f8[:], f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8[:], f8[:])",
+        writes=("tau",))
+def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_jac, dof_adr,
+                     missing_weight_n, joint_pos, joint_vel, gains, yaw):
+    """Fill the (12,) ``tau`` [N m]: eq. (6) on ``joints``, the trunk-upright moment at the
+    supporting hips, the swing leg's gravity top-up, and the hip-yaw hold; ``gains`` are
+    (trunk Kp [N m/rad], trunk Kd [N m s/rad], yaw Kp, yaw Kd) at the indices ``G_*``
+    (:func:`torque_gains`).
+
+    * Trunk: the moment (-Kp roll - Kd wx, -Kp pitch - Kd wy) [N m] is shared by the
+      supporting legs in proportion to their vertical load; a joint torque acts on the
+      trunk (the parent) with -tau, hence each hip gets -share x moment.
+    * Swing leg (``swing_side`` 0 or 1, -1 in double support): eq. (6) compensates its
+      gravity with the *desired* total f_zP; when the regulator asks for less than m g the
+      leg sags onto the ground early, so J_C,swing^T (m g - f_zP) e_z is added to its joints
+      (``missing_weight_n`` = m g - f_zP).
+    * Hip yaw, ``yaw`` (:func:`yaw_vector`) at ``Y_DRIVE`` 0 (locked in the plant): a PD holding
+      it at zero, should the plant not lock it. At 1 (free: turning, docs/design.md, "Turning"):
+      the trunk's yaw moment -Kp (yaw - yaw_ref) - Kd w_z [N m] (yaw_ref: :func:`yaw_reference`) is shared by the supporting
+      hip yaws as the roll and pitch moments are (the swing leg's hip yaw is the swing
+      servo's), and the trunk rates of the roll and pitch damping are taken in the trunk's
+      heading frame (G turned by the trunk's yaw), the frame the hip roll and pitch turn in.
+    """
+    for j in range(tau.shape[0]):
+        tau[j] = 0.0
+    for c in range(joints.shape[0]):
+        tau[joints[c]] = eq6[c]
+    add_base_terms(tau, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_jac, dof_adr, missing_weight_n,
+                   joint_pos, joint_vel, gains, yaw)
 
 
 @kernel("void(f8[:], f8[:, :, :], f8[:, :], i8[:], i8[:], f8[:], f8)", writes=("tau",))
