@@ -180,9 +180,8 @@ class CompliantWalkController:
         except Exception as exc:  # a controller on a robot must not stop sending torques
             self.failure = f"{type(exc).__name__}: {exc}"
             return self._enter_safe(SafeReason.FAILURE, used.time_s)
-        st = self.estimator.state
-        verdict = finish_torques.unchecked(tau, self.torque_limit, st.trunk_rot, st.com, st.sole_centres, self._cos_fall_tilt,
-                                 self.limits.fall_com_height_m)
+        verdict = finish_torques.unchecked(tau, self.torque_limit, self.estimator.state.vectors, self._cos_fall_tilt,
+                                           self.limits.fall_com_height_m)
         if verdict == TORQUE_NOT_FINITE:
             self.failure = "non-finite torque"
             return self._enter_safe(SafeReason.FAILURE, used.time_s)

@@ -25,6 +25,7 @@ from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 _SIZES = (3, 24, 24, 6, 9, 24, 3, 3, 3)
 _COM, _CORNERS, _FROM_COM, _SOLES, _ROT, _CORNER_VEL, _COM_VEL, _RPY, _RATE, _N_VECTORS = (
     int(x) for x in np.cumsum((0,) + _SIZES))
+STATE_COM, STATE_SOLES, STATE_ROT = _COM, _SOLES, _ROT  # where safe_mode.finish_torques reads the buffer
 # offsets in the estimator's index array: 8 corner and 2 sole-centre sites, then each corner's
 # body slot, then each slot's body id
 _SOLE_OF_FOOT, _SLOT_OF_CORNER, _BODY_OF_SLOT = 8, 10, 18
@@ -62,7 +63,6 @@ class KinematicEstimator:
         velocities, the trunk rate, the swing leg's momentum). ``robot``: the names in ``model``."""
         self.model = model
         self.gyro_alpha = gyro_alpha
-        self._gyro = np.zeros(3)
         self._gyro_started = False
         self.data = d = mujoco.MjData(model)
         obj = mujoco.mjtObj
@@ -123,7 +123,7 @@ class KinematicEstimator:
         # then the joint velocities; qvel[:3] = 0: G moves with the trunk) is filled by the kernel too
         fill_state.unchecked(self._site_xpos, self._xpos, self._xipos, self._cdof, self._trunk_com, self._trunk_xmat,
                              self._ids, self._chain, self._subtree_mass, self.trunk_id, self._inverse_mass,
-                             self._body_jac, gyro_trunk, self._gyro, alpha, reading.joint_vel_rad_s, self.dof_adr,
+                             self._body_jac, gyro_trunk, alpha, reading.joint_vel_rad_s, self.dof_adr,
                              qvel, st.com_jac, st.corner_minus_com_jac, st.vectors)
         return st
 
@@ -186,15 +186,15 @@ def _trunk_quat_from_imu(imu_quat: np.ndarray, imu_rot_in_trunk: np.ndarray) -> 
 
 
 @kernel("void(f8[:, :], f8[:, :], f8[:, :], f8[:, :], f8[:], f8[:], i8[:], i8[:, :], f8[:], i8, f8, f8[:, :, :, :], "
-        "f8[:], f8[:], f8, f8[:], i8[:], f8[:], f8[:, :], f8[:, :, :], f8[::1])",
-        writes=("body_jac", "gyro_state", "qvel", "com_jac", "corner_minus_com_jac", "vectors"))
+        "f8[:], f8, f8[:], i8[:], f8[:], f8[:, :], f8[:, :, :], f8[::1])",
+        writes=("body_jac", "qvel", "com_jac", "corner_minus_com_jac", "vectors"))
 def fill_state(site_xpos, xpos, xipos, cdof, subtree_com, trunk_xmat, ids, chain, subtree_mass, trunk, inverse_mass,
-               body_jac, gyro, gyro_state, gyro_alpha, joint_vel, dof_adr, qvel, com_jac, corner_minus_com_jac,
+               body_jac, gyro, gyro_alpha, joint_vel, dof_adr, qvel, com_jac, corner_minus_com_jac,
                vectors):
     """The kinematic state from a posed model (a kernel; fills ``com_jac``,
     ``corner_minus_com_jac`` and the small arrays of :class:`KinematicState` in ``vectors``).
-    First the velocities: ``gyro_state`` += ``gyro_alpha`` (``gyro`` - ``gyro_state``) (the
-    trunk's rate [rad/s], low-passed) into qvel[3:6], ``joint_vel`` [rad/s] into qvel at ``dof_adr``.
+    First the velocities: qvel[3:6] += ``gyro_alpha`` (``gyro`` - qvel[3:6]) (the trunk's rate
+    [rad/s], low-passed; qvel holds the filter's state), ``joint_vel`` [rad/s] into qvel at ``dof_adr``.
 
     The CoM Jacobian is mj_jacSubtreeCom's: sum over the trunk's subtree (``chain``,
     ``subtree_mass``: :func:`_dof_chains`) of each body's mass times the Jacobian of its CoM
@@ -204,9 +204,8 @@ def fill_state(site_xpos, xpos, xipos, cdof, subtree_com, trunk_xmat, ids, chain
     J_p = Jp_b - [p - x_b]x Jr_b.
     """
     nv = qvel.shape[0]
-    for i in range(3):
-        gyro_state[i] += gyro_alpha * (gyro[i] - gyro_state[i])
-        qvel[3 + i] = gyro_state[i]
+    for i in range(3):  # qvel[3:6] keeps the low-passed rate from cycle to cycle (nothing else writes it)
+        qvel[3 + i] += gyro_alpha * (gyro[i] - qvel[3 + i])
     for j in range(joint_vel.shape[0]):
         qvel[dof_adr[j]] = joint_vel[j]
     com, com_vel = vectors[_COM:_CORNERS], vectors[_COM_VEL:_RPY]
