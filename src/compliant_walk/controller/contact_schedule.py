@@ -49,8 +49,11 @@ class CornerBounds(NamedTuple):
 
 
 def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: float, ramp_s: float,
-                  landed: Foot | None = None) -> CornerBounds:
-    """Bounds for the phase. ``landed`` is the foot that touched down at this phase's start (None: none)."""
+                  landed: Foot | None = None, out: CornerBounds | None = None) -> CornerBounds:
+    """Bounds for the phase. ``landed`` is the foot that touched down at this phase's start (None: none).
+    ``out`` (:func:`ramp_buffer`): where the bounds inside a ramp are written and returned
+    (valid until the next call with it; a controller keeps one: no arrays are made per cycle),
+    else fresh arrays."""
     if phase.kind != DOUBLE:
         return _constant_bounds((phase.stance == LEFT, phase.stance == RIGHT), floor_n)
     lifts = phase.lifts_next
@@ -60,32 +63,45 @@ def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: floa
     lifting = lifts is not None and phase.duration_s < math.inf and phase.duration_s - elapsed_s < ramp_s
     if not (landing or lifting):  # outside both ramps: the same every cycle
         return _constant_bounds(_BOTH, floor_n)
-    bounds = ramped_bounds.unchecked(elapsed_s, phase.duration_s, ramp_s, floor_n, weight_n,
-                           int(landed) if landing else -1, int(lifts) if lifting else -1)
-    return CornerBounds(bounds[0], bounds[1], _BOTH, _SUPPORTING[_BOTH])
+    bounds = out if out is not None else ramp_buffer()
+    ramped_bounds_into(bounds.lower, bounds.upper, elapsed_s, phase.duration_s, ramp_s, floor_n, weight_n,
+                       _FOOT_INDEX[landed] if landing else -1, _FOOT_INDEX[lifts] if lifting else -1)
+    return bounds
 
 
 _BOTH = (True, True)
+_FOOT_INDEX = {LEFT: 0, RIGHT: 1}  # a foot as the kernel takes it (a dict look-up is cheaper than int() of an enum)
 
 
-@kernel("f8[:, :](f8, f8, f8, f8, f8, i8, i8)")
-def ramped_bounds(elapsed_s, duration_s, ramp_s, floor_n, weight_n, landed, lifting):
-    """(2, 8) lower and upper corner bounds [N] of a double support inside a ramp: the
+def ramp_buffer() -> CornerBounds:
+    """Bounds of a double support, both feet supporting, whose lower and upper arrays
+    :func:`corner_bounds` fills inside a ramp."""
+    return CornerBounds(np.zeros(8), np.zeros(8), _BOTH, _SUPPORTING[_BOTH])
+
+
+@kernel("void(f8[:], f8[:], f8, f8, f8, f8, f8, i8, i8)", writes=("lower", "upper"))
+def ramped_bounds_into(lower, upper, elapsed_s, duration_s, ramp_s, floor_n, weight_n, landed, lifting):
+    """(8,) lower and upper corner bounds [N] of a double support inside a ramp: the
     ``landed`` foot's scale rises as elapsed / ramp, the ``lifting`` foot's falls as
     remaining / ramp (-1: no such foot; ``ramp_s`` > 0 here). A scale below 1 bounds a
     corner by floor * scale + scale * weight; at 1 it is unbounded."""
-    scales = np.ones(2)
-    if landed >= 0:
-        scales[landed] = min(1.0, elapsed_s / ramp_s)
-    if lifting >= 0:
-        scales[lifting] = min(scales[lifting], max(0.0, (duration_s - elapsed_s) / ramp_s))
-    out = np.empty((2, 8))
     for foot in range(2):
-        sc = scales[foot]
+        sc = 1.0
+        if foot == landed:
+            sc = min(1.0, elapsed_s / ramp_s)
+        if foot == lifting:
+            sc = min(sc, max(0.0, (duration_s - elapsed_s) / ramp_s))
         hi = UNBOUNDED_N if sc >= 1.0 else floor_n * sc + sc * weight_n
         for k in range(4):
-            out[0, 4 * foot + k] = floor_n * sc
-            out[1, 4 * foot + k] = hi
+            lower[4 * foot + k] = floor_n * sc
+            upper[4 * foot + k] = hi
+
+
+def ramped_bounds(elapsed_s: float, duration_s: float, ramp_s: float, floor_n: float, weight_n: float, landed: int,
+                  lifting: int) -> np.ndarray:
+    """(2, 8) lower and upper bounds of :func:`ramped_bounds_into`, in a fresh array."""
+    out = np.empty((2, 8))
+    ramped_bounds_into(out[0], out[1], elapsed_s, duration_s, ramp_s, floor_n, weight_n, landed, lifting)
     return out
 
 

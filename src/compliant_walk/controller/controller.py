@@ -17,7 +17,7 @@ import numpy as np
 from compliant_walk.controller import com_trajectory as ct
 from compliant_walk.controller.com_regulator import ComRegulator
 from compliant_walk.controller.config import ControllerConfig, GaitParams
-from compliant_walk.controller.contact_schedule import corner_bounds, ramp_within
+from compliant_walk.controller.contact_schedule import corner_bounds, ramp_buffer, ramp_within
 from compliant_walk.controller.dcm_gait import DcmGait, contact_ramp_s
 from compliant_walk.controller.diagnostics import Diagnostics
 from compliant_walk.controller.enums import DOUBLE, SINGLE, Foot
@@ -111,6 +111,7 @@ class CompliantWalkController:
                          else None)
         self.ramp_s = (contact_ramp_s(cfg, gait.double_support_s) if self.dcm is not None  # the corner-force ramps [s]
                        else ramp_within(cfg.contact_ramp_s, gait.double_support_s, gait.mode))
+        self._ramp_bounds = ramp_buffer()  # where corner_bounds writes the bounds inside a ramp
         self.drive_yaw = cfg.drive_hip_yaw  # turning (docs/design.md, "Turning")
         if gait.turns and not self.drive_yaw:
             raise ValueError("a plan that turns needs the hip yaw driven (ControllerConfig.drive_hip_yaw)")
@@ -226,7 +227,8 @@ class CompliantWalkController:
         elif self.quasi_dynamic:
             self._quasi_dynamic_switch(t, state)
         phase, elapsed = self.sequencer.phase, self.sequencer.elapsed_s(t)
-        bounds = corner_bounds(phase, elapsed, weight, cfg.corner_force_floor_n, self.ramp_s, self.landed)
+        bounds = corner_bounds(phase, elapsed, weight, cfg.corner_force_floor_n, self.ramp_s, self.landed,
+                               self._ramp_bounds)
         sup = bounds.supporting
         t2 = clock()
         reference, dcm = self._reference, self.dcm                  # (1a) CoM reference, in G
