@@ -40,6 +40,7 @@ from compliant_walk.controller.odometry import LegOdometry
 from compliant_walk.controller.reach import LegGeometry, walking_config
 from compliant_walk.controller.safe_mode import (
     FALL_IN_ESTIMATE,
+    SAFE,
     TORQUE_NOT_FINITE,
     ControllerMode,
     SafeReason,
@@ -170,7 +171,7 @@ class CompliantWalkController:
         check = self.sensor_check
         used = check.admit(reading)
         self.reading_fault = used is not reading
-        if self.mode is ControllerMode.SAFE:
+        if self.mode is SAFE:
             return self._safe_torques()
         if check.too_many:
             return self._enter_safe(SafeReason.SENSOR_FAULTS, check.last_time_s)

@@ -26,6 +26,9 @@ class ControllerMode(enum.IntEnum):
     SAFE = 1
 
 
+SAFE = ControllerMode.SAFE  # the per-cycle check reads this alias (a member read through its class costs more)
+
+
 class SafeReason(enum.IntEnum):
     """Why safe mode was entered."""
 
