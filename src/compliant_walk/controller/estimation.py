@@ -29,6 +29,7 @@ STATE_COM, STATE_SOLES, STATE_ROT = _COM, _SOLES, _ROT  # where safe_mode.finish
 # offsets in the estimator's index array: 8 corner and 2 sole-centre sites, then each corner's
 # body slot, then each slot's body id
 _SOLE_OF_FOOT, _SLOT_OF_CORNER, _BODY_OF_SLOT = 8, 10, 18
+_COM_JAC = 8  # in KinematicState.jacobians: the 8 corners' (corner - CoM) Jacobians, then the CoM's
 _JAC_P, _JAC_R = 0, 1  # per body in the body Jacobians: translational, rotational (3, nv) each
 
 
@@ -50,8 +51,9 @@ class KinematicState:
         self.com_vel = v[_COM_VEL:_RPY]                        # (3,) CoM velocity in G (trunk at rest in G)
         self.trunk_rpy = v[_RPY:_RATE]                         # (3,) roll, pitch, yaw [rad]
         self.trunk_rate = v[_RATE:_N_VECTORS]                  # (3,) trunk angular velocity in G [rad/s]
-        self.corner_minus_com_jac = np.zeros((8, 3, nv))       # d(r_corner - r_C)/dqvel
-        self.com_jac = np.zeros((3, nv))                       # d r_C / dqvel
+        self.jacobians = np.zeros((_COM_JAC + 1, 3, nv))       # the buffer behind the two Jacobians below
+        self.corner_minus_com_jac = self.jacobians[:_COM_JAC]  # (8, 3, nv) d(r_corner - r_C)/dqvel
+        self.com_jac = self.jacobians[_COM_JAC]                # (3, nv) d r_C / dqvel
 
 
 class KinematicEstimator:
@@ -124,7 +126,7 @@ class KinematicEstimator:
         fill_state.unchecked(self._site_xpos, self._xpos, self._xipos, self._cdof, self._trunk_com, self._trunk_xmat,
                              self._ids, self._chain, self._subtree_mass, self.trunk_id, self._inverse_mass,
                              self._body_jac, gyro_trunk, alpha, reading.joint_vel_rad_s, self.dof_adr,
-                             qvel, st.com_jac, st.corner_minus_com_jac, st.vectors)
+                             qvel, st.jacobians, st.vectors)
         return st
 
     def foot_rotation(self, side: int) -> np.ndarray:
@@ -186,13 +188,12 @@ def _trunk_quat_from_imu(imu_quat: np.ndarray, imu_rot_in_trunk: np.ndarray) -> 
 
 
 @kernel("void(f8[:, :], f8[:, :], f8[:, :], f8[:, :], f8[:], f8[:], i8[:], i8[:, :], f8[:], i8, f8, f8[:, :, :, :], "
-        "f8[:], f8, f8[:], i8[:], f8[:], f8[:, :], f8[:, :, :], f8[::1])",
-        writes=("body_jac", "qvel", "com_jac", "corner_minus_com_jac", "vectors"))
+        "f8[:], f8, f8[:], i8[:], f8[:], f8[:, :, :], f8[::1])",
+        writes=("body_jac", "qvel", "jacobians", "vectors"))
 def fill_state(site_xpos, xpos, xipos, cdof, subtree_com, trunk_xmat, ids, chain, subtree_mass, trunk, inverse_mass,
-               body_jac, gyro, gyro_alpha, joint_vel, dof_adr, qvel, com_jac, corner_minus_com_jac,
-               vectors):
-    """The kinematic state from a posed model (a kernel; fills ``com_jac``,
-    ``corner_minus_com_jac`` and the small arrays of :class:`KinematicState` in ``vectors``).
+               body_jac, gyro, gyro_alpha, joint_vel, dof_adr, qvel, jacobians, vectors):
+    """The kinematic state from a posed model (a kernel; fills ``jacobians``, the corners' and the
+    CoM's of :class:`KinematicState`, and its small arrays in ``vectors``).
     First the velocities: qvel[3:6] += ``gyro_alpha`` (``gyro`` - qvel[3:6]) (the trunk's rate
     [rad/s], low-passed; qvel holds the filter's state), ``joint_vel`` [rad/s] into qvel at ``dof_adr``.
 
@@ -204,6 +205,7 @@ def fill_state(site_xpos, xpos, xipos, cdof, subtree_com, trunk_xmat, ids, chain
     J_p = Jp_b - [p - x_b]x Jr_b.
     """
     nv = qvel.shape[0]
+    corner_minus_com_jac, com_jac = jacobians[:_COM_JAC], jacobians[_COM_JAC]
     for i in range(3):  # qvel[3:6] keeps the low-passed rate from cycle to cycle (nothing else writes it)
         qvel[3 + i] += gyro_alpha * (gyro[i] - qvel[3 + i])
     for j in range(joint_vel.shape[0]):
