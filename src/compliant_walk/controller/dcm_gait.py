@@ -30,6 +30,7 @@ from compliant_walk.controller.dcm_plan import (
 )
 from compliant_walk.controller.dcm_regulator import O_XI, P_COM_HEIGHT, P_OMEGA, DcmRegulator, dcm_force
 from compliant_walk.controller.enums import SINGLE
+from compliant_walk.controller.estimation import STATE_COM, STATE_COM_VEL, STATE_CORNER_VEL, STATE_CORNERS, STATE_SOLES
 from compliant_walk.controller.gait_sequencer import GaitSequencer
 from compliant_walk.controller.kernels.jit import kernel
 
@@ -82,9 +83,8 @@ class DcmGait:
         if self._held_s > 0.0:
             self._hold(t, elapsed)
         out, cop = np.empty(3), np.empty(3)
-        dcm_cycle.unchecked(self.table, seq.index, elapsed, state.sole_centres, state.com, state.com_vel,
-                            state.corners, state.corner_vel, reg.corner_loads, supporting, reg.params, reg.state,
-                            estimate.params, estimate.accel, self.reference, com_reference, out, cop)
+        dcm_cycle.unchecked(self.table, seq.index, elapsed, state.vectors, reg.corner_loads, supporting, reg.params,
+                            reg.state, estimate.params, estimate.accel, self.reference, com_reference, out, cop)
         return out, cop
 
     def _phase_changed(self, index: int, start_s: float) -> None:
@@ -149,11 +149,17 @@ class DcmGait:
         return self.reference[R_XI]
 
 
-@kernel("void(f8[:, :], i8, f8, f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:, :], f8[:], "
-        "f8[:], f8[:, :], f8[:, :], f8[:], f8[:])", writes=("state", "accel", "reference", "com_reference", "out", "cop"))
-def dcm_cycle(table, index, elapsed_s, sole_centres, com, com_vel, corners, corner_vel, last_fz, supporting, params,
-              state, estimate_params, accel, reference, com_reference, out, cop):
-    """``dcm_plan.dcm_reference`` then ``dcm_regulator.dcm_force``, one call (the arguments are theirs)."""
+@kernel("void(f8[:, :], i8, f8, f8[::1], f8[:], b1[:], f8[:], f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], "
+        "f8[:])", writes=("state", "accel", "reference", "com_reference", "out", "cop"))
+def dcm_cycle(table, index, elapsed_s, vectors, last_fz, supporting, params, state, estimate_params, accel, reference,
+              com_reference, out, cop):
+    """``dcm_plan.dcm_reference`` then ``dcm_regulator.dcm_force``, one call (the arguments are theirs; the
+    estimate's sole centres, CoM, CoM velocity, corners and corner velocities come as ``vectors``, the buffer of
+    ``KinematicState``: one argument for five arrays)."""
+    sole_centres = vectors[STATE_SOLES:STATE_SOLES + 6].reshape((2, 3))
+    com, com_vel = vectors[STATE_COM:STATE_COM + 3], vectors[STATE_COM_VEL:STATE_COM_VEL + 3]
+    corners = vectors[STATE_CORNERS:STATE_CORNERS + 24].reshape((8, 3))
+    corner_vel = vectors[STATE_CORNER_VEL:STATE_CORNER_VEL + 24].reshape((8, 3))
     dcm_reference(table, index, elapsed_s, params[P_OMEGA], params[P_COM_HEIGHT], sole_centres, reference,
                   com_reference)
     dcm_force(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, state, estimate_params,

@@ -26,6 +26,7 @@ _SIZES = (3, 24, 24, 6, 9, 24, 3, 3, 3)
 _COM, _CORNERS, _FROM_COM, _SOLES, _ROT, _CORNER_VEL, _COM_VEL, _RPY, _RATE, _N_VECTORS = (
     int(x) for x in np.cumsum((0,) + _SIZES))
 STATE_COM, STATE_SOLES, STATE_ROT = _COM, _SOLES, _ROT  # where safe_mode.finish_torques reads the buffer
+STATE_CORNERS, STATE_CORNER_VEL, STATE_COM_VEL, STATE_RPY = _CORNERS, _CORNER_VEL, _COM_VEL, _RPY  # dcm_gait, swing_cycle
 # offsets in the estimator's index array: 8 corner and 2 sole-centre sites, then each corner's
 # body slot, then each slot's body id
 _SOLE_OF_FOOT, _SLOT_OF_CORNER, _BODY_OF_SLOT = 8, 10, 18

@@ -11,6 +11,7 @@ arrays, since numba's dispatch costs about 0.1 us per argument.
 from __future__ import annotations
 
 from compliant_walk.controller.cubic import cubic_blend
+from compliant_walk.controller.estimation import STATE_CORNER_VEL, STATE_ROT, STATE_RPY, STATE_SOLES
 from compliant_walk.controller.kernels.filters import low_pass
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.swing.joint_servo import N_JOINTS, servo_torque
@@ -42,10 +43,10 @@ J_PREV, J_DES, J_RATE, J_PD = 0, 1, 2, 3
 N_JOINT_ROWS = 4
 
 
-@kernel("void(f8, f8[:], f8[:, :], f8[:], f8[:], f8[:, :], i8, f8, f8[:, :], f8[:, :], f8[:, :], b1, f8[:], f8[:],"
-        " i8, f8[:, :], f8[:, :], f8[:], f8[:])", writes=("anchor", "joints", "ref", "tau", "yaw_joint"))
-def swing_cycle(elapsed_s, params, path, anchor, stance_sole, corner_vel, stance, trunk_yaw, trunk_rot, geometry,
-                joints, has_prev, q, qd, first_joint, gains, ref, tau, yaw_joint):
+@kernel("void(f8, f8[:], f8[:, :], f8[:], f8[::1], i8, f8[:, :], f8[:, :], b1, f8[:], f8[:], i8, f8[:, :], f8[:, :],"
+        " f8[:], f8[:])", writes=("anchor", "joints", "ref", "tau", "yaw_joint"))
+def swing_cycle(elapsed_s, params, path, anchor, vectors, stance, geometry, joints, has_prev, q, qd, first_joint, gains,
+                ref, tau, yaw_joint):
     """The swing PD (row ``J_PD`` of ``joints``) [N m], added to ``tau`` (12,) at
     ``first_joint``, ``elapsed_s`` [s] after lift-off. ``ref`` (3, 3) receives the sole
     reference in G, ``anchor`` the low-passed stance sole [m]; ``has_prev``: whether row
@@ -58,7 +59,12 @@ def swing_cycle(elapsed_s, params, path, anchor, stance_sole, corner_vel, stance
     ``P_YAW_GOAL`` with the horizontal motion, the hip yaw (joint ``first_joint`` - 1) comes
     from the IK and gets its own PD (``yaw_joint``, rows ``Y_*``), ramped in and softened as
     the hip's; without it the sole's yaw follows ``trunk_yaw`` [rad] and the hip yaw is left
-    to the hold of joint_torques.py."""
+    to the hold of joint_torques.py. ``vectors``: the buffer of ``KinematicState``, whence the stance sole,
+    the corner velocities, the trunk's rotation and yaw (one argument for four)."""
+    stance_sole = vectors[STATE_SOLES + 3 * stance:STATE_SOLES + 3 * stance + 3]
+    corner_vel = vectors[STATE_CORNER_VEL:STATE_CORNER_VEL + 24].reshape((8, 3))
+    trunk_rot = vectors[STATE_ROT:STATE_ROT + 9].reshape((3, 3))
+    trunk_yaw = vectors[STATE_RPY + 2]
     duration = params[P_DURATION]
     swing_reference(elapsed_s, duration, path[PATH_START], path[PATH_GOAL], params[P_LIFT], params[P_HORIZONTAL],
                     path[PATH_ROLL_PITCH, :2], params[P_CLIMB], ref)

@@ -80,6 +80,7 @@ class SwingLeg:
         self.trajectory: SwingTrajectory | None = None
         self.side: Foot | None = None    # swinging leg, or the last one while its PD fades out
         self.stance: Foot | None = None
+        self._stance_index = 0
         self.landed_at_s = 0.0
         self.force_estimate = np.zeros(3)
         self._joints = np.zeros((sc.N_JOINT_ROWS, 5))  # swing_cycle's joint buffer (rows sc.J_*)
@@ -102,6 +103,7 @@ class SwingLeg:
         self._yaw_joint = np.zeros(3)  # swing_cycle's hip-yaw buffer (rows sc.Y_*)
         p[sc.P_CLIMB] = self._climb_m
         self._legs = [slice(names.LEG * side + 1, names.LEG * side + names.LEG) for side in Foot]  # active joints of a leg
+        self._first_joint = [names.LEG * int(side) + 1 for side in Foot]  # a leg's first active joint (the hip roll)
         self._leg_dofs = [np.ascontiguousarray(dof_adr[leg], dtype=np.int64) for leg in self._legs]
         self._reference = np.zeros((N_SW_ROWS, 3))  # (2a) this cycle: sole position, velocity, orientation
 
@@ -123,6 +125,7 @@ class SwingLeg:
             horizontal_fraction=self.config.swing_horizontal_fraction, start_roll_pitch=np.array([roll, pitch]),
             climb_clearance_m=self._climb_m)
         self.side, self.stance = swing, stance
+        self._stance_index = int(stance)  # swing_cycle's stance argument
         traj, ik, p = self.trajectory, self.ik[swing], self._params  # swing_cycle's parameters of this swing
         p[sc.P_DURATION], p[sc.P_LIFT], p[sc.P_HORIZONTAL] = traj.duration_s, traj.lift_height_m, traj.horizontal_fraction
         if isinstance(ik, LegIK):
@@ -219,10 +222,9 @@ class SwingLeg:
             self._swing_steps(tau, t, state, reading, leg)
             return
         sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._params, self._path, self._anchor,  # (2a)-(2c), one kernel
-                                 state.sole_centres[self.stance], state.corner_vel, int(self.stance),
-                                 float(state.trunk_rpy[2]), state.trunk_rot, self._geometry[side], self._joints,
-                                 self._has_prev, reading.joint_pos_rad, reading.joint_vel_rad_s,
-                                 names.LEG * int(side) + 1, self._gains, self._reference, tau, self._yaw_joint)
+                                 state.vectors, self._stance_index, self._geometry[side], self._joints, self._has_prev,
+                                 reading.joint_pos_rad, reading.joint_vel_rad_s, self._first_joint[side], self._gains,
+                                 self._reference, tau, self._yaw_joint)
         self._has_prev = True
 
     def _swing_steps(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, leg: slice) -> None:
