@@ -15,9 +15,9 @@ from compliant_walk.controller.estimation import STATE_CORNER_VEL, STATE_ROT, ST
 from compliant_walk.controller.kernels.filters import low_pass
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.swing.joint_servo import N_JOINTS, servo_torque
-from compliant_walk.controller.swing.retarget import add_shift
+from compliant_walk.controller.swing.retarget import N_PATH_ROWS, add_shift
 from compliant_walk.controller.swing.swing_ik import sole_ik_in_g, sole_ik_in_g_yaw
-from compliant_walk.controller.swing.swing_trajectory import SW_POS, SW_RPY, swing_reference
+from compliant_walk.controller.swing.swing_trajectory import N_SW_ROWS, SW_POS, SW_RPY, swing_reference
 
 # the parameter vector: the swing's duration [s], lift [m] and horizontal fraction; the
 # anchor's low-pass gain; the leg's thigh, shank and reach [m]; the control period [s]; the
@@ -41,12 +41,25 @@ GEO_HIP, GEO_SOLE = 0, 1
 # rows of the (4, 5) joint buffer: last cycle's targets [rad], this cycle's targets [rad], rates [rad/s], PD [N m]
 J_PREV, J_DES, J_RATE, J_PD = 0, 1, 2, 3
 N_JOINT_ROWS = 4
+# SwingLeg keeps all of the above in one buffer (the kernel then takes one argument for them), as named views:
+# the parameters, the path, the anchor, the joint buffer, the servo gains (2, 5), the (2a) reference
+# (swing_trajectory.SW_*), the hip-yaw buffer and the two legs' geometries (left, right); their offsets, sizes
+_SIZES = (N_PARAMS, N_PATH_ROWS * 3, 3, N_JOINT_ROWS * N_JOINTS, 2 * N_JOINTS, N_SW_ROWS * 3, 3, 2 * 2 * 3)
+B_PARAMS, B_PATH, B_ANCHOR, B_JOINTS, B_GAINS, B_REF, B_YAW, B_GEOMETRY, N_BUFFER = (
+    sum(_SIZES[:k]) for k in range(len(_SIZES) + 1))
 
 
-@kernel("void(f8, f8[:], f8[:, :], f8[:], f8[::1], i8, f8[:, :], f8[:, :], b1, f8[:], f8[:], i8, f8[:, :], f8[:, :],"
-        " f8[:], f8[:])", writes=("anchor", "joints", "ref", "tau", "yaw_joint"))
-def swing_cycle(elapsed_s, params, path, anchor, vectors, stance, geometry, joints, has_prev, q, qd, first_joint, gains,
-                ref, tau, yaw_joint):
+def buffer_views(buffer):
+    """The named views of a (N_BUFFER,) swing buffer: params, path, anchor, joints, gains, ref, yaw_joint, and
+    the (2, 2, 3) geometries of both legs (the kernel below takes the same views)."""
+    return (buffer[B_PARAMS:B_PATH], buffer[B_PATH:B_ANCHOR].reshape((N_PATH_ROWS, 3)), buffer[B_ANCHOR:B_JOINTS],
+            buffer[B_JOINTS:B_GAINS].reshape((N_JOINT_ROWS, N_JOINTS)), buffer[B_GAINS:B_REF].reshape((2, N_JOINTS)),
+            buffer[B_REF:B_YAW].reshape((N_SW_ROWS, 3)), buffer[B_YAW:B_GEOMETRY],
+            buffer[B_GEOMETRY:N_BUFFER].reshape((2, 2, 3)))
+
+
+@kernel("void(f8, f8[::1], f8[::1], i8, i8, b1, f8[:], f8[:], i8, f8[:])", writes=("buffer", "tau"))
+def swing_cycle(elapsed_s, buffer, vectors, stance, side, has_prev, q, qd, first_joint, tau):
     """The swing PD (row ``J_PD`` of ``joints``) [N m], added to ``tau`` (12,) at
     ``first_joint``, ``elapsed_s`` [s] after lift-off. ``ref`` (3, 3) receives the sole
     reference in G, ``anchor`` the low-passed stance sole [m]; ``has_prev``: whether row
@@ -59,8 +72,13 @@ def swing_cycle(elapsed_s, params, path, anchor, vectors, stance, geometry, join
     ``P_YAW_GOAL`` with the horizontal motion, the hip yaw (joint ``first_joint`` - 1) comes
     from the IK and gets its own PD (``yaw_joint``, rows ``Y_*``), ramped in and softened as
     the hip's; without it the sole's yaw follows ``trunk_yaw`` [rad] and the hip yaw is left
-    to the hold of joint_torques.py. ``vectors``: the buffer of ``KinematicState``, whence the stance sole,
-    the corner velocities, the trunk's rotation and yaw (one argument for four)."""
+    to the hold of joint_torques.py. ``buffer``: SwingLeg's (N_BUFFER,) buffer (:func:`buffer_views`; the
+    geometry of leg ``side``); ``vectors``: the buffer of ``KinematicState``, whence the stance sole, the
+    corner velocities, the trunk's rotation and yaw (one argument for four)."""
+    params, path, anchor = buffer[B_PARAMS:B_PATH], buffer[B_PATH:B_ANCHOR].reshape((N_PATH_ROWS, 3)), buffer[B_ANCHOR:B_JOINTS]
+    joints, gains = buffer[B_JOINTS:B_GAINS].reshape((N_JOINT_ROWS, N_JOINTS)), buffer[B_GAINS:B_REF].reshape((2, N_JOINTS))
+    ref, yaw_joint = buffer[B_REF:B_YAW].reshape((N_SW_ROWS, 3)), buffer[B_YAW:B_GEOMETRY]
+    geometry = buffer[B_GEOMETRY + 6 * side:B_GEOMETRY + 6 * side + 6].reshape((2, 3))
     stance_sole = vectors[STATE_SOLES + 3 * stance:STATE_SOLES + 3 * stance + 3]
     corner_vel = vectors[STATE_CORNER_VEL:STATE_CORNER_VEL + 24].reshape((8, 3))
     trunk_rot = vectors[STATE_ROT:STATE_ROT + 9].reshape((3, 3))

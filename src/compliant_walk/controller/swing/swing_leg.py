@@ -26,7 +26,6 @@ from compliant_walk.controller.swing.joint_servo import SwingServo
 from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.controller.swing.swing_trajectory import (
     CLIMB_MIN_RISE_M,
-    N_SW_ROWS,
     SW_POS,
     SW_RPY,
     SwingTrajectory,
@@ -74,23 +73,29 @@ class SwingLeg:
         self._anchor_alpha = alpha_of(cfg.swing_anchor_filter_s, control_period_s)
         self._climb_m = CLIMB_CLEARANCE_M if predict_anchor else 0.0
         self._window = (BASELINE_FROM, TOUCHDOWN_ARMED_FROM)  # this swing's baseline start and arming phase
-        self._anchor = np.zeros(3)  # the stance sole centre in G, low-passed [m]
         self._baseline = [0, 0.0, 0.0]  # free-swing samples: count, sum [N], sum of squares [N^2]
         self._phase = 0.0  # the swing phase of the last observed_dofs call
         self.trajectory: SwingTrajectory | None = None
         self.side: Foot | None = None    # swinging leg, or the last one while its PD fades out
         self.stance: Foot | None = None
-        self._stance_index = 0
+        self._stance_index = self._side_index = 0
         self.landed_at_s = 0.0
         self.force_estimate = np.zeros(3)
-        self._joints = np.zeros((sc.N_JOINT_ROWS, 5))  # swing_cycle's joint buffer (rows sc.J_*)
+        self._buffer = np.zeros(sc.N_BUFFER)  # swing_cycle's arrays, as the named views below (swing_cycle.py)
+        (self._params, self._path, self._anchor, self._joints, self._gains, self._reference, self._yaw_joint,
+         geometries) = sc.buffer_views(self._buffer)
+        # self._params: swing_cycle's parameters; _path: start, goal, roll and pitch, shift (sc.PATH_*, rt.PATH_*);
+        # _anchor: the stance sole centre in G, low-passed [m]; _joints: the joint buffer (rows sc.J_*); _gains:
+        # Kp, Kd; _reference: (2a) this cycle's sole position, velocity, orientation; _yaw_joint: rows sc.Y_*
         self._has_prev = False  # whether its row J_PREV holds last cycle's targets
         self.last_pd = self._joints[sc.J_PD]  # the swing PD of the last swing cycle [N m] (faded out after touchdown)
-        self._path = np.zeros((rt.N_PATH_ROWS, 3))  # start, goal, roll and pitch, shift (sc.PATH_*, rt.PATH_*)
-        self._geometry = [np.array([ik.hip_in_trunk_m, ik.sole_in_foot_m]) if isinstance(ik, LegIK) else None
-                          for ik in self.ik]  # per leg, rows sc.GEO_* (None: not the closed-form IK)
-        self._gains = np.array([self.servo.kp, self.servo.kd])
-        p = self._params = np.zeros(sc.N_PARAMS)  # swing_cycle's parameters
+        for ik, geometry in zip(self.ik, geometries, strict=True):
+            if isinstance(ik, LegIK):
+                geometry[sc.GEO_HIP], geometry[sc.GEO_SOLE] = ik.hip_in_trunk_m, ik.sole_in_foot_m
+        # per leg, rows sc.GEO_* (None: not the closed-form IK)
+        self._geometry = [geometry if isinstance(ik, LegIK) else None for ik, geometry in zip(self.ik, geometries, strict=True)]
+        self._gains[:] = self.servo.kp, self.servo.kd
+        p = self._params
         p[sc.P_ALPHA], p[sc.P_PERIOD], p[sc.P_RAMP_IN] = self._anchor_alpha, control_period_s, cfg.swing_pd_ramp_s
         p[sc.P_SOFTEN_FROM], p[sc.P_LEG_SCALE], p[sc.P_ANKLE_SCALE] = (cfg.soften_from, cfg.soften_leg_scale,
                                                                        cfg.soften_ankle_scale)
@@ -100,12 +105,10 @@ class SwingLeg:
         self.drive_yaw = drive_yaw
         p[sc.P_DRIVE_YAW] = 1.0 if drive_yaw else 0.0
         p[sc.P_YAW_KP], p[sc.P_YAW_KD] = cfg.swing_yaw_kp_nm_rad, cfg.swing_yaw_kd_nms_rad
-        self._yaw_joint = np.zeros(3)  # swing_cycle's hip-yaw buffer (rows sc.Y_*)
         p[sc.P_CLIMB] = self._climb_m
         self._legs = [slice(names.LEG * side + 1, names.LEG * side + names.LEG) for side in Foot]  # active joints of a leg
         self._first_joint = [names.LEG * int(side) + 1 for side in Foot]  # a leg's first active joint (the hip roll)
         self._leg_dofs = [np.ascontiguousarray(dof_adr[leg], dtype=np.int64) for leg in self._legs]
-        self._reference = np.zeros((N_SW_ROWS, 3))  # (2a) this cycle: sole position, velocity, orientation
 
     @property
     def swinging(self) -> bool:
@@ -125,7 +128,7 @@ class SwingLeg:
             horizontal_fraction=self.config.swing_horizontal_fraction, start_roll_pitch=np.array([roll, pitch]),
             climb_clearance_m=self._climb_m)
         self.side, self.stance = swing, stance
-        self._stance_index = int(stance)  # swing_cycle's stance argument
+        self._stance_index, self._side_index = int(stance), int(swing)  # swing_cycle's stance and side arguments
         traj, ik, p = self.trajectory, self.ik[swing], self._params  # swing_cycle's parameters of this swing
         p[sc.P_DURATION], p[sc.P_LIFT], p[sc.P_HORIZONTAL] = traj.duration_s, traj.lift_height_m, traj.horizontal_fraction
         if isinstance(ik, LegIK):
@@ -221,10 +224,9 @@ class SwingLeg:
         if self._geometry[side] is None:  # the differential IK: the same steps, one call each
             self._swing_steps(tau, t, state, reading, leg)
             return
-        sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._params, self._path, self._anchor,  # (2a)-(2c), one kernel
-                                 state.vectors, self._stance_index, self._geometry[side], self._joints, self._has_prev,
-                                 reading.joint_pos_rad, reading.joint_vel_rad_s, self._first_joint[side], self._gains,
-                                 self._reference, tau, self._yaw_joint)
+        sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._buffer, state.vectors,  # (2a)-(2c), one kernel
+                                 self._stance_index, self._side_index, self._has_prev, reading.joint_pos_rad,
+                                 reading.joint_vel_rad_s, self._first_joint[side], tau)
         self._has_prev = True
 
     def _swing_steps(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, leg: slice) -> None:
