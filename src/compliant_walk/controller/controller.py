@@ -108,8 +108,8 @@ class CompliantWalkController:
         self.dcm = (DcmGait(self.sequencer, cfg, self.mass_kg, self.gravity_m_s2, control_period_s)
                     if gait.mode == "dynamic" and gait.steps > 0 else None)
         # stepping to recover, in the dynamic gait (docs/design.md, "Stepping to recover")
-        self.recovery = (StepRecovery(cfg, self.dcm.omega_per_s) if self.dcm is not None and cfg.step_recovery
-                         else None)
+        self.recovery = (StepRecovery(cfg, self.dcm.omega_per_s, self.dcm.touchdown_error)
+                         if self.dcm is not None and cfg.step_recovery else None)
         self.ramp_s = (contact_ramp_s(cfg, gait.double_support_s) if self.dcm is not None  # the corner-force ramps [s]
                        else ramp_within(cfg.contact_ramp_s, gait.double_support_s, gait.mode))
         self._ramp_bounds = ramp_buffer()  # where corner_bounds writes the bounds inside a ramp
@@ -240,9 +240,12 @@ class CompliantWalkController:
                                              sup, self.model_error)  # (1b), low-passed, + the weight and CoP-offset estimate
         else:  # the dynamic gait: its DCM reference and law, one call (docs/design.md, "Dynamic walking (DCM)")
             t3 = clock()
-            f_p, cop = dcm.update(t, state, sup, self.model_error, reference)
-            if self.recovery is not None and phase.kind == SINGLE and self.swing.swinging:
-                self.recovery.update(elapsed, phase.duration_s, t, phase.other, self.swing, dcm, state.corners, sup)
+            recovery, remaining_s = self.recovery, -1.0  # the touchdown DCM error is predicted in the same call
+            if recovery is not None and phase.kind == SINGLE and self.swing.swinging:
+                remaining_s = recovery.remaining_s(elapsed, phase.duration_s)
+            f_p, cop = dcm.update(t, state, sup, self.model_error, reference, remaining_s)
+            if remaining_s >= 0.0:
+                recovery.update(dcm.largest_error_m, elapsed, phase.duration_s, t, phase.other, self.swing)
         regulator = self.regulator if dcm is None else dcm.regulator
         lower = bounds.lower
         if dcm is None and cfg.floor_relief_least < 1.0:  # the floor gives way while the CoP asked for is outside

@@ -28,17 +28,32 @@ from compliant_walk.controller.dcm_plan import (
     dcm_reference,
     plan_reference,
 )
-from compliant_walk.controller.dcm_regulator import O_XI, P_COM_HEIGHT, P_OMEGA, DcmRegulator, dcm_force
+from compliant_walk.controller.dcm_regulator import (
+    N_STATE_ROWS,
+    O_XI,
+    P_COM_HEIGHT,
+    P_GAIN,
+    P_KI,
+    P_MARGIN,
+    P_OMEGA,
+    DcmRegulator,
+    dcm_force,
+)
 from compliant_walk.controller.enums import SINGLE
 from compliant_walk.controller.estimation import STATE_COM, STATE_COM_VEL, STATE_CORNER_VEL, STATE_CORNERS, STATE_SOLES
 from compliant_walk.controller.gait_sequencer import GaitSequencer
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.step_recovery import predict_touchdown_error
 
 RAMP_SHARE = 0.5  # a foot's load ramps over at most this share of a double support
 DCM_INTEGRAL_LEAK_S = 5.0  # time constant of the DCM error integral's leak [s]
 LATE_TOUCHDOWN_MAX_S = 0.15  # a single support waits at most this long for a late touchdown [s]
 LATE_HEIGHT_M = 0.01  # ... while the swing sole is more than this above the stance sole [m]
 EARLY_TOUCHDOWN_S = 0.03  # a single support this much shorter than planned ended at an early touchdown [s]
+# DcmGait's buffer (the kernel takes one argument for it), rows: this cycle's reference (dcm_plan.R_*), the law's
+# state (dcm_regulator.S_*, O_*), then the touchdown DCM error step_recovery predicts (x, y [m])
+G_REFERENCE, G_REGULATOR, G_TOUCHDOWN = 0, N_REF_ROWS, N_REF_ROWS + N_STATE_ROWS
+N_BUFFER_ROWS = G_TOUCHDOWN + 1
 
 
 def contact_ramp_s(config: ControllerConfig, double_support_s: float) -> float:
@@ -57,12 +72,15 @@ class DcmGait:
         self.com_height_m = config.com_height_m
         self.sequencer = sequencer
         self.table = build_plan(sequencer.plan, sequencer.phases, self.omega_per_s)
+        self.buffer = np.zeros((N_BUFFER_ROWS, 3))  # rows G_*
+        self.reference = self.buffer[G_REFERENCE:G_REGULATOR]  # this cycle's rows dcm_plan.R_*, in G
+        self.touchdown_error = self.buffer[G_TOUCHDOWN, :2]  # the predicted touchdown DCM error [m, G]
+        self.largest_error_m = 0.0  # its largest component's magnitude [m] (when predicted this cycle)
         self.regulator = DcmRegulator(mass_kg=mass_kg, gravity_m_s2=gravity_m_s2, omega_per_s=self.omega_per_s,
                                       gain_per_s=config.dcm_gain_per_s, kp_z=config.com_kp_z, kd_z=config.com_kd_z,
                                       filter_s=config.force_filter_s, period_s=period_s,
                                       ki_per_s2=config.dcm_ki_per_s2, leak_s=DCM_INTEGRAL_LEAK_S,
-                                      com_height_m=config.com_height_m)
-        self.reference = np.zeros((N_REF_ROWS, 3))  # this cycle's rows dcm_plan.R_*, in G
+                                      com_height_m=config.com_height_m, state=self.buffer[G_REGULATOR:G_TOUCHDOWN])
         self._index, self._phase_start_s = sequencer.index, sequencer.phase_start_s  # the phase of last cycle
         self._scratch = np.zeros((N_REF_ROWS, 3))
         self._held_s = 0.0  # how long this double support is held after an early touchdown [s]
@@ -70,12 +88,15 @@ class DcmGait:
         self._ramp_s = contact_ramp_s(config, sequencer.gait.double_support_s)
         self.early_touchdowns = 0  # double supports re-planned after an early touchdown
 
-    def update(self, t: float, state, supporting: np.ndarray, estimate,
-               com_reference: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def update(self, t: float, state, supporting: np.ndarray, estimate, com_reference: np.ndarray,
+               remaining_s: float = -1.0) -> tuple[np.ndarray, np.ndarray]:
         """This cycle's reference and f_P (3,) [N] with its CoP (3,) [m, from the CoM] (fresh
         arrays), in one kernel call: ``state`` the estimator's KinematicState, ``supporting``
         the (8,) corner mask, ``estimate`` the ModelErrorEstimate; ``com_reference`` (4, 3)
-        receives the CoM reference in the rows of com_trajectory (REF_POS, REF_VEL)."""
+        receives the CoM reference in the rows of com_trajectory (REF_POS, REF_VEL). With
+        ``remaining_s`` >= 0 [s] (StepRecovery.remaining_s) the same call predicts the DCM error at
+        the touchdown that far ahead (step_recovery.touchdown_dcm_error) into ``touchdown_error``,
+        its largest component into ``largest_error_m``."""
         seq, reg = self.sequencer, self.regulator
         if seq.index != self._index:
             self._phase_changed(seq.index, seq.phase_start_s)
@@ -83,8 +104,9 @@ class DcmGait:
         if self._held_s > 0.0:
             self._hold(t, elapsed)
         out, cop = np.empty(3), np.empty(3)
-        dcm_cycle.unchecked(self.table, seq.index, elapsed, state.vectors, reg.corner_loads, supporting, reg.params,
-                            reg.state, estimate.params, estimate.accel, self.reference, com_reference, out, cop)
+        self.largest_error_m = dcm_cycle.unchecked(self.table, seq.index, elapsed, state.vectors, reg.corner_loads,
+                                                   supporting, reg.params, self.buffer, estimate.params, estimate.accel,
+                                                   com_reference, out, cop, remaining_s)
         return out, cop
 
     def _phase_changed(self, index: int, start_s: float) -> None:
@@ -149,13 +171,16 @@ class DcmGait:
         return self.reference[R_XI]
 
 
-@kernel("void(f8[:, :], i8, f8, f8[::1], f8[:], b1[:], f8[:], f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], "
-        "f8[:])", writes=("state", "accel", "reference", "com_reference", "out", "cop"))
-def dcm_cycle(table, index, elapsed_s, vectors, last_fz, supporting, params, state, estimate_params, accel, reference,
-              com_reference, out, cop):
+@kernel("f8(f8[:, :], i8, f8, f8[::1], f8[:], b1[:], f8[:], f8[:, :], f8[:], f8[:], f8[:, :], f8[:], f8[:], f8)",
+        writes=("buffer", "accel", "com_reference", "out", "cop"))
+def dcm_cycle(table, index, elapsed_s, vectors, last_fz, supporting, params, buffer, estimate_params, accel,
+              com_reference, out, cop, remaining_s):
     """``dcm_plan.dcm_reference`` then ``dcm_regulator.dcm_force``, one call (the arguments are theirs; the
     estimate's sole centres, CoM, CoM velocity, corners and corner velocities come as ``vectors``, the buffer of
-    ``KinematicState``: one argument for five arrays)."""
+    ``KinematicState``: one argument for five arrays; the reference and the law's state as rows of DcmGait's
+    ``buffer``), then with ``remaining_s`` >= 0 the touchdown error's prediction (its row G_TOUCHDOWN; returns
+    its largest component [m], else 0)."""
+    reference, state = buffer[G_REFERENCE:G_REGULATOR], buffer[G_REGULATOR:G_TOUCHDOWN]
     sole_centres = vectors[STATE_SOLES:STATE_SOLES + 6].reshape((2, 3))
     com, com_vel = vectors[STATE_COM:STATE_COM + 3], vectors[STATE_COM_VEL:STATE_COM_VEL + 3]
     corners = vectors[STATE_CORNERS:STATE_CORNERS + 24].reshape((8, 3))
@@ -164,3 +189,7 @@ def dcm_cycle(table, index, elapsed_s, vectors, last_fz, supporting, params, sta
                   com_reference)
     dcm_force(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, state, estimate_params,
               accel, out, cop)
+    if remaining_s < 0.0:
+        return 0.0
+    return predict_touchdown_error(state, reference, corners, supporting, params[P_OMEGA], params[P_GAIN],
+                                   params[P_KI], params[P_MARGIN], remaining_s, buffer[G_TOUCHDOWN])

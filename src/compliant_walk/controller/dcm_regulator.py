@@ -48,10 +48,12 @@ class DcmRegulator:
     def __init__(self, *, mass_kg: float, gravity_m_s2: float, omega_per_s: float, gain_per_s: float,
                  kp_z: float, kd_z: float, filter_s: float, period_s: float, ki_per_s2: float = 0.0,
                  leak_s: float = 0.0, integral_limit_m: float = 0.1, com_height_m: float = 0.64,
-                 min_vertical_fraction: float = 0.3, max_vertical_fraction: float = 2.5):
+                 min_vertical_fraction: float = 0.3, max_vertical_fraction: float = 2.5,
+                 state: np.ndarray | None = None):
         """``omega_per_s``: the pendulum's sqrt(g / z_c) [1/s]; ``gain_per_s``: k, the DCM
         error's decay rate [1/s]; ``kp_z``, ``kd_z``: height gains [1/s^2, 1/s];
-        ``filter_s``: the low-pass's time constant [s] (0: none)."""
+        ``filter_s``: the low-pass's time constant [s] (0: none); ``state``: a zeroed (N_STATE_ROWS, 3)
+        buffer for the state (None: a new one)."""
         if min(mass_kg, gravity_m_s2, omega_per_s, period_s) <= 0.0 or gain_per_s < 0.0 or filter_s < 0.0:
             raise ValueError("mass, gravity, omega and period must be > 0, gain and filter >= 0")
         params = np.empty(N_PARAMS)
@@ -64,7 +66,7 @@ class DcmRegulator:
         params[P_INTEGRAL_LIMIT], params[P_PERIOD], params[P_COM_HEIGHT] = integral_limit_m, period_s, com_height_m
         params.flags.writeable = False
         self.params = params
-        self.state = np.zeros((N_STATE_ROWS, 3))  # rows S_* and O_* (f_zP = 0: no f_P yet)
+        self.state = np.zeros((N_STATE_ROWS, 3)) if state is None else state  # rows S_* and O_* (f_zP = 0: no f_P yet)
         self.corner_loads = np.ones(N_CORNERS)  # last cycle's vertical corner forces [N]
 
     def update(self, reference: np.ndarray, com: np.ndarray, com_vel: np.ndarray, corners: np.ndarray,

@@ -51,14 +51,10 @@ PERSIST_CYCLES = 5  # a swing is first retargeted once the trigger was exceeded 
 DEADBAND_SHARE = 0.5  # the foothold moves by the predicted error less this share of the trigger, per axis
 
 
-@kernel("f8(f8[:, :], f8[:, :], f8[:, :], b1[:], f8[:], f8, f8[:])", writes=("out",))
-def touchdown_dcm_error(regulator_state, reference, corners, supporting, params, remaining_s, out):
-    """The DCM error predicted at touchdown, ``remaining_s`` [s] from now, into ``out`` (2,)
-    [m, G]; returns its largest component's magnitude [m]. ``regulator_state``: the DCM
-    law's state (rows dcm_regulator.O_XI, S_INTEGRAL); ``reference``: this cycle's DCM
-    reference (rows dcm_plan.R_XI, R_VRP); ``corners`` (8, 3) in G with the ``supporting``
-    mask: the stance foot."""
-    omega, gain, ki, margin = params[P_OMEGA], params[P_GAIN], params[P_KI], params[P_MARGIN]
+@kernel("f8(f8[:, :], f8[:, :], f8[:, :], b1[:], f8, f8, f8, f8, f8, f8[:])", writes=("out",))
+def predict_touchdown_error(regulator_state, reference, corners, supporting, omega, gain, ki, margin, remaining_s, out):
+    """:func:`touchdown_dcm_error` with its parameters as numbers: ``omega`` [1/s], the law's ``gain`` k
+    [1/s] and ``ki`` [1/s^2], the clip's ``margin`` [m] (dcm_gait.dcm_cycle calls it with the law's own)."""
     n = max(1, int(math.ceil(remaining_s / EULER_STEP_S)))
     h = max(remaining_s, 0.0) / n
     largest = 0.0
@@ -81,6 +77,17 @@ def touchdown_dcm_error(regulator_state, reference, corners, supporting, params,
         out[i] = e
         largest = max(largest, abs(e))
     return largest
+
+
+@kernel("f8(f8[:, :], f8[:, :], f8[:, :], b1[:], f8[:], f8, f8[:])", writes=("out",))
+def touchdown_dcm_error(regulator_state, reference, corners, supporting, params, remaining_s, out):
+    """The DCM error predicted at touchdown, ``remaining_s`` [s] from now, into ``out`` (2,)
+    [m, G]; returns its largest component's magnitude [m]. ``regulator_state``: the DCM
+    law's state (rows dcm_regulator.O_XI, S_INTEGRAL); ``reference``: this cycle's DCM
+    reference (rows dcm_plan.R_XI, R_VRP); ``corners`` (8, 3) in G with the ``supporting``
+    mask: the stance foot; ``params``: rows P_*."""
+    return predict_touchdown_error(regulator_state, reference, corners, supporting, params[P_OMEGA], params[P_GAIN],
+                                   params[P_KI], params[P_MARGIN], remaining_s, out)
 
 
 def capture_foothold(planned_rel_stance: np.ndarray, touchdown_error: np.ndarray, swing: Foot,
@@ -109,14 +116,15 @@ class StepRecovery:
     """The per-swing state of stepping to recover: call :meth:`reset` at each lift-off and
     :meth:`update` every single-support cycle after the DCM law."""
 
-    def __init__(self, config: ControllerConfig, omega_per_s: float):
+    def __init__(self, config: ControllerConfig, omega_per_s: float, error: np.ndarray | None = None):
+        """``error``: the (2,) buffer the prediction is written to (DcmGait.touchdown_error; None: a new one)."""
         self.config = config
         params = np.empty(N_PARAMS)
         params[P_GAIN], params[P_KI], params[P_OMEGA] = config.dcm_gain_per_s, config.dcm_ki_per_s2, omega_per_s
         params[P_MARGIN] = CLIP_MARGIN_M
         params.flags.writeable = False
         self.params = params
-        self.error = np.zeros(2)  # the last predicted touchdown DCM error [m, G]
+        self.error = np.zeros(2) if error is None else error  # the last predicted touchdown DCM error [m, G]
         self.active = False  # whether this swing has been retargeted
         self.enabled = True  # whether this swing may be (not the walk's last)
         self.foothold = np.zeros(2)  # where it was sent last, from the stance sole [m]
@@ -137,16 +145,18 @@ class StepRecovery:
         self._over = 0
         self.planned[:] = planned_rel_stance[:2]
 
-    def update(self, elapsed_s: float, duration_s: float, t: float, swing_foot: Foot, swing_leg, dcm,
-               corners: np.ndarray, supporting: np.ndarray) -> None:
-        """One single-support cycle ``elapsed_s`` [s] into a swing of ``duration_s``: predict
-        the touchdown DCM error from ``dcm`` (a DcmGait, updated this cycle) and the stance
-        ``corners`` (8, 3) with the ``supporting`` mask, and retarget ``swing_leg`` (a
-        SwingLeg) when it needs it."""
+    def remaining_s(self, elapsed_s: float, duration_s: float) -> float:
+        """In a single-support cycle ``elapsed_s`` [s] into a swing of ``duration_s``: the time
+        to its touchdown [s] if the touchdown DCM error is to be predicted this cycle, else -1."""
         if not self.enabled or elapsed_s > LATEST_SHARE * duration_s or elapsed_s < EARLIEST_SHARE * duration_s:
-            return
-        largest = touchdown_dcm_error.unchecked(dcm.regulator.state, dcm.reference, corners, supporting, self.params,
-                                                duration_s - elapsed_s, self.error)
+            return -1.0
+        return duration_s - elapsed_s
+
+    def update(self, largest: float, elapsed_s: float, duration_s: float, t: float, swing_foot: Foot,
+               swing_leg) -> None:
+        """A cycle for which :meth:`remaining_s` was >= 0 and the prediction was made (into
+        ``self.error``; ``largest``: its largest component's magnitude [m], as
+        :func:`touchdown_dcm_error` returns it): retarget ``swing_leg`` (a SwingLeg) when it needs it."""
         trigger = self.config.recovery_trigger_m
         if not self.active:
             self._over = self._over + 1 if largest >= trigger else 0
