@@ -51,9 +51,10 @@ LATE_TOUCHDOWN_MAX_S = 0.15  # a single support waits at most this long for a la
 LATE_HEIGHT_M = 0.01  # ... while the swing sole is more than this above the stance sole [m]
 EARLY_TOUCHDOWN_S = 0.03  # a single support this much shorter than planned ended at an early touchdown [s]
 # DcmGait's buffer (the kernel takes one argument for it), rows: this cycle's reference (dcm_plan.R_*), the law's
-# state (dcm_regulator.S_*, O_*), then the touchdown DCM error step_recovery predicts (x, y [m])
+# state (dcm_regulator.S_*, O_*), the touchdown DCM error step_recovery predicts (x, y [m]), then this cycle's f_P [N]
+# and its CoP from the CoM [m]
 G_REFERENCE, G_REGULATOR, G_TOUCHDOWN = 0, N_REF_ROWS, N_REF_ROWS + N_STATE_ROWS
-N_BUFFER_ROWS = G_TOUCHDOWN + 1
+G_F_P, G_COP, N_BUFFER_ROWS = G_TOUCHDOWN + 1, G_TOUCHDOWN + 2, G_TOUCHDOWN + 3
 
 
 def contact_ramp_s(config: ControllerConfig, double_support_s: float) -> float:
@@ -76,6 +77,7 @@ class DcmGait:
         self.reference = self.buffer[G_REFERENCE:G_REGULATOR]  # this cycle's rows dcm_plan.R_*, in G
         self.touchdown_error = self.buffer[G_TOUCHDOWN, :2]  # the predicted touchdown DCM error [m, G]
         self.largest_error_m = 0.0  # its largest component's magnitude [m] (when predicted this cycle)
+        self._f_p, self._cop = self.buffer[G_F_P], self.buffer[G_COP]  # what update returns
         self.regulator = DcmRegulator(mass_kg=mass_kg, gravity_m_s2=gravity_m_s2, omega_per_s=self.omega_per_s,
                                       gain_per_s=config.dcm_gain_per_s, kp_z=config.com_kp_z, kd_z=config.com_kd_z,
                                       filter_s=config.force_filter_s, period_s=period_s,
@@ -90,8 +92,8 @@ class DcmGait:
 
     def update(self, t: float, state, supporting: np.ndarray, estimate, com_reference: np.ndarray,
                remaining_s: float = -1.0) -> tuple[np.ndarray, np.ndarray]:
-        """This cycle's reference and f_P (3,) [N] with its CoP (3,) [m, from the CoM] (fresh
-        arrays), in one kernel call: ``state`` the estimator's KinematicState, ``supporting``
+        """This cycle's reference and f_P (3,) [N] with its CoP (3,) [m, from the CoM] (rows
+        of the buffer: valid until the next cycle), in one kernel call: ``state`` the estimator's KinematicState, ``supporting``
         the (8,) corner mask, ``estimate`` the ModelErrorEstimate; ``com_reference`` (4, 3)
         receives the CoM reference in the rows of com_trajectory (REF_POS, REF_VEL). With
         ``remaining_s`` >= 0 [s] (StepRecovery.remaining_s) the same call predicts the DCM error at
@@ -103,11 +105,10 @@ class DcmGait:
         elapsed = t - self._phase_start_s
         if self._held_s > 0.0:
             self._hold(t, elapsed)
-        out, cop = np.empty(3), np.empty(3)
         self.largest_error_m = dcm_cycle.unchecked(self.table, seq.index, elapsed, state.vectors, reg.corner_loads,
                                                    supporting, reg.params, self.buffer, estimate.params, estimate.accel,
-                                                   com_reference, out, cop, remaining_s)
-        return out, cop
+                                                   com_reference, remaining_s)
+        return self._f_p, self._cop
 
     def _phase_changed(self, index: int, start_s: float) -> None:
         """A new phase began at ``start_s`` [s]. After a single support cut short by an early
@@ -171,16 +172,17 @@ class DcmGait:
         return self.reference[R_XI]
 
 
-@kernel("f8(f8[:, :], i8, f8, f8[::1], f8[:], b1[:], f8[:], f8[:, :], f8[:], f8[:], f8[:, :], f8[:], f8[:], f8)",
-        writes=("buffer", "accel", "com_reference", "out", "cop"))
+@kernel("f8(f8[:, :], i8, f8, f8[::1], f8[:], b1[:], f8[:], f8[:, :], f8[:], f8[:], f8[:, :], f8)",
+        writes=("buffer", "accel", "com_reference"))
 def dcm_cycle(table, index, elapsed_s, vectors, last_fz, supporting, params, buffer, estimate_params, accel,
-              com_reference, out, cop, remaining_s):
+              com_reference, remaining_s):
     """``dcm_plan.dcm_reference`` then ``dcm_regulator.dcm_force``, one call (the arguments are theirs; the
     estimate's sole centres, CoM, CoM velocity, corners and corner velocities come as ``vectors``, the buffer of
-    ``KinematicState``: one argument for five arrays; the reference and the law's state as rows of DcmGait's
-    ``buffer``), then with ``remaining_s`` >= 0 the touchdown error's prediction (its row G_TOUCHDOWN; returns
-    its largest component [m], else 0)."""
+    ``KinematicState``: one argument for five arrays; the reference, the law's state, f_P and its CoP as rows
+    G_* of DcmGait's ``buffer``), then with ``remaining_s`` >= 0 the touchdown error's prediction (its row
+    G_TOUCHDOWN; returns its largest component [m], else 0)."""
     reference, state = buffer[G_REFERENCE:G_REGULATOR], buffer[G_REGULATOR:G_TOUCHDOWN]
+    out, cop = buffer[G_F_P], buffer[G_COP]
     sole_centres = vectors[STATE_SOLES:STATE_SOLES + 6].reshape((2, 3))
     com, com_vel = vectors[STATE_COM:STATE_COM + 3], vectors[STATE_COM_VEL:STATE_COM_VEL + 3]
     corners = vectors[STATE_CORNERS:STATE_CORNERS + 24].reshape((8, 3))
