@@ -69,9 +69,9 @@ class GaitParams:
 
 GOAL_MAX_M = 20.0  # |x| and |y| of a goal [m]
 MAX_WAYPOINTS = 50
-GOAL_LEAST_X_M = {"quasi-dynamic": -0.4, "dynamic": 0.0}  # the farthest back a goal walks, per mode [m]
-GOAL_BACKWARD_FALLS = {"quasi-dynamic": "a goal 0.6 m back fell at its third step",
-                       "dynamic": "a goal 1 m back fell in the first step"}
+GOAL_LEAST_X_M = {"quasi-dynamic": -0.4}  # the farthest back a goal walks, per mode [m]
+GOAL_BACKWARD_FALLS = {"quasi-dynamic": "a goal 0.6 m back fell at its third step"}
+DYNAMIC_BACKWARD_STEP_M = 0.2  # the longest backward step of the dynamic gait [m]
 
 
 def check_goal(gait: GaitParams) -> None:
@@ -96,6 +96,12 @@ def check_goal(gait: GaitParams) -> None:
         if least_x is not None and x < least_x - 1e-9:
             raise ConfigError(f"x {x!r} m{where}: the {gait.mode} gait walks backward to at most {abs(least_x)} m "
                               f"(measured: {GOAL_BACKWARD_FALLS[gait.mode]}); valid x >= {least_x} m", key=key)
+        if gait.mode == "dynamic" and x < -1e-9 and abs(gait.step_length_m) > DYNAMIC_BACKWARD_STEP_M + 1e-9:
+            raise ConfigError(f"{gait.step_length_m!r} m with a goal {abs(x)!r} m back{where} (gait.goal): the dynamic "
+                              f"gait walks backward in steps of at most {DYNAMIC_BACKWARD_STEP_M} m (measured: with "
+                              "0.4 m steps a goal 3 m back fell at the second step, and 2 m back with the mass x 0.9 "
+                              "or x 1.1; with 0.2 m steps both walk); valid |step_length| <= "
+                              f"{DYNAMIC_BACKWARD_STEP_M} m", key="gait.step_length")
         if gait.mode == "quasi-dynamic" and abs(x) > 1e-9 and abs(y) > 1e-9:
             raise ConfigError(f"[{x!r}, {y!r}] m{where}: the quasi-dynamic gait walks to a goal straight ahead, behind "
                               "or to the side, not on a diagonal (measured: [0.4, -0.1] and [0.8, 0.3] fell at the "
