@@ -33,6 +33,7 @@ from compliant_walk.controller.joint_torques import (
     yaw_vector,
 )
 from compliant_walk.controller.kernels.filters import alpha_of
+from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
 from compliant_walk.controller.lift_off import capture_error
 from compliant_walk.controller.model_error import ModelErrorEstimate, offset_shift
@@ -50,7 +51,7 @@ from compliant_walk.controller.safe_mode import (
 from compliant_walk.controller.sensor_check import SafetyLimits, SensorCheck
 from compliant_walk.controller.step_recovery import StepRecovery
 from compliant_walk.controller.swing.swing_leg import SwingLeg
-from compliant_walk.controller.turning import TrunkYawReference, heading_rad, turned_xy
+from compliant_walk.controller.turning import TrunkYawReference, turned_xy
 from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import load_robot_model, require_id
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
@@ -389,7 +390,7 @@ class CompliantWalkController:
             goal = ct.stance_target(side, self._travel_sign * cfg.stance_com_forward_m, cfg.stance_com_inward_m,
                                     cfg.com_height_m)
         if self.drive_yaw:  # in the foot's heading (it has turned)
-            turned_xy(goal, heading_rad(self.estimator.foot_rotation(side)))
+            turned_xy(goal, matrix_to_rpy(self.estimator.foot_rotation(side))[2])
         if cfg.stance_goal_shift_limit_m > 0.0:  # the true CoM onto the goal, not the estimate
             # (docs/design.md, "Weight and CoP-offset estimate")
             goal[:2] += offset_shift(self.model_error.accel, cfg.com_height_m / self.gravity_m_s2,

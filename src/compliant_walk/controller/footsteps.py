@@ -62,7 +62,8 @@ def goal_footholds(goal_xy: tuple[float, float], step_length_m: float,
     return np.array(positions).reshape(-1, 3), sides
 
 
-def _rotate(x: float, y: float, yaw_rad: float) -> tuple[float, float]:
+def rotate_xy(x: float, y: float, yaw_rad: float) -> tuple[float, float]:
+    """(x, y) turned by ``yaw_rad`` [rad] about z: the project's one planar rotation."""
     c, s = math.cos(yaw_rad), math.sin(yaw_rad)
     return c * x - s * y, s * x + c * y
 
@@ -103,13 +104,13 @@ def waypoint_footholds(waypoints, step_length_m: float, step_width_m: float, tur
     sides: list[Foot] = []
 
     def place(side: Foot, mx: float, my: float, myaw: float) -> None:
-        ox, oy = _rotate(0.0, half if side == LEFT else -half, myaw)
+        ox, oy = rotate_xy(0.0, half if side == LEFT else -half, myaw)
         positions.append((mx + ox, my + oy, 0.0))
         yaws.append(myaw)
         sides.append(side)
 
     for wx, wy, wyaw_deg in waypoints:
-        lx, ly = _rotate(wx - x, wy - y, -yaw)  # the translation in the heading's frame
+        lx, ly = rotate_xy(wx - x, wy - y, -yaw)  # the translation in the heading's frame
         local, local_sides = goal_footholds((lx, ly), step_length_m, step_width_m)
         if local_sides and abs(ly) <= EPS_M and sides and local_sides[0] == sides[-1]:
             local_sides = [s.other for s in local_sides]  # straight ahead or behind: either foot may lead
@@ -117,7 +118,7 @@ def waypoint_footholds(waypoints, step_length_m: float, step_width_m: float, tur
         if local_sides and sides and local_sides[0] == sides[-1]:
             place(sides[-1].other, x, y, yaw)  # the other foot steps in place, so that the feet alternate
         for p, side in zip(local, local_sides, strict=True):
-            px, py = _rotate(float(p[0]), float(p[1]), yaw)
+            px, py = rotate_xy(float(p[0]), float(p[1]), yaw)
             positions.append((x + px, y + py, 0.0))
             yaws.append(yaw)
             sides.append(side)
@@ -139,7 +140,7 @@ def route_translations(waypoints) -> list[tuple[float, float]]:
     x = y = yaw = 0.0
     out = []
     for wx, wy, wyaw_deg in waypoints:
-        out.append(_rotate(wx - x, wy - y, -yaw))
+        out.append(rotate_xy(wx - x, wy - y, -yaw))
         x, y = wx, wy
         yaw += math.radians(wrap_deg(wyaw_deg - math.degrees(yaw)))
     return out

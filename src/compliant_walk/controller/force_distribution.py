@@ -114,6 +114,11 @@ class VerticalSolver:
                                                            self.bl[N_CORNERS], self.active, x)  # own buffers
         if self.closed_form:
             return x, 1, 0
+        return self.solve_by_daqp()
+
+    def solve_by_daqp(self) -> tuple[np.ndarray, int, int]:
+        """daqp on the problem in the buffers: (x, exit flag, iterations); a solution's
+        active set is the next closed form's guess."""
         x, flag, iterations = self._daqp()
         if flag >= 1:
             active_set_of(x, self._lower, self._upper, self.active)
@@ -154,16 +159,14 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
                                           qp.active, forces, weights.moment_weight, weights.regularisation, smoothing,
                                           weights.through_com)
     qp.closed_form = status == fk.SOLVED
-    qp.has_previous = True
-    if status == fk.SOLVED:
-        return ForceSolution(forces, corners_from_com.copy(), 0, desired)
     if status == fk.NO_FEASIBLE_TOTAL:
         low, high = qp.bound_sums
         raise SolverError(f"vertical force {float(f_p[2]):.1f} N, corner bounds [{low:.1f}, {high:.1f}] N")
-    fz, flag, iterations = qp._daqp()  # the closed form declined: daqp, its active set the next guess
-    if flag >= 1:
-        active_set_of(fz, qp._lower, qp._upper, qp.active)
-    else:  # a feasible point: the lower bounds plus the rest in proportion to each corner's room
+    qp.has_previous = True  # the kernel or the lines below leave this solution in qp.previous
+    if status == fk.SOLVED:
+        return ForceSolution(forces, corners_from_com.copy(), 0, desired)
+    fz, flag, iterations = qp.solve_by_daqp()  # the closed form declined
+    if flag < 1:  # a feasible point: the lower bounds plus the rest in proportion to each corner's room
         fz = feasible_split(float(desired[2]), qp.bl[:N_CORNERS], qp.bu[:N_CORNERS])
         qp.ready = False  # set the workspace up afresh next cycle
     qp.previous[:] = fz

@@ -36,6 +36,7 @@ from compliant_walk.controller.config import ControllerConfig
 from compliant_walk.controller.dcm_plan import R_VRP, R_XI
 from compliant_walk.controller.dcm_regulator import CLIP_MARGIN_M, O_XI, S_INTEGRAL
 from compliant_walk.controller.enums import LEFT, Foot
+from compliant_walk.controller.footsteps import rotate_xy
 from compliant_walk.controller.kernels.jit import kernel
 
 P_GAIN, P_KI, P_OMEGA, P_MARGIN = range(4)  # the prediction's parameters: k [1/s], k_i [1/s^2], omega [1/s], margin [m]
@@ -97,11 +98,10 @@ def capture_foothold(planned_rel_stance: np.ndarray, touchdown_error: np.ndarray
     (``touchdown_error``, x, y [m]), within the kinematic limits of ``config`` for the
     ``swing`` foot (its side: +y for the left foot), taken along the robot's heading
     ``heading_rad`` [rad, yaw in G]."""
-    c, s = math.cos(heading_rad), math.sin(heading_rad)
     gx = float(planned_rel_stance[0] + touchdown_error[0])
     gy = float(planned_rel_stance[1] + touchdown_error[1])
-    x, y = c * gx + s * gy, -s * gx + c * gy  # in the heading frame
-    px, py = c * planned_rel_stance[0] + s * planned_rel_stance[1], -s * planned_rel_stance[0] + c * planned_rel_stance[1]
+    x, y = rotate_xy(gx, gy, -heading_rad)  # in the heading frame
+    px, py = rotate_xy(float(planned_rel_stance[0]), float(planned_rel_stance[1]), -heading_rad)
     reach = config.recovery_max_step_m
     bound = max(reach, abs(px))  # a planned foothold is never pulled in
     x = min(max(x, -bound), bound)
@@ -109,7 +109,7 @@ def capture_foothold(planned_rel_stance: np.ndarray, touchdown_error: np.ndarray
     width = side * float(py)  # the planned width, beside the stance foot toward the swing foot's side
     inner = min(max(config.recovery_min_width_m, width - config.recovery_max_inward_m), width)
     y = side * min(max(side * y, inner), max(config.recovery_max_width_m, width))
-    return np.array([c * x - s * y, s * x + c * y])
+    return np.array(rotate_xy(x, y, heading_rad))
 
 
 class StepRecovery:

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from compliant_walk.controller.footsteps import rotate_xy
 from compliant_walk.controller.joint_torques import Y_DURATION, Y_END, Y_START, Y_T0, Y_TIME, yaw_reference
 
 
@@ -19,15 +20,9 @@ def wrap_rad(angle_rad: float) -> float:
     return math.atan2(math.sin(angle_rad), math.cos(angle_rad))
 
 
-def heading_rad(rot: np.ndarray) -> float:
-    """The yaw [rad] of a (3, 3) orientation (R = Rz Ry Rx)."""
-    return math.atan2(rot[1, 0], rot[0, 0])
-
-
 def turned_xy(vector: np.ndarray, yaw_rad: float) -> np.ndarray:
     """``vector`` (3,) with its x, y turned by ``yaw_rad`` about z (in place; returned)."""
-    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
-    vector[0], vector[1] = c * vector[0] - s * vector[1], s * vector[0] + c * vector[1]
+    vector[0], vector[1] = rotate_xy(vector[0], vector[1], yaw_rad)
     return vector
 
 
