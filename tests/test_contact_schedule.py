@@ -1,4 +1,4 @@
-"""Smooth allocation's corner-force bounds (controller/contact_schedule.py), phase by phase.
+"""Smooth allocation's corner-force bounds (controller/forces/contact_schedule.py), phase by phase.
 
 The claim (README, "Smooth allocation"): a lifting foot's corner-force bounds are ramped
 to zero over the last ``contact_ramp_s`` (0.9 s) of double support, a landed foot's ramped
@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from compliant_walk.controller.config import ControllerConfig, GaitParams
-from compliant_walk.controller.contact_schedule import corner_bounds
-from compliant_walk.controller.gait_sequencer import DOUBLE, LEFT, RIGHT, SINGLE, make_plan
+from compliant_walk.controller.forces.contact_schedule import corner_bounds
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.planning.gait_sequencer import DOUBLE, LEFT, RIGHT, SINGLE, make_plan
 
 CONFIG = ControllerConfig()
 FLOOR_N, RAMP_S = CONFIG.corner_force_floor_n, CONFIG.contact_ramp_s

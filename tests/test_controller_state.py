@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from compliant_walk.analysis.series import foot_supporting
-from compliant_walk.controller import gait_sequencer
-from compliant_walk.controller.com_regulator import ComRegulator
-from compliant_walk.controller.config import GaitParams
-from compliant_walk.controller.enums import NO_FOOT, Foot, PhaseKind, Support, kernel_foot
+from compliant_walk.controller.interface.enums import NO_FOOT, Foot, PhaseKind, Support, kernel_foot
+from compliant_walk.controller.params.config import GaitParams
+from compliant_walk.controller.planning import gait_sequencer
+from compliant_walk.controller.static_gait.com_regulator import ComRegulator
 
 TOL = 1e-12
 

@@ -4,7 +4,7 @@ A design reference has one form: in parentheses, the file, a comma and the headi
 quotes, e.g. ``(docs/design.md, "Frames")`` (single quotes are read too); it names a ``##`` or
 ``###`` heading of that file exactly. A Markdown link to a file with ``#`` and an anchor names
 a heading by its GitHub anchor. File paths cited in README.md, docs/*.md and the
-docstrings and comments of src/ and tests/ (``controller/estimation.py``, ``docs/benchmarks.md``,
+docstrings and comments of src/ and tests/ (``controller/estimation/estimation.py``, ``docs/benchmarks.md``,
 a bare ``equality_qp.py``) must exist. Text only: no simulation runs here.
 """
 
@@ -161,7 +161,7 @@ def test_the_checker_flags_a_made_up_heading_a_missing_file_and_an_outside_refer
     """The checks can fail: each kind of broken reference is reported, and good ones are not."""
     doc = "docs/" + "design.md"
     where = Path("src/compliant_walk/controller/probe.py")
-    good = f'(see {doc}, "Touchdown observer") and {doc}#touchdown-observer, `controller/estimation.py`'
+    good = f'(see {doc}, "Touchdown observer") and {doc}#touchdown-observer, `controller/estimation/estimation.py`'
     assert broken_references(good, where) == []
     cases = {
         f'({doc}, "A heading nobody wrote")': "no heading",

@@ -17,9 +17,9 @@ import pytest
 
 from compliant_walk.analysis.figures import write_figures
 from compliant_walk.analysis.metrics import summarize
-from compliant_walk.controller import dcm_plan as dp
-from compliant_walk.controller.config import GaitParams
-from compliant_walk.controller.gait_sequencer import make_plan
+from compliant_walk.controller.dcm import dcm_plan as dp
+from compliant_walk.controller.params.config import GaitParams
+from compliant_walk.controller.planning.gait_sequencer import make_plan
 from compliant_walk.errors import ConfigError
 from compliant_walk.scenarios import PushSpec, load_scenario
 from compliant_walk.sim.closed_loop import simulate

@@ -86,8 +86,8 @@ def test_a_climbing_swing_rises_to_the_goal_height_before_it_moves_forward():
 
 
 def _dcm_gait():
-    from compliant_walk.controller.dcm_gait import DcmGait
-    from compliant_walk.controller.gait_sequencer import GaitSequencer
+    from compliant_walk.controller.dcm.dcm_gait import DcmGait
+    from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
 
     scenario = load_scenario("dynamic")
     sequencer = GaitSequencer(dataclasses.replace(scenario.gait, steps=4))
@@ -98,7 +98,7 @@ def test_after_an_early_touchdown_the_dcm_reference_goes_on_from_where_it_stood_
     """A single support cut 0.12 s short: the double support's piece starts at the single
     support's reference at the touchdown (no jump), lasts 0.12 s longer and ends where the
     planned one did; the sequencer's double support is held that long with both feet loaded."""
-    from compliant_walk.controller import dcm_plan as dp
+    from compliant_walk.controller.dcm import dcm_plan as dp
 
     sequencer, gait = _dcm_gait()
     table, omega = gait.table, gait.omega_per_s
@@ -125,7 +125,7 @@ def test_after_an_early_touchdown_the_dcm_reference_goes_on_from_where_it_stood_
 
 @pytest.mark.parametrize(("swing_up_m", "waits"), [(0.05, True), (0.005, False)])
 def test_a_single_support_waits_for_a_swing_sole_still_above_the_stance_sole_for_at_most_0_15_s(swing_up_m, waits):
-    from compliant_walk.controller.dcm_gait import LATE_TOUCHDOWN_MAX_S
+    from compliant_walk.controller.dcm.dcm_gait import LATE_TOUCHDOWN_MAX_S
 
     sequencer, gait = _dcm_gait()
     phase = sequencer.start_phase(1, 0.8)

@@ -25,7 +25,7 @@ import math
 import numpy as np
 import pytest
 
-from compliant_walk.controller.force_distribution import distribute_forces
+from compliant_walk.controller.forces.force_distribution import distribute_forces
 
 HALF_LENGTH_M, HALF_WIDTH_M = 0.125, 0.075
 FOOT_Y_M = 0.15

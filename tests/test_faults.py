@@ -11,11 +11,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from compliant_walk.controller import config as config_module
 from compliant_walk.controller.controller import CompliantWalkController
-from compliant_walk.controller.force_distribution import distribute_forces
-from compliant_walk.controller.safe_mode import ControllerMode, SafeReason
-from compliant_walk.controller.sensor_check import Fault, SafetyLimits, SensorCheck
+from compliant_walk.controller.forces.force_distribution import distribute_forces
+from compliant_walk.controller.params import config as config_module
+from compliant_walk.controller.safety.safe_mode import ControllerMode, SafeReason
+from compliant_walk.controller.safety.sensor_check import Fault, SafetyLimits, SensorCheck
 from compliant_walk.errors import ConfigError
 from compliant_walk.plant.plant import MujocoPlant
 from compliant_walk.robot import load_robot_model

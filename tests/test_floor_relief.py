@@ -1,6 +1,6 @@
 """The corner floor gives way while the desired CoP lies outside the support, and the CoM
-goals move by the CoM offset the horizontal integral measures (controller/floor_relief.py,
-controller/model_error.py; docs/design.md, "Push limits" and "Weight and CoP-offset estimate").
+goals move by the CoM offset the horizontal integral measures (controller/static_gait/floor_relief.py,
+controller/estimation/model_error.py; docs/design.md, "Push limits" and "Weight and CoP-offset estimate").
 
 Checked: the floor factor stays 1 while the desired CoP is where the corner forces put it,
 drops to its least value when the CoP asked for is 3 cm or more away, and moves by at most
@@ -16,9 +16,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from compliant_walk.controller.floor_relief import floor_scale, trunk_gains
-from compliant_walk.controller.joint_torques import G_BASE_KD, G_BASE_KP, G_YAW_KP, torque_gains
-from compliant_walk.controller.model_error import offset_shift
+from compliant_walk.controller.estimation.model_error import offset_shift
+from compliant_walk.controller.static_gait.floor_relief import floor_scale, trunk_gains
+from compliant_walk.controller.torques.joint_torques import G_BASE_KD, G_BASE_KP, G_YAW_KP, torque_gains
 from compliant_walk.experiments.push_limit import PushDirection, PushPhase, base_scenario, push_time_s, survives
 from compliant_walk.sim.closed_loop import simulate
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from compliant_walk.controller.force_distribution import distribute_forces
+from compliant_walk.controller.forces.force_distribution import distribute_forces
 
 COM_HEIGHT_M = 0.76
 HALF_LENGTH_M, HALF_WIDTH_M = 0.125, 0.075
@@ -206,8 +206,8 @@ def test_closed_form_on_a_guessed_active_set_is_daqps_optimum_or_declines():
     none, every accepted solution equals daqp's to 1e-6 N, and the right guess is accepted."""
     import daqp
 
-    from compliant_walk.controller.equality_qp import active_set_of, optimum_on_active_set
-    from compliant_walk.controller.force_distribution import _SENSE_WITH_EQ, _SUM_ROW, vertical_qp
+    from compliant_walk.controller.forces.equality_qp import active_set_of, optimum_on_active_set
+    from compliant_walk.controller.forces.force_distribution import _SENSE_WITH_EQ, _SUM_ROW, vertical_qp
 
     rng = np.random.default_rng(7)
     accepted = right_guesses = right_accepted = 0
@@ -249,7 +249,7 @@ def test_smoothing_spreads_a_switch_of_the_allocation_over_cycles_and_settles_on
     than a quarter as far as the unsmoothed optimum does, while the CoP lands within 1 mm and
     the sum within 1e-6 N. Repeating the demand settles on the unsmoothed optimum (1e-3 N in
     200 cycles). A one-shot solve (no solver kept) knows no last cycle: the unsmoothed optimum."""
-    from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver
+    from compliant_walk.controller.forces.force_distribution import DistributionWeights, VerticalSolver
     lower, upper = bounds()
     f_p = np.array([0.0, 0.0, 610.0])
     smooth, plain = DistributionWeights(smoothing=1e-3), DistributionWeights()

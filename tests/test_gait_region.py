@@ -1,4 +1,4 @@
-"""Every accepted gait value walks, or is rejected (controller/gait_region.py).
+"""Every accepted gait value walks, or is rejected (controller/params/gait_region.py).
 
 Each bound of the measured region, and each combination rule: a value just outside is a
 ConfigError naming the key and the valid region (and exits 2 from the command line, in
@@ -13,8 +13,8 @@ import dataclasses
 
 import pytest
 
-from compliant_walk.controller.config import GaitParams
-from compliant_walk.controller.gait_region import (
+from compliant_walk.controller.params.config import GaitParams
+from compliant_walk.controller.params.gait_region import (
     BACKWARD_WIDTH_M,
     FAR_QD_MIN_LIFT_M,
     MAX_BACKWARD_LIFT_M,

@@ -1,4 +1,4 @@
-"""Walking to a goal (``[gait] goal``): footholds planned toward it (controller/footsteps.py)
+"""Walking to a goal (``[gait] goal``): footholds planned toward it (controller/params/footsteps.py)
 and placed from the controller's own leg odometry, so the true CoM ends at the goal.
 
 Tolerance: the requirement, the true CoM within 3 cm of the goal at the end, on level
@@ -14,8 +14,8 @@ import pytest
 
 from compliant_walk.analysis.metrics import summarize
 from compliant_walk.cli import main
-from compliant_walk.controller.config import GaitParams
-from compliant_walk.controller.footsteps import LATERAL_STEP_M, goal_footholds, swings_to_goal
+from compliant_walk.controller.params.config import GaitParams
+from compliant_walk.controller.params.footsteps import LATERAL_STEP_M, goal_footholds, swings_to_goal
 from compliant_walk.errors import ConfigError
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.scenarios.loader import scenario_from_dict
@@ -90,7 +90,7 @@ def test_walking_backward_the_single_support_com_target_leads_backward():
     walking backward. With it in front, 4 steps back with the trunk's CoM 1.35 cm forward of
     the model fell at the fourth step (15.6 s); with it behind they walk."""
     from compliant_walk.controller.controller import CompliantWalkController
-    from compliant_walk.controller.enums import Foot
+    from compliant_walk.controller.interface.enums import Foot
 
     back = CompliantWalkController(GaitParams(steps=4, step_length_m=-0.2), warm_up=False)
     ahead = CompliantWalkController(GaitParams(steps=4), warm_up=False)

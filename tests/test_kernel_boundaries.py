@@ -9,13 +9,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from compliant_walk.controller.com_regulator import ComRegulator
-from compliant_walk.controller.com_trajectory import REF_ACC, REF_POS, REF_VEL, ComSegment
-from compliant_walk.controller.enums import Foot
-from compliant_walk.controller.joint_torques import G_BASE_KD, G_BASE_KP, G_YAW_KD, G_YAW_KP, torque_gains
-from compliant_walk.controller.lift_off import capture_error
+from compliant_walk.controller.interface.enums import Foot
+from compliant_walk.controller.static_gait.com_regulator import ComRegulator
+from compliant_walk.controller.static_gait.com_trajectory import REF_ACC, REF_POS, REF_VEL, ComSegment
+from compliant_walk.controller.static_gait.lift_off import capture_error
 from compliant_walk.controller.swing.joint_servo import SwingServo
 from compliant_walk.controller.swing.swing_trajectory import SwingTrajectory
+from compliant_walk.controller.torques.joint_torques import G_BASE_KD, G_BASE_KP, G_YAW_KD, G_YAW_KP, torque_gains
 
 TOL = 1e-9
 MASS_KG, KD = 60.0, 12.0

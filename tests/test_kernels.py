@@ -26,7 +26,7 @@ REPLAY = """
 import pickle, sys
 import numpy as np
 from compliant_walk.controller.controller import CompliantWalkController
-from compliant_walk.controller.estimation import fill_state
+from compliant_walk.controller.estimation.estimation import fill_state
 assert not hasattr(fill_state, "signatures"), "the kernels must run uncompiled here"
 with open(sys.argv[1], "rb") as f:
     gait, config, period, readings = pickle.load(f)
@@ -71,8 +71,8 @@ def test_warming_the_kernels_up_leaves_the_controller_unchanged(monkeypatch):
     0 N m: the same code on the same inputs) as one built without warming up."""
     import dataclasses
 
+    from compliant_walk.controller import warm_up
     from compliant_walk.controller.controller import CompliantWalkController
-    from compliant_walk.controller.kernels import warm_up
 
     scenario = load_scenario("level").with_steps(1)
     monkeypatch.setattr(warm_up, "_done", False)

@@ -14,9 +14,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from compliant_walk.controller.estimation import KinematicEstimator
+from compliant_walk.controller.estimation.estimation import KinematicEstimator
+from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.swing.swing_ik import LegIK
-from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import load_robot_model, names, require_id
 from compliant_walk.sim.standing_pose import standing_pose
 

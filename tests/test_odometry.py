@@ -1,4 +1,4 @@
-"""Leg odometry (controller/odometry.py): the robot's CoM in the walk's start frame O from
+"""Leg odometry (controller/estimation/odometry.py): the robot's CoM in the walk's start frame O from
 joint angles, the IMU and the controller's own load split, against the truth.
 
 Tolerances: the kernel's bookkeeping is exact to 1e-12 m; on level ground the estimate
@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from compliant_walk.analysis.odometry import odometry_error
-from compliant_walk.controller.odometry import LegOdometry
+from compliant_walk.controller.estimation.odometry import LegOdometry
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.sim.closed_loop import simulate
 

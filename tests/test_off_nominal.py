@@ -2,7 +2,7 @@
 encoders, differ from what the controller's model assumes (the controller is not told).
 
 Short runs (2-4 level steps, a few seconds of wall time each). What they guard: before
-the weight estimate (controller/model_error.py) a plant 20 % lighter than the model fell
+the weight estimate (controller/estimation/model_error.py) a plant 20 % lighter than the model fell
 in the first step, and before the touchdown observer was low-passed and judged against
 its own free-swing spread, 0.005 rad of encoder noise ended a swing in mid-air (the robot
 fell in the second step); the static gait lifted a foot on the plan's clock wherever the
@@ -17,8 +17,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from compliant_walk.controller.enums import Support
-from compliant_walk.controller.model_error import ModelErrorEstimate
+from compliant_walk.controller.estimation.model_error import ModelErrorEstimate
+from compliant_walk.controller.interface.enums import Support
 from compliant_walk.plant.build import PlantOptions, build_plant_model
 from compliant_walk.robot import names
 from compliant_walk.scenarios import load_scenario

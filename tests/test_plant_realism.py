@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from compliant_walk.controller.config import ControllerConfig
+from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.errors import ConfigError
 from compliant_walk.plant.build import PlantOptions, whole_periods
 from compliant_walk.plant.plant import MujocoPlant

@@ -22,7 +22,7 @@ import math
 import numpy as np
 import pytest
 
-from compliant_walk.controller.com_trajectory import com_outside_foot
+from compliant_walk.controller.static_gait.com_trajectory import com_outside_foot
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.sim.closed_loop import simulate
 

@@ -1,4 +1,4 @@
-"""The walking height follows the swing leg's reach (controller/reach.py).
+"""The walking height follows the swing leg's reach (controller/planning/reach.py).
 
 The leg's lengths come from the model (0.36 m thigh and shank, hips 0.10 m off the
 trunk's centre, the ankle 0.09 m above the sole and 0.025 m behind its centre). The
@@ -13,8 +13,8 @@ import math
 
 import pytest
 
-from compliant_walk.controller.config import ControllerConfig, GaitParams
-from compliant_walk.controller.reach import LegGeometry, walking_config
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.planning.reach import LegGeometry, walking_config
 from compliant_walk.robot import load_robot_model
 
 LEGS = LegGeometry.from_model(load_robot_model())

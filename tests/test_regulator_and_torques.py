@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliant_walk.controller.com_regulator import ComRegulator
-from compliant_walk.controller.joint_torques import assemble_torques, cycle_torques, eq6_into
+from compliant_walk.controller.static_gait.com_regulator import ComRegulator
+from compliant_walk.controller.torques.joint_torques import assemble_torques, cycle_torques, eq6_into
 from compliant_walk.robot.names import LEG
 
 TOL = 1e-9

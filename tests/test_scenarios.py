@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from compliant_walk.controller.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
 from compliant_walk.errors import ConfigError, UnknownScenarioError
 from compliant_walk.scenarios import (
     GAIT_KEYS,

@@ -8,11 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from compliant_walk.controller.config import ControllerConfig
-from compliant_walk.controller.dcm_plan import N_REF_ROWS, R_VRP, R_XI
-from compliant_walk.controller.dcm_regulator import N_STATE_ROWS, O_XI
-from compliant_walk.controller.enums import LEFT, RIGHT
-from compliant_walk.controller.step_recovery import (
+from compliant_walk.controller.dcm.dcm_plan import N_REF_ROWS, R_VRP, R_XI
+from compliant_walk.controller.dcm.dcm_regulator import N_STATE_ROWS, O_XI
+from compliant_walk.controller.dcm.step_recovery import (
     N_PARAMS,
     P_GAIN,
     P_KI,
@@ -21,6 +19,8 @@ from compliant_walk.controller.step_recovery import (
     capture_foothold,
     touchdown_dcm_error,
 )
+from compliant_walk.controller.interface.enums import LEFT, RIGHT
+from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.swing import retarget as rt
 from compliant_walk.errors import ConfigError
 from compliant_walk.experiments.push_limit import PushDirection, PushPhase, base_scenario, push_time_s

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from compliant_walk.controller.config import ControllerConfig
+from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.swing.joint_servo import SwingServo
 
 CONFIG = ControllerConfig()

@@ -14,7 +14,7 @@ import pytest
 from compliant_walk.analysis.metrics import summarize
 from compliant_walk.cli import main
 from compliant_walk.controller.controller import CompliantWalkController
-from compliant_walk.controller.types import SensorReading
+from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.plant.plant import MujocoPlant
 from compliant_walk.plant.terrain import BOARD_HINGE, add_rocker, board_geometry
 from compliant_walk.robot import load_robot_model

@@ -14,7 +14,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from compliant_walk.controller.force_distribution import DistributionWeights, distribute_forces
+from compliant_walk.controller.forces.force_distribution import DistributionWeights, distribute_forces
 from compliant_walk.experiments.push_limit import PushDirection, PushPhase, base_scenario, survives
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.sim.closed_loop import simulate

@@ -33,11 +33,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from compliant_walk.controller.config import ControllerConfig
-from compliant_walk.controller.estimation import KinematicEstimator
-from compliant_walk.controller.gait_sequencer import LEFT, RIGHT
+from compliant_walk.controller.estimation.estimation import KinematicEstimator
+from compliant_walk.controller.interface.types import SensorReading
+from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.planning.gait_sequencer import LEFT, RIGHT
 from compliant_walk.controller.swing.swing_leg import SwingLeg
-from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import load_robot_model, names, require_id
 from compliant_walk.sim.standing_pose import standing_pose
 

@@ -14,10 +14,18 @@ import math
 import numpy as np
 import pytest
 
-from compliant_walk.controller.com_trajectory import ComSegment, hold, stance_target
-from compliant_walk.controller.config import GaitParams
-from compliant_walk.controller.cubic import cubic, cubic_blend, quintic_blend
-from compliant_walk.controller.gait_sequencer import DOUBLE, LEFT, RIGHT, SINGLE, GaitSequencer, make_plan, plan_duration_s
+from compliant_walk.controller.kernels.cubic import cubic, cubic_blend, quintic_blend
+from compliant_walk.controller.params.config import GaitParams
+from compliant_walk.controller.planning.gait_sequencer import (
+    DOUBLE,
+    LEFT,
+    RIGHT,
+    SINGLE,
+    GaitSequencer,
+    make_plan,
+    plan_duration_s,
+)
+from compliant_walk.controller.static_gait.com_trajectory import ComSegment, hold, stance_target
 from compliant_walk.controller.swing.swing_trajectory import SwingTrajectory
 
 TOL = 1e-12

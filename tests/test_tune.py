@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from compliant_walk.cli import main
-from compliant_walk.controller.config import ControllerConfig
+from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.errors import ConfigError
 from compliant_walk.experiments.tune.objective import Objective, run_cost
 from compliant_walk.experiments.tune.space import DEFAULT_GAINS, parse_gains, tunable_names

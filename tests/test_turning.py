@@ -12,9 +12,9 @@ import pytest
 
 from compliant_walk.analysis.metrics import summarize
 from compliant_walk.cli import main
-from compliant_walk.controller.config import TURN_STEP_MAX_DEG, GaitParams
-from compliant_walk.controller.footsteps import goal_footholds, turn_swings, waypoint_footholds, wrap_deg
 from compliant_walk.controller.kernels.rotations import rpy_to_matrix
+from compliant_walk.controller.params.config import TURN_STEP_MAX_DEG, GaitParams
+from compliant_walk.controller.params.footsteps import goal_footholds, turn_swings, waypoint_footholds, wrap_deg
 from compliant_walk.controller.swing.swing_ik import LegIK, sole_ik_in_g_yaw
 from compliant_walk.errors import ConfigError
 from compliant_walk.robot import load_robot_model
@@ -160,7 +160,7 @@ def test_walk_square_walks_a_1_m_square_by_waypoints_and_ends_within_5_cm_of_the
 
 
 def test_with_the_hip_yaw_driven_the_stance_hips_share_the_trunk_yaw_moment_and_damp_in_the_heading_frame():
-    from compliant_walk.controller.joint_torques import (
+    from compliant_walk.controller.torques.joint_torques import (
         Y_DURATION,
         Y_END,
         Y_START,

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from compliant_walk.cli import main
-from compliant_walk.controller.diagnostics import Diagnostics
+from compliant_walk.controller.interface.diagnostics import Diagnostics
 from compliant_walk.viewer.marks import draw_marks, marks_of
 
 TESTS = Path(__file__).resolve().parent

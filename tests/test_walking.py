@@ -19,10 +19,10 @@ import mujoco
 import numpy as np
 
 import compliant_walk.controller.controller as controller_module
-from compliant_walk.controller.config import ControllerConfig, GaitParams
 from compliant_walk.controller.controller import CompliantWalkController
-from compliant_walk.controller.joint_torques import eq6_into
-from compliant_walk.controller.types import SensorReading
+from compliant_walk.controller.interface.types import SensorReading
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.torques.joint_torques import eq6_into
 from compliant_walk.plant.build import PlantOptions
 from compliant_walk.plant.plant import MujocoPlant
 from compliant_walk.robot import load_robot_model

@@ -23,10 +23,10 @@ __version__ = "0.1.0"
 # Public names and the modules they live in. They are imported on first use, so that
 # importing the controller alone (say, on a robot) never loads the simulator side.
 _EXPORTS = {
-    "ControllerConfig": "compliant_walk.controller.config",
-    "GaitParams": "compliant_walk.controller.config",
+    "ControllerConfig": "compliant_walk.controller.params.config",
+    "GaitParams": "compliant_walk.controller.params.config",
     "CompliantWalkController": "compliant_walk.controller.controller",
-    "SensorReading": "compliant_walk.controller.types",
+    "SensorReading": "compliant_walk.controller.interface.types",
     "CompliantWalkError": "compliant_walk.errors",
     "ConfigError": "compliant_walk.errors",
     "ModelError": "compliant_walk.errors",

@@ -12,7 +12,7 @@ in S jump at support switches. World position = value in S + ``support_origin_wo
 Required keys
     ``time`` (N,) s: time of the cycle.
     ``support`` (N,) int: 0 double support, 1 left foot only, 2 right foot only
-        (``compliant_walk.controller.enums.Support``).
+        (``compliant_walk.controller.interface.enums.Support``).
     ``step_index`` (N,) int: number of completed steps so far.
     ``com_desired``, ``com_estimated`` (N, 3) m: desired and estimated CoM in S.
     ``support_origin_world`` (N, 3) m: world position of S's origin, from the true sole
@@ -43,7 +43,7 @@ Optional keys (every simulated run writes the first three)
     ``controller_mode`` (N,) int: 0 normal, 1 safe mode (``controller.safe_mode.ControllerMode``).
     ``sensor_fault`` (N,) bool: the cycle's sensor reading was bad and replaced by the last good one.
     ``com_odometry`` (N, 3) m: the controller's leg-odometry CoM in the start frame O (origin
-        at the midpoint of the sole centres at t = 0, axes of W; controller/odometry.py).
+        at the midpoint of the sole centres at t = 0, axes of W; controller/estimation/odometry.py).
     ``board_angle_deg`` (N,) deg: rocker-board tilt.
     ``board_axis_world`` (2, 3) m: two points on the rocking axis.
     ``board_corners_world`` (4, 3) m: board footprint at rest, in order around it.
@@ -61,7 +61,7 @@ from typing import Any
 
 import numpy as np
 
-from compliant_walk.controller.enums import Support
+from compliant_walk.controller.interface.enums import Support
 from compliant_walk.errors import CompliantWalkError
 
 Log = Mapping[str, Any]

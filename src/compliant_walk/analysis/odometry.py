@@ -1,7 +1,7 @@
 """How well the controller's leg odometry knew where the robot was: its CoM in the start
 frame O (``com_odometry``) against the true CoM expressed in O.
 
-O, as the controller defines it (controller/odometry.py): the midpoint of the two sole
+O, as the controller defines it (controller/estimation/odometry.py): the midpoint of the two sole
 centres at the first cycle, with the axes of W (the IMU's reference frame). Its true origin
 is the centroid of the eight true sole corners at the first row.
 """

@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from compliant_walk.analysis.log_format import Log
-from compliant_walk.controller.enums import Foot, Support
+from compliant_walk.controller.interface.enums import Foot, Support
 
 MAX_PLOT_POINTS = 5000
 """At most this many points per plotted line."""

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import daqp
 import numpy as np
 
-from compliant_walk.controller import force_distribution as fd
+from compliant_walk.controller.forces import force_distribution as fd
 
 DAQP_ITERATION_CAP = 1000
 

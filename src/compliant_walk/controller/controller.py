@@ -14,32 +14,22 @@ import time
 import mujoco
 import numpy as np
 
-from compliant_walk.controller import com_trajectory as ct
-from compliant_walk.controller.com_regulator import ComRegulator
-from compliant_walk.controller.config import ControllerConfig, GaitParams
-from compliant_walk.controller.contact_schedule import corner_bounds, ramp_buffer, ramp_within
-from compliant_walk.controller.dcm_gait import DcmGait, contact_ramp_s
-from compliant_walk.controller.diagnostics import Diagnostics
-from compliant_walk.controller.enums import DOUBLE, SINGLE, Foot
-from compliant_walk.controller.estimation import KinematicEstimator, KinematicState
-from compliant_walk.controller.floor_relief import floor_scale, trunk_gains
-from compliant_walk.controller.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
-from compliant_walk.controller.gait_sequencer import GaitSequencer
-from compliant_walk.controller.joint_torques import (
-    Y_TIME,
-    check_torque_layout,
-    cycle_torques,
-    torque_gains,
-    yaw_vector,
-)
+from compliant_walk.controller.dcm.dcm_gait import DcmGait, contact_ramp_s
+from compliant_walk.controller.dcm.step_recovery import StepRecovery
+from compliant_walk.controller.estimation.estimation import KinematicEstimator, KinematicState
+from compliant_walk.controller.estimation.model_error import ModelErrorEstimate, offset_shift
+from compliant_walk.controller.estimation.odometry import LegOdometry
+from compliant_walk.controller.forces.contact_schedule import corner_bounds, ramp_buffer, ramp_within
+from compliant_walk.controller.forces.force_distribution import DistributionWeights, VerticalSolver, distribute_forces
+from compliant_walk.controller.interface.diagnostics import Diagnostics
+from compliant_walk.controller.interface.enums import DOUBLE, SINGLE, Foot
+from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
-from compliant_walk.controller.kernels.warm_up import warm_up as warm_up_kernels
-from compliant_walk.controller.lift_off import capture_error
-from compliant_walk.controller.model_error import ModelErrorEstimate, offset_shift
-from compliant_walk.controller.odometry import LegOdometry
-from compliant_walk.controller.reach import LegGeometry, walking_config
-from compliant_walk.controller.safe_mode import (
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
+from compliant_walk.controller.planning.reach import LegGeometry, walking_config
+from compliant_walk.controller.safety.safe_mode import (
     FALL_IN_ESTIMATE,
     SAFE,
     TORQUE_NOT_FINITE,
@@ -48,11 +38,21 @@ from compliant_walk.controller.safe_mode import (
     damping_torques,
     finish_torques,
 )
-from compliant_walk.controller.sensor_check import SafetyLimits, SensorCheck
-from compliant_walk.controller.step_recovery import StepRecovery
+from compliant_walk.controller.safety.sensor_check import SafetyLimits, SensorCheck
+from compliant_walk.controller.static_gait import com_trajectory as ct
+from compliant_walk.controller.static_gait.com_regulator import ComRegulator
+from compliant_walk.controller.static_gait.floor_relief import floor_scale, trunk_gains
+from compliant_walk.controller.static_gait.lift_off import capture_error
 from compliant_walk.controller.swing.swing_leg import SwingLeg
-from compliant_walk.controller.turning import TrunkYawReference, turned_xy
-from compliant_walk.controller.types import SensorReading
+from compliant_walk.controller.torques.joint_torques import (
+    Y_TIME,
+    check_torque_layout,
+    cycle_torques,
+    torque_gains,
+    yaw_vector,
+)
+from compliant_walk.controller.torques.turning import TrunkYawReference, turned_xy
+from compliant_walk.controller.warm_up import warm_up as warm_up_kernels
 from compliant_walk.robot import load_robot_model, require_id
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
@@ -76,8 +76,8 @@ class CompliantWalkController:
                  model: mujoco.MjModel | None = None, control_period_s: float = 0.002, warm_up: bool = True,
                  limits: SafetyLimits | None = None, robot: RobotNames = TAEMU_NAMES):
         """``warm_up``: call every compiled kernel once now (once per process), so that the
-        first cycle costs what the others do (see controller/kernels/warm_up.py).
-        ``limits``: what a reading may be and when to enter safe mode (controller/safe_mode.py).
+        first cycle costs what the others do (see controller/warm_up.py).
+        ``limits``: what a reading may be and when to enter safe mode (controller/safety/safe_mode.py).
         ``robot``: the names in ``model`` (the shipped TaeMu's by default, with its model)."""
         self.gait = gait
         self.control_period_s = control_period_s
@@ -155,7 +155,7 @@ class CompliantWalkController:
         self.reading_fault = False              # whether this cycle's reading was bad
         self._cos_fall_tilt = float(np.cos(np.radians(self.limits.fall_tilt_deg)))
         self._safe_tau = np.zeros(12)
-        self.floor_scale = 1.0  # the corner-force floor's factor (controller/floor_relief.py)
+        self.floor_scale = 1.0  # the corner-force floor's factor (controller/static_gait/floor_relief.py)
         self._floor_rate = control_period_s / max(cfg.floor_relief_ramp_s, 1e-9)
         self._lower = np.zeros(8)
         self._gains = self._torque_gains  # this cycle's trunk gains: the configured, or lowered (floor_relief.py)
@@ -168,7 +168,7 @@ class CompliantWalkController:
         """Joint torques [N m], order names.JOINTS (``robot.joints``), for one sensor reading: always finite and
         within the torque limits; never raises. A bad reading is ridden through on the last
         good one; too many in a row, a fall seen in the estimate or a failed cycle enter safe
-        mode (controller/sensor_check.py, controller/safe_mode.py)."""
+        mode (controller/safety/sensor_check.py, controller/safety/safe_mode.py)."""
         check = self.sensor_check
         used = check.admit(reading)
         self.reading_fault = used is not reading
@@ -250,7 +250,7 @@ class CompliantWalkController:
         regulator = self.regulator if dcm is None else dcm.regulator
         lower = bounds.lower
         if dcm is None and cfg.floor_relief_least < 1.0:  # the floor gives way while the CoP asked for is outside
-            # (controller/floor_relief.py; the static and quasi-dynamic gaits only)
+            # (controller/static_gait/floor_relief.py; the static and quasi-dynamic gaits only)
             self.floor_scale = s = floor_scale.unchecked(regulator.corner_loads, state.corners_from_com, cop, self.floor_scale,
                                                          cfg.floor_relief_start_m, cfg.floor_relief_span_m,
                                                          cfg.floor_relief_least, self._floor_rate)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.types import SensorReading
+from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.plant.actuators import CommandPath
 from compliant_walk.plant.build import (
     TRUTH_COM_SENSOR,

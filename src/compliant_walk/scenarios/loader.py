@@ -15,8 +15,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from compliant_walk.controller.config import ControllerConfig, GaitParams
-from compliant_walk.controller.footsteps import swings_to_waypoints
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.footsteps import swings_to_waypoints
 from compliant_walk.errors import ConfigError, UnknownScenarioError
 from compliant_walk.params import check_value, from_mapping
 from compliant_walk.robot.adapter import check_robot

@@ -21,7 +21,7 @@ from functools import lru_cache
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
 from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
 from compliant_walk.robot.description import TAEMU, RobotDescription

@@ -15,7 +15,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from compliant_walk.controller.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import describe_range, field_docs, param
 from compliant_walk.robot.description import TAEMU, RobotDescription

@@ -17,7 +17,7 @@ from typing import Protocol
 import numpy as np
 
 from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
-from compliant_walk.controller.safe_mode import SafeReason
+from compliant_walk.controller.safety.safe_mode import SafeReason
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.plant import MujocoPlant, Push
 from compliant_walk.plant.terrain import BoardGeometry, add_rocker, add_step, board_geometry

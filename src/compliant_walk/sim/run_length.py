@@ -8,7 +8,7 @@ grows as rows arrive (``RunLog``), so memory follows what ran; a run longer than
 
 from __future__ import annotations
 
-from compliant_walk.controller.gait_sequencer import MAX_WAIT_S, plan_duration_s
+from compliant_walk.controller.planning.gait_sequencer import MAX_WAIT_S, plan_duration_s
 from compliant_walk.errors import ConfigError
 from compliant_walk.scenarios.schema import MAX_RUN_S
 from compliant_walk.sim.run_log import DCM_FIELDS, ROW_FIELDS, TERRAIN_FIELDS, row_bytes

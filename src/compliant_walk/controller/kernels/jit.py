@@ -24,7 +24,7 @@ here). The controller's cycle calls ``kernel.unchecked(...)`` instead: the same 
 code without that check (about half the call's cost; a wrong dtype still raises, a wrong
 number of dimensions or layout does not). It is used only where every argument was
 checked once: the controller's own buffers (checked when built) and the arrays of a
-:class:`~compliant_walk.controller.types.SensorReading` (checked when it is made).
+:class:`~compliant_walk.controller.interface.types.SensorReading` (checked when it is made).
 Everything else, tests and callers outside the cycle, calls the checked kernel.
 
 Signature shorthands: ``f8[:]`` a float64 vector (any layout), ``f8[:, :]`` a matrix,

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliant_walk.controller.enums import Foot
+from compliant_walk.controller.interface.enums import Foot
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.linalg import solve3
 

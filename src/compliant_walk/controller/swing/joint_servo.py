@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compliant_walk.controller.cubic import ramp
+from compliant_walk.controller.kernels.cubic import ramp
 from compliant_walk.controller.kernels.jit import kernel
 
 N_JOINTS = 5    # a leg's servoed joints: hip roll, hip pitch, knee, ankle pitch, ankle roll

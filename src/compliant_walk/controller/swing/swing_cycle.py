@@ -10,8 +10,8 @@ arrays, since numba's dispatch costs about 0.1 us per argument.
 
 from __future__ import annotations
 
-from compliant_walk.controller.cubic import cubic_blend
-from compliant_walk.controller.estimation import STATE_CORNER_VEL, STATE_ROT, STATE_RPY, STATE_SOLES
+from compliant_walk.controller.estimation.estimation import STATE_CORNER_VEL, STATE_ROT, STATE_RPY, STATE_SOLES
+from compliant_walk.controller.kernels.cubic import cubic_blend
 from compliant_walk.controller.kernels.filters import low_pass
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.swing.joint_servo import N_JOINTS, servo_torque
@@ -112,7 +112,7 @@ def swing_cycle(elapsed_s, buffer, vectors, stance, side, has_prev, q, qd, first
     for j in range(N_JOINTS):
         joints[J_RATE, j] = (joints[J_DES, j] - joints[J_PREV, j]) * rate if has_prev else 0.0
         joints[J_PREV, j] = joints[J_DES, j]
-    ramp_s = params[P_RAMP_IN]  # the lift-off ramp (controller/cubic.py's ramp)
+    ramp_s = params[P_RAMP_IN]  # the lift-off ramp (controller/kernels/cubic.py's ramp)
     if ramp_s <= 0.0:
         ramp_in = 1.0 if elapsed_s >= 0.0 else 0.0
     else:

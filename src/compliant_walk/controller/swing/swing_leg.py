@@ -12,12 +12,13 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.config import ControllerConfig
-from compliant_walk.controller.cubic import ramp
-from compliant_walk.controller.enums import Foot
-from compliant_walk.controller.estimation import KinematicState
+from compliant_walk.controller.estimation.estimation import KinematicState
+from compliant_walk.controller.interface.enums import Foot
+from compliant_walk.controller.interface.types import SensorReading
+from compliant_walk.controller.kernels.cubic import ramp
 from compliant_walk.controller.kernels.filters import alpha_of, low_pass
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
+from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.swing import retarget as rt
 from compliant_walk.controller.swing import swing_cycle as sc
 from compliant_walk.controller.swing.contact_estimation import SwingContactObserver
@@ -30,7 +31,6 @@ from compliant_walk.controller.swing.swing_trajectory import (
     SW_RPY,
     SwingTrajectory,
 )
-from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import names
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compliant_walk.controller.cubic import cubic_blend
+from compliant_walk.controller.kernels.cubic import cubic_blend
 from compliant_walk.controller.kernels.jit import kernel
 
 # rows of the (3, 3) reference that swing_reference fills

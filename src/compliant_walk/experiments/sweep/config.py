@@ -31,7 +31,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from compliant_walk.controller.config import ControllerConfig
+from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.errors import ConfigError
 from compliant_walk.scenarios import GAIT_KEYS, PlantSpec, Scenario, SimSpec, scenario_from_dict, shipped_names
 from compliant_walk.scenarios.schema import gait_field

@@ -15,7 +15,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from compliant_walk.controller.config import ControllerConfig
+from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import describe_range
 

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from compliant_walk.controller.enums import LEFT, RIGHT, Foot
+from compliant_walk.controller.interface.enums import LEFT, RIGHT, Foot
 from compliant_walk.errors import ConfigError
 
 LATERAL_STEP_M = 0.05  # the most a swing moves a foot sideways [m]

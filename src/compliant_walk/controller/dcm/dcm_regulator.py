@@ -2,7 +2,7 @@
 
 With the measured DCM xi = x + xd / omega (x the estimated CoM, xd its velocity relative to
 the loaded corners, so the trunk's unmeasured velocity cancels) and the reference xi_ref,
-xi_dot_ref of :mod:`compliant_walk.controller.dcm_plan`:
+xi_dot_ref of :mod:`compliant_walk.controller.dcm.dcm_plan`:
 
     e     = xi - xi_ref,   I += dt (e - I / leak)                        (I bounded, leaky)
     p_cmd = xi + (k e + k_i I - xi_dot_ref) / omega                      (the commanded CoP)
@@ -13,7 +13,7 @@ which is f_P = m omega^2 (x - p_cmd) + m g e_z at h = z_c. With xi_dot = omega (
 DCM error then obeys e' = -k e - k_i I (k_i = 0: it decays as exp(-k t)); the integral takes
 out the steady lag the LIP model leaves (docs/design.md, "Dynamic walking (DCM)"). f_P passes the
 regulator's low-pass (``force_filter_s``) and the weight estimate's vertical correction
-(controller/model_error.py; its horizontal integral is not used here), and the CoP it
+(controller/estimation/model_error.py; its horizontal integral is not used here), and the CoP it
 implies is clipped to the support polygon (the hull of the supporting corners, shrunk by
 ``CLIP_MARGIN_M``): the force distribution (1c) and the torques (1d) then run unchanged.
 """
@@ -24,10 +24,10 @@ import math
 
 import numpy as np
 
-from compliant_walk.controller.com_regulator import support_motion
-from compliant_walk.controller.dcm_plan import R_COM, R_XI, R_XI_DOT
+from compliant_walk.controller.dcm.dcm_plan import R_COM, R_XI, R_XI_DOT
+from compliant_walk.controller.estimation.model_error import ModelErrorEstimate, correct_f_p
 from compliant_walk.controller.kernels.jit import kernel
-from compliant_walk.controller.model_error import ModelErrorEstimate, correct_f_p
+from compliant_walk.controller.static_gait.com_regulator import support_motion
 
 CLIP_MARGIN_M = 0.01  # the commanded CoP stays this far inside the support polygon [m]
 # the kernel's parameter vector

@@ -29,8 +29,8 @@ from typing import NamedTuple
 import daqp
 import numpy as np
 
-from compliant_walk.controller import force_kernels as fk
-from compliant_walk.controller.equality_qp import active_set_of, optimum_on_active_set
+from compliant_walk.controller.forces import force_kernels as fk
+from compliant_walk.controller.forces.equality_qp import active_set_of, optimum_on_active_set
 from compliant_walk.errors import SolverError
 
 N_CORNERS = fk.N_CORNERS

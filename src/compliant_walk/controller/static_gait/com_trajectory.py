@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compliant_walk.controller.cubic import cubic_blend, quintic_blend
-from compliant_walk.controller.enums import Foot
+from compliant_walk.controller.interface.enums import Foot
+from compliant_walk.controller.kernels.cubic import cubic_blend, quintic_blend
 from compliant_walk.controller.kernels.jit import kernel
 
 # rows of the (4, 3) reference that segment_reference fills (and the CoM regulator reads)

@@ -11,8 +11,8 @@ import math
 
 import numpy as np
 
-from compliant_walk.controller.footsteps import rotate_xy
-from compliant_walk.controller.joint_torques import Y_DURATION, Y_END, Y_START, Y_T0, Y_TIME, yaw_reference
+from compliant_walk.controller.params.footsteps import rotate_xy
+from compliant_walk.controller.torques.joint_torques import Y_DURATION, Y_END, Y_START, Y_T0, Y_TIME, yaw_reference
 
 
 def wrap_rad(angle_rad: float) -> float:

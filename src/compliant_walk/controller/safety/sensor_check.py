@@ -10,7 +10,7 @@ one compiled kernel over the five arrays (about 0.3 us a cycle; see
 A bad reading is replaced by the last good one, its time advanced by one control period
 past the last accepted time (when its own time is not usable), so the controller rides it
 through on the last good estimate; ``SafetyLimits.faults_to_safe`` consecutive bad
-readings put the controller in safe mode (controller/safe_mode.py).
+readings put the controller in safe mode (controller/safety/safe_mode.py).
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.kernels.jit import kernel
-from compliant_walk.controller.types import SensorReading
 from compliant_walk.params import check_fields, param
 
 

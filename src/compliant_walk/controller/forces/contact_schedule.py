@@ -15,9 +15,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from compliant_walk.controller.enums import DOUBLE, LEFT, RIGHT, Foot
-from compliant_walk.controller.gait_sequencer import Phase
+from compliant_walk.controller.interface.enums import DOUBLE, LEFT, RIGHT, Foot
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.planning.gait_sequencer import Phase
 
 UNBOUNDED_N = 1e7
 # the longest ramp, as a fraction of the double support, per gait mode: the static gait's CoM

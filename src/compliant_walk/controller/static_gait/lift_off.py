@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import math
 
-from compliant_walk.controller.com_trajectory import REF_POS, REF_VEL
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.static_gait.com_trajectory import REF_POS, REF_VEL
 
 
 @kernel("f8(f8[:, :], f8[:], f8[:], f8[:, :], i8, f8)")

@@ -14,9 +14,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
-from compliant_walk.controller.types import SensorReading
 from compliant_walk.robot import as_slice, names, require_id
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 

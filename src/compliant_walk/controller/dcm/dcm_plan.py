@@ -31,10 +31,10 @@ import math
 
 import numpy as np
 
-from compliant_walk.controller.com_trajectory import REF_ACC, REF_POS, REF_REL, REF_VEL
-from compliant_walk.controller.enums import DOUBLE, LEFT, SINGLE
-from compliant_walk.controller.gait_sequencer import FootstepPlan, Phase
+from compliant_walk.controller.interface.enums import DOUBLE, LEFT, SINGLE
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.planning.gait_sequencer import FootstepPlan, Phase
+from compliant_walk.controller.static_gait.com_trajectory import REF_ACC, REF_POS, REF_REL, REF_VEL
 
 # kinds of a phase's piece of the reference
 K_EXP, K_HERMITE, K_HOLD = 0, 1, 2

@@ -23,7 +23,7 @@ N_GAINS = 4
 N_CORNERS = 8
 # the yaw vector assemble_torques reads: 1 where the controller drives the hip yaws (else 0: the hold),
 # the trunk-yaw stiffness [N m/rad] and damping [N m s/rad], this cycle's time [s], and the trunk yaw
-# reference's ramp (controller/turning.py): its start time [s], duration [s], start and end [rad]
+# reference's ramp (controller/torques/turning.py): its start time [s], duration [s], start and end [rad]
 Y_DRIVE, Y_KP, Y_KD, Y_TIME, Y_T0, Y_DURATION, Y_START, Y_END = range(8)
 N_YAW = 8
 

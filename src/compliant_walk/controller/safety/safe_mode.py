@@ -1,7 +1,7 @@
 """Safe mode: what the controller does once it can no longer walk.
 
 It enters safe mode, and stays there, when ``SafetyLimits.faults_to_safe`` readings in a
-row were bad (controller/sensor_check.py), when its own estimate says the robot has
+row were bad (controller/safety/sensor_check.py), when its own estimate says the robot has
 fallen (the IMU's trunk tilt beyond ``fall_tilt_deg``, or the estimated CoM less than
 ``fall_com_height_m`` above the lower sole), or when a cycle failed in a way it could not
 recover from (an exception, or a non-finite torque). In safe mode every joint is damped,
@@ -15,7 +15,7 @@ from __future__ import annotations
 import enum
 import math
 
-from compliant_walk.controller.estimation import STATE_COM, STATE_ROT, STATE_SOLES
+from compliant_walk.controller.estimation.estimation import STATE_COM, STATE_ROT, STATE_SOLES
 from compliant_walk.controller.kernels.jit import kernel
 
 

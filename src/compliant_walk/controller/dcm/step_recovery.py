@@ -32,12 +32,12 @@ import math
 
 import numpy as np
 
-from compliant_walk.controller.config import ControllerConfig
-from compliant_walk.controller.dcm_plan import R_VRP, R_XI
-from compliant_walk.controller.dcm_regulator import CLIP_MARGIN_M, O_XI, S_INTEGRAL
-from compliant_walk.controller.enums import LEFT, Foot
-from compliant_walk.controller.footsteps import rotate_xy
+from compliant_walk.controller.dcm.dcm_plan import R_VRP, R_XI
+from compliant_walk.controller.dcm.dcm_regulator import CLIP_MARGIN_M, O_XI, S_INTEGRAL
+from compliant_walk.controller.interface.enums import LEFT, Foot
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.params.footsteps import rotate_xy
 
 P_GAIN, P_KI, P_OMEGA, P_MARGIN = range(4)  # the prediction's parameters: k [1/s], k_i [1/s^2], omega [1/s], margin [m]
 N_PARAMS = 4

@@ -6,7 +6,7 @@ side by side, ``step_width_m`` apart; the right foot swings first; each foothold
 single support may end early when the controller finds the swing foot in contact.
 
 Phase kinds: ``DOUBLE`` (CoM transfer) and ``SINGLE`` (swing), members of
-:class:`~compliant_walk.controller.enums.PhaseKind`; feet are :class:`Foot` ``LEFT``, ``RIGHT``.
+:class:`~compliant_walk.controller.interface.enums.PhaseKind`; feet are :class:`Foot` ``LEFT``, ``RIGHT``.
 """
 
 from __future__ import annotations
@@ -17,8 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compliant_walk.controller.config import GaitParams
-from compliant_walk.controller.enums import (  # also importable from here
+from compliant_walk.controller.interface.enums import (  # also importable from here
     DOUBLE,
     LEFT,
     RIGHT,
@@ -28,7 +27,8 @@ from compliant_walk.controller.enums import (  # also importable from here
     Support,
     kernel_foot,
 )
-from compliant_walk.controller.footsteps import waypoint_footholds
+from compliant_walk.controller.params.config import GaitParams
+from compliant_walk.controller.params.footsteps import waypoint_footholds
 
 MAX_WAIT_S = 1.0  # longest a double support waits for the CoM to converge [s]
 # the dynamic gait's first and last double supports: the DCM starts from rest and comes to rest [s]
@@ -94,7 +94,7 @@ def make_plan(gait: GaitParams) -> tuple[FootstepPlan, list[Phase]]:
     if gait.steps == 0:
         phases.append(Phase(DOUBLE, math.inf, LEFT, RIGHT, 0, to_midpoint=True))
         return FootstepPlan(np.array(positions), np.array(sides, dtype=np.int64)), phases
-    if gait.goal is not None:  # footholds toward the goal (controller/footsteps.py)
+    if gait.goal is not None:  # footholds toward the goal (controller/params/footsteps.py)
         swing_positions, swing_yaws, swing_sides = waypoint_footholds(gait.route, gait.step_length_m,
                                                                       gait.step_width_m, gait.turn_step_deg)
         yaws += [float(v) for v in swing_yaws]

@@ -23,9 +23,9 @@ import math
 
 import numpy as np
 
-from compliant_walk.controller.com_trajectory import REF_ACC, REF_POS, REF_VEL
+from compliant_walk.controller.estimation.model_error import ModelErrorEstimate, correct_f_p
 from compliant_walk.controller.kernels.jit import kernel
-from compliant_walk.controller.model_error import ModelErrorEstimate, correct_f_p
+from compliant_walk.controller.static_gait.com_trajectory import REF_ACC, REF_POS, REF_VEL
 
 # the kernel's parameter vector: where each parameter sits in it
 P_KP, P_KD = 0, 3            # Kp x, y, z [1/s^2] at 0..2; Kd x, y, z [1/s] at 3..5

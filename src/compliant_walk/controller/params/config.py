@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from compliant_walk.controller.footsteps import route_translations, swings_to_waypoints
-from compliant_walk.controller.gait_region import check_gait_region
+from compliant_walk.controller.params.footsteps import route_translations, swings_to_waypoints
+from compliant_walk.controller.params.gait_region import check_gait_region
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import check_fields, param
 
@@ -47,7 +47,7 @@ class GaitParams:
         check_fields(self, "gait.")
         if self.goal is not None:
             check_goal(self)
-        check_gait_region(self)  # per mode, and the combinations (controller/gait_region.py)
+        check_gait_region(self)  # per mode, and the combinations (controller/params/gait_region.py)
 
     @property
     def route(self) -> tuple[tuple[float, float, float], ...]:
@@ -206,7 +206,7 @@ class ControllerConfig:
     touchdown_knee_min_deg: float = param(
         25.0, lo=0.0, hi=60.0, unit="deg",
         doc="the CoM walks lower than com_height_m where the plan's footholds need it: the swing knee bent at "
-            "least this at touchdown (controller/reach.py; the paper's gaits reach theirs with 30 and 28 deg)")
+            "least this at touchdown (controller/planning/reach.py; the paper's gaits reach theirs with 30 and 28 deg)")
     quasi_dynamic_inward_m: float = param(
         0.02, lo=-0.05, hi=0.07, unit="m",
         doc="quasi-dynamic gait: the CoM goal over the next foot, this far from its centre toward the other foot "

@@ -25,8 +25,8 @@ import math
 
 import numpy as np
 
-from compliant_walk.controller.joint_torques import G_BASE_KD, G_BASE_KP
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.torques.joint_torques import G_BASE_KD, G_BASE_KP
 
 N_CORNERS = 8
 

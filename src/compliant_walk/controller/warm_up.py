@@ -14,10 +14,10 @@ import dataclasses
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.contact_schedule import ramped_bounds
-from compliant_walk.controller.gait_sequencer import SINGLE
-from compliant_walk.controller.lift_off import capture_error
-from compliant_walk.controller.types import SensorReading
+from compliant_walk.controller.forces.contact_schedule import ramped_bounds
+from compliant_walk.controller.interface.types import SensorReading
+from compliant_walk.controller.planning.gait_sequencer import SINGLE
+from compliant_walk.controller.static_gait.lift_off import capture_error
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
 _done = False

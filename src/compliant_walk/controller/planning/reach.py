@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
 from compliant_walk.robot import names, require_id
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 

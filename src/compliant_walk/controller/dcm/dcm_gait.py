@@ -1,7 +1,7 @@
 """Dynamic gait: what the controller runs instead of (1a) and (1b) when ``mode = "dynamic"``.
 
-The DCM reference of the sequencer's current phase (controller/dcm_plan.py) and the DCM law
-(controller/dcm_regulator.py), with the buffers they share across cycles. The force
+The DCM reference of the sequencer's current phase (controller/dcm/dcm_plan.py) and the DCM law
+(controller/dcm/dcm_regulator.py), with the buffers they share across cycles. The force
 distribution (1c), the torques (1d) and the swing leg (2) are the other gaits' own.
 """
 
@@ -11,8 +11,7 @@ import math
 
 import numpy as np
 
-from compliant_walk.controller.config import ControllerConfig
-from compliant_walk.controller.dcm_plan import (
+from compliant_walk.controller.dcm.dcm_plan import (
     C_COM0,
     C_DURATION,
     C_KIND,
@@ -28,7 +27,7 @@ from compliant_walk.controller.dcm_plan import (
     dcm_reference,
     plan_reference,
 )
-from compliant_walk.controller.dcm_regulator import (
+from compliant_walk.controller.dcm.dcm_regulator import (
     N_STATE_ROWS,
     O_XI,
     P_COM_HEIGHT,
@@ -39,11 +38,12 @@ from compliant_walk.controller.dcm_regulator import (
     DcmRegulator,
     dcm_force,
 )
-from compliant_walk.controller.enums import SINGLE
-from compliant_walk.controller.estimation import STATE_COM, STATE_COM_VEL, STATE_CORNER_VEL, STATE_CORNERS, STATE_SOLES
-from compliant_walk.controller.gait_sequencer import GaitSequencer
+from compliant_walk.controller.dcm.step_recovery import predict_touchdown_error
+from compliant_walk.controller.estimation.estimation import STATE_COM, STATE_COM_VEL, STATE_CORNER_VEL, STATE_CORNERS, STATE_SOLES
+from compliant_walk.controller.interface.enums import SINGLE
 from compliant_walk.controller.kernels.jit import kernel
-from compliant_walk.controller.step_recovery import predict_touchdown_error
+from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
 
 RAMP_SHARE = 0.5  # a foot's load ramps over at most this share of a double support
 DCM_INTEGRAL_LEAK_S = 5.0  # time constant of the DCM error integral's leak [s]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliant_walk.controller.enums import Support
+from compliant_walk.controller.interface.enums import Support
 
 
 class Diagnostics:

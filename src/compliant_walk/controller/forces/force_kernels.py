@@ -1,7 +1,7 @@
-"""The kernels of the force distribution (controller/force_distribution.py), and the one call
+"""The kernels of the force distribution (controller/forces/force_distribution.py), and the one call
 that does a cycle's whole distribution when the closed form holds.
 
-A :class:`~compliant_walk.controller.force_distribution.VerticalSolver` keeps its problem's
+A :class:`~compliant_walk.controller.forces.force_distribution.VerticalSolver` keeps its problem's
 arrays (Hessian, linear term, bounds, last cycle's forces, the solution and the bounds' sums)
 in one buffer, at the offsets below, so that :func:`distribute_in_closed_form` takes one
 argument for all of them: each array argument of a compiled call costs about 0.1-0.15 us
@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliant_walk.controller.equality_qp import optimum_on_active_set
+from compliant_walk.controller.forces.equality_qp import optimum_on_active_set
 from compliant_walk.controller.kernels.jit import kernel
 
 N_CORNERS = 8

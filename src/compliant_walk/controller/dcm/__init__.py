@@ -1,0 +1,1 @@
+"""The dynamic gait: the DCM plan, the DCM law and stepping to recover."""

@@ -1,0 +1,1 @@
+"""Sensors -> estimate: kinematics, leg odometry, the weight and CoP-offset estimate."""

@@ -1,0 +1,1 @@
+"""What crosses the controller's boundary: the sensor reading, enums, diagnostics."""

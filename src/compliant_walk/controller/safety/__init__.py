@@ -1,0 +1,1 @@
+"""The safety layer: the sensor check and safe mode."""
