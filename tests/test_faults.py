@@ -189,7 +189,7 @@ def test_the_closed_loop_ends_when_the_controller_sees_a_fall():
 
 
 def test_an_infeasible_vertical_force_is_clipped_to_the_nearest_feasible_one():
-    """The case of issue 9: f_zP = 651.4 N with corner bounds summing to [8.9, 551.7] N."""
+    """A measured case: f_zP = 651.4 N with corner bounds summing to [8.9, 551.7] N."""
     corners = np.array([[0.1, 0.2, -0.76], [0.1, 0.1, -0.76], [-0.1, 0.1, -0.76], [-0.1, 0.2, -0.76],
                         [0.1, -0.1, -0.76], [0.1, -0.2, -0.76], [-0.1, -0.2, -0.76], [-0.1, -0.1, -0.76]])
     lower = np.r_[np.full(4, 2.225), np.zeros(4)]
@@ -200,14 +200,12 @@ def test_an_infeasible_vertical_force_is_clipped_to_the_nearest_feasible_one():
     assert fz.sum() == pytest.approx(upper.sum(), abs=1e-6) and sol.desired_total[2] == pytest.approx(551.7)
 
 
-def test_the_once_aborting_short_phases_run_on_in_closed_loop(monkeypatch):
-    """double_support 0.3 s with single_support 0.4 s raised SolverError ("vertical force
-    651.4 N is outside the corner bounds [8.9, 551.7] N") and aborted the run. The gait
-    region now rejects such a gait; built past that check, it shows the fallback: the
-    vertical force is clipped to the nearest feasible one, and the closed loop runs on
-    (a fall is a result, not a crash). The ramps then ran 0.9 s, longer than the phase (now
-    a ramp is cut to the double support), which is what made the force infeasible: the
-    controller is given that ramp here."""
+def test_short_phases_with_an_infeasible_vertical_force_run_on_in_closed_loop(monkeypatch):
+    """double_support 0.3 s with single_support 0.4 s and a 0.9 s force ramp (longer than
+    the phase) asks for a vertical force of 651.4 N outside the corner bounds [8.9, 551.7] N.
+    The gait region rejects such a gait, and the controller cuts a ramp to the double
+    support; built past both, it shows the fallback: the vertical force is clipped to the
+    nearest feasible one, and the closed loop runs on (a fall is a result, not a crash)."""
     scenario = load_scenario("level").with_steps(2)
     with pytest.raises(ConfigError, match="double_support"):
         dataclasses.replace(scenario.gait, double_support_s=0.3, single_support_s=0.4)

@@ -82,7 +82,7 @@ def test_the_region_holds_the_papers_values_plus_minus_50_percent_of_each_key_al
     ("static", {"step_width_m": 0.45}),      # at 0.76 m it touched down on a straight knee and fell
     ("static", {"step_width_m": 0.15}),
     ("static", {"double_support_s": 1.0}),
-    (QD, {"step_width_m": 0.375}),           # fell before the quasi-dynamic lift-off waited
+    (QD, {"step_width_m": 0.375}),           # walks because the quasi-dynamic lift-off waits for the CoM
     (QD, {"step_length_m": 0.3}),
     (QD, {"double_support_s": 0.75}),
     (QD, {"single_support_s": 0.6}),

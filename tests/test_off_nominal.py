@@ -1,12 +1,12 @@
 """Off the nominal point: the default controller walks on a plant whose mass, or whose
 encoders, differ from what the controller's model assumes (the controller is not told).
 
-Short runs (2-4 level steps, a few seconds of wall time each). What they guard: before
-the weight estimate (controller/estimation/model_error.py) a plant 20 % lighter than the model fell
-in the first step, and before the touchdown observer was low-passed and judged against
-its own free-swing spread, 0.005 rad of encoder noise ended a swing in mid-air (the robot
-fell in the second step); the static gait lifted a foot on the plan's clock wherever the
-CoM was.
+Short runs (2-4 level steps, a few seconds of wall time each). What they guard: without
+the weight estimate (controller/estimation/model_error.py) a plant 20 % lighter than the
+model falls in the first step; without the touchdown observer's low-pass and its threshold
+judged against its own free-swing spread, 0.005 rad of encoder noise ends a swing in
+mid-air (the robot falls in the second step); the static gait lifts a foot only once the
+CoM is over the stance foot, not on the plan's clock alone.
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ from compliant_walk.experiments.robustness.factors import FACTORS, random_vary
 from compliant_walk.experiments.robustness.suite import SuiteOptions, run_suite
 
 
-def test_factor_targets_are_issue_9_item_1_and_half_ranges_lie_inside_them():
+def test_factor_targets_are_the_required_values_and_half_ranges_lie_inside_them():
     by_name = {f.name: f for f in FACTORS}
     assert by_name["mass low"].target == 0.8 and by_name["mass high"].target == 1.2
     assert by_name["friction"].target == 0.4 and by_name["joint noise"].target == 0.005

@@ -70,8 +70,7 @@ def _id(case) -> str:
     return f"{name}-{round(100 * h)}cm-edge-{edge}m"
 
 
-# cases known to fall, with why (none now: 11 cm up at 0.6 m fell after the first off-nominal
-# changes and stands on the platform again since the static gait's lift-off waits for the CoM)
+# cases the README reports as falling, with why (none of the tested ones falls)
 _FALLS: dict[tuple[str, float, float], str] = {}
 
 

@@ -4,7 +4,7 @@ With ``through_com`` the horizontal part of f_P is that of a force through the C
 CoP the vertical forces realise. Checked: inside the support it is f_P itself (to 1e-3 of
 f_xP, the QP's regularisation), outside the total force's moment about the CoM is zero
 (1e-9 N m) where without it it is tens of N m, and in closed loop a standing forward push
-the old distribution fell to is survived (and still falls without it).
+that topples the robot without it is survived with it.
 """
 
 from __future__ import annotations
@@ -70,7 +70,7 @@ def _standing(through_com: bool):
 
 
 def test_a_standing_forward_push_is_survived_only_with_the_force_through_the_com():
-    """17 N s forward (0.61 of the 28 N s bound): the old distribution fell at 11.8 N s."""
+    """17 N s forward (0.61 of the 28 N s bound): without the force through the CoM it falls."""
     assert survives(_standing(True), 1.0, PushDirection.FORWARD, 17.0, 0.1)
     assert not survives(_standing(False), 1.0, PushDirection.FORWARD, 17.0, 0.1)
 
@@ -82,7 +82,7 @@ def _off_nominal(name: str, steps: int, plant: dict, gait: dict, through_com: bo
                                controller=dataclasses.replace(base.controller, force_through_com=through_com))
 
 
-# issue cases that fell before the force went through the CoM: (scenario, steps, plant, gait)
+# off-nominal cases that walk only with the force through the CoM: (scenario, steps, plant, gait)
 OFF_NOMINAL = {
     "rocker-across-com-3cm-forward": ("rocker-across", 6, {"com_offset": (0.03, 0.0, 0.0)}, {}),
     "level-mass-0.8-step-back-0.2": ("level", 4, {"mass_scale": 0.8}, {"step_length_m": -0.2}),
@@ -91,15 +91,16 @@ OFF_NOMINAL = {
 
 @pytest.mark.parametrize("case", list(OFF_NOMINAL))
 def test_off_nominal_cases_walk_with_the_force_through_the_com_and_fell_without(case):
-    """Each fell at step 5 (rocker-across, 19.3 s) or step 3 (level, 11.9 s) before."""
+    """Without the force through the CoM (and the later aids that also help these cases) each falls,
+    at step 5 (rocker-across) or step 3 (level)."""
     name, steps, plant, gait = OFF_NOMINAL[case]
     result = simulate(_off_nominal(name, steps, plant, gait, True))
     assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
     assert result.steps_completed == steps
     old = _off_nominal(name, steps, plant, gait, False)
-    # as before: the corner floor held and no CoM goal shift (both came later and also help this case)
+    # without the other aids: the corner floor held and no CoM goal shift (both also help this case)
     old = dataclasses.replace(old, controller=dataclasses.replace(old.controller, floor_relief_least=1.0,
                                                                   stance_goal_shift_limit_m=0.0))
-    if gait.get("step_length_m", 0.0) < 0:  # as before: the stance CoM target in front while walking backward
+    if gait.get("step_length_m", 0.0) < 0:  # and the stance CoM target in front while walking backward
         old = dataclasses.replace(old, controller=dataclasses.replace(old.controller, stance_com_forward_m=-0.04))
     assert simulate(old).fell, "the guard: without the force through the CoM this case fell"

@@ -33,7 +33,7 @@ BUDGETS = (
     ("torque jump <= 5 % of the largest torque", ("torque_jump_fraction",), 0.05, "<="),
     ("force-distribution failures == 0", ("solver", "failures"), 0, "<="),
     ("controller <= 0.5 x the TSID peer's cost", ("ratio_controller_to_peer",), 0.5, "<="),
-    # kept since the layout and robustness work: no cost regression beyond these
+    # the cost budgets the controller is held to
     ("ratio controller / mj_step <= 2.2", ("ratio_controller_to_mj_step",), 2.2, "<="),
     ("controller <= 0.35 x the TSID peer's cost", ("ratio_controller_to_peer",), 0.35, "<="),
 )

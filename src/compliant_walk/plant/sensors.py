@@ -31,7 +31,7 @@ class SensorPath:
     """The plant's sensor models, applied to each cycle's gathered sensor values."""
 
     def __init__(self, options: PlantOptions, rng: np.random.Generator):
-        self.rng = rng  # the plant's sensor-noise generator: drawn as before (angles, then gyro)
+        self.rng = rng  # the plant's sensor-noise generator: drawn in this order, angles, then gyro
         self.joint_noise, self.gyro_noise = options.joint_noise_rad, options.gyro_noise_rad_s
         self.resolution = options.encoder_resolution_rad
         self.gyro_bias = np.asarray(options.gyro_bias_rad_s, dtype=float)

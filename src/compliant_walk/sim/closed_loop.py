@@ -26,7 +26,7 @@ from compliant_walk.robot.adapter import robot_names
 from compliant_walk.sim.interrupts import caused_by_interrupt, deferred_interrupts
 from compliant_walk.sim.loop_log import LoopLog
 from compliant_walk.sim.run_length import SETTLE_S, check_run_length
-from compliant_walk.sim.run_length import run_duration_s as run_duration_s  # where it was before
+from compliant_walk.sim.run_length import run_duration_s as run_duration_s  # re-exported for callers
 from compliant_walk.sim.run_log import CHUNK_ROWS, DCM_FIELDS, TERRAIN_FIELDS, RunLog
 from compliant_walk.sim.standing_pose import standing_pose
 

@@ -2,7 +2,7 @@
 
 Each factor is one scenario key, the value at which the robot walks (``nominal``, the
 ideal plant), the far end of the bisection (``worst``), the value the controller must
-reach (``target``, issue 9's requirement) and the range drawn in the randomised runs
+reach (``target``, the requirement) and the range drawn in the randomised runs
 (``half``: half of the target range, every factor at once).
 """
 
