@@ -7,7 +7,6 @@ One test runs the real simulator for 2 steps once ``compliant_walk.sim.closed_lo
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import subprocess
 import sys
@@ -172,8 +171,6 @@ def test_progress_is_one_updating_line_on_a_terminal(
 
 
 def test_a_real_two_step_run_writes_its_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    if importlib.util.find_spec("compliant_walk.sim.closed_loop") is None:
-        pytest.skip("compliant_walk.sim.closed_loop is missing")
     out = tmp_path / "out"
     code = main(["run", "level", "--steps", "2", "--out", str(out)])
     assert code in (0, 1), capsys.readouterr().err
