@@ -4,7 +4,6 @@ TALOS and G1 standing and walking."""
 
 from __future__ import annotations
 
-import dataclasses
 from importlib.metadata import PackageNotFoundError, distribution
 from pathlib import Path
 
@@ -193,15 +192,30 @@ def test_talos_and_g1_compile_with_the_urdfs_effort_limits(robot: str, mass_kg: 
     assert type(leg_ik(model, "left", n)) is (LegIK if robot == "talos" else DifferentialLegIK)
 
 
+END_FORWARD_TOL_M = 0.02  # m: the true CoM's forward travel against the README's figure
+END_SIDEWAYS_TOL_M = 0.01  # m: the true CoM's sideways drift
+ON_GROUND_TOL_M = 0.003  # m: every sole corner at rest on the floor (a corner sits 0.5 mm in)
+
+
 @needs_robot_data
-@pytest.mark.parametrize("name", ["talos-level", "g1-level"])
-def test_talos_and_g1_walk_two_steps(name: str) -> None:
+@pytest.mark.parametrize("name, forward_m", [("talos-level", 1.96), ("g1-level", 1.56)])
+def test_talos_and_g1_walk_their_ten_steps_and_end_where_the_readme_says(name: str, forward_m: float) -> None:
+    """The shipped scenario, all 10 steps: the true CoM ends ``forward_m`` ahead (README,
+    "Use it on your own robot"; 2 cm), at most 1 cm sideways, between the two feet, and
+    both soles rest flat on the floor (3 mm)."""
     scenario = load_scenario(name)
-    scenario = dataclasses.replace(scenario, gait=dataclasses.replace(scenario.gait, steps=2))
+    assert scenario.gait.steps == 10
     result = simulate(scenario)
-    assert not result.fell and result.error is None and result.steps_completed == 2
+    assert result.error is None and not result.fell, f"fell at {result.fall_time} s: {result.error}"
+    assert result.steps_completed == 10
     com = np.asarray(result.log["com_true_world"])
-    assert com[-1, 0] > scenario.gait.step_length_m  # it went forward
+    travel = com[-1, :2] - com[0, :2]
+    assert travel[0] == pytest.approx(forward_m, abs=END_FORWARD_TOL_M), f"the CoM went {travel[0]:.3f} m forward"
+    assert abs(travel[1]) <= END_SIDEWAYS_TOL_M, f"the CoM drifted {travel[1]:.3f} m sideways"
+    corners = np.asarray(result.log["corner_pos_world"])[-1]  # (8, 3): left sole's 4, then the right's
+    assert np.abs(corners[:, 2]).max() <= ON_GROUND_TOL_M, f"sole corners end at z = {np.round(corners[:, 2], 4)} m"
+    feet_x = sorted((corners[:4, 0].mean(), corners[4:, 0].mean()))
+    assert feet_x[0] < com[-1, 0] < feet_x[1], f"the CoM ends at x = {com[-1, 0]:.3f} m, not between the feet {feet_x}"
 
 
 @needs_robot_data
