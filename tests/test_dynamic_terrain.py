@@ -4,10 +4,11 @@ What is asserted is what was measured to work (README, docs/design.md "Dynamic g
 terrain"): the step-up walk ends standing on the platform, judged by true heights (every
 sole corner at the platform's 3 cm within 3 mm, 5 cm beyond the edge, loaded; the true CoM
 risen by 3 cm within 1 cm); the rocker-board walk (0.25 m steps) does not fall, tips the
-board limit to limit and ends on the floor beyond it. With the gait's own 0.4 m steps the
-board walk falls at every position measured; that run is asserted only to end without a
-crash. The swing's climb is checked on the trajectory itself, the early-touchdown re-plan
-on the DCM plan's rows and the late-touchdown wait on the sequencer's clock.
+board limit to limit and ends on the floor beyond it, its true CoM 3.33 m forward (2 cm).
+With the gait's own 0.4 m steps the board walk falls at every position measured; that run
+is asserted to end with a result, the fall, its feet on the board's near half and its CoM
+behind them. The swing's climb is checked on the trajectory itself, the early-touchdown
+re-plan on the DCM plan's rows and the late-touchdown wait on the sequencer's clock.
 """
 
 from __future__ import annotations
@@ -55,14 +56,27 @@ def test_the_dynamic_walk_across_a_blind_rocker_board_tips_it_and_walks_off_its_
     assert summary["board_angle_min_deg"] < -4.5 and summary["board_angle_max_deg"] > 4.5
     corners = np.asarray(result.log["corner_pos_world"])[-1]
     assert corners[:, 0].min() > board.position[0] + 0.5 * board.length and np.abs(corners[:, 2]).max() < 0.003
+    com = np.asarray(result.log["com_true_world"])
+    travel = com[-1, :2] - com[0, :2]  # measured 3.335 m forward, 1.4 cm sideways
+    assert travel[0] == pytest.approx(3.33, abs=0.02) and abs(travel[1]) <= 0.03, travel
 
 
-def test_the_rocker_board_at_the_gaits_own_step_length_ends_without_a_crash():
-    """0.4 m steps fall on the board (README); the run must still end with a result, not a traceback."""
+def test_the_rocker_board_at_the_gaits_own_step_length_falls_back_from_the_boards_near_half():
+    """0.4 m steps fall on the board (README): the run ends with a result, not a traceback,
+    and the fall is the robot's: its feet on the board's near half (between its near end and
+    its axis; measured 1.90 m, the board 1.4-2.6 m) and its true CoM fallen behind them
+    (measured 1.33 m, at 5.49 s), as the DCM falls behind its reference climbing the board."""
     scenario = load_scenario("rocker-across-dynamic")
     gait = dataclasses.replace(scenario.gait, step_length_m=0.4, steps=6)
     result = simulate(dataclasses.replace(scenario, gait=gait))
     assert result.error is None and len(result.log["time"]) > 0
+    assert result.fell, "0.4 m steps walked across the board: the README says they fall"
+    board = scenario.terrain.rocker
+    corners = np.asarray(result.log["corner_pos_world"])[-1]
+    feet_x = np.array([corners[:4, 0].mean(), corners[4:, 0].mean()])
+    assert np.all((board.position[0] - 0.5 * board.length < feet_x) & (feet_x < board.position[0])), feet_x
+    com_x = np.asarray(result.log["com_true_world"])[-1, 0]
+    assert com_x < feet_x.min() - 0.2, f"fell with the CoM at x = {com_x:.3f} m, the feet at {feet_x} m"
 
 
 def _swing(goal_z: float, climb_m: float) -> SwingTrajectory:

@@ -100,20 +100,51 @@ def _with_board_at(scenario, x: float, steps: int | None = None):
     return scenario.with_steps(steps) if steps else scenario
 
 
-def test_short_rocker_across_walk_tips_the_board_without_falling():
-    result = simulate(_with_board_at(load_scenario("rocker-across"), 0.8, steps=6))
+END_TOL_M = 0.02  # m: where the true CoM ends, against the value measured on a 2-core x86-64 machine
+
+
+def _ends(result: RunResult) -> tuple[np.ndarray, np.ndarray]:
+    """The true CoM's travel from its start (x, y) [m] and the 8 true sole corners at the end (8, 3) [m]."""
+    com = np.asarray(result.log["com_true_world"])
+    return com[-1, :2] - com[0, :2], np.asarray(result.log["corner_pos_world"])[-1]
+
+
+def _on_the_board(corners: np.ndarray, board: RockerSpec) -> bool:
+    """Every corner above the floor (>= 1 cm) and both sole centres inside the board's extent
+    along x (a sole may overhang its end)."""
+    centres_x = np.array([corners[:4, 0].mean(), corners[4:, 0].mean()])
+    return bool(corners[:, 2].min() >= 0.01 and np.all(np.abs(centres_x - board.position[0]) <= 0.5 * board.length))
+
+
+def test_short_rocker_across_walk_tips_the_board_and_ends_standing_on_it():
+    """6 steps with the board centre at 0.8 m: the board tips limit to limit, and the true CoM
+    ends 1.12 m forward (measured 1.123 m; 2 cm), at most 1 cm sideways, both soles on the board."""
+    scenario = _with_board_at(load_scenario("rocker-across"), 0.8, steps=6)
+    result = simulate(scenario)
     summary = summarize(result)
-    assert result.error is None and not result.fell
+    assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
+    assert result.steps_completed == 6
     assert summary["board_tip_count"] >= 1  # limit to limit (within 0.5 deg of each limit)
     assert summary["board_angle_min_deg"] < -4.5 and summary["board_angle_max_deg"] > 4.5
+    travel, corners = _ends(result)
+    assert travel[0] == pytest.approx(1.12, abs=END_TOL_M) and abs(travel[1]) <= 0.01, travel
+    assert _on_the_board(corners, scenario.terrain.rocker), corners
 
 
-def test_short_rocker_along_walk_climbs_and_rocks_the_board_without_falling():
-    result = simulate(_with_board_at(load_scenario("rocker-along"), 0.8, steps=6))
+def test_short_rocker_along_walk_climbs_and_rocks_the_board_and_ends_standing_on_it():
+    """6 quasi-dynamic steps along the board centred at 0.8 m: it rocks limit to limit, the
+    robot climbs above 4 cm, and the true CoM ends 1.20 m forward (measured 1.204 m; 2 cm),
+    at most 2 cm sideways (measured 0.8 cm), both soles on the board."""
+    scenario = _with_board_at(load_scenario("rocker-along"), 0.8, steps=6)
+    result = simulate(scenario)
     summary = summarize(result)
-    assert result.error is None and not result.fell
+    assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
+    assert result.steps_completed == 6
     assert summary["board_tip_count"] >= 1
     assert summary["max_terrain_height_reached"] > 0.04  # m: stood on the board, not beside it
+    travel, corners = _ends(result)
+    assert travel[0] == pytest.approx(1.20, abs=END_TOL_M) and abs(travel[1]) <= 0.02, travel
+    assert _on_the_board(corners, scenario.terrain.rocker), corners
 
 
 BOARD_CENTRES_M = (0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15, 1.2)
@@ -125,22 +156,31 @@ _board_runs: dict[float, tuple[RunResult, dict]] = {}
 
 def board_run(centre_x: float) -> tuple[RunResult, dict]:
     """The full rocker-across walk with the board centre at ``centre_x`` [m], simulated once
-    per test session and shared by the two tests below (the log is dropped, the summary kept)."""
+    per test session and shared by the two tests below (of the log only the first and last
+    rows of the true CoM and the last of the sole corners are kept, and the summary)."""
     if centre_x not in _board_runs:
         result = simulate(_with_board_at(load_scenario("rocker-across"), centre_x))
-        _board_runs[centre_x] = (dataclasses.replace(result, log={}), summarize(result))
+        kept = {"com_true_world": np.asarray(result.log["com_true_world"])[[0, -1]],
+                "corner_pos_world": np.asarray(result.log["corner_pos_world"])[-1:]}
+        _board_runs[centre_x] = (dataclasses.replace(result, log=kept), summarize(result))
     return _board_runs[centre_x]
 
 
 @pytest.mark.parametrize("centre_x", BOARD_CENTRES_M)
 def test_blind_walk_crosses_the_board_wherever_it_lies(centre_x):
     """Footholds land on the axis, on the edges and between them as the board moves: no fall,
-    all 10 steps, the board tips limit to limit, and the CoM goes >= 80 % of 2 m forward."""
+    all 10 steps, the board tips limit to limit, and the true CoM ends 1.90 m forward (3 cm;
+    measured 1.88-1.92 m), at most 1.5 cm sideways (measured <= 1.0 cm), with the leading
+    sole flat on the floor beyond the board (3 mm)."""
     result, summary = board_run(centre_x)
     assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
     assert result.steps_completed == 10
     assert summary["board_tip_count"] >= 1
-    assert summary["distance_forward"] >= 0.8 * 10 * 0.2  # m
+    travel, corners = _ends(result)
+    assert travel[0] == pytest.approx(1.90, abs=0.03), f"the CoM went {travel[0]:.3f} m forward"
+    assert abs(travel[1]) <= 0.015, f"the CoM drifted {travel[1]:.3f} m sideways"
+    lead = corners[:4] if corners[:4, 0].mean() > corners[4:, 0].mean() else corners[4:]
+    assert np.abs(lead[:, 2]).max() <= 0.003 and lead[:, 0].min() > centre_x + 0.6, lead  # the board is 1.2 m long
 
 
 # measured on a 2-core x86-64 machine: the largest one-cycle change / the largest desired
