@@ -13,6 +13,7 @@ import pytest
 
 from compliant_walk.controller.controller import CompliantWalkController
 from compliant_walk.controller.forces.force_distribution import distribute_forces
+from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.params import config as config_module
 from compliant_walk.controller.safety.safe_mode import ControllerMode, SafeReason
 from compliant_walk.controller.safety.sensor_check import Fault, SafetyLimits, SensorCheck
@@ -43,6 +44,10 @@ def _stale_time(r):
     return dataclasses.replace(r, time_s=r.time_s - 0.004)  # before the last accepted reading
 
 
+def _time_jump(r):
+    return dataclasses.replace(r, time_s=r.time_s + 1.0)  # 500 control periods ahead
+
+
 def _fast_joint(r):
     qd = r.joint_vel_rad_s.copy()
     qd[9] = 1e6
@@ -55,7 +60,8 @@ def _bad_quat(r):
 
 FAULTS = {"nan_angle": (_nan_angle, Fault.JOINT_ANGLE), "inf_gyro": (_inf_gyro, Fault.GYRO),
           "nan_time": (_nan_time, Fault.TIME), "stale_time": (_stale_time, Fault.TIME),
-          "fast_joint": (_fast_joint, Fault.JOINT_VELOCITY), "bad_quat": (_bad_quat, Fault.QUATERNION)}
+          "time_jump": (_time_jump, Fault.TIME_JUMP), "fast_joint": (_fast_joint, Fault.JOINT_VELOCITY),
+          "bad_quat": (_bad_quat, Fault.QUATERNION)}
 
 
 @pytest.fixture(scope="module")
@@ -125,6 +131,48 @@ def test_one_bad_reading_is_ridden_through_and_three_enter_safe_mode(recorded, f
         _within_limits(controller, controller.step(r))
         _within_limits(controller, controller.step(inject(r)))
     assert controller.mode is ControllerMode.SAFE
+
+
+def test_a_reading_a_few_periods_late_is_good_and_one_further_ahead_is_a_time_jump():
+    check = SensorCheck(SafetyLimits(time_jump_periods=5.0), np.tile([-1.0, 1.0], (12, 1)), 0.002)
+    q, quat = np.zeros(12), np.array([1.0, 0.0, 0.0, 0.0])
+
+    def reading(t):
+        return SensorReading(t, q, q, q, quat, np.zeros(3))
+    assert check.admit(reading(100.0)) is not None and check.faults == 0  # no time base yet: any time
+    check.admit(reading(100.0 + 5 * 0.002 - 1e-9))
+    assert check.faults == 0
+    used = check.admit(reading(100.0 + 5 * 0.002 + 1.0))
+    assert check.faults == 1 and check.last_fault is Fault.TIME_JUMP
+    assert used.time_s == pytest.approx(100.0 + 6 * 0.002 - 1e-9, abs=1e-12)  # one period past the last accepted
+    check.restart()  # a new plan: any time again
+    assert check.admit(reading(0.0)).time_s == 0.0 and check.faults == 1
+
+
+def test_the_last_good_reading_is_a_copy_that_a_reused_buffer_cannot_poison(recorded):
+    """Readings whose arrays are views of one buffer (as of MjData.sensordata), the buffer
+    refilled each cycle: a NaN landing in it is ridden through on the values before it."""
+    scenario, readings, support = recorded
+    k = _cycle_in(support, "single")
+    controller = _replayed(scenario, readings, k)
+    buffer = np.zeros(43)
+    views = (buffer[:12], buffer[12:24], buffer[24:36], buffer[36:40], buffer[40:])
+
+    def through_buffer(r):
+        buffer[:] = np.concatenate([r.joint_pos_rad, r.joint_vel_rad_s, r.joint_torque_nm, r.imu_quat_wxyz,
+                                    r.imu_gyro_rad_s])
+        return SensorReading(r.time_s, *views)
+    controller.step(through_buffer(readings[k]))
+    good_q = readings[k].joint_pos_rad.copy()
+    reading = through_buffer(readings[k + 1])
+    buffer[3] = np.nan
+    tau = controller.step(reading)
+    _within_limits(controller, tau)
+    assert controller.reading_fault and controller.mode is ControllerMode.NORMAL and controller.failure is None
+    np.testing.assert_array_equal(controller.sensor_check.last_good.joint_pos_rad, good_q)
+    for r in readings[k + 2:k + 50]:
+        _within_limits(controller, controller.step(through_buffer(r)))
+    assert controller.mode is ControllerMode.NORMAL and controller.sensor_faults == 1
 
 
 def test_a_fall_seen_by_the_imu_enters_safe_mode(recorded):
@@ -247,5 +295,7 @@ def test_a_contact_ramp_longer_than_the_double_support_is_shortened_to_fit_it():
 def test_safety_limits_are_validated():
     with pytest.raises(ConfigError, match="faults_to_safe"):
         SafetyLimits(faults_to_safe=0)
+    with pytest.raises(ConfigError, match="time_jump_periods"):
+        SafetyLimits(time_jump_periods=0.5)
     check = SensorCheck(SafetyLimits(), np.tile([-1.0, 1.0], (12, 1)), 0.002)
-    assert check.bounds.shape == (28,)
+    assert check.bounds.shape == (29,)

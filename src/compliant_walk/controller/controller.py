@@ -8,6 +8,7 @@ the robot (never the plant's) and receives nothing but :class:`SensorReading`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -27,7 +28,7 @@ from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams
-from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
+from compliant_walk.controller.planning.gait_sequencer import SETTLE_S, GaitSequencer
 from compliant_walk.controller.planning.reach import LegGeometry, walking_config
 from compliant_walk.controller.safety.safe_mode import (
     FALL_IN_ESTIMATE,
@@ -79,11 +80,23 @@ class CompliantWalkController:
         first cycle costs what the others do (see controller/warm_up.py).
         ``limits``: what a reading may be and when to enter safe mode (controller/safety/safe_mode.py).
         ``robot``: the names in ``model`` (the shipped TaeMu's by default, with its model)."""
-        self.gait = gait
         self.control_period_s = control_period_s
         self.model = model if model is not None else load_robot_model()
-        self.names = names = robot
-        self.config = cfg = walking_config(config or ControllerConfig(), gait, LegGeometry.from_model(self.model, names))
+        self.names = robot
+        self.limits = limits or SafetyLimits()
+        joints = [require_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in robot.joints]
+        self.sensor_check = SensorCheck(self.limits, self.model.jnt_range[joints], control_period_s)
+        self.distribute = distribute_forces  # (1c); replaceable, e.g. to record or compare solvers
+        self._config_in = config or ControllerConfig()
+        self._start(gait, self._config_in)
+        if warm_up:
+            warm_up_kernels(self)
+
+    def _start(self, gait: GaitParams, config: ControllerConfig) -> None:
+        """Build what a plan needs: every block but the model and the sensor check, the plan's clock unstarted."""
+        self.gait = gait
+        control_period_s, names = self.control_period_s, self.names
+        self.config = cfg = walking_config(config, gait, LegGeometry.from_model(self.model, names))
         self.estimator = KinematicEstimator(self.model, gyro_alpha=alpha_of(cfg.gyro_filter_s, control_period_s),
                                             robot=names)
         self.sequencer = GaitSequencer(gait)
@@ -100,7 +113,6 @@ class CompliantWalkController:
             mass_kg=self.mass_kg, gravity_m_s2=self.gravity_m_s2, ki_xy=cfg.com_ki_xy, ki_z=cfg.com_ki_z,
             limit_xy_m_s2=cfg.com_integral_limit_m_s2, weight_fraction=cfg.weight_correction_limit,
             leak_s=cfg.com_integral_leak_s, error_limit_m=cfg.com_error_limit_m, period_s=control_period_s)
-        self.distribute = distribute_forces  # (1c); replaceable, e.g. to record or compare solvers
         self.vertical_solver = VerticalSolver()
         self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation,
                                            through_com=cfg.force_through_com, smoothing=cfg.force_smoothing)
@@ -145,9 +157,6 @@ class CompliantWalkController:
         self.odometry = LegOdometry()  # where the robot is in the walk's start frame, from its sensors
         self.diag = Diagnostics()  # what the last cycle computed, for the log only (the controller never reads it)
         self.block_ns: tuple[int, ...] = (0,) * len(BLOCKS)  # wall time of each block last cycle [ns]
-        self.limits = limits or SafetyLimits()
-        joints = [require_id(self.model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in names.joints]
-        self.sensor_check = SensorCheck(self.limits, self.model.jnt_range[joints], control_period_s)
         self.mode = ControllerMode.NORMAL
         self.safe_reason = SafeReason.NONE
         self.safe_since_s: float | None = None  # time safe mode was entered [s]
@@ -160,8 +169,31 @@ class CompliantWalkController:
         self._lower = np.zeros(8)
         self._gains = self._torque_gains  # this cycle's trunk gains: the configured, or lowered (floor_relief.py)
         self._gains_now = self._torque_gains.copy()
-        if warm_up:
-            warm_up_kernels(self)
+
+    # ---------------------------------------------------------------- lifecycle
+    def reset(self, gait: GaitParams | None = None) -> None:
+        """Start a new plan, ``gait`` (default: the same one again), from the robot's state at
+        the next reading, whose time stamp may be anything (a clock restarting at 0 too):
+        every block starts afresh, as in a new controller, but the model, the sensor check's
+        last good reading and fault count are kept (and no warm-up runs). Leaves safe mode.
+        Call it between two cycles with both feet on the ground (say, once :attr:`finished`)."""
+        self._start(gait if gait is not None else self.gait, self._config_in)
+        self.sensor_check.restart()
+
+    def resume(self) -> None:
+        """The way back from safe mode (:attr:`safe_reason` says why it was entered): stand in
+        place, from the robot's state at the next reading, with the plan's CoM height; then
+        :meth:`reset` with a gait walks again. The interrupted plan is not taken up again."""
+        stand = dataclasses.replace(self.gait, steps=0, goal=None, waypoints=None)
+        self._start(stand, self.config)
+        self.sensor_check.restart()
+
+    @property
+    def finished(self) -> bool:
+        """Whether the plan is walked and the robot has stood ``SETTLE_S`` in its final stance
+        (never, for a plan of no steps: it stands until reset). Safe mode stops the plan's
+        clock: check :attr:`mode` too."""
+        return self.sequencer.finished_since_s(self.sensor_check.last_time_s) >= SETTLE_S
 
     # ---------------------------------------------------------------- one cycle
     def step(self, reading: SensorReading) -> np.ndarray:
@@ -198,12 +230,12 @@ class CompliantWalkController:
 
     def _safe_torques(self) -> np.ndarray:
         """Joint damping on the last good joint velocities (zero before any), within limits."""
-        good = self.sensor_check.last_good
+        good_qd = self.sensor_check.last_good_joint_vel_rad_s
         tau = self._safe_tau
-        if good is None:
+        if good_qd is None:
             tau[:] = 0.0
         else:
-            damping_torques(tau, good.joint_vel_rad_s, self.limits.safe_damping_nms_rad, self.torque_limit)
+            damping_torques(tau, good_qd, self.limits.safe_damping_nms_rad, self.torque_limit)
         return tau.copy()
 
     @property

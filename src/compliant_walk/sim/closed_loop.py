@@ -25,7 +25,7 @@ from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
 from compliant_walk.sim.interrupts import caused_by_interrupt, deferred_interrupts
 from compliant_walk.sim.loop_log import LoopLog
-from compliant_walk.sim.run_length import SETTLE_S, check_run_length
+from compliant_walk.sim.run_length import check_run_length
 from compliant_walk.sim.run_length import run_duration_s as run_duration_s  # re-exported for callers
 from compliant_walk.sim.run_log import CHUNK_ROWS, DCM_FIELDS, TERRAIN_FIELDS, RunLog
 from compliant_walk.sim.standing_pose import standing_pose
@@ -176,7 +176,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
             if controller.safe_reason is SafeReason.FALL:  # the controller saw the fall first
                 fell, fall_time = True, controller.safe_since_s
                 break
-            if not sim.duration and controller.sequencer.finished_since_s(reading.time_s) >= SETTLE_S:
+            if not sim.duration and controller.finished:
                 break
             if watcher is not None and not watcher.after_cycle(reading.time_s):
                 stopped = True

@@ -8,12 +8,11 @@ grows as rows arrive (``RunLog``), so memory follows what ran; a run longer than
 
 from __future__ import annotations
 
-from compliant_walk.controller.planning.gait_sequencer import MAX_WAIT_S, plan_duration_s
+from compliant_walk.controller.planning.gait_sequencer import MAX_WAIT_S, SETTLE_S, plan_duration_s
 from compliant_walk.errors import ConfigError
 from compliant_walk.scenarios.schema import MAX_RUN_S
 from compliant_walk.sim.run_log import DCM_FIELDS, ROW_FIELDS, TERRAIN_FIELDS, row_bytes
 
-SETTLE_S = 1.0  # time in the final stance after the last step before a run ends [s]
 LONG_RUN_S = 3600.0  # runs longer than this get a warning with their log's size [s]
 BOARD_ROW_BYTES = 8  # board_angle_deg, float64, on a rocker
 

@@ -31,6 +31,7 @@ from compliant_walk.controller.params.config import GaitParams
 from compliant_walk.controller.params.footsteps import waypoint_footholds
 
 MAX_WAIT_S = 1.0  # longest a double support waits for the CoM to converge [s]
+SETTLE_S = 1.0  # time in the final stance after the last step before a walk is finished [s]
 # the dynamic gait's first and last double supports: the DCM starts from rest and comes to rest [s]
 DYNAMIC_START_S, DYNAMIC_STOP_S = 0.8, 0.8
 
