@@ -1,8 +1,10 @@
-"""``compliant-walk push-limit``: the capture-point bound's geometry, the push timing, and one
-real (short) bisection of a standing forward push."""
+"""``compliant-walk push-limit``: the capture-point bound's geometry, the push timing, one
+real (short) bisection of a standing forward push, and the 0.7 target in every phase and
+direction (slow)."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -11,8 +13,18 @@ import pytest
 
 from compliant_walk.cli import main
 from compliant_walk.experiments.push_bound import model_mass_kg, push_bound, ray_to_polygon_edge
-from compliant_walk.experiments.push_limit import PushDirection, PushPhase, push_limit, push_time_s
+from compliant_walk.experiments.push_limit import (
+    STAND_PUSH_S,
+    SURVIVE_S,
+    PushDirection,
+    PushPhase,
+    base_scenario,
+    push_limit,
+    push_time_s,
+    survives,
+)
 from compliant_walk.scenarios import load_scenario
+from compliant_walk.sim.closed_loop import simulate
 
 SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0], [0.0, 2.0]])  # counter-clockwise
 
@@ -77,6 +89,44 @@ def test_a_standing_forward_push_bisection_against_its_bound():
     assert limit.failed_ns is None or limit.failed_ns == min(failed)
     assert limit.ratio == pytest.approx(limit.survived_ns / bound.bound_ns)
     assert limit.to_json()["bound_parts"]["mass_kg"] == pytest.approx(62.25, abs=0.01)
+
+
+PUSH_TARGET = 0.7  # the largest survived impulse / the capture-point bound m omega d
+# README "Pushes": the bound m omega d [N s] of each phase and direction on `level`
+README_BOUNDS_NS = {
+    (PushPhase.STANDING, PushDirection.FORWARD): 28.0, (PushPhase.STANDING, PushDirection.BACKWARD): 28.0,
+    (PushPhase.STANDING, PushDirection.LEFT): 50.3, (PushPhase.STANDING, PushDirection.RIGHT): 50.3,
+    (PushPhase.DOUBLE, PushDirection.FORWARD): 26.9, (PushPhase.DOUBLE, PushDirection.BACKWARD): 51.7,
+    (PushPhase.DOUBLE, PushDirection.LEFT): 39.2, (PushPhase.DOUBLE, PushDirection.RIGHT): 38.9,
+    (PushPhase.SINGLE, PushDirection.FORWARD): 19.1, (PushPhase.SINGLE, PushDirection.BACKWARD): 36.7,
+    (PushPhase.SINGLE, PushDirection.LEFT): 8.6, (PushPhase.SINGLE, PushDirection.RIGHT): 24.9,
+}
+_references: dict[PushPhase, tuple] = {}
+
+
+def _unpushed(phase: PushPhase):
+    """The scenario pushed in ``phase``, the push time [s] and the unpushed run's log (once per phase)."""
+    if phase not in _references:
+        scenario = base_scenario("level", phase)
+        if phase is PushPhase.STANDING:
+            scenario = dataclasses.replace(scenario, sim=dataclasses.replace(scenario.sim, duration=STAND_PUSH_S + SURVIVE_S))
+        reference = simulate(scenario)
+        assert not reference.fell and reference.error is None
+        _references[phase] = (scenario, push_time_s(reference.log, phase), reference.log)
+    return _references[phase]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("phase", "direction"), list(README_BOUNDS_NS), ids=lambda v: v.value)
+def test_every_phase_and_direction_survives_0_7_of_its_capture_point_bound(phase, direction):
+    """The README's claim: every case reaches the 0.7 target. A 0.1 s push of 0.7 m omega d on
+    the trunk is survived (no fall for 2 s after it); the bound is the README's within 3 %."""
+    scenario, at_s, log = _unpushed(phase)
+    bound = push_bound(log, at_s, direction.unit, model_mass_kg(scenario.robot))
+    assert bound.bound_ns == pytest.approx(README_BOUNDS_NS[phase, direction], rel=0.03)
+    impulse_ns = PUSH_TARGET * bound.bound_ns
+    assert survives(scenario, at_s, direction, impulse_ns, 0.1), (
+        f"{phase.value} {direction.value}: fell after a {impulse_ns:.1f} N s push (0.7 of {bound.bound_ns:.1f} N s)")
 
 
 def test_cli_bad_duration_is_exit_2(tmp_path, capsys):
