@@ -28,7 +28,13 @@ checked once: the controller's own buffers (checked when built) and the arrays o
 Everything else, tests and callers outside the cycle, calls the checked kernel.
 
 Signature shorthands: ``f8[:]`` a float64 vector (any layout), ``f8[:, :]`` a matrix,
-``i8[:]`` an int64 vector, ``b1[:]`` a bool vector.
+``i8[:]`` an int64 vector, ``b1[:]`` a bool vector; a block's record (kernels/records.py) by
+the name ``records`` binds it to.
+
+Checked mode: with ``COMPLIANT_WALK_CHECKED=1`` in the environment (read at import) every
+kernel is compiled with bounds checks on, so an index outside an array raises IndexError
+instead of reading or writing whatever lies there (the cycle then costs more; the cache is a
+separate directory). CI walks each gait in it.
 """
 
 from __future__ import annotations
@@ -40,7 +46,12 @@ import tempfile
 from pathlib import Path
 
 import numba
+import numpy as np
 from numba.core import sigutils
+
+from compliant_walk.controller.kernels.records import record_type
+
+CHECKED = os.environ.get("COMPLIANT_WALK_CHECKED", "") not in ("", "0")  # bounds checks on (see above)
 
 
 def _cache_dir() -> str:
@@ -48,7 +59,7 @@ def _cache_dir() -> str:
     the temporary directory where the home cache cannot be written."""
     sources = sorted(Path(__file__).parents[1].rglob("*.py"))  # the whole controller package
     digest = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()[:16]
-    name = Path("compliant-walk") / f"numba-{numba.__version__}-{digest}"
+    name = Path("compliant-walk") / f"numba-{numba.__version__}-{digest}{'-checked' if CHECKED else ''}"
     for base in (Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"), Path(tempfile.gettempdir())):
         try:
             (base / name).mkdir(parents=True, exist_ok=True)
@@ -64,22 +75,24 @@ if not os.environ.get("NUMBA_CACHE_DIR"):
     numba.config.CACHE_DIR = _cache_dir()
 
 
-def kernel(signature: str, writes: tuple[str, ...] = ()):
+def kernel(signature: str, writes: tuple[str, ...] = (), records: dict[str, np.dtype] | None = None):
     """Decorator: compile ``signature`` now (at import), cache it on disk, release the GIL.
 
-    Array arguments not named in ``writes`` are typed read-only.
+    Array arguments not named in ``writes`` are typed read-only; ``records`` names the record
+    dtypes (kernels/records.py) the signature uses.
     """
     def compile_kernel(fn):
         names = list(inspect.signature(fn).parameters)
         unknown = set(writes) - set(names)
         if unknown:
             raise ValueError(f"kernel {fn.__name__}: writes names no argument: {sorted(unknown)}; arguments: {names}")
-        args, result = sigutils.normalize_signature(signature)
+        names_in_scope = {**numba.types.__dict__, **{k: record_type(v) for k, v in (records or {}).items()}}
+        args, result = sigutils.normalize_signature(eval(signature, {}, names_in_scope))
         if len(args) != len(names):
             raise ValueError(f"kernel {fn.__name__}: {len(args)} types for {len(names)} arguments {names}")
         typed = [t.copy(readonly=True) if isinstance(t, numba.types.Array) and name not in writes else t
                  for name, t in zip(names, args, strict=True)]
-        compiled = numba.njit(result(*typed), cache=True, nogil=True, error_model="numpy", boundscheck=False)(fn)
+        compiled = numba.njit(result(*typed), cache=True, nogil=True, error_model="numpy", boundscheck=CHECKED)(fn)
         overloads = getattr(compiled, "overloads", None)  # None when NUMBA_DISABLE_JIT=1: a plain function
         compiled.unchecked = compiled if overloads is None else overloads[compiled.signatures[0]].entry_point
         return compiled
