@@ -1,5 +1,6 @@
-"""``compliant-walk robustness``: the factors, and a tiny real suite (2 factors, one halving,
-2 randomised runs of a 1-step walk) on the local process pool."""
+"""``compliant-walk robustness``: the factors, a tiny real suite (2 factors, one halving,
+2 randomised runs of a 1-step walk) on the local process pool, and a small batch of
+randomised off-nominal walks in this process that must all walk."""
 
 from __future__ import annotations
 
@@ -9,7 +10,10 @@ import pytest
 
 from compliant_walk.cli import main
 from compliant_walk.experiments.robustness.factors import FACTORS, random_vary
-from compliant_walk.experiments.robustness.suite import SuiteOptions, run_suite
+from compliant_walk.experiments.robustness.suite import SuiteOptions, run_suite, sweep_text
+from compliant_walk.experiments.sweep.config import load_sweep
+from compliant_walk.experiments.sweep.plan import plan_runs, run_data
+from compliant_walk.experiments.sweep.worker import run_one
 
 
 def test_factor_targets_are_the_required_values_and_half_ranges_lie_inside_them():
@@ -31,6 +35,7 @@ def test_a_tiny_suite_writes_limits_randomised_runs_and_the_report(tmp_path):
     assert not interrupted and [lim.factor.name for lim in limits] == ["mass high", "friction"]
     for lim in limits:  # the far end, then one midpoint unless the far end walked
         assert len(lim.evaluations) == (1 if lim.bad is None else 2)
+        assert lim.reaches_target, f"{lim.factor.name}: walks up to {lim.good}, short of {lim.factor.target}"
     with (tmp_path / "limits.csv").open(newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == sum(len(lim.evaluations) for lim in limits)
@@ -44,6 +49,28 @@ def test_a_tiny_suite_writes_limits_randomised_runs_and_the_report(tmp_path):
     assert outcomes[0].ran == 0 and outcomes[0].skipped == 2
     with (tmp_path / "limits.csv").open(newline="") as fh:
         assert len(list(csv.DictReader(fh))) == len(rows)
+
+
+BATCH_RUNS = 4  # randomised runs, every factor drawn at once within half of its range
+BATCH_STEPS = 4  # of `level`
+
+
+def test_a_small_batch_with_every_factor_drawn_at_once_walks_every_run(tmp_path):
+    """The README's randomised runs (100 of 100 walk on each scenario), in small and in this
+    process: 4 draws of the suite's own sweep of `level`, cut to 4 steps, each with its own
+    mass, CoM offset, friction, noises, torque lag and delay; all 4 walk every step (a 95 %
+    rate would allow none to fall in 4)."""
+    vary = random_vary(FACTORS)
+    path = tmp_path / "level.sweep.toml"
+    path.write_text(sweep_text("level", SuiteOptions(out_dir=tmp_path, runs=BATCH_RUNS, steps=BATCH_STEPS), vary))
+    config = load_sweep(path)
+    runs = plan_runs(config)
+    assert len(runs) == BATCH_RUNS
+    assert all(abs(r.params["plant.mass_scale"] - 1.0) > 1e-6 for r in runs)  # off nominal, drawn
+    rows = [run_one((r.index, r.params, r.seed, config.scenario_path, run_data(config, r))) for r in runs]
+    walked = [row for row in rows if row["success"]]
+    assert all(int(row["steps_planned"]) == BATCH_STEPS for row in rows)
+    assert len(walked) == BATCH_RUNS, [(row["plant.mass_scale"], row.get("error"), row.get("fall_time")) for row in rows]
 
 
 def test_cli_rejects_bad_counts(tmp_path, capsys):
