@@ -12,6 +12,9 @@ The controller alone, for your own robot loop (sensor reading in, joint torques 
     from compliant_walk import CompliantWalkController, GaitParams, SensorReading
     controller = CompliantWalkController(GaitParams(steps=4))
     torques = controller.step(SensorReading(...))   # every 2 ms
+
+In a MuJoCo loop of your own: ``read_sensors(model, data, data.time)`` and
+``standing_pose(model, data)`` (README, "Your own loop"; ``examples/own_loop.py``).
 """
 
 from __future__ import annotations
@@ -39,6 +42,12 @@ _EXPORTS = {
     "shipped_scenarios": "compliant_walk.scenarios",
     "RunResult": "compliant_walk.sim.closed_loop",
     "simulate": "compliant_walk.sim.closed_loop",
+    "read_sensors": "compliant_walk.sim.own_loop",
+    "standing_pose": "compliant_walk.sim.own_loop",
+    "pause_collector": "compliant_walk.sim.collector",
+    "resume_collector": "compliant_walk.sim.collector",
+    "collect_between_cycles": "compliant_walk.sim.collector",
+    "robot_xml_path": "compliant_walk.robot",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -26,6 +26,7 @@ from compliant_walk.plant.build import (
     TerrainBuilder,
     build_plant_model,
 )
+from compliant_walk.plant.sensor_map import reading_addresses, reading_of
 from compliant_walk.plant.sensors import SensorPath
 from compliant_walk.plant.terrain import BOARD_HINGE
 from compliant_walk.robot import as_slice, require_id
@@ -55,8 +56,6 @@ class Truth:
 
 
 _ONES8 = np.ones(8)
-# the arrays of a SensorReading in the plant's one copy of them (see ``MujocoPlant.read_sensors``)
-READING_SLICES = (slice(0, 12), slice(12, 24), slice(24, 36), slice(36, 40), slice(40, 43))
 # ``sensordata[MujocoPlant.truth_at]``: normal force at each sole corner (8) [N], the true CoM (3)
 # and the sole corners' positions (8 x 3) [m], world frame
 TRUTH_FORCE, TRUTH_COM, TRUTH_CORNERS = slice(0, 8), slice(8, 11), slice(11, 35)
@@ -65,6 +64,21 @@ _NAN3.flags.writeable = False
 #: Called before every physics step with the model and data; adds external forces to
 #: ``data.xfrc_applied`` (which the plant zeroes first), e.g. the viewer's mouse perturbation.
 Disturbance = Callable[[mujoco.MjModel, mujoco.MjData], None]
+
+
+def put_at_rest(model: mujoco.MjModel, data: mujoco.MjData, qpos_adr: np.ndarray, joint_pos_rad: np.ndarray,
+                base_pos_m: np.ndarray, base_quat_wxyz: np.ndarray) -> None:
+    """Reset ``data`` and place the robot at rest in the given pose: the joints at
+    ``qpos_adr`` (in the robot's joint order), the free base, and a rocker board, if the
+    model has one, on its near limit; then ``mj_forward``, so the sensors read the pose."""
+    mujoco.mj_resetData(model, data)
+    data.qpos[:3] = base_pos_m
+    data.qpos[3:7] = base_quat_wxyz
+    data.qpos[qpos_adr] = joint_pos_rad
+    hinge = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, BOARD_HINGE)
+    if hinge >= 0:
+        data.qpos[model.jnt_qposadr[hinge]] = model.jnt_range[hinge][0]
+    mujoco.mj_forward(model, data)
 
 
 class MujocoPlant:
@@ -82,13 +96,7 @@ class MujocoPlant:
         self.rng = np.random.default_rng(options.seed)
         m, obj = self.model, mujoco.mjtObj
         sensor = lambda n: m.sensor_adr[require_id(m, obj.mjOBJ_SENSOR, n)]  # noqa: E731
-        # one gather of sensordata per reading: joint angles, velocities, torques (12 each),
-        # IMU quaternion (4), gyro (3); READING_SLICES cut the copy into the reading's arrays
-        self._reading_adr = np.concatenate([[sensor(s) for s in names.joint_pos_sensors],
-                                            [sensor(s) for s in names.joint_vel_sensors],
-                                            [sensor(s) for s in names.joint_torque_sensors],
-                                            sensor(names.imu_quat_sensor) + np.arange(4),
-                                            sensor(names.imu_gyro_sensor) + np.arange(3)])
+        self._reading_adr = reading_addresses(m, names)  # one gather of sensordata per reading
         self.trunk_id = require_id(m, obj.mjOBJ_BODY, names.trunk_body)
         self.corner_sites = np.array([require_id(m, obj.mjOBJ_SITE, s) for s in names.corner_sites])
         # the plant-only truth sensors, side by side in sensordata: TRUTH_* cut them apart
@@ -122,13 +130,7 @@ class MujocoPlant:
 
     def reset(self, joint_pos_rad: np.ndarray, base_pos_m: np.ndarray, base_quat_wxyz: np.ndarray) -> None:
         """Place the robot at rest in the given pose."""
-        mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[:3] = base_pos_m
-        self.data.qpos[3:7] = base_quat_wxyz
-        self.data.qpos[self.qpos_adr] = joint_pos_rad
-        if self.board_qpos_adr is not None:  # the board starts at rest on its near limit
-            self.data.qpos[self.board_qpos_adr] = self.board_rest_rad
-        mujoco.mj_forward(self.model, self.data)
+        put_at_rest(self.model, self.data, self.qpos_adr, joint_pos_rad, base_pos_m, base_quat_wxyz)
         self.commands.reset()
         self.sensors.samples.clear()
 
@@ -143,9 +145,8 @@ class MujocoPlant:
         biases, a delay of whole cycles); stamped with the current time, so a delayed reading
         holds values ``sensor_delay_cycles`` cycles old. The reading owns its arrays (views of
         one fresh copy), so nothing in it aliases the plant's MjData."""
-        s = self.sensors(self.data.sensordata[self._reading_adr])  # fancy indexing copies
-        sl = READING_SLICES
-        return SensorReading(float(self.data.time), s[sl[0]], s[sl[1]], s[sl[2]], s[sl[3]], s[sl[4]])
+        # fancy indexing copies; plant/sensor_map.py cuts the copy into the reading's arrays
+        return reading_of(float(self.data.time), self.sensors(self.data.sensordata[self._reading_adr]))
 
     def apply_torques(self, torque_nm: np.ndarray) -> None:
         """Command joint torques (held until the next call); clipped by the motors' limits,

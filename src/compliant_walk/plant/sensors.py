@@ -1,7 +1,7 @@
 """What the plant's sensors make of the true state: noise, quantisation, biases and delay.
 
 :class:`SensorPath` takes the one gathered copy of the sensor values (joint angles,
-velocities, torques, IMU quaternion, gyro; cut by ``plant.READING_SLICES``) of each control
+velocities, torques, IMU quaternion, gyro; cut by ``sensor_map.READING_SLICES``) of each control
 cycle and returns the copy the controller gets: with the scenario's encoder and gyro noise,
 the encoder's quantisation, the gyro's bias and the IMU's tilt bias applied in that order
 when the sample is taken, and then delayed by whole control cycles. With an ideal plant it

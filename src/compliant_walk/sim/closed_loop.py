@@ -7,7 +7,6 @@ truth next to them for analysis.
 
 from __future__ import annotations
 
-import gc
 import math
 import time
 from collections.abc import Callable
@@ -23,12 +22,13 @@ from compliant_walk.plant.plant import MujocoPlant, Push
 from compliant_walk.plant.terrain import BoardGeometry, add_rocker, add_step, board_geometry
 from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
+from compliant_walk.sim.collector import collect_between_cycles, pause_collector, resume_collector
 from compliant_walk.sim.interrupts import caused_by_interrupt, deferred_interrupts
 from compliant_walk.sim.loop_log import LoopLog
 from compliant_walk.sim.run_length import check_run_length
 from compliant_walk.sim.run_length import run_duration_s as run_duration_s  # re-exported for callers
 from compliant_walk.sim.run_log import CHUNK_ROWS, DCM_FIELDS, TERRAIN_FIELDS, RunLog
-from compliant_walk.sim.standing_pose import standing_pose
+from compliant_walk.sim.standing_pose import start_pose
 
 ProgressFn = Callable[[float, float, int, int], None]
 FALL_TRUNK_HEIGHT_M = 0.45
@@ -78,7 +78,6 @@ def plant_options(scenario) -> PlantOptions:
                         link_mass_noise=p.link_mass_noise, ground_timeconst_s=p.ground_stiffness)
 
 
-GC_EVERY_CYCLES = 500  # the loop collects the young generations once per simulated second
 def terrain_of(scenario) -> tuple[TerrainBuilder | None, BoardGeometry | None]:
     """The plant-side builder of the scenario's terrain, and the board's geometry if any."""
     terrain = scenario.terrain
@@ -89,28 +88,6 @@ def terrain_of(scenario) -> tuple[TerrainBuilder | None, BoardGeometry | None]:
         step = terrain.step
         return (lambda spec: add_step(spec, step.height, step.position, step.length)), None
     return None, None
-
-
-def pause_collector() -> tuple[bool, bool]:
-    """What a real-time Python loop does with the garbage collector: collect once, move every
-    object alive now (modules, numba's and MuJoCo's) out of its reach (gc.freeze), and turn
-    automatic collection off; the loop collects the young generations between cycles, every
-    GC_EVERY_CYCLES. Left on, a collection lands inside a controller cycle now and then:
-    0.4-0.8 ms for the young generations, 34 ms for a full one over numba's 150,000 objects.
-    Returns (was the collector on, had the caller frozen objects), for :func:`resume_collector`."""
-    state = (gc.isenabled(), gc.get_freeze_count() > 0)
-    gc.collect()
-    gc.freeze()
-    gc.disable()
-    return state
-
-
-def resume_collector(state: tuple[bool, bool]) -> None:
-    was_on, caller_froze = state
-    if not caller_froze:  # else the caller's freeze stands (with ours added to it)
-        gc.unfreeze()
-    if was_on:
-        gc.enable()
 
 
 def simulate(scenario, *, progress: ProgressFn | None = None,
@@ -131,9 +108,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     pushes = tuple(Push(p.start, p.duration, tuple(p.force)) for p in scenario.pushes)
     terrain, board = terrain_of(scenario)
     plant = MujocoPlant(plant_options(scenario), terrain=terrain, pushes=pushes, robot=scenario.robot)
-    joints, base, quat = standing_pose(plant.model, scenario.gait.step_width_m, scenario.controller.com_height_m,
-                                       robot=plant.names)
-    plant.reset(joints, base, quat)
+    plant.reset(*start_pose(plant.model, scenario.gait, scenario.controller, robot=plant.names))
     controller = CompliantWalkController(scenario.gait, scenario.controller, model=load_robot_model(scenario.robot),
                                          control_period_s=sim.control_period, robot=robot_names(scenario.robot))
     if on_controller:
@@ -160,8 +135,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     next_progress = 0.0
     try:
         for cycle in range(cycles):
-            if cycle % GC_EVERY_CYCLES == 0:
-                gc.collect(1)  # the young generations, between cycles (the collector is paused)
+            collect_between_cycles(cycle)  # the young generations (the collector is paused)
             reading = plant.read_sensors()
             fallen = _fallen(plant.trunk_pose())
             t0 = clock()

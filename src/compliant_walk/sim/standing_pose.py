@@ -7,6 +7,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
 from compliant_walk.controller.swing.differential_ik import leg_ik
 from compliant_walk.robot import names, require_id
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
@@ -41,3 +42,11 @@ def standing_pose(model: mujoco.MjModel, step_width_m: float, com_height_m: floa
         z_trunk += com_height_m - com[2]
     base = np.array([-x_feet, 0.0, z_trunk])
     return joints.copy(), base, np.array([1.0, 0.0, 0.0, 0.0])
+
+
+def start_pose(model: mujoco.MjModel, gait: GaitParams, config: ControllerConfig,
+               robot: RobotNames = TAEMU_NAMES) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The pose a walk of ``gait`` and ``config`` starts from (``simulate()``'s, and
+    ``compliant_walk.standing_pose``'s): :func:`standing_pose` at the gait's step width and
+    the config's CoM height."""
+    return standing_pose(model, gait.step_width_m, config.com_height_m, robot=robot)
