@@ -14,11 +14,11 @@ motors = [model.actuator(name).id for name in controller.names.motors]  # torque
 collector = pause_collector()  # no garbage collection inside a cycle
 try:
     cycle = 0
-    while data.time < 16.0:
+    while not controller.finished and data.time < 30.0:  # walked, and stood 1 s
         collect_between_cycles(cycle)
         data.ctrl[motors] = controller.step(read_sensors(model, data, data.time))
         mujoco.mj_step(model, data, nstep=2)  # one control period
         cycle += 1
 finally:
     resume_collector(collector)
-print(f"trunk at x = {data.qpos[0]:.3f} m after {data.time:.1f} s, {controller.sequencer.steps_completed()} steps")
+print(f"trunk at x = {data.qpos[0]:.3f} m after {data.time:.1f} s; controller {controller.mode.name}")

@@ -11,6 +11,8 @@ import pytest
 
 from compliant_walk import (
     CompliantWalkController,
+    ControllerMode,
+    GaitParams,
     SensorReading,
     load_scenario,
     read_sensors,
@@ -119,3 +121,27 @@ def test_a_sensor_reading_of_the_wrong_shape_or_type_is_refused_naming_the_field
     SensorReading(**good)
     with pytest.raises(ValueError, match=f"SensorReading.{field} must be a float64 numpy array"):
         SensorReading(**{**good, field: value})
+
+
+def test_a_finished_walk_reset_with_its_clock_back_at_zero_walks_its_new_plan():
+    """Reuse one controller: walk 1 step, reset with a 2-step plan, stamp the readings from 0 again."""
+    model = mujoco.MjModel.from_xml_path(str(robot_xml_path()))
+    data = mujoco.MjData(model)
+    gait = GaitParams(steps=1)
+    controller = CompliantWalkController(gait)
+    standing_pose(model, data, gait=gait)
+    motors = [model.actuator(m).id for m in controller.names.motors]
+
+    def walk(t0_s: float) -> None:
+        while not controller.finished and data.time - t0_s < 20.0:
+            data.ctrl[motors] = controller.step(read_sensors(model, data, data.time - t0_s))
+            mujoco.mj_step(model, data, nstep=2)
+
+    walk(0.0)
+    first_x = data.qpos[0]
+    controller.reset(GaitParams(steps=2))
+    walk(data.time)  # the new plan's clock starts at 0
+    assert controller.finished and controller.mode is ControllerMode.NORMAL and controller.sensor_faults == 0
+    # the trunk ends over the feet: 0.08 m ahead after the first plan (one 0.2 m step), 0.20 m
+    # further after the second (two steps), measured; within 3 cm, standing at least 0.7 m high
+    assert abs(first_x - 0.08) < 0.03 and abs(data.qpos[0] - first_x - 0.20) < 0.03 and data.qpos[2] > 0.7
