@@ -121,7 +121,6 @@ class MujocoPlant:
         self._trunk_pose, self._ctrl = self.data.qpos[:7], self.data.ctrl
         hinge = mujoco.mj_name2id(m, obj.mjOBJ_JOINT, BOARD_HINGE)
         self.board_qpos_adr = int(m.jnt_qposadr[hinge]) if hinge >= 0 else None
-        self.board_rest_rad = float(m.jnt_range[hinge][0]) if hinge >= 0 else 0.0
         self.disturbance: Disturbance | None = None  # see step()
 
     @property
