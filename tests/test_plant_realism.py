@@ -43,7 +43,7 @@ def leg_dofs(model: mujoco.MjModel) -> list[int]:
 
 
 def test_defaults_are_the_ideal_plant():
-    """Unset, every key leaves the plant as before: no actuator dynamics, no friction, the
+    """Unset, every key leaves the plant ideal: no actuator dynamics, no friction, the
     shipped masses and contact solref, sensors and commands passed straight through."""
     assert plant_options(load_scenario("level")) == PlantOptions(control_period_s=0.002)
     p, shipped = plant_of(), load_robot_model()
