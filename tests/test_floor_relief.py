@@ -76,7 +76,7 @@ def _with_floor(phase: PushPhase, relief: bool):
 @pytest.mark.parametrize("phase, impulse_ns", [(PushPhase.STANDING, 21.0), (PushPhase.DOUBLE, 20.0)],
                          ids=["standing-0.75", "double-0.74"])
 def test_a_forward_push_is_survived_only_with_the_floor_giving_way(phase, impulse_ns):
-    """Bounds 28.0 and 27.1 N s; with the 10 N floor kept these fell (0.69 and 0.62 measured)."""
+    """Bounds 28.0 and 27.1 N s; with the 10 N floor kept these fall (its limits: 0.69 and 0.62 of the bound)."""
     at_s = 1.0 if phase is PushPhase.STANDING else push_time_s(simulate(_with_floor(phase, True)).log, phase)
     assert survives(_with_floor(phase, True), at_s, PushDirection.FORWARD, impulse_ns, 0.1)
     assert not survives(_with_floor(phase, False), at_s, PushDirection.FORWARD, impulse_ns, 0.1)

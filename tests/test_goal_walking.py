@@ -88,7 +88,7 @@ def test_a_goal_with_a_turn_or_the_wrong_step_count_is_a_clear_error(tmp_path, c
 def test_walking_backward_the_single_support_com_target_leads_backward():
     """The stance CoM target sits 4 cm toward the walking direction: behind the sole when
     walking backward. With it in front, 4 steps back with the trunk's CoM 1.35 cm forward of
-    the model fell at the fourth step (15.6 s); with it behind they walk."""
+    the model fall at the fourth step (15.6 s); with it behind they walk."""
     from compliant_walk.controller.controller import CompliantWalkController
     from compliant_walk.controller.interface.enums import Foot
 
