@@ -25,7 +25,7 @@ import math
 import numpy as np
 import pytest
 
-from compliant_walk.controller.forces.force_distribution import distribute_forces
+from compliant_walk.controller.forces.force_distribution import DistributionWeights, distribute_forces
 
 HALF_LENGTH_M, HALF_WIDTH_M = 0.125, 0.075
 FOOT_Y_M = 0.15
@@ -82,7 +82,8 @@ def solve(corners: np.ndarray, f_p, cop_xy):
     f_p = np.asarray(f_p, dtype=float)
     depth = float(corners[:, 2].mean())  # the desired CoP's depth handed in (eq. (3) does not use it)
     lower, upper = np.full(8, FLOOR_N), np.full(8, UNBOUNDED_N)
-    return f_p, distribute_forces(corners, f_p, np.array([cop_xy[0], cop_xy[1], depth]), lower, upper)
+    paper = DistributionWeights(through_com=False, smoothing=0.0)  # (1c) as written: the total reproduced
+    return f_p, distribute_forces(corners, f_p, np.array([cop_xy[0], cop_xy[1], depth]), lower, upper, paper)
 
 
 def test_the_test_support_is_tilted_and_not_coplanar():

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from compliant_walk.controller.forces.force_distribution import distribute_forces
+from compliant_walk.controller.forces.force_distribution import DistributionWeights, distribute_forces
 
 COM_HEIGHT_M = 0.76
 HALF_LENGTH_M, HALF_WIDTH_M = 0.125, 0.075
@@ -27,6 +27,7 @@ FZ_TOL_N = 1e-6
 FXY_TOL_N = 1e-9
 COP_TOL_M = 1e-3
 BOUND_TOL_N = 1e-9
+PAPER = DistributionWeights(through_com=False, smoothing=0.0)  # (1c) as the paper writes it: f_P's total reproduced
 MU = 0.6  # a friction coefficient to test against (the plant's sole friction is 1.0)
 
 
@@ -72,7 +73,7 @@ def test_cop_inside_reproduces_total_force_and_cop(f_p, cop_xy, lower_n):
         cop_xy = -COM_HEIGHT_M * f_p[:2] / f_p[2]
     assert np.all(np.abs(cop_xy) < feasible_half_extent(f_p[2], lower_n)), "case must be feasible"
     lower, upper = bounds(lower_n)
-    sol = distribute_forces(CORNERS, f_p, cop_point(cop_xy), lower, upper)
+    sol = distribute_forces(CORNERS, f_p, cop_point(cop_xy), lower, upper, PAPER)
     total = sol.forces.sum(axis=0)
     assert abs(total[2] - f_p[2]) <= FZ_TOL_N, f"vertical total {total[2]} N != {f_p[2]} N (1e-6 N)"
     np.testing.assert_allclose(total[:2], f_p[:2], atol=FXY_TOL_N, err_msg="horizontal total (1e-9 N)")
@@ -108,7 +109,7 @@ def test_vertical_forces_respect_their_bounds_for_random_demands_including_cops_
     for i in range(300):
         f_p, cop_xy, lower, upper = random_case(rng)
         outside += bool(np.any(np.abs(cop_xy) > POLYGON_HALF))
-        sol = distribute_forces(CORNERS, f_p, cop_point(cop_xy), lower, upper)
+        sol = distribute_forces(CORNERS, f_p, cop_point(cop_xy), lower, upper, PAPER)
         fz = sol.forces[:, 2]
         assert np.all(fz - lower >= -BOUND_TOL_N), f"draw {i}: f_z below its lower bound: {fz - lower}"
         assert np.all(fz >= -BOUND_TOL_N), f"draw {i}: pulling corner force {fz.min()} N"
@@ -128,7 +129,7 @@ def test_cop_outside_gives_closest_feasible_cop_without_inflating_the_vertical_f
     cop_xy = np.array(cop_xy)
     assert np.any(np.abs(cop_xy) > POLYGON_HALF), "case must be outside the support polygon"
     lower, upper = bounds(lower_n)
-    sol = distribute_forces(CORNERS, f_p, cop_point(cop_xy), lower, upper)
+    sol = distribute_forces(CORNERS, f_p, cop_point(cop_xy), lower, upper, PAPER)
     # lower_n = 0: the closest point of the polygon itself, on its edge; with the floor, the
     # closest point of the polygon the floor leaves reachable (also an edge point of it)
     expected = closest_point_in_rectangle(cop_xy, feasible_half_extent(f_p[2], lower_n))
@@ -148,7 +149,7 @@ def test_single_support_puts_no_force_on_the_lifted_foot(stance):
     stance_centre = np.array([0.0, FOOT_Y_M if stance == 0 else -FOOT_Y_M])
     f_p = np.array([15.0, -25.0, 610.0])
     cop_xy = stance_centre + [0.03, -0.02]
-    sol = distribute_forces(CORNERS, f_p, cop_point(cop_xy), lower, upper)
+    sol = distribute_forces(CORNERS, f_p, cop_point(cop_xy), lower, upper, PAPER)
     lifted = slice(4, 8) if stance == 0 else slice(0, 4)
     np.testing.assert_allclose(sol.forces[lifted], 0.0, atol=BOUND_TOL_N,
                                err_msg="lifted foot must carry no force, vertical or horizontal (1e-9 N)")
@@ -176,7 +177,7 @@ def test_horizontal_corner_forces_stay_inside_the_friction_cone(f_p):
     lower, upper = bounds(FLOOR_N)
     cop_xy = -COM_HEIGHT_M * f_p[:2] / f_p[2]
     cop_xy = closest_point_in_rectangle(cop_xy, feasible_half_extent(f_p[2], FLOOR_N))
-    sol = distribute_forces(CORNERS, f_p, cop_point(cop_xy), lower, upper)
+    sol = distribute_forces(CORNERS, f_p, cop_point(cop_xy), lower, upper, PAPER)
     tangential = np.hypot(sol.forces[:, 0], sol.forces[:, 1])
     limit = MU * sol.forces[:, 2]
     assert np.all(tangential <= limit + BOUND_TOL_N), (
@@ -191,7 +192,7 @@ def test_no_corner_uses_more_friction_than_the_demand_for_random_draws():
     rng = np.random.default_rng(11)
     for i in range(300):
         f_p, cop_xy, lower, upper = random_case(rng)
-        sol = distribute_forces(CORNERS, f_p, cop_point(cop_xy), lower, upper)
+        sol = distribute_forces(CORNERS, f_p, cop_point(cop_xy), lower, upper, PAPER)
         fz = sol.forces[:, 2]
         tangential = np.hypot(sol.forces[:, 0], sol.forces[:, 1])
         demand = np.hypot(*f_p[:2]) / f_p[2]
@@ -249,10 +250,10 @@ def test_smoothing_spreads_a_switch_of_the_allocation_over_cycles_and_settles_on
     than a quarter as far as the unsmoothed optimum does, while the CoP lands within 1 mm and
     the sum within 1e-6 N. Repeating the demand settles on the unsmoothed optimum (1e-3 N in
     200 cycles). A one-shot solve (no solver kept) knows no last cycle: the unsmoothed optimum."""
-    from compliant_walk.controller.forces.force_distribution import DistributionWeights, VerticalSolver
+    from compliant_walk.controller.forces.force_distribution import VerticalSolver
     lower, upper = bounds()
     f_p = np.array([0.0, 0.0, 610.0])
-    smooth, plain = DistributionWeights(smoothing=1e-3), DistributionWeights()
+    smooth, plain = DistributionWeights(through_com=False, smoothing=1e-3), PAPER
     before, after = cop_point((0.0, -0.16)), cop_point((0.0, -0.12))
     rows = np.vstack([np.ones(8), CORNERS[:, 0], CORNERS[:, 1]])
     null = np.eye(8) - np.linalg.pinv(rows) @ rows
@@ -269,3 +270,10 @@ def test_smoothing_spreads_a_switch_of_the_allocation_over_cycles_and_settles_on
     np.testing.assert_allclose(last, target, atol=1e-3)
     one_shot = distribute_forces(CORNERS, f_p, after, lower, upper, smooth).forces
     np.testing.assert_allclose(one_shot, target, atol=1e-9)
+
+
+def test_the_default_weights_are_the_controller_configs():
+    """One default: DistributionWeights() is what the default ControllerConfig sets (through the CoM, smoothed)."""
+    from compliant_walk.controller.params.config import ControllerConfig
+    assert DistributionWeights() == DistributionWeights.from_config(ControllerConfig())
+    assert DistributionWeights().through_com and DistributionWeights().smoothing == 1e-3

@@ -1,8 +1,9 @@
 """The package is layered, and imports point only down the layers.
 
-From the bottom: ``errors`` (0), ``params`` (1), ``robot`` (2), ``controller`` (3), ``plant``
-and ``scenarios`` (4), ``sim`` and ``analysis`` (5), ``outputs`` (6), ``experiments``,
-``bench`` and ``viewer`` (7), the command line ``cli`` (8) and ``python -m`` (9). A module may
+From the bottom: ``errors`` (0), ``params`` (1), ``robot`` (2), ``controller`` (3),
+``scenarios`` (4), ``plant`` (5; built from a scenario's ``[plant]`` and ``[sim]``), ``sim`` and
+``analysis`` (6), ``outputs`` (7), ``experiments``, ``bench`` and ``viewer`` (8), the command line
+``cli`` (9) and ``python -m`` (10). A module may
 import its own package and any lower layer; two packages of one layer do not import each other.
 """
 
@@ -16,11 +17,12 @@ LAYERS = {
     "errors": 0, "params": 1,
     "robot": 2,
     "controller": 3,
-    "plant": 4, "scenarios": 4,
-    "sim": 5, "analysis": 5,
-    "outputs": 6,
-    "experiments": 7, "bench": 7, "viewer": 7,
-    "cli": 8, "__main__": 9,
+    "scenarios": 4,
+    "plant": 5,
+    "sim": 6, "analysis": 6,
+    "outputs": 7,
+    "experiments": 8, "bench": 8, "viewer": 8,
+    "cli": 9, "__main__": 10,
 }
 ROOT_MODULES = {"cli.py", "errors.py", "params.py", "__init__.py", "__main__.py"}
 

@@ -22,7 +22,7 @@ from compliant_walk.controller.interface.enums import Support
 from compliant_walk.plant.build import PlantOptions, build_plant_model
 from compliant_walk.robot import names
 from compliant_walk.scenarios import load_scenario
-from compliant_walk.scenarios.schema import PushSpec
+from compliant_walk.scenarios.schema import PlantSpec, PushSpec
 from compliant_walk.sim.closed_loop import simulate
 from compliant_walk.sim.standing_pose import standing_pose
 
@@ -75,7 +75,8 @@ def test_weight_estimate_converges_to_the_weight_the_ground_carries_and_stays_bo
 def test_a_lighter_plant_stands_in_the_same_pose_with_its_own_mass():
     """mass_scale changes the plant's derived constants too: the same standing pose, and
     the subtree mass that the true CoM (subtreecom sensor) is computed with."""
-    nominal, light = build_plant_model(PlantOptions(), None), build_plant_model(PlantOptions(mass_scale=0.8), None)
+    nominal = build_plant_model(PlantOptions(), None)
+    light = build_plant_model(PlantOptions(plant=PlantSpec(mass_scale=0.8)), None)
     pose_nominal, pose_light = standing_pose(nominal, 0.3, 0.76), standing_pose(light, 0.3, 0.76)
     for a, b in zip(pose_nominal, pose_light, strict=True):
         np.testing.assert_allclose(a, b, atol=1e-9)

@@ -23,7 +23,7 @@ from compliant_walk.robot import load_robot_model, names
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.scenarios.loader import scenario_from_dict
 from compliant_walk.scenarios.schema import PlantSpec, scenario_key_docs
-from compliant_walk.sim.closed_loop import plant_options, simulate
+from compliant_walk.sim.closed_loop import plant_options, simulate, terrain_of
 from compliant_walk.sim.standing_pose import standing_pose
 
 NEW_KEYS = ("torque_bandwidth_hz", "torque_delay_s", "torque_noise", "sensor_delay_s", "encoder_resolution",
@@ -45,7 +45,7 @@ def leg_dofs(model: mujoco.MjModel) -> list[int]:
 def test_defaults_are_the_ideal_plant():
     """Unset, every key leaves the plant ideal: no actuator dynamics, no friction, the
     shipped masses and contact solref, sensors and commands passed straight through."""
-    assert plant_options(load_scenario("level")) == PlantOptions(control_period_s=0.002)
+    assert plant_options(load_scenario("level")) == PlantOptions()
     p, shipped = plant_of(), load_robot_model()
     assert np.all(p.model.actuator_dyntype == mujoco.mjtDyn.mjDYN_NONE) and p.model.na == 0
     assert not np.any(p.model.dof_frictionloss)
@@ -208,3 +208,24 @@ def test_friction_masses_and_contacts_change_the_plant_model_only():
 def test_plantspec_fields_match_the_key_list():
     new = [f.name for f in dataclasses.fields(PlantSpec)][-len(NEW_KEYS):]
     assert tuple(new) == NEW_KEYS
+
+
+@pytest.mark.parametrize("coefficient", [0.4, 1.0, 2.5])
+def test_friction_is_the_sliding_coefficient_of_every_contact(coefficient):
+    """[plant] friction is a coefficient, not a factor: every geom's sliding friction is
+    exactly it (MuJoCo takes a pair's larger, so every contact has it), torsional and rolling
+    friction as shipped."""
+    scenario = scenario_from_dict({"plant": {"friction": coefficient}, "terrain": {"type": "rocker"}})
+    model, shipped = MujocoPlant(plant_options(scenario), terrain=terrain_of(scenario)[0]).model, load_robot_model()
+    assert np.all(model.geom_friction[:, 0] == coefficient)
+    np.testing.assert_array_equal(model.geom_friction[: shipped.ngeom, 1:], shipped.geom_friction[:, 1:])
+
+
+def test_plant_options_are_the_scenarios_plant_and_sim_tables():
+    """Nothing is re-declared: the plant reads the scenario's validated [plant] and [sim]."""
+    scenario = scenario_from_dict({"plant": {"mass_scale": 0.9, "sensor_delay_s": 0.003}, "sim": {"seed": 7}})
+    options = plant_options(scenario)
+    assert options.plant is scenario.plant and options.sim is scenario.sim
+    assert options.sensor_delay_cycles == 2 and options.torque_delay_steps == 0
+    with pytest.raises(TypeError, match="PlantOptions.plant must be a PlantSpec"):
+        PlantOptions(plant={"mass_scale": 0.9})

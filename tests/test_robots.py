@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from compliant_walk.cli import main
+from compliant_walk.controller.params.robot_defaults import robot_size, scaled_defaults
 from compliant_walk.controller.swing.differential_ik import DifferentialLegIK, leg_ik
 from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.errors import EXIT_BAD_INPUT, ConfigError
@@ -21,7 +22,6 @@ from compliant_walk.robot.adapter import robot_names
 from compliant_walk.robot.description import TAEMU, load_robot
 from compliant_walk.robot.robot_names import TAEMU_NAMES
 from compliant_walk.scenarios import load_scenario, load_scenario_file
-from compliant_walk.scenarios.robot_defaults import robot_size, scaled_defaults
 from compliant_walk.sim.closed_loop import simulate
 
 TAEMU_LEGS = '''[legs]
@@ -116,7 +116,7 @@ def test_a_users_mjcf_is_completed_and_matches_taemu(tmp_path: Path) -> None:
     size, ref = robot_size(desc), robot_size(TAEMU)
     assert size.mass_kg == pytest.approx(ref.mass_kg) and size.leg_m == pytest.approx(ref.leg_m)
     gait, cfg = scaled_defaults(desc)
-    assert gait["step_width"] == pytest.approx(0.30) and cfg["com_kp_xy"] == pytest.approx(40.0, rel=0.01)
+    assert gait["step_width_m"] == pytest.approx(0.30) and cfg["com_kp_xy"] == pytest.approx(40.0, rel=0.01)
 
 
 def test_a_users_robot_stands_and_walks_two_steps(tmp_path: Path) -> None:

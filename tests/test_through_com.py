@@ -59,7 +59,7 @@ def test_a_cop_outside_the_support_gets_the_force_through_the_com(f_p):
     assert np.all(np.abs(total[:2]) <= np.abs(f_p[:2]) + 1e-9)  # never more than asked, never reversed
     assert np.all(total[:2] * np.array(f_p[:2]) >= 0.0)
     np.testing.assert_allclose(sol.desired_total, total, atol=1e-9)  # what was distributed is reported
-    old = solve(f_p, cop, DistributionWeights())
+    old = solve(f_p, cop, DistributionWeights(through_com=False))
     assert np.abs(moment_about_com(old)).max() > 20.0  # the guard: without it the force misses the CoM
 
 

@@ -23,8 +23,8 @@ class CommandPath:
 
     def __init__(self, options: PlantOptions, model: mujoco.MjModel, data: mujoco.MjData, motors):
         self.model, self.data, self.ctrl, self.motors = model, data, data.ctrl, motors
-        self.noise = options.torque_noise_nm
-        self.rng = np.random.default_rng((options.seed, TORQUE_NOISE_STREAM))
+        self.noise = options.plant.torque_noise  # [N m]
+        self.rng = np.random.default_rng((options.sim.seed, TORQUE_NOISE_STREAM))
         self.delay_steps = options.torque_delay_steps
         self.pending: deque[tuple[int, np.ndarray]] = deque()  # (physics step it takes effect, command)
         self.steps = 0  # physics steps taken since the last reset

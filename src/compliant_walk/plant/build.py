@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -16,69 +16,43 @@ from compliant_walk.robot import require_id
 from compliant_walk.robot.adapter import robot_names, robot_spec
 from compliant_walk.robot.description import TAEMU, RobotDescription
 from compliant_walk.robot.robot_names import RobotNames
+from compliant_walk.scenarios.schema import PlantSpec, SimSpec
 
 TerrainBuilder = Callable[[mujoco.MjSpec], None]
 
 
 @dataclass(frozen=True)
 class PlantOptions:
-    """How the simulated robot differs from the shipped model (the controller is not told).
+    """How the simulated robot differs from the shipped model (the controller is not told),
+    and its timing: the scenario's ``[plant]`` and ``[sim]`` tables as they are, so every
+    value, its unit, range and validation are declared once (scenarios/schema.py).
 
     Attributes:
-        mass_scale: multiplies every robot link's mass and inertia.
-        com_offset_m: (3,) shift of the trunk's centre of mass [m].
-        friction: multiplies the sliding friction of every geom.
-        joint_noise_rad: std of encoder noise [rad].
-        gyro_noise_rad_s: std of gyro noise [rad/s].
-        lock_hip_yaw: lock both hip-yaw joints (the paper's walking set-up).
-        physics_dt_s: physics time step [s].
-        seed: seed of the sensor-noise generator (and, through streams of their own, of the
-            torque noise and the link masses).
-        control_period_s: the controller's cycle [s]: one :meth:`MujocoPlant.read_sensors`
-            and :meth:`MujocoPlant.step` per cycle; it sets the unit of ``sensor_delay_s``.
-        torque_bandwidth_hz: bandwidth of a first-order lag of the delivered torque, as a
-            hydraulic servo [Hz]; 0: none. MuJoCo integrates it per physics step (exactly).
-        torque_delay_s: transport delay of the torque command [s], rounded up to whole physics steps.
-        torque_noise_nm: std of noise added to each torque command, drawn once per control
-            cycle and held over it [N m].
-        sensor_delay_s: age of the readings the controller gets [s], rounded up to whole control periods.
-        encoder_resolution_rad: quantisation step of the joint angles [rad]; 0: none.
-        gyro_bias_rad_s: (3,) constant bias of the gyro, trunk frame [rad/s].
-        imu_tilt_bias_deg: (2,) roll, pitch bias of the IMU orientation [deg], about world x then y.
-        joint_friction_nm: Coulomb friction (MuJoCo ``dof_frictionloss``) of the 12 leg joints [N m].
-        link_mass_noise: relative std of a random factor on each robot link's mass and inertia.
-        ground_timeconst_s: MuJoCo solref time constant of the sole/ground contacts [s]; None: the model's.
+        plant: mass, CoM, friction coefficient, noise, biases, delays, actuator lag, joint
+            friction, link masses and contact stiffness (:class:`PlantSpec`).
+        sim: the physics step, the control period (one :meth:`MujocoPlant.read_sensors`
+            and :meth:`MujocoPlant.step` per period; the unit of ``sensor_delay_s``) and the
+            seed of the sensor noise (and, through streams of their own, of the torque noise
+            and the link masses) (:class:`SimSpec`).
     """
 
-    mass_scale: float = 1.0
-    com_offset_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    friction: float = 1.0
-    joint_noise_rad: float = 0.0
-    gyro_noise_rad_s: float = 0.0
-    lock_hip_yaw: bool = True
-    physics_dt_s: float = 0.001
-    seed: int = 0
-    control_period_s: float = 0.002
-    torque_bandwidth_hz: float = 0.0
-    torque_delay_s: float = 0.0
-    torque_noise_nm: float = 0.0
-    sensor_delay_s: float = 0.0
-    encoder_resolution_rad: float = 0.0
-    gyro_bias_rad_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    imu_tilt_bias_deg: tuple[float, float] = (0.0, 0.0)
-    joint_friction_nm: float = 0.0
-    link_mass_noise: float = 0.0
-    ground_timeconst_s: float | None = None
+    plant: PlantSpec = field(default_factory=PlantSpec)
+    sim: SimSpec = field(default_factory=SimSpec)
+
+    def __post_init__(self) -> None:
+        for name, value, cls in (("plant", self.plant, PlantSpec), ("sim", self.sim, SimSpec)):
+            if not isinstance(value, cls):
+                raise TypeError(f"PlantOptions.{name} must be a {cls.__name__}, got {type(value).__name__}")
 
     @property
     def torque_delay_steps(self) -> int:
-        """``torque_delay_s`` in physics steps, rounded up."""
-        return whole_periods(self.torque_delay_s, self.physics_dt_s)
+        """``plant.torque_delay_s`` in physics steps, rounded up."""
+        return whole_periods(self.plant.torque_delay_s, self.sim.physics_dt)
 
     @property
     def sensor_delay_cycles(self) -> int:
-        """``sensor_delay_s`` in control periods, rounded up."""
-        return whole_periods(self.sensor_delay_s, self.control_period_s)
+        """``plant.sensor_delay_s`` in control periods, rounded up."""
+        return whole_periods(self.plant.sensor_delay_s, self.sim.control_period)
 
 
 ROUNDING_TOL = 1e-9  # a delay within this fraction of a whole number of periods is that number
@@ -96,38 +70,39 @@ MASS_NOISE_STREAM = 1  # the stream of ``seed`` that draws the link masses (the 
 
 def build_plant_model(options: PlantOptions, terrain: TerrainBuilder | None = None,
                       robot: RobotDescription = TAEMU) -> mujoco.MjModel:
-    """Compile robot + terrain and apply the plant changes."""
+    """Compile robot + terrain and apply the plant changes (``options.plant``)."""
+    p = options.plant
     spec = robot_spec(robot)
     names = robot_names(robot)
     add_truth_sensors(spec, names)
-    if options.torque_bandwidth_hz > 0:
-        add_torque_lag(spec, options.torque_bandwidth_hz)
+    if p.torque_bandwidth_hz > 0:
+        add_torque_lag(spec, p.torque_bandwidth_hz)
     if terrain is not None:
         terrain(spec)
     model = spec.compile()
-    model.opt.timestep = options.physics_dt_s
+    model.opt.timestep = options.sim.physics_dt
     robot_bodies = _robot_bodies(model, names)
-    model.body_mass[robot_bodies] *= options.mass_scale
-    model.body_inertia[robot_bodies] *= options.mass_scale
+    model.body_mass[robot_bodies] *= p.mass_scale
+    model.body_inertia[robot_bodies] *= p.mass_scale
     trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, names.trunk_body)
-    model.body_ipos[trunk] += np.asarray(options.com_offset_m)
-    model.geom_friction[:, 0] *= options.friction
+    model.body_ipos[trunk] += np.asarray(p.com_offset)
+    model.geom_friction[:, 0] = p.friction  # the coefficient of every contact pair
     for i in range(model.neq):
         if mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_EQUALITY, i).startswith("lock_"):
-            model.eq_active0[i] = options.lock_hip_yaw
-    if options.link_mass_noise > 0:
-        rng = np.random.default_rng((options.seed, MASS_NOISE_STREAM))
-        clip = MASS_NOISE_CLIP_STD * options.link_mass_noise
-        factor = 1.0 + np.clip(rng.normal(0.0, options.link_mass_noise, len(robot_bodies)), -clip, clip)
+            model.eq_active0[i] = p.lock_hip_yaw
+    if p.link_mass_noise > 0:
+        rng = np.random.default_rng((options.sim.seed, MASS_NOISE_STREAM))
+        clip = MASS_NOISE_CLIP_STD * p.link_mass_noise
+        factor = 1.0 + np.clip(rng.normal(0.0, p.link_mass_noise, len(robot_bodies)), -clip, clip)
         model.body_mass[robot_bodies] *= factor
         model.body_inertia[robot_bodies] *= factor[:, None]
-    if options.joint_friction_nm > 0:
+    if p.joint_friction > 0:
         dofs = [model.jnt_dofadr[require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in names.joints]
-        model.dof_frictionloss[dofs] = options.joint_friction_nm
-    if options.ground_timeconst_s is not None:
+        model.dof_frictionloss[dofs] = p.joint_friction
+    if p.ground_stiffness is not None:
         # both sides of every contact pair: MuJoCo mixes the two geoms' solref by solmix
         touching = (model.geom_contype != 0) | (model.geom_conaffinity != 0)
-        model.geom_solref[touching, 0] = options.ground_timeconst_s
+        model.geom_solref[touching, 0] = p.ground_stiffness
     # derived constants (body_subtreemass, which mj_comPos's CoM and the subtreecom sensor
     # use, and the rest) are computed at compile time: recompute them for the changed masses
     mujoco.mj_setConst(model, mujoco.MjData(model))

@@ -93,7 +93,7 @@ class MujocoPlant:
         self.names = names = robot_names(robot)
         self.data = mujoco.MjData(self.model)
         self.pushes = pushes
-        self.rng = np.random.default_rng(options.seed)
+        self.rng = np.random.default_rng(options.sim.seed)
         m, obj = self.model, mujoco.mjtObj
         sensor = lambda n: m.sensor_adr[require_id(m, obj.mjOBJ_SENSOR, n)]  # noqa: E731
         self._reading_adr = reading_addresses(m, names)  # one gather of sensordata per reading

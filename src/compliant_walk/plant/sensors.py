@@ -32,11 +32,12 @@ class SensorPath:
 
     def __init__(self, options: PlantOptions, rng: np.random.Generator):
         self.rng = rng  # the plant's sensor-noise generator: drawn in this order, angles, then gyro
-        self.joint_noise, self.gyro_noise = options.joint_noise_rad, options.gyro_noise_rad_s
-        self.resolution = options.encoder_resolution_rad
-        self.gyro_bias = np.asarray(options.gyro_bias_rad_s, dtype=float)
+        p = options.plant
+        self.joint_noise, self.gyro_noise = p.joint_noise, p.gyro_noise  # [rad], [rad/s]
+        self.resolution = p.encoder_resolution  # [rad]
+        self.gyro_bias = np.asarray(p.gyro_bias, dtype=float)  # [rad/s]
         self.biased = bool(np.any(self.gyro_bias))
-        self.tilt = tilt_quaternion(*options.imu_tilt_bias_deg) if any(options.imu_tilt_bias_deg) else None
+        self.tilt = tilt_quaternion(*p.imu_tilt_bias_deg) if any(p.imu_tilt_bias_deg) else None
         self.delay = options.sensor_delay_cycles
         self.samples: deque[np.ndarray] = deque(maxlen=self.delay + 1)
         self.ideal = not (self.joint_noise > 0 or self.gyro_noise > 0 or self.resolution > 0 or self.biased

@@ -17,15 +17,13 @@ from typing import Any
 
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams
 from compliant_walk.controller.params.footsteps import swings_to_waypoints
+from compliant_walk.controller.params.robot_defaults import robot_defaults, scaled_defaults
 from compliant_walk.errors import ConfigError, UnknownScenarioError
 from compliant_walk.params import check_value, from_mapping
 from compliant_walk.robot.adapter import check_robot
 from compliant_walk.robot.description import TAEMU, RobotDescription, load_robot
-from compliant_walk.scenarios.robot_defaults import scaled_defaults
 from compliant_walk.scenarios.schema import (
-    DYNAMIC_CONTROLLER_DEFAULTS,
     GAIT_KEYS,
-    MODE_DEFAULTS,
     PUSH_REQUIRED,
     TOP_LEVEL_KEYS,
     PlantSpec,
@@ -65,10 +63,9 @@ def _robot(table: Mapping[str, Any] | None, source: str | None) -> RobotDescript
 
 
 def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescription = TAEMU) -> GaitParams:
-    """GaitParams from a ``[gait]`` table, with the mode's own defaults (quasi-dynamic, dynamic)
-    where it has them, and the robot's scaled defaults (scenarios/robot_defaults.py) for keys not given."""
+    """GaitParams from a ``[gait]`` table, the keys not given from the mode's defaults on the
+    robot (controller/params/robot_defaults.py)."""
     table = dict(table or {})
-    robot_gait = scaled_defaults(robot)[0]
     values: dict[str, Any] = {}
     for key, value in table.items():
         if key not in GAIT_KEYS:
@@ -88,15 +85,11 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
         raise ConfigError(f"the dynamic gait walks on the shipped TaeMu model only, not on {robot.name!r} (measured: "
                           "TALOS with its scaled defaults fell at the third step; G1's scaled step is outside the "
                           'gait\'s region); valid here: "static", "quasi-dynamic"', key="gait.mode", source=source)
-    for key, default in MODE_DEFAULTS.get(mode, {}).items():  # scaled as the robot's static default is
-        ratio = robot_gait[key] / getattr(GaitParams(), GAIT_KEYS[key]) if key in robot_gait else 1.0
-        values.setdefault(key, round(default * ratio, 3))
-    for key, default in robot_gait.items():
-        values.setdefault(key, default)
+    for field, default in robot_defaults(robot, values.get("mode", gait_field("mode").default)).gait.items():
+        values.setdefault(_FIELD_TO_KEY[field], default)
     if values.get("goal") is not None and "steps" not in values:  # the steps follow from the goal
         route = values.get("waypoints") or (values["goal"],)
-        length = values.get("step_length", gait_field("step_length").default)
-        width = values.get("step_width", gait_field("step_width").default)
+        length, width = values["step_length"], values["step_width"]
         turn = values.get("turn_step", gait_field("turn_step").default)
         try:
             values["steps"] = swings_to_waypoints(route, length, width, turn)
@@ -109,7 +102,7 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
         if key and key.startswith("gait."):
             key = "gait." + _FIELD_TO_KEY.get(key[len("gait."):], key[len("gait."):])
         detail = err.detail
-        derived = [k for k in robot_gait if k not in table]
+        derived = [_FIELD_TO_KEY[f] for f in scaled_defaults(robot)[0] if _FIELD_TO_KEY[f] not in table]
         if derived:  # the region is TaeMu's measured one: a derived value may fall outside it
             detail += (f" (the robot {robot.name}'s derived defaults: "
                        + ", ".join(f"{k} = {values[k]:g}" for k in derived) + "; set the key in [gait])")
@@ -169,9 +162,8 @@ def scenario_from_dict(data: Mapping[str, Any], source: str | None = None) -> Sc
     plant = from_mapping(PlantSpec, _plant_table(_table(data, "plant", source)), prefix="plant.", source=source)
     pushes = _pushes(data.get("push"), source)
     sim = from_mapping(SimSpec, _table(data, "sim", source), prefix="sim.", source=source)
-    table = {**scaled_defaults(robot)[1], **_controller_table(_table(data, "controller", source), source)}
-    if gait.mode == "dynamic":  # the dynamic gait's own defaults, under what the file sets
-        table = {**DYNAMIC_CONTROLLER_DEFAULTS, **table}
+    table = {**robot_defaults(robot, gait.mode).controller, **_controller_table(_table(data, "controller", source),
+                                                                                 source)}
     controller = from_mapping(ControllerConfig, table, prefix="controller.", source=source)
     return Scenario(name=name, description=description, gait=gait, terrain=terrain, plant=plant,
                     pushes=pushes, sim=sim, controller=controller, source=source, robot=robot)

@@ -16,10 +16,11 @@ from dataclasses import dataclass
 from typing import Any
 
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.presets import MODE_CONTROLLER, MODE_GAIT, STATIC_GAIT
+from compliant_walk.controller.params.robot_defaults import com_height_range_m, robot_defaults
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import describe_range, field_docs, param
 from compliant_walk.robot.description import TAEMU, RobotDescription
-from compliant_walk.scenarios.robot_defaults import com_height_range_m
 from compliant_walk.scenarios.terrain import TerrainSpec, terrain_key_docs, validate_fields
 
 #: TOML key of ``[gait]`` -> field of :class:`GaitParams`.
@@ -35,23 +36,13 @@ GAIT_KEYS: dict[str, str] = {
     "turn_step": "turn_step_deg",
 }
 
-#: Defaults that replace the GaitParams defaults when ``mode = "quasi-dynamic"`` (paper III-C),
-#: by TOML key. Values a file sets explicitly win.
-QUASI_DYNAMIC_DEFAULTS: dict[str, float] = {"step_width": 0.25, "double_support": 1.5, "single_support": 1.2}
-
-#: Defaults that replace the GaitParams defaults when ``mode = "dynamic"`` (the DCM gait), by
-#: TOML key: 0.4 m per 0.75 s step, about 0.53 m/s. Values a file sets explicitly win.
-DYNAMIC_DEFAULTS: dict[str, float] = {"step_length": 0.4, "step_width": 0.25, "lift_height": 0.06,
-                                      "double_support": 0.15, "single_support": 0.6}
-#: ``[controller]`` defaults of the dynamic gait, by key (values a file sets win): a lower CoM
-#: for the reach of 0.4 m steps, a stiffer trunk and a better damped, faster-settling swing
-#: (docs/design.md, "Dynamic walking (DCM)").
-DYNAMIC_CONTROLLER_DEFAULTS: dict[str, object] = {
-    "com_height_m": 0.64, "base_kp_nm_rad": 1500.0, "base_kd_nms_rad": 100.0,
-    "swing_kp": (800.0, 800.0, 800.0, 200.0, 60.0), "swing_kd": (60.0, 60.0, 45.0, 6.0, 2.0),
-    "swing_horizontal_fraction": 0.7, "soften_from": 0.85}
-#: The defaults of each mode that has its own, by mode.
-MODE_DEFAULTS: dict[str, dict[str, float]] = {"quasi-dynamic": QUASI_DYNAMIC_DEFAULTS, "dynamic": DYNAMIC_DEFAULTS}
+#: The step values of each mode that differ from the static gait's, by TOML key (declared in
+#: controller/params/presets.py; values a file sets explicitly win).
+MODE_DEFAULTS: dict[str, dict[str, float]] = {
+    mode: {key: values[field] for key, field in GAIT_KEYS.items() if field in values}
+    for mode, values in MODE_GAIT.items() if values}
+QUASI_DYNAMIC_DEFAULTS = MODE_DEFAULTS["quasi-dynamic"]
+DYNAMIC_DEFAULTS = MODE_DEFAULTS["dynamic"]
 
 #: Top-level keys of a scenario file.
 TOP_LEVEL_KEYS = ("name", "description", "gait", "terrain", "plant", "push", "sim", "controller", "robot")
@@ -66,7 +57,9 @@ class PlantSpec:
     mass_scale: float = param(1.0, lo=0.5, hi=2.0, doc="multiplies every link mass of the plant")
     com_offset: tuple = param((0.0, 0.0, 0.0), lo=-0.1, hi=0.1, length=3, unit="m",
                               doc="shift of the trunk's centre of mass, trunk frame x, y, z")
-    friction: float = param(1.0, lo=0.0, lo_open=True, hi=3.0, doc="sliding friction coefficient, sole on ground")
+    friction: float = param(1.0, lo=0.0, lo_open=True, hi=3.0,
+                            doc="sliding friction coefficient of the sole on the ground (and of every other "
+                                "contact: each geom's sliding friction is set to it, not multiplied)")
     joint_noise: float = param(0.0, lo=0.0, hi=0.05, unit="rad", doc="std of the encoder noise")
     gyro_noise: float = param(0.0, lo=0.0, hi=1.0, unit="rad/s", doc="std of the gyro noise")
     lock_hip_yaw: bool = param(True, doc="lock both hip-yaw joints, as in the paper's walking experiments")
@@ -162,24 +155,26 @@ class Scenario:
     Attributes:
         name: short identifier, used in output directory names.
         description: one line for humans.
-        gait: the offline walking pattern.
+        gait: the offline walking pattern; unset: the static gait's defaults on ``robot``.
         terrain: the ground (plant only).
         plant: plant deviations from the controller's model (plant only).
         pushes: external pushes on the trunk, in file order.
         sim: integration and timing settings.
-        controller: gains and shaping constants.
+        controller: gains and shaping constants; unset: the defaults of the gait's mode on
+            ``robot`` (controller/params/robot_defaults.py), as a scenario file without a
+            ``[controller]`` table gets.
         robot: the robot's description (``[robot] model``; the shipped TaeMu by default).
         source: the TOML file it came from, or None when built in Python.
     """
 
     name: str
     description: str = ""
-    gait: GaitParams = dataclasses.field(default_factory=GaitParams)
+    gait: GaitParams | None = None
     terrain: TerrainSpec = dataclasses.field(default_factory=TerrainSpec)
     plant: PlantSpec = dataclasses.field(default_factory=PlantSpec)
     pushes: tuple[PushSpec, ...] = ()
     sim: SimSpec = dataclasses.field(default_factory=SimSpec)
-    controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
+    controller: ControllerConfig | None = None
     source: str | None = None
     robot: RobotDescription = TAEMU
 
@@ -190,6 +185,13 @@ class Scenario:
         if not isinstance(self.description, str):
             raise ConfigError(f"expected a string, got {self.description!r}", key="description", source=self.source)
         object.__setattr__(self, "pushes", tuple(self.pushes))
+        if not isinstance(self.robot, RobotDescription):
+            raise TypeError(f"Scenario.robot must be a RobotDescription, got {type(self.robot).__name__}")
+        if self.gait is None:
+            object.__setattr__(self, "gait", GaitParams(**robot_defaults(self.robot).gait))
+        if self.controller is None and isinstance(self.gait, GaitParams):
+            defaults = robot_defaults(self.robot, self.gait.mode).controller
+            object.__setattr__(self, "controller", ControllerConfig(**defaults))
         for key, value, cls in (("gait", self.gait, GaitParams), ("terrain", self.terrain, TerrainSpec),
                                 ("plant", self.plant, PlantSpec), ("sim", self.sim, SimSpec),
                                 ("controller", self.controller, ControllerConfig)):
@@ -198,8 +200,6 @@ class Scenario:
         for push in self.pushes:
             if not isinstance(push, PushSpec):
                 raise TypeError(f"Scenario.pushes must hold PushSpec, got {type(push).__name__}")
-        if not isinstance(self.robot, RobotDescription):
-            raise TypeError(f"Scenario.robot must be a RobotDescription, got {type(self.robot).__name__}")
         self._check_turning()
         lo, hi = com_height_range_m(self.robot)
         if not lo <= self.controller.com_height_m <= hi:
@@ -272,19 +272,19 @@ def scenario_key_docs() -> list[tuple[str, str, str, str]]:
         ("robot.model", "taemu", '"taemu", "talos", "g1" or a robot TOML path',
          "the robot (README.md, 'Use it on your own robot'); gait and gain defaults follow it"),
     ]
-    for key in GAIT_KEYS:
+    for key, name in GAIT_KEYS.items():
         f = gait_field(key)
         doc = f.metadata.get("doc", "")
         for mode, defaults in MODE_DEFAULTS.items():
             if key in defaults:
                 doc += f" ({mode} default {defaults[key]:g})"
-        rows.append((f"gait.{key}", f.default, describe_range(f.metadata), doc))
+        rows.append((f"gait.{key}", STATIC_GAIT.get(name, f.default), describe_range(f.metadata), doc))
     rows += terrain_key_docs()
     for section, cls in (("plant", PlantSpec), ("push", PushSpec), ("sim", SimSpec),
                          ("controller", ControllerConfig)):
         rows += [(f"{section}.{name}", default, valid,
-                  doc + (f" (dynamic default {_fmt_default(DYNAMIC_CONTROLLER_DEFAULTS[name])})"
-                         if section == "controller" and name in DYNAMIC_CONTROLLER_DEFAULTS else ""))
+                  doc + (f" (dynamic default {_fmt_default(MODE_CONTROLLER['dynamic'][name])})"
+                         if section == "controller" and name in MODE_CONTROLLER["dynamic"] else ""))
                  for name, default, valid, doc in field_docs(cls)]
     return [(key, _fmt_default(default), "true or false" if isinstance(default, bool) else valid, doc)
             for key, default, valid, doc in rows]

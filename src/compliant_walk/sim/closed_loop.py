@@ -67,15 +67,8 @@ class LoopWatcher(Protocol):
 
 
 def plant_options(scenario) -> PlantOptions:
-    p, s = scenario.plant, scenario.sim
-    return PlantOptions(mass_scale=p.mass_scale, com_offset_m=tuple(p.com_offset), friction=p.friction,
-                        joint_noise_rad=p.joint_noise, gyro_noise_rad_s=p.gyro_noise, lock_hip_yaw=p.lock_hip_yaw,
-                        physics_dt_s=s.physics_dt, seed=s.seed, control_period_s=s.control_period,
-                        torque_bandwidth_hz=p.torque_bandwidth_hz, torque_delay_s=p.torque_delay_s,
-                        torque_noise_nm=p.torque_noise, sensor_delay_s=p.sensor_delay_s,
-                        encoder_resolution_rad=p.encoder_resolution, gyro_bias_rad_s=tuple(p.gyro_bias),
-                        imu_tilt_bias_deg=tuple(p.imu_tilt_bias_deg), joint_friction_nm=p.joint_friction,
-                        link_mass_noise=p.link_mass_noise, ground_timeconst_s=p.ground_stiffness)
+    """The plant of ``scenario``: its ``[plant]`` and ``[sim]`` tables."""
+    return PlantOptions(plant=scenario.plant, sim=scenario.sim)
 
 
 def terrain_of(scenario) -> tuple[TerrainBuilder | None, BoardGeometry | None]:

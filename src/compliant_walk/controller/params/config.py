@@ -6,14 +6,15 @@ model. Every field states its unit and valid range; instances validate themselve
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from compliant_walk.controller.params.footsteps import route_translations, swings_to_waypoints
 from compliant_walk.controller.params.gait_region import check_gait_region
+from compliant_walk.controller.params.presets import GAIT_MODES, controller_defaults, gait_defaults
 from compliant_walk.errors import ConfigError
-from compliant_walk.params import check_fields, param
+from compliant_walk.params import check_fields, check_value, param
 
-GAIT_MODES = ("static", "quasi-dynamic", "dynamic")
 TURN_STEP_DEFAULT_DEG = 15.0  # the turn per swing toward a goal's yaw [deg] (docs/design.md, "Turning")
 # the sharpest turn per swing accepted [deg]: 45 turns 90 and 180 deg in every mode (feet within 2.3 deg of the
 # goal); 60 puts the swing foot 30 deg from the trunk, past the hip yaw's 28.6 deg: feet 8-22 deg off at 180 deg
@@ -22,18 +23,23 @@ TURN_STEP_MAX_DEG = 45.0
 
 @dataclass(frozen=True)
 class GaitParams:
-    """The offline walking pattern, set as if the ground were flat (paper III)."""
+    """The offline walking pattern, set as if the ground were flat (paper III).
+
+    A step value left out (None) is the mode's default (controller/params/presets.py), so
+    ``GaitParams(mode="dynamic")`` is the gait a scenario file's ``mode = "dynamic"`` gives.
+    """
 
     mode: str = param("static", choices=GAIT_MODES,
                       doc="static: CoM held over the stance foot; quasi-dynamic: III-C; dynamic: a DCM "
                           "reference tracked by a DCM law (docs/design.md, 'Dynamic walking (DCM)')")
     steps: int = param(10, lo=0, hi=10000, doc="number of swing steps; 0 stands in double support")
-    # the ranges are the union over the modes of what walks; check_gait_region narrows them per mode
-    step_length_m: float = param(0.20, lo=-0.2, hi=0.4, unit="m", doc="forward distance between successive footholds")
-    step_width_m: float = param(0.30, lo=0.125, hi=0.45, unit="m", doc="lateral distance between the feet")
-    lift_height_m: float = param(0.20, lo=0.03, hi=0.3, unit="m", doc="swing-foot lift above the planned ground")
-    double_support_s: float = param(2.0, lo=0.1, hi=5.0, unit="s", doc="double support / CoM transfer time")
-    single_support_s: float = param(1.5, lo=0.4, hi=5.0, unit="s", doc="single support / swing time")
+    # the ranges are the union over the modes of what walks; check_gait_region narrows them per mode.
+    # Unset (None): the mode's default (controller/params/presets.py).
+    step_length_m: float = param(None, lo=-0.2, hi=0.4, unit="m", doc="forward distance between successive footholds")
+    step_width_m: float = param(None, lo=0.125, hi=0.45, unit="m", doc="lateral distance between the feet")
+    lift_height_m: float = param(None, lo=0.03, hi=0.3, unit="m", doc="swing-foot lift above the planned ground")
+    double_support_s: float = param(None, lo=0.1, hi=5.0, unit="s", doc="double support / CoM transfer time")
+    single_support_s: float = param(None, lo=0.4, hi=5.0, unit="s", doc="single support / swing time")
     goal: tuple | None = param(None, lo=-180.0, hi=180.0, length=3, unit="m, m, deg",
                                doc="walk to x, y [m] (|x|, |y| <= 20) and turn to yaw [deg] (yaw != 0 needs "
                                    "[plant] lock_hip_yaw = false), in the start frame; or a list of such waypoints, "
@@ -44,6 +50,11 @@ class GaitParams:
     waypoints: tuple | None = None
 
     def __post_init__(self) -> None:
+        mode_field = next(f for f in dataclasses.fields(self) if f.name == "mode")
+        check_value(mode_field, self.mode, "gait.mode")
+        for name, value in gait_defaults(self.mode).items():  # the values left out: the mode's
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, value)
         check_fields(self, "gait.")
         if self.goal is not None:
             check_goal(self)
@@ -265,6 +276,7 @@ class ControllerConfig:
                               key="controller.com_kd_xy")
 
 
-def default_config() -> ControllerConfig:
-    """The gains the shipped scenarios use."""
-    return ControllerConfig()
+def default_config(mode: str = "static") -> ControllerConfig:
+    """The gains of the gait ``mode`` on the shipped TaeMu: the field defaults, with the mode's
+    own (controller/params/presets.py) in their place."""
+    return ControllerConfig(**controller_defaults(mode))

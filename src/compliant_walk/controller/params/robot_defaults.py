@@ -1,4 +1,5 @@
-"""Gait and gains that follow the robot (docs/design.md, "Gains that follow the robot").
+"""Gait and gains that follow the robot and the gait mode (docs/design.md, "Gains that follow
+the robot"): :func:`robot_defaults` is the one source of them.
 
 The shipped defaults (the paper's gait, gains tuned on TaeMu) are scaled to another robot
 by the ratio of its numbers to TaeMu's, measured on the model at its zero pose (legs
@@ -8,8 +9,9 @@ tau = sqrt(s) of a pendulum of that length. Lengths of the gait scale with s (th
 width: hip spacing + 0.1 m s), its durations with tau; the CoM gains (per kg) with
 1/eta (P) and 1/sqrt(eta) (D); the trunk stiffness with mu eta (the pendulum's own
 gravity stiffness m g h), its damping with mu eta^1.5; the swing and joint gains with
-iota / tau^2 (P) and iota / tau (D); forces with mu. Values a scenario file sets win.
-The TaeMu scenarios use the shipped defaults as they are.
+iota / tau^2 (P) and iota / tau (D); forces with mu. A mode's own gait values
+(controller/params/presets.py) scale as the static ones do. Values a scenario file sets
+win. The TaeMu scenarios use the shipped defaults as they are.
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ from functools import lru_cache
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.params.presets import MODE_GAIT, STATIC_GAIT, controller_defaults, gait_defaults
 from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
 from compliant_walk.robot.description import TAEMU, RobotDescription
@@ -93,13 +96,34 @@ def com_height_range_m(desc: RobotDescription) -> tuple[float, float]:
     return (round(h * TAEMU_COM_RANGE_M[0] / TAEMU_COM_HEIGHT_M, 3), round(h * TAEMU_COM_RANGE_M[1] / TAEMU_COM_HEIGHT_M, 3))
 
 
+@dataclass(frozen=True)
+class RobotDefaults:
+    """The defaults of one robot and gait mode: ``gait`` by GaitParams field (every step
+    value), ``controller`` by ControllerConfig field (those that differ from the field defaults)."""
+
+    gait: dict[str, float]
+    controller: dict[str, object]
+
+
+def robot_defaults(desc: RobotDescription = TAEMU, mode: str = "static") -> RobotDefaults:
+    """The gait and gains ``mode`` walks with on the robot ``desc``: the mode's values
+    (presets.py), scaled to the robot (module docstring; the shipped TaeMu's are the presets
+    as they are). The robot's own scaled gains win over the mode's."""
+    scaled_gait, scaled_controller = scaled_defaults(desc)
+    gait = {**gait_defaults(mode), **scaled_gait}
+    for name, value in MODE_GAIT[mode].items():  # scaled as the robot's static default is
+        ratio = scaled_gait[name] / STATIC_GAIT[name] if name in scaled_gait else 1.0
+        gait[name] = round(value * ratio, 3)
+    return RobotDefaults(gait=gait, controller={**controller_defaults(mode), **scaled_controller})
+
+
 def scaled_defaults(desc: RobotDescription) -> tuple[dict[str, float], dict[str, object]]:
-    """(``[gait]`` defaults by TOML key, ``[controller]`` defaults by field) for ``desc``;
-    empty for the shipped TaeMu (its defaults are the shipped ones)."""
+    """(gait defaults by GaitParams field, controller defaults by ControllerConfig field) of the
+    static gait, scaled to ``desc``; empty for the shipped TaeMu (its defaults are the shipped ones)."""
     if desc.prepared:
         return {}, {}
     size, ref = robot_size(desc), robot_size(TAEMU)
-    gait, cfg = GaitParams(), ControllerConfig()
+    gait, cfg = STATIC_GAIT, ControllerConfig()
     s = size.leg_m / ref.leg_m
     tau = math.sqrt(s)
     mu = size.mass_kg / ref.mass_kg
@@ -107,13 +131,14 @@ def scaled_defaults(desc: RobotDescription) -> tuple[dict[str, float], dict[str,
     eta = height / TAEMU_COM_HEIGHT_M
     iota = size.leg_inertia_kg_m2 / ref.leg_inertia_kg_m2
     r = lambda x, n=3: round(float(x), n)  # noqa: E731
-    gait_defaults = {
-        "step_length": r(gait.step_length_m * s), "lift_height": r(gait.lift_height_m * s),
-        "step_width": r(size.hip_spacing_m + STEP_WIDTH_MARGIN_M * s),
-        "double_support": r(gait.double_support_s * tau, 2), "single_support": r(gait.single_support_s * tau, 2),
+    scaled_gait = {
+        "step_length_m": r(gait["step_length_m"] * s), "lift_height_m": r(gait["lift_height_m"] * s),
+        "step_width_m": r(size.hip_spacing_m + STEP_WIDTH_MARGIN_M * s),
+        "double_support_s": r(gait["double_support_s"] * tau, 2),
+        "single_support_s": r(gait["single_support_s"] * tau, 2),
     }
     kp, kd = iota / tau ** 2, iota / tau
-    controller_defaults = {
+    scaled_controller = {
         "com_height_m": r(height),
         "com_kp_xy": r(cfg.com_kp_xy / eta, 2), "com_kd_xy": r(cfg.com_kd_xy / math.sqrt(eta), 2),
         "com_kp_z": r(cfg.com_kp_z / eta, 2), "com_kd_z": r(cfg.com_kd_z / math.sqrt(eta), 2),
@@ -127,4 +152,4 @@ def scaled_defaults(desc: RobotDescription) -> tuple[dict[str, float], dict[str,
         "touchdown_force_n": r(max(5.0, cfg.touchdown_force_n * mu), 1),
         "corner_force_floor_n": r(cfg.corner_force_floor_n * mu, 1),
     }
-    return gait_defaults, controller_defaults
+    return scaled_gait, scaled_controller

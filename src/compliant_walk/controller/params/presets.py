@@ -1,0 +1,48 @@
+"""The gait modes and the defaults each mode gives, declared once, in Python.
+
+:class:`~compliant_walk.controller.params.config.GaitParams` fills the values its caller
+leaves out from :func:`gait_defaults` of its mode, and :func:`controller_defaults` are the
+``ControllerConfig`` values of a mode; a scenario file's ``mode = "dynamic"`` reads the same
+tables (through :func:`~compliant_walk.controller.params.robot_defaults.robot_defaults`,
+which scales them to a robot other than the shipped TaeMu). Values a caller or a file sets
+explicitly win.
+"""
+
+from __future__ import annotations
+
+GAIT_MODES = ("static", "quasi-dynamic", "dynamic")
+
+#: The static gait: the paper's walking parameters (section III), by GaitParams field
+#: [m, m, m, s, s].
+STATIC_GAIT: dict[str, float] = {"step_length_m": 0.20, "step_width_m": 0.30, "lift_height_m": 0.20,
+                                 "double_support_s": 2.0, "single_support_s": 1.5}
+
+#: What each mode sets in place of :data:`STATIC_GAIT`, by GaitParams field: quasi-dynamic as
+#: the paper's III-C; dynamic (the DCM gait) 0.4 m per 0.75 s step, about 0.53 m/s.
+MODE_GAIT: dict[str, dict[str, float]] = {
+    "static": {},
+    "quasi-dynamic": {"step_width_m": 0.25, "double_support_s": 1.5, "single_support_s": 1.2},
+    "dynamic": {"step_length_m": 0.4, "step_width_m": 0.25, "lift_height_m": 0.06,
+                "double_support_s": 0.15, "single_support_s": 0.6},
+}
+
+#: ``ControllerConfig`` values each mode sets in place of the field defaults, by field. The
+#: dynamic gait: a lower CoM for the reach of 0.4 m steps, a stiffer trunk and a better
+#: damped, faster-settling swing (docs/design.md, "Dynamic walking (DCM)").
+MODE_CONTROLLER: dict[str, dict[str, object]] = {
+    "static": {},
+    "quasi-dynamic": {},
+    "dynamic": {"com_height_m": 0.64, "base_kp_nm_rad": 1500.0, "base_kd_nms_rad": 100.0,
+                "swing_kp": (800.0, 800.0, 800.0, 200.0, 60.0), "swing_kd": (60.0, 60.0, 45.0, 6.0, 2.0),
+                "swing_horizontal_fraction": 0.7, "soften_from": 0.85},
+}
+
+
+def gait_defaults(mode: str) -> dict[str, float]:
+    """The gait values of ``mode`` a caller leaves out, by GaitParams field."""
+    return {**STATIC_GAIT, **MODE_GAIT[mode]}
+
+
+def controller_defaults(mode: str) -> dict[str, object]:
+    """The ControllerConfig values of ``mode`` that differ from the field defaults, by field."""
+    return dict(MODE_CONTROLLER[mode])
