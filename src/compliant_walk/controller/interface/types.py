@@ -2,7 +2,8 @@
 
 The controller receives a :class:`SensorReading` (what TaeMu measured) and returns joint
 torques. It is never handed simulator state: no base position, no contact forces, no
-terrain. All arrays are in the joint order of ``compliant_walk.robot.names.JOINTS``.
+terrain. The joint arrays are in the order of the robot's ``RobotNames.joints`` (the
+shipped robot's: ``compliant_walk.robot.names.JOINTS``), as are the torques returned.
 """
 
 from __future__ import annotations
@@ -16,14 +17,18 @@ import numpy as np
 class SensorReading:
     """One sample of the robot's own sensors.
 
+    Every array is a float64 numpy array of the shape given; anything else raises a
+    ValueError naming the field. The reading does not copy them: hand it arrays of its own
+    (``compliant_walk.read_sensors`` does), not views of a buffer that is written later.
+
     Attributes:
         time_s: time of the sample [s].
-        joint_pos_rad: encoder angles of the 12 leg joints [rad].
-        joint_vel_rad_s: joint velocities [rad/s].
-        joint_torque_nm: measured joint torques (load cells) [N m].
-        imu_quat_wxyz: trunk orientation, unit quaternion (w, x, y, z), trunk to a
+        joint_pos_rad: (12,) encoder angles of the 12 leg joints [rad].
+        joint_vel_rad_s: (12,) joint velocities [rad/s].
+        joint_torque_nm: (12,) measured joint torques (load cells) [N m].
+        imu_quat_wxyz: (4,) trunk orientation, unit quaternion (w, x, y, z), trunk to a
             gravity-aligned frame (z up).
-        imu_gyro_rad_s: trunk angular velocity in the trunk frame [rad/s].
+        imu_gyro_rad_s: (3,) trunk angular velocity in the trunk frame [rad/s].
     """
 
     time_s: float
