@@ -25,7 +25,7 @@ from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
 from compliant_walk.robot.description import load_robot
 from compliant_walk.sim.closed_loop import plant_options
-from test_robots import robot_toml
+from test_robots import needs_robot_data, robot_toml
 
 
 class CommandRecorder:
@@ -87,6 +87,18 @@ def test_a_loop_of_your_own_on_a_described_robot_commands_the_torques_of_simulat
     scenario = dataclasses.replace(shortened("level", 1), robot=desc)
     expected = simulated_torques(scenario)
     got = own_loop_torques(scenario, load_robot_model(desc), len(expected))
+    np.testing.assert_array_equal(got, expected)
+
+
+
+@needs_robot_data
+@pytest.mark.parametrize("name", ["talos-level", "g1-level"])
+def test_a_loop_of_your_own_on_talos_and_the_g1_commands_the_torques_of_simulate_bit_for_bit(name):
+    scenario = load_scenario(name)
+    scenario = dataclasses.replace(scenario, sim=dataclasses.replace(scenario.sim, duration=0.5))  # 250 cycles
+    expected = simulated_torques(scenario)
+    got = own_loop_torques(scenario, load_robot_model(scenario.robot), len(expected))
+    assert len(expected) == 250
     np.testing.assert_array_equal(got, expected)
 
 
