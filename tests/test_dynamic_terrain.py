@@ -133,7 +133,7 @@ def test_after_an_early_touchdown_the_dcm_reference_goes_on_from_where_it_stood_
     start = sequencer.phase_start_s
     for k in range(1, 200):  # the sequencer's clock stops at the end of the landing ramp for 0.12 s
         t = start + 0.002 * k
-        gait._hold(t, t - start)
+        sequencer.hold_back(gait._hold(t, t - start))
         assert abs(sequencer.elapsed_s(t) - max(min(t - start, gait._ramp_s), t - start - early)) < 1e-9
 
 
@@ -148,7 +148,9 @@ def test_a_single_support_waits_for_a_swing_sole_still_above_the_stance_sole_for
     ended_s = None
     for k in range(1, 500):
         t = 0.8 + 0.002 * k
-        gait.wait_for_touchdown(t, 0.002, soles)
+        hold = gait.wait_for_touchdown(t, 0.002, soles)
+        if hold is not None:
+            sequencer.hold_back(hold)
         if sequencer.update(t):
             ended_s = t - 0.8
             break

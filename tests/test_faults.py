@@ -71,8 +71,7 @@ def recorded():
     readings = []
 
     def record(controller):
-        step = controller.step
-        controller.step = lambda reading: (readings.append(reading), step(reading))[1]
+        controller.add_observer(lambda reading, torques: readings.append(reading))
 
     result = simulate(scenario, on_controller=record)
     assert result.error is None and not result.fell and result.sensor_faults == 0
@@ -266,13 +265,12 @@ def test_short_phases_with_an_infeasible_vertical_force_run_on_in_closed_loop(mo
     controller = CompliantWalkController(gait, scenario.controller, model=load_robot_model())
     controller.ramp_s = scenario.controller.contact_ramp_s  # 0.9 s, past the cut to the 0.3 s double support
     clipped = []
-    distribute = controller.distribute
 
     def recorded(corners, f_p, cop, lower, upper, *args):
-        sol = distribute(corners, f_p, cop, lower, upper, *args)
+        sol = distribute_forces(corners, f_p, cop, lower, upper, *args)
         clipped.append(sol.desired_total[2] != f_p[2])
         return sol
-    controller.distribute = recorded
+    controller.use_force_distribution(recorded)
     for _ in range(1000):  # 2 s: both steps, or a fall
         tau = controller.step(plant.read_sensors())
         _within_limits(controller, tau)

@@ -94,7 +94,8 @@ def test_walking_backward_the_single_support_com_target_leads_backward():
 
     back = CompliantWalkController(GaitParams(steps=4, step_length_m=-0.2), warm_up=False)
     ahead = CompliantWalkController(GaitParams(steps=4), warm_up=False)
-    assert back._stance_goal(Foot.LEFT)[0] == pytest.approx(-0.04) and ahead._stance_goal(Foot.LEFT)[0] == 0.04
+    assert back.strategy.stance_goal(Foot.LEFT)[0] == pytest.approx(-0.04)
+    assert ahead.strategy.stance_goal(Foot.LEFT)[0] == 0.04
     base = load_scenario("level")
     plant = dataclasses.replace(base.plant, com_offset=(0.0135, 0.0, 0.0))
     scenario = dataclasses.replace(base, gait=GaitParams(steps=4, step_length_m=-0.2), plant=plant)

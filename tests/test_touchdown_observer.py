@@ -108,7 +108,7 @@ def run_swing(force_from_s: float | None, scale: float, phase_rad: float) -> tup
     bench, config = LegBench(scale, phase_rad), ControllerConfig()
     estimator = KinematicEstimator(bench.model)
     weight_n = estimator.total_mass_kg * float(np.linalg.norm(bench.model.opt.gravity))
-    swing = SwingLeg(bench.model, config, 0.2, weight_n, PERIOD_S, estimator.dof_adr)
+    swing = SwingLeg(bench.model, config, 0.2, PERIOD_S, estimator.dof_adr)
     state = estimator.update(bench.reading(0.0, np.zeros(3)))
     swing.start(0.0, RIGHT, LEFT, np.array([0.2, -0.3, 0.0]), state, SWING_S, estimator.foot_rotation(RIGHT))
     times, found, estimates = [], [], []
@@ -118,7 +118,7 @@ def run_swing(force_from_s: float | None, scale: float, phase_rad: float) -> tup
         reading = bench.reading(t, force)
         state = estimator.update(reading)
         dofs = swing.observed_dofs(t)  # as the controller calls it
-        found.append(swing.touchdown(state, reading, None if dofs is None else estimator.momentum(dofs)))
+        found.append(swing.touchdown(state, reading, None if dofs is None else estimator.momentum(dofs), weight_n))
         times.append(t)
         estimates.append(np.array(swing.force_estimate, copy=True))
     armed = np.array(times) >= ARMED_FROM_S - 1e-12  # the observer may end the swing from here

@@ -74,14 +74,9 @@ def _jump(log) -> float | None:
 
 
 def _recording(readings: list):
-    """on_controller hook: keep every sensor reading the controller is given."""
+    """on_controller hook: keep every sensor reading the controller is given (its observer hook)."""
     def hook(controller) -> None:
-        step = controller.step
-
-        def recorded(reading):
-            readings.append(reading)
-            return step(reading)
-        controller.step = recorded
+        controller.add_observer(lambda reading, torques: readings.append(reading))
     return hook
 
 
@@ -131,7 +126,7 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
     out["torque_jump_fraction"] = out["torque_jump_max"] / out["torque_max"] if out["torque_max"] else None
     problems: list = []
     rough = simulate(without_smooth_allocation(scenario),
-                     on_controller=lambda c: setattr(c, "distribute", recorder(problems)) if solvers else None)
+                     on_controller=lambda c: c.use_force_distribution(recorder(problems)) if solvers else None)
     out["torque_jump_max_without_smooth_allocation"] = _jump(rough.log)
     readings: list = []
     simulate(scenario, on_controller=_recording(readings))  # the same run again (deterministic), untimed

@@ -41,6 +41,7 @@ from compliant_walk.controller.dcm.dcm_regulator import (
 from compliant_walk.controller.dcm.step_recovery import predict_touchdown_error
 from compliant_walk.controller.estimation.estimation import STATE_COM, STATE_COM_VEL, STATE_CORNER_VEL, STATE_CORNERS, STATE_SOLES
 from compliant_walk.controller.interface.enums import SINGLE
+from compliant_walk.controller.interface.gait import Hold, HoldReason
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
@@ -86,6 +87,7 @@ class DcmGait:
         self._index, self._phase_start_s = sequencer.index, sequencer.phase_start_s  # the phase of last cycle
         self._scratch = np.zeros((N_REF_ROWS, 3))
         self._held_s = 0.0  # how long this double support is held after an early touchdown [s]
+        self._pending: Hold | None = None  # the hold update found, for the sequencer's next advance
         self._late_s = 0.0  # how long this single support has waited for its touchdown [s]
         self._ramp_s = contact_ramp_s(config, sequencer.gait.double_support_s)
         self.early_touchdowns = 0  # double supports re-planned after an early touchdown
@@ -104,7 +106,7 @@ class DcmGait:
             self._phase_changed(seq.index, seq.phase_start_s)
         elapsed = t - self._phase_start_s
         if self._held_s > 0.0:
-            self._hold(t, elapsed)
+            self._pending = self._hold(t, elapsed)
         self.largest_error_m = dcm_cycle.unchecked(self.table, seq.index, elapsed, state.vectors, reg.corner_loads,
                                                    supporting, reg.params, self.buffer, estimate.params, estimate.accel,
                                                    com_reference, remaining_s)
@@ -136,32 +138,40 @@ class DcmGait:
             table[index + 1, C_COM0:C_COM0 + 2] = ref[R_COM, :2]
         self.early_touchdowns += 1
 
-    def wait_for_touchdown(self, t: float, period_s: float, sole_centres: np.ndarray) -> None:
+    def take_hold(self) -> Hold | None:
+        """The early touchdown's hold that the last :meth:`update` found (then forgotten): the
+        controller applies it before the sequencer's next advance, and nothing reads the
+        sequencer's clock in between."""
+        hold, self._pending = self._pending, None
+        return hold
+
+    def wait_for_touchdown(self, t: float, period_s: float, sole_centres: np.ndarray) -> Hold | None:
         """A single support whose time is up while its swing sole is still more than
         ``LATE_HEIGHT_M`` above the stance sole (``sole_centres`` (2, 3) in G [m], the
         controller's kinematics) and no touchdown was seen goes on for at most
-        ``LATE_TOUCHDOWN_MAX_S`` (the sequencer's clock held just short of its end; the swing
-        holds its foothold, the DCM reference its end): a swing that lags its reference lands
-        before its load ramps up (docs/design.md, "Dynamic gait on terrain")."""
+        ``LATE_TOUCHDOWN_MAX_S`` (the hold returned keeps the sequencer's clock just short of
+        its end; the swing holds its foothold, the DCM reference its end): a swing that lags
+        its reference lands before its load ramps up (docs/design.md, "Dynamic gait on terrain")."""
         seq = self.sequencer
         phase = seq.phase
         if phase.kind != SINGLE:
             self._late_s = 0.0
-            return
+            return None
         target = phase.duration_s - 0.5 * period_s
         elapsed = seq.elapsed_s(t)
         if (elapsed > target and self._late_s < LATE_TOUCHDOWN_MAX_S
                 and sole_centres[int(phase.other), 2] - sole_centres[int(phase.stance), 2] > LATE_HEIGHT_M):
-            seq.hold_back(elapsed - target, t, 0.0)
             self._late_s += elapsed - target
+            return Hold(HoldReason.LATE_TOUCHDOWN, elapsed - target, t, 0.0)
+        return None
 
-    def _hold(self, t: float, elapsed_s: float) -> None:
-        """Hold the sequencer's double support at the end of the landing foot's load ramp for
-        the time an early touchdown cut from the single support (``elapsed_s`` [s]: this
-        double support's time by the DCM's clock)."""
+    def _hold(self, t: float, elapsed_s: float) -> Hold:
+        """The hold of the sequencer's double support at the end of the landing foot's load
+        ramp for the time an early touchdown cut from the single support (``elapsed_s`` [s]:
+        this double support's time by the DCM's clock)."""
         seq = self.sequencer
         target = min(elapsed_s, self._ramp_s) if elapsed_s < self._ramp_s + self._held_s else elapsed_s - self._held_s
-        seq.hold_back(seq.elapsed_s(t) - target, t, 0.0)
+        return Hold(HoldReason.EARLY_TOUCHDOWN, seq.elapsed_s(t) - target, t, 0.0)
 
     def dcm_estimated(self) -> np.ndarray:
         """The DCM measured last cycle, in G [m] (z: the CoM's height)."""

@@ -36,7 +36,7 @@ from compliant_walk.errors import SolverError
 
 N_CORNERS = fk.N_CORNERS
 _SENSE_WITH_EQ = np.array([0] * N_CORNERS + [5], dtype=np.int32)
-_SUM_ROW = np.ones((1, N_CORNERS))
+SUM_ROW = np.ones((1, N_CORNERS))  # the vertical QP's equality row: the corner forces sum to f_zP
 _ONES = np.ones(N_CORNERS)
 
 
@@ -137,12 +137,12 @@ class VerticalSolver:
 
     def _daqp(self) -> tuple[np.ndarray, int, int]:
         if self.model is None:  # one-shot
-            x, _, flag, info = daqp.solve(self.hessian, self.linear, _SUM_ROW, self.bu, self.bl, _SENSE_WITH_EQ)
+            x, _, flag, info = daqp.solve(self.hessian, self.linear, SUM_ROW, self.bu, self.bl, _SENSE_WITH_EQ)
             return x, flag, info["iterations"]
         if self.ready:
             self.model.update(H=self.hessian, f=self.linear, bupper=self.bu, blower=self.bl)
         else:
-            self.model.setup(self.hessian, self.linear, _SUM_ROW, self.bu, self.bl, _SENSE_WITH_EQ)
+            self.model.setup(self.hessian, self.linear, SUM_ROW, self.bu, self.bl, _SENSE_WITH_EQ)
             self.ready = True
         x, _, flag, info = self.model.solve()
         return x, flag, info["iterations"]

@@ -27,6 +27,7 @@ from compliant_walk.controller.interface.enums import (  # also importable from 
     Support,
     kernel_foot,
 )
+from compliant_walk.controller.interface.gait import Hold, HoldReason
 from compliant_walk.controller.params.config import GaitParams
 from compliant_walk.controller.params.footsteps import waypoint_footholds
 
@@ -138,6 +139,7 @@ class GaitSequencer:
         self.index = 0
         self.phase_start_s = 0.0
         self.started = False
+        self.held_s = dict.fromkeys(HoldReason, 0.0)  # the time the clock was held back, per reason [s]
 
     @property
     def phase(self) -> Phase:
@@ -178,12 +180,15 @@ class GaitSequencer:
     def elapsed_s(self, t_s: float) -> float:
         return t_s - self.phase_start_s
 
-    def hold_back(self, by_s: float, t_s: float, earliest_elapsed_s: float) -> None:
-        """Run the current phase's clock back by ``by_s`` [s] at ``t_s``, to no less than
-        ``earliest_elapsed_s`` [s] into the phase: what is planned on it (the end of the phase,
-        a foot's unloading ramp) comes that much later."""
-        elapsed = t_s - self.phase_start_s
-        self.phase_start_s += max(0.0, min(by_s, elapsed - earliest_elapsed_s))
+    def hold_back(self, hold: Hold) -> None:
+        """Run the current phase's clock back by ``hold.by_s`` [s] at ``hold.at_s``, to no less
+        than ``hold.earliest_elapsed_s`` [s] into the phase: what is planned on it (the end of
+        the phase, a foot's unloading ramp) comes that much later. The time held is summed per
+        reason in :attr:`held_s`."""
+        elapsed = hold.at_s - self.phase_start_s
+        by_s = max(0.0, min(hold.by_s, elapsed - hold.earliest_elapsed_s))
+        self.phase_start_s += by_s
+        self.held_s[hold.reason] += by_s
 
     def start_phase(self, index: int, t_s: float) -> Phase:
         """Jump to phase ``index`` of the plan, started at ``t_s`` (for warming a controller up)."""

@@ -67,3 +67,39 @@ def trunk_gains(configured: np.ndarray, buffer: np.ndarray, scale: float, least:
     buffer[G_BASE_KP] = f * configured[G_BASE_KP]
     buffer[G_BASE_KD] = f * configured[G_BASE_KD]
     return buffer
+
+
+class FloorRelief:
+    """The floor factor and the trunk gains of one static or quasi-dynamic gait, per cycle."""
+
+    def __init__(self, config, torque_gains: np.ndarray, period_s: float):
+        """``config``: the ControllerConfig (its ``floor_relief_*``); ``torque_gains``: the
+        configured gains of (1d)."""
+        self.config = config
+        self.enabled = config.floor_relief_least < 1.0
+        self.scale = 1.0  # the corner-force floor's factor
+        self._rate = period_s / max(config.floor_relief_ramp_s, 1e-9)
+        self._lower = np.zeros(N_CORNERS)
+        self._configured = torque_gains
+        self.gains = torque_gains  # this cycle's trunk gains: the configured, or lowered
+        self._gains_now = torque_gains.copy()
+
+    def lower_bounds(self, last_fz: np.ndarray, corners_from_com: np.ndarray, cop_from_com: np.ndarray,
+                     bounds) -> np.ndarray:
+        """This cycle's lower corner bounds [N]: ``bounds.lower`` times the floor factor
+        (arguments as :func:`floor_scale`'s; ``bounds`` the contact schedule's CornerBounds);
+        the trunk gains (:attr:`gains`) with it."""
+        if not self.enabled:
+            return bounds.lower
+        cfg = self.config
+        self.scale = s = floor_scale.unchecked(last_fz, corners_from_com, cop_from_com, self.scale,
+                                               cfg.floor_relief_start_m, cfg.floor_relief_span_m,
+                                               cfg.floor_relief_least, self._rate)
+        lower = bounds.lower
+        if s < 1.0:
+            lower = np.multiply(lower, s, out=self._lower)
+        if s < 1.0 or self.gains is not self._configured:  # the trunk's PD gives way with it
+            both = bounds.feet[0] and bounds.feet[1]  # in single support it cost backward pushes: kept there
+            self.gains = trunk_gains(self._configured, self._gains_now, s if both else 1.0, cfg.floor_relief_least,
+                                     cfg.floor_relief_trunk_least)
+        return lower

@@ -51,9 +51,9 @@ class SwingLeg:
     :meth:`add_torque` every cycle; :meth:`land` at touchdown."""
 
     def __init__(self, model: mujoco.MjModel, config: ControllerConfig, lift_height_m: float,
-                 weight_n: float, control_period_s: float, dof_adr: np.ndarray, robot: RobotNames = TAEMU_NAMES,
+                 control_period_s: float, dof_adr: np.ndarray, robot: RobotNames = TAEMU_NAMES,
                  predict_anchor: bool = False, drive_yaw: bool = False):
-        """``weight_n``: the robot's weight m g [N]; ``dof_adr``: (12,) each joint's column in
+        """``dof_adr``: (12,) each joint's column in
         the Jacobians (order names.JOINTS); ``predict_anchor``: the stance anchor's filter
         moves with the stance sole's velocity (swing_cycle.py; the dynamic gait), and a swing
         to a higher goal climbs first (swing_trajectory.py); ``drive_yaw``:
@@ -62,7 +62,6 @@ class SwingLeg:
         cfg = config
         self.config = cfg
         self.lift_height_m = lift_height_m
-        self.weight_n = weight_n
         self.period_s = control_period_s
         self.ik = [leg_ik(model, s, robot) for s in names.SIDES]
         self.servo = SwingServo(kp=np.array(cfg.swing_kp, dtype=float), kd=np.array(cfg.swing_kd, dtype=float),
@@ -175,10 +174,12 @@ class SwingLeg:
             return None
         return self._leg_dofs[self.side]
 
-    def touchdown(self, state: KinematicState, reading: SensorReading, momentum: np.ndarray | None) -> bool:
+    def touchdown(self, state: KinematicState, reading: SensorReading, momentum: np.ndarray | None,
+                  weight_n: float) -> bool:
         """Is the foot pressing on something? From measured torques only: ``momentum`` is the
         generalised momentum M[dofs, :] qvel [kg m^2/s] of the columns :meth:`observed_dofs`
-        gave (None when it gave None: no observation this cycle).
+        gave (None when it gave None: no observation this cycle); ``weight_n``: the robot's
+        weight [N] (the controller's estimate).
 
         The observer's vertical force must exceed its own free-swing mean (taken between
         swing phases BASELINE_FROM and TOUCHDOWN_ARMED_FROM) by ``touchdown_force_n`` and
@@ -192,7 +193,7 @@ class SwingLeg:
         side = self.side
         self.force_estimate = self.observer.update(momentum, reading.joint_torque_nm[self._legs[side]],
                                                    state.corner_minus_com_jac, state.com_jac, side,
-                                                   self._leg_dofs[side], self.weight_n).copy()
+                                                   self._leg_dofs[side], weight_n).copy()
         fz, base = float(self.force_estimate[2]), self._baseline
         if self._phase < self._window[1]:
             if self._phase >= self._window[0]:

@@ -1,0 +1,63 @@
+"""The dynamic gait as a :class:`~compliant_walk.controller.interface.gait.Gait`: the DCM
+reference and law of dcm_gait.py in place of (1a) and (1b) (docs/design.md, "Dynamic walking
+(DCM)"), with stepping to recover (step_recovery.py; docs/design.md, "Stepping to recover")."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from compliant_walk.controller.dcm.dcm_gait import DcmGait, contact_ramp_s
+from compliant_walk.controller.dcm.step_recovery import StepRecovery
+from compliant_walk.controller.interface.enums import SINGLE, Foot
+from compliant_walk.controller.interface.gait import Gait, GaitContext, Hold
+from compliant_walk.controller.static_gait.com_trajectory import N_REF_ROWS
+
+
+class DynamicGait(Gait):
+    """The DCM gait: one kernel call per cycle for its reference and law (the bench reports
+    it under com_regulator); the swing leg retargeted when the touchdown DCM error asks."""
+
+    def __init__(self, ctx: GaitContext):
+        cfg = ctx.config
+        self.sequencer, self.swing, self.model_error, self.period_s = ctx.sequencer, ctx.swing, ctx.model_error, ctx.period_s
+        self.dcm = DcmGait(ctx.sequencer, cfg, ctx.mass_kg, ctx.gravity_m_s2, ctx.period_s)
+        self.recovery = StepRecovery(cfg, self.dcm.omega_per_s, self.dcm.touchdown_error) if cfg.step_recovery else None
+        self.regulator = self.dcm.regulator
+        self.ramp_s = contact_ramp_s(cfg, ctx.gait.double_support_s)  # the corner-force ramps [s]
+        self.reference = np.zeros((N_REF_ROWS, 3))  # the CoM reference of this cycle's DCM reference
+        self._gains = ctx.torque_gains
+
+    def hold(self, t: float, state, touchdown: bool) -> Hold | None:
+        """The early touchdown's hold the last cycle's law found, or a late touchdown's wait."""
+        late = None if touchdown else self.dcm.wait_for_touchdown(t, self.period_s, state.sole_centres)
+        early = self.dcm.take_hold()
+        return early if early is not None else late
+
+    def enter_phase(self, t: float, state, phase, landed: Foot | None) -> None:
+        """At a lift-off, stepping to recover starts on the new swing."""
+        if phase.kind != SINGLE or self.recovery is None:
+            return
+        seq = self.sequencer
+        last = seq.index + 1 < len(seq.phases) and seq.phases[seq.index + 1].to_midpoint
+        self.recovery.reset(self.swing.goal_rel_stance(), seq.planned_yaw_rad(seq.stance_foothold(phase)), last)
+
+    def within_phase(self, t: float, state) -> None:
+        """Nothing: the DCM reference follows the sequencer's phase."""
+
+    def com_reference(self, t: float, state) -> None:
+        """Computed with the law, in one kernel call (:meth:`ground_force`)."""
+
+    def ground_force(self, t: float, state, phase, elapsed_s: float, bounds) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The DCM reference and law; in a swing, the touchdown DCM error is predicted in the
+        same call and the swing retargeted on it."""
+        recovery, remaining_s = self.recovery, -1.0
+        if recovery is not None and phase.kind == SINGLE and self.swing.swinging:
+            remaining_s = recovery.remaining_s(elapsed_s, phase.duration_s)
+        f_p, cop = self.dcm.update(t, state, bounds.supporting, self.model_error, self.reference, remaining_s)
+        if remaining_s >= 0.0:
+            recovery.update(self.dcm.largest_error_m, elapsed_s, phase.duration_s, t, phase.other, self.swing)
+        return f_p, cop, bounds.lower
+
+    @property
+    def trunk_gains(self) -> np.ndarray:
+        return self._gains
