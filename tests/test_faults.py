@@ -263,7 +263,7 @@ def test_short_phases_with_an_infeasible_vertical_force_run_on_in_closed_loop(mo
     plant = MujocoPlant(plant_options(scenario))
     plant.reset(*standing_pose(plant.model, gait.step_width_m, scenario.controller.com_height_m))
     controller = CompliantWalkController(gait, scenario.controller, model=load_robot_model())
-    controller.ramp_s = scenario.controller.contact_ramp_s  # 0.9 s, past the cut to the 0.3 s double support
+    controller.strategy.ramp_s = scenario.controller.contact_ramp_s  # 0.9 s, past the cut to the 0.3 s double support
     clipped = []
 
     def recorded(corners, f_p, cop, lower, upper, *args):
@@ -285,9 +285,9 @@ def test_a_contact_ramp_longer_than_the_double_support_is_shortened_to_fit_it():
     config = dataclasses.replace(scenario.controller, contact_ramp_s=1.5)
     gait = dataclasses.replace(scenario.gait, double_support_s=1.0, single_support_s=1.5)
     dataclasses.replace(scenario, gait=gait, controller=config)  # accepted: no ConfigError
-    assert CompliantWalkController(gait, config, warm_up=False).ramp_s == 1.0
+    assert CompliantWalkController(gait, config, warm_up=False).strategy.ramp_s == 1.0
     qd = dataclasses.replace(gait, mode="quasi-dynamic", step_width_m=0.25)
-    assert CompliantWalkController(qd, config, warm_up=False).ramp_s == 0.75
+    assert CompliantWalkController(qd, config, warm_up=False).strategy.ramp_s == 0.75
 
 
 def test_safety_limits_are_validated():

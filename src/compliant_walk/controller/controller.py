@@ -158,15 +158,6 @@ class CompliantWalkController(SafetyStatus):
         self._distribute = distribute_forces if distribute is None else distribute
 
     @property
-    def ramp_s(self) -> float:
-        """The corner-load ramps of the gait's double supports [s]."""
-        return self.strategy.ramp_s
-
-    @ramp_s.setter
-    def ramp_s(self, value: float) -> None:
-        self.strategy.ramp_s = value
-
-    @property
     def dcm(self):
         """The dynamic gait's DCM reference and law (dcm/dcm_gait.py), or None in another gait."""
         return getattr(self.strategy, "dcm", None)

@@ -1,5 +1,5 @@
 """Static gait: is the CoM where single support needs it? The capture-point error a lift-off
-is judged by (controller.py, ``_hold_lift_off``).
+is judged by (static_gait.py, ``StaticGait.hold``).
 
 The capture point of the linear inverted pendulum, xi = r + v / omega with
 omega = sqrt(g / z_C), is where the CoM comes to rest over a point foot; the error is that
