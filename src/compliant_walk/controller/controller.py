@@ -122,6 +122,7 @@ class CompliantWalkController(SafetyStatus):
         self.odometry = LegOdometry()  # where the robot is in the walk's start frame, from its sensors
         self.diag = Diagnostics()  # what the last cycle computed, for the log only (the controller never reads it)
         self.block_ns: tuple[int, ...] = (0,) * len(BLOCKS)  # wall time of each block last cycle [ns]
+        self.safety.wrap(self._control, self.estimator.state.vectors)
 
     # ---------------------------------------------------------------- lifecycle and hooks
     def reset(self, gait: GaitParams | None = None) -> None:
@@ -173,9 +174,10 @@ class CompliantWalkController(SafetyStatus):
         within the torque limits; never raises. A bad reading is ridden through on the last
         good one; too many in a row, a fall seen in the estimate or a failed cycle enter safe
         mode (controller/safety/safety_layer.py)."""
-        tau = self.safety.step(reading, self._control, self.estimator.state.vectors)
-        for observe in self._observers:
-            observe(reading, tau)
+        tau = self.safety.step(reading)
+        if self._observers:
+            for observe in self._observers:
+                observe(reading, tau)
         return tau
 
     def _control(self, reading: SensorReading) -> np.ndarray:
@@ -213,7 +215,7 @@ class CompliantWalkController(SafetyStatus):
                                 weight - f_p[2], gait.trunk_gains, self._yaw)
         t6 = clock()
         swing.add_torque(tau, t, state, reading)                         # (2) swing leg (clamped by the safety layer)
-        gait.loads_applied(fz)
+        gait.regulator.loads_applied(fz)
         self.odometry.update(state.sole_centres, state.com, fz, sup)
         self.diag.record(phase.support, phase.step, state.corners, gait.reference[REF_POS], state.com, cop, fz, sup, f_p)
         t7 = clock()

@@ -25,7 +25,7 @@ class DynamicGait(Gait):
         self.regulator = self.dcm.regulator
         self.ramp_s = contact_ramp_s(cfg, ctx.gait.double_support_s)  # the corner-force ramps [s]
         self.reference = np.zeros((N_REF_ROWS, 3))  # the CoM reference of this cycle's DCM reference
-        self._gains = ctx.torque_gains
+        self.trunk_gains = ctx.torque_gains  # the configured, every cycle
 
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:
         """The early touchdown's hold the last cycle's law found, or a late touchdown's wait."""
@@ -57,7 +57,3 @@ class DynamicGait(Gait):
         if remaining_s >= 0.0:
             recovery.update(self.dcm.largest_error_m, elapsed_s, phase.duration_s, t, phase.other, self.swing)
         return f_p, cop, bounds.lower
-
-    @property
-    def trunk_gains(self) -> np.ndarray:
-        return self._gains

@@ -11,8 +11,8 @@ differs between the static, quasi-dynamic and dynamic gaits is behind :class:`Ga
 - ``enter_phase`` / ``within_phase``: a new phase begins, or the current one goes on;
 - ``com_reference`` then ``ground_force``: (1a) and (1b) for this cycle, with the corner
   bounds' lower limits the gait gives the distribution (the static gaits' floor relief);
-- ``trunk_gains``: the gains of (1d)'s trunk PD this cycle; ``loads_applied``: the corner
-  forces (1c) found, which the next (1b) weights the support by.
+- ``trunk_gains``: the gains of (1d)'s trunk PD this cycle; ``regulator.loads_applied``: the
+  corner forces (1c) found, which the next (1b) weights the support by.
 
 The strategies live with their blocks: ``static_gait.static_gait.StaticGait`` and
 ``static_gait.quasi_dynamic.QuasiDynamicGait`` (the paper's (1a), (1b)), and
@@ -69,11 +69,15 @@ class Gait(abc.ABC):
         reference: (4, 3) this cycle's CoM reference in the rows of
             ``static_gait.com_trajectory`` (REF_POS the desired CoM in G [m]).
         ramp_s: the corner-load ramps of its double supports [s].
-        regulator: the block of (1b), with ``corner_loads`` (last cycle's (8,) [N]).
+        trunk_gains: the gains vector of (1d) this cycle (``torques.joint_torques``' G_*
+            entries), set by :meth:`ground_force`.
+        regulator: the block of (1b), with ``corner_loads`` (last cycle's (8,) [N]) and
+            ``loads_applied(fz)``, this cycle's (8,) vertical corner forces [N] (kept, not copied).
     """
 
     reference: np.ndarray
     ramp_s: float
+    trunk_gains: np.ndarray
 
     @abc.abstractmethod
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:
@@ -100,12 +104,3 @@ class Gait(abc.ABC):
     def ground_force(self, t: float, state, phase, elapsed_s: float, bounds) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(1b): f_P (3,) [N], its CoP (3,) from the CoM [m] and the corners' lower force
         bounds (8,) [N] (``bounds``'s, or the gait's own), valid until the next cycle."""
-
-    @property
-    @abc.abstractmethod
-    def trunk_gains(self) -> np.ndarray:
-        """The gains vector of (1d) this cycle (``torques.joint_torques``' G_* entries)."""
-
-    def loads_applied(self, fz: np.ndarray) -> None:
-        """This cycle's (8,) vertical corner forces [N] (kept, not copied)."""
-        self.regulator.loads_applied(fz)

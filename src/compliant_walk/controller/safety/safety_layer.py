@@ -39,7 +39,15 @@ class SafetyLayer:
         self._cos_fall_tilt = float(np.cos(np.radians(limits.fall_tilt_deg)))
         self._safe_tau = np.zeros(torque_limit_nm.shape[0])
         self.reading_fault = False  # whether this cycle's reading was bad
+        self._cycle: Callable[[SensorReading], np.ndarray] = lambda reading: self.safe_torques()
+        self._estimate = np.zeros(0)
         self.restart()
+
+    def wrap(self, cycle: Callable[[SensorReading], np.ndarray], estimate_vectors: np.ndarray) -> None:
+        """The cycle :meth:`step` runs on a checked reading (it returns the joint torques and
+        may raise), and the estimator's state buffer (``KinematicState.vectors``, which the
+        cycle fills) that the fall check reads."""
+        self._cycle, self._estimate = cycle, estimate_vectors
 
     def restart(self) -> None:
         """Normal mode, and a new time base for the sensor check (its last good reading kept)."""
@@ -49,11 +57,9 @@ class SafetyLayer:
         self.failure: str | None = None    # what failed, for SafeReason.FAILURE
         self.check.restart()
 
-    def step(self, reading: SensorReading, cycle: Callable[[SensorReading], np.ndarray],
-             estimate_vectors: np.ndarray) -> np.ndarray:
-        """Joint torques [N m] for ``reading``: ``cycle`` on the checked reading, finished;
-        or safe mode's. Never raises. ``estimate_vectors``: the estimator's state buffer
-        (``KinematicState.vectors``, which the cycle fills), for the fall check."""
+    def step(self, reading: SensorReading) -> np.ndarray:
+        """Joint torques [N m] for ``reading``: the wrapped cycle (:meth:`wrap`) on the checked
+        reading, finished; or safe mode's. Never raises."""
         check = self.check
         used = check.admit(reading)
         self.reading_fault = used is not reading
@@ -64,11 +70,11 @@ class SafetyLayer:
         if used is None:  # no good reading yet: nothing to control with
             return self.safe_torques()
         try:
-            tau = cycle(used)
+            tau = self._cycle(used)
         except Exception as exc:  # a controller on a robot must not stop sending torques
             self.failure = f"{type(exc).__name__}: {exc}"
             return self._enter(SafeReason.FAILURE, used.time_s)
-        verdict = finish_torques.unchecked(tau, self.torque_limit, estimate_vectors, self._cos_fall_tilt,
+        verdict = finish_torques.unchecked(tau, self.torque_limit, self._estimate, self._cos_fall_tilt,
                                            self.limits.fall_com_height_m)
         if verdict == TORQUE_NOT_FINITE:
             self.failure = "non-finite torque"

@@ -38,6 +38,7 @@ class StaticGait(Gait):
             period_s=period_s)
         self.ramp_s = ramp_within(cfg.contact_ramp_s, gait.double_support_s, gait.mode)  # the corner-force ramps [s]
         self.floor = FloorRelief(cfg, ctx.torque_gains, period_s)
+        self.trunk_gains = self.floor.gains
         self.com_segment: ct.ComSegment | None = None
         self.reference = np.zeros((ct.N_REF_ROWS, 3))  # (1a) this cycle's CoM reference (rows: com_trajectory.REF_*)
         self._omega = math.sqrt(ctx.gravity_m_s2 / cfg.com_height_m)  # the LIP's natural frequency [1/s]
@@ -143,10 +144,9 @@ class StaticGait(Gait):
 
     def ground_force(self, t: float, state, phase, elapsed_s: float, bounds) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(1b), low-passed, + the weight and CoP-offset estimate; the floor relief's lower bounds."""
-        f_p, cop = self.regulator.update(self.reference, state.com, state.com_vel, state.corners, state.corner_vel,
-                                         bounds.supporting, self.model_error)
-        return f_p, cop, self.floor.lower_bounds(self.regulator.corner_loads, state.corners_from_com, cop, bounds)
-
-    @property
-    def trunk_gains(self) -> np.ndarray:
-        return self.floor.gains
+        regulator, floor = self.regulator, self.floor
+        f_p, cop = regulator.update(self.reference, state.com, state.com_vel, state.corners, state.corner_vel,
+                                    bounds.supporting, self.model_error)
+        lower = floor.lower_bounds(regulator.corner_loads, state.corners_from_com, cop, bounds)
+        self.trunk_gains = floor.gains
+        return f_p, cop, lower
