@@ -113,15 +113,11 @@ def test_a_dcm_ahead_of_its_reference_gets_a_restoring_ground_force():
     records = []
 
     def hook(controller):
-        step = controller.step
-
-        def recorded(reading):
-            tau = step(reading)
+        def recorded(reading, tau):
             dcm = controller.dcm
             error = dcm.dcm_estimated()[0] - dcm.dcm_desired()[0]
             records.append((reading.time_s, error, controller.diag.ground_force[0]))
-            return tau
-        controller.step = recorded
+        controller.add_observer(recorded)
     result = simulate(_dynamic(1, pushes=(push,)), on_controller=hook)
     assert not result.fell and result.error is None
     t, error, force = np.array(records).T

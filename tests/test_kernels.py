@@ -40,13 +40,10 @@ def test_controller_torques_are_the_same_with_the_compiler_off(tmp_path):
     readings, torques = [], []
 
     def record(controller):
-        step = controller.step
-
-        def recorded(reading):
+        def recorded(reading, tau):
             readings.append(reading)
-            torques.append(step(reading).copy())
-            return torques[-1]
-        controller.step = recorded
+            torques.append(tau.copy())
+        controller.add_observer(recorded)
 
     result = simulate(scenario, on_controller=record)
     assert result.error is None and not result.fell and result.steps_completed == 1
