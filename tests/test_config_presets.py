@@ -41,7 +41,7 @@ def test_the_shipped_dynamic_scenario_uses_the_dynamic_gains_it_does_not_set():
     scenario = load_scenario("dynamic")
     for name, value in MODE_CONTROLLER["dynamic"].items():
         assert getattr(scenario.controller, name) == value, name
-    assert default_config("dynamic") == ControllerConfig(**MODE_CONTROLLER["dynamic"])
+    assert default_config("dynamic") == ControllerConfig.from_flat(MODE_CONTROLLER["dynamic"])
 
 
 def test_an_unknown_mode_is_a_config_error_naming_the_choices():

@@ -282,7 +282,7 @@ def test_short_phases_with_an_infeasible_vertical_force_run_on_in_closed_loop(mo
 
 def test_a_contact_ramp_longer_than_the_double_support_is_shortened_to_fit_it():
     scenario = load_scenario("level")
-    config = dataclasses.replace(scenario.controller, contact_ramp_s=1.5)
+    config = scenario.controller.with_flat(contact_ramp_s=1.5)
     gait = dataclasses.replace(scenario.gait, double_support_s=1.0, single_support_s=1.5)
     dataclasses.replace(scenario, gait=gait, controller=config)  # accepted: no ConfigError
     assert CompliantWalkController(gait, config, warm_up=False).strategy.ramp_s == 1.0

@@ -100,6 +100,5 @@ def test_a_push_in_double_support_delays_the_next_lift_off_and_the_walk_goes_on(
     assert result.error is None and not result.fell and result.steps_completed == 2
     planned = base.gait.double_support_s * 2 + base.gait.single_support_s  # 5.5 s
     assert first_time_of(result, Support.RIGHT) > planned + 0.1
-    no_wait = simulate(dataclasses.replace(pushed, controller=dataclasses.replace(pushed.controller,
-                                                                                  lift_off_max_wait_s=0.0)))
+    no_wait = simulate(dataclasses.replace(pushed, controller=pushed.controller.with_flat(lift_off_max_wait_s=0.0)))
     assert first_time_of(no_wait, Support.RIGHT) == pytest.approx(planned, abs=0.003)

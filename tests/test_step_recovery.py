@@ -75,7 +75,7 @@ def test_a_dcm_offset_moves_the_foothold_by_the_predicted_touchdown_error():
     # the kinematic limits: not beyond recovery_max_width_m, never across the stance foot, not too far ahead
     assert capture_foothold(planned, np.array([0.0, 0.5]), LEFT, config)[1] == config.recovery_max_width_m
     assert capture_foothold(planned, np.array([0.0, -0.3]), LEFT, config)[1] == 0.25  # by default never inward
-    inward = ControllerConfig(recovery_max_inward_m=0.1)
+    inward = ControllerConfig.from_flat({"recovery_max_inward_m": 0.1})
     assert capture_foothold(planned, np.array([0.0, -0.05]), LEFT, inward)[1] == pytest.approx(0.2)
     assert capture_foothold(planned, np.array([0.0, -0.3]), LEFT, inward)[1] == inward.recovery_min_width_m
     assert capture_foothold(np.array([0.4, -0.25]), np.array([0.0, 0.3]), RIGHT, inward)[1] == \
@@ -107,7 +107,7 @@ def test_a_retarget_keeps_the_swing_reference_continuous_and_reaches_its_goal():
 
 def test_recovery_widths_out_of_order_are_a_config_error():
     with pytest.raises(ConfigError, match="recovery_min_width_m"):
-        ControllerConfig(recovery_min_width_m=0.5, recovery_max_width_m=0.4)
+        ControllerConfig.from_flat({"recovery_min_width_m": 0.5, "recovery_max_width_m": 0.4})
 
 
 PUSH_NS = 25.0  # above the 18 N s of standing still on the stance sole, sideways
@@ -148,6 +148,6 @@ def test_the_limits_turn_with_the_heading():
     heading = math.radians(90.0)  # walking along +y: the left foot's side is -x
     goal = capture_foothold(np.array([0.0, 0.4]), np.array([-0.5, 0.0]), LEFT, config, heading)
     assert goal == pytest.approx([-config.recovery_max_width_m, 0.4])
-    inward = ControllerConfig(recovery_max_inward_m=0.1)
+    inward = ControllerConfig.from_flat({"recovery_max_inward_m": 0.1})
     goal = capture_foothold(np.array([-0.25, 0.4]), np.array([0.3, 0.0]), LEFT, inward, heading)
     assert goal == pytest.approx([-inward.recovery_min_width_m, 0.4])

@@ -65,8 +65,7 @@ def test_a_cop_outside_the_support_gets_the_force_through_the_com(f_p):
 
 def _standing(through_com: bool):
     scenario = base_scenario("level", PushPhase.STANDING)
-    return dataclasses.replace(scenario, controller=dataclasses.replace(scenario.controller,
-                                                                        force_through_com=through_com))
+    return dataclasses.replace(scenario, controller=scenario.controller.with_flat(force_through_com=through_com))
 
 
 def test_a_standing_forward_push_is_survived_only_with_the_force_through_the_com():
@@ -79,7 +78,7 @@ def _off_nominal(name: str, steps: int, plant: dict, gait: dict, through_com: bo
     base = load_scenario(name).with_steps(steps)
     return dataclasses.replace(base, plant=dataclasses.replace(base.plant, **plant),
                                gait=dataclasses.replace(base.gait, **gait),
-                               controller=dataclasses.replace(base.controller, force_through_com=through_com))
+                               controller=base.controller.with_flat(force_through_com=through_com))
 
 
 # off-nominal cases that walk only with the force through the CoM: (scenario, steps, plant, gait)
@@ -99,8 +98,8 @@ def test_off_nominal_cases_walk_with_the_force_through_the_com_and_fell_without(
     assert result.steps_completed == steps
     old = _off_nominal(name, steps, plant, gait, False)
     # without the other aids: the corner floor held and no CoM goal shift (both also help this case)
-    old = dataclasses.replace(old, controller=dataclasses.replace(old.controller, floor_relief_least=1.0,
+    old = dataclasses.replace(old, controller=old.controller.with_flat(floor_relief_least=1.0,
                                                                   stance_goal_shift_limit_m=0.0))
     if gait.get("step_length_m", 0.0) < 0:  # and the stance CoM target in front while walking backward
-        old = dataclasses.replace(old, controller=dataclasses.replace(old.controller, stance_com_forward_m=-0.04))
+        old = dataclasses.replace(old, controller=old.controller.with_flat(stance_com_forward_m=-0.04))
     assert simulate(old).fell, "the guard: without the force through the CoM this case fell"

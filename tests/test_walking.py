@@ -39,7 +39,7 @@ FORBIDDEN_MODULES = ("compliant_walk.plant", "compliant_walk.sim")
 def stand_scenario(duration_s: float, **controller_changes):
     base = load_scenario("stand")
     return dataclasses.replace(base, sim=dataclasses.replace(base.sim, duration=duration_s),
-                               controller=dataclasses.replace(base.controller, **controller_changes))
+                               controller=base.controller.with_flat(**controller_changes))
 
 
 def completed(result: RunResult, duration_s: float | None = None) -> RunResult:

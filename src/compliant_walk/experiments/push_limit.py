@@ -107,8 +107,7 @@ def base_scenario(name: str, phase: PushPhase, step_recovery: bool | None = None
         return load_scenario("stand")
     scenario = load_scenario(name)
     if step_recovery is not None:
-        scenario = dataclasses.replace(scenario, controller=dataclasses.replace(scenario.controller,
-                                                                                step_recovery=step_recovery))
+        scenario = dataclasses.replace(scenario, controller=scenario.controller.with_flat(step_recovery=step_recovery))
     if scenario.gait.steps < 3:
         raise ConfigError(f"a {phase.value}-support push needs a walk of at least 3 steps; "
                           f"{scenario.name} has {scenario.gait.steps}", key="gait.steps", source=scenario.source)

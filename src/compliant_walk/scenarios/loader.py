@@ -7,7 +7,6 @@ key and what would have been valid, before anything runs.
 
 from __future__ import annotations
 
-import dataclasses
 import re
 import tomllib
 from collections.abc import Mapping
@@ -15,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams, flat_field
 from compliant_walk.controller.params.footsteps import swings_to_waypoints
 from compliant_walk.controller.params.robot_defaults import robot_defaults, scaled_defaults
 from compliant_walk.errors import ConfigError, UnknownScenarioError
@@ -164,7 +163,7 @@ def scenario_from_dict(data: Mapping[str, Any], source: str | None = None) -> Sc
     sim = from_mapping(SimSpec, _table(data, "sim", source), prefix="sim.", source=source)
     table = {**robot_defaults(robot, gait.mode).controller, **_controller_table(_table(data, "controller", source),
                                                                                  source)}
-    controller = from_mapping(ControllerConfig, table, prefix="controller.", source=source)
+    controller = ControllerConfig.from_flat(table, source=source)
     return Scenario(name=name, description=description, gait=gait, terrain=terrain, plant=plant,
                     pushes=pushes, sim=sim, controller=controller, source=source, robot=robot)
 
@@ -181,8 +180,7 @@ def _controller_table(table: Mapping[str, Any] | None, source: str | None) -> di
             if field in table:
                 raise ConfigError(f"give either {field} or its older name {alias}, not both",
                                   key=f"controller.{alias}", source=source)
-            spec = next(f for f in dataclasses.fields(ControllerConfig) if f.name == field)
-            table[field] = check_value(spec, table.pop(alias), f"controller.{alias}", source)  # errors name the alias
+            table[field] = check_value(flat_field(field), table.pop(alias), f"controller.{alias}", source)  # names the alias
     return table
 
 

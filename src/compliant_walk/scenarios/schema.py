@@ -15,7 +15,7 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams, controller_key_docs
 from compliant_walk.controller.params.presets import MODE_CONTROLLER, MODE_GAIT, STATIC_GAIT
 from compliant_walk.controller.params.robot_defaults import com_height_range_m, robot_defaults
 from compliant_walk.errors import ConfigError
@@ -191,7 +191,7 @@ class Scenario:
             object.__setattr__(self, "gait", GaitParams(**robot_defaults(self.robot).gait))
         if self.controller is None and isinstance(self.gait, GaitParams):
             defaults = robot_defaults(self.robot, self.gait.mode).controller
-            object.__setattr__(self, "controller", ControllerConfig(**defaults))
+            object.__setattr__(self, "controller", ControllerConfig.from_flat(defaults))
         for key, value, cls in (("gait", self.gait, GaitParams), ("terrain", self.terrain, TerrainSpec),
                                 ("plant", self.plant, PlantSpec), ("sim", self.sim, SimSpec),
                                 ("controller", self.controller, ControllerConfig)):
@@ -202,8 +202,8 @@ class Scenario:
                 raise TypeError(f"Scenario.pushes must hold PushSpec, got {type(push).__name__}")
         self._check_turning()
         lo, hi = com_height_range_m(self.robot)
-        if not lo <= self.controller.com_height_m <= hi:
-            raise ConfigError(f"{self.controller.com_height_m!r} is out of range for the robot {self.robot.name}; "
+        if not lo <= self.controller.com_plan.height_m <= hi:
+            raise ConfigError(f"{self.controller.com_plan.height_m!r} is out of range for the robot {self.robot.name}; "
                               f"valid range [{lo:g}, {hi:g}] m", key="controller.com_height_m", source=self.source)
         stiffness = self.plant.ground_stiffness
         if stiffness is not None and stiffness < 2.0 * self.sim.physics_dt - 1e-12:
@@ -217,8 +217,9 @@ class Scenario:
         the closed-form swing IK with the hip yaw; docs/design.md, "Turning"); a goal's yaw
         needs them free."""
         drive = not self.plant.lock_hip_yaw and self.robot == TAEMU
-        if self.controller.drive_hip_yaw != drive:
-            object.__setattr__(self, "controller", dataclasses.replace(self.controller, drive_hip_yaw=drive))
+        if self.controller.torques.drive_hip_yaw != drive:
+            torques = dataclasses.replace(self.controller.torques, drive_hip_yaw=drive)
+            object.__setattr__(self, "controller", dataclasses.replace(self.controller, torques=torques))
         if not self.gait.turns:
             return
         yaws = ", ".join(f"{w[2]:g}" for w in self.gait.route)
@@ -280,11 +281,11 @@ def scenario_key_docs() -> list[tuple[str, str, str, str]]:
                 doc += f" ({mode} default {defaults[key]:g})"
         rows.append((f"gait.{key}", STATIC_GAIT.get(name, f.default), describe_range(f.metadata), doc))
     rows += terrain_key_docs()
-    for section, cls in (("plant", PlantSpec), ("push", PushSpec), ("sim", SimSpec),
-                         ("controller", ControllerConfig)):
-        rows += [(f"{section}.{name}", default, valid,
-                  doc + (f" (dynamic default {_fmt_default(MODE_CONTROLLER['dynamic'][name])})"
-                         if section == "controller" and name in MODE_CONTROLLER["dynamic"] else ""))
-                 for name, default, valid, doc in field_docs(cls)]
+    for section, cls in (("plant", PlantSpec), ("push", PushSpec), ("sim", SimSpec)):
+        rows += [(f"{section}.{name}", default, valid, doc) for name, default, valid, doc in field_docs(cls)]
+    rows += [(f"controller.{name}", default, valid,
+              doc + (f" (dynamic default {_fmt_default(MODE_CONTROLLER['dynamic'][name])})"
+                     if name in MODE_CONTROLLER["dynamic"] else ""))
+             for name, default, valid, doc in controller_key_docs()]
     return [(key, _fmt_default(default), "true or false" if isinstance(default, bool) else valid, doc)
             for key, default, valid, doc in rows]

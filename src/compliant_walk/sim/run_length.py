@@ -26,7 +26,7 @@ def run_duration_s(scenario) -> float:
         return scenario.sim.duration
     gait, wait = scenario.gait, 0.0
     if gait.mode == "quasi-dynamic":
-        transfer = max(0.0, scenario.controller.quasi_dynamic_transfer_s - gait.double_support_s)
+        transfer = max(0.0, scenario.controller.com_plan.quasi_dynamic_transfer_s - gait.double_support_s)
         wait = (MAX_WAIT_S + transfer) * gait.steps
     return plan_duration_s(scenario.gait, SETTLE_S) + wait
 

@@ -49,4 +49,4 @@ def start_pose(model: mujoco.MjModel, gait: GaitParams, config: ControllerConfig
     """The pose a walk of ``gait`` and ``config`` starts from (``simulate()``'s, and
     ``compliant_walk.standing_pose``'s): :func:`standing_pose` at the gait's step width and
     the config's CoM height."""
-    return standing_pose(model, gait.step_width_m, config.com_height_m, robot=robot)
+    return standing_pose(model, gait.step_width_m, config.com_plan.height_m, robot=robot)

@@ -61,7 +61,7 @@ G_F_P, G_COP, N_BUFFER_ROWS = G_TOUCHDOWN + 1, G_TOUCHDOWN + 2, G_TOUCHDOWN + 3
 def contact_ramp_s(config: ControllerConfig, double_support_s: float) -> float:
     """The corner-load ramp of the dynamic gait [s]: ``contact_ramp_s``, but at most half a
     double support (the landing foot's ramp up, then the leaving foot's ramp down)."""
-    return min(config.contact_ramp_s, RAMP_SHARE * double_support_s)
+    return min(config.forces.contact_ramp_s, RAMP_SHARE * double_support_s)
 
 
 class DcmGait:
@@ -70,8 +70,8 @@ class DcmGait:
 
     def __init__(self, sequencer: GaitSequencer, config: ControllerConfig, mass_kg: float, gravity_m_s2: float,
                  period_s: float):
-        self.omega_per_s = math.sqrt(gravity_m_s2 / config.com_height_m)
-        self.com_height_m = config.com_height_m
+        self.omega_per_s = math.sqrt(gravity_m_s2 / config.com_plan.height_m)
+        self.com_height_m = config.com_plan.height_m
         self.sequencer = sequencer
         self.table = build_plan(sequencer.plan, sequencer.phases, self.omega_per_s)
         self.buffer = np.zeros((N_BUFFER_ROWS, 3))  # rows G_*
@@ -80,10 +80,11 @@ class DcmGait:
         self.largest_error_m = 0.0  # its largest component's magnitude [m] (when predicted this cycle)
         self._f_p, self._cop = self.buffer[G_F_P], self.buffer[G_COP]  # what update returns
         self.regulator = DcmRegulator(mass_kg=mass_kg, gravity_m_s2=gravity_m_s2, omega_per_s=self.omega_per_s,
-                                      gain_per_s=config.dcm_gain_per_s, kp_z=config.com_kp_z, kd_z=config.com_kd_z,
-                                      filter_s=config.force_filter_s, period_s=period_s,
-                                      ki_per_s2=config.dcm_ki_per_s2, leak_s=DCM_INTEGRAL_LEAK_S,
-                                      com_height_m=config.com_height_m, state=self.buffer[G_REGULATOR:G_TOUCHDOWN])
+                                      gain_per_s=config.dcm.gain_per_s, kp_z=config.com_regulator.kp_z,
+                                      kd_z=config.com_regulator.kd_z,
+                                      filter_s=config.com_regulator.force_filter_s, period_s=period_s,
+                                      ki_per_s2=config.dcm.ki_per_s2, leak_s=DCM_INTEGRAL_LEAK_S,
+                                      com_height_m=config.com_plan.height_m, state=self.buffer[G_REGULATOR:G_TOUCHDOWN])
         self._index, self._phase_start_s = sequencer.index, sequencer.phase_start_s  # the phase of last cycle
         self._scratch = np.zeros((N_REF_ROWS, 3))
         self._held_s = 0.0  # how long this double support is held after an early touchdown [s]

@@ -102,13 +102,13 @@ def capture_foothold(planned_rel_stance: np.ndarray, touchdown_error: np.ndarray
     gy = float(planned_rel_stance[1] + touchdown_error[1])
     x, y = rotate_xy(gx, gy, -heading_rad)  # in the heading frame
     px, py = rotate_xy(float(planned_rel_stance[0]), float(planned_rel_stance[1]), -heading_rad)
-    reach = config.recovery_max_step_m
+    reach = config.recovery.max_step_m
     bound = max(reach, abs(px))  # a planned foothold is never pulled in
     x = min(max(x, -bound), bound)
     side = 1.0 if swing == LEFT else -1.0
     width = side * float(py)  # the planned width, beside the stance foot toward the swing foot's side
-    inner = min(max(config.recovery_min_width_m, width - config.recovery_max_inward_m), width)
-    y = side * min(max(side * y, inner), max(config.recovery_max_width_m, width))
+    inner = min(max(config.recovery.min_width_m, width - config.recovery.max_inward_m), width)
+    y = side * min(max(side * y, inner), max(config.recovery.max_width_m, width))
     return np.array(rotate_xy(x, y, heading_rad))
 
 
@@ -120,7 +120,7 @@ class StepRecovery:
         """``error``: the (2,) buffer the prediction is written to (DcmGait.touchdown_error; None: a new one)."""
         self.config = config
         params = np.empty(N_PARAMS)
-        params[P_GAIN], params[P_KI], params[P_OMEGA] = config.dcm_gain_per_s, config.dcm_ki_per_s2, omega_per_s
+        params[P_GAIN], params[P_KI], params[P_OMEGA] = config.dcm.gain_per_s, config.dcm.ki_per_s2, omega_per_s
         params[P_MARGIN] = CLIP_MARGIN_M
         params.flags.writeable = False
         self.params = params
@@ -157,7 +157,7 @@ class StepRecovery:
         """A cycle for which :meth:`remaining_s` was >= 0 and the prediction was made (into
         ``self.error``; ``largest``: its largest component's magnitude [m], as
         :func:`touchdown_dcm_error` returns it): retarget ``swing_leg`` (a SwingLeg) when it needs it."""
-        trigger = self.config.recovery_trigger_m
+        trigger = self.config.recovery.trigger_m
         if not self.active:
             self._over = self._over + 1 if largest >= trigger else 0
             if self._over < PERSIST_CYCLES:
@@ -173,6 +173,6 @@ class StepRecovery:
         self.active = True
         self.foothold[:] = goal
         self.largest_shift_m = max(self.largest_shift_m, float(np.hypot(*(goal - self.planned))))
-        horizontal = self.config.swing_horizontal_fraction * duration_s
+        horizontal = self.config.swing.horizontal_fraction * duration_s
         by_s = min(max(horizontal, elapsed_s + SETTLE_S), HORIZONTAL_CAP_SHARE * duration_s)
         swing_leg.retarget(t, goal, by_s)

@@ -32,6 +32,7 @@ import numpy as np
 from compliant_walk.controller.forces import force_kernels as fk
 from compliant_walk.controller.forces.equality_qp import active_set_of, optimum_on_active_set
 from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.params.contact_params import ForceParams
 from compliant_walk.errors import SolverError
 
 N_CORNERS = fk.N_CORNERS
@@ -70,24 +71,24 @@ class ForceSolution(NamedTuple):
         return _ONES @ self.forces - self.desired_total
 
 
-_CONFIG = ControllerConfig()  # the defaults below are the config's (declared once, there)
+_FORCES = ForceParams()  # the defaults below are the config's (declared once, there)
 
 
 @dataclass(frozen=True)
 class DistributionWeights:
-    """Weights of the distribution QPs; the defaults are ControllerConfig's ``moment_weight``,
-    ``force_regularisation`` [1/m^2], ``force_through_com`` and ``force_smoothing`` [1/m^2]."""
+    """Weights of the distribution QPs; the defaults are ControllerConfig's (``cfg.forces``:
+    ``moment_weight``, ``regularisation`` [1/m^2], ``through_com`` and ``smoothing`` [1/m^2])."""
 
-    moment_weight: float = _CONFIG.moment_weight
-    regularisation: float = _CONFIG.force_regularisation
-    through_com: bool = _CONFIG.force_through_com  # horizontal forces from the realised CoP: the total through the CoM
-    smoothing: float = _CONFIG.force_smoothing  # pull of the vertical forces toward last cycle's, regularisation's units
+    moment_weight: float = _FORCES.moment_weight
+    regularisation: float = _FORCES.regularisation
+    through_com: bool = _FORCES.through_com  # horizontal forces from the realised CoP: the total through the CoM
+    smoothing: float = _FORCES.smoothing  # pull of the vertical forces toward last cycle's, regularisation's units
 
     @classmethod
     def from_config(cls, config: ControllerConfig) -> DistributionWeights:
-        """The weights ``config`` sets."""
-        return cls(moment_weight=config.moment_weight, regularisation=config.force_regularisation,
-                   through_com=config.force_through_com, smoothing=config.force_smoothing)
+        """The weights ``config`` sets (its ``forces``)."""
+        return cls(moment_weight=config.forces.moment_weight, regularisation=config.forces.regularisation,
+                   through_com=config.forces.through_com, smoothing=config.forces.smoothing)
 
 
 _DEFAULT_WEIGHTS = DistributionWeights()

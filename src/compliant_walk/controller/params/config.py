@@ -7,13 +7,20 @@ model. Every field states its unit and valid range; instances validate themselve
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
 
+from compliant_walk.controller.params.com_params import ComPlanParams, ComRegulatorParams, ModelErrorParams
+from compliant_walk.controller.params.contact_params import FloorReliefParams, ForceParams, LiftOffParams, TouchdownParams
+from compliant_walk.controller.params.dcm_params import DcmParams, StepRecoveryParams
+from compliant_walk.controller.params.flat_keys import FLAT_KEYS
 from compliant_walk.controller.params.footsteps import route_translations, swings_to_waypoints
 from compliant_walk.controller.params.gait_region import check_gait_region
+from compliant_walk.controller.params.leg_params import EstimationParams, SwingParams, TorqueParams
 from compliant_walk.controller.params.presets import GAIT_MODES, controller_defaults, gait_defaults
 from compliant_walk.errors import ConfigError
-from compliant_walk.params import check_fields, check_value, param
+from compliant_walk.params import check_fields, check_value, describe_range, param
 
 TURN_STEP_DEFAULT_DEG = 15.0  # the turn per swing toward a goal's yaw [deg] (docs/design.md, "Turning")
 # the sharpest turn per swing accepted [deg]: 45 turns 90 and 180 deg in every mode (feet within 2.3 deg of the
@@ -127,156 +134,90 @@ def check_goal(gait: GaitParams) -> None:
                           key="gait.steps")
 
 
-FIVE = 5  # gains per leg, in the order hip roll, hip pitch, knee, ankle pitch, ankle roll
-
-
 @dataclass(frozen=True)
 class ControllerConfig:
-    """Gains and shaping constants; the scenario's ``[controller]`` table sets any of them."""
+    """Gains and shaping constants: each block's own parameters (``cfg.com_regulator.kp_xy``).
 
-    com_height_m: float = param(0.76, lo=0.3, hi=1.5, unit="m",
-                                 doc="desired CoM height above the stance sole (a scenario also checks it against its "
-                                     "robot: TaeMu [0.55, 0.8] m)")
-    com_kp_xy: float = param(40.0, lo=0.0, hi=400.0, unit="1/s^2", doc="CoM regulator P gain, horizontal")
-    com_kd_xy: float = param(12.0, lo=0.0, hi=100.0, unit="1/s", doc="CoM regulator D gain, horizontal")
-    com_kp_z: float = param(100.0, lo=0.0, hi=1000.0, unit="1/s^2", doc="CoM regulator P gain, vertical")
-    com_kd_z: float = param(20.0, lo=0.0, hi=200.0, unit="1/s", doc="CoM regulator D gain, vertical")
-    com_error_limit_m: float = param(0.05, lo=0.005, hi=0.5, unit="m", doc="bound on the horizontal CoM error fed to the PD")
-    com_profile: str = param("quintic", choices=("cubic", "quintic"),
-                             doc="CoM transfer profile: the paper's cubic, or a quintic without acceleration steps")
-    feedforward: bool = param(True, doc="use the desired CoM acceleration and velocity (1b feed-forward)")
-    stance_com_forward_m: float = param(0.04, lo=-0.1, hi=0.1, unit="m",
-                                        doc="single-support CoM target ahead of the sole centre in the walking "
-                                            "direction (behind it when walking backward)")
-    stance_goal_shift_limit_m: float = param(0.04, lo=0.0, hi=0.1, unit="m", doc="bound on the shift of each CoM "
-                                             "goal by the CoM offset the horizontal integral measures (0: no shift)")
-    stance_com_inward_m: float = param(0.04, lo=-0.05, hi=0.07, unit="m", doc="single-support CoM target toward the other foot")
-    joint_damping_nms_rad: float = param(5.0, lo=0.0, hi=50.0, unit="N m s/rad",
-                                         doc="D of eq. (6); damps the legs when the board stops at a limit "
-                                             "(scenario files may also spell it joint_damping_nms)")
-    base_kp_nm_rad: float = param(300.0, lo=0.0, hi=5000.0, unit="N m/rad", doc="trunk roll/pitch stiffness at the stance hips")
-    base_kd_nms_rad: float = param(30.0, lo=0.0, hi=500.0, unit="N m s/rad", doc="trunk roll/pitch damping at the stance hips")
-    swing_kp: tuple = param((400.0, 400.0, 400.0, 150.0, 60.0), lo=0.0, hi=5000.0, length=FIVE, unit="N m/rad",
-                            doc="swing PD stiffness: hip roll, hip pitch, knee, ankle pitch, ankle roll")
-    swing_kd: tuple = param((12.0, 12.0, 12.0, 4.0, 2.0), lo=0.0, hi=200.0, length=FIVE, unit="N m s/rad",
-                            doc="swing PD damping, same joint order")
-    soften_from: float = param(0.75, lo=0.0, hi=1.0, doc="swing phase fraction after which the swing gains are lowered")
-    soften_leg_scale: float = param(0.3, lo=0.0, hi=1.0, doc="hip and knee gain factor at touchdown")
-    soften_ankle_scale: float = param(0.1, lo=0.0, hi=1.0, doc="ankle gain factor at touchdown")
-    swing_horizontal_fraction: float = param(0.85, lo=0.3, hi=1.0, doc="swing phase fraction by which the horizontal motion ends")
-    swing_pd_ramp_s: float = param(0.1, lo=0.0, hi=1.0, unit="s", doc="swing PD ramp-in after lift-off")
-    contact_ramp_s: float = param(0.9, lo=0.0, hi=2.0, unit="s",
-                                  doc="corner-force ramp before lift-off and after touchdown (at most the double "
-                                      "support, quasi-dynamic 0.75 of it)")
-    force_filter_s: float = param(0.02, lo=0.0, hi=0.2, unit="s",
-                                  doc="time constant of the low-pass on the CoM regulator's f_P (0: none, as in the paper)")
-    support_filter_s: float = param(0.0, lo=0.0, hi=0.2, unit="s",
-                                    doc="time constant of the low-pass on the support's velocity in the CoM regulator's "
-                                        "D term (0: none)")
-    corner_force_floor_n: float = param(10.0, lo=0.0, hi=100.0, unit="N", doc="least vertical force per supporting corner")
-    floor_relief_least: float = param(0.2, lo=0.0, hi=1.0, doc="least factor on the corner floor while the desired "
-                                      "CoP lies outside the support (1: the floor never gives way)")
-    floor_relief_start_m: float = param(0.01, lo=0.0, hi=0.5, unit="m", doc="desired CoP this far from the realised "
-                                        "one before the corner floor starts to give way")
-    floor_relief_span_m: float = param(0.02, lo=1e-3, hi=0.5, unit="m", doc="further distance over which the floor "
-                                       "reaches its least factor")
-    floor_relief_ramp_s: float = param(0.02, lo=0.0, hi=1.0, unit="s", doc="time the floor's factor takes at least "
-                                       "to move from 1 to 0")
-    floor_relief_trunk_least: float = param(0.0, lo=0.0, hi=1.0, doc="factor on the trunk's roll/pitch gains when "
-                                            "the floor is at its least (they follow the floor's factor; 1: never lowered)")
-    force_through_com: bool = param(True, doc="horizontal ground force from the CoP the corner forces realise, "
-                                              "so the total passes through the CoM when the desired CoP is outside")
-    moment_weight: float = param(1.0, lo=1e-6, hi=1e6, doc="weight of the moment rows of eqs. (3)-(5) against the sum row")
-    force_regularisation: float = param(1e-4, lo=1e-9, hi=1.0, unit="1/m^2", doc="Tikhonov weight of the force QP")
-    force_smoothing: float = param(1e-3, lo=0.0, hi=1.0, unit="1/m^2",
-                                   doc="weight of the force QP's pull toward last cycle's corner forces (0: none)")
-    early_touchdown: bool = param(True, doc="end single support when the swing foot is found in contact")
-    touchdown_force_n: float = param(60.0, lo=5.0, hi=600.0, unit="N",
-                                     doc="estimated swing-foot force, above its free-swing mean, taken as touchdown")
-    touchdown_filter_s: float = param(0.01, lo=0.0, hi=0.1, unit="s",
-                                      doc="time constant of the low-pass on the touchdown observer's force estimate")
-    touchdown_noise_factor: float = param(4.0, lo=0.0, hi=20.0,
-                                          doc="touchdown also needs the force above its free-swing mean by this many "
-                                              "free-swing standard deviations")
-    com_ki_xy: float = param(10.0, lo=0.0, hi=200.0, unit="1/s^3",
-                             doc="integral gain on the horizontal CoM error (a steady CoP offset, e.g. a CoM off the model's)")
-    com_ki_z: float = param(50.0, lo=0.0, hi=500.0, unit="1/s^3",
-                            doc="integral gain on the vertical CoM error (the weight estimate, e.g. a mass off the model's)")
-    com_integral_limit_m_s2: float = param(0.6, lo=0.0, hi=3.0, unit="m/s^2",
-                                           doc="bound on the horizontal integral correction (per kg of the model)")
-    weight_correction_limit: float = param(0.4, lo=0.0, hi=0.9,
-                                           doc="bound on the weight estimate's correction, as a fraction of the model's weight")
-    com_integral_leak_s: float = param(5.0, lo=0.0, hi=100.0, unit="s",
-                                       doc="time constant of the horizontal integral's leak (0: no leak)")
-    lift_off_capture_tolerance_m: float = param(
-        0.05, lo=0.005, hi=0.5, unit="m",
-        doc="the foot that lifts next is unloaded only while the horizontal capture-point error "
-            "(CoM error + velocity error / omega) is below this; otherwise the lift-off waits")
-    lift_off_max_wait_s: float = param(3.0, lo=0.0, hi=20.0, unit="s",
-                                       doc="the longest a lift-off waits for the capture point (0: never)")
-    touchdown_knee_min_deg: float = param(
-        25.0, lo=0.0, hi=60.0, unit="deg",
-        doc="the CoM walks lower than com_height_m where the plan's footholds need it: the swing knee bent at "
-            "least this at touchdown (controller/planning/reach.py; the paper's gaits reach theirs with 30 and 28 deg)")
-    quasi_dynamic_inward_m: float = param(
-        0.02, lo=-0.05, hi=0.07, unit="m",
-        doc="quasi-dynamic gait: the CoM goal over the next foot, this far from its centre toward the other foot "
-            "(the paper: 0)")
-    quasi_dynamic_transfer_s: float = param(
-        1.5, lo=0.0, hi=5.0, unit="s",
-        doc="quasi-dynamic gait: the shortest CoM transfer; in a shorter double support the lift-off waits for it")
-    gyro_filter_s: float = param(0.01, lo=0.0, hi=0.1, unit="s", doc="time constant of the low-pass on the gyro (0: none)")
-    swing_anchor_filter_s: float = param(0.05, lo=0.0, hi=0.5, unit="s",
-                                         doc="time constant of the low-pass on the stance sole that anchors the swing reference")
-    dcm_gain_per_s: float = param(3.0, lo=0.0, hi=30.0, unit="1/s",
-                                  doc="dynamic gait: k of the DCM law, the rate at which a DCM error decays")
-    dcm_ki_per_s2: float = param(2.25, lo=0.0, hi=50.0, unit="1/s^2",
-                                 doc="dynamic gait: gain on the DCM error's leaky integral (a steady lag of the DCM)")
-    step_recovery: bool = param(True, doc="dynamic gait: move the swing's foothold mid-swing when the DCM "
-                                          "predicted at touchdown is off its reference by more than "
-                                          "recovery_trigger_m (docs/design.md, 'Stepping to recover')")
-    recovery_trigger_m: float = param(0.08, lo=0.005, hi=0.5, unit="m",
-                                      doc="dynamic gait: the predicted touchdown DCM error (largest of x, y) "
-                                          "from which a swing steps to recover")
-    recovery_max_step_m: float = param(0.55, lo=0.0, hi=0.8, unit="m",
-                                       doc="dynamic gait: a recovery foothold at most this far ahead of or "
-                                           "behind the stance sole centre")
-    recovery_min_width_m: float = param(0.18, lo=0.0, hi=0.6, unit="m",
-                                        doc="dynamic gait: a recovery foothold at least this far beside the "
-                                            "stance sole centre, toward its own side (the legs never cross)")
-    recovery_max_inward_m: float = param(0.0, lo=0.0, hi=0.4, unit="m",
-                                         doc="dynamic gait: a recovery foothold at most this much closer to the "
-                                             "stance foot than planned (0: never inward; with mass x 0.9 and encoder "
-                                             "noise inward steps near the end of a walk fell)")
-    recovery_max_width_m: float = param(0.45, lo=0.0, hi=0.8, unit="m",
-                                        doc="dynamic gait: a recovery foothold at most this far beside the stance "
-                                            "sole centre")
+    A scenario's ``[controller]`` table sets them by their flat keys (``com_kp_xy``), which
+    :data:`~compliant_walk.controller.params.flat_keys.FLAT_KEYS` maps onto the blocks'
+    fields: build from flat keys with :meth:`from_flat`, change some with :meth:`with_flat`,
+    read them all with :meth:`flat`, or one as an attribute (``cfg.com_kp_xy``, the same value).
+    """
 
-    drive_hip_yaw: bool = param(False, doc="the robot's hip-yaw joints are free (set from [plant] lock_hip_yaw, not "
-                                           "in a file): the "
-                                           "stance hips turn the trunk to its yaw reference and the swing servo "
-                                           "turns the swing foot (docs/design.md, 'Turning')")
-    trunk_yaw_kp_nm_rad: float = param(300.0, lo=0.0, hi=5000.0, unit="N m/rad",
-                                       doc="with drive_hip_yaw: trunk yaw stiffness at the stance hips")
-    trunk_yaw_kd_nms_rad: float = param(30.0, lo=0.0, hi=500.0, unit="N m s/rad",
-                                        doc="with drive_hip_yaw: trunk yaw damping at the stance hips")
-    swing_yaw_kp_nm_rad: float = param(200.0, lo=0.0, hi=5000.0, unit="N m/rad",
-                                       doc="with drive_hip_yaw: swing hip-yaw servo stiffness")
-    swing_yaw_kd_nms_rad: float = param(8.0, lo=0.0, hi=200.0, unit="N m s/rad",
-                                        doc="with drive_hip_yaw: swing hip-yaw servo damping")
+    com_plan: ComPlanParams = field(default_factory=ComPlanParams)
+    com_regulator: ComRegulatorParams = field(default_factory=ComRegulatorParams)
+    model_error: ModelErrorParams = field(default_factory=ModelErrorParams)
+    forces: ForceParams = field(default_factory=ForceParams)
+    floor_relief: FloorReliefParams = field(default_factory=FloorReliefParams)
+    torques: TorqueParams = field(default_factory=TorqueParams)
+    swing: SwingParams = field(default_factory=SwingParams)
+    touchdown: TouchdownParams = field(default_factory=TouchdownParams)
+    lift_off: LiftOffParams = field(default_factory=LiftOffParams)
+    estimation: EstimationParams = field(default_factory=EstimationParams)
+    dcm: DcmParams = field(default_factory=DcmParams)
+    recovery: StepRecoveryParams = field(default_factory=StepRecoveryParams)
 
     def __post_init__(self) -> None:
-        check_fields(self, "controller.")
-        if self.recovery_min_width_m > self.recovery_max_width_m:
-            raise ConfigError(f"recovery_min_width_m ({self.recovery_min_width_m} m) must not exceed "
-                              f"recovery_max_width_m ({self.recovery_max_width_m} m)",
-                              key="controller.recovery_min_width_m")
-        if self.com_kd_xy == 0.0 and self.com_kp_xy > 0.0:
-            raise ConfigError("com_kd_xy must be > 0 when com_kp_xy > 0 (an undamped CoM oscillates)",
-                              key="controller.com_kd_xy")
+        for block, cls in _BLOCK_TYPES.items():
+            if not isinstance(getattr(self, block), cls):
+                raise TypeError(f"ControllerConfig.{block} must be a {cls.__name__}, got {type(getattr(self, block)).__name__}")
+        for key, (block, name) in FLAT_KEYS.items():  # each value readable by its flat key too: cfg.com_kp_xy
+            object.__setattr__(self, key, getattr(getattr(self, block), name))
+
+    @classmethod
+    def from_flat(cls, values: Mapping[str, Any] | None = None, *, prefix: str = "controller.",
+                  source: str | None = None) -> ControllerConfig:
+        """The config that ``values`` (flat key -> value) sets, the rest at the defaults.
+
+        Raises:
+            ConfigError: an unknown key, a wrong type or a value out of range, naming
+                ``source``, the flat key (``prefix`` + key) and the valid range.
+        """
+        blocks: dict[str, dict[str, Any]] = {block.name: {} for block in dataclasses.fields(cls)}
+        for key, value in dict(values or {}).items():
+            if key not in FLAT_KEYS:
+                raise ConfigError(f"unknown key. Valid keys here: {', '.join(sorted(FLAT_KEYS))}", key=prefix + key,
+                                  source=source)
+            block, name = FLAT_KEYS[key]
+            blocks[block][name] = check_value(flat_field(key), value, prefix + key, source)
+        try:
+            return cls(**{block: _BLOCK_TYPES[block](**kwargs) for block, kwargs in blocks.items()})
+        except ConfigError as err:  # a check across fields: name the flat key
+            block, _, name = (err.key or "").removeprefix("controller.").partition(".")
+            key = _FLAT_OF.get((block, name))
+            raise ConfigError(err.detail, key=prefix + key if key else err.key, source=source) from None
+
+    def flat(self) -> dict[str, Any]:
+        """Every value by its flat key, in the order of FLAT_KEYS."""
+        return {key: getattr(getattr(self, block), name) for key, (block, name) in FLAT_KEYS.items()}
+
+    def with_flat(self, **values: Any) -> ControllerConfig:
+        """A copy with the values of these flat keys replaced (validated as :meth:`from_flat`)."""
+        return ControllerConfig.from_flat({**self.flat(), **values})
+
+
+
+_BLOCK_TYPES: dict[str, type] = {"com_plan": ComPlanParams, "com_regulator": ComRegulatorParams,
+                                 "model_error": ModelErrorParams, "forces": ForceParams,
+                                 "floor_relief": FloorReliefParams, "torques": TorqueParams, "swing": SwingParams,
+                                 "touchdown": TouchdownParams, "lift_off": LiftOffParams,
+                                 "estimation": EstimationParams, "dcm": DcmParams, "recovery": StepRecoveryParams}
+_FLAT_OF = {where: key for key, where in FLAT_KEYS.items()}
+
+
+def flat_field(key: str) -> dataclasses.Field:
+    """The block field behind a flat ``[controller]`` key (its unit, range and description)."""
+    block, name = FLAT_KEYS[key]
+    return next(f for f in dataclasses.fields(_BLOCK_TYPES[block]) if f.name == name)
+
+
+def controller_key_docs() -> list[tuple[str, Any, str, str]]:
+    """(flat key, default, valid range, description) of every ``[controller]`` key."""
+    return [(key, flat_field(key).default, describe_range(flat_field(key).metadata), flat_field(key).metadata["doc"])
+            for key in FLAT_KEYS]
 
 
 def default_config(mode: str = "static") -> ControllerConfig:
     """The gains of the gait ``mode`` on the shipped TaeMu: the field defaults, with the mode's
     own (controller/params/presets.py) in their place."""
-    return ControllerConfig(**controller_defaults(mode))
+    return ControllerConfig.from_flat(controller_defaults(mode))

@@ -26,7 +26,7 @@ MODE_GAIT: dict[str, dict[str, float]] = {
                 "double_support_s": 0.15, "single_support_s": 0.6},
 }
 
-#: ``ControllerConfig`` values each mode sets in place of the field defaults, by field. The
+#: ``ControllerConfig`` values each mode sets in place of the defaults, by flat key. The
 #: dynamic gait: a lower CoM for the reach of 0.4 m steps, a stiffer trunk and a better
 #: damped, faster-settling swing (docs/design.md, "Dynamic walking (DCM)").
 MODE_CONTROLLER: dict[str, dict[str, object]] = {
@@ -44,5 +44,5 @@ def gait_defaults(mode: str) -> dict[str, float]:
 
 
 def controller_defaults(mode: str) -> dict[str, object]:
-    """The ControllerConfig values of ``mode`` that differ from the field defaults, by field."""
+    """The ControllerConfig values of ``mode`` that differ from the defaults, by flat key."""
     return dict(MODE_CONTROLLER[mode])

@@ -99,7 +99,8 @@ def com_height_range_m(desc: RobotDescription) -> tuple[float, float]:
 @dataclass(frozen=True)
 class RobotDefaults:
     """The defaults of one robot and gait mode: ``gait`` by GaitParams field (every step
-    value), ``controller`` by ControllerConfig field (those that differ from the field defaults)."""
+    value), ``controller`` by flat key (controller/params/flat_keys.py; those that differ from
+    the defaults)."""
 
     gait: dict[str, float]
     controller: dict[str, object]
@@ -118,7 +119,7 @@ def robot_defaults(desc: RobotDescription = TAEMU, mode: str = "static") -> Robo
 
 
 def scaled_defaults(desc: RobotDescription) -> tuple[dict[str, float], dict[str, object]]:
-    """(gait defaults by GaitParams field, controller defaults by ControllerConfig field) of the
+    """(gait defaults by GaitParams field, controller defaults by flat key) of the
     static gait, scaled to ``desc``; empty for the shipped TaeMu (its defaults are the shipped ones)."""
     if desc.prepared:
         return {}, {}
@@ -140,16 +141,17 @@ def scaled_defaults(desc: RobotDescription) -> tuple[dict[str, float], dict[str,
     kp, kd = iota / tau ** 2, iota / tau
     scaled_controller = {
         "com_height_m": r(height),
-        "com_kp_xy": r(cfg.com_kp_xy / eta, 2), "com_kd_xy": r(cfg.com_kd_xy / math.sqrt(eta), 2),
-        "com_kp_z": r(cfg.com_kp_z / eta, 2), "com_kd_z": r(cfg.com_kd_z / math.sqrt(eta), 2),
-        "com_error_limit_m": r(cfg.com_error_limit_m * s),
-        "lift_off_capture_tolerance_m": r(cfg.lift_off_capture_tolerance_m * s),
-        "stance_com_forward_m": r(cfg.stance_com_forward_m * size.foot_length_m / ref.foot_length_m),
-        "stance_com_inward_m": r(cfg.stance_com_inward_m * size.foot_width_m / ref.foot_width_m),
-        "base_kp_nm_rad": r(cfg.base_kp_nm_rad * mu * eta, 1), "base_kd_nms_rad": r(cfg.base_kd_nms_rad * mu * eta ** 1.5, 2),
-        "swing_kp": tuple(r(k * kp, 1) for k in cfg.swing_kp), "swing_kd": tuple(r(k * kd, 2) for k in cfg.swing_kd),
-        "joint_damping_nms_rad": r(cfg.joint_damping_nms_rad * kd, 2),
-        "touchdown_force_n": r(max(5.0, cfg.touchdown_force_n * mu), 1),
-        "corner_force_floor_n": r(cfg.corner_force_floor_n * mu, 1),
+        "com_kp_xy": r(cfg.com_regulator.kp_xy / eta, 2), "com_kd_xy": r(cfg.com_regulator.kd_xy / math.sqrt(eta), 2),
+        "com_kp_z": r(cfg.com_regulator.kp_z / eta, 2), "com_kd_z": r(cfg.com_regulator.kd_z / math.sqrt(eta), 2),
+        "com_error_limit_m": r(cfg.com_regulator.error_limit_m * s),
+        "lift_off_capture_tolerance_m": r(cfg.lift_off.capture_tolerance_m * s),
+        "stance_com_forward_m": r(cfg.com_plan.stance_forward_m * size.foot_length_m / ref.foot_length_m),
+        "stance_com_inward_m": r(cfg.com_plan.stance_inward_m * size.foot_width_m / ref.foot_width_m),
+        "base_kp_nm_rad": r(cfg.torques.base_kp_nm_rad * mu * eta, 1),
+        "base_kd_nms_rad": r(cfg.torques.base_kd_nms_rad * mu * eta ** 1.5, 2),
+        "swing_kp": tuple(r(k * kp, 1) for k in cfg.swing.kp), "swing_kd": tuple(r(k * kd, 2) for k in cfg.swing.kd),
+        "joint_damping_nms_rad": r(cfg.torques.joint_damping_nms_rad * kd, 2),
+        "touchdown_force_n": r(max(5.0, cfg.touchdown.force_n * mu), 1),
+        "corner_force_floor_n": r(cfg.forces.corner_floor_n * mu, 1),
     }
     return scaled_gait, scaled_controller

@@ -116,9 +116,11 @@ def walking_config(config: ControllerConfig, gait: GaitParams, legs: LegGeometry
     if gait.steps == 0 or gait.mode not in ("static", "quasi-dynamic"):
         return config
     if gait.mode == "quasi-dynamic":
-        forward, inward = 0.0, config.quasi_dynamic_inward_m
+        forward, inward = 0.0, config.com_plan.quasi_dynamic_inward_m
     else:
-        forward, inward = config.stance_com_forward_m, config.stance_com_inward_m
-    height = reach_com_height(legs, gait.step_length_m, gait.step_width_m, forward, inward, config.com_height_m,
-                              config.touchdown_knee_min_deg, LOWEST_COM_FRACTION * config.com_height_m)
-    return config if height >= config.com_height_m else dataclasses.replace(config, com_height_m=height)
+        forward, inward = config.com_plan.stance_forward_m, config.com_plan.stance_inward_m
+    height = reach_com_height(legs, gait.step_length_m, gait.step_width_m, forward, inward, config.com_plan.height_m,
+                              config.com_plan.touchdown_knee_min_deg, LOWEST_COM_FRACTION * config.com_plan.height_m)
+    if height >= config.com_plan.height_m:
+        return config
+    return dataclasses.replace(config, com_plan=dataclasses.replace(config.com_plan, height_m=height))

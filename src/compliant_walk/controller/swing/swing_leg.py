@@ -64,12 +64,12 @@ class SwingLeg:
         self.lift_height_m = lift_height_m
         self.period_s = control_period_s
         self.ik = [leg_ik(model, s, robot) for s in names.SIDES]
-        self.servo = SwingServo(kp=np.array(cfg.swing_kp, dtype=float), kd=np.array(cfg.swing_kd, dtype=float),
-                                soften_from=cfg.soften_from, leg_scale=cfg.soften_leg_scale, ankle_scale=cfg.soften_ankle_scale,
-                                ramp_in_s=cfg.swing_pd_ramp_s)
+        self.servo = SwingServo(kp=np.array(cfg.swing.kp, dtype=float), kd=np.array(cfg.swing.kd, dtype=float),
+                                soften_from=cfg.swing.soften_from, leg_scale=cfg.swing.soften_leg_scale,
+                                ankle_scale=cfg.swing.soften_ankle_scale, ramp_in_s=cfg.swing.pd_ramp_s)
         self.observer = SwingContactObserver(OBSERVER_GAIN_PER_S, control_period_s,
-                                             alpha_of(cfg.touchdown_filter_s, control_period_s))
-        self._anchor_alpha = alpha_of(cfg.swing_anchor_filter_s, control_period_s)
+                                             alpha_of(cfg.touchdown.filter_s, control_period_s))
+        self._anchor_alpha = alpha_of(cfg.swing.anchor_filter_s, control_period_s)
         self._climb_m = CLIMB_CLEARANCE_M if predict_anchor else 0.0
         self._window = (BASELINE_FROM, TOUCHDOWN_ARMED_FROM)  # this swing's baseline start and arming phase
         self._baseline = [0, 0.0, 0.0]  # free-swing samples: count, sum [N], sum of squares [N^2]
@@ -95,15 +95,15 @@ class SwingLeg:
         self._geometry = [geometry if isinstance(ik, LegIK) else None for ik, geometry in zip(self.ik, geometries, strict=True)]
         self._gains[:] = self.servo.kp, self.servo.kd
         p = self._params
-        p[sc.P_ALPHA], p[sc.P_PERIOD], p[sc.P_RAMP_IN] = self._anchor_alpha, control_period_s, cfg.swing_pd_ramp_s
-        p[sc.P_SOFTEN_FROM], p[sc.P_LEG_SCALE], p[sc.P_ANKLE_SCALE] = (cfg.soften_from, cfg.soften_leg_scale,
-                                                                       cfg.soften_ankle_scale)
+        p[sc.P_ALPHA], p[sc.P_PERIOD], p[sc.P_RAMP_IN] = self._anchor_alpha, control_period_s, cfg.swing.pd_ramp_s
+        p[sc.P_SOFTEN_FROM], p[sc.P_LEG_SCALE], p[sc.P_ANKLE_SCALE] = (cfg.swing.soften_from, cfg.swing.soften_leg_scale,
+                                                                       cfg.swing.soften_ankle_scale)
         p[sc.P_PREDICT] = 1.0 if predict_anchor else 0.0
         if drive_yaw and not all(isinstance(ik, LegIK) and ik.yaw_through_hip for ik in self.ik):
             raise ValueError("driving the hip yaw needs the closed-form IK with the hip yaw axis through the hip point")
         self.drive_yaw = drive_yaw
         p[sc.P_DRIVE_YAW] = 1.0 if drive_yaw else 0.0
-        p[sc.P_YAW_KP], p[sc.P_YAW_KD] = cfg.swing_yaw_kp_nm_rad, cfg.swing_yaw_kd_nms_rad
+        p[sc.P_YAW_KP], p[sc.P_YAW_KD] = cfg.swing.yaw_kp_nm_rad, cfg.swing.yaw_kd_nms_rad
         p[sc.P_CLIMB] = self._climb_m
         self._legs = [slice(names.LEG * side + 1, names.LEG * side + names.LEG) for side in Foot]  # active joints of a leg
         self._first_joint = [names.LEG * int(side) + 1 for side in Foot]  # a leg's first active joint (the hip roll)
@@ -124,7 +124,7 @@ class SwingLeg:
         self.trajectory = SwingTrajectory(
             t0_s=t, duration_s=duration_s, start=state.sole_centres[swing] - state.sole_centres[stance],
             goal=np.asarray(goal_rel_stance, dtype=float), lift_height_m=self.lift_height_m,
-            horizontal_fraction=self.config.swing_horizontal_fraction, start_roll_pitch=np.array([roll, pitch]),
+            horizontal_fraction=self.config.swing.horizontal_fraction, start_roll_pitch=np.array([roll, pitch]),
             climb_clearance_m=self._climb_m)
         self.side, self.stance = swing, stance
         self._stance_index, self._side_index = int(stance), int(swing)  # swing_cycle's stance and side arguments
@@ -206,8 +206,8 @@ class SwingLeg:
             mean = base[1] / base[0]
             spread = max(base[2] / base[0] - mean * mean, 0.0) ** 0.5
         cfg = self.config
-        threshold = max(cfg.touchdown_force_n, cfg.touchdown_noise_factor * spread)
-        return cfg.early_touchdown and fz - mean > threshold
+        threshold = max(cfg.touchdown.force_n, cfg.touchdown.noise_factor * spread)
+        return cfg.touchdown.early and fz - mean > threshold
 
     def add_torque(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading) -> None:
         """Add the swing PD (or its fade-out after touchdown) to ``tau`` (12,) [N m]."""
@@ -215,7 +215,7 @@ class SwingLeg:
             return
         leg = self._legs[self.side]
         if self.trajectory is None:  # landed: fade the PD out, do not press on
-            fade = 1.0 - ramp(t - self.landed_at_s, self.config.swing_pd_ramp_s)
+            fade = 1.0 - ramp(t - self.landed_at_s, self.config.swing.pd_ramp_s)
             if fade > 0.0:
                 tau[leg] += fade * self.last_pd
                 if self.drive_yaw:

@@ -31,7 +31,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.params.config import flat_field
+from compliant_walk.controller.params.flat_keys import FLAT_KEYS
 from compliant_walk.errors import ConfigError
 from compliant_walk.scenarios import GAIT_KEYS, PlantSpec, Scenario, SimSpec, scenario_from_dict, shipped_names
 from compliant_walk.scenarios.schema import gait_field
@@ -104,12 +105,14 @@ def _schema_field(section: str, name: str, base: Mapping[str, Any]) -> dataclass
     """The dataclass field behind ``section.name`` (None when there is none)."""
     if section == "gait":
         return gait_field(name) if name in GAIT_KEYS else None
+    if section == "controller":
+        return flat_field(name) if name in FLAT_KEYS else None
     if section == "terrain":
         kind = dict(base.get("terrain") or {}).get("type", "flat")
         spec = {"rocker": RockerSpec, "step": StepSpec}.get(kind)
         classes = (spec,) if spec else ()
     else:
-        classes = {"plant": (PlantSpec,), "sim": (SimSpec,), "controller": (ControllerConfig,)}.get(section, ())
+        classes = {"plant": (PlantSpec,), "sim": (SimSpec,)}.get(section, ())
     for cls in classes:
         for f in dataclasses.fields(cls):
             if f.name == name and "lo" in f.metadata:

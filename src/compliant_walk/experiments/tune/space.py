@@ -15,7 +15,8 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.params.config import ControllerConfig, flat_field
+from compliant_walk.controller.params.flat_keys import FLAT_KEYS
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import describe_range
 
@@ -57,14 +58,15 @@ class Gain:
 def tunable_names() -> list[str]:
     """The ``[controller]`` keys that can be tuned: number fields and vector components."""
     names = []
-    for f in dataclasses.fields(ControllerConfig):
+    for key in FLAT_KEYS:
+        f = flat_field(key)
         default = f.default
         if isinstance(default, bool) or f.metadata.get("lo") is None:
             continue
         if isinstance(default, tuple):
-            names += [f"{f.name}[{i}]" for i in range(len(default))]
+            names += [f"{key}[{i}]" for i in range(len(default))]
         elif isinstance(default, int | float):
-            names.append(f.name)
+            names.append(key)
     return names
 
 
@@ -73,14 +75,13 @@ def _field(key: str) -> tuple[dataclasses.Field, int | None]:
     if match is None or key not in tunable_names():
         raise ConfigError(f"not a tunable [controller] gain; valid: {', '.join(tunable_names())}", source=f"--gains {key}")
     name, index = match.groups()
-    field = next(f for f in dataclasses.fields(ControllerConfig) if f.name == name)
-    return field, None if index is None else int(index)
+    return flat_field(name), None if index is None else int(index)
 
 
 def current_value(config: ControllerConfig, key: str) -> float:
     """The value of gain ``key`` in ``config``."""
-    field, index = _field(key)
-    value = getattr(config, field.name)
+    _, index = _field(key)
+    value = config.flat()[_NAME.match(key).group(1)]
     return float(value if index is None else value[index])
 
 

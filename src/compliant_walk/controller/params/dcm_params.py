@@ -1,0 +1,57 @@
+"""The dynamic gait's parameters: the DCM law and stepping to recover.
+
+Each block's own frozen, validated dataclass, composed into
+:class:`~compliant_walk.controller.params.config.ControllerConfig` (``cfg.<block>.<field>``);
+the flat keys of scenario files map onto these fields in controller/params/flat_keys.py.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from compliant_walk.errors import ConfigError
+from compliant_walk.params import check_fields, param
+
+
+@dataclass(frozen=True)
+class DcmParams:
+    """The dynamic gait's DCM law (controller/dcm/dcm_regulator.py)."""
+
+    gain_per_s: float = param(3.0, lo=0.0, hi=30.0, unit="1/s",
+                              doc="dynamic gait: k of the DCM law, the rate at which a DCM error decays")
+    ki_per_s2: float = param(2.25, lo=0.0, hi=50.0, unit="1/s^2",
+                             doc="dynamic gait: gain on the DCM error's leaky integral (a steady lag of the DCM)")
+
+    def __post_init__(self) -> None:
+        check_fields(self, "controller.dcm.")
+
+
+@dataclass(frozen=True)
+class StepRecoveryParams:
+    """Stepping to recover, in the dynamic gait (controller/dcm/step_recovery.py)."""
+
+    enabled: bool = param(True, doc="dynamic gait: move the swing's foothold mid-swing when the DCM "
+                                    "predicted at touchdown is off its reference by more than "
+                                    "recovery_trigger_m (docs/design.md, 'Stepping to recover')")
+    trigger_m: float = param(0.08, lo=0.005, hi=0.5, unit="m",
+                             doc="dynamic gait: the predicted touchdown DCM error (largest of x, y) "
+                                 "from which a swing steps to recover")
+    max_step_m: float = param(0.55, lo=0.0, hi=0.8, unit="m",
+                              doc="dynamic gait: a recovery foothold at most this far ahead of or "
+                                  "behind the stance sole centre")
+    min_width_m: float = param(0.18, lo=0.0, hi=0.6, unit="m",
+                               doc="dynamic gait: a recovery foothold at least this far beside the "
+                                   "stance sole centre, toward its own side (the legs never cross)")
+    max_inward_m: float = param(0.0, lo=0.0, hi=0.4, unit="m",
+                                doc="dynamic gait: a recovery foothold at most this much closer to the "
+                                    "stance foot than planned (0: never inward; with mass x 0.9 and encoder "
+                                    "noise inward steps near the end of a walk fell)")
+    max_width_m: float = param(0.45, lo=0.0, hi=0.8, unit="m",
+                               doc="dynamic gait: a recovery foothold at most this far beside the stance "
+                                   "sole centre")
+
+    def __post_init__(self) -> None:
+        check_fields(self, "controller.recovery.")
+        if self.min_width_m > self.max_width_m:
+            raise ConfigError(f"min_width_m ({self.min_width_m} m) must not exceed max_width_m ({self.max_width_m} m)",
+                              key="controller.recovery.min_width_m")

@@ -1,0 +1,70 @@
+"""The leg blocks' parameters: the joint and trunk torques, the swing leg and the state estimate.
+
+Each block's own frozen, validated dataclass, composed into
+:class:`~compliant_walk.controller.params.config.ControllerConfig` (``cfg.<block>.<field>``);
+the flat keys of scenario files map onto these fields in controller/params/flat_keys.py.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from compliant_walk.params import check_fields, param
+
+FIVE = 5  # gains per leg, in the order hip roll, hip pitch, knee, ankle pitch, ankle roll
+
+
+@dataclass(frozen=True)
+class TorqueParams:
+    """The joint torques of eq. (6) and the trunk's moments at the stance hips (controller/torques/)."""
+
+    joint_damping_nms_rad: float = param(5.0, lo=0.0, hi=50.0, unit="N m s/rad",
+                                         doc="D of eq. (6); damps the legs when the board stops at a limit "
+                                             "(scenario files may also spell it joint_damping_nms)")
+    base_kp_nm_rad: float = param(300.0, lo=0.0, hi=5000.0, unit="N m/rad", doc="trunk roll/pitch stiffness at the stance hips")
+    base_kd_nms_rad: float = param(30.0, lo=0.0, hi=500.0, unit="N m s/rad", doc="trunk roll/pitch damping at the stance hips")
+    drive_hip_yaw: bool = param(False, doc="the robot's hip-yaw joints are free (set from [plant] lock_hip_yaw, not "
+                                           "in a file): the "
+                                           "stance hips turn the trunk to its yaw reference and the swing servo "
+                                           "turns the swing foot (docs/design.md, 'Turning')")
+    trunk_yaw_kp_nm_rad: float = param(300.0, lo=0.0, hi=5000.0, unit="N m/rad",
+                                       doc="with drive_hip_yaw: trunk yaw stiffness at the stance hips")
+    trunk_yaw_kd_nms_rad: float = param(30.0, lo=0.0, hi=500.0, unit="N m s/rad",
+                                        doc="with drive_hip_yaw: trunk yaw damping at the stance hips")
+
+    def __post_init__(self) -> None:
+        check_fields(self, "controller.torques.")
+
+
+@dataclass(frozen=True)
+class SwingParams:
+    """The swing leg's PD, its softening toward touchdown and its reference (controller/swing/)."""
+
+    kp: tuple = param((400.0, 400.0, 400.0, 150.0, 60.0), lo=0.0, hi=5000.0, length=FIVE, unit="N m/rad",
+                      doc="swing PD stiffness: hip roll, hip pitch, knee, ankle pitch, ankle roll")
+    kd: tuple = param((12.0, 12.0, 12.0, 4.0, 2.0), lo=0.0, hi=200.0, length=FIVE, unit="N m s/rad",
+                      doc="swing PD damping, same joint order")
+    soften_from: float = param(0.75, lo=0.0, hi=1.0, doc="swing phase fraction after which the swing gains are lowered")
+    soften_leg_scale: float = param(0.3, lo=0.0, hi=1.0, doc="hip and knee gain factor at touchdown")
+    soften_ankle_scale: float = param(0.1, lo=0.0, hi=1.0, doc="ankle gain factor at touchdown")
+    horizontal_fraction: float = param(0.85, lo=0.3, hi=1.0, doc="swing phase fraction by which the horizontal motion ends")
+    pd_ramp_s: float = param(0.1, lo=0.0, hi=1.0, unit="s", doc="swing PD ramp-in after lift-off")
+    anchor_filter_s: float = param(0.05, lo=0.0, hi=0.5, unit="s",
+                                   doc="time constant of the low-pass on the stance sole that anchors the swing reference")
+    yaw_kp_nm_rad: float = param(200.0, lo=0.0, hi=5000.0, unit="N m/rad",
+                                 doc="with drive_hip_yaw: swing hip-yaw servo stiffness")
+    yaw_kd_nms_rad: float = param(8.0, lo=0.0, hi=200.0, unit="N m s/rad",
+                                  doc="with drive_hip_yaw: swing hip-yaw servo damping")
+
+    def __post_init__(self) -> None:
+        check_fields(self, "controller.swing.")
+
+
+@dataclass(frozen=True)
+class EstimationParams:
+    """The state estimate's filters (controller/estimation/)."""
+
+    gyro_filter_s: float = param(0.01, lo=0.0, hi=0.1, unit="s", doc="time constant of the low-pass on the gyro (0: none)")
+
+    def __post_init__(self) -> None:
+        check_fields(self, "controller.estimation.")
