@@ -67,3 +67,12 @@ def test_a_scaled_robots_mode_values_scale_as_its_static_ones():
         assert quasi[name] == pytest.approx(value * static[name] / STATIC_GAIT[name], abs=5e-4), name
     assert quasi["step_length_m"] == static["step_length_m"]
     assert scenario.gait == GaitParams(**{**static, "steps": scenario.gait.steps})
+
+
+def test_a_controller_built_in_python_takes_its_modes_gains_as_a_scenario_file_does():
+    from compliant_walk.controller.controller import CompliantWalkController
+    gait = GaitParams(mode="dynamic", steps=2)
+    controller = CompliantWalkController(gait, warm_up=False)
+    from_toml = scenario_from_dict({"gait": {"mode": "dynamic", "steps": 2}})
+    assert controller.config == from_toml.controller == default_config("dynamic")
+    assert controller.config.com_plan.height_m == 0.64

@@ -28,7 +28,7 @@ from compliant_walk.controller.interface.enums import SINGLE, Foot
 from compliant_walk.controller.interface.gait import Gait, GaitContext
 from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.kernels.filters import alpha_of
-from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams, default_config
 from compliant_walk.controller.planning.gait_sequencer import SETTLE_S, GaitSequencer
 from compliant_walk.controller.planning.reach import LegGeometry, walking_config
 from compliant_walk.controller.safety.safety_layer import SafetyLayer, SafetyStatus
@@ -68,7 +68,9 @@ class CompliantWalkController(SafetyStatus):
     def __init__(self, gait: GaitParams, config: ControllerConfig | None = None,
                  model: mujoco.MjModel | None = None, control_period_s: float = 0.002, warm_up: bool = True,
                  limits: SafetyLimits | None = None, robot: RobotNames = TAEMU_NAMES):
-        """``warm_up``: call every compiled kernel once now (once per process), so that the
+        """``config``: unset, the gains of the gait's mode (``default_config(gait.mode)``, as a
+        scenario file without a ``[controller]`` table gets on TaeMu).
+        ``warm_up``: call every compiled kernel once now (once per process), so that the
         first cycle costs what the others do (see controller/warm_up.py).
         ``limits``: what a reading may be and when to enter safe mode (controller/safety/safe_mode.py).
         ``robot``: the names in ``model`` (the shipped TaeMu's by default, with its model)."""
@@ -83,7 +85,7 @@ class CompliantWalkController(SafetyStatus):
         self.safety = SafetyLayer(limits or SafetyLimits(), self.model.jnt_range[joints], torque_limit, control_period_s)
         self._distribute = distribute_forces  # (1c) (see use_force_distribution)
         self._observers: list[Observer] = []
-        self._config_in = config or ControllerConfig()
+        self._config_in = config or default_config(gait.mode)
         self._start(gait, self._config_in)
         if warm_up:
             warm_up_kernels(self)
@@ -92,25 +94,24 @@ class CompliantWalkController(SafetyStatus):
         """Build every block a plan needs (all but the model and the safety layer), its clock unstarted."""
         self.gait, period, names = gait, self.control_period_s, self.names
         self.config = cfg = walking_config(config, gait, LegGeometry.from_model(self.model, names))
-        self.estimator = KinematicEstimator(self.model, gyro_alpha=alpha_of(cfg.gyro_filter_s, period), robot=names)
+        self.estimator = KinematicEstimator(self.model, gyro_alpha=alpha_of(cfg.estimation.gyro_filter_s, period), robot=names)
         self.sequencer = GaitSequencer(gait)
         self.mass_kg, self.gravity_m_s2 = self.estimator.total_mass_kg, gravity_m_s2(self.model)
         self.weight_n = self.mass_kg * self.gravity_m_s2
         self.model_error = ModelErrorEstimate(  # the weight and a steady CoP offset, from the CoM error
-            mass_kg=self.mass_kg, gravity_m_s2=self.gravity_m_s2, ki_xy=cfg.com_ki_xy, ki_z=cfg.com_ki_z,
-            limit_xy_m_s2=cfg.com_integral_limit_m_s2, weight_fraction=cfg.weight_correction_limit,
-            leak_s=cfg.com_integral_leak_s, error_limit_m=cfg.com_error_limit_m, period_s=period)
+            mass_kg=self.mass_kg, gravity_m_s2=self.gravity_m_s2, ki_xy=cfg.model_error.ki_xy, ki_z=cfg.model_error.ki_z,
+            limit_xy_m_s2=cfg.model_error.integral_limit_m_s2, weight_fraction=cfg.model_error.weight_correction_limit,
+            leak_s=cfg.model_error.leak_s, error_limit_m=cfg.com_regulator.error_limit_m, period_s=period)
         self.vertical_solver = VerticalSolver()
-        self.weights = DistributionWeights(moment_weight=cfg.moment_weight, regularisation=cfg.force_regularisation,
-                                           through_com=cfg.force_through_com, smoothing=cfg.force_smoothing)
-        self.drive_yaw = cfg.drive_hip_yaw  # turning (docs/design.md, "Turning")
+        self.weights = DistributionWeights.from_config(cfg)
+        self.drive_yaw = cfg.torques.drive_hip_yaw  # turning (docs/design.md, "Turning")
         if gait.turns and not self.drive_yaw:
             raise ValueError("a plan that turns needs the hip yaw driven (ControllerConfig.drive_hip_yaw)")
         self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, period, self.estimator.dof_adr, names,
                               predict_anchor=gait.mode == "dynamic", drive_yaw=self.drive_yaw)
-        self._yaw = yaw_vector(self.drive_yaw, cfg.trunk_yaw_kp_nm_rad, cfg.trunk_yaw_kd_nms_rad)
+        self._yaw = yaw_vector(self.drive_yaw, cfg.torques.trunk_yaw_kp_nm_rad, cfg.torques.trunk_yaw_kd_nms_rad)
         self.trunk_yaw = TrunkYawReference(self._yaw)
-        gains = torque_gains(cfg.base_kp_nm_rad, cfg.base_kd_nms_rad, YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD)
+        gains = torque_gains(cfg.torques.base_kp_nm_rad, cfg.torques.base_kd_nms_rad, YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD)
         active = [names.joints.index(j) for j in (names.joints if self.drive_yaw else names.active_joints)]
         self.active = np.array(active, dtype=np.int64)
         self.active_dofs = self.estimator.dof_adr[self.active]
@@ -197,7 +198,7 @@ class CompliantWalkController(SafetyStatus):
         else:
             gait.within_phase(t, state)
         phase, elapsed = seq.phase, seq.elapsed_s(t)
-        bounds = corner_bounds(phase, elapsed, weight, self.config.corner_force_floor_n, gait.ramp_s, self.landed,
+        bounds = corner_bounds(phase, elapsed, weight, self.config.forces.corner_floor_n, gait.ramp_s, self.landed,
                                self._ramp_bounds)
         t2 = clock()
         gait.com_reference(t, state)                                     # (1a) CoM reference, in G
@@ -210,7 +211,7 @@ class CompliantWalkController(SafetyStatus):
         fz, sup, tau = sol.forces[:, 2], bounds.supporting, np.empty(12)  # (1d) eq. (6) + trunk moment + swing top-up
         self._yaw[Y_TIME] = t  # the kernel evaluates the trunk's yaw reference at it
         cycle_torques.unchecked(tau, state.corner_minus_com_jac, sol.forces, self.active, self.estimator.dof_adr,
-                                reading.joint_pos_rad, reading.joint_vel_rad_s, self.config.joint_damping_nms_rad,
+                                reading.joint_pos_rad, reading.joint_vel_rad_s, self.config.torques.joint_damping_nms_rad,
                                 state.trunk_rpy, state.trunk_rate, sup, phase.swing_index, state.com_jac,
                                 weight - f_p[2], gait.trunk_gains, self._yaw)
         t6 = clock()

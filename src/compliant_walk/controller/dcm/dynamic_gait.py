@@ -21,7 +21,7 @@ class DynamicGait(Gait):
         cfg = ctx.config
         self.sequencer, self.swing, self.model_error, self.period_s = ctx.sequencer, ctx.swing, ctx.model_error, ctx.period_s
         self.dcm = DcmGait(ctx.sequencer, cfg, ctx.mass_kg, ctx.gravity_m_s2, ctx.period_s)
-        self.recovery = StepRecovery(cfg, self.dcm.omega_per_s, self.dcm.touchdown_error) if cfg.step_recovery else None
+        self.recovery = StepRecovery(cfg, self.dcm.omega_per_s, self.dcm.touchdown_error) if cfg.recovery.enabled else None
         self.regulator = self.dcm.regulator
         self.ramp_s = contact_ramp_s(cfg, ctx.gait.double_support_s)  # the corner-force ramps [s]
         self.reference = np.zeros((N_REF_ROWS, 3))  # the CoM reference of this cycle's DCM reference

@@ -76,9 +76,9 @@ class FloorRelief:
         """``config``: the ControllerConfig (its ``floor_relief_*``); ``torque_gains``: the
         configured gains of (1d)."""
         self.config = config
-        self.enabled = config.floor_relief_least < 1.0
+        self.enabled = config.floor_relief.least < 1.0
         self.scale = 1.0  # the corner-force floor's factor
-        self._rate = period_s / max(config.floor_relief_ramp_s, 1e-9)
+        self._rate = period_s / max(config.floor_relief.ramp_s, 1e-9)
         self._lower = np.zeros(N_CORNERS)
         self._configured = torque_gains
         self.gains = torque_gains  # this cycle's trunk gains: the configured, or lowered
@@ -93,13 +93,13 @@ class FloorRelief:
             return bounds.lower
         cfg = self.config
         self.scale = s = floor_scale.unchecked(last_fz, corners_from_com, cop_from_com, self.scale,
-                                               cfg.floor_relief_start_m, cfg.floor_relief_span_m,
-                                               cfg.floor_relief_least, self._rate)
+                                               cfg.floor_relief.start_m, cfg.floor_relief.span_m,
+                                               cfg.floor_relief.least, self._rate)
         lower = bounds.lower
         if s < 1.0:
             lower = np.multiply(lower, s, out=self._lower)
         if s < 1.0 or self.gains is not self._configured:  # the trunk's PD gives way with it
             both = bounds.feet[0] and bounds.feet[1]  # in single support it cost backward pushes: kept there
-            self.gains = trunk_gains(self._configured, self._gains_now, s if both else 1.0, cfg.floor_relief_least,
-                                     cfg.floor_relief_trunk_least)
+            self.gains = trunk_gains(self._configured, self._gains_now, s if both else 1.0, cfg.floor_relief.least,
+                                     cfg.floor_relief.trunk_least)
         return lower

@@ -47,9 +47,9 @@ class QuasiDynamicGait(StaticGait):
 
     def transfer_s(self, double_support_s: float) -> float:
         """A short double support still moves the CoM this slowly; its lift-off waits for it [s]."""
-        return max(double_support_s, self.config.quasi_dynamic_transfer_s)
+        return max(double_support_s, self.config.com_plan.quasi_dynamic_transfer_s)
 
     def stance_goal(self, side: Foot) -> np.ndarray:
         """Near the stance foot's centre: ``quasi_dynamic_inward_m`` toward the other foot [m]."""
-        cfg = self.config
-        return self._turned_and_shifted(ct.stance_target(side, 0.0, cfg.quasi_dynamic_inward_m, cfg.com_height_m), side)
+        plan = self.config.com_plan
+        return self._turned_and_shifted(ct.stance_target(side, 0.0, plan.quasi_dynamic_inward_m, plan.height_m), side)

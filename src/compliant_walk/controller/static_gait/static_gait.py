@@ -30,18 +30,17 @@ class StaticGait(Gait):
         cfg, gait, period_s = ctx.config, ctx.gait, ctx.period_s
         self.config, self.gait, self.sequencer, self.estimator = cfg, gait, ctx.sequencer, ctx.estimator
         self.model_error, self.gravity_m_s2, self.period_s = ctx.model_error, ctx.gravity_m_s2, period_s
+        reg = cfg.com_regulator
         self.regulator = ComRegulator(
-            mass_kg=ctx.mass_kg, gravity_m_s2=ctx.gravity_m_s2, kp=(cfg.com_kp_xy, cfg.com_kp_xy, cfg.com_kp_z),
-            kd=(cfg.com_kd_xy, cfg.com_kd_xy, cfg.com_kd_z),
-            error_limit_m=cfg.com_error_limit_m, feedforward=cfg.feedforward, filter_s=cfg.force_filter_s,
-            support_filter_s=cfg.support_filter_s,
-            period_s=period_s)
-        self.ramp_s = ramp_within(cfg.contact_ramp_s, gait.double_support_s, gait.mode)  # the corner-force ramps [s]
+            mass_kg=ctx.mass_kg, gravity_m_s2=ctx.gravity_m_s2, kp=(reg.kp_xy, reg.kp_xy, reg.kp_z),
+            kd=(reg.kd_xy, reg.kd_xy, reg.kd_z), error_limit_m=reg.error_limit_m, feedforward=reg.feedforward,
+            filter_s=reg.force_filter_s, support_filter_s=reg.support_filter_s, period_s=period_s)
+        self.ramp_s = ramp_within(cfg.forces.contact_ramp_s, gait.double_support_s, gait.mode)  # the corner-force ramps [s]
         self.floor = FloorRelief(cfg, ctx.torque_gains, period_s)
         self.trunk_gains = self.floor.gains
         self.com_segment: ct.ComSegment | None = None
         self.reference = np.zeros((ct.N_REF_ROWS, 3))  # (1a) this cycle's CoM reference (rows: com_trajectory.REF_*)
-        self._omega = math.sqrt(ctx.gravity_m_s2 / cfg.com_height_m)  # the LIP's natural frequency [1/s]
+        self._omega = math.sqrt(ctx.gravity_m_s2 / cfg.com_plan.height_m)  # the LIP's natural frequency [1/s]
         self._waited_s = 0.0  # how long this double support's lift-off has waited [s]
         self._landed = False  # whether a foot touched down at this double support's start
         self.lift_off_error_m = 0.0  # the capture-point error last judged before a lift-off [m]
@@ -63,7 +62,7 @@ class StaticGait(Gait):
         (e.g. a rocker board that tips under the robot)."""
         cfg, seq = self.config, self.sequencer
         phase = seq.phase
-        if phase.kind != DOUBLE or phase.lifts_next is None or self._waited_s >= cfg.lift_off_max_wait_s:
+        if phase.kind != DOUBLE or phase.lifts_next is None or self._waited_s >= cfg.lift_off.max_wait_s:
             return None
         # the lifting foot's ramp starts here; the clock never runs back into the landed foot's ramp
         ramp = self.ramp_s
@@ -73,7 +72,7 @@ class StaticGait(Gait):
         reference = self.lift_off_reference(state)
         self.lift_off_error_m = error = capture_error.unchecked(reference, state.com, state.com_vel, state.corner_vel,
                                                                 int(phase.lifts_next.other), self._omega)
-        if error > cfg.lift_off_capture_tolerance_m:
+        if error > cfg.lift_off.capture_tolerance_m:
             self._waited_s += self.period_s
             return Hold(HoldReason.LIFT_OFF, 2.0 * self.period_s, t, earliest)  # back one period, and the one to come
         return None
@@ -98,14 +97,14 @@ class StaticGait(Gait):
         if start is None:  # first cycle: start from where the CoM is
             start = state.com - state.sole_centres[anchor]
         if phase.to_midpoint:
-            goal = np.array([0.0, 0.0, cfg.com_height_m])
+            goal = np.array([0.0, 0.0, cfg.com_plan.height_m])
         else:
             goal = self.stance_goal(target)
         duration = self.transfer_s(phase.duration_s if np.isfinite(phase.duration_s) else self.gait.double_support_s)
         self.com_segment = ct.ComSegment(anchor=anchor, t0_s=t, duration_s=duration, start_rel_anchor=start,
                                          goal_rel_target=goal, target=target,
                                          target_rel_anchor_entry=state.sole_centres[target] - state.sole_centres[anchor],
-                                         midpoint=phase.to_midpoint, profile=cfg.com_profile)
+                                         midpoint=phase.to_midpoint, profile=cfg.com_plan.profile)
 
     def within_phase(self, t: float, state) -> None:
         """Nothing: the CoM segment runs to its end."""
@@ -117,17 +116,17 @@ class StaticGait(Gait):
     def stance_goal(self, side: Foot) -> np.ndarray:
         """The CoM goal over a stance foot, from its sole centre [m]: its stable region."""
         cfg = self.config
-        return self._turned_and_shifted(ct.stance_target(side, self._travel_sign * cfg.stance_com_forward_m,
-                                                         cfg.stance_com_inward_m, cfg.com_height_m), side)
+        return self._turned_and_shifted(ct.stance_target(side, self._travel_sign * cfg.com_plan.stance_forward_m,
+                                                         cfg.com_plan.stance_inward_m, cfg.com_plan.height_m), side)
 
     def _turned_and_shifted(self, goal: np.ndarray, side: Foot) -> np.ndarray:
         cfg = self.config
-        if cfg.drive_hip_yaw:  # in the foot's heading (it has turned)
+        if cfg.torques.drive_hip_yaw:  # in the foot's heading (it has turned)
             turned_xy(goal, matrix_to_rpy(self.estimator.foot_rotation(side))[2])
-        if cfg.stance_goal_shift_limit_m > 0.0:  # the true CoM onto the goal, not the estimate
+        if cfg.com_plan.goal_shift_limit_m > 0.0:  # the true CoM onto the goal, not the estimate
             # (docs/design.md, "Weight and CoP-offset estimate")
-            goal[:2] += offset_shift(self.model_error.accel, cfg.com_height_m / self.gravity_m_s2,
-                                     cfg.stance_goal_shift_limit_m)
+            goal[:2] += offset_shift(self.model_error.accel, cfg.com_plan.height_m / self.gravity_m_s2,
+                                     cfg.com_plan.goal_shift_limit_m)
         return goal
 
     def _current_desired_rel(self, t: float, state, foot: Foot) -> np.ndarray | None:
