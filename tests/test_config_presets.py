@@ -76,3 +76,16 @@ def test_a_controller_built_in_python_takes_its_modes_gains_as_a_scenario_file_d
     from_toml = scenario_from_dict({"gait": {"mode": "dynamic", "steps": 2}})
     assert controller.config == from_toml.controller == default_config("dynamic")
     assert controller.config.com_plan.height_m == 0.64
+
+
+def test_the_standing_pose_of_a_dynamic_gait_without_a_config_is_at_its_modes_com_height():
+    """standing_pose and the controller take the same default gains: the dynamic CoM 0.64 m
+    above the soles (to 1 mm: the pose is solved by IK)."""
+    import mujoco
+
+    from compliant_walk import standing_pose
+    from compliant_walk.robot import load_robot_model
+    model = load_robot_model()
+    data = mujoco.MjData(model)
+    standing_pose(model, data, gait=GaitParams(mode="dynamic", steps=2))
+    assert data.subtree_com[1][2] == pytest.approx(0.64, abs=1e-3)

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller.interface.types import SensorReading
-from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams, default_config
 from compliant_walk.plant.plant import put_at_rest
 from compliant_walk.plant.sensor_map import reading_addresses, reading_of
 from compliant_walk.robot import require_id
@@ -63,10 +63,12 @@ def standing_pose(model: mujoco.MjModel, data: mujoco.MjData, robot: Robot = Non
     """Reset ``data`` to the pose ``simulate()`` starts a walk from: at rest, the soles flat
     on z = 0 at the gait's step width, the CoM at the config's walking height above their
     centres, then ``mj_forward``. ``gait`` and ``config``: the ones the controller was given
-    (defaults ``GaitParams()``, ``ControllerConfig()``); ``robot`` as in :func:`read_sensors`.
+    (defaults ``GaitParams()`` and, as the controller's, ``default_config(gait.mode)``);
+    ``robot`` as in :func:`read_sensors`.
     """
     names = names_of(robot)
     joints = [require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in names.joints]
     qpos_adr = np.array([model.jnt_qposadr[j] for j in joints])
-    pose = start_pose(model, gait or GaitParams(), config or ControllerConfig(), robot=names)
+    gait = gait or GaitParams()
+    pose = start_pose(model, gait, config or default_config(gait.mode), robot=names)
     put_at_rest(model, data, qpos_adr, *pose)
