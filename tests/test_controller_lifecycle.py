@@ -102,7 +102,8 @@ def test_without_a_reset_a_clock_restarting_at_zero_enters_safe_mode(loop):
 
 def test_safe_mode_says_why_and_resume_stands_then_a_reset_walks(loop):
     """Three NaN readings in a row in the first double support: safe mode, SENSOR_FAULTS.
-    ``resume()`` stands the robot up again (2 s upright, normal mode); ``reset(gait)`` then walks."""
+    ``resume()`` stands the robot up again (2 s upright, normal mode); ``reset()`` then walks
+    the controller's plan from its start."""
     scenario, plant, controller = loop
 
     def nan_from_500(cycle, reading):
@@ -118,7 +119,8 @@ def test_safe_mode_says_why_and_resume_stands_then_a_reset_walks(loop):
     assert controller.safe_since_s is None and controller.gait.steps == 0
     _run(plant, controller, 2.0)
     assert controller.mode is ControllerMode.NORMAL and not controller.finished  # standing: never finished
-    controller.reset(scenario.gait)
+    controller.reset()
+    assert controller.gait is scenario.gait
     _run(plant, controller, 20.0, until_finished=True)
     assert controller.finished and controller.sequencer.steps_completed() == 1
 

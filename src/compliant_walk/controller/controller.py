@@ -85,8 +85,8 @@ class CompliantWalkController(SafetyStatus):
         self.safety = SafetyLayer(limits or SafetyLimits(), self.model.jnt_range[joints], torque_limit, control_period_s)
         self._distribute = distribute_forces  # (1c) (see use_force_distribution)
         self._observers: list[Observer] = []
-        self._config_in = config or default_config(gait.mode)
-        self._start(gait, self._config_in)
+        self._config, self._plan = config, gait  # what reset() starts from: the plan it walks again
+        self._start(gait, config or default_config(gait.mode))
         if warm_up:
             warm_up_kernels(self)
 
@@ -127,19 +127,20 @@ class CompliantWalkController(SafetyStatus):
 
     # ---------------------------------------------------------------- lifecycle and hooks
     def reset(self, gait: GaitParams | None = None) -> None:
-        """Start a new plan, ``gait`` (default: the same one again), from the robot's state at
-        the next reading, whose time stamp may be anything (a clock restarting at 0 too):
-        every block starts afresh, as in a new controller, but the model, the hooks and the
-        sensor check's last good reading and fault count are kept (no warm-up runs). Leaves
-        safe mode. Call it between two cycles with both feet on the ground (say, once
-        :attr:`finished`)."""
-        self._start(gait if gait is not None else self.gait, self._config_in)
+        """Start a new plan, ``gait`` (default: the last one given here or to the constructor,
+        not resume()'s standing), from the robot's state at the next reading, whose time stamp
+        may be anything (a clock restarting at 0 too): every block starts afresh, as in a new
+        controller, but the model, the hooks and the sensor check's last good reading and fault
+        count are kept (no warm-up runs). Leaves safe mode. Call it between two cycles with
+        both feet on the ground (say, once :attr:`finished`)."""
+        self._plan = gait if gait is not None else self._plan
+        self._start(self._plan, self._config or default_config(self._plan.mode))
         self.safety.restart()
 
     def resume(self) -> None:
         """The way back from safe mode (:attr:`safe_reason` says why it was entered): stand in
         place, from the robot's state at the next reading, with the plan's CoM height; then
-        :meth:`reset` with a gait walks again. The interrupted plan is not taken up again."""
+        :meth:`reset` walks a plan from the start (the interrupted one is not taken up where it stopped)."""
         self._start(dataclasses.replace(self.gait, steps=0, goal=None, waypoints=None), self.config)
         self.safety.restart()
 
