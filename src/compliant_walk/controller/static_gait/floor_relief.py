@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.params.contact_params import FloorReliefParams
 from compliant_walk.controller.torques.joint_torques import G_BASE_KD, G_BASE_KP
 
 N_CORNERS = 8
@@ -72,13 +73,13 @@ def trunk_gains(configured: np.ndarray, buffer: np.ndarray, scale: float, least:
 class FloorRelief:
     """The floor factor and the trunk gains of one static or quasi-dynamic gait, per cycle."""
 
-    def __init__(self, config, torque_gains: np.ndarray, period_s: float):
-        """``config``: the ControllerConfig (its ``floor_relief_*``); ``torque_gains``: the
+    def __init__(self, params: FloorReliefParams, torque_gains: np.ndarray, period_s: float):
+        """``params``: this block's (``ControllerConfig.floor_relief``); ``torque_gains``: the
         configured gains of (1d)."""
-        self.config = config
-        self.enabled = config.floor_relief.least < 1.0
+        self.params = params
+        self.enabled = params.least < 1.0
         self.scale = 1.0  # the corner-force floor's factor
-        self._rate = period_s / max(config.floor_relief.ramp_s, 1e-9)
+        self._rate = period_s / max(params.ramp_s, 1e-9)
         self._lower = np.zeros(N_CORNERS)
         self._configured = torque_gains
         self.gains = torque_gains  # this cycle's trunk gains: the configured, or lowered
@@ -91,15 +92,13 @@ class FloorRelief:
         the trunk gains (:attr:`gains`) with it."""
         if not self.enabled:
             return bounds.lower
-        cfg = self.config
+        p = self.params
         self.scale = s = floor_scale.unchecked(last_fz, corners_from_com, cop_from_com, self.scale,
-                                               cfg.floor_relief.start_m, cfg.floor_relief.span_m,
-                                               cfg.floor_relief.least, self._rate)
+                                               p.start_m, p.span_m, p.least, self._rate)
         lower = bounds.lower
         if s < 1.0:
             lower = np.multiply(lower, s, out=self._lower)
         if s < 1.0 or self.gains is not self._configured:  # the trunk's PD gives way with it
             both = bounds.feet[0] and bounds.feet[1]  # in single support it cost backward pushes: kept there
-            self.gains = trunk_gains(self._configured, self._gains_now, s if both else 1.0, cfg.floor_relief.least,
-                                     cfg.floor_relief.trunk_least)
+            self.gains = trunk_gains(self._configured, self._gains_now, s if both else 1.0, p.least, p.trunk_least)
         return lower

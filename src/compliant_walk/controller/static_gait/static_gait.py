@@ -36,7 +36,7 @@ class StaticGait(Gait):
             kd=(reg.kd_xy, reg.kd_xy, reg.kd_z), error_limit_m=reg.error_limit_m, feedforward=reg.feedforward,
             filter_s=reg.force_filter_s, support_filter_s=reg.support_filter_s, period_s=period_s)
         self.ramp_s = ramp_within(cfg.forces.contact_ramp_s, gait.double_support_s, gait.mode)  # the corner-force ramps [s]
-        self.floor = FloorRelief(cfg, ctx.torque_gains, period_s)
+        self.floor = FloorRelief(cfg.floor_relief, ctx.torque_gains, period_s)
         self.trunk_gains = self.floor.gains
         self.com_segment: ct.ComSegment | None = None
         self.reference = np.zeros((ct.N_REF_ROWS, 3))  # (1a) this cycle's CoM reference (rows: com_trajectory.REF_*)
