@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from compliant_walk.analysis.series import foot_supporting
+from compliant_walk.controller.estimation.estimation import KinematicState
 from compliant_walk.controller.interface.enums import NO_FOOT, Foot, PhaseKind, Support, kernel_foot
 from compliant_walk.controller.params.config import GaitParams
 from compliant_walk.controller.planning import gait_sequencer
@@ -21,6 +22,13 @@ TOL = 1e-12
 
 def _regulator(**extra) -> ComRegulator:
     return ComRegulator(mass_kg=60.0, gravity_m_s2=9.81, kp=(40.0, 40.0, 100.0), kd=(12.0, 12.0, 20.0), **extra)
+
+
+def _update(reg, reference, com, com_vel, corners, corner_vel, supporting):
+    """ComRegulator.update on an estimator state holding these arrays."""
+    state = KinematicState(1)
+    state.com[:], state.com_vel[:], state.corners[:], state.corner_vel[:] = com, com_vel, corners, corner_vel
+    return reg.update(reference, state, supporting)
 
 
 def _standing_inputs(com_x_m: float):
@@ -54,10 +62,10 @@ def test_the_gait_sequencer_names_are_the_enum_members():
 def test_the_regulator_low_passes_its_own_last_force():
     reg = _regulator(filter_s=0.018, period_s=0.002)
     inputs = _standing_inputs(0.01)
-    first, _ = reg.update(*inputs)  # no state yet: unfiltered
+    first, _ = _update(reg, *inputs)  # no state yet: unfiltered
     raw = np.array([60.0 * 40.0 * -0.01, 0.0, 60.0 * 9.81])
     np.testing.assert_allclose(first, raw, rtol=0, atol=TOL)
-    second, _ = reg.update(*_standing_inputs(0.02))
+    second, _ = _update(reg, *_standing_inputs(0.02))
     raw_2 = np.array([60.0 * 40.0 * -0.02, 0.0, 60.0 * 9.81])
     np.testing.assert_allclose(second, first + 0.1 * (raw_2 - first), rtol=0, atol=TOL)
     assert second is not first, "each cycle's f_P is a fresh array (the log keeps it)"
@@ -70,7 +78,7 @@ def test_the_regulator_weights_the_support_by_the_loads_it_was_given():
     corner_vel[:4, 0] = 0.1  # the left foot's corners move forward at 0.1 m/s
     corners[4:, 2] = -0.70
     reg.loads_applied(np.array([100.0] * 4 + [0.0] * 4))  # all the load on the left foot
-    f_p, cop = reg.update(reference, com, com_vel, corners, corner_vel, supporting)
+    f_p, cop = _update(reg, reference, com, com_vel, corners, corner_vel, supporting)
     np.testing.assert_allclose(f_p[0], 60.0 * 12.0 * 0.1, rtol=0, atol=TOL)  # Kd (0 - (0 - 0.1))
     np.testing.assert_allclose(cop[2], -0.76, rtol=0, atol=TOL)
     with pytest.raises(ValueError, match="shape"):
@@ -80,8 +88,8 @@ def test_the_regulator_weights_the_support_by_the_loads_it_was_given():
 def test_readiness_is_the_regulators_last_horizontal_error():
     reg = _regulator()
     assert reg.converged(0.02), "before the first cycle nothing holds the gait back"
-    reg.update(*_standing_inputs(0.03))
+    _update(reg, *_standing_inputs(0.03))
     assert not reg.converged(0.02)
     np.testing.assert_allclose(reg.error_xy, [-0.03, 0.0], rtol=0, atol=TOL)
-    reg.update(*_standing_inputs(0.01))
+    _update(reg, *_standing_inputs(0.01))
     assert reg.converged(0.02)

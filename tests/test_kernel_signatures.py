@@ -18,16 +18,6 @@ import compliant_walk
 
 CONTROLLER = Path(compliant_walk.__file__).parent / "controller"
 MAX_PARAMETERS = 10
-# functions still over the limit, until their block's kernels take named records
-NOT_YET = {
-    "dcm/dcm_gait.py:dcm_cycle", "dcm/dcm_regulator.py:dcm_force", "dcm/dcm_regulator.py:DcmRegulator.__init__",
-    "estimation/estimation.py:fill_state", "forces/force_kernels.py:vertical_problem",
-    "forces/force_kernels.py:distribute_in_closed_form", "static_gait/com_regulator.py:regulate",
-    "static_gait/com_regulator.py:regulate_corrected", "static_gait/com_regulator.py:ComRegulator.__init__",
-    "static_gait/com_trajectory.py:segment_reference", "swing/contact_estimation.py:observe_swing_contact",
-    "swing/joint_servo.py:servo_torque", "torques/joint_torques.py:add_base_terms",
-    "torques/joint_torques.py:assemble_torques", "torques/joint_torques.py:cycle_torques",
-}
 
 
 def parameter_count(function: ast.FunctionDef | ast.AsyncFunctionDef) -> int:
@@ -61,10 +51,7 @@ def test_the_parameter_count_sees_positional_keyword_and_star_parameters_but_not
 
 def test_no_function_in_the_controller_takes_more_than_10_parameters():
     found = long_signatures()
-    new = {k: v for k, v in found.items() if k not in NOT_YET}
-    assert not new, f"functions with more than {MAX_PARAMETERS} parameters (pass a named record): {new}"
-    gone = NOT_YET - set(found)
-    assert not gone, f"now within the limit: remove from NOT_YET: {sorted(gone)}"
+    assert not found, f"functions with more than {MAX_PARAMETERS} parameters (pass a named record): {found}"
 
 
 CHECKED_PROBE = """

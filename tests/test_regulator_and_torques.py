@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from compliant_walk.controller.estimation.estimation import KinematicState
 from compliant_walk.controller.static_gait.com_regulator import ComRegulator
-from compliant_walk.controller.torques.joint_torques import assemble_torques, cycle_torques, eq6_into
+from compliant_walk.controller.torques.joint_torques import cycle_torques, eq6_into, torque_record
 from compliant_walk.robot.names import LEG
 
 TOL = 1e-9
@@ -77,13 +78,12 @@ def test_torque_kernels_are_eq6_plus_the_trunk_moment_swing_top_up_and_yaw_hold(
         expected_eq6 = -(forces.reshape(-1) @ jac.reshape(-1, nv))[dof_adr[active]] - 5.0 * qd[active]
         np.testing.assert_allclose(full[active], expected_eq6, rtol=0, atol=TOL)
         assert np.all(np.delete(full, active) == 0.0)
-        eq6 = full[active]
-        tau, fused = np.empty(12), np.full(12, np.nan)
-        gains, yaw = np.array([300.0, 30.0, 200.0, 5.0]), np.zeros(8)
-        assemble_torques(tau, eq6, active, rpy, rate, fz, supporting, swing, com_jac, dof_adr, 37.0, q, qd, gains, yaw)
-        cycle_torques(fused, jac, forces, active, dof_adr, q, qd, 5.0, rpy, rate, supporting, swing, com_jac, 37.0,
-                      gains, yaw)
-        np.testing.assert_array_equal(fused, tau)  # the controller's one call: the same arithmetic
+        tau, gains = np.full(12, np.nan), np.array([300.0, 30.0, 200.0, 5.0])
+        state = KinematicState(nv)
+        state.trunk_rpy[:], state.trunk_rate[:], state.joint_pos[:], state.joint_vel[:] = rpy, rate, q, qd
+        state.jacobians[:8], state.jacobians[8] = jac, com_jac
+        layout = torque_record(active, dof_adr, nv, 5.0, False, 0.0, 0.0)
+        cycle_torques(tau, layout, gains, state.record, state.jacobians, forces, supporting, swing, 37.0, 0.0)
         expected = np.zeros(12)
         expected[active] = expected_eq6
         moment = -300.0 * rpy[:2] - 30.0 * rate[:2]
@@ -95,6 +95,13 @@ def test_torque_kernels_are_eq6_plus_the_trunk_moment_swing_top_up_and_yaw_hold(
             expected[legs] += 37.0 * com_jac[2, dof_adr[legs]]
         expected[[0, LEG]] -= 200.0 * q[[0, LEG]] + 5.0 * qd[[0, LEG]]
         np.testing.assert_allclose(tau, expected, rtol=0, atol=TOL)
+
+
+def _state(com, corners, corner_vel) -> KinematicState:
+    """An estimator state with these CoM, corners and corner velocities (the CoM at rest)."""
+    state = KinematicState(1)
+    state.com[:], state.corners[:], state.corner_vel[:] = com, corners, corner_vel
+    return state
 
 
 def test_support_velocity_low_pass_lags_a_step_in_the_supports_velocity_by_dt_over_tau_plus_dt():
@@ -110,7 +117,7 @@ def test_support_velocity_low_pass_lags_a_step_in_the_supports_velocity_by_dt_ov
     def f_x(corner_vx: float) -> float:
         corner_vel = np.zeros((8, 3))
         corner_vel[:, 0] = corner_vx
-        f_p, _ = reg.update(reference, com, np.zeros(3), corners, corner_vel, np.ones(8, bool))
+        f_p, _ = reg.update(reference, _state(com, corners, corner_vel), np.ones(8, bool))
         return float(f_p[0])
 
     assert abs(f_x(0.0)) < TOL
@@ -119,5 +126,5 @@ def test_support_velocity_low_pass_lags_a_step_in_the_supports_velocity_by_dt_ov
     unfiltered = ComRegulator(mass_kg=60.0, gravity_m_s2=GRAVITY_M_S2, kp=(40.0, 40.0, 100.0), kd=(12.0, 12.0, 20.0))
     corner_vel = np.zeros((8, 3))
     corner_vel[:, 0] = 0.1
-    f_p, _ = unfiltered.update(reference, com, np.zeros(3), corners, corner_vel, np.ones(8, bool))
+    f_p, _ = unfiltered.update(reference, _state(com, corners, corner_vel), np.ones(8, bool))
     assert abs(f_p[0] - 60.0 * 12.0 * 0.1) < TOL

@@ -160,32 +160,37 @@ def test_walk_square_walks_a_1_m_square_by_waypoints_and_ends_within_5_cm_of_the
 
 
 def test_with_the_hip_yaw_driven_the_stance_hips_share_the_trunk_yaw_moment_and_damp_in_the_heading_frame():
-    from compliant_walk.controller.torques.joint_torques import (
-        Y_DURATION,
-        Y_END,
-        Y_START,
-        Y_T0,
-        Y_TIME,
-        assemble_torques,
-        yaw_vector,
-    )
+    """The shipped (1d) kernel, cycle_torques, with the trunk's yaw reference of TrunkYawReference
+    halfway through a swing's turn (eq. (6) on its own is test_regulator_and_torques.py's)."""
+    from compliant_walk.controller.estimation.estimation import KinematicState
+    from compliant_walk.controller.torques.joint_torques import cycle_torques, eq6_into, torque_record
+    from compliant_walk.controller.torques.turning import TrunkYawReference
 
     rng = np.random.default_rng(7)
     nv, active, dof_adr = 18, np.arange(12), np.arange(6, 18)
-    eq6, com_jac = rng.normal(0, 5.0, 12), rng.normal(0, 0.3, (3, nv))
+    jac, forces, com_jac = rng.normal(0, 0.3, (8, 3, nv)), rng.normal(0, 80.0, (8, 3)), rng.normal(0, 0.3, (3, nv))
     q, qd = rng.normal(0, 0.3, 12), rng.normal(0, 1.0, 12)
-    rpy, rate, fz = np.array([0.01, -0.02, 1.2]), np.array([0.3, -0.2, 0.1]), rng.uniform(10, 200, 8)
-    yaw = yaw_vector(True, 300.0, 30.0)
-    yaw[Y_T0], yaw[Y_DURATION], yaw[Y_START], yaw[Y_END], yaw[Y_TIME] = 1.0, 2.0, 0.8, 1.6, 2.0  # halfway: 1.2
+    rpy, rate = np.array([0.01, -0.02, 1.2]), np.array([0.3, -0.2, 0.1])
+    forces[:, 2] = fz = rng.uniform(10, 200, 8)
+    state = KinematicState(nv)
+    state.trunk_rpy[:], state.trunk_rate[:], state.joint_pos[:], state.joint_vel[:] = rpy, rate, q, qd
+    state.jacobians[:8], state.jacobians[8] = jac, com_jac
+    layout = torque_record(active, dof_adr, nv, 5.0, True, 300.0, 30.0)
+    trunk_yaw = TrunkYawReference()
+    trunk_yaw.swing(1.0, 2.0, 1.6, 1.6)  # from 0 at t = 1 s to 1.6 rad at 3 s
+    yaw_ref = trunk_yaw.at(2.0)
+    assert yaw_ref == pytest.approx(0.8, abs=1e-12), "halfway through the cubic: halfway to the end"
+    eq6 = np.zeros(12)
+    eq6_into(eq6, jac, forces, active, dof_adr, qd, 5.0)
     for swing in (-1, 0):
         supporting = np.ones(8, bool) if swing < 0 else np.repeat([False, True], 4)
-        tau = np.empty(12)
-        assemble_torques(tau, eq6, active, rpy, rate, fz, supporting, swing, com_jac, dof_adr, 0.0, q, qd,
-                         np.array([300.0, 30.0, 200.0, 5.0]), yaw)
+        tau = np.full(12, np.nan)
+        cycle_torques(tau, layout, np.array([300.0, 30.0, 200.0, 5.0]), state.record, state.jacobians, forces,
+                      supporting, swing, 0.0, yaw_ref)
         c, s = math.cos(rpy[2]), math.sin(rpy[2])
         heading_rate = np.array([c * rate[0] + s * rate[1], -s * rate[0] + c * rate[1]])
         moment = -300.0 * rpy[:2] - 30.0 * heading_rate
-        moment_z = -300.0 * (rpy[2] - 1.2) - 30.0 * rate[2]
+        moment_z = -300.0 * (rpy[2] - 0.8) - 30.0 * rate[2]
         loads = np.array([fz[:4] @ supporting[:4], fz[4:] @ supporting[4:]])
         expected = eq6.copy()
         for side in (0, 1):

@@ -77,11 +77,13 @@ def test_flipped_eq6_sign_collapses(monkeypatch):
     original = controller_module.cycle_torques
     calls = []
 
-    def flipped(tau, jac, forces, joints, dof_adr, joint_pos, joint_vel, damping, *rest):
+    def flipped(tau, torques, gains, kinematics, jacobians, forces, *rest):
         calls.append(1)
-        original(tau, jac, forces, joints, dof_adr, joint_pos, joint_vel, damping, *rest)
+        original(tau, torques, gains, kinematics, jacobians, forces, *rest)
+        layout, joint_vel = torques[0], kinematics[0].joint_vel
+        joints, damping = layout.joints[:layout.n_joints], float(layout.damping)
         eq6 = np.zeros(12)
-        eq6_into(eq6, jac, forces, joints, dof_adr, joint_vel, damping)
+        eq6_into(eq6, jacobians[:8], forces, joints, layout.dof_adr, joint_vel, damping)
         minus_jt_f = eq6[joints] + damping * joint_vel[joints]  # eq. (6) without its damping: -J^T f
         tau[joints] -= 2.0 * minus_jt_f                         # now +J^T f - D qd
 

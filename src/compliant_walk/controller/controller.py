@@ -37,7 +37,7 @@ from compliant_walk.controller.static_gait.com_trajectory import REF_POS
 from compliant_walk.controller.static_gait.quasi_dynamic import QuasiDynamicGait
 from compliant_walk.controller.static_gait.static_gait import StaticGait
 from compliant_walk.controller.swing.swing_leg import SwingLeg
-from compliant_walk.controller.torques.joint_torques import Y_TIME, check_torque_layout, cycle_torques, torque_gains, yaw_vector
+from compliant_walk.controller.torques.joint_torques import check_gains, cycle_torques, torque_gains, torque_record
 from compliant_walk.controller.torques.turning import TrunkYawReference
 from compliant_walk.controller.warm_up import warm_up as warm_up_kernels
 from compliant_walk.robot import load_robot_model, require_id
@@ -109,13 +109,14 @@ class CompliantWalkController(SafetyStatus):
             raise ValueError("a plan that turns needs the hip yaw driven (ControllerConfig.drive_hip_yaw)")
         self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, period, self.estimator.dof_adr, names,
                               predict_anchor=gait.mode == "dynamic", drive_yaw=self.drive_yaw)
-        self._yaw = yaw_vector(self.drive_yaw, cfg.torques.trunk_yaw_kp_nm_rad, cfg.torques.trunk_yaw_kd_nms_rad)
-        self.trunk_yaw = TrunkYawReference(self._yaw)
+        self.trunk_yaw = TrunkYawReference()
         gains = torque_gains(cfg.torques.base_kp_nm_rad, cfg.torques.base_kd_nms_rad, YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD)
         active = [names.joints.index(j) for j in (names.joints if self.drive_yaw else names.active_joints)]
         self.active = np.array(active, dtype=np.int64)
         self.active_dofs = self.estimator.dof_adr[self.active]
-        check_torque_layout(self.active, self.active_dofs, self.estimator.dof_adr, gains, self.model.nv)
+        self._torques = torque_record(self.active, self.estimator.dof_adr, self.model.nv, cfg.torques.joint_damping_nms_rad,
+                                      self.drive_yaw, cfg.torques.trunk_yaw_kp_nm_rad, cfg.torques.trunk_yaw_kd_nms_rad)
+        check_gains(gains)
         self.strategy = strategy_of(gait)(GaitContext(cfg, gait, self.sequencer, self.estimator, self.model_error,
                                                       self.swing, self.mass_kg, self.gravity_m_s2, period, gains))
         self._ramp_bounds = ramp_buffer()  # where corner_bounds writes the bounds inside a ramp
@@ -123,7 +124,7 @@ class CompliantWalkController(SafetyStatus):
         self.odometry = LegOdometry()  # where the robot is in the walk's start frame, from its sensors
         self.diag = Diagnostics()  # what the last cycle computed, for the log only (the controller never reads it)
         self.block_ns: tuple[int, ...] = (0,) * len(BLOCKS)  # wall time of each block last cycle [ns]
-        self.safety.wrap(self._control, self.estimator.state.vectors)
+        self.safety.wrap(self._control, self.estimator.state.record)
 
     # ---------------------------------------------------------------- lifecycle and hooks
     def reset(self, gait: GaitParams | None = None) -> None:
@@ -210,11 +211,8 @@ class CompliantWalkController(SafetyStatus):
                                self.vertical_solver)                     # (1c)
         t5 = clock()
         fz, sup, tau = sol.forces[:, 2], bounds.supporting, np.empty(12)  # (1d) eq. (6) + trunk moment + swing top-up
-        self._yaw[Y_TIME] = t  # the kernel evaluates the trunk's yaw reference at it
-        cycle_torques.unchecked(tau, state.corner_minus_com_jac, sol.forces, self.active, self.estimator.dof_adr,
-                                reading.joint_pos_rad, reading.joint_vel_rad_s, self.config.torques.joint_damping_nms_rad,
-                                state.trunk_rpy, state.trunk_rate, sup, phase.swing_index, state.com_jac,
-                                weight - f_p[2], gait.trunk_gains, self._yaw)
+        cycle_torques.unchecked(tau, self._torques, gait.trunk_gains, state.record, state.jacobians, sol.forces, sup,
+                                phase.swing_index, weight - f_p[2], self.trunk_yaw.at(t) if self.drive_yaw else 0.0)
         t6 = clock()
         swing.add_torque(tau, t, state, reading)                         # (2) swing leg (clamped by the safety layer)
         gait.regulator.loads_applied(fz)

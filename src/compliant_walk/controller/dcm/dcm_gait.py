@@ -24,22 +24,19 @@ from compliant_walk.controller.dcm.dcm_plan import (
     R_XI,
     R_XI_DOT,
     build_plan,
-    dcm_reference,
     plan_reference,
+    row_reference,
 )
 from compliant_walk.controller.dcm.dcm_regulator import (
+    DCM_LAW,
     N_STATE_ROWS,
     O_XI,
-    P_COM_HEIGHT,
-    P_GAIN,
-    P_KI,
-    P_MARGIN,
-    P_OMEGA,
     DcmRegulator,
     dcm_force,
 )
 from compliant_walk.controller.dcm.step_recovery import predict_touchdown_error
-from compliant_walk.controller.estimation.estimation import STATE_COM, STATE_COM_VEL, STATE_CORNER_VEL, STATE_CORNERS, STATE_SOLES
+from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE
+from compliant_walk.controller.estimation.model_error import MODEL_ERROR
 from compliant_walk.controller.interface.enums import SINGLE
 from compliant_walk.controller.interface.gait import Hold, HoldReason
 from compliant_walk.controller.kernels.jit import kernel
@@ -79,13 +76,14 @@ class DcmGait:
         self.touchdown_error = self.buffer[G_TOUCHDOWN, :2]  # the predicted touchdown DCM error [m, G]
         self.largest_error_m = 0.0  # its largest component's magnitude [m] (when predicted this cycle)
         self._f_p, self._cop = self.buffer[G_F_P], self.buffer[G_COP]  # what update returns
-        self.regulator = DcmRegulator(mass_kg=mass_kg, gravity_m_s2=gravity_m_s2, omega_per_s=self.omega_per_s,
-                                      gain_per_s=config.dcm.gain_per_s, kp_z=config.com_regulator.kp_z,
-                                      kd_z=config.com_regulator.kd_z,
+        self.regulator = DcmRegulator(mass_kg=mass_kg, gravity_m_s2=gravity_m_s2, com_height_m=config.com_plan.height_m,
+                                      gain_per_s=config.dcm.gain_per_s,
+                                      height_gains=(config.com_regulator.kp_z, config.com_regulator.kd_z),
                                       filter_s=config.com_regulator.force_filter_s, period_s=period_s,
-                                      ki_per_s2=config.dcm.ki_per_s2, leak_s=DCM_INTEGRAL_LEAK_S,
-                                      com_height_m=config.com_plan.height_m, state=self.buffer[G_REGULATOR:G_TOUCHDOWN])
+                                      integral=(config.dcm.ki_per_s2, DCM_INTEGRAL_LEAK_S, 0.1),
+                                      state=self.buffer[G_REGULATOR:G_TOUCHDOWN])
         self._index, self._phase_start_s = sequencer.index, sequencer.phase_start_s  # the phase of last cycle
+        self._row = self.table[self._index]  # its row of the plan (a view)
         self._scratch = np.zeros((N_REF_ROWS, 3))
         self._held_s = 0.0  # how long this double support is held after an early touchdown [s]
         self._pending: Hold | None = None  # the hold update found, for the sequencer's next advance
@@ -108,9 +106,9 @@ class DcmGait:
         elapsed = t - self._phase_start_s
         if self._held_s > 0.0:
             self._pending = self._hold(t, elapsed)
-        self.largest_error_m = dcm_cycle.unchecked(self.table, seq.index, elapsed, state.vectors, reg.corner_loads,
-                                                   supporting, reg.params, self.buffer, estimate.params, estimate.accel,
-                                                   com_reference, remaining_s)
+        self.largest_error_m = dcm_cycle.unchecked(self._row, elapsed, state.record, reg.corner_loads,
+                                                   supporting, reg.law, self.buffer, estimate.record, com_reference,
+                                                   remaining_s)
         return self._f_p, self._cop
 
     def _phase_changed(self, index: int, start_s: float) -> None:
@@ -122,6 +120,7 @@ class DcmGait:
         both feet loaded (:meth:`_hold`; docs/design.md, "Dynamic gait on terrain")."""
         table, previous = self.table, self._index
         self._index, self._phase_start_s, began_s = index, start_s, self._phase_start_s
+        self._row = self.table[index]
         self._held_s = 0.0
         if index != previous + 1 or table[index, C_KIND] != K_HERMITE or table[previous, C_KIND] != K_EXP:
             return
@@ -183,26 +182,22 @@ class DcmGait:
         return self.reference[R_XI]
 
 
-@kernel("f8(f8[:, :], i8, f8, f8[::1], f8[:], b1[:], f8[:], f8[:, :], f8[:], f8[:], f8[:, :], f8)",
-        writes=("buffer", "accel", "com_reference"))
-def dcm_cycle(table, index, elapsed_s, vectors, last_fz, supporting, params, buffer, estimate_params, accel,
-              com_reference, remaining_s):
-    """``dcm_plan.dcm_reference`` then ``dcm_regulator.dcm_force``, one call (the arguments are theirs; the
-    estimate's sole centres, CoM, CoM velocity, corners and corner velocities come as ``vectors``, the buffer of
-    ``KinematicState``: one argument for five arrays; the reference, the law's state, f_P and its CoP as rows
+@kernel("f8(f8[:], f8, kinematics, f8[:], b1[:], law, f8[:, :], estimate, f8[:, :], f8)",
+        writes=("buffer", "estimate", "com_reference"),
+        records={"kinematics": KINEMATIC_STATE, "law": DCM_LAW, "estimate": MODEL_ERROR})
+def dcm_cycle(row, elapsed_s, kinematics, last_fz, supporting, law, buffer, estimate, com_reference, remaining_s):
+    """``dcm_plan.row_reference`` (``row``: the phase's row of the plan table) then ``dcm_regulator.dcm_force``,
+    one call (the arguments are theirs; the
+    estimate's sole centres, CoM, CoM velocity, corners and corner velocities come as ``kinematics``,
+    ``KinematicState.record``: one argument for five arrays; the reference, the law's state, f_P and its CoP as rows
     G_* of DcmGait's ``buffer``), then with ``remaining_s`` >= 0 the touchdown error's prediction (its row
     G_TOUCHDOWN; returns its largest component [m], else 0)."""
     reference, state = buffer[G_REFERENCE:G_REGULATOR], buffer[G_REGULATOR:G_TOUCHDOWN]
     out, cop = buffer[G_F_P], buffer[G_COP]
-    sole_centres = vectors[STATE_SOLES:STATE_SOLES + 6].reshape((2, 3))
-    com, com_vel = vectors[STATE_COM:STATE_COM + 3], vectors[STATE_COM_VEL:STATE_COM_VEL + 3]
-    corners = vectors[STATE_CORNERS:STATE_CORNERS + 24].reshape((8, 3))
-    corner_vel = vectors[STATE_CORNER_VEL:STATE_CORNER_VEL + 24].reshape((8, 3))
-    dcm_reference(table, index, elapsed_s, params[P_OMEGA], params[P_COM_HEIGHT], sole_centres, reference,
-                  com_reference)
-    dcm_force(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, state, estimate_params,
-              accel, out, cop)
+    k, w = kinematics[0], law[0]
+    row_reference(row, elapsed_s, w.omega, w.com_height, k.sole_centres, reference, com_reference)
+    dcm_force(law, estimate, reference, kinematics, last_fz, supporting, state, out, cop)
     if remaining_s < 0.0:
         return 0.0
-    return predict_touchdown_error(state, reference, corners, supporting, params[P_OMEGA], params[P_GAIN],
-                                   params[P_KI], params[P_MARGIN], remaining_s, buffer[G_TOUCHDOWN])
+    return predict_touchdown_error(state, reference, k.corners, supporting, w.omega, w.gain, w.ki, w.margin,
+                                   remaining_s, buffer[G_TOUCHDOWN])

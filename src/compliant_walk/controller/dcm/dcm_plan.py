@@ -167,15 +167,9 @@ def plan_reference(row, elapsed_s, omega, out):
         out[R_COM_VEL, i], out[R_VRP, i] = com_vel, vrp
 
 
-@kernel("void(f8[:, :], i8, f8, f8, f8, f8[:, :], f8[:, :], f8[:, :])", writes=("out", "com_reference"))
-def dcm_reference(table, index, elapsed_s, omega, com_height, sole_centres, out, com_reference):
-    """This cycle's reference in G: rows ``R_*`` of ``out`` (6, 3): DCM [m], its velocity
-    [m/s], CoM [m] (z: ``com_height`` above the feet) and its velocity, VRP [m] (z: the
-    feet's height), and the plan-to-G offset [m]. ``index``: the phase, ``elapsed_s`` [s]
-    into it; ``sole_centres`` (2, 3): the measured sole centres in G. ``com_reference``
-    (4, 3) receives the CoM reference in the rows of com_trajectory (REF_POS the CoM in G,
-    REF_VEL its velocity, REF_REL and REF_ACC zero)."""
-    row = table[index]
+@kernel("void(f8[:], f8, f8, f8, f8[:, :], f8[:, :], f8[:, :])", writes=("out", "com_reference"))
+def row_reference(row, elapsed_s, omega, com_height, sole_centres, out, com_reference):
+    """:func:`dcm_reference` of the phase whose table row is ``row``."""
     plan_reference(row, elapsed_s, omega, out)
     duration = row[C_DURATION]
     s = 1.0
@@ -198,3 +192,14 @@ def dcm_reference(table, index, elapsed_s, omega, com_height, sole_centres, out,
     for i in range(3):
         com_reference[REF_POS, i], com_reference[REF_VEL, i] = out[R_COM, i], out[R_COM_VEL, i]
         com_reference[REF_REL, i] = com_reference[REF_ACC, i] = 0.0
+
+
+@kernel("void(f8[:, :], i8, f8, f8, f8, f8[:, :], f8[:, :], f8[:, :])", writes=("out", "com_reference"))
+def dcm_reference(table, index, elapsed_s, omega, com_height, sole_centres, out, com_reference):
+    """This cycle's reference in G: rows ``R_*`` of ``out`` (6, 3): DCM [m], its velocity
+    [m/s], CoM [m] (z: ``com_height`` above the feet) and its velocity, VRP [m] (z: the
+    feet's height), and the plan-to-G offset [m]. ``index``: the phase, ``elapsed_s`` [s]
+    into it; ``sole_centres`` (2, 3): the measured sole centres in G. ``com_reference``
+    (4, 3) receives the CoM reference in the rows of com_trajectory (REF_POS the CoM in G,
+    REF_VEL its velocity, REF_REL and REF_ACC zero)."""
+    row_reference(table[index], elapsed_s, omega, com_height, sole_centres, out, com_reference)

@@ -25,15 +25,31 @@ import math
 import numpy as np
 
 from compliant_walk.controller.dcm.dcm_plan import R_COM, R_XI, R_XI_DOT
-from compliant_walk.controller.estimation.model_error import ModelErrorEstimate, correct_f_p
+from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE, KinematicState
+from compliant_walk.controller.estimation.model_error import MODEL_ERROR, ModelErrorEstimate, correct_f_p
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.records import new_record, record_dtype
 from compliant_walk.controller.static_gait.com_regulator import support_motion
 
 CLIP_MARGIN_M = 0.01  # the commanded CoP stays this far inside the support polygon [m]
-# the kernel's parameter vector
-(P_GAIN, P_OMEGA, P_MASS, P_GRAVITY, P_KP_Z, P_KD_Z, P_ALPHA, P_MARGIN, P_MIN_FRACTION, P_MAX_FRACTION,
- P_KI, P_LEAK, P_INTEGRAL_LIMIT, P_PERIOD, P_COM_HEIGHT) = range(15)
-N_PARAMS = 15
+# the law's gains (kernels/records.py), fixed at construction
+DCM_LAW = record_dtype(
+    ("gain", "f8"),            # k, the DCM error's decay rate [1/s]
+    ("omega", "f8"),           # the pendulum's sqrt(g / z_c) [1/s]
+    ("com_height", "f8"),      # z_c [m]
+    ("mass", "f8"),            # [kg]
+    ("gravity", "f8"),         # [m/s^2]
+    ("kp_z", "f8"),            # the height gains [1/s^2]
+    ("kd_z", "f8"),            # [1/s]
+    ("alpha", "f8"),           # the low-pass's gain per cycle (1: none)
+    ("margin", "f8"),          # the CoP's clip margin inside the support polygon [m]
+    ("min_fraction", "f8"),    # f_zP kept in [min_fraction, max_fraction] m g
+    ("max_fraction", "f8"),
+    ("ki", "f8"),              # the integral gain k_i [1/s^2]
+    ("leak", "f8"),            # 1 / the integral's leak time [1/s] (0: no leak)
+    ("integral_limit", "f8"),  # the integral's bound [m s]
+    ("period", "f8"),          # the control period [s]
+)
 N_CORNERS = 8
 # rows of the (6, 3) state: last cycle's f_P before the clip [N] (the low-pass's), the DCM error's
 # integral [m s] (x, y), a scratch row, then what the law computed: the measured DCM, the
@@ -45,39 +61,40 @@ N_STATE_ROWS = 6
 class DcmRegulator:
     """The DCM law with its state: last cycle's f_P (the low-pass's) and corner loads."""
 
-    def __init__(self, *, mass_kg: float, gravity_m_s2: float, omega_per_s: float, gain_per_s: float,
-                 kp_z: float, kd_z: float, filter_s: float, period_s: float, ki_per_s2: float = 0.0,
-                 leak_s: float = 0.0, integral_limit_m: float = 0.1, com_height_m: float = 0.64,
-                 min_vertical_fraction: float = 0.3, max_vertical_fraction: float = 2.5,
-                 state: np.ndarray | None = None):
-        """``omega_per_s``: the pendulum's sqrt(g / z_c) [1/s]; ``gain_per_s``: k, the DCM
-        error's decay rate [1/s]; ``kp_z``, ``kd_z``: height gains [1/s^2, 1/s];
-        ``filter_s``: the low-pass's time constant [s] (0: none); ``state``: a zeroed (N_STATE_ROWS, 3)
+    def __init__(self, *, mass_kg: float, gravity_m_s2: float, com_height_m: float, gain_per_s: float,
+                 height_gains: tuple[float, float], filter_s: float, period_s: float,
+                 integral: tuple[float, float, float] = (0.0, 0.0, 0.1),
+                 vertical_fraction: tuple[float, float] = (0.3, 2.5), state: np.ndarray | None = None):
+        """``com_height_m``: z_c, whence the pendulum's omega = sqrt(g / z_c) [1/s]; ``gain_per_s``: k,
+        the DCM error's decay rate [1/s]; ``height_gains``: Kp_z, Kd_z [1/s^2, 1/s];
+        ``filter_s``: the low-pass's time constant [s] (0: none); ``integral``: k_i [1/s^2], the
+        leak's time constant [s] (0: none) and the bound [m s] of the DCM error's integral;
+        ``vertical_fraction``: f_zP's bounds (min, max) in m g; ``state``: a zeroed (N_STATE_ROWS, 3)
         buffer for the state (None: a new one)."""
-        if min(mass_kg, gravity_m_s2, omega_per_s, period_s) <= 0.0 or gain_per_s < 0.0 or filter_s < 0.0:
-            raise ValueError("mass, gravity, omega and period must be > 0, gain and filter >= 0")
-        params = np.empty(N_PARAMS)
-        params[P_GAIN], params[P_OMEGA], params[P_MASS], params[P_GRAVITY] = gain_per_s, omega_per_s, mass_kg, gravity_m_s2
-        params[P_KP_Z], params[P_KD_Z] = kp_z, kd_z
-        params[P_ALPHA] = period_s / (filter_s + period_s)
-        params[P_MARGIN] = CLIP_MARGIN_M
-        params[P_MIN_FRACTION], params[P_MAX_FRACTION] = min_vertical_fraction, max_vertical_fraction
-        params[P_KI], params[P_LEAK] = ki_per_s2, 1.0 / leak_s if leak_s > 0.0 else 0.0
-        params[P_INTEGRAL_LIMIT], params[P_PERIOD], params[P_COM_HEIGHT] = integral_limit_m, period_s, com_height_m
-        params.flags.writeable = False
-        self.params = params
+        if min(mass_kg, gravity_m_s2, com_height_m, period_s) <= 0.0 or gain_per_s < 0.0 or filter_s < 0.0:
+            raise ValueError("mass, gravity, CoM height and period must be > 0, gain and filter >= 0")
+        ki_per_s2, leak_s, integral_limit_m = integral
+        self.omega_per_s = math.sqrt(gravity_m_s2 / com_height_m)
+        self.law = new_record(DCM_LAW)  # the kernel's gains, :data:`DCM_LAW`
+        w = self.law[0]
+        w.gain, w.omega, w.com_height, w.mass, w.gravity = gain_per_s, self.omega_per_s, com_height_m, mass_kg, gravity_m_s2
+        w.kp_z, w.kd_z = height_gains
+        w.alpha = period_s / (filter_s + period_s)
+        w.margin = CLIP_MARGIN_M
+        w.min_fraction, w.max_fraction = vertical_fraction
+        w.ki, w.leak = ki_per_s2, 1.0 / leak_s if leak_s > 0.0 else 0.0
+        w.integral_limit, w.period = integral_limit_m, period_s
+        self.law.flags.writeable = False
         self.state = np.zeros((N_STATE_ROWS, 3)) if state is None else state  # rows S_* and O_* (f_zP = 0: no f_P yet)
         self.corner_loads = np.ones(N_CORNERS)  # last cycle's vertical corner forces [N]
 
-    def update(self, reference: np.ndarray, com: np.ndarray, com_vel: np.ndarray, corners: np.ndarray,
-               corner_vel: np.ndarray, supporting: np.ndarray,
+    def update(self, reference: np.ndarray, state: KinematicState, supporting: np.ndarray,
                estimate: ModelErrorEstimate) -> tuple[np.ndarray, np.ndarray]:
         """This cycle's f_P (3,) [N] and CoP (3,) [m, from the CoM] (fresh arrays) from the
-        (6, 3) reference of ``dcm_plan.dcm_reference`` and the estimate (arrays as in
-        :meth:`ComRegulator.update`); call :meth:`loads_applied` once the corner forces are known."""
+        (6, 3) reference of ``dcm_plan.dcm_reference``, the estimator's ``state`` and the model-error
+        estimate; call :meth:`loads_applied` once the corner forces are known."""
         out, cop = np.empty(3), np.empty(3)
-        dcm_force(reference, com, com_vel, corners, corner_vel, self.corner_loads, supporting, self.params,
-                  self.state, estimate.params, estimate.accel, out, cop)
+        dcm_force(self.law, estimate.record, reference, state.record, self.corner_loads, supporting, self.state, out, cop)
         return out, cop
 
     @property
@@ -166,41 +183,45 @@ def clip_to_support(x, y, corners, supporting, margin):
     return bx, by
 
 
-@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:, :], f8[:], f8[:], f8[:], f8[:])",
-        writes=("state", "accel", "out", "cop"))
-def dcm_force(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, state, estimate_params,
-              accel, out, cop):
-    """One cycle of :class:`DcmRegulator` (a kernel): ``state`` rows ``S_*``, ``O_*`` (kept
+@kernel("void(law, estimate, f8[:, :], kinematics, f8[:], b1[:], f8[:, :], f8[:], f8[:])",
+        writes=("estimate", "state", "out", "cop"),
+        records={"law": DCM_LAW, "estimate": MODEL_ERROR, "kinematics": KINEMATIC_STATE})
+def dcm_force(law, estimate, reference, kinematics, last_fz, supporting, state, out, cop):
+    """One cycle of :class:`DcmRegulator` (a kernel): ``law`` its gains (:data:`DCM_LAW`),
+    ``estimate`` the model-error estimate's record (its own kernel, correct_f_p, corrects f_P),
+    ``kinematics`` the estimator's record; ``state`` rows ``S_*``, ``O_*`` (kept
     across cycles: the low-pass's f_P and the integral), ``out`` receives f_P [N] and ``cop``
     its CoP from the CoM [m] (z: the ground's depth)."""
+    w, k = law[0], kinematics[0]
+    com, com_vel, corners, corner_vel = k.com, k.com_vel, k.corners, k.corner_vel
     f_p, integral, desired, points = state[S_F_P], state[S_INTEGRAL], state[S_SCRATCH], state[O_XI:]
-    gain, omega, mass, gravity = params[P_GAIN], params[P_OMEGA], params[P_MASS], params[P_GRAVITY]
+    gain, omega, mass, gravity = w.gain, w.omega, w.mass, w.gravity
     support_vel = np.zeros(3)
     ground = support_motion(corners, corner_vel, last_fz, supporting, support_vel)
     height = max(com[2] - ground, 0.1)
     weight = mass * gravity
     vz = com_vel[2] - support_vel[2]
-    fz = mass * (gravity + params[P_KP_Z] * (reference[R_COM, 2] - com[2]) - params[P_KD_Z] * vz)
-    fz = min(max(fz, params[P_MIN_FRACTION] * weight), params[P_MAX_FRACTION] * weight)
+    fz = mass * (gravity + w.kp_z * (reference[R_COM, 2] - com[2]) - w.kd_z * vz)
+    fz = min(max(fz, w.min_fraction * weight), w.max_fraction * weight)
     new = np.empty(3)
     for i in range(2):
         xi = com[i] + (com_vel[i] - support_vel[i]) / omega
         error = xi - reference[R_XI, i]
-        integral[i] += params[P_PERIOD] * (error - params[P_LEAK] * integral[i])
-        bound = params[P_INTEGRAL_LIMIT]
+        integral[i] += w.period * (error - w.leak * integral[i])
+        bound = w.integral_limit
         integral[i] = min(max(integral[i], -bound), bound)
-        p_cmd = xi + (gain * error + params[P_KI] * integral[i] - reference[R_XI_DOT, i]) / omega
+        p_cmd = xi + (gain * error + w.ki * integral[i] - reference[R_XI_DOT, i]) / omega
         points[0, i], points[1, i] = xi, p_cmd
         new[i] = fz * (com[i] - p_cmd) / height
     new[2] = fz
     points[0, 2], points[1, 2] = com[2], ground
-    alpha = params[P_ALPHA] if f_p[2] > 0.0 else 1.0
+    alpha = w.alpha if f_p[2] > 0.0 else 1.0
     for i in range(3):
         f_p[i] += alpha * (new[i] - f_p[i])
     desired[0], desired[1], desired[2] = com[0], com[1], reference[R_COM, 2]  # the weight only
     cop[2] = ground - com[2]
-    correct_f_p(desired, com, estimate_params, accel, f_p, out, cop)
-    px, py = clip_to_support(com[0] + cop[0], com[1] + cop[1], corners, supporting, params[P_MARGIN])
+    correct_f_p(estimate, desired, com, f_p, out, cop)
+    px, py = clip_to_support(com[0] + cop[0], com[1] + cop[1], corners, supporting, w.margin)
     points[2, 0], points[2, 1], points[2, 2] = px, py, ground
     cop[0], cop[1] = px - com[0], py - com[1]
     out[0], out[1] = out[2] * cop[0] / cop[2], out[2] * cop[1] / cop[2]

@@ -11,27 +11,70 @@ The arithmetic after MuJoCo's kinematics is one kernel, :func:`fill_state`.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import mujoco
+import numba
 import numpy as np
 
 from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.records import new_record, record_dtype
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.robot import as_slice, names, require_id
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
-# KinematicState's small arrays share one buffer (a kernel then takes one argument for all):
-# their offsets in it, in this order, and the buffer's size
-_SIZES = (3, 24, 24, 6, 9, 24, 3, 3, 3)
-_COM, _CORNERS, _FROM_COM, _SOLES, _ROT, _CORNER_VEL, _COM_VEL, _RPY, _RATE, _N_VECTORS = (
-    int(x) for x in np.cumsum((0,) + _SIZES))
-STATE_COM, STATE_SOLES, STATE_ROT = _COM, _SOLES, _ROT  # where safe_mode.finish_torques reads the buffer
-STATE_CORNERS, STATE_CORNER_VEL, STATE_COM_VEL, STATE_RPY = _CORNERS, _CORNER_VEL, _COM_VEL, _RPY  # dcm_gait, swing_cycle
-# offsets in the estimator's index array: 8 corner and 2 sole-centre sites, then each corner's
-# body slot, then each slot's body id
-_SOLE_OF_FOOT, _SLOT_OF_CORNER, _BODY_OF_SLOT = 8, 10, 18
+# KinematicState's small arrays, one record (kernels/records.py): a kernel takes them as one argument
+KINEMATIC_STATE = record_dtype(
+    ("com", "f8", 3),                    # CoM in G [m]
+    ("corners", "f8", (8, 3)),           # sole corners in G [m], order names.CORNER_SITES
+    ("corners_from_com", "f8", (8, 3)),  # corners minus CoM [m]
+    ("sole_centres", "f8", (2, 3)),      # left, right sole centres in G [m]
+    ("trunk_rot", "f8", (3, 3)),         # trunk orientation in G (from the IMU)
+    ("corner_vel", "f8", (8, 3)),        # corner velocities in G, trunk at rest in G [m/s]
+    ("com_vel", "f8", 3),                # CoM velocity in G, trunk at rest in G [m/s]
+    ("trunk_rpy", "f8", 3),              # roll, pitch, yaw [rad]
+    ("trunk_rate", "f8", 3),             # trunk angular velocity in G [rad/s]
+    ("joint_pos", "f8", len(names.JOINTS)),  # the reading's joint angles [rad], order names.JOINTS
+    ("joint_vel", "f8", len(names.JOINTS)),  # its joint velocities [rad/s]
+)
+N_POINT_SITES = 10  # the estimator's point sites: the 8 corners, then the 2 sole centres
 _COM_JAC = 8  # in KinematicState.jacobians: the 8 corners' (corner - CoM) Jacobians, then the CoM's
 _JAC_P, _JAC_R = 0, 1  # per body in the body Jacobians: translational, rotational (3, nv) each
+
+
+class PosedModel(NamedTuple):
+    """The arrays of the estimator's MjData that :func:`fill_state` reads (views taken once), and
+    ``qvel``, which it fills."""
+
+    site_xpos: np.ndarray    # (nsite, 3) [m]
+    xpos: np.ndarray         # (nbody, 3) body frames [m]
+    xipos: np.ndarray        # (nbody, 3) body CoMs [m]
+    cdof: np.ndarray         # (nv, 6) the dofs' motion axes (mj_comPos)
+    subtree_com: np.ndarray  # (3,) the trunk's subtree CoM [m]
+    trunk_xmat: np.ndarray   # (9,) the trunk's orientation, row-major
+    qvel: np.ndarray         # (nv,) the low-passed gyro at 3:6 and the joint velocities [rad/s]
+
+
+class TrunkTree(NamedTuple):
+    """What :func:`fill_state` knows of the model: fixed at construction (``body_jac`` its scratch)."""
+
+    points: np.ndarray        # (10,) int64: the 8 corner and 2 sole-centre sites
+    corner_slots: np.ndarray  # (8,) int64: each corner's slot in ``slot_bodies``
+    slot_bodies: np.ndarray   # (n,) int64: the bodies that carry corners
+    chain: np.ndarray         # (nb, nv) int64: each subtree body's dof chain, then -1 (:func:`_dof_chains`)
+    subtree_mass: np.ndarray  # (nb,) their masses [kg]
+    dof_adr: np.ndarray       # (12,) int64: each joint's column in qvel
+    body_jac: np.ndarray      # (n, 2, 3, nv) scratch: each slot body's translational and rotational Jacobian
+    trunk: int                # the trunk's body id
+    inverse_mass: float       # 1 / the subtree's mass [1/kg]
+
+
+_F8_1, _F8_2, _I8_1, _I8_2 = (numba.types.Array(t, n, "A") for t, n in ((numba.float64, 1), (numba.float64, 2),
+                                                                        (numba.int64, 1), (numba.int64, 2)))
+POSED_MODEL = numba.types.NamedTuple((_F8_2, _F8_2, _F8_2, _F8_2, _F8_1, _F8_1, _F8_1), PosedModel)
+TRUNK_TREE = numba.types.NamedTuple((_I8_1, _I8_1, _I8_1, _I8_2, _F8_1, _I8_1, numba.types.Array(numba.float64, 4, "A"),
+                                     numba.int64, numba.float64), TrunkTree)
 
 
 class KinematicState:
@@ -42,16 +85,12 @@ class KinematicState:
     """
 
     def __init__(self, nv: int):
-        self.vectors = v = np.zeros(_N_VECTORS)  # the buffer behind the small arrays below
-        self.com = v[_COM:_CORNERS]                            # (3,) CoM in G
-        self.corners = v[_CORNERS:_FROM_COM].reshape(8, 3)     # (8, 3) sole corners in G, order names.CORNER_SITES
-        self.corners_from_com = v[_FROM_COM:_SOLES].reshape(8, 3)  # (8, 3) corners minus CoM
-        self.sole_centres = v[_SOLES:_ROT].reshape(2, 3)       # (2, 3) left, right sole centres in G
-        self.trunk_rot = v[_ROT:_CORNER_VEL].reshape(3, 3)     # (3, 3) trunk orientation in G (from the IMU)
-        self.corner_vel = v[_CORNER_VEL:_COM_VEL].reshape(8, 3)  # (8, 3) corner velocities in G (trunk at rest in G)
-        self.com_vel = v[_COM_VEL:_RPY]                        # (3,) CoM velocity in G (trunk at rest in G)
-        self.trunk_rpy = v[_RPY:_RATE]                         # (3,) roll, pitch, yaw [rad]
-        self.trunk_rate = v[_RATE:_N_VECTORS]                  # (3,) trunk angular velocity in G [rad/s]
+        self.record = new_record(KINEMATIC_STATE)  # the small arrays below, as one kernel argument
+        r = self.record[0]
+        self.com, self.corners, self.corners_from_com = r.com, r.corners, r.corners_from_com  # views of the record
+        self.sole_centres, self.trunk_rot, self.corner_vel = r.sole_centres, r.trunk_rot, r.corner_vel
+        self.com_vel, self.trunk_rpy, self.trunk_rate = r.com_vel, r.trunk_rpy, r.trunk_rate
+        self.joint_pos, self.joint_vel = r.joint_pos, r.joint_vel  # (12,) the reading's, copied [rad, rad/s]
         self.jacobians = np.zeros((_COM_JAC + 1, 3, nv))       # the buffer behind the two Jacobians below
         self.corner_minus_com_jac = self.jacobians[:_COM_JAC]  # (8, 3, nv) d(r_corner - r_C)/dqvel
         self.com_jac = self.jacobians[_COM_JAC]                # (3, nv) d r_C / dqvel
@@ -84,10 +123,8 @@ class KinematicEstimator:
         # each corner's Jacobian comes from its body's (one mj_jacBody per foot, not one call per corner)
         self.corner_bodies = sorted({int(model.site_bodyid[s]) for s in self.corner_ids})
         slots = [self.corner_bodies.index(int(model.site_bodyid[s])) for s in self.corner_ids]
-        # for the kernel, one index array: the 10 point sites, each corner's body slot, each slot's body
-        self._ids = np.concatenate([self.point_ids, slots, self.corner_bodies]).astype(np.int64)
-        assert len(self.corner_ids) == _SOLE_OF_FOOT and len(self.point_ids) == _SLOT_OF_CORNER
-        assert _SLOT_OF_CORNER + len(self.corner_ids) == _BODY_OF_SLOT
+        if len(self.point_ids) != N_POINT_SITES:
+            raise ValueError(f"8 corner and 2 sole-centre sites expected, got {len(self.point_ids)}")
         imu = require_id(model, obj.mjOBJ_SITE, robot.imu_site)
         self.imu_rot_in_trunk = _site_rot_in_body(model, imu)
         self.imu_aligned = bool(np.allclose(self.imu_rot_in_trunk, np.eye(3)))
@@ -96,13 +133,14 @@ class KinematicEstimator:
         d.qpos[:] = 0.0
         d.qvel[:] = 0.0
         # views of MjData's memory, taken once (each attribute read builds a new view)
-        self._qpos, self._qvel, self._site_xpos = d.qpos, d.qvel, d.site_xpos
-        self._xpos = d.xpos
-        self._trunk_com, self._trunk_xmat = d.subtree_com[self.trunk_id], d.xmat[self.trunk_id]  # row views
-        self._body_jac = np.zeros((len(self.corner_bodies), 2, 3, nv))  # per body: translational, rotational
-        self._cdof, self._xipos = d.cdof, d.xipos
-        self._chain, self._subtree_mass = _dof_chains(model, self.trunk_id)
-        self._inverse_mass = 1.0 / model.body_subtreemass[self.trunk_id]  # as mj_jacSubtreeCom scales
+        self._qpos, self._qvel = d.qpos, d.qvel
+        self._posed = PosedModel(d.site_xpos, d.xpos, d.xipos, d.cdof, d.subtree_com[self.trunk_id],
+                                 d.xmat[self.trunk_id], d.qvel)  # the trunk's rows: views
+        chain, subtree_mass = _dof_chains(model, self.trunk_id)
+        self._tree = TrunkTree(self.point_ids, np.array(slots, dtype=np.int64),
+                               np.array(self.corner_bodies, dtype=np.int64), chain, subtree_mass, self.dof_adr,
+                               np.zeros((len(self.corner_bodies), 2, 3, nv)), int(self.trunk_id),
+                               float(1.0 / model.body_subtreemass[self.trunk_id]))  # as mj_jacSubtreeCom scales
         self._momentum = np.zeros(nv)
         self.state = KinematicState(nv)
 
@@ -114,7 +152,7 @@ class KinematicEstimator:
         else:
             quat_trunk = _trunk_quat_from_imu(reading.imu_quat_wxyz, self.imu_rot_in_trunk)
             gyro_trunk = self.imu_rot_in_trunk @ reading.imu_gyro_rad_s
-        qpos, qvel = self._qpos, self._qvel
+        qpos = self._qpos
         qpos[3:7] = quat_trunk        # the trunk stays at the origin of G (qpos[:3] = 0)
         qpos[self.qpos_joints] = reading.joint_pos_rad
         alpha = self.gyro_alpha if self._gyro_started else 1.0  # the first reading starts the low-pass
@@ -124,10 +162,8 @@ class KinematicEstimator:
         # the Jacobians are the kernel's, from cdof as mj_jacSubtreeCom and mj_jacBody compute them (the same
         # arithmetic, three MuJoCo calls fewer; docs/design.md, "Cost per cycle"); qvel (the gyro low-passed,
         # then the joint velocities; qvel[:3] = 0: G moves with the trunk) is filled by the kernel too
-        fill_state.unchecked(self._site_xpos, self._xpos, self._xipos, self._cdof, self._trunk_com, self._trunk_xmat,
-                             self._ids, self._chain, self._subtree_mass, self.trunk_id, self._inverse_mass,
-                             self._body_jac, gyro_trunk, alpha, reading.joint_vel_rad_s, self.dof_adr,
-                             qvel, st.jacobians, st.vectors)
+        fill_state.unchecked(self._posed, self._tree, gyro_trunk, alpha, reading.joint_pos_rad, reading.joint_vel_rad_s,
+                             st.jacobians, st.record)
         return st
 
     def foot_rotation(self, side: int) -> np.ndarray:
@@ -188,15 +224,15 @@ def _trunk_quat_from_imu(imu_quat: np.ndarray, imu_rot_in_trunk: np.ndarray) -> 
     return quat
 
 
-@kernel("void(f8[:, :], f8[:, :], f8[:, :], f8[:, :], f8[:], f8[:], i8[:], i8[:, :], f8[:], i8, f8, f8[:, :, :, :], "
-        "f8[:], f8, f8[:], i8[:], f8[:], f8[:, :, :], f8[::1])",
-        writes=("body_jac", "qvel", "jacobians", "vectors"))
-def fill_state(site_xpos, xpos, xipos, cdof, subtree_com, trunk_xmat, ids, chain, subtree_mass, trunk, inverse_mass,
-               body_jac, gyro, gyro_alpha, joint_vel, dof_adr, qvel, jacobians, vectors):
+@kernel("void(posed, tree, f8[:], f8, f8[:], f8[:], f8[:, :, :], state)", writes=("posed", "tree", "jacobians", "state"),
+        records={"posed": POSED_MODEL, "tree": TRUNK_TREE, "state": KINEMATIC_STATE})
+def fill_state(posed, tree, gyro, gyro_alpha, joint_pos, joint_vel, jacobians, state):
     """The kinematic state from a posed model (a kernel; fills ``jacobians``, the corners' and the
-    CoM's of :class:`KinematicState`, and its small arrays in ``vectors``).
+    CoM's of :class:`KinematicState`, and its small arrays, the record ``state``).
     First the velocities: qvel[3:6] += ``gyro_alpha`` (``gyro`` - qvel[3:6]) (the trunk's rate
-    [rad/s], low-passed; qvel holds the filter's state), ``joint_vel`` [rad/s] into qvel at ``dof_adr``.
+    [rad/s], low-passed; qvel holds the filter's state), ``joint_vel`` [rad/s] into qvel at
+    ``tree.dof_adr``; ``posed``: :class:`PosedModel`, ``tree``: :class:`TrunkTree`. The joint
+    readings ``joint_pos`` [rad] and ``joint_vel`` are copied into ``state`` too.
 
     The CoM Jacobian is mj_jacSubtreeCom's: sum over the trunk's subtree (``chain``,
     ``subtree_mass``: :func:`_dof_chains`) of each body's mass times the Jacobian of its CoM
@@ -205,28 +241,34 @@ def fill_state(site_xpos, xpos, xipos, cdof, subtree_com, trunk_xmat, ids, chain
     on body b moves with v_p = v_b + w_b x (p - x_b), so its Jacobian is
     J_p = Jp_b - [p - x_b]x Jr_b.
     """
+    site_xpos, xpos, xipos, cdof = posed.site_xpos, posed.xpos, posed.xipos, posed.cdof
+    subtree_com, trunk_xmat, qvel = posed.subtree_com, posed.trunk_xmat, posed.qvel
+    chain, subtree_mass, trunk, inverse_mass = tree.chain, tree.subtree_mass, tree.trunk, tree.inverse_mass
+    points, corner_slots, slot_bodies, body_jac, dof_adr = (tree.points, tree.corner_slots, tree.slot_bodies,
+                                                            tree.body_jac, tree.dof_adr)
     nv = qvel.shape[0]
     corner_minus_com_jac, com_jac = jacobians[:_COM_JAC], jacobians[_COM_JAC]
     for i in range(3):  # qvel[3:6] keeps the low-passed rate from cycle to cycle (nothing else writes it)
         qvel[3 + i] += gyro_alpha * (gyro[i] - qvel[3 + i])
     for j in range(joint_vel.shape[0]):
         qvel[dof_adr[j]] = joint_vel[j]
-    com, com_vel = vectors[_COM:_CORNERS], vectors[_COM_VEL:_RPY]
-    corners, from_com = vectors[_CORNERS:_FROM_COM].reshape((8, 3)), vectors[_FROM_COM:_SOLES].reshape((8, 3))
-    sole_centres, trunk_rot = vectors[_SOLES:_ROT].reshape((2, 3)), vectors[_ROT:_CORNER_VEL].reshape((3, 3))
-    corner_vel = vectors[_CORNER_VEL:_COM_VEL].reshape((8, 3))
-    trunk_rpy, trunk_rate = vectors[_RPY:_RATE], vectors[_RATE:_N_VECTORS]
+    s = state[0]
+    for j in range(s.joint_pos.shape[0]):
+        s.joint_pos[j], s.joint_vel[j] = joint_pos[j], joint_vel[j]
+    com, com_vel, corners, from_com = s.com, s.com_vel, s.corners, s.corners_from_com
+    sole_centres, trunk_rot, corner_vel, trunk_rpy, trunk_rate = (s.sole_centres, s.trunk_rot, s.corner_vel,
+                                                                  s.trunk_rpy, s.trunk_rate)
     for i in range(3):
         com[i] = subtree_com[i]
         for j in range(3):
             trunk_rot[i, j] = trunk_xmat[3 * i + j]
     for k in range(8):
         for i in range(3):
-            corners[k, i] = site_xpos[ids[k], i]
+            corners[k, i] = site_xpos[points[k], i]
             from_com[k, i] = corners[k, i] - com[i]
-    for s in range(2):
+    for f in range(2):
         for i in range(3):
-            sole_centres[s, i] = site_xpos[ids[_SOLE_OF_FOOT + s], i]
+            sole_centres[f, i] = site_xpos[points[8 + f], i]
     for i in range(3):
         for c in range(nv):
             com_jac[i, c] = 0.0
@@ -248,7 +290,7 @@ def fill_state(site_xpos, xpos, xipos, cdof, subtree_com, trunk_xmat, ids, chain
             v += com_jac[i, c] * qvel[c]
         com_vel[i] = v
     for slot in range(body_jac.shape[0]):  # mj_jacBody (the other columns stay 0)
-        body = ids[_BODY_OF_SLOT + slot]
+        body = slot_bodies[slot]
         ox, oy, oz = xpos[body, 0] - subtree_com[0], xpos[body, 1] - subtree_com[1], xpos[body, 2] - subtree_com[2]
         for n in range(nv):
             c = chain[body - trunk, n]
@@ -259,8 +301,8 @@ def fill_state(site_xpos, xpos, xipos, cdof, subtree_com, trunk_xmat, ids, chain
             for i in range(3):
                 body_jac[slot, _JAC_R, i, c] = cdof[c, i]
     for k in range(8):
-        b = ids[_SLOT_OF_CORNER + k]   # the corner's body slot
-        body = ids[_BODY_OF_SLOT + b]
+        b = corner_slots[k]   # the corner's body slot
+        body = slot_bodies[b]
         rx = corners[k, 0] - xpos[body, 0]
         ry = corners[k, 1] - xpos[body, 1]
         rz = corners[k, 2] - xpos[body, 2]

@@ -33,15 +33,25 @@ import math
 import numpy as np
 
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.records import new_record, record_dtype
 
-# the kernel's parameter vector, by name: integral gains [1/s^3], bounds on the horizontal and
-# vertical corrections [m/s^2], 1 / leak time [1/s], the error limit [m], period [s], mass [kg]
-P_KI_XY, P_KI_Z, P_LIMIT_XY, P_LIMIT_Z, P_LEAK, P_ERROR_LIMIT, P_PERIOD, P_MASS = range(8)
-N_PARAMS = 8
+# the estimate's record (kernels/records.py): its parameters, then its state
+MODEL_ERROR = record_dtype(
+    ("ki_xy", "f8"), ("ki_z", "f8"),  # the integral gains [1/s^3]
+    ("limit_xy", "f8"),               # the horizontal correction's bound [m/s^2]
+    ("limit_z", "f8"),                # the vertical one's [m/s^2]
+    ("leak", "f8"),                   # 1 / the horizontal leak's time constant [1/s] (0: no leak)
+    ("error_limit", "f8"),            # the regulator's bound on the horizontal error [m]
+    ("period", "f8"),                 # the control period [s]
+    ("mass", "f8"),                   # the model's mass [kg]
+    ("accel", "f8", 3),               # the integral: the correction of f_P per kg [m/s^2]
+)
 
 
 class ModelErrorEstimate:
-    """Owns the integral state ``accel`` (3,) [m/s^2]: the correction of f_P per kg."""
+    """Owns the integral state ``accel`` (3,) [m/s^2]: the correction of f_P per kg. Only its
+    kernel, :func:`correct_f_p`, writes it (the gaits' fused kernels call that kernel on
+    :attr:`record`); :attr:`accel` is a read-only view."""
 
     def __init__(self, *, mass_kg: float, gravity_m_s2: float, ki_xy: float, ki_z: float, limit_xy_m_s2: float,
                  weight_fraction: float, leak_s: float, error_limit_m: float, period_s: float):
@@ -53,14 +63,13 @@ class ModelErrorEstimate:
         if mass_kg <= 0.0 or gravity_m_s2 <= 0.0 or period_s <= 0.0 or leak_s < 0.0:
             raise ValueError("mass_kg, gravity_m_s2 and period_s must be > 0 and leak_s >= 0")
         self.mass_kg, self.gravity_m_s2 = float(mass_kg), float(gravity_m_s2)
-        self.accel = np.zeros(3)
-        params = np.empty(N_PARAMS)
-        params[P_KI_XY], params[P_KI_Z] = ki_xy, ki_z
-        params[P_LIMIT_XY], params[P_LIMIT_Z] = limit_xy_m_s2, weight_fraction * gravity_m_s2
-        params[P_LEAK] = 1.0 / leak_s if leak_s > 0.0 else 0.0
-        params[P_ERROR_LIMIT], params[P_PERIOD], params[P_MASS] = error_limit_m, period_s, mass_kg
-        params.flags.writeable = False
-        self.params = params
+        self.record = new_record(MODEL_ERROR)
+        r = self.record[0]
+        r.ki_xy, r.ki_z, r.limit_xy, r.limit_z = ki_xy, ki_z, limit_xy_m_s2, weight_fraction * gravity_m_s2
+        r.leak = 1.0 / leak_s if leak_s > 0.0 else 0.0
+        r.error_limit, r.period, r.mass = error_limit_m, period_s, mass_kg
+        self.accel = r.accel.view()
+        self.accel.flags.writeable = False
 
     @property
     def weight_n(self) -> float:
@@ -72,17 +81,19 @@ class ModelErrorEstimate:
         [m]) and return f_P + m a, a fresh (3,) [N] (``f_p`` itself is not changed); ``cop``
         (3,) [m from the CoM; cop[2] is the ground depth] is recomputed in place."""
         out = np.empty(3)
-        correct_f_p(com_desired, com, self.params, self.accel, f_p, out, cop)
+        correct_f_p(self.record, com_desired, com, f_p, out, cop)
         return out
 
 
-@kernel("void(f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:])", writes=("accel", "out", "cop"))
-def correct_f_p(com_desired, com, params, accel, f_p, out, cop):
-    """One cycle of :class:`ModelErrorEstimate` (a kernel). ``params``: ki_xy, ki_z [1/s^3],
-    horizontal bound [m/s^2], vertical bound [m/s^2], 1 / leak time [1/s], error limit [m],
-    period [s], model mass [kg]."""
-    ki_xy, ki_z, limit_xy, limit_z = params[P_KI_XY], params[P_KI_Z], params[P_LIMIT_XY], params[P_LIMIT_Z]
-    leak, error_limit, dt, mass = params[P_LEAK], params[P_ERROR_LIMIT], params[P_PERIOD], params[P_MASS]
+@kernel("void(estimate, f8[:], f8[:], f8[:], f8[:], f8[:])", writes=("estimate", "out", "cop"),
+        records={"estimate": MODEL_ERROR})
+def correct_f_p(estimate, com_desired, com, f_p, out, cop):
+    """One cycle of :class:`ModelErrorEstimate` (a kernel, the only writer of its ``accel``):
+    ``out`` = f_P + m a [N] and its CoP ``cop`` (z: the ground's depth, kept) from the
+    desired and estimated CoM [m]; ``estimate``: :attr:`ModelErrorEstimate.record`."""
+    e = estimate[0]
+    ki_xy, ki_z, limit_xy, limit_z = e.ki_xy, e.ki_z, e.limit_xy, e.limit_z
+    leak, error_limit, dt, mass, accel = e.leak, e.error_limit, e.period, e.mass, e.accel
     ex, ey = com_desired[0] - com[0], com_desired[1] - com[1]
     horizontal = math.hypot(ex, ey)
     if horizontal > error_limit:

@@ -21,35 +21,46 @@ from __future__ import annotations
 import numpy as np
 
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.records import new_record, record_dtype
 
-N_ODOMETRY = 9  # the buffer: feet (2, 3) in O, then the CoM in O (3,)
+# the odometry's state (kernels/records.py)
+ODOMETRY = record_dtype(
+    ("feet", "f8", (2, 3)),  # left, right sole centres in O [m]
+    ("com", "f8", 3),        # the estimated CoM in O [m]
+    ("started", "i8"),       # 0 until the first cycle fixes O
+)
 
 
 class LegOdometry:
     """The feet and the CoM in O [m]; :meth:`update` once a cycle, after the force distribution."""
 
     def __init__(self) -> None:
-        self.buffer = np.zeros(N_ODOMETRY)
-        self.feet = self.buffer[:6].reshape(2, 3)  # (2, 3) left, right sole centres in O [m]
-        self.com = self.buffer[6:]                 # (3,) the estimated CoM in O [m]
-        self.started = False
+        self.record = new_record(ODOMETRY)
+        self.feet, self.com = self.record[0].feet, self.record[0].com  # views: (2, 3) and (3,) in O [m]
+
+    @property
+    def started(self) -> bool:
+        """Whether O is fixed (after the first update)."""
+        return bool(self.record[0].started)
 
     def update(self, sole_centres: np.ndarray, com: np.ndarray, corner_fz: np.ndarray,
                supporting: np.ndarray) -> None:
         """``sole_centres`` (2, 3) and ``com`` (3,) in G [m] (the estimator's), ``corner_fz``
         (8,) this cycle's desired vertical corner forces [N], ``supporting`` (8,) bool."""
-        odometry_step.unchecked(self.buffer, sole_centres, com, corner_fz, supporting, not self.started)
-        self.started = True
+        odometry_step.unchecked(self.record, sole_centres, com, corner_fz, supporting)
 
 
-@kernel("void(f8[::1], f8[:, :], f8[:], f8[:], b1[:], b1)", writes=("buffer",))
-def odometry_step(buffer, sole_centres, com, corner_fz, supporting, first):
-    """One cycle of :class:`LegOdometry` on its ``buffer`` (feet in O, then the CoM in O)."""
-    if first:  # O: the midpoint of the soles now
+@kernel("void(odometry, f8[:, :], f8[:], f8[:], b1[:])", writes=("odometry",), records={"odometry": ODOMETRY})
+def odometry_step(odometry, sole_centres, com, corner_fz, supporting):
+    """One cycle of :class:`LegOdometry` on its record ``odometry``."""
+    r = odometry[0]
+    feet = r.feet
+    if r.started == 0:  # O: the midpoint of the soles now
         for i in range(3):
             mid = 0.5 * (sole_centres[0, i] + sole_centres[1, i])
-            buffer[i] = sole_centres[0, i] - mid
-            buffer[3 + i] = sole_centres[1, i] - mid
+            feet[0, i] = sole_centres[0, i] - mid
+            feet[1, i] = sole_centres[1, i] - mid
+        r.started = 1
     load = np.zeros(2)
     planted = np.zeros(2, dtype=np.bool_)
     for k in range(8):
@@ -69,8 +80,8 @@ def odometry_step(buffer, sole_centres, com, corner_fz, supporting, first):
     for i in range(3):  # the trunk in O, from the feet that carry it
         o = 0.0
         for f in range(2):
-            o += share[f] * (buffer[3 * f + i] - sole_centres[f, i])
+            o += share[f] * (feet[f, i] - sole_centres[f, i])
         for f in range(2):  # each foot moves toward where the kinematics put it, the more the less it carries
             follow = 1.0 if not planted[f] else 1.0 - share[f]
-            buffer[3 * f + i] += follow * (o + sole_centres[f, i] - buffer[3 * f + i])
-        buffer[6 + i] = o + com[i]
+            feet[f, i] += follow * (o + sole_centres[f, i] - feet[f, i])
+        r.com[i] = o + com[i]

@@ -23,7 +23,7 @@ to a feasible split (:func:`feasible_split`); only a non-finite total raises
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import daqp
@@ -31,6 +31,7 @@ import numpy as np
 
 from compliant_walk.controller.forces import force_kernels as fk
 from compliant_walk.controller.forces.equality_qp import active_set_of, optimum_on_active_set
+from compliant_walk.controller.kernels.records import new_record
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.params.contact_params import ForceParams
 from compliant_walk.errors import SolverError
@@ -83,6 +84,15 @@ class DistributionWeights:
     regularisation: float = _FORCES.regularisation
     through_com: bool = _FORCES.through_com  # horizontal forces from the realised CoP: the total through the CoM
     smoothing: float = _FORCES.smoothing  # pull of the vertical forces toward last cycle's, regularisation's units
+    record: np.recarray = field(init=False, repr=False, compare=False)  # the above, for the kernels (fk.WEIGHTS)
+
+    def __post_init__(self) -> None:
+        record = new_record(fk.WEIGHTS)
+        r = record[0]
+        r.moment_weight, r.regularisation, r.smoothing = self.moment_weight, self.regularisation, self.smoothing
+        r.through_com = 1 if self.through_com else 0
+        record.flags.writeable = False
+        object.__setattr__(self, "record", record)
 
     @classmethod
     def from_config(cls, config: ControllerConfig) -> DistributionWeights:
@@ -103,18 +113,19 @@ class VerticalSolver:
         """``workspace=False``: no kept workspace, every :meth:`solve` is a one-shot call."""
         self.model = daqp.Model() if workspace else None
         self.ready = False
-        # the problem's arrays: named views of one buffer (force_kernels.py)
-        self.buffer = b = np.zeros(fk.N_BUFFER)
-        self.hessian = b[fk.HESSIAN:fk.LINEAR].reshape(N_CORNERS, N_CORNERS)
-        self.linear = b[fk.LINEAR:fk.LOWER]
-        self.bl = b[fk.LOWER:fk.UPPER]  # corner bounds, then the sum row (an equality)
-        self.bu = b[fk.UPPER:fk.PREVIOUS]
-        self.previous = b[fk.PREVIOUS:fk.SOLUTION]  # the last solution's vertical forces [N] (for the smoothing term)
-        self.bound_sums = b[fk.BOUND_SUMS:fk.N_BUFFER]  # the sums of the corners' lower and upper bounds [N]
-        self.active = np.zeros(N_CORNERS, dtype=np.int64)  # the last solution's active set (equality_qp.py)
+        # the problem's arrays: views of its record (force_kernels.VERTICAL_PROBLEM)
+        self.record = new_record(fk.VERTICAL_PROBLEM)
+        r = self.record[0]
+        self.hessian, self.linear, self.previous, self.bound_sums = r.hessian, r.linear, r.previous, r.bound_sums
+        self.bl, self.bu = r.bl, r.bu  # corner bounds, then the sum row (an equality)
+        self.active = r.active  # the last solution's active set (equality_qp.py)
         self._lower, self._upper = self.bl[:N_CORNERS], self.bu[:N_CORNERS]  # views: the corner bounds
         self.closed_form = False  # whether the last solve was the closed form
-        self.has_previous = False
+
+    @property
+    def has_previous(self) -> bool:
+        """Whether a solution is in :attr:`previous` (the smoothing term pulls toward it)."""
+        return bool(self.record[0].has_previous)
 
     def solve(self) -> tuple[np.ndarray, int, int]:
         """Solve the problem in the buffers: (x, exit flag, iterations). First in closed form
@@ -163,19 +174,16 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
         solver: a :class:`VerticalSolver` reused across calls (faster), or None for a one-shot solve.
     """
     qp = VerticalSolver(workspace=False) if solver is None else solver
-    smoothing = weights.smoothing if qp.has_previous else 0.0
     desired = f_p.copy()  # f_P as solved for: clipped, or through the CoM (the caller's is not changed)
     forces = np.empty((N_CORNERS, 3))
     # one call on a cycle where last cycle's active set still holds (most cycles; docs/design.md, "Cost per cycle")
-    status = fk.distribute_in_closed_form(corners_from_com, cop_from_com, lower_z, upper_z, desired, qp.buffer,
-                                          qp.active, forces, weights.moment_weight, weights.regularisation, smoothing,
-                                          weights.through_com)
+    status = fk.distribute_in_closed_form(qp.record, weights.record, corners_from_com, cop_from_com, lower_z, upper_z,
+                                          desired, forces)
     qp.closed_form = status == fk.SOLVED
     if status == fk.NO_FEASIBLE_TOTAL:
         low, high = qp.bound_sums
         raise SolverError(f"vertical force {float(f_p[2]):.1f} N, corner bounds [{low:.1f}, {high:.1f}] N")
-    qp.has_previous = True  # the kernel or the lines below leave this solution in qp.previous
-    if status == fk.SOLVED:
+    if status == fk.SOLVED:  # else (the kernel set has_previous) daqp's solution goes to qp.previous below
         return ForceSolution(forces, corners_from_com.copy(), 0, desired)
     fz, flag, iterations = qp.solve_by_daqp()  # the closed form declined
     if flag < 1:  # a feasible point: the lower bounds plus the rest in proportion to each corner's room
@@ -194,8 +202,8 @@ def vertical_qp(corners_from_com: np.ndarray, fz_total: float, cop_from_com: np.
     """Hessian and linear term of the eq. (3) QP: min 1/2 f'Hf + c'f over the 8 vertical
     forces (with sum f = f_zP and the corner bounds as constraints)."""
     qp = VerticalSolver(workspace=False)
-    fk.vertical_problem(corners_from_com, fz_total, cop_from_com, np.zeros(N_CORNERS), np.zeros(N_CORNERS),
-                        weights.moment_weight, weights.regularisation, qp.hessian, qp.linear, qp.bl, qp.bu, qp.previous, 0.0)
+    fk.vertical_problem(qp.record, weights.record, 0.0, corners_from_com, fz_total, cop_from_com, np.zeros(N_CORNERS),
+                        np.zeros(N_CORNERS))
     return qp.hessian, qp.linear
 
 

@@ -2,10 +2,11 @@
 that does a cycle's whole distribution when the closed form holds.
 
 A :class:`~compliant_walk.controller.forces.force_distribution.VerticalSolver` keeps its problem's
-arrays (Hessian, linear term, bounds, last cycle's forces, the solution and the bounds' sums)
-in one buffer, at the offsets below, so that :func:`distribute_in_closed_form` takes one
-argument for all of them: each array argument of a compiled call costs about 0.1-0.15 us
-(docs/design.md, "Cost per cycle").
+arrays (Hessian, linear term, bounds, last cycle's forces, the solution, the bounds' sums and
+the active set) in one record, :data:`VERTICAL_PROBLEM`, and the
+:class:`~compliant_walk.controller.forces.force_distribution.DistributionWeights` theirs in
+:data:`WEIGHTS`, so that :func:`distribute_in_closed_form` takes one argument for each: each
+array argument of a compiled call costs about 0.1-0.15 us (docs/design.md, "Cost per cycle").
 """
 
 from __future__ import annotations
@@ -14,23 +15,39 @@ import numpy as np
 
 from compliant_walk.controller.forces.equality_qp import optimum_on_active_set
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.records import record_dtype
 
 N_CORNERS = 8
 _LENGTH_SCALE_M = 0.1  # moment rows are divided by this so all rows are in newtons
-# the solver's buffer: (8, 8) Hessian, (8,) linear term, (9,) lower and (9,) upper bounds (the
-# corners', then the sum row's), (8,) last cycle's forces [N], (8,) the solution [N], and the
-# sums of the corners' lower and upper bounds [N]
-_SIZES = (N_CORNERS * N_CORNERS, N_CORNERS, N_CORNERS + 1, N_CORNERS + 1, N_CORNERS, N_CORNERS, 2)
-HESSIAN, LINEAR, LOWER, UPPER, PREVIOUS, SOLUTION, BOUND_SUMS, N_BUFFER = (int(x) for x in np.cumsum((0,) + _SIZES))
+# the eq. (3) problem and what the solver keeps of it across cycles (kernels/records.py)
+VERTICAL_PROBLEM = record_dtype(
+    ("hessian", "f8", (N_CORNERS, N_CORNERS)),
+    ("linear", "f8", N_CORNERS),
+    ("bl", "f8", N_CORNERS + 1),       # lower bounds [N]: the corners', then the sum row's (an equality)
+    ("bu", "f8", N_CORNERS + 1),       # upper bounds [N], alike
+    ("previous", "f8", N_CORNERS),     # the last solution's vertical forces [N] (for the smoothing term)
+    ("solution", "f8", N_CORNERS),     # the closed form's [N]
+    ("bound_sums", "f8", 2),           # the sums of the corners' lower and upper bounds [N]
+    ("active", "i8", N_CORNERS),       # the last solution's active set (equality_qp.py)
+    ("has_previous", "i8"),            # 1 once a solution is in ``previous``
+)
+# the distribution's weights (DistributionWeights)
+WEIGHTS = record_dtype(
+    ("moment_weight", "f8"),
+    ("regularisation", "f8"),
+    ("smoothing", "f8"),               # the pull toward last cycle's forces (once there are any)
+    ("through_com", "i8"),             # 1: the horizontal forces through the CoM (through_com_forces)
+)
+_RECORDS = {"problem": VERTICAL_PROBLEM, "weights": WEIGHTS}
 # what distribute_in_closed_form did
 SOLVED, NEEDS_QP, NO_FEASIBLE_TOTAL = 0, 1, 2
 
 
-@kernel("UniTuple(f8, 2)(f8[:, :], f8, f8[:], f8[:], f8[:], f8, f8, f8[:, :], f8[:], f8[:], f8[:], f8[:], f8)",
-        writes=("hessian", "linear", "bl", "bu"))
-def vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, moment_weight, regularisation,
-                     hessian, linear, bl, bu, previous, smoothing):
-    """Fill the eq. (3) QP (a kernel); returns the sums of the lower and upper bounds [N].
+@kernel("UniTuple(f8, 2)(problem, weights, f8, f8[:, :], f8, f8[:], f8[:], f8[:])", writes=("problem",),
+        records=_RECORDS)
+def vertical_problem(problem, weights, smoothing, corners_from_com, fz_total, cop_from_com, lower, upper):
+    """Fill the eq. (3) QP into ``problem`` (a kernel: its hessian, linear, bl and bu; ``weights``
+    the moment weight and regularisation); returns the sums of the lower and upper bounds [N].
 
     The moment rows x_S, y_S are fitted by weighted least squares, lengths in units of
     ``_LENGTH_SCALE_M`` so the rows are of order 1, plus a small Tikhonov term and a
@@ -40,6 +57,9 @@ def vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, mom
     the Tikhonov term picks the rest (the smallest forces), and the smoothing term lets that
     choice move only gradually (docs/design.md, "Smoothing the corner forces").
     """
+    p, w = problem[0], weights[0]
+    hessian, linear, bl, bu, previous = p.hessian, p.linear, p.bl, p.bu, p.previous
+    moment_weight, regularisation = w.moment_weight, w.regularisation
     scale = 1.0 / _LENGTH_SCALE_M
     tikhonov = 2.0 * (regularisation + 1e-9)
     px, py = cop_from_com[0] * scale, cop_from_com[1] * scale
@@ -102,36 +122,36 @@ def horizontal_forces(fz, f_p, forces):
         forces[j, 2] = fz[j]
 
 
-@kernel("i8(f8[:, :], f8[:], f8[:], f8[:], f8[:], f8[::1], i8[:], f8[:, :], f8, f8, f8, b1)",
-        writes=("f_p", "buffer", "forces"))
-def distribute_in_closed_form(corners_from_com, cop_from_com, lower, upper, f_p, buffer, active, forces,
-                              moment_weight, regularisation, smoothing, through_com):
-    """A cycle's distribution in one call (a kernel): fill the eq. (3) problem into ``buffer``
-    (:func:`vertical_problem`), clip ``f_p[2]`` into the bounds' sums when it lies more than
+@kernel("i8(problem, weights, f8[:, :], f8[:], f8[:], f8[:], f8[:], f8[:, :])",
+        writes=("problem", "f_p", "forces"), records=_RECORDS)
+def distribute_in_closed_form(problem, weights, corners_from_com, cop_from_com, lower, upper, f_p, forces):
+    """A cycle's distribution in one call (a kernel): fill the eq. (3) problem into ``problem``
+    (:func:`vertical_problem`; ``weights``: :data:`WEIGHTS`, the smoothing only once the problem
+    has a previous solution), clip ``f_p[2]`` into the bounds' sums when it lies more than
     1e-9 N outside them (and fill the problem afresh), then solve it in closed form on the
     active set ``active`` (equality_qp.py). SOLVED: the solution and last cycle's forces in
-    ``buffer`` and ``forces`` are filled (:func:`through_com_forces` or
+    ``problem`` and ``forces`` are filled (:func:`through_com_forces` or
     :func:`horizontal_forces`, which may change ``f_p``). NEEDS_QP: the closed form
-    declined; the problem is in ``buffer`` for daqp. NO_FEASIBLE_TOTAL: ``f_p[2]`` is not
-    finite or the bounds cross (their sums are in ``buffer`` at BOUND_SUMS)."""
-    hessian = buffer[HESSIAN:LINEAR].reshape((N_CORNERS, N_CORNERS))
-    linear, bl, bu = buffer[LINEAR:LOWER], buffer[LOWER:UPPER], buffer[UPPER:PREVIOUS]
-    previous, x = buffer[PREVIOUS:SOLUTION], buffer[SOLUTION:BOUND_SUMS]
+    declined; the problem is in ``problem`` for daqp. NO_FEASIBLE_TOTAL: ``f_p[2]`` is not
+    finite or the bounds cross (their sums are in ``problem.bound_sums``). After SOLVED and
+    NEEDS_QP ``has_previous`` is set (the caller stores daqp's solution in ``previous``)."""
+    p = problem[0]
+    hessian, linear, bl, bu, previous, x, active = p.hessian, p.linear, p.bl, p.bu, p.previous, p.solution, p.active
+    smoothing = weights[0].smoothing if p.has_previous != 0 else 0.0
     fz_total = f_p[2]
-    low, high = vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, moment_weight,
-                                 regularisation, hessian, linear, bl, bu, previous, smoothing)
-    buffer[BOUND_SUMS], buffer[BOUND_SUMS + 1] = low, high
+    low, high = vertical_problem(problem, weights, smoothing, corners_from_com, fz_total, cop_from_com, lower, upper)
+    p.bound_sums[0], p.bound_sums[1] = low, high
     if not (low - 1e-9 <= fz_total <= high + 1e-9):
         if not (np.isfinite(fz_total) and low <= high):
             return NO_FEASIBLE_TOTAL
         f_p[2] = fz_total = min(max(fz_total, low), high)
-        vertical_problem(corners_from_com, fz_total, cop_from_com, lower, upper, moment_weight, regularisation,
-                         hessian, linear, bl, bu, previous, smoothing)
+        vertical_problem(problem, weights, smoothing, corners_from_com, fz_total, cop_from_com, lower, upper)
+    p.has_previous = 1
     if not optimum_on_active_set(hessian, linear, bl[:N_CORNERS], bu[:N_CORNERS], bl[N_CORNERS], active, x):
         return NEEDS_QP
     for j in range(N_CORNERS):
         previous[j] = x[j]
-    if through_com:
+    if weights[0].through_com != 0:
         through_com_forces(x, corners_from_com, f_p, forces)
     else:
         horizontal_forces(x, f_p, forces)

@@ -75,18 +75,20 @@ if not os.environ.get("NUMBA_CACHE_DIR"):
     numba.config.CACHE_DIR = _cache_dir()
 
 
-def kernel(signature: str, writes: tuple[str, ...] = (), records: dict[str, np.dtype] | None = None):
+def kernel(signature: str, writes: tuple[str, ...] = (), records: dict[str, np.dtype | numba.types.Type] | None = None):
     """Decorator: compile ``signature`` now (at import), cache it on disk, release the GIL.
 
-    Array arguments not named in ``writes`` are typed read-only; ``records`` names the record
-    dtypes (kernels/records.py) the signature uses.
+    Array arguments not named in ``writes`` are typed read-only; ``records`` names the types the
+    signature uses beyond numba's: a record dtype (kernels/records.py) or a numba type (e.g. a
+    named tuple of arrays).
     """
     def compile_kernel(fn):
         names = list(inspect.signature(fn).parameters)
         unknown = set(writes) - set(names)
         if unknown:
             raise ValueError(f"kernel {fn.__name__}: writes names no argument: {sorted(unknown)}; arguments: {names}")
-        names_in_scope = {**numba.types.__dict__, **{k: record_type(v) for k, v in (records or {}).items()}}
+        named = {k: v if isinstance(v, numba.types.Type) else record_type(v) for k, v in (records or {}).items()}
+        names_in_scope = {**numba.types.__dict__, **named}
         args, result = sigutils.normalize_signature(eval(signature, {}, names_in_scope))
         if len(args) != len(names):
             raise ValueError(f"kernel {fn.__name__}: {len(args)} types for {len(names)} arguments {names}")

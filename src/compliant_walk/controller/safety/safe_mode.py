@@ -15,7 +15,7 @@ from __future__ import annotations
 import enum
 import math
 
-from compliant_walk.controller.estimation.estimation import STATE_COM, STATE_ROT, STATE_SOLES
+from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE
 from compliant_walk.controller.kernels.jit import kernel
 
 
@@ -78,16 +78,15 @@ def clamp_finite(tau, limit):
 TORQUES_OK, TORQUE_NOT_FINITE, FALL_IN_ESTIMATE = 0, 1, 2  # what finish_torques found
 
 
-@kernel("i8(f8[:], f8[:], f8[::1], f8, f8)", writes=("tau",))
-def finish_torques(tau, limit, state_vectors, cos_tilt_limit, height_limit_m):
+@kernel("i8(f8[:], f8[:], state, f8, f8)", writes=("tau",), records={"state": KINEMATIC_STATE})
+def finish_torques(tau, limit, state, cos_tilt_limit, height_limit_m):
     """The end of a cycle in one call: :func:`clamp_finite` on ``tau``, then
     :func:`estimate_fallen` on the estimate, read from the estimator's state buffer
-    ``KinematicState.vectors`` (one argument for three arrays). TORQUE_NOT_FINITE (``tau``
+    ``KinematicState.record`` (one argument for three arrays). TORQUE_NOT_FINITE (``tau``
     zeroed) or FALL_IN_ESTIMATE, else TORQUES_OK."""
     if not clamp_finite(tau, limit):
         return TORQUE_NOT_FINITE
-    trunk_rot = state_vectors[STATE_ROT:STATE_ROT + 9].reshape((3, 3))
-    com, sole_centres = state_vectors[STATE_COM:STATE_COM + 3], state_vectors[STATE_SOLES:STATE_SOLES + 6].reshape((2, 3))
-    if estimate_fallen(trunk_rot, com, sole_centres, cos_tilt_limit, height_limit_m):
+    s = state[0]
+    if estimate_fallen(s.trunk_rot, s.com, s.sole_centres, cos_tilt_limit, height_limit_m):
         return FALL_IN_ESTIMATE
     return TORQUES_OK

@@ -43,11 +43,11 @@ class SafetyLayer:
         self._estimate = np.zeros(0)
         self.restart()
 
-    def wrap(self, cycle: Callable[[SensorReading], np.ndarray], estimate_vectors: np.ndarray) -> None:
+    def wrap(self, cycle: Callable[[SensorReading], np.ndarray], estimate: np.ndarray) -> None:
         """The cycle :meth:`step` runs on a checked reading (it returns the joint torques and
-        may raise), and the estimator's state buffer (``KinematicState.vectors``, which the
+        may raise), and the estimator's state record (``KinematicState.record``, which the
         cycle fills) that the fall check reads."""
-        self._cycle, self._estimate = cycle, estimate_vectors
+        self._cycle, self._estimate = cycle, estimate
 
     def restart(self) -> None:
         """Normal mode, and a new time base for the sensor check (its last good reading kept)."""

@@ -23,21 +23,29 @@ import math
 
 import numpy as np
 
-from compliant_walk.controller.estimation.model_error import ModelErrorEstimate, correct_f_p
+from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE, KinematicState
+from compliant_walk.controller.estimation.model_error import MODEL_ERROR, ModelErrorEstimate, correct_f_p
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.records import new_record, record_dtype
 from compliant_walk.controller.static_gait.com_trajectory import REF_ACC, REF_POS, REF_VEL
 
-# the kernel's parameter vector: where each parameter sits in it
-P_KP, P_KD = 0, 3            # Kp x, y, z [1/s^2] at 0..2; Kd x, y, z [1/s] at 3..5
-P_MASS = 6                   # total mass [kg]
-P_GRAVITY = 7                # gravity's magnitude [m/s^2]
-P_ERROR_LIMIT = 8            # bound on the horizontal CoM error [m]
-P_FEEDFORWARD = 9            # 1: the desired acceleration and velocity are fed forward; 0: not
-P_MIN_FRACTION, P_MAX_FRACTION = 10, 11  # f_zP kept in [min, max] m g
-P_ALPHA = 12                 # the low-pass's gain per cycle, dt / (filter_s + dt) (1: no filter)
-P_SUPPORT_ALPHA = 13         # the support velocity's low-pass gain per cycle, dt / (support_filter_s + dt)
-N_PARAMS = 14
 N_CORNERS = 8
+# the regulator's record (kernels/records.py): its gains, then its state across cycles
+COM_REGULATOR = record_dtype(
+    ("kp", "f8", 3),            # Kp x, y, z [1/s^2]
+    ("kd", "f8", 3),            # Kd x, y, z [1/s]
+    ("mass", "f8"),             # total mass [kg]
+    ("gravity", "f8"),          # gravity's magnitude [m/s^2]
+    ("error_limit", "f8"),      # bound on the horizontal CoM error [m]
+    ("feedforward", "i8"),      # 1: the desired acceleration and velocity are fed forward; 0: not
+    ("min_fraction", "f8"),     # f_zP kept in [min_fraction, max_fraction] m g
+    ("max_fraction", "f8"),
+    ("alpha", "f8"),            # the low-pass's gain per cycle, dt / (filter_s + dt) (1: no filter)
+    ("support_alpha", "f8"),    # the support velocity's low-pass gain per cycle, dt / (support_filter_s + dt)
+    ("error_xy", "f8", 2),      # last cycle's horizontal CoM error, desired - estimated [m]
+    ("support_vel", "f8", 3),   # the low-passed support velocity [m/s] (nan: none yet)
+)
+_RECORDS = {"regulator": COM_REGULATOR, "kinematics": KINEMATIC_STATE, "estimate": MODEL_ERROR}
 
 
 class ComRegulator:
@@ -49,10 +57,10 @@ class ComRegulator:
 
     def __init__(self, *, mass_kg: float, gravity_m_s2: float, kp: tuple[float, float, float],
                  kd: tuple[float, float, float], error_limit_m: float = 0.05, feedforward: bool = True,
-                 min_vertical_fraction: float = 0.3, max_vertical_fraction: float = 2.5, filter_s: float = 0.0,
+                 vertical_fraction: tuple[float, float] = (0.3, 2.5), filter_s: float = 0.0,
                  period_s: float = 0.002, support_filter_s: float = 0.0):
         """Gains: ``kp``, ``kd`` for x, y, z [1/s^2, 1/s]; ``feedforward``: whether the desired
-        CoM acceleration and velocity enter f_P; f_zP is kept in [min, max] fraction of m g;
+        CoM acceleration and velocity enter f_P; f_zP is kept in ``vertical_fraction`` (min, max) of m g;
         ``filter_s``: time constant of the low-pass on f_P [s] (0: none); ``support_filter_s``:
         that of the low-pass on the support's velocity, which the D term subtracts (0: none);
         ``period_s``: the control period [s]."""
@@ -64,22 +72,20 @@ class ComRegulator:
         self.mass_kg, self.gravity_m_s2 = float(mass_kg), float(gravity_m_s2)
         self.kp, self.kd = tuple(float(k) for k in kp), tuple(float(k) for k in kd)
         self.error_limit_m, self.feedforward = float(error_limit_m), bool(feedforward)
-        self.min_vertical_fraction, self.max_vertical_fraction = float(min_vertical_fraction), float(max_vertical_fraction)
+        self.min_vertical_fraction, self.max_vertical_fraction = (float(f) for f in vertical_fraction)
         self.filter_s, self.period_s = float(filter_s), float(period_s)
         self.support_filter_s = float(support_filter_s)
-        params = np.empty(N_PARAMS)
-        params[P_KP:P_KP + 3], params[P_KD:P_KD + 3] = self.kp, self.kd
-        params[P_MASS], params[P_GRAVITY], params[P_ERROR_LIMIT] = self.mass_kg, self.gravity_m_s2, self.error_limit_m
-        params[P_FEEDFORWARD] = 1.0 if self.feedforward else 0.0
-        params[P_MIN_FRACTION], params[P_MAX_FRACTION] = self.min_vertical_fraction, self.max_vertical_fraction
-        params[P_ALPHA] = self.period_s / (self.filter_s + self.period_s)
-        params[P_SUPPORT_ALPHA] = self.period_s / (self.support_filter_s + self.period_s)
-        params.flags.writeable = False
-        self.params = params
+        self.record = new_record(COM_REGULATOR)  # the kernels' gains and state, :data:`COM_REGULATOR`
+        r = self.record[0]
+        r.kp, r.kd, r.mass, r.gravity, r.error_limit = self.kp, self.kd, self.mass_kg, self.gravity_m_s2, self.error_limit_m
+        r.feedforward = 1 if self.feedforward else 0
+        r.min_fraction, r.max_fraction = self.min_vertical_fraction, self.max_vertical_fraction
+        r.alpha = self.period_s / (self.filter_s + self.period_s)
+        r.support_alpha = self.period_s / (self.support_filter_s + self.period_s)
+        r.support_vel = np.nan
+        self.error_xy, self.support_vel = r.error_xy, r.support_vel  # views: last cycle's
         self.f_p = np.zeros(3)                  # last cycle's f_P [N] (f_zP = 0: none yet, no filtering)
         self.corner_loads = np.ones(N_CORNERS)  # last cycle's vertical corner forces [N] (none yet: alike)
-        self.error_xy = np.zeros(2)             # last cycle's horizontal CoM error, desired - estimated [m]
-        self.support_vel = np.full(3, np.nan)   # the low-passed support velocity [m/s] (nan: none yet)
         self._checked = False
 
     @property
@@ -87,24 +93,24 @@ class ComRegulator:
         """m g [N]."""
         return self.mass_kg * self.gravity_m_s2
 
-    def update(self, reference: np.ndarray, com: np.ndarray, com_vel: np.ndarray, corners: np.ndarray,
-               corner_vel: np.ndarray, supporting: np.ndarray,
+    def update(self, reference: np.ndarray, state: KinematicState, supporting: np.ndarray,
                estimate: ModelErrorEstimate | None = None) -> tuple[np.ndarray, np.ndarray]:
         """This cycle's f_P (3,) [N] and CoP (3,) [m, from the CoM], fresh arrays, from the
-        regulator's state (see :meth:`ground_force` for the arguments); call
-        :meth:`loads_applied` once the corner forces are known."""
+        regulator's state and the estimator's ``state`` (see :meth:`ground_force` for the
+        arguments); with ``estimate``, f_P corrected by it. Call :meth:`loads_applied` once the
+        corner forces are known."""
         f_p, cop = self.f_p.copy(), np.empty(3)
         if not self._checked:  # the controller passes the same buffers every cycle: their shapes once
-            _check(reference, com, com_vel, corners, corner_vel, self.corner_loads, supporting, f_p, cop)
+            _check(reference, state.com, state.com_vel, state.corners, state.corner_vel, self.corner_loads, supporting,
+                   f_p, cop)
             self._checked = True
         self.f_p = f_p
         if estimate is None:
-            regulate(reference, com, com_vel, corners, corner_vel, self.corner_loads, supporting, self.params, f_p, cop,
-                     self.error_xy, self.support_vel)
+            regulate(self.record, reference, state.record, self.corner_loads, supporting, f_p, cop)
             return f_p, cop
         corrected = np.empty(3)  # one call for both blocks (numba's dispatch costs about 1 us per call here)
-        regulate_corrected.unchecked(reference, com, com_vel, corners, corner_vel, self.corner_loads, supporting, self.params,
-                           f_p, cop, self.error_xy, self.support_vel, estimate.params, estimate.accel, corrected)
+        regulate_corrected.unchecked(self.record, estimate.record, reference, state.record, self.corner_loads,
+                                     supporting, f_p, cop, corrected)
         return corrected, cop
 
     def loads_applied(self, corner_fz: np.ndarray) -> None:
@@ -139,11 +145,16 @@ class ComRegulator:
         0 N does not jolt it); the ground depth z_P is the same weighted corner height.
         """
         _check(reference, com, com_vel, corners, corner_vel, last_fz, supporting, f_p, cop)
-        regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, self.params, f_p, cop,
-                 _SCRATCH_ERROR if error_xy is None else error_xy, np.full(3, np.nan))
+        kinematics = new_record(KINEMATIC_STATE)
+        k = kinematics[0]
+        k.com, k.com_vel, k.corners, k.corner_vel = com, com_vel, corners, corner_vel
+        regulator = self.record.copy()  # its state is this call's alone
+        regulator[0].support_vel = np.nan
+        regulate(regulator, reference, kinematics, last_fz, supporting, f_p, cop)
+        if error_xy is not None:
+            error_xy[:] = regulator[0].error_xy
 
 
-_SCRATCH_ERROR = np.zeros(2)
 _SHAPES = ((4, 3), (3,), (3,), (N_CORNERS, 3), (N_CORNERS, 3), (N_CORNERS,), (N_CORNERS,), (3,), (3,))
 
 
@@ -181,20 +192,23 @@ def support_motion(corners, corner_vel, last_fz, supporting, support_vel):
     return height
 
 
-@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8[:], f8[:], f8[:])",
-        writes=("f_p", "cop", "error_xy", "support_vel"))
-def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop, error_xy,
-             support_vel):
-    """(1b) as a kernel; see :meth:`ComRegulator.ground_force` (``params``: :attr:`ComRegulator.params`,
-    indexed by the ``P_*`` constants). ``support_vel`` (3,) holds last cycle's low-passed
-    support velocity [m/s] (nan: none yet, then this cycle's is taken as it is), this cycle's on return."""
-    mass, error_limit = params[P_MASS], params[P_ERROR_LIMIT]
-    feedforward, alpha = params[P_FEEDFORWARD] != 0.0, params[P_ALPHA]
-    min_fraction, max_fraction = params[P_MIN_FRACTION], params[P_MAX_FRACTION]
+@kernel("void(regulator, f8[:, :], kinematics, f8[:], b1[:], f8[:], f8[:])", writes=("regulator", "f_p", "cop"),
+        records=_RECORDS)
+def regulate(regulator, reference, kinematics, last_fz, supporting, f_p, cop):
+    """(1b) as a kernel; see :meth:`ComRegulator.ground_force` (``regulator``: :attr:`ComRegulator.record`,
+    ``kinematics``: the estimator's record, whence the CoM, the corners and their velocities). Its
+    ``support_vel`` (3,) holds last cycle's low-passed support velocity [m/s] (nan: none yet, then
+    this cycle's is taken as it is), this cycle's on return; ``error_xy`` receives the error."""
+    r, k = regulator[0], kinematics[0]
+    com, com_vel, corners, corner_vel = k.com, k.com_vel, k.corners, k.corner_vel
+    error_xy, support_vel, kp, kd = r.error_xy, r.support_vel, r.kp, r.kd
+    mass, error_limit = r.mass, r.error_limit
+    feedforward, alpha = r.feedforward != 0, r.alpha
+    min_fraction, max_fraction = r.min_fraction, r.max_fraction
     last_f_p = f_p.copy()
     measured = np.zeros(3)
     depth = support_motion(corners, corner_vel, last_fz, supporting, measured) - com[2]
-    beta = params[P_SUPPORT_ALPHA] if np.isfinite(support_vel[0]) else 1.0
+    beta = r.support_alpha if np.isfinite(support_vel[0]) else 1.0
     for i in range(3):
         support_vel[i] = measured[i] if beta >= 1.0 else support_vel[i] + beta * (measured[i] - support_vel[i])
     error = np.empty(3)
@@ -208,8 +222,8 @@ def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, 
     for i in range(3):
         acc = reference[REF_ACC, i] if feedforward else 0.0
         vel = reference[REF_VEL, i] if feedforward else 0.0
-        f_p[i] = mass * (params[P_KP + i] * error[i] + params[P_KD + i] * (vel - (com_vel[i] - support_vel[i])) + acc)
-    weight = mass * params[P_GRAVITY]
+        f_p[i] = mass * (kp[i] * error[i] + kd[i] * (vel - (com_vel[i] - support_vel[i])) + acc)
+    weight = mass * r.gravity
     f_p[2] = min(max(f_p[2] + weight, min_fraction * weight), max_fraction * weight)
     if last_f_p[2] > 0.0:  # the low-pass (alpha = 1: none)
         for i in range(3):
@@ -218,12 +232,11 @@ def regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, 
     cop[0], cop[1], cop[2] = depth * f_p[0] / f_p[2], depth * f_p[1] / f_p[2], depth
 
 
-@kernel("void(f8[:, :], f8[:], f8[:], f8[:, :], f8[:, :], f8[:], b1[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], "
-        "f8[:])", writes=("f_p", "cop", "error_xy", "support_vel", "accel", "corrected"))
-def regulate_corrected(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop, error_xy,
-                       support_vel, estimate_params, accel, corrected):
-    """:func:`regulate`, then the model-error estimate's :func:`correct_f_p` on its f_P:
+@kernel("void(regulator, estimate, f8[:, :], kinematics, f8[:], b1[:], f8[:], f8[:], f8[:])",
+        writes=("regulator", "estimate", "f_p", "cop", "corrected"), records=_RECORDS)
+def regulate_corrected(regulator, estimate, reference, kinematics, last_fz, supporting, f_p, cop, corrected):
+    """:func:`regulate`, then the model-error estimate's own kernel, :func:`correct_f_p`, on its f_P:
     ``f_p`` is the regulator's (low-passed) f_P, ``corrected`` f_P + m a [N]; ``cop`` is
-    that of ``corrected``. ``estimate_params`` and ``accel``: :class:`ModelErrorEstimate`'s."""
-    regulate(reference, com, com_vel, corners, corner_vel, last_fz, supporting, params, f_p, cop, error_xy, support_vel)
-    correct_f_p(reference[REF_POS], com, estimate_params, accel, f_p, corrected, cop)
+    that of ``corrected``. ``estimate``: :attr:`ModelErrorEstimate.record`."""
+    regulate(regulator, reference, kinematics, last_fz, supporting, f_p, cop)
+    correct_f_p(estimate, reference[REF_POS], kinematics[0].com, f_p, corrected, cop)

@@ -22,11 +22,21 @@ import numpy as np
 from compliant_walk.controller.interface.enums import Foot
 from compliant_walk.controller.kernels.cubic import cubic_blend, quintic_blend
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.records import new_record, record_dtype
 
 # rows of the (4, 3) reference that segment_reference fills (and the CoM regulator reads)
 REF_REL, REF_VEL, REF_ACC, REF_POS = 0, 1, 2, 3  # CoM from the anchor [m], velocity [m/s], acceleration [m/s^2], CoM in G [m]
 N_REF_ROWS = 4
 _REF_SHAPE = (N_REF_ROWS, 3)
+# what segment_reference reads of a ComSegment (kernels/records.py)
+SEGMENT = record_dtype(
+    ("duration", "f8"),        # [s] (0: a hold)
+    ("start", "f8", 3),        # the desired CoM at t0 from the anchor [m]
+    ("goal", "f8", 3),         # the goal from the target foot (or the feet's midpoint) [m]
+    ("target_entry", "f8", 3),  # the target foot from the anchor at t0 [m]
+    ("midpoint", "i8"),        # 1: the goal is from the midpoint of anchor and target
+    ("quintic", "i8"),         # 1: the quintic profile, 0: the cubic
+)
 
 
 @dataclass
@@ -59,6 +69,12 @@ class ComSegment:
             value = getattr(self, name)
             if np.shape(value) != (3,) or np.asarray(value).dtype != np.float64:
                 raise ValueError(f"ComSegment.{name} must be a float64 array of shape (3,), got {value!r}")
+        self.record = new_record(SEGMENT)  # the kernel's copy; the three arrays become views of it
+        r = self.record[0]
+        r.duration, r.start, r.goal, r.target_entry = (self.duration_s, self.start_rel_anchor, self.goal_rel_target,
+                                                       self.target_rel_anchor_entry)
+        r.midpoint, r.quintic = (1 if self.midpoint else 0), (1 if self.profile == "quintic" else 0)
+        self.start_rel_anchor, self.goal_rel_target, self.target_rel_anchor_entry = r.start, r.goal, r.target_entry
 
     def desired(self, t_s: float, target_rel_anchor_now: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired CoM relative to the anchor, its velocity and acceleration, at ``t_s``."""
@@ -76,16 +92,19 @@ class ComSegment:
         ``target``: which rows of ``sole_centres`` are the two feet (None: the segment's own)."""
         if out.shape != _REF_SHAPE:  # the kernel writes it without bounds checks (sole_centres: the estimator's)
             raise ValueError(f"desired_into: out has shape {out.shape}, expected {_REF_SHAPE}")
-        segment_reference.unchecked(t_s - self.t0_s, self.duration_s, self.start_rel_anchor, self.goal_rel_target,
-                          self.target_rel_anchor_entry, sole_centres, int(self.anchor if anchor is None else anchor),
-                          int(self.target if target is None else target), self.midpoint, self.profile == "quintic", out)
+        segment_reference.unchecked(self.record, t_s - self.t0_s, sole_centres,
+                                    int(self.anchor if anchor is None else anchor),
+                                    int(self.target if target is None else target), out)
 
 
-@kernel("void(f8, f8, f8[:], f8[:], f8[:], f8[:, :], i8, i8, b1, b1, f8[:, :])", writes=("out",))
-def segment_reference(elapsed_s, duration, start, goal_rel_target, target_entry, sole_centres, anchor, target, midpoint,
-                      quintic, out):
+@kernel("void(segment, f8, f8[:, :], i8, i8, f8[:, :])", writes=("out",), records={"segment": SEGMENT})
+def segment_reference(segment, elapsed_s, sole_centres, anchor, target, out):
     """Rows of ``out``: desired CoM from the anchor [m], velocity [m/s], acceleration [m/s^2],
-    and CoM in G [m]; ``elapsed_s`` time since the segment began [s], ``duration`` [s]."""
+    and CoM in G [m]; ``elapsed_s`` time since the segment began [s]; ``segment``:
+    :attr:`ComSegment.record`; ``anchor``, ``target``: rows of the (2, 3) ``sole_centres`` [m]."""
+    g = segment[0]
+    duration, start, goal_rel_target, target_entry = g.duration, g.start, g.goal, g.target_entry
+    midpoint, quintic = g.midpoint != 0, g.quintic != 0
     if duration <= 0.0:  # a hold
         for i in range(3):
             out[REF_REL, i], out[REF_VEL, i], out[REF_ACC, i] = start[i], 0.0, 0.0

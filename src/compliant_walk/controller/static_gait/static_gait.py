@@ -144,8 +144,7 @@ class StaticGait(Gait):
     def ground_force(self, t: float, state, phase, elapsed_s: float, bounds) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(1b), low-passed, + the weight and CoP-offset estimate; the floor relief's lower bounds."""
         regulator, floor = self.regulator, self.floor
-        f_p, cop = regulator.update(self.reference, state.com, state.com_vel, state.corners, state.corner_vel,
-                                    bounds.supporting, self.model_error)
+        f_p, cop = regulator.update(self.reference, state, bounds.supporting, self.model_error)
         lower = floor.lower_bounds(regulator.corner_loads, state.corners_from_com, cop, bounds)
         self.trunk_gains = floor.gains
         return f_p, cop, lower

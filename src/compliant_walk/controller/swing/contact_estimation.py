@@ -27,12 +27,22 @@ import numpy as np
 from compliant_walk.controller.interface.enums import Foot
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.linalg import solve3
+from compliant_walk.controller.kernels.records import new_record, record_dtype
 
 LEG_JOINTS = 5        # the observed joints of a leg: hip roll, hip pitch, knee, ankle pitch, ankle roll
 CORNERS_PER_FOOT = 4  # a foot's corners in the (8, ...) corner arrays: 4 foot .. 4 foot + 3
-# rows of the observer's (3, 5) state
-S_P0, S_INTEGRAL, S_RESIDUAL = 0, 1, 2  # momentum at the start, the integral, the residual r
-N_STATE_ROWS = 3
+N_CORNERS = 2 * CORNERS_PER_FOOT  # KinematicState.jacobians: the corners' CoM-relative Jacobians, then the CoM's
+# the observer's record (kernels/records.py), one column per observed joint
+OBSERVER = record_dtype(
+    ("gain", "f8"),                    # the observer's bandwidth K [1/s]
+    ("period", "f8"),                  # the control period [s]
+    ("alpha", "f8"),                   # the force low-pass's gain per cycle (1: none)
+    ("started", "i8"),                 # 0 until the swing's first update
+    ("p0", "f8", LEG_JOINTS),          # the momentum at the start [kg m^2/s]
+    ("integral", "f8", LEG_JOINTS),    # the integral of tau - g + r [kg m^2/s]
+    ("residual", "f8", LEG_JOINTS),    # the residual r, the external torque's estimate [N m]
+    ("force", "f8", 3),                # the sole force, low-passed [N]
+)
 
 
 class SwingContactObserver:
@@ -43,56 +53,57 @@ class SwingContactObserver:
         self.gain = gain_per_s
         self.period = period_s
         self.filter_alpha = filter_alpha  # per-cycle gain of the low-pass on the force (1: none)
-        self.state = np.zeros((N_STATE_ROWS, LEG_JOINTS))  # rows S_*, one column per observed joint
-        self.p0, self.integral, self.residual = (self.state[S_P0], self.state[S_INTEGRAL],
-                                                 self.state[S_RESIDUAL])  # views of the rows
-        self.force = np.zeros(3)  # the sole force estimate of the last update [N]
-        self.started = False
+        self.record = new_record(OBSERVER)  # the kernel's state, :data:`OBSERVER`
+        r = self.record[0]
+        r.gain, r.period, r.alpha = gain_per_s, period_s, filter_alpha
+        self.p0, self.integral, self.residual = r.p0, r.integral, r.residual  # views
+        self.force = r.force  # the sole force estimate of the last update [N]
+
+    @property
+    def started(self) -> bool:
+        """Whether this swing has had its first update."""
+        return bool(self.record[0].started)
 
     def reset(self) -> None:
-        self.started = False
+        self.record[0].started = 0
         self.residual[:] = 0.0
 
-    def update(self, momentum: np.ndarray, tau_measured: np.ndarray, corner_minus_com_jac: np.ndarray,
-               com_jac: np.ndarray, foot: Foot, dofs: np.ndarray, weight_n: float) -> np.ndarray:
+    def update(self, momentum: np.ndarray, tau_measured: np.ndarray, jacobians: np.ndarray, foot: Foot,
+               dofs: np.ndarray, weight_n: float) -> np.ndarray:
         """One cycle for the leg of ``foot`` (its joints' columns ``dofs``), from what the
         caller hands over: the leg's generalised momentum M[dofs, :] qvel (computed by the
         estimator, which owns the posed model), its measured torques, the Jacobians of the
-        estimate and the robot's weight m g [N]. Updates the external-torque residual and
+        estimate (KinematicState.jacobians (9, 3, nv): the corners' CoM-relative ones, then the
+        CoM's) and the robot's weight m g [N]. Updates the external-torque residual and
         returns the ground force on the sole [N] that best explains it, low-passed (a view
         of :attr:`force`, refilled next cycle)."""
         if not self.started:  # once a swing: what the kernel reads by index (it checks no bounds)
-            _check(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs)
+            _check(momentum, tau_measured, jacobians, foot, dofs)
         # the kernel's unchecked entry (kernels/jit.py): the arrays are the estimator's and the
         # reading's, and their shapes were checked above at the swing's first update
-        observe_swing_contact.unchecked(momentum, tau_measured, corner_minus_com_jac, com_jac, int(foot), dofs, weight_n,
-                                        self.gain, self.period, self.filter_alpha, not self.started, self.state,
-                                        self.force)
-        self.started = True
+        observe_swing_contact.unchecked(self.record, momentum, tau_measured, jacobians, int(foot), dofs, weight_n)
         return self.force
 
 
-def _check(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs) -> None:
-    nv = com_jac.shape[1]
+def _check(momentum, tau_measured, jacobians, foot, dofs) -> None:
+    nv = jacobians.shape[-1]
     if (momentum.shape, tau_measured.shape, dofs.shape) != ((LEG_JOINTS,),) * 3 or dofs.dtype != np.int64:
         raise ValueError(f"momentum, torques and int64 dofs of the {LEG_JOINTS} leg joints expected, got "
                          f"{momentum.shape}, {tau_measured.shape}, {dofs.dtype} {dofs.shape}")
-    if corner_minus_com_jac.shape != (2 * CORNERS_PER_FOOT, 3, nv) or com_jac.shape != (3, nv):
-        raise ValueError(f"Jacobians of shape (8, 3, nv) and (3, nv) expected, got {corner_minus_com_jac.shape} "
-                         f"and {com_jac.shape}")
+    if jacobians.shape != (N_CORNERS + 1, 3, nv):
+        raise ValueError(f"Jacobians of shape (9, 3, nv) expected, got {jacobians.shape}")
     if foot not in (Foot.LEFT, Foot.RIGHT) or not (0 <= dofs.min() and dofs.max() < nv):
         raise ValueError(f"foot {foot!r} or dofs {dofs} out of range (nv = {nv})")
 
 
-@kernel("void(f8[:], f8[:], f8[:, :, :], f8[:, :], i8, i8[:], f8, f8, f8, f8, b1, f8[:, :], f8[:])",
-        writes=("state", "force"))
-def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac, foot, dofs, weight, gain, period,
-                          alpha, first, state, force):
-    """The observer step and the sole force (a kernel; ``state`` (3, 5), rows ``S_*``, is kept
-    across cycles, ``force`` its output).
+@kernel("void(observer, f8[:], f8[:], f8[:, :, :], i8, i8[:], f8)", writes=("observer",),
+        records={"observer": OBSERVER})
+def observe_swing_contact(observer, momentum, tau_measured, jacobians, foot, dofs, weight):
+    """The observer step and the sole force (a kernel; ``observer``, :data:`OBSERVER`, is kept
+    across cycles, its ``force`` the output).
 
-    Units: momentum [kg m^2/s per rad], torques [N m], weight m g [N], gain [1/s], period [s],
-    force [N]; ``foot`` 0 left, 1 right; ``dofs`` the leg's five columns of the Jacobians.
+    Units: momentum [kg m^2/s per rad], torques [N m], weight m g [N], force [N]; ``foot`` 0
+    left, 1 right; ``dofs`` the leg's five columns of the Jacobians.
 
     g = m g J_C,leg^T e_z is the leg's gravity torque; the sole's Jacobian is the mean of its
     four corners' (their CoM-relative Jacobians plus the CoM's). F solves the normal
@@ -100,17 +111,22 @@ def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac,
     conditioned away from a straight knee. ``force`` holds last cycle's (low-passed)
     estimate on entry; ``alpha`` is the low-pass's gain per cycle (1: unfiltered).
     """
+    o = observer[0]
+    p0, integral, residual, force = o.p0, o.integral, o.residual, o.force
+    gain, period, alpha = o.gain, o.period, o.alpha
+    corner_minus_com_jac, com_jac = jacobians[:N_CORNERS], jacobians[N_CORNERS]
     n = dofs.shape[0]
-    if first:
+    if o.started == 0:
         for j in range(n):
-            state[S_P0, j] = momentum[j]
-            state[S_INTEGRAL, j] = 0.0
+            p0[j] = momentum[j]
+            integral[j] = 0.0
         for i in range(3):
             force[i] = 0.0
+    o.started = 1
     for j in range(n):
         gravity = weight * com_jac[2, dofs[j]]
-        state[S_INTEGRAL, j] += (tau_measured[j] - gravity + state[S_RESIDUAL, j]) * period
-        state[S_RESIDUAL, j] = gain * (momentum[j] - state[S_P0, j] - state[S_INTEGRAL, j])
+        integral[j] += (tau_measured[j] - gravity + residual[j]) * period
+        residual[j] = gain * (momentum[j] - p0[j] - integral[j])
     sole_jac = np.zeros((3, n))
     for j in range(n):
         for i in range(3):
@@ -122,7 +138,7 @@ def observe_swing_contact(momentum, tau_measured, corner_minus_com_jac, com_jac,
     rhs = np.zeros(3)
     for a in range(3):
         for j in range(n):
-            rhs[a] += sole_jac[a, j] * state[S_RESIDUAL, j]
+            rhs[a] += sole_jac[a, j] * residual[j]
             for b in range(3):
                 normal[a, b] += sole_jac[a, j] * sole_jac[b, j]
     raw = np.empty(3)

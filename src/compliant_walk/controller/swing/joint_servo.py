@@ -8,15 +8,24 @@ ramped in after lift-off to avoid a torque step.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from compliant_walk.controller.kernels.cubic import ramp
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.records import new_record, record_dtype
 
 N_JOINTS = 5    # a leg's servoed joints: hip roll, hip pitch, knee, ankle pitch, ankle roll
 FIRST_ANKLE = 3  # joints before it soften to leg_scale, the ankles from it to ankle_scale
+# what servo_torque reads of SwingServo (its record, kernels/records.py)
+SERVO = record_dtype(
+    ("kp", "f8", N_JOINTS),   # [N m/rad]
+    ("kd", "f8", N_JOINTS),   # [N m s/rad]
+    ("soften_from", "f8"),    # the swing phase the softening starts at
+    ("leg_scale", "f8"),      # the hip and knee gains' scale at touchdown
+    ("ankle_scale", "f8"),    # the ankles'
+)
 
 
 @dataclass(frozen=True)
@@ -29,28 +38,36 @@ class SwingServo:
     leg_scale: float = 0.3
     ankle_scale: float = 0.1
     ramp_in_s: float = 0.1
+    record: np.recarray = field(init=False, repr=False, compare=False)  # the fields above, for servo_torque
 
     def __post_init__(self) -> None:
-        for name in ("kp", "kd"):  # read by index in the kernel
+        for name in ("kp", "kd"):
             value = getattr(self, name)
             if np.shape(value) != (N_JOINTS,) or np.asarray(value).dtype != np.float64:
                 raise ValueError(f"SwingServo.{name} must be a float64 array of shape ({N_JOINTS},), got {value!r}")
+        record = new_record(SERVO)
+        r = record[0]
+        r.kp, r.kd, r.soften_from, r.leg_scale, r.ankle_scale = (self.kp, self.kd, self.soften_from, self.leg_scale,
+                                                                 self.ankle_scale)
+        record.flags.writeable = False
+        object.__setattr__(self, "record", record)
 
     def torque(self, q_des: np.ndarray, qd_des: np.ndarray, q: np.ndarray, qd: np.ndarray,
                swing_phase: float, since_lift_off_s: float, out: np.ndarray | None = None) -> np.ndarray:
         """PD torques [N m] for the five joints (into ``out`` if given)."""
         out = np.empty(N_JOINTS) if out is None else out
-        servo_torque.unchecked(q_des, qd_des, q, qd, self.kp, self.kd, self.soften_from, self.leg_scale, self.ankle_scale,
-                     ramp(since_lift_off_s, self.ramp_in_s), swing_phase, out)
+        servo_torque.unchecked(self.record, ramp(since_lift_off_s, self.ramp_in_s), swing_phase, q_des, qd_des, q, qd, out)
         return out
 
 
-@kernel("void(f8[:], f8[:], f8[:], f8[:], f8[:], f8[:], f8, f8, f8, f8, f8, f8[:])", writes=("out",))
-def servo_torque(q_des, qd_des, q, qd, kp, kd, soften_from, leg_scale, ankle_scale, ramp_in, swing_phase, out):
+@kernel("void(servo, f8, f8, f8[:], f8[:], f8[:], f8[:], f8[:])", writes=("out",), records={"servo": SERVO})
+def servo_torque(servo, ramp_in, swing_phase, q_des, qd_des, q, qd, out):
     """scale x (Kp (q_d - q) + Kd (qd_d - qd)) [N m] for the five joints (angles [rad],
-    rates [rad/s], Kp [N m/rad], Kd [N m s/rad], swing phase in [0, 1]), the scale being the
-    lift-off ramp times the softening: after ``soften_from`` of the swing the hip and knee
+    rates [rad/s], swing phase in [0, 1]; ``servo``: :attr:`SwingServo.record`), the scale being the
+    lift-off ramp ``ramp_in`` times the softening: after ``soften_from`` of the swing the hip and knee
     gains fall linearly to ``leg_scale`` and the ankle gains to ``ankle_scale``."""
+    g = servo[0]
+    kp, kd, soften_from, leg_scale, ankle_scale = g.kp, g.kd, g.soften_from, g.leg_scale, g.ankle_scale
     w = 0.0
     if swing_phase > soften_from and soften_from < 1.0:
         w = (swing_phase - soften_from) / (1.0 - soften_from)

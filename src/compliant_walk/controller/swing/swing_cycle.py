@@ -3,132 +3,130 @@
 The same arithmetic as calling, in turn, the trajectory (``swing_reference``), the anchor's
 low-pass (``low_pass``), the IK (``sole_ik_in_g``), the desired joint rates by difference
 and the servo (``servo_torque``) with its lift-off ramp, in one compiled call instead of a
-dozen numpy and dispatch calls: 9 us a swing cycle before, 3-4 us after (measured in the
-dynamic gait, whose median cycle is a swing cycle). Its inputs are packed into a few
-arrays, since numba's dispatch costs about 0.1 us per argument.
+dozen numpy and dispatch calls (3-4 us a swing cycle against 9 us, measured in the dynamic
+gait, whose median cycle is a swing cycle). Its inputs are three named records and the
+joint readings, since numba's dispatch costs about 0.1 us per argument.
 """
 
 from __future__ import annotations
 
-from compliant_walk.controller.estimation.estimation import STATE_CORNER_VEL, STATE_ROT, STATE_RPY, STATE_SOLES
+from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE
 from compliant_walk.controller.kernels.cubic import cubic_blend
 from compliant_walk.controller.kernels.filters import low_pass
 from compliant_walk.controller.kernels.jit import kernel
-from compliant_walk.controller.swing.joint_servo import N_JOINTS, servo_torque
+from compliant_walk.controller.kernels.records import record_dtype
+from compliant_walk.controller.swing.joint_servo import N_JOINTS, SERVO, servo_torque
 from compliant_walk.controller.swing.retarget import N_PATH_ROWS, add_shift
 from compliant_walk.controller.swing.swing_ik import sole_ik_in_g, sole_ik_in_g_yaw
 from compliant_walk.controller.swing.swing_trajectory import N_SW_ROWS, SW_POS, SW_RPY, swing_reference
 
-# the parameter vector: the swing's duration [s], lift [m] and horizontal fraction; the
-# anchor's low-pass gain; the leg's thigh, shank and reach [m]; the control period [s]; the
-# servo's softening (phase, hip/knee and ankle scales) and ramp-in time [s]; 1 where the
-# anchor's filter predicts with the stance sole's velocity (the dynamic gait), 0 where not; 1 where the
-# hip yaw is driven (turning), the sole's yaw in G at lift-off and at the foothold [rad] and the hip-yaw
-# servo's Kp [N m/rad] and Kd [N m s/rad]; a climb's clearance [m] (swing_trajectory.py; 0: no climbs); the two
-# times [s after lift-off] of a mid-swing retarget's shift (controller/swing/retarget.py)
-(P_DURATION, P_LIFT, P_HORIZONTAL, P_ALPHA, P_THIGH, P_SHANK, P_REACH, P_PERIOD, P_SOFTEN_FROM, P_LEG_SCALE,
- P_ANKLE_SCALE, P_RAMP_IN, P_PREDICT, P_DRIVE_YAW, P_YAW_START, P_YAW_GOAL, P_YAW_KP, P_YAW_KD, P_CLIMB,
- P_SHIFT_TIMES) = range(20)
-N_PARAMS = 21  # P_SHIFT_TIMES takes two
-# the (3,) hip-yaw buffer: last cycle's target [rad], this cycle's rate [rad/s], its PD [N m]
-Y_PREV, Y_RATE, Y_PD = 0, 1, 2
 CORNERS_PER_FOOT = 4
 # rows of the (6, 3) path: the sole's start and goal from the stance sole [m], its lift-off (roll, pitch, 0) [rad],
 # then a retarget's shift (rows retarget.PATH_SHIFT*)
 PATH_START, PATH_GOAL, PATH_ROLL_PITCH = 0, 1, 2
-# rows of the (2, 3) leg geometry: the hip in the trunk frame, the sole centre in the foot frame [m]
-GEO_HIP, GEO_SOLE = 0, 1
-# rows of the (4, 5) joint buffer: last cycle's targets [rad], this cycle's targets [rad], rates [rad/s], PD [N m]
-J_PREV, J_DES, J_RATE, J_PD = 0, 1, 2, 3
-N_JOINT_ROWS = 4
-# SwingLeg keeps all of the above in one buffer (the kernel then takes one argument for them), as named views:
-# the parameters, the path, the anchor, the joint buffer, the servo gains (2, 5), the (2a) reference
-# (swing_trajectory.SW_*), the hip-yaw buffer and the two legs' geometries (left, right); their offsets, sizes
-_SIZES = (N_PARAMS, N_PATH_ROWS * 3, 3, N_JOINT_ROWS * N_JOINTS, 2 * N_JOINTS, N_SW_ROWS * 3, 3, 2 * 2 * 3)
-B_PARAMS, B_PATH, B_ANCHOR, B_JOINTS, B_GAINS, B_REF, B_YAW, B_GEOMETRY, N_BUFFER = (
-    sum(_SIZES[:k]) for k in range(len(_SIZES) + 1))
+# SwingLeg's buffer (kernels/records.py): what swing_cycle reads and keeps from cycle to cycle
+SWING = record_dtype(
+    # this swing, set at lift-off
+    ("duration", "f8"),               # [s]
+    ("lift", "f8"),                   # the sole's lift [m]
+    ("horizontal", "f8"),             # the fraction of the swing that moves horizontally
+    ("climb", "f8"),                  # a climb's clearance [m] (swing_trajectory.py; 0: no climbs)
+    ("path", "f8", (N_PATH_ROWS, 3)),  # rows PATH_* and retarget.PATH_SHIFT*
+    ("shift_times", "f8", 2),         # a mid-swing retarget's two times [s after lift-off] (retarget.py)
+    ("yaw_start", "f8"),              # the sole's yaw in G at lift-off [rad] (with drive_yaw)
+    ("yaw_goal", "f8"),               # ... and at the foothold [rad]
+    ("thigh", "f8"), ("shank", "f8"), ("reach", "f8"),  # the swing leg's, for the closed-form IK [m]
+    ("hip", "f8", 3),                 # the swing leg's hip in the trunk frame [m]
+    ("sole", "f8", 3),                # its sole centre in the foot frame [m]
+    ("stance", "i8"),                 # the stance foot (0 left, 1 right)
+    ("first_joint", "i8"),            # the swing leg's first servoed joint (its hip roll) in the (12,) torques
+    # fixed at construction
+    ("alpha", "f8"),                  # the anchor's low-pass gain per cycle
+    ("period", "f8"),                 # the control period [s]
+    ("ramp_in", "f8"),                # the PD's ramp-in time after lift-off [s]
+    ("predict", "i8"),                # 1: the anchor's filter predicts with the stance sole's velocity (dynamic gait)
+    ("drive_yaw", "i8"),              # 1: the hip yaw is driven (turning)
+    ("yaw_kp", "f8"), ("yaw_kd", "f8"),  # the hip-yaw servo's [N m/rad], [N m s/rad]
+    # kept from cycle to cycle
+    ("has_prev", "i8"),               # 1: q_prev, yaw_prev hold last cycle's targets (else the rates are 0)
+    ("anchor", "f8", 3),              # the stance sole centre in G, low-passed [m]
+    ("reference", "f8", (N_SW_ROWS, 3)),  # (2a) this cycle's sole reference, rows swing_trajectory.SW_*
+    ("q_prev", "f8", N_JOINTS),       # last cycle's joint targets [rad]
+    ("q_des", "f8", N_JOINTS),        # this cycle's [rad]
+    ("qd_des", "f8", N_JOINTS),       # their rates [rad/s]
+    ("pd", "f8", N_JOINTS),           # the servo's PD [N m]
+    ("yaw_prev", "f8"),               # the hip yaw's last target [rad]
+    ("yaw_rate", "f8"),               # its rate [rad/s]
+    ("yaw_pd", "f8"),                 # its PD [N m]
+)
 
 
-def buffer_views(buffer):
-    """The named views of a (N_BUFFER,) swing buffer: params, path, anchor, joints, gains, ref, yaw_joint, and
-    the (2, 2, 3) geometries of both legs (the kernel below takes the same views)."""
-    return (buffer[B_PARAMS:B_PATH], buffer[B_PATH:B_ANCHOR].reshape((N_PATH_ROWS, 3)), buffer[B_ANCHOR:B_JOINTS],
-            buffer[B_JOINTS:B_GAINS].reshape((N_JOINT_ROWS, N_JOINTS)), buffer[B_GAINS:B_REF].reshape((2, N_JOINTS)),
-            buffer[B_REF:B_YAW].reshape((N_SW_ROWS, 3)), buffer[B_YAW:B_GEOMETRY],
-            buffer[B_GEOMETRY:N_BUFFER].reshape((2, 2, 3)))
-
-
-@kernel("void(f8, f8[::1], f8[::1], i8, i8, b1, f8[:], f8[:], i8, f8[:])", writes=("buffer", "tau"))
-def swing_cycle(elapsed_s, buffer, vectors, stance, side, has_prev, q, qd, first_joint, tau):
-    """The swing PD (row ``J_PD`` of ``joints``) [N m], added to ``tau`` (12,) at
-    ``first_joint``, ``elapsed_s`` [s] after lift-off. ``ref`` (3, 3) receives the sole
-    reference in G, ``anchor`` the low-passed stance sole [m]; ``has_prev``: whether row
-    ``J_PREV`` holds last cycle's targets (else the desired rates are zero); ``gains``
-    (2, 5): Kp [N m/rad], Kd [N m s/rad]. With ``P_PREDICT`` set, the anchor's filter is
-    complementary: it moves with the ``stance`` foot's corner velocity (``corner_vel`` (8, 3)
-    in G [m/s], from the joint rates) and is pulled to the measured sole by the low-pass,
+@kernel("void(f8, swing, servo, state, f8[:])", writes=("swing", "tau"),
+        records={"swing": SWING, "servo": SERVO, "state": KINEMATIC_STATE})
+def swing_cycle(elapsed_s, swing, servo, state, tau):
+    """The swing PD (``pd``) [N m], added to ``tau`` (12,) at ``first_joint``, ``elapsed_s`` [s]
+    after lift-off. ``swing``: SwingLeg's record (:data:`SWING`), ``servo``: the servo's gains
+    (joint_servo.SERVO), ``state``: the estimator's (estimation.KINEMATIC_STATE), with the measured
+    joints. ``reference`` receives the sole reference in G,
+    ``anchor`` the low-passed stance sole [m]. With ``predict`` set, the anchor's filter is
+    complementary: it moves with the ``stance`` foot's corner velocity (in G [m/s], from the joint
+    rates) and is pulled to the measured sole by the low-pass,
     so it has the low-pass's noise rejection without its lag (v tau: 2.5 cm at 0.5 m/s
-    and 0.05 s). With ``P_DRIVE_YAW`` set the sole's yaw goes from ``P_YAW_START`` to
-    ``P_YAW_GOAL`` with the horizontal motion, the hip yaw (joint ``first_joint`` - 1) comes
-    from the IK and gets its own PD (``yaw_joint``, rows ``Y_*``), ramped in and softened as
-    the hip's; without it the sole's yaw follows ``trunk_yaw`` [rad] and the hip yaw is left
-    to the hold of joint_torques.py. ``buffer``: SwingLeg's (N_BUFFER,) buffer (:func:`buffer_views`; the
-    geometry of leg ``side``); ``vectors``: the buffer of ``KinematicState``, whence the stance sole, the
-    corner velocities, the trunk's rotation and yaw (one argument for four)."""
-    params, path, anchor = buffer[B_PARAMS:B_PATH], buffer[B_PATH:B_ANCHOR].reshape((N_PATH_ROWS, 3)), buffer[B_ANCHOR:B_JOINTS]
-    joints, gains = buffer[B_JOINTS:B_GAINS].reshape((N_JOINT_ROWS, N_JOINTS)), buffer[B_GAINS:B_REF].reshape((2, N_JOINTS))
-    ref, yaw_joint = buffer[B_REF:B_YAW].reshape((N_SW_ROWS, 3)), buffer[B_YAW:B_GEOMETRY]
-    geometry = buffer[B_GEOMETRY + 6 * side:B_GEOMETRY + 6 * side + 6].reshape((2, 3))
-    stance_sole = vectors[STATE_SOLES + 3 * stance:STATE_SOLES + 3 * stance + 3]
-    corner_vel = vectors[STATE_CORNER_VEL:STATE_CORNER_VEL + 24].reshape((8, 3))
-    trunk_rot = vectors[STATE_ROT:STATE_ROT + 9].reshape((3, 3))
-    trunk_yaw = vectors[STATE_RPY + 2]
-    duration = params[P_DURATION]
-    swing_reference(elapsed_s, duration, path[PATH_START], path[PATH_GOAL], params[P_LIFT], params[P_HORIZONTAL],
-                    path[PATH_ROLL_PITCH, :2], params[P_CLIMB], ref)
-    add_shift(elapsed_s, path, params[P_SHIFT_TIMES:P_SHIFT_TIMES + 2], ref)
-    if params[P_PREDICT] != 0.0:
-        dt = params[P_PERIOD]
+    and 0.05 s). With ``drive_yaw`` set the sole's yaw goes from ``yaw_start`` to
+    ``yaw_goal`` with the horizontal motion, the hip yaw (joint ``first_joint`` - 1) comes
+    from the IK and gets its own PD (``yaw_*``), ramped in and softened as
+    the hip's; without it the sole's yaw follows the trunk's and the hip yaw is left
+    to the hold of joint_torques.py."""
+    b, k, g = swing[0], state[0], servo[0]
+    stance, first_joint, has_prev = b.stance, b.first_joint, b.has_prev != 0
+    path, anchor, ref = b.path, b.anchor, b.reference
+    stance_sole, corner_vel, trunk_rot, q, qd = k.sole_centres[stance], k.corner_vel, k.trunk_rot, k.joint_pos, k.joint_vel
+    duration = b.duration
+    swing_reference(elapsed_s, duration, path[PATH_START], path[PATH_GOAL], b.lift, b.horizontal,
+                    path[PATH_ROLL_PITCH, :2], b.climb, ref)
+    add_shift(elapsed_s, path, b.shift_times, ref)
+    if b.predict != 0:
+        dt = b.period
         for i in range(3):
             v = 0.0
-            for k in range(CORNERS_PER_FOOT * stance, CORNERS_PER_FOOT * (stance + 1)):
-                v += corner_vel[k, i]
+            for c in range(CORNERS_PER_FOOT * stance, CORNERS_PER_FOOT * (stance + 1)):
+                v += corner_vel[c, i]
             anchor[i] += dt * v / CORNERS_PER_FOOT
-    low_pass(anchor, stance_sole, params[P_ALPHA])
+    low_pass(anchor, stance_sole, b.alpha)
     for i in range(3):
         ref[SW_POS, i] += anchor[i]
-    drive_yaw = params[P_DRIVE_YAW] != 0.0
+    drive_yaw = b.drive_yaw != 0
     hip_yaw = 0.0
     if drive_yaw:
-        h, _, _ = cubic_blend(elapsed_s, params[P_HORIZONTAL] * duration)
-        ref[SW_RPY, 2] = params[P_YAW_START] + h * (params[P_YAW_GOAL] - params[P_YAW_START])
-        hip_yaw = sole_ik_in_g_yaw(ref[SW_POS], ref[SW_RPY], trunk_rot, geometry[GEO_HIP], geometry[GEO_SOLE],
-                                   params[P_THIGH], params[P_SHANK], params[P_REACH], joints[J_DES])
+        h, _, _ = cubic_blend(elapsed_s, b.horizontal * duration)
+        ref[SW_RPY, 2] = b.yaw_start + h * (b.yaw_goal - b.yaw_start)
+        hip_yaw = sole_ik_in_g_yaw(ref[SW_POS], ref[SW_RPY], trunk_rot, b.hip, b.sole, b.thigh, b.shank, b.reach,
+                                   b.q_des)
     else:
-        ref[SW_RPY, 2] = trunk_yaw
-        sole_ik_in_g(ref[SW_POS], ref[SW_RPY], trunk_rot, geometry[GEO_HIP], geometry[GEO_SOLE], params[P_THIGH],
-                     params[P_SHANK], params[P_REACH], joints[J_DES])
-    rate = 1.0 / params[P_PERIOD]
+        ref[SW_RPY, 2] = k.trunk_rpy[2]
+        sole_ik_in_g(ref[SW_POS], ref[SW_RPY], trunk_rot, b.hip, b.sole, b.thigh, b.shank, b.reach, b.q_des)
+    rate = 1.0 / b.period
+    q_prev, q_des, qd_des, pd = b.q_prev, b.q_des, b.qd_des, b.pd
     for j in range(N_JOINTS):
-        joints[J_RATE, j] = (joints[J_DES, j] - joints[J_PREV, j]) * rate if has_prev else 0.0
-        joints[J_PREV, j] = joints[J_DES, j]
-    ramp_s = params[P_RAMP_IN]  # the lift-off ramp (controller/kernels/cubic.py's ramp)
+        qd_des[j] = (q_des[j] - q_prev[j]) * rate if has_prev else 0.0
+        q_prev[j] = q_des[j]
+    ramp_s = b.ramp_in  # the lift-off ramp (controller/kernels/cubic.py's ramp)
     if ramp_s <= 0.0:
         ramp_in = 1.0 if elapsed_s >= 0.0 else 0.0
     else:
         ramp_in = min(1.0, max(0.0, elapsed_s / ramp_s))
     phase = min(1.0, max(0.0, elapsed_s / duration))
-    servo_torque(joints[J_DES], joints[J_RATE], q[first_joint:first_joint + N_JOINTS],
-                 qd[first_joint:first_joint + N_JOINTS], gains[0], gains[1], params[P_SOFTEN_FROM],
-                 params[P_LEG_SCALE], params[P_ANKLE_SCALE], ramp_in, phase, joints[J_PD])
+    servo_torque(servo, ramp_in, phase, q_des, qd_des, q[first_joint:first_joint + N_JOINTS],
+                 qd[first_joint:first_joint + N_JOINTS], pd)
     for j in range(N_JOINTS):
-        tau[first_joint + j] += joints[J_PD, j]
+        tau[first_joint + j] += pd[j]
     if drive_yaw:  # the hip yaw's PD, scaled as the hip's (servo_torque)
-        yaw_joint[Y_RATE] = (hip_yaw - yaw_joint[Y_PREV]) * rate if has_prev else 0.0
-        yaw_joint[Y_PREV] = hip_yaw
-        soften_from = params[P_SOFTEN_FROM]
+        b.yaw_rate = (hip_yaw - b.yaw_prev) * rate if has_prev else 0.0
+        b.yaw_prev = hip_yaw
+        soften_from = g.soften_from
         w = (phase - soften_from) / (1.0 - soften_from) if phase > soften_from and soften_from < 1.0 else 0.0
-        scale = ramp_in * (1.0 + w * (params[P_LEG_SCALE] - 1.0))
+        scale = ramp_in * (1.0 + w * (g.leg_scale - 1.0))
         j = first_joint - 1
-        yaw_joint[Y_PD] = scale * (params[P_YAW_KP] * (hip_yaw - q[j]) + params[P_YAW_KD] * (yaw_joint[Y_RATE] - qd[j]))
-        tau[j] += yaw_joint[Y_PD]
+        b.yaw_pd = scale * (b.yaw_kp * (hip_yaw - q[j]) + b.yaw_kd * (b.yaw_rate - qd[j]))
+        tau[j] += b.yaw_pd
+    b.has_prev = 1

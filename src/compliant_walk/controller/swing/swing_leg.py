@@ -17,6 +17,7 @@ from compliant_walk.controller.interface.enums import Foot
 from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.kernels.cubic import ramp
 from compliant_walk.controller.kernels.filters import alpha_of, low_pass
+from compliant_walk.controller.kernels.records import new_record
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.swing import retarget as rt
@@ -77,34 +78,22 @@ class SwingLeg:
         self.trajectory: SwingTrajectory | None = None
         self.side: Foot | None = None    # swinging leg, or the last one while its PD fades out
         self.stance: Foot | None = None
-        self._stance_index = self._side_index = 0
         self.landed_at_s = 0.0
         self.force_estimate = np.zeros(3)
-        self._buffer = np.zeros(sc.N_BUFFER)  # swing_cycle's arrays, as the named views below (swing_cycle.py)
-        (self._params, self._path, self._anchor, self._joints, self._gains, self._reference, self._yaw_joint,
-         geometries) = sc.buffer_views(self._buffer)
-        # self._params: swing_cycle's parameters; _path: start, goal, roll and pitch, shift (sc.PATH_*, rt.PATH_*);
-        # _anchor: the stance sole centre in G, low-passed [m]; _joints: the joint buffer (rows sc.J_*); _gains:
-        # Kp, Kd; _reference: (2a) this cycle's sole position, velocity, orientation; _yaw_joint: rows sc.Y_*
-        self._has_prev = False  # whether its row J_PREV holds last cycle's targets
-        self.last_pd = self._joints[sc.J_PD]  # the swing PD of the last swing cycle [N m] (faded out after touchdown)
-        for ik, geometry in zip(self.ik, geometries, strict=True):
-            if isinstance(ik, LegIK):
-                geometry[sc.GEO_HIP], geometry[sc.GEO_SOLE] = ik.hip_in_trunk_m, ik.sole_in_foot_m
-        # per leg, rows sc.GEO_* (None: not the closed-form IK)
-        self._geometry = [geometry if isinstance(ik, LegIK) else None for ik, geometry in zip(self.ik, geometries, strict=True)]
-        self._gains[:] = self.servo.kp, self.servo.kd
-        p = self._params
-        p[sc.P_ALPHA], p[sc.P_PERIOD], p[sc.P_RAMP_IN] = self._anchor_alpha, control_period_s, cfg.swing.pd_ramp_s
-        p[sc.P_SOFTEN_FROM], p[sc.P_LEG_SCALE], p[sc.P_ANKLE_SCALE] = (cfg.swing.soften_from, cfg.swing.soften_leg_scale,
-                                                                       cfg.swing.soften_ankle_scale)
-        p[sc.P_PREDICT] = 1.0 if predict_anchor else 0.0
+        self._record = new_record(sc.SWING)  # swing_cycle's buffer (swing_cycle.SWING), its fields by name:
+        self._swing = b = self._record[0]
+        self._path, self._anchor, self._reference = b.path, b.anchor, b.reference  # views
+        self.last_pd = b.pd  # the swing PD of the last swing cycle [N m] (faded out after touchdown)
+        # per leg: the closed-form IK's hip in the trunk and sole in the foot [m] (None: the differential IK)
+        self._geometry = [(ik.hip_in_trunk_m, ik.sole_in_foot_m) if isinstance(ik, LegIK) else None for ik in self.ik]
+        b.alpha, b.period, b.ramp_in = self._anchor_alpha, control_period_s, cfg.swing.pd_ramp_s
+        b.predict = 1 if predict_anchor else 0
         if drive_yaw and not all(isinstance(ik, LegIK) and ik.yaw_through_hip for ik in self.ik):
             raise ValueError("driving the hip yaw needs the closed-form IK with the hip yaw axis through the hip point")
         self.drive_yaw = drive_yaw
-        p[sc.P_DRIVE_YAW] = 1.0 if drive_yaw else 0.0
-        p[sc.P_YAW_KP], p[sc.P_YAW_KD] = cfg.swing.yaw_kp_nm_rad, cfg.swing.yaw_kd_nms_rad
-        p[sc.P_CLIMB] = self._climb_m
+        b.drive_yaw = 1 if drive_yaw else 0
+        b.yaw_kp, b.yaw_kd = cfg.swing.yaw_kp_nm_rad, cfg.swing.yaw_kd_nms_rad
+        b.climb = self._climb_m
         self._legs = [slice(names.LEG * side + 1, names.LEG * side + names.LEG) for side in Foot]  # active joints of a leg
         self._first_joint = [names.LEG * int(side) + 1 for side in Foot]  # a leg's first active joint (the hip roll)
         self._leg_dofs = [np.ascontiguousarray(dof_adr[leg], dtype=np.int64) for leg in self._legs]
@@ -120,22 +109,24 @@ class SwingLeg:
         hip yaw is driven; the foot turns the shorter way to it)."""
         roll, pitch, yaw = matrix_to_rpy(swing_foot_rot)
         turn = goal_yaw_rad - yaw
-        self._params[sc.P_YAW_START], self._params[sc.P_YAW_GOAL] = yaw, yaw + np.arctan2(np.sin(turn), np.cos(turn))
+        b = self._swing
+        b.yaw_start, b.yaw_goal = yaw, yaw + np.arctan2(np.sin(turn), np.cos(turn))
         self.trajectory = SwingTrajectory(
             t0_s=t, duration_s=duration_s, start=state.sole_centres[swing] - state.sole_centres[stance],
             goal=np.asarray(goal_rel_stance, dtype=float), lift_height_m=self.lift_height_m,
             horizontal_fraction=self.config.swing.horizontal_fraction, start_roll_pitch=np.array([roll, pitch]),
             climb_clearance_m=self._climb_m)
         self.side, self.stance = swing, stance
-        self._stance_index, self._side_index = int(stance), int(swing)  # swing_cycle's stance and side arguments
-        traj, ik, p = self.trajectory, self.ik[swing], self._params  # swing_cycle's parameters of this swing
-        p[sc.P_DURATION], p[sc.P_LIFT], p[sc.P_HORIZONTAL] = traj.duration_s, traj.lift_height_m, traj.horizontal_fraction
+        traj, ik = self.trajectory, self.ik[swing]  # swing_cycle's fields of this swing
+        b.stance, b.first_joint = int(stance), self._first_joint[swing]
+        b.duration, b.lift, b.horizontal = traj.duration_s, traj.lift_height_m, traj.horizontal_fraction
         if isinstance(ik, LegIK):
-            p[sc.P_THIGH], p[sc.P_SHANK], p[sc.P_REACH] = ik.thigh_m, ik.shank_m, ik.max_reach_m
+            b.thigh, b.shank, b.reach = ik.thigh_m, ik.shank_m, ik.max_reach_m
+            b.hip, b.sole = self._geometry[swing]
         self._path[sc.PATH_START], self._path[sc.PATH_GOAL] = traj.start, traj.goal
         self._path[sc.PATH_ROLL_PITCH, :2] = traj.start_roll_pitch
         rt.clear_shift(self._path, self._shift_times)
-        self._has_prev = False
+        b.has_prev = 0
         self.observer.reset()
         climb = self._climb_m > 0.0 and traj.goal[2] - traj.start[2] > CLIMB_MIN_RISE_M
         self._window = (CLIMB_BASELINE_FROM, CLIMB_ARMED_FROM) if climb else (BASELINE_FROM, TOUCHDOWN_ARMED_FROM)
@@ -144,7 +135,7 @@ class SwingLeg:
 
     @property
     def _shift_times(self) -> np.ndarray:
-        return self._params[sc.P_SHIFT_TIMES:sc.P_SHIFT_TIMES + 2]
+        return self._swing.shift_times
 
     def goal_rel_stance(self) -> np.ndarray:
         """(3,) where this swing now lands, from the stance sole [m]: its goal plus any retarget's shift."""
@@ -192,8 +183,7 @@ class SwingLeg:
             return False
         side = self.side
         self.force_estimate = self.observer.update(momentum, reading.joint_torque_nm[self._legs[side]],
-                                                   state.corner_minus_com_jac, state.com_jac, side,
-                                                   self._leg_dofs[side], weight_n).copy()
+                                                   state.jacobians, side, self._leg_dofs[side], weight_n).copy()
         fz, base = float(self.force_estimate[2]), self._baseline
         if self._phase < self._window[1]:
             if self._phase >= self._window[0]:
@@ -219,20 +209,17 @@ class SwingLeg:
             if fade > 0.0:
                 tau[leg] += fade * self.last_pd
                 if self.drive_yaw:
-                    tau[names.LEG * int(self.side)] += fade * self._yaw_joint[sc.Y_PD]
+                    tau[names.LEG * int(self.side)] += fade * self._swing.yaw_pd
             return
         side = self.side
         if self._geometry[side] is None:  # the differential IK: the same steps, one call each
             self._swing_steps(tau, t, state, reading, leg)
             return
-        sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._buffer, state.vectors,  # (2a)-(2c), one kernel
-                                 self._stance_index, self._side_index, self._has_prev, reading.joint_pos_rad,
-                                 reading.joint_vel_rad_s, self._first_joint[side], tau)
-        self._has_prev = True
+        sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._record, self.servo.record, state.record, tau)  # (2a)-(2c)
 
     def _swing_steps(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, leg: slice) -> None:
         """(2a)-(2c) as swing_cycle does them, for a leg whose IK is not the closed-form kernel's."""
-        traj, ref, joints = self.trajectory, self._reference, self._joints
+        traj, ref, b = self.trajectory, self._reference, self._swing
         traj.at_into(t, ref)                              # (2a) sole from the stance sole, (roll, pitch, 0)
         rt.add_shift(t - traj.t0_s, self._path, self._shift_times, ref)  # a retarget's shift
         low_pass.unchecked(self._anchor, state.sole_centres[self.stance], self._anchor_alpha)
@@ -240,9 +227,9 @@ class SwingLeg:
         ref[SW_RPY, 2] = state.trunk_rpy[2]               # the foot's yaw follows the trunk's
         q_des = np.empty(5)
         self.ik[self.side].solve_sole_in_g(ref[SW_POS], ref[SW_RPY], state.trunk_rot, q_des)  # (2b)
-        qd_des = (q_des - joints[sc.J_PREV]) * (1.0 / self.period_s) if self._has_prev else np.zeros(5)
-        joints[sc.J_PREV] = q_des
-        self._has_prev = True
+        qd_des = (q_des - b.q_prev) * (1.0 / self.period_s) if b.has_prev else np.zeros(5)
+        b.q_prev[:] = q_des
+        b.has_prev = 1
         pd = self.servo.torque(q_des, qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg],
                                traj.phase(t), t - traj.t0_s)  # (2c)
         tau[leg] += pd

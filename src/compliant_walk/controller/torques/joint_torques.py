@@ -12,40 +12,53 @@ from __future__ import annotations
 
 import numpy as np
 
+from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.records import new_record, record_dtype
 from compliant_walk.robot.names import JOINTS, LEG
 
 # a leg's joints from its first (names.LEG_JOINT_KINDS): 0 hip yaw, 1 hip roll, 2 hip pitch
 HIP_YAW, HIP_ROLL, HIP_PITCH = 0, 1, 2
-# the gains vector assemble_torques and cycle_torques read
+# the gains vector cycle_torques reads (floor_relief.trunk_gains lowers the trunk's)
 G_BASE_KP, G_BASE_KD, G_YAW_KP, G_YAW_KD = 0, 1, 2, 3  # trunk [N m/rad, N m s/rad], hip-yaw hold [same]
 N_GAINS = 4
 N_CORNERS = 8
-# the yaw vector assemble_torques reads: 1 where the controller drives the hip yaws (else 0: the hold),
-# the trunk-yaw stiffness [N m/rad] and damping [N m s/rad], this cycle's time [s], and the trunk yaw
-# reference's ramp (controller/torques/turning.py): its start time [s], duration [s], start and end [rad]
-Y_DRIVE, Y_KP, Y_KD, Y_TIME, Y_T0, Y_DURATION, Y_START, Y_END = range(8)
-N_YAW = 8
+N_JOINTS = len(JOINTS)
+# what (1d) keeps of the controller's layout and gains (kernels/records.py), fixed at construction
+TORQUES = record_dtype(
+    ("joints", "i8", N_JOINTS),   # the joints eq. (6) drives (indices into names.JOINTS), then unused
+    ("n_joints", "i8"),           # how many
+    ("dof_adr", "i8", N_JOINTS),  # every joint's column in the Jacobians
+    ("damping", "f8"),            # eq. (6)'s D [N m s/rad]
+    ("drive_yaw", "i8"),          # 1: the controller drives the hip yaws (turning), 0: it holds them
+    ("yaw_kp", "f8"),             # the trunk-yaw stiffness [N m/rad] (with drive_yaw)
+    ("yaw_kd", "f8"),             # its damping [N m s/rad]
+)
 
 
-@kernel("f8(f8[:])")
-def yaw_reference(yaw):
-    """The trunk's yaw reference [rad] at ``yaw[Y_TIME]``: a cubic from ``Y_START`` to ``Y_END``
-    over ``Y_DURATION`` from ``Y_T0`` (the end at once when the duration is 0)."""
-    duration = yaw[Y_DURATION]
-    w = min(1.0, max(0.0, (yaw[Y_TIME] - yaw[Y_T0]) / duration)) if duration > 0.0 else 1.0
-    return yaw[Y_START] + (3.0 - 2.0 * w) * w * w * (yaw[Y_END] - yaw[Y_START])
-
-
-def yaw_vector(drive: bool, kp_nm_rad: float, kd_nms_rad: float) -> np.ndarray:
-    """The (8,) yaw vector of :func:`assemble_torques` (its reference at 0; the controller moves it)."""
-    yaw = np.zeros(N_YAW)
-    yaw[Y_DRIVE], yaw[Y_KP], yaw[Y_KD] = 1.0 if drive else 0.0, kp_nm_rad, kd_nms_rad
-    return yaw
+def torque_record(joints: np.ndarray, dof_adr: np.ndarray, nv: int, damping_nms_rad: float, drive_yaw: bool,
+                  yaw_kp_nm_rad: float, yaw_kd_nms_rad: float) -> np.recarray:
+    """The read-only :data:`TORQUES` record of :func:`cycle_torques`, its indices checked once (the
+    kernels check no bounds): ``joints`` indices into names.JOINTS, ``dof_adr`` (12,) every joint's
+    column (int64, below ``nv``)."""
+    joints, dof_adr = np.asarray(joints), np.asarray(dof_adr)
+    for name, value, length in (("joints", joints, None), ("dof_adr", dof_adr, N_JOINTS)):
+        if value.dtype != np.int64 or value.ndim != 1 or (length is not None and value.shape[0] != length):
+            raise ValueError(f"{name} must be an int64 vector of length {length}, got {value.dtype} {value.shape}")
+    if joints.size > N_JOINTS or (joints.size and not (0 <= joints.min() and joints.max() < N_JOINTS)):
+        raise ValueError(f"joints must index the {N_JOINTS} joints, got {joints}")
+    if not (0 <= dof_adr.min() and dof_adr.max() < nv):
+        raise ValueError(f"Jacobian columns must be in [0, {nv}), got {dof_adr}")
+    record = new_record(TORQUES)
+    r = record[0]
+    r.joints[:joints.size], r.n_joints, r.dof_adr, r.damping = joints, joints.size, dof_adr, damping_nms_rad
+    r.drive_yaw, r.yaw_kp, r.yaw_kd = 1 if drive_yaw else 0, yaw_kp_nm_rad, yaw_kd_nms_rad
+    record.flags.writeable = False
+    return record
 
 
 def torque_gains(base_kp_nm_rad: float, base_kd_nms_rad: float, yaw_kp_nm_rad: float, yaw_kd_nms_rad: float) -> np.ndarray:
-    """The (4,) gains vector of :func:`assemble_torques`, read-only."""
+    """The (4,) gains vector of :func:`cycle_torques`, read-only."""
     gains = np.empty(N_GAINS)
     gains[G_BASE_KP], gains[G_BASE_KD], gains[G_YAW_KP], gains[G_YAW_KD] = (base_kp_nm_rad, base_kd_nms_rad,
                                                                               yaw_kp_nm_rad, yaw_kd_nms_rad)
@@ -53,38 +66,32 @@ def torque_gains(base_kp_nm_rad: float, base_kd_nms_rad: float, yaw_kp_nm_rad: f
     return gains
 
 
-def check_torque_layout(joints: np.ndarray, dofs: np.ndarray, dof_adr: np.ndarray, gains: np.ndarray, nv: int) -> None:
-    """Check, once, the arrays the controller hands :func:`cycle_torques`
-    every cycle (the kernels check no bounds): ``joints`` indices
-    into names.JOINTS, ``dofs`` their columns, ``dof_adr`` (12,) every joint's column (all
-    int64, columns below ``nv``) and the (4,) float64 ``gains``."""
-    n = len(JOINTS)
-    for name, value, length in (("joints", joints, None), ("dofs", dofs, joints.shape[0]), ("dof_adr", dof_adr, n)):
-        if value.dtype != np.int64 or value.ndim != 1 or (length is not None and value.shape[0] != length):
-            raise ValueError(f"{name} must be an int64 vector of length {length}, got {value.dtype} {value.shape}")
-    if joints.size and not (0 <= joints.min() and joints.max() < n):
-        raise ValueError(f"joints must index the {n} joints, got {joints}")
-    if dof_adr.size and not (0 <= dof_adr.min() and dof_adr.max() < nv and 0 <= dofs.min() and dofs.max() < nv):
-        raise ValueError(f"Jacobian columns must be in [0, {nv}), got {dof_adr} and {dofs}")
+def check_gains(gains: np.ndarray) -> None:
+    """``gains`` as :func:`cycle_torques` reads them by index: a float64 (4,) vector."""
     if gains.shape != (N_GAINS,) or gains.dtype != np.float64:
         raise ValueError(f"gains must be a float64 vector of length {N_GAINS}, got {gains.dtype} {gains.shape}")
 
 
-@kernel("void(f8[:], f8[:], f8[:], f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8[:], f8[:])", writes=("tau",))
-def add_base_terms(tau, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_jac, dof_adr, missing_weight_n,
-                   joint_pos, joint_vel, gains, yaw):
-    """Add to ``tau`` [N m] what :func:`assemble_torques` adds to eq. (6): the trunk moment, the
+_RECORDS = {"torques": TORQUES, "kinematics": KINEMATIC_STATE}
+
+
+@kernel("void(f8[:], torques, f8[:], kinematics, f8[:, :], f8[:], b1[:], i8, f8, f8)", writes=("tau",),
+        records=_RECORDS)
+def add_base_terms(tau, torques, gains, kinematics, com_jac, fz, supporting, swing_side, missing_weight_n, yaw_ref):
+    """Add to ``tau`` [N m] what :func:`cycle_torques` adds to eq. (6): the trunk moment, the
     swing top-up and the hip-yaw terms, from the (8,) vertical corner loads ``fz`` [N]."""
+    c, k = torques[0], kinematics[0]
+    trunk_rpy, trunk_rate, joint_pos, joint_vel, dof_adr = k.trunk_rpy, k.trunk_rate, k.joint_pos, k.joint_vel, c.dof_adr
     base_kp, base_kd, yaw_kp, yaw_kd = gains[G_BASE_KP], gains[G_BASE_KD], gains[G_YAW_KP], gains[G_YAW_KD]
-    drive = yaw[Y_DRIVE] != 0.0
+    drive = c.drive_yaw != 0
     rate_x, rate_y = trunk_rate[0], trunk_rate[1]
     moment_z = 0.0
     if drive:  # the rates in the heading frame; the trunk's yaw moment
         cy, sy = np.cos(trunk_rpy[2]), np.sin(trunk_rpy[2])
         rate_x, rate_y = cy * trunk_rate[0] + sy * trunk_rate[1], -sy * trunk_rate[0] + cy * trunk_rate[1]
-        error = trunk_rpy[2] - yaw_reference(yaw)
+        error = trunk_rpy[2] - yaw_ref
         error = np.arctan2(np.sin(error), np.cos(error))
-        moment_z = -yaw[Y_KP] * error - yaw[Y_KD] * trunk_rate[2]
+        moment_z = -c.yaw_kp * error - c.yaw_kd * trunk_rate[2]
     moment_x = -base_kp * trunk_rpy[0] - base_kd * rate_x
     moment_y = -base_kp * trunk_rpy[1] - base_kd * rate_y
     load_left = load_right = 0.0  # the supporting corners' vertical load per foot [N]
@@ -110,37 +117,6 @@ def add_base_terms(tau, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_j
 
 
 
-@kernel("void(f8[:], f8[:], i8[:], f8[:], f8[:], f8[:], b1[:], i8, f8[:, :], i8[:], f8, f8[:], f8[:], f8[:], f8[:])",
-        writes=("tau",))
-def assemble_torques(tau, eq6, joints, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_jac, dof_adr,
-                     missing_weight_n, joint_pos, joint_vel, gains, yaw):
-    """Fill the (12,) ``tau`` [N m]: eq. (6) on ``joints``, the trunk-upright moment at the
-    supporting hips, the swing leg's gravity top-up, and the hip-yaw hold; ``gains`` are
-    (trunk Kp [N m/rad], trunk Kd [N m s/rad], yaw Kp, yaw Kd) at the indices ``G_*``
-    (:func:`torque_gains`).
-
-    * Trunk: the moment (-Kp roll - Kd wx, -Kp pitch - Kd wy) [N m] is shared by the
-      supporting legs in proportion to their vertical load; a joint torque acts on the
-      trunk (the parent) with -tau, hence each hip gets -share x moment.
-    * Swing leg (``swing_side`` 0 or 1, -1 in double support): eq. (6) compensates its
-      gravity with the *desired* total f_zP; when the regulator asks for less than m g the
-      leg sags onto the ground early, so J_C,swing^T (m g - f_zP) e_z is added to its joints
-      (``missing_weight_n`` = m g - f_zP).
-    * Hip yaw, ``yaw`` (:func:`yaw_vector`) at ``Y_DRIVE`` 0 (locked in the plant): a PD holding
-      it at zero, should the plant not lock it. At 1 (free: turning, docs/design.md, "Turning"):
-      the trunk's yaw moment -Kp (yaw - yaw_ref) - Kd w_z [N m] (yaw_ref: :func:`yaw_reference`) is shared by the supporting
-      hip yaws as the roll and pitch moments are (the swing leg's hip yaw is the swing
-      servo's), and the trunk rates of the roll and pitch damping are taken in the trunk's
-      heading frame (G turned by the trunk's yaw), the frame the hip roll and pitch turn in.
-    """
-    for j in range(tau.shape[0]):
-        tau[j] = 0.0
-    for c in range(joints.shape[0]):
-        tau[joints[c]] = eq6[c]
-    add_base_terms(tau, trunk_rpy, trunk_rate, fz, supporting, swing_side, com_jac, dof_adr, missing_weight_n,
-                   joint_pos, joint_vel, gains, yaw)
-
-
 @kernel("void(f8[:], f8[:, :, :], f8[:, :], i8[:], i8[:], f8[:], f8)", writes=("tau",))
 def eq6_into(tau, corner_minus_com_jac, corner_forces, joints, dof_adr, joint_vel, damping_nms_rad):
     """Fill the (12,) ``tau`` [N m] with eq. (6) on the joints ``joints`` (their columns
@@ -158,13 +134,34 @@ def eq6_into(tau, corner_minus_com_jac, corner_forces, joints, dof_adr, joint_ve
         tau[joint] = -acc - damping_nms_rad * joint_vel[joint]
 
 
-@kernel("void(f8[:], f8[:, :, :], f8[:, :], i8[:], i8[:], f8[:], f8[:], f8, f8[:], f8[:], b1[:], i8, f8[:, :], f8, "
-        "f8[:], f8[:])", writes=("tau",))
-def cycle_torques(tau, corner_minus_com_jac, corner_forces, joints, dof_adr, joint_pos, joint_vel, damping_nms_rad,
-                  trunk_rpy, trunk_rate, supporting, swing_side, com_jac, missing_weight_n, gains, yaw):
-    """The controller's (1d) in one call (docs/design.md, "Cost per cycle"): :func:`eq6_into`,
-    then :func:`add_base_terms` with the z column of ``corner_forces`` as the vertical loads;
-    the same torques as :func:`eq6_into` followed by :func:`assemble_torques`."""
-    eq6_into(tau, corner_minus_com_jac, corner_forces, joints, dof_adr, joint_vel, damping_nms_rad)
-    add_base_terms(tau, trunk_rpy, trunk_rate, corner_forces[:, 2], supporting, swing_side, com_jac, dof_adr,
-                   missing_weight_n, joint_pos, joint_vel, gains, yaw)
+@kernel("void(f8[:], torques, f8[:], kinematics, f8[:, :, :], f8[:, :], b1[:], i8, f8, f8)", writes=("tau",),
+        records=_RECORDS)
+def cycle_torques(tau, torques, gains, kinematics, jacobians, corner_forces, supporting, swing_side, missing_weight_n,
+                  yaw_ref):
+    """Fill the (12,) ``tau`` [N m], the controller's (1d) in one call (docs/design.md, "Cost per
+    cycle"): eq. (6) on ``torques.joints`` (:func:`eq6_into`, with the Jacobians ``jacobians``
+    (9, 3, nv) of KinematicState: the corners' CoM-relative ones, then the CoM's), then
+    :func:`add_base_terms` with the z column of the (8, 3) ``corner_forces`` [N] as the vertical loads.
+    ``gains`` are (trunk Kp [N m/rad], trunk Kd [N m s/rad], hip-yaw hold Kp, Kd) at the
+    indices ``G_*`` (:func:`torque_gains`); ``kinematics`` the estimator's record (trunk
+    attitude and rate, joint readings).
+
+    * Trunk: the moment (-Kp roll - Kd wx, -Kp pitch - Kd wy) [N m] is shared by the
+      supporting legs in proportion to their vertical load; a joint torque acts on the
+      trunk (the parent) with -tau, hence each hip gets -share x moment.
+    * Swing leg (``swing_side`` 0 or 1, -1 in double support): eq. (6) compensates its
+      gravity with the *desired* total f_zP; when the regulator asks for less than m g the
+      leg sags onto the ground early, so J_C,swing^T (m g - f_zP) e_z is added to its joints
+      (``missing_weight_n`` = m g - f_zP).
+    * Hip yaw, ``drive_yaw`` 0 (locked in the plant): a PD holding it at zero, should the plant not
+      lock it. At 1 (free: turning, docs/design.md, "Turning"): the trunk's yaw moment
+      -Kp (yaw - ``yaw_ref``) - Kd w_z [N m] (``yaw_ref`` [rad]: turning.TrunkYawReference) is shared by the
+      supporting hip yaws as the roll and pitch moments are (the swing leg's hip yaw is the swing
+      servo's), and the trunk rates of the roll and pitch damping are taken in the trunk's
+      heading frame (G turned by the trunk's yaw), the frame the hip roll and pitch turn in.
+    """
+    c = torques[0]
+    eq6_into(tau, jacobians[:N_CORNERS], corner_forces, c.joints[:c.n_joints], c.dof_adr, kinematics[0].joint_vel,
+             c.damping)
+    add_base_terms(tau, torques, gains, kinematics, jacobians[N_CORNERS], corner_forces[:, 2], supporting, swing_side,
+                   missing_weight_n, yaw_ref)
