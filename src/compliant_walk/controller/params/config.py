@@ -34,6 +34,8 @@ class GaitParams:
 
     A step value left out (None) is the mode's default (controller/params/presets.py), so
     ``GaitParams(mode="dynamic")`` is the gait a scenario file's ``mode = "dynamic"`` gives.
+    ``dataclasses.replace(gait, mode=...)`` keeps the values ``gait`` already has; a new
+    ``GaitParams(mode=...)`` takes the other mode's.
     """
 
     mode: str = param("static", choices=GAIT_MODES,
