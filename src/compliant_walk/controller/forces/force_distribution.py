@@ -102,6 +102,7 @@ class DistributionWeights:
 
 
 _DEFAULT_WEIGHTS = DistributionWeights()
+_SHAPES = ((N_CORNERS, 3), (3,), (3,), (N_CORNERS,), (N_CORNERS,))
 
 
 class VerticalSolver:
@@ -176,9 +177,13 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
     qp = VerticalSolver(workspace=False) if solver is None else solver
     desired = f_p.copy()  # f_P as solved for: clipped, or through the CoM (the caller's is not changed)
     forces = np.empty((N_CORNERS, 3))
-    # one call on a cycle where last cycle's active set still holds (most cycles; docs/design.md, "Cost per cycle")
-    status = fk.distribute_in_closed_form(qp.record, weights.record, corners_from_com, cop_from_com, lower_z, upper_z,
-                                          desired, forces)
+    shapes = (corners_from_com.shape, f_p.shape, cop_from_com.shape, lower_z.shape, upper_z.shape)
+    if shapes != _SHAPES:  # what the kernel reads by index (it checks no bounds); numba's call checks the dtypes
+        raise ValueError(f"distribute_forces: shapes {shapes}, expected {_SHAPES}")
+    # one call on a cycle where last cycle's active set still holds (most cycles; docs/design.md, "Cost per cycle");
+    # its unchecked entry (kernels/jit.py): a checked call would type the two records in Python, about 6 us each
+    status = fk.distribute_in_closed_form.unchecked(qp.record, weights.record, corners_from_com, cop_from_com, lower_z,
+                                                    upper_z, desired, forces)
     qp.closed_form = status == fk.SOLVED
     if status == fk.NO_FEASIBLE_TOTAL:
         low, high = qp.bound_sums

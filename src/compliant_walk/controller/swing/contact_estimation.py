@@ -58,6 +58,7 @@ class SwingContactObserver:
         r.gain, r.period, r.alpha = gain_per_s, period_s, filter_alpha
         self.p0, self.integral, self.residual = r.p0, r.integral, r.residual  # views
         self.force = r.force  # the sole force estimate of the last update [N]
+        self._checked = False  # whether this swing's arrays were checked (an attribute: a record's field costs ~1 us)
 
     @property
     def started(self) -> bool:
@@ -66,6 +67,7 @@ class SwingContactObserver:
 
     def reset(self) -> None:
         self.record[0].started = 0
+        self._checked = False
         self.residual[:] = 0.0
 
     def update(self, momentum: np.ndarray, tau_measured: np.ndarray, jacobians: np.ndarray, foot: Foot,
@@ -77,8 +79,9 @@ class SwingContactObserver:
         CoM's) and the robot's weight m g [N]. Updates the external-torque residual and
         returns the ground force on the sole [N] that best explains it, low-passed (a view
         of :attr:`force`, refilled next cycle)."""
-        if not self.started:  # once a swing: what the kernel reads by index (it checks no bounds)
+        if not self._checked:  # once a swing: what the kernel reads by index (it checks no bounds)
             _check(momentum, tau_measured, jacobians, foot, dofs)
+            self._checked = True
         # the kernel's unchecked entry (kernels/jit.py): the arrays are the estimator's and the
         # reading's, and their shapes were checked above at the swing's first update
         observe_swing_contact.unchecked(self.record, momentum, tau_measured, jacobians, int(foot), dofs, weight_n)
