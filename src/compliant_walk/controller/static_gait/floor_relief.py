@@ -3,10 +3,10 @@
 Every supporting corner keeps a least vertical force, ``corner_force_floor_n`` (10 N), so a
 foot is never left unloaded. When a push asks for a CoP beyond the support's edge the
 vertical QP puts the load on the corners at that edge and leaves the others at their floor:
-standing, the six other corners' 60 N held the realised CoP 1.5-2.5 cm behind the toes, and
-in double support the rear foot's four and the front foot's two back corners held it 3 cm
-behind the front toes (docs/design.md, "Push limits"). A floor of 2 N everywhere moved it to
-the edge but fell on ``rocker-along``, so here the floor is lowered only while the push
+standing, the six other corners' 60 N hold the realised CoP 1.5-2.5 cm behind the toes, and
+in double support the rear foot's four and the front foot's two back corners hold it 3 cm
+behind the front toes (docs/design.md, "Push limits"). A floor of 2 N everywhere moves it to
+the edge but falls on ``rocker-along``, so here the floor is lowered only while the push
 lasts: by how far the CoP the regulator asks for lies from the one last cycle's corner
 forces realised,
 
