@@ -23,13 +23,13 @@ def test_every_field_of_every_block_has_exactly_one_flat_key():
     assert sorted(fields) == sorted(FLAT_KEYS.values()) and len(set(FLAT_KEYS.values())) == len(FLAT_KEYS)
 
 
-def test_the_flat_keys_round_trip_and_read_the_blocks_fields():
+def test_the_flat_keys_round_trip_and_read_the_blocks_fields_with_no_second_copy():
     cfg = ControllerConfig.from_flat({"com_kp_xy": 55.0, "swing_kd": [1, 2, 3, 4, 5], "step_recovery": False})
-    assert cfg.com_regulator.kp_xy == 55.0 and cfg.com_kp_xy == 55.0
+    assert cfg.com_regulator.kp_xy == 55.0 and cfg.flat()["com_kp_xy"] == 55.0
     assert cfg.swing.kd == (1.0, 2.0, 3.0, 4.0, 5.0) and cfg.recovery.enabled is False
     assert ControllerConfig.from_flat(cfg.flat()) == cfg
     assert cfg.with_flat(com_kp_xy=40.0) == ControllerConfig.from_flat({"swing_kd": [1, 2, 3, 4, 5], "step_recovery": False})
-    assert all(getattr(cfg, key) == value for key, value in cfg.flat().items())
+    assert not [key for key in FLAT_KEYS if hasattr(cfg, key)]  # one tree: a flat key is no attribute of the config
     with pytest.raises(AttributeError):
         _ = cfg.com_kp
 

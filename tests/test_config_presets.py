@@ -40,7 +40,7 @@ def test_a_value_set_explicitly_wins_over_the_modes_default():
 def test_the_shipped_dynamic_scenario_uses_the_dynamic_gains_it_does_not_set():
     scenario = load_scenario("dynamic")
     for name, value in MODE_CONTROLLER["dynamic"].items():
-        assert getattr(scenario.controller, name) == value, name
+        assert scenario.controller.flat()[name] == value, name
     assert default_config("dynamic") == ControllerConfig.from_flat(MODE_CONTROLLER["dynamic"])
 
 

@@ -19,7 +19,7 @@ from compliant_walk.controller.params.config import ControllerConfig, GaitParams
 from compliant_walk.controller.planning.gait_sequencer import DOUBLE, LEFT, RIGHT, SINGLE, make_plan
 
 CONFIG = ControllerConfig()
-FLOOR_N, RAMP_S = CONFIG.corner_force_floor_n, CONFIG.contact_ramp_s
+FLOOR_N, RAMP_S = CONFIG.forces.corner_floor_n, CONFIG.forces.contact_ramp_s
 WEIGHT_N = 62.25 * 9.81
 GAIT = GaitParams(steps=2)  # double support 2.0 s, single support 1.5 s
 TOL_N = 1e-9

@@ -30,7 +30,7 @@ def loop():
     """(scenario, plant, controller) standing in simulate's start pose, the 1-step level walk."""
     scenario = load_scenario("level").with_steps(1)
     plant = MujocoPlant(plant_options(scenario))
-    plant.reset(*standing_pose(plant.model, scenario.gait.step_width_m, scenario.controller.com_height_m))
+    plant.reset(*standing_pose(plant.model, scenario.gait.step_width_m, scenario.controller.com_plan.height_m))
     controller = CompliantWalkController(scenario.gait, scenario.controller, model=load_robot_model())
     return scenario, plant, controller
 

@@ -159,5 +159,5 @@ def test_the_dynamic_mode_brings_its_own_defaults_and_a_file_overrides_them(tmp_
     scenario = load_scenario(path)
     gait, config = scenario.gait, scenario.controller
     assert (gait.step_length_m, gait.double_support_s, gait.single_support_s) == pytest.approx((0.3, 0.15, 0.6))
-    assert config.com_height_m == pytest.approx(0.66) and config.base_kp_nm_rad == pytest.approx(1500.0)
-    assert load_scenario("level").controller.base_kp_nm_rad == pytest.approx(300.0)  # the other gaits: unchanged
+    assert config.com_plan.height_m == pytest.approx(0.66) and config.torques.base_kp_nm_rad == pytest.approx(1500.0)
+    assert load_scenario("level").controller.torques.base_kp_nm_rad == pytest.approx(300.0)  # the other gaits: unchanged

@@ -261,9 +261,9 @@ def test_short_phases_with_an_infeasible_vertical_force_run_on_in_closed_loop(mo
     gait = dataclasses.replace(scenario.gait, double_support_s=0.3, single_support_s=0.4)
     monkeypatch.undo()
     plant = MujocoPlant(plant_options(scenario))
-    plant.reset(*standing_pose(plant.model, gait.step_width_m, scenario.controller.com_height_m))
+    plant.reset(*standing_pose(plant.model, gait.step_width_m, scenario.controller.com_plan.height_m))
     controller = CompliantWalkController(gait, scenario.controller, model=load_robot_model())
-    controller.strategy.ramp_s = scenario.controller.contact_ramp_s  # 0.9 s, past the cut to the 0.3 s double support
+    controller.strategy.ramp_s = scenario.controller.forces.contact_ramp_s  # 0.9 s, past the cut to the 0.3 s double support
     clipped = []
 
     def recorded(corners, f_p, cop, lower, upper, *args):

@@ -69,7 +69,7 @@ def test_the_goal_shift_is_the_offset_the_integral_measures_and_is_bounded():
 
 def _with_floor(phase: PushPhase, relief: bool):
     base = base_scenario("level", phase)
-    least = base.controller.floor_relief_least if relief else 1.0
+    least = base.controller.floor_relief.least if relief else 1.0
     return dataclasses.replace(base, controller=base.controller.with_flat(floor_relief_least=least))
 
 

@@ -37,7 +37,7 @@ def _force(feedforward: bool, row: int, value: float) -> np.ndarray:
 
 
 def test_feedforward_gates_both_the_desired_acceleration_and_the_desired_velocity():
-    """ControllerConfig.feedforward: 'use the desired CoM acceleration and velocity'."""
+    """ControllerConfig.com_regulator.feedforward: 'use the desired CoM acceleration and velocity'."""
     assert _force(True, REF_ACC, 0.5)[0] == pytest.approx(MASS_KG * 0.5, abs=TOL)
     assert _force(True, REF_VEL, 0.2)[0] == pytest.approx(MASS_KG * KD * 0.2, abs=TOL)
     assert _force(False, REF_ACC, 0.5)[0] == pytest.approx(0.0, abs=TOL), "acceleration not fed forward when off"

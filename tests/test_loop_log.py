@@ -28,7 +28,7 @@ TIMING = ("controller_time_us", "controller_block_us", "physics_step_us")
 def test_rows_equal_the_row_by_row_values_bit_for_bit():
     scenario, cycles = load_scenario("level"), 6 * BLOCK_ROWS + 123  # into single support, across blocks
     plant = MujocoPlant(plant_options(scenario))
-    plant.reset(*standing_pose(plant.model, scenario.gait.step_width_m, scenario.controller.com_height_m))
+    plant.reset(*standing_pose(plant.model, scenario.gait.step_width_m, scenario.controller.com_plan.height_m))
     controller = CompliantWalkController(scenario.gait, scenario.controller, model=load_robot_model())
     log = RunLog(cycles)
     rows = LoopLog(log, plant, controller, substeps=2)

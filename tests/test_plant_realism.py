@@ -34,7 +34,7 @@ TORQUE = np.array([50.0, -40.0, 30.0, 60.0, -20.0, 10.0, -50.0, 40.0, -30.0, -60
 def plant_of(**plant) -> MujocoPlant:
     scenario = scenario_from_dict({"plant": plant})
     p = MujocoPlant(plant_options(scenario))
-    p.reset(*standing_pose(p.model, scenario.gait.step_width_m, scenario.controller.com_height_m))
+    p.reset(*standing_pose(p.model, scenario.gait.step_width_m, scenario.controller.com_plan.height_m))
     return p
 
 

@@ -30,29 +30,29 @@ def test_the_legs_lengths_come_from_the_model():
 
 
 def _knee_deg(gait: GaitParams, config: ControllerConfig) -> float:
-    forward, inward = ((0.0, config.quasi_dynamic_inward_m) if gait.mode == "quasi-dynamic"
-                       else (config.stance_com_forward_m, config.stance_com_inward_m))
+    forward, inward = ((0.0, config.com_plan.quasi_dynamic_inward_m) if gait.mode == "quasi-dynamic"
+                       else (config.com_plan.stance_forward_m, config.com_plan.stance_inward_m))
     dx, dy = LEGS.touchdown_offsets(gait.step_length_m, gait.step_width_m, forward, inward)
-    return math.degrees(LEGS.touchdown_knee_rad(config.com_height_m, dx, dy))
+    return math.degrees(LEGS.touchdown_knee_rad(config.com_plan.height_m, dx, dy))
 
 
 @pytest.mark.parametrize("values", [{}, QD])
 def test_the_papers_gaits_walk_at_the_configured_height(values):
     gait = GaitParams(**values)
     assert walking_config(CONFIG, gait, LEGS) is CONFIG
-    assert _knee_deg(gait, CONFIG) >= CONFIG.touchdown_knee_min_deg
+    assert _knee_deg(gait, CONFIG) >= CONFIG.com_plan.touchdown_knee_min_deg
 
 
 @pytest.mark.parametrize("values", [{"step_width_m": 0.45}, {"step_length_m": 0.35},
                                     {**QD, "step_width_m": 0.375}, {**QD, "step_length_m": 0.3}])
 def test_a_wide_or_long_step_walks_lower_with_the_knee_bent_at_touchdown(values):
     gait = GaitParams(**values)
-    assert _knee_deg(gait, CONFIG) < CONFIG.touchdown_knee_min_deg  # out of reach at 0.76 m
+    assert _knee_deg(gait, CONFIG) < CONFIG.com_plan.touchdown_knee_min_deg  # out of reach at 0.76 m
     lowered = walking_config(CONFIG, gait, LEGS)
-    assert 0.65 < lowered.com_height_m < CONFIG.com_height_m
-    assert _knee_deg(gait, lowered) == pytest.approx(CONFIG.touchdown_knee_min_deg, abs=1e-6)
+    assert 0.65 < lowered.com_plan.height_m < CONFIG.com_plan.height_m
+    assert _knee_deg(gait, lowered) == pytest.approx(CONFIG.com_plan.touchdown_knee_min_deg, abs=1e-6)
 
 
 def test_a_backward_step_and_standing_keep_the_height():
-    assert walking_config(CONFIG, GaitParams(step_length_m=-0.2), LEGS).com_height_m == CONFIG.com_height_m
+    assert walking_config(CONFIG, GaitParams(step_length_m=-0.2), LEGS).com_plan.height_m == CONFIG.com_plan.height_m
     assert walking_config(CONFIG, GaitParams(steps=0, step_width_m=0.45), LEGS) is CONFIG

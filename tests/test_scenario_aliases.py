@@ -20,7 +20,7 @@ def _load(tmp_path: Path, body: str):
 
 @pytest.mark.parametrize("key", ["joint_damping_nms_rad", "joint_damping_nms"])
 def test_both_spellings_of_the_joint_damping_load(tmp_path: Path, key: str) -> None:
-    assert _load(tmp_path, f"{key} = 7.5\n").controller.joint_damping_nms_rad == 7.5
+    assert _load(tmp_path, f"{key} = 7.5\n").controller.torques.joint_damping_nms_rad == 7.5
 
 
 def test_the_joint_damping_given_twice_is_an_error_naming_file_and_key(tmp_path: Path) -> None:

@@ -104,7 +104,7 @@ def test_plant_pushes_sim_and_controller_tables_are_read(tmp_path: Path) -> None
     assert [(p.start, p.duration, p.force) for p in s.pushes] == [
         (4.0, 0.1, (0.0, 40.0, 0.0)), (6.0, 0.2, (-10.0, 0.0, 0.0))]
     assert (s.sim.seed, s.sim.duration) == (7, 12.5)
-    assert s.controller.com_kp_xy == 30.0 and s.controller.swing_kp == (1.0, 2.0, 3.0, 4.0, 5.0)
+    assert s.controller.com_regulator.kp_xy == 30.0 and s.controller.swing.kp == (1.0, 2.0, 3.0, 4.0, 5.0)
 
 
 def test_quasi_dynamic_mode_brings_the_papers_III_C_defaults(tmp_path: Path) -> None:

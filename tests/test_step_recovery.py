@@ -73,15 +73,15 @@ def test_a_dcm_offset_moves_the_foothold_by_the_predicted_touchdown_error():
     goal = capture_foothold(planned, error, LEFT, config)
     assert goal == pytest.approx(planned + error)
     # the kinematic limits: not beyond recovery_max_width_m, never across the stance foot, not too far ahead
-    assert capture_foothold(planned, np.array([0.0, 0.5]), LEFT, config)[1] == config.recovery_max_width_m
+    assert capture_foothold(planned, np.array([0.0, 0.5]), LEFT, config)[1] == config.recovery.max_width_m
     assert capture_foothold(planned, np.array([0.0, -0.3]), LEFT, config)[1] == 0.25  # by default never inward
     inward = ControllerConfig.from_flat({"recovery_max_inward_m": 0.1})
     assert capture_foothold(planned, np.array([0.0, -0.05]), LEFT, inward)[1] == pytest.approx(0.2)
-    assert capture_foothold(planned, np.array([0.0, -0.3]), LEFT, inward)[1] == inward.recovery_min_width_m
+    assert capture_foothold(planned, np.array([0.0, -0.3]), LEFT, inward)[1] == inward.recovery.min_width_m
     assert capture_foothold(np.array([0.4, -0.25]), np.array([0.0, 0.3]), RIGHT, inward)[1] == \
-        -inward.recovery_min_width_m
-    assert capture_foothold(planned, np.array([0.5, 0.0]), LEFT, config)[0] == config.recovery_max_step_m
-    assert capture_foothold(planned, np.array([-1.2, 0.0]), LEFT, config)[0] == -config.recovery_max_step_m
+        -inward.recovery.min_width_m
+    assert capture_foothold(planned, np.array([0.5, 0.0]), LEFT, config)[0] == config.recovery.max_step_m
+    assert capture_foothold(planned, np.array([-1.2, 0.0]), LEFT, config)[0] == -config.recovery.max_step_m
 
 
 def test_a_retarget_keeps_the_swing_reference_continuous_and_reaches_its_goal():
@@ -147,7 +147,7 @@ def test_the_limits_turn_with_the_heading():
     config = ControllerConfig()
     heading = math.radians(90.0)  # walking along +y: the left foot's side is -x
     goal = capture_foothold(np.array([0.0, 0.4]), np.array([-0.5, 0.0]), LEFT, config, heading)
-    assert goal == pytest.approx([-config.recovery_max_width_m, 0.4])
+    assert goal == pytest.approx([-config.recovery.max_width_m, 0.4])
     inward = ControllerConfig.from_flat({"recovery_max_inward_m": 0.1})
     goal = capture_foothold(np.array([-0.25, 0.4]), np.array([0.3, 0.0]), LEFT, inward, heading)
-    assert goal == pytest.approx([-inward.recovery_min_width_m, 0.4])
+    assert goal == pytest.approx([-inward.recovery.min_width_m, 0.4])

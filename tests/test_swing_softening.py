@@ -27,13 +27,13 @@ AFTER_RAMP_IN_S = 0.5
 
 
 def servo() -> SwingServo:
-    cfg = CONFIG
-    return SwingServo(kp=np.array(cfg.swing_kp), kd=np.array(cfg.swing_kd), soften_from=cfg.soften_from,
-                      leg_scale=cfg.soften_leg_scale, ankle_scale=cfg.soften_ankle_scale, ramp_in_s=cfg.swing_pd_ramp_s)
+    swing = CONFIG.swing
+    return SwingServo(kp=np.array(swing.kp), kd=np.array(swing.kd), soften_from=swing.soften_from,
+                      leg_scale=swing.soften_leg_scale, ankle_scale=swing.soften_ankle_scale, ramp_in_s=swing.pd_ramp_s)
 
 
 def full_pd() -> np.ndarray:
-    return np.array(CONFIG.swing_kp) * (Q_DES - Q) + np.array(CONFIG.swing_kd) * (QD_DES - QD)
+    return np.array(CONFIG.swing.kp) * (Q_DES - Q) + np.array(CONFIG.swing.kd) * (QD_DES - QD)
 
 
 def torque(phase: float, since_lift_off_s: float = AFTER_RAMP_IN_S) -> np.ndarray:
@@ -41,7 +41,7 @@ def torque(phase: float, since_lift_off_s: float = AFTER_RAMP_IN_S) -> np.ndarra
 
 
 def test_the_shipped_softening_is_the_documented_one():
-    assert (CONFIG.soften_from, CONFIG.soften_leg_scale, CONFIG.soften_ankle_scale) == (0.75, 0.3, 0.1)
+    assert (CONFIG.swing.soften_from, CONFIG.swing.soften_leg_scale, CONFIG.swing.soften_ankle_scale) == (0.75, 0.3, 0.1)
     assert np.all(np.abs(full_pd()) > 1.0), "every joint's PD must be large enough to see its scale"
 
 
@@ -52,18 +52,19 @@ def test_before_soften_from_the_swing_pd_has_its_full_gains(phase):
 
 def test_at_touchdown_hip_and_knee_gains_are_soften_leg_scale_and_ankle_gains_soften_ankle_scale():
     pd = full_pd()
-    np.testing.assert_allclose(torque(1.0)[HIP_KNEE], CONFIG.soften_leg_scale * pd[HIP_KNEE], rtol=0, atol=TOL_NM)
-    np.testing.assert_allclose(torque(1.0)[ANKLE], CONFIG.soften_ankle_scale * pd[ANKLE], rtol=0, atol=TOL_NM)
+    np.testing.assert_allclose(torque(1.0)[HIP_KNEE], CONFIG.swing.soften_leg_scale * pd[HIP_KNEE], rtol=0, atol=TOL_NM)
+    np.testing.assert_allclose(torque(1.0)[ANKLE], CONFIG.swing.soften_ankle_scale * pd[ANKLE], rtol=0, atol=TOL_NM)
 
 
 @pytest.mark.parametrize("phase", [0.8, 0.85, 0.875, 0.9, 0.95])
 def test_between_soften_from_and_touchdown_the_gains_fall_linearly(phase):
-    w = (phase - CONFIG.soften_from) / (1.0 - CONFIG.soften_from)
-    scale = np.array([1.0 + w * (CONFIG.soften_leg_scale - 1.0)] * 3 + [1.0 + w * (CONFIG.soften_ankle_scale - 1.0)] * 2)
+    w = (phase - CONFIG.swing.soften_from) / (1.0 - CONFIG.swing.soften_from)
+    leg, ankle = CONFIG.swing.soften_leg_scale, CONFIG.swing.soften_ankle_scale
+    scale = np.array([1.0 + w * (leg - 1.0)] * 3 + [1.0 + w * (ankle - 1.0)] * 2)
     np.testing.assert_allclose(torque(phase), scale * full_pd(), rtol=0, atol=TOL_NM)
 
 
 @pytest.mark.parametrize("since_s", [0.0, 0.025, 0.05, 0.1, 0.2])
 def test_after_lift_off_the_pd_ramps_in_linearly_over_swing_pd_ramp_s(since_s):
-    ramp = min(1.0, since_s / CONFIG.swing_pd_ramp_s)
+    ramp = min(1.0, since_s / CONFIG.swing.pd_ramp_s)
     np.testing.assert_allclose(torque(0.1, since_s), ramp * full_pd(), rtol=0, atol=TOL_NM)

@@ -88,7 +88,7 @@ def test_same_start_on_flat_ground_and_before_the_board_gives_the_same_torques()
     torques = []
     for scenario in (flat, rocker):
         plant = MujocoPlant(plant_options(scenario), terrain=terrain_of(scenario)[0])
-        plant.reset(*standing_pose(plant.model, scenario.gait.step_width_m, scenario.controller.com_height_m))
+        plant.reset(*standing_pose(plant.model, scenario.gait.step_width_m, scenario.controller.com_plan.height_m))
         controller = CompliantWalkController(scenario.gait, scenario.controller, model=load_robot_model())
         torques.append(controller.step(plant.read_sensors()))
     np.testing.assert_allclose(torques[0], torques[1], atol=1e-9)  # N m: the board is 0.4 m away, unseen

@@ -157,6 +157,6 @@ def test_at_touchdown_speed_the_force_estimate_is_within_20_percent_after_60_ms(
 @pytest.mark.parametrize("phase_rad", PHASES_RAD, ids=PHASE_IDS)
 def test_observer_finds_no_touchdown_in_free_swing_with_the_leg_moving_fast(phase_rad):
     times, found, estimates = run_swing(None, FAST, phase_rad)
-    threshold = ControllerConfig().touchdown_force_n
+    threshold = ControllerConfig().touchdown.force_n
     assert not found.any(), f"touchdown found in free swing at t = {times[np.argmax(found)]:.3f} s"
     assert estimates[:, 2].max() < threshold, f"free swing: estimated vertical force reached {estimates[:, 2].max():.1f} N"

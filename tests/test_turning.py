@@ -132,8 +132,8 @@ def test_a_turning_plan_needs_the_hip_yaw_driven_and_the_scenario_drives_it_wher
     with pytest.raises(ValueError, match="drive_hip_yaw"):
         CompliantWalkController(gait, warm_up=False)
     free = scenario_from_dict({"gait": {"goal": [0.0, 0.0, 45.0]}, "plant": {"lock_hip_yaw": False}})
-    assert free.controller.drive_hip_yaw and free.gait.steps == 4
-    assert not scenario_from_dict({"gait": {"steps": 2}}).controller.drive_hip_yaw
+    assert free.controller.torques.drive_hip_yaw and free.gait.steps == 4
+    assert not scenario_from_dict({"gait": {"steps": 2}}).controller.torques.drive_hip_yaw
 
 
 def test_turn_in_place_turns_90_deg_within_5_deg_measured_on_the_true_trunk_and_feet():

@@ -106,7 +106,7 @@ class CompliantWalkController(SafetyStatus):
         self.weights = DistributionWeights.from_config(cfg)
         self.drive_yaw = cfg.torques.drive_hip_yaw  # turning (docs/design.md, "Turning")
         if gait.turns and not self.drive_yaw:
-            raise ValueError("a plan that turns needs the hip yaw driven (ControllerConfig.drive_hip_yaw)")
+            raise ValueError("a plan that turns needs the hip yaw driven (ControllerConfig.torques.drive_hip_yaw)")
         self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, period, self.estimator.dof_adr, names,
                               predict_anchor=gait.mode == "dynamic", drive_yaw=self.drive_yaw)
         self.trunk_yaw = TrunkYawReference()

@@ -143,7 +143,7 @@ class ControllerConfig:
     A scenario's ``[controller]`` table sets them by their flat keys (``com_kp_xy``), which
     :data:`~compliant_walk.controller.params.flat_keys.FLAT_KEYS` maps onto the blocks'
     fields: build from flat keys with :meth:`from_flat`, change some with :meth:`with_flat`,
-    read them all with :meth:`flat`, or one as an attribute (``cfg.com_kp_xy``, the same value).
+    read them all with :meth:`flat` (``cfg.flat()["com_kp_xy"]``).
     """
 
     com_plan: ComPlanParams = field(default_factory=ComPlanParams)
@@ -163,8 +163,6 @@ class ControllerConfig:
         for block, cls in _BLOCK_TYPES.items():
             if not isinstance(getattr(self, block), cls):
                 raise TypeError(f"ControllerConfig.{block} must be a {cls.__name__}, got {type(getattr(self, block)).__name__}")
-        for key, (block, name) in FLAT_KEYS.items():  # each value readable by its flat key too: cfg.com_kp_xy
-            object.__setattr__(self, key, getattr(getattr(self, block), name))
 
     @classmethod
     def from_flat(cls, values: Mapping[str, Any] | None = None, *, prefix: str = "controller.",
