@@ -85,18 +85,18 @@ def test_a_dcm_offset_moves_the_foothold_by_the_predicted_touchdown_error():
 
 
 def test_a_retarget_keeps_the_swing_reference_continuous_and_reaches_its_goal():
-    path, times = np.zeros((rt.N_PATH_ROWS, 3)), np.zeros(2)
+    shift = rt.new_shift()
 
     def at(t):
         ref = np.zeros((2, 3))
-        rt.add_shift(t, path, times, ref)
+        rt.add_shift(t, shift, ref)
         return ref[rt.SW_POS, :2].copy(), ref[rt.SW_VEL, :2].copy()
 
     assert at(0.3)[0] == pytest.approx([0.0, 0.0])
-    rt.retarget(path, times, 0.2, 0.4, np.array([0.1, -0.05]))
+    rt.retarget(shift, 0.2, 0.4, np.array([0.1, -0.05]))
     assert at(0.2)[0] == pytest.approx([0.0, 0.0]) and at(0.2)[1] == pytest.approx([0.0, 0.0])
     before = at(0.3)
-    rt.retarget(path, times, 0.3, 0.45, np.array([0.2, 0.0]))  # again, mid-way: from where and how fast it is
+    rt.retarget(shift, 0.3, 0.45, np.array([0.2, 0.0]))  # again, mid-way: from where and how fast it is
     after = at(0.3)
     assert after[0] == pytest.approx(before[0]) and after[1] == pytest.approx(before[1])
     assert at(0.45)[0] == pytest.approx([0.2, 0.0]) and at(0.5)[1] == pytest.approx([0.0, 0.0])

@@ -16,14 +16,11 @@ from compliant_walk.controller.kernels.filters import low_pass
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.records import record_dtype
 from compliant_walk.controller.swing.joint_servo import N_JOINTS, SERVO, servo_torque
-from compliant_walk.controller.swing.retarget import N_PATH_ROWS, add_shift
+from compliant_walk.controller.swing.retarget import SHIFT, add_shift
 from compliant_walk.controller.swing.swing_ik import sole_ik_in_g, sole_ik_in_g_yaw
 from compliant_walk.controller.swing.swing_trajectory import N_SW_ROWS, SW_POS, SW_RPY, swing_reference
 
 CORNERS_PER_FOOT = 4
-# rows of the (6, 3) path: the sole's start and goal from the stance sole [m], its lift-off (roll, pitch, 0) [rad],
-# then a retarget's shift (rows retarget.PATH_SHIFT*)
-PATH_START, PATH_GOAL, PATH_ROLL_PITCH = 0, 1, 2
 # SwingLeg's buffer (kernels/records.py): what swing_cycle reads and keeps from cycle to cycle
 SWING = record_dtype(
     # this swing, set at lift-off
@@ -31,8 +28,9 @@ SWING = record_dtype(
     ("lift", "f8"),                   # the sole's lift [m]
     ("horizontal", "f8"),             # the fraction of the swing that moves horizontally
     ("climb", "f8"),                  # a climb's clearance [m] (swing_trajectory.py; 0: no climbs)
-    ("path", "f8", (N_PATH_ROWS, 3)),  # rows PATH_* and retarget.PATH_SHIFT*
-    ("shift_times", "f8", 2),         # a mid-swing retarget's two times [s after lift-off] (retarget.py)
+    ("start", "f8", 3),               # the sole's start from the stance sole [m]
+    ("goal", "f8", 3),                # its goal from the stance sole [m] (a retarget's shift: retarget.SHIFT)
+    ("roll_pitch", "f8", 2),          # its roll and pitch at lift-off [rad]
     ("yaw_start", "f8"),              # the sole's yaw in G at lift-off [rad] (with drive_yaw)
     ("yaw_goal", "f8"),               # ... and at the foothold [rad]
     ("thigh", "f8"), ("shank", "f8"), ("reach", "f8"),  # the swing leg's, for the closed-form IK [m]
@@ -61,11 +59,12 @@ SWING = record_dtype(
 )
 
 
-@kernel("void(f8, swing, servo, state, f8[:])", writes=("swing", "tau"),
-        records={"swing": SWING, "servo": SERVO, "state": KINEMATIC_STATE})
-def swing_cycle(elapsed_s, swing, servo, state, tau):
+@kernel("void(f8, swing, shift, servo, state, f8[:])", writes=("swing", "tau"),
+        records={"swing": SWING, "shift": SHIFT, "servo": SERVO, "state": KINEMATIC_STATE})
+def swing_cycle(elapsed_s, swing, shift, servo, state, tau):
     """The swing PD (``pd``) [N m], added to ``tau`` (12,) at ``first_joint``, ``elapsed_s`` [s]
-    after lift-off. ``swing``: SwingLeg's record (:data:`SWING`), ``servo``: the servo's gains
+    after lift-off. ``swing``: SwingLeg's record (:data:`SWING`), ``shift``: its retarget's
+    (retarget.SHIFT), ``servo``: the servo's gains
     (joint_servo.SERVO), ``state``: the estimator's (estimation.KINEMATIC_STATE), with the measured
     joints. ``reference`` receives the sole reference in G,
     ``anchor`` the low-passed stance sole [m]. With ``predict`` set, the anchor's filter is
@@ -79,12 +78,11 @@ def swing_cycle(elapsed_s, swing, servo, state, tau):
     to the hold of joint_torques.py."""
     b, k, g = swing[0], state[0], servo[0]
     stance, first_joint, has_prev = b.stance, b.first_joint, b.has_prev != 0
-    path, anchor, ref = b.path, b.anchor, b.reference
+    anchor, ref = b.anchor, b.reference
     stance_sole, corner_vel, trunk_rot, q, qd = k.sole_centres[stance], k.corner_vel, k.trunk_rot, k.joint_pos, k.joint_vel
     duration = b.duration
-    swing_reference(elapsed_s, duration, path[PATH_START], path[PATH_GOAL], b.lift, b.horizontal,
-                    path[PATH_ROLL_PITCH, :2], b.climb, ref)
-    add_shift(elapsed_s, path, b.shift_times, ref)
+    swing_reference(elapsed_s, duration, b.start, b.goal, b.lift, b.horizontal, b.roll_pitch, b.climb, ref)
+    add_shift(elapsed_s, shift, ref)
     if b.predict != 0:
         dt = b.period
         for i in range(3):

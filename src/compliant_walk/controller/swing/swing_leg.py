@@ -82,7 +82,8 @@ class SwingLeg:
         self.force_estimate = np.zeros(3)
         self._record = new_record(sc.SWING)  # swing_cycle's buffer (swing_cycle.SWING), its fields by name:
         self._swing = b = self._record[0]
-        self._path, self._anchor, self._reference = b.path, b.anchor, b.reference  # views
+        self._anchor, self._reference = b.anchor, b.reference  # views
+        self._shift = rt.new_shift()  # a retarget's (retarget.SHIFT)
         self.last_pd = b.pd  # the swing PD of the last swing cycle [N m] (faded out after touchdown)
         # per leg: the closed-form IK's hip in the trunk and sole in the foot [m] (None: the differential IK)
         self._geometry = [(ik.hip_in_trunk_m, ik.sole_in_foot_m) if isinstance(ik, LegIK) else None for ik in self.ik]
@@ -123,9 +124,8 @@ class SwingLeg:
         if isinstance(ik, LegIK):
             b.thigh, b.shank, b.reach = ik.thigh_m, ik.shank_m, ik.max_reach_m
             b.hip, b.sole = self._geometry[swing]
-        self._path[sc.PATH_START], self._path[sc.PATH_GOAL] = traj.start, traj.goal
-        self._path[sc.PATH_ROLL_PITCH, :2] = traj.start_roll_pitch
-        rt.clear_shift(self._path, self._shift_times)
+        b.start, b.goal, b.roll_pitch = traj.start, traj.goal, traj.start_roll_pitch
+        rt.clear_shift(self._shift)
         b.has_prev = 0
         self.observer.reset()
         climb = self._climb_m > 0.0 and traj.goal[2] - traj.start[2] > CLIMB_MIN_RISE_M
@@ -133,13 +133,13 @@ class SwingLeg:
         self._anchor[:] = state.sole_centres[stance]
         self._baseline = [0, 0.0, 0.0]
 
-    @property
-    def _shift_times(self) -> np.ndarray:
-        return self._swing.shift_times
-
     def goal_rel_stance(self) -> np.ndarray:
         """(3,) where this swing now lands, from the stance sole [m]: its goal plus any retarget's shift."""
-        return self._path[sc.PATH_GOAL] + self._path[rt.PATH_SHIFT1]
+        goal, shift = self._swing.goal.copy(), self._shift[0].p1
+        goal[0] += shift[0]
+        goal[1] += shift[1]
+        goal[2] += 0.0  # the shift is horizontal
+        return goal
 
     def retarget(self, t: float, goal_rel_stance: np.ndarray, by_s: float) -> None:
         """Move this swing's goal (x, y from the stance sole [m]) from now, smoothly, to be
@@ -147,8 +147,8 @@ class SwingLeg:
         traj = self.trajectory
         if traj is None:
             return
-        shift = np.asarray(goal_rel_stance, dtype=float)[:2] - self._path[sc.PATH_GOAL, :2]
-        rt.retarget(self._path, self._shift_times, t - traj.t0_s, by_s, shift)
+        shift = np.asarray(goal_rel_stance, dtype=float)[:2] - self._swing.goal[:2]
+        rt.retarget(self._shift, t - traj.t0_s, by_s, shift)
 
     def land(self, t: float) -> None:
         """Touchdown (planned or found): stop tracking; the PD fades out from here."""
@@ -215,13 +215,14 @@ class SwingLeg:
         if self._geometry[side] is None:  # the differential IK: the same steps, one call each
             self._swing_steps(tau, t, state, reading, leg)
             return
-        sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._record, self.servo.record, state.record, tau)  # (2a)-(2c)
+        sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._record, self._shift, self.servo.record, state.record,
+                                 tau)  # (2a)-(2c)
 
     def _swing_steps(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, leg: slice) -> None:
         """(2a)-(2c) as swing_cycle does them, for a leg whose IK is not the closed-form kernel's."""
         traj, ref, b = self.trajectory, self._reference, self._swing
         traj.at_into(t, ref)                              # (2a) sole from the stance sole, (roll, pitch, 0)
-        rt.add_shift(t - traj.t0_s, self._path, self._shift_times, ref)  # a retarget's shift
+        rt.add_shift.unchecked(t - traj.t0_s, self._shift, ref)  # a retarget's shift (own buffers)
         low_pass.unchecked(self._anchor, state.sole_centres[self.stance], self._anchor_alpha)
         ref[SW_POS] += self._anchor                       # the sole in G (the anchor low-passed: encoder noise)
         ref[SW_RPY, 2] = state.trunk_rpy[2]               # the foot's yaw follows the trunk's
