@@ -29,6 +29,7 @@ from compliant_walk.controller.interface.gait import Gait, GaitContext
 from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams, default_config
+from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.planning.gait_sequencer import SETTLE_S, GaitSequencer
 from compliant_walk.controller.planning.reach import LegGeometry, walking_config
 from compliant_walk.controller.safety.safety_layer import SafetyLayer, SafetyStatus
@@ -45,7 +46,8 @@ from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
 BLOCKS = ("estimation", "gait", "com_trajectory", "com_regulator", "force_distribution", "joint_torques", "swing_leg")
 YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
-STRATEGIES: dict[str, type[Gait]] = {"static": StaticGait, "quasi-dynamic": QuasiDynamicGait, "dynamic": DynamicGait}
+STRATEGIES: dict[GaitMode, type[Gait]] = {GaitMode.STATIC: StaticGait, GaitMode.QUASI_DYNAMIC: QuasiDynamicGait,
+                                          GaitMode.DYNAMIC: DynamicGait}
 Observer = Callable[[SensorReading, np.ndarray], None]
 
 
@@ -59,7 +61,7 @@ def gravity_m_s2(model: mujoco.MjModel) -> float:
 
 def strategy_of(gait: GaitParams) -> type[Gait]:
     """The gait strategy of ``gait.mode`` (a dynamic plan of no steps stands as the static gait does)."""
-    return StaticGait if gait.mode == "dynamic" and gait.steps == 0 else STRATEGIES[gait.mode]
+    return StaticGait if gait.mode is GaitMode.DYNAMIC and gait.steps == 0 else STRATEGIES[gait.mode]
 
 
 class CompliantWalkController(SafetyStatus):
@@ -108,7 +110,7 @@ class CompliantWalkController(SafetyStatus):
         if gait.turns and not self.drive_yaw:
             raise ValueError("a plan that turns needs the hip yaw driven (ControllerConfig.torques.drive_hip_yaw)")
         self.swing = SwingLeg(self.model, cfg, gait.lift_height_m, period, self.estimator.dof_adr, names,
-                              predict_anchor=gait.mode == "dynamic", drive_yaw=self.drive_yaw)
+                              predict_anchor=gait.mode is GaitMode.DYNAMIC, drive_yaw=self.drive_yaw)
         self.trunk_yaw = TrunkYawReference()
         gains = torque_gains(cfg.torques.base_kp_nm_rad, cfg.torques.base_kd_nms_rad, YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD)
         active = [names.joints.index(j) for j in (names.joints if self.drive_yaw else names.active_joints)]

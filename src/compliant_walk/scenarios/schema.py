@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams, controller_key_docs
+from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.params.presets import MODE_CONTROLLER, MODE_GAIT, STATIC_GAIT
 from compliant_walk.controller.params.robot_defaults import com_height_range_m, robot_defaults
 from compliant_walk.errors import ConfigError
@@ -38,11 +39,11 @@ GAIT_KEYS: dict[str, str] = {
 
 #: The step values of each mode that differ from the static gait's, by TOML key (declared in
 #: controller/params/presets.py; values a file sets explicitly win).
-MODE_DEFAULTS: dict[str, dict[str, float]] = {
+MODE_DEFAULTS: dict[GaitMode, dict[str, float]] = {
     mode: {key: values[field] for key, field in GAIT_KEYS.items() if field in values}
     for mode, values in MODE_GAIT.items() if values}
-QUASI_DYNAMIC_DEFAULTS = MODE_DEFAULTS["quasi-dynamic"]
-DYNAMIC_DEFAULTS = MODE_DEFAULTS["dynamic"]
+QUASI_DYNAMIC_DEFAULTS = MODE_DEFAULTS[GaitMode.QUASI_DYNAMIC]
+DYNAMIC_DEFAULTS = MODE_DEFAULTS[GaitMode.DYNAMIC]
 
 #: Top-level keys of a scenario file.
 TOP_LEVEL_KEYS = ("name", "description", "gait", "terrain", "plant", "push", "sim", "controller", "robot")
@@ -284,8 +285,8 @@ def scenario_key_docs() -> list[tuple[str, str, str, str]]:
     for section, cls in (("plant", PlantSpec), ("push", PushSpec), ("sim", SimSpec)):
         rows += [(f"{section}.{name}", default, valid, doc) for name, default, valid, doc in field_docs(cls)]
     rows += [(f"controller.{name}", default, valid,
-              doc + (f" (dynamic default {_fmt_default(MODE_CONTROLLER['dynamic'][name])})"
-                     if name in MODE_CONTROLLER["dynamic"] else ""))
+              doc + (f" (dynamic default {_fmt_default(MODE_CONTROLLER[GaitMode.DYNAMIC][name])})"
+                     if name in MODE_CONTROLLER[GaitMode.DYNAMIC] else ""))
              for name, default, valid, doc in controller_key_docs()]
     return [(key, _fmt_default(default), "true or false" if isinstance(default, bool) else valid, doc)
             for key, default, valid, doc in rows]

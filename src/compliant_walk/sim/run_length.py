@@ -8,6 +8,7 @@ grows as rows arrive (``RunLog``), so memory follows what ran; a run longer than
 
 from __future__ import annotations
 
+from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.planning.gait_sequencer import MAX_WAIT_S, SETTLE_S, plan_duration_s
 from compliant_walk.errors import ConfigError
 from compliant_walk.scenarios.schema import MAX_RUN_S
@@ -25,7 +26,7 @@ def run_duration_s(scenario) -> float:
     if scenario.sim.duration:
         return scenario.sim.duration
     gait, wait = scenario.gait, 0.0
-    if gait.mode == "quasi-dynamic":
+    if gait.mode is GaitMode.QUASI_DYNAMIC:
         transfer = max(0.0, scenario.controller.com_plan.quasi_dynamic_transfer_s - gait.double_support_s)
         wait = (MAX_WAIT_S + transfer) * gait.steps
     return plan_duration_s(scenario.gait, SETTLE_S) + wait
@@ -50,7 +51,7 @@ def log_size_mb(scenario, duration_s: float | None = None) -> float:
     per_row = row_bytes(ROW_FIELDS)
     if not scenario.terrain.is_flat:
         per_row += row_bytes(TERRAIN_FIELDS) + (BOARD_ROW_BYTES if scenario.terrain.type == "rocker" else 0)
-    if scenario.gait.mode == "dynamic":
+    if scenario.gait.mode is GaitMode.DYNAMIC:
         per_row += row_bytes(DCM_FIELDS)
     return duration_s / scenario.sim.control_period * per_row / 1e6
 

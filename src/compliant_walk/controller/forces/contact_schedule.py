@@ -17,6 +17,7 @@ import numpy as np
 
 from compliant_walk.controller.interface.enums import DOUBLE, LEFT, RIGHT, Foot
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.planning.gait_sequencer import Phase
 
 UNBOUNDED_N = 1e7
@@ -25,10 +26,10 @@ UNBOUNDED_N = 1e7
 # the quasi-dynamic transfer can outlast a short double support and its lift-off then waits
 # where the landed foot's ramp ends, so there the lifting foot must still carry a third of
 # its load (docs/design.md, "Gait values that walk")
-MAX_RAMP_FRACTION = {"static": 1.0, "quasi-dynamic": 0.75}
+MAX_RAMP_FRACTION = {GaitMode.STATIC: 1.0, GaitMode.QUASI_DYNAMIC: 0.75}
 
 
-def ramp_within(ramp_s: float, double_support_s: float, mode: str) -> float:
+def ramp_within(ramp_s: float, double_support_s: float, mode: GaitMode) -> float:
     """The ramp time [s] used in a double support of ``double_support_s`` [s] of gait ``mode``:
     ``ramp_s``, at most the mode's ``MAX_RAMP_FRACTION`` of the double support."""
     return min(ramp_s, MAX_RAMP_FRACTION.get(mode, 1.0) * double_support_s)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from compliant_walk.controller.params.modes import ComProfile, choice
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import check_fields, param
 
@@ -21,7 +22,7 @@ class ComPlanParams:
     height_m: float = param(0.76, lo=0.3, hi=1.5, unit="m",
                              doc="desired CoM height above the stance sole (a scenario also checks it against its "
                                  "robot: TaeMu [0.55, 0.8] m)")
-    profile: str = param("quintic", choices=("cubic", "quintic"),
+    profile: ComProfile = param(ComProfile.QUINTIC, choices=tuple(ComProfile),
                          doc="CoM transfer profile: the paper's cubic, or a quintic without acceleration steps")
     stance_forward_m: float = param(0.04, lo=-0.1, hi=0.1, unit="m",
                                     doc="single-support CoM target ahead of the sole centre in the walking "
@@ -42,6 +43,7 @@ class ComPlanParams:
         doc="quasi-dynamic gait: the shortest CoM transfer; in a shorter double support the lift-off waits for it")
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "profile", choice(ComProfile, self.profile, "controller.com_plan.profile"))
         check_fields(self, "controller.com_plan.")
 
 

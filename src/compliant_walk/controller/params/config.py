@@ -18,6 +18,7 @@ from compliant_walk.controller.params.flat_keys import FLAT_KEYS
 from compliant_walk.controller.params.footsteps import route_translations, swings_to_waypoints
 from compliant_walk.controller.params.gait_region import check_gait_region
 from compliant_walk.controller.params.leg_params import EstimationParams, SwingParams, TorqueParams
+from compliant_walk.controller.params.modes import GaitMode, choice
 from compliant_walk.controller.params.presets import GAIT_MODES, controller_defaults, gait_defaults
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import check_fields, check_value, describe_range, param
@@ -38,7 +39,7 @@ class GaitParams:
     ``GaitParams(mode=...)`` takes the other mode's.
     """
 
-    mode: str = param("static", choices=GAIT_MODES,
+    mode: GaitMode = param(GaitMode.STATIC, choices=GAIT_MODES,
                       doc="static: CoM held over the stance foot; quasi-dynamic: III-C; dynamic: a DCM "
                           "reference tracked by a DCM law (docs/design.md, 'Dynamic walking (DCM)')")
     steps: int = param(10, lo=0, hi=10000, doc="number of swing steps; 0 stands in double support")
@@ -59,8 +60,7 @@ class GaitParams:
     waypoints: tuple | None = None
 
     def __post_init__(self) -> None:
-        mode_field = next(f for f in dataclasses.fields(self) if f.name == "mode")
-        check_value(mode_field, self.mode, "gait.mode")
+        object.__setattr__(self, "mode", choice(GaitMode, self.mode, "gait.mode"))  # "dynamic": GaitMode.DYNAMIC
         for name, value in gait_defaults(self.mode).items():  # the values left out: the mode's
             if getattr(self, name) is None:
                 object.__setattr__(self, name, value)
@@ -89,8 +89,8 @@ class GaitParams:
 
 GOAL_MAX_M = 20.0  # |x| and |y| of a goal [m]
 MAX_WAYPOINTS = 50
-GOAL_LEAST_X_M = {"quasi-dynamic": -0.4}  # the farthest back a goal walks, per mode [m]
-GOAL_BACKWARD_FALLS = {"quasi-dynamic": "a goal 0.6 m back fell at its third step"}
+GOAL_LEAST_X_M = {GaitMode.QUASI_DYNAMIC: -0.4}  # the farthest back a goal walks, per mode [m]
+GOAL_BACKWARD_FALLS = {GaitMode.QUASI_DYNAMIC: "a goal 0.6 m back fell at its third step"}
 DYNAMIC_BACKWARD_STEP_M = 0.2  # the longest backward step of the dynamic gait [m]
 
 
@@ -116,13 +116,13 @@ def check_goal(gait: GaitParams) -> None:
         if least_x is not None and x < least_x - 1e-9:
             raise ConfigError(f"x {x!r} m{where}: the {gait.mode} gait walks backward to at most {abs(least_x)} m "
                               f"(measured: {GOAL_BACKWARD_FALLS[gait.mode]}); valid x >= {least_x} m", key=key)
-        if gait.mode == "dynamic" and x < -1e-9 and abs(gait.step_length_m) > DYNAMIC_BACKWARD_STEP_M + 1e-9:
+        if gait.mode is GaitMode.DYNAMIC and x < -1e-9 and abs(gait.step_length_m) > DYNAMIC_BACKWARD_STEP_M + 1e-9:
             raise ConfigError(f"{gait.step_length_m!r} m with a goal {abs(x)!r} m back{where} (gait.goal): the dynamic "
                               f"gait walks backward in steps of at most {DYNAMIC_BACKWARD_STEP_M} m (measured: with "
                               "0.4 m steps a goal 3 m back fell at the second step, and 2 m back with the mass x 0.9 "
                               "or x 1.1; with 0.2 m steps both walk); valid |step_length| <= "
                               f"{DYNAMIC_BACKWARD_STEP_M} m", key="gait.step_length")
-        if gait.mode == "quasi-dynamic" and abs(x) > 1e-9 and abs(y) > 1e-9:
+        if gait.mode is GaitMode.QUASI_DYNAMIC and abs(x) > 1e-9 and abs(y) > 1e-9:
             raise ConfigError(f"[{x!r}, {y!r}] m{where}: the quasi-dynamic gait walks to a goal straight ahead, behind "
                               "or to the side, not on a diagonal (measured: [0.4, -0.1] and [0.8, 0.3] fell at the "
                               "second step); valid: x = 0 or y = 0 (the static and dynamic gaits walk diagonals)",
@@ -217,7 +217,7 @@ def controller_key_docs() -> list[tuple[str, Any, str, str]]:
             for key in FLAT_KEYS]
 
 
-def default_config(mode: str = "static") -> ControllerConfig:
+def default_config(mode: GaitMode | str = GaitMode.STATIC) -> ControllerConfig:
     """The gains of the gait ``mode`` on the shipped TaeMu: the field defaults, with the mode's
     own (controller/params/presets.py) in their place."""
     return ControllerConfig.from_flat(controller_defaults(mode))

@@ -18,6 +18,7 @@ quasi-dynamic gaits these rules:
 
 from __future__ import annotations
 
+from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.errors import ConfigError
 
 # TOML key -> (field of GaitParams, unit)
@@ -25,25 +26,25 @@ KEYS = {"step_length": ("step_length_m", "m"), "step_width": ("step_width_m", "m
         "lift_height": ("lift_height_m", "m"), "double_support": ("double_support_s", "s"),
         "single_support": ("single_support_s", "s")}
 # mode -> TOML key -> (lo, hi), inclusive
-RANGES: dict[str, dict[str, tuple[float, float]]] = {
-    "static": {"step_length": (-0.2, 0.35), "step_width": (0.15, 0.45), "lift_height": (0.05, 0.3),
-               "double_support": (1.0, 5.0), "single_support": (0.75, 5.0)},
-    "quasi-dynamic": {"step_length": (-0.2, 0.3), "step_width": (0.125, 0.375), "lift_height": (0.05, 0.3),
-                      "double_support": (0.75, 5.0), "single_support": (0.6, 3.0)},
+RANGES: dict[GaitMode, dict[str, tuple[float, float]]] = {
+    GaitMode.STATIC: {"step_length": (-0.2, 0.35), "step_width": (0.15, 0.45), "lift_height": (0.05, 0.3),
+                       "double_support": (1.0, 5.0), "single_support": (0.75, 5.0)},
+    GaitMode.QUASI_DYNAMIC: {"step_length": (-0.2, 0.3), "step_width": (0.125, 0.375), "lift_height": (0.05, 0.3),
+                             "double_support": (0.75, 5.0), "single_support": (0.6, 3.0)},
     # the DCM gait has only its ranges: all 32 corners of them walked 4 steps (single support
     # 0.55 s fell at 4 of its 16 corners, 0.5 s with the nominal values)
-    "dynamic": {"step_length": (0.0, 0.4), "step_width": (0.2, 0.3), "lift_height": (0.03, 0.1),
-                "double_support": (0.1, 0.2), "single_support": (0.6, 0.7)},
+    GaitMode.DYNAMIC: {"step_length": (0.0, 0.4), "step_width": (0.2, 0.3), "lift_height": (0.03, 0.1),
+                       "double_support": (0.1, 0.2), "single_support": (0.6, 0.7)},
 }
 # double + single support [s]: static 1.0 + 0.75 s fell in the first step
-MIN_STEP_TIME_S = {"static": 2.0, "quasi-dynamic": 1.5}
+MIN_STEP_TIME_S = {GaitMode.STATIC: 2.0, GaitMode.QUASI_DYNAMIC: 1.5}
 # what makes a step short, per mode: double support below [0], single support below [1], or
 # double + single support below [2] [s] (static 1.0 s + 1.5 s with 0.3 m steps, 2.0 s + 0.75 s
 # with 0.3 m steps fell; quasi-dynamic 1.5 s + 0.6 s with 0.3 m steps or a 0.1 m lift fell)
-SHORT = {"static": (1.5, 0.0, 3.0), "quasi-dynamic": (0.0, 0.75, 0.0)}
+SHORT = {GaitMode.STATIC: (1.5, 0.0, 3.0), GaitMode.QUASI_DYNAMIC: (0.0, 0.75, 0.0)}
 SHORT_STEP_LENGTH_M = 0.2  # step_length of a short step: in [0, this] [m]
 # step_width of a short step: at most this [m] (quasi-dynamic 1.5 s + 0.6 s, 0.3 m wide lifting 0.15 m fell)
-SHORT_STEP_WIDTH_M = {"static": 0.3, "quasi-dynamic": 0.25}
+SHORT_STEP_WIDTH_M = {GaitMode.STATIC: 0.3, GaitMode.QUASI_DYNAMIC: 0.25}
 SHORT_QD_MIN_DOUBLE_SUPPORT_S = 1.5  # quasi-dynamic short step: double support at least [s] (1.3 + 0.6 s fell)
 SHORT_QD_LIFT_M = (0.15, 0.2)  # quasi-dynamic short step: lift_height in [m] (0.6 s lifting 0.1 m, 0.3 m fell)
 FAR_QD_STEP_M = (0.25, 0.3)  # a quasi-dynamic step longer and wider than these [m] is far
@@ -53,23 +54,23 @@ BACKWARD_WIDTH_M = (0.25, 0.35)  # step_width of a backward step [m] (static -0.
 _EPS = 1e-9
 
 
-def region_text(mode: str) -> str:
+def region_text(mode: GaitMode | str) -> str:
     """The valid region of ``mode`` in words."""
     ranges = ", ".join(f"{k} [{lo}, {hi}] {KEYS[k][1]}" for k, (lo, hi) in RANGES[mode].items())
     if mode not in MIN_STEP_TIME_S:
         return f"the {mode} gait walks with {ranges}"
     short = " or ".join(part for part in (_short_words(mode)) if part)
     extra = (f", double_support >= {SHORT_QD_MIN_DOUBLE_SUPPORT_S} s and lift_height in "
-             f"[{SHORT_QD_LIFT_M[0]}, {SHORT_QD_LIFT_M[1]}] m" if mode == "quasi-dynamic" else "")
+             f"[{SHORT_QD_LIFT_M[0]}, {SHORT_QD_LIFT_M[1]}] m" if mode == GaitMode.QUASI_DYNAMIC else "")
     far = (f"; when step_length > {FAR_QD_STEP_M[0]} m and step_width > {FAR_QD_STEP_M[1]} m: lift_height >= "
-           f"{FAR_QD_MIN_LIFT_M} m" if mode == "quasi-dynamic" else "")
+           f"{FAR_QD_MIN_LIFT_M} m" if mode == GaitMode.QUASI_DYNAMIC else "")
     return (f"the {mode} gait walks with {ranges}; double_support + single_support >= {MIN_STEP_TIME_S[mode]} s; "
             f"when {short}: step_length in [0, {SHORT_STEP_LENGTH_M}] m, step_width <= {SHORT_STEP_WIDTH_M[mode]} m{extra}; "
             f"when step_length < 0: lift_height <= {MAX_BACKWARD_LIFT_M} m and step_width in "
             f"[{BACKWARD_WIDTH_M[0]}, {BACKWARD_WIDTH_M[1]}] m{far}")
 
 
-def _short_words(mode: str) -> list[str]:
+def _short_words(mode: GaitMode | str) -> list[str]:
     ds, ss, step = SHORT[mode]
     return [f"double_support < {ds} s" if ds else "", f"single_support < {ss} s" if ss else "",
             f"double_support + single_support < {step} s" if step else ""]
@@ -113,14 +114,14 @@ def check_gait_region(gait) -> None:
         if width > SHORT_STEP_WIDTH_M[mode] + _EPS:
             _fail(gait, f"gait.step_width {width!r} m {short}", "step_width",
                   f"a short step is at most {SHORT_STEP_WIDTH_M[mode]} m wide")
-        if mode == "quasi-dynamic" and ds < SHORT_QD_MIN_DOUBLE_SUPPORT_S - _EPS:
+        if mode == GaitMode.QUASI_DYNAMIC and ds < SHORT_QD_MIN_DOUBLE_SUPPORT_S - _EPS:
             _fail(gait, f"gait.double_support {ds:g} s with gait.single_support {ss:g} s", "double_support",
                   f"a short single support needs a double support of at least {SHORT_QD_MIN_DOUBLE_SUPPORT_S} s")
         lo, hi = SHORT_QD_LIFT_M
-        if mode == "quasi-dynamic" and not lo - _EPS <= lift <= hi + _EPS:
+        if mode == GaitMode.QUASI_DYNAMIC and not lo - _EPS <= lift <= hi + _EPS:
             _fail(gait, f"gait.lift_height {lift!r} m {short}", "lift_height",
                   f"a short step lifts [{lo}, {hi}] m")
-    if (mode == "quasi-dynamic" and length > FAR_QD_STEP_M[0] + _EPS and width > FAR_QD_STEP_M[1] + _EPS
+    if (mode == GaitMode.QUASI_DYNAMIC and length > FAR_QD_STEP_M[0] + _EPS and width > FAR_QD_STEP_M[1] + _EPS
             and lift < FAR_QD_MIN_LIFT_M - _EPS):
         _fail(gait, f"gait.lift_height {lift!r} m with gait.step_length {length!r} m and gait.step_width {width!r} m",
               "lift_height", f"a step longer than {FAR_QD_STEP_M[0]} m and wider than {FAR_QD_STEP_M[1]} m lifts "

@@ -10,7 +10,9 @@ explicitly win.
 
 from __future__ import annotations
 
-GAIT_MODES = ("static", "quasi-dynamic", "dynamic")
+from compliant_walk.controller.params.modes import GaitMode
+
+GAIT_MODES: tuple[GaitMode, ...] = tuple(GaitMode)
 
 #: The static gait: the paper's walking parameters (section III), by GaitParams field
 #: [m, m, m, s, s].
@@ -19,30 +21,30 @@ STATIC_GAIT: dict[str, float] = {"step_length_m": 0.20, "step_width_m": 0.30, "l
 
 #: What each mode sets in place of :data:`STATIC_GAIT`, by GaitParams field: quasi-dynamic as
 #: the paper's III-C; dynamic (the DCM gait) 0.4 m per 0.75 s step, about 0.53 m/s.
-MODE_GAIT: dict[str, dict[str, float]] = {
-    "static": {},
-    "quasi-dynamic": {"step_width_m": 0.25, "double_support_s": 1.5, "single_support_s": 1.2},
-    "dynamic": {"step_length_m": 0.4, "step_width_m": 0.25, "lift_height_m": 0.06,
-                "double_support_s": 0.15, "single_support_s": 0.6},
+MODE_GAIT: dict[GaitMode, dict[str, float]] = {
+    GaitMode.STATIC: {},
+    GaitMode.QUASI_DYNAMIC: {"step_width_m": 0.25, "double_support_s": 1.5, "single_support_s": 1.2},
+    GaitMode.DYNAMIC: {"step_length_m": 0.4, "step_width_m": 0.25, "lift_height_m": 0.06,
+                       "double_support_s": 0.15, "single_support_s": 0.6},
 }
 
 #: ``ControllerConfig`` values each mode sets in place of the defaults, by flat key. The
 #: dynamic gait: a lower CoM for the reach of 0.4 m steps, a stiffer trunk and a better
 #: damped, faster-settling swing (docs/design.md, "Dynamic walking (DCM)").
-MODE_CONTROLLER: dict[str, dict[str, object]] = {
-    "static": {},
-    "quasi-dynamic": {},
-    "dynamic": {"com_height_m": 0.64, "base_kp_nm_rad": 1500.0, "base_kd_nms_rad": 100.0,
-                "swing_kp": (800.0, 800.0, 800.0, 200.0, 60.0), "swing_kd": (60.0, 60.0, 45.0, 6.0, 2.0),
-                "swing_horizontal_fraction": 0.7, "soften_from": 0.85},
+MODE_CONTROLLER: dict[GaitMode, dict[str, object]] = {
+    GaitMode.STATIC: {},
+    GaitMode.QUASI_DYNAMIC: {},
+    GaitMode.DYNAMIC: {"com_height_m": 0.64, "base_kp_nm_rad": 1500.0, "base_kd_nms_rad": 100.0,
+                       "swing_kp": (800.0, 800.0, 800.0, 200.0, 60.0), "swing_kd": (60.0, 60.0, 45.0, 6.0, 2.0),
+                       "swing_horizontal_fraction": 0.7, "soften_from": 0.85},
 }
 
 
-def gait_defaults(mode: str) -> dict[str, float]:
-    """The gait values of ``mode`` a caller leaves out, by GaitParams field."""
+def gait_defaults(mode: GaitMode | str) -> dict[str, float]:
+    """The gait values of ``mode`` (a member or its string) a caller leaves out, by GaitParams field."""
     return {**STATIC_GAIT, **MODE_GAIT[mode]}
 
 
-def controller_defaults(mode: str) -> dict[str, object]:
-    """The ControllerConfig values of ``mode`` that differ from the defaults, by flat key."""
+def controller_defaults(mode: GaitMode | str) -> dict[str, object]:
+    """The ControllerConfig values of ``mode`` (a member or its string) that differ from the defaults, by flat key."""
     return dict(MODE_CONTROLLER[mode])

@@ -24,6 +24,7 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.params.presets import MODE_GAIT, STATIC_GAIT, controller_defaults, gait_defaults
 from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
@@ -106,7 +107,7 @@ class RobotDefaults:
     controller: dict[str, object]
 
 
-def robot_defaults(desc: RobotDescription = TAEMU, mode: str = "static") -> RobotDefaults:
+def robot_defaults(desc: RobotDescription = TAEMU, mode: GaitMode | str = GaitMode.STATIC) -> RobotDefaults:
     """The gait and gains ``mode`` walks with on the robot ``desc``: the mode's values
     (presets.py), scaled to the robot (module docstring; the shipped TaeMu's are the presets
     as they are). The robot's own scaled gains win over the mode's."""

@@ -30,6 +30,7 @@ from compliant_walk.controller.interface.enums import (  # also importable from 
 from compliant_walk.controller.interface.gait import Hold, HoldReason
 from compliant_walk.controller.params.config import GaitParams
 from compliant_walk.controller.params.footsteps import waypoint_footholds
+from compliant_walk.controller.params.modes import GaitMode
 
 MAX_WAIT_S = 1.0  # longest a double support waits for the CoM to converge [s]
 SETTLE_S = 1.0  # time in the final stance after the last step before a walk is finished [s]
@@ -104,9 +105,9 @@ def make_plan(gait: GaitParams) -> tuple[FootstepPlan, list[Phase]]:
         swing_sides = [RIGHT if k % 2 == 0 else LEFT for k in range(gait.steps)]
         swing_positions = [((k + 1) * gait.step_length_m, half if swing_sides[k] == LEFT else -half, 0.0)
                           for k in range(gait.steps)]
-        if gait.mode == "dynamic" and gait.steps >= 2:  # a closing step: the last swing lands beside the other foot
+        if gait.mode is GaitMode.DYNAMIC and gait.steps >= 2:  # a closing step: the last swing lands beside the other foot
             swing_positions[-1] = (swing_positions[-2][0], swing_positions[-1][1], 0.0)
-    dynamic = gait.mode == "dynamic"
+    dynamic = gait.mode is GaitMode.DYNAMIC
     phases.append(Phase(DOUBLE, DYNAMIC_START_S if dynamic else gait.double_support_s, swing_sides[0].other,
                         swing_sides[0].other, 0, lifts_next=swing_sides[0]))
     for k in range(gait.steps):

@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.robot import names, require_id
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
@@ -113,9 +114,9 @@ def walking_config(config: ControllerConfig, gait: GaitParams, legs: LegGeometry
     """``config``, with ``com_height_m`` lowered where the plan's footholds need it (static
     and quasi-dynamic gaits): the swing knee bent at least ``touchdown_knee_min_deg`` at
     touchdown, with the CoM at its goal over the stance foot."""
-    if gait.steps == 0 or gait.mode not in ("static", "quasi-dynamic"):
+    if gait.steps == 0 or gait.mode not in (GaitMode.STATIC, GaitMode.QUASI_DYNAMIC):
         return config
-    if gait.mode == "quasi-dynamic":
+    if gait.mode is GaitMode.QUASI_DYNAMIC:
         forward, inward = 0.0, config.com_plan.quasi_dynamic_inward_m
     else:
         forward, inward = config.com_plan.stance_forward_m, config.com_plan.stance_inward_m

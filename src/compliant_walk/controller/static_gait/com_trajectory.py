@@ -23,6 +23,7 @@ from compliant_walk.controller.interface.enums import Foot
 from compliant_walk.controller.kernels.cubic import cubic_blend, quintic_blend
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.records import new_record, record_dtype
+from compliant_walk.controller.params.modes import ComProfile
 
 # rows of the (4, 3) reference that segment_reference fills (and the CoM regulator reads)
 REF_REL, REF_VEL, REF_ACC, REF_POS = 0, 1, 2, 3  # CoM from the anchor [m], velocity [m/s], acceleration [m/s^2], CoM in G [m]
@@ -51,7 +52,7 @@ class ComSegment:
         target: the target foot (== anchor for a hold or a midpoint goal).
         target_rel_anchor_entry: (3,) target-foot position relative to the anchor at t0 [m].
         midpoint: if True the goal is relative to the midpoint of anchor and target.
-        profile: "cubic" (the paper) or "quintic" (no acceleration step at the ends).
+        profile: cubic (the paper) or quintic (no acceleration step at the ends).
     """
 
     anchor: Foot
@@ -62,7 +63,7 @@ class ComSegment:
     target: Foot
     target_rel_anchor_entry: np.ndarray
     midpoint: bool = False
-    profile: str = "cubic"
+    profile: ComProfile = ComProfile.CUBIC
 
     def __post_init__(self) -> None:
         for name in ("start_rel_anchor", "goal_rel_target", "target_rel_anchor_entry"):  # read by index in the kernel
@@ -73,7 +74,7 @@ class ComSegment:
         r = self.record[0]
         r.duration, r.start, r.goal, r.target_entry = (self.duration_s, self.start_rel_anchor, self.goal_rel_target,
                                                        self.target_rel_anchor_entry)
-        r.midpoint, r.quintic = (1 if self.midpoint else 0), (1 if self.profile == "quintic" else 0)
+        r.midpoint, r.quintic = (1 if self.midpoint else 0), (1 if self.profile == ComProfile.QUINTIC else 0)
         self.start_rel_anchor, self.goal_rel_target, self.target_rel_anchor_entry = r.start, r.goal, r.target_entry
 
     def desired(self, t_s: float, target_rel_anchor_now: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
