@@ -34,7 +34,7 @@ def test_the_shipped_dynamic_scenario_reads_its_mode_as_the_member():
 
 def test_a_mode_and_a_profile_write_as_their_plain_strings():
     mode, profile = GaitMode.QUASI_DYNAMIC, ComProfile.CUBIC
-    assert (str(mode), f"{mode}", "%s" % profile) == ("quasi-dynamic", "quasi-dynamic", "cubic")
+    assert (str(mode), f"{mode}", str(profile)) == ("quasi-dynamic", "quasi-dynamic", "cubic")
     assert json.dumps({"mode": mode, "profile": profile}) == '{"mode": "quasi-dynamic", "profile": "cubic"}'
     out = io.StringIO()
     csv.writer(out).writerow([mode, profile])

@@ -44,6 +44,12 @@ def test_the_shipped_dynamic_scenario_uses_the_dynamic_gains_it_does_not_set():
     assert default_config("dynamic") == ControllerConfig.from_flat(MODE_CONTROLLER["dynamic"])
 
 
+def test_default_config_is_exported_at_the_top_level():
+    import compliant_walk
+
+    assert compliant_walk.default_config is default_config and "default_config" in compliant_walk.__all__
+
+
 def test_an_unknown_mode_is_a_config_error_naming_the_choices():
     with pytest.raises(ConfigError, match=r'gait\.mode.*"static", "quasi-dynamic", "dynamic"'):
         GaitParams(mode="running")

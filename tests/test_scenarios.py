@@ -5,6 +5,7 @@ Float comparisons use a tolerance of 1e-12 (values come straight from TOML liter
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -255,6 +256,6 @@ def test_every_documented_key_is_accepted_with_its_default(tmp_path: Path) -> No
     gait_keys = {k.split(".", 1)[1] for k in keys if k.startswith("gait.")}
     assert gait_keys == set(GAIT_KEYS)
     defaults = GaitParams()
-    lines = [f"{key} = {getattr(defaults, field)!r}".replace("'", '"') for key, field in GAIT_KEYS.items()
+    lines = [f"{key} = {json.dumps(getattr(defaults, field))}" for key, field in GAIT_KEYS.items()
              if getattr(defaults, field) is not None]  # an optional key (goal) is absent by default: TOML has no null
     assert load_scenario(write(tmp_path, "[gait]\n" + "\n".join(lines) + "\n")).gait == defaults

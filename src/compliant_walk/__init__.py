@@ -28,6 +28,7 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "ControllerConfig": "compliant_walk.controller.params.config",
     "GaitParams": "compliant_walk.controller.params.config",
+    "default_config": "compliant_walk.controller.params.config",
     "CompliantWalkController": "compliant_walk.controller.controller",
     "ControllerMode": "compliant_walk.controller.safety.safe_mode",
     "SafeReason": "compliant_walk.controller.safety.safe_mode",
