@@ -18,7 +18,7 @@ import pytest
 
 from compliant_walk.controller.estimation.model_error import offset_shift
 from compliant_walk.controller.static_gait.floor_relief import floor_scale, trunk_gains
-from compliant_walk.controller.torques.joint_torques import G_BASE_KD, G_BASE_KP, G_YAW_KP, torque_gains
+from compliant_walk.controller.torques.joint_torques import torque_gains
 from compliant_walk.experiments.push_limit import PushDirection, PushPhase, base_scenario, push_time_s, survives
 from compliant_walk.sim.closed_loop import simulate
 
@@ -56,9 +56,9 @@ def test_the_trunk_gains_follow_the_floor_factor():
     buffer = configured.copy()
     assert trunk_gains(configured, buffer, 1.0, LEAST, 0.0) is configured
     half = trunk_gains(configured, buffer, 0.5 * (1 + LEAST), LEAST, 0.0)
-    assert (half[G_BASE_KP], half[G_BASE_KD], half[G_YAW_KP]) == pytest.approx((150.0, 15.0, 50.0))
+    assert (half[0].base_kp, half[0].base_kd, half[0].yaw_kp) == pytest.approx((150.0, 15.0, 50.0))
     least = trunk_gains(configured, buffer, LEAST, LEAST, 0.1)
-    assert (least[G_BASE_KP], least[G_BASE_KD]) == pytest.approx((30.0, 3.0))
+    assert (least[0].base_kp, least[0].base_kd) == pytest.approx((30.0, 3.0))
 
 
 def test_the_goal_shift_is_the_offset_the_integral_measures_and_is_bounded():

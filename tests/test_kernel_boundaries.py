@@ -15,7 +15,7 @@ from compliant_walk.controller.static_gait.com_trajectory import REF_ACC, REF_PO
 from compliant_walk.controller.static_gait.lift_off import capture_error
 from compliant_walk.controller.swing.joint_servo import SwingServo
 from compliant_walk.controller.swing.swing_trajectory import SwingTrajectory
-from compliant_walk.controller.torques.joint_torques import G_BASE_KD, G_BASE_KP, G_YAW_KD, G_YAW_KP, torque_gains
+from compliant_walk.controller.torques.joint_torques import torque_gains
 
 TOL = 1e-9
 MASS_KG, KD = 60.0, 12.0
@@ -44,9 +44,10 @@ def test_feedforward_gates_both_the_desired_acceleration_and_the_desired_velocit
     assert _force(False, REF_VEL, 0.2)[0] == pytest.approx(0.0, abs=TOL), "velocity not fed forward when off"
 
 
-def test_the_gains_vector_is_filled_by_name():
+def test_the_gains_record_is_filled_by_name():
     gains = torque_gains(1.0, 2.0, 3.0, 4.0)
-    assert [gains[i] for i in (G_BASE_KP, G_BASE_KD, G_YAW_KP, G_YAW_KD)] == [1.0, 2.0, 3.0, 4.0]
+    g = gains[0]
+    assert [g.base_kp, g.base_kd, g.yaw_kp, g.yaw_kd] == [1.0, 2.0, 3.0, 4.0]
     assert not gains.flags.writeable
 
 

@@ -59,7 +59,7 @@ class GaitContext(NamedTuple):
     mass_kg: float
     gravity_m_s2: float
     period_s: float        # the control period [s]
-    torque_gains: np.ndarray  # the configured gains of (1d) (torques.joint_torques.torque_gains)
+    torque_gains: np.recarray  # the configured gains of (1d) (torques.joint_torques.torque_gains, a GAINS record)
 
 
 class Gait(abc.ABC):
@@ -69,15 +69,15 @@ class Gait(abc.ABC):
         reference: (4, 3) this cycle's CoM reference in the rows of
             ``static_gait.com_trajectory`` (REF_POS the desired CoM in G [m]).
         ramp_s: the corner-load ramps of its double supports [s].
-        trunk_gains: the gains vector of (1d) this cycle (``torques.joint_torques``' G_*
-            entries), set by :meth:`ground_force`.
+        trunk_gains: the gains of (1d) this cycle (a ``torques.joint_torques.GAINS`` record),
+            set by :meth:`ground_force`.
         regulator: the block of (1b), with ``corner_loads`` (last cycle's (8,) [N]) and
             ``loads_applied(fz)``, this cycle's (8,) vertical corner forces [N] (kept, not copied).
     """
 
     reference: np.ndarray
     ramp_s: float
-    trunk_gains: np.ndarray
+    trunk_gains: np.recarray
 
     @abc.abstractmethod
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:

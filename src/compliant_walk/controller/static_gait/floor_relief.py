@@ -27,7 +27,6 @@ import numpy as np
 
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.params.contact_params import FloorReliefParams
-from compliant_walk.controller.torques.joint_torques import G_BASE_KD, G_BASE_KP
 
 N_CORNERS = 8
 
@@ -53,8 +52,9 @@ def floor_scale(last_fz, corners_from_com, cop_from_com, last_scale, start_m, sp
     return min(max(target, last_scale - rate), last_scale + rate)
 
 
-def trunk_gains(configured: np.ndarray, buffer: np.ndarray, scale: float, least: float, trunk_least: float) -> np.ndarray:
-    """The gains vector of (1d)'s trunk PD for this cycle: ``configured`` while the floor
+def trunk_gains(configured: np.recarray, buffer: np.recarray, scale: float, least: float,
+                trunk_least: float) -> np.recarray:
+    """The gains record (joint_torques.GAINS) of (1d)'s trunk PD for this cycle: ``configured`` while the floor
     holds (``scale`` 1), else a copy in ``buffer`` with the roll/pitch stiffness and damping
     times ``trunk_least + (1 - trunk_least) (scale - least) / (1 - least)``.
 
@@ -65,8 +65,9 @@ def trunk_gains(configured: np.ndarray, buffer: np.ndarray, scale: float, least:
     if scale >= 1.0:
         return configured
     f = trunk_least + (1.0 - trunk_least) * min(max((scale - least) / max(1.0 - least, 1e-9), 0.0), 1.0)
-    buffer[G_BASE_KP] = f * configured[G_BASE_KP]
-    buffer[G_BASE_KD] = f * configured[G_BASE_KD]
+    c, b = configured[0], buffer[0]
+    b.base_kp = f * c.base_kp
+    b.base_kd = f * c.base_kd
     return buffer
 
 

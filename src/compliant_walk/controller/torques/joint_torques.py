@@ -19,9 +19,13 @@ from compliant_walk.robot.names import JOINTS, LEG
 
 # a leg's joints from its first (names.LEG_JOINT_KINDS): 0 hip yaw, 1 hip roll, 2 hip pitch
 HIP_YAW, HIP_ROLL, HIP_PITCH = 0, 1, 2
-# the gains vector cycle_torques reads (floor_relief.trunk_gains lowers the trunk's)
-G_BASE_KP, G_BASE_KD, G_YAW_KP, G_YAW_KD = 0, 1, 2, 3  # trunk [N m/rad, N m s/rad], hip-yaw hold [same]
-N_GAINS = 4
+# the gains cycle_torques reads (kernels/records.py; floor_relief.trunk_gains lowers the trunk's)
+GAINS = record_dtype(
+    ("base_kp", "f8"),  # the trunk's roll/pitch stiffness [N m/rad]
+    ("base_kd", "f8"),  # its damping [N m s/rad]
+    ("yaw_kp", "f8"),   # the hip-yaw hold's stiffness [N m/rad]
+    ("yaw_kd", "f8"),   # its damping [N m s/rad]
+)
 N_CORNERS = 8
 N_JOINTS = len(JOINTS)
 # what (1d) keeps of the controller's layout and gains (kernels/records.py), fixed at construction
@@ -57,32 +61,32 @@ def torque_record(joints: np.ndarray, dof_adr: np.ndarray, nv: int, damping_nms_
     return record
 
 
-def torque_gains(base_kp_nm_rad: float, base_kd_nms_rad: float, yaw_kp_nm_rad: float, yaw_kd_nms_rad: float) -> np.ndarray:
-    """The (4,) gains vector of :func:`cycle_torques`, read-only."""
-    gains = np.empty(N_GAINS)
-    gains[G_BASE_KP], gains[G_BASE_KD], gains[G_YAW_KP], gains[G_YAW_KD] = (base_kp_nm_rad, base_kd_nms_rad,
-                                                                              yaw_kp_nm_rad, yaw_kd_nms_rad)
+def torque_gains(base_kp_nm_rad: float, base_kd_nms_rad: float, yaw_kp_nm_rad: float, yaw_kd_nms_rad: float) -> np.recarray:
+    """The :data:`GAINS` record of :func:`cycle_torques`, read-only."""
+    gains = new_record(GAINS)
+    g = gains[0]
+    g.base_kp, g.base_kd, g.yaw_kp, g.yaw_kd = base_kp_nm_rad, base_kd_nms_rad, yaw_kp_nm_rad, yaw_kd_nms_rad
     gains.flags.writeable = False
     return gains
 
 
 def check_gains(gains: np.ndarray) -> None:
-    """``gains`` as :func:`cycle_torques` reads them by index: a float64 (4,) vector."""
-    if gains.shape != (N_GAINS,) or gains.dtype != np.float64:
-        raise ValueError(f"gains must be a float64 vector of length {N_GAINS}, got {gains.dtype} {gains.shape}")
+    """``gains`` as :func:`cycle_torques` reads them: a one-element :data:`GAINS` record."""
+    if gains.dtype != GAINS or gains.shape != (1,):
+        raise ValueError(f"gains must be a one-element GAINS record (torque_gains), got {gains.dtype} {gains.shape}")
 
 
-_RECORDS = {"torques": TORQUES, "kinematics": KINEMATIC_STATE}
+_RECORDS = {"torques": TORQUES, "kinematics": KINEMATIC_STATE, "gains": GAINS}
 
 
-@kernel("void(f8[:], torques, f8[:], kinematics, f8[:, :], f8[:], b1[:], i8, f8, f8)", writes=("tau",),
+@kernel("void(f8[:], torques, gains, kinematics, f8[:, :], f8[:], b1[:], i8, f8, f8)", writes=("tau",),
         records=_RECORDS)
 def add_base_terms(tau, torques, gains, kinematics, com_jac, fz, supporting, swing_side, missing_weight_n, yaw_ref):
     """Add to ``tau`` [N m] what :func:`cycle_torques` adds to eq. (6): the trunk moment, the
     swing top-up and the hip-yaw terms, from the (8,) vertical corner loads ``fz`` [N]."""
-    c, k = torques[0], kinematics[0]
+    c, k, g = torques[0], kinematics[0], gains[0]
     trunk_rpy, trunk_rate, joint_pos, joint_vel, dof_adr = k.trunk_rpy, k.trunk_rate, k.joint_pos, k.joint_vel, c.dof_adr
-    base_kp, base_kd, yaw_kp, yaw_kd = gains[G_BASE_KP], gains[G_BASE_KD], gains[G_YAW_KP], gains[G_YAW_KD]
+    base_kp, base_kd, yaw_kp, yaw_kd = g.base_kp, g.base_kd, g.yaw_kp, g.yaw_kd
     drive = c.drive_yaw != 0
     rate_x, rate_y = trunk_rate[0], trunk_rate[1]
     moment_z = 0.0
@@ -134,7 +138,7 @@ def eq6_into(tau, corner_minus_com_jac, corner_forces, joints, dof_adr, joint_ve
         tau[joint] = -acc - damping_nms_rad * joint_vel[joint]
 
 
-@kernel("void(f8[:], torques, f8[:], kinematics, f8[:, :, :], f8[:, :], b1[:], i8, f8, f8)", writes=("tau",),
+@kernel("void(f8[:], torques, gains, kinematics, f8[:, :, :], f8[:, :], b1[:], i8, f8, f8)", writes=("tau",),
         records=_RECORDS)
 def cycle_torques(tau, torques, gains, kinematics, jacobians, corner_forces, supporting, swing_side, missing_weight_n,
                   yaw_ref):
@@ -142,8 +146,7 @@ def cycle_torques(tau, torques, gains, kinematics, jacobians, corner_forces, sup
     cycle"): eq. (6) on ``torques.joints`` (:func:`eq6_into`, with the Jacobians ``jacobians``
     (9, 3, nv) of KinematicState: the corners' CoM-relative ones, then the CoM's), then
     :func:`add_base_terms` with the z column of the (8, 3) ``corner_forces`` [N] as the vertical loads.
-    ``gains`` are (trunk Kp [N m/rad], trunk Kd [N m s/rad], hip-yaw hold Kp, Kd) at the
-    indices ``G_*`` (:func:`torque_gains`); ``kinematics`` the estimator's record (trunk
+    ``gains`` the trunk's and the hip-yaw hold's PD (:data:`GAINS`, :func:`torque_gains`); ``kinematics`` the estimator's record (trunk
     attitude and rate, joint readings).
 
     * Trunk: the moment (-Kp roll - Kd wx, -Kp pitch - Kd wy) [N m] is shared by the
