@@ -146,8 +146,8 @@ def cycle_torques(tau, torques, gains, kinematics, jacobians, corner_forces, sup
     cycle"): eq. (6) on ``torques.joints`` (:func:`eq6_into`, with the Jacobians ``jacobians``
     (9, 3, nv) of KinematicState: the corners' CoM-relative ones, then the CoM's), then
     :func:`add_base_terms` with the z column of the (8, 3) ``corner_forces`` [N] as the vertical loads.
-    ``gains`` the trunk's and the hip-yaw hold's PD (:data:`GAINS`, :func:`torque_gains`); ``kinematics`` the estimator's record (trunk
-    attitude and rate, joint readings).
+    ``gains`` the trunk's and the hip-yaw hold's PD (:data:`GAINS`, :func:`torque_gains`); ``kinematics``
+    the estimator's record (trunk attitude and rate, joint readings).
 
     * Trunk: the moment (-Kp roll - Kd wx, -Kp pitch - Kd wy) [N m] is shared by the
       supporting legs in proportion to their vertical load; a joint torque acts on the
