@@ -20,6 +20,7 @@ from compliant_walk.analysis.metrics import summarize
 from compliant_walk.controller.dcm import dcm_plan as dp
 from compliant_walk.controller.params.config import GaitParams
 from compliant_walk.controller.planning.gait_sequencer import make_plan
+from compliant_walk.controller.static_gait.com_trajectory import new_com_reference
 from compliant_walk.errors import ConfigError
 from compliant_walk.scenarios import PushSpec, load_scenario
 from compliant_walk.sim.closed_loop import simulate
@@ -38,15 +39,15 @@ def _sampled(gait: GaitParams, rest_s: float = 2.0) -> tuple[np.ndarray, dict[st
     """The planned reference on a 1 ms grid through every phase: (phase index, rows, plan positions)."""
     plan, phases = make_plan(gait)
     table = dp.build_plan(plan, phases, OMEGA)
-    out = np.zeros((dp.N_REF_ROWS, 3))
+    out = dp.new_dcm_reference()
     index, rows = [], {k: [] for k in ("xi", "xi_dot", "com", "com_vel", "vrp")}
     for j, phase in enumerate(phases):
         duration = phase.duration_s if math.isfinite(phase.duration_s) else rest_s
         for t in np.arange(0.0, duration - 1e-12, DT_S):
-            dp.plan_reference(table[j], t, OMEGA, out)
+            dp.plan_reference(table, j, t, OMEGA, out)
             index.append(j)
-            for key, row in zip(rows, (dp.R_XI, dp.R_XI_DOT, dp.R_COM, dp.R_COM_VEL, dp.R_VRP), strict=True):
-                rows[key].append(out[row, :2].copy())
+            for key in rows:
+                rows[key].append(getattr(out[0], key)[:2].copy())
     return np.array(index), {k: np.array(v) for k, v in rows.items()}, plan.positions[:, :2]
 
 
@@ -74,12 +75,12 @@ def test_the_dcm_reference_follows_the_feet_it_is_referred_to():
     table = dp.build_plan(plan, phases, OMEGA)
     soles = np.zeros((2, 3))
     soles[:, :2] = plan.positions[:2, :2]
-    a, b, com = np.zeros((dp.N_REF_ROWS, 3)), np.zeros((dp.N_REF_ROWS, 3)), np.zeros((4, 3))
+    a, b, com = dp.new_dcm_reference(), dp.new_dcm_reference(), new_com_reference()
     dp.dcm_reference(table, 1, 0.3, OMEGA, 0.64, soles, a, com)
     shift = np.array([0.1, -0.05, 0.02])
     dp.dcm_reference(table, 1, 0.3, OMEGA, 0.64, soles + shift, b, com)
-    assert np.allclose(b[dp.R_XI] - a[dp.R_XI], shift) and np.allclose(b[dp.R_COM] - a[dp.R_COM], shift)
-    assert a[dp.R_COM, 2] == pytest.approx(0.64)
+    assert np.allclose(b[0].xi - a[0].xi, shift) and np.allclose(b[0].com - a[0].com, shift)
+    assert a[0].com[2] == pytest.approx(0.64)
 
 
 def _dynamic(steps: int, **changes):

@@ -116,20 +116,21 @@ def test_after_an_early_touchdown_the_dcm_reference_goes_on_from_where_it_stood_
 
     sequencer, gait = _dcm_gait()
     table, omega = gait.table, gait.omega_per_s
-    planned_ds = table[2].copy()
-    t_ss, t_ds, early = table[1, dp.C_DURATION], table[2, dp.C_DURATION], 0.12
+    planned_ds = table[2:3].copy()
+    t_ss, t_ds, early = table[1].duration, table[2].duration, 0.12
     sequencer.start_phase(1, 0.8)
     gait._phase_changed(1, 0.8)
     sequencer.start_phase(2, 0.8 + t_ss - early)  # the touchdown, early
     gait._phase_changed(2, 0.8 + t_ss - early)
-    at_touchdown, ds_start, ds_end, planned_end = (np.zeros((dp.N_REF_ROWS, 3)) for _ in range(4))
-    dp.plan_reference(table[1], t_ss - early, omega, at_touchdown)
-    dp.plan_reference(table[2], 0.0, omega, ds_start)
-    dp.plan_reference(table[2], t_ds + early, omega, ds_end)
-    dp.plan_reference(planned_ds, t_ds, omega, planned_end)
-    assert np.allclose(ds_start[:4, :2], at_touchdown[:4, :2], atol=1e-12)  # DCM, its rate, CoM, its rate
-    assert np.allclose(ds_end[dp.R_XI, :2], planned_end[dp.R_XI, :2], atol=1e-12)
-    assert abs(table[2, dp.C_DURATION] - (t_ds + early)) < 1e-12 and gait.early_touchdowns == 1
+    at_touchdown, ds_start, ds_end, planned_end = (dp.new_dcm_reference() for _ in range(4))
+    dp.plan_reference(table, 1, t_ss - early, omega, at_touchdown)
+    dp.plan_reference(table, 2, 0.0, omega, ds_start)
+    dp.plan_reference(table, 2, t_ds + early, omega, ds_end)
+    dp.plan_reference(planned_ds, 0, t_ds, omega, planned_end)
+    for key in ("xi", "xi_dot", "com", "com_vel"):  # no jump
+        assert np.allclose(getattr(ds_start[0], key)[:2], getattr(at_touchdown[0], key)[:2], atol=1e-12), key
+    assert np.allclose(ds_end[0].xi[:2], planned_end[0].xi[:2], atol=1e-12)
+    assert abs(table[2].duration - (t_ds + early)) < 1e-12 and gait.early_touchdowns == 1
     start = sequencer.phase_start_s
     for k in range(1, 200):  # the sequencer's clock stops at the end of the landing ramp for 0.12 s
         t = start + 0.002 * k

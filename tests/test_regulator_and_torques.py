@@ -14,11 +14,20 @@ import numpy as np
 
 from compliant_walk.controller.estimation.estimation import KinematicState
 from compliant_walk.controller.static_gait.com_regulator import ComRegulator
-from compliant_walk.controller.torques.joint_torques import cycle_torques, eq6_into, torque_record
+from compliant_walk.controller.static_gait.com_trajectory import new_com_reference
+from compliant_walk.controller.torques.joint_torques import cycle_torques, eq6_into, torque_gains, torque_record
 from compliant_walk.robot.names import LEG
 
 TOL = 1e-9
 GRAVITY_M_S2 = 9.81
+
+
+def _record(rows: np.ndarray) -> np.recarray:
+    """The CoM reference whose rel, vel, acc and pos are the four rows of ``rows`` (4, 3)."""
+    reference = new_com_reference()
+    r = reference[0]
+    r.rel, r.vel, r.acc, r.pos = rows
+    return reference
 
 
 def test_regulator_kernel_is_the_com_pd_with_feedforward_clipping_and_clamping():
@@ -33,7 +42,7 @@ def test_regulator_kernel_is_the_com_pd_with_feedforward_clipping_and_clamping()
         last_fz, supporting = rng.uniform(0.0, 200.0, 8), rng.random(8) < 0.7
         supporting[0] = True
         f_p, cop = np.zeros(3), np.empty(3)  # f_zP = 0: no low-pass state yet
-        reg.ground_force(reference, com, com_vel, corners, corner_vel, last_fz, supporting, f_p, cop)
+        reg.ground_force(_record(reference), com, com_vel, corners, corner_vel, last_fz, supporting, f_p, cop)
         w = np.where(supporting, last_fz, 0.0)
         w = w / w.sum()
         error = reference[3] - com
@@ -53,7 +62,7 @@ def test_regulator_kernel_is_the_com_pd_with_feedforward_clipping_and_clamping()
 def test_regulator_low_pass_moves_a_fraction_dt_over_tau_plus_dt_toward_the_new_force():
     reg = ComRegulator(mass_kg=60.0, gravity_m_s2=GRAVITY_M_S2, kp=(40.0, 40.0, 100.0), kd=(12.0, 12.0, 20.0),
                        filter_s=0.018, period_s=0.002)
-    reference, com = np.zeros((4, 3)), np.array([0.01, 0.0, 0.0])
+    reference, com = new_com_reference(), np.array([0.01, 0.0, 0.0])
     corners = np.zeros((8, 3))
     corners[:, 2] = -0.76
     previous = np.array([5.0, -3.0, 580.0])
@@ -78,7 +87,7 @@ def test_torque_kernels_are_eq6_plus_the_trunk_moment_swing_top_up_and_yaw_hold(
         expected_eq6 = -(forces.reshape(-1) @ jac.reshape(-1, nv))[dof_adr[active]] - 5.0 * qd[active]
         np.testing.assert_allclose(full[active], expected_eq6, rtol=0, atol=TOL)
         assert np.all(np.delete(full, active) == 0.0)
-        tau, gains = np.full(12, np.nan), np.array([300.0, 30.0, 200.0, 5.0])
+        tau, gains = np.full(12, np.nan), torque_gains(300.0, 30.0, 200.0, 5.0)
         state = KinematicState(nv)
         state.trunk_rpy[:], state.trunk_rate[:], state.joint_pos[:], state.joint_vel[:] = rpy, rate, q, qd
         state.jacobians[:8], state.jacobians[8] = jac, com_jac
@@ -110,9 +119,9 @@ def test_support_velocity_low_pass_lags_a_step_in_the_supports_velocity_by_dt_ov
     (0.02 s and 2 ms: 1/11). Tolerance 1e-9 N."""
     reg = ComRegulator(mass_kg=60.0, gravity_m_s2=GRAVITY_M_S2, kp=(40.0, 40.0, 100.0), kd=(12.0, 12.0, 20.0),
                        support_filter_s=0.02, period_s=0.002)
-    reference, com, corners = np.zeros((4, 3)), np.zeros(3), np.zeros((8, 3))
+    reference, com, corners = new_com_reference(), np.zeros(3), np.zeros((8, 3))
     corners[:, 2] = -0.76
-    reference[3] = com
+    reference[0].pos = com
 
     def f_x(corner_vx: float) -> float:
         corner_vel = np.zeros((8, 3))

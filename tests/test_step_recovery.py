@@ -8,18 +8,11 @@ import math
 import numpy as np
 import pytest
 
-from compliant_walk.controller.dcm.dcm_plan import N_REF_ROWS, R_VRP, R_XI
-from compliant_walk.controller.dcm.dcm_regulator import N_STATE_ROWS, O_XI
-from compliant_walk.controller.dcm.step_recovery import (
-    N_PARAMS,
-    P_GAIN,
-    P_KI,
-    P_MARGIN,
-    P_OMEGA,
-    capture_foothold,
-    touchdown_dcm_error,
-)
+from compliant_walk.controller.dcm.dcm_plan import new_dcm_reference
+from compliant_walk.controller.dcm.dcm_regulator import DCM_LAW
+from compliant_walk.controller.dcm.step_recovery import capture_foothold, touchdown_dcm_error
 from compliant_walk.controller.interface.enums import LEFT, RIGHT
+from compliant_walk.controller.kernels.records import new_record
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.swing import retarget as rt
 from compliant_walk.errors import ConfigError
@@ -41,16 +34,15 @@ def _stance(vrp=(0.0, 0.0)):
 
 
 def _predict(error_xy, remaining_s, ki=0.0):
-    state, reference = np.zeros((N_STATE_ROWS, 3)), np.zeros((N_REF_ROWS, 3))
-    reference[R_XI, :2] = (0.3, 0.1)
-    reference[R_VRP, :2] = (0.2, 0.05)
-    state[O_XI, :2] = reference[R_XI, :2] + np.asarray(error_xy)
-    params = np.zeros(N_PARAMS)
-    params[P_GAIN], params[P_KI], params[P_OMEGA], params[P_MARGIN] = GAIN, ki, OMEGA, MARGIN
+    law, reference = new_record(DCM_LAW), new_dcm_reference()
+    w, ref = law[0], reference[0]
+    ref.xi[:2] = (0.3, 0.1)
+    ref.vrp[:2] = (0.2, 0.05)
+    w.xi[:2] = ref.xi[:2] + np.asarray(error_xy)
+    w.gain, w.ki, w.omega, w.margin = GAIN, ki, OMEGA, MARGIN
     corners, supporting = _stance((0.2, 0.05))
-    out = np.zeros(2)
-    largest = touchdown_dcm_error(state, reference, corners, supporting, params, remaining_s, out)
-    return out, largest
+    largest = touchdown_dcm_error(law, reference, corners, supporting, remaining_s)
+    return w.touchdown.copy(), largest
 
 
 def test_an_error_the_ankle_can_hold_decays_and_one_it_cannot_grows_as_the_pendulum_says():

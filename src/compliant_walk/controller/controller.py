@@ -34,7 +34,6 @@ from compliant_walk.controller.planning.gait_sequencer import SETTLE_S, GaitSequ
 from compliant_walk.controller.planning.reach import LegGeometry, walking_config
 from compliant_walk.controller.safety.safety_layer import SafetyLayer, SafetyStatus
 from compliant_walk.controller.safety.sensor_check import SafetyLimits
-from compliant_walk.controller.static_gait.com_trajectory import REF_POS
 from compliant_walk.controller.static_gait.quasi_dynamic import QuasiDynamicGait
 from compliant_walk.controller.static_gait.static_gait import StaticGait
 from compliant_walk.controller.swing.swing_leg import SwingLeg
@@ -219,7 +218,7 @@ class CompliantWalkController(SafetyStatus):
         swing.add_torque(tau, t, state, reading)                         # (2) swing leg (clamped by the safety layer)
         gait.regulator.loads_applied(fz)
         self.odometry.update(state.sole_centres, state.com, fz, sup)
-        self.diag.record(phase.support, phase.step, state.corners, gait.reference[REF_POS], state.com, cop, fz, sup, f_p)
+        self.diag.record(phase.support, phase.step, state.corners, gait.reference[0].pos, state.com, cop, fz, sup, f_p)
         t7 = clock()
         self.block_ns = (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5, t7 - t6)
         return tau

@@ -17,6 +17,7 @@ import numpy as np
 from compliant_walk.controller.forces.contact_schedule import ramped_bounds
 from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.planning.gait_sequencer import SINGLE
+from compliant_walk.controller.static_gait.com_trajectory import new_com_reference
 from compliant_walk.controller.static_gait.lift_off import capture_error
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
@@ -44,7 +45,7 @@ def warm_up(controller) -> None:
     reading = standing_reading(twin.model, robot=twin.names)
     twin.step(reading)
     ramped_bounds(0.5, 2.0, 0.9, 10.0, 600.0, 0, 1)  # used only while a contact ramps
-    capture_error(np.zeros((4, 3)), np.zeros(3), np.zeros(3), np.zeros((8, 3)), 0, 1.0)  # only before a lift-off
+    capture_error(new_com_reference(), np.zeros(3), np.zeros(3), np.zeros((8, 3)), 0, 1.0)  # only before a lift-off
     swings = [i for i, phase in enumerate(twin.sequencer.phases) if phase.kind == SINGLE]
     if swings:
         swing = twin.sequencer.start_phase(swings[0], reading.time_s)

@@ -12,29 +12,17 @@ import math
 import numpy as np
 
 from compliant_walk.controller.dcm.dcm_plan import (
-    C_COM0,
-    C_DURATION,
-    C_KIND,
-    C_V0,
-    C_XI0,
+    DCM_REFERENCE,
     K_EXP,
     K_HERMITE,
-    N_REF_ROWS,
-    R_COM,
-    R_XI,
-    R_XI_DOT,
+    PHASE,
     build_plan,
+    dcm_reference,
+    new_dcm_reference,
     plan_reference,
-    row_reference,
 )
-from compliant_walk.controller.dcm.dcm_regulator import (
-    DCM_LAW,
-    N_STATE_ROWS,
-    O_XI,
-    DcmRegulator,
-    dcm_force,
-)
-from compliant_walk.controller.dcm.step_recovery import predict_touchdown_error
+from compliant_walk.controller.dcm.dcm_regulator import DCM_LAW, DcmRegulator, dcm_force
+from compliant_walk.controller.dcm.step_recovery import touchdown_dcm_error
 from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE
 from compliant_walk.controller.estimation.model_error import MODEL_ERROR
 from compliant_walk.controller.interface.enums import SINGLE
@@ -42,17 +30,13 @@ from compliant_walk.controller.interface.gait import Hold, HoldReason
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
+from compliant_walk.controller.static_gait.com_trajectory import COM_REFERENCE
 
 RAMP_SHARE = 0.5  # a foot's load ramps over at most this share of a double support
 DCM_INTEGRAL_LEAK_S = 5.0  # time constant of the DCM error integral's leak [s]
 LATE_TOUCHDOWN_MAX_S = 0.15  # a single support waits at most this long for a late touchdown [s]
 LATE_HEIGHT_M = 0.01  # ... while the swing sole is more than this above the stance sole [m]
 EARLY_TOUCHDOWN_S = 0.03  # a single support this much shorter than planned ended at an early touchdown [s]
-# DcmGait's buffer (the kernel takes one argument for it), rows: this cycle's reference (dcm_plan.R_*), the law's
-# state (dcm_regulator.S_*, O_*), the touchdown DCM error step_recovery predicts (x, y [m]), then this cycle's f_P [N]
-# and its CoP from the CoM [m]
-G_REFERENCE, G_REGULATOR, G_TOUCHDOWN = 0, N_REF_ROWS, N_REF_ROWS + N_STATE_ROWS
-G_F_P, G_COP, N_BUFFER_ROWS = G_TOUCHDOWN + 1, G_TOUCHDOWN + 2, G_TOUCHDOWN + 3
 
 
 def contact_ramp_s(config: ControllerConfig, double_support_s: float) -> float:
@@ -71,20 +55,20 @@ class DcmGait:
         self.com_height_m = config.com_plan.height_m
         self.sequencer = sequencer
         self.table = build_plan(sequencer.plan, sequencer.phases, self.omega_per_s)
-        self.buffer = np.zeros((N_BUFFER_ROWS, 3))  # rows G_*
-        self.reference = self.buffer[G_REFERENCE:G_REGULATOR]  # this cycle's rows dcm_plan.R_*, in G
-        self.touchdown_error = self.buffer[G_TOUCHDOWN, :2]  # the predicted touchdown DCM error [m, G]
-        self.largest_error_m = 0.0  # its largest component's magnitude [m] (when predicted this cycle)
-        self._f_p, self._cop = self.buffer[G_F_P], self.buffer[G_COP]  # what update returns
+        self.reference = new_dcm_reference()  # this cycle's, in G (dcm_plan.DCM_REFERENCE)
+        self.largest_error_m = 0.0  # the predicted touchdown error's largest component [m] (when predicted this cycle)
         self.regulator = DcmRegulator(mass_kg=mass_kg, gravity_m_s2=gravity_m_s2, com_height_m=config.com_plan.height_m,
                                       gain_per_s=config.dcm.gain_per_s,
                                       height_gains=(config.com_regulator.kp_z, config.com_regulator.kd_z),
                                       filter_s=config.com_regulator.force_filter_s, period_s=period_s,
-                                      integral=(config.dcm.ki_per_s2, DCM_INTEGRAL_LEAK_S, 0.1),
-                                      state=self.buffer[G_REGULATOR:G_TOUCHDOWN])
+                                      integral=(config.dcm.ki_per_s2, DCM_INTEGRAL_LEAK_S, 0.1))
+        law = self.regulator.law[0]
+        self.touchdown_error = law.touchdown  # the predicted touchdown DCM error [m, G] (a view)
+        self._f_p, self._cop = law.f_p, law.cop  # what update returns (views)
+        self._xi_measured, self._xi_desired = law.xi, self.reference[0].xi  # views
         self._index, self._phase_start_s = sequencer.index, sequencer.phase_start_s  # the phase of last cycle
-        self._row = self.table[self._index]  # its row of the plan (a view)
-        self._scratch = np.zeros((N_REF_ROWS, 3))
+        self._row = self.table[self._index:self._index + 1]  # its row of the plan (a one-element view)
+        self._scratch = new_dcm_reference()
         self._held_s = 0.0  # how long this double support is held after an early touchdown [s]
         self._pending: Hold | None = None  # the hold update found, for the sequencer's next advance
         self._late_s = 0.0  # how long this single support has waited for its touchdown [s]
@@ -94,9 +78,9 @@ class DcmGait:
     def update(self, t: float, state, supporting: np.ndarray, estimate, com_reference: np.ndarray,
                remaining_s: float = -1.0) -> tuple[np.ndarray, np.ndarray]:
         """This cycle's reference and f_P (3,) [N] with its CoP (3,) [m, from the CoM] (rows
-        of the buffer: valid until the next cycle), in one kernel call: ``state`` the estimator's KinematicState, ``supporting``
-        the (8,) corner mask, ``estimate`` the ModelErrorEstimate; ``com_reference`` (4, 3)
-        receives the CoM reference in the rows of com_trajectory (REF_POS, REF_VEL). With
+        of the law's record: valid until the next cycle), in one kernel call: ``state`` the estimator's KinematicState,
+        ``supporting`` the (8,) corner mask, ``estimate`` the ModelErrorEstimate; ``com_reference`` (a
+        com_trajectory.COM_REFERENCE record) receives the CoM reference (its ``pos`` and ``vel``). With
         ``remaining_s`` >= 0 [s] (StepRecovery.remaining_s) the same call predicts the DCM error at
         the touchdown that far ahead (step_recovery.touchdown_dcm_error) into ``touchdown_error``,
         its largest component into ``largest_error_m``."""
@@ -107,8 +91,8 @@ class DcmGait:
         if self._held_s > 0.0:
             self._pending = self._hold(t, elapsed)
         self.largest_error_m = dcm_cycle.unchecked(self._row, elapsed, state.record, reg.corner_loads,
-                                                   supporting, reg.law, self.buffer, estimate.record, com_reference,
-                                                   remaining_s)
+                                                   supporting, reg.law, self.reference, estimate.record,
+                                                   com_reference, remaining_s)
         return self._f_p, self._cop
 
     def _phase_changed(self, index: int, start_s: float) -> None:
@@ -120,22 +104,23 @@ class DcmGait:
         both feet loaded (:meth:`_hold`; docs/design.md, "Dynamic gait on terrain")."""
         table, previous = self.table, self._index
         self._index, self._phase_start_s, began_s = index, start_s, self._phase_start_s
-        self._row = self.table[index]
+        self._row = self.table[index:index + 1]
         self._held_s = 0.0
-        if index != previous + 1 or table[index, C_KIND] != K_HERMITE or table[previous, C_KIND] != K_EXP:
+        if index != previous + 1 or table[index].kind != K_HERMITE or table[previous].kind != K_EXP:
             return
         lasted_s = start_s - began_s
-        early_s = table[previous, C_DURATION] - lasted_s
+        early_s = table[previous].duration - lasted_s
         if early_s < EARLY_TOUCHDOWN_S:
             return
-        ref, row = self._scratch, table[index]
-        plan_reference(table[previous], lasted_s, self.omega_per_s, ref)
-        row[C_XI0:C_XI0 + 2], row[C_V0:C_V0 + 2], row[C_COM0:C_COM0 + 2] = ref[R_XI, :2], ref[R_XI_DOT, :2], ref[R_COM, :2]
-        row[C_DURATION] += early_s
+        scratch, row = self._scratch, table[index]
+        plan_reference(table, previous, lasted_s, self.omega_per_s, scratch)
+        ref = scratch[0]
+        row.xi0, row.v0, row.com0 = ref.xi[:2], ref.xi_dot[:2], ref.com[:2]
+        row.duration += early_s
         self._held_s = early_s
         if index + 1 < len(table):  # the next phase's CoM starts where this one's now ends
-            plan_reference(row, row[C_DURATION], self.omega_per_s, ref)
-            table[index + 1, C_COM0:C_COM0 + 2] = ref[R_COM, :2]
+            plan_reference(table, index, row.duration, self.omega_per_s, scratch)
+            table[index + 1].com0 = ref.com[:2]
         self.early_touchdowns += 1
 
     def take_hold(self) -> Hold | None:
@@ -175,29 +160,26 @@ class DcmGait:
 
     def dcm_estimated(self) -> np.ndarray:
         """The DCM measured last cycle, in G [m] (z: the CoM's height)."""
-        return self.regulator.state[O_XI]
+        return self._xi_measured
 
     def dcm_desired(self) -> np.ndarray:
         """The DCM reference of last cycle, in G [m]."""
-        return self.reference[R_XI]
+        return self._xi_desired
 
 
-@kernel("f8(f8[:], f8, kinematics, f8[:], b1[:], law, f8[:, :], estimate, f8[:, :], f8)",
-        writes=("buffer", "estimate", "com_reference"),
-        records={"kinematics": KINEMATIC_STATE, "law": DCM_LAW, "estimate": MODEL_ERROR})
-def dcm_cycle(row, elapsed_s, kinematics, last_fz, supporting, law, buffer, estimate, com_reference, remaining_s):
-    """``dcm_plan.row_reference`` (``row``: the phase's row of the plan table) then ``dcm_regulator.dcm_force``,
-    one call (the arguments are theirs; the
-    estimate's sole centres, CoM, CoM velocity, corners and corner velocities come as ``kinematics``,
-    ``KinematicState.record``: one argument for five arrays; the reference, the law's state, f_P and its CoP as rows
-    G_* of DcmGait's ``buffer``), then with ``remaining_s`` >= 0 the touchdown error's prediction (its row
-    G_TOUCHDOWN; returns its largest component [m], else 0)."""
-    reference, state = buffer[G_REFERENCE:G_REGULATOR], buffer[G_REGULATOR:G_TOUCHDOWN]
-    out, cop = buffer[G_F_P], buffer[G_COP]
+@kernel("f8(row, f8, kinematics, f8[:], b1[:], law, reference, estimate, com_reference, f8)",
+        writes=("law", "reference", "estimate", "com_reference"),
+        records={"row": PHASE, "kinematics": KINEMATIC_STATE, "law": DCM_LAW, "reference": DCM_REFERENCE,
+                 "estimate": MODEL_ERROR, "com_reference": COM_REFERENCE})
+def dcm_cycle(row, elapsed_s, kinematics, last_fz, supporting, law, reference, estimate, com_reference, remaining_s):
+    """``dcm_plan.dcm_reference`` (``row``: the phase's row of the plan table, a one-element view) then
+    ``dcm_regulator.dcm_force``, one call (the arguments are theirs; the estimate's sole centres, CoM, CoM
+    velocity, corners and corner velocities come as ``kinematics``, ``KinematicState.record``: one argument
+    for five arrays; the law's state, f_P and its CoP are fields of ``law``), then with ``remaining_s`` >= 0
+    the touchdown error's prediction (into ``law.touchdown``; returns its largest component [m], else 0)."""
     k, w = kinematics[0], law[0]
-    row_reference(row, elapsed_s, w.omega, w.com_height, k.sole_centres, reference, com_reference)
-    dcm_force(law, estimate, reference, kinematics, last_fz, supporting, state, out, cop)
+    dcm_reference(row, 0, elapsed_s, w.omega, w.com_height, k.sole_centres, reference, com_reference)
+    dcm_force(law, estimate, reference, kinematics, last_fz, supporting)
     if remaining_s < 0.0:
         return 0.0
-    return predict_touchdown_error(state, reference, k.corners, supporting, w.omega, w.gain, w.ki, w.margin,
-                                   remaining_s, buffer[G_TOUCHDOWN])
+    return touchdown_dcm_error(law, reference, k.corners, supporting, remaining_s)

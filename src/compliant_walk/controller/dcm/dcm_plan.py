@@ -33,29 +33,46 @@ import numpy as np
 
 from compliant_walk.controller.interface.enums import DOUBLE, LEFT, SINGLE
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.records import new_record, record_dtype
 from compliant_walk.controller.planning.gait_sequencer import FootstepPlan, Phase
-from compliant_walk.controller.static_gait.com_trajectory import REF_ACC, REF_POS, REF_REL, REF_VEL
+from compliant_walk.controller.static_gait.com_trajectory import COM_REFERENCE
 
 # kinds of a phase's piece of the reference
 K_EXP, K_HERMITE, K_HOLD = 0, 1, 2
-# columns of a row of the plan table (one row per phase of the gait sequencer)
-C_KIND, C_DURATION = 0, 1
-C_VRP = 2         # (2) the VRP of a single support, the rest point of a hold [m]
-C_XI0, C_V0 = 4, 6  # (2, 2) DCM [m] and its velocity [m/s] at the phase's start
-C_XI1, C_V1 = 8, 10  # (2, 2) the same at the end (Hermite only)
-C_COM0 = 12       # (2) CoM at the phase's start [m]
-C_FEET = 14       # (2, 2) planned footholds of the left and right foot during the phase [m]
-C_WEIGHT0, C_WEIGHT1 = 18, 19  # the left foot's share of the plan-to-G offset at the start and the end
-N_COLS = 20
-# rows of the (6, 3) reference dcm_reference fills, in G
-R_XI, R_XI_DOT, R_COM, R_COM_VEL, R_VRP, R_OFFSET = 0, 1, 2, 3, 4, 5
-N_REF_ROWS = 6
+# a row of the plan table, one per phase of the gait sequencer (kernels/records.py); x, y in the plan frame
+PHASE = record_dtype(
+    ("kind", "i8"),          # K_EXP, K_HERMITE or K_HOLD
+    ("duration", "f8"),      # [s] (0: a hold)
+    ("vrp", "f8", 2),        # the VRP of a single support, the rest point of a hold [m]
+    ("xi0", "f8", 2),        # DCM at the phase's start [m]
+    ("v0", "f8", 2),         # its velocity [m/s]
+    ("xi1", "f8", 2),        # DCM at the end (Hermite only) [m]
+    ("v1", "f8", 2),         # its velocity [m/s]
+    ("com0", "f8", 2),       # CoM at the phase's start [m]
+    ("feet", "f8", (2, 2)),  # planned footholds of the left and right foot during the phase [m]
+    ("weight0", "f8"),       # the left foot's share of the plan-to-G offset at the start ...
+    ("weight1", "f8"),       # ... and at the end
+)
+# the reference dcm_reference fills, in G (kernels/records.py)
+DCM_REFERENCE = record_dtype(
+    ("xi", "f8", 3),       # the DCM [m]
+    ("xi_dot", "f8", 3),   # its velocity [m/s]
+    ("com", "f8", 3),      # the CoM [m]
+    ("com_vel", "f8", 3),  # its velocity [m/s]
+    ("vrp", "f8", 3),      # the VRP [m]
+    ("offset", "f8", 3),   # the plan-to-G offset [m]
+)
 MIDPOINT = 0.5  # the left foot's share of the offset between two feet
 
 
-def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float) -> np.ndarray:
-    """The (P, N_COLS) table of the reference, one row per phase of ``phases`` (a gait
-    sequencer's plan of a walk of at least one step), columns ``C_*``."""
+def new_dcm_reference() -> np.recarray:
+    """A zero :data:`DCM_REFERENCE`."""
+    return new_record(DCM_REFERENCE)
+
+
+def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float) -> np.recarray:
+    """The table of the reference: a :data:`PHASE` record array, one element per phase of
+    ``phases`` (a gait sequencer's plan of a walk of at least one step)."""
     swings = [p for p in phases if p.kind == SINGLE]
     if not swings:
         raise ValueError("the DCM plan needs at least one step")
@@ -79,42 +96,42 @@ def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float) -> np.ndar
     half = math.exp(-omega * 0.5 * t_ds)
     ss_end = np.array([r[i + 1] + half * (eos[i + 1] - r[i + 1]) for i in range(n)])
     ss_ini = np.array([r[i + 1] + math.exp(-omega * t_ss) * (ss_end[i] - r[i + 1]) for i in range(n)])
-    table = np.zeros((len(phases), N_COLS))
+    table = np.zeros(len(phases), PHASE).view(np.recarray)
     feet = np.array([pos[0], pos[1]])  # current foothold of each foot
     swing_i = 0
     com = r[0].copy()
     for j, phase in enumerate(phases):
         row = table[j]
-        row[C_FEET:C_FEET + 4] = feet.ravel()
+        row.feet = feet
         if phase.kind == SINGLE:
-            row[C_KIND], row[C_DURATION] = K_EXP, phase.duration_s
-            row[C_VRP:C_VRP + 2] = r[swing_i + 1]
-            row[C_XI0:C_XI0 + 2] = ss_ini[swing_i]
-            row[C_V0:C_V0 + 2] = omega * (ss_ini[swing_i] - r[swing_i + 1])
-            row[C_WEIGHT0] = row[C_WEIGHT1] = 1.0 if phase.stance == LEFT else 0.0
+            row.kind, row.duration = K_EXP, phase.duration_s
+            row.vrp = r[swing_i + 1]
+            row.xi0 = ss_ini[swing_i]
+            row.v0 = omega * (ss_ini[swing_i] - r[swing_i + 1])
+            row.weight0 = row.weight1 = 1.0 if phase.stance == LEFT else 0.0
             feet[int(phase.other)] = pos[phase.foothold]
             swing_i += 1
         elif not math.isfinite(phase.duration_s):
-            row[C_KIND], row[C_DURATION] = K_HOLD, 0.0
-            row[C_VRP:C_VRP + 2] = row[C_XI0:C_XI0 + 2] = r[n + 1]
-            row[C_WEIGHT0] = row[C_WEIGHT1] = MIDPOINT
+            row.kind, row.duration = K_HOLD, 0.0
+            row.vrp = row.xi0 = r[n + 1]
+            row.weight0 = row.weight1 = MIDPOINT
         else:
-            row[C_KIND], row[C_DURATION] = K_HERMITE, phase.duration_s
+            row.kind, row.duration = K_HERMITE, phase.duration_s
             first, last = swing_i == 0, swing_i == n
             xi0 = r[0] if first else ss_end[swing_i - 1]
             v0 = np.zeros(2) if first else omega * (xi0 - r[swing_i])
             xi1 = r[n + 1] if last else ss_ini[swing_i]
             v1 = np.zeros(2) if last else omega * (xi1 - r[swing_i + 1])
-            row[C_XI0:C_XI0 + 2], row[C_V0:C_V0 + 2] = xi0, v0
-            row[C_XI1:C_XI1 + 2], row[C_V1:C_V1 + 2] = xi1, v1
+            row.xi0, row.v0 = xi0, v0
+            row.xi1, row.v1 = xi1, v1
             before = MIDPOINT if first else (1.0 if swings[swing_i - 1].stance == LEFT else 0.0)
             after = MIDPOINT if last else (1.0 if swings[swing_i].stance == LEFT else 0.0)
-            row[C_WEIGHT0], row[C_WEIGHT1] = before, after
-        row[C_COM0:C_COM0 + 2] = com
+            row.weight0, row.weight1 = before, after
+        row.com0 = com
         if math.isfinite(phase.duration_s):
-            out = np.zeros((N_REF_ROWS, 3))
-            plan_reference(row, phase.duration_s, omega, out)
-            com = out[R_COM, :2].copy()
+            out = new_dcm_reference()
+            plan_reference(table, j, phase.duration_s, omega, out)
+            com = out[0].com[:2].copy()
     return table
 
 
@@ -126,24 +143,26 @@ def _stance_footholds(plan: FootstepPlan, swings: list[Phase]) -> list[int]:
     return out
 
 
-@kernel("void(f8[:], f8, f8, f8[:, :])", writes=("out",))
-def plan_reference(row, elapsed_s, omega, out):
-    """Rows R_XI .. R_VRP of ``out`` (x, y only) in the plan frame, ``elapsed_s`` [s] into
-    the phase of ``row`` (clamped to its duration); positions [m], velocities [m/s]."""
-    kind, duration = row[C_KIND], row[C_DURATION]
+@kernel("void(table, i8, f8, f8, reference)", writes=("out",), records={"table": PHASE, "reference": DCM_REFERENCE})
+def plan_reference(table, index, elapsed_s, omega, out):
+    """The DCM, its velocity, the CoM, its velocity and the VRP of ``out`` (x, y only) in the plan
+    frame, ``elapsed_s`` [s] into the phase ``index`` of ``table`` (clamped to its duration);
+    positions [m], velocities [m/s]."""
+    row, o = table[index], out[0]
+    kind, duration = row.kind, row.duration
     t = min(max(elapsed_s, 0.0), duration)
     for i in range(2):
-        x0 = row[C_COM0 + i]
+        x0 = row.com0[i]
         if kind == K_EXP:
-            r = row[C_VRP + i]
-            a = row[C_XI0 + i] - r
+            r = row.vrp[i]
+            a = row.xi0[i] - r
             grow, fade = math.exp(omega * t), math.exp(-omega * t)
             xi, xi_dot, vrp = r + grow * a, omega * grow * a, r
             b = x0 - r - 0.5 * a
             com = r + 0.5 * a * grow + b * fade
             com_vel = 0.5 * omega * a * grow - omega * b * fade
         elif kind == K_HERMITE:
-            p0, v0, p1, v1 = row[C_XI0 + i], row[C_V0 + i], row[C_XI1 + i], row[C_V1 + i]
+            p0, v0, p1, v1 = row.xi0[i], row.v0[i], row.xi1[i], row.v1[i]
             d = duration
             c2 = (3.0 * (p1 - p0) - (2.0 * v0 + v1) * d) / (d * d)
             c3 = (2.0 * (p0 - p1) + (v0 + v1) * d) / (d * d * d)
@@ -159,47 +178,44 @@ def plan_reference(row, elapsed_s, omega, out):
             com = q + (x0 - q0) * fade
             com_vel = q_dot - omega * (x0 - q0) * fade
         else:
-            xi, xi_dot, vrp = row[C_XI0 + i], 0.0, row[C_XI0 + i]
+            xi, xi_dot, vrp = row.xi0[i], 0.0, row.xi0[i]
             fade = math.exp(-omega * max(elapsed_s, 0.0))
             com = xi + (x0 - xi) * fade
             com_vel = -omega * (x0 - xi) * fade
-        out[R_XI, i], out[R_XI_DOT, i], out[R_COM, i] = xi, xi_dot, com
-        out[R_COM_VEL, i], out[R_VRP, i] = com_vel, vrp
+        o.xi[i], o.xi_dot[i], o.com[i] = xi, xi_dot, com
+        o.com_vel[i], o.vrp[i] = com_vel, vrp
 
 
-@kernel("void(f8[:], f8, f8, f8, f8[:, :], f8[:, :], f8[:, :])", writes=("out", "com_reference"))
-def row_reference(row, elapsed_s, omega, com_height, sole_centres, out, com_reference):
-    """:func:`dcm_reference` of the phase whose table row is ``row``."""
-    plan_reference(row, elapsed_s, omega, out)
-    duration = row[C_DURATION]
+@kernel("void(table, i8, f8, f8, f8, f8[:, :], reference, com_reference)", writes=("out", "com_reference"),
+        records={"table": PHASE, "reference": DCM_REFERENCE, "com_reference": COM_REFERENCE})
+def dcm_reference(table, index, elapsed_s, omega, com_height, sole_centres, out, com_reference):
+    """This cycle's reference in G into ``out`` (:data:`DCM_REFERENCE`): DCM [m], its velocity
+    [m/s], CoM [m] (z: ``com_height`` above the feet) and its velocity, VRP [m] (z: the
+    feet's height), and the plan-to-G offset [m]. ``index``: the phase of ``table``, ``elapsed_s`` [s]
+    into it; ``sole_centres`` (2, 3): the measured sole centres in G. ``com_reference``
+    (com_trajectory.COM_REFERENCE) receives the CoM reference: ``pos`` the CoM in G, ``vel`` its
+    velocity, ``rel`` and ``acc`` zero."""
+    plan_reference(table, index, elapsed_s, omega, out)
+    row, o, c = table[index], out[0], com_reference[0]
+    duration = row.duration
     s = 1.0
     if duration > 0.0:
         u = min(max(elapsed_s / duration, 0.0), 1.0)
         s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)  # a quintic blend of the offset over the phase
-    w_left = row[C_WEIGHT0] + s * (row[C_WEIGHT1] - row[C_WEIGHT0])
+    w_left = row.weight0 + s * (row.weight1 - row.weight0)
+    offset = o.offset
     for i in range(3):
-        plan_left = row[C_FEET + i] if i < 2 else 0.0
-        plan_right = row[C_FEET + 2 + i] if i < 2 else 0.0
-        out[R_OFFSET, i] = (w_left * (sole_centres[0, i] - plan_left)
-                            + (1.0 - w_left) * (sole_centres[1, i] - plan_right))
-    ground = out[R_OFFSET, 2]
-    for k in (R_XI, R_COM, R_VRP):
-        out[k, 0] += out[R_OFFSET, 0]
-        out[k, 1] += out[R_OFFSET, 1]
-    out[R_XI, 2] = out[R_COM, 2] = ground + com_height
-    out[R_VRP, 2] = ground
-    out[R_XI_DOT, 2] = out[R_COM_VEL, 2] = 0.0
+        plan_left = row.feet[0, i] if i < 2 else 0.0
+        plan_right = row.feet[1, i] if i < 2 else 0.0
+        offset[i] = (w_left * (sole_centres[0, i] - plan_left)
+                     + (1.0 - w_left) * (sole_centres[1, i] - plan_right))
+    ground = offset[2]
+    for point in (o.xi, o.com, o.vrp):
+        point[0] += offset[0]
+        point[1] += offset[1]
+    o.xi[2] = o.com[2] = ground + com_height
+    o.vrp[2] = ground
+    o.xi_dot[2] = o.com_vel[2] = 0.0
     for i in range(3):
-        com_reference[REF_POS, i], com_reference[REF_VEL, i] = out[R_COM, i], out[R_COM_VEL, i]
-        com_reference[REF_REL, i] = com_reference[REF_ACC, i] = 0.0
-
-
-@kernel("void(f8[:, :], i8, f8, f8, f8, f8[:, :], f8[:, :], f8[:, :])", writes=("out", "com_reference"))
-def dcm_reference(table, index, elapsed_s, omega, com_height, sole_centres, out, com_reference):
-    """This cycle's reference in G: rows ``R_*`` of ``out`` (6, 3): DCM [m], its velocity
-    [m/s], CoM [m] (z: ``com_height`` above the feet) and its velocity, VRP [m] (z: the
-    feet's height), and the plan-to-G offset [m]. ``index``: the phase, ``elapsed_s`` [s]
-    into it; ``sole_centres`` (2, 3): the measured sole centres in G. ``com_reference``
-    (4, 3) receives the CoM reference in the rows of com_trajectory (REF_POS the CoM in G,
-    REF_VEL its velocity, REF_REL and REF_ACC zero)."""
-    row_reference(table[index], elapsed_s, omega, com_height, sole_centres, out, com_reference)
+        c.pos[i], c.vel[i] = o.com[i], o.com_vel[i]
+        c.rel[i] = c.acc[i] = 0.0

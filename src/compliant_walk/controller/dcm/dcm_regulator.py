@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from compliant_walk.controller.dcm.dcm_plan import R_COM, R_XI, R_XI_DOT
+from compliant_walk.controller.dcm.dcm_plan import DCM_REFERENCE
 from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE, KinematicState
 from compliant_walk.controller.estimation.model_error import MODEL_ERROR, ModelErrorEstimate, correct_f_p
 from compliant_walk.controller.kernels.jit import kernel
@@ -32,7 +32,8 @@ from compliant_walk.controller.kernels.records import new_record, record_dtype
 from compliant_walk.controller.static_gait.com_regulator import support_motion
 
 CLIP_MARGIN_M = 0.01  # the commanded CoP stays this far inside the support polygon [m]
-# the law's gains (kernels/records.py), fixed at construction
+# the law's record (kernels/records.py): its gains, fixed at construction, then its state across
+# cycles and what it computed last cycle
 DCM_LAW = record_dtype(
     ("gain", "f8"),            # k, the DCM error's decay rate [1/s]
     ("omega", "f8"),           # the pendulum's sqrt(g / z_c) [1/s]
@@ -49,13 +50,17 @@ DCM_LAW = record_dtype(
     ("leak", "f8"),            # 1 / the integral's leak time [1/s] (0: no leak)
     ("integral_limit", "f8"),  # the integral's bound [m s]
     ("period", "f8"),          # the control period [s]
+    ("filtered", "f8", 3),     # last cycle's f_P before the clip [N] (the low-pass's state; f_zP = 0: none yet)
+    ("integral", "f8", 3),     # the DCM error's integral [m s] (x, y)
+    ("desired", "f8", 3),      # this cycle's CoM for the weight estimate's correction (x, y: the CoM's) [m]
+    ("xi", "f8", 3),           # the measured DCM in G [m] (z: the CoM's height)
+    ("p_cmd", "f8", 3),        # the commanded CoP before the clip [m] (z: the ground's)
+    ("p_clipped", "f8", 3),    # ... and after it [m]
+    ("f_p", "f8", 3),          # this cycle's f_P [N]
+    ("cop", "f8", 3),          # its CoP from the CoM [m] (z: the ground's depth)
+    ("touchdown", "f8", 2),    # the DCM error predicted at touchdown (step_recovery.touchdown_dcm_error) [m, G]
 )
 N_CORNERS = 8
-# rows of the (6, 3) state: last cycle's f_P before the clip [N] (the low-pass's), the DCM error's
-# integral [m s] (x, y), a scratch row, then what the law computed: the measured DCM, the
-# commanded CoP before and after the clip, in G [m]
-S_F_P, S_INTEGRAL, S_SCRATCH, O_XI, O_P_CMD, O_P_CLIPPED = range(6)
-N_STATE_ROWS = 6
 
 
 class DcmRegulator:
@@ -64,18 +69,17 @@ class DcmRegulator:
     def __init__(self, *, mass_kg: float, gravity_m_s2: float, com_height_m: float, gain_per_s: float,
                  height_gains: tuple[float, float], filter_s: float, period_s: float,
                  integral: tuple[float, float, float] = (0.0, 0.0, 0.1),
-                 vertical_fraction: tuple[float, float] = (0.3, 2.5), state: np.ndarray | None = None):
+                 vertical_fraction: tuple[float, float] = (0.3, 2.5)):
         """``com_height_m``: z_c, whence the pendulum's omega = sqrt(g / z_c) [1/s]; ``gain_per_s``: k,
         the DCM error's decay rate [1/s]; ``height_gains``: Kp_z, Kd_z [1/s^2, 1/s];
         ``filter_s``: the low-pass's time constant [s] (0: none); ``integral``: k_i [1/s^2], the
         leak's time constant [s] (0: none) and the bound [m s] of the DCM error's integral;
-        ``vertical_fraction``: f_zP's bounds (min, max) in m g; ``state``: a zeroed (N_STATE_ROWS, 3)
-        buffer for the state (None: a new one)."""
+        ``vertical_fraction``: f_zP's bounds (min, max) in m g."""
         if min(mass_kg, gravity_m_s2, com_height_m, period_s) <= 0.0 or gain_per_s < 0.0 or filter_s < 0.0:
             raise ValueError("mass, gravity, CoM height and period must be > 0, gain and filter >= 0")
         ki_per_s2, leak_s, integral_limit_m = integral
         self.omega_per_s = math.sqrt(gravity_m_s2 / com_height_m)
-        self.law = new_record(DCM_LAW)  # the kernel's gains, :data:`DCM_LAW`
+        self.law = new_record(DCM_LAW)  # the kernel's gains and state, :data:`DCM_LAW` (f_zP = 0: no f_P yet)
         w = self.law[0]
         w.gain, w.omega, w.com_height, w.mass, w.gravity = gain_per_s, self.omega_per_s, com_height_m, mass_kg, gravity_m_s2
         w.kp_z, w.kd_z = height_gains
@@ -84,23 +88,22 @@ class DcmRegulator:
         w.min_fraction, w.max_fraction = vertical_fraction
         w.ki, w.leak = ki_per_s2, 1.0 / leak_s if leak_s > 0.0 else 0.0
         w.integral_limit, w.period = integral_limit_m, period_s
-        self.law.flags.writeable = False
-        self.state = np.zeros((N_STATE_ROWS, 3)) if state is None else state  # rows S_* and O_* (f_zP = 0: no f_P yet)
         self.corner_loads = np.ones(N_CORNERS)  # last cycle's vertical corner forces [N]
 
     def update(self, reference: np.ndarray, state: KinematicState, supporting: np.ndarray,
                estimate: ModelErrorEstimate) -> tuple[np.ndarray, np.ndarray]:
         """This cycle's f_P (3,) [N] and CoP (3,) [m, from the CoM] (fresh arrays) from the
-        (6, 3) reference of ``dcm_plan.dcm_reference``, the estimator's ``state`` and the model-error
-        estimate; call :meth:`loads_applied` once the corner forces are known."""
-        out, cop = np.empty(3), np.empty(3)
-        dcm_force(self.law, estimate.record, reference, state.record, self.corner_loads, supporting, self.state, out, cop)
-        return out, cop
+        reference of ``dcm_plan.dcm_reference`` (a DCM_REFERENCE record), the estimator's ``state``
+        and the model-error estimate; call :meth:`loads_applied` once the corner forces are known."""
+        dcm_force(self.law, estimate.record, reference, state.record, self.corner_loads, supporting)
+        w = self.law[0]
+        return w.f_p.copy(), w.cop.copy()
 
     @property
     def points(self) -> np.ndarray:
-        """(3, 3) last cycle's measured DCM, commanded CoP and clipped CoP, in G [m] (rows of the state)."""
-        return self.state[O_XI:O_P_CLIPPED + 1]
+        """(3, 3) last cycle's measured DCM, commanded CoP and clipped CoP, in G [m] (a copy)."""
+        w = self.law[0]
+        return np.array([w.xi, w.p_cmd, w.p_clipped])
 
     def loads_applied(self, corner_fz: np.ndarray) -> None:
         """This cycle's (8,) vertical corner forces [N] (kept, not copied)."""
@@ -183,45 +186,45 @@ def clip_to_support(x, y, corners, supporting, margin):
     return bx, by
 
 
-@kernel("void(law, estimate, f8[:, :], kinematics, f8[:], b1[:], f8[:, :], f8[:], f8[:])",
-        writes=("estimate", "state", "out", "cop"),
-        records={"law": DCM_LAW, "estimate": MODEL_ERROR, "kinematics": KINEMATIC_STATE})
-def dcm_force(law, estimate, reference, kinematics, last_fz, supporting, state, out, cop):
-    """One cycle of :class:`DcmRegulator` (a kernel): ``law`` its gains (:data:`DCM_LAW`),
-    ``estimate`` the model-error estimate's record (its own kernel, correct_f_p, corrects f_P),
-    ``kinematics`` the estimator's record; ``state`` rows ``S_*``, ``O_*`` (kept
-    across cycles: the low-pass's f_P and the integral), ``out`` receives f_P [N] and ``cop``
-    its CoP from the CoM [m] (z: the ground's depth)."""
-    w, k = law[0], kinematics[0]
+@kernel("void(law, estimate, reference, kinematics, f8[:], b1[:])", writes=("law", "estimate"),
+        records={"law": DCM_LAW, "estimate": MODEL_ERROR, "reference": DCM_REFERENCE, "kinematics": KINEMATIC_STATE})
+def dcm_force(law, estimate, reference, kinematics, last_fz, supporting):
+    """One cycle of :class:`DcmRegulator` (a kernel): ``law`` its gains and state (:data:`DCM_LAW`:
+    the low-pass's f_P and the integral kept across cycles; f_P [N] into ``f_p``, its CoP from the
+    CoM [m] into ``cop``), ``estimate`` the model-error estimate's record (its own kernel,
+    correct_f_p, corrects f_P), ``reference`` this cycle's (dcm_plan.DCM_REFERENCE), ``kinematics``
+    the estimator's record."""
+    w, k, ref = law[0], kinematics[0], reference[0]
     com, com_vel, corners, corner_vel = k.com, k.com_vel, k.corners, k.corner_vel
-    f_p, integral, desired, points = state[S_F_P], state[S_INTEGRAL], state[S_SCRATCH], state[O_XI:]
+    f_p, integral, desired, out, cop = w.filtered, w.integral, w.desired, w.f_p, w.cop
+    xi_measured, p_cmd_out, p_clipped = w.xi, w.p_cmd, w.p_clipped
     gain, omega, mass, gravity = w.gain, w.omega, w.mass, w.gravity
     support_vel = np.zeros(3)
     ground = support_motion(corners, corner_vel, last_fz, supporting, support_vel)
     height = max(com[2] - ground, 0.1)
     weight = mass * gravity
     vz = com_vel[2] - support_vel[2]
-    fz = mass * (gravity + w.kp_z * (reference[R_COM, 2] - com[2]) - w.kd_z * vz)
+    fz = mass * (gravity + w.kp_z * (ref.com[2] - com[2]) - w.kd_z * vz)
     fz = min(max(fz, w.min_fraction * weight), w.max_fraction * weight)
     new = np.empty(3)
     for i in range(2):
         xi = com[i] + (com_vel[i] - support_vel[i]) / omega
-        error = xi - reference[R_XI, i]
+        error = xi - ref.xi[i]
         integral[i] += w.period * (error - w.leak * integral[i])
         bound = w.integral_limit
         integral[i] = min(max(integral[i], -bound), bound)
-        p_cmd = xi + (gain * error + w.ki * integral[i] - reference[R_XI_DOT, i]) / omega
-        points[0, i], points[1, i] = xi, p_cmd
+        p_cmd = xi + (gain * error + w.ki * integral[i] - ref.xi_dot[i]) / omega
+        xi_measured[i], p_cmd_out[i] = xi, p_cmd
         new[i] = fz * (com[i] - p_cmd) / height
     new[2] = fz
-    points[0, 2], points[1, 2] = com[2], ground
+    xi_measured[2], p_cmd_out[2] = com[2], ground
     alpha = w.alpha if f_p[2] > 0.0 else 1.0
     for i in range(3):
         f_p[i] += alpha * (new[i] - f_p[i])
-    desired[0], desired[1], desired[2] = com[0], com[1], reference[R_COM, 2]  # the weight only
+    desired[0], desired[1], desired[2] = com[0], com[1], ref.com[2]  # the weight only
     cop[2] = ground - com[2]
     correct_f_p(estimate, desired, com, f_p, out, cop)
     px, py = clip_to_support(com[0] + cop[0], com[1] + cop[1], corners, supporting, w.margin)
-    points[2, 0], points[2, 1], points[2, 2] = px, py, ground
+    p_clipped[0], p_clipped[1], p_clipped[2] = px, py, ground
     cop[0], cop[1] = px - com[0], py - com[1]
     out[0], out[1] = out[2] * cop[0] / cop[2], out[2] * cop[1] / cop[2]

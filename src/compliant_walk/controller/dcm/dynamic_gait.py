@@ -10,7 +10,7 @@ from compliant_walk.controller.dcm.dcm_gait import DcmGait, contact_ramp_s
 from compliant_walk.controller.dcm.step_recovery import StepRecovery
 from compliant_walk.controller.interface.enums import SINGLE, Foot
 from compliant_walk.controller.interface.gait import Gait, GaitContext, Hold
-from compliant_walk.controller.static_gait.com_trajectory import N_REF_ROWS
+from compliant_walk.controller.static_gait.com_trajectory import new_com_reference
 
 
 class DynamicGait(Gait):
@@ -21,10 +21,10 @@ class DynamicGait(Gait):
         cfg = ctx.config
         self.sequencer, self.swing, self.model_error, self.period_s = ctx.sequencer, ctx.swing, ctx.model_error, ctx.period_s
         self.dcm = DcmGait(ctx.sequencer, cfg, ctx.mass_kg, ctx.gravity_m_s2, ctx.period_s)
-        self.recovery = StepRecovery(cfg, self.dcm.omega_per_s, self.dcm.touchdown_error) if cfg.recovery.enabled else None
+        self.recovery = StepRecovery(cfg, self.dcm.touchdown_error) if cfg.recovery.enabled else None
         self.regulator = self.dcm.regulator
         self.ramp_s = contact_ramp_s(cfg, ctx.gait.double_support_s)  # the corner-force ramps [s]
-        self.reference = np.zeros((N_REF_ROWS, 3))  # the CoM reference of this cycle's DCM reference
+        self.reference = new_com_reference()  # the CoM reference of this cycle's DCM reference
         self.trunk_gains = ctx.torque_gains  # the configured, every cycle
 
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:

@@ -32,15 +32,13 @@ import math
 
 import numpy as np
 
-from compliant_walk.controller.dcm.dcm_plan import R_VRP, R_XI
-from compliant_walk.controller.dcm.dcm_regulator import CLIP_MARGIN_M, O_XI, S_INTEGRAL
+from compliant_walk.controller.dcm.dcm_plan import DCM_REFERENCE
+from compliant_walk.controller.dcm.dcm_regulator import DCM_LAW
 from compliant_walk.controller.interface.enums import LEFT, Foot
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.params.footsteps import rotate_xy
 
-P_GAIN, P_KI, P_OMEGA, P_MARGIN = range(4)  # the prediction's parameters: k [1/s], k_i [1/s^2], omega [1/s], margin [m]
-N_PARAMS = 4
 N_CORNERS = 8
 EULER_STEP_S = 0.005  # the prediction's integration step [s]
 RETARGET_STEP_M = 0.005  # a swing is retargeted again once the foothold it needs moved this far [m]
@@ -52,15 +50,22 @@ PERSIST_CYCLES = 5  # a swing is first retargeted once the trigger was exceeded 
 DEADBAND_SHARE = 0.5  # the foothold moves by the predicted error less this share of the trigger, per axis
 
 
-@kernel("f8(f8[:, :], f8[:, :], f8[:, :], b1[:], f8, f8, f8, f8, f8, f8[:])", writes=("out",))
-def predict_touchdown_error(regulator_state, reference, corners, supporting, omega, gain, ki, margin, remaining_s, out):
-    """:func:`touchdown_dcm_error` with its parameters as numbers: ``omega`` [1/s], the law's ``gain`` k
-    [1/s] and ``ki`` [1/s^2], the clip's ``margin`` [m] (dcm_gait.dcm_cycle calls it with the law's own)."""
+@kernel("f8(law, reference, f8[:, :], b1[:], f8)", writes=("law",),
+        records={"law": DCM_LAW, "reference": DCM_REFERENCE})
+def touchdown_dcm_error(law, reference, corners, supporting, remaining_s):
+    """The DCM error predicted at touchdown, ``remaining_s`` [s] from now, into ``law.touchdown``
+    [m, G]; returns its largest component's magnitude [m]. ``law``: the DCM law's record
+    (dcm_regulator.DCM_LAW: its omega [1/s], gain k [1/s], k_i [1/s^2] and clip margin [m], the
+    measured DCM ``xi`` and the error's ``integral``); ``reference``: this cycle's DCM reference
+    (dcm_plan.DCM_REFERENCE: its ``xi`` and ``vrp``); ``corners`` (8, 3) in G with the ``supporting``
+    mask: the stance foot."""
+    w, ref = law[0], reference[0]
+    omega, gain, ki, margin, out = w.omega, w.gain, w.ki, w.margin, w.touchdown
     n = max(1, int(math.ceil(remaining_s / EULER_STEP_S)))
     h = max(remaining_s, 0.0) / n
     largest = 0.0
     for i in range(2):
-        r = reference[R_VRP, i]
+        r = ref.vrp[i]
         lo, hi = 1e300, -1e300
         for k in range(N_CORNERS):
             if supporting[k]:
@@ -70,25 +75,14 @@ def predict_touchdown_error(regulator_state, reference, corners, supporting, ome
         lo, hi = lo - r + margin, hi - r - margin
         if hi < lo:
             lo = hi = 0.5 * (lo + hi)
-        e = regulator_state[O_XI, i] - reference[R_XI, i]
-        bias = ki * regulator_state[S_INTEGRAL, i] / omega
+        e = w.xi[i] - ref.xi[i]
+        bias = ki * w.integral[i] / omega
         for _ in range(n):
             c = min(max(e * (1.0 + gain / omega) + bias, lo), hi)
             e += h * omega * (e - c)
         out[i] = e
         largest = max(largest, abs(e))
     return largest
-
-
-@kernel("f8(f8[:, :], f8[:, :], f8[:, :], b1[:], f8[:], f8, f8[:])", writes=("out",))
-def touchdown_dcm_error(regulator_state, reference, corners, supporting, params, remaining_s, out):
-    """The DCM error predicted at touchdown, ``remaining_s`` [s] from now, into ``out`` (2,)
-    [m, G]; returns its largest component's magnitude [m]. ``regulator_state``: the DCM
-    law's state (rows dcm_regulator.O_XI, S_INTEGRAL); ``reference``: this cycle's DCM
-    reference (rows dcm_plan.R_XI, R_VRP); ``corners`` (8, 3) in G with the ``supporting``
-    mask: the stance foot; ``params``: rows P_*."""
-    return predict_touchdown_error(regulator_state, reference, corners, supporting, params[P_OMEGA], params[P_GAIN],
-                                   params[P_KI], params[P_MARGIN], remaining_s, out)
 
 
 def capture_foothold(planned_rel_stance: np.ndarray, touchdown_error: np.ndarray, swing: Foot,
@@ -116,14 +110,9 @@ class StepRecovery:
     """The per-swing state of stepping to recover: call :meth:`reset` at each lift-off and
     :meth:`update` every single-support cycle after the DCM law."""
 
-    def __init__(self, config: ControllerConfig, omega_per_s: float, error: np.ndarray | None = None):
+    def __init__(self, config: ControllerConfig, error: np.ndarray | None = None):
         """``error``: the (2,) buffer the prediction is written to (DcmGait.touchdown_error; None: a new one)."""
         self.config = config
-        params = np.empty(N_PARAMS)
-        params[P_GAIN], params[P_KI], params[P_OMEGA] = config.dcm.gain_per_s, config.dcm.ki_per_s2, omega_per_s
-        params[P_MARGIN] = CLIP_MARGIN_M
-        params.flags.writeable = False
-        self.params = params
         self.error = np.zeros(2) if error is None else error  # the last predicted touchdown DCM error [m, G]
         self.active = False  # whether this swing has been retargeted
         self.enabled = True  # whether this swing may be (not the walk's last)

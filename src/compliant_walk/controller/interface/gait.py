@@ -66,8 +66,8 @@ class Gait(abc.ABC):
     """One gait's part of the cycle (see the module's docstring for the order of the calls).
 
     Attributes every gait has:
-        reference: (4, 3) this cycle's CoM reference in the rows of
-            ``static_gait.com_trajectory`` (REF_POS the desired CoM in G [m]).
+        reference: this cycle's CoM reference, a ``static_gait.com_trajectory.COM_REFERENCE``
+            record (``reference[0].pos`` the desired CoM in G [m]).
         ramp_s: the corner-load ramps of its double supports [s].
         trunk_gains: the gains of (1d) this cycle (a ``torques.joint_torques.GAINS`` record),
             set by :meth:`ground_force`.
@@ -75,7 +75,7 @@ class Gait(abc.ABC):
             ``loads_applied(fz)``, this cycle's (8,) vertical corner forces [N] (kept, not copied).
     """
 
-    reference: np.ndarray
+    reference: np.recarray
     ramp_s: float
     trunk_gains: np.recarray
 

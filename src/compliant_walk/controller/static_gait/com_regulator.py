@@ -27,7 +27,7 @@ from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE, Kin
 from compliant_walk.controller.estimation.model_error import MODEL_ERROR, ModelErrorEstimate, correct_f_p
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.records import new_record, record_dtype
-from compliant_walk.controller.static_gait.com_trajectory import REF_ACC, REF_POS, REF_VEL
+from compliant_walk.controller.static_gait.com_trajectory import COM_REFERENCE, check_com_reference
 
 N_CORNERS = 8
 # the regulator's record (kernels/records.py): its gains, then its state across cycles
@@ -45,7 +45,8 @@ COM_REGULATOR = record_dtype(
     ("error_xy", "f8", 2),      # last cycle's horizontal CoM error, desired - estimated [m]
     ("support_vel", "f8", 3),   # the low-passed support velocity [m/s] (nan: none yet)
 )
-_RECORDS = {"regulator": COM_REGULATOR, "kinematics": KINEMATIC_STATE, "estimate": MODEL_ERROR}
+_RECORDS = {"regulator": COM_REGULATOR, "kinematics": KINEMATIC_STATE, "estimate": MODEL_ERROR,
+            "reference": COM_REFERENCE}
 
 
 class ComRegulator:
@@ -106,7 +107,7 @@ class ComRegulator:
             self._checked = True
         self.f_p = f_p
         if estimate is None:
-            regulate(self.record, reference, state.record, self.corner_loads, supporting, f_p, cop)
+            regulate.unchecked(self.record, reference, state.record, self.corner_loads, supporting, f_p, cop)
             return f_p, cop
         corrected = np.empty(3)  # one call for both blocks (numba's dispatch costs about 1 us per call here)
         regulate_corrected.unchecked(self.record, estimate.record, reference, state.record, self.corner_loads,
@@ -131,7 +132,7 @@ class ComRegulator:
         explicitly (the regulator's own is neither read nor changed).
 
         Args:
-            reference: (4, 3) from (1a), rows ``com_trajectory.REF_*``: desired CoM from the
+            reference: from (1a), a ``com_trajectory.COM_REFERENCE`` record: desired CoM from the
                 anchor (unused), desired velocity [m/s], acceleration [m/s^2], desired CoM in G [m].
             com, com_vel: (3,) estimated CoM [m] and its velocity [m/s] in G (trunk at rest).
             corners, corner_vel: (8, 3) sole corners in G [m] and their velocities [m/s].
@@ -155,11 +156,13 @@ class ComRegulator:
             error_xy[:] = regulator[0].error_xy
 
 
-_SHAPES = ((4, 3), (3,), (3,), (N_CORNERS, 3), (N_CORNERS, 3), (N_CORNERS,), (N_CORNERS,), (3,), (3,))
+_SHAPES = ((3,), (3,), (N_CORNERS, 3), (N_CORNERS, 3), (N_CORNERS,), (N_CORNERS,), (3,), (3,))
 
 
-def _check(*arrays: np.ndarray) -> None:
-    """The shapes the kernel reads by index (it checks no bounds; numba's dispatch checks the dtypes)."""
+def _check(reference: np.ndarray, *arrays: np.ndarray) -> None:
+    """The reference's record and the shapes the kernel reads by index (it checks no bounds; numba's
+    dispatch checks the dtypes)."""
+    check_com_reference(reference)
     shapes = tuple(a.shape for a in arrays)
     if shapes != _SHAPES:
         raise ValueError(f"ComRegulator.ground_force: shapes {shapes}, expected {_SHAPES}")
@@ -192,14 +195,14 @@ def support_motion(corners, corner_vel, last_fz, supporting, support_vel):
     return height
 
 
-@kernel("void(regulator, f8[:, :], kinematics, f8[:], b1[:], f8[:], f8[:])", writes=("regulator", "f_p", "cop"),
+@kernel("void(regulator, reference, kinematics, f8[:], b1[:], f8[:], f8[:])", writes=("regulator", "f_p", "cop"),
         records=_RECORDS)
 def regulate(regulator, reference, kinematics, last_fz, supporting, f_p, cop):
     """(1b) as a kernel; see :meth:`ComRegulator.ground_force` (``regulator``: :attr:`ComRegulator.record`,
     ``kinematics``: the estimator's record, whence the CoM, the corners and their velocities). Its
     ``support_vel`` (3,) holds last cycle's low-passed support velocity [m/s] (nan: none yet, then
     this cycle's is taken as it is), this cycle's on return; ``error_xy`` receives the error."""
-    r, k = regulator[0], kinematics[0]
+    r, k, ref = regulator[0], kinematics[0], reference[0]
     com, com_vel, corners, corner_vel = k.com, k.com_vel, k.corners, k.corner_vel
     error_xy, support_vel, kp, kd = r.error_xy, r.support_vel, r.kp, r.kd
     mass, error_limit = r.mass, r.error_limit
@@ -213,15 +216,15 @@ def regulate(regulator, reference, kinematics, last_fz, supporting, f_p, cop):
         support_vel[i] = measured[i] if beta >= 1.0 else support_vel[i] + beta * (measured[i] - support_vel[i])
     error = np.empty(3)
     for i in range(3):
-        error[i] = reference[REF_POS, i] - com[i]
+        error[i] = ref.pos[i] - com[i]
     error_xy[0], error_xy[1] = error[0], error[1]
     horizontal = math.hypot(error[0], error[1])
     if horizontal > error_limit:
         error[0] *= error_limit / horizontal
         error[1] *= error_limit / horizontal
     for i in range(3):
-        acc = reference[REF_ACC, i] if feedforward else 0.0
-        vel = reference[REF_VEL, i] if feedforward else 0.0
+        acc = ref.acc[i] if feedforward else 0.0
+        vel = ref.vel[i] if feedforward else 0.0
         f_p[i] = mass * (kp[i] * error[i] + kd[i] * (vel - (com_vel[i] - support_vel[i])) + acc)
     weight = mass * r.gravity
     f_p[2] = min(max(f_p[2] + weight, min_fraction * weight), max_fraction * weight)
@@ -232,11 +235,11 @@ def regulate(regulator, reference, kinematics, last_fz, supporting, f_p, cop):
     cop[0], cop[1], cop[2] = depth * f_p[0] / f_p[2], depth * f_p[1] / f_p[2], depth
 
 
-@kernel("void(regulator, estimate, f8[:, :], kinematics, f8[:], b1[:], f8[:], f8[:], f8[:])",
+@kernel("void(regulator, estimate, reference, kinematics, f8[:], b1[:], f8[:], f8[:], f8[:])",
         writes=("regulator", "estimate", "f_p", "cop", "corrected"), records=_RECORDS)
 def regulate_corrected(regulator, estimate, reference, kinematics, last_fz, supporting, f_p, cop, corrected):
     """:func:`regulate`, then the model-error estimate's own kernel, :func:`correct_f_p`, on its f_P:
     ``f_p`` is the regulator's (low-passed) f_P, ``corrected`` f_P + m a [N]; ``cop`` is
     that of ``corrected``. ``estimate``: :attr:`ModelErrorEstimate.record`."""
     regulate(regulator, reference, kinematics, last_fz, supporting, f_p, cop)
-    correct_f_p(estimate, reference[REF_POS], kinematics[0].com, f_p, corrected, cop)
+    correct_f_p(estimate, reference[0].pos, kinematics[0].com, f_p, corrected, cop)

@@ -25,10 +25,13 @@ from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.records import new_record, record_dtype
 from compliant_walk.controller.params.modes import ComProfile
 
-# rows of the (4, 3) reference that segment_reference fills (and the CoM regulator reads)
-REF_REL, REF_VEL, REF_ACC, REF_POS = 0, 1, 2, 3  # CoM from the anchor [m], velocity [m/s], acceleration [m/s^2], CoM in G [m]
-N_REF_ROWS = 4
-_REF_SHAPE = (N_REF_ROWS, 3)
+# the CoM reference that segment_reference fills and the CoM regulator reads (kernels/records.py)
+COM_REFERENCE = record_dtype(
+    ("rel", "f8", 3),  # the desired CoM from the anchor's sole centre [m, G axes]
+    ("vel", "f8", 3),  # its velocity [m/s]
+    ("acc", "f8", 3),  # its acceleration [m/s^2]
+    ("pos", "f8", 3),  # the desired CoM in G [m]
+)
 # what segment_reference reads of a ComSegment (kernels/records.py)
 SEGMENT = record_dtype(
     ("duration", "f8"),        # [s] (0: a hold)
@@ -38,6 +41,18 @@ SEGMENT = record_dtype(
     ("midpoint", "i8"),        # 1: the goal is from the midpoint of anchor and target
     ("quintic", "i8"),         # 1: the quintic profile, 0: the cubic
 )
+
+
+def new_com_reference() -> np.recarray:
+    """A zero :data:`COM_REFERENCE`."""
+    return new_record(COM_REFERENCE)
+
+
+def check_com_reference(reference: np.ndarray) -> None:
+    """``reference`` as the kernels read it: a one-element :data:`COM_REFERENCE` record."""
+    if reference.dtype != COM_REFERENCE or reference.shape != (1,):
+        raise ValueError(f"a CoM reference must be a one-element COM_REFERENCE record (new_com_reference), got "
+                         f"{reference.dtype} {reference.shape}")
 
 
 @dataclass
@@ -81,34 +96,36 @@ class ComSegment:
         """Desired CoM relative to the anchor, its velocity and acceleration, at ``t_s``."""
         feet = np.zeros((2, 3))
         feet[1] = target_rel_anchor_now
-        out = np.empty((N_REF_ROWS, 3))
+        out = new_com_reference()
         self.desired_into(t_s, feet, out, anchor=Foot.LEFT, target=Foot.RIGHT)
-        return out[REF_REL], out[REF_VEL], out[REF_ACC]
+        r = out[0]
+        return r.rel, r.vel, r.acc
 
     def desired_into(self, t_s: float, sole_centres: np.ndarray, out: np.ndarray, anchor: Foot | None = None,
                      target: Foot | None = None) -> None:
         """The controller's form of :meth:`desired`: from the (2, 3) sole centres in G, fill
-        ``out`` (4, 3) with the desired CoM relative to the anchor, its velocity, its
-        acceleration and the desired CoM in G [m, m/s, m/s^2, m] (rows ``REF_*``). ``anchor``,
+        ``out`` (a :data:`COM_REFERENCE` record) with the desired CoM relative to the anchor, its
+        velocity, its acceleration and the desired CoM in G [m, m/s, m/s^2, m]. ``anchor``,
         ``target``: which rows of ``sole_centres`` are the two feet (None: the segment's own)."""
-        if out.shape != _REF_SHAPE:  # the kernel writes it without bounds checks (sole_centres: the estimator's)
-            raise ValueError(f"desired_into: out has shape {out.shape}, expected {_REF_SHAPE}")
+        check_com_reference(out)  # the unchecked kernel writes it (sole_centres: the estimator's)
         segment_reference.unchecked(self.record, t_s - self.t0_s, sole_centres,
                                     int(self.anchor if anchor is None else anchor),
                                     int(self.target if target is None else target), out)
 
 
-@kernel("void(segment, f8, f8[:, :], i8, i8, f8[:, :])", writes=("out",), records={"segment": SEGMENT})
+@kernel("void(segment, f8, f8[:, :], i8, i8, reference)", writes=("out",),
+        records={"segment": SEGMENT, "reference": COM_REFERENCE})
 def segment_reference(segment, elapsed_s, sole_centres, anchor, target, out):
-    """Rows of ``out``: desired CoM from the anchor [m], velocity [m/s], acceleration [m/s^2],
+    """``out`` (:data:`COM_REFERENCE`): desired CoM from the anchor [m], velocity [m/s], acceleration [m/s^2],
     and CoM in G [m]; ``elapsed_s`` time since the segment began [s]; ``segment``:
     :attr:`ComSegment.record`; ``anchor``, ``target``: rows of the (2, 3) ``sole_centres`` [m]."""
-    g = segment[0]
+    g, o = segment[0], out[0]
+    rel, vel, acc, pos = o.rel, o.vel, o.acc, o.pos
     duration, start, goal_rel_target, target_entry = g.duration, g.start, g.goal, g.target_entry
     midpoint, quintic = g.midpoint != 0, g.quintic != 0
     if duration <= 0.0:  # a hold
         for i in range(3):
-            out[REF_REL, i], out[REF_VEL, i], out[REF_ACC, i] = start[i], 0.0, 0.0
+            rel[i], vel[i], acc[i] = start[i], 0.0, 0.0
     else:
         w = min(1.0, max(0.0, elapsed_s / duration))
         h, dh, ddh = quintic_blend(elapsed_s, duration) if quintic else cubic_blend(elapsed_s, duration)
@@ -116,9 +133,9 @@ def segment_reference(segment, elapsed_s, sole_centres, anchor, target, out):
             now = sole_centres[target, i] - sole_centres[anchor, i]
             foot = target_entry[i] + w * (now - target_entry[i])
             delta = (0.5 * foot if midpoint else foot) + goal_rel_target[i] - start[i]
-            out[REF_REL, i], out[REF_VEL, i], out[REF_ACC, i] = start[i] + h * delta, dh * delta, ddh * delta
+            rel[i], vel[i], acc[i] = start[i] + h * delta, dh * delta, ddh * delta
     for i in range(3):
-        out[REF_POS, i] = sole_centres[anchor, i] + out[REF_REL, i]
+        pos[i] = sole_centres[anchor, i] + rel[i]
 
 
 def hold(anchor: Foot, t0_s: float, point_rel_anchor: np.ndarray) -> ComSegment:

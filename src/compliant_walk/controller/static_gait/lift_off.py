@@ -16,18 +16,19 @@ from __future__ import annotations
 import math
 
 from compliant_walk.controller.kernels.jit import kernel
-from compliant_walk.controller.static_gait.com_trajectory import REF_POS, REF_VEL
+from compliant_walk.controller.static_gait.com_trajectory import COM_REFERENCE
 
 
-@kernel("f8(f8[:, :], f8[:], f8[:], f8[:, :], i8, f8)")
+@kernel("f8(reference, f8[:], f8[:], f8[:, :], i8, f8)", records={"reference": COM_REFERENCE})
 def capture_error(reference, com, com_vel, corner_vel, foot, omega):
-    """The horizontal capture-point error [m]: ``reference`` (4, 3) rows of (1a) (row REF_VEL
-    the desired velocity [m/s], row REF_POS the desired CoM in G [m]), ``com``, ``com_vel`` (3,) the
+    """The horizontal capture-point error [m]: ``reference`` of (1a) (com_trajectory.COM_REFERENCE:
+    its ``vel`` the desired velocity [m/s], its ``pos`` the desired CoM in G [m]), ``com``, ``com_vel`` (3,) the
     estimate in G [m, m/s], ``corner_vel`` (8, 3) [m/s], ``foot`` the foot that stays (0
     left, 1 right; its four corners' mean velocity is the support's), ``omega`` [1/s]."""
+    r = reference[0]
     e = [0.0, 0.0]
     for i in range(2):
         support = 0.25 * (corner_vel[4 * foot, i] + corner_vel[4 * foot + 1, i] + corner_vel[4 * foot + 2, i]
                           + corner_vel[4 * foot + 3, i])
-        e[i] = reference[REF_POS, i] - com[i] + (reference[REF_VEL, i] - (com_vel[i] - support)) / omega
+        e[i] = r.pos[i] - com[i] + (r.vel[i] - (com_vel[i] - support)) / omega
     return math.hypot(e[0], e[1])

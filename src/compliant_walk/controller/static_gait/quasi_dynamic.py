@@ -19,7 +19,7 @@ class QuasiDynamicGait(StaticGait):
 
     def __init__(self, ctx):
         super().__init__(ctx)
-        self._goal = np.zeros((ct.N_REF_ROWS, 3))  # the CoM segment's end, that a lift-off waits for
+        self._goal = ct.new_com_reference()  # the CoM segment's end, that a lift-off waits for
 
     def ready(self) -> bool:
         """Single support starts only once the CoM has caught up (the regulator's horizontal

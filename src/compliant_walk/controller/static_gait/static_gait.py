@@ -39,7 +39,7 @@ class StaticGait(Gait):
         self.floor = FloorRelief(cfg.floor_relief, ctx.torque_gains, period_s)
         self.trunk_gains = self.floor.gains
         self.com_segment: ct.ComSegment | None = None
-        self.reference = np.zeros((ct.N_REF_ROWS, 3))  # (1a) this cycle's CoM reference (rows: com_trajectory.REF_*)
+        self.reference = ct.new_com_reference()  # (1a) this cycle's CoM reference (com_trajectory.COM_REFERENCE)
         self._omega = math.sqrt(ctx.gravity_m_s2 / cfg.com_plan.height_m)  # the LIP's natural frequency [1/s]
         self._waited_s = 0.0  # how long this double support's lift-off has waited [s]
         self._landed = False  # whether a foot touched down at this double support's start
