@@ -14,6 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE
 from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.safety.safe_mode import (
     FALL_IN_ESTIMATE,
@@ -25,6 +26,11 @@ from compliant_walk.controller.safety.safe_mode import (
     finish_torques,
 )
 from compliant_walk.controller.safety.sensor_check import SafetyLimits, SensorCheck
+
+
+def _not_wrapped(reading: SensorReading) -> np.ndarray:
+    """The cycle of a SafetyLayer not yet given one."""
+    raise RuntimeError("SafetyLayer.step before SafetyLayer.wrap: no control cycle and no estimate to check")
 
 
 class SafetyLayer:
@@ -39,14 +45,18 @@ class SafetyLayer:
         self._cos_fall_tilt = float(np.cos(np.radians(limits.fall_tilt_deg)))
         self._safe_tau = np.zeros(torque_limit_nm.shape[0])
         self.reading_fault = False  # whether this cycle's reading was bad
-        self._cycle: Callable[[SensorReading], np.ndarray] = lambda reading: self.safe_torques()
-        self._estimate = np.zeros(0)
+        self._cycle: Callable[[SensorReading], np.ndarray] = _not_wrapped  # until wrap()
+        self._estimate: np.ndarray | None = None  # read only after the wrapped cycle ran (step)
         self.restart()
 
     def wrap(self, cycle: Callable[[SensorReading], np.ndarray], estimate: np.ndarray) -> None:
         """The cycle :meth:`step` runs on a checked reading (it returns the joint torques and
         may raise), and the estimator's state record (``KinematicState.record``, which the
-        cycle fills) that the fall check reads."""
+        cycle fills) that the fall check reads. Until it is called, :meth:`step` enters safe mode
+        (SafeReason.FAILURE, saying so)."""
+        if estimate.dtype != KINEMATIC_STATE or estimate.shape != (1,):  # the fall check reads it unchecked
+            raise ValueError(f"SafetyLayer.wrap: the estimate must be KinematicState.record, got {estimate.dtype} "
+                             f"{estimate.shape}")
         self._cycle, self._estimate = cycle, estimate
 
     def restart(self) -> None:
