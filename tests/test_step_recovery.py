@@ -15,6 +15,7 @@ from compliant_walk.controller.interface.enums import LEFT, RIGHT
 from compliant_walk.controller.kernels.records import new_record
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.swing import retarget as rt
+from compliant_walk.controller.swing.swing_trajectory import new_sole_reference
 from compliant_walk.errors import ConfigError
 from compliant_walk.experiments.push_limit import PushDirection, PushPhase, base_scenario, push_time_s
 from compliant_walk.scenarios import PushSpec
@@ -80,9 +81,9 @@ def test_a_retarget_keeps_the_swing_reference_continuous_and_reaches_its_goal():
     shift = rt.new_shift()
 
     def at(t):
-        ref = np.zeros((2, 3))
+        ref = new_sole_reference()
         rt.add_shift(t, shift, ref)
-        return ref[rt.SW_POS, :2].copy(), ref[rt.SW_VEL, :2].copy()
+        return ref[0].pos[:2].copy(), ref[0].vel[:2].copy()
 
     assert at(0.3)[0] == pytest.approx([0.0, 0.0])
     rt.retarget(shift, 0.2, 0.4, np.array([0.1, -0.05]))

@@ -14,8 +14,8 @@ import numpy as np
 
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.records import new_record, record_dtype
+from compliant_walk.controller.swing.swing_trajectory import SOLE_REFERENCE, new_sole_reference
 
-SW_POS, SW_VEL = 0, 1  # rows of the swing reference (swing_trajectory.SW_POS, SW_VEL)
 # the shift of one swing (kernels/records.py)
 SHIFT = record_dtype(
     ("from_s", "f8"),    # t_0 [s after lift-off]
@@ -31,34 +31,35 @@ def new_shift() -> np.recarray:
     return new_record(SHIFT)
 
 
-@kernel("void(f8, shift, f8[:, :])", writes=("ref",), records={"shift": SHIFT})
+@kernel("void(f8, shift, sole)", writes=("ref",), records={"shift": SHIFT, "sole": SOLE_REFERENCE})
 def add_shift(elapsed_s, shift, ref):
-    """Add the shift at ``elapsed_s`` [s] after lift-off to the x, y of rows SW_POS [m] and
-    SW_VEL [m/s] of the swing reference ``ref``."""
-    r = shift[0]
+    """Add the shift at ``elapsed_s`` [s] after lift-off to the x, y of the position [m] and the
+    velocity [m/s] of the sole reference ``ref`` (swing_trajectory.SOLE_REFERENCE)."""
+    r, o = shift[0], ref[0]
+    pos, vel = o.pos, o.vel
     t0, t1 = r.from_s, r.to_s
     d = t1 - t0
     if elapsed_s >= t1 or d <= 0.0:
         for i in range(2):
-            ref[SW_POS, i] += r.p1[i]
+            pos[i] += r.p1[i]
         return
     u = max(elapsed_s - t0, 0.0)
     for i in range(2):
         p0, v0, p1 = r.p0[i], r.v0[i], r.p1[i]
         c2 = (3.0 * (p1 - p0) - 2.0 * v0 * d) / (d * d)
         c3 = (2.0 * (p0 - p1) + v0 * d) / (d * d * d)
-        ref[SW_POS, i] += p0 + u * (v0 + u * (c2 + u * c3))
-        ref[SW_VEL, i] += v0 + u * (2.0 * c2 + 3.0 * u * c3)
+        pos[i] += p0 + u * (v0 + u * (c2 + u * c3))
+        vel[i] += v0 + u * (2.0 * c2 + 3.0 * u * c3)
 
 
 def retarget(shift: np.recarray, elapsed_s: float, end_s: float, target: np.ndarray) -> None:
     """From ``elapsed_s`` [s] after lift-off, move the total shift to ``target`` (2,) [m] by
     ``end_s`` [s] after lift-off (at least one cycle later), continuing from where the shift
     is now and how fast it moves."""
-    now = np.zeros((2, 3))
+    now = new_sole_reference()
     add_shift(float(elapsed_s), shift, now)
-    r = shift[0]
-    r.p0, r.v0, r.p1 = now[SW_POS, :2], now[SW_VEL, :2], target[:2]
+    r, n = shift[0], now[0]
+    r.p0, r.v0, r.p1 = n.pos[:2], n.vel[:2], target[:2]
     r.from_s, r.to_s = elapsed_s, max(end_s, elapsed_s + 1e-3)
 
 

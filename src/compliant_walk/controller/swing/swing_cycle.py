@@ -18,7 +18,7 @@ from compliant_walk.controller.kernels.records import record_dtype
 from compliant_walk.controller.swing.joint_servo import N_JOINTS, SERVO, servo_torque
 from compliant_walk.controller.swing.retarget import SHIFT, add_shift
 from compliant_walk.controller.swing.swing_ik import sole_ik_in_g, sole_ik_in_g_yaw
-from compliant_walk.controller.swing.swing_trajectory import N_SW_ROWS, SW_POS, SW_RPY, swing_reference
+from compliant_walk.controller.swing.swing_trajectory import SOLE_REFERENCE, swing_reference
 
 CORNERS_PER_FOOT = 4
 # SwingLeg's buffer (kernels/records.py): what swing_cycle reads and keeps from cycle to cycle
@@ -48,7 +48,6 @@ SWING = record_dtype(
     # kept from cycle to cycle
     ("has_prev", "i8"),               # 1: q_prev, yaw_prev hold last cycle's targets (else the rates are 0)
     ("anchor", "f8", 3),              # the stance sole centre in G, low-passed [m]
-    ("reference", "f8", (N_SW_ROWS, 3)),  # (2a) this cycle's sole reference, rows swing_trajectory.SW_*
     ("q_prev", "f8", N_JOINTS),       # last cycle's joint targets [rad]
     ("q_des", "f8", N_JOINTS),        # this cycle's [rad]
     ("qd_des", "f8", N_JOINTS),       # their rates [rad/s]
@@ -59,14 +58,14 @@ SWING = record_dtype(
 )
 
 
-@kernel("void(f8, swing, shift, servo, state, f8[:])", writes=("swing", "tau"),
-        records={"swing": SWING, "shift": SHIFT, "servo": SERVO, "state": KINEMATIC_STATE})
-def swing_cycle(elapsed_s, swing, shift, servo, state, tau):
+@kernel("void(f8, swing, shift, sole, servo, state, f8[:])", writes=("swing", "sole", "tau"),
+        records={"swing": SWING, "shift": SHIFT, "sole": SOLE_REFERENCE, "servo": SERVO, "state": KINEMATIC_STATE})
+def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau):
     """The swing PD (``pd``) [N m], added to ``tau`` (12,) at ``first_joint``, ``elapsed_s`` [s]
     after lift-off. ``swing``: SwingLeg's record (:data:`SWING`), ``shift``: its retarget's
     (retarget.SHIFT), ``servo``: the servo's gains
     (joint_servo.SERVO), ``state``: the estimator's (estimation.KINEMATIC_STATE), with the measured
-    joints. ``reference`` receives the sole reference in G,
+    joints. ``sole`` (swing_trajectory.SOLE_REFERENCE) receives the sole reference in G,
     ``anchor`` the low-passed stance sole [m]. With ``predict`` set, the anchor's filter is
     complementary: it moves with the ``stance`` foot's corner velocity (in G [m/s], from the joint
     rates) and is pulled to the measured sole by the low-pass,
@@ -78,11 +77,11 @@ def swing_cycle(elapsed_s, swing, shift, servo, state, tau):
     to the hold of joint_torques.py."""
     b, k, g = swing[0], state[0], servo[0]
     stance, first_joint, has_prev = b.stance, b.first_joint, b.has_prev != 0
-    anchor, ref = b.anchor, b.reference
+    anchor, ref = b.anchor, sole[0]
     stance_sole, corner_vel, trunk_rot, q, qd = k.sole_centres[stance], k.corner_vel, k.trunk_rot, k.joint_pos, k.joint_vel
     duration = b.duration
-    swing_reference(elapsed_s, duration, b.start, b.goal, b.lift, b.horizontal, b.roll_pitch, b.climb, ref)
-    add_shift(elapsed_s, shift, ref)
+    swing_reference(elapsed_s, duration, b.start, b.goal, b.lift, b.horizontal, b.roll_pitch, b.climb, sole)
+    add_shift(elapsed_s, shift, sole)
     if b.predict != 0:
         dt = b.period
         for i in range(3):
@@ -92,17 +91,17 @@ def swing_cycle(elapsed_s, swing, shift, servo, state, tau):
             anchor[i] += dt * v / CORNERS_PER_FOOT
     low_pass(anchor, stance_sole, b.alpha)
     for i in range(3):
-        ref[SW_POS, i] += anchor[i]
+        ref.pos[i] += anchor[i]
     drive_yaw = b.drive_yaw != 0
     hip_yaw = 0.0
     if drive_yaw:
         h, _, _ = cubic_blend(elapsed_s, b.horizontal * duration)
-        ref[SW_RPY, 2] = b.yaw_start + h * (b.yaw_goal - b.yaw_start)
-        hip_yaw = sole_ik_in_g_yaw(ref[SW_POS], ref[SW_RPY], trunk_rot, b.hip, b.sole, b.thigh, b.shank, b.reach,
+        ref.rpy[2] = b.yaw_start + h * (b.yaw_goal - b.yaw_start)
+        hip_yaw = sole_ik_in_g_yaw(ref.pos, ref.rpy, trunk_rot, b.hip, b.sole, b.thigh, b.shank, b.reach,
                                    b.q_des)
     else:
-        ref[SW_RPY, 2] = k.trunk_rpy[2]
-        sole_ik_in_g(ref[SW_POS], ref[SW_RPY], trunk_rot, b.hip, b.sole, b.thigh, b.shank, b.reach, b.q_des)
+        ref.rpy[2] = k.trunk_rpy[2]
+        sole_ik_in_g(ref.pos, ref.rpy, trunk_rot, b.hip, b.sole, b.thigh, b.shank, b.reach, b.q_des)
     rate = 1.0 / b.period
     q_prev, q_des, qd_des, pd = b.q_prev, b.q_des, b.qd_des, b.pd
     for j in range(N_JOINTS):

@@ -26,12 +26,7 @@ from compliant_walk.controller.swing.contact_estimation import SwingContactObser
 from compliant_walk.controller.swing.differential_ik import leg_ik
 from compliant_walk.controller.swing.joint_servo import SwingServo
 from compliant_walk.controller.swing.swing_ik import LegIK
-from compliant_walk.controller.swing.swing_trajectory import (
-    CLIMB_MIN_RISE_M,
-    SW_POS,
-    SW_RPY,
-    SwingTrajectory,
-)
+from compliant_walk.controller.swing.swing_trajectory import CLIMB_MIN_RISE_M, SwingTrajectory, new_sole_reference
 from compliant_walk.robot import names
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
@@ -82,7 +77,8 @@ class SwingLeg:
         self.force_estimate = np.zeros(3)
         self._record = new_record(sc.SWING)  # swing_cycle's buffer (swing_cycle.SWING), its fields by name:
         self._swing = b = self._record[0]
-        self._anchor, self._reference = b.anchor, b.reference  # views
+        self._anchor = b.anchor  # a view
+        self._reference = new_sole_reference()  # (2a) this cycle's sole reference (swing_trajectory.SOLE_REFERENCE)
         self._shift = rt.new_shift()  # a retarget's (retarget.SHIFT)
         self.last_pd = b.pd  # the swing PD of the last swing cycle [N m] (faded out after touchdown)
         # per leg: the closed-form IK's hip in the trunk and sole in the foot [m] (None: the differential IK)
@@ -215,8 +211,8 @@ class SwingLeg:
         if self._geometry[side] is None:  # the differential IK: the same steps, one call each
             self._swing_steps(tau, t, state, reading, leg)
             return
-        sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._record, self._shift, self.servo.record, state.record,
-                                 tau)  # (2a)-(2c)
+        sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._record, self._shift, self._reference,
+                                 self.servo.record, state.record, tau)  # (2a)-(2c)
 
     def _swing_steps(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, leg: slice) -> None:
         """(2a)-(2c) as swing_cycle does them, for a leg whose IK is not the closed-form kernel's."""
@@ -224,10 +220,11 @@ class SwingLeg:
         traj.at_into(t, ref)                              # (2a) sole from the stance sole, (roll, pitch, 0)
         rt.add_shift.unchecked(t - traj.t0_s, self._shift, ref)  # a retarget's shift (own buffers)
         low_pass.unchecked(self._anchor, state.sole_centres[self.stance], self._anchor_alpha)
-        ref[SW_POS] += self._anchor                       # the sole in G (the anchor low-passed: encoder noise)
-        ref[SW_RPY, 2] = state.trunk_rpy[2]               # the foot's yaw follows the trunk's
+        sole = ref[0]
+        sole.pos += self._anchor                          # the sole in G (the anchor low-passed: encoder noise)
+        sole.rpy[2] = state.trunk_rpy[2]                  # the foot's yaw follows the trunk's
         q_des = np.empty(5)
-        self.ik[self.side].solve_sole_in_g(ref[SW_POS], ref[SW_RPY], state.trunk_rot, q_des)  # (2b)
+        self.ik[self.side].solve_sole_in_g(sole.pos, sole.rpy, state.trunk_rot, q_des)  # (2b)
         qd_des = (q_des - b.q_prev) * (1.0 / self.period_s) if b.has_prev else np.zeros(5)
         b.q_prev[:] = q_des
         b.has_prev = 1

@@ -24,10 +24,14 @@ import numpy as np
 
 from compliant_walk.controller.kernels.cubic import cubic_blend
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.records import new_record, record_dtype
 
-# rows of the (3, 3) reference that swing_reference fills
-SW_POS, SW_VEL, SW_RPY = 0, 1, 2  # sole position [m], velocity [m/s], (roll, pitch, 0) [rad]
-N_SW_ROWS = 3
+# the sole reference that swing_reference fills (kernels/records.py)
+SOLE_REFERENCE = record_dtype(
+    ("pos", "f8", 3),  # the sole's position [m]
+    ("vel", "f8", 3),  # its velocity [m/s]
+    ("rpy", "f8", 3),  # its roll, pitch and yaw [rad] (swing_reference: yaw 0)
+)
 CLIMB_MIN_RISE_M = 0.01  # a goal this much above the start [m] makes a swing a climb (when climbs are on)
 CLIMB_HORIZONTAL_FRACTION = 0.85  # a climb's horizontal motion takes this share of the swing left after its wait
 
@@ -57,19 +61,25 @@ class SwingTrajectory:
 
     def at(self, t_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired sole position [m], velocity [m/s] and (roll, pitch) [rad] at ``t_s``."""
-        out = np.empty((N_SW_ROWS, 3))
+        out = new_sole_reference()
         self.at_into(t_s, out)
-        return out[SW_POS], out[SW_VEL], out[SW_RPY, :2]
+        r = out[0]
+        return r.pos, r.vel, r.rpy[:2]
 
     def at_into(self, t_s: float, out: np.ndarray) -> None:
-        """:meth:`at` into the rows ``SW_*`` of ``out`` (3, 3): position, velocity, (roll, pitch, 0)."""
-        if out.shape != (N_SW_ROWS, 3):  # the kernel checks no bounds
-            raise ValueError(f"at_into: out has shape {out.shape}, expected ({N_SW_ROWS}, 3)")
+        """:meth:`at` into ``out`` (a :data:`SOLE_REFERENCE` record): position, velocity, (roll, pitch, 0)."""
+        if out.dtype != SOLE_REFERENCE or out.shape != (1,):  # the unchecked kernel writes it
+            raise ValueError(f"at_into: out must be a one-element SOLE_REFERENCE record, got {out.dtype} {out.shape}")
         swing_reference.unchecked(t_s - self.t0_s, self.duration_s, self.start, self.goal, self.lift_height_m,
                         self.horizontal_fraction, self.start_roll_pitch, self.climb_clearance_m, out)
 
 
-@kernel("void(f8, f8, f8[:], f8[:], f8, f8, f8[:], f8, f8[:, :])", writes=("out",))
+def new_sole_reference() -> np.recarray:
+    """A zero :data:`SOLE_REFERENCE`."""
+    return new_record(SOLE_REFERENCE)
+
+
+@kernel("void(f8, f8, f8[:], f8[:], f8, f8, f8[:], f8, sole)", writes=("out",), records={"sole": SOLE_REFERENCE})
 def swing_reference(elapsed_s, duration, start, goal, lift_height, horizontal_fraction, start_roll_pitch,
                     climb_clearance, out):
     """The swing reference ``elapsed_s`` [s] after lift-off (a kernel filling ``out``, see
@@ -83,18 +93,20 @@ def swing_reference(elapsed_s, duration, start, goal, lift_height, horizontal_fr
         delay = half * (0.5 - math.sin(math.asin(1.0 - 2.0 * y) / 3.0))  # the rising cubic's inverse at y
     fraction = CLIMB_HORIZONTAL_FRACTION if delay > 0.0 else horizontal_fraction
     h, dh, _ = cubic_blend(elapsed_s - delay, fraction * (duration - delay))
+    o = out[0]
+    pos, vel, rpy = o.pos, o.vel, o.rpy
     for i in range(2):
-        out[SW_POS, i] = start[i] + h * (goal[i] - start[i])
-        out[SW_VEL, i] = dh * (goal[i] - start[i])
+        pos[i] = start[i] + h * (goal[i] - start[i])
+        vel[i] = dh * (goal[i] - start[i])
     if elapsed_s < half:
         h, dh, _ = cubic_blend(elapsed_s, half)
-        out[SW_POS, 2] = start[2] + h * (top - start[2])
-        out[SW_VEL, 2] = dh * (top - start[2])
+        pos[2] = start[2] + h * (top - start[2])
+        vel[2] = dh * (top - start[2])
     else:
         h, dh, _ = cubic_blend(elapsed_s - half, half)
-        out[SW_POS, 2] = top + h * (goal[2] - top)
-        out[SW_VEL, 2] = dh * (goal[2] - top)
+        pos[2] = top + h * (goal[2] - top)
+        vel[2] = dh * (goal[2] - top)
     w, _, _ = cubic_blend(elapsed_s, duration / 3.0)
-    out[SW_RPY, 0] = (1.0 - w) * start_roll_pitch[0]
-    out[SW_RPY, 1] = (1.0 - w) * start_roll_pitch[1]
-    out[SW_RPY, 2] = 0.0
+    rpy[0] = (1.0 - w) * start_roll_pitch[0]
+    rpy[1] = (1.0 - w) * start_roll_pitch[1]
+    rpy[2] = 0.0
