@@ -208,7 +208,7 @@ def test_closed_form_on_a_guessed_active_set_is_daqps_optimum_or_declines():
     import daqp
 
     from compliant_walk.controller.forces.equality_qp import active_set_of, optimum_on_active_set
-    from compliant_walk.controller.forces.force_distribution import _SENSE_WITH_EQ, SUM_ROW, vertical_qp
+    from compliant_walk.controller.forces.force_distribution import DAQP_SENSE, SUM_ROW, vertical_qp
 
     rng = np.random.default_rng(7)
     accepted = right_guesses = right_accepted = 0
@@ -222,7 +222,7 @@ def test_closed_form_on_a_guessed_active_set_is_daqps_optimum_or_declines():
             continue
         hessian, linear = vertical_qp(CORNERS, total, cop)
         best, _, flag, _ = daqp.solve(hessian, linear, SUM_ROW, np.append(upper, total), np.append(lower, total),
-                                      _SENSE_WITH_EQ)
+                                      DAQP_SENSE)
         assert flag >= 1
         guess = np.zeros(8, dtype=np.int64)
         kind = rng.integers(3)

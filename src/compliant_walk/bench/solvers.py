@@ -48,7 +48,7 @@ class VerticalProblem:
 def recorder(problems: list[VerticalProblem]) -> Callable:
     """A drop-in for the controller's force distribution (``use_force_distribution``) that records each vertical QP (as the
     solver's buffers hold it after the call)."""
-    def distribute(corners_from_com, f_p, cop_from_com, lower_z, upper_z, weights=fd._DEFAULT_WEIGHTS, solver=None):
+    def distribute(corners_from_com, f_p, cop_from_com, lower_z, upper_z, weights=fd.DEFAULT_WEIGHTS, solver=None):
         qp = solver if solver is not None else fd.VerticalSolver(workspace=False)
         solution = fd.distribute_forces(corners_from_com, f_p, cop_from_com, lower_z, upper_z, weights, qp)
         problems.append(VerticalProblem(qp.hessian.copy(), qp.linear.copy(), lower_z.copy(), upper_z.copy(),
@@ -79,7 +79,7 @@ def _controller_path(problems: list[VerticalProblem], picked: set[int]) -> tuple
 
 def _daqp(p: VerticalProblem) -> tuple[np.ndarray | None, bool]:
     x, _, flag, info = daqp.solve(p.hessian, p.linear, fd.SUM_ROW, np.append(p.upper, p.total),
-                                  np.append(p.lower, p.total), fd._SENSE_WITH_EQ, iter_limit=DAQP_ITERATION_CAP)
+                                  np.append(p.lower, p.total), fd.DAQP_SENSE, iter_limit=DAQP_ITERATION_CAP)
     return (np.asarray(x), flag >= 1 and info["iterations"] < DAQP_ITERATION_CAP)
 
 

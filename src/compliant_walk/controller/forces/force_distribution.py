@@ -37,7 +37,7 @@ from compliant_walk.controller.params.contact_params import ForceParams
 from compliant_walk.errors import SolverError
 
 N_CORNERS = fk.N_CORNERS
-_SENSE_WITH_EQ = np.array([0] * N_CORNERS + [5], dtype=np.int32)
+DAQP_SENSE = np.array([0] * N_CORNERS + [5], dtype=np.int32)  # daqp row kinds: the corner bounds (0), the sum row an equality (5)
 SUM_ROW = np.ones((1, N_CORNERS))  # the vertical QP's equality row: the corner forces sum to f_zP
 _ONES = np.ones(N_CORNERS)
 
@@ -101,7 +101,7 @@ class DistributionWeights:
                    through_com=config.forces.through_com, smoothing=config.forces.smoothing)
 
 
-_DEFAULT_WEIGHTS = DistributionWeights()
+DEFAULT_WEIGHTS = DistributionWeights()  # distribute_forces' when none are given
 _SHAPES = ((N_CORNERS, 3), (3,), (3,), (N_CORNERS,), (N_CORNERS,))
 
 
@@ -150,12 +150,12 @@ class VerticalSolver:
 
     def _daqp(self) -> tuple[np.ndarray, int, int]:
         if self.model is None:  # one-shot
-            x, _, flag, info = daqp.solve(self.hessian, self.linear, SUM_ROW, self.bu, self.bl, _SENSE_WITH_EQ)
+            x, _, flag, info = daqp.solve(self.hessian, self.linear, SUM_ROW, self.bu, self.bl, DAQP_SENSE)
             return x, flag, info["iterations"]
         if self.ready:
             self.model.update(H=self.hessian, f=self.linear, bupper=self.bu, blower=self.bl)
         else:
-            self.model.setup(self.hessian, self.linear, SUM_ROW, self.bu, self.bl, _SENSE_WITH_EQ)
+            self.model.setup(self.hessian, self.linear, SUM_ROW, self.bu, self.bl, DAQP_SENSE)
             self.ready = True
         x, _, flag, info = self.model.solve()
         return x, flag, info["iterations"]
@@ -163,7 +163,7 @@ class VerticalSolver:
 
 def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_com: np.ndarray,
                       lower_z: np.ndarray, upper_z: np.ndarray,
-                      weights: DistributionWeights = _DEFAULT_WEIGHTS, solver: VerticalSolver | None = None) -> ForceSolution:
+                      weights: DistributionWeights = DEFAULT_WEIGHTS, solver: VerticalSolver | None = None) -> ForceSolution:
     """Distribute the desired ground applied force ``f_p`` at ``cop_from_com`` over 8 corners.
 
     Args:
@@ -203,7 +203,7 @@ def distribute_forces(corners_from_com: np.ndarray, f_p: np.ndarray, cop_from_co
 
 
 def vertical_qp(corners_from_com: np.ndarray, fz_total: float, cop_from_com: np.ndarray,
-                weights: DistributionWeights = _DEFAULT_WEIGHTS) -> tuple[np.ndarray, np.ndarray]:
+                weights: DistributionWeights = DEFAULT_WEIGHTS) -> tuple[np.ndarray, np.ndarray]:
     """Hessian and linear term of the eq. (3) QP: min 1/2 f'Hf + c'f over the 8 vertical
     forces (with sum f = f_zP and the corner bounds as constraints)."""
     qp = VerticalSolver(workspace=False)
