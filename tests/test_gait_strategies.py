@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from compliant_walk.controller.controller import CompliantWalkController, strategy_of
+from compliant_walk.controller.blocks import strategy_of
+from compliant_walk.controller.controller import CompliantWalkController
 from compliant_walk.controller.dcm.dynamic_gait import DynamicGait
 from compliant_walk.controller.forces.force_distribution import distribute_forces
 from compliant_walk.controller.interface.gait import Gait, Hold, HoldReason

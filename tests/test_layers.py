@@ -89,7 +89,7 @@ CONTROLLER_LAYERS = {
     "forces": 4, "torques": 4,
     "swing": 5, "static_gait": 5, "safety": 5,
     "dcm": 6,
-    "": 7,  # the controller's root modules: controller.py (the cycle of Fig. 2), warm_up.py
+    "": 7,  # the controller's root modules: controller.py (the cycle of Fig. 2), blocks.py (its blocks), warm_up.py
 }
 
 
@@ -123,7 +123,7 @@ def controller_files() -> list[Path]:
 def test_every_controller_module_sits_in_a_sub_package_with_a_layer():
     for path in controller_files():
         assert controller_part(module_name(path)) in CONTROLLER_LAYERS, f"{path.relative_to(SRC)} is in no layer"
-    assert {p.stem for p in (SRC / "controller").glob("*.py")} <= {"__init__", "controller", "warm_up"}
+    assert {p.stem for p in (SRC / "controller").glob("*.py")} <= {"__init__", "blocks", "controller", "warm_up"}
 
 
 def test_controller_imports_point_only_down_its_layers():

@@ -23,7 +23,7 @@ import numpy as np
 
 from compliant_walk.analysis.cop_margin import loaded_corners
 from compliant_walk.analysis.geometry import convex_hull_2d
-from compliant_walk.controller.controller import gravity_m_s2
+from compliant_walk.controller.blocks import gravity_m_s2
 from compliant_walk.robot import load_robot_model, names
 
 

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from compliant_walk.controller.interface.enums import Foot
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.records import new_record, record_dtype
 
@@ -48,6 +49,13 @@ class LegOdometry:
         """``sole_centres`` (2, 3) and ``com`` (3,) in G [m] (the estimator's), ``corner_fz``
         (8,) this cycle's desired vertical corner forces [N], ``supporting`` (8,) bool."""
         odometry_step.unchecked(self.record, sole_centres, com, corner_fz, supporting)
+
+    def offset_to(self, foothold: np.ndarray, stance: Foot) -> np.ndarray:
+        """A planned ``foothold`` (3,) in O from where the odometry has the ``stance`` foot [m],
+        level (blind: at the stance foot's height)."""
+        offset = foothold - self.feet[stance]
+        offset[2] = 0.0
+        return offset
 
 
 @kernel("void(odometry, f8[:, :], f8[:], f8[:], b1[:])", writes=("odometry",), records={"odometry": ODOMETRY})

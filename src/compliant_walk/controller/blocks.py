@@ -1,0 +1,93 @@
+"""The blocks of Fig. 2 that one plan needs, built afresh for each plan by :func:`build_blocks`.
+
+The controller (controller.py) keeps its model, its safety layer and its hooks across plans;
+everything a plan's cycle reads or advances (estimator, gait sequencer, model-error estimate,
+swing leg, trunk yaw reference, the gait strategy, the force distribution's weights and solver,
+the torque record) is one :class:`Blocks`, replaced whole by ``reset`` and ``resume``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mujoco
+import numpy as np
+
+from compliant_walk.controller.dcm.dynamic_gait import DynamicGait
+from compliant_walk.controller.estimation.estimation import KinematicEstimator
+from compliant_walk.controller.estimation.model_error import ModelErrorEstimate
+from compliant_walk.controller.forces.force_distribution import DistributionWeights, VerticalSolver
+from compliant_walk.controller.interface.gait import Gait, GaitContext
+from compliant_walk.controller.kernels.filters import alpha_of
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.modes import GaitMode
+from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
+from compliant_walk.controller.planning.reach import LegGeometry, walking_config
+from compliant_walk.controller.static_gait.quasi_dynamic import QuasiDynamicGait
+from compliant_walk.controller.static_gait.static_gait import StaticGait
+from compliant_walk.controller.swing.swing_leg import SwingLeg
+from compliant_walk.controller.torques.joint_torques import check_gains, torque_gains, torque_record
+from compliant_walk.controller.torques.turning import TrunkYawReference
+from compliant_walk.robot.robot_names import RobotNames
+
+YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
+STRATEGIES: dict[GaitMode, type[Gait]] = {GaitMode.STATIC: StaticGait, GaitMode.QUASI_DYNAMIC: QuasiDynamicGait,
+                                          GaitMode.DYNAMIC: DynamicGait}
+
+
+def gravity_m_s2(model: mujoco.MjModel) -> float:
+    """The magnitude of the model's gravity [m/s^2]; it must point down (-z)."""
+    g = model.opt.gravity
+    if g[0] != 0.0 or g[1] != 0.0 or not g[2] < 0.0:
+        raise ValueError(f"the controller assumes gravity along -z, the model has {tuple(g)}")
+    return float(-g[2])
+
+
+def strategy_of(gait: GaitParams) -> type[Gait]:
+    """The gait strategy of ``gait.mode`` (a dynamic plan of no steps stands as the static gait does)."""
+    return StaticGait if gait.mode is GaitMode.DYNAMIC and gait.steps == 0 else STRATEGIES[gait.mode]
+
+
+@dataclasses.dataclass(frozen=True)
+class Blocks:
+    """One plan's blocks (each advances in place; the set is replaced whole for the next plan)."""
+
+    gait: GaitParams  # the plan walked
+    config: ControllerConfig  # the gains, fitted to the plan and the legs (planning/reach.py's walking_config)
+    estimator: KinematicEstimator  # sensors -> estimate
+    sequencer: GaitSequencer  # the plan's phases, touchdown and lift-off
+    model_error: ModelErrorEstimate  # the weight and a steady CoP offset, from the CoM error
+    swing: SwingLeg  # (2) the swing leg
+    trunk_yaw: TrunkYawReference  # the trunk's turn over a swing (docs/design.md, "Turning")
+    strategy: Gait  # (1a) and (1b): the gait's CoM or DCM reference and its ground force
+    weights: DistributionWeights  # (1c)
+    vertical_solver: VerticalSolver  # (1c)
+    torques: np.recarray  # (1d) eq. (6)'s record (torques/joint_torques.py)
+    drive_yaw: bool  # whether the hip yaw is driven (to turn), config.torques.drive_hip_yaw
+
+
+def build_blocks(model: mujoco.MjModel, names: RobotNames, gait: GaitParams, config: ControllerConfig,
+                 period_s: float) -> Blocks:
+    """Every block ``gait`` needs on the robot ``model`` (named by ``names``) at ``config``'s gains, one
+    cycle every ``period_s`` [s], each clock unstarted."""
+    cfg = walking_config(config, gait, LegGeometry.from_model(model, names))
+    drive_yaw = cfg.torques.drive_hip_yaw
+    if gait.turns and not drive_yaw:
+        raise ValueError("a plan that turns needs the hip yaw driven (ControllerConfig.torques.drive_hip_yaw)")
+    estimator = KinematicEstimator(model, gyro_alpha=alpha_of(cfg.estimation.gyro_filter_s, period_s), robot=names)
+    sequencer = GaitSequencer(gait)
+    mass_kg, g = estimator.total_mass_kg, gravity_m_s2(model)
+    model_error = ModelErrorEstimate(
+        mass_kg=mass_kg, gravity_m_s2=g, ki_xy=cfg.model_error.ki_xy, ki_z=cfg.model_error.ki_z,
+        limit_xy_m_s2=cfg.model_error.integral_limit_m_s2, weight_fraction=cfg.model_error.weight_correction_limit,
+        leak_s=cfg.model_error.leak_s, error_limit_m=cfg.com_regulator.error_limit_m, period_s=period_s)
+    swing = SwingLeg(model, cfg, gait.lift_height_m, period_s, estimator.dof_adr, names,
+                     predict_anchor=gait.mode is GaitMode.DYNAMIC, drive_yaw=drive_yaw)
+    gains = torque_gains(cfg.torques.base_kp_nm_rad, cfg.torques.base_kd_nms_rad, YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD)
+    active = np.array([names.joints.index(j) for j in (names.joints if drive_yaw else names.active_joints)], dtype=np.int64)
+    torques = torque_record(active, estimator.dof_adr, model.nv, cfg.torques.joint_damping_nms_rad, drive_yaw,
+                            cfg.torques.trunk_yaw_kp_nm_rad, cfg.torques.trunk_yaw_kd_nms_rad)
+    check_gains(gains)
+    strategy = strategy_of(gait)(GaitContext(cfg, gait, sequencer, estimator, model_error, swing, mass_kg, g, period_s, gains))
+    return Blocks(gait, cfg, estimator, sequencer, model_error, swing, TrunkYawReference(), strategy,
+                  DistributionWeights.from_config(cfg), VerticalSolver(), torques, drive_yaw)
