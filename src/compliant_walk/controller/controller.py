@@ -176,7 +176,7 @@ class CompliantWalkController(SafetyStatus):
         swing.add_torque(tau, t, state, reading)                         # (2) swing leg (clamped by the safety layer)
         gait.regulator.loads_applied(fz)
         self.odometry.update(state.sole_centres, state.com, fz, sup)
-        self.diag.record(phase.support, phase.step, state.corners, gait.reference[0].pos, state.com, cop, fz, sup, f_p)
+        self.diag.record(phase.support, phase.step, state.corners, gait.com_desired, state.com, cop, fz, sup, f_p)
         t7 = clock()
         self.block_ns = (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5, t7 - t6)
         return tau

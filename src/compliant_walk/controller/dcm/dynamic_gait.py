@@ -25,6 +25,7 @@ class DynamicGait(Gait):
         self.regulator = self.dcm.regulator
         self.ramp_s = contact_ramp_s(cfg, ctx.gait.double_support_s)  # the corner-force ramps [s]
         self.reference = new_com_reference()  # the CoM reference of this cycle's DCM reference
+        self.com_desired = self.reference[0].pos  # its desired CoM in G [m] (a view)
         self.trunk_gains = ctx.torque_gains  # the configured, every cycle
 
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:

@@ -67,7 +67,9 @@ class Gait(abc.ABC):
 
     Attributes every gait has:
         reference: this cycle's CoM reference, a ``static_gait.com_trajectory.COM_REFERENCE``
-            record (``reference[0].pos`` the desired CoM in G [m]).
+            record.
+        com_desired: (3,) its desired CoM in G [m] (a view of ``reference``: a record's field
+            costs about 4 us to look up from Python).
         ramp_s: the corner-load ramps of its double supports [s].
         trunk_gains: the gains of (1d) this cycle (a ``torques.joint_torques.GAINS`` record),
             set by :meth:`ground_force`.
@@ -76,6 +78,7 @@ class Gait(abc.ABC):
     """
 
     reference: np.recarray
+    com_desired: np.ndarray
     ramp_s: float
     trunk_gains: np.recarray
 

@@ -27,6 +27,7 @@ import numpy as np
 
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.params.contact_params import FloorReliefParams
+from compliant_walk.controller.torques.joint_torques import GAINS
 
 N_CORNERS = 8
 
@@ -65,10 +66,16 @@ def trunk_gains(configured: np.recarray, buffer: np.recarray, scale: float, leas
     if scale >= 1.0:
         return configured
     f = trunk_least + (1.0 - trunk_least) * min(max((scale - least) / max(1.0 - least, 1e-9), 0.0), 1.0)
-    c, b = configured[0], buffer[0]
-    b.base_kp = f * c.base_kp
-    b.base_kd = f * c.base_kd
+    scale_trunk_gains.unchecked(configured, buffer, f)
     return buffer
+
+
+@kernel("void(gains, gains, f8)", writes=("buffer",), records={"gains": GAINS})
+def scale_trunk_gains(configured, buffer, factor):
+    """``buffer``: ``configured`` with the trunk's roll/pitch stiffness and damping times ``factor``
+    (a kernel: a record's field costs microseconds from Python)."""
+    c, b = configured[0], buffer[0]
+    b.base_kp, b.base_kd, b.yaw_kp, b.yaw_kd = factor * c.base_kp, factor * c.base_kd, c.yaw_kp, c.yaw_kd
 
 
 class FloorRelief:

@@ -40,6 +40,7 @@ class StaticGait(Gait):
         self.trunk_gains = self.floor.gains
         self.com_segment: ct.ComSegment | None = None
         self.reference = ct.new_com_reference()  # (1a) this cycle's CoM reference (com_trajectory.COM_REFERENCE)
+        self.com_desired = self.reference[0].pos  # its desired CoM in G [m] (a view)
         self._omega = math.sqrt(ctx.gravity_m_s2 / cfg.com_plan.height_m)  # the LIP's natural frequency [1/s]
         self._waited_s = 0.0  # how long this double support's lift-off has waited [s]
         self._landed = False  # whether a foot touched down at this double support's start

@@ -79,6 +79,7 @@ class SwingLeg:
         self._swing = b = self._record[0]
         self._anchor = b.anchor  # a view
         self._reference = new_sole_reference()  # (2a) this cycle's sole reference (swing_trajectory.SOLE_REFERENCE)
+        self._sole_pos, self._sole_rpy = self._reference[0].pos, self._reference[0].rpy  # views
         self._shift = rt.new_shift()  # a retarget's (retarget.SHIFT)
         self.last_pd = b.pd  # the swing PD of the last swing cycle [N m] (faded out after touchdown)
         # per leg: the closed-form IK's hip in the trunk and sole in the foot [m] (None: the differential IK)
@@ -220,11 +221,11 @@ class SwingLeg:
         traj.at_into(t, ref)                              # (2a) sole from the stance sole, (roll, pitch, 0)
         rt.add_shift.unchecked(t - traj.t0_s, self._shift, ref)  # a retarget's shift (own buffers)
         low_pass.unchecked(self._anchor, state.sole_centres[self.stance], self._anchor_alpha)
-        sole = ref[0]
-        sole.pos += self._anchor                          # the sole in G (the anchor low-passed: encoder noise)
-        sole.rpy[2] = state.trunk_rpy[2]                  # the foot's yaw follows the trunk's
+        pos, rpy = self._sole_pos, self._sole_rpy
+        pos += self._anchor                               # the sole in G (the anchor low-passed: encoder noise)
+        rpy[2] = state.trunk_rpy[2]                       # the foot's yaw follows the trunk's
         q_des = np.empty(5)
-        self.ik[self.side].solve_sole_in_g(sole.pos, sole.rpy, state.trunk_rot, q_des)  # (2b)
+        self.ik[self.side].solve_sole_in_g(pos, rpy, state.trunk_rot, q_des)  # (2b)
         qd_des = (q_des - b.q_prev) * (1.0 / self.period_s) if b.has_prev else np.zeros(5)
         b.q_prev[:] = q_des
         b.has_prev = 1
