@@ -16,6 +16,7 @@ from compliant_walk.controller.interface.enums import NO_FOOT, Foot, PhaseKind, 
 from compliant_walk.controller.params.config import GaitParams
 from compliant_walk.controller.planning import gait_sequencer
 from compliant_walk.controller.static_gait.com_regulator import ComRegulator
+from compliant_walk.controller.static_gait.com_trajectory import new_com_reference
 
 TOL = 1e-12
 
@@ -32,7 +33,7 @@ def _update(reg, reference, com, com_vel, corners, corner_vel, supporting):
 
 
 def _standing_inputs(com_x_m: float):
-    reference = np.zeros((4, 3))
+    reference = new_com_reference()  # at the origin, at rest
     corners = np.zeros((8, 3))
     corners[:, 2] = -0.76
     return reference, np.array([com_x_m, 0.0, 0.0]), np.zeros(3), corners, np.zeros((8, 3)), np.ones(8, bool)
