@@ -163,7 +163,7 @@ def test_with_the_hip_yaw_driven_the_stance_hips_share_the_trunk_yaw_moment_and_
     """The shipped (1d) kernel, cycle_torques, with the trunk's yaw reference of TrunkYawReference
     halfway through a swing's turn (eq. (6) on its own is test_regulator_and_torques.py's)."""
     from compliant_walk.controller.estimation.estimation import KinematicState
-    from compliant_walk.controller.torques.joint_torques import cycle_torques, eq6_into, torque_record
+    from compliant_walk.controller.torques.joint_torques import cycle_torques, eq6_into, torque_gains, torque_record
     from compliant_walk.controller.torques.turning import TrunkYawReference
 
     rng = np.random.default_rng(7)
@@ -185,7 +185,7 @@ def test_with_the_hip_yaw_driven_the_stance_hips_share_the_trunk_yaw_moment_and_
     for swing in (-1, 0):
         supporting = np.ones(8, bool) if swing < 0 else np.repeat([False, True], 4)
         tau = np.full(12, np.nan)
-        cycle_torques(tau, layout, np.array([300.0, 30.0, 200.0, 5.0]), state.record, state.jacobians, forces,
+        cycle_torques(tau, layout, torque_gains(300.0, 30.0, 200.0, 5.0), state.record, state.jacobians, forces,
                       supporting, swing, 0.0, yaw_ref)
         c, s = math.cos(rpy[2]), math.sin(rpy[2])
         heading_rate = np.array([c * rate[0] + s * rate[1], -s * rate[0] + c * rate[1]])
