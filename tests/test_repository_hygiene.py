@@ -33,7 +33,7 @@ def _text_files() -> list[Path]:
 def test_pyproject_and_the_readme_give_the_licence_file_s_licence():
     licence = _licence_of_license_file()
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    assert project["license"] == {"text": licence}
+    assert project["license"] == licence  # an SPDX expression
     stated = {a or b for a, b in PACKAGE_LICENCE.findall((ROOT / "README.md").read_text())}
     assert stated == {licence}, f"the README gives the package's licence as {sorted(stated)}; LICENSE says {licence}"
 
