@@ -92,6 +92,29 @@ def test_a_reset_may_change_the_gait(loop):
     assert controller.finished and controller.sequencer.steps_completed() == 2 and controller.gait.steps == 2
 
 
+@pytest.mark.parametrize("mode", ["static", "quasi-dynamic"])
+def test_a_reset_on_the_running_clock_walks_the_static_gaits(loop, mode):
+    """The clock goes on (no restart): the new plan's first cycle starts its phases, and no
+    block reads the phase clock before it (a lift-off hold before the first CoM segment)."""
+    scenario, plant, controller = loop
+    _run(plant, controller, 20.0, until_finished=True)
+    x_m = plant.trunk_pose()[0]
+    controller.reset(compliant_walk.GaitParams(mode=mode, steps=2))
+    _run(plant, controller, 30.0, until_finished=True)
+    assert controller.finished and controller.mode is ControllerMode.NORMAL and controller.failure is None
+    assert controller.sequencer.steps_completed() == 2
+    # from the 1-step walk's staggered stance the trunk moves 0.20 m (measured, both modes)
+    assert plant.trunk_pose()[0] - x_m == pytest.approx(0.20, abs=0.03), "two more steps forward"
+
+
+def test_a_reset_into_the_dynamic_gait_from_another_is_refused(loop):
+    scenario, plant, controller = loop
+    _run(plant, controller, 0.1)
+    with pytest.raises(compliant_walk.ConfigError, match="gait.mode.*dynamic gait"):
+        controller.reset(compliant_walk.GaitParams(mode="dynamic", steps=2))
+    assert controller.gait.mode == "static", "the plan is left as it was"
+
+
 def test_without_a_reset_a_clock_restarting_at_zero_enters_safe_mode(loop):
     scenario, plant, controller = loop
     _run(plant, controller, 1.0)

@@ -27,11 +27,13 @@ from compliant_walk.controller.interface.diagnostics import Diagnostics
 from compliant_walk.controller.interface.enums import SINGLE, Foot
 from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams, default_config
+from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.planning.gait_sequencer import SETTLE_S
 from compliant_walk.controller.safety.safety_layer import SafetyLayer, SafetyStatus
 from compliant_walk.controller.safety.sensor_check import SafetyLimits
 from compliant_walk.controller.torques.joint_torques import cycle_torques
 from compliant_walk.controller.warm_up import warm_up as warm_up_kernels
+from compliant_walk.errors import ConfigError
 from compliant_walk.robot import load_robot_model, require_id
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
@@ -92,8 +94,15 @@ class CompliantWalkController(SafetyStatus):
         may be anything (a clock restarting at 0 too): every block starts afresh, as in a new
         controller, but the model, the hooks and the sensor check's last good reading and fault
         count are kept (no warm-up runs). Leaves safe mode. Call it between two cycles with
-        both feet on the ground (say, once :attr:`finished`)."""
-        self._plan = gait if gait is not None else self._plan
+        both feet on the ground (say, once :attr:`finished`). The dynamic gait starts from its
+        own stance (its CoM height and step width): a reset into it from another gait is a
+        ConfigError (it falls); stand in its pose and build a controller for it instead."""
+        plan = gait if gait is not None else self._plan
+        if plan.mode is GaitMode.DYNAMIC and self.gait.mode is not GaitMode.DYNAMIC:
+            raise ConfigError(f"reset from the {self.gait.mode} gait into the dynamic gait: it starts from its own "
+                              "stance (standing_pose with the dynamic gait) and a controller built for it",
+                              key="gait.mode")
+        self._plan = plan
         self._start(self._plan, self._config or default_config(self._plan.mode))
         self.safety.restart()
 
@@ -151,7 +160,7 @@ class CompliantWalkController(SafetyStatus):
         weight = b.model_error.weight_n                                  # the estimated weight [N] (last cycle's)
         dofs = swing.observed_dofs(t)                                    # gait sequencer: touchdown, lift-off
         touchdown = swing.touchdown(state, reading, None if dofs is None else b.estimator.momentum(dofs), weight)
-        hold = gait.hold(t, state, touchdown)
+        hold = gait.hold(t, state, touchdown) if seq.started else None  # the plan's clock starts at its first cycle
         if hold is not None:
             seq.hold_back(hold)
         if seq.update(t, touchdown, ready=gait.ready()):
