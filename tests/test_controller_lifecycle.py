@@ -63,10 +63,10 @@ def test_a_walk_is_finished_once_it_has_stood_a_second_in_its_final_stance(loop)
     scenario, plant, controller = loop
     assert not controller.finished
     _run(plant, controller, 3.0)
-    assert not controller.finished and controller.sequencer.steps_completed() == 0  # still walking
+    assert not controller.finished and controller.steps_completed == 0  # still walking
     _run(plant, controller, 20.0, until_finished=True)
     assert controller.finished and controller.mode is ControllerMode.NORMAL
-    assert controller.sequencer.steps_completed() == 1
+    assert controller.steps_completed == 1
     assert controller.sequencer.finished_since_s(controller.sensor_check.last_time_s) == pytest.approx(1.0, abs=0.0021)
 
 
@@ -80,7 +80,7 @@ def test_a_controller_reset_with_its_clock_restarting_at_zero_walks_its_plan_aga
     assert not controller.finished and controller.mode is ControllerMode.NORMAL
     _run(plant, controller, 20.0, clock_offset_s=restart, until_finished=True)
     assert controller.finished and controller.mode is ControllerMode.NORMAL
-    assert controller.sequencer.steps_completed() == 1 and controller.sensor_faults == 0
+    assert controller.steps_completed == 1 and controller.sensor_faults == 0
     assert controller.sensor_check.last_time_s < 20.0  # it ran on the restarted clock
 
 
@@ -89,7 +89,7 @@ def test_a_reset_may_change_the_gait(loop):
     _run(plant, controller, 20.0, until_finished=True)
     controller.reset(dataclasses.replace(scenario.gait, steps=2))
     _run(plant, controller, 30.0, clock_offset_s=plant.time_s, until_finished=True)
-    assert controller.finished and controller.sequencer.steps_completed() == 2 and controller.gait.steps == 2
+    assert controller.finished and controller.steps_completed == 2 and controller.gait.steps == 2
 
 
 @pytest.mark.parametrize("mode", ["static", "quasi-dynamic"])
@@ -102,7 +102,7 @@ def test_a_reset_on_the_running_clock_walks_the_static_gaits(loop, mode):
     controller.reset(compliant_walk.GaitParams(mode=mode, steps=2))
     _run(plant, controller, 30.0, until_finished=True)
     assert controller.finished and controller.mode is ControllerMode.NORMAL and controller.failure is None
-    assert controller.sequencer.steps_completed() == 2
+    assert controller.steps_completed == 2
     # from the 1-step walk's staggered stance the trunk moves 0.20 m (measured, both modes)
     assert plant.trunk_pose()[0] - x_m == pytest.approx(0.20, abs=0.03), "two more steps forward"
 
@@ -145,7 +145,7 @@ def test_safe_mode_says_why_and_resume_stands_then_a_reset_walks(loop):
     controller.reset()
     assert controller.gait is scenario.gait
     _run(plant, controller, 20.0, until_finished=True)
-    assert controller.finished and controller.sequencer.steps_completed() == 1
+    assert controller.finished and controller.steps_completed == 1
 
 
 def test_the_safety_names_are_exported_at_the_top_level():

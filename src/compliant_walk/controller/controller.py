@@ -120,6 +120,11 @@ class CompliantWalkController(SafetyStatus):
         clock: check :attr:`mode` too."""
         return self.sequencer.finished_since_s(self.safety.check.last_time_s) >= SETTLE_S
 
+    @property
+    def steps_completed(self) -> int:
+        """The plan's steps walked so far (a step counts once its swing foot has landed)."""
+        return self.sequencer.steps_completed()
+
     def add_observer(self, observe: Observer) -> None:
         """Call ``observe(reading, torques)`` after every :meth:`step` (to record a run's readings, say)."""
         self._observers.append(observe)

@@ -149,7 +149,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
                 stopped = True
                 break
             if progress and reading.time_s >= next_progress:
-                progress(reading.time_s, duration, controller.sequencer.steps_completed(), scenario.gait.steps)
+                progress(reading.time_s, duration, controller.steps_completed, scenario.gait.steps)
                 next_progress += 0.5
     except KeyboardInterrupt:
         interrupted = True
@@ -164,9 +164,9 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
         rows.flush()  # the rows that ran, however the loop ended
         wall = time.perf_counter() - wall0
         if progress:
-            progress(plant.time_s, duration, controller.sequencer.steps_completed(), scenario.gait.steps)
+            progress(plant.time_s, duration, controller.steps_completed, scenario.gait.steps)
         result = RunResult(scenario=scenario, log=log.arrays(), fell=fell, fall_time=fall_time,
-                           steps_completed=controller.sequencer.steps_completed(), sim_time=plant.time_s,
+                           steps_completed=controller.steps_completed, sim_time=plant.time_s,
                            wall_time_s=wall, interrupted=interrupted, error=error,
                            sensor_faults=controller.sensor_faults, safe_mode_time=controller.safe_since_s,
                            safe_mode_reason=(controller.safe_reason.name.lower()
