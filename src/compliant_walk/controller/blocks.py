@@ -26,7 +26,7 @@ from compliant_walk.controller.planning.reach import LegGeometry, walking_config
 from compliant_walk.controller.static_gait.quasi_dynamic import QuasiDynamicGait
 from compliant_walk.controller.static_gait.static_gait import StaticGait
 from compliant_walk.controller.swing.swing_leg import SwingLeg
-from compliant_walk.controller.torques.joint_torques import check_gains, torque_gains, torque_record
+from compliant_walk.controller.torques.joint_torques import torque_gains, torque_record
 from compliant_walk.controller.torques.turning import TrunkYawReference
 from compliant_walk.robot.robot_names import RobotNames
 
@@ -87,7 +87,6 @@ def build_blocks(model: mujoco.MjModel, names: RobotNames, gait: GaitParams, con
     active = np.array([names.joints.index(j) for j in (names.joints if drive_yaw else names.active_joints)], dtype=np.int64)
     torques = torque_record(active, estimator.dof_adr, model.nv, cfg.torques.joint_damping_nms_rad, drive_yaw,
                             cfg.torques.trunk_yaw_kp_nm_rad, cfg.torques.trunk_yaw_kd_nms_rad)
-    check_gains(gains)
     strategy = strategy_of(gait)(GaitContext(cfg, gait, sequencer, estimator, model_error, swing, mass_kg, g, period_s, gains))
     return Blocks(gait, cfg, estimator, sequencer, model_error, swing, TrunkYawReference(), strategy,
                   DistributionWeights.from_config(cfg), VerticalSolver(), torques, drive_yaw)

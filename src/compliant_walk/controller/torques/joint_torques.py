@@ -70,12 +70,6 @@ def torque_gains(base_kp_nm_rad: float, base_kd_nms_rad: float, yaw_kp_nm_rad: f
     return gains
 
 
-def check_gains(gains: np.ndarray) -> None:
-    """``gains`` as :func:`cycle_torques` reads them: a one-element :data:`GAINS` record."""
-    if gains.dtype != GAINS or gains.shape != (1,):
-        raise ValueError(f"gains must be a one-element GAINS record (torque_gains), got {gains.dtype} {gains.shape}")
-
-
 _RECORDS = {"torques": TORQUES, "kinematics": KINEMATIC_STATE, "gains": GAINS}
 
 
