@@ -71,6 +71,18 @@ def test_push_time_is_the_middle_of_the_second_phase_of_its_kind():
     assert push_time_s(log, PushPhase.SINGLE) == pytest.approx(7.5)
 
 
+def test_first_and_closing_push_times_are_the_middles_of_the_first_and_last_phases():
+    """The closing double support is taken as long as the first (the log's last double
+    support runs on into the final stance): times exact to 1e-9 s."""
+    time = np.arange(14) * 1.0
+    support = np.array([0, 0, 2, 2, 0, 1, 1, 1, 0, 2, 0, 0, 0, 0])
+    log = {"time": time, "support": support}
+    assert push_time_s(log, PushPhase.FIRST_DOUBLE) == pytest.approx(0.5)
+    assert push_time_s(log, PushPhase.FIRST_SINGLE) == pytest.approx(2.5)
+    assert push_time_s(log, PushPhase.CLOSING_SINGLE) == pytest.approx(9.0)
+    assert push_time_s(log, PushPhase.CLOSING_DOUBLE) == pytest.approx(10.5)
+
+
 def test_model_mass_is_the_robot_total():
     assert model_mass_kg() == pytest.approx(62.25, abs=0.01)
     assert model_mass_kg(load_scenario("level").robot) == pytest.approx(62.25, abs=0.01)

@@ -182,7 +182,10 @@ def add_study_commands(sub, error: ErrorFn) -> None:
                         "push; writes DIR/push_limits.json (and push_limits.png with --all).")
     pl.add_argument("scenario", nargs="?", default="level", metavar="SCENARIO",
                     help="the walk pushed in double or single support (default: level); standing pushes `stand`")
-    pl.add_argument("--phase", choices=("standing", "double", "single"), default="standing")
+    pl.add_argument("--phase", choices=("standing", "double", "single", "first-double", "first-single",
+                                          "closing-single", "closing-double"), default="standing",
+                    help="standing (pushes `stand`), or the middle of the walk's second double or single support, "
+                    "its first ones, its closing step's single support or its closing double support")
     pl.add_argument("--direction", choices=("forward", "backward", "left", "right"), default="forward")
     pl.add_argument("--duration", type=float, default=0.1, metavar="S", help="push duration [s] (default 0.1)")
     pl.add_argument("--depth", type=int, default=6, metavar="N", help="bisection halvings (default 6)")

@@ -4,8 +4,11 @@ A push is a constant force on the trunk for ``duration_s`` (default 0.1 s), hori
 one of four world directions. It starts mid-phase: ``standing`` pushes the ``stand``
 scenario at STAND_PUSH_S; ``double`` and ``single`` push a walk of the given scenario in the
 middle of its second double support (the CoM moving from one foot to the other) or its
-second single support, timed from an unpushed run's log (a single support may end early
-at touchdown). Survived: no fall (and no error) for SURVIVE_S after the push. The largest
+second single support, ``first-double`` and ``first-single`` in the middle of its first
+(the start from rest and the first swing), ``closing-single`` and ``closing-double`` in the
+middle of its last single support (the closing step) and of its closing double support
+(as long as the first double support: to rest), all timed from an unpushed run's log (a
+single support may end early at touchdown). Survived: no fall (and no error) for SURVIVE_S after the push. The largest
 survived impulse [N s] is found by bisection; the bound (m * omega * d,
 :mod:`compliant_walk.experiments.push_bound`) comes from the same unpushed run.
 """
@@ -36,9 +39,29 @@ MAX_BRACKET_DOUBLINGS = 4
 
 
 class PushPhase(enum.Enum):
+    """When a push comes: standing still, or the middle of a support phase of the walk (the
+    second double or single support, the first of each, the closing step's single support or
+    the closing double support to rest)."""
+
     STANDING = "standing"
     DOUBLE = "double"
     SINGLE = "single"
+    FIRST_DOUBLE = "first-double"
+    FIRST_SINGLE = "first-single"
+    CLOSING_SINGLE = "closing-single"
+    CLOSING_DOUBLE = "closing-double"
+
+    @property
+    def double(self) -> bool:
+        """Whether it pushes a double support of the walk."""
+        return self in (PushPhase.DOUBLE, PushPhase.FIRST_DOUBLE, PushPhase.CLOSING_DOUBLE)
+
+    @property
+    def interval(self) -> int:
+        """Which of the walk's double (or single) supports it pushes: 0 the first, 1 the
+        second, -1 the last."""
+        return {PushPhase.FIRST_DOUBLE: 0, PushPhase.FIRST_SINGLE: 0, PushPhase.CLOSING_SINGLE: -1,
+                PushPhase.CLOSING_DOUBLE: -1}.get(self, 1)
 
 
 class PushDirection(enum.Enum):
@@ -125,12 +148,15 @@ def push_time_s(log: dict, phase: PushPhase) -> float:
         return STAND_PUSH_S
     support = np.asarray(log["support"])
     time = np.asarray(log["time"])
-    mask = support == 0 if phase is PushPhase.DOUBLE else support != 0
+    mask = support == 0 if phase.double else support != 0
     edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
     intervals = list(zip(edges[::2], edges[1::2], strict=True))
     if len(intervals) < 2:
-        raise ConfigError(f"the walk has no second {phase.value} support to push in")
-    a, b = intervals[1]
+        raise ConfigError(f"the walk has no {phase.value} support to push in")
+    a, b = intervals[phase.interval]
+    if phase is PushPhase.CLOSING_DOUBLE:  # the final stance follows it in the log: as long as the first
+        first_a, first_b = intervals[0]
+        return float(time[a] + 0.5 * (time[first_b - 1] - time[first_a]))
     return float(0.5 * (time[a] + time[b - 1]))
 
 
@@ -219,13 +245,14 @@ def push_limits(cases: list[tuple[PushPhase, PushDirection]], scenario_name: str
 
 
 def plot_limits(limits: list[PushLimit], path: Path) -> Path:
-    """push_limits.png: bars of the ratio (largest survived / bound) per phase and direction."""
+    """push_limits.png: bars of the ratio (largest survived / bound) per phase and direction
+    (no bar where the bound is 0: the capture point already outside the support)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(8, 3.8), dpi=110)
+    fig, ax = plt.subplots(figsize=(max(8.0, 1.3 * len(PushPhase)), 3.8), dpi=110)
     phases = [p for p in PushPhase if any(lim.phase is p for lim in limits)]
     width = 0.8 / len(PushDirection)
     for j, direction in enumerate(PushDirection):
@@ -234,7 +261,7 @@ def plot_limits(limits: list[PushLimit], path: Path) -> Path:
         ax.bar(np.arange(len(phases)) + (j - 1.5) * width, ratios, width, label=direction.value)
     ax.axhline(0.7, color="k", ls="--", lw=1, label="target 0.7")
     ax.axhline(1.0, color="grey", ls=":", lw=1)
-    ax.set_xticks(np.arange(len(phases)), [p.value for p in phases])
+    ax.set_xticks(np.arange(len(phases)), [p.value for p in phases], fontsize=8)
     ax.set_ylabel("largest survived / m omega d")
     ax.set_title("push limits against the capture-point bound (0.1 s pushes on the trunk)")
     ax.legend(fontsize=8, ncol=5, loc="upper center", bbox_to_anchor=(0.5, -0.12))
@@ -244,11 +271,32 @@ def plot_limits(limits: list[PushLimit], path: Path) -> Path:
     return path
 
 
+def limits_table(limits: list[PushLimit]) -> str:
+    """A Markdown table, a row per phase and a column per direction: largest survived / bound
+    [N s] = ratio (n/a where the bound is 0), and in brackets the ratio to standing still on
+    that support."""
+    def cell(lim: PushLimit | None) -> str:
+        if lim is None:
+            return ""
+        ratio = "n/a" if lim.ratio is None else f"{lim.ratio:.2f}"
+        standing = "n/a" if lim.standing_ratio is None else f"{lim.standing_ratio:.2f}"
+        return f"{lim.survived_ns:.1f} / {lim.bound.bound_ns:.1f} = {ratio} ({standing})"
+
+    rows = ["| phase | " + " | ".join(d.value for d in PushDirection) + " |",
+            "|---|" + "---|" * len(PushDirection)]
+    for phase in PushPhase:
+        found = {lim.direction: lim for lim in limits if lim.phase is phase}
+        if found:
+            rows.append(f"| {phase.value} | " + " | ".join(cell(found.get(d)) for d in PushDirection) + " |")
+    return "\n".join(rows) + "\n"
+
+
 def write_limits(limits: list[PushLimit], out_dir: Path, plot: bool) -> Path:
-    """push_limits.json (and push_limits.png with ``plot``) in ``out_dir``."""
+    """push_limits.json (and push_limits.png and the table push_limits.md with ``plot``) in ``out_dir``."""
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / "push_limits.json"
     path.write_text(json.dumps([lim.to_json() for lim in limits], indent=2) + "\n")
     if plot:
         plot_limits(limits, out_dir / "push_limits.png")
+        (out_dir / "push_limits.md").write_text(limits_table(limits))
     return path
