@@ -7,12 +7,11 @@ double support) and a hull change (the supporting corners change without a chang
 a :class:`JumpTrace` adds the swing retargets. The terms (:data:`TERMS`): eq. (6)'s ground-force
 part, its damping -D qd, the trunk moment with the swing top-up and hip-yaw terms, and the swing PD.
 
-``python -m compliant_walk.analysis.torque_jumps SCENARIO [share]`` prints the table.
+``python -m compliant_walk.experiments.torque_jumps SCENARIO [share]`` prints the table.
 """
 
 from __future__ import annotations
 
-import sys
 from enum import Enum
 from typing import NamedTuple
 
@@ -141,25 +140,3 @@ def summary(jumps: list[TorqueJump]) -> dict[tuple[str, str], tuple[int, float]]
         n, worst = out.get(key, (0, 0.0))
         out[key] = (n + 1, max(worst, j.share))
     return out
-
-
-def main(argv: list[str]) -> int:
-    from compliant_walk.scenarios.loader import load_scenario
-    from compliant_walk.sim.closed_loop import simulate
-
-    trace = JumpTrace()
-    result = simulate(load_scenario(argv[0]), on_controller=trace)
-    jumps = torque_jumps(result.log, trace, float(argv[1]) if len(argv) > 1 else SHARE)
-    largest = float(np.nanmax(np.abs(result.log["tau_desired"])))
-    print(f"{argv[0]}: fell {result.fell}, steps {result.steps_completed}, largest torque {largest:.1f} N m, "
-          f"{len(jumps)} jumps above {100 * (float(argv[1]) if len(argv) > 1 else SHARE):g} %")
-    for (event, term), (n, worst) in sorted(summary(jumps).items(), key=lambda kv: -kv[1][1]):
-        print(f"  {event:>12s} {term:>8s}: {n:4d} jumps, largest {100 * worst:.1f} %")
-    for j in jumps[:15]:
-        print(f"  t={j.time_s:7.3f} {j.joint:>18s} {j.jump_nm:6.1f} N m ({100 * j.share:4.1f} %) "
-              f"{j.event.value} {1e3 * j.event_dt_s:+.0f} ms, {j.term}")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main(sys.argv[1:]))
