@@ -196,7 +196,7 @@ def test_a_bad_step_and_an_unknown_terrain_type_are_rejected(tmp_path: Path) -> 
     message = config_error(tmp_path, '[terrain]\ntype = "step"\nposition = [1.0, 0.0]\n')
     assert "'terrain.position'" in message and "expected a number" in message
     message = config_error(tmp_path, '[terrain]\ntype = "hill"\n')
-    assert "'terrain.type'" in message and '"flat", "rocker", "step"' in message
+    assert "'terrain.type'" in message and '"flat", "rocker", "step", "ramp"' in message
 
 
 @pytest.mark.parametrize("control_period", [0.0025, 0.0015])

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from compliant_walk.plant.ground import OwnContact
 from compliant_walk.robot import require_id
 from compliant_walk.robot.adapter import robot_names, robot_spec
 from compliant_walk.robot.description import TAEMU, RobotDescription
@@ -86,6 +87,7 @@ def build_plant_model(options: PlantOptions, terrain: TerrainBuilder | None = No
     model.body_inertia[robot_bodies] *= p.mass_scale
     trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, names.trunk_body)
     model.body_ipos[trunk] += np.asarray(p.com_offset)
+    own = OwnContact.of(model)  # the terrain's patches keep their own friction and stiffness
     model.geom_friction[:, 0] = p.friction  # the coefficient of every contact pair
     for i in range(model.neq):
         if mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_EQUALITY, i).startswith("lock_"):
@@ -103,6 +105,7 @@ def build_plant_model(options: PlantOptions, terrain: TerrainBuilder | None = No
         # both sides of every contact pair: MuJoCo mixes the two geoms' solref by solmix
         touching = (model.geom_contype != 0) | (model.geom_conaffinity != 0)
         model.geom_solref[touching, 0] = p.ground_stiffness
+    own.restore(model)
     # derived constants (body_subtreemass, which mj_comPos's CoM and the subtreecom sensor
     # use, and the rest) are computed at compile time: recompute them for the changed masses
     mujoco.mj_setConst(model, mujoco.MjData(model))

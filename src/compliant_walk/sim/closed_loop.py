@@ -18,8 +18,9 @@ import numpy as np
 from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
 from compliant_walk.controller.safety.safe_mode import SafeReason
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder
+from compliant_walk.plant.ground import terrain_builder
 from compliant_walk.plant.plant import MujocoPlant, Push
-from compliant_walk.plant.terrain import BoardGeometry, add_rocker, add_step, board_geometry
+from compliant_walk.plant.terrain import BoardGeometry
 from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
 from compliant_walk.sim.collector import collect_between_cycles, pause_collector, resume_collector
@@ -73,14 +74,7 @@ def plant_options(scenario) -> PlantOptions:
 
 def terrain_of(scenario) -> tuple[TerrainBuilder | None, BoardGeometry | None]:
     """The plant-side builder of the scenario's terrain, and the board's geometry if any."""
-    terrain = scenario.terrain
-    if terrain.type == "rocker":
-        board = board_geometry(terrain.rocker)
-        return (lambda spec: add_rocker(spec, board)), board
-    if terrain.type == "step":
-        step = terrain.step
-        return (lambda spec: add_step(spec, step.height, step.position, step.length)), None
-    return None, None
+    return terrain_builder(scenario.terrain)
 
 
 def simulate(scenario, *, progress: ProgressFn | None = None,

@@ -36,7 +36,7 @@ from compliant_walk.controller.params.flat_keys import FLAT_KEYS
 from compliant_walk.errors import ConfigError
 from compliant_walk.scenarios import GAIT_KEYS, PlantSpec, Scenario, SimSpec, scenario_from_dict, shipped_names
 from compliant_walk.scenarios.schema import gait_field
-from compliant_walk.scenarios.terrain import RockerSpec, StepSpec
+from compliant_walk.scenarios.terrain import spec_class
 
 TOP_KEYS = ("scenario", "runs", "seed", "vary")
 MAX_RUNS = 1_000_000
@@ -109,7 +109,7 @@ def _schema_field(section: str, name: str, base: Mapping[str, Any]) -> dataclass
         return flat_field(name) if name in FLAT_KEYS else None
     if section == "terrain":
         kind = dict(base.get("terrain") or {}).get("type", "flat")
-        spec = {"rocker": RockerSpec, "step": StepSpec}.get(kind)
+        spec = spec_class(kind)
         classes = (spec,) if spec else ()
     else:
         classes = {"plant": (PlantSpec,), "sim": (SimSpec,)}.get(section, ())
