@@ -48,7 +48,7 @@ def test_the_blocks_are_frozen_and_validated():
     ({"com_kp_xy": -1.0}, "controller.com_kp_xy", "valid range [0.0, 400.0] 1/s^2"),
     ({"com_kd_xy": 0.0}, "controller.com_kd_xy", "must be > 0 when kp_xy > 0"),
     ({"recovery_min_width_m": 0.5, "recovery_max_width_m": 0.4}, "controller.recovery_min_width_m", "must not exceed"),
-    ({"com_kpxy": 1.0}, "controller.com_kpxy", "unknown key. Valid keys here: base_kd_nms_rad"),
+    ({"com_kpxy": 1.0}, "controller.com_kpxy", "unknown key. Valid keys here: actuator_bandwidth_hz"),
 ])
 def test_a_bad_controller_value_in_a_file_names_the_file_the_flat_key_and_what_is_valid(table, key, expected):
     with pytest.raises(ConfigError) as info:

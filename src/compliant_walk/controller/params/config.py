@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from compliant_walk.controller.params.actuator_params import ActuatorParams
 from compliant_walk.controller.params.com_params import ComPlanParams, ComRegulatorParams, ModelErrorParams
 from compliant_walk.controller.params.contact_params import FloorReliefParams, ForceParams, LiftOffParams, TouchdownParams
 from compliant_walk.controller.params.dcm_params import DcmParams, StepRecoveryParams
@@ -158,6 +159,7 @@ class ControllerConfig:
     estimation: EstimationParams = field(default_factory=EstimationParams)
     dcm: DcmParams = field(default_factory=DcmParams)
     recovery: StepRecoveryParams = field(default_factory=StepRecoveryParams)
+    actuator: ActuatorParams = field(default_factory=ActuatorParams)
 
     def __post_init__(self) -> None:
         for block, cls in _BLOCK_TYPES.items():
@@ -201,7 +203,8 @@ _BLOCK_TYPES: dict[str, type] = {"com_plan": ComPlanParams, "com_regulator": Com
                                  "model_error": ModelErrorParams, "forces": ForceParams,
                                  "floor_relief": FloorReliefParams, "torques": TorqueParams, "swing": SwingParams,
                                  "touchdown": TouchdownParams, "lift_off": LiftOffParams,
-                                 "estimation": EstimationParams, "dcm": DcmParams, "recovery": StepRecoveryParams}
+                                 "estimation": EstimationParams, "dcm": DcmParams, "recovery": StepRecoveryParams,
+                                 "actuator": ActuatorParams}
 _FLAT_OF = {where: key for key, where in FLAT_KEYS.items()}
 
 

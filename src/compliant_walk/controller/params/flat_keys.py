@@ -73,4 +73,8 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "recovery_min_width_m": ("recovery", "min_width_m"),
     "recovery_max_inward_m": ("recovery", "max_inward_m"),
     "recovery_max_width_m": ("recovery", "max_width_m"),
+    "actuator_bandwidth_hz": ("actuator", "bandwidth_hz"),
+    "actuator_sensor_delay_s": ("actuator", "sensor_delay_s"),
+    "actuator_torque_delay_s": ("actuator", "torque_delay_s"),
+    "actuator_phase_margin_deg": ("actuator", "phase_margin_deg"),
 }

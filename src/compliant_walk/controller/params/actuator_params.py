@@ -1,0 +1,34 @@
+"""The actuator and loop the controller assumes it drives (controller/params/loop_budget.py).
+
+A hydraulic-like servo delivers a torque command through a first-order lag and transport
+delays; the controller cannot measure them, but may be told their nominal values. All
+zero (the default) is the ideal actuator: the gains are used as given.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from compliant_walk.params import check_fields, param
+
+
+@dataclass(frozen=True)
+class ActuatorParams:
+    """The assumed torque servo: its bandwidth and the loop's delays, and the phase margin kept."""
+
+    bandwidth_hz: float = param(0.0, lo=0.0, hi=1000.0, unit="Hz",
+                                doc="assumed bandwidth of every joint's torque servo (a first-order lag); "
+                                    "0: ideal, no lag (with both delays 0 the gains are used as given)")
+    sensor_delay_s: float = param(0.0, lo=0.0, hi=0.05, unit="s", doc="assumed delay of the joint readings")
+    torque_delay_s: float = param(0.0, lo=0.0, hi=0.05, unit="s", doc="assumed transport delay of a torque command")
+    phase_margin_deg: float = param(35.0, lo=5.0, hi=80.0, unit="deg",
+                                    doc="the least phase margin each swing joint's loop keeps at the assumed "
+                                        "actuator (its gains lowered where it would have less)")
+
+    def __post_init__(self) -> None:
+        check_fields(self, "controller.actuator.")
+
+    @property
+    def ideal(self) -> bool:
+        """No lag and no delay assumed: the loop budget leaves every gain as it is."""
+        return self.bandwidth_hz == 0.0 and self.sensor_delay_s == 0.0 and self.torque_delay_s == 0.0

@@ -1,0 +1,94 @@
+"""The loop budget (controller/params/loop_budget.py): closed-form crossover and phase margin,
+the largest PD scale within the margin, and the ideal actuator leaving every gain as given."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from compliant_walk.controller.blocks import build_blocks
+from compliant_walk.controller.params.actuator_params import ActuatorParams
+from compliant_walk.controller.params.config import GaitParams, default_config
+from compliant_walk.controller.params.loop_budget import (
+    budget_scale,
+    crossover_rad_s,
+    loop_delay_s,
+    phase_margin_rad,
+    swing_budget,
+)
+from compliant_walk.errors import ConfigError
+from compliant_walk.robot import load_robot_model
+from compliant_walk.robot.robot_names import TAEMU_NAMES
+
+HYDRAULIC = {"actuator_bandwidth_hz": 20.0, "actuator_sensor_delay_s": 0.004, "actuator_torque_delay_s": 0.004}
+
+
+@pytest.mark.parametrize(("inertia", "kp", "kd"), [(0.07, 200.0, 11.0), (0.6, 800.0, 50.0), (2.8, 400.0, 17.0),
+                                                   (1.0, 0.0, 3.0), (1.0, 50.0, 0.0)])
+def test_the_crossover_is_where_the_open_loop_gain_is_one(inertia, kp, kd):
+    w = crossover_rad_s(inertia, kp, kd)
+    assert abs(math.hypot(kp, kd * w) / (inertia * w * w) - 1.0) < 1e-12
+
+
+def test_the_margin_is_the_pd_lead_less_the_delay_phase_at_crossover():
+    inertia, kp, kd, delay = 0.6, 800.0, 50.0, 0.017
+    w = crossover_rad_s(inertia, kp, kd)
+    assert phase_margin_rad(inertia, kp, kd, delay) == pytest.approx(math.atan(kd * w / kp) - w * delay, abs=1e-12)
+    assert phase_margin_rad(inertia, 0.0, 0.0, delay) == math.pi
+
+
+@pytest.mark.parametrize(("inertia", "kp", "kd"), [(0.071, 200.0, 11.0), (0.616, 800.0, 50.0), (0.061, 60.0, 7.0)])
+def test_the_scaled_pd_keeps_exactly_the_margin_asked_for(inertia, kp, kd):
+    delay, margin = 0.017, math.radians(35.0)
+    s = budget_scale(inertia, kp, kd, delay, margin)
+    assert 0.0 < s < 1.0
+    assert phase_margin_rad(inertia, s * s * kp, s * kd, delay) == pytest.approx(margin, abs=1e-9)
+
+
+def test_a_pd_with_the_margin_already_is_left_as_it_is():
+    assert budget_scale(2.8, 800.0, 65.0, 0.017, math.radians(35.0)) == 1.0  # the dynamic hip: 39 deg
+    assert budget_scale(0.07, 200.0, 11.0, 0.0, math.radians(35.0)) == 1.0   # no delay
+
+
+def test_the_loop_delay_is_the_delays_the_lag_and_half_a_period():
+    actuator = ActuatorParams(bandwidth_hz=20.0, sensor_delay_s=0.004, torque_delay_s=0.004)
+    assert loop_delay_s(actuator, 0.002) == pytest.approx(0.008 + 1.0 / (2.0 * math.pi * 20.0) + 0.001, abs=1e-15)
+    assert loop_delay_s(ActuatorParams(), 0.002) == 0.0
+    assert ActuatorParams().ideal and not actuator.ideal
+
+
+def test_damping_below_eq6s_is_given_back_by_the_servo():
+    """The ankle's budget allows less damping than eq. (6)'s D of 5: the servo's own kd is 0 and it
+    gives back the rest; the joint's total damping is s (kd + D)."""
+    b = swing_budget((400.0, 150.0), (12.0, 4.0), 5.0, np.array([2.8, 0.071]), 0.017, math.radians(35.0))
+    assert b.scale[0] == 1.0 and b.kp[0] == 400.0 and b.kd[0] == 12.0 and b.relief[0] == 0.0
+    assert b.kd[1] == 0.0 and b.relief[1] == pytest.approx(5.0 - b.scale[1] * 9.0, abs=1e-12)
+    assert b.margin_rad[1] == pytest.approx(math.radians(35.0), abs=1e-9)
+
+
+@pytest.mark.parametrize("mode", ["static", "dynamic"])
+def test_the_ideal_actuator_leaves_the_swing_gains_as_given(mode):
+    model = load_robot_model()
+    gait = GaitParams(mode=mode, steps=2)
+    blocks = build_blocks(model, TAEMU_NAMES, gait, default_config(mode), 0.002)
+    cfg = default_config(mode)
+    np.testing.assert_array_equal(blocks.swing.servo.kp, np.array(cfg.swing.kp))
+    np.testing.assert_array_equal(blocks.swing.servo.kd, np.array(cfg.swing.kd))
+    assert not blocks.swing.servo.relief.any()
+
+
+def test_an_assumed_hydraulic_actuator_lowers_the_light_swing_joints_only():
+    """At 20 Hz with 4 + 4 ms the dynamic gait's hips keep their gains (39 deg of margin), the
+    knee and ankles are lowered to a 35 deg margin."""
+    model = load_robot_model()
+    cfg = default_config("dynamic").with_flat(**HYDRAULIC)
+    servo = build_blocks(model, TAEMU_NAMES, GaitParams(mode="dynamic", steps=2), cfg, 0.002).swing.servo
+    assert servo.kp[0] == cfg.swing.kp[0] and servo.kp[1] == cfg.swing.kp[1]
+    assert (servo.kp[2:] < np.array(cfg.swing.kp[2:])).all()
+
+
+def test_a_margin_out_of_range_is_a_config_error_naming_the_flat_key():
+    with pytest.raises(ConfigError, match="actuator_phase_margin_deg"):
+        default_config("static").with_flat(actuator_phase_margin_deg=90.0)
