@@ -10,7 +10,8 @@ import pytest
 
 from compliant_walk.cli import main
 from compliant_walk.experiments.robustness.factors import FACTORS, random_vary
-from compliant_walk.experiments.robustness.suite import SuiteOptions, run_suite, sweep_text
+from compliant_walk.experiments.robustness.sets import HALF, HARDWARE, Law
+from compliant_walk.experiments.robustness.suite import SuiteOptions, run_suite, set_vary, sweep_text
 from compliant_walk.experiments.sweep.config import load_sweep
 from compliant_walk.experiments.sweep.plan import plan_runs, run_data
 from compliant_walk.experiments.sweep.worker import run_one
@@ -60,9 +61,9 @@ def test_a_small_batch_with_every_factor_drawn_at_once_walks_every_run(tmp_path)
     process: 4 draws of the suite's own sweep of `level`, cut to 4 steps, each with its own
     mass, CoM offset, friction, noises, torque lag and delay; all 4 walk every step (a 95 %
     rate would allow none to fall in 4)."""
-    vary = random_vary(FACTORS)
+    opts = SuiteOptions(out_dir=tmp_path, runs=BATCH_RUNS, steps=BATCH_STEPS)
     path = tmp_path / "level.sweep.toml"
-    path.write_text(sweep_text("level", SuiteOptions(out_dir=tmp_path, runs=BATCH_RUNS, steps=BATCH_STEPS), vary))
+    path.write_text(sweep_text("level", opts, set_vary(opts, FACTORS)))
     config = load_sweep(path)
     runs = plan_runs(config)
     assert len(runs) == BATCH_RUNS
@@ -85,3 +86,44 @@ def test_unknown_factor_is_a_config_error(tmp_path, bad):
 
     with pytest.raises(ConfigError, match="--factors"):
         run_suite(SuiteOptions(out_dir=tmp_path, factors=(bad,)))
+
+
+def test_the_half_set_keeps_the_factor_ranges_and_adds_the_dynamic_scenarios():
+    opts = SuiteOptions(out_dir=None)
+    assert opts.scenario_names == ("level", "rocker-across", "step-up", "step-down", "dynamic", "rocker-across-dynamic")
+    vary = set_vary(opts, FACTORS)
+    assert {k: (d.lo, d.hi) for k, d in vary.items()} == random_vary(FACTORS)
+    assert vary["plant.torque_bandwidth_hz"].law is Law.LOG_UNIFORM and HALF.limits
+
+
+#: the issue's hardware ranges, every one drawn uniformly at once
+HARDWARE_RANGES = {"mass_scale": (0.9, 1.1), "com_offset[0]": (-0.02, 0.02), "com_offset[1]": (-0.02, 0.02),
+                   "friction": (0.5, 1.0), "joint_noise": (0.0, 0.003), "gyro_noise": (0.0, 0.05),
+                   "torque_bandwidth_hz": (20.0, 60.0), "torque_delay_s": (0.0, 0.004), "torque_noise": (0.0, 2.0),
+                   "sensor_delay_s": (0.0, 0.004), "encoder_resolution": (0.0, 0.001), "gyro_bias[0]": (-0.02, 0.02),
+                   "gyro_bias[1]": (-0.02, 0.02), "imu_tilt_bias_deg[0]": (-1.0, 1.0),
+                   "imu_tilt_bias_deg[1]": (-1.0, 1.0), "joint_friction": (0.0, 3.0), "link_mass_noise": (0.0, 0.1),
+                   "ground_stiffness": (0.01, 0.04)}
+
+
+def test_the_hardware_set_draws_every_imperfection_uniformly_over_its_range(tmp_path):
+    opts = SuiteOptions(out_dir=tmp_path, runs=3, set_name="hardware")
+    assert opts.scenario_names == ("level", "rocker-across", "step-down", "dynamic") and not HARDWARE.limits
+    vary = set_vary(opts, FACTORS)
+    assert {k.removeprefix("plant."): (d.lo, d.hi) for k, d in vary.items()} == HARDWARE_RANGES
+    assert all(d.law is Law.UNIFORM for d in vary.values())
+    path = tmp_path / "level.sweep.toml"
+    path.write_text(sweep_text("level", opts, vary))
+    runs = plan_runs(load_sweep(path))
+    for key, (lo, hi) in HARDWARE_RANGES.items():
+        values = [r.params[f"plant.{key}"] for r in runs]
+        assert all(lo <= v <= hi for v in values) and len(set(values)) == 3, key
+
+
+def test_a_tiny_hardware_suite_runs_no_limits_and_reports_its_set(tmp_path):
+    opts = SuiteOptions(out_dir=tmp_path, runs=1, workers=1, steps=1, scenarios=("level",), set_name="hardware")
+    limits, outcomes, interrupted = run_suite(opts, show_progress=False)
+    assert not interrupted and limits == [] and not (tmp_path / "limits.csv").exists()
+    assert outcomes[0].planned == 1 and outcomes[0].errors == 0
+    report = (tmp_path / "robustness.md").read_text()
+    assert "set `hardware`" in report and "`plant.ground_stiffness` 0.01 to 0.04" in report

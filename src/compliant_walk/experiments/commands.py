@@ -92,7 +92,7 @@ def cmd_push_limit(args: argparse.Namespace, error: ErrorFn) -> int:
 
 def cmd_robustness(args: argparse.Namespace, error: ErrorFn) -> int:
     """Single-factor limits and randomised runs; robustness.md (see experiments/robustness/suite.py)."""
-    from compliant_walk.experiments.robustness.suite import SCENARIOS, SuiteOptions, run_suite
+    from compliant_walk.experiments.robustness.suite import SuiteOptions, run_suite
     from compliant_walk.outputs.run_files import chosen_out_dir
 
     for name, value, lo in (("--runs", args.runs, 1), ("--workers", args.workers, 1), ("--depth", args.depth, 0),
@@ -104,10 +104,10 @@ def cmd_robustness(args: argparse.Namespace, error: ErrorFn) -> int:
         out_dir = chosen_out_dir(args.out, "robustness")
     except ConfigError as err:
         return error(str(err))
-    scenarios = tuple(args.scenarios.split(",")) if args.scenarios else SCENARIOS
+    scenarios = tuple(args.scenarios.split(",")) if args.scenarios else None
     opts = SuiteOptions(out_dir=out_dir, runs=args.runs, workers=args.workers, use_ray=args.ray is not None,
                         ray_address=args.ray or None, depth=args.depth, limit_seeds=args.limit_seeds,
-                        steps=args.steps, scenarios=scenarios,
+                        steps=args.steps, scenarios=scenarios, set_name=args.set_name,
                         factors=tuple(args.factors.split(",")) if args.factors else None)
     try:
         _, outcomes, interrupted = run_suite(opts)
@@ -196,9 +196,12 @@ def add_study_commands(sub, error: ErrorFn) -> None:
     pl.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/push-limit-<time>/)")
     pl.set_defaults(func=lambda args: cmd_push_limit(args, error))
     rb = sub.add_parser("robustness", help="single-factor limits and randomised runs under model error, noise, lag",
-                        description="The robustness suite: the limit of each factor alone (bisection on level), "
-                        "then level, rocker-across, step-up and step-down with every factor drawn at once within "
-                        "half of its range; writes DIR/robustness.md, limits.csv and a sweep per scenario.")
+                        description="The robustness suite: with --set half (default) the limit of each factor alone "
+                        "(bisection on level), then level, rocker-across, step-up, step-down, dynamic and "
+                        "rocker-across-dynamic with every factor drawn at once within half of its range; with --set "
+                        "hardware level, rocker-across, step-down and dynamic with every imperfection of a real robot "
+                        "drawn at once over its hardware range (experiments/robustness/sets.py). Writes "
+                        "DIR/robustness.md, limits.csv and a sweep per scenario.")
     rb.add_argument("--runs", type=int, default=100, metavar="N", help="randomised runs per scenario (default 100)")
     rb.add_argument("--workers", type=int, default=None, metavar="N", help="parallel runs (default: the CPU count)")
     rb.add_argument("--ray", nargs="?", const="", default=None, metavar="ADDRESS",
@@ -209,7 +212,10 @@ def add_study_commands(sub, error: ErrorFn) -> None:
                     help="runs (noise seeds) per bisection value; a value walks when all do (default 2)")
     rb.add_argument("--steps", type=int, default=None, metavar="N", help="override gait.steps of every walk")
     rb.add_argument("--scenarios", default=None, metavar="A,B",
-                    help="comma-separated scenarios of the randomised runs (default: level,rocker-across,step-up,step-down)")
+                    help="comma-separated scenarios of the randomised runs (default: the set's)")
+    rb.add_argument("--set", dest="set_name", choices=("half", "hardware"), default="half",
+                    help="the randomised set: half of each factor's range after the limits (default), or every "
+                    "hardware imperfection at once, no limits")
     rb.add_argument("--factors", default=None, metavar="A,B",
                     help='comma-separated factor names to bisect, e.g. "mass low,friction" (default: all)')
     rb.set_defaults(func=lambda args: cmd_robustness(args, error))

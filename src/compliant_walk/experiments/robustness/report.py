@@ -36,7 +36,7 @@ def limit_rows(limits: list[Limit]) -> list[str]:
     return lines
 
 
-def _plots(out_dir: Path, limits: list[Limit], rates: list[tuple[str, int, int]]) -> list[str]:
+def _plots(out_dir: Path, limits: list[Limit], rates: list[tuple[str, int, int]], title: str) -> list[str]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -75,7 +75,7 @@ def _plots(out_dir: Path, limits: list[Limit], rates: list[tuple[str, int, int]]
         ax.set_xticks(xs, [name for name, _, _ in rates])
         ax.set_ylim(-0.05, 1.05)
         ax.set_ylabel("success rate (95 % Wilson)")
-        ax.set_title("every factor drawn at once, within half of its range")
+        ax.set_title(title, fontsize=8)
         ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(out_dir / "robustness_success.png")
@@ -88,21 +88,25 @@ def write_report(opts, limits: list[Limit], outcomes, missing, interrupted: bool
     """Write ``opts.out_dir/robustness.md`` and its plots; return its path."""
     out = opts.out_dir
     steps = "each scenario's own steps" if opts.steps is None else f"{opts.steps} steps"
-    lines = ["# Robustness", "",
-             f"Single-factor limits on `{opts.limit_scenario}` ({steps}): bisection between the ideal plant and "
-             f"the factor's far end, {opts.depth} halvings; a value walks when its run completes every step without "
-             f"a fall or error (for the noise factors: all {opts.limit_seeds} runs, noise seeds 0, 1, ...). "
-             "Every run is a row of `limits.csv`."]
+    rset = opts.random_set
+    lines = ["# Robustness", ""]
     if interrupted:
-        lines += ["", "**Interrupted**: the tables cover what ran."]
-    lines += [""] + limit_rows(limits)
-    if missing:
-        lines += ["", "Not measured (this build's `[plant]` has no such key): "
-                  + ", ".join(f"{f.name} (`{f.key}`)" for f in missing) + "."]
+        lines += ["**Interrupted**: the tables cover what ran.", ""]
+    if rset.limits:
+        lines += [f"Single-factor limits on `{opts.limit_scenario}` ({steps}): bisection between the ideal plant "
+                  f"and the factor's far end, {opts.depth} halvings; a value walks when its run completes every step "
+                  f"without a fall or error (for the noise factors: all {opts.limit_seeds} runs, noise seeds 0, 1, "
+                  "...). Every run is a row of `limits.csv`.", ""] + limit_rows(limits)
+        if missing:
+            lines += ["", "Not measured (this build's `[plant]` has no such key): "
+                      + ", ".join(f"{f.name} (`{f.key}`)" for f in missing) + "."]
+        lines.append("")
     rates = []
-    lines += ["", f"## Randomised runs ({opts.runs} per scenario, {steps})", "",
-              "Every factor drawn at once, uniformly within half of its range (bandwidth log-uniformly): "
-              "the sweep files are `<scenario>.sweep.toml`, each sweep's rows and report in `<scenario>/`.", "",
+    draws = ", ".join(f"`{d.key}` {d.lo:g} to {d.hi:g}" + (" (log)" if d.law.value == "loguniform" else "")
+                      for d in rset.vary().values()) if rset.name != "half" else ""
+    lines += [f"## Randomised runs, set `{rset.name}` ({opts.runs} per scenario, {steps})", "",
+              f"{rset.title[0].upper()}{rset.title[1:]}: the sweep files are `<scenario>.sweep.toml`, each sweep's "
+              "rows and report in `<scenario>/`." + (f" Ranges: {draws}." if draws else ""), "",
               "| scenario | succeeded | rate | 95 % Wilson | meets 95 % |", "|---|---|---|---|---|"]
     for outcome in outcomes:
         name = outcome.out_dir.name
@@ -113,7 +117,7 @@ def write_report(opts, limits: list[Limit], outcomes, missing, interrupted: bool
         lines.append(f"| [{name}]({name}/sweep.md) | {k}/{n} | {rate} | {lo:.1%}-{hi:.1%} | "
                      f"{'yes' if n and k / n >= SUCCESS_TARGET else 'no'} |")
     lines.append("")
-    for name in _plots(out, limits, rates):
+    for name in _plots(out, limits, rates, rset.title):
         lines += [f"![{name[:-4]}]({name})", ""]
     path = out / REPORT_FILE
     path.write_text("\n".join(lines))

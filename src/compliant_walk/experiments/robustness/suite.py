@@ -1,7 +1,8 @@
 """The robustness suite: single-factor limits, then randomised runs of each scenario with every
-factor drawn at once within half of its range (a sweep per scenario, ``DIR/<scenario>/``),
-then ``robustness.md``. Exit codes: 0 every run ran (a fall is a result), 1 a run raised,
-2 bad input, 130 interrupted.
+factor drawn at once (a sweep per scenario, ``DIR/<scenario>/``), then ``robustness.md``. The
+randomised set is ``half`` (half of each factor's range, after the limits) or ``hardware``
+(every imperfection of a real robot over its hardware range, no limits; sets.py). Exit codes:
+0 every run ran (a fall is a result), 1 a run raised, 2 bad input, 130 interrupted.
 """
 
 from __future__ import annotations
@@ -9,13 +10,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from compliant_walk.experiments.robustness.factors import FACTORS, available, random_vary
+from compliant_walk.experiments.robustness.factors import FACTORS, available
 from compliant_walk.experiments.robustness.limits import Limit, find_limits
+from compliant_walk.experiments.robustness.sets import HALF, SETS, Draw, Law, RandomSet
 from compliant_walk.experiments.sweep.config import load_sweep
 from compliant_walk.experiments.sweep.executor import run_local, run_ray, start_ray
 from compliant_walk.experiments.sweep.runner import SweepOutcome, default_workers, execute
 
-SCENARIOS = ("level", "rocker-across", "step-up", "step-down")
+SCENARIOS = HALF.scenarios
 DEFAULT_RUNS = 100
 
 
@@ -32,20 +34,38 @@ class SuiteOptions:
     limit_seeds: int = 2
     depth: int = 5
     steps: int | None = None  # gait.steps of every walk (None: each scenario's own)
-    scenarios: tuple[str, ...] = SCENARIOS
+    scenarios: tuple[str, ...] | None = None  # None: the set's own
     seed: int = 0
     factors: tuple[str, ...] | None = None  # names of the factors to bisect (None: all)
+    set_name: str = HALF.name  # the randomised set (sets.SETS)
+
+    @property
+    def random_set(self) -> RandomSet:
+        return SETS[self.set_name]
+
+    @property
+    def scenario_names(self) -> tuple[str, ...]:
+        return self.random_set.scenarios if self.scenarios is None else self.scenarios
 
 
-def sweep_text(scenario: str, opts: SuiteOptions, vary: dict[str, tuple[float, float]]) -> str:
+def sweep_text(scenario: str, opts: SuiteOptions, vary: dict[str, Draw]) -> str:
     """The sweep file of one scenario's randomised runs."""
     lines = [f'scenario = "{scenario}"', f"runs = {opts.runs}", f"seed = {opts.seed}", "[vary]"]
     if opts.steps is not None:
         lines.append(f'"gait.steps" = {{ grid = [{opts.steps}] }}')
-    for key, (lo, hi) in vary.items():
-        kind = "loguniform" if key.endswith("bandwidth_hz") else "uniform"
-        lines.append(f'"{key}" = {{ {kind} = [{lo!r}, {hi!r}] }}')
+    for key, d in vary.items():
+        lines.append(f'"{key}" = {{ {d.law.value} = [{d.lo!r}, {d.hi!r}] }}')
     return "\n".join(lines) + "\n"
+
+
+def set_vary(opts: SuiteOptions, factors) -> dict[str, Draw]:
+    """The draws of the randomised runs: the hardware set's, or the half ranges of ``factors``."""
+    if opts.random_set is not HALF:
+        return opts.random_set.vary()
+    out: dict[str, Draw] = {}
+    for f in factors:
+        out.setdefault(f.key, Draw(f.key, *f.half, Law.LOG_UNIFORM if f.geometric else Law.UNIFORM))
+    return out
 
 
 def run_suite(opts: SuiteOptions, *, show_progress: bool | None = None) -> tuple[list[Limit], list[SweepOutcome], bool]:
@@ -53,6 +73,10 @@ def run_suite(opts: SuiteOptions, *, show_progress: bool | None = None) -> tuple
     from compliant_walk.experiments.robustness.report import write_report
 
     workers = opts.workers or default_workers()
+    if opts.set_name not in SETS:
+        from compliant_walk.errors import ConfigError
+
+        raise ConfigError(f"unknown set {opts.set_name!r}; sets: {', '.join(SETS)}", key="--set")
     factors, missing = available(FACTORS)
     if opts.factors is not None:
         unknown = set(opts.factors) - {f.name for f in FACTORS}
@@ -75,10 +99,12 @@ def run_suite(opts: SuiteOptions, *, show_progress: bool | None = None) -> tuple
 
     outcomes: list[SweepOutcome] = []
     try:
-        limits, interrupted = find_limits(factors, opts.limit_scenario, opts.out_dir, batch, seeds=opts.limit_seeds,
-                                          depth=opts.depth, steps=opts.steps)
-        vary = random_vary(factors)
-        for scenario in opts.scenarios if not interrupted else ():
+        limits, interrupted = [], False
+        if opts.random_set.limits:
+            limits, interrupted = find_limits(factors, opts.limit_scenario, opts.out_dir, batch,
+                                              seeds=opts.limit_seeds, depth=opts.depth, steps=opts.steps)
+        vary = set_vary(opts, factors)
+        for scenario in opts.scenario_names if not interrupted else ():
             path = opts.out_dir / f"{scenario}.sweep.toml"
             path.write_text(sweep_text(scenario, opts, vary))
             outcome = execute(load_sweep(path), opts.out_dir / scenario, workers=workers, use_ray=opts.use_ray,
