@@ -101,32 +101,3 @@ def test_walking_backward_the_single_support_com_target_leads_backward():
     scenario = dataclasses.replace(base, gait=GaitParams(steps=4, step_length_m=-0.2), plant=plant)
     result = simulate(scenario)
     assert result.error is None and not result.fell and result.steps_completed == 4
-
-
-def test_a_backward_goal_the_quasi_dynamic_gait_does_not_walk_is_rejected():
-    with pytest.raises(ConfigError, match="walks backward"):
-        GaitParams(mode="quasi-dynamic", goal=(-0.6, 0.0, 0.0), steps=swings_to_goal((-0.6, 0.0), 0.2))
-
-
-def test_the_dynamic_gait_walks_backward_in_short_steps_and_rejects_long_ones():
-    """A goal behind the robot in the dynamic gait: steps of 0.2 m walk (here 0.8 m back and
-    0.2 m to the left, the true CoM within 3 cm of the goal); 0.4 m steps, which fell, are a
-    ConfigError naming gait.step_length."""
-    goal = (-0.8, 0.2)
-    with pytest.raises(ConfigError, match="backward in steps of at most 0.2 m") as err:
-        GaitParams(mode="dynamic", step_length_m=0.4, goal=(*goal, 0.0), steps=swings_to_goal(goal, 0.4),
-                   step_width_m=0.25, lift_height_m=0.06, double_support_s=0.15, single_support_s=0.6)
-    assert err.value.key == "gait.step_length"
-    scenario = scenario_from_dict({"name": "dynamic-backward", "gait": {
-        "mode": "dynamic", "step_length": 0.2, "goal": [*goal, 0.0]}})
-    result = simulate(scenario)
-    assert result.error is None and not result.fell and result.steps_completed == scenario.gait.steps
-    summary = summarize(result)
-    assert summary["goal_error"] < GOAL_TOL_M, f"ended {summary['goal_error'] * 100:.1f} cm from the goal (limit 3 cm)"
-
-
-def test_a_diagonal_goal_is_rejected_in_the_quasi_dynamic_gait_only():
-    with pytest.raises(ConfigError, match="diagonal"):
-        GaitParams(mode="quasi-dynamic", goal=(0.4, -0.1, 0.0), steps=swings_to_goal((0.4, -0.1), 0.2),
-                   step_width_m=0.25, double_support_s=1.5, single_support_s=1.2)
-    GaitParams(goal=(0.4, -0.1, 0.0), steps=swings_to_goal((0.4, -0.1), 0.2))  # static: walks (README)

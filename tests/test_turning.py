@@ -112,10 +112,6 @@ def test_a_goal_yaw_with_the_hip_yaw_locked_is_an_error_naming_both_keys_and_the
     ("[gait]\ngoal = []", "gait.goal", "empty"),
     ("[controller]\ndrive_hip_yaw = true", "controller.drive_hip_yaw", "plant.lock_hip_yaw"),
     ("[gait]\ngoal = [[1.0, 0.0, 0.0], [1.0, 0.0]]", "gait.goal[1]", "3 numbers"),
-    ('[gait]\nmode = "dynamic"\ngoal = [[1.0, 0.0, 180.0], [2.0, 0.0, 0.0]]\n[plant]\nlock_hip_yaw = false',
-     "gait.step_length", "backward in steps of at most 0.2 m"),
-    ('[gait]\nmode = "quasi-dynamic"\ngoal = [[0.0, 0.0, 90.0], [0.5, 0.5, 90.0]]\n[plant]\nlock_hip_yaw = false',
-     "gait.goal[1]", "diagonal"),
 ])
 def test_bad_turning_keys_are_clear_errors(tmp_path, text, key, words):
     path = tmp_path / "bad.toml"

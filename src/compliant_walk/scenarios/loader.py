@@ -92,7 +92,8 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
         length, width = values["step_length"], values["step_width"]
         turn = values.get("turn_step", gait_field("turn_step").default)
         try:
-            values["steps"] = swings_to_waypoints(route, length, width, turn)
+            values["steps"] = swings_to_waypoints(route, length, width, turn,
+                                                  values.get("mode", gait_field("mode").default))
         except ConfigError as err:
             raise ConfigError(err.detail, key=err.key, source=source) from None
     try:

@@ -16,7 +16,7 @@ from compliant_walk.controller.params.com_params import ComPlanParams, ComRegula
 from compliant_walk.controller.params.contact_params import FloorReliefParams, ForceParams, LiftOffParams, TouchdownParams
 from compliant_walk.controller.params.dcm_params import DcmParams, StepRecoveryParams
 from compliant_walk.controller.params.flat_keys import FLAT_KEYS
-from compliant_walk.controller.params.footsteps import route_translations, swings_to_waypoints
+from compliant_walk.controller.params.footsteps import swings_to_waypoints
 from compliant_walk.controller.params.gait_region import check_gait_region
 from compliant_walk.controller.params.leg_params import EstimationParams, SwingParams, TorqueParams
 from compliant_walk.controller.params.modes import GaitMode, choice
@@ -90,15 +90,13 @@ class GaitParams:
 
 GOAL_MAX_M = 20.0  # |x| and |y| of a goal [m]
 MAX_WAYPOINTS = 50
-GOAL_LEAST_X_M = {GaitMode.QUASI_DYNAMIC: -0.4}  # the farthest back a goal walks, per mode [m]
-GOAL_BACKWARD_FALLS = {GaitMode.QUASI_DYNAMIC: "a goal 0.6 m back fell at its third step"}
-DYNAMIC_BACKWARD_STEP_M = 0.2  # the longest backward step of the dynamic gait [m]
 
 
 def check_goal(gait: GaitParams) -> None:
-    """A goal (or waypoints) the plan can walk to: within GOAL_MAX_M, each leg of it (in its own
-    heading) one the mode walks, and ``steps`` the swings it takes. Whether the hip yaw is free
-    to turn is the scenario's check (scenarios/schema.py)."""
+    """A goal (or waypoints) the plan can walk to: within GOAL_MAX_M, and ``steps`` the swings
+    it takes. A leg the mode walks only in shorter steps or in pieces is planned so
+    (params/footsteps.py, ``leg_pieces`` and ``step_for``). Whether the hip yaw is free to turn
+    is the scenario's check (scenarios/schema.py)."""
     route = gait.route
     if gait.waypoints is not None:
         if not 1 <= len(route) <= MAX_WAYPOINTS:
@@ -110,26 +108,8 @@ def check_goal(gait: GaitParams) -> None:
         if abs(x) > GOAL_MAX_M or abs(y) > GOAL_MAX_M:
             raise ConfigError(f"[{x!r}, {y!r}] m is farther than {GOAL_MAX_M} m in x or y; valid: each in "
                               f"[-{GOAL_MAX_M}, {GOAL_MAX_M}] m", key=key)
-    for i, (x, y) in enumerate(route_translations(route)):  # each leg of the walk, in its own heading
-        key = "gait.goal" if gait.waypoints is None else f"gait.goal[{i}]"
-        where = "" if gait.waypoints is None else " (this waypoint from the last, in the heading there)"
-        least_x = GOAL_LEAST_X_M.get(gait.mode)
-        if least_x is not None and x < least_x - 1e-9:
-            raise ConfigError(f"x {x!r} m{where}: the {gait.mode} gait walks backward to at most {abs(least_x)} m "
-                              f"(measured: {GOAL_BACKWARD_FALLS[gait.mode]}); valid x >= {least_x} m", key=key)
-        if gait.mode is GaitMode.DYNAMIC and x < -1e-9 and abs(gait.step_length_m) > DYNAMIC_BACKWARD_STEP_M + 1e-9:
-            raise ConfigError(f"{gait.step_length_m!r} m with a goal {abs(x)!r} m back{where} (gait.goal): the dynamic "
-                              f"gait walks backward in steps of at most {DYNAMIC_BACKWARD_STEP_M} m (measured: with "
-                              "0.4 m steps a goal 3 m back fell at the second step, and 2 m back with the mass x 0.9 "
-                              "or x 1.1; with 0.2 m steps both walk); valid |step_length| <= "
-                              f"{DYNAMIC_BACKWARD_STEP_M} m", key="gait.step_length")
-        if gait.mode is GaitMode.QUASI_DYNAMIC and abs(x) > 1e-9 and abs(y) > 1e-9:
-            raise ConfigError(f"[{x!r}, {y!r}] m{where}: the quasi-dynamic gait walks to a goal straight ahead, behind "
-                              "or to the side, not on a diagonal (measured: [0.4, -0.1] and [0.8, 0.3] fell at the "
-                              "second step); valid: x = 0 or y = 0 (the static and dynamic gaits walk diagonals)",
-                              key=key)
     x, y, _ = gait.goal
-    need = swings_to_waypoints(route, gait.step_length_m, gait.step_width_m, gait.turn_step_deg)
+    need = swings_to_waypoints(route, gait.step_length_m, gait.step_width_m, gait.turn_step_deg, gait.mode)
     if gait.steps != need:
         where = f"[{x!r}, {y!r}] m" if gait.waypoints is None else f"{len(route)} waypoints"
         raise ConfigError(f"the walk to {where} takes {need} steps (step_length {gait.step_length_m!r} m, turn_step "

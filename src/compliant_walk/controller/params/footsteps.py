@@ -8,6 +8,12 @@ swings of at most ``LATERAL_STEP_M``: the foot on the side of the motion steps o
 other closes in, so the stance is never narrower than ``step_width_m``. A last swing brings
 the trailing foot beside the other, so the walk ends standing at the goal, feet
 ``step_width_m`` apart (docs/design.md, "Walking to a goal").
+
+A mode may walk some legs only in shorter or simpler pieces (:func:`leg_pieces`): the
+dynamic gait's backward swings are at most ``BACKWARD_STEP_M`` long whatever
+``step_length_m`` is, and the quasi-dynamic gait walks a diagonal as a straight leg then a
+sideways one, and a long backward leg in pieces of at most ``QD_BACKWARD_LEG_M``, each
+ending with the feet side by side.
 """
 
 from __future__ import annotations
@@ -17,10 +23,38 @@ import math
 import numpy as np
 
 from compliant_walk.controller.interface.enums import LEFT, RIGHT, Foot
+from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.errors import ConfigError
 
 LATERAL_STEP_M = 0.05  # the most a swing moves a foot sideways [m]
 EPS_M = 1e-9
+# the longest backward swing, per mode [m] (dynamic: with 0.4 m a goal 3 m back fell at the
+# second step, and 2 m back with the mass x 0.9 or x 1.1; with 0.2 m both walk)
+BACKWARD_STEP_M = {GaitMode.DYNAMIC: 0.2}
+# the quasi-dynamic gait's longest backward leg between two stops [m] (a goal 0.6 m back in
+# one leg fell at its third step; 0.4 m walks)
+QD_BACKWARD_LEG_M = 0.4
+
+
+def leg_pieces(lx: float, ly: float, mode: GaitMode | None) -> list[tuple[float, float]]:
+    """The translation (``lx``, ``ly``) [m] of one leg, in its heading, as the pieces ``mode``
+    walks in turn (each ends with the feet side by side): the quasi-dynamic gait straight
+    then sideways, and backward in pieces of at most :data:`QD_BACKWARD_LEG_M`; otherwise whole."""
+    if mode != GaitMode.QUASI_DYNAMIC:
+        return [(lx, ly)]
+    pieces: list[tuple[float, float]] = []
+    if abs(lx) > EPS_M:
+        n = math.ceil(-lx / QD_BACKWARD_LEG_M - EPS_M) if lx < 0.0 else 1
+        pieces += [(lx / n, 0.0)] * n
+    if abs(ly) > EPS_M or not pieces:
+        pieces.append((0.0, ly))
+    return pieces
+
+
+def step_for(dx: float, step_length_m: float, mode: GaitMode | None) -> float:
+    """The longest swing [m] of a leg ``dx`` [m] forward (negative: backward) in ``mode``."""
+    limit = BACKWARD_STEP_M.get(mode) if dx < 0.0 else None
+    return step_length_m if limit is None else math.copysign(min(abs(step_length_m), limit), step_length_m)
 
 
 def _counts(goal_xy: tuple[float, float], step_length_m: float) -> tuple[int, int, int]:
@@ -83,7 +117,7 @@ def turn_swings(turn_deg: float, turn_step_deg: float) -> int:
 
 
 def waypoint_footholds(waypoints, step_length_m: float, step_width_m: float, turn_step_deg: float,
-                       ) -> tuple[np.ndarray, np.ndarray, list[Foot]]:
+                       mode: GaitMode | None = None) -> tuple[np.ndarray, np.ndarray, list[Foot]]:
     """The swings' footholds (K, 3) [m], their yaws (K,) [rad] and the swinging foot of each,
     in the plan frame, for a walk through ``waypoints`` ((x [m], y [m], yaw [deg]), ...) in turn.
 
@@ -96,7 +130,8 @@ def waypoint_footholds(waypoints, step_length_m: float, step_width_m: float, tur
     in yaw, and a closing swing brings the other foot beside it. The feet alternate
     throughout; where a segment must lead with the foot that swung last (a sideways
     translation leads with the foot on the side of the motion), the other foot first steps
-    in place (docs/design.md, "Turning")."""
+    in place (docs/design.md, "Turning"). ``mode`` walks some translations in shorter steps
+    or in pieces (:func:`leg_pieces`, :func:`step_for`); None: as given."""
     half = 0.5 * step_width_m
     x = y = yaw = 0.0  # the midpoint pose [m, m, rad]
     positions: list[tuple[float, float, float]] = []
@@ -111,19 +146,22 @@ def waypoint_footholds(waypoints, step_length_m: float, step_width_m: float, tur
 
     for wx, wy, wyaw_deg in waypoints:
         lx, ly = rotate_xy(wx - x, wy - y, -yaw)  # the translation in the heading's frame
-        local, local_sides = goal_footholds((lx, ly), step_length_m, step_width_m)
-        if local_sides and abs(ly) <= EPS_M and sides and local_sides[0] == sides[-1]:
-            local_sides = [s.other for s in local_sides]  # straight ahead or behind: either foot may lead
-            local[:, 1] = -local[:, 1]
-        if local_sides and sides and local_sides[0] == sides[-1]:
-            place(sides[-1].other, x, y, yaw)  # the other foot steps in place, so that the feet alternate
-        for p, side in zip(local, local_sides, strict=True):
-            px, py = rotate_xy(float(p[0]), float(p[1]), yaw)
-            positions.append((x + px, y + py, 0.0))
-            yaws.append(yaw)
-            sides.append(side)
-        if local_sides:
-            x, y = wx, wy
+        for px_leg, py_leg in leg_pieces(lx, ly, mode):
+            local, local_sides = goal_footholds((px_leg, py_leg), step_for(px_leg, step_length_m, mode), step_width_m)
+            if local_sides and abs(py_leg) <= EPS_M and sides and local_sides[0] == sides[-1]:
+                local_sides = [s.other for s in local_sides]  # straight ahead or behind: either foot may lead
+                local[:, 1] = -local[:, 1]
+            if local_sides and sides and local_sides[0] == sides[-1]:
+                place(sides[-1].other, x, y, yaw)  # the other foot steps in place, so that the feet alternate
+            for p, side in zip(local, local_sides, strict=True):
+                px, py = rotate_xy(float(p[0]), float(p[1]), yaw)
+                positions.append((x + px, y + py, 0.0))
+                yaws.append(yaw)
+                sides.append(side)
+            if local_sides:
+                dx, dy = rotate_xy(px_leg, py_leg, yaw)
+                x, y = x + dx, y + dy
+        x, y = wx, wy
         turn = math.radians(wrap_deg(wyaw_deg - math.degrees(yaw)))
         n = turn_swings(math.degrees(turn), turn_step_deg)
         first = (LEFT if turn > 0.0 else RIGHT) if not sides else sides[-1].other
@@ -146,6 +184,7 @@ def route_translations(waypoints) -> list[tuple[float, float]]:
     return out
 
 
-def swings_to_waypoints(waypoints, step_length_m: float, step_width_m: float, turn_step_deg: float) -> int:
-    """How many swings the walk through ``waypoints`` takes (0: nowhere to go)."""
-    return len(waypoint_footholds(waypoints, step_length_m, step_width_m, turn_step_deg)[2])
+def swings_to_waypoints(waypoints, step_length_m: float, step_width_m: float, turn_step_deg: float,
+                        mode: GaitMode | None = None) -> int:
+    """How many swings the walk through ``waypoints`` takes in ``mode`` (0: nowhere to go)."""
+    return len(waypoint_footholds(waypoints, step_length_m, step_width_m, turn_step_deg, mode)[2])

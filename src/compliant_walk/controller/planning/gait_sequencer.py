@@ -99,7 +99,7 @@ def make_plan(gait: GaitParams) -> tuple[FootstepPlan, list[Phase]]:
         return FootstepPlan(np.array(positions), np.array(sides, dtype=np.int64)), phases
     if gait.goal is not None:  # footholds toward the goal (controller/params/footsteps.py)
         swing_positions, swing_yaws, swing_sides = waypoint_footholds(gait.route, gait.step_length_m,
-                                                                      gait.step_width_m, gait.turn_step_deg)
+                                                                      gait.step_width_m, gait.turn_step_deg, gait.mode)
         yaws += [float(v) for v in swing_yaws]
     else:  # the paper's plan: each foothold step_length ahead of the other foot, the right foot first
         swing_sides = [RIGHT if k % 2 == 0 else LEFT for k in range(gait.steps)]
