@@ -116,3 +116,56 @@ def test_every_supporting_corner_has_the_floor_and_the_floor_follows_the_config(
     for floor_n in (0.0, 10.0, 25.0):
         bounds = corner_bounds(first, 0.0, WEIGHT_N, floor_n, RAMP_S)
         np.testing.assert_allclose(bounds.lower, floor_n, atol=TOL_N, err_msg=f"floor {floor_n} N on all 8 corners")
+
+
+START_LOADS = np.array([100.0, 120.0, 50.0, 30.0, 80.0, 60.0, 200.0, 150.0])  # N: the loads as the right's ramp begins
+
+
+def _leaving_run(heel_lead: float, times: np.ndarray):
+    """The first double support (the right foot leaves), called cycle by cycle as the
+    controller does: the loads of the ramp's first call are START_LOADS, later ones twice them
+    (the bounds follow the first)."""
+    from compliant_walk.controller.forces.contact_schedule import leaving_top_up, ramp_buffer
+
+    first, out, rows = phases()[0], ramp_buffer(), []
+    for i, t in enumerate(times):
+        loads = START_LOADS if i == 0 else 2.0 * START_LOADS
+        bounds = corner_bounds(first, t, WEIGHT_N, FLOOR_N, RAMP_S, out=out, loads=loads, heel_lead=heel_lead)
+        rows.append((foot(bounds.lower, RIGHT).copy(), foot(bounds.upper, RIGHT).copy(), leaving_top_up(bounds)))
+    return first, rows
+
+
+def test_ramped_from_its_load_a_leaving_corner_is_bounded_by_its_start_load_times_the_ramp_scale():
+    """Each right corner's upper bound is s x its load at the ramp's first cycle (floor-limited),
+    the lower s x floor; the foot's bound so falls linearly from its load to 0 N at lift-off,
+    and the leaving leg's share of the swing top-up is 1 - s (1e-9 N)."""
+    first = phases()[0]
+    times = first.duration_s - RAMP_S + np.array([0.0, 0.3, 0.6, 0.9]) + 1e-12
+    _, rows = _leaving_run(0.0, times)
+    for t, (lower, upper, (side, share)) in zip(times, rows, strict=True):
+        s = min(1.0, (first.duration_s - t) / RAMP_S)
+        np.testing.assert_allclose(upper, s * np.maximum(foot(START_LOADS, RIGHT), FLOOR_N), atol=TOL_N)
+        np.testing.assert_allclose(lower, s * FLOOR_N, atol=TOL_N)
+        assert side == int(RIGHT) and share == pytest.approx(1.0 - s, abs=1e-9)
+
+
+def test_with_a_heel_lead_the_leaving_heels_reach_zero_first_and_the_toes_may_carry_their_load():
+    """Heel lead 0.5: at half the ramp the heel corners (back right, back left) are at 0 N
+    and the toe corners bounded by half of (their start load + half the heels'); at lift-off all 0 N."""
+    first = phases()[0]
+    times = first.duration_s - RAMP_S + np.array([0.0, 0.5 * RAMP_S, RAMP_S])
+    _, rows = _leaving_run(0.5, times)
+    start = foot(START_LOADS, RIGHT)
+    half_heels = 0.5 * (start[2] + start[3])
+    np.testing.assert_allclose(rows[1][1][2:], 0.0, atol=TOL_N)
+    np.testing.assert_allclose(rows[1][1][:2], 0.5 * (start[:2] + half_heels), atol=TOL_N)
+    np.testing.assert_allclose(rows[2][1], 0.0, atol=TOL_N)
+
+
+def test_without_loads_the_leaving_foot_ramps_from_the_weight_as_before():
+    from compliant_walk.controller.forces.contact_schedule import leaving_top_up, ramp_buffer
+
+    first, out = phases()[0], ramp_buffer()
+    bounds = corner_bounds(first, first.duration_s - 0.5 * RAMP_S, WEIGHT_N, FLOOR_N, RAMP_S, out=out)
+    assert_foot(bounds, RIGHT, 0.5, "no loads given")
+    assert leaving_top_up(bounds) == (-1, 0.0)

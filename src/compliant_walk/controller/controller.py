@@ -21,7 +21,7 @@ import numpy as np
 from compliant_walk.controller.blocks import Blocks, build_blocks
 from compliant_walk.controller.estimation.estimation import KinematicState
 from compliant_walk.controller.estimation.odometry import LegOdometry
-from compliant_walk.controller.forces.contact_schedule import corner_bounds, ramp_buffer
+from compliant_walk.controller.forces.contact_schedule import corner_bounds, leaving_top_up, ramp_buffer
 from compliant_walk.controller.forces.force_distribution import distribute_forces
 from compliant_walk.controller.interface.diagnostics import Diagnostics
 from compliant_walk.controller.interface.enums import SINGLE, Foot
@@ -31,7 +31,7 @@ from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.planning.gait_sequencer import SETTLE_S
 from compliant_walk.controller.safety.safety_layer import SafetyLayer, SafetyStatus
 from compliant_walk.controller.safety.sensor_check import SafetyLimits
-from compliant_walk.controller.torques.joint_torques import cycle_torques
+from compliant_walk.controller.torques.joint_torques import N_CORNERS, add_top_up, cycle_torques
 from compliant_walk.controller.warm_up import warm_up as warm_up_kernels
 from compliant_walk.errors import ConfigError
 from compliant_walk.robot import load_robot_model, require_id
@@ -173,8 +173,10 @@ class CompliantWalkController(SafetyStatus):
         else:
             gait.within_phase(t, state)
         phase, elapsed = seq.phase, seq.elapsed_s(t)
-        bounds = corner_bounds(phase, elapsed, weight, b.config.forces.corner_floor_n, gait.ramp_s, self.landed,
-                               self._ramp_bounds)
+        forces = b.config.forces
+        bounds = corner_bounds(phase, elapsed, weight, forces.corner_floor_n, gait.ramp_s, self.landed,
+                               self._ramp_bounds, gait.regulator.corner_loads if forces.ramp_from_load else None,
+                               forces.heel_lead)
         t2 = clock()
         gait.com_reference(t, state)                                     # (1a) CoM reference, in G
         t3 = clock()
@@ -186,6 +188,9 @@ class CompliantWalkController(SafetyStatus):
         fz, sup, tau = sol.forces[:, 2], bounds.supporting, np.empty(12)  # (1d) eq. (6) + trunk moment + swing top-up
         cycle_torques.unchecked(tau, b.torques, gait.trunk_gains, state.record, state.jacobians, sol.forces, sup,
                                 phase.swing_index, weight - f_p[2], b.trunk_yaw.at(t) if b.drive_yaw else 0.0)
+        leaving, share = leaving_top_up(bounds)                          # a leaving leg's part of the swing top-up
+        if leaving >= 0:
+            add_top_up.unchecked(tau, state.jacobians[N_CORNERS], b.torques[0].dof_adr, leaving, share * (weight - f_p[2]))
         t6 = clock()
         swing.add_torque(tau, t, state, reading)                         # (2) swing leg (clamped by the safety layer)
         gait.regulator.loads_applied(fz)

@@ -5,6 +5,14 @@ ramped to zero over the last ``ramp_s`` of double support, and a foot that just 
 has them ramped up over the first ``ramp_s``. Every supporting corner keeps a floor of
 ``floor_n`` (scaled by the landing ramp), so a landed foot is never left at 0 N while the
 CoM law moves its leg (docs/design.md, "Smooth allocation").
+
+Ramped from its load (``loads`` given to :func:`corner_bounds`): the leaving foot's corners are
+bounded by what each carried when its ramp began, scaled down, so the foot's load falls
+linearly to zero over the ramp (bounded by s m g per corner, a foot of four corners binds only
+when 4 s m g falls below its load, and then drops 4 m g per ramp time). With a heel lead
+(heel-to-toe roll), its heel corners reach zero ``heel_lead`` of the ramp before its toe
+corners, which are bounded by their own start load plus half the heels' (docs/design.md,
+"Where the dynamic gait's torque jumps come from").
 """
 
 from __future__ import annotations
@@ -47,14 +55,23 @@ class CornerBounds(NamedTuple):
     upper: np.ndarray
     feet: tuple[bool, bool]
     supporting: np.ndarray  # (8,) True for corners of supporting feet
+    start: np.ndarray | None = None  # ramp_buffer's: (8,) the corner loads when the leaving foot's ramp began [N]
+    leaving: np.ndarray | None = None  # ramp_buffer's: (3,) [1 in a leaving foot's ramp from its load else 0, the
+    # foot (0 left, 1 right), its toes' ramp scale]
 
 
 def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: float, ramp_s: float,
-                  landed: Foot | None = None, out: CornerBounds | None = None) -> CornerBounds:
+                  landed: Foot | None = None, out: CornerBounds | None = None, loads: np.ndarray | None = None,
+                  heel_lead: float = 0.0) -> CornerBounds:
     """Bounds for the phase. ``landed`` is the foot that touched down at this phase's start (None: none).
     ``out`` (:func:`ramp_buffer`): where the bounds inside a ramp are written and returned
     (valid until the next call with it; a controller keeps one: no arrays are made per cycle),
-    else fresh arrays."""
+    else fresh arrays. ``loads`` (8,) [N], last cycle's corner loads, with ``out``: the leaving
+    foot ramps from its own load (module docstring), its heel ``heel_lead`` (share of the ramp,
+    [0, 1)) ahead of its toe; None: from m g, all corners alike."""
+    if out is not None and out.leaving is not None and (loads is None or phase.kind != DOUBLE
+                                                        or phase.duration_s - elapsed_s >= ramp_s):
+        out.leaving[0] = 0.0
     if phase.kind != DOUBLE:
         return _constant_bounds((phase.stance == LEFT, phase.stance == RIGHT), floor_n)
     lifts = phase.lifts_next
@@ -67,6 +84,14 @@ def corner_bounds(phase: Phase, elapsed_s: float, weight_n: float, floor_n: floa
     bounds = out if out is not None else ramp_buffer()
     ramped_bounds_into(bounds.lower, bounds.upper, elapsed_s, phase.duration_s, ramp_s, floor_n, weight_n,
                        _FOOT_INDEX[landed] if landing else -1, _FOOT_INDEX[lifts] if lifting else -1)
+    if lifting and loads is not None and out is not None:
+        leaving = out.leaving
+        if leaving[0] == 0.0:  # the ramp's first cycle: the loads it starts from
+            out.start[:] = loads
+            leaving[0], leaving[1] = 1.0, _FOOT_INDEX[lifts]
+        leaving[2] = min(1.0, max(0.0, (phase.duration_s - elapsed_s) / ramp_s))
+        leaving_bounds_into(bounds.lower, bounds.upper, out.start, elapsed_s, phase.duration_s, ramp_s, floor_n,
+                            _FOOT_INDEX[lifts], heel_lead)
     return bounds
 
 
@@ -74,10 +99,19 @@ _BOTH = (True, True)
 _FOOT_INDEX = {LEFT: 0, RIGHT: 1}  # a foot as the kernel takes it (a dict look-up is cheaper than int() of an enum)
 
 
+def leaving_top_up(bounds: CornerBounds) -> tuple[int, float]:
+    """The leg leaving in a ramp from its load (-1 if none) and the share of the swing leg's
+    gravity top-up (joint_torques.add_top_up) it gets now: 1 - its toes' ramp scale."""
+    leaving = bounds.leaving
+    if leaving is None or leaving[0] == 0.0:
+        return -1, 0.0
+    return int(leaving[1]), 1.0 - float(leaving[2])
+
+
 def ramp_buffer() -> CornerBounds:
     """Bounds of a double support, both feet supporting, whose lower and upper arrays
     :func:`corner_bounds` fills inside a ramp."""
-    return CornerBounds(np.zeros(8), np.zeros(8), _BOTH, _SUPPORTING[_BOTH])
+    return CornerBounds(np.zeros(8), np.zeros(8), _BOTH, _SUPPORTING[_BOTH], np.zeros(8), np.zeros(3))
 
 
 @kernel("void(f8[:], f8[:], f8, f8, f8, f8, f8, i8, i8)", writes=("lower", "upper"))
@@ -96,6 +130,28 @@ def ramped_bounds_into(lower, upper, elapsed_s, duration_s, ramp_s, floor_n, wei
         for k in range(4):
             lower[4 * foot + k] = floor_n * sc
             upper[4 * foot + k] = hi
+
+
+TOES, HEELS = (0, 1), (2, 3)  # a foot's corners (names.CORNER_SITES: front left, front right, back right, back left)
+
+
+@kernel("void(f8[:], f8[:], f8[:], f8, f8, f8, f8, i8, f8)", writes=("lower", "upper"))
+def leaving_bounds_into(lower, upper, start, elapsed_s, duration_s, ramp_s, floor_n, leaving, heel_lead):
+    """The ``leaving`` foot's corner bounds [N] ramped from its ``start`` (8,) loads [N]: a toe
+    corner's scale falls as remaining / ramp, a heel corner's reaches 0 ``heel_lead`` of the ramp
+    earlier; lower = floor x scale, upper = scale x max(start load, floor), with a heel lead a toe's
+    start load plus half of the heels' (each no looser than the bounds already there)."""
+    remaining = max(0.0, duration_s - elapsed_s)
+    toe = min(1.0, remaining / ramp_s)
+    heel = toe if heel_lead <= 0.0 else min(1.0, max(0.0, (remaining - heel_lead * ramp_s) / ((1.0 - heel_lead) * ramp_s)))
+    base = 4 * leaving
+    heels = start[base + HEELS[0]] + start[base + HEELS[1]]
+    for k in range(4):
+        is_toe = k == TOES[0] or k == TOES[1]
+        sc = toe if is_toe else heel
+        load = start[base + k] + (0.5 * heels if is_toe and heel_lead > 0.0 else 0.0)
+        lower[base + k] = min(lower[base + k], floor_n * sc)
+        upper[base + k] = min(upper[base + k], sc * max(load, floor_n))
 
 
 def ramped_bounds(elapsed_s: float, duration_s: float, ramp_s: float, floor_n: float, weight_n: float, landed: int,

@@ -20,6 +20,10 @@ class ForceParams:
                                   doc="corner-force ramp before lift-off and after touchdown (at most the double "
                                       "support, quasi-dynamic 0.75 of it)")
     corner_floor_n: float = param(10.0, lo=0.0, hi=100.0, unit="N", doc="least vertical force per supporting corner")
+    ramp_from_load: bool = param(False, doc="the leaving foot's corner bounds ramp down from each corner's load at "
+                                            "the ramp's start (its load falls linearly), not from m g")
+    heel_lead: float = param(0.0, lo=0.0, hi=0.9, doc="with ramp_from_load: the leaving foot's heel corners reach zero "
+                                                      "this share of the ramp before its toe corners (heel-to-toe roll)")
     through_com: bool = param(True, doc="horizontal ground force from the CoP the corner forces realise, "
                                         "so the total passes through the CoM when the desired CoP is outside")
     moment_weight: float = param(1.0, lo=1e-6, hi=1e6, doc="weight of the moment rows of eqs. (3)-(5) against the sum row")

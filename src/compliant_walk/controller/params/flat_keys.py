@@ -33,6 +33,8 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "com_integral_leak_s": ("model_error", "leak_s"),
     "contact_ramp_s": ("forces", "contact_ramp_s"),
     "corner_force_floor_n": ("forces", "corner_floor_n"),
+    "contact_ramp_from_load": ("forces", "ramp_from_load"),
+    "contact_heel_lead": ("forces", "heel_lead"),
     "force_through_com": ("forces", "through_com"),
     "moment_weight": ("forces", "moment_weight"),
     "force_regularisation": ("forces", "regularisation"),

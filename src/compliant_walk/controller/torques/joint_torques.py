@@ -115,6 +115,16 @@ def add_base_terms(tau, torques, gains, kinematics, com_jac, fz, supporting, swi
 
 
 
+@kernel("void(f8[:], f8[:, :], i8[:], i8, f8)", writes=("tau",))
+def add_top_up(tau, com_jac, dof_adr, side, missing_weight_n):
+    """Add the swing top-up of :func:`add_base_terms`, J_C,leg^T ``missing_weight_n`` e_z [N m], to
+    the five active joints of the leg ``side`` (0 left, 1 right): a leg leaving in double support
+    gets its share of it as its load ramps out (contact_schedule.leaving_top_up), so the top-up
+    does not step in at lift-off."""
+    for j in range(LEG * side + HIP_ROLL, LEG * side + LEG):
+        tau[j] += missing_weight_n * com_jac[2, dof_adr[j]]
+
+
 @kernel("void(f8[:], f8[:, :, :], f8[:, :], i8[:], i8[:], f8[:], f8)", writes=("tau",))
 def eq6_into(tau, corner_minus_com_jac, corner_forces, joints, dof_adr, joint_vel, damping_nms_rad):
     """Fill the (12,) ``tau`` [N m] with eq. (6) on the joints ``joints`` (their columns
