@@ -5,9 +5,10 @@ terrain"): the step-up walk ends standing on the platform, judged by true height
 sole corner at the platform's 3 cm within 3 mm, 5 cm beyond the edge, loaded; the true CoM
 risen by 3 cm within 1 cm); the rocker-board walk (0.25 m steps) does not fall, tips the
 board limit to limit and ends on the floor beyond it, its true CoM 3.33 m forward (2 cm).
-With the gait's own 0.4 m steps the board walk falls at every position measured; that run
-is asserted to end with a result, the fall and its feet on the board. The swing's climb is checked on the trajectory itself, the early-touchdown
-re-plan on the DCM plan's rows and the late-touchdown wait on the sequencer's clock.
+With the gait's own 0.4 m steps the board walk falls at every position measured; that
+run is asserted to end with a result, the fall and its feet on the board. The swing's
+climb is checked on the trajectory itself, the early-touchdown re-plan on the DCM plan's
+rows and the late-touchdown wait on the sequencer's clock.
 """
 
 from __future__ import annotations
