@@ -21,7 +21,8 @@ class DynamicGait(Gait):
         cfg = ctx.config
         self.sequencer, self.swing, self.model_error, self.period_s = ctx.sequencer, ctx.swing, ctx.model_error, ctx.period_s
         self.dcm = DcmGait(ctx.sequencer, cfg, ctx.mass_kg, ctx.gravity_m_s2, ctx.period_s)
-        self.recovery = StepRecovery(cfg, self.dcm.touchdown_error) if cfg.recovery.enabled else None
+        self.recovery = (StepRecovery(cfg, self.dcm.touchdown_error, self.dcm.regulator.law, self.dcm.reference)
+                         if cfg.recovery.enabled else None)
         self.regulator = self.dcm.regulator
         self.ramp_s = contact_ramp_s(cfg, ctx.gait.double_support_s)  # the corner-force ramps [s]
         self.reference = new_com_reference()  # the CoM reference of this cycle's DCM reference
@@ -29,10 +30,15 @@ class DynamicGait(Gait):
         self.trunk_gains = ctx.torque_gains  # the configured, every cycle
 
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:
-        """The early touchdown's hold the last cycle's law found, or a late touchdown's wait."""
+        """The early touchdown's hold the last cycle's law found, step timing's advance, or a late
+        touchdown's wait."""
         late = None if touchdown else self.dcm.wait_for_touchdown(t, self.period_s, state.sole_centres)
         early = self.dcm.take_hold()
-        return early if early is not None else late
+        if early is not None:
+            return early
+        if self.recovery is not None and self.recovery.advance is not None:
+            return self.recovery.take_advance()
+        return late
 
     def enter_phase(self, t: float, state, phase, landed: Foot | None) -> None:
         """At a lift-off, stepping to recover starts on the new swing."""
@@ -56,5 +62,6 @@ class DynamicGait(Gait):
             remaining_s = recovery.remaining_s(elapsed_s, phase.duration_s)
         f_p, cop = self.dcm.update(t, state, bounds.supporting, self.model_error, self.reference, remaining_s)
         if remaining_s >= 0.0:
-            recovery.update(self.dcm.largest_error_m, elapsed_s, phase.duration_s, t, phase.other, self.swing)
+            recovery.update(self.dcm.largest_error_m, elapsed_s, phase.duration_s, t, phase.other, self.swing,
+                            state.corners, bounds.supporting)
         return f_p, cop, bounds.lower

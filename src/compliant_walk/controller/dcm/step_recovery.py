@@ -34,7 +34,9 @@ import numpy as np
 
 from compliant_walk.controller.dcm.dcm_plan import DCM_REFERENCE
 from compliant_walk.controller.dcm.dcm_regulator import DCM_LAW
+from compliant_walk.controller.dcm.step_timing import touchdown_timing
 from compliant_walk.controller.interface.enums import LEFT, Foot
+from compliant_walk.controller.interface.gait import Hold, HoldReason
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.params.footsteps import rotate_xy
@@ -48,6 +50,8 @@ SETTLE_S = 0.12      # ... and a retarget's shift is done this long after it (at
 HORIZONTAL_CAP_SHARE = 0.9  # ... and by this share of the single support at the latest
 PERSIST_CYCLES = 5  # a swing is first retargeted once the trigger was exceeded this many cycles in a row
 DEADBAND_SHARE = 0.5  # the foothold moves by the predicted error less this share of the trigger, per axis
+EARLIER_S = 0.03  # step timing lands a swing early only when this much (or more) sooner than planned [s]
+OUT_OF_REACH_M = 0.005  # ... and only when the planned touchdown's foothold is clipped by this much [m]
 
 
 @kernel("f8(law, reference, f8[:, :], b1[:], f8)", writes=("law",),
@@ -85,34 +89,92 @@ def touchdown_dcm_error(law, reference, corners, supporting, remaining_s):
     return largest
 
 
+def inward_share(x_m: float, foot_length_m: float, foot_width_m: float) -> float:
+    """How far a crossing step may come inward at ``x_m`` [m] ahead of (or behind) the stance
+    sole centre, in the heading frame: 0 within one sole length (the soles would touch), 1
+    from one sole length plus one sole width on (in line with the stance foot), linear between."""
+    if foot_length_m <= 0.0 or foot_width_m <= 0.0:
+        return 0.0
+    return min(max((abs(x_m) - foot_length_m) / foot_width_m, 0.0), 1.0)
+
+
 def capture_foothold(planned_rel_stance: np.ndarray, touchdown_error: np.ndarray, swing: Foot,
-                     config: ControllerConfig, heading_rad: float = 0.0) -> np.ndarray:
+                     config: ControllerConfig, heading_rad: float = 0.0,
+                     foot_length_m: float = 0.0, foot_width_m: float = 0.0) -> np.ndarray:
     """(2,) the recovery foothold's x, y from the stance sole centre [m, G]: the planned one
     (``planned_rel_stance``, x, y) moved by the predicted touchdown DCM error
     (``touchdown_error``, x, y [m]), within the kinematic limits of ``config`` for the
     ``swing`` foot (its side: +y for the left foot), taken along the robot's heading
-    ``heading_rad`` [rad, yaw in G]."""
+    ``heading_rad`` [rad, yaw in G]. With ``recovery_crossing`` and the stance sole's
+    ``foot_length_m`` and ``foot_width_m`` [m] given, a foothold ahead of or behind the stance
+    sole by more than a sole length may also come inward, down to in line with the stance
+    foot (:func:`inward_share`)."""
     gx = float(planned_rel_stance[0] + touchdown_error[0])
     gy = float(planned_rel_stance[1] + touchdown_error[1])
     x, y = rotate_xy(gx, gy, -heading_rad)  # in the heading frame
     px, py = rotate_xy(float(planned_rel_stance[0]), float(planned_rel_stance[1]), -heading_rad)
-    reach = config.recovery.max_step_m
+    rec = config.recovery
+    reach = rec.max_step_m
     bound = max(reach, abs(px))  # a planned foothold is never pulled in
     x = min(max(x, -bound), bound)
     side = 1.0 if swing == LEFT else -1.0
     width = side * float(py)  # the planned width, beside the stance foot toward the swing foot's side
-    inner = min(max(config.recovery.min_width_m, width - config.recovery.max_inward_m), width)
-    y = side * min(max(side * y, inner), max(config.recovery.max_width_m, width))
+    min_width, max_inward = rec.min_width_m, rec.max_inward_m
+    if rec.crossing:
+        share = inward_share(x, foot_length_m, foot_width_m)
+        min_width, max_inward = (1.0 - share) * min_width, max_inward + share * max(width, 0.0)
+    inner = min(max(min_width, width - max_inward), width)
+    y = side * min(max(side * y, inner), max(rec.max_width_m, width))
     return np.array(rotate_xy(x, y, heading_rad))
+
+
+def foothold_box(planned_rel_stance: np.ndarray, swing: Foot, config: ControllerConfig,
+                 heading_rad: float = 0.0, foot_length_m: float = 0.0,
+                 foot_width_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The (2,) lower and upper bounds of the foothold's shift from the planned one [m, in the
+    heading frame] that step_recovery.capture_foothold allows the ``swing`` foot (with
+    ``recovery_crossing``, its inward limit as at the planned distance ahead)."""
+    px, py = rotate_xy(float(planned_rel_stance[0]), float(planned_rel_stance[1]), -heading_rad)
+    rec = config.recovery
+    bound = max(rec.max_step_m, abs(px))
+    side = 1.0 if swing == LEFT else -1.0
+    width = side * py
+    min_width, max_inward = rec.min_width_m, rec.max_inward_m
+    if rec.crossing:
+        share = inward_share(px, foot_length_m, foot_width_m)
+        min_width, max_inward = (1.0 - share) * min_width, max_inward + share * max(width, 0.0)
+    inner = min(max(min_width, width - max_inward), width)
+    outer = max(rec.max_width_m, width)
+    lo_y, hi_y = (inner - width, outer - width) if side > 0 else (width - outer, width - inner)
+    return np.array([-bound - px, lo_y]), np.array([bound - px, hi_y])
+
+
+def sole_size(corners: np.ndarray, supporting: np.ndarray, heading_rad: float) -> tuple[float, float]:
+    """The length and width [m] of the supporting sole (``corners`` (8, 3) in G, the ``supporting``
+    mask), along and across the heading ``heading_rad`` [rad]."""
+    pts = np.asarray(corners)[np.asarray(supporting, dtype=bool), :2]
+    if len(pts) < 2:
+        return 0.0, 0.0
+    c, s = math.cos(heading_rad), math.sin(heading_rad)
+    along, across = pts @ np.array([c, s]), pts @ np.array([-s, c])
+    return float(np.ptp(along)), float(np.ptp(across))
 
 
 class StepRecovery:
     """The per-swing state of stepping to recover: call :meth:`reset` at each lift-off and
     :meth:`update` every single-support cycle after the DCM law."""
 
-    def __init__(self, config: ControllerConfig, error: np.ndarray | None = None):
-        """``error``: the (2,) buffer the prediction is written to (DcmGait.touchdown_error; None: a new one)."""
+    def __init__(self, config: ControllerConfig, error: np.ndarray | None = None, law=None, reference=None):
+        """``error``: the (2,) buffer the prediction is written to (DcmGait.touchdown_error; None: a new one);
+        ``law``, ``reference``: the DCM law's and reference's records (DcmGait's), for step timing."""
         self.config = config
+        self.law, self.reference = law, reference
+        self.timing = config.recovery.step_timing and law is not None
+        self.timed = False  # whether this swing's touchdown was moved earlier
+        self.advance: Hold | None = None  # the clock's advance step timing asks of the sequencer (taken once)
+        self.timed_steps = 0  # swings landed early so far
+        self._scan = np.zeros(3)  # touchdown_timing's output
+        self.foot_m = (0.0, 0.0)  # the stance sole's length and width [m] (recovery_crossing), from its corners
         self.error = np.zeros(2) if error is None else error  # the last predicted touchdown DCM error [m, G]
         self.active = False  # whether this swing has been retargeted
         self.enabled = True  # whether this swing may be (not the walk's last)
@@ -130,6 +192,8 @@ class StepRecovery:
         absorbs the error; with mass x 0.9 and encoder noise its start tripped the trigger)."""
         self.enabled = not last
         self.active = False
+        self.timed = False
+        self.advance = None
         self.heading_rad = heading_rad
         self._over = 0
         self.planned[:] = planned_rel_stance[:2]
@@ -142,10 +206,12 @@ class StepRecovery:
         return duration_s - elapsed_s
 
     def update(self, largest: float, elapsed_s: float, duration_s: float, t: float, swing_foot: Foot,
-               swing_leg) -> None:
+               swing_leg, corners: np.ndarray | None = None, supporting: np.ndarray | None = None) -> None:
         """A cycle for which :meth:`remaining_s` was >= 0 and the prediction was made (into
         ``self.error``; ``largest``: its largest component's magnitude [m], as
-        :func:`touchdown_dcm_error` returns it): retarget ``swing_leg`` (a SwingLeg) when it needs it."""
+        :func:`touchdown_dcm_error` returns it): retarget ``swing_leg`` (a SwingLeg) when it needs it;
+        with step timing (``corners`` (8, 3) in G and the ``supporting`` mask: the stance foot) land it
+        early when the planned touchdown's foothold is out of reach (:meth:`_land_early`)."""
         trigger = self.config.recovery.trigger_m
         if not self.active:
             self._over = self._over + 1 if largest >= trigger else 0
@@ -153,7 +219,13 @@ class StepRecovery:
                 return
         band = DEADBAND_SHARE * trigger
         moved = self.error - np.clip(self.error, -band, band)
-        goal = capture_foothold(self.planned, moved, swing_foot, self.config, self.heading_rad)
+        if self.config.recovery.crossing and corners is not None and self.foot_m[0] == 0.0:
+            self.foot_m = sole_size(corners, supporting, self.heading_rad)
+        goal = capture_foothold(self.planned, moved, swing_foot, self.config, self.heading_rad, *self.foot_m)
+        if (self.timing and not self.timed and corners is not None
+                and float(np.hypot(*(self.planned + moved - goal))) > OUT_OF_REACH_M
+                and self._land_early(elapsed_s, duration_s, t, swing_foot, swing_leg, corners, supporting, band)):
+            return
         if self.active and abs(goal[0] - self.foothold[0]) < RETARGET_STEP_M and \
                 abs(goal[1] - self.foothold[1]) < RETARGET_STEP_M:
             return
@@ -165,3 +237,39 @@ class StepRecovery:
         horizontal = self.config.swing.horizontal_fraction * duration_s
         by_s = min(max(horizontal, elapsed_s + SETTLE_S), HORIZONTAL_CAP_SHARE * duration_s)
         swing_leg.retarget(t, goal, by_s)
+
+    def _land_early(self, elapsed_s: float, duration_s: float, t: float, swing_foot: Foot, swing_leg,
+                    corners: np.ndarray, supporting: np.ndarray, band: float) -> bool:
+        """Scan the touchdown time (step_timing.touchdown_timing) from the earliest the swing may
+        land (``min_single_share`` of the single support, and SETTLE_S from now) to the planned
+        one; when the chosen one is EARLIER_S sooner or more, retarget ``swing_leg`` to the
+        foothold its error needs and land it then, and ask the sequencer to advance its clock to
+        it (:attr:`advance`). True when it did."""
+        remaining = duration_s - elapsed_s
+        earliest = max(self.config.recovery.min_single_share * duration_s, elapsed_s + SETTLE_S) - elapsed_s
+        if earliest > remaining - EARLIER_S:
+            return False
+        lo, hi = foothold_box(self.planned, swing_foot, self.config, self.heading_rad, *self.foot_m)
+        scan = self._scan
+        touchdown_timing(self.law, self.reference, corners, supporting, remaining, earliest, lo, hi,
+                         self.heading_rad, band, scan)
+        after = float(scan[0])
+        if after > remaining - EARLIER_S:
+            return False
+        error = scan[1:3]
+        goal = capture_foothold(self.planned, error - np.clip(error, -band, band), swing_foot, self.config,
+                                self.heading_rad, *self.foot_m)
+        if not self.active:
+            self.steps += 1
+        self.active = self.timed = True
+        self.timed_steps += 1
+        self.foothold[:] = goal
+        self.largest_shift_m = max(self.largest_shift_m, float(np.hypot(*(goal - self.planned))))
+        swing_leg.land_by(t, goal, after)
+        self.advance = Hold(HoldReason.STEP_TIMING, after - remaining, t, 0.0)
+        return True
+
+    def take_advance(self) -> Hold | None:
+        """The clock's advance :meth:`update` asked for last (then forgotten)."""
+        hold, self.advance = self.advance, None
+        return hold

@@ -34,11 +34,13 @@ class HoldReason(enum.IntEnum):
     LIFT_OFF = 1         # static gaits: the capture point is not yet where single support needs it
     LATE_TOUCHDOWN = 2   # dynamic gait: a swing sole still above the stance sole when its time is up
     EARLY_TOUCHDOWN = 3  # dynamic gait: the double support lasts the time an early touchdown cut
+    STEP_TIMING = 4      # dynamic gait: a swing lands early to recover (a negative hold: the clock advanced)
 
 
 class Hold(NamedTuple):
     """Run the current phase's clock back by ``by_s`` [s], as at ``at_s`` [s], to no less
-    than ``earliest_elapsed_s`` [s] into the phase, for ``reason``."""
+    than ``earliest_elapsed_s`` [s] into the phase, for ``reason``; a negative ``by_s``
+    advances it (the phase ends that much sooner)."""
 
     reason: HoldReason
     by_s: float

@@ -49,6 +49,16 @@ class StepRecoveryParams:
     max_width_m: float = param(0.45, lo=0.0, hi=0.8, unit="m",
                                doc="dynamic gait: a recovery foothold at most this far beside the stance "
                                    "sole centre")
+    crossing: bool = param(False, doc="dynamic gait: a recovery foothold more than a sole length ahead of or "
+                                      "behind the stance sole may come inward, down to in line with the stance "
+                                      "foot (a step toward the stance side; step_recovery.inward_share)")
+    step_timing: bool = param(False, doc="dynamic gait: when the recovery foothold the planned touchdown needs "
+                                         "is out of reach, touch down earlier, at the latest time whose foothold "
+                                         "is in reach (else the one nearest it) (controller/dcm/step_timing.py)")
+    min_single_share: float = param(0.5, lo=0.1, hi=1.0,
+                                    doc="dynamic gait: step timing shortens a single support to no less than "
+                                        "this share of its planned duration (the swing's touchdown observer "
+                                        "is armed from half of it)")
 
     def __post_init__(self) -> None:
         check_fields(self, "controller.recovery.")

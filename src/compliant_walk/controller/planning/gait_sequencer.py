@@ -184,10 +184,10 @@ class GaitSequencer:
     def hold_back(self, hold: Hold) -> None:
         """Run the current phase's clock back by ``hold.by_s`` [s] at ``hold.at_s``, to no less
         than ``hold.earliest_elapsed_s`` [s] into the phase: what is planned on it (the end of
-        the phase, a foot's unloading ramp) comes that much later. The time held is summed per
-        reason in :attr:`held_s`."""
+        the phase, a foot's unloading ramp) comes that much later; a negative ``hold.by_s``
+        advances the clock by as much (sooner). The time held is summed per reason in :attr:`held_s`."""
         elapsed = hold.at_s - self.phase_start_s
-        by_s = max(0.0, min(hold.by_s, elapsed - hold.earliest_elapsed_s))
+        by_s = hold.by_s if hold.by_s < 0.0 else max(0.0, min(hold.by_s, elapsed - hold.earliest_elapsed_s))
         self.phase_start_s += by_s
         self.held_s[hold.reason] += by_s
 

@@ -6,12 +6,19 @@ retarget at elapsed time t_0 starts a cubic Hermite segment from the shift and i
 at t_0 (so the reference's position and velocity stay continuous) to the new total shift
 with zero rate at t_1, and holds it after t_1. The shift is a record, :data:`SHIFT`; a
 swing that never retargets has a zero shift.
+
+A swing told to land early (step-timing adaptation, controller/dcm/step_timing.py) blends,
+from ``land_from_s`` to ``land_to_s`` after lift-off, from that shifted reference to its
+foothold (the swing's goal plus the shift's ``p1``, at the goal's height), with a cubic of
+zero rate at both ends, and stays there: it touches down by ``land_to_s`` instead of at the
+end of its planned swing. ``land_to_s`` = 0: no early landing.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from compliant_walk.controller.kernels.cubic import cubic_blend
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.records import new_record, record_dtype
 from compliant_walk.controller.swing.swing_trajectory import SOLE_REFERENCE, new_sole_reference
@@ -23,6 +30,9 @@ SHIFT = record_dtype(
     ("p0", "f8", 2),     # the shift at t_0 [m]
     ("v0", "f8", 2),     # its rate at t_0 [m/s]
     ("p1", "f8", 2),     # the shift held from t_1 [m]
+    ("land_from_s", "f8"),  # an early landing's blend starts [s after lift-off] ...
+    ("land_to_s", "f8"),    # ... and ends, on the foothold (0: no early landing) [s after lift-off]
+    ("goal", "f8", 3),      # the swing's planned goal from the stance sole (an early landing's, without p1) [m]
 )
 
 
@@ -42,25 +52,43 @@ def add_shift(elapsed_s, shift, ref):
     if elapsed_s >= t1 or d <= 0.0:
         for i in range(2):
             pos[i] += r.p1[i]
+    else:
+        u = max(elapsed_s - t0, 0.0)
+        for i in range(2):
+            p0, v0, p1 = r.p0[i], r.v0[i], r.p1[i]
+            c2 = (3.0 * (p1 - p0) - 2.0 * v0 * d) / (d * d)
+            c3 = (2.0 * (p0 - p1) + v0 * d) / (d * d * d)
+            pos[i] += p0 + u * (v0 + u * (c2 + u * c3))
+            vel[i] += v0 + u * (2.0 * c2 + 3.0 * u * c3)
+    if r.land_to_s <= 0.0 or elapsed_s < r.land_from_s:
         return
-    u = max(elapsed_s - t0, 0.0)
-    for i in range(2):
-        p0, v0, p1 = r.p0[i], r.v0[i], r.p1[i]
-        c2 = (3.0 * (p1 - p0) - 2.0 * v0 * d) / (d * d)
-        c3 = (2.0 * (p0 - p1) + v0 * d) / (d * d * d)
-        pos[i] += p0 + u * (v0 + u * (c2 + u * c3))
-        vel[i] += v0 + u * (2.0 * c2 + 3.0 * u * c3)
+    b, db, _ = cubic_blend(elapsed_s - r.land_from_s, r.land_to_s - r.land_from_s)
+    for i in range(3):
+        target = r.goal[i] + (r.p1[i] if i < 2 else 0.0)
+        vel[i] = (1.0 - b) * vel[i] + db * (target - pos[i])
+        pos[i] = (1.0 - b) * pos[i] + b * target
 
 
 def retarget(shift: np.recarray, elapsed_s: float, end_s: float, target: np.ndarray) -> None:
     """From ``elapsed_s`` [s] after lift-off, move the total shift to ``target`` (2,) [m] by
     ``end_s`` [s] after lift-off (at least one cycle later), continuing from where the shift
     is now and how fast it moves."""
-    now = new_sole_reference()
+    now, r = new_sole_reference(), shift[0]
+    landing_to_s, r.land_to_s = r.land_to_s, 0.0  # the shift alone, without an early landing's blend
     add_shift(float(elapsed_s), shift, now)
-    r, n = shift[0], now[0]
+    r.land_to_s = landing_to_s
+    n = now[0]
     r.p0, r.v0, r.p1 = n.pos[:2], n.vel[:2], target[:2]
     r.from_s, r.to_s = elapsed_s, max(end_s, elapsed_s + 1e-3)
+
+
+def land_by(shift: np.recarray, elapsed_s: float, end_s: float, goal: np.ndarray) -> None:
+    """From ``elapsed_s`` [s] after lift-off, land on the foothold (``goal`` (3,), the swing's
+    planned goal from the stance sole [m], plus the shift's ``p1``) by ``end_s`` [s] after
+    lift-off (at least one cycle later)."""
+    r = shift[0]
+    r.land_from_s, r.land_to_s = elapsed_s, max(end_s, elapsed_s + 1e-3)
+    r.goal[:] = goal[:3]
 
 
 def clear_shift(shift: np.recarray) -> None:

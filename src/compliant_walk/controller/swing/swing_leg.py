@@ -147,6 +147,17 @@ class SwingLeg:
         shift = np.asarray(goal_rel_stance, dtype=float)[:2] - self._swing.goal[:2]
         rt.retarget(self._shift, t - traj.t0_s, by_s, shift)
 
+    def land_by(self, t: float, goal_rel_stance: np.ndarray, after_s: float) -> None:
+        """Retarget to ``goal_rel_stance`` (x, y from the stance sole [m]) and touch down there
+        ``after_s`` [s] from now instead of at the end of the planned swing (step-timing
+        adaptation: retarget.land_by)."""
+        traj = self.trajectory
+        if traj is None:
+            return
+        elapsed = t - traj.t0_s
+        self.retarget(t, goal_rel_stance, elapsed + after_s)
+        rt.land_by(self._shift, elapsed, elapsed + after_s, self._swing.goal)
+
     def land(self, t: float) -> None:
         """Touchdown (planned or found): stop tracking; the PD fades out from here."""
         self.trajectory = None
