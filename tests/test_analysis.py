@@ -213,7 +213,7 @@ def test_summarize_keys_and_json() -> None:
             "max_terrain_height_reached", "sensor_faults", "safe_mode_time", "safe_mode_reason",
             "odometry_error_final", "odometry_error_max",
             "mean_speed_m_s", "cop_desired_margin_min", "cop_desired_inside_fraction", "goal_error",
-            "yaw_error_deg", "feet_yaw_error_deg"}
+            "yaw_error_deg", "feet_yaw_error_deg", "command_windows"}
     board = {"board_angle_min_deg", "board_angle_max_deg", "board_tip_count"}
     flat = metrics.summarize(_result(synthetic_log()))
     assert set(flat) == base

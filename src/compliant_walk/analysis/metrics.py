@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from compliant_walk.analysis import series
+from compliant_walk.analysis.commands import command_windows
 from compliant_walk.analysis.cop_margin import cop_margin_min, cop_margin_planned_min
 from compliant_walk.analysis.gait_speed import cop_desired_inside_fraction, cop_desired_margin_min, mean_speed_m_s
 from compliant_walk.analysis.log_format import Log, n_rows
@@ -212,6 +213,7 @@ METRICS: dict[str, Callable[[Log], MetricValue]] = {
     "goal_error": goal_error,
     "yaw_error_deg": yaw_error_deg,
     "feet_yaw_error_deg": feet_yaw_error_deg,
+    "command_windows": command_windows,
 }
 """Metrics of every run, by summary.json name."""
 

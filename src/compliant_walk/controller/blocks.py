@@ -13,6 +13,7 @@ import dataclasses
 import mujoco
 import numpy as np
 
+from compliant_walk.controller.dcm.commanded_walk import CommandedWalk
 from compliant_walk.controller.dcm.dynamic_gait import DynamicGait
 from compliant_walk.controller.estimation.estimation import KinematicEstimator
 from compliant_walk.controller.estimation.model_error import ModelErrorEstimate
@@ -24,6 +25,7 @@ from compliant_walk.controller.params.loop_budget import joint_inertias, loop_de
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
 from compliant_walk.controller.planning.reach import LegGeometry, walking_config
+from compliant_walk.controller.planning.velocity_planner import CommandLimits, command_limits, widest_stance_m
 from compliant_walk.controller.static_gait.quasi_dynamic import QuasiDynamicGait
 from compliant_walk.controller.static_gait.static_gait import StaticGait
 from compliant_walk.controller.swing.joint_servo import SwingServo
@@ -46,9 +48,11 @@ def gravity_m_s2(model: mujoco.MjModel) -> float:
     return float(-g[2])
 
 
-def strategy_of(gait: GaitParams) -> type[Gait]:
-    """The gait strategy of ``gait.mode`` (a dynamic plan of no steps stands as the static gait does)."""
-    return StaticGait if gait.mode is GaitMode.DYNAMIC and gait.steps == 0 else STRATEGIES[gait.mode]
+def strategy_of(gait: GaitParams, steerable: bool = False) -> type[Gait]:
+    """The gait strategy of ``gait.mode`` (a dynamic plan of no steps stands as the static gait
+    does, unless ``steerable``: then the dynamic gait stands, for velocity commands to start it)."""
+    standing = gait.mode is GaitMode.DYNAMIC and gait.steps == 0 and not steerable
+    return StaticGait if standing else STRATEGIES[gait.mode]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,6 +71,7 @@ class Blocks:
     vertical_solver: VerticalSolver  # (1c)
     torques: np.recarray  # (1d) eq. (6)'s record (torques/joint_torques.py)
     drive_yaw: bool  # whether the hip yaw is driven (to turn), config.torques.drive_hip_yaw
+    commands: CommandedWalk | None = None  # the dynamic gait's replanning on velocity commands
 
 
 def budgeted_servo(servo: SwingServo, model: mujoco.MjModel, names: RobotNames, cfg: ControllerConfig,
@@ -81,10 +86,11 @@ def budgeted_servo(servo: SwingServo, model: mujoco.MjModel, names: RobotNames, 
 
 
 def build_blocks(model: mujoco.MjModel, names: RobotNames, gait: GaitParams, config: ControllerConfig,
-                 period_s: float) -> Blocks:
+                 period_s: float, steerable: bool = False) -> Blocks:
     """Every block ``gait`` needs on the robot ``model`` (named by ``names``) at ``config``'s gains, one
-    cycle every ``period_s`` [s], each clock unstarted."""
-    cfg = walking_config(config, gait, LegGeometry.from_model(model, names))
+    cycle every ``period_s`` [s], each clock unstarted (``steerable``: see :func:`strategy_of`)."""
+    legs = LegGeometry.from_model(model, names)
+    cfg = walking_config(config, gait, legs)
     drive_yaw = cfg.torques.drive_hip_yaw
     if gait.turns and not drive_yaw:
         raise ValueError("a plan that turns needs the hip yaw driven (ControllerConfig.torques.drive_hip_yaw)")
@@ -103,6 +109,16 @@ def build_blocks(model: mujoco.MjModel, names: RobotNames, gait: GaitParams, con
     active = np.array([names.joints.index(j) for j in (names.joints if drive_yaw else names.active_joints)], dtype=np.int64)
     torques = torque_record(active, estimator.dof_adr, model.nv, cfg.torques.joint_damping_nms_rad, drive_yaw,
                             cfg.torques.trunk_yaw_kp_nm_rad, cfg.torques.trunk_yaw_kd_nms_rad)
-    strategy = strategy_of(gait)(GaitContext(cfg, gait, sequencer, estimator, model_error, swing, mass_kg, g, period_s, gains))
+    strategy = strategy_of(gait, steerable)(GaitContext(cfg, gait, sequencer, estimator, model_error, swing, mass_kg, g,
+                                                        period_s, gains))
+    dcm = getattr(strategy, "dcm", None)
+    commands = None if dcm is None else CommandedWalk(sequencer, dcm, limits_of(gait, cfg, legs))
     return Blocks(gait, cfg, estimator, sequencer, model_error, swing, TrunkYawReference(), strategy,
-                  DistributionWeights.from_config(cfg), VerticalSolver(), torques, drive_yaw)
+                  DistributionWeights.from_config(cfg), VerticalSolver(), torques, drive_yaw, commands)
+
+
+def limits_of(gait: GaitParams, cfg: ControllerConfig, legs: LegGeometry) -> CommandLimits:
+    """The velocity commands ``gait`` walks at ``cfg``'s CoM height on ``legs`` (planning/velocity_planner.py)."""
+    widest = widest_stance_m(legs, cfg.com_plan.height_m, cfg.com_plan.touchdown_knee_min_deg,
+                             cfg.com_plan.stance_inward_m)
+    return command_limits(gait, widest)

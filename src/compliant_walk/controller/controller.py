@@ -18,7 +18,7 @@ from operator import attrgetter
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.blocks import Blocks, build_blocks
+from compliant_walk.controller.blocks import Blocks, build_blocks, limits_of
 from compliant_walk.controller.estimation.estimation import KinematicState
 from compliant_walk.controller.estimation.odometry import LegOdometry
 from compliant_walk.controller.forces.contact_schedule import corner_bounds, leaving_top_up, ramp_buffer
@@ -29,6 +29,8 @@ from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams, default_config
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.planning.gait_sequencer import SETTLE_S
+from compliant_walk.controller.planning.reach import LegGeometry
+from compliant_walk.controller.planning.velocity_planner import VelocityCommand
 from compliant_walk.controller.safety.safety_layer import SafetyLayer, SafetyStatus
 from compliant_walk.controller.safety.sensor_check import SafetyLimits
 from compliant_walk.controller.torques.joint_torques import N_CORNERS, add_top_up, cycle_torques
@@ -46,13 +48,16 @@ class CompliantWalkController(SafetyStatus):
 
     def __init__(self, gait: GaitParams, config: ControllerConfig | None = None,
                  model: mujoco.MjModel | None = None, control_period_s: float = 0.002, warm_up: bool = True,
-                 limits: SafetyLimits | None = None, robot: RobotNames = TAEMU_NAMES):
+                 limits: SafetyLimits | None = None, robot: RobotNames = TAEMU_NAMES, steerable: bool = False):
         """``config``: unset, the gains of the gait's mode (``default_config(gait.mode)``, as a
         scenario file without a ``[controller]`` table gets on TaeMu).
         ``warm_up``: call every compiled kernel once now (once per process), so that the
         first cycle costs what the others do (see controller/warm_up.py).
         ``limits``: what a reading may be and when to enter safe mode (controller/safety/safe_mode.py).
-        ``robot``: the names in ``model`` (the shipped TaeMu's by default, with its model)."""
+        ``robot``: the names in ``model`` (the shipped TaeMu's by default, with its model).
+        ``steerable``: a dynamic plan of no steps stands with the dynamic gait, ready for
+        :meth:`command` to start it (otherwise it stands as the static gait does, and the
+        first command rebuilds the blocks)."""
         self.control_period_s = control_period_s
         self.model = model if model is not None else load_robot_model()
         self.names = robot
@@ -65,13 +70,13 @@ class CompliantWalkController(SafetyStatus):
         self._distribute = distribute_forces  # (1c) (see use_force_distribution)
         self._observers: list[Observer] = []
         self._config, self._plan = config, gait  # what reset() starts from: the plan it walks again
-        self._start(gait, config or default_config(gait.mode))
+        self._start(gait, config or default_config(gait.mode), steerable)
         if warm_up:
             warm_up_kernels(self)
 
-    def _start(self, gait: GaitParams, config: ControllerConfig) -> None:
+    def _start(self, gait: GaitParams, config: ControllerConfig, steerable: bool = False) -> None:
         """Build every block a plan needs (all but the model and the safety layer), its clock unstarted."""
-        self.blocks: Blocks = build_blocks(self.model, self.names, gait, config, self.control_period_s)
+        self.blocks: Blocks = build_blocks(self.model, self.names, gait, config, self.control_period_s, steerable)
         self._ramp_bounds = ramp_buffer()  # where corner_bounds writes the bounds inside a ramp
         self.landed: Foot | None = None  # the foot that touched down at this double support's start
         self.odometry = LegOdometry()  # where the robot is in the walk's start frame, from its sensors
@@ -119,6 +124,42 @@ class CompliantWalkController(SafetyStatus):
         (never, for a plan of no steps: it stands until reset). Safe mode stops the plan's
         clock: check :attr:`mode` too."""
         return self.sequencer.finished_since_s(self.safety.check.last_time_s) >= SETTLE_S
+
+    def command(self, vx_m_s: float, vy_m_s: float, yaw_rate_deg_s: float) -> None:
+        """Steer the dynamic gait: walk at ``vx_m_s`` forward and ``vy_m_s`` to the left [m/s]
+        (the midpoint of the soles, in the robot's heading frame) turning at ``yaw_rate_deg_s``
+        [deg/s, counter-clockwise], from the next double support on (at once when standing);
+        all zero: a closing step, then it stands on both feet until the next command. Call it
+        between two cycles, at any time; from then on the plan's footholds are replanned each
+        step (dcm/commanded_walk.py), the plan it was walking given up. Standing with a
+        dynamic plan of no steps built without ``steerable``, the first command rebuilds the
+        blocks (as :meth:`reset`).
+
+        Raises:
+            ConfigError: not the dynamic gait (the static gaits walk their offline plan), a
+                value not finite or outside :attr:`command_limits` (the message gives the valid
+                ranges), or a yaw rate with the hip yaws locked.
+        """
+        command = VelocityCommand(vx_m_s, vy_m_s, yaw_rate_deg_s)
+        if self.gait.mode is not GaitMode.DYNAMIC:
+            raise ConfigError(f"velocity commands steer the dynamic gait; the {self.gait.mode} gait walks its offline "
+                              'plan (valid here: mode = "dynamic")', key="gait.mode")
+        if command.yaw_rate_deg_s != 0.0 and not self.blocks.drive_yaw:
+            raise ConfigError(f"yaw_rate_deg_s = {command.yaw_rate_deg_s!r}: turning needs the hip-yaw joints driven "
+                              "(a scenario's [plant] lock_hip_yaw = false; ControllerConfig.torques.drive_hip_yaw); "
+                              "valid here: 0", key="command.yaw_rate_deg_s")
+        if self.blocks.commands is None:  # standing as the static gait does: stand with the dynamic one
+            self.command_limits.check(command)
+            self._start(self.gait, self.config, steerable=True)
+        self.blocks.commands.set(command, self.safety.check.last_time_s)
+
+    @property
+    def command_limits(self):
+        """The velocity commands the plan walks (planning/velocity_planner.py's CommandLimits)."""
+        if self.blocks.commands is not None:
+            return self.blocks.commands.limits
+        legs = LegGeometry.from_model(self.model, self.names)
+        return limits_of(self.gait, self.config, legs)
 
     @property
     def steps_completed(self) -> int:
@@ -219,4 +260,6 @@ class CompliantWalkController(SafetyStatus):
             self.landed = phase.other if swing.swinging else None
             if swing.swinging:
                 swing.land(t)
+            if b.commands is not None and b.commands.active:  # replan the swings after it from the command
+                b.commands.enter_double_support(t)
         b.strategy.enter_phase(t, state, phase, self.landed)

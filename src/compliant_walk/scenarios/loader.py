@@ -23,9 +23,11 @@ from compliant_walk.params import check_value, from_mapping
 from compliant_walk.robot.adapter import check_robot
 from compliant_walk.robot.description import TAEMU, RobotDescription, load_robot
 from compliant_walk.scenarios.schema import (
+    COMMAND_REQUIRED,
     GAIT_KEYS,
     PUSH_REQUIRED,
     TOP_LEVEL_KEYS,
+    CommandSpec,
     PlantSpec,
     PushSpec,
     Scenario,
@@ -132,6 +134,41 @@ def _pushes(value: Any, source: str | None) -> tuple[PushSpec, ...]:
     return tuple(pushes)
 
 
+def _commands(value: Any, source: str | None) -> tuple[CommandSpec, ...]:
+    """The ``[[command]]`` array of tables."""
+    if value is None:
+        return ()
+    if isinstance(value, Mapping) or not isinstance(value, list) or not all(isinstance(v, Mapping) for v in value):
+        raise ConfigError("expected an array of tables, written [[command]] (one per command)", key="command",
+                          source=source)
+    commands = []
+    for i, table in enumerate(value):
+        prefix = f"command[{i}]."
+        for key in COMMAND_REQUIRED:
+            if key not in table:
+                raise ConfigError("required key missing; every [[command]] states time and velocity",
+                                  key=prefix + key, source=source)
+        commands.append(from_mapping(CommandSpec, table, prefix=prefix, source=source))
+    return tuple(commands)
+
+
+def check_command_limits(scenario: Scenario) -> None:
+    """Each of the scenario's commands within what its gait walks on its robot (the
+    controller's ``command_limits``); a ConfigError naming ``command[i].velocity`` and the ranges."""
+    if not scenario.commands:
+        return
+    from compliant_walk.controller.blocks import limits_of
+    from compliant_walk.controller.planning.reach import LegGeometry, walking_config
+    from compliant_walk.controller.planning.velocity_planner import VelocityCommand
+    from compliant_walk.robot import load_robot_model
+    from compliant_walk.robot.adapter import robot_names
+
+    legs = LegGeometry.from_model(load_robot_model(scenario.robot), robot_names(scenario.robot))
+    limits = limits_of(scenario.gait, walking_config(scenario.controller, scenario.gait, legs), legs)
+    for i, spec in enumerate(scenario.commands):
+        limits.check(VelocityCommand(*spec.velocity), key=f"command[{i}].velocity", source=scenario.source)
+
+
 def scenario_from_dict(data: Mapping[str, Any], source: str | None = None) -> Scenario:
     """Build a validated :class:`Scenario` from the parsed contents of a scenario file.
 
@@ -158,16 +195,22 @@ def scenario_from_dict(data: Mapping[str, Any], source: str | None = None) -> Sc
             raise ConfigError(f"expected a string, got {value!r}", key=key, source=source)
     # Build in file order of the format, so the first error reported is the first section's.
     robot = _robot(_table(data, "robot", source), source)
-    gait = _gait(_table(data, "gait", source), source, robot)
+    gait_table = _table(data, "gait", source)
+    if data.get("command") is not None and "steps" not in (gait_table or {}):
+        gait_table = {**(gait_table or {}), "steps": 0}  # a schedule plans the steps
+    gait = _gait(gait_table, source, robot)
     terrain = terrain_from_table(_table(data, "terrain", source), source)
     plant = from_mapping(PlantSpec, _plant_table(_table(data, "plant", source)), prefix="plant.", source=source)
     pushes = _pushes(data.get("push"), source)
+    commands = _commands(data.get("command"), source)
     sim = from_mapping(SimSpec, _table(data, "sim", source), prefix="sim.", source=source)
     table = {**robot_defaults(robot, gait.mode).controller, **_controller_table(_table(data, "controller", source),
                                                                                  source)}
     controller = ControllerConfig.from_flat(table, source=source)
-    return Scenario(name=name, description=description, gait=gait, terrain=terrain, plant=plant,
-                    pushes=pushes, sim=sim, controller=controller, source=source, robot=robot)
+    scenario = Scenario(name=name, description=description, gait=gait, terrain=terrain, plant=plant,
+                        pushes=pushes, commands=commands, sim=sim, controller=controller, source=source, robot=robot)
+    check_command_limits(scenario)
+    return scenario
 
 
 def _controller_table(table: Mapping[str, Any] | None, source: str | None) -> dict[str, Any]:

@@ -46,9 +46,11 @@ QUASI_DYNAMIC_DEFAULTS = MODE_DEFAULTS[GaitMode.QUASI_DYNAMIC]
 DYNAMIC_DEFAULTS = MODE_DEFAULTS[GaitMode.DYNAMIC]
 
 #: Top-level keys of a scenario file.
-TOP_LEVEL_KEYS = ("name", "description", "gait", "terrain", "plant", "push", "sim", "controller", "robot")
+TOP_LEVEL_KEYS = ("name", "description", "gait", "terrain", "plant", "push", "command", "sim", "controller", "robot")
 
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
+#: Longest simulated time of a run [s], set by sim.duration or by the gait plan (10 h).
+MAX_RUN_S = 36000.0
 
 
 @dataclass(frozen=True)
@@ -116,9 +118,26 @@ class PushSpec:
 #: Keys a ``[[push]]`` table must state (a push without them would silently do nothing).
 PUSH_REQUIRED = ("start", "force")
 
+
+@dataclass(frozen=True)
+class CommandSpec:
+    """A velocity command to the dynamic gait from ``time`` on (TOML ``[[command]]``, zero or
+    more, in time order; the controller's ``command(vx_m_s, vy_m_s, yaw_rate_deg_s)``)."""
+
+    time: float = param(0.0, lo=0.0, hi=MAX_RUN_S, unit="s", doc="time the command is given (required in a file)")
+    velocity: tuple = param((0.0, 0.0, 0.0), lo=-180.0, hi=180.0, length=3, unit="m/s, m/s, deg/s",
+                            doc="vx forward, vy left [m/s] and the yaw rate [deg/s, counter-clockwise], in the "
+                                "robot's heading frame; all 0: stop, standing on both feet (required in a file; the "
+                                "gait's limits: docs/design.md, 'Velocity commands')")
+
+    def __post_init__(self) -> None:
+        validate_fields(self, "command.")
+
+
+#: Keys a ``[[command]]`` table must state.
+COMMAND_REQUIRED = ("time", "velocity")
+
 CONTROL_PERIOD_TOL_S = 1e-9
-#: Longest simulated time of a run [s], set by sim.duration or by the gait plan (10 h).
-MAX_RUN_S = 36000.0
 
 
 @dataclass(frozen=True)
@@ -160,6 +179,8 @@ class Scenario:
         terrain: the ground (plant only).
         plant: plant deviations from the controller's model (plant only).
         pushes: external pushes on the trunk, in file order.
+        commands: velocity commands to the dynamic gait, in time order (the walk then lasts
+            ``sim.duration``; the loader checks them against the gait's limits).
         sim: integration and timing settings.
         controller: gains and shaping constants; unset: the defaults of the gait's mode on
             ``robot`` (controller/params/robot_defaults.py), as a scenario file without a
@@ -174,6 +195,7 @@ class Scenario:
     terrain: TerrainSpec = dataclasses.field(default_factory=TerrainSpec)
     plant: PlantSpec = dataclasses.field(default_factory=PlantSpec)
     pushes: tuple[PushSpec, ...] = ()
+    commands: tuple[CommandSpec, ...] = ()
     sim: SimSpec = dataclasses.field(default_factory=SimSpec)
     controller: ControllerConfig | None = None
     source: str | None = None
@@ -186,6 +208,7 @@ class Scenario:
         if not isinstance(self.description, str):
             raise ConfigError(f"expected a string, got {self.description!r}", key="description", source=self.source)
         object.__setattr__(self, "pushes", tuple(self.pushes))
+        object.__setattr__(self, "commands", tuple(self.commands))
         if not isinstance(self.robot, RobotDescription):
             raise TypeError(f"Scenario.robot must be a RobotDescription, got {type(self.robot).__name__}")
         if self.gait is None:
@@ -201,6 +224,7 @@ class Scenario:
         for push in self.pushes:
             if not isinstance(push, PushSpec):
                 raise TypeError(f"Scenario.pushes must hold PushSpec, got {type(push).__name__}")
+        self._check_commands()
         self._check_turning()
         lo, hi = com_height_range_m(self.robot)
         if not lo <= self.controller.com_plan.height_m <= hi:
@@ -232,6 +256,37 @@ class Scenario:
             raise ConfigError(f"yaw {yaws} deg: turning is driven on the shipped TaeMu model only, not on "
                               f"{self.robot.name!r} (its swing IK does not drive the hip yaw); valid yaw here: 0",
                               key="gait.goal", source=self.source)
+
+    def _check_commands(self) -> None:
+        """A schedule of commands: the dynamic gait, no plan of its own (no steps, no goal), a
+        ``sim.duration``, times in order within it, a yaw rate only with the hip yaws free."""
+        if not self.commands:
+            return
+        for spec in self.commands:
+            if not isinstance(spec, CommandSpec):
+                raise TypeError(f"Scenario.commands must hold CommandSpec, got {type(spec).__name__}")
+        src = self.source
+        if self.gait.mode is not GaitMode.DYNAMIC:
+            raise ConfigError(f'the {self.gait.mode} gait walks its offline plan; velocity commands steer the dynamic '
+                              'gait: valid with [[command]]: mode = "dynamic"', key="gait.mode", source=src)
+        if self.gait.steps != 0 or self.gait.goal is not None:
+            raise ConfigError(f"steps = {self.gait.steps}{' and a goal' if self.gait.goal is not None else ''} with a "
+                              "[[command]] schedule: the commands plan the steps; leave steps and goal out",
+                              key="gait.steps" if self.gait.goal is None else "gait.goal", source=src)
+        if not self.sim.duration:
+            raise ConfigError("required with a [[command]] schedule: the walk lasts until sim.duration [s]; valid "
+                              f"range {describe_range(_field(SimSpec, 'duration').metadata)}", key="sim.duration",
+                              source=src)
+        last = -1.0
+        for i, spec in enumerate(self.commands):
+            if spec.time <= last or spec.time >= self.sim.duration:
+                raise ConfigError(f"{spec.time!r} s: the commands' times increase and lie within the run; valid: "
+                                  f"({last:g}, {self.sim.duration:g}) s", key=f"command[{i}].time", source=src)
+            last = spec.time
+            if spec.velocity[2] != 0.0 and self.plant.lock_hip_yaw:
+                raise ConfigError(f"yaw rate {spec.velocity[2]!r} deg/s: turning needs the hip-yaw joints, and "
+                                  "plant.lock_hip_yaw = true locks them; set [plant] lock_hip_yaw = false, or valid "
+                                  "yaw rate here: 0", key=f"command[{i}].velocity", source=src)
 
     def with_steps(self, steps: int) -> Scenario:
         """A copy with ``gait.steps`` replaced.
@@ -282,7 +337,7 @@ def scenario_key_docs() -> list[tuple[str, str, str, str]]:
                 doc += f" ({mode} default {defaults[key]:g})"
         rows.append((f"gait.{key}", STATIC_GAIT.get(name, f.default), describe_range(f.metadata), doc))
     rows += terrain_key_docs()
-    for section, cls in (("plant", PlantSpec), ("push", PushSpec), ("sim", SimSpec)):
+    for section, cls in (("plant", PlantSpec), ("push", PushSpec), ("command", CommandSpec), ("sim", SimSpec)):
         rows += [(f"{section}.{name}", default, valid, doc) for name, default, valid, doc in field_docs(cls)]
     rows += [(f"controller.{name}", default, valid,
               doc + (f" (dynamic default {_fmt_default(MODE_CONTROLLER[GaitMode.DYNAMIC][name])})"

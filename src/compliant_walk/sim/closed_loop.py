@@ -96,8 +96,10 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     terrain, board = terrain_of(scenario)
     plant = MujocoPlant(plant_options(scenario), terrain=terrain, pushes=pushes, robot=scenario.robot)
     plant.reset(*start_pose(plant.model, scenario.gait, scenario.controller, robot=plant.names))
+    commands = tuple(scenario.commands)  # [[command]]: given to the controller at their times
     controller = CompliantWalkController(scenario.gait, scenario.controller, model=load_robot_model(scenario.robot),
-                                         control_period_s=sim.control_period, robot=robot_names(scenario.robot))
+                                         control_period_s=sim.control_period, robot=robot_names(scenario.robot),
+                                         steerable=bool(commands))
     if on_controller:
         on_controller(controller)
     if watcher is not None:
@@ -120,10 +122,15 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     collector = pause_collector()
     wall0 = time.perf_counter()
     next_progress = 0.0
+    next_command, next_command_s = 0, commands[0].time if commands else math.inf
     try:
         for cycle in range(cycles):
             collect_between_cycles(cycle)  # the young generations (the collector is paused)
             reading = plant.read_sensors()
+            if reading.time_s >= next_command_s - 1e-9:  # the schedule's command, before this cycle
+                controller.command(*commands[next_command].velocity)
+                next_command += 1
+                next_command_s = commands[next_command].time if next_command < len(commands) else math.inf
             fallen = _fallen(plant.trunk_pose())
             t0 = clock()
             torque = controller.step(reading)
@@ -186,4 +193,6 @@ def _metadata(scenario, controller) -> dict[str, np.ndarray]:
         "physics_dt": np.array(scenario.sim.physics_dt),
         "controller_blocks": np.array(BLOCKS), "terrain_type": np.array(scenario.terrain.type),
         **({} if scenario.gait.goal is None else {"gait_goal": np.array(scenario.gait.goal, dtype=float)}),
+        **({} if not scenario.commands else {"command_schedule": np.array(
+            [(c.time, *c.velocity) for c in scenario.commands], dtype=float)}),
     }

@@ -21,6 +21,8 @@ import warnings
 import mujoco
 
 from compliant_walk.viewer.marks import draw_marks, marks_of
+from compliant_walk.viewer.steering import HELP as STEERING_HELP
+from compliant_walk.viewer.steering import KeySteering
 
 REFRESH_HZ = 60.0          # window refreshes per wall-clock second
 MAX_LAG_S = 0.25           # behind the pace by more than this (a slow machine, a stalled window):
@@ -30,7 +32,7 @@ CLOSE_WAIT_S = 10.0        # the longest close() waits for the window's thread t
 PERTURB_FIELDS = ("select", "flexselect", "skinselect", "active", "active2", "refpos", "refquat", "refselpos",
                   "localpos", "localmass", "scale")
 HELP = ("double-click a body to select it; Ctrl + right-drag pushes it, Ctrl + left-drag twists it; "
-        "close the window to write the outputs")
+        f"{STEERING_HELP}; close the window to write the outputs")
 
 
 class ViewerUnavailable(RuntimeError):
@@ -85,6 +87,7 @@ class LiveViewer:
         self.wall0, self.sim0, self.next_refresh = 0.0, None, 0.0
         self.refreshes = 0
         self.window_threads: list[threading.Thread] = []  # the window's own thread, started by launch_passive
+        self.steering: KeySteering | None = None  # the arrow keys' command (the dynamic gait only)
 
     def attach(self, plant, controller) -> None:
         """Open the window on the plant's model and data (ViewerUnavailable if it cannot)."""
@@ -94,8 +97,11 @@ class LiveViewer:
         if problem:
             raise ViewerUnavailable(problem)
         before = set(threading.enumerate())
+        if str(controller.gait.mode) == "dynamic":
+            self.steering = KeySteering(controller.command_limits)
+        keys = None if self.steering is None else self.steering.on_key
         try:
-            self.handle = mujoco.viewer.launch_passive(plant.model, plant.data, show_left_ui=False)
+            self.handle = mujoco.viewer.launch_passive(plant.model, plant.data, show_left_ui=False, key_callback=keys)
             self.window_threads = [t for t in threading.enumerate() if t not in before]
         except Exception as err:  # GLFW cannot open a window, no mjpython on macOS, ...
             raise ViewerUnavailable(f"{type(err).__name__}: {(str(err).splitlines() or [''])[0]}") from err
@@ -130,6 +136,9 @@ class LiveViewer:
         t = self.plant.time_s
         if self.duration_s is not None and t >= self.duration_s - 1e-9:
             return False
+        steer = None if self.steering is None else self.steering.take()
+        if steer is not None:
+            self.controller.command(*steer)
         now = time.perf_counter()
         if self.sim0 is None:
             self.wall0, self.sim0 = now, t

@@ -123,6 +123,12 @@ class DcmGait:
             table[index + 1].com0 = ref.com[:2]
         self.early_touchdowns += 1
 
+    def replan(self, table: np.recarray) -> None:
+        """Follow ``table`` from now on: a commanded walk's replanning (dcm/commanded_walk.py),
+        whose rows up to the current phase are this table's."""
+        self.table = table
+        self._row = table[self._index:self._index + 1]
+
     def take_hold(self) -> Hold | None:
         """The early touchdown's hold that the last :meth:`update` found (then forgotten): the
         controller applies it before the sequencer's next advance, and nothing reads the

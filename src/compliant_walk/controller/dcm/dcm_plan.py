@@ -70,13 +70,26 @@ def new_dcm_reference() -> np.recarray:
     return new_record(DCM_REFERENCE)
 
 
-def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float) -> np.recarray:
+def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float, start=None,
+               double_support_s: float | None = None) -> np.recarray:
     """The table of the reference: a :data:`PHASE` record array, one element per phase of
-    ``phases`` (a gait sequencer's plan of a walk of at least one step)."""
+    ``phases`` (a gait sequencer's plan; without a step, one hold between the feet).
+
+    ``start`` (a commanded walk's replanning, dcm/commanded_walk.py): the first phase, a
+    double support, starts from this (DCM (2,) [m], its velocity (2,) [m/s], CoM (2,) [m],
+    the left foot's share of the offset) instead of at rest between the feet, and
+    ``double_support_s`` [s] is the double support of the recursion's step time (None: the
+    first double support after a swing)."""
+    pos = plan.positions[:, :2]
     swings = [p for p in phases if p.kind == SINGLE]
     if not swings:
-        raise ValueError("the DCM plan needs at least one step")
-    pos = plan.positions[:, :2]
+        if len(phases) != 1 or math.isfinite(phases[0].duration_s):
+            raise ValueError("the DCM plan of no step is one final stance")
+        table = np.zeros(1, PHASE).view(np.recarray)
+        table[0].kind, table[0].feet = K_HOLD, pos[:2]
+        table[0].vrp = table[0].xi0 = table[0].com0 = 0.5 * (pos[0] + pos[1])
+        table[0].weight0 = table[0].weight1 = MIDPOINT
+        return table
     n = len(swings)
     # VRP waypoints: r_0 between the starting feet, r_i the stance foot of swing i - 1, r_{N+1} the end
     stance_foothold = _stance_footholds(plan, swings)
@@ -86,7 +99,8 @@ def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float) -> np.reca
         r[i + 1] = pos[k]
     r[n + 1] = 0.5 * (pos[swings[-1].foothold] + pos[stance_foothold[-1]])
     t_ss = swings[0].duration_s
-    t_ds = next(p.duration_s for p in phases[1:] if p.kind == DOUBLE)
+    t_ds = double_support_s if double_support_s is not None else next(p.duration_s for p in phases[1:]
+                                                                       if p.kind == DOUBLE)
     step = t_ss + t_ds
     decay = math.exp(-omega * step)
     eos = np.zeros((n + 2, 2))  # eos[i]: DCM at the end of step i's virtual trajectory
@@ -127,6 +141,8 @@ def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float) -> np.reca
             before = MIDPOINT if first else (1.0 if swings[swing_i - 1].stance == LEFT else 0.0)
             after = MIDPOINT if last else (1.0 if swings[swing_i].stance == LEFT else 0.0)
             row.weight0, row.weight1 = before, after
+            if first and start is not None:
+                row.xi0, row.v0, com, row.weight0 = start
         row.com0 = com
         if math.isfinite(phase.duration_s):
             out = new_dcm_reference()

@@ -198,6 +198,21 @@ class GaitSequencer:
         self.index, self.phase_start_s, self.started = index, t_s, True
         return self.phase
 
+    def replan(self, keep_phases: int, keep_footholds: int, footholds: FootstepPlan, phases: list[Phase]) -> None:
+        """From the phase ``keep_phases`` on, walk ``phases`` instead (a commanded walk's
+        replanning, dcm/commanded_walk.py): the plan keeps its first ``keep_footholds``
+        footholds and ``footholds``' come after them (the phases' ``foothold`` index the whole
+        plan). The current phase and the ones before it may be replaced only by a copy that
+        differs in its duration and ``lifts_next``."""
+        plan = self.plan
+        positions = np.concatenate([plan.positions[:keep_footholds], footholds.positions])
+        sides = np.concatenate([plan.sides[:keep_footholds], footholds.sides])
+        old_yaws = np.zeros(keep_footholds) if plan.yaws is None else plan.yaws[:keep_footholds]
+        new_yaws = np.zeros(len(footholds.sides)) if footholds.yaws is None else footholds.yaws
+        yaws = np.concatenate([old_yaws, new_yaws])
+        self.plan = FootstepPlan(positions, sides, yaws if np.any(yaws != 0.0) else None)
+        self.phases = self.phases[:keep_phases] + list(phases)
+
     def foothold_offset(self, phase: Phase) -> np.ndarray:
         """Planned swing goal relative to the stance foot's planned foothold [m]."""
         goal = self.plan.positions[phase.foothold]
