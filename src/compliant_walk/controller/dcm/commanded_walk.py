@@ -93,8 +93,8 @@ class CommandedWalk:
         swing = phase.lifts_next
         stance = swing.other
         plan = seq.plan
-        keep = 1 + max((p.foothold for p in seq.phases[:index] if p.kind == SINGLE), default=1)
-        current = {side: max(i for i in range(keep) if plan.sides[i] == side) for side in (LEFT, RIGHT)}
+        keep = 1 + next((p.foothold for p in reversed(seq.phases[:index]) if p.kind == SINGLE), 1)
+        current = {side: int(np.flatnonzero(plan.sides[:keep] == side)[-1]) for side in (LEFT, RIGHT)}
         yaw = 0.0 if plan.yaws is None else float(plan.yaws[current[stance]])
         positions, yaws, sides = plan_swings(plan.positions[current[stance], :2], yaw, stance, self.command,
                                              seq.gait)

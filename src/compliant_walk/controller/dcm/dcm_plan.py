@@ -110,40 +110,41 @@ def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float, start=None
     half = math.exp(-omega * 0.5 * t_ds)
     ss_end = np.array([r[i + 1] + half * (eos[i + 1] - r[i + 1]) for i in range(n)])
     ss_ini = np.array([r[i + 1] + math.exp(-omega * t_ss) * (ss_end[i] - r[i + 1]) for i in range(n)])
-    table = np.zeros(len(phases), PHASE).view(np.recarray)
+    rows = np.zeros(len(phases), PHASE)  # filled as numpy.void rows (a recarray's fields cost more to set)
+    table = rows.view(np.recarray)
     feet = np.array([pos[0], pos[1]])  # current foothold of each foot
     swing_i = 0
     com = r[0].copy()
     for j, phase in enumerate(phases):
-        row = table[j]
-        row.feet = feet
+        row = rows[j]
+        row["feet"] = feet
         if phase.kind == SINGLE:
-            row.kind, row.duration = K_EXP, phase.duration_s
-            row.vrp = r[swing_i + 1]
-            row.xi0 = ss_ini[swing_i]
-            row.v0 = omega * (ss_ini[swing_i] - r[swing_i + 1])
-            row.weight0 = row.weight1 = 1.0 if phase.stance == LEFT else 0.0
+            row["kind"], row["duration"] = K_EXP, phase.duration_s
+            row["vrp"] = r[swing_i + 1]
+            row["xi0"] = ss_ini[swing_i]
+            row["v0"] = omega * (ss_ini[swing_i] - r[swing_i + 1])
+            row["weight0"] = row["weight1"] = 1.0 if phase.stance == LEFT else 0.0
             feet[int(phase.other)] = pos[phase.foothold]
             swing_i += 1
         elif not math.isfinite(phase.duration_s):
-            row.kind, row.duration = K_HOLD, 0.0
-            row.vrp = row.xi0 = r[n + 1]
-            row.weight0 = row.weight1 = MIDPOINT
+            row["kind"], row["duration"] = K_HOLD, 0.0
+            row["vrp"] = row["xi0"] = r[n + 1]
+            row["weight0"] = row["weight1"] = MIDPOINT
         else:
-            row.kind, row.duration = K_HERMITE, phase.duration_s
+            row["kind"], row["duration"] = K_HERMITE, phase.duration_s
             first, last = swing_i == 0, swing_i == n
             xi0 = r[0] if first else ss_end[swing_i - 1]
             v0 = np.zeros(2) if first else omega * (xi0 - r[swing_i])
             xi1 = r[n + 1] if last else ss_ini[swing_i]
             v1 = np.zeros(2) if last else omega * (xi1 - r[swing_i + 1])
-            row.xi0, row.v0 = xi0, v0
-            row.xi1, row.v1 = xi1, v1
+            row["xi0"], row["v0"] = xi0, v0
+            row["xi1"], row["v1"] = xi1, v1
             before = MIDPOINT if first else (1.0 if swings[swing_i - 1].stance == LEFT else 0.0)
             after = MIDPOINT if last else (1.0 if swings[swing_i].stance == LEFT else 0.0)
-            row.weight0, row.weight1 = before, after
+            row["weight0"], row["weight1"] = before, after
             if first and start is not None:
-                row.xi0, row.v0, com, row.weight0 = start
-        row.com0 = com
+                row["xi0"], row["v0"], com, row["weight0"] = start
+        row["com0"] = com
         if math.isfinite(phase.duration_s):
             out = new_dcm_reference()
             plan_reference(table, j, phase.duration_s, omega, out)
@@ -153,10 +154,7 @@ def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float, start=None
 
 def _stance_footholds(plan: FootstepPlan, swings: list[Phase]) -> list[int]:
     """For each swing, the index in the plan of its stance foot's foothold."""
-    out = []
-    for p in swings:
-        out.append(max(i for i in range(p.foothold) if plan.sides[i] == p.stance))
-    return out
+    return [int(np.flatnonzero(plan.sides[:p.foothold] == p.stance)[-1]) for p in swings]
 
 
 @kernel("void(table, i8, f8, f8, reference)", writes=("out",), records={"table": PHASE, "reference": DCM_REFERENCE})

@@ -220,7 +220,7 @@ class GaitSequencer:
 
     def stance_foothold(self, phase: Phase) -> int:
         """The index in the plan of the stance foot's foothold during ``phase`` (a swing)."""
-        return max(i for i in range(phase.foothold) if self.plan.sides[i] == phase.stance)
+        return int(np.flatnonzero(self.plan.sides[:phase.foothold] == phase.stance)[-1])
 
     def planned_yaw_rad(self, foothold: int) -> float:
         """The yaw of foothold ``foothold`` in the plan frame [rad] (0 in a plan that does not turn)."""
