@@ -14,8 +14,11 @@ from compliant_walk.controller.params.config import GaitParams, default_config
 from compliant_walk.controller.params.loop_budget import (
     budget_scale,
     crossover_rad_s,
+    damping_limit,
+    inertia_block,
     loop_delay_s,
     phase_margin_rad,
+    stance_qpos,
     swing_budget,
 )
 from compliant_walk.errors import ConfigError
@@ -59,6 +62,13 @@ def test_the_loop_delay_is_the_delays_the_lag_and_half_a_period():
     assert ActuatorParams().ideal and not actuator.ideal
 
 
+def test_a_pure_damping_loop_keeps_the_margin_at_its_limit():
+    inertia, delay, margin = 0.071, 0.017, math.radians(35.0)
+    d = damping_limit(inertia, delay, margin)
+    assert math.pi / 2 - (d / inertia) * delay == pytest.approx(margin, abs=1e-12)
+    assert damping_limit(inertia, 0.0, margin) == math.inf
+
+
 def test_damping_below_eq6s_is_given_back_by_the_servo():
     """The ankle's budget allows less damping than eq. (6)'s D of 5: the servo's own kd is 0 and it
     gives back the rest; the joint's total damping is s (kd + D)."""
@@ -69,24 +79,38 @@ def test_damping_below_eq6s_is_given_back_by_the_servo():
 
 
 @pytest.mark.parametrize("mode", ["static", "dynamic"])
-def test_the_ideal_actuator_leaves_the_swing_gains_as_given(mode):
+def test_the_ideal_actuator_leaves_the_swing_gains_and_eq6s_damping_as_given(mode):
     model = load_robot_model()
     gait = GaitParams(mode=mode, steps=2)
     blocks = build_blocks(model, TAEMU_NAMES, gait, default_config(mode), 0.002)
     cfg = default_config(mode)
     np.testing.assert_array_equal(blocks.swing.servo.kp, np.array(cfg.swing.kp))
     np.testing.assert_array_equal(blocks.swing.servo.kd, np.array(cfg.swing.kd))
-    assert not blocks.swing.servo.relief.any()
+    assert not blocks.swing.servo.relief.any() and not blocks.torques[0].relief.any()
 
 
-def test_an_assumed_hydraulic_actuator_lowers_the_light_swing_joints_only():
-    """At 20 Hz with 4 + 4 ms the dynamic gait's hips keep their gains (39 deg of margin), the
-    knee and ankles are lowered to a 35 deg margin."""
+def test_an_assumed_hydraulic_actuator_keeps_every_swing_loop_at_the_margin_and_relieves_the_ankles():
+    """At 20 Hz with 4 + 4 ms: each swing joint's PD (its servo's kd plus what eq. (6) leaves of D)
+    keeps at least 35 deg of margin at its inertia in the standing pose, within 1e-6 rad, or is
+    unchanged; the light ankles are lowered most; eq. (6)'s D is given back on the ankles only, down
+    to the damping limit of the foot's inertia."""
     model = load_robot_model()
     cfg = default_config("dynamic").with_flat(**HYDRAULIC)
-    servo = build_blocks(model, TAEMU_NAMES, GaitParams(mode="dynamic", steps=2), cfg, 0.002).swing.servo
-    assert servo.kp[0] == cfg.swing.kp[0] and servo.kp[1] == cfg.swing.kp[1]
-    assert (servo.kp[2:] < np.array(cfg.swing.kp[2:])).all()
+    blocks = build_blocks(model, TAEMU_NAMES, GaitParams(mode="dynamic", steps=2), cfg, 0.002)
+    servo, relief = blocks.swing.servo, blocks.torques[0].relief
+    delay, margin, d = loop_delay_s(cfg.actuator, 0.002), math.radians(35.0), cfg.torques.joint_damping_nms_rad
+    assert relief[[0, 1, 2, 3, 6, 7, 8, 9]].tolist() == [0.0] * 8 and (relief[[4, 5, 10, 11]] > 0.0).all()
+    iks = blocks.swing.ik
+    inertias = np.diag(inertia_block(model, model.jnt_dofadr[[model.joint(j).id for j in TAEMU_NAMES.joints]],
+                                     stance_qpos(model, TAEMU_NAMES, iks, 0.25, cfg.com_plan.height_m)))
+    for j in (4, 5):
+        assert damping_limit(inertias[j], delay, margin) == pytest.approx(d - relief[j], abs=1e-9)
+    scale = servo.kp / np.array(cfg.swing.kp)
+    for j in range(5):
+        damped = servo.kd[j] + d - relief[j + 1] - servo.relief[j]
+        if scale[j] < 1.0:
+            assert phase_margin_rad(inertias[j + 1], servo.kp[j], damped, delay) == pytest.approx(margin, abs=1e-6)
+    assert scale[3] < 0.2 and scale[4] < 0.4 and scale[0] > 0.75 and scale[1] > 0.9
 
 
 def test_a_margin_out_of_range_is_a_config_error_naming_the_flat_key():

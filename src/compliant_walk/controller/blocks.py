@@ -21,18 +21,16 @@ from compliant_walk.controller.forces.force_distribution import DistributionWeig
 from compliant_walk.controller.interface.gait import Gait, GaitContext
 from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams
-from compliant_walk.controller.params.loop_budget import joint_inertias, loop_delay_s, swing_budget
+from compliant_walk.controller.params.loop_budget import budgeted_gains
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
 from compliant_walk.controller.planning.reach import LegGeometry, walking_config
 from compliant_walk.controller.planning.velocity_planner import CommandLimits, command_limits, widest_stance_m
 from compliant_walk.controller.static_gait.quasi_dynamic import QuasiDynamicGait
 from compliant_walk.controller.static_gait.static_gait import StaticGait
-from compliant_walk.controller.swing.joint_servo import SwingServo
 from compliant_walk.controller.swing.swing_leg import SwingLeg
 from compliant_walk.controller.torques.joint_torques import torque_gains, torque_record
 from compliant_walk.controller.torques.turning import TrunkYawReference
-from compliant_walk.robot import require_id
 from compliant_walk.robot.robot_names import RobotNames
 
 YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD = 200.0, 5.0  # holds the hip yaw should the plant not lock it
@@ -74,17 +72,6 @@ class Blocks:
     commands: CommandedWalk | None = None  # the dynamic gait's replanning on velocity commands
 
 
-def budgeted_servo(servo: SwingServo, model: mujoco.MjModel, names: RobotNames, cfg: ControllerConfig,
-                   period_s: float) -> SwingServo:
-    """``servo`` with its gains within the loop budget of ``cfg.actuator`` (loop_budget.swing_budget),
-    from the inertias of the controller's model; the inertias of the left leg (the legs mirror)."""
-    leg = [require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in names.leg_joints["left"][1:]]
-    budget = swing_budget(servo.kp, servo.kd, cfg.torques.joint_damping_nms_rad,
-                          joint_inertias(model, model.jnt_dofadr[leg]), loop_delay_s(cfg.actuator, period_s),
-                          np.radians(cfg.actuator.phase_margin_deg))
-    return dataclasses.replace(servo, kp=budget.kp, kd=budget.kd, relief=budget.relief)
-
-
 def build_blocks(model: mujoco.MjModel, names: RobotNames, gait: GaitParams, config: ControllerConfig,
                  period_s: float, steerable: bool = False) -> Blocks:
     """Every block ``gait`` needs on the robot ``model`` (named by ``names``) at ``config``'s gains, one
@@ -103,12 +90,13 @@ def build_blocks(model: mujoco.MjModel, names: RobotNames, gait: GaitParams, con
         leak_s=cfg.model_error.leak_s, error_limit_m=cfg.com_regulator.error_limit_m, period_s=period_s)
     swing = SwingLeg(model, cfg, gait.lift_height_m, period_s, estimator.dof_adr, names,
                      predict_anchor=gait.mode is GaitMode.DYNAMIC, drive_yaw=drive_yaw)
-    if not cfg.actuator.ideal:  # the swing PD within the assumed loop's budget (params/loop_budget.py)
-        swing.servo = budgeted_servo(swing.servo, model, names, cfg, period_s)
+    relief = None
+    if not cfg.actuator.ideal:  # the swing PD and eq. (6)'s D within the assumed loop's budget (params/loop_budget.py)
+        swing.servo, relief = budgeted_gains(model, names, cfg, period_s, swing.ik, gait.step_width_m, swing.servo)
     gains = torque_gains(cfg.torques.base_kp_nm_rad, cfg.torques.base_kd_nms_rad, YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD)
     active = np.array([names.joints.index(j) for j in (names.joints if drive_yaw else names.active_joints)], dtype=np.int64)
     torques = torque_record(active, estimator.dof_adr, model.nv, cfg.torques.joint_damping_nms_rad, drive_yaw,
-                            cfg.torques.trunk_yaw_kp_nm_rad, cfg.torques.trunk_yaw_kd_nms_rad)
+                            cfg.torques.trunk_yaw_kp_nm_rad, cfg.torques.trunk_yaw_kd_nms_rad, relief)
     strategy = strategy_of(gait, steerable)(GaitContext(cfg, gait, sequencer, estimator, model_error, swing, mass_kg, g,
                                                         period_s, gains))
     dcm = getattr(strategy, "dcm", None)

@@ -13,13 +13,17 @@ The delay the controller assumes (:class:`ActuatorParams`) is the sensor and tor
 delays, the servo's lag taken as a delay of its time constant ``1 / (2 pi f)`` (its phase
 ``atan(w / 2 pi f)`` is never more) and half a control period of zero-order hold. The
 inertias are the diagonal of the controller's own M(q) at the model's reference pose
-(armature included): each joint's, the others held by their servos. A swing joint's
-damping is its servo's kd plus eq. (6)'s D, which acts on every joint; where the budget
-leaves less than D, the servo gives the difference back (:attr:`SwingServo.relief`).
+(armature included) in the plan's standing pose: each joint's, the others held by their
+servos. Eq. (6)'s D acts on every joint: on a light joint (an ankle, whose foot tipping onto
+an edge is free of the ground) it is itself a loop, kept within :func:`damping_limit` by
+giving the rest back (``joint_torques.TORQUES.relief``). A swing joint's damping is its
+servo's kd plus what is left of D; where the budget leaves less, the servo gives the
+difference back too (``SwingServo.relief``).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -27,6 +31,7 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller.params.actuator_params import ActuatorParams
+from compliant_walk.robot import require_id
 
 
 def loop_delay_s(actuator: ActuatorParams, period_s: float) -> float:
@@ -67,12 +72,23 @@ def budget_scale(inertia: float, kp: float, kd: float, delay_s: float, margin_ra
 
 def joint_inertias(model: mujoco.MjModel, dof_adr: np.ndarray) -> np.ndarray:
     """The diagonal of M(q) [kg m^2] at ``model.qpos0`` for the dofs ``dof_adr``."""
+    return np.diag(inertia_block(model, dof_adr, model.qpos0)).copy()
+
+
+def inertia_block(model: mujoco.MjModel, dof_adr: np.ndarray, qpos: np.ndarray) -> np.ndarray:
+    """The block of M(q) [kg m^2] of the dofs ``dof_adr`` at the configuration ``qpos``."""
     data = mujoco.MjData(model)
-    data.qpos[:] = model.qpos0
+    data.qpos[:] = qpos
     mujoco.mj_forward(model, data)
     full = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, full)
-    return np.array([full[a, a] for a in dof_adr], dtype=float)
+    return full[np.ix_(dof_adr, dof_adr)].copy()
+
+
+def effective_inertias(block: np.ndarray) -> np.ndarray:
+    """Each joint's inertia with the others of ``block`` free, ``1 / (M^-1)_jj`` [kg m^2]: the least
+    the joint's loop can see, below the diagonal."""
+    return 1.0 / np.diag(np.linalg.inv(block))
 
 
 @dataclass(frozen=True)
@@ -87,18 +103,71 @@ class SwingBudget:
     margin_rad: np.ndarray  # (5,) each joint's phase margin at the budgeted gains
 
 
-def swing_budget(kp, kd, damping_nms_rad: float, inertias: np.ndarray, delay_s: float,
+def damping_limit(inertia: float, delay_s: float, margin_rad: float) -> float:
+    """The largest damping [N m s/rad] alone on the inertia ``inertia`` that keeps ``margin_rad``
+    behind ``delay_s``: its loop ``D e^(-s T) / (I s)`` crosses over at ``D / I`` with the margin
+    ``pi / 2 - D T / I`` (inf without delay)."""
+    if delay_s <= 0.0:
+        return math.inf
+    return inertia * max(0.0, 0.5 * math.pi - margin_rad) / delay_s
+
+
+def damping_relief(damping_nms_rad: float, inertias: np.ndarray, delay_s: float, margin_rad: float) -> np.ndarray:
+    """Per joint, the part of eq. (6)'s D above :func:`damping_limit` of its inertia (the distal
+    links', the others held: a stance foot tipping onto an edge is a light joint) [N m s/rad]."""
+    return np.array([max(0.0, damping_nms_rad - damping_limit(i, delay_s, margin_rad)) for i in inertias])
+
+
+def swing_budget(kp, kd, damping_nms_rad, inertias: np.ndarray, delay_s: float,
                  margin_rad: float) -> SwingBudget:
-    """Each joint's PD, its damping the servo's ``kd`` plus eq. (6)'s ``damping_nms_rad``, scaled
-    (:func:`budget_scale`) to keep ``margin_rad`` behind ``delay_s``, split back into the servo's
-    own damping and the part of D it gives back."""
+    """Each joint's PD, its damping the servo's ``kd`` plus eq. (6)'s ``damping_nms_rad`` (one number,
+    or one per joint: what is left of D after :func:`damping_relief`), scaled (:func:`budget_scale`)
+    to keep ``margin_rad`` behind ``delay_s``, split back into the servo's own damping and the part of
+    D it gives back."""
     kp, kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
     n = len(kp)
+    damping = np.broadcast_to(np.asarray(damping_nms_rad, dtype=float), (n,))
     out_kp, out_kd, relief, scale, margin = (np.empty(n) for _ in range(5))
     for j in range(n):
-        total = kd[j] + damping_nms_rad
+        total = kd[j] + damping[j]
         s = budget_scale(inertias[j], kp[j], total, delay_s, margin_rad)
         out_kp[j], damped = s * s * kp[j], s * total
-        out_kd[j], relief[j] = max(0.0, damped - damping_nms_rad), max(0.0, damping_nms_rad - damped)
+        out_kd[j], relief[j] = max(0.0, damped - damping[j]), max(0.0, damping[j] - damped)
         scale[j], margin[j] = s, phase_margin_rad(inertias[j], out_kp[j], damped, delay_s)
     return SwingBudget(out_kp, out_kd, relief, scale, margin)
+
+
+def budgeted_gains(model: mujoco.MjModel, names, cfg, period_s: float, iks, step_width_m: float, servo):
+    """(the swing servo ``servo`` with its gains within the loop budget of ``cfg.actuator``
+    (:func:`swing_budget`), eq. (6)'s damping given back per joint (12,) (:func:`damping_relief`)),
+    from the controller's M(q) in the plan's standing pose (:func:`stance_qpos`, the leg IKs
+    ``iks``); the left leg's inertias for both swing legs (they mirror)."""
+    joints = [require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in names.joints]
+    qpos = stance_qpos(model, names, iks, step_width_m, cfg.com_plan.height_m)
+    full = inertia_block(model, model.jnt_dofadr[joints], qpos)
+    delay, margin, damping = (loop_delay_s(cfg.actuator, period_s), math.radians(cfg.actuator.phase_margin_deg),
+                              cfg.torques.joint_damping_nms_rad)
+    relief = damping_relief(damping, np.diag(full), delay, margin)
+    leg = slice(1, 6)  # the left leg's hip roll to ankle roll (names.joints)
+    budget = swing_budget(servo.kp, servo.kd, damping - relief[leg], np.diag(full)[leg], delay, margin)
+    return dataclasses.replace(servo, kp=budget.kp, kd=budget.kd, relief=budget.relief), relief
+
+
+def stance_qpos(model: mujoco.MjModel, names, iks, step_width_m: float, com_height_m: float,
+                iterations: int = 20) -> np.ndarray:
+    """The configuration [qpos] of the robot standing with its soles ``step_width_m`` apart and its
+    CoM ``com_height_m`` above them, trunk level, from the leg IKs ``iks`` (left, right; ``sole_angles``)."""
+    data = mujoco.MjData(model)
+    trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, names.trunk_body)
+    qpos_adr = [model.jnt_qposadr[require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in names.joints]
+    z, x = com_height_m, 0.0
+    for _ in range(iterations):
+        data.qpos[:] = model.qpos0
+        data.qpos[:3], data.qpos[3:7] = (0.0, 0.0, z), (1.0, 0.0, 0.0, 0.0)
+        for side, ik in enumerate(iks):
+            y = 0.5 * step_width_m * (1.0 if side == 0 else -1.0)
+            data.qpos[[qpos_adr[6 * side + k] for k in range(1, 6)]] = ik.sole_angles(np.array([x, y, -z]), np.eye(3))
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        x, z = float(data.subtree_com[trunk][0]), z + com_height_m - float(data.subtree_com[trunk][2])
+    return data.qpos.copy()

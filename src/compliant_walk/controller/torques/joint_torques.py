@@ -37,11 +37,12 @@ TORQUES = record_dtype(
     ("drive_yaw", "i8"),          # 1: the controller drives the hip yaws (turning), 0: it holds them
     ("yaw_kp", "f8"),             # the trunk-yaw stiffness [N m/rad] (with drive_yaw)
     ("yaw_kd", "f8"),             # its damping [N m s/rad]
+    ("relief", "f8", N_JOINTS),   # per joint, the part of D given back (+relief qd) [N m s/rad]
 )
 
 
 def torque_record(joints: np.ndarray, dof_adr: np.ndarray, nv: int, damping_nms_rad: float, drive_yaw: bool,
-                  yaw_kp_nm_rad: float, yaw_kd_nms_rad: float) -> np.recarray:
+                  yaw_kp_nm_rad: float, yaw_kd_nms_rad: float, relief_nms_rad: np.ndarray | None = None) -> np.recarray:
     """The read-only :data:`TORQUES` record of :func:`cycle_torques`, its indices checked once (the
     kernels check no bounds): ``joints`` indices into names.JOINTS, ``dof_adr`` (12,) every joint's
     column (int64, below ``nv``)."""
@@ -57,6 +58,8 @@ def torque_record(joints: np.ndarray, dof_adr: np.ndarray, nv: int, damping_nms_
     r = record[0]
     r.joints[:joints.size], r.n_joints, r.dof_adr, r.damping = joints, joints.size, dof_adr, damping_nms_rad
     r.drive_yaw, r.yaw_kp, r.yaw_kd = 1 if drive_yaw else 0, yaw_kp_nm_rad, yaw_kd_nms_rad
+    if relief_nms_rad is not None:  # controller/params/loop_budget.py: the light joints' D within the loop budget
+        r.relief = relief_nms_rad
     record.flags.writeable = False
     return record
 
@@ -170,5 +173,8 @@ def cycle_torques(tau, torques, gains, kinematics, jacobians, corner_forces, sup
     c = torques[0]
     eq6_into(tau, jacobians[:N_CORNERS], corner_forces, c.joints[:c.n_joints], c.dof_adr, kinematics[0].joint_vel,
              c.damping)
+    for j in range(N_JOINTS):
+        if c.relief[j] != 0.0:
+            tau[j] += c.relief[j] * kinematics[0].joint_vel[j]
     add_base_terms(tau, torques, gains, kinematics, jacobians[N_CORNERS], corner_forces[:, 2], supporting, swing_side,
                    missing_weight_n, yaw_ref)
