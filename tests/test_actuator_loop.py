@@ -1,0 +1,52 @@
+"""Walking on a hydraulic-like actuator: every torque through a 20 Hz first-order lag, 4 ms of
+transport delay and 4 ms of sensor delay (the issue's corner of the hardware ranges).
+
+The controller told the nominal actuator (``[controller] actuator_*``) keeps each light loop
+within its phase margin (controller/params/loop_budget.py); the static gait then walks, and
+falls in the first swing without it. What happens when the assumption is wrong is measured:
+half the lag and half the delays assumed still walks, a 60 Hz / 1 + 1 ms assumption falls.
+The dynamic gait's outcome at the corner is measured, not asserted (README, "Hydraulic-like
+actuator").
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from compliant_walk.scenarios import load_scenario
+from compliant_walk.sim.closed_loop import simulate
+
+STEPS = 4
+CORNER = {"torque_bandwidth_hz": 20.0, "sensor_delay_s": 0.004, "torque_delay_s": 0.004}
+
+
+def walk(name: str, steps: int, bandwidth_hz: float, sensor_delay_s: float, torque_delay_s: float):
+    """``name`` cut to ``steps`` on the corner plant, the controller assuming the actuator given."""
+    base = load_scenario(name).with_steps(steps)
+    controller = base.controller.with_flat(actuator_bandwidth_hz=bandwidth_hz, actuator_sensor_delay_s=sensor_delay_s,
+                                           actuator_torque_delay_s=torque_delay_s)
+    scenario = dataclasses.replace(base, plant=dataclasses.replace(base.plant, **CORNER), controller=controller)
+    result = simulate(scenario)
+    assert result.error is None, f"the run crashed: {result.error}"
+    return result
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("assumed", "walks"), [((20.0, 0.004, 0.004), True), ((40.0, 0.002, 0.002), True),
+                                                ((0.0, 0.0, 0.0), False)],
+                         ids=["assumed-as-it-is", "half-assumed", "ideal-assumed"])
+def test_the_static_gait_walks_four_steps_on_the_hydraulic_corner_when_told_the_actuator(assumed, walks):
+    result = walk("level", STEPS, *assumed)
+    if walks:
+        assert not result.fell and result.steps_completed == STEPS, (result.fall_time, result.steps_completed)
+    else:  # the swing ankle oscillates at about 16 Hz and the robot falls in the first swing
+        assert result.fell and result.steps_completed == 0, (result.fall_time, result.steps_completed)
+
+
+def test_an_assumption_faster_than_the_actuator_falls_on_the_corner():
+    """Assumed 60 Hz with 1 + 1 ms against the true 20 Hz with 4 + 4 ms: the swing gains stay too
+    high and the static gait falls in the first swing, as with the ideal assumption."""
+    result = walk("level", 2, 60.0, 0.001, 0.001)
+    assert result.fell and result.steps_completed == 0, (result.fall_time, result.steps_completed)
