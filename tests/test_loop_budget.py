@@ -12,7 +12,8 @@ from compliant_walk.controller.blocks import build_blocks
 from compliant_walk.controller.params.actuator_params import ActuatorParams
 from compliant_walk.controller.params.config import GaitParams, default_config
 from compliant_walk.controller.params.loop_budget import (
-    budget_scale,
+    LEAD_MAX_RAD,
+    budget_pd,
     crossover_rad_s,
     damping_limit,
     inertia_block,
@@ -43,16 +44,30 @@ def test_the_margin_is_the_pd_lead_less_the_delay_phase_at_crossover():
 
 
 @pytest.mark.parametrize(("inertia", "kp", "kd"), [(0.071, 200.0, 11.0), (0.616, 800.0, 50.0), (0.061, 60.0, 7.0)])
-def test_the_scaled_pd_keeps_exactly_the_margin_asked_for(inertia, kp, kd):
+def test_a_damped_pd_is_scaled_to_keep_exactly_the_margin_and_its_lead(inertia, kp, kd):
+    """Leads above 75 deg: the PD becomes (s^2 kp, s kd), s in (0, 1), with exactly the margin."""
     delay, margin = 0.017, math.radians(35.0)
-    s = budget_scale(inertia, kp, kd, delay, margin)
-    assert 0.0 < s < 1.0
-    assert phase_margin_rad(inertia, s * s * kp, s * kd, delay) == pytest.approx(margin, abs=1e-9)
+    new_kp, new_kd = budget_pd(inertia, kp, kd, delay, margin)
+    s = new_kd / kd
+    assert 0.0 < s < 1.0 and new_kp == pytest.approx(s * s * kp, rel=1e-9)
+    assert phase_margin_rad(inertia, new_kp, new_kd, delay) == pytest.approx(margin, abs=1e-9)
+
+
+def test_a_stiff_pd_keeps_its_crossover_and_trades_stiffness_for_damping():
+    """The static gait's hip (kp 400, kd 17 on 2.8 kg m^2) has 16 deg behind 17 ms: it keeps its
+    crossover, with the lead the margin needs (35 deg + w T, below 75 deg)."""
+    inertia, kp, kd, delay, margin = 2.8, 400.0, 17.0, 0.017, math.radians(35.0)
+    w = crossover_rad_s(inertia, kp, kd)
+    new_kp, new_kd = budget_pd(inertia, kp, kd, delay, margin)
+    assert new_kp < kp and new_kd > kd
+    assert crossover_rad_s(inertia, new_kp, new_kd) == pytest.approx(w, rel=1e-9)
+    assert phase_margin_rad(inertia, new_kp, new_kd, delay) == pytest.approx(margin, abs=1e-9)
+    assert math.atan2(new_kd * w, new_kp) < LEAD_MAX_RAD
 
 
 def test_a_pd_with_the_margin_already_is_left_as_it_is():
-    assert budget_scale(2.8, 800.0, 65.0, 0.017, math.radians(35.0)) == 1.0  # the dynamic hip: 39 deg
-    assert budget_scale(0.07, 200.0, 11.0, 0.0, math.radians(35.0)) == 1.0   # no delay
+    assert budget_pd(2.8, 800.0, 65.0, 0.017, math.radians(35.0)) == (800.0, 65.0)  # the dynamic hip: 39 deg
+    assert budget_pd(0.07, 200.0, 11.0, 0.0, math.radians(35.0)) == (200.0, 11.0)   # no delay
 
 
 def test_the_loop_delay_is_the_delays_the_lag_and_half_a_period():
@@ -72,8 +87,8 @@ def test_a_pure_damping_loop_keeps_the_margin_at_its_limit():
 def test_damping_below_eq6s_is_given_back_by_the_servo():
     """The ankle's budget allows less damping than eq. (6)'s D of 5: the servo's own kd is 0 and it
     gives back the rest; the joint's total damping is s (kd + D)."""
-    b = swing_budget((400.0, 150.0), (12.0, 4.0), 5.0, np.array([2.8, 0.071]), 0.017, math.radians(35.0))
-    assert b.scale[0] == 1.0 and b.kp[0] == 400.0 and b.kd[0] == 12.0 and b.relief[0] == 0.0
+    b = swing_budget((800.0, 150.0), (60.0, 4.0), 5.0, np.array([2.8, 0.071]), 0.017, math.radians(35.0))
+    assert b.scale[0] == 1.0 and b.kp[0] == 800.0 and b.kd[0] == 60.0 and b.relief[0] == 0.0
     assert b.kd[1] == 0.0 and b.relief[1] == pytest.approx(5.0 - b.scale[1] * 9.0, abs=1e-12)
     assert b.margin_rad[1] == pytest.approx(math.radians(35.0), abs=1e-9)
 
@@ -110,7 +125,7 @@ def test_an_assumed_hydraulic_actuator_keeps_every_swing_loop_at_the_margin_and_
         damped = servo.kd[j] + d - relief[j + 1] - servo.relief[j]
         if scale[j] < 1.0:
             assert phase_margin_rad(inertias[j + 1], servo.kp[j], damped, delay) == pytest.approx(margin, abs=1e-6)
-    assert scale[3] < 0.2 and scale[4] < 0.4 and scale[0] > 0.75 and scale[1] > 0.9
+    assert scale[3] < 0.2 and scale[4] < 0.4 and scale[0] > 0.7 and scale[1] > 0.9
 
 
 def test_a_margin_out_of_range_is_a_config_error_naming_the_flat_key():

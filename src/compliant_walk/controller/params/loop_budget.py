@@ -7,7 +7,8 @@ loop ``L(s) = (kp + kd s) e^(-s T) / (I s^2)``. It crosses over where ``|L| = 1`
 
 with the phase margin ``atan(kd w_c / kp) - w_c T``. Scaling the PD to ``(s^2 kp, s kd)``
 moves the crossover to ``s w_c`` and keeps its lead ``atan(kd w_c / kp)``, so the largest
-scale that keeps a margin ``phi`` is ``s = (lead - phi) / (w_c T)`` in closed form.
+scale that keeps a margin ``phi`` is ``s = (lead - phi) / (w_c T)`` in closed form; a PD
+with too little lead for that is given more (:func:`budget_pd`).
 
 The delay the controller assumes (:class:`ActuatorParams`) is the sensor and torque
 delays, the servo's lag taken as a delay of its time constant ``1 / (2 pi f)`` (its phase
@@ -32,6 +33,9 @@ import numpy as np
 
 from compliant_walk.controller.params.actuator_params import ActuatorParams
 from compliant_walk.robot import require_id
+
+#: the most phase lead :func:`budget_pd` gives a PD that has less (75 deg: short of pure damping's 90)
+LEAD_MAX_RAD = math.radians(75.0)
 
 
 def loop_delay_s(actuator: ActuatorParams, period_s: float) -> float:
@@ -59,15 +63,19 @@ def phase_margin_rad(inertia: float, kp: float, kd: float, delay_s: float) -> fl
     return math.atan2(kd * w, kp) - w * delay_s
 
 
-def budget_scale(inertia: float, kp: float, kd: float, delay_s: float, margin_rad: float) -> float:
-    """The scale ``s`` in (0, 1] of the PD ``(s^2 kp, s kd)`` that keeps ``margin_rad`` behind
-    ``delay_s``: 1 where the PD already keeps it. A PD whose own lead is below the margin keeps
-    half its lead."""
-    w = crossover_rad_s(inertia, kp, kd)
-    if w == 0.0 or delay_s <= 0.0:
-        return 1.0
-    lead = math.atan2(kd * w, kp)
-    return min(1.0, max(lead - margin_rad, 0.5 * lead) / (w * delay_s))
+def budget_pd(inertia: float, kp: float, kd: float, delay_s: float, margin_rad: float) -> tuple[float, float]:
+    """The PD (kp, kd) that keeps ``margin_rad`` behind ``delay_s``: the given one where it does;
+    else the one crossing over at the highest frequency up to its own that does, with the phase
+    lead ``margin + w T``, at most the larger of its own lead and :data:`LEAD_MAX_RAD`:
+    ``kp = I w^2 cos(lead)``, ``kd = I w sin(lead)``. A PD keeping its lead is so scaled to
+    ``(s^2 kp, s kd)``; a stiff one (little lead) trades stiffness for damping at its crossover."""
+    w0 = crossover_rad_s(inertia, kp, kd)
+    if w0 == 0.0 or delay_s <= 0.0 or phase_margin_rad(inertia, kp, kd, delay_s) >= margin_rad:
+        return kp, kd
+    lead_max = max(math.atan2(kd * w0, kp), LEAD_MAX_RAD)
+    w = min(w0, max(0.0, lead_max - margin_rad) / delay_s)
+    lead = margin_rad + w * delay_s
+    return inertia * w * w * math.cos(lead), inertia * w * math.sin(lead)
 
 
 def joint_inertias(model: mujoco.MjModel, dof_adr: np.ndarray) -> np.ndarray:
@@ -99,7 +107,7 @@ class SwingBudget:
     kp: np.ndarray      # (5,) [N m/rad]
     kd: np.ndarray      # (5,) the servo's own damping [N m s/rad], >= 0
     relief: np.ndarray  # (5,) eq. (6)'s damping the servo gives back [N m s/rad], >= 0
-    scale: np.ndarray   # (5,) the scale s of each joint's PD (1: unchanged)
+    scale: np.ndarray   # (5,) each joint's damping against its own (1: unchanged)
     margin_rad: np.ndarray  # (5,) each joint's phase margin at the budgeted gains
 
 
@@ -121,7 +129,7 @@ def damping_relief(damping_nms_rad: float, inertias: np.ndarray, delay_s: float,
 def swing_budget(kp, kd, damping_nms_rad, inertias: np.ndarray, delay_s: float,
                  margin_rad: float) -> SwingBudget:
     """Each joint's PD, its damping the servo's ``kd`` plus eq. (6)'s ``damping_nms_rad`` (one number,
-    or one per joint: what is left of D after :func:`damping_relief`), scaled (:func:`budget_scale`)
+    or one per joint: what is left of D after :func:`damping_relief`), lowered (:func:`budget_pd`)
     to keep ``margin_rad`` behind ``delay_s``, split back into the servo's own damping and the part of
     D it gives back."""
     kp, kd = np.asarray(kp, dtype=float), np.asarray(kd, dtype=float)
@@ -130,10 +138,10 @@ def swing_budget(kp, kd, damping_nms_rad, inertias: np.ndarray, delay_s: float,
     out_kp, out_kd, relief, scale, margin = (np.empty(n) for _ in range(5))
     for j in range(n):
         total = kd[j] + damping[j]
-        s = budget_scale(inertias[j], kp[j], total, delay_s, margin_rad)
-        out_kp[j], damped = s * s * kp[j], s * total
+        out_kp[j], damped = budget_pd(inertias[j], kp[j], total, delay_s, margin_rad)
         out_kd[j], relief[j] = max(0.0, damped - damping[j]), max(0.0, damping[j] - damped)
-        scale[j], margin[j] = s, phase_margin_rad(inertias[j], out_kp[j], damped, delay_s)
+        scale[j], margin[j] = damped / total if total > 0.0 else 1.0, phase_margin_rad(inertias[j], out_kp[j], damped,
+                                                                                         delay_s)
     return SwingBudget(out_kp, out_kd, relief, scale, margin)
 
 
@@ -171,3 +179,4 @@ def stance_qpos(model: mujoco.MjModel, names, iks, step_width_m: float, com_heig
         mujoco.mj_comPos(model, data)
         x, z = float(data.subtree_com[trunk][0]), z + com_height_m - float(data.subtree_com[trunk][2])
     return data.qpos.copy()
+
