@@ -29,7 +29,9 @@ def test_the_flat_keys_round_trip_and_read_the_blocks_fields_with_no_second_copy
     assert cfg.swing.kd == (1.0, 2.0, 3.0, 4.0, 5.0) and cfg.recovery.enabled is False
     assert ControllerConfig.from_flat(cfg.flat()) == cfg
     assert cfg.with_flat(com_kp_xy=40.0) == ControllerConfig.from_flat({"swing_kd": [1, 2, 3, 4, 5], "step_recovery": False})
-    assert not [key for key in FLAT_KEYS if hasattr(cfg, key)]  # one tree: a flat key is no attribute of the config
+    # one tree: a flat key is no attribute of the config (``touchdown``, the key, names its block)
+    assert not [key for key in FLAT_KEYS if hasattr(cfg, key) and key != "touchdown"]
+    assert isinstance(cfg.touchdown, type(ControllerConfig().touchdown))
     with pytest.raises(AttributeError):
         _ = cfg.com_kp
 

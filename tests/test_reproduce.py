@@ -16,6 +16,7 @@ from compliant_walk.experiments.report import compare
 from compliant_walk.experiments.reproduce import EXPERIMENTS, reproduce
 from compliant_walk.outputs import render
 
+TIMED = "rocker-along-static-time"  # the static walk along the board with the paper's touchdown timing
 ROWS = ("CoM steady-state error", "Fall or not", "Board rocked", "Lateral drift", "Static gait climbs along the axis",
         "Corner force tracking")
 
@@ -35,7 +36,8 @@ def test_reproduce_quick_writes_a_report_embedding_every_figure_and_the_paper_ta
     assert main(["reproduce", "--quick", "--out", str(tmp_path)]) == 0
     err = capsys.readouterr().err
     for k, e in enumerate(EXPERIMENTS, start=1):
-        assert re.search(rf"\[{k}/4\] {e.scenario} \.\.\. done in \d+ s, no fall\n", err), err
+        end = r"fell at t = [\d.]+ s" if e.scenario == TIMED else "no fall"
+        assert re.search(rf"\[{k}/{len(EXPERIMENTS)}\] {e.scenario} \.\.\. done in \d+ s, {end}\n", err), err
     report = (tmp_path / "report.md").read_text()
     assert "Reduced run" in report and "3 to 6 steps" in report
     for row in ROWS:
@@ -61,7 +63,7 @@ def loaded_sole_height(log) -> float:
 def assert_quick_physics(out: Path, report: str) -> None:
     """Each row's claim, checked on the quick run's logs.
 
-    * every run: no fall, every planned step taken (3, and 6 for III-B);
+    * every run but the timed one: no fall, every planned step taken (3, and 6 for III-B);
     * III-A: the largest horizontal distance of the estimated from the desired CoM <= 3 cm
       (the paper's hardware error, the report's rule);
     * III-B: the board tips limit to limit at least once: its angle is within 0.5 deg of
@@ -69,11 +71,18 @@ def assert_quick_physics(out: Path, report: str) -> None:
     * III-C, both gaits: the robot climbs the board (axis 7 cm high): the loaded sole
       corners (>= 20 N) stand >= 4 cm high on average at some time, and the true CoM rises
       >= 4 cm above its start;
-    * the report's rows say so: III-A's CoM row and the no-fall rows agree, and the static
-      gait's rows say it climbed (where the paper's failed to).
+    * the static gait with the paper's touchdown timing (``touchdown = "time"``) does not
+      climb: its loaded soles never stand 4 cm high, and it falls (the paper's failure);
+    * the report's rows say so: III-A's CoM row and the no-fall rows agree, the static
+      gait's rows say it climbed (where the paper's failed to), and the timed run's row that
+      it did not, agreeing with the paper.
     """
     logs = {e.scenario: np.load(out / e.scenario / "log.npz") for e in EXPERIMENTS}
+    timed = json.loads((out / TIMED / "summary.json").read_text())
+    assert timed["fell"] and loaded_sole_height(logs[TIMED]) < 0.04, timed
     for e in EXPERIMENTS:
+        if e.scenario == TIMED:
+            continue
         summary = json.loads((out / e.scenario / "summary.json").read_text())
         assert not summary["fell"], f"{e.scenario} fell at t = {summary['fall_time']} s"
         assert summary["steps_completed"] == e.quick_steps, f"{e.scenario}: {summary['steps_completed']} steps"
@@ -95,12 +104,16 @@ def assert_quick_physics(out: Path, report: str) -> None:
     for section in ("III-A", "III-B", "III-C"):
         assert re.search(rf"\| Fall or not \| {section} \| no fall \| no fall, \d+/\d+ steps \| agrees \|", report), section
     assert re.search(r"\| Static gait climbs along the axis \| III-C, static gait \| no \| yes: stood [\d.]+ cm high", report)
+    assert re.search(r"\| Static gait climbs along the axis \| III-C, static gait, touchdown by time \| no \| "
+                     r"no: highest ground stood on [\d.]+ cm, fell at t = [\d.]+ s \| agrees \|", report)
+    assert "that timing is what differs" in report
 
 
 def test_a_walk_like_the_papers_agrees_on_every_row() -> None:
     board = {"board_tip_count": 2, "board_angle_min_deg": -5.0, "board_angle_max_deg": 5.0, "lateral_drift": 0.02}
     rows = compare({"level": level_like(), "rocker-across": level_like(**board), "rocker-along": level_like(),
-                    "rocker-along-static": level_like(steps_completed=2, max_terrain_height_reached=0.01)})
+                    "rocker-along-static": level_like(steps_completed=2, max_terrain_height_reached=0.01),
+                    TIMED: level_like(fell=True, fall_time=8.0, max_terrain_height_reached=0.0)})
     assert [r.verdict for r in rows] == ["agrees"] * len(rows)
     assert {r.quantity for r in rows} == set(ROWS)
 
@@ -110,13 +123,16 @@ def test_where_ours_differs_the_row_says_so_in_a_sentence() -> None:
                     "rocker-across": level_like(fell=True, fall_time=12.3, steps_completed=4, board_tip_count=1,
                                                 board_angle_min_deg=-5.0, board_angle_max_deg=5.2),
                     "rocker-along": level_like(),
-                    "rocker-along-static": level_like(max_terrain_height_reached=0.08)})
+                    "rocker-along-static": level_like(max_terrain_height_reached=0.08),
+                    TIMED: level_like(max_terrain_height_reached=0.08)})
     by = {(r.quantity, r.experiment): r for r in rows}
     assert by["CoM steady-state error", "III-A"].verdict == "differs"
     assert "5.00 cm" in by["CoM steady-state error", "III-A"].remark
     assert by["Fall or not", "III-B"].verdict == "differs" and "fell at t = 12.3 s" in by["Fall or not", "III-B"].remark
     assert by["Board rocked", "III-B"].verdict == "differs" and "tipped limit to limit once" in by["Board rocked", "III-B"].remark
     assert by["Static gait climbs along the axis", "III-C, static gait"].verdict == "differs"
+    assert "not what differs" in by["Static gait climbs along the axis", "III-C, static gait"].remark
+    assert by["Static gait climbs along the axis", "III-C, static gait, touchdown by time"].verdict == "differs"
     assert by["Corner force tracking", "III-A (simulation)"].verdict == "differs"
     assert all(r.remark.endswith(".") for r in rows if r.verdict == "differs")
 

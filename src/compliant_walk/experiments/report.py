@@ -141,20 +141,43 @@ def _drift_row(s: Summary | None, level: Summary | None) -> Comparison:
     return Comparison("Lateral drift", "III-B", "footprints drift laterally", ours, _verdict(ok), rule, remark)
 
 
-def _climb_row(s: Summary | None) -> Comparison:
+def _climb_row(s: Summary | None, timed: Summary | None) -> Comparison:
     up, h = climbed(s), _num(s, "max_terrain_height_reached")
     if up is None or h is None:
         return Comparison("Static gait climbs along the axis", "III-C, static gait", "no", "n/a", "n/a", "")
-    ours = (f"yes: stood {_cm(h)} high, no fall" if up else
-            f"no: highest ground stood on {_cm(h)}" + (", fell" if s and s.get("fell") else ""))
     remark = ""
     if up:
-        remark = ("Our static gait climbed onto the board and did not fall; the paper's failed to climb because of the "
-                  "large reaction force. A likely reason: our swing phase ends at an estimated early touchdown and drops "
-                  'the swing-leg PD (docs/design.md, "Why the swing PD drops at touchdown"), so the foot does not keep '
-                  "pushing into the higher board.")
-    return Comparison("Static gait climbs along the axis", "III-C, static gait", "no", ours,
+        remark = "Our static gait climbed onto the board and did not fall, where the paper's failed to climb."
+        timed_up = climbed(timed)
+        if timed_up is False:
+            remark += (" Our swing ends at the touchdown its observer feels; with the paper's timing (a swing ends "
+                       'when its time is up: [controller] touchdown = "time", `rocker-along-static-time`) the same '
+                       f"walk {_ours_climb(timed)}: that timing is what differs.")
+        elif timed_up:
+            remark += (" It climbs with the paper's touchdown timing too (`rocker-along-static-time`), so the timing "
+                       "is not what differs.")
+    return Comparison("Static gait climbs along the axis", "III-C, static gait", "no", _ours_climb(s),
                       _verdict(not up), f"stood >= {_cm(CLIMB_HEIGHT_M)} high without falling", remark)
+
+
+def _ours_climb(s: Summary) -> str:
+    h = round(_num(s, "max_terrain_height_reached") or 0.0, 4) + 0.0  # + 0.0: no "-0.00 cm"
+    if climbed(s):
+        return f"yes: stood {_cm(h)} high, no fall"
+    t = _num(s, "fall_time")
+    fell = f", fell at t = {t:.1f} s" if s.get("fell") and t is not None else (", fell" if s.get("fell") else "")
+    return f"no: highest ground stood on {_cm(h)}{fell}"
+
+
+def _timed_climb_row(s: Summary | None) -> Comparison:
+    up = climbed(s)
+    where = "III-C, static gait, touchdown by time"
+    if up is None or _num(s, "max_terrain_height_reached") is None:
+        return Comparison("Static gait climbs along the axis", where, "no", "n/a", "n/a", "")
+    remark = "" if not up else ("With the paper's touchdown timing our static gait still climbs the board, "
+                                "so something other than the timing keeps the paper's from climbing.")
+    return Comparison("Static gait climbs along the axis", where, "no", _ours_climb(s), _verdict(not up),
+                      f"stood >= {_cm(CLIMB_HEIGHT_M)} high without falling", remark)
 
 
 def _corner_row(s: Summary | None) -> Comparison:
@@ -173,7 +196,8 @@ def compare(summaries: Mapping[str, Summary | None]) -> list[Comparison]:
     return [_com_row(get("level")), _fall_row("III-A", get("level")), _fall_row("III-B", get("rocker-across")),
             _fall_row("III-C", get("rocker-along")), _static_fall_row(get("rocker-along-static")),
             _board_row(get("rocker-across")), _drift_row(get("rocker-across"), get("level")),
-            _climb_row(get("rocker-along-static")), _corner_row(get("level"))]
+            _climb_row(get("rocker-along-static"), get("rocker-along-static-time")),
+            _timed_climb_row(get("rocker-along-static-time")), _corner_row(get("level"))]
 
 
 def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:

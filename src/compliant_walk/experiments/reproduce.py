@@ -1,12 +1,13 @@
 """``compliant-walk reproduce``: the paper's experiments (section III), their outputs and a report.
 
-Runs III-A ``level``, III-B ``rocker-across``, III-C ``rocker-along`` and the static-gait
-variant ``rocker-along-static``; writes each run's outputs (summary.json, log.npz,
+Runs III-A ``level``, III-B ``rocker-across``, III-C ``rocker-along``, the static-gait
+variant ``rocker-along-static`` and the same with the paper's touchdown timing,
+``rocker-along-static-time``; writes each run's outputs (summary.json, log.npz,
 figures/ with sequence.png) into ``DIR/<scenario>/`` and ``DIR/report.md`` with every
 figure and a table, paper against ours (:mod:`compliant_walk.experiments.report`). Progress goes to
 stderr, one line per experiment::
 
-    [2/4] rocker-across ... done in 12 s, no fall
+    [2/5] rocker-across ... done in 12 s, no fall
 
 Exit code: 0 if every experiment ran (a fall is a result, not a failure), 1 if one could
 not be run or its simulation raised, 130 if interrupted (the report then covers what ran).
@@ -55,6 +56,8 @@ EXPERIMENTS: tuple[Experiment, ...] = (
                quick_steps=6),
     Experiment("III-C", "rocker-along", "Blind quasi-dynamic walk along the rocker board's axis"),
     Experiment("III-C, static gait", "rocker-along-static", "The same walk along the axis with the static gait"),
+    Experiment("III-C, static gait, touchdown by time", "rocker-along-static-time",
+               "The static walk along the axis with the paper's touchdown timing (a swing ends when its time is up)"),
 )
 """The experiments, in the paper's order."""
 

@@ -11,6 +11,7 @@ from compliant_walk.controller.dcm.step_recovery import StepRecovery
 from compliant_walk.controller.interface.enums import SINGLE, Foot
 from compliant_walk.controller.interface.gait import Gait, GaitContext, Hold
 from compliant_walk.controller.static_gait.com_trajectory import new_com_reference
+from compliant_walk.controller.swing.contact_estimation import waits_for_contact
 
 
 class DynamicGait(Gait):
@@ -28,11 +29,13 @@ class DynamicGait(Gait):
         self.reference = new_com_reference()  # the CoM reference of this cycle's DCM reference
         self.com_desired = self.reference[0].pos  # its desired CoM in G [m] (a view)
         self.trunk_gains = ctx.torque_gains  # the configured, every cycle
+        self.waits = waits_for_contact(cfg.touchdown)  # a late touchdown may hold the single support
 
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:
         """The early touchdown's hold the last cycle's law found, step timing's advance, or a late
         touchdown's wait."""
-        late = None if touchdown else self.dcm.wait_for_touchdown(t, self.period_s, state.sole_centres)
+        late = None if touchdown or not self.waits else self.dcm.wait_for_touchdown(t, self.period_s,
+                                                                                     state.sole_centres)
         early = self.dcm.take_hold()
         if early is not None:
             return early

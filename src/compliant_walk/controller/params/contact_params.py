@@ -8,7 +8,9 @@ the flat keys of scenario files map onto these fields in controller/params/flat_
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 
+from compliant_walk.controller.params.modes import choice
 from compliant_walk.params import check_fields, param
 
 
@@ -54,10 +56,21 @@ class FloorReliefParams:
         check_fields(self, "controller.floor_relief.")
 
 
+class TouchdownMode(StrEnum):
+    """What ends a swing: the ground felt by the touchdown observer, or the swing's time alone."""
+
+    CONTACT = "contact"  # the swing ends when the observer feels the ground, or at the latest when its time is up
+    TIME = "time"        # the paper's timing: the swing ends when its time is up, whatever the foot feels
+
+
 @dataclass(frozen=True)
 class TouchdownParams:
     """The touchdown observer (controller/swing/contact_estimation.py)."""
 
+    mode: TouchdownMode = param(TouchdownMode.CONTACT, choices=tuple(TouchdownMode),
+                                doc="contact: a swing ends when the swing foot is felt on the ground (and a "
+                                    "dynamic swing still above the stance sole waits for it); time: when its "
+                                    "time is up, as the paper's")
     early: bool = param(True, doc="end single support when the swing foot is found in contact")
     force_n: float = param(60.0, lo=5.0, hi=600.0, unit="N",
                            doc="estimated swing-foot force, above its free-swing mean, taken as touchdown")
@@ -68,6 +81,7 @@ class TouchdownParams:
                                     "free-swing standard deviations")
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "mode", choice(TouchdownMode, self.mode, "controller.touchdown.mode"))
         check_fields(self, "controller.touchdown.")
 
 

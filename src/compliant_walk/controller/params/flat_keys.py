@@ -60,6 +60,7 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "swing_anchor_filter_s": ("swing", "anchor_filter_s"),
     "swing_yaw_kp_nm_rad": ("swing", "yaw_kp_nm_rad"),
     "swing_yaw_kd_nms_rad": ("swing", "yaw_kd_nms_rad"),
+    "touchdown": ("touchdown", "mode"),
     "early_touchdown": ("touchdown", "early"),
     "touchdown_force_n": ("touchdown", "force_n"),
     "touchdown_filter_s": ("touchdown", "filter_s"),

@@ -28,6 +28,7 @@ from compliant_walk.controller.interface.enums import Foot
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.linalg import solve3
 from compliant_walk.controller.kernels.records import new_record, record_dtype
+from compliant_walk.controller.params.contact_params import TouchdownMode, TouchdownParams
 
 LEG_JOINTS = 5        # the observed joints of a leg: hip roll, hip pitch, knee, ankle pitch, ankle roll
 CORNERS_PER_FOOT = 4  # a foot's corners in the (8, ...) corner arrays: 4 foot .. 4 foot + 3
@@ -43,6 +44,18 @@ OBSERVER = record_dtype(
     ("residual", "f8", LEG_JOINTS),    # the residual r, the external torque's estimate [N m]
     ("force", "f8", 3),                # the sole force, low-passed [N]
 )
+
+
+def contact_ends_swing(params: TouchdownParams) -> bool:
+    """Whether a touchdown the observer feels ends the swing (``touchdown = "contact"`` with
+    ``early_touchdown``); with ``touchdown = "time"`` the swing ends when its time is up."""
+    return params.early and params.mode is TouchdownMode.CONTACT
+
+
+def waits_for_contact(params: TouchdownParams) -> bool:
+    """Whether a swing whose time is up may wait for the ground (the dynamic gait's late
+    touchdown); never with ``touchdown = "time"``."""
+    return params.mode is TouchdownMode.CONTACT
 
 
 class SwingContactObserver:

@@ -22,7 +22,7 @@ from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.swing import retarget as rt
 from compliant_walk.controller.swing import swing_cycle as sc
-from compliant_walk.controller.swing.contact_estimation import SwingContactObserver
+from compliant_walk.controller.swing.contact_estimation import SwingContactObserver, contact_ends_swing
 from compliant_walk.controller.swing.differential_ik import leg_ik
 from compliant_walk.controller.swing.joint_servo import SwingServo
 from compliant_walk.controller.swing.swing_ik import LegIK
@@ -205,7 +205,7 @@ class SwingLeg:
             spread = max(base[2] / base[0] - mean * mean, 0.0) ** 0.5
         cfg = self.config
         threshold = max(cfg.touchdown.force_n, cfg.touchdown.noise_factor * spread)
-        return cfg.touchdown.early and fz - mean > threshold
+        return contact_ends_swing(cfg.touchdown) and fz - mean > threshold
 
     def add_torque(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading) -> None:
         """Add the swing PD (or its fade-out after touchdown) to ``tau`` (12,) [N m]."""
