@@ -23,7 +23,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Patch, Polygon  # noqa: E402
 
-from compliant_walk.analysis import figures_dcm, figures_terrain, odometry, series  # noqa: E402
+from compliant_walk.analysis import figures_dcm, figures_ground, figures_terrain, odometry, series  # noqa: E402
 from compliant_walk.analysis.log_format import SUPPORT_LEFT, SUPPORT_RIGHT, Log, check_log  # noqa: E402
 from compliant_walk.robot import names  # noqa: E402
 
@@ -149,6 +149,7 @@ def plot_topview(log: Log, path: Path, title: str = "") -> Path:
     ax_h = float(np.clip(ax_w * dy / dx, 2.5, 7.0))
     with _figure(1, title, width=ax_w + 1.2, row_height=ax_h + 1.3, sharex=False) as (fig, axes):
         ax = axes[0]
+        ground = figures_ground.draw_terrain_topview(ax, log)
         figures_terrain.draw_board_topview(ax, log)
         for foot, xy in _footprint_polygons(log):
             ax.add_patch(Polygon(xy, closed=True, fill=False, ec=FOOT_COLOURS[foot], lw=1.3))
@@ -161,7 +162,7 @@ def plot_topview(log: Log, path: Path, title: str = "") -> Path:
         handles, _ = ax.get_legend_handles_labels()
         handles += [Patch(fill=False, ec=FOOT_COLOURS[0], label="left footprint"),
                     Patch(fill=False, ec=FOOT_COLOURS[1], label="right footprint")]
-        handles += figures_terrain.board_legend_handles(log)
+        handles += figures_terrain.board_legend_handles(log) + ground
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=4, frameon=False)
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])
@@ -223,7 +224,8 @@ def write_figures(log: Log, out_dir: Path, *, title: str = "") -> list[Path]:
     Returns:
         Paths of the PNGs written: com, topview, torques_right_leg,
         corner_forces_right_foot, odometry when the log has ``com_odometry``,
-        foot_adaptation when the log has ``sole_rpy_deg`` and ``board_angle_deg``, and dcm
+        foot_adaptation when the log has ``sole_rpy_deg`` and ``board_angle_deg``, sideview
+        when it has ``terrain_profile``, ground when it has ``ground_estimate``, and dcm
         when it has ``dcm_desired``.
     """
     check_log(log)
@@ -247,6 +249,10 @@ def write_figures(log: Log, out_dir: Path, *, title: str = "") -> list[Path]:
             for ax in axes:
                 shade_support(ax, log["time"], log["support"])
             paths.append(_save(fig, out_dir / "foot_adaptation.png"))
+    if "terrain_profile" in log:
+        paths.append(figures_ground.plot_sideview(log, out_dir / "sideview.png", title, _figure, _save))
+    if "ground_estimate" in log and len(figures_ground.touchdowns(log)):
+        paths.append(figures_ground.plot_ground_estimate(log, out_dir / "ground.png", title, _figure, _save))
     if "dcm_desired" in log:
         paths.append(figures_dcm.plot_dcm(log, out_dir / "dcm.png", title, _figure, _save, _time_axes,
                                           support_legend_handles))

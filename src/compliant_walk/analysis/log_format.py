@@ -50,6 +50,13 @@ Optional keys (every simulated run writes the first three)
     ``terrain_type`` 0-d str.
     ``gait_goal`` (3,) m, m, deg: the ``[gait] goal`` of a walk to a goal, in the start frame O.
     ``sole_rpy_deg`` (N, 2, 3) deg: true roll, pitch, yaw of the left and right sole (terrain runs).
+    ``ground_estimate`` (N, 2, 4): the controller's ground under each foot from its own kinematics
+        at the end of each double support: height [m], slope along x and y [deg], its time [s]
+        (NaN: none yet; controller/swing/ground_estimate.py; terrain runs).
+    ``terrain_profile`` (P, 3) m: x, the true ground height under the left and the right
+        footholds' lines; ``terrain_heights`` (H, W) m on the grid ``terrain_heights_extent``
+        (4,) x0, x1, y0, y1 m; ``terrain_zones`` (Z, 4): each patch's x0, x1 [m], friction,
+        solref time constant [s] (NaN: the plant's). Terrain runs (plant/ground_shape.py).
     ``dcm_desired``, ``dcm_estimated`` (N, 3) m in S: the DCM reference and the measured DCM
         x + xd / omega (dynamic gait; z is the CoM's height).
 """
@@ -111,6 +118,11 @@ _OPTIONAL_SHAPES: dict[str, tuple[int | str, ...]] = {
     "terrain_type": (),
     "gait_goal": (3,),
     "sole_rpy_deg": ("N", 2, 3),
+    "ground_estimate": ("N", 2, 4),
+    "terrain_profile": ("P", 3),
+    "terrain_heights": ("H", "W"),
+    "terrain_heights_extent": (4,),
+    "terrain_zones": ("Z", 4),
     "dcm_desired": ("N", 3),
     "dcm_estimated": ("N", 3),
 }

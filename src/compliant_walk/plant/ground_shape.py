@@ -13,8 +13,8 @@ import numpy as np
 from compliant_walk.scenarios.terrain import Placed, RoughSpec, TerrainSpec, placements
 
 ROUGH_HALF_WIDTH_M = 1.5     # the heightfield's extent either side of y = 0
-ROUGH_CELLS_PER_WAVELENGTH = 10
-ROUGH_MAX_CELL_M = 0.02      # the grid is at least this fine
+ROUGH_CELLS_PER_WAVELENGTH = 4
+ROUGH_MAX_CELL_M = 0.2
 ROUGH_WAVES = 16             # cosines summed into the field
 ROUGH_WAVELENGTH_SPREAD = (0.7, 1.4)  # each wave's wavelength, as a factor on the typical one
 
@@ -105,3 +105,35 @@ def lowest_height(terrain: TerrainSpec) -> float:
         if p.spec.type == "rough":
             low = min(low, p.z0 - p.spec.rough.amplitude)
     return low
+
+
+PROFILE_STEP_M = 0.005   # the logged profile's spacing along x
+GRID_STEP_M = 0.02       # the logged top-view grid's spacing
+PROFILE_MARGIN_M = 0.6   # the logged ground reaches this far beyond the footholds
+
+
+def terrain_meta(terrain: TerrainSpec, footholds: np.ndarray) -> dict[str, np.ndarray]:
+    """The ground's truth for the run log's figures (none on flat ground), over the walk's
+    footholds (K, 3) [m] and a margin:
+
+    * ``terrain_profile`` (P, 3) [m]: x, the height under the left footholds' line and under the right's;
+    * ``terrain_heights`` (H, W) [m] on a grid, and ``terrain_heights_extent`` (4,): x0, x1, y0, y1 [m];
+    * ``terrain_zones`` (Z, 4): each patch's x0, x1 [m], friction, solref time constant [s] (NaN: the plant's).
+    """
+    if terrain.is_flat:
+        return {}
+    plan = np.asarray(footholds, dtype=float)
+    x0, x1 = float(plan[:, 0].min()) - PROFILE_MARGIN_M, float(plan[:, 0].max()) + PROFILE_MARGIN_M
+    y_left = float(plan[plan[:, 1] > 0, 1].mean()) if np.any(plan[:, 1] > 0) else 0.1
+    y_right = float(plan[plan[:, 1] < 0, 1].mean()) if np.any(plan[:, 1] < 0) else -0.1
+    x = np.arange(x0, x1 + PROFILE_STEP_M / 2, PROFILE_STEP_M)
+    profile = np.column_stack([x, height_at(terrain, x, y_left), height_at(terrain, x, y_right)])
+    y0, y1 = float(plan[:, 1].min()) - PROFILE_MARGIN_M, float(plan[:, 1].max()) + PROFILE_MARGIN_M
+    gx = np.arange(x0, x1 + GRID_STEP_M / 2, GRID_STEP_M)
+    gy = np.arange(y0, y1 + GRID_STEP_M / 2, GRID_STEP_M)
+    xx, yy = np.meshgrid(gx, gy)
+    zones = [(z.position, z.position + z.length, z.friction, math.nan if z.stiffness is None else z.stiffness)
+             for p in placements(terrain) if p.spec.type == "patches" for z in p.spec.patches.zones]
+    return {"terrain_profile": profile, "terrain_heights": height_at(terrain, xx, yy),
+            "terrain_heights_extent": np.array([gx[0], gx[-1], gy[0], gy[-1]]),
+            "terrain_zones": np.array(zones, dtype=float).reshape(-1, 4)}

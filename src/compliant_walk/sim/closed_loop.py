@@ -19,6 +19,7 @@ from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
 from compliant_walk.controller.safety.safe_mode import SafeReason
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.ground import terrain_builder
+from compliant_walk.plant.ground_shape import lowest_height, terrain_meta
 from compliant_walk.plant.plant import MujocoPlant, Push
 from compliant_walk.plant.terrain import BoardGeometry
 from compliant_walk.robot import load_robot_model
@@ -107,6 +108,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     substeps = max(1, round(sim.control_period / sim.physics_dt))
     cycles = int(math.ceil(duration / sim.control_period))
     uneven = not scenario.terrain.is_flat
+    ground_z = lowest_height(scenario.terrain) if scenario.terrain.type not in ("flat", "rocker", "step") else 0.0
     extra = dict(TERRAIN_FIELDS) if uneven else {}
     if board:
         extra["board_angle_deg"] = ((), np.float64)
@@ -116,6 +118,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     log.meta.update(_metadata(scenario, controller))
     if board:
         log.meta.update({"board_axis_world": board.axis_world(), "board_corners_world": board.corners_world()})
+    log.meta.update(terrain_meta(scenario.terrain, controller.sequencer.plan.positions))
     rows = LoopLog(log, plant, controller, substeps)
     clock = time.perf_counter_ns
     fell, fall_time, interrupted, error, stopped = False, None, False, None, False
@@ -131,7 +134,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
                 controller.command(*commands[next_command].velocity)
                 next_command += 1
                 next_command_s = commands[next_command].time if next_command < len(commands) else math.inf
-            fallen = _fallen(plant.trunk_pose())
+            fallen = _fallen(plant.trunk_pose(), ground_z)
             t0 = clock()
             torque = controller.step(reading)
             elapsed_us = (clock() - t0) * 1e-3
@@ -177,11 +180,12 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     return result
 
 
-def _fallen(base: list[float]) -> bool:
-    """The trunk (position, quaternion wxyz) is below FALL_TRUNK_HEIGHT_M or tilted more than FALL_TILT_DEG."""
+def _fallen(base: list[float], ground_z: float = 0.0) -> bool:
+    """The trunk (position, quaternion wxyz) is below FALL_TRUNK_HEIGHT_M above ``ground_z``
+    (the terrain's lowest point) or tilted more than FALL_TILT_DEG."""
     _, _, z, _, x, y, _ = base
     up_z = 1.0 - 2.0 * (x * x + y * y)  # z component of the trunk's z axis: cos(tilt)
-    return z < FALL_TRUNK_HEIGHT_M or up_z < COS_FALL_TILT
+    return z - ground_z < FALL_TRUNK_HEIGHT_M or up_z < COS_FALL_TILT
 
 
 def _metadata(scenario, controller) -> dict[str, np.ndarray]:

@@ -16,6 +16,7 @@ import numpy as np
 
 from compliant_walk.controller.controller import CompliantWalkController
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
+from compliant_walk.controller.swing.ground_estimate import GroundEstimate
 from compliant_walk.plant.plant import TRUTH_COM, TRUTH_CORNERS, TRUTH_FORCE, MujocoPlant
 from compliant_walk.sim.run_log import RunLog
 
@@ -66,6 +67,7 @@ class LoopLog:
         for k, v in now.items():
             self.snapshots[k][0] = v
         self.board, self.uneven = "board_angle_deg" in self.cols, "sole_rpy_deg" in self.cols
+        self.ground = GroundEstimate()  # the controller's kinematics' ground under each foot (uneven ground only)
         self.dcm = controller.dcm if "dcm_desired" in self.cols else None
         if self.dcm is not None:  # the dynamic gait's DCM, in G, derived into S a block at a time
             self.stage.update({k: np.zeros((BLOCK_ROWS, 3)) for k in ("dcm_desired_g", "dcm_estimated_g")})
@@ -97,6 +99,8 @@ class LoopLog:
             c["board_angle_deg"][r] = self.plant.board_angle_deg()
         if self.uneven:
             c["sole_rpy_deg"][r] = _rpy_deg(self.plant.foot_rotations())
+            c["ground_estimate"][r] = self.ground.update(time_s, diag.support, diag.corners_g,
+                                                          diag.corner_force_desired)
         if self.dcm is not None:
             stage["dcm_desired_g"][j] = self.dcm.dcm_desired()
             stage["dcm_estimated_g"][j] = self.dcm.dcm_estimated()

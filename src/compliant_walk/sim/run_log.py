@@ -36,8 +36,11 @@ ROW_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {
     "sensor_fault": ((), np.bool_),
     "com_odometry": ((3,), np.float64),
 }
-# logged on uneven terrain only (the foot-adaptation figure): true sole roll, pitch, yaw [deg]
-TERRAIN_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {"sole_rpy_deg": ((2, 3), np.float32)}
+# logged on uneven terrain only: true sole roll, pitch, yaw [deg] (the foot-adaptation figure), and
+# the controller's ground estimate per foot (controller/swing/ground_estimate.py: height [m], slope
+# along x and y [deg], its time [s])
+TERRAIN_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {"sole_rpy_deg": ((2, 3), np.float32),
+                                                          "ground_estimate": ((2, 4), np.float64)}
 # logged in the dynamic gait only (the DCM figure): the DCM reference and the measured DCM, in S [m]
 DCM_FIELDS: dict[str, tuple[tuple[int, ...], type]] = {"dcm_desired": ((3,), np.float64),
                                                       "dcm_estimated": ((3,), np.float64)}
