@@ -28,9 +28,10 @@ from compliant_walk.sim.closed_loop import simulate
 STANDING_SPEED_M_S = 0.02
 
 
-def _walk(schedule, duration_s):
+def _walk(schedule, duration_s, hip_yaw_free=False):
     scenario = scenario_from_dict({"name": "steer", "gait": {"mode": "dynamic"}, "sim": {"duration": duration_s},
-                                   "command": [{"time": t, "velocity": v} for t, v in schedule]})
+                                   "command": [{"time": t, "velocity": v} for t, v in schedule],
+                                   "plant": {"lock_hip_yaw": not hip_yaw_free}})
     result = simulate(scenario)
     assert result.error is None and not result.fell
     return result
@@ -51,6 +52,14 @@ def test_a_command_walks_at_its_speed_then_zero_stops_it_standing_on_both_feet()
     assert stop["within"], stop
 
 
+@pytest.mark.parametrize("velocity", [(0.5, 0.0, 0.0), (0.0, 0.2, 0.0), (0.0, -0.2, 0.0), (0.0, 0.0, 20.0),
+                                      (-0.2, 0.0, 0.0)])
+def test_each_of_dynamic_commands_velocities_walks_from_standing(velocity):
+    result = _walk([(0.0, list(velocity))], 6.0, hip_yaw_free=velocity[2] != 0.0)
+    window = command_windows(result.log)[0]
+    assert window["within"], window
+
+
 def test_a_new_command_after_a_stop_starts_the_robot_again():
     result = _walk([(0.0, [0.3, 0.0, 0.0]), (3.0, [0.0, 0.0, 0.0]), (6.0, [0.3, 0.0, 0.0])], 9.5)
     log = result.log
@@ -64,6 +73,30 @@ def test_a_command_given_during_the_closing_step_walks_once_the_robot_stands():
     log = result.log
     steps_at = [int(log["step_index"][np.searchsorted(log["time"], t)]) for t in (4.4, 9.4)]
     assert steps_at[1] >= steps_at[0] + 4, steps_at
+
+
+class _CommandAt:
+    """A loop watcher that gives the controller one command at a time [s]."""
+
+    def __init__(self, at_s: float, velocity):
+        self.at_s, self.velocity, self.controller = at_s, velocity, None
+
+    def attach(self, plant, controller) -> None:
+        self.controller = controller
+
+    def after_cycle(self, time_s: float) -> bool:
+        if self.at_s is not None and time_s >= self.at_s:
+            self.controller.command(*self.velocity)
+            self.at_s = None
+        return True
+
+
+def test_a_command_in_the_middle_of_a_fixed_plan_replaces_it_from_the_next_double_support():
+    scenario = load_scenario("dynamic")  # 20 planned steps
+    result = simulate(scenario, watcher=_CommandAt(3.0, (0.0, 0.0, 0.0)))
+    assert result.error is None and not result.fell
+    assert 3 <= result.steps_completed <= 6, result.steps_completed  # the step under way, a closing one
+    assert _standing(result.log, result.sim_time - 1.0, result.sim_time + 1.0)
 
 
 def test_command_is_a_clear_error_where_it_cannot_steer():

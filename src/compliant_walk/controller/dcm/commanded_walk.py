@@ -37,10 +37,12 @@ from compliant_walk.controller.planning.velocity_planner import (
 
 
 def first_swing(command: VelocityCommand) -> Foot:
-    """The foot that lifts first from standing: the one on the side of a sideways motion (it
-    steps out), else on the side of a turn, else the right foot (the paper's plan)."""
+    """The foot that lifts first from standing: sideways, the trailing one (it steps in place,
+    then the leading foot steps out: led by the leading foot, 0.2 m/s from standing fell at the
+    second step, the DCM crossing the 0.55 m stance in one double support); else the one on
+    the side of a turn (as a turn in place); else the right foot (the paper's plan)."""
     if command.vy_m_s != 0.0:
-        return LEFT if command.vy_m_s > 0.0 else RIGHT
+        return RIGHT if command.vy_m_s > 0.0 else LEFT
     if command.yaw_rate_deg_s != 0.0:
         return LEFT if command.yaw_rate_deg_s > 0.0 else RIGHT
     return RIGHT
