@@ -154,3 +154,17 @@ def test_a_single_support_waits_for_a_swing_sole_still_above_the_stance_sole_for
             break
     expected = phase.duration_s + (LATE_TOUCHDOWN_MAX_S if waits else 0.0)
     assert ended_s == pytest.approx(expected, abs=0.005)
+
+
+@pytest.mark.parametrize("centre_x", [1.6, 2.4])
+def test_the_dynamic_board_walk_tips_the_board_at_the_ends_of_its_measured_positions(centre_x):
+    """The shipped walk (0.25 m steps) with the board centre at 1.6 and 2.4 m, the ends of the
+    nine positions measured (1.6-2.4 m every 0.1 m, 9 of 9 walk; 2.0 m is the test above):
+    every step walked, the board tipped at least once."""
+    scenario = load_scenario("rocker-across-dynamic")
+    board = dataclasses.replace(scenario.terrain.rocker, position=[centre_x, 0.0])
+    scenario = dataclasses.replace(scenario, terrain=dataclasses.replace(scenario.terrain, rocker=board))
+    result = simulate(scenario)
+    assert result.error is None and not result.fell, result.fall_time
+    assert result.steps_completed == scenario.gait.steps
+    assert summarize(result)["board_tip_count"] >= 1
