@@ -44,6 +44,7 @@ def test_the_shipped_dynamic_commands_schedule_loads():
     (GOOD + "[[command]]\ntime = 0.0\nvelocity = [0.9, 0.0, 0.0]\n", "command[0].velocity", "vx_m_s [-0.267, 0.533]"),
     (GOOD + "[[command]]\ntime = 0.0\nvelocity = [0.0, 0.5, 0.0]\n", "command[0].velocity", "vy_m_s"),
     (GOOD + "[[command]]\ntime = 0.0\nvelocity = [0.0, 0.0, 10.0]\n", "command[0].velocity", "lock_hip_yaw"),
+    (GOOD + "[[command]]\ntime = 0.0\nvelocity = [0.5, 0.2, 0.0]\n", "command[0].velocity", "does not reach"),
     (GOOD + "[[command]]\ntime = 2.0\nvelocity = [0.3, 0.0, 0.0]\n[[command]]\ntime = 1.0\nvelocity = [0.0, 0.0, 0.0]\n",
      "command[1].time", "increase"),
     (GOOD + "[[command]]\ntime = 7.0\nvelocity = [0.3, 0.0, 0.0]\n", "command[0].time", "(-1, 6) s"),

@@ -53,7 +53,7 @@ def test_a_command_walks_at_its_speed_then_zero_stops_it_standing_on_both_feet()
 
 
 @pytest.mark.parametrize("velocity", [(0.5, 0.0, 0.0), (0.0, 0.2, 0.0), (0.0, -0.2, 0.0), (0.0, 0.0, 20.0),
-                                      (-0.2, 0.0, 0.0)])
+                                      (-0.2, 0.0, 0.0), (0.5, 0.13, 0.0)])
 def test_each_of_dynamic_commands_velocities_walks_from_standing(velocity):
     result = _walk([(0.0, list(velocity))], 6.0, hip_yaw_free=velocity[2] != 0.0)
     window = command_windows(result.log)[0]

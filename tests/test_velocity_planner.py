@@ -82,6 +82,18 @@ def test_the_limits_follow_from_the_gait_and_the_legs():
     assert err.value.key == "command"
 
 
+def test_forward_and_sideways_together_only_where_the_swing_leg_reaches():
+    from compliant_walk.controller.controller import CompliantWalkController
+
+    limits = CompliantWalkController(GAIT, warm_up=False, steerable=True).command_limits
+    at = [limits.sideways_at(vx) for vx in (-0.2, 0.0, 0.2, 0.4, limits.forward_m_s)]
+    assert at[0] == at[1] == pytest.approx(limits.sideways_m_s)  # backward: the foothold is under the hip
+    assert all(a > b for a, b in zip(at[1:], at[2:], strict=False)) and at[-1] > 0.0
+    limits.check(VelocityCommand(0.5, 0.13, 0.0))  # walks (tests/test_velocity_commands.py)
+    with pytest.raises(ConfigError, match=r"does not reach .*\|vy_m_s\| <= 0\.1"):
+        limits.check(VelocityCommand(0.5, 0.2, 0.0))  # fell at the fourth step
+
+
 @pytest.mark.parametrize("bad", [math.nan, math.inf, "fast", True])
 def test_a_command_that_is_not_a_finite_number_is_a_clear_error(bad):
     with pytest.raises(ConfigError, match="finite number") as err:

@@ -65,14 +65,45 @@ class VelocityCommand:
 
 
 @dataclass(frozen=True)
+class Reach:
+    """What the swing leg reaches (planning/reach.py's LegGeometry ``legs``): the CoM
+    ``com_height_m`` high, ``forward_m`` ahead of and ``inward_m`` in from the stance sole, the
+    knee bent at least ``knee_min_deg`` at touchdown; steps of ``step_s`` [s], ``step_width_m`` wide."""
+
+    legs: object
+    com_height_m: float
+    knee_min_deg: float
+    forward_m: float
+    inward_m: float
+    step_s: float
+    step_width_m: float
+
+    def widest_m(self, vx_m_s: float) -> float:
+        """The widest stance [m] at forward speed ``vx_m_s`` [m/s] (a foothold behind counts as under the hip)."""
+        dx, _ = self.legs.touchdown_offsets(max(vx_m_s, 0.0) * self.step_s, 0.0, self.forward_m, self.inward_m)
+        return widest_stance_m(self.legs, self.com_height_m, self.knee_min_deg, self.inward_m, dx)
+
+    def sideways_m_s(self, vx_m_s: float) -> float:
+        """The largest |vy| [m/s] whose wide foothold the leg reaches at ``vx_m_s``."""
+        return max(0.0, self.widest_m(vx_m_s) - self.step_width_m) / (2.0 * self.step_s)
+
+
+@dataclass(frozen=True)
 class CommandLimits:
     """The commands a gait walks: ``vx_m_s`` in [-backward_m_s, forward_m_s], ``|vy_m_s|`` <=
-    ``sideways_m_s``, ``|yaw_rate_deg_s|`` <= ``yaw_rate_deg_s`` (all >= 0)."""
+    ``sideways_m_s``, ``|yaw_rate_deg_s|`` <= ``yaw_rate_deg_s`` (all >= 0), and with a
+    ``reach``, a forward and a sideways speed together only where the swing leg reaches the
+    foothold (:meth:`sideways_at`)."""
 
     forward_m_s: float
     backward_m_s: float
     sideways_m_s: float
     yaw_rate_deg_s: float
+    reach: Reach | None = None
+
+    def sideways_at(self, vx_m_s: float) -> float:
+        """The largest |vy| [m/s] at forward speed ``vx_m_s``."""
+        return self.sideways_m_s if self.reach is None else min(self.sideways_m_s, self.reach.sideways_m_s(vx_m_s))
 
     def ranges(self) -> dict[str, tuple[float, float]]:
         """Each command component's valid range, by name."""
@@ -90,25 +121,31 @@ class CommandLimits:
             if not lo - ZERO_EPS <= value <= hi + ZERO_EPS:
                 raise ConfigError(f"{name} = {value!r} is outside what the gait walks; valid: {self.text()} "
                                   "(docs/design.md, 'Velocity commands')", key=key, source=source)
+        sideways = self.sideways_at(command.vx_m_s)
+        if abs(command.vy_m_s) > sideways + ZERO_EPS:
+            raise ConfigError(f"vy_m_s = {command.vy_m_s!r} with vx_m_s = {command.vx_m_s!r}: the swing leg does not "
+                              f"reach that foothold (forward and out at once); valid at this vx: |vy_m_s| <= "
+                              f"{sideways:.3g} (docs/design.md, 'Velocity commands')", key=key, source=source)
 
 
-def widest_stance_m(legs, com_height_m: float, knee_min_deg: float, inward_m: float) -> float:
+def widest_stance_m(legs, com_height_m: float, knee_min_deg: float, inward_m: float, dx_m: float = 0.0) -> float:
     """The widest stance [m] (sole centre to sole centre) whose swing foot the leg reaches with
     its knee bent at least ``knee_min_deg`` with the CoM ``com_height_m`` high and ``inward_m``
-    from the stance sole (planning/reach.py's LegGeometry ``legs``)."""
+    from the stance sole, the ankle ``dx_m`` ahead of the hip (planning/reach.py's LegGeometry ``legs``)."""
     dz = com_height_m - legs.com_above_hip_m - legs.ankle_height_m
-    room = legs.reach_m(math.radians(knee_min_deg)) ** 2 - dz * dz
+    room = legs.reach_m(math.radians(knee_min_deg)) ** 2 - dz * dz - dx_m * dx_m
     return (math.sqrt(room) if room > 0.0 else 0.0) + inward_m + legs.hip_half_width_m
 
 
-def command_limits(gait: GaitParams, widest_m: float) -> CommandLimits:
+def command_limits(gait: GaitParams, widest_m: float, reach: Reach | None = None) -> CommandLimits:
     """The limits of a command to ``gait`` (its mode's longest forward and backward steps, its
-    step width and timing; ``widest_m`` the widest stance, :func:`widest_stance_m`)."""
+    step width and timing; ``widest_m`` the widest stance, :func:`widest_stance_m`; ``reach``
+    what the swing leg reaches, for a forward and a sideways speed together)."""
     step_s = gait.cycle_s
     forward = RANGES[gait.mode]["step_length"][1]
     backward = BACKWARD_STEP_M.get(gait.mode, abs(RANGES[gait.mode]["step_length"][0]))
     sideways = max(0.0, widest_m - gait.step_width_m) / (2.0 * step_s)
-    return CommandLimits(forward / step_s, backward / step_s, sideways, TURN_STEP_MAX_DEG / step_s)
+    return CommandLimits(forward / step_s, backward / step_s, sideways, TURN_STEP_MAX_DEG / step_s, reach)
 
 
 def plan_swings(stance_xy, stance_yaw_rad: float, stance: Foot, command: VelocityCommand, gait: GaitParams,
