@@ -117,7 +117,7 @@ def test_command_is_a_clear_error_where_it_cannot_steer():
 
 @pytest.mark.slow
 def test_dynamic_commands_follows_each_command_within_the_tolerances():
-    """About 5 s of CPU: 25 s simulated, 29 steps (measured: 0.513, 0.176 sideways, 19.58 deg/s,
+    """About 5 s of CPU: 25 s simulated, 29 steps (measured: 0.513, 0.201 sideways, 19.60 deg/s,
     -0.202 m/s and standing)."""
     scenario = load_scenario("dynamic-commands")
     result = simulate(dataclasses.replace(scenario))

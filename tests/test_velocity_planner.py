@@ -16,8 +16,10 @@ from compliant_walk.controller.params.gait_region import RANGES
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.planning.reach import LegGeometry
 from compliant_walk.controller.planning.velocity_planner import (
+    SIDEWAYS_WALKED_M_S,
     VelocityCommand,
     command_limits,
+    narrowest_stance_m,
     plan_swings,
     widest_stance_m,
 )
@@ -41,14 +43,15 @@ def test_forward_each_foothold_lands_vx_t_ahead_of_the_other_foot_at_the_step_wi
     assert np.all(yaws == 0.0)
 
 
-def test_sideways_the_leading_foot_steps_out_and_the_other_closes_to_the_step_width():
+def test_sideways_the_leading_foot_steps_out_and_the_other_closes_to_the_narrowest_stance():
+    narrow = narrowest_stance_m(GAIT)
+    assert narrow == RANGES[GaitMode.DYNAMIC]["step_width"][0] < GAIT.step_width_m
     positions, _, sides = _plan(VelocityCommand(0.0, 0.2, 0.0), stance=RIGHT)
     assert sides == [LEFT, RIGHT, LEFT, RIGHT]
     widths = [positions[0, 1] + HALF, positions[0, 1] - positions[1, 1], positions[2, 1] - positions[1, 1]]
-    np.testing.assert_allclose(widths, [GAIT.step_width_m + 2 * 0.2 * T, GAIT.step_width_m,
-                                        GAIT.step_width_m + 2 * 0.2 * T], atol=1e-12)
-    # a pair of swings moves the midpoint 2 vy T: vy on average
-    np.testing.assert_allclose(0.5 * (positions[1, 1] + positions[0, 1]), 2 * 0.2 * T, atol=1e-12)
+    np.testing.assert_allclose(widths, [narrow + 2 * 0.2 * T, narrow, narrow + 2 * 0.2 * T], atol=1e-12)
+    # a pair of swings moves the feet 2 vy T: vy on average
+    np.testing.assert_allclose(positions[3, 1] - positions[1, 1], 2 * 0.2 * T, atol=1e-12)
     np.testing.assert_allclose(positions[:, 0], 0.0, atol=1e-12)
 
 
@@ -74,7 +77,8 @@ def test_the_limits_follow_from_the_gait_and_the_legs():
     limits = command_limits(GAIT, widest)
     assert limits.forward_m_s == pytest.approx(RANGES[GaitMode.DYNAMIC]["step_length"][1] / T)
     assert limits.backward_m_s == pytest.approx(BACKWARD_STEP_M[GaitMode.DYNAMIC] / T)
-    assert limits.sideways_m_s == pytest.approx((widest - GAIT.step_width_m) / (2 * T))
+    derived = (widest - narrowest_stance_m(GAIT)) / (2 * T)
+    assert limits.sideways_m_s == pytest.approx(min(derived, SIDEWAYS_WALKED_M_S[GaitMode.DYNAMIC]))
     assert limits.yaw_rate_deg_s == pytest.approx(TURN_STEP_MAX_DEG / T)
     assert limits.sideways_m_s >= 0.2 and limits.yaw_rate_deg_s >= 20.0  # dynamic-commands' values fit
     with pytest.raises(ConfigError, match=r"vx_m_s = 0.9 .*vx_m_s \[-0.267, 0.533\]") as err:
@@ -88,7 +92,7 @@ def test_forward_and_sideways_together_only_where_the_swing_leg_reaches():
     limits = CompliantWalkController(GAIT, warm_up=False, steerable=True).command_limits
     at = [limits.sideways_at(vx) for vx in (-0.2, 0.0, 0.2, 0.4, limits.forward_m_s)]
     assert at[0] == at[1] == pytest.approx(limits.sideways_m_s)  # backward: the foothold is under the hip
-    assert all(a > b for a, b in zip(at[1:], at[2:], strict=False)) and at[-1] > 0.0
+    assert all(a >= b for a, b in zip(at[1:], at[2:], strict=False)) and 0.0 < at[-1] < at[1]
     limits.check(VelocityCommand(0.5, 0.13, 0.0))  # walks (tests/test_velocity_commands.py)
     with pytest.raises(ConfigError, match=r"does not reach .*\|vy_m_s\| <= 0\.1"):
         limits.check(VelocityCommand(0.5, 0.2, 0.0))  # fell at the fourth step

@@ -25,7 +25,13 @@ from compliant_walk.controller.params.loop_budget import budgeted_gains
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
 from compliant_walk.controller.planning.reach import LegGeometry, walking_config
-from compliant_walk.controller.planning.velocity_planner import CommandLimits, Reach, command_limits, widest_stance_m
+from compliant_walk.controller.planning.velocity_planner import (
+    CommandLimits,
+    Reach,
+    command_limits,
+    narrowest_stance_m,
+    widest_stance_m,
+)
 from compliant_walk.controller.static_gait.quasi_dynamic import QuasiDynamicGait
 from compliant_walk.controller.static_gait.static_gait import StaticGait
 from compliant_walk.controller.swing.swing_leg import SwingLeg
@@ -110,5 +116,5 @@ def limits_of(gait: GaitParams, cfg: ControllerConfig, legs: LegGeometry) -> Com
     plan = cfg.com_plan
     widest = widest_stance_m(legs, plan.height_m, plan.touchdown_knee_min_deg, plan.stance_inward_m)
     reach = Reach(legs, plan.height_m, plan.touchdown_knee_min_deg, plan.stance_forward_m, plan.stance_inward_m,
-                  gait.cycle_s, gait.step_width_m)
+                  gait.cycle_s, narrowest_stance_m(gait))
     return command_limits(gait, widest, reach)

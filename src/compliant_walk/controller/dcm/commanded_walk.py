@@ -39,7 +39,7 @@ from compliant_walk.controller.planning.velocity_planner import (
 def first_swing(command: VelocityCommand) -> Foot:
     """The foot that lifts first from standing: sideways, the trailing one (it steps in place,
     then the leading foot steps out: led by the leading foot, 0.2 m/s from standing fell at the
-    second step, the DCM crossing the 0.55 m stance in one double support); else the one on
+    second step, the DCM crossing a 0.55 m stance in one double support); else the one on
     the side of a turn (as a turn in place); else the right foot (the paper's plan)."""
     if command.vy_m_s != 0.0:
         return RIGHT if command.vy_m_s > 0.0 else LEFT

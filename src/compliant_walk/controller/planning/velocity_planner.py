@@ -7,9 +7,10 @@ that midpoint by T times the command:
 
 * forward (backward): the swing foot lands ``vx T`` ahead of the stance foot, so that each
   foothold is one step length ahead of the other foot, as in the paper's plan;
-* sideways: the foot on the side of the motion steps out ``2 |vy| T`` past the step width and
-  the other closes in to the step width (a pair of swings moves ``2 vy T``), so the stance
-  is never narrower than ``step_width_m``;
+* sideways: the foot on the side of the motion steps out ``2 |vy| T`` past the narrowest
+  stance the gait walks (the region's least ``step_width``, 0.2 m in the dynamic gait) and
+  the other closes in to it (a pair of swings moves ``2 vy T``; closing to the 0.25 m step
+  width instead, 0.2 m/s fell with the mass x 1.1);
 * turning: the swing foot lands ``yaw_rate T`` further round the midpoint than the stance
   foot (as a turn in place does; docs/design.md, "Turning").
 
@@ -20,8 +21,8 @@ The limits of a command (:func:`command_limits`) follow from the gait and the le
 forward step is the dynamic gait's longest ``step_length`` (params/gait_region.py), the
 backward one its longest backward swing (params/footsteps.py); the widest stance is the one
 the swing leg reaches with its knee bent ``touchdown_knee_min_deg`` at the walking CoM height
-(planning/reach.py); the turn per swing is ``TURN_STEP_MAX_DEG`` (params/config.py, from the
-hip yaw's range).
+(planning/reach.py), and sideways no faster than ``SIDEWAYS_WALKED_M_S`` (measured); the turn
+per swing is ``TURN_STEP_MAX_DEG`` (params/config.py, from the hip yaw's range).
 """
 
 from __future__ import annotations
@@ -35,8 +36,14 @@ from compliant_walk.controller.interface.enums import LEFT, Foot
 from compliant_walk.controller.params.config import TURN_STEP_MAX_DEG, GaitParams
 from compliant_walk.controller.params.footsteps import BACKWARD_STEP_M, rotate_xy
 from compliant_walk.controller.params.gait_region import RANGES
+from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.errors import ConfigError
 
+# the fastest sideways command that walked, per mode [m/s]: the leg's reach alone allows
+# 0.262 m/s in the dynamic gait, but 0.24 m/s from standing fell at the third step and 0.26
+# m/s after walking forward at the sixth; 0.22 m/s walks (so does 0.2 m/s with the mass x 0.9
+# and x 1.1 or 0.003 rad of encoder noise)
+SIDEWAYS_WALKED_M_S = {GaitMode.DYNAMIC: 0.22}
 HORIZON_SWINGS = 4  # swings planned ahead at each replanning (the DCM ends at rest after them)
 ZERO_EPS = 1e-9
 COMMAND_NAMES = ("vx_m_s", "vy_m_s", "yaw_rate_deg_s")
@@ -68,7 +75,8 @@ class VelocityCommand:
 class Reach:
     """What the swing leg reaches (planning/reach.py's LegGeometry ``legs``): the CoM
     ``com_height_m`` high, ``forward_m`` ahead of and ``inward_m`` in from the stance sole, the
-    knee bent at least ``knee_min_deg`` at touchdown; steps of ``step_s`` [s], ``step_width_m`` wide."""
+    knee bent at least ``knee_min_deg`` at touchdown; steps of ``step_s`` [s], a sideways walk's
+    narrowest stance ``narrow_m`` [m] (:func:`narrowest_stance_m`)."""
 
     legs: object
     com_height_m: float
@@ -76,7 +84,7 @@ class Reach:
     forward_m: float
     inward_m: float
     step_s: float
-    step_width_m: float
+    narrow_m: float
 
     def widest_m(self, vx_m_s: float) -> float:
         """The widest stance [m] at forward speed ``vx_m_s`` [m/s] (a foothold behind counts as under the hip)."""
@@ -85,7 +93,7 @@ class Reach:
 
     def sideways_m_s(self, vx_m_s: float) -> float:
         """The largest |vy| [m/s] whose wide foothold the leg reaches at ``vx_m_s``."""
-        return max(0.0, self.widest_m(vx_m_s) - self.step_width_m) / (2.0 * self.step_s)
+        return max(0.0, self.widest_m(vx_m_s) - self.narrow_m) / (2.0 * self.step_s)
 
 
 @dataclass(frozen=True)
@@ -137,6 +145,12 @@ def widest_stance_m(legs, com_height_m: float, knee_min_deg: float, inward_m: fl
     return (math.sqrt(room) if room > 0.0 else 0.0) + inward_m + legs.hip_half_width_m
 
 
+def narrowest_stance_m(gait: GaitParams) -> float:
+    """The narrowest stance [m] of a sideways walk: the narrowest step width the gait walks
+    (params/gait_region.py), at most its own."""
+    return min(gait.step_width_m, RANGES[gait.mode]["step_width"][0])
+
+
 def command_limits(gait: GaitParams, widest_m: float, reach: Reach | None = None) -> CommandLimits:
     """The limits of a command to ``gait`` (its mode's longest forward and backward steps, its
     step width and timing; ``widest_m`` the widest stance, :func:`widest_stance_m`; ``reach``
@@ -144,7 +158,8 @@ def command_limits(gait: GaitParams, widest_m: float, reach: Reach | None = None
     step_s = gait.cycle_s
     forward = RANGES[gait.mode]["step_length"][1]
     backward = BACKWARD_STEP_M.get(gait.mode, abs(RANGES[gait.mode]["step_length"][0]))
-    sideways = max(0.0, widest_m - gait.step_width_m) / (2.0 * step_s)
+    sideways = max(0.0, widest_m - narrowest_stance_m(gait)) / (2.0 * step_s)
+    sideways = min(sideways, SIDEWAYS_WALKED_M_S.get(gait.mode, math.inf))
     return CommandLimits(forward / step_s, backward / step_s, sideways, TURN_STEP_MAX_DEG / step_s, reach)
 
 
@@ -159,17 +174,22 @@ def plan_swings(stance_xy, stance_yaw_rad: float, stance: Foot, command: Velocit
         swings = 1
     x, y, yaw, foot = float(stance_xy[0]), float(stance_xy[1]), float(stance_yaw_rad), stance
     positions, yaws, sides = [], [], []
+    narrow = narrowest_stance_m(gait)
+    turn = math.radians(command.yaw_rate_deg_s * step_s)
     for _ in range(swings):
-        side = 1.0 if foot == LEFT else -1.0
-        ox, oy = rotate_xy(0.0, side * half, yaw)
-        mx, my = x - ox, y - oy  # the midpoint the stance foot stands beside
         swing = foot.other
-        # the foot on the side of the sideways motion steps out; the other closes in
-        lateral = 2.0 * command.vy_m_s * step_s if (command.vy_m_s > 0.0) == (swing == LEFT) else 0.0
-        dx, dy = rotate_xy(command.vx_m_s * step_s, lateral, yaw)
-        mx, my, yaw = mx + dx, my + dy, yaw + math.radians(command.yaw_rate_deg_s * step_s)
-        ox, oy = rotate_xy(0.0, (half if swing == LEFT else -half), yaw)
-        x, y, foot = mx + ox, my + oy, swing
+        if command.vy_m_s != 0.0:  # sideways: from the stance foot, the stance narrow or stepped out
+            leads = (command.vy_m_s > 0.0) == (swing == LEFT)
+            width = narrow + (2.0 * abs(command.vy_m_s) * step_s if leads else 0.0)
+            dx, dy = rotate_xy(command.vx_m_s * step_s, width if swing == LEFT else -width, yaw + 0.5 * turn)
+            x, y, yaw = x + dx, y + dy, yaw + turn
+        else:  # about the midpoint the stance foot stands beside, the feet step_width apart
+            ox, oy = rotate_xy(0.0, half if foot == LEFT else -half, yaw)
+            dx, dy = rotate_xy(command.vx_m_s * step_s, 0.0, yaw)
+            mx, my, yaw = x - ox + dx, y - oy + dy, yaw + turn
+            ox, oy = rotate_xy(0.0, half if swing == LEFT else -half, yaw)
+            x, y = mx + ox, my + oy
+        foot = swing
         positions.append((x, y, 0.0))
         yaws.append(yaw)
         sides.append(swing)
