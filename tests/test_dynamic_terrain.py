@@ -1,4 +1,4 @@
-"""The dynamic gait on terrain, blind: ``step-up-dynamic`` (3 cm) and ``rocker-across-dynamic`` (5 deg).
+"""The dynamic gait on terrain, blind: ``step-up-dynamic`` (3 cm), ``step-down-dynamic`` (5 cm), ``rocker-across-dynamic``.
 
 What is asserted is what was measured to work (README, docs/design.md "Dynamic gait on
 terrain"): the step-up walk ends standing on the platform, judged by true heights (every
@@ -42,6 +42,24 @@ def test_the_dynamic_walk_up_a_blind_3_cm_step_ends_standing_on_the_platform():
     assert np.asarray(log["corner_force_true"])[-1].min() >= CORNER_LOAD_MIN_N
     com = np.asarray(log["com_true_world"])
     assert abs(com[-1, 2] - com[0, 2] - platform) <= COM_RISE_TOL_M
+
+
+def test_the_dynamic_walk_down_a_blind_5_cm_step_with_0_3_m_steps_ends_standing_on_the_lower_floor():
+    """``step-down-dynamic``: every sole corner at the lower floor's -5 cm within 3 mm, 5 cm
+    beyond the edge, loaded (>= 20 N); the true CoM down by 5 cm within 1 cm."""
+    scenario = load_scenario("step-down-dynamic")
+    step = scenario.terrain.step
+    assert scenario.gait.mode == "dynamic" and step.height == -0.05 and scenario.gait.step_length_m == 0.3
+    result = simulate(scenario)
+    assert result.error is None and not result.fell, result.fall_time
+    assert result.steps_completed == scenario.gait.steps
+    log = result.log
+    corners = np.asarray(log["corner_pos_world"])[-1]
+    assert np.abs(corners[:, 2] - step.height).max() <= HEIGHT_TOL_M, corners[:, 2]
+    assert corners[:, 0].min() >= step.position + BEYOND_EDGE_M
+    assert np.asarray(log["corner_force_true"])[-1].min() >= CORNER_LOAD_MIN_N
+    com = np.asarray(log["com_true_world"])
+    assert abs(com[-1, 2] - com[0, 2] - step.height) <= COM_RISE_TOL_M
 
 
 def test_the_dynamic_walk_across_a_blind_rocker_board_tips_it_and_walks_off_its_far_end():
