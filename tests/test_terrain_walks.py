@@ -21,7 +21,7 @@ from compliant_walk.errors import ConfigError
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.sim.closed_loop import simulate
 
-HEIGHT_TOL_M = 0.015  # the controller's ground height under a foot, against the truth (ramp-down: 1.3 cm by its 4th)
+HEIGHT_TOL_M = 0.01   # the controller's ground height under a foot, against the truth
 SLOPE_TOL_DEG = 0.5   # its slope along x
 
 
@@ -39,7 +39,8 @@ def test_the_sole_plane_of_corners_on_a_slope_is_that_slope() -> None:
 
 def test_the_ground_estimate_chains_the_step_between_the_feet_at_each_lift_off() -> None:
     """Left lands 10 cm up on a 5 deg slope (the right still on the start's ground): once the
-    left carries a quarter of the load, at the next lift-off its ground is 0.1 m up, 5 deg."""
+    left carries a quarter of the load and is at rest, at the next lift-off its ground is
+    0.1 m up, 5 deg, from the corners of that cycle."""
     g = GroundEstimate()
     both = np.vstack([corners(0.3, 0.0), corners(0.0, 0.0)])
     landed = np.vstack([corners(0.3, -0.6), corners(0.0, -0.7)])  # in G: 0.1 m apart
@@ -57,8 +58,8 @@ def test_the_ground_estimate_chains_the_step_between_the_feet_at_each_lift_off()
 
 @pytest.mark.parametrize(("name", "steps"), [("stairs-up", 4), ("ramp-up", 5), ("ramp-down", 5)])
 def test_the_controllers_ground_under_each_foot_follows_the_terrain_blind(name: str, steps: int) -> None:
-    """Every landed foot's ground height within 1.5 cm and its slope along x within 0.5 deg of
-    the plane through its true corners; the walk does not fall, and its last estimate is
+    """Every landed foot's ground height within 1 cm of the terrain's under its sole centre and
+    its slope along x within 0.5 deg of the plane through its true corners; the walk does not fall, and its last estimate is
     off level ground (the terrain was reached)."""
     result = simulate(load_scenario(name).with_steps(steps))
     assert not result.fell and result.error is None

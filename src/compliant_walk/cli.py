@@ -245,7 +245,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="also write video.mp4 (30 fps, camera following the robot; needs imageio-ffmpeg)")
     run.set_defaults(func=cmd_run)
     rep = sub.add_parser("reproduce", help="run the paper's experiments (III-A, III-B, III-C) and write report.md",
-                         description="Run level, rocker-across, rocker-along and rocker-along-static, write "
+                         description="Run level, rocker-across, rocker-along, rocker-along-static and "
+                         "rocker-along-static-time (the paper's touchdown timing), write "
                          "each one's outputs into DIR/<scenario>/ and DIR/report.md: every figure and a table, "
                          "paper against ours. Exit 0: all ran (a fall is a result); 1: a run failed.")
     rep.add_argument("--out", default=None, metavar="DIR",

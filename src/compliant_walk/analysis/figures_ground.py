@@ -64,19 +64,24 @@ def touchdowns(log: Log) -> list[tuple[int, int, int]]:
 
 def ground_truth_and_estimate(log: Log) -> np.ndarray:
     """(n, 9) per estimate: foot, time [s] and true sole x [m] where it was measured, then the
-    estimated and the true height [m], slope along x [deg] and slope along y [deg]. The truth:
-    the plane through the foot's true corners at the same instant, its height from the
-    start's soles."""
+    estimated and the true height [m], slope along x [deg] and slope along y [deg]. The true
+    height: the terrain's under the sole centre (``terrain_profile`` on the foot's line; where
+    the log has none, the true corners' mean), from the start's; the true slopes: the plane
+    through the foot's true corners at the same instant."""
     est = np.asarray(log["ground_estimate"], dtype=float)
     corners = np.asarray(log["corner_pos_world"], dtype=float)
     t = np.asarray(log["time"], dtype=float)
-    z0 = float(corners[0, :, 2].mean())
+    profile = np.asarray(log["terrain_profile"], dtype=float) if "terrain_profile" in log else None
+    z0 = 0.0 if profile is not None else float(corners[0, :, 2].mean())
     rows = []
     for foot, i, m in touchdowns(log):
         sole = corners[m, CORNERS_PER_FOOT * foot:CORNERS_PER_FOOT * (foot + 1)]
         true_z, true_sx, true_sy = sole_plane(sole)
+        x = float(sole[:, 0].mean())
+        if profile is not None:
+            true_z = float(np.interp(x, profile[:, 0], profile[:, 1 + foot]))
         e = est[i, foot]
-        rows.append((foot, t[m], float(sole[:, 0].mean()), e[0], true_z - z0, e[1], true_sx, e[2], true_sy))
+        rows.append((foot, t[m], x, e[0], true_z - z0, e[1], true_sx, e[2], true_sy))
     return np.array(rows, dtype=float).reshape(-1, 9)
 
 
