@@ -10,12 +10,9 @@ values: a stacked ``np.matmul`` runs the same inner product per row as the 1-D o
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from compliant_walk.controller.controller import CompliantWalkController
-from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.swing.ground_estimate import GroundEstimate
 from compliant_walk.plant.plant import TRUTH_COM, TRUTH_CORNERS, TRUTH_FORCE, MujocoPlant
 from compliant_walk.sim.run_log import RunLog
@@ -68,6 +65,8 @@ class LoopLog:
             self.snapshots[k][0] = v
         self.board, self.uneven = "board_angle_deg" in self.cols, "sole_rpy_deg" in self.cols
         self.ground = GroundEstimate()  # the controller's kinematics' ground under each foot (uneven ground only)
+        if self.uneven:  # the true foot rotations, turned into roll, pitch, yaw a block at a time
+            self.stage["foot_rot"] = np.zeros((BLOCK_ROWS, 2, 3, 3))
         self.dcm = controller.dcm if "dcm_desired" in self.cols else None
         if self.dcm is not None:  # the dynamic gait's DCM, in G, derived into S a block at a time
             self.stage.update({k: np.zeros((BLOCK_ROWS, 3)) for k in ("dcm_desired_g", "dcm_estimated_g")})
@@ -98,7 +97,7 @@ class LoopLog:
         if self.board:
             c["board_angle_deg"][r] = self.plant.board_angle_deg()
         if self.uneven:
-            c["sole_rpy_deg"][r] = _rpy_deg(self.plant.foot_rotations())
+            stage["foot_rot"][j] = self.plant.foot_rotations()
             c["ground_estimate"][r] = self.ground.update(time_s, diag.support, diag.corners_g,
                                                           diag.corner_force_desired)
         if self.dcm is not None:
@@ -116,8 +115,10 @@ class LoopLog:
             numbers = np.array(self.numbers[:k], dtype=np.float64)  # exact: integers below 2**53
             staged = {key: v[:k] for key, v in self.stage.items()}
             shots = {key: v[:k + 1] for key, v in self.snapshots.items()}
-            _derive(self.cols, slice(start - self.base, end - self.base), staged, shots, numbers, self.substeps,
-                    (self.q_order, self.qd_order))
+            rows = slice(start - self.base, end - self.base)
+            _derive(self.cols, rows, staged, shots, numbers, self.substeps, (self.q_order, self.qd_order))
+            if "foot_rot" in staged:
+                self.cols["sole_rpy_deg"][rows] = _rpy_deg(staged["foot_rot"])
             self.log.rows = end
             self.numbers.clear()
             for v in self.snapshots.values():  # the next block's first row starts from the last snapshot
@@ -193,6 +194,10 @@ def _divide(num: np.ndarray, den: np.ndarray, ok: np.ndarray) -> np.ndarray:
     return out
 
 
-def _rpy_deg(rot: np.ndarray) -> list[tuple[float, float, float]]:
-    """Roll, pitch, yaw [deg] of each of (k, 3, 3) rotation matrices (Rz Ry Rx)."""
-    return [tuple(math.degrees(a) for a in matrix_to_rpy(r)) for r in rot]
+def _rpy_deg(rot: np.ndarray) -> np.ndarray:
+    """Roll, pitch, yaw [deg] of (..., 3, 3) rotation matrices (Rz Ry Rx), as
+    ``kernels.rotations.matrix_to_rpy`` computes each."""
+    pitch = np.arcsin(np.clip(-rot[..., 2, 0], -1.0, 1.0))
+    roll = np.arctan2(rot[..., 2, 1], rot[..., 2, 2])
+    yaw = np.arctan2(rot[..., 1, 0], rot[..., 0, 0])
+    return np.degrees(np.stack([roll, pitch, yaw], axis=-1))
