@@ -11,7 +11,7 @@ The robot's own geoms are kept for the picture only (they do not collide).
 
 from __future__ import annotations
 
-import re
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
@@ -19,13 +19,35 @@ import mujoco
 import numpy as np
 
 from compliant_walk.errors import ConfigError
+from compliant_walk.robot.conventions import Conventions, apply_conventions
 from compliant_walk.robot.description import RobotDescription
+from compliant_walk.robot.frames import reroot
+from compliant_walk.robot.import_fixes import compile_repaired, read_spec
 from compliant_walk.robot.robot_names import CORNER_KINDS, SIDES, RobotNames
+from compliant_walk.robot.sole import frame_corners, rectangle
 
 CONTACT_RADIUS_M = 0.01   # the corner spheres (as TaeMu's)
 SOLE_BOX_GAP_M = 0.003    # the sole box sits this far above the sole plane (as TaeMu's): for edges
 CONTACT_FRICTION = (1.0, 0.005, 0.0001)
-_URDF_COMPILER = '<mujoco><compiler strippath="false" fusestatic="false" discardvisual="false"/></mujoco>'
+
+
+@dataclass(frozen=True)
+class ImportedRobot:
+    """A description made into the model form (module docstring), and what it took.
+
+    Attributes:
+        spec: the robot's MjSpec with the file's geoms (copy it before changing it).
+        names: the names the plant and the controller look up.
+        fixes: one line per repair made to the file (meshes, inertias, the root, ...).
+        conventions: the frames and axis signs found and made conventional.
+        notes: what was derived (the sole size) and warnings.
+    """
+
+    spec: mujoco.MjSpec
+    names: RobotNames
+    fixes: tuple[str, ...]
+    conventions: Conventions
+    notes: tuple[str, ...]
 
 
 def robot_spec(desc: RobotDescription, visual: bool = True) -> mujoco.MjSpec:
@@ -33,10 +55,33 @@ def robot_spec(desc: RobotDescription, visual: bool = True) -> mujoco.MjSpec:
     ``visual``: keep the file's own geoms (for pictures; the controller's model drops them)."""
     if desc.prepared:
         return mujoco.MjSpec.from_file(desc.file)
-    spec = _read(desc)
-    first = spec.compile()  # joint limits and efforts as the compiler read them
+    spec = imported_robot(desc).spec.copy()
+    spec.compiler.discardvisual = not visual  # the file's geoms collide with nothing: only pictures need them
+    return spec
+
+
+@lru_cache(maxsize=16)
+def imported_robot(desc: RobotDescription) -> ImportedRobot:
+    """``desc``'s file read, repaired, made conventional and given the soles, IMU, motors,
+    sensors and floor (cached: a description is imported once per process)."""
+    fixes: list[str] = []
+    notes: list[str] = []
+    spec = read_spec(desc, fixes)
+    first = compile_repaired(spec, desc, fixes)  # joint limits and efforts as the compiler read them
     _check_names(desc, first)
+    _check_tree(desc, first)
     names = _names_in(desc, first)
+    for joint in list(spec.joints):  # a free joint elsewhere (the file's root) goes: the trunk gets one
+        if joint.type == mujoco.mjtJoint.mjJNT_FREE and joint.parent.name != desc.trunk:
+            spec.delete(joint)
+    _hold_joints(spec, desc, first)
+    try:
+        moved = reroot(spec, desc.trunk)
+    except ValueError as exc:
+        raise ConfigError(f"the trunk {desc.trunk!r} cannot be made the floating base: {exc}", key="trunk",
+                          source=desc.source) from None
+    if moved:
+        fixes.append(f"trunk {desc.trunk!r} made the root (it was below {moved[-1]!r}); {', '.join(moved)} fixed to it")
     trunk = spec.body(desc.trunk)
     if not any(j.type == mujoco.mjtJoint.mjJNT_FREE for j in trunk.joints):
         for joint in list(trunk.joints):
@@ -44,56 +89,72 @@ def robot_spec(desc: RobotDescription, visual: bool = True) -> mujoco.MjSpec:
         trunk.add_freejoint(name=names.root_joint)
     else:
         next(j for j in trunk.joints if j.type == mujoco.mjtJoint.mjJNT_FREE).name = names.root_joint
-    _hold_joints(spec, desc, first)
+    conv = apply_conventions(spec, desc.trunk, desc.legs)
+    posed = spec.copy().compile()  # the conventional frames
+    corners = _sole_corners(desc, posed, conv, notes)
     for geom in spec.geoms:
         geom.contype, geom.conaffinity, geom.group = 0, 0, 1
     for joint in desc.legs:
         j = spec.joint(joint)
         j.armature, j.damping = desc.joint_armature, [desc.joint_damping, 0.0, 0.0]
-    _add_soles(spec, desc, first, names)
-    _add_imu(spec, desc, first, names)
+    _add_soles(spec, corners, names)
+    _add_imu(spec, desc, names)
     _add_motors_and_sensors(spec, desc, first, names)
     _add_floor(spec, names)
     spec.compiler.fusestatic = True  # held bodies into their parents: fewer bodies to pose each cycle
-    spec.compiler.discardvisual = not visual  # the file's geoms collide with nothing: only pictures need them
     spec.option.timestep = 0.001
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    return spec
+    try:
+        spec.copy().compile()
+    except ValueError as exc:
+        raise ConfigError(f"{Path(desc.file).name} does not compile in MuJoCo once adapted: {exc}", key="file",
+                          source=desc.source) from None
+    return ImportedRobot(spec=spec, names=names, fixes=tuple(fixes), conventions=conv,
+                         notes=tuple(conv.warnings) + tuple(notes))
 
 
-@lru_cache(maxsize=16)
 def robot_names(desc: RobotDescription) -> RobotNames:
     """The names of ``desc``'s model (checked against the file); the feet are the bodies of the ankle-roll joints."""
     if desc.prepared:
         return RobotNames()
-    model = _read(desc).compile()
-    _check_names(desc, model)
-    return _names_in(desc, model)
+    return imported_robot(desc).names
 
 
 def check_robot(desc: RobotDescription) -> None:
-    """Raise the ConfigError of the first name in ``desc`` that its file lacks (compiles the file)."""
+    """Raise the ConfigError of the first problem in ``desc`` or its file (imports the file)."""
     robot_names(desc)
+
+
+def _check_tree(desc: RobotDescription, model: mujoco.MjModel) -> None:
+    """Every leg joint hangs below the trunk."""
+    trunk = model.body(desc.trunk).id
+    for joint in desc.legs:
+        body = int(model.jnt_bodyid[model.joint(joint).id])
+        while body > 0 and body != trunk:
+            body = int(model.body_parentid[body])
+        if body != trunk:
+            raise ConfigError(f"the leg joint {joint!r} is not below the trunk {desc.trunk!r}: name the body the legs "
+                              "hang from", key="trunk", source=desc.source)
+
+
+def _sole_corners(desc: RobotDescription, model: mujoco.MjModel, conv: Conventions, notes: list[str]) -> list[np.ndarray]:
+    """Each foot's (4, 3) corners in its (conventional) body frame."""
+    if desc.sole_frames:
+        return frame_corners(desc, model, desc.legs, notes)
+    out = []
+    for side in range(2):
+        points = _corner_points(desc, model, side)
+        if not desc.corners and side in conv.foot_turns:  # a rectangle given in the file's foot frame
+            points = points @ conv.foot_turns[side]
+            lo, hi = points.min(axis=0), points.max(axis=0)
+            points = rectangle(0.5 * (lo + hi), hi[0] - lo[0], hi[1] - lo[1])
+        out.append(points)
+    return out
 
 
 def _names_in(desc: RobotDescription, model: mujoco.MjModel) -> RobotNames:
     feet = tuple(model.body(int(model.jnt_bodyid[model.joint(desc.legs[6 * s + 5]).id])).name for s in range(2))
     return RobotNames(joints=desc.legs, trunk_body=desc.trunk, foot_bodies=feet)
-
-
-def _read(desc: RobotDescription) -> mujoco.MjSpec:
-    try:
-        if not desc.is_urdf:
-            return mujoco.MjSpec.from_file(desc.file)
-        text = Path(desc.file).read_text()
-        for package, folder in desc.packages:
-            text = text.replace(f"package://{package}/", f"{folder}/")
-        text, count = re.subn(r"(<robot\b[^>]*>)", lambda m: m.group(1) + _URDF_COMPILER, text, count=1)
-        if not count:
-            raise ValueError("no <robot> element")
-        return mujoco.MjSpec.from_string(text)
-    except (ValueError, OSError) as exc:
-        raise ConfigError(f"{desc.file} does not compile in MuJoCo: {exc}", key="file", source=desc.source) from None
 
 
 def _names(model: mujoco.MjModel, obj: mujoco.mjtObj, count: int) -> list[str]:
@@ -180,10 +241,10 @@ def _corner_points(desc: RobotDescription, model: mujoco.MjModel, side: int) -> 
     return np.array([[cx + sx * hx, cy + sy * hy, cz] for sx, sy in (signs[k] for k in CORNER_KINDS)])
 
 
-def _add_soles(spec: mujoco.MjSpec, desc: RobotDescription, model: mujoco.MjModel, names: RobotNames) -> None:
+def _add_soles(spec: mujoco.MjSpec, soles: list[np.ndarray], names: RobotNames) -> None:
     for s, side in enumerate(SIDES):
         foot = spec.body(names.foot_bodies[s])
-        corners = _corner_points(desc, model, s)
+        corners = soles[s]
         centre = corners.mean(axis=0)
         for kind, point in zip(CORNER_KINDS, corners, strict=True):
             foot.add_site(name=f"{side}_sole_{kind}", pos=point, size=[0.005, 0, 0])
@@ -212,7 +273,7 @@ def _frame_in_trunk(model: mujoco.MjModel, trunk: int, body: int, pos: np.ndarra
     return rot_t.T @ (world_pos - data.xpos[trunk]), rel_quat
 
 
-def _add_imu(spec: mujoco.MjSpec, desc: RobotDescription, model: mujoco.MjModel, names: RobotNames) -> None:
+def _add_imu(spec: mujoco.MjSpec, desc: RobotDescription, names: RobotNames) -> None:
     """The IMU site on the trunk, where the description's site or body is (at the held angles)."""
     held = _compiled_held(spec)
     trunk = held.body(desc.trunk).id

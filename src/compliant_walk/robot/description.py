@@ -25,7 +25,7 @@ ROBOT_DATA_PACKAGE = "example-robot-data"
 ROBOT_DATA_PLACEHOLDER = "{example-robot-data}"  # in a path: that package's share/example-robot-data folder
 KEYS = ("name", "file", "trunk", "imu", "com_height", "joint_armature", "joint_damping", "legs", "sole", "hold",
         "torque_limits", "packages")
-SOLE_KEYS = ("length", "width", "centre", "corners")
+SOLE_KEYS = ("length", "width", "centre", "corners", "left", "right")
 
 
 @dataclass(frozen=True)
@@ -52,9 +52,12 @@ class RobotDescription:
         legs: (12,) left leg then right leg: hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle roll.
         trunk: the floating-base body.
         imu: a site or body whose frame the IMU takes (mounted on the trunk or on a held body).
-        sole: the sole rectangle, or None when ``corners`` names four sites per foot.
+        sole: the sole rectangle, or None when ``corners`` names four sites per foot (or
+            ``sole_frames`` are given without a length and width: measured on the feet).
         corners: ((left 4), (right 4)) corner sites in the order front-left, front-right,
             back-right, back-left, or () with ``sole``.
+        sole_frames: (left, right) a body or site on each sole plane (the sole is centred on
+            it when ``sole`` gives the size, else on the foot's collision geometry), or ().
         hold: (joint, angle [rad]) of the joints held fixed; every other joint that is not a
             leg joint is held at 0.
         torque_limits_nm: (joint, limit [N m]) replacing the file's effort limit.
@@ -73,6 +76,7 @@ class RobotDescription:
     imu: str = taemu.IMU_SITE
     sole: SoleRect | None = None
     corners: tuple[tuple[str, ...], ...] = ()
+    sole_frames: tuple[str, ...] = ()
     hold: tuple[tuple[str, float], ...] = ()
     torque_limits_nm: tuple[tuple[str, float], ...] = ()
     com_height_m: float | None = None
@@ -155,7 +159,7 @@ def description_from_dict(data: dict[str, Any], source: str | None, folder: Path
     if not Path(file).is_file():
         raise err(f"no such file {file!r}", "file")
     legs = _legs(data["legs"], source)
-    corners, sole = _sole(data["sole"], source)
+    corners, sole, sole_frames = _sole(data["sole"], source)
     hold = tuple((str(j), _number(v, f"hold.{j}", source, -6.3, 6.3)) for j, v in _mapping(data, "hold", source).items())
     limits = tuple((str(j), _number(v, f"torque_limits.{j}", source, 0.0, 1e5, lo_open=True))
                    for j, v in _mapping(data, "torque_limits", source).items())
@@ -172,7 +176,8 @@ def description_from_dict(data: dict[str, Any], source: str | None, folder: Path
     com = data.get("com_height")
     return RobotDescription(
         name=name, file=file, legs=legs, trunk=_string(data["trunk"], "trunk", source),
-        imu=_string(data.get("imu", taemu.IMU_SITE), "imu", source), sole=sole, corners=corners, hold=hold,
+        imu=_string(data.get("imu", taemu.IMU_SITE), "imu", source), sole=sole, corners=corners,
+        sole_frames=sole_frames, hold=hold,
         torque_limits_nm=limits, com_height_m=None if com is None else _number(com, "com_height", source, 0.2, 2.0),
         joint_armature=_number(data.get("joint_armature", 0.05), "joint_armature", source, 0.0, 10.0),
         joint_damping=_number(data.get("joint_damping", 0.2), "joint_damping", source, 0.0, 100.0),
@@ -224,7 +229,7 @@ def _legs(value: Any, source: str | None) -> tuple[str, ...]:
     return legs
 
 
-def _sole(value: Any, source: str | None) -> tuple[tuple[tuple[str, ...], ...], SoleRect | None]:
+def _sole(value: Any, source: str | None) -> tuple[tuple[tuple[str, ...], ...], SoleRect | None, tuple[str, ...]]:
     if not isinstance(value, dict):
         raise ConfigError("expected a table [sole]", key="sole", source=source)
     for key in value:
@@ -232,18 +237,33 @@ def _sole(value: Any, source: str | None) -> tuple[tuple[tuple[str, ...], ...], 
             raise ConfigError(f"unknown key. Valid keys: {', '.join(SOLE_KEYS)}", key=f"sole.{key}", source=source)
     if "corners" in value:
         if len(value) != 1:
-            raise ConfigError("give either corners or length, width and centre", key="sole", source=source)
+            raise ConfigError("give either corners, or left and right (sole frames), or length, width and centre",
+                              key="sole", source=source)
         corners = value["corners"]
         if not isinstance(corners, dict) or set(corners) != set(taemu.SIDES):
             raise ConfigError("expected a table with keys left and right, each four sites (front-left, front-right, "
                               "back-right, back-left)", key="sole.corners", source=source)
-        return tuple(_joint_list(corners[s], f"sole.corners.{s}", source, 4) for s in taemu.SIDES), None
+        return tuple(_joint_list(corners[s], f"sole.corners.{s}", source, 4) for s in taemu.SIDES), None, ()
+    if "left" in value or "right" in value:
+        frames = tuple(_string(value.get(s), f"sole.{s}", source) for s in taemu.SIDES)
+        if "centre" in value:
+            raise ConfigError("the sole is centred by its frames: give no centre with left and right", key="sole.centre",
+                              source=source)
+        if ("length" in value) != ("width" in value):
+            raise ConfigError("give both length and width, or neither (measured on the feet' collision geometry)",
+                              key="sole.width" if "length" in value else "sole.length", source=source)
+        if "length" not in value:
+            return (), None, frames
+        return (), SoleRect(length_m=_number(value["length"], "sole.length", source, 0.02, 1.0),
+                            width_m=_number(value["width"], "sole.width", source, 0.02, 1.0),
+                            centre_m=(0.0, 0.0, 0.0)), frames
     for key in ("length", "width", "centre"):
         if key not in value:
-            raise ConfigError("required key missing (or give corners)", key=f"sole.{key}", source=source)
+            raise ConfigError("required key missing (or give corners, or left and right sole frames)",
+                              key=f"sole.{key}", source=source)
     centre = value["centre"]
     if not isinstance(centre, list) or len(centre) != 3:
         raise ConfigError(f"expected 3 numbers [m], got {centre!r}", key="sole.centre", source=source)
     return (), SoleRect(length_m=_number(value["length"], "sole.length", source, 0.02, 1.0),
                         width_m=_number(value["width"], "sole.width", source, 0.02, 1.0),
-                        centre_m=tuple(_number(c, "sole.centre", source, -1.0, 1.0) for c in centre))
+                        centre_m=tuple(_number(c, "sole.centre", source, -1.0, 1.0) for c in centre)), ()

@@ -16,6 +16,7 @@ from typing import Protocol
 import numpy as np
 
 from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
+from compliant_walk.controller.params.robot_defaults import fall_trunk_height_m, safety_limits
 from compliant_walk.controller.safety.safe_mode import SafeReason
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.ground import terrain_builder
@@ -100,7 +101,9 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     commands = tuple(scenario.commands)  # [[command]]: given to the controller at their times
     controller = CompliantWalkController(scenario.gait, scenario.controller, model=load_robot_model(scenario.robot),
                                          control_period_s=sim.control_period, robot=robot_names(scenario.robot),
-                                         steerable=bool(commands))
+                                         steerable=bool(commands),
+                                         limits=safety_limits(scenario.robot))
+    fall_height = fall_trunk_height_m(scenario.robot)
     if on_controller:
         on_controller(controller)
     if watcher is not None:
@@ -134,7 +137,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
                 controller.command(*commands[next_command].velocity)
                 next_command += 1
                 next_command_s = commands[next_command].time if next_command < len(commands) else math.inf
-            fallen = _fallen(plant.trunk_pose(), ground_z)
+            fallen = _fallen(plant.trunk_pose(), ground_z, fall_height)
             t0 = clock()
             torque = controller.step(reading)
             elapsed_us = (clock() - t0) * 1e-3
@@ -180,12 +183,13 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     return result
 
 
-def _fallen(base: list[float], ground_z: float = 0.0) -> bool:
-    """The trunk (position, quaternion wxyz) is below FALL_TRUNK_HEIGHT_M above ``ground_z``
-    (the terrain's lowest point) or tilted more than FALL_TILT_DEG."""
+def _fallen(base: list[float], ground_z: float = 0.0, height_m: float = FALL_TRUNK_HEIGHT_M) -> bool:
+    """The trunk (position, quaternion wxyz) is below ``height_m`` (the robot's:
+    robot_defaults.fall_trunk_height_m) above ``ground_z`` (the terrain's lowest point) or
+    tilted more than FALL_TILT_DEG."""
     _, _, z, _, x, y, _ = base
     up_z = 1.0 - 2.0 * (x * x + y * y)  # z component of the trunk's z axis: cos(tilt)
-    return z - ground_z < FALL_TRUNK_HEIGHT_M or up_z < COS_FALL_TILT
+    return z - ground_z < height_m or up_z < COS_FALL_TILT
 
 
 def _metadata(scenario, controller) -> dict[str, np.ndarray]:

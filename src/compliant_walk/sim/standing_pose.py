@@ -12,6 +12,19 @@ from compliant_walk.controller.swing.differential_ik import leg_ik
 from compliant_walk.robot import names, require_id
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
+SHIPPED_TRUNK_START_M = 0.78  # the shipped robot's first guess of the trunk height above the soles [m]
+REACH_FRACTION = 0.99         # a first guess at most this fraction of the straight-leg trunk height
+
+
+def straight_trunk_height_m(model: mujoco.MjModel, robot: RobotNames) -> float:
+    """The trunk's height above the sole centres with the legs straight (the zero pose), trunk level [m]."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = model.qpos0
+    data.qpos[:3], data.qpos[3:7] = 0.0, (1.0, 0.0, 0.0, 0.0)
+    mujoco.mj_kinematics(model, data)
+    soles = [data.site_xpos[require_id(model, mujoco.mjtObj.mjOBJ_SITE, robot.sole_centre_sites[s])] for s in names.SIDES]
+    return float(-np.mean([p[2] for p in soles]))
+
 
 def standing_pose(model: mujoco.MjModel, step_width_m: float, com_height_m: float,
                   iterations: int = 40, robot: RobotNames = TAEMU_NAMES) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -23,7 +36,10 @@ def standing_pose(model: mujoco.MjModel, step_width_m: float, com_height_m: floa
     trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, robot.trunk_body)
     qpos_adr = [model.jnt_qposadr[require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in robot.joints]
     iks = [leg_ik(model, side, robot) for side in names.SIDES]
-    z_trunk, x_feet = 0.78, 0.0
+    # the first guess: the shipped robot's, or lower where straight legs do not reach it
+    z_trunk = SHIPPED_TRUNK_START_M if robot == TAEMU_NAMES else min(SHIPPED_TRUNK_START_M,
+                                                                     REACH_FRACTION * straight_trunk_height_m(model, robot))
+    x_feet = 0.0
     joints = np.zeros(12)
     for _ in range(iterations):
         for side, ik in enumerate(iks):

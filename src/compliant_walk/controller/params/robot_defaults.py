@@ -17,7 +17,7 @@ win. The TaeMu scenarios use the shipped defaults as they are.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import mujoco
@@ -26,6 +26,7 @@ import numpy as np
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.params.presets import MODE_GAIT, STATIC_GAIT, controller_defaults, gait_defaults
+from compliant_walk.controller.safety.sensor_check import SafetyLimits
 from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
 from compliant_walk.robot.description import TAEMU, RobotDescription
@@ -156,3 +157,24 @@ def scaled_defaults(desc: RobotDescription) -> tuple[dict[str, float], dict[str,
         "corner_force_floor_n": r(cfg.forces.corner_floor_n * mu, 1),
     }
     return scaled_gait, scaled_controller
+
+
+SHIPPED_FALL_TRUNK_HEIGHT_M = 0.45  # the simulation's fall check on the shipped robot: trunk origin above the floor
+
+
+def fall_trunk_height_m(desc: RobotDescription) -> float:
+    """The trunk height [m] below which the simulation declares a fall: the shipped robot's,
+    times the leg length over TaeMu's."""
+    if desc.prepared:
+        return SHIPPED_FALL_TRUNK_HEIGHT_M
+    return round(SHIPPED_FALL_TRUNK_HEIGHT_M * robot_size(desc).leg_m / robot_size(TAEMU).leg_m, 3)
+
+
+def safety_limits(desc: RobotDescription) -> SafetyLimits:
+    """The controller's safety limits for ``desc``: the shipped ones, the fall CoM height
+    times the leg length over TaeMu's."""
+    limits = SafetyLimits()
+    if desc.prepared:
+        return limits
+    ratio = robot_size(desc).leg_m / robot_size(TAEMU).leg_m
+    return replace(limits, fall_com_height_m=round(limits.fall_com_height_m * ratio, 3))
