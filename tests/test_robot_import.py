@@ -11,14 +11,14 @@ import numpy as np
 import pytest
 
 from compliant_walk.cli import main
-from compliant_walk.controller.params.robot_defaults import fall_trunk_height_m, robot_size, safety_limits
+from compliant_walk.controller.params.robot_defaults import fall_trunk_height_m, robot_size
+from compliant_walk.controller.safety.robot_limits import safety_limits
 from compliant_walk.errors import EXIT_BAD_INPUT, ConfigError
 from compliant_walk.robot import import_fixes
 from compliant_walk.robot.adapter import imported_robot
 from compliant_walk.robot.description import TAEMU, load_robot
 from compliant_walk.scenarios import load_scenario_file
 from compliant_walk.sim.closed_loop import simulate
-
 from test_robots import needs_robot_data
 
 ROBOTS = Path(__file__).parent / "robots"

@@ -4,6 +4,7 @@
     compliant-walk reproduce [--out DIR] [--quick] [--video]
     compliant-walk scenarios
     compliant-walk describe
+    compliant-walk robot check ROBOT
     compliant-walk bench [SCENARIO] [--json FILE]
     compliant-walk sweep SWEEP.toml [--workers N] [--ray [ADDRESS]] [--out DIR] [--resume]
     compliant-walk push-limit [SCENARIO] [--phase P] [--direction D] [--duration S] [--all] [--step-recovery on|off] [--out DIR]
@@ -68,14 +69,18 @@ def cmd_run(args: argparse.Namespace) -> int:
     from compliant_walk.outputs.run_files import chosen_out_dir, prepare_out_dir, remove_created
     from compliant_walk.scenarios import load_scenario_with_steps
     from compliant_walk.sim.interrupts import caused_by_interrupt, deferred_interrupts
+    from compliant_walk.sim.robot_check import check_or_error
     from compliant_walk.sim.run_length import check_run_length, long_run_warning
 
     try:
         scenario = load_scenario_with_steps(args.scenario, args.steps)
         duration = check_run_length(scenario)
         out_dir = chosen_out_dir(args.out, scenario.name)
+        robot = check_or_error(scenario.robot)  # as `robot check`: exit 2 where the robot cannot walk
     except ConfigError as err:
         return _error(str(err))
+    for line in (*robot.fixes, *robot.warnings):
+        print(f"{PROG}: robot {scenario.robot.name}: {line}", file=sys.stderr)
     with deferred_interrupts() as probing:  # a Ctrl-C while the directory is made and probed: removed again
         try:
             created = prepare_out_dir(out_dir)
@@ -228,6 +233,20 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_robot_check(args: argparse.Namespace) -> int:
+    """Print what is derived for a robot and whether it can walk: exit 0 it can, 2 it cannot."""
+    from compliant_walk.robot.description import load_robot
+    from compliant_walk.sim.robot_check import check_robot_walks
+
+    try:
+        desc = load_robot(args.robot, Path.cwd(), key="ROBOT")
+        result = check_robot_walks(desc)
+    except ConfigError as err:
+        return _error(str(err))
+    print("\n".join(result.lines))
+    return EXIT_OK if result.can_walk else EXIT_BAD_INPUT
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``compliant-walk``."""
     parser = argparse.ArgumentParser(prog=PROG, description="Passivity-based compliant walking of a "
@@ -264,6 +283,15 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--memory", action="store_true",
                        help="report resident memory at 1 and 10 simulated minutes and the log size (use long-walk)")
     bench.set_defaults(func=cmd_bench)
+    robot = sub.add_parser("robot", help="robot descriptions: robot check ROBOT")
+    robot_sub = robot.add_subparsers(dest="robot_command", metavar="ROBOT_COMMAND", required=True)
+    check = robot_sub.add_parser("check", help="what is derived for a robot, every fix and warning, and whether it "
+                                 "can walk", description="Import a robot (a shipped name or a robot TOML), print its "
+                                 "mass, leg length, sole, the frames and axes found, start pose, CoM height range, "
+                                 "gait, torque margins per joint, every fix made to its file and every warning. Exit "
+                                 "0: it can walk; 2: it cannot (the reason is printed).")
+    check.add_argument("robot", metavar="ROBOT", help="taemu, talos, g1 or the path of a robot TOML")
+    check.set_defaults(func=cmd_robot_check)
     desc = sub.add_parser("describe", help="every scenario key with default, valid range and unit")
     desc.set_defaults(func=cmd_describe)
     add_study_commands(sub, _error)

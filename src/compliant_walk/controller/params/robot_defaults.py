@@ -17,16 +17,19 @@ win. The TaeMu scenarios use the shipped defaults as they are.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields
 from functools import lru_cache
 
 import mujoco
 import numpy as np
 
 from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.params.flat_keys import FLAT_KEYS
+from compliant_walk.controller.params.gait_region import KEYS as REGION_KEYS
+from compliant_walk.controller.params.gait_region import RANGES
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.params.presets import MODE_GAIT, STATIC_GAIT, controller_defaults, gait_defaults
-from compliant_walk.controller.safety.sensor_check import SafetyLimits
+from compliant_walk.controller.params.robot_torques import TorqueCheck, torque_check
 from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
 from compliant_walk.robot.description import TAEMU, RobotDescription
@@ -117,7 +120,21 @@ def robot_defaults(desc: RobotDescription = TAEMU, mode: GaitMode | str = GaitMo
     for name, value in MODE_GAIT[mode].items():  # scaled as the robot's static default is
         ratio = scaled_gait[name] / STATIC_GAIT[name] if name in scaled_gait else 1.0
         gait[name] = round(value * ratio, 3)
+    if not desc.prepared:
+        gait = into_region(gait, mode)
     return RobotDefaults(gait=gait, controller={**controller_defaults(mode), **scaled_controller})
+
+
+def into_region(gait: dict[str, float], mode: GaitMode | str) -> dict[str, float]:
+    """``gait`` (by GaitParams field) with each step length, width, lift and duration moved
+    into the range ``mode`` walks with (controller/params/gait_region.py, measured on TaeMu):
+    a robot far larger or smaller than TaeMu walks at the range's edge."""
+    out = dict(gait)
+    for key, (lo, hi) in RANGES.get(GaitMode(mode), {}).items():
+        field = REGION_KEYS[key][0]
+        if field in out:
+            out[field] = min(max(out[field], lo), hi)
+    return out
 
 
 def scaled_defaults(desc: RobotDescription) -> tuple[dict[str, float], dict[str, object]]:
@@ -130,16 +147,17 @@ def scaled_defaults(desc: RobotDescription) -> tuple[dict[str, float], dict[str,
     s = size.leg_m / ref.leg_m
     tau = math.sqrt(s)
     mu = size.mass_kg / ref.mass_kg
-    height = com_height_default_m(desc)
+    derated = derating(desc)
+    height = derated.com_height_m
     eta = height / TAEMU_COM_HEIGHT_M
     iota = size.leg_inertia_kg_m2 / ref.leg_inertia_kg_m2
     r = lambda x, n=3: round(float(x), n)  # noqa: E731
-    scaled_gait = {
+    scaled_gait = into_region({
         "step_length_m": r(gait["step_length_m"] * s), "lift_height_m": r(gait["lift_height_m"] * s),
-        "step_width_m": r(size.hip_spacing_m + STEP_WIDTH_MARGIN_M * s),
+        "step_width_m": derated.step_width_m,
         "double_support_s": r(gait["double_support_s"] * tau, 2),
         "single_support_s": r(gait["single_support_s"] * tau, 2),
-    }
+    }, GaitMode.STATIC)
     kp, kd = iota / tau ** 2, iota / tau
     scaled_controller = {
         "com_height_m": r(height),
@@ -156,7 +174,17 @@ def scaled_defaults(desc: RobotDescription) -> tuple[dict[str, float], dict[str,
         "touchdown_force_n": r(max(5.0, cfg.touchdown.force_n * mu), 1),
         "corner_force_floor_n": r(cfg.forces.corner_floor_n * mu, 1),
     }
-    return scaled_gait, scaled_controller
+    return scaled_gait, {key: _into_range(key, value) for key, value in scaled_controller.items()}
+
+
+def _into_range(key: str, value):
+    """A scaled flat-key value moved into its parameter's valid range (a robot far from TaeMu's size)."""
+    block, name = FLAT_KEYS[key]
+    meta = next(f.metadata for f in fields(getattr(ControllerConfig(), block)) if f.name == name)
+    lo, hi = meta.get("lo"), meta.get("hi")
+    if isinstance(value, tuple) or (lo is None and hi is None):
+        return value
+    return min(max(value, lo if lo is not None else value), hi if hi is not None else value)
 
 
 SHIPPED_FALL_TRUNK_HEIGHT_M = 0.45  # the simulation's fall check on the shipped robot: trunk origin above the floor
@@ -170,11 +198,72 @@ def fall_trunk_height_m(desc: RobotDescription) -> float:
     return round(SHIPPED_FALL_TRUNK_HEIGHT_M * robot_size(desc).leg_m / robot_size(TAEMU).leg_m, 3)
 
 
-def safety_limits(desc: RobotDescription) -> SafetyLimits:
-    """The controller's safety limits for ``desc``: the shipped ones, the fall CoM height
-    times the leg length over TaeMu's."""
-    limits = SafetyLimits()
+def fall_com_height_m(desc: RobotDescription, shipped_m: float) -> float:
+    """The estimated CoM height [m] below which the controller declares a fall: the shipped
+    robot's ``shipped_m``, times the leg length over TaeMu's."""
     if desc.prepared:
-        return limits
-    ratio = robot_size(desc).leg_m / robot_size(TAEMU).leg_m
-    return replace(limits, fall_com_height_m=round(limits.fall_com_height_m * ratio, 3))
+        return shipped_m
+    return round(shipped_m * robot_size(desc).leg_m / robot_size(TAEMU).leg_m, 3)
+
+
+DERATE_WIDTHS = 5   # step widths tried between the derived one and the hip spacing
+DERATE_HEIGHTS = 3  # CoM heights tried between the derived one and the top of its range
+
+
+@dataclass(frozen=True)
+class Derating:
+    """The static gait's step width and CoM height after the torque check
+    (controller/params/robot_torques.py): the derived ones where every joint has a margin,
+    else the first narrower (then higher) pair where every joint has one, else the pair
+    whose static torques the joints carry, whose poses the legs reach, with the largest
+    least margin (then the largest next one, ...), in this order.
+
+    Attributes:
+        step_width_m, com_height_m: the gait's [m].
+        derived_width_m, derived_height_m: before the check [m].
+        check: the torque check of the chosen pair (of the derived pair when none passed).
+    """
+
+    step_width_m: float
+    com_height_m: float
+    derived_width_m: float
+    derived_height_m: float
+    check: TorqueCheck
+
+    @property
+    def derated(self) -> bool:
+        return (self.step_width_m, self.com_height_m) != (self.derived_width_m, self.derived_height_m)
+
+
+@lru_cache(maxsize=16)
+def derating(desc: RobotDescription) -> Derating:
+    """The torque-checked width and height of ``desc``'s static gait (see :class:`Derating`)."""
+    size, ref = robot_size(desc), robot_size(TAEMU)
+    s = size.leg_m / ref.leg_m
+    width = round(size.hip_spacing_m + STEP_WIDTH_MARGIN_M * s, 3)
+    height = com_height_default_m(desc)
+    lift = STATIC_GAIT["lift_height_m"] * s
+    model, names = load_robot_model(desc), robot_names(desc)
+    plan = ControllerConfig().com_plan
+    stance = (0.0, plan.stance_inward_m * size.foot_width_m / ref.foot_width_m)  # inward as scaled_defaults scales it
+    first = torque_check(model, names, width, height, lift, stance)
+    if first.comfortable:
+        return Derating(width, height, width, height, first)
+    top = height if desc.com_height_m is not None else com_height_range_m(desc)[1]
+    heights = [height] + [round(height + (top - height) * (k + 1) / DERATE_HEIGHTS, 3) for k in range(DERATE_HEIGHTS)
+                          if top > height]
+    narrowest = max(size.hip_spacing_m, RANGES[GaitMode.STATIC]["step_width"][0])
+    widths = [round(width - (width - narrowest) * k / DERATE_WIDTHS, 3) for k in range(DERATE_WIDTHS + 1)
+              if width > narrowest or k == 0]
+    def margins(check: TorqueCheck) -> tuple:  # carried, reached, then the least margin first, the next ...
+        return (check.feasible, check.reached, tuple(sorted(round(j.margin, 2) for j in check.joints)))
+
+    best = (margins(first), width, height, first)
+    for h in heights:
+        for w in widths:
+            check = torque_check(model, names, w, h, lift, stance)
+            if check.comfortable:
+                return Derating(w, h, width, height, check)
+            if margins(check) > best[0]:
+                best = (margins(check), w, h, check)
+    return Derating(best[1], best[2], width, height, best[3])
