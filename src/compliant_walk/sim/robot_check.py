@@ -106,7 +106,7 @@ def check_robot_walks(desc: RobotDescription) -> RobotCheck:
         can_walk, reason = False, (f"joint {over.joint!r} cannot carry the static gait: {over.static_nm:.1f} N m "
                                    f"needed, limit {over.limit_nm:.1f} N m (narrower steps and a higher CoM were "
                                    f"tried; give its motor's true limit in [torque_limits] if it is larger)")
-    elif not check.comfortable:
+    elif worst.margin < 0.0:
         warnings.append(f"joint {worst.joint!r} works at its limit while walking (margin {100 * worst.margin:.0f} %): "
                         "it saturates in single support; the quasi-dynamic gait may fall")
     lines += [f"warning: {w.removeprefix('warning: ')}" for w in warnings]

@@ -72,7 +72,7 @@ class TorqueCheck:
     @property
     def comfortable(self) -> bool:
         """Every joint carries the demand of the walk (no negative margin)."""
-        return self.reached and self.worst.margin >= 0.0
+        return self.worst.margin >= 0.0
 
 
 def _pose(model, robot: RobotNames, width: float, height: float, support: int | None, lift: float,
