@@ -67,3 +67,11 @@ def test_a_joint_too_weak_for_the_static_gait_fails_the_check_and_the_run(tmp_pa
 def test_a_robot_that_is_not_there_is_exit_2_naming_it(capsys) -> None:
     code, out = _check(capsys, "no/such/robot.toml")
     assert code == EXIT_BAD_INPUT and "no/such/robot.toml" in out and "Traceback" not in out
+
+
+@needs_robot_data
+@pytest.mark.parametrize("robot, mass", [("talos", "90.3 kg"), ("g1", "33.3 kg")])
+def test_talos_and_g1_check_with_no_fix_and_no_derating(capsys, robot: str, mass: str) -> None:
+    code, out = _check(capsys, robot)
+    assert code == EXIT_OK and f"mass: {mass}" in out and "verdict: can walk" in out
+    assert "fix:" not in out and "derated:" not in out and "negated" not in out
