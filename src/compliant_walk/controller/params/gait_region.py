@@ -36,6 +36,10 @@ RANGES: dict[GaitMode, dict[str, tuple[float, float]]] = {
     GaitMode.DYNAMIC: {"step_length": (0.0, 0.4), "step_width": (0.2, 0.3), "lift_height": (0.03, 0.1),
                        "double_support": (0.1, 0.2), "single_support": (0.6, 0.7)},
 }
+# the dynamic gait's long steps: longer than its step_length range, up to [0] [m], at most [1] [m]
+# wide (0.45 m: the 16 corners of the other keys at 0.2 m and 0.25 m width walked 6 steps; at
+# 0.3 m width a 0.03 m lift with 0.6 s single support fell in the 3rd step)
+LONG_DYNAMIC_STEP_M = (0.45, 0.25)
 # double + single support [s]: static 1.0 + 0.75 s fell in the first step
 MIN_STEP_TIME_S = {GaitMode.STATIC: 2.0, GaitMode.QUASI_DYNAMIC: 1.5}
 # what makes a step short, per mode: double support below [0], single support below [1], or
@@ -58,7 +62,8 @@ def region_text(mode: GaitMode | str) -> str:
     """The valid region of ``mode`` in words."""
     ranges = ", ".join(f"{k} [{lo}, {hi}] {KEYS[k][1]}" for k, (lo, hi) in RANGES[mode].items())
     if mode not in MIN_STEP_TIME_S:
-        return f"the {mode} gait walks with {ranges}"
+        longest, widest = LONG_DYNAMIC_STEP_M
+        return f"the {mode} gait walks with {ranges}; step_length up to {longest} m when step_width <= {widest} m"
     short = " or ".join(part for part in (_short_words(mode)) if part)
     extra = (f", double_support >= {SHORT_QD_MIN_DOUBLE_SUPPORT_S} s and lift_height in "
              f"[{SHORT_QD_LIFT_M[0]}, {SHORT_QD_LIFT_M[1]}] m" if mode == GaitMode.QUASI_DYNAMIC else "")
@@ -83,6 +88,13 @@ def is_short_step(gait) -> bool:
             or gait.double_support_s + gait.single_support_s < step - _EPS)
 
 
+def _long_dynamic_step(gait, hi: float) -> bool:
+    """Is ``gait`` a dynamic gait's long step (:data:`LONG_DYNAMIC_STEP_M`), beyond ``hi`` [m]?"""
+    longest, widest = LONG_DYNAMIC_STEP_M
+    return (gait.mode == GaitMode.DYNAMIC and hi < gait.step_length_m <= longest + _EPS
+            and gait.step_width_m <= widest + _EPS)
+
+
 def _fail(gait, what: str, key: str, other: str) -> None:
     raise ConfigError(f"{what}: in the {gait.mode} gait {other} "
                       f"(valid region: {region_text(gait.mode)})", key=f"gait.{KEYS[key][0]}")
@@ -96,6 +108,8 @@ def check_gait_region(gait) -> None:
     mode = gait.mode
     for key, (lo, hi) in RANGES[mode].items():
         value = getattr(gait, KEYS[key][0])
+        if key == "step_length" and _long_dynamic_step(gait, hi):
+            continue
         if not lo - _EPS <= value <= hi + _EPS:
             raise ConfigError(f"{value!r} is outside what the {mode} gait walks with, [{lo}, {hi}] {KEYS[key][1]} "
                               f"(valid region: {region_text(mode)})", key=f"gait.{KEYS[key][0]}")
