@@ -60,8 +60,9 @@ def test_board_tips_under_a_weight_beyond_its_axis():
 def test_terrain_never_reaches_the_controller():
     # nothing in the controller's construction or cycle can carry terrain
     params = list(inspect.signature(CompliantWalkController.__init__).parameters)
-    # warm_up: a bool; limits: SafetyLimits, numbers only; robot: RobotNames, names only
-    assert params == ["self", "gait", "config", "model", "control_period_s", "warm_up", "limits", "robot"]
+    # warm_up, steerable: bools; limits: SafetyLimits, numbers only; robot: RobotNames, names only
+    assert params == ["self", "gait", "config", "model", "control_period_s", "warm_up", "limits", "robot",
+                      "steerable"]
     assert list(inspect.signature(CompliantWalkController.step).parameters) == ["self", "reading"]
     assert {f.name for f in dataclasses.fields(SensorReading)} == {
         "time_s", "joint_pos_rad", "joint_vel_rad_s", "joint_torque_nm", "imu_quat_wxyz", "imu_gyro_rad_s"}
