@@ -18,7 +18,6 @@ from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.plant.plant import MujocoPlant
 from compliant_walk.plant.terrain import BOARD_HINGE, add_rocker, board_geometry
 from compliant_walk.robot import load_robot_model
-from compliant_walk.robot.robot_names import TAEMU_NAMES
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.scenarios.terrain import RockerSpec
 from compliant_walk.sim.closed_loop import RunResult, plant_options, simulate, terrain_of
@@ -74,9 +73,9 @@ def test_terrain_never_reaches_the_controller():
     seen = []
     original = CompliantWalkController.__init__
 
-    def spy(self, gait, config=None, model=None, control_period_s=0.002, warm_up=True, robot=TAEMU_NAMES):
+    def spy(self, gait, config=None, model=None, control_period_s=0.002, warm_up=True, **named):
         seen.append(model)
-        original(self, gait, config, model, control_period_s, warm_up, robot=robot)
+        original(self, gait, config, model, control_period_s, warm_up, **named)
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(CompliantWalkController, "__init__", spy)
