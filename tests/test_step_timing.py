@@ -114,11 +114,11 @@ def test_the_foothold_box_is_what_capture_foothold_clips_to():
                 assert goal - planned == pytest.approx(np.clip(shift, lo, hi), abs=1e-12)
 
 
-def test_a_crossing_step_comes_in_line_only_a_sole_length_and_width_ahead():
+def test_a_crossing_step_comes_in_line_only_a_sole_length_and_half_a_width_ahead():
     config = ControllerConfig.from_flat({"recovery_crossing": True})
     length, width = 2 * HALF_LENGTH, 2 * HALF_WIDTH
     assert inward_share(0.1, length, width) == 0.0
-    assert inward_share(-(length + 0.5 * width), length, width) == pytest.approx(0.5)
+    assert inward_share(-(length + 0.25 * width), length, width) == pytest.approx(0.5)
     assert inward_share(0.45, length, width) == 1.0
     planned = np.array([0.4, 0.25])
     assert capture_foothold(planned, np.array([0.0, -0.4]), LEFT, config, 0.0, length, width)[1] == pytest.approx(0.0)
@@ -164,3 +164,21 @@ def test_a_negative_hold_advances_the_sequencer_clock():
     sequencer.hold_back(Hold(HoldReason.STEP_TIMING, -0.2, 1.1, 0.0))
     assert sequencer.elapsed_s(1.1) == pytest.approx(0.3, abs=1e-12)
     assert sequencer.held_s[HoldReason.STEP_TIMING] == pytest.approx(-0.2, abs=1e-12)
+
+
+def test_a_crossing_swing_keeps_its_sole_beside_the_stance_sole_until_it_has_passed_it():
+    """The guard: a reference shifted in line with the stance foot is held min_width beside it
+    while within a sole length (0.25 m) ahead, and free from a sole length plus half a width on."""
+    shift = rt.new_shift()
+    rt.retarget(shift, 0.0, 1e-3, np.array([0.0, -0.25]))  # the whole way inward at once
+    rt.keep_clear(shift, 1.0, 0.18, 2 * HALF_LENGTH, 2 * HALF_WIDTH)
+
+    def y_at(x):
+        ref = new_sole_reference()
+        ref[0].pos[:] = (x, 0.25, 0.05)
+        rt.add_shift(0.1, shift, ref)
+        return ref[0].pos[1]
+
+    assert y_at(-0.1) == pytest.approx(0.18) and y_at(0.2) == pytest.approx(0.18)
+    assert y_at(0.25 + 0.5 * HALF_WIDTH) == pytest.approx(0.09)
+    assert y_at(0.4) == pytest.approx(0.0)

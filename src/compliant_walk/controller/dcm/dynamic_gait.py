@@ -25,6 +25,7 @@ class DynamicGait(Gait):
         self.recovery = (StepRecovery(cfg, self.dcm.touchdown_error, self.dcm.regulator.law, self.dcm.reference)
                          if cfg.recovery.enabled else None)
         self.regulator = self.dcm.regulator
+        self.closing = cfg.recovery.closing  # whether the closing swing steps to recover
         self.ramp_s = contact_ramp_s(cfg, ctx.gait.double_support_s)  # the corner-force ramps [s]
         self.reference = new_com_reference()  # the CoM reference of this cycle's DCM reference
         self.com_desired = self.reference[0].pos  # its desired CoM in G [m] (a view)
@@ -48,7 +49,7 @@ class DynamicGait(Gait):
         if phase.kind != SINGLE or self.recovery is None:
             return
         seq = self.sequencer
-        last = seq.index + 1 < len(seq.phases) and seq.phases[seq.index + 1].to_midpoint
+        last = seq.index + 1 < len(seq.phases) and seq.phases[seq.index + 1].to_midpoint and not self.closing
         self.recovery.reset(self.swing.goal_rel_stance(), seq.planned_yaw_rad(seq.stance_foothold(phase)), last)
 
     def within_phase(self, t: float, state) -> None:

@@ -92,10 +92,10 @@ def touchdown_dcm_error(law, reference, corners, supporting, remaining_s):
 def inward_share(x_m: float, foot_length_m: float, foot_width_m: float) -> float:
     """How far a crossing step may come inward at ``x_m`` [m] ahead of (or behind) the stance
     sole centre, in the heading frame: 0 within one sole length (the soles would touch), 1
-    from one sole length plus one sole width on (in line with the stance foot), linear between."""
+    from one sole length plus half a sole width on (in line with the stance foot), linear between."""
     if foot_length_m <= 0.0 or foot_width_m <= 0.0:
         return 0.0
-    return min(max((abs(x_m) - foot_length_m) / foot_width_m, 0.0), 1.0)
+    return min(max((abs(x_m) - foot_length_m) / (0.5 * foot_width_m), 0.0), 1.0)
 
 
 def capture_foothold(planned_rel_stance: np.ndarray, touchdown_error: np.ndarray, swing: Foot,
@@ -188,8 +188,8 @@ class StepRecovery:
     def reset(self, planned_rel_stance: np.ndarray, heading_rad: float = 0.0, last: bool = False) -> None:
         """A new swing toward ``planned_rel_stance`` (from the stance sole [m]), its limits
         along the stance foot's planned yaw ``heading_rad`` [rad]; ``last``: the walk's last
-        swing, which closes it and is never retargeted (its 0.8 s double support to rest
-        absorbs the error; with mass x 0.9 and encoder noise its start tripped the trigger)."""
+        swing, which closes it and is not retargeted unless ``recovery_closing`` (its 0.8 s double
+        support to rest absorbs the error; with mass x 0.9 and encoder noise its start tripped the trigger)."""
         self.enabled = not last
         self.active = False
         self.timed = False
@@ -236,6 +236,7 @@ class StepRecovery:
         self.largest_shift_m = max(self.largest_shift_m, float(np.hypot(*(goal - self.planned))))
         horizontal = self.config.swing.horizontal_fraction * duration_s
         by_s = min(max(horizontal, elapsed_s + SETTLE_S), HORIZONTAL_CAP_SHARE * duration_s)
+        self._keep_clear(swing_leg)
         swing_leg.retarget(t, goal, by_s)
 
     def _land_early(self, elapsed_s: float, duration_s: float, t: float, swing_foot: Foot, swing_leg,
@@ -265,9 +266,16 @@ class StepRecovery:
         self.timed_steps += 1
         self.foothold[:] = goal
         self.largest_shift_m = max(self.largest_shift_m, float(np.hypot(*(goal - self.planned))))
+        self._keep_clear(swing_leg)
         swing_leg.land_by(t, goal, after)
         self.advance = Hold(HoldReason.STEP_TIMING, after - remaining, t, 0.0)
         return True
+
+    def _keep_clear(self, swing_leg) -> None:
+        """With ``recovery_crossing``: the swing's path keeps its sole beside the stance sole
+        until it has passed it (retarget.keep_clear)."""
+        if self.config.recovery.crossing and self.foot_m[0] > 0.0:
+            swing_leg.keep_clear(self.config.recovery.min_width_m, *self.foot_m)
 
     def take_advance(self) -> Hold | None:
         """The clock's advance :meth:`update` asked for last (then forgotten)."""

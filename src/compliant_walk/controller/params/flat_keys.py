@@ -77,6 +77,7 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "recovery_max_inward_m": ("recovery", "max_inward_m"),
     "recovery_max_width_m": ("recovery", "max_width_m"),
     "recovery_crossing": ("recovery", "crossing"),
+    "recovery_closing": ("recovery", "closing"),
     "recovery_step_timing": ("recovery", "step_timing"),
     "recovery_min_single_share": ("recovery", "min_single_share"),
     "actuator_bandwidth_hz": ("actuator", "bandwidth_hz"),

@@ -12,6 +12,12 @@ from ``land_from_s`` to ``land_to_s`` after lift-off, from that shifted referenc
 foothold (the swing's goal plus the shift's ``p1``, at the goal's height), with a cubic of
 zero rate at both ends, and stays there: it touches down by ``land_to_s`` instead of at the
 end of its planned swing. ``land_to_s`` = 0: no early landing.
+
+A swing that may cross toward the stance side (step_recovery.capture_foothold with
+``recovery_crossing``) keeps its soles clear on the way: wherever the shifted reference is
+less than a sole length plus half a sole width ahead of or behind the stance sole, it stays at
+least ``min_width`` beside it, as the foothold's own limit (step_recovery.inward_share), so
+the swing sole passes the stance sole beside it before it comes inward. ``side`` = 0: no guard.
 """
 
 from __future__ import annotations
@@ -33,6 +39,9 @@ SHIFT = record_dtype(
     ("land_from_s", "f8"),  # an early landing's blend starts [s after lift-off] ...
     ("land_to_s", "f8"),    # ... and ends, on the foothold (0: no early landing) [s after lift-off]
     ("goal", "f8", 3),      # the swing's planned goal from the stance sole (an early landing's, without p1) [m]
+    ("side", "f8"),         # the swing foot's side, +1 left, -1 right, for the soles' guard (0: none)
+    ("min_width", "f8"),    # the guard's width beside the stance sole [m] ...
+    ("sole", "f8", 2),      # ... within a sole length ahead or behind, ramped out over a sole width [m]
 )
 
 
@@ -60,13 +69,18 @@ def add_shift(elapsed_s, shift, ref):
             c3 = (2.0 * (p0 - p1) + v0 * d) / (d * d * d)
             pos[i] += p0 + u * (v0 + u * (c2 + u * c3))
             vel[i] += v0 + u * (2.0 * c2 + 3.0 * u * c3)
-    if r.land_to_s <= 0.0 or elapsed_s < r.land_from_s:
-        return
-    b, db, _ = cubic_blend(elapsed_s - r.land_from_s, r.land_to_s - r.land_from_s)
-    for i in range(3):
-        target = r.goal[i] + (r.p1[i] if i < 2 else 0.0)
-        vel[i] = (1.0 - b) * vel[i] + db * (target - pos[i])
-        pos[i] = (1.0 - b) * pos[i] + b * target
+    if r.land_to_s > 0.0 and elapsed_s >= r.land_from_s:
+        b, db, _ = cubic_blend(elapsed_s - r.land_from_s, r.land_to_s - r.land_from_s)
+        for i in range(3):
+            target = r.goal[i] + (r.p1[i] if i < 2 else 0.0)
+            vel[i] = (1.0 - b) * vel[i] + db * (target - pos[i])
+            pos[i] = (1.0 - b) * pos[i] + b * target
+    if r.side != 0.0 and r.sole[0] > 0.0 and r.sole[1] > 0.0:
+        share = min(max((abs(pos[0]) - r.sole[0]) / (0.5 * r.sole[1]), 0.0), 1.0)
+        floor = (1.0 - share) * r.min_width
+        if r.side * pos[1] < floor:
+            pos[1] = r.side * floor
+            vel[1] = 0.0
 
 
 def retarget(shift: np.recarray, elapsed_s: float, end_s: float, target: np.ndarray) -> None:
@@ -89,6 +103,15 @@ def land_by(shift: np.recarray, elapsed_s: float, end_s: float, goal: np.ndarray
     r = shift[0]
     r.land_from_s, r.land_to_s = elapsed_s, max(end_s, elapsed_s + 1e-3)
     r.goal[:] = goal[:3]
+
+
+def keep_clear(shift: np.recarray, side: float, min_width_m: float, foot_length_m: float, foot_width_m: float) -> None:
+    """Guard the soles (module docstring): the swing foot on ``side`` (+1 left, -1 right) stays
+    ``min_width_m`` [m] beside the stance sole within ``foot_length_m`` ahead or behind, the
+    guard ramped out over half of ``foot_width_m`` [m]."""
+    r = shift[0]
+    r.side, r.min_width = side, min_width_m
+    r.sole[:] = (foot_length_m, foot_width_m)
 
 
 def clear_shift(shift: np.recarray) -> None:
