@@ -53,7 +53,7 @@ class StepRecoveryParams:
                                       "behind the stance sole may come inward, down to in line with the stance "
                                       "foot, its path kept beside the stance sole until it has passed it "
                                       "(a step toward the stance side; step_recovery.inward_share)")
-    closing: bool = param(False, doc="dynamic gait: the walk's closing swing (it lands beside the other foot) "
+    closing: bool = param(True, doc="dynamic gait: the walk's closing swing (it lands beside the other foot) "
                                      "steps to recover too (else its double support to rest absorbs the error)")
     step_timing: bool = param(False, doc="dynamic gait: when the recovery foothold the planned touchdown needs "
                                          "is out of reach, touch down earlier, at the latest time whose foothold "
