@@ -1,0 +1,67 @@
+"""Pushes on the dynamic gait beyond its second single support (README, "Pushes in every phase"):
+representative cases of `push-limit dynamic --all` that reach 0.7 of their capture-point
+bound, and the soles kept clear of each other while the robot steps to recover."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from compliant_walk.experiments.push_bound import model_mass_kg, push_bound
+from compliant_walk.experiments.push_limit import (
+    SURVIVE_S,
+    PushDirection,
+    PushPhase,
+    base_scenario,
+    push_time_s,
+)
+from compliant_walk.scenarios import PushSpec
+from compliant_walk.sim.closed_loop import simulate
+
+PUSH_TARGET = 0.7  # the largest survived impulse / the capture-point bound m omega d
+CASES = [(PushPhase.CLOSING_SINGLE, PushDirection.FORWARD), (PushPhase.CLOSING_SINGLE, PushDirection.LEFT),
+         (PushPhase.FIRST_DOUBLE, PushDirection.BACKWARD), (PushPhase.CLOSING_DOUBLE, PushDirection.BACKWARD)]
+_references: dict[PushPhase, tuple] = {}
+
+
+def _unpushed(phase: PushPhase):
+    if phase not in _references:
+        scenario = base_scenario("dynamic", phase)
+        reference = simulate(scenario)
+        assert not reference.fell and reference.error is None
+        _references[phase] = (scenario, push_time_s(reference.log, phase), reference.log)
+    return _references[phase]
+
+
+def plan_gap_m(corners: np.ndarray) -> np.ndarray:
+    """(N,) per row of the log's ``corner_pos_world`` (N, 8, 3): the gap [m] between the two
+    soles' rectangles seen from above (negative: they overlap), the largest separation over
+    their edge normals."""
+    gaps = np.full(len(corners), -np.inf)
+    for k, c in enumerate(corners):
+        a, b = c[:4, :2], c[4:, :2]
+        for poly in (a, b):
+            for i in range(4):
+                edge = poly[(i + 1) % 4] - poly[i]
+                normal = np.array([-edge[1], edge[0]]) / np.hypot(*edge)
+                pa, pb = a @ normal, b @ normal
+                gaps[k] = max(gaps[k], pb.min() - pa.max(), pa.min() - pb.max())
+    return gaps
+
+
+@pytest.mark.parametrize(("phase", "direction"), CASES, ids=lambda v: v.value)
+def test_a_push_of_0_7_of_its_bound_is_survived_and_the_soles_stay_apart(phase, direction):
+    """A 0.1 s push of 0.7 m omega d on the trunk is survived (no fall for 2 s after it), and
+    seen from above the two soles never overlap (the plant's legs do not collide: 1 cm clear)."""
+    scenario, at, log = _unpushed(phase)
+    bound = push_bound(log, at, direction.unit, model_mass_kg(scenario.robot))
+    assert bound.bound_ns > 5.0
+    force = PUSH_TARGET * bound.bound_ns / 0.1 * direction.unit
+    push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
+    pushed = dataclasses.replace(scenario, pushes=(push,),
+                                 sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S))
+    result = simulate(pushed)
+    assert not result.fell and result.error is None, (phase.value, direction.value, result.fall_time)
+    assert plan_gap_m(np.asarray(result.log["corner_pos_world"])).min() > 0.01
