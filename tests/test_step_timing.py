@@ -78,7 +78,7 @@ def test_the_touchdown_timing_scan_picks_what_a_brute_force_search_picks(error_x
     law, reference = _law(error_xy)
     corners, supporting = _stance()
     out = np.zeros(3)
-    excess = touchdown_timing(law, reference, corners, supporting, remaining, earliest, lo, hi, 0.0, band, out)
+    excess = touchdown_timing(law, reference, corners, supporting, remaining, earliest, np.vstack((lo, hi)), 0.0, band, out)
     t_best, e_best = _brute_force(error_xy, remaining, earliest, lo, hi, band)
     assert out[0] == pytest.approx(t_best, abs=2 * EULER_STEP_S)
     assert out[1:] == pytest.approx(e_best, rel=0.03, abs=0.002)
@@ -93,10 +93,10 @@ def test_a_sideways_error_beyond_reach_lands_earlier_and_one_within_reach_on_tim
     corners, supporting = _stance()
     out = np.zeros(3)
     law, reference = _law((0.0, 0.02))  # decays under the ankle: the planned touchdown
-    assert touchdown_timing(law, reference, corners, supporting, 0.5, 0.12, lo, hi, 0.0, 0.04, out) == 0.0
+    assert touchdown_timing(law, reference, corners, supporting, 0.5, 0.12, np.vstack((lo, hi)), 0.0, 0.04, out) == 0.0
     assert out[0] == pytest.approx(0.5)
     law, reference = _law((0.0, 0.15))  # grows like e^(omega t): needs 0.45 - 0.25 = 0.2 m at most
-    assert touchdown_timing(law, reference, corners, supporting, 0.5, 0.12, lo, hi, 0.0, 0.04, out) == 0.0
+    assert touchdown_timing(law, reference, corners, supporting, 0.5, 0.12, np.vstack((lo, hi)), 0.0, 0.04, out) == 0.0
     assert 0.12 <= out[0] < 0.5
     assert out[2] - 0.04 == pytest.approx(hi[1], abs=0.02)  # the latest whose foothold is just in reach
 

@@ -252,7 +252,7 @@ class StepRecovery:
             return False
         lo, hi = foothold_box(self.planned, swing_foot, self.config, self.heading_rad, *self.foot_m)
         scan = self._scan
-        touchdown_timing(self.law, self.reference, corners, supporting, remaining, earliest, lo, hi,
+        touchdown_timing(self.law, self.reference, corners, supporting, remaining, earliest, np.vstack((lo, hi)),
                          self.heading_rad, band, scan)
         after = float(scan[0])
         if after > remaining - EARLIER_S:

@@ -34,12 +34,12 @@ N_CORNERS = 8
 EULER_STEP_S = 0.005  # the prediction's integration step [s] (step_recovery's)
 
 
-@kernel("f8(law, reference, f8[:, :], b1[:], f8, f8, f8[:], f8[:], f8, f8, f8[:])", writes=("out",),
+@kernel("f8(law, reference, f8[:, :], b1[:], f8, f8, f8[:, :], f8, f8, f8[:])", writes=("out",),
         records={"law": DCM_LAW, "reference": DCM_REFERENCE})
-def touchdown_timing(law, reference, corners, supporting, remaining_s, earliest_s, lo, hi, heading_rad, band_m, out):
+def touchdown_timing(law, reference, corners, supporting, remaining_s, earliest_s, box, heading_rad, band_m, out):
     """Scan the touchdown time: ``remaining_s`` [s] the planned time to touchdown, ``earliest_s``
-    [s] the earliest (both from now); ``lo``, ``hi`` (2,) the foothold's shift from the planned one
-    the limits allow [m, in the heading frame of yaw ``heading_rad`` in G]; ``band_m`` the deadband
+    [s] the earliest (both from now); ``box`` (2, 2): rows lo and hi, the foothold's shift from the
+    planned one the limits allow [m, in the heading frame of yaw ``heading_rad`` in G]; ``band_m`` the deadband
     per axis. ``law``, ``reference``, ``corners`` and ``supporting``: as step_recovery.touchdown_dcm_error.
     Writes ``out`` (3,): the chosen time to touchdown [s] and the DCM error predicted then (x, y
     [m, G]); returns how far its shift lies outside the box [m] (0: it fits)."""
@@ -77,8 +77,8 @@ def touchdown_timing(law, reference, corners, supporting, remaining_s, earliest_
         m0 = e[0] - min(max(e[0], -band_m), band_m)
         m1 = e[1] - min(max(e[1], -band_m), band_m)
         mx, my = c * m0 + s * m1, -s * m0 + c * m1
-        dx = max(lo[0] - mx, 0.0, mx - hi[0])
-        dy = max(lo[1] - my, 0.0, my - hi[1])
+        dx = max(box[0, 0] - mx, 0.0, mx - box[1, 0])
+        dy = max(box[0, 1] - my, 0.0, my - box[1, 1])
         excess = math.sqrt(dx * dx + dy * dy)
         if excess <= 1e-9:
             fits, best_k, best_excess = True, k, 0.0
