@@ -237,7 +237,7 @@ def write_figures(log: Log, out_dir: Path, *, title: str = "") -> list[Path]:
         plot_right_leg_torques(log, out_dir / "torques_right_leg.png", title),
         plot_right_foot_corner_forces(log, out_dir / "corner_forces_right_foot.png", title),
     ]
-    if "com_odometry" in log:
+    if odometry.has_odometry(log):  # a run that fell in its first cycle has no path to draw
         with _figure(2, title, row_height=3.2, sharex=False) as (fig, axes):
             odometry.draw_odometry(axes, log)
             shade_support(axes[1], log["time"], log["support"])

@@ -25,6 +25,11 @@ def _paths(log: Log) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
             np.asarray(log["com_true_world"], dtype=float) - origin)
 
 
+def has_odometry(log: Log) -> bool:
+    """Whether the log holds an odometry path to draw (its keys, and at least MIN_ROWS rows)."""
+    return _paths(log) is not None
+
+
 def odometry_error(log: Log) -> np.ndarray | None:
     """(N,) horizontal distance between the odometry's CoM and the true one, in O [m]."""
     paths = _paths(log)

@@ -40,7 +40,9 @@ def print_summary(out_dir: Path, steps_total: int) -> None:
     fell = summary.get("fell")
     fall = f" at t = {fmt(summary.get('fall_time'), 's')}" if fell else ""
     print(f"  fell:             {fmt(fell)}{fall}")
-    print(f"  steps completed:  {summary.get('steps_completed', 'n/a')}/{steps_total}")
+    done = summary.get("steps_completed", "n/a")
+    # a walk steered by velocity commands has no planned count (steps_total 0)
+    print(f"  steps completed:  {done}/{steps_total}" if steps_total > 0 else f"  steps completed:  {done} (commanded)")
     print(f"  simulated time:   {fmt(summary.get('sim_time'), 's', 4)}")
     print(f"  distance forward: {fmt(summary.get('distance_forward'), 'm')}")
     print(f"  CoM error RMS:    {fmt(summary.get('com_error_rms'), 'm')}")
