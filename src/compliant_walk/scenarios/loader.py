@@ -117,39 +117,32 @@ def _is_waypoints(value: Any) -> bool:
     return isinstance(value, list | tuple) and all(isinstance(v, list | tuple) for v in value)
 
 
-def _pushes(value: Any, source: str | None) -> tuple[PushSpec, ...]:
-    """The ``[[push]]`` array of tables."""
+def _tables(value: Any, name: str, spec: type, required: tuple[str, ...], source: str | None) -> tuple:
+    """An ``[[name]]`` array of tables, each with its ``required`` keys, as ``spec`` objects."""
     if value is None:
         return ()
     if isinstance(value, Mapping) or not isinstance(value, list) or not all(isinstance(v, Mapping) for v in value):
-        raise ConfigError("expected an array of tables, written [[push]] (one per push)", key="push", source=source)
-    pushes = []
+        raise ConfigError(f"expected an array of tables, written [[{name}]] (one per {name})", key=name,
+                          source=source)
+    items = []
     for i, table in enumerate(value):
-        prefix = f"push[{i}]."
-        for key in PUSH_REQUIRED:
+        prefix = f"{name}[{i}]."
+        for key in required:
             if key not in table:
-                raise ConfigError("required key missing; every [[push]] states start and force",
+                raise ConfigError(f"required key missing; every [[{name}]] states {' and '.join(required)}",
                                   key=prefix + key, source=source)
-        pushes.append(from_mapping(PushSpec, table, prefix=prefix, source=source))
-    return tuple(pushes)
+        items.append(from_mapping(spec, table, prefix=prefix, source=source))
+    return tuple(items)
+
+
+def _pushes(value: Any, source: str | None) -> tuple[PushSpec, ...]:
+    """The ``[[push]]`` array of tables."""
+    return _tables(value, "push", PushSpec, PUSH_REQUIRED, source)
 
 
 def _commands(value: Any, source: str | None) -> tuple[CommandSpec, ...]:
     """The ``[[command]]`` array of tables."""
-    if value is None:
-        return ()
-    if isinstance(value, Mapping) or not isinstance(value, list) or not all(isinstance(v, Mapping) for v in value):
-        raise ConfigError("expected an array of tables, written [[command]] (one per command)", key="command",
-                          source=source)
-    commands = []
-    for i, table in enumerate(value):
-        prefix = f"command[{i}]."
-        for key in COMMAND_REQUIRED:
-            if key not in table:
-                raise ConfigError("required key missing; every [[command]] states time and velocity",
-                                  key=prefix + key, source=source)
-        commands.append(from_mapping(CommandSpec, table, prefix=prefix, source=source))
-    return tuple(commands)
+    return _tables(value, "command", CommandSpec, COMMAND_REQUIRED, source)
 
 
 def check_command_limits(scenario: Scenario) -> None:
