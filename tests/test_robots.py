@@ -4,6 +4,7 @@ TALOS and G1 standing and walking."""
 
 from __future__ import annotations
 
+import dataclasses
 from importlib.metadata import PackageNotFoundError, distribution
 from pathlib import Path
 
@@ -11,6 +12,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from compliant_walk.analysis.gait_speed import mean_speed_m_s
 from compliant_walk.cli import main
 from compliant_walk.controller.params.robot_defaults import robot_size, scaled_defaults
 from compliant_walk.controller.swing.differential_ik import DifferentialLegIK, leg_ik
@@ -233,15 +235,42 @@ def test_g1s_derived_quasi_dynamic_double_support_is_rejected_saying_it_was_deri
     assert load_scenario_file(path).gait.double_support_s == 1.5
 
 
+DYNAMIC_TEST_STEPS = 8  # of the shipped 20 (README: the 20-step speeds over the middle 10)
+
+
 @needs_robot_data
-@pytest.mark.parametrize("model", ["talos", "g1"])
-def test_the_dynamic_gait_on_another_robot_is_a_clear_error(tmp_path: Path, model: str) -> None:
-    """The DCM gait walks on TaeMu only (TALOS fell at its third step with the scaled gait)."""
-    path = tmp_path / f"{model}-dynamic.toml"
-    path.write_text(f'[robot]\nmodel = "{model}"\n[gait]\nmode = "dynamic"\n')
-    with pytest.raises(ConfigError, match="TALOS with its scaled defaults fell") as err:
-        load_scenario_file(path)
-    assert err.value.key == "gait.mode" and str(path) in str(err.value)
+@pytest.mark.slow
+@pytest.mark.parametrize("name, min_speed_m_s", [("talos-dynamic", 0.45), ("g1-dynamic", 0.4)])
+def test_talos_and_g1_walk_the_dynamic_gait_at_their_speed(name: str, min_speed_m_s: float) -> None:
+    """The shipped dynamic scenario, cut to 8 steps: no fall, and the true CoM's speed over
+    steps 1-7 (gait_speed.mean_speed_m_s) at least the issue's speed for the robot's 20 steps."""
+    scenario = load_scenario(name)
+    assert scenario.gait.mode == "dynamic" and scenario.gait.steps == 20
+    scenario = dataclasses.replace(scenario, gait=dataclasses.replace(scenario.gait, steps=DYNAMIC_TEST_STEPS))
+    result = simulate(scenario)
+    assert result.error is None and not result.fell, f"fell at {result.fall_time} s: {result.error}"
+    assert result.steps_completed == DYNAMIC_TEST_STEPS
+    speed = mean_speed_m_s(result.log)
+    assert speed is not None and speed >= min_speed_m_s, f"{speed} m/s"
+
+
+@needs_robot_data
+def test_the_dynamic_modes_gains_are_scaled_to_the_robot_as_its_static_ones() -> None:
+    """TALOS's dynamic CoM height, trunk stiffness and swing gains are the mode's TaeMu values
+    times the robot's static scaling (scaled value over the shipped default; 1e-3 relative);
+    the shipped TaeMu gets the mode's values as they are."""
+    from compliant_walk.controller.params.config import ControllerConfig
+    from compliant_walk.controller.params.presets import controller_defaults
+    from compliant_walk.controller.params.robot_defaults import robot_defaults
+
+    mode, shipped = controller_defaults("dynamic"), ControllerConfig().flat()
+    assert robot_defaults(TAEMU, "dynamic").controller == mode
+    static = scaled_defaults(load_robot("talos"))[1]
+    dynamic = robot_defaults(load_robot("talos"), "dynamic").controller
+    for key in ("com_height_m", "base_kp_nm_rad", "base_kd_nms_rad"):
+        assert dynamic[key] == pytest.approx(mode[key] * static[key] / shipped[key], rel=1e-3), key
+    for got, m, s, d in zip(dynamic["swing_kp"], mode["swing_kp"], static["swing_kp"], shipped["swing_kp"], strict=True):
+        assert got == pytest.approx(m * s / d, rel=1e-3)
 
 
 @needs_robot_data

@@ -16,7 +16,6 @@ from typing import Any
 
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams, flat_field
 from compliant_walk.controller.params.footsteps import swings_to_waypoints
-from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.params.robot_defaults import robot_defaults, scaled_defaults
 from compliant_walk.errors import ConfigError, UnknownScenarioError
 from compliant_walk.params import check_value, from_mapping
@@ -82,11 +81,6 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
                                   key="gait.goal", source=source)
             continue
         values[key] = check_value(gait_field(key), value, f"gait.{key}", source)
-    mode = values.get("mode")
-    if mode == GaitMode.DYNAMIC and robot != TAEMU:
-        raise ConfigError(f"the dynamic gait walks on the shipped TaeMu model only, not on {robot.name!r} (measured: "
-                          "TALOS with its scaled defaults fell at the third step; G1's scaled step is outside the "
-                          'gait\'s region); valid here: "static", "quasi-dynamic"', key="gait.mode", source=source)
     for field, default in robot_defaults(robot, values.get("mode", gait_field("mode").default)).gait.items():
         values.setdefault(_FIELD_TO_KEY[field], default)
     if values.get("goal") is not None and "steps" not in values:  # the steps follow from the goal

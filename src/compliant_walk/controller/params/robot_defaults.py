@@ -122,7 +122,24 @@ def robot_defaults(desc: RobotDescription = TAEMU, mode: GaitMode | str = GaitMo
         gait[name] = round(value * ratio, 3)
     if not desc.prepared:
         gait = into_region(gait, mode)
-    return RobotDefaults(gait=gait, controller={**controller_defaults(mode), **scaled_controller})
+    return RobotDefaults(gait=gait, controller={**scaled_controller, **scaled_mode_controller(mode, scaled_controller)})
+
+
+def scaled_mode_controller(mode: GaitMode | str, scaled_controller: dict[str, object]) -> dict[str, object]:
+    """The controller values ``mode`` sets (presets.py), each scaled to the robot as the robot's
+    static one is (``scaled_controller``, by flat key): the mode's value times the robot's
+    scaled value over the shipped default (element-wise for tuples); unscaled where the robot
+    scales no such key (the shipped TaeMu: the presets as they are)."""
+    shipped = ControllerConfig().flat()
+    out = {}
+    for key, value in controller_defaults(mode).items():
+        if key not in scaled_controller:
+            out[key] = value
+        elif isinstance(value, tuple):
+            out[key] = tuple(round(v * s / d, 2) for v, s, d in zip(value, scaled_controller[key], shipped[key], strict=True))
+        else:
+            out[key] = _into_range(key, round(value * scaled_controller[key] / shipped[key], 3))
+    return out
 
 
 def into_region(gait: dict[str, float], mode: GaitMode | str) -> dict[str, float]:
