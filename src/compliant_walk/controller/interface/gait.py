@@ -32,7 +32,7 @@ class HoldReason(enum.IntEnum):
     """Why the gait sequencer's clock is held back (``GaitSequencer.hold_back``)."""
 
     LIFT_OFF = 1         # static gaits: the capture point is not yet where single support needs it
-    LATE_TOUCHDOWN = 2   # dynamic gait: a swing sole still above the stance sole when its time is up
+    LATE_TOUCHDOWN = 2   # a swing not yet down when its time is up (dynamic: above the stance sole; static: reaching down)
     EARLY_TOUCHDOWN = 3  # dynamic gait: the double support lasts the time an early touchdown cut
     STEP_TIMING = 4      # dynamic gait: a swing lands early to recover (a negative hold: the clock advanced)
 

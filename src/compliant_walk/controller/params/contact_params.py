@@ -79,6 +79,10 @@ class TouchdownParams:
     noise_factor: float = param(4.0, lo=0.0, hi=20.0,
                                 doc="touchdown also needs the force above its free-swing mean by this many "
                                     "free-swing standard deviations")
+    reach_down_m: float = param(0.0, lo=0.0, hi=0.3, unit="m",
+                                doc="a static swing whose time is up before its foot is felt on the ground "
+                                    "goes on reaching down, at its own descent speed, to at most this far "
+                                    "below its planned foothold while the single support waits (0: off)")
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mode", choice(TouchdownMode, self.mode, "controller.touchdown.mode"))

@@ -65,6 +65,7 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "touchdown_force_n": ("touchdown", "force_n"),
     "touchdown_filter_s": ("touchdown", "filter_s"),
     "touchdown_noise_factor": ("touchdown", "noise_factor"),
+    "reach_down_m": ("touchdown", "reach_down_m"),
     "lift_off_capture_tolerance_m": ("lift_off", "capture_tolerance_m"),
     "lift_off_max_wait_s": ("lift_off", "max_wait_s"),
     "gyro_filter_s": ("estimation", "gyro_filter_s"),

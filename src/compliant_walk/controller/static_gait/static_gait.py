@@ -29,6 +29,8 @@ class StaticGait(Gait):
     def __init__(self, ctx: GaitContext):
         cfg, gait, period_s = ctx.config, ctx.gait, ctx.period_s
         self.config, self.gait, self.sequencer, self.estimator = cfg, gait, ctx.sequencer, ctx.estimator
+        self.swing = ctx.swing  # asked to reach down for a late touchdown (_wait_for_touchdown)
+        self._lowered_m = 0.0  # how far the CoM reference follows a swing that reached down for the ground [m]
         self.model_error, self.gravity_m_s2, self.period_s = ctx.model_error, ctx.gravity_m_s2, period_s
         reg = cfg.com_regulator
         self.regulator = ComRegulator(
@@ -63,6 +65,8 @@ class StaticGait(Gait):
         (e.g. a rocker board that tips under the robot)."""
         cfg, seq = self.config, self.sequencer
         phase = seq.phase
+        if phase.kind == SINGLE:
+            return self._wait_for_touchdown(t, touchdown)
         if phase.kind != DOUBLE or phase.lifts_next is None or self._waited_s >= cfg.lift_off.max_wait_s:
             return None
         # the lifting foot's ramp starts here; the clock never runs back into the landed foot's ramp
@@ -78,6 +82,19 @@ class StaticGait(Gait):
             return Hold(HoldReason.LIFT_OFF, 2.0 * self.period_s, t, earliest)  # back one period, and the one to come
         return None
 
+    def _wait_for_touchdown(self, t: float, touchdown: bool) -> Hold | None:
+        """A single support whose time is up with no touchdown felt goes on while the swing
+        reaches down for the ground (``touchdown_reach_down_m``; SwingLeg.reach_down): the
+        clock is kept just short of the phase's end."""
+        seq = self.sequencer
+        reaching = not touchdown and self.swing.reach_down(t)
+        self._lowered_m = self.swing.lowered_m  # the CoM follows the swing down: the leg keeps its reach
+        if not reaching:
+            return None
+        target = seq.phase.duration_s - 0.5 * self.period_s
+        elapsed = seq.elapsed_s(t)
+        return Hold(HoldReason.LATE_TOUCHDOWN, elapsed - target, t, 0.0) if elapsed > target else None
+
     def lift_off_reference(self, state) -> np.ndarray:
         """The CoM reference whose capture point a lift-off waits for: r_d + v_d / omega of
         the CoM reference of last cycle."""
@@ -87,6 +104,7 @@ class StaticGait(Gait):
         """The CoM segment of the phase: held at the stance goal in single support, a transfer
         from the loaded foot (anchor) toward ``other`` in double support."""
         if phase.kind == SINGLE:
+            self._lowered_m = 0.0
             current = self._current_desired_rel(t, state, phase.stance)
             self.com_segment = ct.hold(phase.stance, t, current if current is not None else self.stance_goal(phase.stance))
             return
@@ -97,6 +115,8 @@ class StaticGait(Gait):
         start = self._current_desired_rel(t, state, anchor)
         if start is None:  # first cycle: start from where the CoM is
             start = state.com - state.sole_centres[anchor]
+        start[2] -= self._lowered_m  # from where a reach down left the CoM reference
+        self._lowered_m = 0.0
         if phase.to_midpoint:
             goal = np.array([0.0, 0.0, cfg.com_plan.height_m])
         else:
@@ -141,6 +161,10 @@ class StaticGait(Gait):
     # ---------------------------------------------------------------- (1a), (1b)
     def com_reference(self, t: float, state) -> None:
         self.com_segment.desired_into(t, state.sole_centres, self.reference)
+        if self._lowered_m > 0.0:  # a single support reaching down for a late touchdown (_wait_for_touchdown)
+            ref = self.reference[0]
+            ref.rel[2] -= self._lowered_m
+            ref.pos[2] -= self._lowered_m
 
     def ground_force(self, t: float, state, phase, elapsed_s: float, bounds) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(1b), low-passed, + the weight and CoP-offset estimate; the floor relief's lower bounds."""

@@ -15,7 +15,7 @@ import numpy as np
 from compliant_walk.controller.estimation.estimation import KinematicState
 from compliant_walk.controller.interface.enums import Foot
 from compliant_walk.controller.interface.types import SensorReading
-from compliant_walk.controller.kernels.cubic import ramp
+from compliant_walk.controller.kernels.cubic import cubic_blend, ramp
 from compliant_walk.controller.kernels.filters import alpha_of, low_pass
 from compliant_walk.controller.kernels.records import new_record
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
@@ -74,6 +74,7 @@ class SwingLeg:
         self.side: Foot | None = None    # swinging leg, or the last one while its PD fades out
         self.stance: Foot | None = None
         self.landed_at_s = 0.0
+        self.lowered_m = 0.0  # how far this swing's foothold was lowered below the planned one (reach_down) [m]
         self.force_estimate = np.zeros(3)
         self._record = new_record(sc.SWING)  # swing_cycle's buffer (swing_cycle.SWING), its fields by name:
         self._swing = b = self._record[0]
@@ -125,6 +126,7 @@ class SwingLeg:
         rt.clear_shift(self._shift)
         b.has_prev = 0
         self.observer.reset()
+        self.lowered_m = 0.0
         climb = self._climb_m > 0.0 and traj.goal[2] - traj.start[2] > CLIMB_MIN_RISE_M
         self._window = (CLIMB_BASELINE_FROM, CLIMB_ARMED_FROM) if climb else (BASELINE_FROM, TOUCHDOWN_ARMED_FROM)
         self._anchor[:] = state.sole_centres[stance]
@@ -167,6 +169,20 @@ class SwingLeg:
         """Touchdown (planned or found): stop tracking; the PD fades out from here."""
         self.trajectory = None
         self.landed_at_s = t
+
+    def reach_down(self, t: float) -> bool:
+        """A swing whose time is up and whose foot is not yet felt on the ground: lower its
+        foothold smoothly (a cubic blend over the swing's own duration) to at most
+        ``touchdown_reach_down_m`` below the planned one. True while it
+        may still reach (a gait then holds its single support once its time is up,
+        static_gait.py); False when off, not swinging or at its lowest."""
+        traj, reach_m = self.trajectory, self.config.touchdown.reach_down_m
+        if traj is None or reach_m <= 0.0:
+            return False
+        blend, _, _ = cubic_blend(t - traj.t0_s - traj.duration_s, traj.duration_s)
+        self.lowered_m = blend * reach_m
+        self._swing.goal[2] = traj.goal[2] - self.lowered_m
+        return blend < 1.0
 
     def observed_dofs(self, t: float) -> np.ndarray | None:
         """The swing leg's five Jacobian columns while the touchdown observer runs (late in the

@@ -1,0 +1,55 @@
+"""A static swing that has not felt the ground when its time is up reaches down for it
+(``[controller] reach_down_m``), the CoM reference following it, while the single support waits."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from compliant_walk.controller.interface.enums import Support
+from compliant_walk.controller.params.contact_params import TouchdownParams
+from compliant_walk.errors import ConfigError
+from compliant_walk.scenarios import load_scenario
+from compliant_walk.sim.closed_loop import simulate
+
+CONTACT_N = 50.0  # a sole's true vertical force [N] taken as on the ground
+
+
+def with_reach(scenario, reach_m: float):
+    ctrl = scenario.controller
+    return dataclasses.replace(scenario, controller=dataclasses.replace(
+        ctrl, touchdown=dataclasses.replace(ctrl.touchdown, reach_down_m=reach_m)))
+
+
+def first_singles_down_the_stairs(reach_m: float) -> list[tuple[float, float]]:
+    """(duration [s], the swing sole's true vertical force at its end [N]) of stairs-down's
+    first two single supports (the second lands on the first lower tread)."""
+    log = simulate(with_reach(load_scenario("stairs-down").with_steps(2), reach_m)).log
+    support, t, fz = log["support"], log["time"], log["corner_force_true"]
+    single = np.flatnonzero(support != Support.DOUBLE)
+    starts = single[np.r_[True, np.diff(single) > 1]]
+    stops = single[np.r_[np.diff(single) > 1, True]]
+    out = []
+    for a, b in zip(starts[:2], stops[:2], strict=True):
+        swing = slice(0, 4) if support[a] == Support.RIGHT else slice(4, 8)
+        out.append((t[b] - t[a], float(fz[b, swing].sum())))
+    return out
+
+
+def test_reach_down_is_off_by_default_and_rejects_a_negative_depth() -> None:
+    assert TouchdownParams().reach_down_m == 0.0
+    with pytest.raises((ConfigError, ValueError), match="reach_down_m"):
+        TouchdownParams(reach_down_m=-0.01)
+
+
+def test_a_swing_above_a_lower_tread_reaches_it_before_the_single_support_ends() -> None:
+    """stairs-down (10 cm): without reaching the swing over the first lower tread ends on its
+    time with the sole in the air (under CONTACT_N); reaching 15 cm it ends later than its time
+    (by more than 0.2 s) with the sole loaded above CONTACT_N."""
+    duration = load_scenario("stairs-down").gait.single_support_s
+    (_, _), (off_s, off_n) = first_singles_down_the_stairs(0.0)
+    (_, _), (on_s, on_n) = first_singles_down_the_stairs(0.15)
+    assert off_n < CONTACT_N and abs(off_s - duration) < 0.05
+    assert on_n > CONTACT_N and on_s > duration + 0.2
