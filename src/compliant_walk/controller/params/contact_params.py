@@ -81,7 +81,7 @@ class TouchdownParams:
                                     "free-swing standard deviations")
     reach_down_m: float = param(0.0, lo=0.0, hi=0.3, unit="m",
                                 doc="a static swing whose time is up before its foot is felt on the ground "
-                                    "goes on reaching down, at its own descent speed, to at most this far "
+                                    "goes on reaching down (a cubic blend over its own duration) to at most this far "
                                     "below its planned foothold while the single support waits (0: off)")
 
     def __post_init__(self) -> None:
