@@ -48,3 +48,11 @@ def test_ramped_from_the_weight_the_dynamic_gaits_lift_off_jumps_exceed_10_perce
 def test_the_static_gaits_largest_torque_jump_on_level_ground_is_at_most_3_percent(name):
     _, _, share = _run(name, STATIC_STEPS)
     assert share <= 0.03, f"largest jump {100 * share:.1f} % of the largest torque"
+
+
+@pytest.mark.parametrize("name", ["talos-level", "g1-level"])
+def test_the_static_gaits_largest_torque_jump_on_other_robots_is_at_most_5_percent(name):
+    # G1's swing leg has the numerical IK: started from the last swing's landing pose, its first
+    # cycles did not converge and the knee's PD jumped 17 N m (42 %) at every lift-off
+    _, _, share = _run(name, 3)
+    assert share <= 0.05, f"largest jump {100 * share:.1f} % of the largest torque"

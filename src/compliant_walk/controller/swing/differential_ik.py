@@ -94,6 +94,11 @@ class DifferentialLegIK:
                 break
         return q.copy()
 
+    def seed(self, q: np.ndarray) -> None:
+        """Start the next solve from ``q`` (5,) [rad] (clipped to the joint ranges): at lift-off the
+        leg's measured angles, the solution of the sole's pose there."""
+        np.clip(q, self.range[:, 0], self.range[:, 1], out=self.q)
+
     def solve_sole_in_g(self, sole_g: np.ndarray, roll_pitch_yaw: np.ndarray, trunk_rot: np.ndarray,
                         q: np.ndarray) -> None:
         """As ``LegIK.solve_sole_in_g``: ``q`` (5,) for the sole centre at ``sole_g`` [m] with

@@ -257,6 +257,8 @@ class SwingLeg:
         pos += self._anchor                               # the sole in G (the anchor low-passed: encoder noise)
         rpy[2] = state.trunk_rpy[2]                       # the foot's yaw follows the trunk's
         q_des = np.empty(5)
+        if not b.has_prev:  # a new swing: from the leg as it stands, not from the last swing's landing
+            self.ik[self.side].seed(reading.joint_pos_rad[leg])
         self.ik[self.side].solve_sole_in_g(pos, rpy, state.trunk_rot, q_des)  # (2b)
         qd_des = (q_des - b.q_prev) * (1.0 / self.period_s) if b.has_prev else np.zeros(5)
         b.q_prev[:] = q_des
