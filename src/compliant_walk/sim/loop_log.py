@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from compliant_walk.controller.controller import CompliantWalkController
+from compliant_walk.controller.interface.enums import Support
+from compliant_walk.controller.swing.ground_estimate import FIELDS as GROUND_FIELDS
 from compliant_walk.controller.swing.ground_estimate import GroundEstimate
 from compliant_walk.plant.plant import TRUTH_COM, TRUTH_CORNERS, TRUTH_FORCE, MujocoPlant
 from compliant_walk.sim.run_log import RunLog
@@ -65,8 +67,11 @@ class LoopLog:
             self.snapshots[k][0] = v
         self.board, self.uneven = "board_angle_deg" in self.cols, "sole_rpy_deg" in self.cols
         self.ground = GroundEstimate()  # the controller's kinematics' ground under each foot (uneven ground only)
-        if self.uneven:  # the true foot rotations, turned into roll, pitch, yaw a block at a time
-            self.stage["foot_rot"] = np.zeros((BLOCK_ROWS, 2, 3, 3))
+        if self.uneven:  # the true foot rotations, turned into roll, pitch, yaw a block at a time; the
+            # desired corner forces in float64, for the ground estimate, also made a block at a time
+            self.feet_now = [_live(d.xmat, slice(i, i + 1)) for i in plant.foot_ids]  # plant.foot_rotations
+            self.stage["foot_rot"] = np.zeros((BLOCK_ROWS, 2, 9))
+            self.stage["corner_force_desired"] = np.zeros((BLOCK_ROWS, 8))
         self.dcm = controller.dcm if "dcm_desired" in self.cols else None
         if self.dcm is not None:  # the dynamic gait's DCM, in G, derived into S a block at a time
             self.stage.update({k: np.zeros((BLOCK_ROWS, 3)) for k in ("dcm_desired_g", "dcm_estimated_g")})
@@ -97,9 +102,9 @@ class LoopLog:
         if self.board:
             c["board_angle_deg"][r] = self.plant.board_angle_deg()
         if self.uneven:
-            stage["foot_rot"][j] = self.plant.foot_rotations()
-            c["ground_estimate"][r] = self.ground.update(time_s, diag.support, diag.corners_g,
-                                                          diag.corner_force_desired)
+            rot = stage["foot_rot"][j]
+            rot[0], rot[1] = self.feet_now[0][0], self.feet_now[1][0]
+            stage["corner_force_desired"][j] = diag.corner_force_desired
         if self.dcm is not None:
             stage["dcm_desired_g"][j] = self.dcm.dcm_desired()
             stage["dcm_estimated_g"][j] = self.dcm.dcm_estimated()
@@ -118,7 +123,9 @@ class LoopLog:
             rows = slice(start - self.base, end - self.base)
             _derive(self.cols, rows, staged, shots, numbers, self.substeps, (self.q_order, self.qd_order))
             if "foot_rot" in staged:
-                self.cols["sole_rpy_deg"][rows] = _rpy_deg(staged["foot_rot"])
+                self.cols["sole_rpy_deg"][rows] = _rpy_deg(staged["foot_rot"].reshape(k, 2, 3, 3))
+                self.cols["ground_estimate"][rows] = _ground_rows(self.ground, numbers[:, 0], numbers[:, 1],
+                                                                  staged["corners_g"], staged["corner_force_desired"])
             self.log.rows = end
             self.numbers.clear()
             for v in self.snapshots.values():  # the next block's first row starts from the last snapshot
@@ -192,6 +199,22 @@ def _divide(num: np.ndarray, den: np.ndarray, ok: np.ndarray) -> np.ndarray:
     out = np.full(num.shape, np.nan)
     np.divide(num, den, out=out, where=ok)
     return out
+
+
+def _ground_rows(ground: GroundEstimate, times: np.ndarray, support: np.ndarray, corners_g: np.ndarray,
+                 corner_force: np.ndarray) -> np.ndarray:
+    """(k, 2, 4) ``ground``'s value after each of k rows, as one ``ground.update`` per row gives
+    it: a single-support row after one of the same support changes nothing, so it is skipped
+    and takes the value of the row before."""
+    codes = support.astype(np.int64)  # exact: the support codes
+    called = np.ones(len(codes), dtype=np.bool_)
+    called[1:] = (codes[1:] != codes[:-1]) | (codes[1:] == Support.DOUBLE)
+    at = np.flatnonzero(called).tolist()
+    values = np.empty((len(at), 2, GROUND_FIELDS))
+    t, s = times.tolist(), codes.tolist()
+    for n, i in enumerate(at):
+        values[n] = ground.update(t[i], s[i], corners_g[i], corner_force[i])
+    return values[np.cumsum(called) - 1]
 
 
 def _rpy_deg(rot: np.ndarray) -> np.ndarray:
