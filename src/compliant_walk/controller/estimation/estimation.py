@@ -11,6 +11,7 @@ The arithmetic after MuJoCo's kinematics is one kernel, :func:`fill_state`.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import mujoco
@@ -128,6 +129,7 @@ class KinematicEstimator:
         imu = require_id(model, obj.mjOBJ_SITE, robot.imu_site)
         self.imu_rot_in_trunk = _site_rot_in_body(model, imu)
         self.imu_aligned = bool(np.allclose(self.imu_rot_in_trunk, np.eye(3)))
+        self._imu_mount = ImuMount(self.imu_rot_in_trunk)
         self.total_mass_kg = float(model.body_subtreemass[self.trunk_id])
         nv = model.nv
         d.qpos[:] = 0.0
@@ -150,8 +152,7 @@ class KinematicEstimator:
         if self.imu_aligned:
             quat_trunk, gyro_trunk = reading.imu_quat_wxyz, reading.imu_gyro_rad_s
         else:
-            quat_trunk = _trunk_quat_from_imu(reading.imu_quat_wxyz, self.imu_rot_in_trunk)
-            gyro_trunk = self.imu_rot_in_trunk @ reading.imu_gyro_rad_s
+            quat_trunk, gyro_trunk = self._imu_mount.to_trunk(reading.imu_quat_wxyz, reading.imu_gyro_rad_s)
         qpos = self._qpos
         qpos[3:7] = quat_trunk        # the trunk stays at the origin of G (qpos[:3] = 0)
         qpos[self.qpos_joints] = reading.joint_pos_rad
@@ -212,6 +213,33 @@ def _site_rot_in_body(model: mujoco.MjModel, site: int) -> np.ndarray:
     rot = np.zeros(9)
     mujoco.mju_quat2Mat(rot, model.site_quat[site])
     return rot.reshape(3, 3)
+
+
+class ImuMount:
+    """The trunk's orientation and rate from a rotated IMU's: the arithmetic of
+    :func:`_trunk_quat_from_imu` and ``imu_rot_in_trunk @ gyro``, into buffers allocated once
+    (the returned arrays are overwritten by the next call)."""
+
+    def __init__(self, imu_rot_in_trunk: np.ndarray):
+        self._rot = imu_rot_in_trunk
+        self._rot_t = imu_rot_in_trunk.T
+        self._quat_unit = np.zeros(4)
+        self._r_imu = np.zeros(9)
+        self._r_imu_3x3 = self._r_imu.reshape(3, 3)  # a view
+        self._r_trunk = np.zeros((3, 3))
+        self._r_trunk_flat = self._r_trunk.reshape(9)  # a view
+        self._quat = np.zeros(4)
+        self._gyro = np.zeros(3)
+
+    def to_trunk(self, imu_quat: np.ndarray, imu_gyro: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(trunk quaternion wxyz, trunk-frame gyro [rad/s]) from the IMU's quaternion and gyro."""
+        q = np.asarray(imu_quat, dtype=float)
+        np.divide(q, math.sqrt(q.dot(q)), out=self._quat_unit)  # np.linalg.norm's arithmetic for a vector
+        mujoco.mju_quat2Mat(self._r_imu, self._quat_unit)
+        np.matmul(self._r_imu_3x3, self._rot_t, out=self._r_trunk)
+        mujoco.mju_mat2Quat(self._quat, self._r_trunk_flat)
+        np.matmul(self._rot, imu_gyro, out=self._gyro)
+        return self._quat, self._gyro
 
 
 def _trunk_quat_from_imu(imu_quat: np.ndarray, imu_rot_in_trunk: np.ndarray) -> np.ndarray:
