@@ -14,11 +14,12 @@ import numpy as np
 import pytest
 
 from compliant_walk.controller.controller import CompliantWalkController
+from compliant_walk.controller.swing.ground_estimate import GroundEstimate
 from compliant_walk.plant.plant import MujocoPlant
 from compliant_walk.robot import load_robot_model
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.sim.closed_loop import plant_options, simulate
-from compliant_walk.sim.loop_log import BLOCK_ROWS, LoopLog
+from compliant_walk.sim.loop_log import BLOCK_ROWS, LoopLog, _ground_rows
 from compliant_walk.sim.run_log import ROW_FIELDS, RunLog
 from compliant_walk.sim.standing_pose import standing_pose
 
@@ -85,3 +86,20 @@ def test_a_run_cut_short_keeps_the_rows_that_ran(stop, at):
         assert len(short.log[key]) == at, key
         if key not in TIMING:
             assert short.log[key].tobytes() == full.log[key][:at].tobytes(), key
+
+
+def test_the_ground_estimate_made_a_block_at_a_time_equals_one_update_per_row_bit_for_bit():
+    rng = np.random.default_rng(3)
+    k = 700  # double supports, single supports of either foot, a direct switch, across two blocks
+    support = np.repeat([0, 1, 1, 0, 2, 1, 0, 2, 0], [40, 120, 5, 90, 110, 60, 100, 95, 80])[:k].astype(np.float64)
+    times = np.arange(k) * 0.002
+    corners = rng.normal(0.0, 0.02, (k, 8, 3)) + np.array([0.1, 0.0, 0.0])
+    corners[:, :, 2] = np.repeat(np.cumsum(rng.normal(0.0, 1e-5, k))[:, None], 8, axis=1)  # settles: taken
+    force = rng.uniform(0.0, 200.0, (k, 8))
+    one = GroundEstimate()
+    expected = np.array([one.update(float(t), int(s), c, f).copy() for t, s, c, f in zip(times, support, corners, force, strict=True)])
+    block = GroundEstimate()
+    got = np.concatenate([_ground_rows(block, times[a:b], support[a:b], corners[a:b], force[a:b])
+                          for a, b in ((0, 333), (333, k))])
+    assert np.isfinite(expected[:, :, 3]).any()  # some estimates were made
+    assert np.array_equal(got, expected, equal_nan=True)  # exact, NaN where none yet
