@@ -97,7 +97,8 @@ def test_the_ground_estimate_made_a_block_at_a_time_equals_one_update_per_row_bi
     corners[:, :, 2] = np.repeat(np.cumsum(rng.normal(0.0, 1e-5, k))[:, None], 8, axis=1)  # settles: taken
     force = rng.uniform(0.0, 200.0, (k, 8))
     one = GroundEstimate()
-    expected = np.array([one.update(float(t), int(s), c, f).copy() for t, s, c, f in zip(times, support, corners, force, strict=True)])
+    rows = zip(times, support, corners, force, strict=True)
+    expected = np.array([one.update(float(t), int(s), c, f).copy() for t, s, c, f in rows])
     block = GroundEstimate()
     got = np.concatenate([_ground_rows(block, times[a:b], support[a:b], corners[a:b], force[a:b])
                           for a, b in ((0, 333), (333, k))])
