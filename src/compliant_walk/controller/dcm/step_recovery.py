@@ -35,13 +35,13 @@ import numpy as np
 from compliant_walk.controller.dcm.dcm_plan import DCM_REFERENCE
 from compliant_walk.controller.dcm.dcm_regulator import DCM_LAW
 from compliant_walk.controller.dcm.step_timing import touchdown_timing
+from compliant_walk.controller.dcm.support_extent import support_clip
 from compliant_walk.controller.interface.enums import LEFT, Foot
 from compliant_walk.controller.interface.gait import Hold, HoldReason
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.params.footsteps import rotate_xy
 
-N_CORNERS = 8
 EULER_STEP_S = 0.005  # the prediction's integration step [s]
 RETARGET_STEP_M = 0.005  # a swing is retargeted again once the foothold it needs moved this far [m]
 EARLIEST_SHARE = 0.1  # no retarget before this share of the single support (the DCM settles from the transfer) ...
@@ -69,16 +69,7 @@ def touchdown_dcm_error(law, reference, corners, supporting, remaining_s):
     h = max(remaining_s, 0.0) / n
     largest = 0.0
     for i in range(2):
-        r = ref.vrp[i]
-        lo, hi = 1e300, -1e300
-        for k in range(N_CORNERS):
-            if supporting[k]:
-                lo, hi = min(lo, corners[k, i]), max(hi, corners[k, i])
-        if hi < lo:  # no support: nothing to clip to
-            lo, hi = r, r
-        lo, hi = lo - r + margin, hi - r - margin
-        if hi < lo:
-            lo = hi = 0.5 * (lo + hi)
+        lo, hi = support_clip(corners, supporting, i, ref.vrp[i], margin)
         e = w.xi[i] - ref.xi[i]
         bias = ki * w.integral[i] / omega
         for _ in range(n):

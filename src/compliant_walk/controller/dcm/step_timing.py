@@ -28,9 +28,9 @@ import numpy as np
 
 from compliant_walk.controller.dcm.dcm_plan import DCM_REFERENCE
 from compliant_walk.controller.dcm.dcm_regulator import DCM_LAW
+from compliant_walk.controller.dcm.support_extent import support_clip
 from compliant_walk.controller.kernels.jit import kernel
 
-N_CORNERS = 8
 EULER_STEP_S = 0.005  # the prediction's integration step [s] (step_recovery's)
 
 
@@ -52,17 +52,7 @@ def touchdown_timing(law, reference, corners, supporting, remaining_s, earliest_
     e = np.empty(2)
     bias = np.empty(2)
     for i in range(2):
-        r = ref.vrp[i]
-        a, b = 1e300, -1e300
-        for k in range(N_CORNERS):
-            if supporting[k]:
-                a, b = min(a, corners[k, i]), max(b, corners[k, i])
-        if b < a:
-            a, b = r, r
-        a, b = a - r + margin, b - r - margin
-        if b < a:
-            a = b = 0.5 * (a + b)
-        clip_lo[i], clip_hi[i] = a, b
+        clip_lo[i], clip_hi[i] = support_clip(corners, supporting, i, ref.vrp[i], margin)
         e[i] = w.xi[i] - ref.xi[i]
         bias[i] = ki * w.integral[i] / omega
     c, s = math.cos(heading_rad), math.sin(heading_rad)
