@@ -23,6 +23,7 @@ from compliant_walk.controller.estimation.estimation import KinematicState
 from compliant_walk.controller.estimation.odometry import LegOdometry
 from compliant_walk.controller.forces.contact_schedule import corner_bounds, leaving_top_up, ramp_buffer
 from compliant_walk.controller.forces.force_distribution import distribute_forces
+from compliant_walk.controller.forces.toe_off import ToeOff
 from compliant_walk.controller.interface.diagnostics import Diagnostics
 from compliant_walk.controller.interface.enums import SINGLE, Foot
 from compliant_walk.controller.interface.types import SensorReading
@@ -78,6 +79,8 @@ class CompliantWalkController(SafetyStatus):
         """Build every block a plan needs (all but the model and the safety layer), its clock unstarted."""
         self.blocks: Blocks = build_blocks(self.model, self.names, gait, config, self.control_period_s, steerable)
         self._ramp_bounds = ramp_buffer()  # where corner_bounds writes the bounds inside a ramp
+        forces = self.blocks.config.forces  # a leaving foot on its toe line (forces/toe_off.py), or None
+        self.toe_off = ToeOff.of(self.model, self.names, forces.toe_off_margin_rad) if forces.toe_off else None
         self.landed: Foot | None = None  # the foot that touched down at this double support's start
         self.odometry = LegOdometry()  # where the robot is in the walk's start frame, from its sensors
         self.diag = Diagnostics()  # what the last cycle computed, for the log only (the controller never reads it)
@@ -218,6 +221,8 @@ class CompliantWalkController(SafetyStatus):
         bounds = corner_bounds(phase, elapsed, weight, forces.corner_floor_n, gait.ramp_s, self.landed,
                                self._ramp_bounds, gait.regulator.corner_loads if forces.ramp_from_load else None,
                                forces.heel_lead)
+        if self.toe_off is not None and self.toe_off.update(phase, state.joint_pos) >= 0:
+            bounds = self.toe_off.bounds(bounds)
         t2 = clock()
         gait.com_reference(t, state)                                     # (1a) CoM reference, in G
         t3 = clock()

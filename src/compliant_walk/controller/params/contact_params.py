@@ -26,6 +26,11 @@ class ForceParams:
                                             "the ramp's start (its load falls linearly), not from m g")
     heel_lead: float = param(0.0, lo=0.0, hi=0.9, doc="with ramp_from_load: the leaving foot's heel corners reach zero "
                                                       "this share of the ramp before its toe corners (heel-to-toe roll)")
+    toe_off: bool = param(False, doc="in a double support the leaving foot's heel lifts once its ankle pitch is within "
+                                     "toe_off_margin_rad of its dorsiflexion limit: the foot supports on its toe line "
+                                     "(controller/forces/toe_off.py)")
+    toe_off_margin_rad: float = param(0.1, lo=1e-3, hi=1.0, unit="rad",
+                                      doc="with toe_off: how near its dorsiflexion limit the leaving ankle starts it")
     through_com: bool = param(True, doc="horizontal ground force from the CoP the corner forces realise, "
                                         "so the total passes through the CoM when the desired CoP is outside")
     moment_weight: float = param(1.0, lo=1e-6, hi=1e6, doc="weight of the moment rows of eqs. (3)-(5) against the sum row")

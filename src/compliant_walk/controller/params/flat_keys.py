@@ -35,6 +35,8 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "corner_force_floor_n": ("forces", "corner_floor_n"),
     "contact_ramp_from_load": ("forces", "ramp_from_load"),
     "contact_heel_lead": ("forces", "heel_lead"),
+    "contact_toe_off": ("forces", "toe_off"),
+    "contact_toe_off_margin_rad": ("forces", "toe_off_margin_rad"),
     "force_through_com": ("forces", "through_com"),
     "moment_weight": ("forces", "moment_weight"),
     "force_regularisation": ("forces", "regularisation"),

@@ -1,0 +1,105 @@
+"""Toe-off: in a double support, the leaving foot's heel lifts and the foot supports on its toe line.
+
+A flat rear foot far behind the hip needs the ankle's whole dorsiflexion range; on that limit
+the joint, not the torques of eq. (6), sets the foot's CoP, and the heel load the force
+distribution asks for becomes a toe load (docs/design.md, "Toe-off"). Once the leaving
+foot's ankle pitch comes within ``margin_rad`` of its dorsiflexion limit (the lower end of the
+joint's range), the rest of that double support treats the foot as two corners: its heel
+corners stop supporting (bounds 0, left out of the support polygon the DCM law clips its CoP
+to), its toe corners take the heels' share of any bound below the unbounded. The foot then
+rotates about its toe line under the ankle's push, so the ankle leaves its limit. The swing
+that follows starts from the foot as it stands (its measured pitch).
+
+The trigger is the robot's own: its ankle range and the measured joint angle. Off by default
+(``controller.forces.toe_off``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from compliant_walk.controller.forces.contact_schedule import HEELS, TOES, UNBOUNDED_N, CornerBounds
+from compliant_walk.controller.interface.enums import DOUBLE, LEFT, RIGHT
+from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.planning.gait_sequencer import Phase
+from compliant_walk.robot import require_id
+from compliant_walk.robot.robot_names import LEG, RobotNames
+
+ANKLE_PITCH = 4  # a leg's ankle pitch joint, in RobotNames.joints' order (hip yaw, roll, pitch, knee, ankle pitch, roll)
+_FOOT_INDEX_OF = {LEFT: 0, RIGHT: 1}
+
+
+def dorsiflexion_limits_rad(model: mujoco.MjModel, names: RobotNames) -> np.ndarray:
+    """(2,) the left and right ankle pitch's lower joint limit [rad] (toe up, the shank leaning
+    forward over a flat foot); -inf for an unlimited joint."""
+    limits = np.full(2, -math.inf)
+    for foot in range(2):
+        joint = require_id(model, mujoco.mjtObj.mjOBJ_JOINT, names.joints[LEG * foot + ANKLE_PITCH])
+        if model.jnt_limited[joint]:
+            limits[foot] = float(model.jnt_range[joint, 0])
+    return limits
+
+
+class ToeOff:
+    """Which foot is on its toes this cycle, and the corner bounds of a foot on its toe line."""
+
+    def __init__(self, limits_rad: np.ndarray, margin_rad: float):
+        """``limits_rad`` (2,): each ankle's dorsiflexion limit [rad] (:func:`dorsiflexion_limits_rad`);
+        ``margin_rad`` [rad] > 0: how near that limit the leaving ankle starts the toe-off."""
+        if not margin_rad > 0.0:
+            raise ValueError(f"margin_rad must be > 0, got {margin_rad!r}")
+        self.trigger_rad = np.asarray(limits_rad, dtype=float) + margin_rad  # (2,) toe-off at or below [rad]
+        self.foot = -1  # the foot on its toes in this double support (0 left, 1 right), -1: none
+        self._phase: Phase | None = None  # the double support it was decided in
+        self._ankles = (ANKLE_PITCH, LEG + ANKLE_PITCH)
+        self.lower, self.upper = np.zeros(8), np.zeros(8)
+        self.supporting = np.zeros(8, dtype=np.bool_)
+        self.count = 0  # toe-offs started
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel, names: RobotNames, margin_rad: float) -> ToeOff:
+        """A toe-off on the robot ``model`` (named by ``names``)."""
+        return cls(dorsiflexion_limits_rad(model, names), margin_rad)
+
+    def update(self, phase: Phase, joint_pos: np.ndarray) -> int:
+        """The foot on its toes this cycle (0 left, 1 right, -1 none): the foot that lifts at the
+        end of this double support once its ankle pitch (``joint_pos`` (12,) [rad], RobotNames.joints'
+        order) has come within the margin of its limit; it stays on its toes until lift-off."""
+        if phase.kind != DOUBLE or phase.lifts_next is None or not math.isfinite(phase.duration_s):
+            self.foot, self._phase = -1, None
+            return -1
+        if phase is not self._phase:
+            self.foot, self._phase = -1, phase
+        if self.foot < 0:
+            foot = _FOOT_INDEX_OF[phase.lifts_next]
+            if joint_pos[self._ankles[foot]] <= self.trigger_rad[foot]:
+                self.foot = foot
+                self.count += 1
+        return self.foot
+
+    def bounds(self, bounds: CornerBounds) -> CornerBounds:
+        """``bounds`` with the toe-off foot (:attr:`foot`, >= 0) on its toe line, in this object's
+        buffers (valid until the next call)."""
+        toe_line_bounds_into(self.lower, self.upper, self.supporting, bounds.lower, bounds.upper, bounds.supporting,
+                             self.foot)
+        return CornerBounds(self.lower, self.upper, bounds.feet, self.supporting, bounds.start, bounds.leaving)
+
+
+@kernel("void(f8[:], f8[:], b1[:], f8[:], f8[:], b1[:], i8)", writes=("lower", "upper", "supporting"))
+def toe_line_bounds_into(lower, upper, supporting, src_lower, src_upper, src_supporting, foot):
+    """The (8,) bounds [N] and support mask of ``src_*`` with ``foot``'s heel corners unsupported
+    (both bounds 0) and each of its toe corners bounded by its own upper bound plus half of the
+    heels' (unbounded stays unbounded)."""
+    for k in range(8):
+        lower[k], upper[k], supporting[k] = src_lower[k], src_upper[k], src_supporting[k]
+    base = 4 * foot
+    heels = src_upper[base + HEELS[0]] + src_upper[base + HEELS[1]]
+    for k in TOES:
+        if src_upper[base + k] < UNBOUNDED_N:
+            upper[base + k] = min(UNBOUNDED_N, src_upper[base + k] + 0.5 * heels)
+    for k in HEELS:
+        lower[base + k] = upper[base + k] = 0.0
+        supporting[base + k] = False

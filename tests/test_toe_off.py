@@ -1,0 +1,83 @@
+"""Toe-off (controller/forces/toe_off.py): in a double support, once the leaving foot's ankle
+pitch is within ``toe_off_margin_rad`` of its dorsiflexion limit, that foot supports on its
+toe line until it lifts: its heel corners are bounded to 0 N and left out of the support mask,
+its toe corners take half the heels' finite upper bound each. Bounds compared to 1e-9 N."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from compliant_walk.controller.forces.contact_schedule import HEELS, TOES, UNBOUNDED_N, corner_bounds, ramp_buffer
+from compliant_walk.controller.forces.toe_off import ANKLE_PITCH, ToeOff, dorsiflexion_limits_rad
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.planning.gait_sequencer import DOUBLE, LEFT, SINGLE, make_plan
+from compliant_walk.robot import load_robot_model
+from compliant_walk.robot.robot_names import LEG, TAEMU_NAMES
+
+TOL_N = 1e-9
+LIMIT_RAD = -1.0  # the shipped TaeMu's ankle pitch range is [-1, 1] rad (robot/taemu.xml)
+MARGIN_RAD = 0.1
+
+
+def _leaving_double_support():
+    """The first double support of a dynamic walk whose foot lifts at its end, and that foot's index."""
+    _, phases = make_plan(GaitParams(mode="dynamic", steps=4))
+    phase = next(p for p in phases if p.kind == DOUBLE and p.lifts_next is not None and np.isfinite(p.duration_s))
+    return phase, int(phase.lifts_next), phases
+
+
+def _ankles(leaving: int, angle_rad: float) -> np.ndarray:
+    q = np.zeros(2 * LEG)
+    q[LEG * leaving + ANKLE_PITCH] = angle_rad
+    return q
+
+
+def test_the_taemu_ankles_dorsiflexion_limit_is_the_lower_end_of_its_pitch_range():
+    limits = dorsiflexion_limits_rad(load_robot_model(), TAEMU_NAMES)
+    assert limits == pytest.approx([LIMIT_RAD, LIMIT_RAD], abs=1e-12)
+
+
+def test_toe_off_is_off_by_default():
+    assert ControllerConfig().forces.toe_off is False
+    assert ControllerConfig.from_flat({"contact_toe_off": True}).forces.toe_off is True
+
+
+def test_the_leaving_foot_goes_on_its_toes_only_once_its_ankle_nears_the_limit_and_stays_there_until_lift_off():
+    phase, leaving, phases = _leaving_double_support()
+    toe_off = ToeOff(np.array([LIMIT_RAD, LIMIT_RAD]), MARGIN_RAD)
+    assert toe_off.update(phase, _ankles(leaving, LIMIT_RAD + MARGIN_RAD + 0.01)) == -1
+    assert toe_off.update(phase, _ankles(leaving, LIMIT_RAD + MARGIN_RAD - 0.01)) == leaving
+    assert toe_off.update(phase, _ankles(leaving, 0.0)) == leaving  # the heel lifted: the ankle left its limit
+    assert toe_off.count == 1
+    single = next(p for p in phases if p.kind == SINGLE)
+    assert toe_off.update(single, _ankles(leaving, LIMIT_RAD)) == -1
+
+
+def test_the_other_foots_ankle_on_its_limit_starts_no_toe_off():
+    phase, leaving, _ = _leaving_double_support()
+    toe_off = ToeOff(np.array([LIMIT_RAD, LIMIT_RAD]), MARGIN_RAD)
+    assert toe_off.update(phase, _ankles(1 - leaving, LIMIT_RAD)) == -1
+
+
+@pytest.mark.parametrize("elapsed_fraction", [0.1, 0.97])  # outside the leaving ramp, and inside it
+def test_a_foot_on_its_toe_line_has_no_heel_support_and_its_toes_take_the_heels_bound(elapsed_fraction):
+    phase, leaving, _ = _leaving_double_support()
+    ramp_s = 0.5 * phase.duration_s
+    bounds = corner_bounds(phase, elapsed_fraction * phase.duration_s, 600.0, 10.0, ramp_s, LEFT, ramp_buffer())
+    src_lower, src_upper = bounds.lower.copy(), bounds.upper.copy()
+    toe_off = ToeOff(np.array([LIMIT_RAD, LIMIT_RAD]), MARGIN_RAD)
+    toe_off.update(phase, _ankles(leaving, LIMIT_RAD))
+    out = toe_off.bounds(bounds)
+    base = 4 * leaving
+    heels = [base + k for k in HEELS]
+    assert np.all(out.lower[heels] == 0.0) and np.all(out.upper[heels] == 0.0)
+    assert not out.supporting[heels].any() and out.supporting[[base + k for k in TOES]].all()
+    for k in TOES:
+        want = src_upper[base + k] if src_upper[base + k] >= UNBOUNDED_N else src_upper[base + k] + 0.5 * src_upper[heels].sum()
+        assert out.upper[base + k] == pytest.approx(want, abs=TOL_N)
+        assert out.lower[base + k] == pytest.approx(src_lower[base + k], abs=TOL_N)
+    other = slice(4 * (1 - leaving), 4 * (1 - leaving) + 4)
+    assert np.allclose(out.lower[other], src_lower[other], atol=TOL_N)
+    assert np.allclose(out.upper[other], src_upper[other], atol=TOL_N)
+    assert out.supporting[other].all()
