@@ -81,3 +81,21 @@ def test_a_foot_on_its_toe_line_has_no_heel_support_and_its_toes_take_the_heels_
     assert np.allclose(out.lower[other], src_lower[other], atol=TOL_N)
     assert np.allclose(out.upper[other], src_upper[other], atol=TOL_N)
     assert out.supporting[other].all()
+
+
+def test_the_push_off_adds_plantarflexion_on_the_toe_off_ankle_in_proportion_to_its_pitch_past_the_start():
+    phase, leaving, _ = _leaving_double_support()
+    push_nm_rad = 500.0
+    toe_off = ToeOff(np.array([LIMIT_RAD, LIMIT_RAD]), MARGIN_RAD, push_nm_rad)
+    q = _ankles(leaving, LIMIT_RAD + 0.04)  # 0.06 rad past the start
+    tau = np.zeros(2 * LEG)
+    toe_off.add_push(tau, q)  # no toe-off yet: nothing
+    assert not tau.any()
+    toe_off.update(phase, q)
+    toe_off.add_push(tau, q)
+    ankle = LEG * leaving + ANKLE_PITCH
+    assert tau[ankle] == pytest.approx(push_nm_rad * (MARGIN_RAD - 0.04), abs=1e-9)
+    assert np.count_nonzero(tau) == 1
+    tau[:] = 0.0
+    toe_off.add_push(tau, _ankles(leaving, LIMIT_RAD + MARGIN_RAD + 0.05))  # the ankle past the start the other way
+    assert not tau.any()

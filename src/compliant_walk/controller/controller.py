@@ -80,7 +80,8 @@ class CompliantWalkController(SafetyStatus):
         self.blocks: Blocks = build_blocks(self.model, self.names, gait, config, self.control_period_s, steerable)
         self._ramp_bounds = ramp_buffer()  # where corner_bounds writes the bounds inside a ramp
         forces = self.blocks.config.forces  # a leaving foot on its toe line (forces/toe_off.py), or None
-        self.toe_off = ToeOff.of(self.model, self.names, forces.toe_off_margin_rad) if forces.toe_off else None
+        self.toe_off = (ToeOff.of(self.model, self.names, forces.toe_off_margin_rad, forces.toe_off_push_nm_rad)
+                        if forces.toe_off else None)
         self.landed: Foot | None = None  # the foot that touched down at this double support's start
         self.odometry = LegOdometry()  # where the robot is in the walk's start frame, from its sensors
         self.diag = Diagnostics()  # what the last cycle computed, for the log only (the controller never reads it)
@@ -237,6 +238,8 @@ class CompliantWalkController(SafetyStatus):
         leaving, share = leaving_top_up(bounds)                          # a leaving leg's part of the swing top-up
         if leaving >= 0:
             add_top_up.unchecked(tau, state.jacobians[N_CORNERS], b.torques[0].dof_adr, leaving, share * (weight - f_p[2]))
+        if self.toe_off is not None:
+            self.toe_off.add_push(tau, state.joint_pos)
         t6 = clock()
         swing.add_torque(tau, t, state, reading)                         # (2) swing leg (clamped by the safety layer)
         gait.regulator.loads_applied(fz)

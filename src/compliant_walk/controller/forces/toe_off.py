@@ -46,11 +46,14 @@ def dorsiflexion_limits_rad(model: mujoco.MjModel, names: RobotNames) -> np.ndar
 class ToeOff:
     """Which foot is on its toes this cycle, and the corner bounds of a foot on its toe line."""
 
-    def __init__(self, limits_rad: np.ndarray, margin_rad: float):
+    def __init__(self, limits_rad: np.ndarray, margin_rad: float, push_nm_rad: float = 0.0):
         """``limits_rad`` (2,): each ankle's dorsiflexion limit [rad] (:func:`dorsiflexion_limits_rad`);
-        ``margin_rad`` [rad] > 0: how near that limit the leaving ankle starts the toe-off."""
-        if not margin_rad > 0.0:
-            raise ValueError(f"margin_rad must be > 0, got {margin_rad!r}")
+        ``margin_rad`` [rad] > 0: how near that limit the leaving ankle starts the toe-off;
+        ``push_nm_rad`` [N m/rad] >= 0: the push-off, a plantarflexion torque on the toe-off
+        ankle of this stiffness times how far its pitch is past the trigger (:meth:`add_push`)."""
+        if not margin_rad > 0.0 or not push_nm_rad >= 0.0:
+            raise ValueError(f"margin_rad must be > 0 and push_nm_rad >= 0, got {margin_rad!r}, {push_nm_rad!r}")
+        self.push_nm_rad = push_nm_rad
         self.trigger_rad = np.asarray(limits_rad, dtype=float) + margin_rad  # (2,) toe-off at or below [rad]
         self.foot = -1  # the foot on its toes in this double support (0 left, 1 right), -1: none
         self._phase: Phase | None = None  # the double support it was decided in
@@ -60,9 +63,17 @@ class ToeOff:
         self.count = 0  # toe-offs started
 
     @classmethod
-    def of(cls, model: mujoco.MjModel, names: RobotNames, margin_rad: float) -> ToeOff:
+    def of(cls, model: mujoco.MjModel, names: RobotNames, margin_rad: float, push_nm_rad: float = 0.0) -> ToeOff:
         """A toe-off on the robot ``model`` (named by ``names``)."""
-        return cls(dorsiflexion_limits_rad(model, names), margin_rad)
+        return cls(dorsiflexion_limits_rad(model, names), margin_rad, push_nm_rad)
+
+    def add_push(self, tau: np.ndarray, joint_pos: np.ndarray) -> None:
+        """Add the push-off to ``tau`` (12,) [N m] (RobotNames.joints' order): on the toe-off foot's
+        ankle pitch, ``push_nm_rad`` times how far below the trigger its pitch (``joint_pos`` [rad]) is."""
+        if self.foot < 0 or self.push_nm_rad <= 0.0:
+            return
+        ankle = self._ankles[self.foot]
+        tau[ankle] += self.push_nm_rad * max(0.0, self.trigger_rad[self.foot] - joint_pos[ankle])
 
     def update(self, phase: Phase, joint_pos: np.ndarray) -> int:
         """The foot on its toes this cycle (0 left, 1 right, -1 none): the foot that lifts at the

@@ -31,6 +31,9 @@ class ForceParams:
                                      "(controller/forces/toe_off.py)")
     toe_off_margin_rad: float = param(0.1, lo=1e-3, hi=1.0, unit="rad",
                                       doc="with toe_off: how near its dorsiflexion limit the leaving ankle starts it")
+    toe_off_push_nm_rad: float = param(0.0, lo=0.0, hi=1e4, unit="N m/rad",
+                                       doc="with toe_off: plantarflexion torque on the toe-off ankle per rad its "
+                                           "pitch is past the start (push-off; 0: none)")
     through_com: bool = param(True, doc="horizontal ground force from the CoP the corner forces realise, "
                                         "so the total passes through the CoM when the desired CoP is outside")
     moment_weight: float = param(1.0, lo=1e-6, hi=1e6, doc="weight of the moment rows of eqs. (3)-(5) against the sum row")

@@ -37,6 +37,7 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "contact_heel_lead": ("forces", "heel_lead"),
     "contact_toe_off": ("forces", "toe_off"),
     "contact_toe_off_margin_rad": ("forces", "toe_off_margin_rad"),
+    "contact_toe_off_push_nm_rad": ("forces", "toe_off_push_nm_rad"),
     "force_through_com": ("forces", "through_com"),
     "moment_weight": ("forces", "moment_weight"),
     "force_regularisation": ("forces", "regularisation"),
