@@ -221,18 +221,21 @@ def test_talos_and_g1_walk_their_ten_steps_and_end_where_the_readme_says(name: s
 
 
 @needs_robot_data
-def test_g1s_derived_quasi_dynamic_double_support_is_rejected_saying_it_was_derived(tmp_path: Path) -> None:
-    """G1's derived quasi-dynamic gait is inside the region; with a 0.6 s single support set,
-    its derived double support (under 1.5 s) is not, and the error says it was derived."""
+def test_g1s_derived_quasi_dynamic_width_is_rejected_in_a_short_step_saying_it_was_derived(tmp_path: Path) -> None:
+    """G1's derived quasi-dynamic gait is inside its region; with a 0.6 s single support set
+    (a short step on the G1: under 0.75 s x sqrt(s)), its derived width (0.178 m) is over the
+    short step's (0.25 m of TaeMu's sized to the G1's hips: 0.171 m), and the error names the
+    key, the robot's range and that the width was derived."""
     path = tmp_path / "qd.toml"
     path.write_text('[robot]\nmodel = "g1"\n[gait]\nmode = "quasi-dynamic"\n')
     assert load_scenario_file(path).gait.mode == "quasi-dynamic"
     path.write_text('[robot]\nmodel = "g1"\n[gait]\nmode = "quasi-dynamic"\nsingle_support = 0.6\n')
-    with pytest.raises(ConfigError, match=r"gait.double_support.*derived defaults.*set the key in \[gait\]"):
+    with pytest.raises(ConfigError, match=r"gait.step_width.*at most 0.171 m wide.*on the robot g1.*"
+                                          r"derived defaults.*set the key in \[gait\]"):
         load_scenario_file(path)
     path.write_text('[robot]\nmodel = "g1"\n[gait]\nmode = "quasi-dynamic"\nsingle_support = 0.6\n'
-                    'double_support = 1.5\n')
-    assert load_scenario_file(path).gait.double_support_s == 1.5
+                    'step_width = 0.17\n')
+    assert load_scenario_file(path).gait.step_width_m == 0.17
 
 
 DYNAMIC_TEST_STEPS = 8  # of the shipped 20 (README: the 20-step speeds over the middle 10)

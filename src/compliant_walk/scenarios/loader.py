@@ -81,7 +81,8 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
                                   key="gait.goal", source=source)
             continue
         values[key] = check_value(gait_field(key), value, f"gait.{key}", source)
-    for field, default in robot_defaults(robot, values.get("mode", gait_field("mode").default)).gait.items():
+    defaults = robot_defaults(robot, values.get("mode", gait_field("mode").default))
+    for field, default in defaults.gait.items():
         values.setdefault(_FIELD_TO_KEY[field], default)
     if values.get("goal") is not None and "steps" not in values:  # the steps follow from the goal
         route = values.get("waypoints") or (values["goal"],)
@@ -93,14 +94,14 @@ def _gait(table: Mapping[str, Any] | None, source: str | None, robot: RobotDescr
         except ConfigError as err:
             raise ConfigError(err.detail, key=err.key, source=source) from None
     try:
-        return GaitParams(**{GAIT_KEYS.get(key, key): value for key, value in values.items()})
+        return GaitParams(**{GAIT_KEYS.get(key, key): value for key, value in values.items()}, region=defaults.region)
     except ConfigError as err:  # cross-field checks: report the TOML key, not the field name
         key = err.key
         if key and key.startswith("gait."):
             key = "gait." + _FIELD_TO_KEY.get(key[len("gait."):], key[len("gait."):])
         detail = err.detail
         derived = [_FIELD_TO_KEY[f] for f in scaled_defaults(robot)[0] if _FIELD_TO_KEY[f] not in table]
-        if derived:  # the region is TaeMu's measured one: a derived value may fall outside it
+        if derived:  # a value set in [gait] with the derived ones may break a combination rule
             detail += (f" (the robot {robot.name}'s derived defaults: "
                        + ", ".join(f"{k} = {values[k]:g}" for k in derived) + "; set the key in [gait])")
         raise ConfigError(detail, key=key, source=source) from None

@@ -212,7 +212,8 @@ class Scenario:
         if not isinstance(self.robot, RobotDescription):
             raise TypeError(f"Scenario.robot must be a RobotDescription, got {type(self.robot).__name__}")
         if self.gait is None:
-            object.__setattr__(self, "gait", GaitParams(**robot_defaults(self.robot).gait))
+            defaults = robot_defaults(self.robot)
+            object.__setattr__(self, "gait", GaitParams(**defaults.gait, region=defaults.region))
         if self.controller is None and isinstance(self.gait, GaitParams):
             defaults = robot_defaults(self.robot, self.gait.mode).controller
             object.__setattr__(self, "controller", ControllerConfig.from_flat(defaults))

@@ -17,7 +17,7 @@ from compliant_walk.controller.params.contact_params import FloorReliefParams, F
 from compliant_walk.controller.params.dcm_params import DcmParams, StepRecoveryParams
 from compliant_walk.controller.params.flat_keys import FLAT_KEYS
 from compliant_walk.controller.params.footsteps import swings_to_waypoints
-from compliant_walk.controller.params.gait_region import check_gait_region
+from compliant_walk.controller.params.gait_region import GaitRegion, check_gait_region
 from compliant_walk.controller.params.leg_params import EstimationParams, SwingParams, TorqueParams
 from compliant_walk.controller.params.modes import GaitMode, choice
 from compliant_walk.controller.params.presets import GAIT_MODES, controller_defaults, gait_defaults
@@ -59,6 +59,8 @@ class GaitParams:
                                  doc="the most a swing turns a foot in yaw past the other, turning toward a goal's yaw")
     #: the waypoints of ``goal = [[x, y, yaw], ...]`` (``goal`` is then the last); None: the goal alone
     waypoints: tuple | None = None
+    #: the region of gait values checked (params/gait_region.py): the robot's; None: TaeMu's measured one
+    region: GaitRegion | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mode", choice(GaitMode, self.mode, "gait.mode"))  # "dynamic": GaitMode.DYNAMIC

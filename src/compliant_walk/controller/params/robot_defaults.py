@@ -23,12 +23,13 @@ from functools import lru_cache
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
 from compliant_walk.controller.params.flat_keys import FLAT_KEYS
 from compliant_walk.controller.params.gait_region import KEYS as REGION_KEYS
-from compliant_walk.controller.params.gait_region import RANGES
+from compliant_walk.controller.params.gait_region import TAEMU_REGION, GaitRegion
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.params.presets import MODE_GAIT, STATIC_GAIT, controller_defaults, gait_defaults
+from compliant_walk.controller.params.robot_ranges import lowest_com_height_m, most_used
 from compliant_walk.controller.params.robot_torques import TorqueCheck, torque_check
 from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
@@ -105,10 +106,11 @@ def com_height_range_m(desc: RobotDescription) -> tuple[float, float]:
 class RobotDefaults:
     """The defaults of one robot and gait mode: ``gait`` by GaitParams field (every step
     value), ``controller`` by flat key (controller/params/flat_keys.py; those that differ from
-    the defaults)."""
+    the defaults), ``region`` the one its gaits are checked against."""
 
     gait: dict[str, float]
     controller: dict[str, object]
+    region: GaitRegion | None = None  # the robot's gait region (GaitParams.region); None: the shipped TaeMu's
 
 
 def robot_defaults(desc: RobotDescription = TAEMU, mode: GaitMode | str = GaitMode.STATIC) -> RobotDefaults:
@@ -120,9 +122,48 @@ def robot_defaults(desc: RobotDescription = TAEMU, mode: GaitMode | str = GaitMo
     for name, value in MODE_GAIT[mode].items():  # scaled as the robot's static default is
         ratio = scaled_gait[name] / STATIC_GAIT[name] if name in scaled_gait else 1.0
         gait[name] = round(value * ratio, 3)
+    region = gait_region(desc)
+    controller = {**scaled_controller, **scaled_mode_controller(mode, scaled_controller)}
     if not desc.prepared:
-        gait = into_region(gait, mode)
-    return RobotDefaults(gait=gait, controller={**scaled_controller, **scaled_mode_controller(mode, scaled_controller)})
+        gait = into_region(gait, mode, region)
+        if GaitMode(mode) == GaitMode.DYNAMIC:
+            controller["com_height_m"] = dynamic_com_height_m(desc, gait["step_length_m"], gait["step_width_m"],
+                                                              controller["com_height_m"], scaled_controller["com_height_m"])
+    return RobotDefaults(gait=gait, controller=controller, region=None if desc.prepared else region)
+
+
+@lru_cache(maxsize=16)
+def dynamic_com_height_m(desc: RobotDescription, step_length_m: float, step_width_m: float, scaled_m: float,
+                         static_m: float) -> float:
+    """The dynamic gait's CoM height on ``desc``: the mode's, scaled (``scaled_m``), raised (at
+    most to the static gait's ``static_m``) until no leg joint uses more of its range in the
+    touchdown pose of a ``step_length_m`` step than TaeMu's dynamic gait does (the rear ankle's
+    dorsiflexion; controller/params/robot_ranges.py)."""
+    size = robot_size(desc)
+    return round(lowest_com_height_m(load_robot_model(desc), robot_names(desc), step_length_m, step_width_m, scaled_m,
+                                     max(scaled_m, min(static_m, size.com_straight_m)), taemu_dynamic_joint_use()), 3)
+
+
+@lru_cache(maxsize=1)
+def taemu_dynamic_joint_use() -> float:
+    """The most any of TaeMu's leg joints uses of its range in its dynamic gait's touchdown pose."""
+    gait, cfg = gait_defaults(GaitMode.DYNAMIC), controller_defaults(GaitMode.DYNAMIC)
+    return most_used(load_robot_model(TAEMU), robot_names(TAEMU), gait["step_length_m"], gait["step_width_m"],
+                     cfg["com_height_m"])[1]
+
+
+@lru_cache(maxsize=16)
+def gait_region(desc: RobotDescription) -> GaitRegion:
+    """The region of gait values ``desc`` walks with (controller/params/gait_region.py): TaeMu's
+    measured one sized to its leg length and hip spacing, within the bounds GaitParams accepts;
+    the shipped TaeMu's as measured."""
+    if desc.prepared:
+        return TAEMU_REGION
+    size, ref = robot_size(desc), robot_size(TAEMU)
+    meta = {f.name: f.metadata for f in fields(GaitParams)}
+    bounds = tuple((meta[field]["lo"], meta[field]["hi"]) for field, _ in REGION_KEYS.values())
+    return GaitRegion(robot=desc.name, length_scale=size.leg_m / ref.leg_m, hip_spacing_m=round(size.hip_spacing_m, 4),
+                      bounds=bounds)
 
 
 def scaled_mode_controller(mode: GaitMode | str, scaled_controller: dict[str, object]) -> dict[str, object]:
@@ -142,12 +183,11 @@ def scaled_mode_controller(mode: GaitMode | str, scaled_controller: dict[str, ob
     return out
 
 
-def into_region(gait: dict[str, float], mode: GaitMode | str) -> dict[str, float]:
+def into_region(gait: dict[str, float], mode: GaitMode | str, region: GaitRegion = TAEMU_REGION) -> dict[str, float]:
     """``gait`` (by GaitParams field) with each step length, width, lift and duration moved
-    into the range ``mode`` walks with (controller/params/gait_region.py, measured on TaeMu):
-    a robot far larger or smaller than TaeMu walks at the range's edge."""
+    into the range ``mode`` walks with on ``region``'s robot (controller/params/gait_region.py)."""
     out = dict(gait)
-    for key, (lo, hi) in RANGES.get(GaitMode(mode), {}).items():
+    for key, (lo, hi) in region.ranges(mode).items():
         field = REGION_KEYS[key][0]
         if field in out:
             out[field] = min(max(out[field], lo), hi)
@@ -174,7 +214,7 @@ def scaled_defaults(desc: RobotDescription) -> tuple[dict[str, float], dict[str,
         "step_width_m": derated.step_width_m,
         "double_support_s": r(gait["double_support_s"] * tau, 2),
         "single_support_s": r(gait["single_support_s"] * tau, 2),
-    }, GaitMode.STATIC)
+    }, GaitMode.STATIC, gait_region(desc))
     kp, kd = iota / tau ** 2, iota / tau
     scaled_controller = {
         "com_height_m": r(height),
@@ -269,7 +309,7 @@ def derating(desc: RobotDescription) -> Derating:
     top = height if desc.com_height_m is not None else com_height_range_m(desc)[1]
     heights = [height] + [round(height + (top - height) * (k + 1) / DERATE_HEIGHTS, 3) for k in range(DERATE_HEIGHTS)
                           if top > height]
-    narrowest = max(size.hip_spacing_m, RANGES[GaitMode.STATIC]["step_width"][0])
+    narrowest = max(size.hip_spacing_m, gait_region(desc).ranges(GaitMode.STATIC)["step_width"][0])
     widths = [round(width - (width - narrowest) * k / DERATE_WIDTHS, 3) for k in range(DERATE_WIDTHS + 1)
               if width > narrowest or k == 0]
     def margins(check: TorqueCheck) -> tuple:  # carried, reached, then the least margin first, the next ...

@@ -76,8 +76,9 @@ class TorqueCheck:
 
 
 def _pose(model, robot: RobotNames, width: float, height: float, support: int | None, lift: float,
-          offset: tuple[float, float] = (0.0, 0.0)):
-    """(MjData posed, reached): the trunk level, the soles flat ``width`` apart about y = 0,
+          offset: tuple[float, float] = (0.0, 0.0), feet_x: tuple[float, float] = (0.0, 0.0), clip: bool = True):
+    """(MjData posed, reached): the trunk level, the soles flat ``width`` apart about y = 0
+    (the left and right at ``feet_x``),
     the CoM at ``height`` above them over the support (None: both feet) at x = 0; the other
     foot ``lift`` up as far as its joints let it. Damped least squares on the base position
     and the leg joints (the hip yaws at 0)."""
@@ -106,7 +107,7 @@ def _pose(model, robot: RobotNames, width: float, height: float, support: int | 
         rows, res, weights = [], [], []  # residuals: each sole (position, orientation), the CoM
         for s in range(2):
             lifted = support is not None and s != support
-            target = np.array([0.0, feet_y[s], lift if lifted else 0.0])
+            target = np.array([feet_x[s], feet_y[s], lift if lifted else 0.0])
             mujoco.mj_jacSite(model, data, jp, jr, sites[s])
             rot = data.site_xmat[sites[s]].reshape(3, 3)
             rot_err = 0.5 * sum(np.cross(rot[:, i], np.eye(3)[i]) for i in range(3))
@@ -130,7 +131,7 @@ def _pose(model, robot: RobotNames, width: float, height: float, support: int | 
         step = np.linalg.solve(jac.T @ (w[:, None] * jac) + DAMPING * np.eye(len(dofs)), jac.T @ (w * err))
         data.qpos[:3] += step[:3]
         q = data.qpos[qadr] + step[3:]
-        limited = model.jnt_limited[free].astype(bool)
+        limited = model.jnt_limited[free].astype(bool) & clip
         q[limited] = np.clip(q[limited], ranges[limited, 0], ranges[limited, 1])
         data.qpos[qadr] = q
     mujoco.mj_kinematics(model, data)

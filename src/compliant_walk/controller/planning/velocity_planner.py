@@ -35,7 +35,7 @@ import numpy as np
 from compliant_walk.controller.interface.enums import LEFT, Foot
 from compliant_walk.controller.params.config import TURN_STEP_MAX_DEG, GaitParams
 from compliant_walk.controller.params.footsteps import BACKWARD_STEP_M, rotate_xy
-from compliant_walk.controller.params.gait_region import RANGES
+from compliant_walk.controller.params.gait_region import region_of
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.errors import ConfigError
 
@@ -148,7 +148,7 @@ def widest_stance_m(legs, com_height_m: float, knee_min_deg: float, inward_m: fl
 def narrowest_stance_m(gait: GaitParams) -> float:
     """The narrowest stance [m] of a sideways walk: the narrowest step width the gait walks
     (params/gait_region.py), at most its own."""
-    return min(gait.step_width_m, RANGES[gait.mode]["step_width"][0])
+    return min(gait.step_width_m, region_of(gait).ranges(gait.mode)["step_width"][0])
 
 
 def command_limits(gait: GaitParams, widest_m: float, reach: Reach | None = None) -> CommandLimits:
@@ -156,8 +156,9 @@ def command_limits(gait: GaitParams, widest_m: float, reach: Reach | None = None
     step width and timing; ``widest_m`` the widest stance, :func:`widest_stance_m`; ``reach``
     what the swing leg reaches, for a forward and a sideways speed together)."""
     step_s = gait.cycle_s
-    forward = RANGES[gait.mode]["step_length"][1]
-    backward = BACKWARD_STEP_M.get(gait.mode, abs(RANGES[gait.mode]["step_length"][0]))
+    ranges = region_of(gait).ranges(gait.mode)
+    forward = ranges["step_length"][1]
+    backward = BACKWARD_STEP_M.get(gait.mode, abs(ranges["step_length"][0]))
     sideways = max(0.0, widest_m - narrowest_stance_m(gait)) / (2.0 * step_s)
     sideways = min(sideways, SIDEWAYS_WALKED_M_S.get(gait.mode, math.inf))
     return CommandLimits(forward / step_s, backward / step_s, sideways, TURN_STEP_MAX_DEG / step_s, reach)

@@ -1,0 +1,123 @@
+"""The gait region and the dynamic gait's CoM height sized to the robot
+(controller/params/gait_region.py GaitRegion, robot_defaults.gait_region and
+dynamic_com_height_m, controller/params/robot_ranges.py)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from compliant_walk.controller.params.config import GaitParams
+from compliant_walk.controller.params.gait_region import (
+    BACKWARD_WIDTH_M,
+    FAR_QD_STEP_M,
+    LONG_DYNAMIC_STEP_M,
+    MIN_STEP_TIME_S,
+    RANGES,
+    SHORT,
+    SHORT_STEP_WIDTH_M,
+    TAEMU_REGION,
+)
+from compliant_walk.controller.params.robot_defaults import (
+    dynamic_com_height_m,
+    gait_region,
+    robot_defaults,
+    scaled_defaults,
+    taemu_dynamic_joint_use,
+)
+from compliant_walk.controller.params.robot_ranges import most_used
+from compliant_walk.errors import ConfigError
+from compliant_walk.robot import load_robot_model
+from compliant_walk.robot.adapter import robot_names
+from compliant_walk.robot.description import TAEMU, load_robot
+from compliant_walk.scenarios import load_scenario
+from test_robots import needs_robot_data, robot_toml
+
+
+def _combination_values(region) -> tuple:
+    return (region.long_dynamic_step_m, {m: region.min_step_time_s(m) for m in MIN_STEP_TIME_S},
+            {m: region.short(m) for m in SHORT}, {m: region.width(w) for m, w in SHORT_STEP_WIDTH_M.items()},
+            tuple(region.width(w) for w in BACKWARD_WIDTH_M), (region.length(FAR_QD_STEP_M[0]), region.width(FAR_QD_STEP_M[1])))
+
+
+def test_taemus_own_region_is_the_measured_one_exactly() -> None:
+    """TAEMU_REGION (s = 1, hips 0.2 m apart) gives every range and rule value of the module, bit for bit."""
+    for mode, ranges in RANGES.items():
+        assert TAEMU_REGION.ranges(mode) == ranges
+    assert _combination_values(TAEMU_REGION) == (LONG_DYNAMIC_STEP_M, MIN_STEP_TIME_S, SHORT, SHORT_STEP_WIDTH_M,
+                                                  BACKWARD_WIDTH_M, FAR_QD_STEP_M)
+
+
+def test_the_region_derived_from_taemus_model_as_any_robots_is_the_measured_one(tmp_path: Path) -> None:
+    """TaeMu's MJCF imported as a user's robot: its region, derived from the leg length and hip
+    spacing measured on the model, equals the measured one (every range and rule value, exactly)."""
+    desc = load_robot(str(robot_toml(tmp_path)), scenario=None)
+    assert not desc.prepared
+    region = gait_region(desc)
+    assert region.length_scale == pytest.approx(1.0, abs=1e-12) and region.hip_spacing_m == pytest.approx(0.2, abs=1e-9)
+    for mode, ranges in RANGES.items():
+        assert region.ranges(mode) == ranges
+    assert _combination_values(region) == _combination_values(TAEMU_REGION)
+
+
+@needs_robot_data
+def test_a_g1_gait_outside_its_own_range_is_rejected_naming_the_key_and_the_g1s_range() -> None:
+    """A 0.38 m dynamic step is inside TaeMu's range [0, 0.4] m but outside the G1's (its legs
+    0.851 x TaeMu's: [0, 0.34] m); a 0.36 m one 0.17 m wide is a long step (up to 0.45 m x 0.851,
+    at most the hips' 0.129 m + 0.05 m x 0.851 wide) and is accepted. The static width's lower
+    bound is GaitParams' 0.125 m (the G1's scaled 0.086 m is below what GaitParams accepts)."""
+    g1 = load_robot("g1")
+    defaults = robot_defaults(g1, "dynamic")
+    region = defaults.region
+    assert region.ranges("dynamic")["step_length"] == (0.0, 0.34)
+    assert region.ranges("static")["step_width"][0] == 0.125
+    with pytest.raises(ConfigError, match=r"outside what the dynamic gait walks with on the robot g1, \[0.0, 0.34\] m") as info:
+        GaitParams(mode="dynamic", **{**defaults.gait, "step_length_m": 0.38}, region=region)
+    assert info.value.key == "gait.step_length_m"
+    GaitParams(mode="dynamic", step_length_m=0.38)  # on TaeMu: inside
+    long = {**defaults.gait, "step_length_m": 0.36, "step_width_m": 0.17}
+    assert GaitParams(mode="dynamic", **long, region=region).step_length_m == 0.36
+
+
+@needs_robot_data
+def test_talos_and_g1_default_gaits_are_inside_their_regions_and_g1s_dynamic_width_is_its_own() -> None:
+    """Every derived gait of both robots passes its own region; the G1's dynamic width (0.25 m
+    x its static width over TaeMu's: 0.178 m) is no longer raised to TaeMu's 0.2 m."""
+    for name in ("talos", "g1"):
+        desc = load_robot(name)
+        for mode in RANGES:
+            defaults = robot_defaults(desc, mode)
+            GaitParams(mode=mode, steps=4, **defaults.gait, region=defaults.region)
+    assert robot_defaults(load_robot("g1"), "dynamic").gait["step_width_m"] == 0.178
+
+
+@needs_robot_data
+def test_the_g1s_dynamic_com_is_raised_until_its_rear_ankle_asks_no_more_than_taemus() -> None:
+    """The dynamic CoM height: the scaled 0.552 m asks the G1's rear ankle for more of its range
+    in the touchdown pose than TaeMu's 0.64 m asks of TaeMu's (1.08), the derived height (0.591 m)
+    no more, 2 mm lower more; TALOS's scaled 0.742 m asks less and is kept."""
+    ref = taemu_dynamic_joint_use()
+    assert 1.0 < ref < 1.15
+    g1 = load_robot("g1")
+    gait, cfg = robot_defaults(g1, "dynamic").gait, robot_defaults(g1, "dynamic").controller
+    model, names = load_robot_model(g1), robot_names(g1)
+    scaled = round(0.64 * scaled_defaults(g1)[1]["com_height_m"] / 0.76, 3)
+    use = lambda h: most_used(model, names, gait["step_length_m"], gait["step_width_m"], h)  # noqa: E731
+    assert use(scaled)[1] > ref and use(scaled)[0] == "left_ankle_pitch_joint"
+    assert cfg["com_height_m"] == pytest.approx(0.591, abs=2e-3) and cfg["com_height_m"] > scaled
+    assert use(cfg["com_height_m"])[1] <= ref < use(cfg["com_height_m"] - 0.002)[1]
+    talos = load_robot("talos")
+    talos_scaled = round(0.64 * scaled_defaults(talos)[1]["com_height_m"] / 0.76, 3)
+    assert robot_defaults(talos, "dynamic").controller["com_height_m"] == talos_scaled
+    assert dynamic_com_height_m(TAEMU, 0.4, 0.25, 0.64, 0.76) == 0.64  # already at TaeMu's use
+
+
+@needs_robot_data
+def test_g1_dynamic_sets_no_step_length_or_com_height_of_its_own() -> None:
+    """The shipped g1-dynamic walks the derived gait: its values are robot_defaults' (TOML sets
+    mode and steps only)."""
+    scenario = load_scenario("g1-dynamic")
+    defaults = robot_defaults(scenario.robot, "dynamic")
+    assert scenario.gait.step_length_m == defaults.gait["step_length_m"] == 0.34
+    assert scenario.controller.com_plan.height_m == defaults.controller["com_height_m"]
