@@ -53,3 +53,22 @@ def test_a_swing_above_a_lower_tread_reaches_it_before_the_single_support_ends()
     (_, _), (on_s, on_n) = first_singles_down_the_stairs(0.15)
     assert off_n < CONTACT_N and abs(off_s - duration) < 0.05
     assert on_n > CONTACT_N and on_s > duration + 0.2
+
+
+def test_reaching_down_the_swing_knee_stays_bent() -> None:
+    """stairs-down's second swing (the left, over the first lower tread) reaching 15 cm: its
+    foothold comes down no faster than the estimated CoM, so the knee stays bent at least
+    0.2 rad (11 deg) through the reach (a foothold lowered ahead of the hip straightened it
+    to 0.03 rad) and the swing ends loaded above CONTACT_N on the tread, 10 cm down (within 1 cm)."""
+    log = simulate(with_reach(load_scenario("stairs-down").with_steps(2), 0.15)).log
+    support, t, q = log["support"], log["time"], log["q"]
+    duration = load_scenario("stairs-down").gait.single_support_s
+    single = np.flatnonzero(support == Support.RIGHT)
+    second = single[single > np.flatnonzero(support == Support.DOUBLE)[0]]
+    second = second[t[second] > t[second[0]] + duration]  # its reach
+    assert len(second) > 0
+    assert np.min(q[second, 3]) >= 0.2
+    end = second[-1] + 1
+    assert log["corner_force_true"][end, :4].sum() > CONTACT_N
+    assert np.mean(log["corner_pos_world"][end, :4, 2]) == pytest.approx(-0.1, abs=0.01)
+

@@ -21,7 +21,8 @@ BOARD_ROW_BYTES = 8  # board_angle_deg, float64, on a rocker
 def run_duration_s(scenario) -> float:
     """Longest simulated time of a scenario [s]: ``sim.duration``, or the gait plan's length
     plus the most the quasi-dynamic gait may wait for its CoM: at the end of each double
-    support, and through a transfer longer than the double support (a walk ends earlier,
+    support, and through a transfer longer than the double support, plus the most a static
+    swing may reach down for the ground (``touchdown.reach_down_m``: a single support a step; a walk ends earlier,
     once it has stood ``SETTLE_S`` in its final stance)."""
     if scenario.sim.duration:
         return scenario.sim.duration
@@ -29,6 +30,8 @@ def run_duration_s(scenario) -> float:
     if gait.mode is GaitMode.QUASI_DYNAMIC:
         transfer = max(0.0, scenario.controller.com_plan.quasi_dynamic_transfer_s - gait.double_support_s)
         wait = (MAX_WAIT_S + transfer) * gait.steps
+    if gait.mode is not GaitMode.DYNAMIC and scenario.controller.touchdown.reach_down_m > 0.0:
+        wait += gait.single_support_s * gait.steps
     return plan_duration_s(scenario.gait, SETTLE_S) + wait
 
 

@@ -31,6 +31,7 @@ class StaticGait(Gait):
         self.config, self.gait, self.sequencer, self.estimator = cfg, gait, ctx.sequencer, ctx.estimator
         self.swing = ctx.swing  # asked to reach down for a late touchdown (_wait_for_touchdown)
         self._lowered_m = 0.0  # how far the CoM reference follows a swing that reached down for the ground [m]
+        self._reach_from_m = 0.0  # the estimated CoM's height above the stance sole when the reach began [m]
         self.model_error, self.gravity_m_s2, self.period_s = ctx.model_error, ctx.gravity_m_s2, period_s
         reg = cfg.com_regulator
         self.regulator = ComRegulator(
@@ -66,7 +67,7 @@ class StaticGait(Gait):
         cfg, seq = self.config, self.sequencer
         phase = seq.phase
         if phase.kind == SINGLE:
-            return self._wait_for_touchdown(t, touchdown)
+            return self._wait_for_touchdown(t, state, touchdown)
         if phase.kind != DOUBLE or phase.lifts_next is None or self._waited_s >= cfg.lift_off.max_wait_s:
             return None
         # the lifting foot's ramp starts here; the clock never runs back into the landed foot's ramp
@@ -82,13 +83,19 @@ class StaticGait(Gait):
             return Hold(HoldReason.LIFT_OFF, 2.0 * self.period_s, t, earliest)  # back one period, and the one to come
         return None
 
-    def _wait_for_touchdown(self, t: float, touchdown: bool) -> Hold | None:
+    def _wait_for_touchdown(self, t: float, state, touchdown: bool) -> Hold | None:
         """A single support whose time is up with no touchdown felt goes on while the swing
         reaches down for the ground (``touchdown_reach_down_m``; SwingLeg.reach_down): the
-        clock is kept just short of the phase's end."""
-        seq = self.sequencer
-        reaching = not touchdown and self.swing.reach_down(t)
-        self._lowered_m = self.swing.lowered_m  # the CoM follows the swing down: the leg keeps its reach
+        clock is kept just short of the phase's end. The CoM reference comes down with the
+        reach, and the foothold by no more than the estimated CoM has come down since it began."""
+        seq, swing = self.sequencer, self.swing
+        if self.config.touchdown.reach_down_m <= 0.0:
+            return None
+        height = state.com[2] - state.sole_centres[seq.phase.stance][2]
+        if swing.reached_m == 0.0:
+            self._reach_from_m = height
+        reaching = not touchdown and swing.reach_down(t, self._reach_from_m - height)
+        self._lowered_m = swing.reached_m  # the CoM follows the swing down: the leg keeps its reach
         if not reaching:
             return None
         target = seq.phase.duration_s - 0.5 * self.period_s

@@ -24,7 +24,7 @@ from compliant_walk.controller.swing import retarget as rt
 from compliant_walk.controller.swing import swing_cycle as sc
 from compliant_walk.controller.swing.contact_estimation import SwingContactObserver, contact_ends_swing
 from compliant_walk.controller.swing.differential_ik import leg_ik
-from compliant_walk.controller.swing.joint_servo import SwingServo
+from compliant_walk.controller.swing.joint_servo import SERVO, SwingServo, servo_torque
 from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.controller.swing.swing_trajectory import CLIMB_MIN_RISE_M, SwingTrajectory, new_sole_reference
 from compliant_walk.robot import names
@@ -75,6 +75,9 @@ class SwingLeg:
         self.stance: Foot | None = None
         self.landed_at_s = 0.0
         self.lowered_m = 0.0  # how far this swing's foothold was lowered below the planned one (reach_down) [m]
+        self.reached_m = 0.0  # how far its reach has gone: the CoM reference's lowering (reach_down) [m]
+        self._reach_servo = new_record(SERVO)  # the servo's gains while reaching (reach_down), its softening undone
+        self._servo_now = None  # the servo record this cycle's PD uses (None: self.servo's)
         self.force_estimate = np.zeros(3)
         self._record = new_record(sc.SWING)  # swing_cycle's buffer (swing_cycle.SWING), its fields by name:
         self._swing = b = self._record[0]
@@ -126,7 +129,8 @@ class SwingLeg:
         rt.clear_shift(self._shift)
         b.has_prev = 0
         self.observer.reset()
-        self.lowered_m = 0.0
+        self.lowered_m = self.reached_m = 0.0
+        self._servo_now = None
         climb = self._climb_m > 0.0 and traj.goal[2] - traj.start[2] > CLIMB_MIN_RISE_M
         self._window = (CLIMB_BASELINE_FROM, CLIMB_ARMED_FROM) if climb else (BASELINE_FROM, TOUCHDOWN_ARMED_FROM)
         self._anchor[:] = state.sole_centres[stance]
@@ -170,17 +174,30 @@ class SwingLeg:
         self.trajectory = None
         self.landed_at_s = t
 
-    def reach_down(self, t: float) -> bool:
-        """A swing whose time is up and whose foot is not yet felt on the ground: lower its
-        foothold smoothly (a cubic blend over the swing's own duration) to at most
-        ``touchdown_reach_down_m`` below the planned one. True while it
-        may still reach (a gait then holds its single support once its time is up,
-        static_gait.py); False when off, not swinging or at its lowest."""
+    def reach_down(self, t: float, most_m: float = float("inf")) -> bool:
+        """A swing whose time is up and whose foot is not yet felt on the ground reaches down
+        for it: ``reached_m`` goes to ``touchdown_reach_down_m`` along a cubic blend over the
+        swing's own duration (the gait lowers its CoM reference by as much), and the foothold is
+        lowered by as much but never by more than ``most_m`` [m], how far the hip has come down
+        (the gait's estimated CoM): the leg keeps the reach it had at the planned foothold, so it
+        neither straightens nor pulls the sole back. The hip and knee gains come back from their
+        touchdown softening over ``swing_pd_ramp_s`` (the PD's ramp-in): the sole is in the air
+        and must stay over its foothold (soft, it swung 2-4 cm back and forth and landed short);
+        the ankles stay soft to settle on the tread. True while it may still reach (a
+        gait then holds its single support once its time is up, static_gait.py); False when off,
+        not swinging or at its lowest."""
         traj, reach_m = self.trajectory, self.config.touchdown.reach_down_m
         if traj is None or reach_m <= 0.0:
             return False
         blend, _, _ = cubic_blend(t - traj.t0_s - traj.duration_s, traj.duration_s)
-        self.lowered_m = blend * reach_m
+        if self._servo_now is None:
+            self._reach_servo[0] = self.servo.record[0]
+            self._servo_now = self._reach_servo
+        soft = self.servo.record[0].leg_scale
+        back = ramp(t - traj.t0_s - traj.duration_s, self.servo.ramp_in_s)  # as the PD's ramp-in at lift-off
+        self._reach_servo[0].leg_scale = soft + back * (1.0 - soft)
+        self.reached_m = blend * reach_m
+        self.lowered_m = min(self.reached_m, max(most_m, 0.0))
         self._swing.goal[2] = traj.goal[2] - self.lowered_m
         return blend < 1.0
 
@@ -244,8 +261,9 @@ class SwingLeg:
         if self._geometry[side] is None:  # the differential IK: the same steps, one call each
             self._swing_steps(tau, t, state, reading, leg)
             return
+        servo = self.servo.record if self._servo_now is None else self._servo_now
         sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._record, self._shift, self._reference,
-                                 self.servo.record, state.record, tau)  # (2a)-(2c)
+                                 servo, state.record, tau)  # (2a)-(2c)
 
     def _swing_steps(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, leg: slice) -> None:
         """(2a)-(2c) as swing_cycle does them, for a leg whose IK is not the closed-form kernel's."""
@@ -263,7 +281,12 @@ class SwingLeg:
         qd_des = (q_des - b.q_prev) * (1.0 / self.period_s) if b.has_prev else np.zeros(5)
         b.q_prev[:] = q_des
         b.has_prev = 1
-        pd = self.servo.torque(q_des, qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg],
-                               traj.phase(t), t - traj.t0_s)  # (2c)
+        if self._servo_now is None:
+            pd = self.servo.torque(q_des, qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg],
+                                   traj.phase(t), t - traj.t0_s)  # (2c)
+        else:  # reaching down: the servo's gains with their softening undone (reach_down)
+            pd = np.empty(5)
+            servo_torque.unchecked(self._servo_now, ramp(t - traj.t0_s, self.servo.ramp_in_s), traj.phase(t), q_des,
+                                   qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg], pd)
         tau[leg] += pd
         self.last_pd[:] = pd
