@@ -72,3 +72,11 @@ def test_reaching_down_the_swing_knee_stays_bent() -> None:
     assert log["corner_force_true"][end, :4].sum() > CONTACT_N
     assert np.mean(log["corner_pos_world"][end, :4, 2]) == pytest.approx(-0.1, abs=0.01)
 
+
+def test_the_shipped_stairs_down_walks_its_first_four_treads_blind() -> None:
+    """The shipped stairs-down (reaching down, 10 cm steps), 5 steps: no fall, every step
+    taken, the feet on the third and fourth lower treads (30 and 40 cm down, within 1 cm)."""
+    result = simulate(load_scenario("stairs-down").with_steps(5))
+    assert not result.fell and result.error is None and result.steps_completed == 5
+    heights = result.log["corner_pos_world"][-1, :, 2].reshape(2, 4).mean(axis=1)
+    assert sorted(heights) == pytest.approx([-0.4, -0.3], abs=0.01)
