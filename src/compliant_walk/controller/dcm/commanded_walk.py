@@ -108,7 +108,8 @@ class CommandedWalk:
         local_rows = [dataclasses.replace(p, foothold=None if p.foothold is None else p.foothold - keep + 2)
                       for p in local]
         start = self._start_state(index)
-        rows = build_plan(feet, [phase, *local_rows], self.dcm.omega_per_s, start, seq.gait.double_support_s)
+        rows = build_plan(feet, [phase, *local_rows], self.dcm.omega_per_s, start, seq.gait.double_support_s,
+                          self.dcm.roll_m)
         seq.replan(index + 1, keep, footholds, local)
         self.dcm.replan(np.concatenate([self.dcm.table[:index], rows]).view(np.recarray))
         self.replans += 1

@@ -23,6 +23,7 @@ from compliant_walk.controller.dcm.dcm_plan import (
 )
 from compliant_walk.controller.dcm.dcm_regulator import DCM_LAW, DcmRegulator, dcm_force
 from compliant_walk.controller.dcm.step_recovery import touchdown_dcm_error
+from compliant_walk.controller.dcm.toe_off import roll_m
 from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE
 from compliant_walk.controller.estimation.model_error import MODEL_ERROR
 from compliant_walk.controller.interface.enums import SINGLE
@@ -50,11 +51,13 @@ class DcmGait:
     reports its time under com_regulator)."""
 
     def __init__(self, sequencer: GaitSequencer, config: ControllerConfig, mass_kg: float, gravity_m_s2: float,
-                 period_s: float):
+                 period_s: float, sole_half_length_m: float = 0.0):
+        """``sole_half_length_m`` [m]: what ``config.dcm.heel_to_toe`` is a share of (dcm/toe_off.py)."""
         self.omega_per_s = math.sqrt(gravity_m_s2 / config.com_plan.height_m)
         self.com_height_m = config.com_plan.height_m
         self.sequencer = sequencer
-        self.table = build_plan(sequencer.plan, sequencer.phases, self.omega_per_s)
+        self.roll_m = roll_m(config.dcm.heel_to_toe, sole_half_length_m)  # the VRP's heel-to-toe roll [m]
+        self.table = build_plan(sequencer.plan, sequencer.phases, self.omega_per_s, roll_m=self.roll_m)
         self.reference = new_dcm_reference()  # this cycle's, in G (dcm_plan.DCM_REFERENCE)
         self.largest_error_m = 0.0  # the predicted touchdown error's largest component [m] (when predicted this cycle)
         self.regulator = DcmRegulator(mass_kg=mass_kg, gravity_m_s2=gravity_m_s2, com_height_m=config.com_plan.height_m,

@@ -43,7 +43,8 @@ K_EXP, K_HERMITE, K_HOLD = 0, 1, 2
 PHASE = record_dtype(
     ("kind", "i8"),          # K_EXP, K_HERMITE or K_HOLD
     ("duration", "f8"),      # [s] (0: a hold)
-    ("vrp", "f8", 2),        # the VRP of a single support, the rest point of a hold [m]
+    ("vrp", "f8", 2),        # the VRP of a single support (at its start), the rest point of a hold [m]
+    ("vrp_rate", "f8", 2),   # the single support's VRP velocity (heel-to-toe roll; 0: fixed) [m/s]
     ("xi0", "f8", 2),        # DCM at the phase's start [m]
     ("v0", "f8", 2),         # its velocity [m/s]
     ("xi1", "f8", 2),        # DCM at the end (Hermite only) [m]
@@ -71,7 +72,7 @@ def new_dcm_reference() -> np.recarray:
 
 
 def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float, start=None,
-               double_support_s: float | None = None) -> np.recarray:
+               double_support_s: float | None = None, roll_m: float = 0.0) -> np.recarray:
     """The table of the reference: a :data:`PHASE` record array, one element per phase of
     ``phases`` (a gait sequencer's plan; without a step, one hold between the feet).
 
@@ -79,7 +80,9 @@ def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float, start=None
     double support, starts from this (DCM (2,) [m], its velocity (2,) [m/s], CoM (2,) [m],
     the left foot's share of the offset) instead of at rest between the feet, and
     ``double_support_s`` [s] is the double support of the recursion's step time (None: the
-    first double support after a swing)."""
+    first double support after a swing). ``roll_m`` [m]: each single support's VRP rolls from
+    this far behind its sole centre to as far ahead of it, along the stance foot, in the
+    direction the walk goes (:func:`rolling_waypoints`; 0: it stays on the sole centre)."""
     pos = plan.positions[:, :2]
     swings = [p for p in phases if p.kind == SINGLE]
     if not swings:
@@ -103,13 +106,19 @@ def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float, start=None
                                                                        if p.kind == DOUBLE)
     step = t_ss + t_ds
     decay = math.exp(-omega * step)
-    eos = np.zeros((n + 2, 2))  # eos[i]: DCM at the end of step i's virtual trajectory
-    eos[n] = r[n + 1]
-    for i in range(n, 1, -1):
-        eos[i - 1] = r[i] + decay * (eos[i] - r[i])
-    half = math.exp(-omega * 0.5 * t_ds)
-    ss_end = np.array([r[i + 1] + half * (eos[i + 1] - r[i + 1]) for i in range(n)])
-    ss_ini = np.array([r[i + 1] + math.exp(-omega * t_ss) * (ss_end[i] - r[i + 1]) for i in range(n)])
+    if roll_m == 0.0:
+        eos = np.zeros((n + 2, 2))  # eos[i]: DCM at the end of step i's virtual trajectory
+        eos[n] = r[n + 1]
+        for i in range(n, 1, -1):
+            eos[i - 1] = r[i] + decay * (eos[i] - r[i])
+        half = math.exp(-omega * 0.5 * t_ds)
+        ss_end = np.array([r[i + 1] + half * (eos[i + 1] - r[i + 1]) for i in range(n)])
+        ss_ini = np.array([r[i + 1] + math.exp(-omega * t_ss) * (ss_end[i] - r[i + 1]) for i in range(n)])
+        p_start = p_end = r[1:n + 1]
+        rate = np.zeros((n, 2))
+    else:
+        yaws = [0.0 if plan.yaws is None else float(plan.yaws[k]) for k in stance_foothold]
+        p_start, p_end, rate, ss_ini, ss_end = rolling_waypoints(r, yaws, roll_m, omega, t_ss, t_ds)
     rows = np.zeros(len(phases), PHASE)  # filled as numpy.void rows (a recarray's fields cost more to set)
     table = rows.view(np.recarray)
     feet = np.array([pos[0], pos[1]])  # current foothold of each foot
@@ -120,9 +129,9 @@ def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float, start=None
         row["feet"] = feet
         if phase.kind == SINGLE:
             row["kind"], row["duration"] = K_EXP, phase.duration_s
-            row["vrp"] = r[swing_i + 1]
+            row["vrp"], row["vrp_rate"] = p_start[swing_i], rate[swing_i]
             row["xi0"] = ss_ini[swing_i]
-            row["v0"] = omega * (ss_ini[swing_i] - r[swing_i + 1])
+            row["v0"] = omega * (ss_ini[swing_i] - p_start[swing_i])
             row["weight0"] = row["weight1"] = 1.0 if phase.stance == LEFT else 0.0
             feet[int(phase.other)] = pos[phase.foothold]
             swing_i += 1
@@ -134,9 +143,9 @@ def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float, start=None
             row["kind"], row["duration"] = K_HERMITE, phase.duration_s
             first, last = swing_i == 0, swing_i == n
             xi0 = r[0] if first else ss_end[swing_i - 1]
-            v0 = np.zeros(2) if first else omega * (xi0 - r[swing_i])
+            v0 = np.zeros(2) if first else omega * (xi0 - p_end[swing_i - 1])
             xi1 = r[n + 1] if last else ss_ini[swing_i]
-            v1 = np.zeros(2) if last else omega * (xi1 - r[swing_i + 1])
+            v1 = np.zeros(2) if last else omega * (xi1 - p_start[swing_i])
             row["xi0"], row["v0"] = xi0, v0
             row["xi1"], row["v1"] = xi1, v1
             before = MIDPOINT if first else (1.0 if swings[swing_i - 1].stance == LEFT else 0.0)
@@ -150,6 +159,42 @@ def build_plan(plan: FootstepPlan, phases: list[Phase], omega: float, start=None
             plan_reference(table, j, phase.duration_s, omega, out)
             com = out[0].com[:2].copy()
     return table
+
+
+def rolling_waypoints(r: np.ndarray, yaws: list[float], roll_m: float, omega: float, t_ss: float,
+                      t_ds: float) -> tuple[np.ndarray, ...]:
+    """The single supports' VRPs rolling heel to toe, and the DCM at their starts and ends.
+
+    ``r`` (N + 2, 2): the waypoints of :func:`build_plan` (r_1 ... r_N the stance sole centres);
+    ``yaws`` (N,) [rad]: each stance foot's yaw. Swing i's VRP moves at constant speed from
+    r_{i+1} - d_i to r_{i+1} + d_i over its single support, d_i = ``roll_m`` along the stance foot,
+    pointing where the walk goes (toward the next stance foot; no roll in a step in place). The
+    double support after it moves the VRP from r_{i+1} + d_i to r_{i+2} - d_{i+1}. Backward from rest
+    at r_{N+1} in the middle of the last double support, with the VRP held at each end of a
+    single support over the half double supports either side of it:
+    end_i = (r + d)_i + e^(-omega T_ds / 2) (mid_i - (r + d)_i),
+    ini_i = (r - d)_i + v_i / omega + e^(-omega T_ss) (end_i - (r + d)_i - v_i / omega),
+    mid_{i-1} = (r - d)_i + e^(-omega T_ds / 2) (ini_i - (r - d)_i), v_i = 2 d_i / T_ss.
+
+    Returns (N, 2) arrays: VRP at the start and end of each single support [m], its velocity
+    [m/s], the DCM at the start and end of each single support [m]."""
+    n = len(yaws)
+    d = np.zeros((n, 2))
+    for i, yaw in enumerate(yaws):
+        axis = np.array([math.cos(yaw), math.sin(yaw)])
+        progress = float(axis @ (r[i + 2] - r[i]))
+        d[i] = (roll_m if progress > 0.0 else -roll_m if progress < 0.0 else 0.0) * axis
+    p_start, p_end = r[1:n + 1] - d, r[1:n + 1] + d
+    rate = 2.0 * d / t_ss
+    lead = rate / omega
+    half, ss_decay = math.exp(-omega * 0.5 * t_ds), math.exp(-omega * t_ss)
+    ss_ini, ss_end = np.zeros((n, 2)), np.zeros((n, 2))
+    mid = r[n + 1].copy()
+    for i in range(n - 1, -1, -1):
+        ss_end[i] = p_end[i] + half * (mid - p_end[i])
+        ss_ini[i] = p_start[i] + lead[i] + ss_decay * (ss_end[i] - p_end[i] - lead[i])
+        mid = p_start[i] + half * (ss_ini[i] - p_start[i])
+    return p_start, p_end, rate, ss_ini, ss_end
 
 
 def _stance_footholds(plan: FootstepPlan, swings: list[Phase]) -> list[int]:
@@ -167,14 +212,15 @@ def plan_reference(table, index, elapsed_s, omega, out):
     t = min(max(elapsed_s, 0.0), duration)
     for i in range(2):
         x0 = row.com0[i]
-        if kind == K_EXP:
-            r = row.vrp[i]
-            a = row.xi0[i] - r
+        if kind == K_EXP:  # the VRP p = r + rate t: xi = p + rate / omega + exp(omega t) a, the CoM's particular part p
+            r, rate = row.vrp[i], row.vrp_rate[i]
+            p, lead = r + rate * t, rate / omega
+            a = row.xi0[i] - r - lead
             grow, fade = math.exp(omega * t), math.exp(-omega * t)
-            xi, xi_dot, vrp = r + grow * a, omega * grow * a, r
+            xi, xi_dot, vrp = p + lead + grow * a, rate + omega * grow * a, p
             b = x0 - r - 0.5 * a
-            com = r + 0.5 * a * grow + b * fade
-            com_vel = 0.5 * omega * a * grow - omega * b * fade
+            com = p + 0.5 * a * grow + b * fade
+            com_vel = rate + 0.5 * omega * a * grow - omega * b * fade
         elif kind == K_HERMITE:
             p0, v0, p1, v1 = row.xi0[i], row.v0[i], row.xi1[i], row.v1[i]
             d = duration

@@ -8,6 +8,7 @@ import numpy as np
 
 from compliant_walk.controller.dcm.dcm_gait import DcmGait, contact_ramp_s
 from compliant_walk.controller.dcm.step_recovery import StepRecovery
+from compliant_walk.controller.dcm.toe_off import sole_half_length_m
 from compliant_walk.controller.interface.enums import SINGLE, Foot
 from compliant_walk.controller.interface.gait import Gait, GaitContext, Hold
 from compliant_walk.controller.static_gait.com_trajectory import new_com_reference
@@ -21,7 +22,8 @@ class DynamicGait(Gait):
     def __init__(self, ctx: GaitContext):
         cfg = ctx.config
         self.sequencer, self.swing, self.model_error, self.period_s = ctx.sequencer, ctx.swing, ctx.model_error, ctx.period_s
-        self.dcm = DcmGait(ctx.sequencer, cfg, ctx.mass_kg, ctx.gravity_m_s2, ctx.period_s)
+        self.dcm = DcmGait(ctx.sequencer, cfg, ctx.mass_kg, ctx.gravity_m_s2, ctx.period_s,
+                           sole_half_length_m(ctx.estimator.model, ctx.estimator.corner_ids))
         self.recovery = (StepRecovery(cfg, self.dcm.touchdown_error, self.dcm.regulator.law, self.dcm.reference)
                          if cfg.recovery.enabled else None)
         self.regulator = self.dcm.regulator

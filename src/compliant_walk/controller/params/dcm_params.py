@@ -21,6 +21,9 @@ class DcmParams:
                               doc="dynamic gait: k of the DCM law, the rate at which a DCM error decays")
     ki_per_s2: float = param(2.25, lo=0.0, hi=50.0, unit="1/s^2",
                              doc="dynamic gait: gain on the DCM error's leaky integral (a steady lag of the DCM)")
+    heel_to_toe: float = param(0.0, lo=0.0, hi=1.0,
+                               doc="dynamic gait: each single support's planned VRP rolls from this share of the "
+                                   "sole's half length behind the sole centre to as far ahead (0: fixed on the centre)")
 
     def __post_init__(self) -> None:
         check_fields(self, "controller.dcm.")

@@ -74,6 +74,7 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "gyro_filter_s": ("estimation", "gyro_filter_s"),
     "dcm_gain_per_s": ("dcm", "gain_per_s"),
     "dcm_ki_per_s2": ("dcm", "ki_per_s2"),
+    "dcm_heel_to_toe": ("dcm", "heel_to_toe"),
     "step_recovery": ("recovery", "enabled"),
     "recovery_trigger_m": ("recovery", "trigger_m"),
     "recovery_max_step_m": ("recovery", "max_step_m"),
