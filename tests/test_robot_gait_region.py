@@ -121,3 +121,24 @@ def test_g1_dynamic_sets_no_step_length_or_com_height_of_its_own() -> None:
     defaults = robot_defaults(scenario.robot, "dynamic")
     assert scenario.gait.step_length_m == defaults.gait["step_length_m"] == 0.34
     assert scenario.controller.com_plan.height_m == defaults.controller["com_height_m"]
+
+
+@needs_robot_data
+@pytest.mark.slow
+@pytest.mark.parametrize("robot", ["talos", "g1"])
+def test_talos_and_g1_walk_ten_quasi_dynamic_steps_on_level_with_the_derived_gait(robot: str, tmp_path: Path) -> None:
+    """A scenario that names the robot and the mode only: its derived quasi-dynamic gait (inside
+    the robot's region) walks 10 steps on level ground, no fall, the CoM at least 0.85 x 10
+    derived step lengths forward (TALOS 1.98 of 2.0 m, G1 1.56 of 1.7 m measured)."""
+    from compliant_walk.analysis.metrics import distance_forward
+    from compliant_walk.scenarios import load_scenario_file
+    from compliant_walk.sim.closed_loop import simulate
+
+    path = tmp_path / "qd.toml"
+    path.write_text(f'[robot]\nmodel = "{robot}"\n[gait]\nmode = "quasi-dynamic"\nsteps = 10\n')
+    scenario = load_scenario_file(path)
+    assert scenario.gait.region is not None and scenario.gait.region.robot == robot
+    result = simulate(scenario)
+    assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
+    assert result.steps_completed == 10
+    assert distance_forward(result.log) >= 0.85 * 10 * scenario.gait.step_length_m
