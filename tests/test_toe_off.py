@@ -1,7 +1,8 @@
 """Toe-off (controller/forces/toe_off.py): in a double support, once the leaving foot's ankle
-pitch is within ``toe_off_margin_rad`` of its dorsiflexion limit, that foot supports on its
-toe line until it lifts: its heel corners are bounded to 0 N and left out of the support mask,
-its toe corners take half the heels' finite upper bound each. Bounds compared to 1e-9 N."""
+pitch is within ``toe_off_margin_rad`` of its dorsiflexion limit, that foot goes onto its toe
+line until it lifts: its heel corners' upper bounds fall linearly from their loads at the
+trigger to 0 N over the ramp (0 s: at once) and then leave the support mask, its toe corners
+take half the heels' finite upper bound each. Bounds compared to 1e-9 N."""
 
 from __future__ import annotations
 
@@ -46,18 +47,18 @@ def test_toe_off_is_off_by_default():
 def test_the_leaving_foot_goes_on_its_toes_only_once_its_ankle_nears_the_limit_and_stays_there_until_lift_off():
     phase, leaving, phases = _leaving_double_support()
     toe_off = ToeOff(np.array([LIMIT_RAD, LIMIT_RAD]), MARGIN_RAD)
-    assert toe_off.update(phase, _ankles(leaving, LIMIT_RAD + MARGIN_RAD + 0.01)) == -1
-    assert toe_off.update(phase, _ankles(leaving, LIMIT_RAD + MARGIN_RAD - 0.01)) == leaving
-    assert toe_off.update(phase, _ankles(leaving, 0.0)) == leaving  # the heel lifted: the ankle left its limit
+    assert toe_off.update(phase, 0.0, _ankles(leaving, LIMIT_RAD + MARGIN_RAD + 0.01)) == -1
+    assert toe_off.update(phase, 0.0, _ankles(leaving, LIMIT_RAD + MARGIN_RAD - 0.01)) == leaving
+    assert toe_off.update(phase, 0.0, _ankles(leaving, 0.0)) == leaving  # the heel lifted: the ankle left its limit
     assert toe_off.count == 1
     single = next(p for p in phases if p.kind == SINGLE)
-    assert toe_off.update(single, _ankles(leaving, LIMIT_RAD)) == -1
+    assert toe_off.update(single, 0.0, _ankles(leaving, LIMIT_RAD)) == -1
 
 
 def test_the_other_foots_ankle_on_its_limit_starts_no_toe_off():
     phase, leaving, _ = _leaving_double_support()
     toe_off = ToeOff(np.array([LIMIT_RAD, LIMIT_RAD]), MARGIN_RAD)
-    assert toe_off.update(phase, _ankles(1 - leaving, LIMIT_RAD)) == -1
+    assert toe_off.update(phase, 0.0, _ankles(1 - leaving, LIMIT_RAD)) == -1
 
 
 @pytest.mark.parametrize("elapsed_fraction", [0.1, 0.97])  # outside the leaving ramp, and inside it
@@ -67,7 +68,7 @@ def test_a_foot_on_its_toe_line_has_no_heel_support_and_its_toes_take_the_heels_
     bounds = corner_bounds(phase, elapsed_fraction * phase.duration_s, 600.0, 10.0, ramp_s, LEFT, ramp_buffer())
     src_lower, src_upper = bounds.lower.copy(), bounds.upper.copy()
     toe_off = ToeOff(np.array([LIMIT_RAD, LIMIT_RAD]), MARGIN_RAD)
-    toe_off.update(phase, _ankles(leaving, LIMIT_RAD))
+    toe_off.update(phase, 0.0, _ankles(leaving, LIMIT_RAD))
     out = toe_off.bounds(bounds)
     base = 4 * leaving
     heels = [base + k for k in HEELS]
@@ -91,7 +92,7 @@ def test_the_push_off_adds_plantarflexion_on_the_toe_off_ankle_in_proportion_to_
     tau = np.zeros(2 * LEG)
     toe_off.add_push(tau, q)  # no toe-off yet: nothing
     assert not tau.any()
-    toe_off.update(phase, q)
+    toe_off.update(phase, 0.0, q)
     toe_off.add_push(tau, q)
     ankle = LEG * leaving + ANKLE_PITCH
     assert tau[ankle] == pytest.approx(push_nm_rad * (MARGIN_RAD - 0.04), abs=1e-9)
@@ -99,3 +100,20 @@ def test_the_push_off_adds_plantarflexion_on_the_toe_off_ankle_in_proportion_to_
     tau[:] = 0.0
     toe_off.add_push(tau, _ankles(leaving, LIMIT_RAD + MARGIN_RAD + 0.05))  # the ankle past the start the other way
     assert not tau.any()
+
+
+def test_the_heels_load_falls_linearly_from_its_value_at_the_trigger_over_the_ramp():
+    phase, leaving, _ = _leaving_double_support()
+    bounds = corner_bounds(phase, 0.1 * phase.duration_s, 600.0, 10.0, 0.5 * phase.duration_s, LEFT, ramp_buffer())
+    src_lower = bounds.lower.copy()
+    ramp_s, start_n = 0.1, 200.0
+    toe_off = ToeOff(np.array([LIMIT_RAD, LIMIT_RAD]), MARGIN_RAD, 0.0, ramp_s)
+    loads = np.full(8, start_n)
+    toe_off.update(phase, 0.02, _ankles(leaving, LIMIT_RAD), loads)
+    heels = [4 * leaving + k for k in HEELS]
+    half = toe_off.bounds(bounds, 0.02 + 0.5 * ramp_s)
+    assert half.upper[heels] == pytest.approx([0.5 * start_n] * 2, abs=TOL_N)
+    assert half.lower[heels] == pytest.approx(0.5 * src_lower[heels], abs=TOL_N)
+    assert half.supporting[heels].all()
+    done = toe_off.bounds(bounds, 0.02 + ramp_s)
+    assert not done.upper[heels].any() and not done.supporting[heels].any()

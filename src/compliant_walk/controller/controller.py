@@ -80,8 +80,8 @@ class CompliantWalkController(SafetyStatus):
         self.blocks: Blocks = build_blocks(self.model, self.names, gait, config, self.control_period_s, steerable)
         self._ramp_bounds = ramp_buffer()  # where corner_bounds writes the bounds inside a ramp
         forces = self.blocks.config.forces  # a leaving foot on its toe line (forces/toe_off.py), or None
-        self.toe_off = (ToeOff.of(self.model, self.names, forces.toe_off_margin_rad, forces.toe_off_push_nm_rad)
-                        if forces.toe_off else None)
+        self.toe_off = (ToeOff.of(self.model, self.names, forces.toe_off_margin_rad, forces.toe_off_push_nm_rad,
+                                  self.blocks.strategy.ramp_s) if forces.toe_off else None)
         self.landed: Foot | None = None  # the foot that touched down at this double support's start
         self.odometry = LegOdometry()  # where the robot is in the walk's start frame, from its sensors
         self.diag = Diagnostics()  # what the last cycle computed, for the log only (the controller never reads it)
@@ -222,8 +222,9 @@ class CompliantWalkController(SafetyStatus):
         bounds = corner_bounds(phase, elapsed, weight, forces.corner_floor_n, gait.ramp_s, self.landed,
                                self._ramp_bounds, gait.regulator.corner_loads if forces.ramp_from_load else None,
                                forces.heel_lead)
-        if self.toe_off is not None and self.toe_off.update(phase, state.joint_pos) >= 0:
-            bounds = self.toe_off.bounds(bounds)
+        if self.toe_off is not None and self.toe_off.update(phase, elapsed, state.joint_pos,
+                                                            gait.regulator.corner_loads) >= 0:
+            bounds = self.toe_off.bounds(bounds, elapsed)
         t2 = clock()
         gait.com_reference(t, state)                                     # (1a) CoM reference, in G
         t3 = clock()
