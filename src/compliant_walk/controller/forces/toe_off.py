@@ -2,7 +2,7 @@
 
 A flat rear foot far behind the hip needs the ankle's whole dorsiflexion range; on that limit
 the joint, not the torques of eq. (6), sets the foot's CoP, and the heel load the force
-distribution asks for becomes a toe load (docs/design.md, "Toe-off"). Once the leaving
+distribution asks for becomes a toe load (docs/design.md, "Toe-off and a heel-to-toe VRP"). Once the leaving
 foot's ankle pitch comes within ``margin_rad`` of its dorsiflexion limit (the lower end of the
 joint's range), the rest of that double support treats the foot as two corners: its heel
 corners stop supporting (bounds 0, left out of the support polygon the DCM law clips its CoP
