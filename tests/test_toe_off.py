@@ -117,3 +117,34 @@ def test_the_heels_load_falls_linearly_from_its_value_at_the_trigger_over_the_ra
     assert half.supporting[heels].all()
     done = toe_off.bounds(bounds, 0.02 + ramp_s)
     assert not done.upper[heels].any() and not done.supporting[heels].any()
+
+
+@pytest.mark.slow
+def test_with_toe_off_and_a_push_the_dynamic_walk_lifts_its_leaving_heels_and_leaves_the_ankle_limit_more():
+    """`dynamic`, 6 steps, toe-off with a 300 N m/rad push against the defaults: both walk every
+    step; in double support the leaving heel rises above its toe line (measured 20 steps: up to
+    5.3 cm against 1.2 cm without; asserted >= 3 cm), and a supporting ankle sits on its -1 rad
+    limit in fewer cycles (20 steps: 12.0 % against 19.7 %; asserted: fewer by 3 points)."""
+    import dataclasses
+
+    from compliant_walk.scenarios import load_scenario
+    from compliant_walk.sim.closed_loop import simulate
+
+    base = load_scenario("dynamic").with_steps(6)
+    forces = dataclasses.replace(base.controller.forces, toe_off=True, toe_off_push_nm_rad=300.0)
+    toe = dataclasses.replace(base, controller=dataclasses.replace(base.controller, forces=forces))
+    measured = []
+    for scenario in (base, toe):
+        result = simulate(scenario)
+        assert result.error is None and not result.fell and result.steps_completed == 6, result.fall_time
+        log = result.log
+        q, sc, cw = (np.asarray(log[k]) for k in ("q", "supporting_corners", "corner_pos_world"))
+        feet = np.stack([sc[:, :4].any(1), sc[:, 4:].any(1)], 1)
+        on_limit = np.stack([q[:, ANKLE_PITCH] <= LIMIT_RAD + 0.01, q[:, LEG + ANKLE_PITCH] <= LIMIT_RAD + 0.01], 1)
+        heel_above_toe = np.stack([cw[:, 2:4, 2].mean(1) - cw[:, 0:2, 2].mean(1),
+                                   cw[:, 6:8, 2].mean(1) - cw[:, 4:6, 2].mean(1)], 1)
+        double = feet.all(1)
+        measured.append(((on_limit & feet).any(1).mean(), heel_above_toe[double].max()))
+    (limit_off, _), (limit_on, heel_on) = measured
+    assert heel_on >= 0.03, measured
+    assert limit_on <= limit_off - 0.03, measured

@@ -65,6 +65,9 @@ class ToeOff:
         self.lower, self.upper = np.zeros(8), np.zeros(8)
         self.supporting = np.zeros(8, dtype=np.bool_)
         self.count = 0  # toe-offs started
+        # the kernel's first call builds numba's dispatch caches (10-130 us): here, not in the first toe-off
+        toe_line_bounds_into(self.lower, self.upper, self.supporting, self.lower, self.upper, self.supporting, 0, 0.0,
+                             self.heel_start)
 
     @classmethod
     def of(cls, model: mujoco.MjModel, names: RobotNames, margin_rad: float, push_nm_rad: float = 0.0,
