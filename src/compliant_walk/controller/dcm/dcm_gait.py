@@ -132,6 +132,20 @@ class DcmGait:
         self.table = table
         self._row = table[self._index:self._index + 1]
 
+    def restart_piece(self, t: float) -> None:
+        """The current phase's row of the table was replaced (dcm/double_support_rest.py): its
+        time runs from ``t`` [s], and no early touchdown's hold is pending."""
+        self._phase_start_s, self._held_s, self._pending = t, 0.0, None
+
+    def left_weight(self, t: float) -> float:
+        """The left foot's share of the plan-to-G offset at ``t`` [s] (dcm_plan.dcm_reference's blend)."""
+        row = self._row[0]
+        s = 1.0
+        if row.duration > 0.0:
+            u = min(max((t - self._phase_start_s) / row.duration, 0.0), 1.0)
+            s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)
+        return float(row.weight0 + s * (row.weight1 - row.weight0))
+
     def take_hold(self) -> Hold | None:
         """The early touchdown's hold that the last :meth:`update` found (then forgotten): the
         controller applies it before the sequencer's next advance, and nothing reads the

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from compliant_walk.controller.dcm.dcm_gait import DcmGait, contact_ramp_s
+from compliant_walk.controller.dcm.double_support_rest import DoubleSupportRest
 from compliant_walk.controller.dcm.step_recovery import StepRecovery
 from compliant_walk.controller.dcm.toe_off import sole_half_length_m
 from compliant_walk.controller.interface.enums import SINGLE, Foot
@@ -26,6 +27,8 @@ class DynamicGait(Gait):
                            sole_half_length_m(ctx.estimator.model, ctx.estimator.corner_ids))
         self.recovery = (StepRecovery(cfg, self.dcm.touchdown_error, self.dcm.regulator.law, self.dcm.reference)
                          if cfg.recovery.enabled else None)
+        self.rest = (DoubleSupportRest(cfg, ctx.sequencer, self.dcm)
+                     if cfg.recovery.enabled and cfg.recovery.double_rest else None)
         self.regulator = self.dcm.regulator
         self.closing = cfg.recovery.closing  # whether the closing swing steps to recover
         self.ramp_s = contact_ramp_s(cfg, ctx.gait.double_support_s)  # the corner-force ramps [s]
@@ -36,7 +39,9 @@ class DynamicGait(Gait):
 
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:
         """The early touchdown's hold the last cycle's law found, step timing's advance, or a late
-        touchdown's wait."""
+        touchdown's wait; none when a double support stops the walk at rest (double_support_rest.py)."""
+        if self.rest is not None and self.rest.update(t, state):
+            return None
         late = None if touchdown or not self.waits else self.dcm.wait_for_touchdown(t, self.period_s,
                                                                                      state.sole_centres)
         early = self.dcm.take_hold()

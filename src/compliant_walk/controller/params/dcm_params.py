@@ -61,6 +61,10 @@ class StepRecoveryParams:
     step_timing: bool = param(False, doc="dynamic gait: when the recovery foothold the planned touchdown needs "
                                          "is out of reach, touch down earlier, at the latest time whose foothold "
                                          "is in reach (else the one nearest it) (controller/dcm/step_timing.py)")
+    double_rest: bool = param(False, doc="dynamic gait: a double support whose lateral DCM error the next stance "
+                                         "foot cannot hold (the error it predicts at touchdown grows) stops the walk "
+                                         "there, at rest on both feet under the capture point "
+                                         "(controller/dcm/double_support_rest.py)")
     min_single_share: float = param(0.5, lo=0.1, hi=1.0,
                                     doc="dynamic gait: step timing shortens a single support to no less than "
                                         "this share of its planned duration (the swing's touchdown observer "

@@ -84,6 +84,7 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "recovery_crossing": ("recovery", "crossing"),
     "recovery_closing": ("recovery", "closing"),
     "recovery_step_timing": ("recovery", "step_timing"),
+    "recovery_double_rest": ("recovery", "double_rest"),
     "recovery_min_single_share": ("recovery", "min_single_share"),
     "actuator_bandwidth_hz": ("actuator", "bandwidth_hz"),
     "actuator_sensor_delay_s": ("actuator", "sensor_delay_s"),

@@ -1,0 +1,122 @@
+"""Dynamic gait: a walk that stops on both feet when the next stance foot cannot hold the DCM.
+
+A push in double support moves the DCM while both feet are down; the plan then lifts the
+foot it names, and a lateral error is left to the next stance foot alone. Stepping to
+recover (step_recovery.py) predicts the DCM error at the next touchdown with the stance
+ankle's CoP clipped to its sole: e' = omega (e - c(e)). Made from the double support's
+state with the next stance sole, its CoP clipped REST_MARGIN_SHARE of a sole width inside
+the sole's edges (the ankle does not hold the CoP at the very edge under a push), the
+same prediction says whether that foot can hold the error: when the lateral error (across
+the stance foot's planned yaw) it predicts at touchdown is larger than the error now and
+than half of ``recovery_trigger_m``, the error grows on that foot and the swing would have
+to step to catch it (toward the stance side it cannot). Both feet can hold it: from the
+lifting foot's unloading ramp on (where the plan would start to lift it),
+:class:`DoubleSupportRest`
+
+* replaces the phase's DCM piece by a rest at the capture point, projected into the hull
+  of both soles shrunk by REST_MARGIN_SHARE of a sole width (the DCM law's reference at
+  rest: xi = the rest point, xi_dot = 0, the VRP on it; the CoM comes to rest under it);
+* and ends the walk there: the double support becomes the final stance (both feet loaded,
+  no foot lifts). A commanded walk (dcm/commanded_walk.py) starts again from it on its
+  next non-zero command, as from any final stance.
+
+Going on with the planned walk from such a rest was tried: the next swing (the rear foot, a
+whole stride of travel from standing) kicks the DCM forward by about 10 cm at its lift-off,
+which the nominal walk's lag at lift-off (the DCM about 8 cm behind its reference) absorbs,
+and the stance foot tipped over its toe a step later.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from compliant_walk.controller.dcm.dcm_plan import K_HOLD, new_dcm_reference
+from compliant_walk.controller.dcm.dcm_regulator import clip_to_support
+from compliant_walk.controller.dcm.step_recovery import DEADBAND_SHARE, sole_size, touchdown_dcm_error
+from compliant_walk.controller.interface.enums import DOUBLE
+from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.params.footsteps import rotate_xy
+from compliant_walk.controller.planning.gait_sequencer import FootstepPlan
+
+N_CORNERS = 8
+REST_MARGIN_SHARE = 0.25  # the prediction's CoP this share of a sole width inside the sole's edges
+REST_POINT_SHARE = 0.5  # the rest point this share of a sole width inside the soles' hull (no farther out than a sole centre)
+
+
+class DoubleSupportRest:
+    """Per double support of the dynamic gait: call :meth:`update` every cycle before the
+    sequencer advances (DynamicGait.hold); ``dcm`` is the gait's DcmGait."""
+
+    def __init__(self, config: ControllerConfig, sequencer, dcm):
+        self.sequencer, self.dcm = sequencer, dcm
+        self.band_m = DEADBAND_SHARE * config.recovery.trigger_m
+        self.single_s = sequencer.gait.single_support_s
+        self.rest_plan = np.zeros(2)  # the last rest point, in the plan frame [m]
+        self.rests = 0  # walks stopped at rest so far
+        self.predicted = (0.0, 0.0)  # the last touchdown error predicted, along and across the heading [m]
+        self._yaw = 0.0  # the next stance foot's planned yaw [rad]
+        self._scratch = new_dcm_reference()
+        self._law = dcm.regulator.law.copy()  # the DCM law's record, its CoP margin the rest's
+        self._both = np.ones(N_CORNERS, dtype=bool)
+        self._foot = [np.arange(N_CORNERS) // 4 == side for side in (0, 1)]  # each foot's corners
+
+    def update(self, t: float, state) -> bool:
+        """At ``t`` [s] (``state``: the estimator's KinematicState), in a double support that
+        leads to a swing: stop the walk at rest when the next stance foot cannot hold the DCM.
+        True when it stopped it this cycle."""
+        seq = self.sequencer
+        phase = seq.phase
+        if phase.kind != DOUBLE or phase.lifts_next is None or not math.isfinite(phase.duration_s):
+            return False
+        if not self._cannot_hold(state, phase):
+            return False
+        self._rest(t, state, phase)
+        return True
+
+    def _cannot_hold(self, state, phase) -> bool:
+        """Whether the lateral DCM error predicted at the next touchdown, from the DCM law's
+        last measured DCM and reference with the next stance sole's CoP clip about its
+        centre, grows past the error now and past half the trigger."""
+        seq, dcm = self.sequencer, self.dcm
+        stance = int(phase.lifts_next.other)
+        swing = seq.phases[seq.index + 1] if seq.index + 1 < len(seq.phases) else None
+        self._yaw = seq.planned_yaw_rad(seq.stance_foothold(swing)) if swing is not None and swing.foothold else 0.0
+        scratch, ref = self._scratch[0], dcm.reference[0]
+        scratch.xi[:] = ref.xi
+        scratch.vrp[:] = state.sole_centres[stance]
+        law = self._law
+        law[:] = dcm.regulator.law
+        _, width = sole_size(state.corners, self._foot[stance], self._yaw)
+        law[0].margin = REST_MARGIN_SHARE * width
+        touchdown_dcm_error(law, self._scratch, state.corners, self._foot[stance], self.single_s)
+        e, now = law[0].touchdown, law[0].xi[:2] - ref.xi[:2]
+        self.predicted = rotate_xy(float(e[0]), float(e[1]), -self._yaw)
+        current = rotate_xy(float(now[0]), float(now[1]), -self._yaw)
+        return abs(self.predicted[1]) > max(abs(current[1]), self.band_m)
+
+    def _rest(self, t: float, state, phase) -> None:
+        """The phase's DCM piece a rest at the capture point, projected into the soles' hull,
+        and the phase the walk's final stance."""
+        dcm, seq = self.dcm, self.sequencer
+        index = seq.index
+        ref, law = dcm.reference[0], dcm.regulator.law[0]
+        _, width = sole_size(state.corners, self._foot[int(phase.lifts_next.other)], self._yaw)
+        x, y = clip_to_support(float(law.xi[0]), float(law.xi[1]), state.corners, self._both,
+                               REST_POINT_SHARE * width)
+        offset = ref.offset[:2]
+        self.rest_plan[:] = (x - offset[0], y - offset[1])
+        weight = dcm.left_weight(t)
+        row = dcm.table[index]
+        row.kind, row.duration = K_HOLD, 0.0
+        row.xi0, row.vrp, row.v0 = self.rest_plan, self.rest_plan, (0.0, 0.0)
+        row.com0 = ref.com[:2] - offset
+        row.weight0 = row.weight1 = weight
+        dcm.restart_piece(t)
+        stance = dataclasses.replace(phase, duration_s=math.inf, to_midpoint=True, lifts_next=None)
+        seq.replan(index, len(seq.plan.positions), FootstepPlan(np.zeros((0, 3)), np.zeros(0, dtype=np.int64)),
+                   [stance])
+        dcm.replan(dcm.table[:index + 1])
+        self.rests += 1

@@ -1,0 +1,65 @@
+"""A walk that stops on both feet when the next stance foot cannot hold the DCM
+(controller/dcm/double_support_rest.py, ``recovery_double_rest``)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from compliant_walk.controller.dcm.dcm_plan import K_HOLD
+from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.errors import ConfigError
+from compliant_walk.experiments.push_limit import SURVIVE_S, PushDirection, PushPhase, base_scenario, push_time_s
+from compliant_walk.scenarios import PushSpec
+from compliant_walk.sim.closed_loop import simulate
+
+PUSH_NS = 12.0  # a push to the right in the second double support: off, the walk falls (limit 9.5 N s)
+
+
+def _walk(rest: bool):
+    scenario = base_scenario("dynamic", PushPhase.DOUBLE)
+    return dataclasses.replace(scenario, controller=scenario.controller.with_flat(recovery_double_rest=rest))
+
+
+def _pushed(rest: bool, impulse_ns: float):
+    scenario = _walk(rest)
+    at = push_time_s(simulate(scenario).log, PushPhase.DOUBLE)
+    force = impulse_ns / 0.1 * PushDirection.RIGHT.unit
+    push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
+    gaits = []
+    result = simulate(dataclasses.replace(scenario, pushes=(push,),
+                                          sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S)),
+                      on_controller=lambda c: gaits.append(c.strategy))
+    return result, gaits[0]
+
+
+def test_the_rest_is_off_by_default_and_its_key_is_a_bool():
+    assert ControllerConfig().recovery.double_rest is False
+    with pytest.raises(ConfigError, match="double_rest"):
+        ControllerConfig().with_flat(recovery_double_rest=3.0)
+
+
+def test_an_unpushed_walk_never_rests():
+    gaits = []
+    result = simulate(_walk(True), on_controller=lambda c: gaits.append(c.strategy))
+    assert not result.fell and result.error is None
+    assert gaits[0].rest.rests == 0
+
+
+def test_a_sideways_push_in_double_support_that_fells_the_walk_is_survived_standing():
+    """12 N s to the right (toward the next stance foot, past what it holds): off, the walk
+    falls; on, the walk stops in that double support, on both feet with the DCM at rest, and
+    stands for the 2 s watched after the push."""
+    fallen, _ = _pushed(False, PUSH_NS)
+    assert fallen.fell
+    result, gait = _pushed(True, PUSH_NS)
+    assert not result.fell and result.error is None
+    assert gait.rest.rests == 1
+    seq = gait.sequencer
+    assert seq.index == 2 and seq.phase.lifts_next is None and seq.phase.duration_s == float("inf")
+    assert gait.dcm.table[2].kind == K_HOLD
+    support = np.asarray(result.log["support"])
+    time = np.asarray(result.log["time"])
+    assert np.all(support[time > time[-1] - SURVIVE_S] == 0)  # both feet down to the end
