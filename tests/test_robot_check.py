@@ -75,3 +75,20 @@ def test_talos_and_g1_check_with_no_fix_and_no_derating(capsys, robot: str, mass
     code, out = _check(capsys, robot)
     assert code == EXIT_OK and f"mass: {mass}" in out and "verdict: can walk" in out
     assert "fix:" not in out and "derated:" not in out and "negated" not in out
+
+
+@needs_robot_data
+def test_the_check_prints_every_gait_the_dynamic_coms_reason_and_the_robots_gait_region(capsys) -> None:
+    """The G1: the three derived gaits, its dynamic CoM raised from the scaled 0.552 m with the
+    joint that asked too much of its range, and its gait region (dynamic steps up to 0.851 x
+    TaeMu's 0.4 m); TaeMu's region is the measured one and its dynamic CoM is the mode's."""
+    code, out = _check(capsys, "g1")
+    assert code == EXIT_OK
+    assert "gait (quasi-dynamic): step 0.170 m, width 0.178 m" in out
+    assert re.search(r"gait \(dynamic\): step 0.340 m, width 0.178 m, .*CoM 0.59\d m \(raised from the mode's "
+                     r"scaled 0.552 m, at which left_ankle_pitch_joint would use 1.2\d of its range", out)
+    assert "gait region (TaeMu's sized to the legs: lengths x 0.851" in out
+    assert "  dynamic: step_length [0, 0.34] m, step_width [0.129, 0.214] m" in out
+    code, out = _check(capsys, "taemu")
+    assert code == EXIT_OK and "gait region (measured on TaeMu):" in out and "raised" not in out
+    assert "  dynamic: step_length [0, 0.4] m, step_width [0.2, 0.3] m" in out

@@ -10,14 +10,20 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.params.gait_region import KEYS as REGION_KEYS
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.params.robot_defaults import (
     com_height_range_m,
     derating,
     fall_trunk_height_m,
+    gait_region,
     robot_defaults,
     robot_size,
+    scaled_defaults,
+    scaled_mode_controller,
+    taemu_dynamic_joint_use,
 )
+from compliant_walk.controller.params.robot_ranges import most_used
 from compliant_walk.controller.params.robot_torques import WALK_HEADROOM
 from compliant_walk.controller.safety.robot_limits import safety_limits
 from compliant_walk.errors import ConfigError
@@ -78,9 +84,8 @@ def check_robot_walks(desc: RobotDescription) -> RobotCheck:
         can_walk, reason = False, (f"the start pose (CoM {height:.3f} m above the soles, feet {gait['step_width_m']:.3f} m "
                                    f"apart) is out of the legs' reach by {pose_error * 1e3:.0f} mm: set com_height lower")
     lines.append(f"CoM height range: {lo:.3f} to {hi:.3f} m (com_height_m)")
-    lines.append(f"gait (static): step {gait['step_length_m']:.3f} m, width {gait['step_width_m']:.3f} m, lift "
-                 f"{gait['lift_height_m']:.3f} m, double support {gait['double_support_s']:.2f} s, single "
-                 f"{gait['single_support_s']:.2f} s")
+    lines.append(_gait_line(GaitMode.STATIC, gait))
+    lines += _mode_lines(desc, model, names)
     lines.append(f"fall: trunk below {fall_trunk_height_m(desc):.3f} m (simulation), estimated CoM below "
                  f"{safety_limits(desc).fall_com_height_m:.3f} m or tilt beyond {safety_limits(desc).fall_tilt_deg:.0f} deg "
                  "(controller)")
@@ -112,6 +117,35 @@ def check_robot_walks(desc: RobotDescription) -> RobotCheck:
     lines += [f"warning: {w.removeprefix('warning: ')}" for w in warnings]
     lines.append("verdict: can walk" if can_walk else f"verdict: cannot walk: {reason}")
     return RobotCheck(lines=tuple(lines), fixes=tuple(fixes), warnings=tuple(warnings), can_walk=can_walk, reason=reason)
+
+
+def _gait_line(mode: GaitMode, gait: dict[str, float]) -> str:
+    return (f"gait ({mode}): step {gait['step_length_m']:.3f} m, width {gait['step_width_m']:.3f} m, lift "
+            f"{gait['lift_height_m']:.3f} m, double support {round(gait['double_support_s'], 3):g} s, single "
+            f"{round(gait['single_support_s'], 3):g} s")
+
+
+def _mode_lines(desc: RobotDescription, model: mujoco.MjModel, names) -> list[str]:
+    """The quasi-dynamic and dynamic gaits, the dynamic CoM height and why, and the gait region."""
+    lines = [_gait_line(GaitMode.QUASI_DYNAMIC, robot_defaults(desc, GaitMode.QUASI_DYNAMIC).gait)]
+    dynamic = robot_defaults(desc, GaitMode.DYNAMIC)
+    height = dynamic.controller["com_height_m"]
+    scaled = scaled_mode_controller(GaitMode.DYNAMIC, scaled_defaults(desc)[1])["com_height_m"]
+    line = _gait_line(GaitMode.DYNAMIC, dynamic.gait) + f", CoM {height:.3f} m"
+    if height != scaled:
+        joint, use = most_used(model, names, dynamic.gait["step_length_m"], dynamic.gait["step_width_m"], scaled)
+        line += (f" (raised from the mode's scaled {scaled:.3f} m, at which {joint} would use {use:.2f} of its range "
+                 f"in the touchdown pose; TaeMu's use {taemu_dynamic_joint_use():.2f})")
+    lines.append(line)
+    region = gait_region(desc)
+    how = ("measured on TaeMu" if region.taemu else
+           f"TaeMu's sized to the legs: lengths x {region.length_scale:.3f}, durations x "
+           f"{region.length_scale ** 0.5:.3f}, widths from the hips {region.hip_spacing_m:.3f} m apart")
+    lines.append(f"gait region ({how}):")
+    for mode in GaitMode:
+        lines.append(f"  {mode}: " + ", ".join(f"{key} [{lo:g}, {hi:g}] {REGION_KEYS[key][1]}"
+                                               for key, (lo, hi) in region.ranges(mode).items()))
+    return lines
 
 
 def _start_pose_error(model: mujoco.MjModel, names, joints, base, width: float, height: float) -> float:
