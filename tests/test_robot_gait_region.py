@@ -4,10 +4,13 @@ dynamic_com_height_m, controller/params/robot_ranges.py)."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import pytest
 
+from compliant_walk.analysis.gait_speed import mean_speed_m_s
+from compliant_walk.analysis.metrics import distance_forward
 from compliant_walk.controller.params.config import GaitParams
 from compliant_walk.controller.params.gait_region import (
     BACKWARD_WIDTH_M,
@@ -31,7 +34,8 @@ from compliant_walk.errors import ConfigError
 from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
 from compliant_walk.robot.description import TAEMU, load_robot
-from compliant_walk.scenarios import load_scenario
+from compliant_walk.scenarios import load_scenario, load_scenario_file
+from compliant_walk.sim.closed_loop import simulate
 from test_robots import needs_robot_data, robot_toml
 
 
@@ -130,10 +134,6 @@ def test_talos_and_g1_walk_ten_quasi_dynamic_steps_on_level_with_the_derived_gai
     """A scenario that names the robot and the mode only: its derived quasi-dynamic gait (inside
     the robot's region) walks 10 steps on level ground, no fall, the CoM at least 0.85 x 10
     derived step lengths forward (TALOS 1.98 of 2.0 m, G1 1.56 of 1.7 m measured)."""
-    from compliant_walk.analysis.metrics import distance_forward
-    from compliant_walk.scenarios import load_scenario_file
-    from compliant_walk.sim.closed_loop import simulate
-
     path = tmp_path / "qd.toml"
     path.write_text(f'[robot]\nmodel = "{robot}"\n[gait]\nmode = "quasi-dynamic"\nsteps = 10\n')
     scenario = load_scenario_file(path)
@@ -142,3 +142,19 @@ def test_talos_and_g1_walk_ten_quasi_dynamic_steps_on_level_with_the_derived_gai
     assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
     assert result.steps_completed == 10
     assert distance_forward(result.log) >= 0.85 * 10 * scenario.gait.step_length_m
+
+
+@needs_robot_data
+@pytest.mark.slow
+@pytest.mark.parametrize("plant", [{"mass_scale": 0.9}, {"mass_scale": 1.1}, {"joint_noise": 0.003}])
+def test_g1_dynamic_walks_off_its_nominal_point_with_the_derived_gait(plant: dict) -> None:
+    """The derived g1-dynamic (no value of its own), cut to 12 of its 20 steps, with the plant's
+    mass x 0.9 or x 1.1 or 0.003 rad of encoder noise (seed 0): no fall, at least the issue's
+    0.4 m/s over its middle steps (0.534-0.540 m/s measured over the middle 10 of 20)."""
+    scenario = load_scenario("g1-dynamic")
+    scenario = dataclasses.replace(scenario, gait=dataclasses.replace(scenario.gait, steps=12),
+                                   plant=dataclasses.replace(scenario.plant, **plant))
+    result = simulate(scenario)
+    assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
+    assert result.steps_completed == 12
+    assert mean_speed_m_s(result.log) >= 0.4
