@@ -11,6 +11,7 @@ import pytest
 
 from compliant_walk.analysis.gait_speed import mean_speed_m_s
 from compliant_walk.analysis.metrics import distance_forward
+from compliant_walk.cli import main
 from compliant_walk.controller.params.config import GaitParams
 from compliant_walk.controller.params.gait_region import (
     BACKWARD_WIDTH_M,
@@ -30,7 +31,7 @@ from compliant_walk.controller.params.robot_defaults import (
     taemu_dynamic_joint_use,
 )
 from compliant_walk.controller.params.robot_ranges import most_used
-from compliant_walk.errors import ConfigError
+from compliant_walk.errors import EXIT_BAD_INPUT, ConfigError
 from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
 from compliant_walk.robot.description import TAEMU, load_robot
@@ -158,3 +159,17 @@ def test_g1_dynamic_walks_off_its_nominal_point_with_the_derived_gait(plant: dic
     assert result.error is None and not result.fell, f"fell at {result.fall_time} s"
     assert result.steps_completed == 12
     assert mean_speed_m_s(result.log) >= 0.4
+
+
+@needs_robot_data
+def test_a_scenario_file_past_the_g1s_range_exits_2_naming_the_file_the_key_and_the_range(tmp_path: Path, capsys) -> None:
+    """``run`` on a G1 scenario with a 0.38 m dynamic step (TaeMu's range holds it, the G1's
+    does not): exit 2 before anything runs, one line naming the file, gait.step_length and
+    [0.0, 0.34] m, no traceback, nothing written."""
+    path = tmp_path / "far.toml"
+    path.write_text('[robot]\nmodel = "g1"\n[gait]\nmode = "dynamic"\nsteps = 4\nstep_length = 0.38\n')
+    out_dir = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out_dir)]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert "far.toml" in err and "gait.step_length" in err and "[0.0, 0.34] m" in err and "on the robot g1" in err
+    assert "Traceback" not in err and not out_dir.exists()
