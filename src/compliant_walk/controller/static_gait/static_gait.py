@@ -14,6 +14,7 @@ from compliant_walk.controller.estimation.model_error import offset_shift
 from compliant_walk.controller.forces.contact_schedule import ramp_within
 from compliant_walk.controller.interface.enums import DOUBLE, SINGLE, Foot
 from compliant_walk.controller.interface.gait import Gait, GaitContext, Hold, HoldReason
+from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.static_gait import com_trajectory as ct
 from compliant_walk.controller.static_gait.com_regulator import ComRegulator
@@ -32,6 +33,8 @@ class StaticGait(Gait):
         self.swing = ctx.swing  # asked to reach down for a late touchdown (_wait_for_touchdown)
         self._lowered_m = 0.0  # how far the CoM reference follows a swing that reached down for the ground [m]
         self._reach_from_m = 0.0  # the estimated CoM's height above the stance sole when the reach began [m]
+        self._height_m: float | None = None  # that height, low-passed over the single support (encoder noise) [m]
+        self._height_alpha = alpha_of(cfg.swing.anchor_filter_s, period_s)  # as the swing's stance anchor's
         self.model_error, self.gravity_m_s2, self.period_s = ctx.model_error, ctx.gravity_m_s2, period_s
         reg = cfg.com_regulator
         self.regulator = ComRegulator(
@@ -87,14 +90,18 @@ class StaticGait(Gait):
         """A single support whose time is up with no touchdown felt goes on while the swing
         reaches down for the ground (``touchdown_reach_down_m``; SwingLeg.reach_down): the
         clock is kept just short of the phase's end. The CoM reference comes down with the
-        reach, and the foothold by no more than the estimated CoM has come down since it began."""
+        reach, and the foothold by no more than the estimated CoM has come down since it began
+        (its height above the stance sole low-passed as the swing's stance anchor: encoder noise)."""
         seq, swing = self.sequencer, self.swing
         if self.config.touchdown.reach_down_m <= 0.0:
             return None
         height = state.com[2] - state.sole_centres[seq.phase.stance][2]
+        if self._height_m is None:
+            self._height_m = height
+        self._height_m += self._height_alpha * (height - self._height_m)
         if swing.reached_m == 0.0:
-            self._reach_from_m = height
-        reaching = not touchdown and swing.reach_down(t, self._reach_from_m - height)
+            self._reach_from_m = self._height_m
+        reaching = not touchdown and swing.reach_down(t, self._reach_from_m - self._height_m)
         self._lowered_m = swing.reached_m  # the CoM follows the swing down: the leg keeps its reach
         if not reaching:
             return None
@@ -112,6 +119,7 @@ class StaticGait(Gait):
         from the loaded foot (anchor) toward ``other`` in double support."""
         if phase.kind == SINGLE:
             self._lowered_m = 0.0
+            self._height_m = None
             current = self._current_desired_rel(t, state, phase.stance)
             self.com_segment = ct.hold(phase.stance, t, current if current is not None else self.stance_goal(phase.stance))
             return

@@ -180,12 +180,11 @@ class SwingLeg:
         swing's own duration (the gait lowers its CoM reference by as much), and the foothold is
         lowered by as much but never by more than ``most_m`` [m], how far the hip has come down
         (the gait's estimated CoM): the leg keeps the reach it had at the planned foothold, so it
-        neither straightens nor pulls the sole back. The hip and knee gains come back from their
-        touchdown softening over ``swing_pd_ramp_s`` (the PD's ramp-in): the sole is in the air
-        and must stay over its foothold (soft, it swung 2-4 cm back and forth and landed short);
-        the ankles stay soft to settle on the tread. True while it may still reach (a
-        gait then holds its single support once its time is up, static_gait.py); False when off,
-        not swinging or at its lowest."""
+        neither straightens nor pulls the sole back. The gains come back from their touchdown
+        softening over ``swing_pd_ramp_s`` (the PD's ramp-in): the sole is in the air and must
+        stay over its foothold and flat (soft, it swung 2-4 cm back and forth and landed short).
+        True while it may still reach (a gait then holds its single support once its time is up,
+        static_gait.py); False when off, not swinging or at its lowest."""
         traj, reach_m = self.trajectory, self.config.touchdown.reach_down_m
         if traj is None or reach_m <= 0.0:
             return False
@@ -193,9 +192,10 @@ class SwingLeg:
         if self._servo_now is None:
             self._reach_servo[0] = self.servo.record[0]
             self._servo_now = self._reach_servo
-        soft = self.servo.record[0].leg_scale
+        gains, reaching = self.servo.record[0], self._reach_servo[0]
         back = ramp(t - traj.t0_s - traj.duration_s, self.servo.ramp_in_s)  # as the PD's ramp-in at lift-off
-        self._reach_servo[0].leg_scale = soft + back * (1.0 - soft)
+        reaching.leg_scale = gains.leg_scale + back * (1.0 - gains.leg_scale)
+        reaching.ankle_scale = gains.ankle_scale + back * (1.0 - gains.ankle_scale)
         self.reached_m = blend * reach_m
         self.lowered_m = min(self.reached_m, max(most_m, 0.0))
         self._swing.goal[2] = traj.goal[2] - self.lowered_m
