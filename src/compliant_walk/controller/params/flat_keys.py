@@ -61,6 +61,7 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "swing_horizontal_fraction": ("swing", "horizontal_fraction"),
     "swing_pd_ramp_s": ("swing", "pd_ramp_s"),
     "swing_anchor_filter_s": ("swing", "anchor_filter_s"),
+    "swing_follow_ground": ("swing", "follow_ground"),
     "swing_yaw_kp_nm_rad": ("swing", "yaw_kp_nm_rad"),
     "swing_yaw_kd_nms_rad": ("swing", "yaw_kd_nms_rad"),
     "touchdown": ("touchdown", "mode"),

@@ -51,6 +51,9 @@ class SwingParams:
     pd_ramp_s: float = param(0.1, lo=0.0, hi=1.0, unit="s", doc="swing PD ramp-in after lift-off")
     anchor_filter_s: float = param(0.05, lo=0.0, hi=0.5, unit="s",
                                    doc="time constant of the low-pass on the stance sole that anchors the swing reference")
+    follow_ground: bool = param(False, doc="a swing whose stance sole stands more than 1 cm above or below its own "
+                                "sole at lift-off aims half that rise above (below) the planned foothold, and does not "
+                                "climb first (controller/swing/swing_leg.py; off: the plan's flat goal)")
     yaw_kp_nm_rad: float = param(200.0, lo=0.0, hi=5000.0, unit="N m/rad",
                                  doc="with drive_hip_yaw: swing hip-yaw servo stiffness")
     yaw_kd_nms_rad: float = param(8.0, lo=0.0, hi=200.0, unit="N m s/rad",

@@ -30,6 +30,7 @@ from compliant_walk.controller.swing.swing_trajectory import CLIMB_MIN_RISE_M, S
 from compliant_walk.robot import names
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
+FOLLOWED_SHARE = 0.5  # follow_ground: the share of the last step's rise a swing expects again (start_goal)
 CLIMB_CLEARANCE_M = 0.001  # the dynamic gait's climb: the sole this far above a higher goal before it moves on (2 cm fell)
 OBSERVER_GAIN_PER_S = 100.0  # contact observer bandwidth [1/s]
 OBSERVER_FROM = 0.3          # swing phase from which the observer runs
@@ -82,7 +83,6 @@ class SwingLeg:
         self._record = new_record(sc.SWING)  # swing_cycle's buffer (swing_cycle.SWING), its fields by name:
         self._swing = b = self._record[0]
         self._anchor = b.anchor  # a view
-        self._scratch = new_sole_reference()  # the feedforward's planned references (swing_cycle.planned_joints)
         self._reference = new_sole_reference()  # (2a) this cycle's sole reference (swing_trajectory.SOLE_REFERENCE)
         self._sole_pos, self._sole_rpy = self._reference[0].pos, self._reference[0].rpy  # views
         self._shift = rt.new_shift()  # a retarget's (retarget.SHIFT)
@@ -114,11 +114,13 @@ class SwingLeg:
         turn = goal_yaw_rad - yaw
         b = self._swing
         b.yaw_start, b.yaw_goal = yaw, yaw + np.arctan2(np.sin(turn), np.cos(turn))
+        start = state.sole_centres[swing] - state.sole_centres[stance]
+        goal, climb_m = self.start_goal(start, goal_rel_stance)
+        b.climb = climb_m
         self.trajectory = SwingTrajectory(
-            t0_s=t, duration_s=duration_s, start=state.sole_centres[swing] - state.sole_centres[stance],
-            goal=np.asarray(goal_rel_stance, dtype=float), lift_height_m=self.lift_height_m,
+            t0_s=t, duration_s=duration_s, start=start, goal=goal, lift_height_m=self.lift_height_m,
             horizontal_fraction=self.config.swing.horizontal_fraction, start_roll_pitch=np.array([roll, pitch]),
-            climb_clearance_m=self._climb_m)
+            climb_clearance_m=climb_m)
         self.side, self.stance = swing, stance
         traj, ik = self.trajectory, self.ik[swing]  # swing_cycle's fields of this swing
         b.stance, b.first_joint = int(stance), self._first_joint[swing]
@@ -132,10 +134,27 @@ class SwingLeg:
         self.observer.reset()
         self.lowered_m = self.reached_m = 0.0
         self._servo_now = None
-        climb = self._climb_m > 0.0 and traj.goal[2] - traj.start[2] > CLIMB_MIN_RISE_M
+        climb = climb_m > 0.0 and traj.goal[2] - traj.start[2] > CLIMB_MIN_RISE_M
         self._window = (CLIMB_BASELINE_FROM, CLIMB_ARMED_FROM) if climb else (BASELINE_FROM, TOUCHDOWN_ARMED_FROM)
         self._anchor[:] = state.sole_centres[stance]
         self._baseline = [0, 0.0, 0.0]
+
+    def start_goal(self, start_rel_stance: np.ndarray, goal_rel_stance: np.ndarray) -> tuple[np.ndarray, float]:
+        """This swing's goal from the stance sole [m] and its climb's clearance [m] (0: no climb).
+
+        With ``swing_follow_ground``, a stance sole more than ``CLIMB_MIN_RISE_M`` above (below)
+        the swing sole at lift-off is a step the ground rose (fell) that the next foothold may
+        repeat, or not: the goal is raised by half of it (``FOLLOWED_SHARE``), midway between the
+        ground going on as it went and the ground levelling off, so the sole lands at most half a
+        rise from where it meets the ground either way; such a swing does not climb first (its
+        goal is a guess, not a platform felt)."""
+        goal = np.asarray(goal_rel_stance, dtype=float)
+        rise = -float(start_rel_stance[2])
+        if not self.config.swing.follow_ground or abs(rise) <= CLIMB_MIN_RISE_M:
+            return goal, self._climb_m
+        goal = goal.copy()
+        goal[2] += FOLLOWED_SHARE * rise
+        return goal, 0.0
 
     def goal_rel_stance(self) -> np.ndarray:
         """(3,) where this swing now lands, from the stance sole [m]: its goal plus any retarget's shift."""
@@ -195,8 +214,8 @@ class SwingLeg:
             self._servo_now = self._reach_servo
         gains, reaching = self.servo.record[0], self._reach_servo[0]
         back = ramp(t - traj.t0_s - traj.duration_s, self.servo.ramp_in_s)  # as the PD's ramp-in at lift-off
-        for j in range(len(gains.soften_to)):  # each joint's touchdown scale (joint_servo.SERVO's soften_to) back to 1
-            reaching.soften_to[j] = gains.soften_to[j] + back * (1.0 - gains.soften_to[j])
+        reaching.leg_scale = gains.leg_scale + back * (1.0 - gains.leg_scale)
+        reaching.ankle_scale = gains.ankle_scale + back * (1.0 - gains.ankle_scale)
         self.reached_m = blend * reach_m
         self.lowered_m = min(self.reached_m, max(most_m, 0.0))
         self._swing.goal[2] = traj.goal[2] - self.lowered_m
@@ -264,11 +283,10 @@ class SwingLeg:
             return
         servo = self.servo.record if self._servo_now is None else self._servo_now
         sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._record, self._shift, self._reference,
-                                 servo, state.record, tau, self._scratch)  # (2a)-(2c)
+                                 servo, state.record, tau)  # (2a)-(2c)
 
     def _swing_steps(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, leg: slice) -> None:
-        """(2a)-(2c) as swing_cycle does them, for a leg whose IK is not the closed-form kernel's
-        (without a slow actuator's feedforward, which needs the closed-form IK: the servo's PD alone)."""
+        """(2a)-(2c) as swing_cycle does them, for a leg whose IK is not the closed-form kernel's."""
         traj, ref, b = self.trajectory, self._reference, self._swing
         traj.at_into(t, ref)                              # (2a) sole from the stance sole, (roll, pitch, 0)
         rt.add_shift.unchecked(t - traj.t0_s, self._shift, ref)  # a retarget's shift (own buffers)
