@@ -2,11 +2,10 @@
 transport delay and 4 ms of sensor delay (the issue's corner of the hardware ranges).
 
 The controller told the nominal actuator (``[controller] actuator_*``) keeps each light loop
-within its phase margin (controller/params/loop_budget.py); the static gait then walks, and
-falls in the first swing without it. What happens when the assumption is wrong is measured:
-half the lag and half the delays assumed still walks, a 60 Hz / 1 + 1 ms assumption falls.
-The dynamic gait's outcome at the corner is measured, not asserted (README, "Hydraulic-like
-actuator").
+within its phase margin and feeds the rest forward (controller/params/loop_design.py); both
+gaits then walk, and fall in the first swing without it. What happens when the assumption is
+wrong is measured: half the lag and half the delays assumed still walks, a 60 Hz / 1 + 1 ms
+assumption falls (README, "Hydraulic-like actuator").
 """
 
 from __future__ import annotations
@@ -50,3 +49,14 @@ def test_an_assumption_faster_than_the_actuator_falls_on_the_corner():
     high and the static gait falls in the first swing, as with the ideal assumption."""
     result = walk("level", 2, 60.0, 0.001, 0.001)
     assert result.fell and result.steps_completed == 0, (result.fall_time, result.steps_completed)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("assumed", "walks"), [((20.0, 0.004, 0.004), True), ((0.0, 0.0, 0.0), False)],
+                         ids=["assumed-as-it-is", "ideal-assumed"])
+def test_the_dynamic_gait_walks_eight_steps_on_the_hydraulic_corner_when_told_the_actuator(assumed, walks):
+    result = walk("dynamic", 8, *assumed)
+    if walks:
+        assert not result.fell and result.steps_completed == 8, (result.fall_time, result.steps_completed)
+    else:  # the swing's hip and knee oscillate at 12-16 Hz and the robot falls in its first two steps
+        assert result.fell and result.steps_completed <= 1, (result.fall_time, result.steps_completed)

@@ -16,12 +16,11 @@ from compliant_walk.controller.params.loop_budget import (
     budget_pd,
     crossover_rad_s,
     damping_limit,
-    inertia_block,
     loop_delay_s,
     phase_margin_rad,
-    stance_qpos,
     swing_budget,
 )
+from compliant_walk.controller.params.loop_inertias import free_inertias, inertia_block, stance_qpos
 from compliant_walk.errors import ConfigError
 from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.robot_names import TAEMU_NAMES
@@ -106,26 +105,31 @@ def test_the_ideal_actuator_leaves_the_swing_gains_and_eq6s_damping_as_given(mod
 
 def test_an_assumed_hydraulic_actuator_keeps_every_swing_loop_at_the_margin_and_relieves_the_ankles():
     """At 20 Hz with 4 + 4 ms: each swing joint's PD (its servo's kd plus what eq. (6) leaves of D)
-    keeps at least 35 deg of margin at its inertia in the standing pose, within 1e-6 rad, or is
-    unchanged; the light ankles are lowered most; eq. (6)'s D is given back on the ankles only, down
-    to the damping limit of the foot's inertia."""
+    keeps at least 35 deg of margin, within 1e-6 rad, at the inertia its loop sees on one foot with
+    the trunk free (loop_inertias.free_inertias), or is unchanged; the light ankles are lowered
+    most; eq. (6)'s D is given back on the ankles only, down to the damping limit of the foot's
+    inertia; the trunk's PD keeps the margin on the stance hip's free inertia."""
     model = load_robot_model()
     cfg = default_config("dynamic").with_flat(**HYDRAULIC)
     blocks = build_blocks(model, TAEMU_NAMES, GaitParams(mode="dynamic", steps=2), cfg, 0.002)
     servo, relief = blocks.swing.servo, blocks.torques[0].relief
     delay, margin, d = loop_delay_s(cfg.actuator, 0.002), math.radians(35.0), cfg.torques.joint_damping_nms_rad
     assert relief[[0, 1, 2, 3, 6, 7, 8, 9]].tolist() == [0.0] * 8 and (relief[[4, 5, 10, 11]] > 0.0).all()
-    iks = blocks.swing.ik
-    inertias = np.diag(inertia_block(model, model.jnt_dofadr[[model.joint(j).id for j in TAEMU_NAMES.joints]],
-                                     stance_qpos(model, TAEMU_NAMES, iks, 0.25, cfg.com_plan.height_m)))
+    qpos = stance_qpos(model, TAEMU_NAMES, blocks.swing.ik, 0.25, cfg.com_plan.height_m)
+    held = np.diag(inertia_block(model, model.jnt_dofadr[[model.joint(j).id for j in TAEMU_NAMES.joints]], qpos))
+    free = free_inertias(model, TAEMU_NAMES, qpos, stance=1)
     for j in (4, 5):
-        assert damping_limit(inertias[j], delay, margin) == pytest.approx(d - relief[j], abs=1e-9)
+        assert damping_limit(held[j], delay, margin) == pytest.approx(d - relief[j], abs=1e-9)
     scale = servo.kp / np.array(cfg.swing.kp)
     for j in range(5):
         damped = servo.kd[j] + d - relief[j + 1] - servo.relief[j]
         if scale[j] < 1.0:
-            assert phase_margin_rad(inertias[j + 1], servo.kp[j], damped, delay) == pytest.approx(margin, abs=1e-6)
-    assert scale[3] < 0.2 and scale[4] < 0.4 and scale[0] > 0.7 and scale[1] > 0.9
+            assert phase_margin_rad(free[j + 1], servo.kp[j], damped, delay) == pytest.approx(margin, abs=1e-6)
+    assert scale[3] < 0.2 and scale[4] < 0.4 and (scale < 1.0).all()
+    trunk = blocks.strategy.trunk_gains[0]
+    assert trunk.base_kp < cfg.torques.base_kp_nm_rad and trunk.base_kd < cfg.torques.base_kd_nms_rad
+    assert phase_margin_rad(min(free[7], free[8]), trunk.base_kp, trunk.base_kd, delay) == pytest.approx(margin,
+                                                                                                          abs=1e-6)
 
 
 def test_a_margin_out_of_range_is_a_config_error_naming_the_flat_key():

@@ -21,7 +21,7 @@ from compliant_walk.controller.forces.force_distribution import DistributionWeig
 from compliant_walk.controller.interface.gait import Gait, GaitContext
 from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams
-from compliant_walk.controller.params.loop_budget import budgeted_gains
+from compliant_walk.controller.params.loop_design import design_loop
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
 from compliant_walk.controller.planning.reach import LegGeometry, walking_config
@@ -96,10 +96,11 @@ def build_blocks(model: mujoco.MjModel, names: RobotNames, gait: GaitParams, con
         leak_s=cfg.model_error.leak_s, error_limit_m=cfg.com_regulator.error_limit_m, period_s=period_s)
     swing = SwingLeg(model, cfg, gait.lift_height_m, period_s, estimator.dof_adr, names,
                      predict_anchor=gait.mode is GaitMode.DYNAMIC, drive_yaw=drive_yaw)
-    relief = None
-    if not cfg.actuator.ideal:  # the swing PD and eq. (6)'s D within the assumed loop's budget (params/loop_budget.py)
-        swing.servo, relief = budgeted_gains(model, names, cfg, period_s, swing.ik, gait.step_width_m, swing.servo)
-    gains = torque_gains(cfg.torques.base_kp_nm_rad, cfg.torques.base_kd_nms_rad, YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD)
+    relief, trunk_kp, trunk_kd = None, cfg.torques.base_kp_nm_rad, cfg.torques.base_kd_nms_rad
+    if not cfg.actuator.ideal:  # the light loops within the assumed loop's budget, the rest fed forward (params/loop_design.py)
+        loop = design_loop(model, names, cfg, period_s, swing.ik, gait.step_width_m, swing.servo)
+        swing.servo, relief, trunk_kp, trunk_kd = loop.servo, loop.relief, loop.trunk_kp_nm_rad, loop.trunk_kd_nms_rad
+    gains = torque_gains(trunk_kp, trunk_kd, YAW_LOCK_KP_NM_RAD, YAW_LOCK_KD_NMS_RAD)
     active = np.array([names.joints.index(j) for j in (names.joints if drive_yaw else names.active_joints)], dtype=np.int64)
     torques = torque_record(active, estimator.dof_adr, model.nv, cfg.torques.joint_damping_nms_rad, drive_yaw,
                             cfg.torques.trunk_yaw_kp_nm_rad, cfg.torques.trunk_yaw_kd_nms_rad, relief)

@@ -30,6 +30,7 @@ from compliant_walk.controller.interface.enums import SINGLE
 from compliant_walk.controller.interface.gait import Hold, HoldReason
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.params.loop_budget import loop_delay_s
 from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
 from compliant_walk.controller.static_gait.com_trajectory import COM_REFERENCE
 
@@ -63,8 +64,9 @@ class DcmGait:
         self.regulator = DcmRegulator(mass_kg=mass_kg, gravity_m_s2=gravity_m_s2, com_height_m=config.com_plan.height_m,
                                       gain_per_s=config.dcm.gain_per_s,
                                       height_gains=(config.com_regulator.kp_z, config.com_regulator.kd_z),
-                                      filter_s=config.com_regulator.force_filter_s, period_s=period_s,
-                                      integral=(config.dcm.ki_per_s2, DCM_INTEGRAL_LEAK_S, 0.1))
+                                      filter_s=config.com_regulator.force_filter_s if config.actuator.ideal else 0.0,
+                                      period_s=period_s, integral=(config.dcm.ki_per_s2, DCM_INTEGRAL_LEAK_S, 0.1),
+                                      loop_delay_s=loop_delay_s(config.actuator, period_s))
         law = self.regulator.law[0]
         self.touchdown_error = law.touchdown  # the predicted touchdown DCM error [m, G] (a view)
         self._f_p, self._cop = law.f_p, law.cop  # what update returns (views)

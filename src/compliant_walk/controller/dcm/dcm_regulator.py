@@ -59,6 +59,7 @@ DCM_LAW = record_dtype(
     ("f_p", "f8", 3),          # this cycle's f_P [N]
     ("cop", "f8", 3),          # its CoP from the CoM [m] (z: the ground's depth)
     ("touchdown", "f8", 2),    # the DCM error predicted at touchdown (step_recovery.touchdown_dcm_error) [m, G]
+    ("ahead", "f8"),           # exp(omega T) - 1: the measured DCM is taken the loop delay T ahead (0: T = 0)
 )
 N_CORNERS = 8
 
@@ -69,14 +70,16 @@ class DcmRegulator:
     def __init__(self, *, mass_kg: float, gravity_m_s2: float, com_height_m: float, gain_per_s: float,
                  height_gains: tuple[float, float], filter_s: float, period_s: float,
                  integral: tuple[float, float, float] = (0.0, 0.0, 0.1),
-                 vertical_fraction: tuple[float, float] = (0.3, 2.5)):
+                 vertical_fraction: tuple[float, float] = (0.3, 2.5), loop_delay_s: float = 0.0):
         """``com_height_m``: z_c, whence the pendulum's omega = sqrt(g / z_c) [1/s]; ``gain_per_s``: k,
         the DCM error's decay rate [1/s]; ``height_gains``: Kp_z, Kd_z [1/s^2, 1/s];
         ``filter_s``: the low-pass's time constant [s] (0: none); ``integral``: k_i [1/s^2], the
         leak's time constant [s] (0: none) and the bound [m s] of the DCM error's integral;
-        ``vertical_fraction``: f_zP's bounds (min, max) in m g."""
-        if min(mass_kg, gravity_m_s2, com_height_m, period_s) <= 0.0 or gain_per_s < 0.0 or filter_s < 0.0:
-            raise ValueError("mass, gravity, CoM height and period must be > 0, gain and filter >= 0")
+        ``vertical_fraction``: f_zP's bounds (min, max) in m g; ``loop_delay_s``: the delay [s] of an
+        assumed slow actuator (params/loop_budget.loop_delay_s) the DCM is measured that far ahead
+        (0: as measured)."""
+        if min(mass_kg, gravity_m_s2, com_height_m, period_s) <= 0.0 or min(gain_per_s, filter_s, loop_delay_s) < 0.0:
+            raise ValueError("mass, gravity, CoM height and period must be > 0, gain, filter and loop delay >= 0")
         ki_per_s2, leak_s, integral_limit_m = integral
         self.omega_per_s = math.sqrt(gravity_m_s2 / com_height_m)
         self.law = new_record(DCM_LAW)  # the kernel's gains and state, :data:`DCM_LAW` (f_zP = 0: no f_P yet)
@@ -88,6 +91,7 @@ class DcmRegulator:
         w.min_fraction, w.max_fraction = vertical_fraction
         w.ki, w.leak = ki_per_s2, 1.0 / leak_s if leak_s > 0.0 else 0.0
         w.integral_limit, w.period = integral_limit_m, period_s
+        w.ahead = math.expm1(self.omega_per_s * loop_delay_s)
         self.corner_loads = np.ones(N_CORNERS)  # last cycle's vertical corner forces [N]
 
     def update(self, reference: np.ndarray, state: KinematicState, supporting: np.ndarray,
@@ -209,6 +213,8 @@ def dcm_force(law, estimate, reference, kinematics, last_fz, supporting):
     new = np.empty(3)
     for i in range(2):
         xi = com[i] + (com_vel[i] - support_vel[i]) / omega
+        if w.ahead != 0.0 and f_p[2] > 0.0:  # xi_dot = omega (xi - p): the DCM a loop delay on, about last cycle's CoP
+            xi += w.ahead * (xi - p_clipped[i])
         error = xi - ref.xi[i]
         integral[i] += w.period * (error - w.leak * integral[i])
         bound = w.integral_limit

@@ -1,4 +1,4 @@
-"""Gains within the loop's delay: a phase-margin rule on each swing joint's PD.
+"""Gains within the loop's delay: a phase-margin rule on each light loop's PD.
 
 A joint of inertia ``I`` under a PD (``kp``, ``kd``) behind a loop delay ``T`` has the open
 loop ``L(s) = (kp + kd s) e^(-s T) / (I s^2)``. It crosses over where ``|L| = 1``,
@@ -12,27 +12,24 @@ with too little lead for that is given more (:func:`budget_pd`).
 
 The delay the controller assumes (:class:`ActuatorParams`) is the sensor and torque
 delays, the servo's lag taken as a delay of its time constant ``1 / (2 pi f)`` (its phase
-``atan(w / 2 pi f)`` is never more) and half a control period of zero-order hold. The
-inertias are the diagonal of the controller's own M(q) at the model's reference pose
-(armature included) in the plan's standing pose: each joint's, the others held by their
-servos. Eq. (6)'s D acts on every joint: on a light joint (an ankle, whose foot tipping onto
-an edge is free of the ground) it is itself a loop, kept within :func:`damping_limit` by
-giving the rest back (``joint_torques.TORQUES.relief``). A swing joint's damping is its
-servo's kd plus what is left of D; where the budget leaves less, the servo gives the
-difference back too (``SwingServo.relief``).
+``atan(w / 2 pi f)`` is never more) and half a control period of zero-order hold. Which
+inertia each loop sees, and how the budget is applied to the swing servo, the trunk's PD and
+the DCM law, is loop_design.py's; the inertias are loop_inertias.py's. Eq. (6)'s D acts on
+every joint: on a light joint (an ankle, whose foot tipping onto an edge is free of the
+ground) it is itself a loop, kept within :func:`damping_limit` by giving the rest back
+(``joint_torques.TORQUES.relief``). A swing joint's damping is its servo's kd plus what is
+left of D; where the budget leaves less, the servo gives the difference back too
+(``SwingServo.relief``).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from compliant_walk.controller.params.actuator_params import ActuatorParams
-from compliant_walk.robot import require_id
 
 #: the most phase lead :func:`budget_pd` gives a PD that has less (75 deg: short of pure damping's 90)
 LEAD_MAX_RAD = math.radians(75.0)
@@ -63,40 +60,20 @@ def phase_margin_rad(inertia: float, kp: float, kd: float, delay_s: float) -> fl
     return math.atan2(kd * w, kp) - w * delay_s
 
 
-def budget_pd(inertia: float, kp: float, kd: float, delay_s: float, margin_rad: float) -> tuple[float, float]:
+def budget_pd(inertia: float, kp: float, kd: float, delay_s: float, margin_rad: float,
+              lead_max_rad: float = LEAD_MAX_RAD) -> tuple[float, float]:
     """The PD (kp, kd) that keeps ``margin_rad`` behind ``delay_s``: the given one where it does;
     else the one crossing over at the highest frequency up to its own that does, with the phase
-    lead ``margin + w T``, at most the larger of its own lead and :data:`LEAD_MAX_RAD`:
+    lead ``margin + w T``, at most the larger of its own lead and ``lead_max_rad``:
     ``kp = I w^2 cos(lead)``, ``kd = I w sin(lead)``. A PD keeping its lead is so scaled to
     ``(s^2 kp, s kd)``; a stiff one (little lead) trades stiffness for damping at its crossover."""
     w0 = crossover_rad_s(inertia, kp, kd)
     if w0 == 0.0 or delay_s <= 0.0 or phase_margin_rad(inertia, kp, kd, delay_s) >= margin_rad:
         return kp, kd
-    lead_max = max(math.atan2(kd * w0, kp), LEAD_MAX_RAD)
+    lead_max = max(math.atan2(kd * w0, kp), lead_max_rad)
     w = min(w0, max(0.0, lead_max - margin_rad) / delay_s)
     lead = margin_rad + w * delay_s
     return inertia * w * w * math.cos(lead), inertia * w * math.sin(lead)
-
-
-def joint_inertias(model: mujoco.MjModel, dof_adr: np.ndarray) -> np.ndarray:
-    """The diagonal of M(q) [kg m^2] at ``model.qpos0`` for the dofs ``dof_adr``."""
-    return np.diag(inertia_block(model, dof_adr, model.qpos0)).copy()
-
-
-def inertia_block(model: mujoco.MjModel, dof_adr: np.ndarray, qpos: np.ndarray) -> np.ndarray:
-    """The block of M(q) [kg m^2] of the dofs ``dof_adr`` at the configuration ``qpos``."""
-    data = mujoco.MjData(model)
-    data.qpos[:] = qpos
-    mujoco.mj_forward(model, data)
-    full = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, data, full)
-    return full[np.ix_(dof_adr, dof_adr)].copy()
-
-
-def effective_inertias(block: np.ndarray) -> np.ndarray:
-    """Each joint's inertia with the others of ``block`` free, ``1 / (M^-1)_jj`` [kg m^2]: the least
-    the joint's loop can see, below the diagonal."""
-    return 1.0 / np.diag(np.linalg.inv(block))
 
 
 @dataclass(frozen=True)
@@ -144,39 +121,4 @@ def swing_budget(kp, kd, damping_nms_rad, inertias: np.ndarray, delay_s: float,
                                                                                          delay_s)
     return SwingBudget(out_kp, out_kd, relief, scale, margin)
 
-
-def budgeted_gains(model: mujoco.MjModel, names, cfg, period_s: float, iks, step_width_m: float, servo):
-    """(the swing servo ``servo`` with its gains within the loop budget of ``cfg.actuator``
-    (:func:`swing_budget`), eq. (6)'s damping given back per joint (12,) (:func:`damping_relief`)),
-    from the controller's M(q) in the plan's standing pose (:func:`stance_qpos`, the leg IKs
-    ``iks``); the left leg's inertias for both swing legs (they mirror)."""
-    joints = [require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in names.joints]
-    qpos = stance_qpos(model, names, iks, step_width_m, cfg.com_plan.height_m)
-    full = inertia_block(model, model.jnt_dofadr[joints], qpos)
-    delay, margin, damping = (loop_delay_s(cfg.actuator, period_s), math.radians(cfg.actuator.phase_margin_deg),
-                              cfg.torques.joint_damping_nms_rad)
-    relief = damping_relief(damping, np.diag(full), delay, margin)
-    leg = slice(1, 6)  # the left leg's hip roll to ankle roll (names.joints)
-    budget = swing_budget(servo.kp, servo.kd, damping - relief[leg], np.diag(full)[leg], delay, margin)
-    return dataclasses.replace(servo, kp=budget.kp, kd=budget.kd, relief=budget.relief), relief
-
-
-def stance_qpos(model: mujoco.MjModel, names, iks, step_width_m: float, com_height_m: float,
-                iterations: int = 20) -> np.ndarray:
-    """The configuration [qpos] of the robot standing with its soles ``step_width_m`` apart and its
-    CoM ``com_height_m`` above them, trunk level, from the leg IKs ``iks`` (left, right; ``sole_angles``)."""
-    data = mujoco.MjData(model)
-    trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, names.trunk_body)
-    qpos_adr = [model.jnt_qposadr[require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in names.joints]
-    z, x = com_height_m, 0.0
-    for _ in range(iterations):
-        data.qpos[:] = model.qpos0
-        data.qpos[:3], data.qpos[3:7] = (0.0, 0.0, z), (1.0, 0.0, 0.0, 0.0)
-        for side, ik in enumerate(iks):
-            y = 0.5 * step_width_m * (1.0 if side == 0 else -1.0)
-            data.qpos[[qpos_adr[6 * side + k] for k in range(1, 6)]] = ik.sole_angles(np.array([x, y, -z]), np.eye(3))
-        mujoco.mj_kinematics(model, data)
-        mujoco.mj_comPos(model, data)
-        x, z = float(data.subtree_com[trunk][0]), z + com_height_m - float(data.subtree_com[trunk][2])
-    return data.qpos.copy()
 

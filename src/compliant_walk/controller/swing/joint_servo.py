@@ -26,6 +26,12 @@ SERVO = record_dtype(
     ("leg_scale", "f8"),      # the hip and knee gains' scale at touchdown
     ("ankle_scale", "f8"),    # the ankles'
     ("relief", "f8", N_JOINTS),  # eq. (6)'s damping given back [N m s/rad] (controller/params/loop_budget.py)
+    ("soften_to", "f8", N_JOINTS),  # each joint's gain scale at touchdown (leg_scale, ankle_scale unless budgeted)
+    # the feedforward of a slow actuator (controller/params/loop_design.py; 0: none)
+    ("feedforward", "i8"),                        # 1: the planned motion's torque is fed forward
+    ("inertia", "f8", (2, N_JOINTS, N_JOINTS)),   # each swing leg's block of M, the trunk held [kg m^2]
+    ("ref_damping", "f8", N_JOINTS),              # eq. (6)'s D left on each joint, also on the reference rate [N m s/rad]
+    ("reaction", "f8", (2, 2, 2)),                # a swing hip's (roll, pitch) torque to the stance hip's that cancels it
 )
 
 
@@ -42,22 +48,46 @@ class SwingServo:
     #: (5,) [N m s/rad] added as ``+relief qd``, neither ramped nor softened: the part of eq. (6)'s
     #: damping the loop budget takes off the swing joints (None: zeros)
     relief: np.ndarray | None = None
+    #: (5,) each joint's scale at touchdown (None: leg_scale for the hip and knee, ankle_scale for the ankles)
+    soften_to: np.ndarray | None = None
+    #: the slow actuator's feedforward (controller/params/loop_design.py; None: none): (2, 5, 5) each
+    #: swing leg's inertia [kg m^2], (5,) eq. (6)'s D applied to the reference rate too [N m s/rad], and
+    #: (2, 2, 2) the map of a swing hip's (roll, pitch) torque to the stance hip's that cancels it
+    inertia: np.ndarray | None = None
+    ref_damping: np.ndarray | None = None
+    reaction: np.ndarray | None = None
     record: np.recarray = field(init=False, repr=False, compare=False)  # the fields above, for servo_torque
 
     def __post_init__(self) -> None:
         if self.relief is None:
             object.__setattr__(self, "relief", np.zeros(N_JOINTS))
-        for name in ("kp", "kd", "relief"):
+        if self.soften_to is None:
+            object.__setattr__(self, "soften_to", np.where(np.arange(N_JOINTS) < FIRST_ANKLE, float(self.leg_scale),
+                                                           float(self.ankle_scale)))
+        for name in ("kp", "kd", "relief", "soften_to"):
             value = getattr(self, name)
             if np.shape(value) != (N_JOINTS,) or np.asarray(value).dtype != np.float64:
                 raise ValueError(f"SwingServo.{name} must be a float64 array of shape ({N_JOINTS},), got {value!r}")
+        feedforward = (self.inertia, self.ref_damping, self.reaction)
+        if any(v is not None for v in feedforward):
+            shapes = tuple(np.shape(v) for v in feedforward)
+            if shapes != ((2, N_JOINTS, N_JOINTS), (N_JOINTS,), (2, 2, 2)):
+                raise ValueError("SwingServo.inertia, ref_damping and reaction come together, of shapes (2, 5, 5), "
+                                 f"(5,) and (2, 2, 2); got {shapes}")
         record = new_record(SERVO)
         r = record[0]
         r.kp, r.kd, r.soften_from, r.leg_scale, r.ankle_scale = (self.kp, self.kd, self.soften_from, self.leg_scale,
                                                                  self.ankle_scale)
-        r.relief = self.relief
+        r.relief, r.soften_to = self.relief, self.soften_to
+        if self.inertia is not None:
+            r.feedforward, r.inertia, r.ref_damping, r.reaction = 1, self.inertia, self.ref_damping, self.reaction
         record.flags.writeable = False
         object.__setattr__(self, "record", record)
+
+    @property
+    def feeds_forward(self) -> bool:
+        """Whether the planned motion's torque is fed forward (a slow actuator's servo)."""
+        return self.inertia is not None
 
     def torque(self, q_des: np.ndarray, qd_des: np.ndarray, q: np.ndarray, qd: np.ndarray,
                swing_phase: float, since_lift_off_s: float, out: np.ndarray | None = None) -> np.ndarray:
@@ -72,14 +102,15 @@ def servo_torque(servo, ramp_in, swing_phase, q_des, qd_des, q, qd, out):
     """scale x (Kp (q_d - q) + Kd (qd_d - qd)) [N m] for the five joints (angles [rad],
     rates [rad/s], swing phase in [0, 1]; ``servo``: :attr:`SwingServo.record`), the scale being the
     lift-off ramp ``ramp_in`` times the softening: after ``soften_from`` of the swing the hip and knee
-    gains fall linearly to ``leg_scale`` and the ankle gains to ``ankle_scale``; plus ``relief qd``, unscaled."""
+    gains fall linearly to their ``soften_to`` (``leg_scale`` for the hip and knee, ``ankle_scale`` for the
+    ankles, unless budgeted); plus ``relief qd``, unscaled."""
     g = servo[0]
-    kp, kd, soften_from, leg_scale, ankle_scale, relief = g.kp, g.kd, g.soften_from, g.leg_scale, g.ankle_scale, g.relief
+    kp, kd, soften_from, soften_to, relief = g.kp, g.kd, g.soften_from, g.soften_to, g.relief
     w = 0.0
     if swing_phase > soften_from and soften_from < 1.0:
         w = (swing_phase - soften_from) / (1.0 - soften_from)
     for j in range(N_JOINTS):
-        soften = 1.0 + w * ((leg_scale if j < FIRST_ANKLE else ankle_scale) - 1.0)
+        soften = 1.0 + w * (soften_to[j] - 1.0)
         out[j] = ramp_in * soften * (kp[j] * (q_des[j] - q[j]) + kd[j] * (qd_des[j] - qd[j]))
         if relief[j] != 0.0:
             out[j] += relief[j] * qd[j]

@@ -55,12 +55,50 @@ SWING = record_dtype(
     ("yaw_prev", "f8"),               # the hip yaw's last target [rad]
     ("yaw_rate", "f8"),               # its rate [rad/s]
     ("yaw_pd", "f8"),                 # its PD [N m]
+    # a slow actuator's feedforward (joint_servo.SwingServo.feeds_forward; planned_joints)
+    ("q_plan", "f8", (3, N_JOINTS)),  # the planned joints a period ahead, now and a period behind [rad]
+    ("qdd_plan", "f8", N_JOINTS),     # their acceleration [rad/s^2]
+    ("feedforward", "f8", N_JOINTS),  # M_held qdd_plan + D_ref qd_des [N m], in ``pd``
 )
+LEG_SIZE = 6  # joints per leg in the (12,) torques (names.LEG)
 
 
-@kernel("void(f8, swing, shift, sole, servo, state, f8[:])", writes=("swing", "sole", "tau"),
+@kernel("void(f8, swing, sole, servo, f8[:], f8[:, :], f8)", writes=("swing", "scratch"),
+        records={"swing": SWING, "sole": SOLE_REFERENCE, "servo": SERVO})
+def planned_joints(elapsed_s, swing, scratch, servo, anchor, trunk_rot, trunk_yaw):
+    """The swing's feedforward (``feedforward`` of ``swing``, :data:`SWING`) ``elapsed_s`` [s] after
+    lift-off: the planned joints a period either side and at ``elapsed_s`` (the reference without
+    a retarget's shift, whose late, short blends are the correction's, and with this cycle's
+    ``anchor`` and trunk orientation ``trunk_rot``, so that neither's noise enters), their second
+    difference ``qdd_plan``, and ``M_held qdd_plan + D_ref qd_des`` (joint_servo.SERVO's
+    ``inertia`` of this swing leg and ``ref_damping``); ``scratch`` a SOLE_REFERENCE record."""
+    b, g, ref = swing[0], servo[0], scratch[0]
+    h, duration, side = b.period, b.duration, 1 - b.stance
+    for row in range(3):
+        t = elapsed_s + h if row == 0 else (elapsed_s if row == 1 else elapsed_s - h)
+        swing_reference(t, duration, b.start, b.goal, b.lift, b.horizontal, b.roll_pitch, b.climb, scratch)
+        for i in range(3):
+            ref.pos[i] += anchor[i]
+        if b.drive_yaw != 0:
+            w, _, _ = cubic_blend(t, b.horizontal * duration)
+            ref.rpy[2] = b.yaw_start + w * (b.yaw_goal - b.yaw_start)
+            sole_ik_in_g_yaw(ref.pos, ref.rpy, trunk_rot, b.hip, b.sole, b.thigh, b.shank, b.reach, b.q_plan[row])
+        else:
+            ref.rpy[2] = trunk_yaw
+            sole_ik_in_g(ref.pos, ref.rpy, trunk_rot, b.hip, b.sole, b.thigh, b.shank, b.reach, b.q_plan[row])
+    q, qdd, ff, inertia = b.q_plan, b.qdd_plan, b.feedforward, g.inertia[side]
+    for j in range(N_JOINTS):
+        qdd[j] = (q[0, j] - 2.0 * q[1, j] + q[2, j]) / (h * h)
+    for j in range(N_JOINTS):
+        acc = 0.0
+        for i in range(N_JOINTS):
+            acc += inertia[j, i] * qdd[i]
+        ff[j] = acc + g.ref_damping[j] * b.qd_des[j]
+
+
+@kernel("void(f8, swing, shift, sole, servo, state, f8[:], sole)", writes=("swing", "sole", "tau", "scratch"),
         records={"swing": SWING, "shift": SHIFT, "sole": SOLE_REFERENCE, "servo": SERVO, "state": KINEMATIC_STATE})
-def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau):
+def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
     """The swing PD (``pd``) [N m], added to ``tau`` (12,) at ``first_joint``, ``elapsed_s`` [s]
     after lift-off. ``swing``: SwingLeg's record (:data:`SWING`), ``shift``: its retarget's
     (retarget.SHIFT), ``servo``: the servo's gains
@@ -115,6 +153,13 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau):
     phase = min(1.0, max(0.0, elapsed_s / duration))
     servo_torque(servo, ramp_in, phase, q_des, qd_des, q[first_joint:first_joint + N_JOINTS],
                  qd[first_joint:first_joint + N_JOINTS], pd)
+    if g.feedforward != 0:  # a slow actuator: the planned motion fed forward, its hip's moment taken by the stance hip
+        planned_joints(elapsed_s, swing, scratch, servo, anchor, trunk_rot, k.trunk_rpy[2])
+        ff, react, stance_hip = b.feedforward, g.reaction[1 - stance], first_joint + LEG_SIZE * (2 * stance - 1)
+        for j in range(N_JOINTS):
+            pd[j] += ff[j]
+        for i in range(2):
+            tau[stance_hip + i] += react[i, 0] * pd[0] + react[i, 1] * pd[1]
     for j in range(N_JOINTS):
         tau[first_joint + j] += pd[j]
     if drive_yaw:  # the hip yaw's PD, scaled as the hip's (servo_torque)
@@ -122,7 +167,7 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau):
         b.yaw_prev = hip_yaw
         soften_from = g.soften_from
         w = (phase - soften_from) / (1.0 - soften_from) if phase > soften_from and soften_from < 1.0 else 0.0
-        scale = ramp_in * (1.0 + w * (g.leg_scale - 1.0))
+        scale = ramp_in * (1.0 + w * (g.soften_to[0] - 1.0))  # as the hip roll's
         j = first_joint - 1
         b.yaw_pd = scale * (b.yaw_kp * (hip_yaw - q[j]) + b.yaw_kd * (b.yaw_rate - qd[j]))
         tau[j] += b.yaw_pd

@@ -83,6 +83,7 @@ class SwingLeg:
         self._record = new_record(sc.SWING)  # swing_cycle's buffer (swing_cycle.SWING), its fields by name:
         self._swing = b = self._record[0]
         self._anchor = b.anchor  # a view
+        self._scratch = new_sole_reference()  # the feedforward's planned references (swing_cycle.planned_joints)
         self._reference = new_sole_reference()  # (2a) this cycle's sole reference (swing_trajectory.SOLE_REFERENCE)
         self._sole_pos, self._sole_rpy = self._reference[0].pos, self._reference[0].rpy  # views
         self._shift = rt.new_shift()  # a retarget's (retarget.SHIFT)
@@ -214,8 +215,8 @@ class SwingLeg:
             self._servo_now = self._reach_servo
         gains, reaching = self.servo.record[0], self._reach_servo[0]
         back = ramp(t - traj.t0_s - traj.duration_s, self.servo.ramp_in_s)  # as the PD's ramp-in at lift-off
-        reaching.leg_scale = gains.leg_scale + back * (1.0 - gains.leg_scale)
-        reaching.ankle_scale = gains.ankle_scale + back * (1.0 - gains.ankle_scale)
+        for j in range(len(gains.soften_to)):  # each joint's touchdown scale (joint_servo.SERVO's soften_to) back to 1
+            reaching.soften_to[j] = gains.soften_to[j] + back * (1.0 - gains.soften_to[j])
         self.reached_m = blend * reach_m
         self.lowered_m = min(self.reached_m, max(most_m, 0.0))
         self._swing.goal[2] = traj.goal[2] - self.lowered_m
@@ -283,10 +284,11 @@ class SwingLeg:
             return
         servo = self.servo.record if self._servo_now is None else self._servo_now
         sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._record, self._shift, self._reference,
-                                 servo, state.record, tau)  # (2a)-(2c)
+                                 servo, state.record, tau, self._scratch)  # (2a)-(2c)
 
     def _swing_steps(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, leg: slice) -> None:
-        """(2a)-(2c) as swing_cycle does them, for a leg whose IK is not the closed-form kernel's."""
+        """(2a)-(2c) as swing_cycle does them, for a leg whose IK is not the closed-form kernel's
+        (without a slow actuator's feedforward, which needs the closed-form IK: the servo's PD alone)."""
         traj, ref, b = self.trajectory, self._reference, self._swing
         traj.at_into(t, ref)                              # (2a) sole from the stance sole, (roll, pitch, 0)
         rt.add_shift.unchecked(t - traj.t0_s, self._shift, ref)  # a retarget's shift (own buffers)

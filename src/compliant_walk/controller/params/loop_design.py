@@ -1,0 +1,90 @@
+"""The controller on an assumed slow actuator: each light loop within its budget, the rest fed forward.
+
+Told a non-ideal actuator (:class:`ActuatorParams`), the blocks change in five ways, each from
+the controller's own M(q) and the assumed loop delay T (loop_budget.loop_delay_s); with the
+ideal actuator (the default) none applies and the torques are bit for bit as without them.
+
+1. **The swing servo's PD** is kept within the phase margin on the inertia its loop really
+   sees: each joint's on one foot with the trunk free (loop_inertias.free_inertias), since no
+   other loop holds the trunk at the crossover. Its damping and eq. (6)'s D are budgeted
+   together (loop_budget.swing_budget).
+2. **The swing's planned motion is fed forward**: ``M_held qdd_ref`` with the legs' block of M,
+   the trunk held (its slow motion is held by the trunk's attitude loop), so the low PD only
+   corrects. Eq. (6)'s D on a swing joint damps the error from the reference rate, not the rate
+   itself (``ref_damping``): damping the planned motion was the largest force against it.
+   The stance hip takes the swing hip's servo torque back (``reaction``), so the trunk is
+   not turned by it (a trunk PD within its budget is too soft to hold it).
+3. **The touchdown softening** lowers a budgeted joint only to ``leg_scale`` (``ankle_scale``)
+   of its *unbudgeted* gain (``soften_to``): a gain the budget already lowered below that
+   is not lowered again (the foot could not come down onto the ground with it).
+4. **The trunk's attitude PD** is kept within the margin on the stance hip's inertia, the
+   trunk free (its moment goes through the stance hips), with the lead of nearly pure
+   damping (:data:`TRUNK_LEAD_RAD`).
+5. **The DCM law** (dcm/dcm_regulator.py) measures the DCM a loop delay ahead, about the
+   CoP it last commanded, and its f_P is not low-passed (the actuator's lag filters it).
+
+Measured (README, "Hydraulic-like actuator"): at 20 Hz + 4 + 4 ms the dynamic gait went from
+falling in its first swing to walking; each of the five was needed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from compliant_walk.controller.params.loop_budget import budget_pd, damping_relief, loop_delay_s, swing_budget
+from compliant_walk.controller.params.loop_inertias import (
+    LEG_JOINTS,
+    free_inertias,
+    hip_reaction_map,
+    inertia_block,
+    joint_dofs,
+    stance_qpos,
+)
+
+#: the trunk PD's phase lead at its crossover when budgeted: nearly pure damping. Its job
+#: behind a slow loop is to damp the swing's reaction; its stiffness is left to the CoM's and
+#: the DCM's loops (README, "Hydraulic-like actuator", for the swing's 75 deg instead).
+TRUNK_LEAD_RAD = math.radians(87.5)
+RIGHT_LEG = slice(7, 12)  # the right leg's servoed joints in the (12,) order
+
+
+@dataclass(frozen=True)
+class LoopDesign:
+    """What :func:`design_loop` makes of the blocks' gains on the assumed actuator."""
+
+    servo: object            # the swing servo (swing/joint_servo.SwingServo), its gains budgeted, feedforward on
+    relief: np.ndarray       # (12,) eq. (6)'s damping given back per joint [N m s/rad]
+    trunk_kp_nm_rad: float   # the trunk attitude PD [N m/rad]
+    trunk_kd_nms_rad: float  # [N m s/rad]
+    delay_s: float           # the loop delay assumed [s]
+
+
+def design_loop(model: mujoco.MjModel, names, cfg, period_s: float, iks, step_width_m: float, servo) -> LoopDesign:
+    """The blocks' gains within the loop budget of ``cfg.actuator`` (module docstring), from the
+    controller's M(q) in the plan's standing pose (loop_inertias.stance_qpos, the leg IKs ``iks``)
+    and the swing servo ``servo``'s own gains; the left leg's swing inertias for both legs (they mirror)."""
+    qpos = stance_qpos(model, names, iks, step_width_m, cfg.com_plan.height_m)
+    dofs = joint_dofs(model, names)
+    held = inertia_block(model, dofs, qpos)
+    delay, margin = loop_delay_s(cfg.actuator, period_s), math.radians(cfg.actuator.phase_margin_deg)
+    damping = cfg.torques.joint_damping_nms_rad
+    relief = damping_relief(damping, np.diag(held), delay, margin)
+    free = free_inertias(model, names, qpos, stance=1)  # the left leg swinging on the right foot
+    budget = swing_budget(servo.kp, servo.kd, damping - relief[LEG_JOINTS], free[LEG_JOINTS], delay, margin)
+    kp = np.asarray(servo.kp, dtype=float)
+    nominal = np.where(np.arange(5) < 3, servo.leg_scale, servo.ankle_scale)
+    soften_to = np.minimum(1.0, nominal * np.divide(kp, budget.kp, out=np.ones(5), where=budget.kp > 0.0))
+    feedforward = np.stack([held[LEG_JOINTS, LEG_JOINTS], held[RIGHT_LEG, RIGHT_LEG]])
+    ref_damping = np.maximum(0.0, damping - relief[LEG_JOINTS] - budget.relief)
+    budgeted = dataclasses.replace(servo, kp=budget.kp, kd=budget.kd, relief=budget.relief, soften_to=soften_to,
+                                   inertia=feedforward, ref_damping=ref_damping,
+                                   reaction=hip_reaction_map(model, names, qpos))
+    hips = free[[7, 8]]  # the right (stance) hip's roll and pitch
+    trunk_kp, trunk_kd = budget_pd(float(hips.min()), cfg.torques.base_kp_nm_rad, cfg.torques.base_kd_nms_rad,
+                                   delay, margin, lead_max_rad=TRUNK_LEAD_RAD)
+    return LoopDesign(budgeted, relief, trunk_kp, trunk_kd, delay)
