@@ -118,6 +118,16 @@ def test_the_hardware_set_draws_every_imperfection_uniformly_over_its_range(tmp_
     for key, (lo, hi) in HARDWARE_RANGES.items():
         values = [r.params[f"plant.{key}"] for r in runs]
         assert all(lo <= v <= hi for v in values) and len(set(values)) == 3, key
+    told = {key: {r.params[key] for r in runs} for key in ("controller.actuator_bandwidth_hz",
+                                                          "controller.actuator_sensor_delay_s",
+                                                          "controller.actuator_torque_delay_s")}
+    assert told == {"controller.actuator_bandwidth_hz": {40.0}, "controller.actuator_sensor_delay_s": {0.002},
+                    "controller.actuator_torque_delay_s": {0.002}}, "the ranges' middles, in every run"
+
+
+def test_the_hardware_set_told_no_actuator_writes_no_controller_keys(tmp_path):
+    opts = SuiteOptions(out_dir=tmp_path, runs=2, set_name="hardware", ideal_actuator=True)
+    assert "controller." not in sweep_text("level", opts, set_vary(opts, FACTORS))
 
 
 def test_a_tiny_hardware_suite_runs_no_limits_and_reports_its_set(tmp_path):
@@ -127,3 +137,4 @@ def test_a_tiny_hardware_suite_runs_no_limits_and_reports_its_set(tmp_path):
     assert outcomes[0].planned == 1 and outcomes[0].errors == 0
     report = (tmp_path / "robustness.md").read_text()
     assert "set `hardware`" in report and "`plant.ground_stiffness` 0.01 to 0.04" in report
+    assert "`controller.actuator_bandwidth_hz` = 40" in report

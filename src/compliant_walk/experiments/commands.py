@@ -108,7 +108,8 @@ def cmd_robustness(args: argparse.Namespace, error: ErrorFn) -> int:
     opts = SuiteOptions(out_dir=out_dir, runs=args.runs, workers=args.workers, use_ray=args.ray is not None,
                         ray_address=args.ray or None, depth=args.depth, limit_seeds=args.limit_seeds,
                         steps=args.steps, scenarios=scenarios, set_name=args.set_name,
-                        factors=tuple(args.factors.split(",")) if args.factors else None)
+                        factors=tuple(args.factors.split(",")) if args.factors else None,
+                        ideal_actuator=args.ideal_actuator)
     try:
         _, outcomes, interrupted = run_suite(opts)
     except ConfigError as err:
@@ -200,7 +201,8 @@ def add_study_commands(sub, error: ErrorFn) -> None:
                         "(bisection on level), then level, rocker-across, step-up, step-down, dynamic and "
                         "rocker-across-dynamic with every factor drawn at once within half of its range; with --set "
                         "hardware level, rocker-across, step-down and dynamic with every imperfection of a real robot "
-                        "drawn at once over its hardware range (experiments/robustness/sets.py). Writes "
+                        "drawn at once over its hardware range, the controller told the middle of the actuator's "
+                        "ranges (40 Hz, 2 + 2 ms; experiments/robustness/sets.py). Writes "
                         "DIR/robustness.md, limits.csv and a sweep per scenario.")
     rb.add_argument("--runs", type=int, default=100, metavar="N", help="randomised runs per scenario (default 100)")
     rb.add_argument("--workers", type=int, default=None, metavar="N", help="parallel runs (default: the CPU count)")
@@ -216,6 +218,8 @@ def add_study_commands(sub, error: ErrorFn) -> None:
     rb.add_argument("--set", dest="set_name", choices=("half", "hardware"), default="half",
                     help="the randomised set: half of each factor's range after the limits (default), or every "
                     "hardware imperfection at once, no limits")
+    rb.add_argument("--ideal-actuator", action="store_true",
+                    help="tell the controller no actuator (the ideal one), where the set tells it the nominal")
     rb.add_argument("--factors", default=None, metavar="A,B",
                     help='comma-separated factor names to bisect, e.g. "mass low,friction" (default: all)')
     rb.set_defaults(func=lambda args: cmd_robustness(args, error))

@@ -84,6 +84,16 @@ def _plots(out_dir: Path, limits: list[Limit], rates: list[tuple[str, int, int]]
     return names
 
 
+def told_text(opts) -> str:
+    """What the controller is told in every run (suite.told_keys), as a sentence ('' if nothing)."""
+    from compliant_walk.experiments.robustness.suite import told_keys
+
+    told = told_keys(opts)
+    if not told:
+        return " The controller is told no actuator (the ideal one)." if opts.random_set.told else ""
+    return " The controller is told " + ", ".join(f"`{k}` = {v:g}" for k, v in told) + "."
+
+
 def write_report(opts, limits: list[Limit], outcomes, missing, interrupted: bool) -> Path:
     """Write ``opts.out_dir/robustness.md`` and its plots; return its path."""
     out = opts.out_dir
@@ -106,7 +116,7 @@ def write_report(opts, limits: list[Limit], outcomes, missing, interrupted: bool
                       for d in rset.vary().values()) if rset.name != "half" else ""
     lines += [f"## Randomised runs, set `{rset.name}` ({opts.runs} per scenario, {steps})", "",
               f"{rset.title[0].upper()}{rset.title[1:]}: the sweep files are `<scenario>.sweep.toml`, each sweep's "
-              "rows and report in `<scenario>/`." + (f" Ranges: {draws}." if draws else ""), "",
+              "rows and report in `<scenario>/`." + (f" Ranges: {draws}." if draws else "") + told_text(opts), "",
               "| scenario | succeeded | rate | 95 % Wilson | meets 95 % |", "|---|---|---|---|---|"]
     for outcome in outcomes:
         name = outcome.out_dir.name

@@ -38,6 +38,7 @@ class SuiteOptions:
     seed: int = 0
     factors: tuple[str, ...] | None = None  # names of the factors to bisect (None: all)
     set_name: str = HALF.name  # the randomised set (sets.SETS)
+    ideal_actuator: bool = False  # True: the controller is told no actuator, even where the set tells one
 
     @property
     def random_set(self) -> RandomSet:
@@ -55,7 +56,14 @@ def sweep_text(scenario: str, opts: SuiteOptions, vary: dict[str, Draw]) -> str:
         lines.append(f'"gait.steps" = {{ grid = [{opts.steps}] }}')
     for key, d in vary.items():
         lines.append(f'"{key}" = {{ {d.law.value} = [{d.lo!r}, {d.hi!r}] }}')
+    for key, value in told_keys(opts):
+        lines.append(f'"{key}" = {{ grid = [{value!r}] }}')
     return "\n".join(lines) + "\n"
+
+
+def told_keys(opts: SuiteOptions) -> tuple[tuple[str, float], ...]:
+    """The keys every run of the set shares (the controller's assumed actuator), none with ``ideal_actuator``."""
+    return () if opts.ideal_actuator else opts.random_set.told
 
 
 def set_vary(opts: SuiteOptions, factors) -> dict[str, Draw]:
