@@ -9,21 +9,21 @@ the sole's edges (the ankle does not hold the CoP at the very edge under a push)
 same prediction says whether that foot can hold the error: when the lateral error (across
 the stance foot's planned yaw) it predicts at touchdown is larger than the error now and
 than half of ``recovery_trigger_m``, the error grows on that foot and the swing would have
-to step to catch it (toward the stance side it cannot). Both feet can hold it: from the
-lifting foot's unloading ramp on (where the plan would start to lift it),
-:class:`DoubleSupportRest`
+to step to catch it: toward the stance side it cannot, toward its own side only within the
+foothold box of stepping to recover. Where no step reaches it, both feet can hold it: in any
+cycle of the double support, :class:`DoubleSupportRest`
 
 * replaces the phase's DCM piece by a rest at the capture point, projected into the hull
-  of both soles shrunk by REST_MARGIN_SHARE of a sole width (the DCM law's reference at
+  of both soles shrunk by REST_POINT_SHARE of a sole width (the DCM law's reference at
   rest: xi = the rest point, xi_dot = 0, the VRP on it; the CoM comes to rest under it);
 * and ends the walk there: the double support becomes the final stance (both feet loaded,
   no foot lifts). A commanded walk (dcm/commanded_walk.py) starts again from it on its
   next non-zero command, as from any final stance.
 
 Going on with the planned walk from such a rest was tried: the next swing (the rear foot, a
-whole stride of travel from standing) kicks the DCM forward by about 10 cm at its lift-off,
-which the nominal walk's lag at lift-off (the DCM about 8 cm behind its reference) absorbs,
-and the stance foot tipped over its toe a step later.
+whole stride of travel from standing) kicks the measured DCM about 7 cm forward within 50 ms
+of its lift-off, which the nominal walk's lag at lift-off (the DCM up to 9 cm behind its
+reference) takes up, and the stance foot tipped over its toe a step later.
 """
 
 from __future__ import annotations
@@ -35,8 +35,8 @@ import numpy as np
 
 from compliant_walk.controller.dcm.dcm_plan import K_HOLD, new_dcm_reference
 from compliant_walk.controller.dcm.dcm_regulator import clip_to_support
-from compliant_walk.controller.dcm.step_recovery import DEADBAND_SHARE, sole_size, touchdown_dcm_error
-from compliant_walk.controller.interface.enums import DOUBLE
+from compliant_walk.controller.dcm.step_recovery import DEADBAND_SHARE, foothold_box, sole_size, touchdown_dcm_error
+from compliant_walk.controller.interface.enums import DOUBLE, LEFT
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.params.footsteps import rotate_xy
 from compliant_walk.controller.planning.gait_sequencer import FootstepPlan
@@ -52,6 +52,7 @@ class DoubleSupportRest:
 
     def __init__(self, config: ControllerConfig, sequencer, dcm):
         self.sequencer, self.dcm = sequencer, dcm
+        self.config = config
         self.band_m = DEADBAND_SHARE * config.recovery.trigger_m
         self.single_s = sequencer.gait.single_support_s
         self.rest_plan = np.zeros(2)  # the last rest point, in the plan frame [m]
@@ -79,7 +80,9 @@ class DoubleSupportRest:
     def _cannot_hold(self, state, phase) -> bool:
         """Whether the lateral DCM error predicted at the next touchdown, from the DCM law's
         last measured DCM and reference with the next stance sole's CoP clip about its
-        centre, grows past the error now and past half the trigger."""
+        centre, grows past the error now and past half the trigger, and no step reaches it:
+        toward the stance side, or toward the swing foot's side beyond the foothold box of
+        stepping to recover (step_recovery.foothold_box)."""
         seq, dcm = self.sequencer, self.dcm
         stance = int(phase.lifts_next.other)
         swing = seq.phases[seq.index + 1] if seq.index + 1 < len(seq.phases) else None
@@ -95,7 +98,14 @@ class DoubleSupportRest:
         e, now = law[0].touchdown, law[0].xi[:2] - ref.xi[:2]
         self.predicted = rotate_xy(float(e[0]), float(e[1]), -self._yaw)
         current = rotate_xy(float(now[0]), float(now[1]), -self._yaw)
-        return abs(self.predicted[1]) > max(abs(current[1]), self.band_m)
+        if abs(self.predicted[1]) <= max(abs(current[1]), self.band_m):
+            return False
+        if (1.0 if phase.lifts_next == LEFT else -1.0) * self.predicted[1] < 0.0:
+            return True  # toward the stance side: no step reaches it
+        planned = seq.foothold_offset(swing)[:2] if swing is not None and swing.foothold is not None else np.zeros(2)
+        lo, hi = foothold_box(planned, phase.lifts_next, self.config, self._yaw)
+        shift = self.predicted[1] - math.copysign(self.band_m, self.predicted[1])
+        return not lo[1] <= shift <= hi[1]  # toward the swing foot's side: only beyond its reach
 
     def _rest(self, t: float, state, phase) -> None:
         """The phase's DCM piece a rest at the capture point, projected into the soles' hull,

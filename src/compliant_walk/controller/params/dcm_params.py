@@ -62,8 +62,8 @@ class StepRecoveryParams:
                                          "is out of reach, touch down earlier, at the latest time whose foothold "
                                          "is in reach (else the one nearest it) (controller/dcm/step_timing.py)")
     double_rest: bool = param(False, doc="dynamic gait: a double support whose lateral DCM error the next stance "
-                                         "foot cannot hold (the error it predicts at touchdown grows) stops the walk "
-                                         "there, at rest on both feet under the capture point "
+                                         "foot cannot hold (the error it predicts at touchdown grows) and no step "
+                                         "reaches stops the walk there, at rest on both feet under the capture point "
                                          "(controller/dcm/double_support_rest.py)")
     min_single_share: float = param(0.5, lo=0.1, hi=1.0,
                                     doc="dynamic gait: step timing shortens a single support to no less than "
