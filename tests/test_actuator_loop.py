@@ -60,3 +60,12 @@ def test_the_dynamic_gait_walks_eight_steps_on_the_hydraulic_corner_when_told_th
         assert not result.fell and result.steps_completed == 8, (result.fall_time, result.steps_completed)
     else:  # the swing's hip and knee oscillate at 12-16 Hz and the robot falls in its first two steps
         assert result.fell and result.steps_completed <= 1, (result.fall_time, result.steps_completed)
+
+
+@pytest.mark.parametrize("name", ["level-hydraulic", "dynamic-hydraulic"])
+def test_the_shipped_hydraulic_walks_tell_the_controller_their_plants_actuator(name):
+    """The walks of the two tests above, as shipped: the plant at the corner, the controller told it."""
+    scenario = load_scenario(name)
+    plant, told = scenario.plant, scenario.controller.actuator
+    assert (plant.torque_bandwidth_hz, plant.sensor_delay_s, plant.torque_delay_s) == (20.0, 0.004, 0.004)
+    assert (told.bandwidth_hz, told.sensor_delay_s, told.torque_delay_s) == (20.0, 0.004, 0.004)
