@@ -3,6 +3,7 @@ rates with 95 % Wilson intervals against the 95 % target, and two plots."""
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 from compliant_walk.experiments.robustness.limits import Limit
@@ -75,7 +76,7 @@ def _plots(out_dir: Path, limits: list[Limit], rates: list[tuple[str, int, int]]
         ax.set_xticks(xs, [name for name, _, _ in rates])
         ax.set_ylim(-0.05, 1.05)
         ax.set_ylabel("success rate (95 % Wilson)")
-        ax.set_title(title, fontsize=8)
+        ax.set_title(textwrap.fill(title, 100), fontsize=8)  # a set's title runs longer than the axes
         ax.legend(fontsize=8)
         fig.tight_layout()
         fig.savefig(out_dir / "robustness_success.png")
