@@ -48,7 +48,8 @@ from compliant_walk.controller.params.loop_inertias import (
 
 #: the trunk PD's phase lead at its crossover when budgeted: nearly pure damping. Its job
 #: behind a slow loop is to damp the swing's reaction; its stiffness is left to the CoM's and
-#: the DCM's loops (README, "Hydraulic-like actuator", for the swing's 75 deg instead).
+#: the DCM's loops. The swing's 75 deg (loop_budget.LEAD_MAX_RAD) and 82 deg walked the
+#: dynamic gait's six corner plants as well (6 of 6 each): the choice is not critical.
 TRUNK_LEAD_RAD = math.radians(87.5)
 RIGHT_LEG = slice(7, 12)  # the right leg's servoed joints in the (12,) order
 
