@@ -112,7 +112,10 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
     ``yaw_goal`` with the horizontal motion, the hip yaw (joint ``first_joint`` - 1) comes
     from the IK and gets its own PD (``yaw_*``), ramped in and softened as
     the hip's; without it the sole's yaw follows the trunk's and the hip yaw is left
-    to the hold of joint_torques.py."""
+    to the hold of joint_torques.py. With the servo's ``feedforward`` set (a slow actuator,
+    params/loop_design.py) the planned motion's torque (:func:`planned_joints`, into the record
+    ``scratch``) joins the PD, and the stance hip gets the swing hip's torque back through the
+    servo's ``reaction`` map."""
     b, k, g = swing[0], state[0], servo[0]
     stance, first_joint, has_prev = b.stance, b.first_joint, b.has_prev != 0
     anchor, ref = b.anchor, sole[0]
