@@ -8,7 +8,7 @@
     compliant-walk bench [SCENARIO] [--json FILE]
     compliant-walk sweep SWEEP.toml [--workers N] [--ray [ADDRESS]] [--out DIR] [--resume]
     compliant-walk push-limit [SCENARIO] [--phase P] [--direction D] [--duration S] [--all] [--step-recovery on|off] [--out DIR]
-    compliant-walk robustness [--set half|hardware] [--runs N] [--workers N] [--ray [ADDRESS]] [--out DIR]
+    compliant-walk robustness [--set half|hardware] [--ideal-actuator] [--runs N] [--workers N] [--ray [ADDRESS]] [--out DIR]
     compliant-walk tune SCENARIO... [--gains A,B] [--bound K=LO:HI] [--budget N] [--workers N] [--ray [ADDRESS]]
                        [--out DIR] [--resume]
     compliant-walk view [SCENARIO] [--speed X] [--duration S] [--steps N] [--out DIR]
