@@ -213,7 +213,9 @@ def dcm_force(law, estimate, reference, kinematics, last_fz, supporting):
     new = np.empty(3)
     for i in range(2):
         xi = com[i] + (com_vel[i] - support_vel[i]) / omega
-        if w.ahead != 0.0 and f_p[2] > 0.0:  # xi_dot = omega (xi - p): the DCM a loop delay on, about last cycle's CoP
+        # xi_dot = omega (xi - p): the DCM a loop delay on, about last cycle's clipped CoP (in last cycle's G,
+        # which the trunk has moved by v dt since: 1 mm at 0.5 m/s, against the 7 % it corrects)
+        if w.ahead != 0.0 and f_p[2] > 0.0:
             xi += w.ahead * (xi - p_clipped[i])
         error = xi - ref.xi[i]
         integral[i] += w.period * (error - w.leak * integral[i])

@@ -44,12 +44,6 @@ def inertia_block(model: mujoco.MjModel, dof_adr: np.ndarray, qpos: np.ndarray) 
     return full[np.ix_(dof_adr, dof_adr)].copy()
 
 
-def effective_inertias(block: np.ndarray) -> np.ndarray:
-    """Each joint's inertia with the others of ``block`` free, ``1 / (M^-1)_jj`` [kg m^2]: the least
-    the joint's loop can see, below the diagonal."""
-    return 1.0 / np.diag(np.linalg.inv(block))
-
-
 def single_support_inverse_inertia(model: mujoco.MjModel, names, qpos: np.ndarray, stance: int) -> np.ndarray:
     """(nv, nv) the inverse inertia [1/(kg m^2)] with the sole of foot ``stance`` (0 left, 1 right)
     fixed to the ground and every other dof free (module docstring)."""
