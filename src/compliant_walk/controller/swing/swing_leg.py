@@ -282,9 +282,13 @@ class SwingLeg:
         if self._geometry[side] is None:  # the differential IK: the same steps, one call each
             self._swing_steps(tau, t, state, reading, leg)
             return
-        servo = self.servo.record if self._servo_now is None else self._servo_now
         sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._record, self._shift, self._reference,
-                                 servo, state.record, tau, self._scratch)  # (2a)-(2c)
+                                 self._servo_record(), state.record, tau, self._scratch)  # (2a)-(2c)
+
+    def _servo_record(self) -> np.recarray:
+        """The servo's record this cycle's PD uses: its own, or while reaching down the copy with
+        the softening undone (reach_down)."""
+        return self.servo.record if self._servo_now is None else self._servo_now
 
     def _swing_steps(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, leg: slice) -> None:
         """(2a)-(2c) as swing_cycle does them, for a leg whose IK is not the closed-form kernel's
@@ -303,12 +307,8 @@ class SwingLeg:
         qd_des = (q_des - b.q_prev) * (1.0 / self.period_s) if b.has_prev else np.zeros(5)
         b.q_prev[:] = q_des
         b.has_prev = 1
-        if self._servo_now is None:
-            pd = self.servo.torque(q_des, qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg],
-                                   traj.phase(t), t - traj.t0_s)  # (2c)
-        else:  # reaching down: the servo's gains with their softening undone (reach_down)
-            pd = np.empty(5)
-            servo_torque.unchecked(self._servo_now, ramp(t - traj.t0_s, self.servo.ramp_in_s), traj.phase(t), q_des,
-                                   qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg], pd)
+        pd = np.empty(5)
+        servo_torque.unchecked(self._servo_record(), ramp(t - traj.t0_s, self.servo.ramp_in_s), traj.phase(t), q_des,
+                               qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg], pd)  # (2c)
         tau[leg] += pd
         self.last_pd[:] = pd
