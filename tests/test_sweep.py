@@ -82,6 +82,13 @@ runs = 4
     assert len(plan_runs(grid_only)) == 2
 
 
+def test_a_key_whose_name_has_digits_is_swept(tmp_path):
+    """`dcm_ki_per_s2` and the like (units with digits) are keys like any other."""
+    config = load_sweep(write(tmp_path, 'scenario = "dynamic"\nruns = 1\n[vary]\n'
+                                        '"controller.dcm_ki_per_s2" = { grid = [4.5, 6.0] }\n'))
+    assert [r.params["controller.dcm_ki_per_s2"] for r in plan_runs(config)] == [4.5, 6.0]
+
+
 def test_wilson_interval():
     lo, hi = wilson_interval(95, 100)
     assert lo == pytest.approx(0.8883, abs=1e-3) and hi == pytest.approx(0.9785, abs=1e-3)

@@ -40,7 +40,7 @@ from compliant_walk.scenarios.terrain import spec_class
 
 TOP_KEYS = ("scenario", "runs", "seed", "vary")
 MAX_RUNS = 1_000_000
-_KEY = re.compile(r"^([a-z_]+)\.([a-z_]+)(?:\[(\d+)\])?$")
+_KEY = re.compile(r"^([a-z_][a-z0-9_]*)\.([a-z_][a-z0-9_]*)(?:\[(\d+)\])?$")
 
 
 class Distribution(enum.Enum):
