@@ -271,18 +271,26 @@ def test_leg_ik_from_a_sole_target_in_g_equals_the_trunk_frame_ik(model, side):
         np.testing.assert_allclose(q, expected, rtol=0, atol=1e-12)
 
 
-def test_the_imu_mount_gives_the_same_bits_as_the_unbuffered_arithmetic():
-    """ImuMount.to_trunk reuses buffers only: quaternion and rate equal (tolerance 0) the
-    arithmetic of _trunk_quat_from_imu and rot @ gyro, for 500 random readings and a rotated mount."""
-    from compliant_walk.controller.estimation.estimation import ImuMount, _trunk_quat_from_imu
+def test_the_imu_mount_gives_the_same_bits_as_numpy_and_mujoco():
+    """ImuMount.to_trunk (two kernels and MuJoCo's quaternion conversions) equals (tolerance 0)
+    the numpy arithmetic of trunk_quat_from_imu and rot @ gyro: 20 random mounts and one a
+    hair off a 90-degree turn and a flip (as a URDF's rounded rpy gives), 300 readings each."""
+    from compliant_walk.controller.estimation.imu_mount import ImuMount, trunk_quat_from_imu
     rng = np.random.default_rng(3)
-    mount_quat = rng.normal(size=4)
+    mounts = []
+    for _ in range(20):
+        mount_quat = rng.normal(size=4)
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, mount_quat / np.linalg.norm(mount_quat))
+        mounts.append(rot.reshape(3, 3))
     rot = np.zeros(9)
-    mujoco.mju_quat2Mat(rot, mount_quat / np.linalg.norm(mount_quat))
-    rot = rot.reshape(3, 3)
-    mount = ImuMount(rot)
-    for _ in range(500):
-        quat, gyro = rng.normal(size=4) * rng.uniform(0.5, 1.5), rng.normal(size=3)
-        got_quat, got_gyro = mount.to_trunk(quat, gyro)
-        assert np.array_equal(got_quat, _trunk_quat_from_imu(quat, rot))
-        assert np.array_equal(got_gyro, rot @ gyro)
+    mujoco.mju_euler2Quat(quat := np.zeros(4), np.array([np.pi - 2e-13, 5e-12, np.pi / 2]), "xyz")
+    mujoco.mju_quat2Mat(rot, quat)
+    mounts.append(rot.reshape(3, 3))
+    for rot in mounts:
+        mount = ImuMount(rot)
+        for _ in range(300):
+            quat, gyro = rng.normal(size=4) * rng.uniform(0.5, 1.5), rng.normal(size=3)
+            got_quat, got_gyro = mount.to_trunk(quat, gyro)
+            assert np.array_equal(got_quat, trunk_quat_from_imu(quat, rot))
+            assert np.array_equal(got_gyro, rot @ gyro)

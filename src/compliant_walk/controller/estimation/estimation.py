@@ -11,13 +11,13 @@ The arithmetic after MuJoCo's kinematics is one kernel, :func:`fill_state`.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import mujoco
 import numba
 import numpy as np
 
+from compliant_walk.controller.estimation.imu_mount import ImuMount
 from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.records import new_record, record_dtype
@@ -213,43 +213,6 @@ def _site_rot_in_body(model: mujoco.MjModel, site: int) -> np.ndarray:
     rot = np.zeros(9)
     mujoco.mju_quat2Mat(rot, model.site_quat[site])
     return rot.reshape(3, 3)
-
-
-class ImuMount:
-    """The trunk's orientation and rate from a rotated IMU's: the arithmetic of
-    :func:`_trunk_quat_from_imu` and ``imu_rot_in_trunk @ gyro``, into buffers allocated once
-    (the returned arrays are overwritten by the next call)."""
-
-    def __init__(self, imu_rot_in_trunk: np.ndarray):
-        self._rot = imu_rot_in_trunk
-        self._rot_t = imu_rot_in_trunk.T
-        self._quat_unit = np.zeros(4)
-        self._r_imu = np.zeros(9)
-        self._r_imu_3x3 = self._r_imu.reshape(3, 3)  # a view
-        self._r_trunk = np.zeros((3, 3))
-        self._r_trunk_flat = self._r_trunk.reshape(9)  # a view
-        self._quat = np.zeros(4)
-        self._gyro = np.zeros(3)
-
-    def to_trunk(self, imu_quat: np.ndarray, imu_gyro: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(trunk quaternion wxyz, trunk-frame gyro [rad/s]) from the IMU's quaternion and gyro."""
-        q = np.asarray(imu_quat, dtype=float)
-        np.divide(q, math.sqrt(q.dot(q)), out=self._quat_unit)  # np.linalg.norm's arithmetic for a vector
-        mujoco.mju_quat2Mat(self._r_imu, self._quat_unit)
-        np.matmul(self._r_imu_3x3, self._rot_t, out=self._r_trunk)
-        mujoco.mju_mat2Quat(self._quat, self._r_trunk_flat)
-        np.matmul(self._rot, imu_gyro, out=self._gyro)
-        return self._quat, self._gyro
-
-
-def _trunk_quat_from_imu(imu_quat: np.ndarray, imu_rot_in_trunk: np.ndarray) -> np.ndarray:
-    """Trunk orientation from the IMU's, given how the IMU is mounted in the trunk."""
-    r_imu = np.zeros(9)
-    mujoco.mju_quat2Mat(r_imu, np.asarray(imu_quat, dtype=float) / np.linalg.norm(imu_quat))
-    r_trunk = r_imu.reshape(3, 3) @ imu_rot_in_trunk.T
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, r_trunk.ravel())
-    return quat
 
 
 @kernel("void(posed, tree, f8[:], f8, f8[:], f8[:], f8[:, :, :], state)", writes=("posed", "tree", "jacobians", "state"),
