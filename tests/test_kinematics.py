@@ -272,9 +272,10 @@ def test_leg_ik_from_a_sole_target_in_g_equals_the_trunk_frame_ik(model, side):
 
 
 def test_the_imu_mount_gives_the_same_bits_as_numpy_and_mujoco():
-    """ImuMount.to_trunk (two kernels and MuJoCo's quaternion conversions) equals (tolerance 0)
+    """ImuMount.to_trunk (one kernel: numpy's and MuJoCo's steps) equals (tolerance 0)
     the numpy arithmetic of trunk_quat_from_imu and rot @ gyro: 20 random mounts and one a
-    hair off a 90-degree turn and a flip (as a URDF's rounded rpy gives), 300 readings each."""
+    hair off a 90-degree turn and a flip (as a URDF's rounded rpy gives), 300 readings each,
+    half of them random, half near the trunk upright (the mount's inverse, perturbed)."""
     from compliant_walk.controller.estimation.imu_mount import ImuMount, trunk_quat_from_imu
     rng = np.random.default_rng(3)
     mounts = []
@@ -288,9 +289,12 @@ def test_the_imu_mount_gives_the_same_bits_as_numpy_and_mujoco():
     mujoco.mju_quat2Mat(rot, quat)
     mounts.append(rot.reshape(3, 3))
     for rot in mounts:
-        mount = ImuMount(rot)
-        for _ in range(300):
-            quat, gyro = rng.normal(size=4) * rng.uniform(0.5, 1.5), rng.normal(size=3)
+        mount, upright = ImuMount(rot), np.zeros(4)
+        mujoco.mju_mat2Quat(upright, rot.T.ravel())
+        for k in range(300):
+            quat = (rng.normal(size=4) * rng.uniform(0.5, 1.5) if k % 2
+                    else upright + rng.normal(scale=10.0 ** rng.uniform(-8, -1), size=4))
+            gyro = rng.normal(size=3)
             got_quat, got_gyro = mount.to_trunk(quat, gyro)
             assert np.array_equal(got_quat, trunk_quat_from_imu(quat, rot))
             assert np.array_equal(got_gyro, rot @ gyro)

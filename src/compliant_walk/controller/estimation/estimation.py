@@ -17,12 +17,12 @@ import mujoco
 import numba
 import numpy as np
 
-from compliant_walk.controller.estimation.imu_mount import ImuMount
+from compliant_walk.controller.estimation.imu_mount import pose_trunk_and_joints
 from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.records import new_record, record_dtype
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
-from compliant_walk.robot import as_slice, names, require_id
+from compliant_walk.robot import names, require_id
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
 # KinematicState's small arrays, one record (kernels/records.py): a kernel takes them as one argument
@@ -116,7 +116,6 @@ class KinematicEstimator:
         joint_ids = [require_id(model, obj.mjOBJ_JOINT, j) for j in robot.joints]
         self.qpos_adr = np.array([model.jnt_qposadr[j] for j in joint_ids], dtype=np.int64)
         self.dof_adr = np.array([model.jnt_dofadr[j] for j in joint_ids], dtype=np.int64)  # int64: kernels take i8
-        self.qpos_joints = as_slice(self.qpos_adr)  # a slice when contiguous: faster to assign
         self.corner_ids = [require_id(model, obj.mjOBJ_SITE, s) for s in robot.corner_sites]
         self.point_ids = np.array(self.corner_ids + [require_id(model, obj.mjOBJ_SITE, robot.sole_centre_sites[s])
                                                      for s in names.SIDES], dtype=np.int64)
@@ -129,7 +128,8 @@ class KinematicEstimator:
         imu = require_id(model, obj.mjOBJ_SITE, robot.imu_site)
         self.imu_rot_in_trunk = _site_rot_in_body(model, imu)
         self.imu_aligned = bool(np.allclose(self.imu_rot_in_trunk, np.eye(3)))
-        self._imu_mount = ImuMount(self.imu_rot_in_trunk)
+        self._mount = np.ascontiguousarray(self.imu_rot_in_trunk)  # for pose_trunk_and_joints
+        self._gyro = np.zeros(3)  # the trunk's rate this cycle [rad/s]
         self.total_mass_kg = float(model.body_subtreemass[self.trunk_id])
         nv = model.nv
         d.qpos[:] = 0.0
@@ -149,13 +149,9 @@ class KinematicEstimator:
     def update(self, reading: SensorReading) -> KinematicState:
         """Pose the model from one reading and return the kinematic state in G (buffers reused)."""
         m, d, st = self.model, self.data, self.state
-        if self.imu_aligned:
-            quat_trunk, gyro_trunk = reading.imu_quat_wxyz, reading.imu_gyro_rad_s
-        else:
-            quat_trunk, gyro_trunk = self._imu_mount.to_trunk(reading.imu_quat_wxyz, reading.imu_gyro_rad_s)
-        qpos = self._qpos
-        qpos[3:7] = quat_trunk        # the trunk stays at the origin of G (qpos[:3] = 0)
-        qpos[self.qpos_joints] = reading.joint_pos_rad
+        # the trunk stays at the origin of G (qpos[:3] = 0): qpos[3:7] its orientation, then the joints
+        pose_trunk_and_joints.unchecked(reading.imu_quat_wxyz, reading.imu_gyro_rad_s, reading.joint_pos_rad,
+                                        not self.imu_aligned, self._mount, self._qpos, self.qpos_adr, self._gyro)
         alpha = self.gyro_alpha if self._gyro_started else 1.0  # the first reading starts the low-pass
         self._gyro_started = True
         mujoco.mj_kinematics(m, d)
@@ -163,7 +159,7 @@ class KinematicEstimator:
         # the Jacobians are the kernel's, from cdof as mj_jacSubtreeCom and mj_jacBody compute them (the same
         # arithmetic, three MuJoCo calls fewer; docs/design.md, "Cost per cycle"); qvel (the gyro low-passed,
         # then the joint velocities; qvel[:3] = 0: G moves with the trunk) is filled by the kernel too
-        fill_state.unchecked(self._posed, self._tree, gyro_trunk, alpha, reading.joint_pos_rad, reading.joint_vel_rad_s,
+        fill_state.unchecked(self._posed, self._tree, self._gyro, alpha, reading.joint_pos_rad, reading.joint_vel_rad_s,
                              st.jacobians, st.record)
         return st
 
