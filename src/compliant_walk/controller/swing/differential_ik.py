@@ -6,12 +6,20 @@ a zero pose with bent links). With the hip yaw held at its angle, the other five
 place the sole centre (3) and tilt the sole (its roll and pitch about the vertical, 2); the
 sole's yaw follows, as in the closed form. Each
 call starts from the last solution, so a swing costs a few iterations per cycle.
+
+An iteration is a handful of numpy and MuJoCo calls on arrays of 3 to 36 numbers, so their
+dispatch is its cost: the MjData rows are views taken once, the solve calls numpy's LAPACK
+gufunc without ``np.linalg.solve``'s wrapper, and the bounds are a max and a min (the same
+arithmetic, bit for bit, as the plain numpy forms).
 """
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
+from numpy.linalg import _umath_linalg
 
 from compliant_walk.controller.kernels.rotations import rpy_to_matrix
 from compliant_walk.controller.swing.swing_ik import LegIK, NotAnalytic
@@ -49,6 +57,13 @@ class DifferentialLegIK:
         self.q = np.clip(np.array(SEED_RAD), self.range[:, 0], self.range[:, 1])
         self._jacp, self._jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
         self._damping = DAMPING * np.eye(6)
+        self._low, self._high = self.range[:, 0].copy(), self.range[:, 1].copy()
+        self._eye3 = np.eye(3)
+        self._jac, self._jac_r = np.empty((6, len(self.dofs))), np.empty((3, len(self.dofs)))  # scratch
+        self._normal = np.empty((6, 6))  # scratch: J J^T + damping
+        # views of the scratch MjData's rows, taken once (each attribute read builds a new view)
+        self._qpos = self.data.qpos
+        self._sole_pos, self._sole_rot = self.data.site_xpos[self.site], self.data.site_xmat[self.site].reshape(3, 3)
         trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, robot.trunk_body)
         mujoco.mj_kinematics(model, self.data)
         zero = self.data.site_xpos[self.site].copy()
@@ -68,28 +83,36 @@ class DifferentialLegIK:
         target = np.asarray(sole_in_trunk_m, dtype=float)
         up = np.asarray(vertical_in_trunk, dtype=float)
         up_in_foot = np.asarray(foot_rot_in_trunk, dtype=float).T @ up  # the vertical, desired foot frame
-        project = np.eye(3) - np.outer(up, up)  # rotations about the vertical are left free
+        project = self._eye3 - up[:, None] * up  # I - up up^T: rotations about the vertical are left free
         error = np.empty(6)
-        jac = np.empty((6, len(self.dofs)))
+        jac, jac_r, normal, dofs = self._jac, self._jac_r, self._normal, self.dofs
+        jac_p, jac_rotation = jac[:3], jac[3:]  # views
+        qpos, qpos_adr, sole_pos, sole_rot = self._qpos, self.qpos_adr, self._sole_pos, self._sole_rot
+        x, y, z = up.tolist()
         for _ in range(iterations):
-            d.qpos[self.qpos_adr] = q
+            qpos[qpos_adr] = q
             mujoco.mj_kinematics(m, d)
-            error[:3] = target - d.site_xpos[self.site]
+            np.subtract(target, sole_pos, out=error[:3])
             # the rotation that turns the desired foot's vertical, as the foot now holds it, onto the vertical
-            u = d.site_xmat[self.site].reshape(3, 3) @ up_in_foot
-            error[3], error[4], error[5] = (u[1] * up[2] - u[2] * up[1], u[2] * up[0] - u[0] * up[2],
-                                            u[0] * up[1] - u[1] * up[0])  # u x up (np.cross costs ~10 us)
+            u0, u1, u2 = (sole_rot @ up_in_foot).tolist()
+            error[3], error[4], error[5] = u1 * z - u2 * y, u2 * x - u0 * z, u0 * y - u1 * x  # u x up, in floats
             if error @ error < tolerance:
                 break
             mujoco.mj_comPos(m, d)
             mujoco.mj_jacSite(m, d, self._jacp, self._jacr, self.site)
-            jac[:3] = self._jacp[:, self.dofs]
-            jac[3:] = project @ self._jacr[:, self.dofs]
-            step = jac.T @ np.linalg.solve(jac @ jac.T + self._damping, error)
-            largest = np.abs(step).max()
+            self._jacp.take(dofs, 1, jac_p)  # the leg's columns
+            self._jacr.take(dofs, 1, jac_r)
+            np.matmul(project, jac_r, out=jac_rotation)
+            np.matmul(jac, jac.T, out=normal)
+            np.add(normal, self._damping, out=normal)
+            step = jac.T @ _umath_linalg.solve1(normal, error, signature="dd->d")
+            steps = step.tolist()
+            if math.isnan(sum(steps)):  # the solve failed (np.linalg.solve would raise)
+                raise np.linalg.LinAlgError("Singular matrix")
+            largest = max(map(abs, steps))  # np.abs(step).max(), in floats
             if largest > MAX_STEP_RAD:
                 step *= MAX_STEP_RAD / largest
-            np.clip(q + step, self.range[:, 0], self.range[:, 1], out=q)
+            np.minimum(np.maximum(q + step, self._low, out=q), self._high, out=q)  # np.clip's arithmetic
             if largest < MIN_STEP_RAD:
                 break
         return q.copy()
@@ -103,7 +126,7 @@ class DifferentialLegIK:
                         q: np.ndarray) -> None:
         """As ``LegIK.solve_sole_in_g``: ``q`` (5,) for the sole centre at ``sole_g`` [m] with
         the roll and pitch of Rz(yaw) Ry(pitch) Rx(roll), both in G, given the trunk orientation in G."""
-        foot_t = trunk_rot.T @ rpy_to_matrix(roll_pitch_yaw[0], roll_pitch_yaw[1], roll_pitch_yaw[2])
+        foot_t = trunk_rot.T @ rpy_to_matrix(*roll_pitch_yaw[:3].tolist())
         q[:] = self.sole_angles(trunk_rot.T @ sole_g, foot_t, trunk_rot[2], CYCLE_TOLERANCE, CYCLE_ITERATIONS)
 
 
