@@ -9,8 +9,8 @@ call starts from the last solution, so a swing costs a few iterations per cycle.
 
 An iteration is a handful of numpy and MuJoCo calls on arrays of 3 to 36 numbers, so their
 dispatch is its cost: the MjData rows are views taken once, the solve calls numpy's LAPACK
-gufunc without ``np.linalg.solve``'s wrapper, and the bounds are a max and a min (the same
-arithmetic, bit for bit, as the plain numpy forms).
+gufunc without ``np.linalg.solve``'s wrapper, and the step and its bounds are float arithmetic
+on five numbers (the same arithmetic, bit for bit, as the plain numpy forms).
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ class DifferentialLegIK:
         self.q = np.clip(np.array(SEED_RAD), self.range[:, 0], self.range[:, 1])
         self._jacp, self._jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
         self._damping = DAMPING * np.eye(6)
-        self._low, self._high = self.range[:, 0].copy(), self.range[:, 1].copy()
+        self._bounds = (self.range[:, 0].tolist(), self.range[:, 1].tolist())  # [rad]
         self._eye3 = np.eye(3)
         self._jac, self._jac_r = np.empty((6, len(self.dofs))), np.empty((3, len(self.dofs)))  # scratch
         self._normal = np.empty((6, 6))  # scratch: J J^T + damping
@@ -79,12 +79,19 @@ class DifferentialLegIK:
         pitch about the vertical ``vertical_in_trunk``) of ``foot_rot_in_trunk``, trunk frame;
         the foot's yaw follows from the held hip yaw. Stops once the squared error is below
         ``tolerance`` [m^2, rad^2] or after ``iterations``."""
+        self._iterate(sole_in_trunk_m, foot_rot_in_trunk, vertical_in_trunk, tolerance, iterations)
+        return self.q.copy()
+
+    def _iterate(self, sole_in_trunk_m: np.ndarray, foot_rot_in_trunk: np.ndarray, vertical_in_trunk: np.ndarray,
+                 tolerance: float, iterations: int) -> None:
+        """:meth:`sole_angles` into ``self.q``, the solution the next call starts from."""
         m, d, q = self.model, self.data, self.q
         target = np.asarray(sole_in_trunk_m, dtype=float)
         up = np.asarray(vertical_in_trunk, dtype=float)
         up_in_foot = np.asarray(foot_rot_in_trunk, dtype=float).T @ up  # the vertical, desired foot frame
         project = self._eye3 - up[:, None] * up  # I - up up^T: rotations about the vertical are left free
         error = np.empty(6)
+        error_pos = error[:3]  # a view
         jac, jac_r, normal, dofs = self._jac, self._jac_r, self._normal, self.dofs
         jac_p, jac_rotation = jac[:3], jac[3:]  # views
         qpos, qpos_adr, sole_pos, sole_rot = self._qpos, self.qpos_adr, self._sole_pos, self._sole_rot
@@ -92,7 +99,7 @@ class DifferentialLegIK:
         for _ in range(iterations):
             qpos[qpos_adr] = q
             mujoco.mj_kinematics(m, d)
-            np.subtract(target, sole_pos, out=error[:3])
+            np.subtract(target, sole_pos, out=error_pos)
             # the rotation that turns the desired foot's vertical, as the foot now holds it, onto the vertical
             u0, u1, u2 = (sole_rot @ up_in_foot).tolist()
             error[3], error[4], error[5] = u1 * z - u2 * y, u2 * x - u0 * z, u0 * y - u1 * x  # u x up, in floats
@@ -111,11 +118,12 @@ class DifferentialLegIK:
                 raise np.linalg.LinAlgError("Singular matrix")
             largest = max(map(abs, steps))  # np.abs(step).max(), in floats
             if largest > MAX_STEP_RAD:
-                step *= MAX_STEP_RAD / largest
-            np.minimum(np.maximum(q + step, self._low, out=q), self._high, out=q)  # np.clip's arithmetic
+                scale = MAX_STEP_RAD / largest
+                steps = [v * scale for v in steps]
+            # np.clip(q + step, low, high) in floats (min and max pick as numpy's do, nan included)
+            q[:] = [min(max(a + v, low), high) for a, v, low, high in zip(q.tolist(), steps, *self._bounds, strict=True)]
             if largest < MIN_STEP_RAD:
                 break
-        return q.copy()
 
     def seed(self, q: np.ndarray) -> None:
         """Start the next solve from ``q`` (5,) [rad] (clipped to the joint ranges): at lift-off the
@@ -127,7 +135,8 @@ class DifferentialLegIK:
         """As ``LegIK.solve_sole_in_g``: ``q`` (5,) for the sole centre at ``sole_g`` [m] with
         the roll and pitch of Rz(yaw) Ry(pitch) Rx(roll), both in G, given the trunk orientation in G."""
         foot_t = trunk_rot.T @ rpy_to_matrix(*roll_pitch_yaw[:3].tolist())
-        q[:] = self.sole_angles(trunk_rot.T @ sole_g, foot_t, trunk_rot[2], CYCLE_TOLERANCE, CYCLE_ITERATIONS)
+        self._iterate(trunk_rot.T @ sole_g, foot_t, trunk_rot[2], CYCLE_TOLERANCE, CYCLE_ITERATIONS)
+        q[:] = self.q
 
 
 def leg_ik(model: mujoco.MjModel, side: str, robot: RobotNames = TAEMU_NAMES):
