@@ -9,8 +9,8 @@ call starts from the last solution, so a swing costs a few iterations per cycle.
 
 An iteration is a handful of numpy and MuJoCo calls on arrays of 3 to 36 numbers, so their
 dispatch is its cost: the MjData rows are views taken once, the solve calls numpy's LAPACK
-gufunc without ``np.linalg.solve``'s wrapper, and the step and its bounds are float arithmetic
-on five numbers (the same arithmetic, bit for bit, as the plain numpy forms).
+gufunc without ``np.linalg.solve``'s wrapper, the step's largest entry is found in floats, and
+the bounds are a max and a min (the same arithmetic, bit for bit, as the plain numpy forms).
 """
 
 from __future__ import annotations
@@ -57,7 +57,8 @@ class DifferentialLegIK:
         self.q = np.clip(np.array(SEED_RAD), self.range[:, 0], self.range[:, 1])
         self._jacp, self._jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
         self._damping = DAMPING * np.eye(6)
-        self._bounds = (self.range[:, 0].tolist(), self.range[:, 1].tolist())  # [rad]
+        self._low, self._high = self.range[:, 0].copy(), self.range[:, 1].copy()  # [rad]
+        self._qpos_adr, self._dofs = self.qpos_adr.astype(np.intp), self.dofs.astype(np.intp)  # numpy's index type
         self._eye3 = np.eye(3)
         self._jac, self._jac_r = np.empty((6, len(self.dofs))), np.empty((3, len(self.dofs)))  # scratch
         self._normal = np.empty((6, 6))  # scratch: J J^T + damping
@@ -92,9 +93,9 @@ class DifferentialLegIK:
         project = self._eye3 - up[:, None] * up  # I - up up^T: rotations about the vertical are left free
         error = np.empty(6)
         error_pos = error[:3]  # a view
-        jac, jac_r, normal, dofs = self._jac, self._jac_r, self._normal, self.dofs
+        jac, jac_r, normal, dofs = self._jac, self._jac_r, self._normal, self._dofs
         jac_p, jac_rotation = jac[:3], jac[3:]  # views
-        qpos, qpos_adr, sole_pos, sole_rot = self._qpos, self.qpos_adr, self._sole_pos, self._sole_rot
+        qpos, qpos_adr, sole_pos, sole_rot = self._qpos, self._qpos_adr, self._sole_pos, self._sole_rot
         x, y, z = up.tolist()
         for _ in range(iterations):
             qpos[qpos_adr] = q
@@ -118,10 +119,8 @@ class DifferentialLegIK:
                 raise np.linalg.LinAlgError("Singular matrix")
             largest = max(map(abs, steps))  # np.abs(step).max(), in floats
             if largest > MAX_STEP_RAD:
-                scale = MAX_STEP_RAD / largest
-                steps = [v * scale for v in steps]
-            # np.clip(q + step, low, high) in floats (min and max pick as numpy's do, nan included)
-            q[:] = [min(max(a + v, low), high) for a, v, low, high in zip(q.tolist(), steps, *self._bounds, strict=True)]
+                step *= MAX_STEP_RAD / largest
+            np.minimum(np.maximum(q + step, self._low, out=q), self._high, out=q)  # np.clip's arithmetic
             if largest < MIN_STEP_RAD:
                 break
 
