@@ -271,9 +271,10 @@ def test_leg_ik_from_a_sole_target_in_g_equals_the_trunk_frame_ik(model, side):
         np.testing.assert_allclose(q, expected, rtol=0, atol=1e-12)
 
 
-def test_the_imu_mount_gives_the_same_bits_as_numpy_and_mujoco():
-    """ImuMount.to_trunk (one kernel: numpy's and MuJoCo's steps) equals (tolerance 0)
-    the numpy arithmetic of trunk_quat_from_imu and rot @ gyro: 20 random mounts and one a
+def test_the_imu_mount_matches_numpy_and_mujoco_to_1e_14():
+    """ImuMount.to_trunk (one kernel: numpy's and MuJoCo's steps) equals the numpy arithmetic
+    of trunk_quat_from_imu and rot @ gyro within 1e-14 (bit for bit where numpy's BLAS picks
+    the same 3 x 3 kernel, as on the machines measured): 20 random mounts and one a
     hair off a 90-degree turn and a flip (as a URDF's rounded rpy gives), 300 readings each,
     half of them random, half near the trunk upright (the mount's inverse, perturbed)."""
     from compliant_walk.controller.estimation.imu_mount import ImuMount, trunk_quat_from_imu
@@ -296,5 +297,5 @@ def test_the_imu_mount_gives_the_same_bits_as_numpy_and_mujoco():
                     else upright + rng.normal(scale=10.0 ** rng.uniform(-8, -1), size=4))
             gyro = rng.normal(size=3)
             got_quat, got_gyro = mount.to_trunk(quat, gyro)
-            assert np.array_equal(got_quat, trunk_quat_from_imu(quat, rot))
-            assert np.array_equal(got_gyro, rot @ gyro)
+            np.testing.assert_allclose(got_quat, trunk_quat_from_imu(quat, rot), rtol=0.0, atol=1e-14)
+            np.testing.assert_allclose(got_gyro, rot @ gyro, rtol=0.0, atol=1e-14)

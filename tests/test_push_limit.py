@@ -108,10 +108,10 @@ PUSH_TARGET = 0.7  # the largest survived impulse / the capture-point bound m om
 README_BOUNDS_NS = {
     (PushPhase.STANDING, PushDirection.FORWARD): 28.0, (PushPhase.STANDING, PushDirection.BACKWARD): 28.0,
     (PushPhase.STANDING, PushDirection.LEFT): 50.3, (PushPhase.STANDING, PushDirection.RIGHT): 50.3,
-    (PushPhase.DOUBLE, PushDirection.FORWARD): 26.9, (PushPhase.DOUBLE, PushDirection.BACKWARD): 51.7,
-    (PushPhase.DOUBLE, PushDirection.LEFT): 39.2, (PushPhase.DOUBLE, PushDirection.RIGHT): 38.9,
-    (PushPhase.SINGLE, PushDirection.FORWARD): 19.1, (PushPhase.SINGLE, PushDirection.BACKWARD): 36.7,
-    (PushPhase.SINGLE, PushDirection.LEFT): 8.6, (PushPhase.SINGLE, PushDirection.RIGHT): 24.9,
+    (PushPhase.DOUBLE, PushDirection.FORWARD): 27.7, (PushPhase.DOUBLE, PushDirection.BACKWARD): 51.0,
+    (PushPhase.DOUBLE, PushDirection.LEFT): 40.1, (PushPhase.DOUBLE, PushDirection.RIGHT): 37.8,
+    (PushPhase.SINGLE, PushDirection.FORWARD): 19.2, (PushPhase.SINGLE, PushDirection.BACKWARD): 36.7,
+    (PushPhase.SINGLE, PushDirection.LEFT): 10.8, (PushPhase.SINGLE, PushDirection.RIGHT): 22.7,
 }
 _references: dict[PushPhase, tuple] = {}
 

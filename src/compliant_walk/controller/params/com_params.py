@@ -29,7 +29,7 @@ class ComPlanParams:
                                         "direction (behind it when walking backward)")
     goal_shift_limit_m: float = param(0.04, lo=0.0, hi=0.1, unit="m", doc="bound on the shift of each CoM "
                                       "goal by the CoM offset the horizontal integral measures (0: no shift)")
-    stance_inward_m: float = param(0.04, lo=-0.05, hi=0.07, unit="m", doc="single-support CoM target toward the other foot")
+    stance_inward_m: float = param(0.03, lo=-0.05, hi=0.07, unit="m", doc="single-support CoM target toward the other foot")
     touchdown_knee_min_deg: float = param(
         25.0, lo=0.0, hi=60.0, unit="deg",
         doc="the CoM walks lower than com_height_m where the plan's footholds need it: the swing knee bent at "
