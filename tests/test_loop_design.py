@@ -12,7 +12,9 @@ import pytest
 
 from compliant_walk.controller.blocks import build_blocks
 from compliant_walk.controller.params.config import GaitParams, default_config
+from compliant_walk.controller.params.loop_budget import crossover_rad_s
 from compliant_walk.controller.params.loop_inertias import (
+    coupled_mode,
     free_inertias,
     hip_reaction_map,
     inertia_block,
@@ -58,6 +60,45 @@ def test_a_swing_joint_with_the_trunk_free_is_lighter_than_with_the_trunk_held(s
     assert (free[1:6] <= held[1:6] + 1e-12).all()
     assert free[2] == pytest.approx(0.50, abs=0.01) and held[2] == pytest.approx(1.68, abs=0.01)
     np.testing.assert_allclose(free[4:6], held[4:6], rtol=0.1)
+
+
+def test_a_diagonal_inverse_inertia_has_no_coupled_mode_above_its_joints():
+    """Uncoupled joints at their own crossovers: every mode's loop gain is 1 (within 1e-12)."""
+    inverse = np.diag([2.0, 3.0, 15.0])
+    kp, kd = np.array([400.0, 300.0, 60.0]), np.array([40.0, 30.0, 6.0])
+    w = np.array([crossover_rad_s(1.0 / inverse[j, j], kp[j], kd[j]) for j in range(3)])
+    value, _ = coupled_mode(inverse, np.hypot(kp, w * kd), w)
+    assert value == pytest.approx(1.0, abs=1e-12)
+
+
+def _design(standing, **flat):
+    model, _ = standing
+    cfg = default_config("dynamic").with_flat(**HYDRAULIC, **flat)
+    return build_blocks(model, TAEMU_NAMES, GaitParams(mode="dynamic", steps=2), cfg, 0.002).swing.servo
+
+
+def test_the_swing_hip_pitch_and_knee_budgeted_alone_share_a_mode_crossing_over_higher(standing):
+    """Budgeted joint by joint on the hydraulic actuator, the swing leg's strongest mode (the hip pitch
+    and knee against each other, each at least 0.5 of the eigenvector) has over 1.3 x its joints' loop
+    gain; with ``coupled_budget`` it is brought within 1.05 (1.02 in the design, whose eq. (6) relief on the
+    light ankles this test leaves out) and the hip pitch and knee are softer."""
+    model, qpos = standing
+    dofs = joint_dofs(model, TAEMU_NAMES)[1:6]
+    inverse = single_support_inverse_inertia(model, TAEMU_NAMES, qpos, stance=1)[np.ix_(dofs, dofs)]
+    alone, coupled = _design(standing), _design(standing, actuator_coupled_budget=True)
+    damping = default_config("dynamic").torques.joint_damping_nms_rad
+
+    def mode(servo, w=None):
+        total = servo.kd + damping - servo.relief
+        if w is None:
+            w = np.array([crossover_rad_s(1.0 / inverse[j, j], servo.kp[j], total[j]) for j in range(5)])
+        return coupled_mode(inverse, np.hypot(servo.kp, w * total), w), w
+
+    (value, vector), w = mode(alone)
+    assert value > 1.3 and abs(vector[1]) > 0.5 and abs(vector[2]) > 0.5
+    (value, _), _ = mode(coupled, w)
+    assert value <= 1.05
+    assert coupled.kp[1] < alone.kp[1] and coupled.kp[2] < alone.kp[2]
 
 
 def test_the_stance_hip_cancels_a_swing_hips_moment_on_the_trunk_of_mirrored_legs(standing):

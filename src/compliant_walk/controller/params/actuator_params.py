@@ -24,6 +24,9 @@ class ActuatorParams:
     phase_margin_deg: float = param(35.0, lo=5.0, hi=80.0, unit="deg",
                                     doc="the least phase margin each swing joint's loop keeps at the assumed "
                                         "actuator (its gains lowered where it would have less)")
+    coupled_budget: bool = param(False, doc="budget each swing joint on the inertia its loop sees with the "
+                                            "leg's other servoed joints crossing over with it (loop_inertias."
+                                            "coupled_inertias; false: on its own joint's, the others free)")
 
     def __post_init__(self) -> None:
         check_fields(self, "controller.actuator.")

@@ -91,4 +91,5 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "actuator_sensor_delay_s": ("actuator", "sensor_delay_s"),
     "actuator_torque_delay_s": ("actuator", "torque_delay_s"),
     "actuator_phase_margin_deg": ("actuator", "phase_margin_deg"),
+    "actuator_coupled_budget": ("actuator", "coupled_budget"),
 }

@@ -1,6 +1,7 @@
 """The controller on an assumed slow actuator: each light loop within its budget, the rest fed forward.
 
-Told a non-ideal actuator (:class:`ActuatorParams`), the blocks change in five ways, each from
+Told a non-ideal actuator (:class:`ActuatorParams`), the blocks change in five ways (six with
+``coupled_budget``), each from
 the controller's own M(q) and the assumed loop delay T (loop_budget.loop_delay_s); with the
 ideal actuator (the default) none applies and the torques are bit for bit as without them.
 
@@ -22,6 +23,10 @@ ideal actuator (the default) none applies and the torques are bit for bit as wit
    damping (:data:`TRUNK_LEAD_RAD`).
 5. **The DCM law** (dcm/dcm_regulator.py) measures the DCM a loop delay ahead, about the
    CoP it last commanded, and its f_P is not low-passed (the actuator's lag filters it).
+6. **With ``coupled_budget``, the swing leg's coupled modes** are kept within the budget too
+   (loop_inertias.coupled_mode): budgeted joint by joint, the swing hip pitch and knee moving
+   against each other cross over 1.43 x higher than either (about 22 Hz, where the plants with
+   more delay than assumed oscillated); each joint's crossover is lowered by its share of that mode.
 
 Measured (README, "Hydraulic-like actuator"): at 20 Hz + 4 + 4 ms the dynamic gait went from
 falling in its first swing to walking; each of the five was needed.
@@ -36,13 +41,22 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from compliant_walk.controller.params.loop_budget import budget_pd, damping_relief, loop_delay_s, swing_budget
+from compliant_walk.controller.params.loop_budget import (
+    budget_pd,
+    crossover_rad_s,
+    damping_relief,
+    loop_delay_s,
+    phase_margin_rad,
+    swing_budget,
+)
 from compliant_walk.controller.params.loop_inertias import (
     LEG_JOINTS,
+    coupled_mode,
     free_inertias,
     hip_reaction_map,
     inertia_block,
     joint_dofs,
+    single_support_inverse_inertia,
     stance_qpos,
 )
 
@@ -51,7 +65,9 @@ from compliant_walk.controller.params.loop_inertias import (
 #: the DCM's loops. The swing's 75 deg (loop_budget.LEAD_MAX_RAD) and 82 deg walked the
 #: dynamic gait's six corner plants as well (6 of 6 each): the choice is not critical.
 TRUNK_LEAD_RAD = math.radians(87.5)
-RIGHT_LEG = slice(7, 12)  # the right leg's servoed joints in the (12,) order
+RIGHT_LEG = slice(7, 12)
+#: the coupled budget's (6.) passes at most, and the strongest mode's loop gain it stops at
+COUPLED_PASSES, COUPLED_TOLERANCE = 20, 1.02  # the right leg's servoed joints in the (12,) order
 
 
 @dataclass(frozen=True)
@@ -63,6 +79,29 @@ class LoopDesign:
     trunk_kp_nm_rad: float   # the trunk attitude PD [N m/rad]
     trunk_kd_nms_rad: float  # [N m s/rad]
     delay_s: float           # the loop delay assumed [s]
+
+
+def _coupled_budget(budget, inverse: np.ndarray, damping: np.ndarray, delay_s: float):
+    """The swing budget ``budget`` (loop_budget.SwingBudget) with its strongest coupled mode's loop gain
+    brought to its joints' own (loop_inertias.coupled_mode): each joint's crossover scaled by
+    ``lambda^(-v_j^2)`` (its PD to ``(s^2 kp, s kd)``, its share of the mode ``v_j^2``), the mode's gain
+    taken at the joints' budgeted crossovers, repeated until it is within :data:`COUPLED_TOLERANCE`;
+    ``inverse`` the joints' free inverse inertia, ``damping`` eq. (6)'s D left on them, ``delay_s`` the
+    loop delay (for the margins it reports)."""
+    kp, total = budget.kp.copy(), budget.kd + damping - budget.relief
+    w = np.array([crossover_rad_s(1.0 / inverse[j, j], kp[j], total[j]) for j in range(len(kp))])
+    for _ in range(COUPLED_PASSES):
+        value, vector = coupled_mode(inverse, np.hypot(kp, w * total), w)
+        if value <= COUPLED_TOLERANCE:
+            break
+        s = value ** -(vector * vector)
+        kp, total = kp * s * s, total * s
+    own = budget.kd + damping - budget.relief
+    margin = np.array([phase_margin_rad(1.0 / inverse[j, j], kp[j], total[j], delay_s) for j in range(len(kp))])
+    return dataclasses.replace(budget, kp=kp, kd=np.maximum(0.0, total - damping),
+                               relief=np.maximum(0.0, damping - total),
+                               scale=budget.scale * np.divide(total, own, out=np.ones_like(own), where=own > 0.0),
+                               margin_rad=margin)
 
 
 def design_loop(model: mujoco.MjModel, names, cfg, period_s: float, iks, step_width_m: float, servo) -> LoopDesign:
@@ -77,6 +116,9 @@ def design_loop(model: mujoco.MjModel, names, cfg, period_s: float, iks, step_wi
     relief = damping_relief(damping, np.diag(held), delay, margin)
     free = free_inertias(model, names, qpos, stance=1)  # the left leg swinging on the right foot
     budget = swing_budget(servo.kp, servo.kd, damping - relief[LEG_JOINTS], free[LEG_JOINTS], delay, margin)
+    if cfg.actuator.coupled_budget:  # 6. the leg's coupled modes within the budget too
+        budget = _coupled_budget(budget, single_support_inverse_inertia(model, names, qpos, stance=1)[
+            np.ix_(dofs[LEG_JOINTS], dofs[LEG_JOINTS])], damping - relief[LEG_JOINTS], delay)
     kp = np.asarray(servo.kp, dtype=float)
     nominal = np.where(np.arange(5) < 3, servo.leg_scale, servo.ankle_scale)
     soften_to = np.minimum(1.0, nominal * np.divide(kp, budget.kp, out=np.ones(5), where=budget.kp > 0.0))

@@ -64,6 +64,19 @@ def free_inertias(model: mujoco.MjModel, names, qpos: np.ndarray, stance: int) -
     return 1.0 / np.diag(single_support_inverse_inertia(model, names, qpos, stance))[dofs]
 
 
+def coupled_mode(inverse_inertia: np.ndarray, gains: np.ndarray, crossovers: np.ndarray) -> tuple[float, np.ndarray]:
+    """The servoed joints' strongest coupled mode: the largest eigenvalue and its unit eigenvector of
+    ``N_ij = W_ij sqrt(g_i g_j) / (w_i w_j)``, with ``W`` (n, n) their block of the free inverse
+    inertia [1/(kg m^2)], ``g`` (n,) each PD's gain |kp + j w kd| at the frequencies ``w`` (n,)
+    [rad/s], each joint's crossover. Each joint alone crosses over there (``N_jj = 1``); a mode of
+    several joints (a swing hip pitch and knee moving against each other) has a larger loop gain,
+    the eigenvalue, and so crosses over higher than any of its joints (1.43 x the loop gain at TaeMu's budgeted swing gains)."""
+    w = np.asarray(inverse_inertia, dtype=float)
+    scale = np.sqrt(np.asarray(gains, dtype=float)) / np.asarray(crossovers, dtype=float)
+    values, vectors = np.linalg.eigh(scale[:, None] * w * scale[None, :])
+    return float(values[-1]), vectors[:, -1]
+
+
 def stance_qpos(model: mujoco.MjModel, names, iks, step_width_m: float, com_height_m: float,
                 iterations: int = 20) -> np.ndarray:
     """The configuration [qpos] of the robot standing with its soles ``step_width_m`` apart and its
