@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from compliant_walk.controller.estimation.estimation import KinematicEstimator
+from compliant_walk.controller.estimation.imu_mount import to_trunk_frame
 from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.robot import load_robot_model, names, require_id
@@ -271,13 +272,30 @@ def test_leg_ik_from_a_sole_target_in_g_equals_the_trunk_frame_ik(model, side):
         np.testing.assert_allclose(q, expected, rtol=0, atol=1e-12)
 
 
+def to_trunk(imu_quat: np.ndarray, imu_gyro: np.ndarray, rot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The estimator's kernel on one reading: (trunk quaternion wxyz, trunk-frame gyro [rad/s])."""
+    quat, gyro = np.zeros(4), np.zeros(3)
+    to_trunk_frame(np.asarray(imu_quat, dtype=float), np.asarray(imu_gyro, dtype=float),
+                   np.ascontiguousarray(rot, dtype=float), quat, gyro)
+    return quat, gyro
+
+
+def trunk_quat_from_imu(imu_quat: np.ndarray, imu_rot_in_trunk: np.ndarray) -> np.ndarray:
+    """The oracle: the trunk's orientation from the IMU's and its mount, in numpy and MuJoCo calls."""
+    r_imu = np.zeros(9)
+    mujoco.mju_quat2Mat(r_imu, np.asarray(imu_quat, dtype=float) / np.linalg.norm(imu_quat))
+    r_trunk = r_imu.reshape(3, 3) @ imu_rot_in_trunk.T
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, r_trunk.ravel())
+    return quat
+
+
 def test_the_imu_mount_matches_numpy_and_mujoco_to_1e_14():
-    """ImuMount.to_trunk (one kernel: numpy's and MuJoCo's steps) equals the numpy arithmetic
+    """imu_mount.to_trunk_frame (one kernel: numpy's and MuJoCo's steps) equals the numpy arithmetic
     of trunk_quat_from_imu and rot @ gyro within 1e-14 (bit for bit where numpy's BLAS picks
     the same 3 x 3 kernel, as on the machines measured): 20 random mounts and one a
     hair off a 90-degree turn and a flip (as a URDF's rounded rpy gives), 300 readings each,
     half of them random, half near the trunk upright (the mount's inverse, perturbed)."""
-    from compliant_walk.controller.estimation.imu_mount import ImuMount, trunk_quat_from_imu
     rng = np.random.default_rng(3)
     mounts = []
     for _ in range(20):
@@ -290,12 +308,12 @@ def test_the_imu_mount_matches_numpy_and_mujoco_to_1e_14():
     mujoco.mju_quat2Mat(rot, quat)
     mounts.append(rot.reshape(3, 3))
     for rot in mounts:
-        mount, upright = ImuMount(rot), np.zeros(4)
+        upright = np.zeros(4)
         mujoco.mju_mat2Quat(upright, rot.T.ravel())
         for k in range(300):
             quat = (rng.normal(size=4) * rng.uniform(0.5, 1.5) if k % 2
                     else upright + rng.normal(scale=10.0 ** rng.uniform(-8, -1), size=4))
             gyro = rng.normal(size=3)
-            got_quat, got_gyro = mount.to_trunk(quat, gyro)
+            got_quat, got_gyro = to_trunk(quat, gyro, rot)
             np.testing.assert_allclose(got_quat, trunk_quat_from_imu(quat, rot), rtol=0.0, atol=1e-14)
             np.testing.assert_allclose(got_gyro, rot @ gyro, rtol=0.0, atol=1e-14)

@@ -113,28 +113,3 @@ def pose_trunk_and_joints(imu_quat, imu_gyro, joint_pos, mounted, mount, qpos, q
     for j in range(joint_pos.shape[0]):
         qpos[qpos_adr[j]] = joint_pos[j]
 
-
-class ImuMount:
-    """The trunk's orientation and rate from a rotated IMU's (:func:`to_trunk_frame`), into
-    buffers allocated once (the returned arrays are overwritten by the next call)."""
-
-    def __init__(self, imu_rot_in_trunk: np.ndarray):
-        self._rot = np.ascontiguousarray(imu_rot_in_trunk, dtype=float)
-        self._quat = np.zeros(4)
-        self._gyro = np.zeros(3)
-
-    def to_trunk(self, imu_quat: np.ndarray, imu_gyro: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(trunk quaternion wxyz, trunk-frame gyro [rad/s]) from the IMU's quaternion and gyro."""
-        to_trunk_frame(np.asarray(imu_quat, dtype=float), np.asarray(imu_gyro, dtype=float), self._rot,
-                       self._quat, self._gyro)
-        return self._quat, self._gyro
-
-
-def trunk_quat_from_imu(imu_quat: np.ndarray, imu_rot_in_trunk: np.ndarray) -> np.ndarray:
-    """Trunk orientation from the IMU's, given how the IMU is mounted in the trunk (numpy)."""
-    r_imu = np.zeros(9)
-    mujoco.mju_quat2Mat(r_imu, np.asarray(imu_quat, dtype=float) / np.linalg.norm(imu_quat))
-    r_trunk = r_imu.reshape(3, 3) @ imu_rot_in_trunk.T
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, r_trunk.ravel())
-    return quat

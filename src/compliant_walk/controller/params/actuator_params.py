@@ -24,9 +24,10 @@ class ActuatorParams:
     phase_margin_deg: float = param(35.0, lo=5.0, hi=80.0, unit="deg",
                                     doc="the least phase margin each swing joint's loop keeps at the assumed "
                                         "actuator (its gains lowered where it would have less)")
-    coupled_budget: bool = param(False, doc="budget each swing joint on the inertia its loop sees with the "
-                                            "leg's other servoed joints crossing over with it (loop_inertias."
-                                            "coupled_inertias; false: on its own joint's, the others free)")
+    coupled_budget: bool = param(False, doc="also keep the swing leg's strongest coupled mode (its hip pitch and "
+                                            "knee moving against each other) within the budget, lowering each "
+                                            "joint's crossover by its share of it (loop_inertias.coupled_mode; "
+                                            "false: each joint budgeted alone)")
 
     def __post_init__(self) -> None:
         check_fields(self, "controller.actuator.")

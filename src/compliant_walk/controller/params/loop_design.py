@@ -65,9 +65,9 @@ from compliant_walk.controller.params.loop_inertias import (
 #: the DCM's loops. The swing's 75 deg (loop_budget.LEAD_MAX_RAD) and 82 deg walked the
 #: dynamic gait's six corner plants as well (6 of 6 each): the choice is not critical.
 TRUNK_LEAD_RAD = math.radians(87.5)
-RIGHT_LEG = slice(7, 12)
+RIGHT_LEG = slice(7, 12)  # the right leg's servoed joints in the (12,) order
 #: the coupled budget's (6.) passes at most, and the strongest mode's loop gain it stops at
-COUPLED_PASSES, COUPLED_TOLERANCE = 20, 1.02  # the right leg's servoed joints in the (12,) order
+COUPLED_PASSES, COUPLED_TOLERANCE = 20, 1.02
 
 
 @dataclass(frozen=True)
@@ -88,7 +88,8 @@ def _coupled_budget(budget, inverse: np.ndarray, damping: np.ndarray, delay_s: f
     taken at the joints' budgeted crossovers, repeated until it is within :data:`COUPLED_TOLERANCE`;
     ``inverse`` the joints' free inverse inertia, ``damping`` eq. (6)'s D left on them, ``delay_s`` the
     loop delay (for the margins it reports)."""
-    kp, total = budget.kp.copy(), budget.kd + damping - budget.relief
+    own = budget.kd + damping - budget.relief  # each joint's damping as budgeted [N m s/rad]
+    kp, total = budget.kp.copy(), own.copy()
     w = np.array([crossover_rad_s(1.0 / inverse[j, j], kp[j], total[j]) for j in range(len(kp))])
     for _ in range(COUPLED_PASSES):
         value, vector = coupled_mode(inverse, np.hypot(kp, w * total), w)
@@ -96,7 +97,6 @@ def _coupled_budget(budget, inverse: np.ndarray, damping: np.ndarray, delay_s: f
             break
         s = value ** -(vector * vector)
         kp, total = kp * s * s, total * s
-    own = budget.kd + damping - budget.relief
     margin = np.array([phase_margin_rad(1.0 / inverse[j, j], kp[j], total[j], delay_s) for j in range(len(kp))])
     return dataclasses.replace(budget, kp=kp, kd=np.maximum(0.0, total - damping),
                                relief=np.maximum(0.0, damping - total),
