@@ -175,3 +175,45 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
         b.yaw_pd = scale * (b.yaw_kp * (hip_yaw - q[j]) + b.yaw_kd * (b.yaw_rate - qd[j]))
         tau[j] += b.yaw_pd
     b.has_prev = 1
+
+
+@kernel("void(f8, swing, f8[:], shift, state, sole)", writes=("swing", "sole"),
+        records={"swing": SWING, "shift": SHIFT, "sole": SOLE_REFERENCE, "state": KINEMATIC_STATE})
+def sole_target(elapsed_s, swing, goal, shift, state, sole):
+    """(2a) for a leg the closed-form kernel does not solve (SwingLeg's differential IK): the sole
+    reference ``elapsed_s`` [s] after lift-off toward ``goal`` (3,) [m] from the stance sole, with a
+    retarget's ``shift``, moved into G by the ``anchor`` of ``swing`` (:data:`SWING`) low-passed
+    toward the ``stance`` sole of ``state`` (no prediction), the yaw the trunk's; into ``sole``."""
+    b, k, ref = swing[0], state[0], sole[0]
+    swing_reference(elapsed_s, b.duration, b.start, goal, b.lift, b.horizontal, b.roll_pitch, b.climb, sole)
+    add_shift(elapsed_s, shift, sole)
+    anchor = b.anchor
+    low_pass(anchor, k.sole_centres[b.stance], b.alpha)
+    for i in range(3):
+        ref.pos[i] += anchor[i]
+    ref.rpy[2] = k.trunk_rpy[2]
+
+
+@kernel("void(f8, swing, servo, state, f8[:])", writes=("swing", "tau"),
+        records={"swing": SWING, "servo": SERVO, "state": KINEMATIC_STATE})
+def servo_cycle(elapsed_s, swing, servo, state, tau):
+    """(2c) after :func:`sole_target` and an IK into ``q_des`` of ``swing`` (:data:`SWING`): the
+    targets' rates by difference, the servo's PD ``pd`` [N m] with its lift-off ramp, added to
+    ``tau`` (12,) at ``first_joint`` (no feedforward, no hip-yaw PD)."""
+    b, k = swing[0], state[0]
+    first_joint, has_prev, rate = b.first_joint, b.has_prev != 0, 1.0 / b.period
+    q_prev, q_des, qd_des, pd = b.q_prev, b.q_des, b.qd_des, b.pd
+    for j in range(N_JOINTS):
+        qd_des[j] = (q_des[j] - q_prev[j]) * rate if has_prev else 0.0
+        q_prev[j] = q_des[j]
+    b.has_prev = 1
+    ramp_s = b.ramp_in  # the lift-off ramp (controller/kernels/cubic.py's ramp)
+    if ramp_s <= 0.0:
+        ramp_in = 1.0 if elapsed_s >= 0.0 else 0.0
+    else:
+        ramp_in = min(1.0, max(0.0, elapsed_s / ramp_s))
+    phase = min(1.0, max(0.0, elapsed_s / b.duration))
+    servo_torque(servo, ramp_in, phase, q_des, qd_des, k.joint_pos[first_joint:first_joint + N_JOINTS],
+                 k.joint_vel[first_joint:first_joint + N_JOINTS], pd)
+    for j in range(N_JOINTS):
+        tau[first_joint + j] += pd[j]

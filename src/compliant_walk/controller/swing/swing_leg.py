@@ -16,7 +16,7 @@ from compliant_walk.controller.estimation.estimation import KinematicState
 from compliant_walk.controller.interface.enums import Foot
 from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.kernels.cubic import cubic_blend, ramp
-from compliant_walk.controller.kernels.filters import alpha_of, low_pass
+from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.records import new_record
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.params.config import ControllerConfig
@@ -24,7 +24,7 @@ from compliant_walk.controller.swing import retarget as rt
 from compliant_walk.controller.swing import swing_cycle as sc
 from compliant_walk.controller.swing.contact_estimation import SwingContactObserver, contact_ends_swing
 from compliant_walk.controller.swing.differential_ik import leg_ik
-from compliant_walk.controller.swing.joint_servo import SERVO, SwingServo, servo_torque
+from compliant_walk.controller.swing.joint_servo import SERVO, SwingServo
 from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.controller.swing.swing_trajectory import CLIMB_MIN_RISE_M, SwingTrajectory, new_sole_reference
 from compliant_walk.robot import names
@@ -88,6 +88,7 @@ class SwingLeg:
         self._sole_pos, self._sole_rpy = self._reference[0].pos, self._reference[0].rpy  # views
         self._shift = rt.new_shift()  # a retarget's (retarget.SHIFT)
         self.last_pd = b.pd  # the swing PD of the last swing cycle [N m] (faded out after touchdown)
+        self._q_des = b.q_des  # a view: the differential IK's targets [rad]
         # per leg: the closed-form IK's hip in the trunk and sole in the foot [m] (None: the differential IK)
         self._geometry = [(ik.hip_in_trunk_m, ik.sole_in_foot_m) if isinstance(ik, LegIK) else None for ik in self.ik]
         b.alpha, b.period, b.ramp_in = self._anchor_alpha, control_period_s, cfg.swing.pd_ramp_s
@@ -293,22 +294,10 @@ class SwingLeg:
     def _swing_steps(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, leg: slice) -> None:
         """(2a)-(2c) as swing_cycle does them, for a leg whose IK is not the closed-form kernel's
         (without a slow actuator's feedforward, which needs the closed-form IK: the servo's PD alone)."""
-        traj, ref, b = self.trajectory, self._reference, self._swing
-        traj.at_into(t, ref)                              # (2a) sole from the stance sole, (roll, pitch, 0)
-        rt.add_shift.unchecked(t - traj.t0_s, self._shift, ref)  # a retarget's shift (own buffers)
-        low_pass.unchecked(self._anchor, state.sole_centres[self.stance], self._anchor_alpha)
-        pos, rpy = self._sole_pos, self._sole_rpy
-        pos += self._anchor                               # the sole in G (the anchor low-passed: encoder noise)
-        rpy[2] = state.trunk_rpy[2]                       # the foot's yaw follows the trunk's
-        q_des = np.empty(5)
+        traj, b, ik = self.trajectory, self._swing, self.ik[self.side]
+        elapsed = t - traj.t0_s
+        sc.sole_target.unchecked(elapsed, self._record, traj.goal, self._shift, state.record, self._reference)  # (2a)
         if not b.has_prev:  # a new swing: from the leg as it stands, not from the last swing's landing
-            self.ik[self.side].seed(reading.joint_pos_rad[leg])
-        self.ik[self.side].solve_sole_in_g(pos, rpy, state.trunk_rot, q_des)  # (2b)
-        qd_des = (q_des - b.q_prev) * (1.0 / self.period_s) if b.has_prev else np.zeros(5)
-        b.q_prev[:] = q_des
-        b.has_prev = 1
-        pd = np.empty(5)
-        servo_torque.unchecked(self._servo_record(), ramp(t - traj.t0_s, self.servo.ramp_in_s), traj.phase(t), q_des,
-                               qd_des, reading.joint_pos_rad[leg], reading.joint_vel_rad_s[leg], pd)  # (2c)
-        tau[leg] += pd
-        self.last_pd[:] = pd
+            ik.seed(reading.joint_pos_rad[leg])
+        ik.solve_sole_in_g(self._sole_pos, self._sole_rpy, state.trunk_rot, self._q_des)  # (2b)
+        sc.servo_cycle.unchecked(elapsed, self._record, self._servo_record(), state.record, tau)  # (2c)
