@@ -16,12 +16,16 @@ the bounds are a max and a min (the same arithmetic, bit for bit, as the plain n
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import mujoco
+import numba
 import numpy as np
 from numpy.linalg import _umath_linalg
 
+from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.rotations import rpy_to_matrix
+from compliant_walk.controller.swing import native
 from compliant_walk.controller.swing.swing_ik import LegIK, NotAnalytic
 from compliant_walk.robot import require_id
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
@@ -38,6 +42,30 @@ MAX_STEP_RAD = 0.2    # the largest joint change of one iteration [rad]
 SEED_RAD = (0.0, -0.4, 0.8, -0.4, 0.0)
 _UP = np.array([0.0, 0.0, 1.0])
 _UP.flags.writeable = False
+
+
+class LegBuffers(NamedTuple):
+    """What :func:`cycle_solve` reads and writes of one leg's IK: its scratch MjData's rows (views
+    taken once, which MuJoCo writes), the leg's indices and ranges and the warm start."""
+
+    addresses: np.ndarray  # (2,) int64: the scratch mjModel's and mjData's addresses
+    qpos: np.ndarray       # (nq,) the scratch MjData's joint positions
+    qpos_adr: np.ndarray   # (5,) int64: the leg's five joints in qpos
+    dofs: np.ndarray       # (5,) int64: ... and in the Jacobians' columns
+    sole_pos: np.ndarray   # (3,) the sole centre site's position [m]
+    sole_rot: np.ndarray   # (3, 3) its orientation
+    jacp: np.ndarray       # (3, nv) scratch: the site's translational Jacobian
+    jacr: np.ndarray       # (3, nv) scratch: its rotational Jacobian
+    low: np.ndarray        # (5,) the joints' lower limits [rad]
+    high: np.ndarray       # (5,) their upper limits [rad]
+    q: np.ndarray          # (5,) the last solution, where the next solve starts [rad]
+    site: int              # the sole centre site's id
+
+
+_F8_1, _F8_2, _I8_1 = (numba.types.Array(t, n, "A") for t, n in ((numba.float64, 1), (numba.float64, 2),
+                                                                  (numba.int64, 1)))
+LEG_BUFFERS = numba.types.NamedTuple((_I8_1, _F8_1, _I8_1, _I8_1, _F8_1, _F8_2, _F8_2, _F8_2, _F8_1, _F8_1, _F8_1,
+                                      numba.int64), LegBuffers)
 
 
 class DifferentialLegIK:
@@ -65,6 +93,10 @@ class DifferentialLegIK:
         # views of the scratch MjData's rows, taken once (each attribute read builds a new view)
         self._qpos = self.data.qpos
         self._sole_pos, self._sole_rot = self.data.site_xpos[self.site], self.data.site_xmat[self.site].reshape(3, 3)
+        self._compiled = native.AVAILABLE  # solve_sole_in_g in one kernel (cycle_solve), else in numpy
+        self._buffers = LegBuffers(np.array([model._address, self.data._address], dtype=np.int64), self._qpos,
+                                   self._qpos_adr.astype(np.int64), self._dofs.astype(np.int64), self._sole_pos,
+                                   self._sole_rot, self._jacp, self._jacr, self._low, self._high, self.q, self.site)
         trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, robot.trunk_body)
         mujoco.mj_kinematics(model, self.data)
         zero = self.data.site_xpos[self.site].copy()
@@ -133,9 +165,80 @@ class DifferentialLegIK:
                         q: np.ndarray) -> None:
         """As ``LegIK.solve_sole_in_g``: ``q`` (5,) for the sole centre at ``sole_g`` [m] with
         the roll and pitch of Rz(yaw) Ry(pitch) Rx(roll), both in G, given the trunk orientation in G."""
+        if self._compiled:
+            if not cycle_solve.unchecked(self._buffers, sole_g, roll_pitch_yaw, trunk_rot, q):
+                raise np.linalg.LinAlgError("Singular matrix")
+            return
         foot_t = trunk_rot.T @ rpy_to_matrix(*roll_pitch_yaw[:3].tolist())
         self._iterate(trunk_rot.T @ sole_g, foot_t, trunk_rot[2], CYCLE_TOLERANCE, CYCLE_ITERATIONS)
         q[:] = self.q
+
+
+if native.AVAILABLE:
+    @kernel("b1(leg, f8[:], f8[:], f8[:, :], f8[:])", writes=("leg", "q_out"), records={"leg": LEG_BUFFERS})
+    def cycle_solve(leg, sole_g, roll_pitch_yaw, trunk_rot, q_out):
+        """:meth:`DifferentialLegIK.solve_sole_in_g` (CYCLE_TOLERANCE, CYCLE_ITERATIONS) as one
+        kernel, its arithmetic :meth:`DifferentialLegIK._iterate`'s step for step: MuJoCo's
+        kinematics and Jacobian on the scratch MjData of ``leg`` (:class:`LegBuffers`), numpy's
+        BLAS and LAPACK calls for the products and the solve (native.py), so its ``q`` (the warm
+        start, updated) and ``q_out`` get the same bits. False where the solve failed."""
+        model, data, qpos, qpos_adr, dofs, q = leg.addresses[0], leg.addresses[1], leg.qpos, leg.qpos_adr, leg.dofs, leg.q
+        sole_pos, sole_rot, jacp, jacr, low, high, site = (leg.sole_pos, leg.sole_rot, leg.jacp, leg.jacr, leg.low,
+                                                           leg.high, leg.site)
+        foot_t, target, up_in_foot, u = np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3)
+        native.matmat(trunk_rot.T, rpy_to_matrix(roll_pitch_yaw[0], roll_pitch_yaw[1], roll_pitch_yaw[2]), foot_t)
+        native.matvec(trunk_rot.T, sole_g, target)
+        up = trunk_rot[2]
+        native.matvec(foot_t.T, up, up_in_foot)
+        project = np.empty((3, 3))  # I - up up^T
+        for i in range(3):
+            for j in range(3):
+                project[i, j] = (1.0 if i == j else 0.0) - up[i] * up[j]
+        x, y, z = up[0], up[1], up[2]
+        n = dofs.shape[0]
+        error, jac, jac_r, normal = np.empty(6), np.empty((6, n)), np.empty((3, n)), np.empty((6, 6))
+        solution, step = np.empty(6), np.empty(n)
+        for _ in range(CYCLE_ITERATIONS):
+            for k in range(n):
+                qpos[qpos_adr[k]] = q[k]
+            native.kinematics(model, data)
+            for i in range(3):
+                error[i] = target[i] - sole_pos[i]
+            native.matvec(sole_rot, up_in_foot, u)
+            error[3], error[4], error[5] = u[1] * z - u[2] * y, u[2] * x - u[0] * z, u[0] * y - u[1] * x
+            if native.dot(error, error) < CYCLE_TOLERANCE:
+                break
+            native.site_jacobian(model, data, jacp, jacr, site)
+            for i in range(3):
+                for k in range(n):
+                    jac[i, k] = jacp[i, dofs[k]]
+                    jac_r[i, k] = jacr[i, dofs[k]]
+            native.matmat(project, jac_r, jac[3:])
+            native.matmat(jac, jac.T, normal)
+            for i in range(6):
+                for j in range(6):
+                    normal[i, j] = normal[i, j] + (DAMPING if i == j else 0.0)
+            native.solve(normal, error, solution)
+            native.matvec(jac.T, solution, step)
+            total, largest = 0.0, 0.0
+            for k in range(n):
+                total += step[k]
+                largest = max(largest, abs(step[k]))
+            if math.isnan(total):
+                return False
+            if largest > MAX_STEP_RAD:
+                scale = MAX_STEP_RAD / largest
+                for k in range(n):
+                    step[k] *= scale
+            for k in range(n):  # np.maximum, then np.minimum (nan kept)
+                v = q[k] + step[k]
+                v = v if (v >= low[k] or v != v) else low[k]
+                q[k] = v if (v <= high[k] or v != v) else high[k]
+            if largest < MIN_STEP_RAD:
+                break
+        for k in range(n):
+            q_out[k] = q[k]
+        return True
 
 
 def leg_ik(model: mujoco.MjModel, side: str, robot: RobotNames = TAEMU_NAMES):
