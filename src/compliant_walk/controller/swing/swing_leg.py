@@ -89,6 +89,7 @@ class SwingLeg:
         self._shift = rt.new_shift()  # a retarget's (retarget.SHIFT)
         self.last_pd = b.pd  # the swing PD of the last swing cycle [N m] (faded out after touchdown)
         self._q_des = b.q_des  # a view: the differential IK's targets [rad]
+        self._has_prev = self._record["has_prev"]  # (1,) a view: read by index, not as a record attribute (us each)
         # per leg: the closed-form IK's hip in the trunk and sole in the foot [m] (None: the differential IK)
         self._geometry = [(ik.hip_in_trunk_m, ik.sole_in_foot_m) if isinstance(ik, LegIK) else None for ik in self.ik]
         b.alpha, b.period, b.ramp_in = self._anchor_alpha, control_period_s, cfg.swing.pd_ramp_s
@@ -294,10 +295,10 @@ class SwingLeg:
     def _swing_steps(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading, leg: slice) -> None:
         """(2a)-(2c) as swing_cycle does them, for a leg whose IK is not the closed-form kernel's
         (without a slow actuator's feedforward, which needs the closed-form IK: the servo's PD alone)."""
-        traj, b, ik = self.trajectory, self._swing, self.ik[self.side]
+        traj, ik = self.trajectory, self.ik[self.side]
         elapsed = t - traj.t0_s
         sc.sole_target.unchecked(elapsed, self._record, traj.goal, self._shift, state.record, self._reference)  # (2a)
-        if not b.has_prev:  # a new swing: from the leg as it stands, not from the last swing's landing
+        if not self._has_prev[0]:  # a new swing: from the leg as it stands, not from the last swing's landing
             ik.seed(reading.joint_pos_rad[leg])
         ik.solve_sole_in_g(self._sole_pos, self._sole_rpy, state.trunk_rot, self._q_des)  # (2b)
         sc.servo_cycle.unchecked(elapsed, self._record, self._servo_record(), state.record, tau)  # (2c)
