@@ -59,13 +59,15 @@ class LegBuffers(NamedTuple):
     low: np.ndarray        # (5,) the joints' lower limits [rad]
     high: np.ndarray       # (5,) their upper limits [rad]
     q: np.ndarray          # (5,) the last solution, where the next solve starts [rad]
+    posed: np.ndarray      # (1,) int64: 1 while the scratch MjData's kinematics are those of q (a solve that
+                           # stopped on its tolerance), so the next solve's first mj_kinematics is skipped
     site: int              # the sole centre site's id
 
 
 _F8_1, _F8_2, _I8_1 = (numba.types.Array(t, n, "A") for t, n in ((numba.float64, 1), (numba.float64, 2),
                                                                   (numba.int64, 1)))
 LEG_BUFFERS = numba.types.NamedTuple((_I8_1, _F8_1, _I8_1, _I8_1, _F8_1, _F8_2, _F8_2, _F8_2, _F8_1, _F8_1, _F8_1,
-                                      numba.int64), LegBuffers)
+                                      _I8_1, numba.int64), LegBuffers)
 
 
 class DifferentialLegIK:
@@ -96,7 +98,8 @@ class DifferentialLegIK:
         self._compiled = native.AVAILABLE  # solve_sole_in_g in one kernel (cycle_solve), else in numpy
         self._buffers = LegBuffers(np.array([model._address, self.data._address], dtype=np.int64), self._qpos,
                                    self._qpos_adr.astype(np.int64), self._dofs.astype(np.int64), self._sole_pos,
-                                   self._sole_rot, self._jacp, self._jacr, self._low, self._high, self.q, self.site)
+                                   self._sole_rot, self._jacp, self._jacr, self._low, self._high, self.q,
+                                   np.zeros(1, dtype=np.int64), self.site)
         trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, robot.trunk_body)
         mujoco.mj_kinematics(model, self.data)
         zero = self.data.site_xpos[self.site].copy()
@@ -119,6 +122,7 @@ class DifferentialLegIK:
                  tolerance: float, iterations: int) -> None:
         """:meth:`sole_angles` into ``self.q``, the solution the next call starts from."""
         m, d, q = self.model, self.data, self.q
+        self._buffers.posed[0] = 0  # the scratch MjData posed here
         target = np.asarray(sole_in_trunk_m, dtype=float)
         up = np.asarray(vertical_in_trunk, dtype=float)
         up_in_foot = np.asarray(foot_rot_in_trunk, dtype=float).T @ up  # the vertical, desired foot frame
@@ -160,6 +164,7 @@ class DifferentialLegIK:
         """Start the next solve from ``q`` (5,) [rad] (clipped to the joint ranges): at lift-off the
         leg's measured angles, the solution of the sole's pose there."""
         np.clip(q, self.range[:, 0], self.range[:, 1], out=self.q)
+        self._buffers.posed[0] = 0
 
     def solve_sole_in_g(self, sole_g: np.ndarray, roll_pitch_yaw: np.ndarray, trunk_rot: np.ndarray,
                         q: np.ndarray) -> None:
@@ -198,15 +203,19 @@ if native.AVAILABLE:
         n = dofs.shape[0]
         error, jac, jac_r, normal = np.empty(6), np.empty((6, n)), np.empty((3, n)), np.empty((6, 6))
         solution, step = np.empty(6), np.empty(n)
-        for _ in range(CYCLE_ITERATIONS):
-            for k in range(n):
-                qpos[qpos_adr[k]] = q[k]
-            native.kinematics(model, data)
+        posed = leg.posed
+        for iteration in range(CYCLE_ITERATIONS):
+            if iteration > 0 or posed[0] == 0:  # else qpos holds q and MuJoCo's kinematics are its already
+                for k in range(n):
+                    qpos[qpos_adr[k]] = q[k]
+                native.kinematics(model, data)
+            posed[0] = 0
             for i in range(3):
                 error[i] = target[i] - sole_pos[i]
             native.matvec(sole_rot, up_in_foot, u)
             error[3], error[4], error[5] = u[1] * z - u[2] * y, u[2] * x - u[0] * z, u[0] * y - u[1] * x
             if native.dot(error, error) < CYCLE_TOLERANCE:
+                posed[0] = 1
                 break
             native.site_jacobian(model, data, jacp, jacr, site)
             for i in range(3):

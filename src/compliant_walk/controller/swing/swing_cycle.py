@@ -61,6 +61,8 @@ SWING = record_dtype(
     ("feedforward", "f8", N_JOINTS),  # M_held qdd_plan + D_ref qd_des [N m], in ``pd``
 )
 LEG_SIZE = 6  # joints per leg in the (12,) torques (names.LEG)
+# lift_off's ``scalars``, in order
+LIFT_OFF = ("yaw_start", "yaw_goal", "climb", "duration", "lift", "horizontal", "stance", "first_joint")
 
 
 @kernel("void(f8, swing, sole, servo, f8[:], f8[:, :], f8)", writes=("swing", "scratch"),
@@ -217,3 +219,24 @@ def servo_cycle(elapsed_s, swing, servo, state, tau):
                  k.joint_vel[first_joint:first_joint + N_JOINTS], pd)
     for j in range(N_JOINTS):
         tau[first_joint + j] += pd[j]
+
+
+@kernel("void(swing, f8[:], f8[:], f8[:], f8[:], f8[:])", writes=("swing",), records={"swing": SWING})
+def lift_off(swing, scalars, start, goal, roll_pitch, leg):
+    """A new swing's fields of ``swing`` (:data:`SWING`) in one call: ``scalars`` those named in
+    :data:`LIFT_OFF`, in order (``stance`` and ``first_joint`` as whole numbers); ``start``,
+    ``goal`` (3,) [m], ``roll_pitch`` (2,) [rad]; ``leg`` the closed-form IK's thigh, shank, reach
+    [m], hip (3) and sole (3) [m] (empty for a leg the differential IK solves: left as they are);
+    ``has_prev`` cleared."""
+    b = swing[0]
+    b.yaw_start, b.yaw_goal, b.climb = scalars[0], scalars[1], scalars[2]
+    b.duration, b.lift, b.horizontal = scalars[3], scalars[4], scalars[5]
+    b.stance, b.first_joint = int(scalars[6]), int(scalars[7])
+    for i in range(3):
+        b.start[i], b.goal[i] = start[i], goal[i]
+    b.roll_pitch[0], b.roll_pitch[1] = roll_pitch[0], roll_pitch[1]
+    if leg.shape[0] > 0:
+        b.thigh, b.shank, b.reach = leg[0], leg[1], leg[2]
+        for i in range(3):
+            b.hip[i], b.sole[i] = leg[3 + i], leg[6 + i]
+    b.has_prev = 0

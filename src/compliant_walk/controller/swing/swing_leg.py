@@ -92,6 +92,9 @@ class SwingLeg:
         self._has_prev = self._record["has_prev"]  # (1,) a view: read by index, not as a record attribute (us each)
         # per leg: the closed-form IK's hip in the trunk and sole in the foot [m] (None: the differential IK)
         self._geometry = [(ik.hip_in_trunk_m, ik.sole_in_foot_m) if isinstance(ik, LegIK) else None for ik in self.ik]
+        # ... as swing_cycle.lift_off takes them: thigh, shank, reach, hip (3), sole (3) [m] (empty: the differential IK)
+        self._leg_geometry = [np.array([ik.thigh_m, ik.shank_m, ik.max_reach_m, *ik.hip_in_trunk_m, *ik.sole_in_foot_m])
+                              if isinstance(ik, LegIK) else np.empty(0) for ik in self.ik]
         b.alpha, b.period, b.ramp_in = self._anchor_alpha, control_period_s, cfg.swing.pd_ramp_s
         b.predict = 1 if predict_anchor else 0
         if drive_yaw and not all(isinstance(ik, LegIK) and ik.yaw_through_hip for ik in self.ik):
@@ -115,25 +118,18 @@ class SwingLeg:
         hip yaw is driven; the foot turns the shorter way to it)."""
         roll, pitch, yaw = matrix_to_rpy(swing_foot_rot)
         turn = goal_yaw_rad - yaw
-        b = self._swing
-        b.yaw_start, b.yaw_goal = yaw, yaw + np.arctan2(np.sin(turn), np.cos(turn))
         start = state.sole_centres[swing] - state.sole_centres[stance]
         goal, climb_m = self.start_goal(start, goal_rel_stance)
-        b.climb = climb_m
-        self.trajectory = SwingTrajectory(
+        self.trajectory = traj = SwingTrajectory(
             t0_s=t, duration_s=duration_s, start=start, goal=goal, lift_height_m=self.lift_height_m,
             horizontal_fraction=self.config.swing.horizontal_fraction, start_roll_pitch=np.array([roll, pitch]),
             climb_clearance_m=climb_m)
         self.side, self.stance = swing, stance
-        traj, ik = self.trajectory, self.ik[swing]  # swing_cycle's fields of this swing
-        b.stance, b.first_joint = int(stance), self._first_joint[swing]
-        b.duration, b.lift, b.horizontal = traj.duration_s, traj.lift_height_m, traj.horizontal_fraction
-        if isinstance(ik, LegIK):
-            b.thigh, b.shank, b.reach = ik.thigh_m, ik.shank_m, ik.max_reach_m
-            b.hip, b.sole = self._geometry[swing]
-        b.start, b.goal, b.roll_pitch = traj.start, traj.goal, traj.start_roll_pitch
+        scalars = (yaw, yaw + np.arctan2(np.sin(turn), np.cos(turn)), climb_m, traj.duration_s,  # sc.LIFT_OFF
+                   traj.lift_height_m, traj.horizontal_fraction, int(stance), self._first_joint[swing])
+        sc.lift_off.unchecked(self._record, np.array(scalars, dtype=float), traj.start, traj.goal,
+                              traj.start_roll_pitch, self._leg_geometry[swing])  # swing_cycle's fields of this swing
         rt.clear_shift(self._shift)
-        b.has_prev = 0
         self.observer.reset()
         self.lowered_m = self.reached_m = 0.0
         self._servo_now = None
