@@ -31,6 +31,12 @@ def test_bench_writes_every_field_of_the_budget(tmp_path, capsys):
     ratio = bench["ratio_controller_to_mj_step"]
     assert math.isfinite(ratio) and ratio > 0
     assert f"ratio controller / mj_step (medians): {ratio:.2f}" in table
+    tail = bench["ratio_p99_to_mj_step"]
+    assert tail == bench["controller_us"]["p99"] / bench["mj_step_us"] and tail >= ratio
+    assert f"ratio controller p99 / mj_step:       {tail:.2f}" in table
+    phases = bench["controller_by_phase_us"]  # one step: double and single support, and each phase's first cycle
+    for phase in ("double_support", "single_support", "first_cycle_of_phase"):
+        assert math.isfinite(phases[phase]["median"]) and phases[phase]["median"] > 0, phase
     # each budget judges the number the JSON reports, by its own limit
     for name, path, limit, op in BUDGETS:
         value = bench

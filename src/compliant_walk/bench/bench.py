@@ -17,6 +17,7 @@ import numpy as np
 from compliant_walk.bench.solvers import compare_solvers, recorder
 from compliant_walk.bench.tsid_peer import measure_peer_cost
 from compliant_walk.controller.controller import CompliantWalkController
+from compliant_walk.controller.interface.enums import Support
 from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
 from compliant_walk.scenarios.transforms import without_smooth_allocation
@@ -36,6 +37,7 @@ BUDGETS = (
     # the cost budgets the controller is held to
     ("ratio controller / mj_step <= 2.2", ("ratio_controller_to_mj_step",), 2.2, "<="),
     ("controller <= 0.35 x the TSID peer's cost", ("ratio_controller_to_peer",), 0.35, "<="),
+    ("ratio controller p99 / mj_step <= 4", ("ratio_p99_to_mj_step",), 4.0, "<="),
 )
 
 
@@ -44,6 +46,17 @@ def _stats(values: np.ndarray) -> dict[str, float]:
     if values.size == 0:
         return {"median": float("nan"), "p99": float("nan"), "max": float("nan")}
     return {"median": float(np.median(values)), "p99": float(np.percentile(values, 99)), "max": float(values.max())}
+
+
+def by_phase(log) -> dict[str, dict[str, float]]:
+    """The controller's cost per cycle [us] in double and in single support, and in the first
+    cycle of each phase (where a phase's set-up runs: planning, a swing's lift-off)."""
+    times = np.asarray(log["controller_time_us"], dtype=float)
+    support = np.asarray(log["support"])
+    first = np.r_[True, support[1:] != support[:-1]] if support.size else np.zeros(0, bool)
+    return {"double_support": _stats(times[support == Support.DOUBLE]),
+            "single_support": _stats(times[support != Support.DOUBLE]),
+            "first_cycle_of_phase": _stats(times[first])}
 
 
 def machine() -> dict[str, Any]:
@@ -118,6 +131,8 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
         "controller_blocks_us": {name: _stats(block_us[:, i]) for i, name in enumerate(blocks)},
         "mj_step_us": mj_step,
         "ratio_controller_to_mj_step": controller["median"] / mj_step if mj_step > 0 else None,
+        "ratio_p99_to_mj_step": controller["p99"] / mj_step if mj_step > 0 else None,
+        "controller_by_phase_us": by_phase(log),
         "real_time_factor": result.sim_time / result.wall_time_s if result.wall_time_s > 0 else None,
         "torque_jump_max": _jump(log),
         "torque_max": float(np.abs(log["tau_desired"]).max()),
@@ -165,8 +180,13 @@ def format_table(bench: dict[str, Any]) -> str:
     lines.append(f"{'controller (total)':24s}{c['median']:10.1f}{c['p99']:10.1f}{c['max']:10.1f}")
     for name, s in bench["controller_blocks_us"].items():
         lines.append(f"{'  ' + name:24s}{s['median']:10.1f}{s['p99']:10.1f}{s['max']:10.1f}")
+    labels = {"double_support": "double support", "single_support": "single support",
+              "first_cycle_of_phase": "a phase's first cycle"}
+    for name, s in bench["controller_by_phase_us"].items():
+        lines.append(f"{'  ' + labels[name]:24s}{s['median']:10.1f}{s['p99']:10.1f}{s['max']:10.1f}")
     lines.append(f"{'mj_step (physics)':24s}{bench['mj_step_us']:10.1f}")
     lines += ["", f"ratio controller / mj_step (medians): {bench['ratio_controller_to_mj_step']:.2f}",
+              f"ratio controller p99 / mj_step:       {bench['ratio_p99_to_mj_step']:.2f}",
               f"real-time factor (closed loop):       {bench['real_time_factor']:.1f}",
               f"largest desired-torque jump:          {bench['torque_jump_max']:.2f} N m per cycle "
               f"({100 * bench['torque_jump_fraction']:.1f} % of the largest torque, {bench['torque_max']:.0f} N m)",
