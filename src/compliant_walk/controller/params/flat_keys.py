@@ -92,4 +92,5 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "actuator_torque_delay_s": ("actuator", "torque_delay_s"),
     "actuator_phase_margin_deg": ("actuator", "phase_margin_deg"),
     "actuator_coupled_budget": ("actuator", "coupled_budget"),
+    "actuator_decoupled_servo": ("actuator", "decoupled_servo"),
 }

@@ -1,7 +1,7 @@
 """The controller on an assumed slow actuator: each light loop within its budget, the rest fed forward.
 
 Told a non-ideal actuator (:class:`ActuatorParams`), the blocks change in five ways (six with
-``coupled_budget``), each from
+``coupled_budget`` or ``decoupled_servo``), each from
 the controller's own M(q) and the assumed loop delay T (loop_budget.loop_delay_s); with the
 ideal actuator (the default) none applies and the torques are bit for bit as without them.
 
@@ -27,6 +27,11 @@ ideal actuator (the default) none applies and the torques are bit for bit as wit
    (loop_inertias.coupled_mode): budgeted joint by joint, the swing hip pitch and knee moving
    against each other cross over 1.43 x higher than either (about 22 Hz, where the plants with
    more delay than assumed oscillated); each joint's crossover is lowered by its share of that mode.
+7. **With ``decoupled_servo``, the swing servo is decoupled** instead (:func:`_decoupled`): each
+   joint's PD is an acceleration on its own budgeted inertia, and the leg's torques are those
+   accelerations through the leg's inertia on one foot. Every mode then crosses over where its
+   joints were budgeted to, and none is lowered (the in-phase swing of hip and knee, at 0.59 x
+   its joints' loop gain joint by joint, is raised to 1).
 
 Measured (README, "Hydraulic-like actuator"): at 20 Hz + 4 + 4 ms the dynamic gait went from
 falling in its first swing to walking; each of the five was needed.
@@ -104,6 +109,16 @@ def _coupled_budget(budget, inverse: np.ndarray, damping: np.ndarray, delay_s: f
                                margin_rad=margin)
 
 
+def _decoupled(inverse: np.ndarray, left: np.ndarray, on_error: np.ndarray) -> dict:
+    """The swing servo's damping fields (joint_servo.SwingServo) decoupled: ``coupling = W^-1 diag(W_jj)``
+    with ``W`` the swing joints' free inverse inertia, so that ``W tau = diag(W_jj) p``: each joint
+    accelerates by its own PD ``p_j`` over its own inertia ``1 / W_jj``, as budgeted, and no mode crosses
+    over faster. Eq. (6)'s D left on the joints (``left``) is all given back outside the map, and its part
+    the budget keeps (``on_error``) damps the rate error inside it."""
+    return {"coupling": np.linalg.solve(inverse, np.diag(np.diag(inverse))), "error_damping": on_error,
+            "relief": left.copy(), "ref_damping": np.zeros_like(left)}
+
+
 def design_loop(model: mujoco.MjModel, names, cfg, period_s: float, iks, step_width_m: float, servo) -> LoopDesign:
     """The blocks' gains within the loop budget of ``cfg.actuator`` (module docstring), from the
     controller's M(q) in the plan's standing pose (loop_inertias.stance_qpos, the leg IKs ``iks``)
@@ -124,9 +139,12 @@ def design_loop(model: mujoco.MjModel, names, cfg, period_s: float, iks, step_wi
     soften_to = np.minimum(1.0, nominal * np.divide(kp, budget.kp, out=np.ones(5), where=budget.kp > 0.0))
     feedforward = np.stack([held[LEG_JOINTS, LEG_JOINTS], held[RIGHT_LEG, RIGHT_LEG]])
     ref_damping = np.maximum(0.0, damping - relief[LEG_JOINTS] - budget.relief)
-    budgeted = dataclasses.replace(servo, kp=budget.kp, kd=budget.kd, relief=budget.relief, soften_to=soften_to,
-                                   inertia=feedforward, ref_damping=ref_damping,
-                                   reaction=hip_reaction_map(model, names, qpos))
+    damped = {"relief": budget.relief, "ref_damping": ref_damping}
+    if cfg.actuator.decoupled_servo:  # 7. every coupled mode where its joints were budgeted
+        damped = _decoupled(single_support_inverse_inertia(model, names, qpos, stance=1)[
+            np.ix_(dofs[LEG_JOINTS], dofs[LEG_JOINTS])], damping - relief[LEG_JOINTS], ref_damping)
+    budgeted = dataclasses.replace(servo, kp=budget.kp, kd=budget.kd, soften_to=soften_to, inertia=feedforward,
+                                   reaction=hip_reaction_map(model, names, qpos), **damped)
     hips = free[[7, 8]]  # the right (stance) hip's roll and pitch
     trunk_kp, trunk_kd = budget_pd(float(hips.min()), cfg.torques.base_kp_nm_rad, cfg.torques.base_kd_nms_rad,
                                    delay, margin, lead_max_rad=TRUNK_LEAD_RAD)

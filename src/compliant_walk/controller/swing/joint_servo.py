@@ -32,6 +32,10 @@ SERVO = record_dtype(
     ("inertia", "f8", (2, N_JOINTS, N_JOINTS)),   # each swing leg's block of M, the trunk held [kg m^2]
     ("ref_damping", "f8", N_JOINTS),              # eq. (6)'s D left on each joint, also on the reference rate [N m s/rad]
     ("reaction", "f8", (2, 2, 2)),                # a swing hip's (roll, pitch) torque to the stance hip's that cancels it
+    # the decoupled servo (controller/params/loop_design.py; 0: each joint's PD its own torque)
+    ("decoupled", "i8"),                          # 1: the joints' PD torques go through ``coupling``
+    ("coupling", "f8", (N_JOINTS, N_JOINTS)),     # M_free diag(1 / M_free^-1_jj): each joint's PD to the leg's torques
+    ("error_damping", "f8", N_JOINTS),            # eq. (6)'s D left on each joint, on the rate error [N m s/rad]
 )
 
 
@@ -56,6 +60,11 @@ class SwingServo:
     inertia: np.ndarray | None = None
     ref_damping: np.ndarray | None = None
     reaction: np.ndarray | None = None
+    #: the decoupled servo (controller/params/loop_design.py; None: none): (5, 5) the map of each joint's
+    #: PD torque (on its own inertia) to the leg's torques, and (5,) eq. (6)'s D left on each joint, which
+    #: then damps the rate error inside the map (the servo's ``relief`` gives all of it back)
+    coupling: np.ndarray | None = None
+    error_damping: np.ndarray | None = None
     record: np.recarray = field(init=False, repr=False, compare=False)  # the fields above, for servo_torque
 
     def __post_init__(self) -> None:
@@ -74,6 +83,11 @@ class SwingServo:
             if shapes != ((2, N_JOINTS, N_JOINTS), (N_JOINTS,), (2, 2, 2)):
                 raise ValueError("SwingServo.inertia, ref_damping and reaction come together, of shapes (2, 5, 5), "
                                  f"(5,) and (2, 2, 2); got {shapes}")
+        if (self.coupling is None) != (self.error_damping is None) or (
+                self.coupling is not None and (np.shape(self.coupling), np.shape(self.error_damping))
+                != ((N_JOINTS, N_JOINTS), (N_JOINTS,))):
+            raise ValueError("SwingServo.coupling and error_damping come together, of shapes (5, 5) and (5,); got "
+                             f"{np.shape(self.coupling)} and {np.shape(self.error_damping)}")
         record = new_record(SERVO)
         r = record[0]
         r.kp, r.kd, r.soften_from, r.leg_scale, r.ankle_scale = (self.kp, self.kd, self.soften_from, self.leg_scale,
@@ -81,6 +95,8 @@ class SwingServo:
         r.relief, r.soften_to = self.relief, self.soften_to
         if self.inertia is not None:
             r.feedforward, r.inertia, r.ref_damping, r.reaction = 1, self.inertia, self.ref_damping, self.reaction
+        if self.coupling is not None:
+            r.decoupled, r.coupling, r.error_damping = 1, self.coupling, self.error_damping
         record.flags.writeable = False
         object.__setattr__(self, "record", record)
 
@@ -103,7 +119,8 @@ def servo_torque(servo, ramp_in, swing_phase, q_des, qd_des, q, qd, out):
     rates [rad/s], swing phase in [0, 1]; ``servo``: :attr:`SwingServo.record`), the scale being the
     lift-off ramp ``ramp_in`` times the softening: after ``soften_from`` of the swing the hip and knee
     gains fall linearly to their ``soften_to`` (``leg_scale`` for the hip and knee, ``ankle_scale`` for the
-    ankles, unless budgeted); plus ``relief qd``, unscaled."""
+    ankles, unless budgeted); plus ``relief qd``, unscaled. Decoupled (``decoupled``), each joint's PD
+    and ``error_damping (qd_d - qd)`` go to the leg's torques through ``coupling``."""
     g = servo[0]
     kp, kd, soften_from, soften_to, relief = g.kp, g.kd, g.soften_from, g.soften_to, g.relief
     w = 0.0
@@ -112,5 +129,13 @@ def servo_torque(servo, ramp_in, swing_phase, q_des, qd_des, q, qd, out):
     for j in range(N_JOINTS):
         soften = 1.0 + w * (soften_to[j] - 1.0)
         out[j] = ramp_in * soften * (kp[j] * (q_des[j] - q[j]) + kd[j] * (qd_des[j] - qd[j]))
+    if g.decoupled != 0:
+        c, d = g.coupling, g.error_damping
+        p0, p1, p2 = out[0] + d[0] * (qd_des[0] - qd[0]), out[1] + d[1] * (qd_des[1] - qd[1]), \
+            out[2] + d[2] * (qd_des[2] - qd[2])
+        p3, p4 = out[3] + d[3] * (qd_des[3] - qd[3]), out[4] + d[4] * (qd_des[4] - qd[4])
+        for j in range(N_JOINTS):
+            out[j] = c[j, 0] * p0 + c[j, 1] * p1 + c[j, 2] * p2 + c[j, 3] * p3 + c[j, 4] * p4
+    for j in range(N_JOINTS):
         if relief[j] != 0.0:
             out[j] += relief[j] * qd[j]
