@@ -21,11 +21,12 @@ STEPS = 4
 CORNER = {"torque_bandwidth_hz": 20.0, "sensor_delay_s": 0.004, "torque_delay_s": 0.004}
 
 
-def walk(name: str, steps: int, bandwidth_hz: float, sensor_delay_s: float, torque_delay_s: float):
-    """``name`` cut to ``steps`` on the corner plant, the controller assuming the actuator given."""
+def walk(name: str, steps: int, bandwidth_hz: float, sensor_delay_s: float, torque_delay_s: float, **flat):
+    """``name`` cut to ``steps`` on the corner plant, the controller assuming the actuator given
+    (``flat``: more controller keys)."""
     base = load_scenario(name).with_steps(steps)
     controller = base.controller.with_flat(actuator_bandwidth_hz=bandwidth_hz, actuator_sensor_delay_s=sensor_delay_s,
-                                           actuator_torque_delay_s=torque_delay_s)
+                                           actuator_torque_delay_s=torque_delay_s, **flat)
     scenario = dataclasses.replace(base, plant=dataclasses.replace(base.plant, **CORNER), controller=controller)
     result = simulate(scenario)
     assert result.error is None, f"the run crashed: {result.error}"
@@ -60,6 +61,20 @@ def test_the_dynamic_gait_walks_eight_steps_on_the_hydraulic_corner_when_told_th
         assert not result.fell and result.steps_completed == 8, (result.fall_time, result.steps_completed)
     else:  # the swing's hip and knee oscillate at 12-16 Hz and the robot falls in its first two steps
         assert result.fell and result.steps_completed <= 1, (result.fall_time, result.steps_completed)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("decoupled", "walks"), [(True, True), (False, False)], ids=["decoupled", "joint-by-joint"])
+def test_the_dynamic_gait_told_half_the_corners_delay_walks_with_the_swing_servo_decoupled(decoupled, walks):
+    """Told 40 Hz with 2 + 2 ms (a 9 ms loop assumed, against the corner's 17 ms): budgeted joint by
+    joint, the swing's hip pitch and knee moving against each other cross over 1.4 x higher than
+    either, and the walk falls in its 4th step; with the servo decoupled (params/loop_design.py, 7.)
+    every mode crosses over where it was budgeted to and the walk goes on for 8 steps."""
+    result = walk("dynamic", 8, 40.0, 0.002, 0.002, actuator_decoupled_servo=decoupled)
+    if walks:
+        assert not result.fell and result.steps_completed == 8, (result.fall_time, result.steps_completed)
+    else:
+        assert result.fell and result.steps_completed <= 4, (result.fall_time, result.steps_completed)
 
 
 @pytest.mark.parametrize("name", ["level-hydraulic", "dynamic-hydraulic"])

@@ -122,7 +122,8 @@ def test_an_assumed_hydraulic_actuator_keeps_every_swing_loop_at_the_margin_and_
         assert damping_limit(held[j], delay, margin) == pytest.approx(d - relief[j], abs=1e-9)
     scale = servo.kp / np.array(cfg.swing.kp)
     for j in range(5):
-        damped = servo.kd[j] + d - relief[j + 1] - servo.relief[j]
+        damped = servo.kd[j] + servo.error_damping[j]  # the decoupled servo's (loop_design.py, 7.) ...
+        assert servo.relief[j] == pytest.approx(d - relief[j + 1], abs=1e-12)  # ... all of D left given back
         if scale[j] < 1.0:
             assert phase_margin_rad(free[j + 1], servo.kp[j], damped, delay) == pytest.approx(margin, abs=1e-6)
     assert scale[3] < 0.2 and scale[4] < 0.4 and (scale < 1.0).all()

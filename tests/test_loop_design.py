@@ -85,7 +85,8 @@ def test_the_swing_hip_pitch_and_knee_budgeted_alone_share_a_mode_crossing_over_
     model, qpos = standing
     dofs = joint_dofs(model, TAEMU_NAMES)[1:6]
     inverse = single_support_inverse_inertia(model, TAEMU_NAMES, qpos, stance=1)[np.ix_(dofs, dofs)]
-    alone, coupled = _design(standing), _design(standing, actuator_coupled_budget=True)
+    alone = _design(standing, actuator_decoupled_servo=False)
+    coupled = _design(standing, actuator_coupled_budget=True, actuator_decoupled_servo=False)
     damping = default_config("dynamic").torques.joint_damping_nms_rad
 
     def mode(servo, w=None):
@@ -99,6 +100,26 @@ def test_the_swing_hip_pitch_and_knee_budgeted_alone_share_a_mode_crossing_over_
     (value, _), _ = mode(coupled, w)
     assert value <= 1.05
     assert coupled.kp[1] < alone.kp[1] and coupled.kp[2] < alone.kp[2]
+
+
+def test_the_decoupled_servo_moves_each_swing_joint_by_its_own_pd_over_its_own_inertia(standing):
+    """On one foot the leg's accelerations are ``W tau`` (W its free inverse inertia); the decoupled
+    servo's map C makes them ``W C p = diag(W_jj) p`` (within 1e-9): each joint accelerates by its own
+    PD over its budgeted inertia ``1 / W_jj``, so every coupled mode's loop gain is 1 (within 1e-9),
+    the hip pitch and knee's anti-phase mode, over 1.3 joint by joint, included. Eq. (6)'s D left on
+    the joints is all given back outside the map and damps the rate error inside it."""
+    model, qpos = standing
+    dofs = joint_dofs(model, TAEMU_NAMES)[1:6]
+    inverse = single_support_inverse_inertia(model, TAEMU_NAMES, qpos, stance=1)[np.ix_(dofs, dofs)]
+    servo, alone = _design(standing), _design(standing, actuator_decoupled_servo=False)
+    np.testing.assert_allclose(inverse @ servo.coupling, np.diag(np.diag(inverse)), atol=1e-9)
+    total = servo.kd + servo.error_damping  # each joint's damping as budgeted [N m s/rad]
+    np.testing.assert_allclose(total, alone.kd + servo.relief - alone.relief, atol=1e-9)
+    w = np.array([crossover_rad_s(1.0 / inverse[j, j], servo.kp[j], total[j]) for j in range(5)])
+    gains = np.hypot(servo.kp, w * total)
+    loop = (inverse @ servo.coupling) * (gains / w ** 2)[None, :]  # each joint's loop gain at its crossover
+    np.testing.assert_allclose(np.linalg.eigvals(loop).real, 1.0, atol=1e-9)
+    assert np.allclose(servo.ref_damping, 0.0) and np.allclose(servo.relief, servo.error_damping + alone.relief)
 
 
 def test_the_stance_hip_cancels_a_swing_hips_moment_on_the_trunk_of_mirrored_legs(standing):

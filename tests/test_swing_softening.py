@@ -68,3 +68,25 @@ def test_between_soften_from_and_touchdown_the_gains_fall_linearly(phase):
 def test_after_lift_off_the_pd_ramps_in_linearly_over_swing_pd_ramp_s(since_s):
     ramp = min(1.0, since_s / CONFIG.swing.pd_ramp_s)
     np.testing.assert_allclose(torque(0.1, since_s), ramp * full_pd(), rtol=0, atol=TOL_NM)
+
+
+def test_a_decoupled_servo_sends_each_joints_softened_pd_and_error_damping_through_its_map():
+    """Decoupled (params/loop_design.py, 7.): ``C (s PD + D_e (qd_des - qd)) + relief qd`` with each joint's
+    own softening ``s`` (half way through it here) and its error damping ``D_e``, to 1e-9 N m."""
+    base = servo()
+    coupling = np.eye(5) + 0.1 * np.arange(25.0).reshape(5, 5) / 25.0
+    error_damping, relief = np.array([1.0, 2.0, 3.0, 0.5, 0.25]), np.array([4.0, 5.0, 6.0, 1.0, 0.5])
+    decoupled = SwingServo(kp=base.kp, kd=base.kd, soften_from=base.soften_from, leg_scale=base.leg_scale,
+                           ankle_scale=base.ankle_scale, ramp_in_s=base.ramp_in_s, relief=relief,
+                           coupling=coupling, error_damping=error_damping)
+    phase = 0.5 * (1.0 + CONFIG.swing.soften_from)
+    scale = np.where(np.arange(5) < 3, 0.5 * (1.0 + CONFIG.swing.soften_leg_scale),
+                     0.5 * (1.0 + CONFIG.swing.soften_ankle_scale))
+    expected = coupling @ (scale * full_pd() + error_damping * (QD_DES - QD)) + relief * QD
+    np.testing.assert_allclose(decoupled.torque(Q_DES, QD_DES, Q, QD, phase, AFTER_RAMP_IN_S), expected,
+                               rtol=0, atol=TOL_NM)
+
+
+def test_a_coupling_map_without_its_error_damping_is_refused():
+    with pytest.raises(ValueError, match="coupling and error_damping come together"):
+        SwingServo(kp=np.ones(5), kd=np.ones(5), coupling=np.eye(5))

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from compliant_walk.errors import ConfigError
 from compliant_walk.params import check_fields, param
 
 
@@ -28,7 +29,7 @@ class ActuatorParams:
                                             "knee moving against each other) within the budget, lowering each "
                                             "joint's crossover by its share of it (loop_inertias.coupled_mode; "
                                             "false: each joint budgeted alone)")
-    decoupled_servo: bool = param(False, doc="send the swing servo's PD torques through the swing leg's own inertia "
+    decoupled_servo: bool = param(True, doc="send the swing servo's PD torques through the swing leg's own inertia "
                                              "on one foot (M_free diag(1 / M_free^-1_jj)), so that every coupled "
                                              "mode crosses over where its joints were budgeted to "
                                              "(params/loop_design.py; false: each joint's PD its own torque)")
@@ -36,8 +37,9 @@ class ActuatorParams:
     def __post_init__(self) -> None:
         check_fields(self, "controller.actuator.")
         if self.coupled_budget and self.decoupled_servo:
-            raise ValueError("controller.actuator.coupled_budget and decoupled_servo are two answers to one "
-                             "coupled mode: set at most one")
+            raise ConfigError("coupled_budget and decoupled_servo (on by default) are two answers to one coupled "
+                              "mode: set actuator_decoupled_servo = false to use actuator_coupled_budget",
+                              key="controller.actuator_coupled_budget")
 
     @property
     def ideal(self) -> bool:
