@@ -81,12 +81,13 @@ def test_the_swing_hip_pitch_and_knee_budgeted_alone_share_a_mode_crossing_over_
     """Budgeted joint by joint on the hydraulic actuator, the swing leg's strongest mode (the hip pitch
     and knee against each other, each at least 0.5 of the eigenvector) has over 1.3 x its joints' loop
     gain; with ``coupled_budget`` it is brought within 1.05 (1.02 in the design, whose eq. (6) relief on the
-    light ankles this test leaves out) and the hip pitch and knee are softer."""
+    light ankles this test leaves out) and the hip pitch and knee are softer (at a 35 deg margin)."""
     model, qpos = standing
     dofs = joint_dofs(model, TAEMU_NAMES)[1:6]
     inverse = single_support_inverse_inertia(model, TAEMU_NAMES, qpos, stance=1)[np.ix_(dofs, dofs)]
-    alone = _design(standing, actuator_decoupled_servo=False)
-    coupled = _design(standing, actuator_coupled_budget=True, actuator_decoupled_servo=False)
+    alone = _design(standing, actuator_decoupled_servo=False, actuator_phase_margin_deg=35.0)
+    coupled = _design(standing, actuator_coupled_budget=True, actuator_decoupled_servo=False,
+                      actuator_phase_margin_deg=35.0)
     damping = default_config("dynamic").torques.joint_damping_nms_rad
 
     def mode(servo, w=None):
