@@ -56,7 +56,9 @@ def test_an_assumption_faster_than_the_actuator_falls_on_the_corner():
 @pytest.mark.parametrize(("assumed", "walks"), [((20.0, 0.004, 0.004), True), ((0.0, 0.0, 0.0), False)],
                          ids=["assumed-as-it-is", "ideal-assumed"])
 def test_the_dynamic_gait_walks_eight_steps_on_the_hydraulic_corner_when_told_the_actuator(assumed, walks):
-    result = walk("dynamic", 8, *assumed)
+    """Told as it is, with the 35 deg margin of a known actuator (as `dynamic-hydraulic`; the dynamic
+    gait's own 45 deg, for an actuator known to within a range, is too soft on this 17 ms loop)."""
+    result = walk("dynamic", 8, *assumed, actuator_phase_margin_deg=35.0)
     if walks:
         assert not result.fell and result.steps_completed == 8, (result.fall_time, result.steps_completed)
     else:  # the swing's hip and knee oscillate at 12-16 Hz and the robot falls in its first two steps
@@ -69,8 +71,9 @@ def test_the_dynamic_gait_told_half_the_corners_delay_walks_with_the_swing_servo
     """Told 40 Hz with 2 + 2 ms (a 9 ms loop assumed, against the corner's 17 ms): budgeted joint by
     joint, the swing's hip pitch and knee moving against each other cross over 1.4 x higher than
     either, and the walk falls in its 4th step; with the servo decoupled (params/loop_design.py, 7.)
-    every mode crosses over where it was budgeted to and the walk goes on for 8 steps."""
-    result = walk("dynamic", 8, 40.0, 0.002, 0.002, actuator_decoupled_servo=decoupled)
+    every mode crosses over where it was budgeted to and the walk goes on for 8 steps (both at a 35 deg
+    margin: with the dynamic gait's 45 both walk)."""
+    result = walk("dynamic", 8, 40.0, 0.002, 0.002, actuator_decoupled_servo=decoupled, actuator_phase_margin_deg=35.0)
     if walks:
         assert not result.fell and result.steps_completed == 8, (result.fall_time, result.steps_completed)
     else:

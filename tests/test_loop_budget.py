@@ -105,7 +105,7 @@ def test_the_ideal_actuator_leaves_the_swing_gains_and_eq6s_damping_as_given(mod
 
 def test_an_assumed_hydraulic_actuator_keeps_every_swing_loop_at_the_margin_and_relieves_the_ankles():
     """At 20 Hz with 4 + 4 ms: each swing joint's PD (its servo's kd plus what eq. (6) leaves of D)
-    keeps at least 35 deg of margin, within 1e-6 rad, at the inertia its loop sees on one foot with
+    keeps at least the dynamic gait's margin (45 deg), within 1e-6 rad, at the inertia its loop sees on one foot with
     the trunk free (loop_inertias.free_inertias), or is unchanged; the light ankles are lowered
     most; eq. (6)'s D is given back on the ankles only, down to the damping limit of the foot's
     inertia; the trunk's PD keeps the margin on the stance hip's free inertia."""
@@ -113,7 +113,8 @@ def test_an_assumed_hydraulic_actuator_keeps_every_swing_loop_at_the_margin_and_
     cfg = default_config("dynamic").with_flat(**HYDRAULIC)
     blocks = build_blocks(model, TAEMU_NAMES, GaitParams(mode="dynamic", steps=2), cfg, 0.002)
     servo, relief = blocks.swing.servo, blocks.torques[0].relief
-    delay, margin, d = loop_delay_s(cfg.actuator, 0.002), math.radians(35.0), cfg.torques.joint_damping_nms_rad
+    delay, margin = loop_delay_s(cfg.actuator, 0.002), math.radians(cfg.actuator.phase_margin_deg)
+    d = cfg.torques.joint_damping_nms_rad
     assert relief[[0, 1, 2, 3, 6, 7, 8, 9]].tolist() == [0.0] * 8 and (relief[[4, 5, 10, 11]] > 0.0).all()
     qpos = stance_qpos(model, TAEMU_NAMES, blocks.swing.ik, 0.25, cfg.com_plan.height_m)
     held = np.diag(inertia_block(model, model.jnt_dofadr[[model.joint(j).id for j in TAEMU_NAMES.joints]], qpos))

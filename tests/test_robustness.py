@@ -120,11 +120,9 @@ def test_the_hardware_set_draws_every_imperfection_uniformly_over_its_range(tmp_
         assert all(lo <= v <= hi for v in values) and len(set(values)) == 3, key
     told = {key: {r.params[key] for r in runs} for key in ("controller.actuator_bandwidth_hz",
                                                           "controller.actuator_sensor_delay_s",
-                                                          "controller.actuator_torque_delay_s",
-                                                          "controller.actuator_phase_margin_deg")}
+                                                          "controller.actuator_torque_delay_s")}
     assert told == {"controller.actuator_bandwidth_hz": {40.0}, "controller.actuator_sensor_delay_s": {0.002},
-                    "controller.actuator_torque_delay_s": {0.002}, "controller.actuator_phase_margin_deg": {45.0}}, \
-        "the ranges' middles and the margin for their spread, in every run"
+                    "controller.actuator_torque_delay_s": {0.002}}, "the ranges' middles, in every run"
 
 
 def test_the_hardware_set_told_no_actuator_writes_no_controller_keys(tmp_path):

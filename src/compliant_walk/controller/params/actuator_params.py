@@ -29,16 +29,17 @@ class ActuatorParams:
                                             "knee moving against each other) within the budget, lowering each "
                                             "joint's crossover by its share of it (loop_inertias.coupled_mode; "
                                             "false: each joint budgeted alone)")
-    decoupled_servo: bool = param(True, doc="send the swing servo's PD torques through the swing leg's own inertia "
+    decoupled_servo: bool = param(False, doc="send the swing servo's PD torques through the swing leg's own inertia "
                                              "on one foot (M_free diag(1 / M_free^-1_jj)), so that every coupled "
                                              "mode crosses over where its joints were budgeted to "
-                                             "(params/loop_design.py; false: each joint's PD its own torque)")
+                                             "(params/loop_design.py; false: each joint's PD its own torque; on in "
+                                             "the dynamic gait, params/presets.py)")
 
     def __post_init__(self) -> None:
         check_fields(self, "controller.actuator.")
         if self.coupled_budget and self.decoupled_servo:
-            raise ConfigError("coupled_budget and decoupled_servo (on by default) are two answers to one coupled "
-                              "mode: set actuator_decoupled_servo = false to use actuator_coupled_budget",
+            raise ConfigError("coupled_budget and decoupled_servo (on in the dynamic gait) are two answers to one "
+                              "coupled mode: set actuator_decoupled_servo = false to use actuator_coupled_budget",
                               key="controller.actuator_coupled_budget")
 
     @property

@@ -32,13 +32,16 @@ MODE_GAIT: dict[GaitMode, dict[str, float]] = {
 #: dynamic gait: a lower CoM for the reach of 0.4 m steps, a stiffer trunk, a better
 #: damped, faster-settling swing (docs/design.md, "Dynamic walking (DCM)") and the leaving
 #: foot's load ramped from its own (docs/design.md, "Where the dynamic gait's torque jumps come from").
+#: Told a slow actuator, its fast swing is decoupled and keeps a wider margin (docs/design.md, "A slow
+#: actuator"): a swing-leg oscillation there reads as contact and ends the swing in the air.
 MODE_CONTROLLER: dict[GaitMode, dict[str, object]] = {
     GaitMode.STATIC: {},
     GaitMode.QUASI_DYNAMIC: {},
     GaitMode.DYNAMIC: {"com_height_m": 0.64, "base_kp_nm_rad": 1500.0, "base_kd_nms_rad": 100.0,
                        "swing_kp": (800.0, 800.0, 800.0, 200.0, 60.0), "swing_kd": (60.0, 60.0, 45.0, 6.0, 2.0),
                        "swing_horizontal_fraction": 0.7, "soften_from": 0.85,
-                       "contact_ramp_from_load": True},
+                       "contact_ramp_from_load": True, "actuator_decoupled_servo": True,
+                       "actuator_phase_margin_deg": 45.0},
 }
 
 

@@ -6,8 +6,7 @@ log-uniformly, whether the single-factor limits run first. ``hardware``: every i
 of a real robot at once, each uniformly over a hardware-like range (a hydraulic servo of
 20-60 Hz with up to 4 ms of torque and 4 ms of sensor delay among them); no limits; the
 controller is told the nominal actuator, the middle of each of its ranges (:func:`nominal_actuator`:
-40 Hz, 2 + 2 ms), as a robot's maker would know it, and a phase margin for the ranges' spread
-(:data:`RANGE_MARGIN_DEG`) (``--ideal-actuator``: told nothing).
+40 Hz, 2 + 2 ms), as a robot's maker would know it (``--ideal-actuator``: told nothing).
 """
 
 from __future__ import annotations
@@ -62,14 +61,6 @@ ACTUATOR_KEYS = (("plant.torque_bandwidth_hz", "controller.actuator_bandwidth_hz
                  ("plant.torque_delay_s", "controller.actuator_torque_delay_s"))
 
 
-#: the phase margin the hardware set's controller keeps at the told (middle) actuator [deg]. Told
-#: 40 Hz / 2 + 2 ms it assumes a 9 ms loop; the ranges' slowest corner (20 Hz, 4 + 4 ms) is 17 ms. A
-#: loop crossing over where ``lead - w 9 ms = 45 deg`` keeps ``45 - w 8 ms``, about 18 deg at a 75 deg
-#: lead, on the slowest; the 35 deg default keeps about 0 there (and is right where the actuator is
-#: known: the 20 Hz + 4 + 4 ms corner told as it is walks with 35, falls in its 5th step with 45).
-RANGE_MARGIN_DEG = 45.0
-
-
 def nominal_actuator(draws: tuple[Draw, ...]) -> tuple[tuple[str, float], ...]:
     """The controller told the middle of each of the plant's actuator ranges in ``draws``."""
     by_key = {d.key: d for d in draws}
@@ -100,7 +91,6 @@ _HARDWARE_DRAWS = (
 HARDWARE = RandomSet(
     "hardware", _HARDWARE_DRAWS, ("level", "rocker-across", "step-down", "dynamic"), limits=False,
     title="every imperfection of a real robot drawn at once, each uniformly over its hardware range, the "
-          "controller told the middle of the actuator's ranges",
-    told=nominal_actuator(_HARDWARE_DRAWS) + (("controller.actuator_phase_margin_deg", RANGE_MARGIN_DEG),))
+          "controller told the middle of the actuator's ranges", told=nominal_actuator(_HARDWARE_DRAWS))
 
 SETS: dict[str, RandomSet] = {s.name: s for s in (HALF, HARDWARE)}
