@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from importlib.metadata import PackageNotFoundError, distribution
+
 import mujoco
 import numpy as np
 import pytest
@@ -12,6 +14,17 @@ from compliant_walk.controller.kernels.rotations import rpy_to_matrix
 from compliant_walk.controller.swing import native
 from compliant_walk.controller.swing.differential_ik import DifferentialLegIK
 from compliant_walk.robot import load_robot_model, names
+from compliant_walk.scenarios import load_scenario_with_steps
+from compliant_walk.sim.closed_loop import simulate
+
+
+def _has_robot_data() -> bool:
+    try:
+        distribution("example-robot-data")
+    except PackageNotFoundError:
+        return False
+    return True
+
 
 pytestmark = pytest.mark.skipif(not native.AVAILABLE, reason="numpy's bundled OpenBLAS not found, or jit disabled")
 
@@ -45,7 +58,7 @@ def test_the_compiled_swing_ik_gives_the_bits_of_its_numpy_form(side):
     """Along a wavy swing path with a tilting trunk, and through targets out of reach."""
     model = load_robot_model()
     compiled, plain = DifferentialLegIK(model, side), DifferentialLegIK(model, side)
-    plain._compiled = False
+    plain.compiled = False
     compiled.data.qpos[compiled.qpos_adr] = compiled.q
     mujoco.mj_kinematics(model, compiled.data)
     home = compiled.data.site_xpos[compiled.site].copy()
@@ -61,3 +74,18 @@ def test_the_compiled_swing_ik_gives_the_bits_of_its_numpy_form(side):
         compiled.solve_sole_in_g(sole, rpy, trunk, q_compiled)
         plain.solve_sole_in_g(sole, rpy, trunk, q_plain)
         assert np.array_equal(q_compiled, q_plain) and np.array_equal(compiled.q, plain.q), i
+
+
+@pytest.mark.skipif(not _has_robot_data(), reason="needs example-robot-data (extra 'robots')")
+def test_a_g1_step_gives_the_same_torques_with_the_swing_cycle_compiled_or_in_numpy():
+    """The G1's legs take the differential IK: one step walked with the whole swing cycle in one
+    kernel (differential_ik.differential_cycle) and with its numpy form, torques equal bit for bit."""
+    scenario = load_scenario_with_steps("g1-level", 1)
+
+    def in_numpy(controller) -> None:
+        for ik in controller.swing.ik:
+            ik.compiled = False
+
+    compiled, plain = simulate(scenario), simulate(scenario, on_controller=in_numpy)
+    assert not compiled.fell and compiled.steps_completed >= 1
+    assert np.array_equal(compiled.log["tau_desired"], plain.log["tau_desired"])

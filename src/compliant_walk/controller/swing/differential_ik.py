@@ -23,10 +23,15 @@ import numba
 import numpy as np
 from numpy.linalg import _umath_linalg
 
+from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.rotations import rpy_to_matrix
 from compliant_walk.controller.swing import native
+from compliant_walk.controller.swing.joint_servo import SERVO
+from compliant_walk.controller.swing.retarget import SHIFT
+from compliant_walk.controller.swing.swing_cycle import SWING, servo_cycle, sole_target
 from compliant_walk.controller.swing.swing_ik import LegIK, NotAnalytic
+from compliant_walk.controller.swing.swing_trajectory import SOLE_REFERENCE
 from compliant_walk.robot import require_id
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
@@ -45,29 +50,25 @@ _UP.flags.writeable = False
 
 
 class LegBuffers(NamedTuple):
-    """What :func:`cycle_solve` reads and writes of one leg's IK: its scratch MjData's rows (views
-    taken once, which MuJoCo writes), the leg's indices and ranges and the warm start."""
+    """What :func:`cycle_solve` reads and writes of one leg's IK, in six arrays (each costs a
+    kernel call its unboxing): the scratch MjData's rows (views taken once, which MuJoCo
+    writes), the leg's indices, ranges and warm start, the Jacobians' scratch."""
 
-    addresses: np.ndarray  # (2,) int64: the scratch mjModel's and mjData's addresses
-    qpos: np.ndarray       # (nq,) the scratch MjData's joint positions
-    qpos_adr: np.ndarray   # (5,) int64: the leg's five joints in qpos
-    dofs: np.ndarray       # (5,) int64: ... and in the Jacobians' columns
-    sole_pos: np.ndarray   # (3,) the sole centre site's position [m]
-    sole_rot: np.ndarray   # (3, 3) its orientation
-    jacp: np.ndarray       # (3, nv) scratch: the site's translational Jacobian
-    jacr: np.ndarray       # (3, nv) scratch: its rotational Jacobian
-    low: np.ndarray        # (5,) the joints' lower limits [rad]
-    high: np.ndarray       # (5,) their upper limits [rad]
-    q: np.ndarray          # (5,) the last solution, where the next solve starts [rad]
-    posed: np.ndarray      # (1,) int64: 1 while the scratch MjData's kinematics are those of q (a solve that
-                           # stopped on its tolerance), so the next solve's first mj_kinematics is skipped
-    site: int              # the sole centre site's id
+    index: np.ndarray     # (4 + 2 n,) int64: the mjModel's and mjData's addresses, the sole centre site,
+                          # POSED, then the leg's n joints in qpos and in the Jacobians' columns
+    joints: np.ndarray    # (3, n) the joints' lower and upper limits and the last solution (the warm start) [rad]
+    jacobian: np.ndarray  # (2, 3, nv) scratch: the site's translational and rotational Jacobians
+    qpos: np.ndarray      # (nq,) the scratch MjData's joint positions
+    sole_pos: np.ndarray  # (3,) the sole centre site's position [m]
+    sole_rot: np.ndarray  # (3, 3) its orientation
 
 
-_F8_1, _F8_2, _I8_1 = (numba.types.Array(t, n, "A") for t, n in ((numba.float64, 1), (numba.float64, 2),
-                                                                  (numba.int64, 1)))
-LEG_BUFFERS = numba.types.NamedTuple((_I8_1, _F8_1, _I8_1, _I8_1, _F8_1, _F8_2, _F8_2, _F8_2, _F8_1, _F8_1, _F8_1,
-                                      _I8_1, numba.int64), LegBuffers)
+# LegBuffers.index[POSED]: 1 while the scratch MjData's kinematics are those of the warm start (a solve
+# that stopped on its tolerance), so the next solve's first mj_kinematics is skipped
+POSED = 3
+_F8_1, _F8_2, _F8_3, _I8_1 = (numba.types.Array(numba.int64 if t == "i" else numba.float64, n, "A")
+                              for t, n in (("f", 1), ("f", 2), ("f", 3), ("i", 1)))
+LEG_BUFFERS = numba.types.NamedTuple((_I8_1, _F8_2, _F8_3, _F8_1, _F8_1, _F8_2), LegBuffers)
 
 
 class DifferentialLegIK:
@@ -84,10 +85,13 @@ class DifferentialLegIK:
         self.dofs = np.array([model.jnt_dofadr[j] for j in joints[1:]])
         self.range = model.jnt_range[joints[1:]].copy()
         self.site = require_id(model, mujoco.mjtObj.mjOBJ_SITE, robot.sole_centre_sites[side])
-        self.q = np.clip(np.array(SEED_RAD), self.range[:, 0], self.range[:, 1])
-        self._jacp, self._jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+        n = len(self.dofs)
+        limits_q, jacobian = np.empty((3, n)), np.zeros((2, 3, model.nv))  # LegBuffers' joints and jacobian
+        limits_q[0], limits_q[1] = self.range[:, 0], self.range[:, 1]
+        np.clip(np.array(SEED_RAD), self.range[:, 0], self.range[:, 1], out=limits_q[2])
+        self._low, self._high, self.q = limits_q  # views [rad]
+        self._jacp, self._jacr = jacobian  # views
         self._damping = DAMPING * np.eye(6)
-        self._low, self._high = self.range[:, 0].copy(), self.range[:, 1].copy()  # [rad]
         self._qpos_adr, self._dofs = self.qpos_adr.astype(np.intp), self.dofs.astype(np.intp)  # numpy's index type
         self._eye3 = np.eye(3)
         self._jac, self._jac_r = np.empty((6, len(self.dofs))), np.empty((3, len(self.dofs)))  # scratch
@@ -95,11 +99,9 @@ class DifferentialLegIK:
         # views of the scratch MjData's rows, taken once (each attribute read builds a new view)
         self._qpos = self.data.qpos
         self._sole_pos, self._sole_rot = self.data.site_xpos[self.site], self.data.site_xmat[self.site].reshape(3, 3)
-        self._compiled = native.AVAILABLE  # solve_sole_in_g in one kernel (cycle_solve), else in numpy
-        self._buffers = LegBuffers(np.array([model._address, self.data._address], dtype=np.int64), self._qpos,
-                                   self._qpos_adr.astype(np.int64), self._dofs.astype(np.int64), self._sole_pos,
-                                   self._sole_rot, self._jacp, self._jacr, self._low, self._high, self.q,
-                                   np.zeros(1, dtype=np.int64), self.site)
+        self.compiled = native.AVAILABLE  # solve_sole_in_g in one kernel (cycle_solve), else in numpy
+        index = np.array([model._address, self.data._address, self.site, 0, *self.qpos_adr, *self.dofs], dtype=np.int64)
+        self.buffers = LegBuffers(index, limits_q, jacobian, self._qpos, self._sole_pos, self._sole_rot)
         trunk = require_id(model, mujoco.mjtObj.mjOBJ_BODY, robot.trunk_body)
         mujoco.mj_kinematics(model, self.data)
         zero = self.data.site_xpos[self.site].copy()
@@ -122,7 +124,7 @@ class DifferentialLegIK:
                  tolerance: float, iterations: int) -> None:
         """:meth:`sole_angles` into ``self.q``, the solution the next call starts from."""
         m, d, q = self.model, self.data, self.q
-        self._buffers.posed[0] = 0  # the scratch MjData posed here
+        self.buffers.index[POSED] = 0  # the scratch MjData posed here
         target = np.asarray(sole_in_trunk_m, dtype=float)
         up = np.asarray(vertical_in_trunk, dtype=float)
         up_in_foot = np.asarray(foot_rot_in_trunk, dtype=float).T @ up  # the vertical, desired foot frame
@@ -164,14 +166,14 @@ class DifferentialLegIK:
         """Start the next solve from ``q`` (5,) [rad] (clipped to the joint ranges): at lift-off the
         leg's measured angles, the solution of the sole's pose there."""
         np.clip(q, self.range[:, 0], self.range[:, 1], out=self.q)
-        self._buffers.posed[0] = 0
+        self.buffers.index[POSED] = 0
 
     def solve_sole_in_g(self, sole_g: np.ndarray, roll_pitch_yaw: np.ndarray, trunk_rot: np.ndarray,
                         q: np.ndarray) -> None:
         """As ``LegIK.solve_sole_in_g``: ``q`` (5,) for the sole centre at ``sole_g`` [m] with
         the roll and pitch of Rz(yaw) Ry(pitch) Rx(roll), both in G, given the trunk orientation in G."""
-        if self._compiled:
-            if not cycle_solve.unchecked(self._buffers, sole_g, roll_pitch_yaw, trunk_rot, q):
+        if self.compiled:
+            if not cycle_solve.unchecked(self.buffers, sole_g, roll_pitch_yaw, trunk_rot, q):
                 raise np.linalg.LinAlgError("Singular matrix")
             return
         foot_t = trunk_rot.T @ rpy_to_matrix(*roll_pitch_yaw[:3].tolist())
@@ -187,9 +189,10 @@ if native.AVAILABLE:
         kinematics and Jacobian on the scratch MjData of ``leg`` (:class:`LegBuffers`), numpy's
         BLAS and LAPACK calls for the products and the solve (native.py), so its ``q`` (the warm
         start, updated) and ``q_out`` get the same bits. False where the solve failed."""
-        model, data, qpos, qpos_adr, dofs, q = leg.addresses[0], leg.addresses[1], leg.qpos, leg.qpos_adr, leg.dofs, leg.q
-        sole_pos, sole_rot, jacp, jacr, low, high, site = (leg.sole_pos, leg.sole_rot, leg.jacp, leg.jacr, leg.low,
-                                                           leg.high, leg.site)
+        index, qpos, sole_pos, sole_rot = leg.index, leg.qpos, leg.sole_pos, leg.sole_rot
+        model, data, site, n = index[0], index[1], index[2], leg.joints.shape[1]
+        qpos_adr, dofs = index[POSED + 1:POSED + 1 + n], index[POSED + 1 + n:POSED + 1 + 2 * n]
+        low, high, q, jacp, jacr = leg.joints[0], leg.joints[1], leg.joints[2], leg.jacobian[0], leg.jacobian[1]
         foot_t, target, up_in_foot, u = np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3)
         native.matmat(trunk_rot.T, rpy_to_matrix(roll_pitch_yaw[0], roll_pitch_yaw[1], roll_pitch_yaw[2]), foot_t)
         native.matvec(trunk_rot.T, sole_g, target)
@@ -200,22 +203,20 @@ if native.AVAILABLE:
             for j in range(3):
                 project[i, j] = (1.0 if i == j else 0.0) - up[i] * up[j]
         x, y, z = up[0], up[1], up[2]
-        n = dofs.shape[0]
         error, jac, jac_r, normal = np.empty(6), np.empty((6, n)), np.empty((3, n)), np.empty((6, 6))
         solution, step = np.empty(6), np.empty(n)
-        posed = leg.posed
         for iteration in range(CYCLE_ITERATIONS):
-            if iteration > 0 or posed[0] == 0:  # else qpos holds q and MuJoCo's kinematics are its already
+            if iteration > 0 or index[POSED] == 0:  # else qpos holds q and MuJoCo's kinematics are its already
                 for k in range(n):
                     qpos[qpos_adr[k]] = q[k]
                 native.kinematics(model, data)
-            posed[0] = 0
+            index[POSED] = 0
             for i in range(3):
                 error[i] = target[i] - sole_pos[i]
             native.matvec(sole_rot, up_in_foot, u)
             error[3], error[4], error[5] = u[1] * z - u[2] * y, u[2] * x - u[0] * z, u[0] * y - u[1] * x
             if native.dot(error, error) < CYCLE_TOLERANCE:
-                posed[0] = 1
+                index[POSED] = 1
                 break
             native.site_jacobian(model, data, jacp, jacr, site)
             for i in range(3):
@@ -247,6 +248,29 @@ if native.AVAILABLE:
                 break
         for k in range(n):
             q_out[k] = q[k]
+        return True
+
+    @kernel("b1(f8, swing, f8[:], shift, state, servo, leg, f8[:], sole)", writes=("swing", "leg", "tau", "sole"),
+            records={"swing": SWING, "shift": SHIFT, "state": KINEMATIC_STATE, "servo": SERVO, "leg": LEG_BUFFERS,
+                     "sole": SOLE_REFERENCE})
+    def differential_cycle(elapsed_s, swing, goal, shift, state, servo, leg, tau, sole):
+        """SwingLeg's (2a)-(2c) for a leg this IK solves, in one call: swing_cycle.sole_target
+        (toward ``goal``), at a swing's first cycle the warm start seeded from the measured leg
+        (:meth:`DifferentialLegIK.seed`: numpy's clip), :func:`cycle_solve` into ``q_des`` of
+        ``swing``, then swing_cycle.servo_cycle into ``tau``. False where the solve failed (nothing
+        added to ``tau``)."""
+        sole_target(elapsed_s, swing, goal, shift, state, sole)
+        b, k, ref = swing[0], state[0], sole[0]
+        if b.has_prev == 0:
+            low, high, q = leg.joints[0], leg.joints[1], leg.joints[2]
+            for i in range(q.shape[0]):
+                x = k.joint_pos[b.first_joint + i]
+                x = x if (x != x or x > low[i]) else low[i]
+                q[i] = x if (x != x or x < high[i]) else high[i]
+            leg.index[POSED] = 0
+        if not cycle_solve(leg, ref.pos, ref.rpy, k.trunk_rot, b.q_des):
+            return False
+        servo_cycle(elapsed_s, swing, servo, state, tau)
         return True
 
 

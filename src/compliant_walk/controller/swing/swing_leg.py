@@ -20,6 +20,7 @@ from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.kernels.records import new_record
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.controller.params.config import ControllerConfig
+from compliant_walk.controller.swing import differential_ik as dik
 from compliant_walk.controller.swing import retarget as rt
 from compliant_walk.controller.swing import swing_cycle as sc
 from compliant_walk.controller.swing.contact_estimation import SwingContactObserver, contact_ends_swing
@@ -277,7 +278,7 @@ class SwingLeg:
                     tau[names.LEG * int(self.side)] += fade * self._swing.yaw_pd
             return
         side = self.side
-        if self._geometry[side] is None:  # the differential IK: the same steps, one call each
+        if self._geometry[side] is None:  # the differential IK (differential_ik.differential_cycle)
             self._swing_steps(tau, t, state, reading, leg)
             return
         sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._record, self._shift, self._reference,
@@ -293,6 +294,11 @@ class SwingLeg:
         (without a slow actuator's feedforward, which needs the closed-form IK: the servo's PD alone)."""
         traj, ik = self.trajectory, self.ik[self.side]
         elapsed = t - traj.t0_s
+        if ik.compiled:  # the whole cycle in one kernel
+            if not dik.differential_cycle.unchecked(elapsed, self._record, traj.goal, self._shift, state.record,
+                                                    self._servo_record(), ik.buffers, tau, self._reference):
+                raise np.linalg.LinAlgError("Singular matrix")
+            return
         sc.sole_target.unchecked(elapsed, self._record, traj.goal, self._shift, state.record, self._reference)  # (2a)
         if not self._has_prev[0]:  # a new swing: from the leg as it stands, not from the last swing's landing
             ik.seed(reading.joint_pos_rad[leg])
