@@ -66,6 +66,7 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "swing_yaw_kd_nms_rad": ("swing", "yaw_kd_nms_rad"),
     "touchdown": ("touchdown", "mode"),
     "early_touchdown": ("touchdown", "early"),
+    "touchdown_after_horizontal": ("touchdown", "after_horizontal"),
     "touchdown_force_n": ("touchdown", "force_n"),
     "touchdown_filter_s": ("touchdown", "filter_s"),
     "touchdown_noise_factor": ("touchdown", "noise_factor"),

@@ -33,7 +33,8 @@ MODE_GAIT: dict[GaitMode, dict[str, float]] = {
 #: damped, faster-settling swing (docs/design.md, "Dynamic walking (DCM)") and the leaving
 #: foot's load ramped from its own (docs/design.md, "Where the dynamic gait's torque jumps come from").
 #: Told a slow actuator, its fast swing is decoupled and keeps a wider margin (docs/design.md, "A slow
-#: actuator"): a swing-leg oscillation there reads as contact and ends the swing in the air.
+#: actuator"): a swing-leg oscillation there reads as contact and ends the swing in the air; for the
+#: same reason its swing may end at contact only once its horizontal motion is done.
 MODE_CONTROLLER: dict[GaitMode, dict[str, object]] = {
     GaitMode.STATIC: {},
     GaitMode.QUASI_DYNAMIC: {},
@@ -41,7 +42,7 @@ MODE_CONTROLLER: dict[GaitMode, dict[str, object]] = {
                        "swing_kp": (800.0, 800.0, 800.0, 200.0, 60.0), "swing_kd": (60.0, 60.0, 45.0, 6.0, 2.0),
                        "swing_horizontal_fraction": 0.7, "soften_from": 0.85,
                        "contact_ramp_from_load": True, "actuator_decoupled_servo": True,
-                       "actuator_phase_margin_deg": 45.0},
+                       "actuator_phase_margin_deg": 45.0, "touchdown_after_horizontal": True},
 }
 
 

@@ -135,7 +135,10 @@ class SwingLeg:
         self.lowered_m = self.reached_m = 0.0
         self._servo_now = None
         climb = climb_m > 0.0 and traj.goal[2] - traj.start[2] > CLIMB_MIN_RISE_M
-        self._window = (CLIMB_BASELINE_FROM, CLIMB_ARMED_FROM) if climb else (BASELINE_FROM, TOUCHDOWN_ARMED_FROM)
+        armed = TOUCHDOWN_ARMED_FROM
+        if self.config.touchdown.after_horizontal:  # not while the horizontal motion decelerates (TouchdownParams)
+            armed = max(armed, traj.horizontal_fraction)
+        self._window = (CLIMB_BASELINE_FROM, CLIMB_ARMED_FROM) if climb else (BASELINE_FROM, armed)
         self._anchor[:] = state.sole_centres[stance]
         self._baseline = [0, 0.0, 0.0]
 
@@ -239,7 +242,8 @@ class SwingLeg:
         weight [N] (the controller's estimate).
 
         The observer's vertical force must exceed its own free-swing mean (taken between
-        swing phases BASELINE_FROM and TOUCHDOWN_ARMED_FROM) by ``touchdown_force_n`` and
+        swing phases BASELINE_FROM and its arming, TOUCHDOWN_ARMED_FROM or with
+        ``touchdown_after_horizontal`` the horizontal motion's end) by ``touchdown_force_n`` and
         by ``touchdown_noise_factor`` free-swing standard deviations: then a model error
         (a mass 20 % off shifts the free-swing estimate by 8-15 N) or sensor noise does not
         read as contact.
