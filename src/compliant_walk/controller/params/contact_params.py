@@ -82,9 +82,9 @@ class TouchdownParams:
     early: bool = param(True, doc="end single support when the swing foot is found in contact")
     after_horizontal: bool = param(False, doc="a swing ends at contact only once its horizontal motion is done "
                                               "(at swing_horizontal_fraction, when later than the observer's "
-                                              "arming): a fast swing's deceleration, under model error and a "
-                                              "lagging servo, reads as contact with the foot still up (on in the "
-                                              "dynamic gait)")
+                                              "arming, and a retarget's shift): a fast swing's deceleration, "
+                                              "under model error and a lagging servo, reads as contact with the "
+                                              "foot still up (on in the dynamic gait)")
     force_n: float = param(60.0, lo=5.0, hi=600.0, unit="N",
                            doc="estimated swing-foot force, above its free-swing mean, taken as touchdown")
     filter_s: float = param(0.01, lo=0.0, hi=0.1, unit="s",

@@ -88,6 +88,7 @@ class SwingLeg:
         self._reference = new_sole_reference()  # (2a) this cycle's sole reference (swing_trajectory.SOLE_REFERENCE)
         self._sole_pos, self._sole_rpy = self._reference[0].pos, self._reference[0].rpy  # views
         self._shift = rt.new_shift()  # a retarget's (retarget.SHIFT)
+        self._shift_to_s = self._shift["to_s"]  # (1,) a view: when its shift is done [s after lift-off]
         self.last_pd = b.pd  # the swing PD of the last swing cycle [N m] (faded out after touchdown)
         self._q_des = b.q_des  # a view: the differential IK's targets [rad]
         self._has_prev = self._record["has_prev"]  # (1,) a view: read by index, not as a record attribute (us each)
@@ -243,7 +244,8 @@ class SwingLeg:
 
         The observer's vertical force must exceed its own free-swing mean (taken between
         swing phases BASELINE_FROM and its arming, TOUCHDOWN_ARMED_FROM or with
-        ``touchdown_after_horizontal`` the horizontal motion's end) by ``touchdown_force_n`` and
+        ``touchdown_after_horizontal`` the horizontal motion's end, and then not while a
+        retarget's shift runs) by ``touchdown_force_n`` and
         by ``touchdown_noise_factor`` free-swing standard deviations: then a model error
         (a mass 20 % off shifts the free-swing estimate by 8-15 N) or sensor noise does not
         read as contact.
@@ -266,6 +268,8 @@ class SwingLeg:
             mean = base[1] / base[0]
             spread = max(base[2] / base[0] - mean * mean, 0.0) ** 0.5
         cfg = self.config
+        if cfg.touchdown.after_horizontal and self._phase * self.trajectory.duration_s < self._shift_to_s[0]:
+            return False  # a retarget's shift still moves the sole: its acceleration reads as contact
         threshold = max(cfg.touchdown.force_n, cfg.touchdown.noise_factor * spread)
         return contact_ends_swing(cfg.touchdown) and fz - mean > threshold
 
