@@ -3,8 +3,6 @@
 
 from __future__ import annotations
 
-from importlib.metadata import PackageNotFoundError, distribution
-
 import mujoco
 import numpy as np
 import pytest
@@ -16,15 +14,7 @@ from compliant_walk.controller.swing.differential_ik import DifferentialLegIK
 from compliant_walk.robot import load_robot_model, names
 from compliant_walk.scenarios import load_scenario_with_steps
 from compliant_walk.sim.closed_loop import simulate
-
-
-def _has_robot_data() -> bool:
-    try:
-        distribution("example-robot-data")
-    except PackageNotFoundError:
-        return False
-    return True
-
+from robot_data import has_robot_data
 
 pytestmark = pytest.mark.skipif(not native.AVAILABLE, reason="numpy's bundled OpenBLAS not found, or jit disabled")
 
@@ -76,7 +66,7 @@ def test_the_compiled_swing_ik_gives_the_bits_of_its_numpy_form(side):
         assert np.array_equal(q_compiled, q_plain) and np.array_equal(compiled.q, plain.q), i
 
 
-@pytest.mark.skipif(not _has_robot_data(), reason="needs example-robot-data (extra 'robots')")
+@pytest.mark.skipif(not has_robot_data(), reason="needs example-robot-data (extra 'robots')")
 def test_a_g1_step_gives_the_same_torques_with_the_swing_cycle_compiled_or_in_numpy():
     """The G1's legs take the differential IK: one step walked with the whole swing cycle in one
     kernel (differential_ik.differential_cycle) and with its numpy form, torques equal bit for bit."""

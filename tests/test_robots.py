@@ -5,7 +5,6 @@ TALOS and G1 standing and walking."""
 from __future__ import annotations
 
 import dataclasses
-from importlib.metadata import PackageNotFoundError, distribution
 from pathlib import Path
 
 import mujoco
@@ -25,6 +24,7 @@ from compliant_walk.robot.description import TAEMU, load_robot
 from compliant_walk.robot.robot_names import TAEMU_NAMES
 from compliant_walk.scenarios import load_scenario, load_scenario_file
 from compliant_walk.sim.closed_loop import simulate
+from robot_data import has_robot_data
 
 TAEMU_LEGS = '''[legs]
 left = ["left_hip_yaw", "left_hip_roll", "left_hip_pitch", "left_knee", "left_ankle_pitch", "left_ankle_roll"]
@@ -32,16 +32,8 @@ right = ["right_hip_yaw", "right_hip_roll", "right_hip_pitch", "right_knee", "ri
 '''
 
 
-def _has_robot_data() -> bool:
-    try:
-        distribution("example-robot-data")
-    except PackageNotFoundError:
-        return False
-    return True
-
-
 # example-robot-data has no Python module to importorskip: it ships model files only
-needs_robot_data = pytest.mark.skipif(not _has_robot_data(), reason="needs example-robot-data (extra 'robots')")
+needs_robot_data = pytest.mark.skipif(not has_robot_data(), reason="needs example-robot-data (extra 'robots')")
 
 
 def bare_taemu(folder: Path) -> Path:
