@@ -57,10 +57,10 @@ from compliant_walk.controller.params.loop_budget import (
 from compliant_walk.controller.params.loop_inertias import (
     LEG_JOINTS,
     coupled_mode,
-    free_inertias,
     hip_reaction_map,
     inertia_block,
     joint_dofs,
+    joint_inertias,
     single_support_inverse_inertia,
     stance_qpos,
 )
@@ -129,11 +129,12 @@ def design_loop(model: mujoco.MjModel, names, cfg, period_s: float, iks, step_wi
     delay, margin = loop_delay_s(cfg.actuator, period_s), math.radians(cfg.actuator.phase_margin_deg)
     damping = cfg.torques.joint_damping_nms_rad
     relief = damping_relief(damping, np.diag(held), delay, margin)
-    free = free_inertias(model, names, qpos, stance=1)  # the left leg swinging on the right foot
+    inverse = single_support_inverse_inertia(model, names, qpos, stance=1)  # the left leg swinging on the right foot
+    free = joint_inertias(inverse, dofs)  # each joint's on one foot, everything else free
+    swing_inverse = inverse[np.ix_(dofs[LEG_JOINTS], dofs[LEG_JOINTS])]  # the swing joints' block, coupled
     budget = swing_budget(servo.kp, servo.kd, damping - relief[LEG_JOINTS], free[LEG_JOINTS], delay, margin)
     if cfg.actuator.coupled_budget:  # 6. the leg's coupled modes within the budget too
-        budget = _coupled_budget(budget, single_support_inverse_inertia(model, names, qpos, stance=1)[
-            np.ix_(dofs[LEG_JOINTS], dofs[LEG_JOINTS])], damping - relief[LEG_JOINTS], delay)
+        budget = _coupled_budget(budget, swing_inverse, damping - relief[LEG_JOINTS], delay)
     kp = np.asarray(servo.kp, dtype=float)
     nominal = np.where(np.arange(5) < 3, servo.leg_scale, servo.ankle_scale)
     soften_to = np.minimum(1.0, nominal * np.divide(kp, budget.kp, out=np.ones(5), where=budget.kp > 0.0))
@@ -141,8 +142,7 @@ def design_loop(model: mujoco.MjModel, names, cfg, period_s: float, iks, step_wi
     ref_damping = np.maximum(0.0, damping - relief[LEG_JOINTS] - budget.relief)
     damped = {"relief": budget.relief, "ref_damping": ref_damping}
     if cfg.actuator.decoupled_servo:  # 7. every coupled mode where its joints were budgeted
-        damped = _decoupled(single_support_inverse_inertia(model, names, qpos, stance=1)[
-            np.ix_(dofs[LEG_JOINTS], dofs[LEG_JOINTS])], damping - relief[LEG_JOINTS], ref_damping)
+        damped = _decoupled(swing_inverse, damping - relief[LEG_JOINTS], ref_damping)
     budgeted = dataclasses.replace(servo, kp=budget.kp, kd=budget.kd, soften_to=soften_to, inertia=feedforward,
                                    reaction=hip_reaction_map(model, names, qpos), **damped)
     hips = free[[7, 8]]  # the right (stance) hip's roll and pitch

@@ -60,8 +60,12 @@ def single_support_inverse_inertia(model: mujoco.MjModel, names, qpos: np.ndarra
 def free_inertias(model: mujoco.MjModel, names, qpos: np.ndarray, stance: int) -> np.ndarray:
     """(12,) each joint's inertia [kg m^2] on one foot ``stance``, everything else free:
     ``1 / (M_c^-1)_jj`` (:func:`single_support_inverse_inertia`)."""
-    dofs = joint_dofs(model, names)
-    return 1.0 / np.diag(single_support_inverse_inertia(model, names, qpos, stance))[dofs]
+    return joint_inertias(single_support_inverse_inertia(model, names, qpos, stance), joint_dofs(model, names))
+
+
+def joint_inertias(inverse_inertia: np.ndarray, dof_adr: np.ndarray) -> np.ndarray:
+    """Each dof of ``dof_adr``'s inertia [kg m^2] under the (nv, nv) ``inverse_inertia``: ``1 / (M^-1)_jj``."""
+    return 1.0 / np.diag(inverse_inertia)[dof_adr]
 
 
 def coupled_mode(inverse_inertia: np.ndarray, gains: np.ndarray, crossovers: np.ndarray) -> tuple[float, np.ndarray]:

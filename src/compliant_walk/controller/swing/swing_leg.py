@@ -92,8 +92,7 @@ class SwingLeg:
         self.last_pd = b.pd  # the swing PD of the last swing cycle [N m] (faded out after touchdown)
         self._q_des = b.q_des  # a view: the differential IK's targets [rad]
         self._has_prev = self._record["has_prev"]  # (1,) a view: read by index, not as a record attribute (us each)
-        # per leg: the closed-form IK's hip in the trunk and sole in the foot [m] (None: the differential IK)
-        self._geometry = [(ik.hip_in_trunk_m, ik.sole_in_foot_m) if isinstance(ik, LegIK) else None for ik in self.ik]
+        self._closed_form = [isinstance(ik, LegIK) for ik in self.ik]  # per leg: False for the differential IK
         # ... as swing_cycle.lift_off takes them: thigh, shank, reach, hip (3), sole (3) [m] (empty: the differential IK)
         self._leg_geometry = [np.array([ik.thigh_m, ik.shank_m, ik.max_reach_m, *ik.hip_in_trunk_m, *ik.sole_in_foot_m])
                               if isinstance(ik, LegIK) else np.empty(0) for ik in self.ik]
@@ -286,7 +285,7 @@ class SwingLeg:
                     tau[names.LEG * int(self.side)] += fade * self._swing.yaw_pd
             return
         side = self.side
-        if self._geometry[side] is None:  # the differential IK (differential_ik.differential_cycle)
+        if not self._closed_form[side]:  # the differential IK (differential_ik.differential_cycle)
             self._swing_steps(tau, t, state, reading, leg)
             return
         sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._record, self._shift, self._reference,
