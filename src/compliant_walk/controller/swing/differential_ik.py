@@ -250,16 +250,16 @@ if native.AVAILABLE:
             q_out[k] = q[k]
         return True
 
-    @kernel("b1(f8, swing, f8[:], shift, state, servo, leg, f8[:], sole)", writes=("swing", "leg", "tau", "sole"),
+    @kernel("b1(f8, swing, shift, state, servo, leg, f8[:], sole)", writes=("swing", "leg", "tau", "sole"),
             records={"swing": SWING, "shift": SHIFT, "state": KINEMATIC_STATE, "servo": SERVO, "leg": LEG_BUFFERS,
                      "sole": SOLE_REFERENCE})
-    def differential_cycle(elapsed_s, swing, goal, shift, state, servo, leg, tau, sole):
-        """SwingLeg's (2a)-(2c) for a leg this IK solves, in one call: swing_cycle.sole_target
-        (toward ``goal``), at a swing's first cycle the warm start seeded from the measured leg
-        (:meth:`DifferentialLegIK.seed`: numpy's clip), :func:`cycle_solve` into ``q_des`` of
-        ``swing``, then swing_cycle.servo_cycle into ``tau``. False where the solve failed (nothing
-        added to ``tau``)."""
-        sole_target(elapsed_s, swing, goal, shift, state, sole)
+    def differential_cycle(elapsed_s, swing, shift, state, servo, leg, tau, sole):
+        """SwingLeg's (2a)-(2c) for a leg this IK solves, in one call: swing_cycle.sole_target (the
+        sole target swing_cycle's closed form solves for), at a swing's first cycle the warm start
+        seeded from the measured leg (:meth:`DifferentialLegIK.seed`: numpy's clip),
+        :func:`cycle_solve` into ``q_des`` of ``swing``, then swing_cycle.servo_cycle into ``tau``.
+        False where the solve failed (nothing added to ``tau``)."""
+        sole_target(elapsed_s, swing, shift, state, sole)
         b, k, ref = swing[0], state[0], sole[0]
         if b.has_prev == 0:
             low, high, q = leg.joints[0], leg.joints[1], leg.joints[2]

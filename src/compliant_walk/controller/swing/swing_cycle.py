@@ -98,6 +98,36 @@ def planned_joints(elapsed_s, swing, scratch, servo, anchor, trunk_rot, trunk_ya
         ff[j] = acc + g.ref_damping[j] * b.qd_des[j]
 
 
+@kernel("void(f8, swing, shift, state, sole)", writes=("swing", "sole"),
+        records={"swing": SWING, "shift": SHIFT, "sole": SOLE_REFERENCE, "state": KINEMATIC_STATE})
+def sole_target(elapsed_s, swing, shift, state, sole):
+    """(2a), for either IK (:func:`swing_cycle`; differential_ik.differential_cycle): the sole
+    reference ``elapsed_s`` [s] after lift-off toward the ``goal`` of ``swing`` (:data:`SWING`; as
+    a reach down has lowered it), with a retarget's ``shift``, moved into G by the ``anchor``
+    low-passed toward the ``stance`` sole of ``state`` (with ``predict`` set, moved first with the
+    stance foot's mean corner velocity: :func:`swing_cycle`); its yaw the trunk's or, with
+    ``drive_yaw``, ``yaw_start`` to ``yaw_goal`` with the horizontal motion; into ``sole``."""
+    b, k, ref = swing[0], state[0], sole[0]
+    stance, anchor = b.stance, b.anchor
+    swing_reference(elapsed_s, b.duration, b.start, b.goal, b.lift, b.horizontal, b.roll_pitch, b.climb, sole)
+    add_shift(elapsed_s, shift, sole)
+    if b.predict != 0:
+        dt, corner_vel = b.period, k.corner_vel
+        for i in range(3):
+            v = 0.0
+            for c in range(CORNERS_PER_FOOT * stance, CORNERS_PER_FOOT * (stance + 1)):
+                v += corner_vel[c, i]
+            anchor[i] += dt * v / CORNERS_PER_FOOT
+    low_pass(anchor, k.sole_centres[stance], b.alpha)
+    for i in range(3):
+        ref.pos[i] += anchor[i]
+    if b.drive_yaw != 0:
+        h, _, _ = cubic_blend(elapsed_s, b.horizontal * b.duration)
+        ref.rpy[2] = b.yaw_start + h * (b.yaw_goal - b.yaw_start)
+    else:
+        ref.rpy[2] = k.trunk_rpy[2]
+
+
 @kernel("void(f8, swing, shift, sole, servo, state, f8[:], sole)", writes=("swing", "sole", "tau", "scratch"),
         records={"swing": SWING, "shift": SHIFT, "sole": SOLE_REFERENCE, "servo": SERVO, "state": KINEMATIC_STATE})
 def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
@@ -121,29 +151,15 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
     b, k, g = swing[0], state[0], servo[0]
     stance, first_joint, has_prev = b.stance, b.first_joint, b.has_prev != 0
     anchor, ref = b.anchor, sole[0]
-    stance_sole, corner_vel, trunk_rot, q, qd = k.sole_centres[stance], k.corner_vel, k.trunk_rot, k.joint_pos, k.joint_vel
+    trunk_rot, q, qd = k.trunk_rot, k.joint_pos, k.joint_vel
     duration = b.duration
-    swing_reference(elapsed_s, duration, b.start, b.goal, b.lift, b.horizontal, b.roll_pitch, b.climb, sole)
-    add_shift(elapsed_s, shift, sole)
-    if b.predict != 0:
-        dt = b.period
-        for i in range(3):
-            v = 0.0
-            for c in range(CORNERS_PER_FOOT * stance, CORNERS_PER_FOOT * (stance + 1)):
-                v += corner_vel[c, i]
-            anchor[i] += dt * v / CORNERS_PER_FOOT
-    low_pass(anchor, stance_sole, b.alpha)
-    for i in range(3):
-        ref.pos[i] += anchor[i]
+    sole_target(elapsed_s, swing, shift, state, sole)
     drive_yaw = b.drive_yaw != 0
     hip_yaw = 0.0
     if drive_yaw:
-        h, _, _ = cubic_blend(elapsed_s, b.horizontal * duration)
-        ref.rpy[2] = b.yaw_start + h * (b.yaw_goal - b.yaw_start)
         hip_yaw = sole_ik_in_g_yaw(ref.pos, ref.rpy, trunk_rot, b.hip, b.sole, b.thigh, b.shank, b.reach,
                                    b.q_des)
     else:
-        ref.rpy[2] = k.trunk_rpy[2]
         sole_ik_in_g(ref.pos, ref.rpy, trunk_rot, b.hip, b.sole, b.thigh, b.shank, b.reach, b.q_des)
     rate = 1.0 / b.period
     q_prev, q_des, qd_des, pd = b.q_prev, b.q_des, b.qd_des, b.pd
@@ -177,23 +193,6 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
         b.yaw_pd = scale * (b.yaw_kp * (hip_yaw - q[j]) + b.yaw_kd * (b.yaw_rate - qd[j]))
         tau[j] += b.yaw_pd
     b.has_prev = 1
-
-
-@kernel("void(f8, swing, f8[:], shift, state, sole)", writes=("swing", "sole"),
-        records={"swing": SWING, "shift": SHIFT, "sole": SOLE_REFERENCE, "state": KINEMATIC_STATE})
-def sole_target(elapsed_s, swing, goal, shift, state, sole):
-    """(2a) for a leg the closed-form kernel does not solve (SwingLeg's differential IK): the sole
-    reference ``elapsed_s`` [s] after lift-off toward ``goal`` (3,) [m] from the stance sole, with a
-    retarget's ``shift``, moved into G by the ``anchor`` of ``swing`` (:data:`SWING`) low-passed
-    toward the ``stance`` sole of ``state`` (no prediction), the yaw the trunk's; into ``sole``."""
-    b, k, ref = swing[0], state[0], sole[0]
-    swing_reference(elapsed_s, b.duration, b.start, goal, b.lift, b.horizontal, b.roll_pitch, b.climb, sole)
-    add_shift(elapsed_s, shift, sole)
-    anchor = b.anchor
-    low_pass(anchor, k.sole_centres[b.stance], b.alpha)
-    for i in range(3):
-        ref.pos[i] += anchor[i]
-    ref.rpy[2] = k.trunk_rpy[2]
 
 
 @kernel("void(f8, swing, servo, state, f8[:])", writes=("swing", "tau"),

@@ -42,6 +42,10 @@ TOUCHDOWN_ARMED_FROM = 0.5   # ... to here, from where it may end the swing
 CLIMB_BASELINE_FROM, CLIMB_ARMED_FROM = 0.55, 0.75
 _NO_FORCE = np.zeros(3)
 _NO_FORCE.flags.writeable = False
+# with ``predict_anchor``, whether a leg the differential IK solves predicts its anchor too (swing_cycle.sole_target):
+# not, since the G1's derived dynamic gait walks with the low-passed anchor, whose lag puts each foot v tau (3 cm)
+# beyond its planned foothold, and falls with the prediction (docs/design.md, "Swing IK for any leg")
+DIFFERENTIAL_PREDICTS_ANCHOR = False
 
 
 class SwingLeg:
@@ -53,7 +57,8 @@ class SwingLeg:
                  predict_anchor: bool = False, drive_yaw: bool = False):
         """``dof_adr``: (12,) each joint's column in
         the Jacobians (order names.JOINTS); ``predict_anchor``: the stance anchor's filter
-        moves with the stance sole's velocity (swing_cycle.py; the dynamic gait), and a swing
+        moves with the stance sole's velocity (swing_cycle.py; the dynamic gait; for a leg the
+        differential IK solves, only with DIFFERENTIAL_PREDICTS_ANCHOR), and a swing
         to a higher goal climbs first (swing_trajectory.py); ``drive_yaw``:
         the hip yaw is free and servoed to turn the foot to its foothold's yaw (the closed-form
         IK only, with the hip yaw axis through the hip point; docs/design.md, "Turning")."""
@@ -97,7 +102,9 @@ class SwingLeg:
         self._leg_geometry = [np.array([ik.thigh_m, ik.shank_m, ik.max_reach_m, *ik.hip_in_trunk_m, *ik.sole_in_foot_m])
                               if isinstance(ik, LegIK) else np.empty(0) for ik in self.ik]
         b.alpha, b.period, b.ramp_in = self._anchor_alpha, control_period_s, cfg.swing.pd_ramp_s
-        b.predict = 1 if predict_anchor else 0
+        # per leg, swing_cycle.SWING's ``predict`` (set at lift-off)
+        self._predict = [1 if predict_anchor and (closed or DIFFERENTIAL_PREDICTS_ANCHOR) else 0
+                         for closed in self._closed_form]
         if drive_yaw and not all(isinstance(ik, LegIK) and ik.yaw_through_hip for ik in self.ik):
             raise ValueError("driving the hip yaw needs the closed-form IK with the hip yaw axis through the hip point")
         self.drive_yaw = drive_yaw
@@ -111,6 +118,14 @@ class SwingLeg:
     @property
     def swinging(self) -> bool:
         return self.trajectory is not None
+
+    @property
+    def sole_target(self) -> tuple[np.ndarray, np.ndarray]:
+        """The last swing cycle's sole target in G (swing_cycle.sole_target, for either IK): the
+        sole centre [m] and its roll, pitch, yaw [rad], read-only views."""
+        pos, rpy = self._sole_pos.view(), self._sole_rpy.view()
+        pos.flags.writeable = rpy.flags.writeable = False
+        return pos, rpy
 
     def start(self, t: float, swing: Foot, stance: Foot, goal_rel_stance: np.ndarray, state: KinematicState,
               duration_s: float, swing_foot_rot: np.ndarray, goal_yaw_rad: float = 0.0) -> None:
@@ -130,6 +145,7 @@ class SwingLeg:
                    traj.lift_height_m, traj.horizontal_fraction, int(stance), self._first_joint[swing])
         sc.lift_off.unchecked(self._record, np.array(scalars, dtype=float), traj.start, traj.goal,
                               traj.start_roll_pitch, self._leg_geometry[swing])  # swing_cycle's fields of this swing
+        self._swing.predict = self._predict[swing]
         rt.clear_shift(self._shift)
         self.observer.reset()
         self.lowered_m = self.reached_m = 0.0
@@ -302,11 +318,11 @@ class SwingLeg:
         traj, ik = self.trajectory, self.ik[self.side]
         elapsed = t - traj.t0_s
         if ik.compiled:  # the whole cycle in one kernel
-            if not dik.differential_cycle.unchecked(elapsed, self._record, traj.goal, self._shift, state.record,
+            if not dik.differential_cycle.unchecked(elapsed, self._record, self._shift, state.record,
                                                     self._servo_record(), ik.buffers, tau, self._reference):
                 raise np.linalg.LinAlgError("Singular matrix")
             return
-        sc.sole_target.unchecked(elapsed, self._record, traj.goal, self._shift, state.record, self._reference)  # (2a)
+        sc.sole_target.unchecked(elapsed, self._record, self._shift, state.record, self._reference)  # (2a)
         if not self._has_prev[0]:  # a new swing: from the leg as it stands, not from the last swing's landing
             ik.seed(reading.joint_pos_rad[leg])
         ik.solve_sole_in_g(self._sole_pos, self._sole_rpy, state.trunk_rot, self._q_des)  # (2b)
