@@ -12,17 +12,20 @@ import numpy as np
 import pytest
 
 from compliant_walk.cli import main
-from compliant_walk.experiments.push_bound import model_mass_kg, push_bound, ray_to_polygon_edge
+from compliant_walk.experiments.push_bound import PushBound, model_mass_kg, push_bound, ray_to_polygon_edge
 from compliant_walk.experiments.push_limit import (
+    CHECK_SHARES,
     STAND_PUSH_S,
     SURVIVE_S,
     PushDirection,
+    PushLimit,
     PushPhase,
     base_scenario,
     push_limit,
     push_time_s,
     survives,
 )
+from compliant_walk.experiments.push_report import limits_table, write_limits
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.sim.closed_loop import simulate
 
@@ -88,6 +91,31 @@ def test_model_mass_is_the_robot_total():
     assert model_mass_kg(load_scenario("level").robot) == pytest.approx(62.25, abs=0.01)
 
 
+def _limit(trials: tuple[tuple[float, bool], ...]) -> PushLimit:
+    survived = max((j for j, ok in trials if ok), default=0.0)
+    return PushLimit("dynamic", PushPhase.DOUBLE, PushDirection.FORWARD, 0.1, 1.5, survived, None,
+                     PushBound(62.25, 0.64, 3.9, 0.2, 48.6), trials)
+
+
+def test_a_push_that_falls_below_the_bisections_limit_marks_it_not_monotone():
+    """Trials 20 ok, 30 fell, 25 ok, then the checks 6.25 ok, 12.5 fell, 18.75 ok: the bisection's
+    25 N s is not what every smaller push held; that is 6.25 N s (exact arithmetic)."""
+    limit = _limit(((20.0, True), (30.0, False), (25.0, True), (6.25, True), (12.5, False), (18.75, True)))
+    assert limit.survived_ns == 25.0
+    assert limit.held_all_ns == 6.25
+    assert not limit.monotone
+    assert "NOT monotone" in limit.line() and limit.to_json()["held_all_impulse_ns"] == 6.25
+    monotone = _limit(((20.0, True), (30.0, False), (25.0, True), (6.25, True), (12.5, True), (18.75, True)))
+    assert monotone.monotone and monotone.held_all_ns == 25.0 and "NOT" not in monotone.line()
+
+
+def test_the_table_and_figure_show_where_a_smaller_push_fell(tmp_path):
+    limit = _limit(((20.0, True), (30.0, False), (25.0, True), (6.25, True), (12.5, False), (18.75, True)))
+    assert "25.0 / 48.6 = 0.51" in limits_table([limit]) and "all held up to 6.2" in limits_table([limit])
+    write_limits([limit], tmp_path, plot=True)
+    assert (tmp_path / "push_limits.png").stat().st_size > 0 and (tmp_path / "push_limits.md").exists()
+
+
 def test_a_standing_forward_push_bisection_against_its_bound():
     limit = push_limit("level", PushPhase.STANDING, PushDirection.FORWARD, 0.1, depth=1)
     bound = limit.bound
@@ -98,7 +126,11 @@ def test_a_standing_forward_push_bisection_against_its_bound():
     survived = [j for j, ok in limit.trials if ok]
     failed = [j for j, ok in limit.trials if not ok]
     assert limit.survived_ns == max(survived, default=0.0)
-    assert limit.failed_ns is None or limit.failed_ns == min(failed)
+    assert limit.failed_ns is None or limit.failed_ns in failed
+    checked = [j for j, _ in limit.trials[-len(CHECK_SHARES):]]  # the monotonicity checks, after the bisection
+    assert checked == pytest.approx([share * limit.survived_ns for share in CHECK_SHARES], abs=1e-12)
+    assert limit.held_all_ns <= limit.survived_ns
+    assert limit.monotone == (limit.held_all_ns == limit.survived_ns)
     assert limit.ratio == pytest.approx(limit.survived_ns / bound.bound_ns)
     assert limit.to_json()["bound_parts"]["mass_kg"] == pytest.approx(62.25, abs=0.01)
 

@@ -54,7 +54,8 @@ def cmd_sweep(args: argparse.Namespace, error: ErrorFn) -> int:
 
 def cmd_push_limit(args: argparse.Namespace, error: ErrorFn) -> int:
     """Bisect the largest survived push; print it beside its capture-point bound; write JSON (and a plot)."""
-    from compliant_walk.experiments.push_limit import PushDirection, PushPhase, push_limits, write_limits
+    from compliant_walk.experiments.push_limit import PushDirection, PushPhase, push_limits
+    from compliant_walk.experiments.push_report import write_limits
     from compliant_walk.outputs.run_files import chosen_out_dir
 
     if not 0.0 < args.duration <= 5.0:

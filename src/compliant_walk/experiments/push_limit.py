@@ -10,20 +10,22 @@ middle of its last single support (the closing step) and of its closing double s
 (as long as the first double support: to rest), all timed from an unpushed run's log (a
 single support may end early at touchdown). Survived: no fall (and no error) for SURVIVE_S after the push. The largest
 survived impulse [N s] is found by bisection; the bound (m * omega * d,
-:mod:`compliant_walk.experiments.push_bound`) comes from the same unpushed run.
+:mod:`compliant_walk.experiments.push_bound`) comes from the same unpushed run. A bisection
+takes a survived push to mean that every smaller one survives too; pushes of CHECK_SHARES of
+its limit test that, and where one falls the result says so (``monotone``) with the largest
+impulse every push up to held (``held_all_ns``). The report (the table, the figure, the JSON)
+is experiments/push_report.py's.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import enum
-import json
 import os
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from multiprocessing import get_context
-from pathlib import Path
 
 import numpy as np
 
@@ -36,6 +38,7 @@ STAND_PUSH_S = 1.0  # s, push time in the stand scenario (it has settled by then
 WALK_STEPS = 4  # steps of the walk a double or single support push is made in
 DEFAULT_DEPTH = 6  # bisection halvings after the bracket is found
 MAX_BRACKET_DOUBLINGS = 4
+CHECK_SHARES = (0.25, 0.5, 0.75)  # after the bisection, pushes of these shares of its limit are run too
 
 
 class PushPhase(enum.Enum):
@@ -96,6 +99,19 @@ class PushLimit:
         return self.survived_ns / self.bound.bound_ns if self.bound.bound_ns > 0 else None
 
     @property
+    def held_all_ns(self) -> float:
+        """The largest impulse [N s] below which no trial fell: the bisection's limit where
+        survival was monotone in the trials, else the largest survived push under the smallest
+        one that fell (a bisection assumes that a push survived means every smaller one is)."""
+        fell = min((j for j, ok in self.trials if not ok), default=np.inf)
+        return max((j for j, ok in self.trials if ok and j < fell), default=0.0)
+
+    @property
+    def monotone(self) -> bool:
+        """Whether no trial below the bisection's limit fell."""
+        return self.held_all_ns >= self.survived_ns
+
+    @property
     def standing_ratio(self) -> float | None:
         """The largest survived impulse over the bound of standing still on the support at the push."""
         bound = self.bound.standing_bound_ns
@@ -111,6 +127,7 @@ class PushLimit:
                 "step_recovery": self.step_recovery,
                 "ratio_to_com_bound": (self.survived_ns / self.bound.com_bound_ns
                                        if self.bound.com_bound_ns > 0 else None),
+                "held_all_impulse_ns": self.held_all_ns, "monotone": self.monotone,
                 "trials": [{"impulse_ns": j, "survived": ok} for j, ok in self.trials]}
 
     def line(self) -> str:
@@ -120,7 +137,9 @@ class PushLimit:
                 f"bound {self.bound.bound_ns:6.1f} N s (m {self.bound.mass_kg:.2f} kg, omega "
                 f"{self.bound.omega_1_s:.2f} 1/s, d {self.bound.distance_m * 100:.1f} cm from the capture point, "
                 f"{self.bound.distance_from_com_m * 100:.1f} cm from the CoM), ratio {ratio}; standing still on "
-                f"this support {self.bound.standing_bound_ns:.1f} N s, ratio {standing}")
+                f"this support {self.bound.standing_bound_ns:.1f} N s, ratio {standing}"
+                + ("" if self.monotone else f"; NOT monotone: a smaller push fell, every push up to "
+                                            f"{self.held_all_ns:.1f} N s held"))
 
 
 def base_scenario(name: str, phase: PushPhase, step_recovery: bool | None = None) -> Scenario:
@@ -176,7 +195,8 @@ def push_limit(scenario_name: str = "level", phase: PushPhase = PushPhase.STANDI
                direction: PushDirection = PushDirection.FORWARD, duration_s: float = 0.1,
                depth: int = DEFAULT_DEPTH, step_recovery: bool | None = None) -> PushLimit:
     """Bisect the largest survived impulse of one phase and direction (``step_recovery``: see
-    :func:`base_scenario`)."""
+    :func:`base_scenario`), then push with CHECK_SHARES of it: a smaller push that falls shows
+    the survival is not monotone (:attr:`PushLimit.held_all_ns`)."""
     from compliant_walk.sim.closed_loop import simulate
 
     scenario = base_scenario(scenario_name, phase, step_recovery)
@@ -202,6 +222,9 @@ def push_limit(scenario_name: str = "level", phase: PushPhase = PushPhase.STANDI
             ok = survives(scenario, at, direction, mid, duration_s)
             trials.append((mid, ok))
             lo, hi = (mid, hi) if ok else (lo, mid)
+    for share in CHECK_SHARES if lo > 0.0 else ():
+        impulse = share * lo
+        trials.append((impulse, survives(scenario, at, direction, impulse, duration_s)))
     return PushLimit(scenario=scenario.name, phase=phase, direction=direction, duration_s=duration_s,
                      push_time_s=at, survived_ns=lo, failed_ns=hi, bound=bound, trials=tuple(trials),
                      step_recovery=step_recovery)
@@ -242,61 +265,3 @@ def push_limits(cases: list[tuple[PushPhase, PushDirection]], scenario_name: str
         raise
     pool.shutdown(wait=True)
     return [f.result() for f in futures]
-
-
-def plot_limits(limits: list[PushLimit], path: Path) -> Path:
-    """push_limits.png: bars of the ratio (largest survived / bound) per phase and direction
-    (no bar where the bound is 0: the capture point already outside the support)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(max(8.0, 1.3 * len(PushPhase)), 3.8), dpi=110)
-    phases = [p for p in PushPhase if any(lim.phase is p for lim in limits)]
-    width = 0.8 / len(PushDirection)
-    for j, direction in enumerate(PushDirection):
-        ratios = [next((lim.ratio or 0.0 for lim in limits if lim.phase is p and lim.direction is direction), 0.0)
-                  for p in phases]
-        ax.bar(np.arange(len(phases)) + (j - 1.5) * width, ratios, width, label=direction.value)
-    ax.axhline(0.7, color="k", ls="--", lw=1, label="target 0.7")
-    ax.axhline(1.0, color="grey", ls=":", lw=1)
-    ax.set_xticks(np.arange(len(phases)), [p.value for p in phases], fontsize=8)
-    ax.set_ylabel("largest survived / m omega d")
-    ax.set_title("push limits against the capture-point bound (0.1 s pushes on the trunk)")
-    ax.legend(fontsize=8, ncol=5, loc="upper center", bbox_to_anchor=(0.5, -0.12))
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path
-
-
-def limits_table(limits: list[PushLimit]) -> str:
-    """A Markdown table, a row per phase and a column per direction: largest survived / bound
-    [N s] = ratio (n/a where the bound is 0), and in brackets the ratio to standing still on
-    that support."""
-    def cell(lim: PushLimit | None) -> str:
-        if lim is None:
-            return ""
-        ratio = "n/a" if lim.ratio is None else f"{lim.ratio:.2f}"
-        standing = "n/a" if lim.standing_ratio is None else f"{lim.standing_ratio:.2f}"
-        return f"{lim.survived_ns:.1f} / {lim.bound.bound_ns:.1f} = {ratio} ({standing})"
-
-    rows = ["| phase | " + " | ".join(d.value for d in PushDirection) + " |",
-            "|---|" + "---|" * len(PushDirection)]
-    for phase in PushPhase:
-        found = {lim.direction: lim for lim in limits if lim.phase is phase}
-        if found:
-            rows.append(f"| {phase.value} | " + " | ".join(cell(found.get(d)) for d in PushDirection) + " |")
-    return "\n".join(rows) + "\n"
-
-
-def write_limits(limits: list[PushLimit], out_dir: Path, plot: bool) -> Path:
-    """push_limits.json (and push_limits.png and the table push_limits.md with ``plot``) in ``out_dir``."""
-    out_dir.mkdir(parents=True, exist_ok=True)
-    path = out_dir / "push_limits.json"
-    path.write_text(json.dumps([lim.to_json() for lim in limits], indent=2) + "\n")
-    if plot:
-        plot_limits(limits, out_dir / "push_limits.png")
-        (out_dir / "push_limits.md").write_text(limits_table(limits))
-    return path
