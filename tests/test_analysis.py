@@ -203,12 +203,36 @@ def _result(log: dict[str, np.ndarray] | None) -> SimpleNamespace:
                            interrupted=False, error=None)
 
 
+def _turned(log: dict, foot: int, angle_deg: np.ndarray) -> dict:
+    """``log`` with ``foot``'s corners turned about its sole centre by ``angle_deg`` (N,) [deg]."""
+    corners = np.array(log["corner_pos_world"], dtype=float)
+    c, s = np.cos(np.radians(angle_deg)), np.sin(np.radians(angle_deg))
+    part = corners[:, 4 * foot:4 * foot + 4, :2]
+    centre = part.mean(axis=1, keepdims=True)
+    rel = part - centre
+    part[:] = centre + np.stack([c[:, None] * rel[..., 0] - s[:, None] * rel[..., 1],
+                                 s[:, None] * rel[..., 0] + c[:, None] * rel[..., 1]], -1)
+    return {**log, "corner_pos_world": corners}
+
+
+def test_foot_turn_is_the_largest_turn_of_a_supporting_foot_within_its_stance() -> None:
+    """The left foot supports from 0 to 2.6 s: turned 8 deg over 1.5-1.8 s it reads 8 deg (1e-9);
+    a turn within the first SLIP_SETTLE_S of a stance (the right foot, 2.0-2.2 s) is settling."""
+    log = synthetic_log()
+    t = log["time"]
+    assert metrics.foot_turn_max_deg(log) == pytest.approx(0.0, abs=1e-9)
+    turned = _turned(log, 0, 8.0 * np.clip((t - 1.5) / 0.3, 0.0, 1.0))
+    assert metrics.foot_turn_max_deg(turned) == pytest.approx(8.0, abs=1e-9)
+    settling = _turned(log, 1, 6.0 * np.clip((t - 2.0) / 0.2, 0.0, 1.0))
+    assert metrics.foot_turn_max_deg(settling) == pytest.approx(0.0, abs=1e-9)
+
+
 def test_summarize_keys_and_json() -> None:
     """summary.json has exactly the agreed keys, is strict JSON, and carries the run's facts."""
     base = {"scenario", "fell", "fall_time", "steps_completed", "steps_planned", "sim_time", "distance_forward",
             "com_error_rms", "com_error_max", "com_estimate_error_rms", "cop_margin_min", "cop_margin_planned_min",
             "corner_force_error_rms",
-            "foot_slip_max", "torque_jump_max", "torque_max", "controller_time_us", "real_time_factor",
+            "foot_slip_max", "foot_turn_max_deg", "torque_jump_max", "torque_max", "controller_time_us", "real_time_factor",
             "com_drift_max", "trunk_tilt_max_deg", "interrupted", "error", "lateral_drift",
             "max_terrain_height_reached", "sensor_faults", "safe_mode_time", "safe_mode_reason",
             "odometry_error_final", "odometry_error_max",

@@ -20,7 +20,7 @@ from compliant_walk.analysis.gait_speed import cop_desired_inside_fraction, cop_
 from compliant_walk.analysis.log_format import Log, n_rows
 from compliant_walk.analysis.odometry import goal_error, odometry_error_final, odometry_error_max
 from compliant_walk.analysis.series import finite_float, finite_max, finite_min, finite_rms
-from compliant_walk.analysis.turning import feet_yaw_error_deg, yaw_error_deg
+from compliant_walk.analysis.turning import feet_yaw_deg, feet_yaw_error_deg, wrap_deg, yaw_error_deg
 
 MetricValue = float | int | dict[str, float | None] | None
 
@@ -121,6 +121,27 @@ def foot_slip_max(log: Log) -> float | None:
     return worst
 
 
+def foot_turn_max_deg(log: Log) -> float | None:
+    """deg: largest turn of a supporting foot about the vertical within one stance (its true sole
+    yaw against the yaw it had ``SLIP_SETTLE_S`` after the stance began), over the walk: a foot
+    that pivots on a corner or an edge turns without its sole centre sliding much."""
+    got = _get(log, "corner_pos_world", "time", "support")
+    yaw = feet_yaw_deg(log)
+    if got is None or yaw is None:
+        return None
+    t = got[1]
+    worst: float | None = None
+    for foot in (0, 1):
+        for start, stop in series.intervals(series.foot_supporting(log, foot)):
+            idx = start + np.flatnonzero(t[start:stop] >= t[start] + SLIP_SETTLE_S - 1e-9)
+            if idx.size == 0:
+                continue
+            turn = finite_max(np.abs(wrap_deg(yaw[idx, foot] - yaw[idx[0], foot])))
+            if turn is not None and (worst is None or turn > worst):
+                worst = turn
+    return worst
+
+
 def torque_jump_max(log: Log) -> float | None:
     """N m: largest change of a desired joint torque between two consecutive cycles."""
     got = _get(log, "tau_desired")
@@ -198,6 +219,7 @@ METRICS: dict[str, Callable[[Log], MetricValue]] = {
     "cop_margin_planned_min": cop_margin_planned_min,
     "corner_force_error_rms": corner_force_error_rms,
     "foot_slip_max": foot_slip_max,
+    "foot_turn_max_deg": foot_turn_max_deg,
     "torque_jump_max": torque_jump_max,
     "torque_max": torque_max,
     "controller_time_us": controller_time_us,

@@ -13,7 +13,8 @@ from compliant_walk.analysis.series import finite_float
 CORNERS_PER_FOOT = 4  # front left, front right, back right, back left (robot/names.py CORNER_KINDS)
 
 
-def _wrap_deg(angle_deg: np.ndarray | float) -> np.ndarray | float:
+def wrap_deg(angle_deg: np.ndarray | float) -> np.ndarray | float:
+    """An angle [deg] wrapped into [-180, 180)."""
     return (np.asarray(angle_deg) + 180.0) % 360.0 - 180.0
 
 
@@ -40,7 +41,7 @@ def yaw_error_deg(log: Log) -> float | None:
     yaw = trunk_yaw_deg(log)
     if yaw is None or "gait_goal" not in log:
         return None
-    return finite_float(abs(_wrap_deg(yaw[-1] - float(np.asarray(log["gait_goal"])[2]))))
+    return finite_float(abs(wrap_deg(yaw[-1] - float(np.asarray(log["gait_goal"])[2]))))
 
 
 def feet_yaw_error_deg(log: Log) -> float | None:
@@ -48,4 +49,4 @@ def feet_yaw_error_deg(log: Log) -> float | None:
     feet = feet_yaw_deg(log)
     if feet is None or "gait_goal" not in log:
         return None
-    return finite_float(np.max(np.abs(_wrap_deg(feet[-1] - float(np.asarray(log["gait_goal"])[2])))))
+    return finite_float(np.max(np.abs(wrap_deg(feet[-1] - float(np.asarray(log["gait_goal"])[2])))))
