@@ -128,6 +128,44 @@ def sole_target(elapsed_s, swing, shift, state, sole):
         ref.rpy[2] = k.trunk_rpy[2]
 
 
+@kernel("UniTuple(f8, 2)(f8, swing, servo, state)", writes=("swing",),
+        records={"swing": SWING, "servo": SERVO, "state": KINEMATIC_STATE})
+def servo_pd(elapsed_s, swing, servo, state):
+    """(2c), for either IK (:func:`swing_cycle`, :func:`servo_cycle`), after an IK into ``q_des``
+    of ``swing`` (:data:`SWING`): the targets' rates ``qd_des`` by difference (0 while
+    ``has_prev`` is clear; ``q_prev`` kept), the lift-off ramp, the servo's PD ``pd`` [N m] on the
+    measured joints of ``state`` from ``first_joint``; added to no torque. Returns the ramp and the
+    swing phase."""
+    b, k = swing[0], state[0]
+    first_joint, has_prev, rate = b.first_joint, b.has_prev != 0, 1.0 / b.period
+    q_prev, q_des, qd_des = b.q_prev, b.q_des, b.qd_des
+    for j in range(N_JOINTS):
+        qd_des[j] = (q_des[j] - q_prev[j]) * rate if has_prev else 0.0
+        q_prev[j] = q_des[j]
+    ramp_s = b.ramp_in  # the lift-off ramp (controller/kernels/cubic.py's ramp)
+    if ramp_s <= 0.0:
+        ramp_in = 1.0 if elapsed_s >= 0.0 else 0.0
+    else:
+        ramp_in = min(1.0, max(0.0, elapsed_s / ramp_s))
+    phase = min(1.0, max(0.0, elapsed_s / b.duration))
+    servo_torque(servo, ramp_in, phase, q_des, qd_des, k.joint_pos[first_joint:first_joint + N_JOINTS],
+                 k.joint_vel[first_joint:first_joint + N_JOINTS], b.pd)
+    return ramp_in, phase
+
+
+@kernel("void(f8, swing, servo, state, f8[:])", writes=("swing", "tau"),
+        records={"swing": SWING, "servo": SERVO, "state": KINEMATIC_STATE})
+def servo_cycle(elapsed_s, swing, servo, state, tau):
+    """(2c) after :func:`sole_target` and an IK into ``q_des`` of ``swing`` (:data:`SWING`):
+    :func:`servo_pd`, added to ``tau`` (12,) at ``first_joint`` (no feedforward, no hip-yaw PD)."""
+    servo_pd(elapsed_s, swing, servo, state)
+    b = swing[0]
+    first_joint, pd = b.first_joint, b.pd
+    for j in range(N_JOINTS):
+        tau[first_joint + j] += pd[j]
+    b.has_prev = 1
+
+
 @kernel("void(f8, swing, shift, sole, servo, state, f8[:], sole)", writes=("swing", "sole", "tau", "scratch"),
         records={"swing": SWING, "shift": SHIFT, "sole": SOLE_REFERENCE, "servo": SERVO, "state": KINEMATIC_STATE})
 def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
@@ -152,7 +190,6 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
     stance, first_joint, has_prev = b.stance, b.first_joint, b.has_prev != 0
     anchor, ref = b.anchor, sole[0]
     trunk_rot, q, qd = k.trunk_rot, k.joint_pos, k.joint_vel
-    duration = b.duration
     sole_target(elapsed_s, swing, shift, state, sole)
     drive_yaw = b.drive_yaw != 0
     hip_yaw = 0.0
@@ -161,19 +198,8 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
                                    b.q_des)
     else:
         sole_ik_in_g(ref.pos, ref.rpy, trunk_rot, b.hip, b.sole, b.thigh, b.shank, b.reach, b.q_des)
-    rate = 1.0 / b.period
-    q_prev, q_des, qd_des, pd = b.q_prev, b.q_des, b.qd_des, b.pd
-    for j in range(N_JOINTS):
-        qd_des[j] = (q_des[j] - q_prev[j]) * rate if has_prev else 0.0
-        q_prev[j] = q_des[j]
-    ramp_s = b.ramp_in  # the lift-off ramp (controller/kernels/cubic.py's ramp)
-    if ramp_s <= 0.0:
-        ramp_in = 1.0 if elapsed_s >= 0.0 else 0.0
-    else:
-        ramp_in = min(1.0, max(0.0, elapsed_s / ramp_s))
-    phase = min(1.0, max(0.0, elapsed_s / duration))
-    servo_torque(servo, ramp_in, phase, q_des, qd_des, q[first_joint:first_joint + N_JOINTS],
-                 qd[first_joint:first_joint + N_JOINTS], pd)
+    ramp_in, phase = servo_pd(elapsed_s, swing, servo, state)
+    pd = b.pd
     if g.feedforward != 0:  # a slow actuator: the planned motion fed forward, its hip's moment taken by the stance hip
         planned_joints(elapsed_s, swing, scratch, servo, anchor, trunk_rot, k.trunk_rpy[2])
         ff, react, stance_hip = b.feedforward, g.reaction[1 - stance], first_joint + LEG_SIZE * (2 * stance - 1)
@@ -184,6 +210,7 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
     for j in range(N_JOINTS):
         tau[first_joint + j] += pd[j]
     if drive_yaw:  # the hip yaw's PD, scaled as the hip's (servo_torque)
+        rate = 1.0 / b.period
         b.yaw_rate = (hip_yaw - b.yaw_prev) * rate if has_prev else 0.0
         b.yaw_prev = hip_yaw
         soften_from = g.soften_from
@@ -193,31 +220,6 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
         b.yaw_pd = scale * (b.yaw_kp * (hip_yaw - q[j]) + b.yaw_kd * (b.yaw_rate - qd[j]))
         tau[j] += b.yaw_pd
     b.has_prev = 1
-
-
-@kernel("void(f8, swing, servo, state, f8[:])", writes=("swing", "tau"),
-        records={"swing": SWING, "servo": SERVO, "state": KINEMATIC_STATE})
-def servo_cycle(elapsed_s, swing, servo, state, tau):
-    """(2c) after :func:`sole_target` and an IK into ``q_des`` of ``swing`` (:data:`SWING`): the
-    targets' rates by difference, the servo's PD ``pd`` [N m] with its lift-off ramp, added to
-    ``tau`` (12,) at ``first_joint`` (no feedforward, no hip-yaw PD)."""
-    b, k = swing[0], state[0]
-    first_joint, has_prev, rate = b.first_joint, b.has_prev != 0, 1.0 / b.period
-    q_prev, q_des, qd_des, pd = b.q_prev, b.q_des, b.qd_des, b.pd
-    for j in range(N_JOINTS):
-        qd_des[j] = (q_des[j] - q_prev[j]) * rate if has_prev else 0.0
-        q_prev[j] = q_des[j]
-    b.has_prev = 1
-    ramp_s = b.ramp_in  # the lift-off ramp (controller/kernels/cubic.py's ramp)
-    if ramp_s <= 0.0:
-        ramp_in = 1.0 if elapsed_s >= 0.0 else 0.0
-    else:
-        ramp_in = min(1.0, max(0.0, elapsed_s / ramp_s))
-    phase = min(1.0, max(0.0, elapsed_s / b.duration))
-    servo_torque(servo, ramp_in, phase, q_des, qd_des, k.joint_pos[first_joint:first_joint + N_JOINTS],
-                 k.joint_vel[first_joint:first_joint + N_JOINTS], pd)
-    for j in range(N_JOINTS):
-        tau[first_joint + j] += pd[j]
 
 
 @kernel("void(swing, f8[:], f8[:], f8[:], f8[:], f8[:])", writes=("swing",), records={"swing": SWING})
