@@ -99,35 +99,12 @@ def corner_force_error_rms(log: Log) -> float | None:
     return finite_rms((desired - true)[use])
 
 
-def foot_slip_max(log: Log) -> float | None:
-    """m: largest horizontal slide of a supporting foot's sole centre within one stance.
-
-    Measured in each contiguous interval in which the foot supports (by ``support``), from
-    its position ``SLIP_SETTLE_S`` after the interval starts (touchdown settling skipped).
-    """
+def _largest_within_stances(log: Log, change: Callable[[int, np.ndarray], np.ndarray]) -> float | None:
+    """The largest of ``change(foot, rows)`` over every contiguous interval in which a foot
+    supports (by ``support``), ``rows`` its cycles from ``SLIP_SETTLE_S`` after the interval
+    starts (touchdown settling skipped); None without the log's poses."""
     got = _get(log, "corner_pos_world", "time", "support")
     if got is None:
-        return None
-    centres, t = series.sole_centres(log)[:, :, :2], got[1]
-    worst: float | None = None
-    for foot in (0, 1):
-        for start, stop in series.intervals(series.foot_supporting(log, foot)):
-            idx = start + np.flatnonzero(t[start:stop] >= t[start] + SLIP_SETTLE_S - 1e-9)
-            if idx.size == 0:
-                continue
-            slide = finite_max(np.linalg.norm(centres[idx, foot] - centres[idx[0], foot], axis=1))
-            if slide is not None and (worst is None or slide > worst):
-                worst = slide
-    return worst
-
-
-def foot_turn_max_deg(log: Log) -> float | None:
-    """deg: largest turn of a supporting foot about the vertical within one stance (its true sole
-    yaw against the yaw it had ``SLIP_SETTLE_S`` after the stance began), over the walk: a foot
-    that pivots on a corner or an edge turns without its sole centre sliding much."""
-    got = _get(log, "corner_pos_world", "time", "support")
-    yaw = feet_yaw_deg(log)
-    if got is None or yaw is None:
         return None
     t = got[1]
     worst: float | None = None
@@ -136,10 +113,30 @@ def foot_turn_max_deg(log: Log) -> float | None:
             idx = start + np.flatnonzero(t[start:stop] >= t[start] + SLIP_SETTLE_S - 1e-9)
             if idx.size == 0:
                 continue
-            turn = finite_max(np.abs(wrap_deg(yaw[idx, foot] - yaw[idx[0], foot])))
-            if turn is not None and (worst is None or turn > worst):
-                worst = turn
+            value = finite_max(change(foot, idx))
+            if value is not None and (worst is None or value > worst):
+                worst = value
     return worst
+
+
+def foot_slip_max(log: Log) -> float | None:
+    """m: largest horizontal slide of a supporting foot's sole centre within one stance (from
+    ``SLIP_SETTLE_S`` after the stance began)."""
+    if _get(log, "corner_pos_world", "time", "support") is None:
+        return None
+    centres = series.sole_centres(log)[:, :, :2]
+    return _largest_within_stances(log, lambda foot, idx: np.linalg.norm(centres[idx, foot] - centres[idx[0], foot],
+                                                                         axis=1))
+
+
+def foot_turn_max_deg(log: Log) -> float | None:
+    """deg: largest turn of a supporting foot about the vertical within one stance (its true sole
+    yaw against the yaw it had ``SLIP_SETTLE_S`` after the stance began), over the walk: a foot
+    that pivots on a corner or an edge turns without its sole centre sliding much."""
+    yaw = feet_yaw_deg(log)
+    if yaw is None:
+        return None
+    return _largest_within_stances(log, lambda foot, idx: np.abs(wrap_deg(yaw[idx, foot] - yaw[idx[0], foot])))
 
 
 def torque_jump_max(log: Log) -> float | None:
