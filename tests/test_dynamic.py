@@ -96,7 +96,7 @@ def test_the_dynamic_gait_walks_8_steps_at_half_a_metre_per_second(tmp_path: Pat
     assert summary["cop_desired_inside_fraction"] == 1.0 and summary["cop_desired_margin_min"] >= 0.0
     assert summary["com_error_rms"] < 0.05 and summary["torque_jump_max"] < 60.0, summary
     # a stance foot turns 1.1 deg at most on this walk; a single support shorter than 0.6 s
-    # turns it 68 deg on a corner and falls (docs/design.md, "A shorter single support")
+    # turns it 68 deg on a corner and falls (docs/design.md, "A shorter single support: the swing leg's momentum")
     assert summary["foot_turn_max_deg"] < 2.5, summary["foot_turn_max_deg"]
     paths = write_figures(result.log, tmp_path)
     assert tmp_path / "dcm.png" in paths and (tmp_path / "dcm.png").stat().st_size > 10_000
