@@ -78,6 +78,8 @@ class DcmGait:
         self._pending: Hold | None = None  # the hold update found, for the sequencer's next advance
         self._late_s = 0.0  # how long this single support has waited for its touchdown [s]
         self._ramp_s = contact_ramp_s(config, sequencer.gait.double_support_s)
+        self._period_s = period_s
+        self._before_leaving = config.dcm.hold_before_leaving
         self.early_touchdowns = 0  # double supports re-planned after an early touchdown
 
     def update(self, t: float, state, supporting: np.ndarray, estimate, com_reference: np.ndarray,
@@ -178,9 +180,16 @@ class DcmGait:
     def _hold(self, t: float, elapsed_s: float) -> Hold:
         """The hold of the sequencer's double support at the end of the landing foot's load
         ramp for the time an early touchdown cut from the single support (``elapsed_s`` [s]:
-        this double support's time by the DCM's clock)."""
+        this double support's time by the DCM's clock). With a double support of two ramps that
+        is the leaving foot's ramp's first instant, whose bounds cap that foot's corners at their
+        loads then (forces/contact_schedule.py); with ``dcm_hold_before_leaving`` it waits 1.5
+        control periods before it (the landing foot then at 0.97-0.99 of its ramp, its bound near
+        the weight), and the leaving foot's ramp starts from its loads after the wait."""
         seq = self.sequencer
-        target = min(elapsed_s, self._ramp_s) if elapsed_s < self._ramp_s + self._held_s else elapsed_s - self._held_s
+        hold_at = self._ramp_s
+        if self._before_leaving:  # the sequencer takes the hold a cycle later: 1.5 periods short of the leaving ramp
+            hold_at = min(hold_at, seq.phase.duration_s - self._ramp_s) - 1.5 * self._period_s
+        target = min(elapsed_s, hold_at) if elapsed_s < self._ramp_s + self._held_s else elapsed_s - self._held_s
         return Hold(HoldReason.EARLY_TOUCHDOWN, seq.elapsed_s(t) - target, t, 0.0)
 
     def dcm_estimated(self) -> np.ndarray:

@@ -77,6 +77,7 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "dcm_gain_per_s": ("dcm", "gain_per_s"),
     "dcm_ki_per_s2": ("dcm", "ki_per_s2"),
     "dcm_heel_to_toe": ("dcm", "heel_to_toe"),
+    "dcm_hold_before_leaving": ("dcm", "hold_before_leaving"),
     "step_recovery": ("recovery", "enabled"),
     "recovery_trigger_m": ("recovery", "trigger_m"),
     "recovery_max_step_m": ("recovery", "max_step_m"),
