@@ -81,17 +81,17 @@ def test_the_dynamic_walk_across_a_blind_rocker_board_tips_it_and_walks_off_its_
 
 def test_the_rocker_board_at_the_gaits_own_step_length_falls_on_the_board():
     """0.4 m steps fall on the board (README): the run ends with a result, not a traceback,
-    and the fall is the robot's: its feet on the board (measured 1.94 and 2.05 m, the board
-    1.4-2.6 m)."""
+    and the fall is the robot's on the board: a foot reached it (measured: the right foot's centre
+    at 2.09 m, the board 1.4-2.6 m; the feet then slide back off its near end as it falls)."""
     scenario = load_scenario("rocker-across-dynamic")
     gait = dataclasses.replace(scenario.gait, step_length_m=0.4, steps=6)
     result = simulate(dataclasses.replace(scenario, gait=gait))
     assert result.error is None and len(result.log["time"]) > 0
     assert result.fell, "0.4 m steps walked across the board: the README says they fall"
     board = scenario.terrain.rocker
-    corners = np.asarray(result.log["corner_pos_world"])[-1]
-    feet_x = np.array([corners[:4, 0].mean(), corners[4:, 0].mean()])
-    assert np.all(np.abs(feet_x - board.position[0]) < 0.5 * board.length), feet_x
+    feet_x = np.asarray(result.log["corner_pos_world"]).reshape(-1, 2, 4, 3)[:, :, :, 0].mean(axis=2)
+    farthest = feet_x.max()
+    assert abs(farthest - board.position[0]) < 0.5 * board.length, farthest
 
 
 def _swing(goal_z: float, climb_m: float) -> SwingTrajectory:
@@ -126,7 +126,8 @@ def _dcm_gait():
 def test_after_an_early_touchdown_the_dcm_reference_goes_on_from_where_it_stood_in_the_plans_time():
     """A single support cut 0.12 s short: the double support's piece starts at the single
     support's reference at the touchdown (no jump), lasts 0.12 s longer and ends where the
-    planned one did; the sequencer's double support is held that long with both feet loaded."""
+    planned one did; the sequencer's double support is held that long with both feet loaded,
+    before the leaving foot's ramp begins (``dcm_hold_before_leaving``)."""
     from compliant_walk.controller.dcm import dcm_plan as dp
 
     sequencer, gait = _dcm_gait()
@@ -147,10 +148,12 @@ def test_after_an_early_touchdown_the_dcm_reference_goes_on_from_where_it_stood_
     assert np.allclose(ds_end[0].xi[:2], planned_end[0].xi[:2], atol=1e-12)
     assert abs(table[2].duration - (t_ds + early)) < 1e-12 and gait.early_touchdowns == 1
     start = sequencer.phase_start_s
-    for k in range(1, 200):  # the sequencer's clock stops at the end of the landing ramp for 0.12 s
+    hold_at = gait.hold_point_s()  # 1.5 periods before the leaving foot's ramp: 0.075 - 0.003 s
+    assert hold_at == pytest.approx(min(gait._ramp_s, t_ds - gait._ramp_s) - 0.003, abs=1e-12)
+    for k in range(1, 200):  # the sequencer's clock stops there for 0.12 s, then runs on
         t = start + 0.002 * k
         sequencer.hold_back(gait._hold(t, t - start))
-        assert abs(sequencer.elapsed_s(t) - max(min(t - start, gait._ramp_s), t - start - early)) < 1e-9
+        assert abs(sequencer.elapsed_s(t) - max(min(t - start, hold_at), t - start - early)) < 1e-9
 
 
 @pytest.mark.parametrize(("swing_up_m", "waits"), [(0.05, True), (0.005, False)])

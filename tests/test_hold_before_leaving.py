@@ -1,4 +1,4 @@
-"""``dcm_hold_before_leaving`` (controller/dcm/dcm_gait.py, off by default): a double support held
+"""``dcm_hold_before_leaving`` (controller/dcm/dcm_gait.py, on by default): a double support held
 after an early touchdown waits before the leaving foot's load ramp, not at its first instant,
 where that foot's corners stay capped at their loads of that instant (the force distribution then
 cannot put the CoP where the DCM law asks). Shown on the walk it mends: ``step-up-dynamic`` with a
@@ -21,8 +21,8 @@ def _step_up(hold_before_leaving: bool):
                                controller=scenario.controller.with_flat(dcm_hold_before_leaving=hold_before_leaving))
 
 
-def test_it_is_off_by_default():
-    assert ControllerConfig().dcm.hold_before_leaving is False
+def test_it_is_on_by_default():
+    assert ControllerConfig().dcm.hold_before_leaving is True
 
 
 def test_a_5_cm_step_up_walks_when_the_hold_waits_before_the_leaving_ramp():

@@ -186,11 +186,18 @@ class DcmGait:
         control periods before it (the landing foot then at 0.97-0.99 of its ramp, its bound near
         the weight), and the leaving foot's ramp starts from its loads after the wait."""
         seq = self.sequencer
-        hold_at = self._ramp_s
-        if self._before_leaving:  # the sequencer takes the hold a cycle later: 1.5 periods short of the leaving ramp
-            hold_at = min(hold_at, seq.phase.duration_s - self._ramp_s) - 1.5 * self._period_s
-        target = min(elapsed_s, hold_at) if elapsed_s < self._ramp_s + self._held_s else elapsed_s - self._held_s
+        hold_at = self.hold_point_s()
+        target = min(elapsed_s, hold_at) if elapsed_s < hold_at + self._held_s else elapsed_s - self._held_s
         return Hold(HoldReason.EARLY_TOUCHDOWN, seq.elapsed_s(t) - target, t, 0.0)
+
+    def hold_point_s(self) -> float:
+        """Where in the current double support the sequencer's clock waits after an early
+        touchdown [s]: the end of the landing foot's ramp, or with ``dcm_hold_before_leaving``
+        1.5 control periods before the leaving foot's ramp if that comes first (the sequencer
+        takes a hold a cycle after it is found)."""
+        if not self._before_leaving:
+            return self._ramp_s
+        return min(self._ramp_s, self.sequencer.phase.duration_s - self._ramp_s) - 1.5 * self._period_s
 
     def dcm_estimated(self) -> np.ndarray:
         """The DCM measured last cycle, in G [m] (z: the CoM's height)."""

@@ -24,7 +24,7 @@ class DcmParams:
     heel_to_toe: float = param(0.0, lo=0.0, hi=1.0,
                                doc="dynamic gait: each single support's planned VRP rolls from this share of the "
                                    "sole's half length behind the sole centre to as far ahead (0: fixed on the centre)")
-    hold_before_leaving: bool = param(False, doc="dynamic gait: a double support held after an early touchdown "
+    hold_before_leaving: bool = param(True, doc="dynamic gait: a double support held after an early touchdown "
                                                  "waits before the leaving foot's load ramp begins, not at its "
                                                  "first instant, so the leaving foot's corners are not capped at "
                                                  "their loads of that instant while it waits (dcm_gait.py)")
