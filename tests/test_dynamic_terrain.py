@@ -123,6 +123,28 @@ def _dcm_gait():
     return sequencer, DcmGait(sequencer, scenario.controller, 62.25, 9.81, 0.002)
 
 
+@pytest.mark.parametrize(("double_support_s", "ramp_s", "expected_s"),
+                         [(0.15, 0.9, 0.072), (0.1, 0.9, 0.047), (0.2, 0.9, 0.097), (0.15, 0.05, 0.05)])
+def test_the_hold_after_an_early_touchdown_waits_before_the_leaving_ramp(double_support_s, ramp_s, expected_s):
+    """Each ramp lasts min(contact_ramp_s, half the double support) [s]: where the landing and the
+    leaving ramps meet (the dynamic gait's 0.9 s ramp setting) the clock waits 1.5 periods (3 ms)
+    before the leaving ramp; with 0.05 s ramps in a 0.15 s double support the landing ramp ends
+    50 ms before the leaving one begins, and it waits there (1e-12 s)."""
+    from compliant_walk.controller.dcm.dcm_gait import DcmGait
+    from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
+
+    scenario = load_scenario("dynamic")
+    gait = dataclasses.replace(scenario.gait, steps=4, double_support_s=double_support_s)
+    sequencer = GaitSequencer(gait)
+    config = scenario.controller.with_flat(contact_ramp_s=ramp_s)
+    dcm = DcmGait(sequencer, config, 62.25, 9.81, 0.002)
+    sequencer.start_phase(2, 1.5)  # the walk's second double support
+    assert sequencer.phase.duration_s == pytest.approx(double_support_s)
+    assert dcm.hold_point_s() == pytest.approx(expected_s, abs=1e-12)
+    off = DcmGait(sequencer, config.with_flat(dcm_hold_before_leaving=False), 62.25, 9.81, 0.002)
+    assert off.hold_point_s() == pytest.approx(min(ramp_s, 0.5 * double_support_s), abs=1e-12)
+
+
 def test_after_an_early_touchdown_the_dcm_reference_goes_on_from_where_it_stood_in_the_plans_time():
     """A single support cut 0.12 s short: the double support's piece starts at the single
     support's reference at the touchdown (no jump), lasts 0.12 s longer and ends where the

@@ -183,8 +183,9 @@ class DcmGait:
         this double support's time by the DCM's clock). With a double support of two ramps that
         is the leaving foot's ramp's first instant, whose bounds cap that foot's corners at their
         loads then (forces/contact_schedule.py); with ``dcm_hold_before_leaving`` it waits 1.5
-        control periods before it (the landing foot then at 0.97-0.99 of its ramp, its bound near
-        the weight), and the leaving foot's ramp starts from its loads after the wait."""
+        control periods before it (in a 0.15 s double support the landing foot then at 0.99 of its
+        ramp, its bound near the weight), and the leaving foot's ramp starts from its loads after
+        the wait."""
         seq = self.sequencer
         hold_at = self.hold_point_s()
         target = min(elapsed_s, hold_at) if elapsed_s < hold_at + self._held_s else elapsed_s - self._held_s
@@ -195,9 +196,8 @@ class DcmGait:
         touchdown [s]: the end of the landing foot's ramp, or with ``dcm_hold_before_leaving``
         1.5 control periods before the leaving foot's ramp if that comes first (the sequencer
         takes a hold a cycle after it is found)."""
-        if not self._before_leaving:
-            return self._ramp_s
-        return min(self._ramp_s, self.sequencer.phase.duration_s - self._ramp_s) - 1.5 * self._period_s
+        before_leaving = self.sequencer.phase.duration_s - self._ramp_s - 1.5 * self._period_s
+        return min(self._ramp_s, before_leaving) if self._before_leaving else self._ramp_s
 
     def dcm_estimated(self) -> np.ndarray:
         """The DCM measured last cycle, in G [m] (z: the CoM's height)."""
