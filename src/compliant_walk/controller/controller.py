@@ -258,7 +258,8 @@ class CompliantWalkController(SafetyStatus):
         if phase.kind == SINGLE:
             self.landed = None
             goal_yaw = seq.planned_yaw_rad(phase.foothold)
-            by_odometry = b.gait.goal is not None and self.odometry.started  # each step corrects the drift before it
+            by_odometry = ((b.gait.goal is not None or b.config.swing.goal_from_odometry)
+                           and self.odometry.started)  # each step corrects the drift before it
             offset = (self.odometry.offset_to(seq.plan.positions[phase.foothold], phase.stance) if by_odometry
                       else seq.foothold_offset(phase))  # the swing's goal from the stance sole [m]
             swing.start(t, phase.other, phase.stance, offset, state,

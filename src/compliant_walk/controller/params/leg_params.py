@@ -52,8 +52,19 @@ class SwingParams:
     anchor_filter_s: float = param(0.05, lo=0.0, hi=0.5, unit="s",
                                    doc="time constant of the low-pass on the stance sole that anchors the swing reference")
     follow_ground: bool = param(False, doc="a swing whose stance sole stands more than 1 cm above or below its own "
-                                "sole at lift-off aims half that rise above (below) the planned foothold, and does not "
-                                "climb first (controller/swing/swing_leg.py; off: the plan's flat goal)")
+                                "sole at lift-off aims follow_ground_share of that rise above (below) the planned "
+                                "foothold (controller/swing/swing_leg.py; off: the plan's flat goal)")
+    follow_ground_share: float = param(0.5, lo=0.0, hi=1.0,
+                                       doc="with follow_ground: the share of the last step's rise a swing expects "
+                                           "again (0.5: midway between the ground going on and levelling off; 1: "
+                                           "stairs, each tread as far above the last)")
+    follow_ground_climbs: bool = param(False, doc="with follow_ground: a swing whose raised goal is above its start "
+                                                  "climbs first, as to a platform felt (the dynamic gait; off: it "
+                                                  "moves at once, its goal a guess)")
+    goal_from_odometry: bool = param(False, doc="each swing aims at its planned foothold in the walk's start frame from "
+                                                "where the leg odometry has the stance foot, so each step corrects the "
+                                                "drift of the steps before it (a goal walk always does; off: the "
+                                                "plan's step from the stance foot)")
     yaw_kp_nm_rad: float = param(200.0, lo=0.0, hi=5000.0, unit="N m/rad",
                                  doc="with drive_hip_yaw: swing hip-yaw servo stiffness")
     yaw_kd_nms_rad: float = param(8.0, lo=0.0, hi=200.0, unit="N m s/rad",

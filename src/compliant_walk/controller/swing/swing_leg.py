@@ -31,7 +31,6 @@ from compliant_walk.controller.swing.swing_trajectory import CLIMB_MIN_RISE_M, S
 from compliant_walk.robot import names
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
-FOLLOWED_SHARE = 0.5  # follow_ground: the share of the last step's rise a swing expects again (start_goal)
 CLIMB_CLEARANCE_M = 0.001  # the dynamic gait's climb: the sole this far above a higher goal before it moves on (2 cm fell)
 OBSERVER_GAIN_PER_S = 100.0  # contact observer bandwidth [1/s]
 OBSERVER_FROM = 0.3          # swing phase from which the observer runs
@@ -163,17 +162,19 @@ class SwingLeg:
 
         With ``swing_follow_ground``, a stance sole more than ``CLIMB_MIN_RISE_M`` above (below)
         the swing sole at lift-off is a step the ground rose (fell) that the next foothold may
-        repeat, or not: the goal is raised by half of it (``FOLLOWED_SHARE``), midway between the
-        ground going on as it went and the ground levelling off, so the sole lands at most half a
-        rise from where it meets the ground either way; such a swing does not climb first (its
-        goal is a guess, not a platform felt)."""
+        repeat, or not: the goal is raised by ``follow_ground_share`` of it (0.5 by default,
+        midway between the ground going on as it went and the ground levelling off, so the sole
+        lands at most half a rise from where it meets the ground either way; 1 on stairs, where
+        each tread is as far above the last). Such a swing climbs first only with
+        ``follow_ground_climbs`` (its goal is a guess, not a platform felt)."""
         goal = np.asarray(goal_rel_stance, dtype=float)
         rise = -float(start_rel_stance[2])
-        if not self.config.swing.follow_ground or abs(rise) <= CLIMB_MIN_RISE_M:
+        follow = self.config.swing
+        if not follow.follow_ground or abs(rise) <= CLIMB_MIN_RISE_M:
             return goal, self._climb_m
         goal = goal.copy()
-        goal[2] += FOLLOWED_SHARE * rise
-        return goal, 0.0
+        goal[2] += follow.follow_ground_share * rise
+        return goal, (self._climb_m if follow.follow_ground_climbs else 0.0)
 
     def goal_rel_stance(self) -> np.ndarray:
         """(3,) where this swing now lands, from the stance sole [m]: its goal plus any retarget's shift."""
