@@ -157,6 +157,11 @@ class DcmGait:
         hold, self._pending = self._pending, None
         return hold
 
+    @property
+    def late_s(self) -> float:
+        """How long this single support has waited for a late touchdown [s] (wait_for_touchdown)."""
+        return self._late_s
+
     def wait_for_touchdown(self, t: float, period_s: float, sole_centres: np.ndarray) -> Hold | None:
         """A single support whose time is up while its swing sole is still more than
         ``LATE_HEIGHT_M`` above the stance sole (``sole_centres`` (2, 3) in G [m], the

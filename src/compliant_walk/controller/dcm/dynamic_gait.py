@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliant_walk.controller.dcm.dcm_gait import DcmGait, contact_ramp_s
+from compliant_walk.controller.dcm.dcm_gait import LATE_TOUCHDOWN_MAX_S, DcmGait, contact_ramp_s
 from compliant_walk.controller.dcm.double_support_rest import DoubleSupportRest
 from compliant_walk.controller.dcm.step_recovery import StepRecovery
 from compliant_walk.controller.dcm.toe_off import sole_half_length_m
@@ -44,6 +44,8 @@ class DynamicGait(Gait):
             return None
         late = None if touchdown or not self.waits else self.dcm.wait_for_touchdown(t, self.period_s,
                                                                                      state.sole_centres)
+        if late is not None:  # a goal follow_ground raised comes down to the plan's over the wait
+            self.swing.expect_less(self.dcm.late_s / LATE_TOUCHDOWN_MAX_S)
         early = self.dcm.take_hold()
         if early is not None:
             return early

@@ -81,6 +81,7 @@ class SwingLeg:
         self.stance: Foot | None = None
         self.landed_at_s = 0.0
         self.lowered_m = 0.0  # how far this swing's foothold was lowered below the planned one (reach_down) [m]
+        self.followed_m = 0.0  # how far follow_ground raised this swing's goal above the plan's [m] (start_goal)
         self.reached_m = 0.0  # how far its reach has gone: the CoM reference's lowering (reach_down) [m]
         self._reach_servo = new_record(SERVO)  # the servo's gains while reaching (reach_down), its softening undone
         self._servo_now = None  # the servo record this cycle's PD uses (None: self.servo's)
@@ -135,6 +136,7 @@ class SwingLeg:
         turn = goal_yaw_rad - yaw
         start = state.sole_centres[swing] - state.sole_centres[stance]
         goal, climb_m = self.start_goal(start, goal_rel_stance)
+        self.followed_m = max(float(goal[2]) - float(goal_rel_stance[2]), 0.0)
         self.trajectory = traj = SwingTrajectory(
             t0_s=t, duration_s=duration_s, start=start, goal=goal, lift_height_m=self.lift_height_m,
             horizontal_fraction=self.config.swing.horizontal_fraction, start_roll_pitch=np.array([roll, pitch]),
@@ -240,6 +242,17 @@ class SwingLeg:
         self.lowered_m = min(self.reached_m, max(most_m, 0.0))
         self._swing.goal[2] = traj.goal[2] - self.lowered_m
         return blend < 1.0
+
+    def expect_less(self, share: float) -> None:
+        """A late touchdown (dcm_gait.wait_for_touchdown) of a swing whose goal ``follow_ground``
+        raised: the goal comes back down toward the plan's, ``share`` (0-1) of the way along a
+        cubic, so a rise expected and not there (the top of a flight of stairs) is met by the foot
+        coming down to it rather than by a double support that starts with the foot in the air."""
+        traj = self.trajectory
+        if traj is None or self.followed_m <= 0.0:
+            return
+        blend, _, _ = cubic_blend(min(max(share, 0.0), 1.0), 1.0)
+        self._swing.goal[2] = traj.goal[2] - blend * self.followed_m
 
     def observed_dofs(self, t: float) -> np.ndarray | None:
         """The swing leg's five Jacobian columns while the touchdown observer runs (late in the
