@@ -57,7 +57,7 @@ class SwingParams:
     follow_ground_share: float = param(0.5, lo=0.0, hi=1.0,
                                        doc="with follow_ground: the share of the last step's rise a swing expects "
                                            "again (0.5: midway between the ground going on and levelling off; 1: "
-                                           "stairs, each tread as far above the last)")
+                                           "each tread as far above the last)")
     follow_ground_climbs: bool = param(False, doc="with follow_ground: a swing whose raised goal is above its start "
                                                   "climbs first, as to a platform felt (the dynamic gait; off: it "
                                                   "moves at once, its goal a guess)")

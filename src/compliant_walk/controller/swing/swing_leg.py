@@ -166,8 +166,8 @@ class SwingLeg:
         the swing sole at lift-off is a step the ground rose (fell) that the next foothold may
         repeat, or not: the goal is raised by ``follow_ground_share`` of it (0.5 by default,
         midway between the ground going on as it went and the ground levelling off, so the sole
-        lands at most half a rise from where it meets the ground either way; 1 on stairs, where
-        each tread is as far above the last). Such a swing climbs first only with
+        lands at most half a rise from where it meets the ground either way; 1 expects each
+        tread as far above the last). Such a swing climbs first only with
         ``follow_ground_climbs`` (its goal is a guess, not a platform felt)."""
         goal = np.asarray(goal_rel_stance, dtype=float)
         rise = -float(start_rel_stance[2])
