@@ -15,6 +15,10 @@ from compliant_walk.controller.interface.gait import Gait, GaitContext, Hold
 from compliant_walk.controller.static_gait.com_trajectory import new_com_reference
 from compliant_walk.controller.swing.contact_estimation import waits_for_contact
 
+# a late touchdown's wait: a goal follow_ground raised is back at the plan's after this share of it, the rest
+# left for the foot to be felt there (over the whole wait a 10 % lighter robot's stairs fell after the top)
+FOLLOWED_DOWN_SHARE = 0.5
+
 
 class DynamicGait(Gait):
     """The DCM gait: one kernel call per cycle for its reference and law (the bench reports
@@ -44,8 +48,8 @@ class DynamicGait(Gait):
             return None
         late = None if touchdown or not self.waits else self.dcm.wait_for_touchdown(t, self.period_s,
                                                                                      state.sole_centres)
-        if late is not None:  # a goal follow_ground raised comes down to the plan's over the wait
-            self.swing.expect_less(self.dcm.late_s / LATE_TOUCHDOWN_MAX_S)
+        if late is not None:  # a goal follow_ground raised comes down to the plan's over the wait's first part
+            self.swing.expect_less(self.dcm.late_s / (FOLLOWED_DOWN_SHARE * LATE_TOUCHDOWN_MAX_S))
         early = self.dcm.take_hold()
         if early is not None:
             return early
