@@ -53,7 +53,8 @@ class SwingParams:
                                    doc="time constant of the low-pass on the stance sole that anchors the swing reference")
     follow_ground: bool = param(False, doc="a swing whose stance sole stands more than 1 cm above or below its own "
                                 "sole at lift-off aims follow_ground_share of that rise above (below) the planned "
-                                "foothold (controller/swing/swing_leg.py; off: the plan's flat goal)")
+                                "foothold, and in the dynamic gait a raised goal comes back down over a late "
+                                "touchdown's wait (controller/swing/swing_leg.py; off: the plan's flat goal)")
     follow_ground_share: float = param(0.5, lo=0.0, hi=1.0,
                                        doc="with follow_ground: the share of the last step's rise a swing expects "
                                            "again (0.5: midway between the ground going on and levelling off; 1: "
