@@ -104,3 +104,14 @@ def test_the_dynamic_gait_climbs_five_5_cm_stairs_blind_and_ends_standing_on_the
         for foot in (0, 1):
             centre = corners[i, 4 * foot:4 * foot + 4].mean(axis=0)  # a heel over the nose behind still counts
             assert centre[2] - tread_height_m(centre[0], stairs) <= TREAD_TOL_M
+
+
+@pytest.mark.slow
+def test_a_robot_10_percent_lighter_than_its_model_climbs_them_too() -> None:
+    """`stairs-up-dynamic` with the plant's masses x 0.9: all 10 steps, no fall (with the goal back
+    at the plan's only at the end of the late touchdown's wait, not halfway, it fell after the
+    top, in its 9th step)."""
+    scenario = load_scenario("stairs-up-dynamic")
+    scenario = dataclasses.replace(scenario, plant=dataclasses.replace(scenario.plant, mass_scale=0.9))
+    result = simulate(scenario)
+    assert not result.fell and result.error is None and result.steps_completed == 10
