@@ -53,15 +53,19 @@ def test_a_share_outside_zero_to_one_is_an_error_naming_the_key() -> None:
     assert "follow_ground_share" in str(info.value.key) and "1" in str(info.value)
 
 
+def double_support_starts(support: np.ndarray) -> np.ndarray:
+    """The log rows at which a double support begins after a swing."""
+    return np.flatnonzero((support[1:] == Support.DOUBLE) & (support[:-1] != Support.DOUBLE)) + 1
+
+
 def landings(log) -> list[tuple[int, float]]:
     """(the landing foot, its mean corner x [m]) at each double support's start after a swing."""
-    t, support = log["time"], log["support"]
-    corners = log["corner_pos_world"].reshape(len(t), 8, 3)
+    support = log["support"]
+    corners = log["corner_pos_world"].reshape(len(log["time"]), 8, 3)
     out = []
-    for i in range(1, len(t)):
-        if support[i] == Support.DOUBLE and support[i - 1] != Support.DOUBLE:
-            foot = 0 if support[i - 1] == Support.RIGHT else 1  # the right stood: the left landed
-            out.append((foot, float(corners[i, 4 * foot:4 * foot + 4, 0].mean())))
+    for i in double_support_starts(support):
+        foot = 0 if support[i - 1] == Support.RIGHT else 1  # the right stood: the left landed
+        out.append((foot, float(corners[i, 4 * foot:4 * foot + 4, 0].mean())))
     return out
 
 
@@ -98,9 +102,7 @@ def test_the_dynamic_gait_climbs_five_5_cm_stairs_blind_and_ends_standing_on_the
     corners = log["corner_pos_world"].reshape(len(log["time"]), 8, 3)
     top = stairs.rise * stairs.steps
     assert np.all(np.abs(corners[-1, :, 2] - top) <= TOP_TOL_M)
-    support = log["support"]
-    starts = np.flatnonzero((support[1:] == Support.DOUBLE) & (support[:-1] != Support.DOUBLE)) + 1
-    for i in starts:
+    for i in double_support_starts(log["support"]):
         for foot in (0, 1):
             centre = corners[i, 4 * foot:4 * foot + 4].mean(axis=0)  # a heel over the nose behind still counts
             assert centre[2] - tread_height_m(centre[0], stairs) <= TREAD_TOL_M

@@ -171,12 +171,12 @@ class SwingLeg:
         ``follow_ground_climbs`` (its goal is a guess, not a platform felt)."""
         goal = np.asarray(goal_rel_stance, dtype=float)
         rise = -float(start_rel_stance[2])
-        follow = self.config.swing
-        if not follow.follow_ground or abs(rise) <= CLIMB_MIN_RISE_M:
+        params = self.config.swing
+        if not params.follow_ground or abs(rise) <= CLIMB_MIN_RISE_M:
             return goal, self._climb_m
         goal = goal.copy()
-        goal[2] += follow.follow_ground_share * rise
-        return goal, (self._climb_m if follow.follow_ground_climbs else 0.0)
+        goal[2] += params.follow_ground_share * rise
+        return goal, (self._climb_m if params.follow_ground_climbs else 0.0)
 
     def goal_rel_stance(self) -> np.ndarray:
         """(3,) where this swing now lands, from the stance sole [m]: its goal plus any retarget's shift."""
@@ -251,7 +251,7 @@ class SwingLeg:
         traj = self.trajectory
         if traj is None or self.followed_m <= 0.0:
             return
-        blend, _, _ = cubic_blend(min(max(share, 0.0), 1.0), 1.0)
+        blend, _, _ = cubic_blend(share, 1.0)  # clamped to [0, 1]
         self._swing.goal[2] = traj.goal[2] - blend * self.followed_m
 
     def observed_dofs(self, t: float) -> np.ndarray | None:
