@@ -241,6 +241,52 @@ def test_closed_form_on_a_guessed_active_set_is_daqps_optimum_or_declines():
     assert right_accepted >= 0.99 * right_guesses, f"the right active set was declined {right_guesses - right_accepted} times"
 
 
+def test_active_set_moves_reach_daqps_optimum_from_a_wrong_guess():
+    """When last cycle's active set no longer holds, the controller moves corners into or
+    out of it one at a time (equality_qp.optimum_from_active_set) before it hands the problem
+    to daqp. On 2000 random problems from a neighbouring problem's active set (the CoP moved
+    by up to 5 cm, the total by up to 20 %) every accepted solution equals daqp's to 1e-6 N, at
+    least 99 % are accepted within ACTIVE_SET_MOVES moves (the plain guess is accepted far less
+    often), and a guess it gives up on is still a valid active set (entries -1, 0, +1)."""
+    import daqp
+
+    from compliant_walk.controller.forces.equality_qp import (
+        ACTIVE_SET_MOVES, active_set_of, optimum_from_active_set, optimum_on_active_set)
+    from compliant_walk.controller.forces.force_distribution import DAQP_SENSE, SUM_ROW, vertical_qp
+
+    def optimum(cop, total, lower, upper):
+        hessian, linear = vertical_qp(CORNERS, total, cop)
+        best, _, flag, _ = daqp.solve(hessian, linear, SUM_ROW, np.append(upper, total), np.append(lower, total),
+                                      DAQP_SENSE)
+        assert flag >= 1
+        return hessian, linear, best
+
+    rng = np.random.default_rng(11)
+    tried = moved = plain = 0
+    while tried < 2000:
+        xy, total = rng.uniform(-0.3, 0.3, 2), rng.uniform(200.0, 900.0)
+        lower, upper = bounds(FLOOR_N, feet=[(True, True), (True, False), (False, True)][rng.integers(3)])
+        if rng.random() < 0.3:  # a landing foot's ramped upper bound
+            upper[4:] = np.minimum(upper[4:], rng.uniform(20.0, 150.0))
+        xy_next, total_next = xy + rng.uniform(-0.05, 0.05, 2), total * rng.uniform(0.8, 1.2)
+        if not (lower.sum() <= total <= upper.sum() and lower.sum() <= total_next <= upper.sum()):
+            continue
+        tried += 1
+        _, _, before = optimum(cop_point(xy), total, lower, upper)
+        hessian, linear, best = optimum(cop_point(xy_next), total_next, lower, upper)
+        guess = np.zeros(8, dtype=np.int64)
+        active_set_of(before, lower, upper, guess)
+        plain += bool(optimum_on_active_set(hessian, linear, lower, upper, total_next, guess, np.empty(8)))
+        x = np.empty(8)
+        if optimum_from_active_set(hessian, linear, lower, upper, total_next, guess, x, ACTIVE_SET_MOVES):
+            moved += 1
+            np.testing.assert_allclose(x, best, rtol=0, atol=1e-6, err_msg="accepted solution differs from daqp")
+        else:
+            assert set(np.unique(guess)) <= {-1, 0, 1}
+    assert moved >= 0.99 * tried, f"{tried - moved} of {tried} declined after {ACTIVE_SET_MOVES} moves"
+    assert plain < 0.9 * moved, f"the plain guess was accepted {plain} times, with moves {moved}: nothing to test"
+
+
 def test_smoothing_spreads_a_switch_of_the_allocation_over_cycles_and_settles_on_the_unsmoothed_optimum():
     """The sum and moment rows fix three combinations of the eight vertical forces; the rest
     (the null space of those rows) is the QP's choice, and it switches when a corner leaves

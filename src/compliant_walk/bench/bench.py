@@ -205,7 +205,7 @@ def format_table(bench: dict[str, Any]) -> str:
                 lines.append(f"{'  ' + name:24s}  {entry.get('why', 'not run')}")
         if "ours" in solver:
             closed = 100 * solver["ours"]["closed_form_fraction"]
-            lines.append(f"  ours: closed form on last cycle's active set for {closed:.1f} %"
+            lines.append(f"  ours: closed form from last cycle's active set for {closed:.1f} %"
                          f" of the {solver['problems_recorded']} problems in order, daqp for the rest")
         lines.append(f"  our solver's failures or iteration caps: {solver['failures']}")
     peer = bench.get("peer", {})

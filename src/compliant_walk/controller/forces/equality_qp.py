@@ -23,12 +23,20 @@ from compliant_walk.controller.kernels.linalg import cholesky_solve
 FIXED_TOL_N = 1e-9      # a corner with upper - lower below this is held at its bound [N]
 ACTIVE_TOL_N = 1e-6     # a solution this close to a bound is taken as on it [N]
 MULTIPLIER_TOL = 1e-9   # accepted wrong-sign multiplier (round-off) [N]
+ACTIVE_SET_MOVES = 8    # corners the controller's solve may move into or out of last cycle's active set
 
 
-@kernel("b1(f8[:, :], f8[:], f8[:], f8[:], f8, i8[:], f8[:])", writes=("x",))
-def optimum_on_active_set(hessian, linear, lower, upper, total, active, x):
+ACCEPTED, DECLINED = -1, -2  # kkt_on_active_set's verdicts besides a corner to move
+
+
+@kernel("i8(f8[:, :], f8[:], f8[:], f8[:], f8, i8[:], f8[:])", writes=("x",))
+def kkt_on_active_set(hessian, linear, lower, upper, total, active, x):
     """Fill ``x`` with the optimum when the corners with ``active`` -1 (+1) sit at their lower
-    (upper) bound and the others are free; True if the KKT conditions hold."""
+    (upper) bound and the others are free. Returns ACCEPTED if the KKT conditions hold;
+    otherwise the corner whose place in the active set is most wrong: the free corner
+    farthest outside its bounds (``x`` then holds its unclipped value), or, when every free
+    corner is inside, the fixed corner whose multiplier has the wrong sign by most; DECLINED
+    when nothing is free or H_ff is not positive definite (or nan)."""
     n = x.shape[0]
     free = np.empty(n, dtype=np.int64)
     m = 0
@@ -44,7 +52,7 @@ def optimum_on_active_set(hessian, linear, lower, upper, total, active, x):
             continue
         remaining -= x[j]
     if m == 0:
-        return False
+        return DECLINED
     # right-hand side -(c_f + H_fx f_x), and the Cholesky factor of H_ff (lower triangle)
     chol = np.zeros((m, m))
     rhs = np.empty(m)
@@ -60,19 +68,26 @@ def optimum_on_active_set(hessian, linear, lower, upper, total, active, x):
             for k in range(b):
                 s -= chol[a, k] * chol[b, k]
             if a == b:
-                if s <= 0.0:
-                    return False  # not positive definite: leave it to daqp
+                if not s > 0.0:
+                    return DECLINED  # not positive definite (or nan): leave it to daqp
                 chol[a, a] = np.sqrt(s)
             else:
                 chol[a, b] = s / chol[b, b]
     y = cholesky_solve(chol, rhs)          # H_ff^-1 (-(c_f + H_fx f_x))
     z = cholesky_solve(chol, np.ones(m))   # H_ff^-1 1
     lam = (y.sum() - remaining) / z.sum()
+    worst, worst_by = ACCEPTED, 0.0
     for a in range(m):
         j = free[a]
         x[j] = y[a] - lam * z[a]
-        if not lower[j] <= x[j] <= upper[j]:
-            return False                     # primal infeasible (or nan)
+        by = max(lower[j] - x[j], x[j] - upper[j])
+        if not by <= 0.0:
+            if not by == by:
+                return DECLINED              # nan
+            if by > worst_by:
+                worst, worst_by = j, by      # primal infeasible
+    if worst != ACCEPTED:
+        return worst
     for j in range(n):
         if active[j] == 0 or upper[j] - lower[j] < FIXED_TOL_N:
             continue
@@ -80,9 +95,39 @@ def optimum_on_active_set(hessian, linear, lower, upper, total, active, x):
         for k in range(n):
             mu += hessian[j, k] * x[k]
         mu += linear[j]
-        if not mu * active[j] <= MULTIPLIER_TOL:   # wrong sign (or nan): the corner wants to leave its bound
+        by = mu * active[j]
+        if not by <= MULTIPLIER_TOL:   # wrong sign (or nan): the corner wants to leave its bound
+            if not by == by:
+                return DECLINED
+            if by > worst_by:
+                worst, worst_by = j, by
+    return worst
+
+
+@kernel("b1(f8[:, :], f8[:], f8[:], f8[:], f8, i8[:], f8[:])", writes=("x",))
+def optimum_on_active_set(hessian, linear, lower, upper, total, active, x):
+    """Fill ``x`` with the optimum when the corners with ``active`` -1 (+1) sit at their lower
+    (upper) bound and the others are free; True if the KKT conditions hold."""
+    return kkt_on_active_set(hessian, linear, lower, upper, total, active, x) == ACCEPTED
+
+
+@kernel("b1(f8[:, :], f8[:], f8[:], f8[:], f8, i8[:], f8[:], i8)", writes=("active", "x"))
+def optimum_from_active_set(hessian, linear, lower, upper, total, active, x, moves):
+    """The optimum into ``x`` from the guess ``active``, moving at most ``moves`` corners
+    into or out of it one at a time (a primal-dual active-set step: the corner
+    :func:`kkt_on_active_set` names is fixed at the bound it crossed, or freed); True once
+    the KKT conditions hold. On False ``active`` holds the last guess tried (daqp takes over)."""
+    for _ in range(moves + 1):
+        j = kkt_on_active_set(hessian, linear, lower, upper, total, active, x)
+        if j == ACCEPTED:
+            return True
+        if j == DECLINED:
             return False
-    return True
+        if active[j] != 0:
+            active[j] = 0
+        else:
+            active[j] = -1 if x[j] < lower[j] else 1
+    return False
 
 
 @kernel("void(f8[:], f8[:], f8[:], i8[:])", writes=("active",))

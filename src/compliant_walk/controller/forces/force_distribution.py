@@ -30,7 +30,7 @@ import daqp
 import numpy as np
 
 from compliant_walk.controller.forces import force_kernels as fk
-from compliant_walk.controller.forces.equality_qp import active_set_of, optimum_on_active_set
+from compliant_walk.controller.forces.equality_qp import ACTIVE_SET_MOVES, active_set_of, optimum_from_active_set
 from compliant_walk.controller.kernels.records import new_record
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.params.contact_params import ForceParams
@@ -130,12 +130,13 @@ class VerticalSolver:
 
     def solve(self) -> tuple[np.ndarray, int, int]:
         """Solve the problem in the buffers: (x, exit flag, iterations). First in closed form
-        on the last solution's active set, accepted when the KKT conditions hold (equality_qp.py;
-        then the flag is 1 and no daqp iterations ran); else by daqp, whose active set is the
-        next guess."""
+        from the last solution's active set, moving up to ACTIVE_SET_MOVES corners into or out
+        of it, accepted when the KKT conditions hold (equality_qp.py; then the flag is 1 and no
+        daqp iterations ran); else by daqp, whose active set is the next guess."""
         x = np.empty(N_CORNERS)
-        self.closed_form = optimum_on_active_set.unchecked(self.hessian, self.linear, self._lower, self._upper,
-                                                           self.bl[N_CORNERS], self.active, x)  # own buffers
+        self.closed_form = optimum_from_active_set.unchecked(self.hessian, self.linear, self._lower, self._upper,
+                                                             self.bl[N_CORNERS], self.active, x,
+                                                             ACTIVE_SET_MOVES)  # own buffers
         if self.closed_form:
             return x, 1, 0
         return self.solve_by_daqp()

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliant_walk.controller.forces.equality_qp import optimum_on_active_set
+from compliant_walk.controller.forces.equality_qp import ACTIVE_SET_MOVES, optimum_from_active_set
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.records import record_dtype
 
@@ -147,7 +147,8 @@ def distribute_in_closed_form(problem, weights, corners_from_com, cop_from_com, 
         f_p[2] = fz_total = min(max(fz_total, low), high)
         vertical_problem(problem, weights, smoothing, corners_from_com, fz_total, cop_from_com, lower, upper)
     p.has_previous = 1
-    if not optimum_on_active_set(hessian, linear, bl[:N_CORNERS], bu[:N_CORNERS], bl[N_CORNERS], active, x):
+    if not optimum_from_active_set(hessian, linear, bl[:N_CORNERS], bu[:N_CORNERS], bl[N_CORNERS], active, x,
+                                   ACTIVE_SET_MOVES):
         return NEEDS_QP
     for j in range(N_CORNERS):
         previous[j] = x[j]
