@@ -235,6 +235,45 @@ def test_estimated_velocities_and_trunk_attitude_match_mujocos_own_jacobians(mod
     np.testing.assert_allclose(state.trunk_rpy, matrix_to_rpy(rot), rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("robot", ["taemu", "g1"])
+def test_the_swing_legs_momentum_rows_are_mujocos_mass_matrix_times_qvel(model, robot):
+    """The touchdown observer's generalised momentum M[dofs, :] qvel comes from a kernel that
+    multiplies only the rows asked for out of MuJoCo's sparse mass matrix (kernels/linalg.py);
+    at random poses and velocities every row equals mj_mulM's (1e-9 relative), on TaeMu (also
+    through the estimator, both legs' rows) and on the G1, whose tree has other dofs too."""
+    from compliant_walk.controller.kernels.linalg import symmetric_rows_times
+    from compliant_walk.robot.description import load_robot
+
+    robot_model = model if robot == "taemu" else load_robot_model(load_robot("g1"))
+    rng = np.random.default_rng(3)
+    data = mujoco.MjData(robot_model)
+    layout = [np.asarray(a, dtype=np.int64) for a in (robot_model.M_rowadr, robot_model.M_rownnz, robot_model.M_colind)]
+    rows, full, out = np.arange(robot_model.nv, dtype=np.int64), np.zeros(robot_model.nv), np.zeros(robot_model.nv)
+    for _ in range(5):
+        data.qpos[7:] = rng.uniform(-0.5, 0.5, robot_model.nq - 7)
+        data.qpos[3:7] = random_trunk_quat(rng)
+        data.qvel[:] = rng.normal(0.0, 1.0, robot_model.nv)
+        mujoco.mj_kinematics(robot_model, data)
+        mujoco.mj_comPos(robot_model, data)
+        mujoco.mj_crb(robot_model, data)
+        mujoco.mj_mulM(robot_model, data, full, data.qvel)
+        symmetric_rows_times(data.M, *layout, data.qvel, rows, out)
+        np.testing.assert_allclose(out, full, rtol=1e-9, atol=1e-12)
+    if robot == "taemu":
+        rng = np.random.default_rng(4)
+        joints, quat = random_bent_legs(rng), random_trunk_quat(rng)
+        pose = reading_for_pose(model, quat, joints)
+        reading = SensorReading(time_s=0.0, joint_pos_rad=pose.joint_pos_rad, joint_vel_rad_s=rng.normal(0.0, 1.0, 12),
+                                joint_torque_nm=np.zeros(12), imu_quat_wxyz=pose.imu_quat_wxyz,
+                                imu_gyro_rad_s=rng.normal(0.0, 0.5, 3))
+        estimator = KinematicEstimator(load_robot_model())
+        estimator.update(reading)
+        mujoco.mj_crb(estimator.model, estimator.data)
+        mujoco.mj_mulM(estimator.model, estimator.data, full, estimator.data.qvel)
+        for leg in (estimator.dof_adr[:6], estimator.dof_adr[6:]):
+            np.testing.assert_allclose(estimator.momentum(leg), full[leg], rtol=1e-9, atol=1e-12)
+
+
 @pytest.mark.parametrize("seed", [7, 8])
 def test_the_estimators_jacobians_are_mujocos(model, seed):
     """The estimator computes the CoM and foot Jacobians in its kernel from cdof (three MuJoCo

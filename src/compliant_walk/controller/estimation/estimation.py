@@ -20,6 +20,7 @@ import numpy as np
 from compliant_walk.controller.estimation.imu_mount import pose_trunk_and_joints
 from compliant_walk.controller.interface.types import SensorReading
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.linalg import symmetric_rows_times
 from compliant_walk.controller.kernels.records import new_record, record_dtype
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.robot import names, require_id
@@ -143,7 +144,8 @@ class KinematicEstimator:
                                np.array(self.corner_bodies, dtype=np.int64), chain, subtree_mass, self.dof_adr,
                                np.zeros((len(self.corner_bodies), 2, 3, nv)), int(self.trunk_id),
                                float(1.0 / model.body_subtreemass[self.trunk_id]))  # as mj_jacSubtreeCom scales
-        self._momentum = np.zeros(nv)
+        self._mass = d.M  # the mass matrix's lower triangle (mj_crb), CSR in MjModel's M_rowadr, M_rownnz, M_colind
+        self._mass_layout = tuple(np.asarray(a, dtype=np.int64) for a in (model.M_rowadr, model.M_rownnz, model.M_colind))
         self.state = KinematicState(nv)
 
     def update(self, reading: SensorReading) -> KinematicState:
@@ -170,8 +172,9 @@ class KinematicEstimator:
     def momentum(self, dofs: np.ndarray) -> np.ndarray:
         """Generalised momentum M[dofs, :] qvel of the last pose [kg m^2/s]."""
         mujoco.mj_crb(self.model, self.data)
-        mujoco.mj_mulM(self.model, self.data, self._momentum, self._qvel)
-        return self._momentum[dofs]
+        out = np.empty(dofs.shape[0])
+        symmetric_rows_times.unchecked(self._mass, *self._mass_layout, self._qvel, dofs, out)  # views taken once
+        return out
 
 
 def _dof_chains(model: mujoco.MjModel, trunk: int) -> tuple[np.ndarray, np.ndarray]:

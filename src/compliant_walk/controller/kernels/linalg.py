@@ -59,3 +59,23 @@ def cholesky_solve(chol, b):
             s -= chol[k, i] * y[k]
         y[i] = s / chol[i, i]
     return y
+
+
+@kernel("void(f8[:], i8[:], i8[:], i8[:], f8[:], i8[:], f8[:])", writes=("out",))
+def symmetric_rows_times(lower, rowadr, rownnz, colind, v, rows, out):
+    """``out[k] = (S v)[rows[k]]`` for the symmetric matrix S whose lower triangle (diagonal
+    included) is stored row by row in ``lower`` (CSR: row i's entries at ``rowadr[i]`` ...
+    ``rowadr[i] + rownnz[i] - 1``, in the columns ``colind``): MuJoCo's mass matrix ``MjData.M``
+    with ``MjModel.M_rowadr``, ``M_rownnz``, ``M_colind``, multiplied as mj_mulM does, but only
+    the rows asked for."""
+    n = rowadr.shape[0]
+    for k in range(rows.shape[0]):
+        r = rows[k]
+        acc = 0.0
+        for a in range(rowadr[r], rowadr[r] + rownnz[r]):  # row r, up to the diagonal
+            acc += lower[a] * v[colind[a]]
+        for i in range(r + 1, n):  # column r below the diagonal (rows i > r), by symmetry
+            for a in range(rowadr[i], rowadr[i] + rownnz[i]):
+                if colind[a] == r:
+                    acc += lower[a] * v[i]
+        out[k] = acc
