@@ -251,7 +251,11 @@ def test_active_set_moves_reach_daqps_optimum_from_a_wrong_guess():
     import daqp
 
     from compliant_walk.controller.forces.equality_qp import (
-        ACTIVE_SET_MOVES, active_set_of, optimum_from_active_set, optimum_on_active_set)
+        ACTIVE_SET_MOVES,
+        active_set_of,
+        optimum_from_active_set,
+        optimum_on_active_set,
+    )
     from compliant_walk.controller.forces.force_distribution import DAQP_SENSE, SUM_ROW, vertical_qp
 
     def optimum(cop, total, lower, upper):

@@ -59,9 +59,9 @@ def recorder(problems: list[VerticalProblem]) -> Callable:
 
 def _controller_path(problems: list[VerticalProblem], picked: set[int]) -> tuple[list[float], dict[int, np.ndarray], int, int]:
     """The controller's way, over every recorded problem in order: the closed form from last
-    cycle's active set (up to ACTIVE_SET_MOVES corners moved) when its KKT check passes, else daqp (then its active set is the next
-    guess). Returns the times [us], the solutions of the ``picked`` problems, daqp's failures
-    and how many problems the closed form solved."""
+    cycle's active set (up to ACTIVE_SET_MOVES corners moved) when its KKT check passes, else
+    daqp (then its active set is the next guess). Returns the times [us], the solutions of the
+    ``picked`` problems, daqp's failures and how many problems the closed form solved."""
     qp = fd.VerticalSolver()  # the controller's solver: closed form, else daqp's kept workspace
     times, solutions, failures, closed = [], {}, 0, 0
     for k, p in enumerate(problems):
