@@ -21,7 +21,6 @@ from typing import NamedTuple
 import mujoco
 import numba
 import numpy as np
-from numpy.linalg import _umath_linalg
 
 from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE
 from compliant_walk.controller.kernels.jit import kernel
@@ -151,9 +150,9 @@ class DifferentialLegIK:
             np.matmul(project, jac_r, out=jac_rotation)
             np.matmul(jac, jac.T, out=normal)
             np.add(normal, self._damping, out=normal)
-            step = jac.T @ _umath_linalg.solve1(normal, error, signature="dd->d")
+            step = jac.T @ np.linalg.solve(normal, error)  # raises LinAlgError where singular
             steps = step.tolist()
-            if math.isnan(sum(steps)):  # the solve failed (np.linalg.solve would raise)
+            if math.isnan(sum(steps)):  # a nan target
                 raise np.linalg.LinAlgError("Singular matrix")
             largest = max(map(abs, steps))  # np.abs(step).max(), in floats
             if largest > MAX_STEP_RAD:
