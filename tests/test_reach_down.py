@@ -80,3 +80,22 @@ def test_the_shipped_stairs_down_walks_its_first_four_treads_blind() -> None:
     assert not result.fell and result.error is None and result.steps_completed == 5
     heights = result.log["corner_pos_world"][-1, :, 2].reshape(2, 4).mean(axis=1)
     assert sorted(heights) == pytest.approx([-0.4, -0.3], abs=0.01)
+
+
+def test_reaching_down_with_the_dynamic_gait_is_an_error_naming_the_file_and_key(tmp_path) -> None:
+    """The dynamic gait's late touchdown waits with the swing at its goal: a reach set there
+    would do nothing, so the scenario file is refused, naming itself, the key and the value
+    valid there (a library caller building the controller directly is refused too)."""
+    from compliant_walk.controller.controller import CompliantWalkController
+    from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+    from compliant_walk.robot import load_robot_model
+
+    path = tmp_path / "down-dynamic.toml"
+    path.write_text('name = "down-dynamic"\n[gait]\nmode = "dynamic"\nsteps = 4\n[controller]\nreach_down_m = 0.1\n')
+    with pytest.raises(ConfigError, match="valid with the dynamic gait: 0") as err:
+        load_scenario(str(path))
+    assert err.value.key == "controller.reach_down_m" and str(path) in str(err.value)
+    with pytest.raises(ConfigError, match="reach_down_m"):
+        CompliantWalkController(GaitParams(mode="dynamic", steps=4), ControllerConfig.from_flat({"reach_down_m": 0.1}),
+                                model=load_robot_model())
+    assert load_scenario("stairs-down").controller.touchdown.reach_down_m > 0.0  # the static gait keeps it

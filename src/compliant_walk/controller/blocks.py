@@ -82,6 +82,7 @@ def build_blocks(model: mujoco.MjModel, names: RobotNames, gait: GaitParams, con
                  period_s: float, steerable: bool = False) -> Blocks:
     """Every block ``gait`` needs on the robot ``model`` (named by ``names``) at ``config``'s gains, one
     cycle every ``period_s`` [s], each clock unstarted (``steerable``: see :func:`strategy_of`)."""
+    config.check_mode(gait.mode)
     legs = LegGeometry.from_model(model, names)
     cfg = walking_config(config, gait, legs)
     drive_yaw = cfg.torques.drive_hip_yaw

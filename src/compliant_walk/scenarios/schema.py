@@ -225,6 +225,7 @@ class Scenario:
         for push in self.pushes:
             if not isinstance(push, PushSpec):
                 raise TypeError(f"Scenario.pushes must hold PushSpec, got {type(push).__name__}")
+        self.controller.check_mode(self.gait.mode, source=self.source)
         self._check_commands()
         self._check_turning()
         lo, hi = com_height_range_m(self.robot)
