@@ -1,5 +1,5 @@
 """(2) The swing-leg controller: trajectory (2a), inverse kinematics (2b), joint servo (2c),
-and touchdown found from the measured joint torques (no sole sensors).
+and touchdown found from the measured joint torques (no sole sensors; touchdown_detector.py).
 
 The swing leg's torque is the CoM controller's output for its joints (eq. 6, which
 compensates its gravity) plus the PD computed here. At touchdown the PD is faded out, not
@@ -23,24 +23,15 @@ from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.swing import differential_ik as dik
 from compliant_walk.controller.swing import retarget as rt
 from compliant_walk.controller.swing import swing_cycle as sc
-from compliant_walk.controller.swing.contact_estimation import SwingContactObserver, contact_ends_swing
 from compliant_walk.controller.swing.differential_ik import leg_ik
 from compliant_walk.controller.swing.joint_servo import SERVO, SwingServo
 from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.controller.swing.swing_trajectory import CLIMB_MIN_RISE_M, SwingTrajectory, new_sole_reference
+from compliant_walk.controller.swing.touchdown_detector import TouchdownDetector
 from compliant_walk.robot import names
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
 CLIMB_CLEARANCE_M = 0.001  # the dynamic gait's climb: the sole this far above a higher goal before it moves on (2 cm fell)
-OBSERVER_GAIN_PER_S = 100.0  # contact observer bandwidth [1/s]
-OBSERVER_FROM = 0.3          # swing phase from which the observer runs
-BASELINE_FROM = 0.35         # its free-swing mean and spread are taken from here ...
-TOUCHDOWN_ARMED_FROM = 0.5   # ... to here, from where it may end the swing
-# a climb's (swing_trajectory.py) horizontal motion runs late in the swing: its baseline and arming
-# come later (armed from 0.5, its fast forward motion read as contact at phase 0.52-0.67, 4-6 cm up)
-CLIMB_BASELINE_FROM, CLIMB_ARMED_FROM = 0.55, 0.75
-_NO_FORCE = np.zeros(3)
-_NO_FORCE.flags.writeable = False
 # with ``predict_anchor``, whether a leg the differential IK solves predicts its anchor too (swing_cycle.sole_target):
 # not, since the G1's derived dynamic gait walks with the low-passed anchor, whose lag puts each foot v tau (3 cm)
 # beyond its planned foothold, and falls with the prediction (docs/design.md, "Swing IK for any leg")
@@ -69,13 +60,8 @@ class SwingLeg:
         self.servo = SwingServo(kp=np.array(cfg.swing.kp, dtype=float), kd=np.array(cfg.swing.kd, dtype=float),
                                 soften_from=cfg.swing.soften_from, leg_scale=cfg.swing.soften_leg_scale,
                                 ankle_scale=cfg.swing.soften_ankle_scale, ramp_in_s=cfg.swing.pd_ramp_s)
-        self.observer = SwingContactObserver(OBSERVER_GAIN_PER_S, control_period_s,
-                                             alpha_of(cfg.touchdown.filter_s, control_period_s))
         self._anchor_alpha = alpha_of(cfg.swing.anchor_filter_s, control_period_s)
         self._climb_m = CLIMB_CLEARANCE_M if predict_anchor else 0.0
-        self._window = (BASELINE_FROM, TOUCHDOWN_ARMED_FROM)  # this swing's baseline start and arming phase
-        self._baseline = [0, 0.0, 0.0]  # free-swing samples: count, sum [N], sum of squares [N^2]
-        self._phase = 0.0  # the swing phase of the last observed_dofs call
         self.trajectory: SwingTrajectory | None = None
         self.side: Foot | None = None    # swinging leg, or the last one while its PD fades out
         self.stance: Foot | None = None
@@ -85,7 +71,6 @@ class SwingLeg:
         self.reached_m = 0.0  # how far its reach has gone: the CoM reference's lowering (reach_down) [m]
         self._reach_servo = new_record(SERVO)  # the servo's gains while reaching (reach_down), its softening undone
         self._servo_now = None  # the servo record this cycle's PD uses (None: self.servo's)
-        self.force_estimate = np.zeros(3)
         self._record = new_record(sc.SWING)  # swing_cycle's buffer (swing_cycle.SWING), its fields by name:
         self._swing = b = self._record[0]
         self._anchor = b.anchor  # a view
@@ -114,6 +99,12 @@ class SwingLeg:
         self._legs = [slice(names.LEG * side + 1, names.LEG * side + names.LEG) for side in Foot]  # active joints of a leg
         self._first_joint = [names.LEG * int(side) + 1 for side in Foot]  # a leg's first active joint (the hip roll)
         self._leg_dofs = [np.ascontiguousarray(dof_adr[leg], dtype=np.int64) for leg in self._legs]
+        self.detector = TouchdownDetector(cfg, control_period_s, self._legs, self._leg_dofs)
+
+    @property
+    def force_estimate(self) -> np.ndarray:
+        """The touchdown observer's sole force estimate of the last cycle [N] (zeros: none)."""
+        return self.detector.force_estimate
 
     @property
     def swinging(self) -> bool:
@@ -148,16 +139,10 @@ class SwingLeg:
                               traj.start_roll_pitch, self._leg_geometry[swing])  # swing_cycle's fields of this swing
         self._swing.predict = self._predict[swing]
         rt.clear_shift(self._shift)
-        self.observer.reset()
         self.lowered_m = self.reached_m = 0.0
         self._servo_now = None
-        climb = climb_m > 0.0 and traj.goal[2] - traj.start[2] > CLIMB_MIN_RISE_M
-        armed = TOUCHDOWN_ARMED_FROM
-        if self.config.touchdown.after_horizontal:  # not while the horizontal motion decelerates (TouchdownParams)
-            armed = max(armed, traj.horizontal_fraction)
-        self._window = (CLIMB_BASELINE_FROM, CLIMB_ARMED_FROM) if climb else (BASELINE_FROM, armed)
+        self.detector.start(climb_m > 0.0 and traj.goal[2] - traj.start[2] > CLIMB_MIN_RISE_M, traj.horizontal_fraction)
         self._anchor[:] = state.sole_centres[stance]
-        self._baseline = [0, 0.0, 0.0]
 
     def start_goal(self, start_rel_stance: np.ndarray, goal_rel_stance: np.ndarray) -> tuple[np.ndarray, float]:
         """This swing's goal from the stance sole [m] and its climb's clearance [m] (0: no climb).
@@ -259,48 +244,15 @@ class SwingLeg:
         swing), else None: the caller then hands :meth:`touchdown` their momentum."""
         if self.trajectory is None:
             return None
-        self._phase = self.trajectory.phase(t)
-        if self._phase < OBSERVER_FROM:
-            return None
-        return self._leg_dofs[self.side]
+        return self.detector.observed_dofs(self.trajectory.phase(t), self.side)
 
     def touchdown(self, state: KinematicState, reading: SensorReading, momentum: np.ndarray | None,
                   weight_n: float) -> bool:
-        """Is the foot pressing on something? From measured torques only: ``momentum`` is the
-        generalised momentum M[dofs, :] qvel [kg m^2/s] of the columns :meth:`observed_dofs`
-        gave (None when it gave None: no observation this cycle); ``weight_n``: the robot's
-        weight [N] (the controller's estimate).
-
-        The observer's vertical force must exceed its own free-swing mean (taken between
-        swing phases BASELINE_FROM and its arming, TOUCHDOWN_ARMED_FROM or with
-        ``touchdown_after_horizontal`` the horizontal motion's end, and then not while a
-        retarget's shift runs) by ``touchdown_force_n`` and
-        by ``touchdown_noise_factor`` free-swing standard deviations: then a model error
-        (a mass 20 % off shifts the free-swing estimate by 8-15 N) or sensor noise does not
-        read as contact.
-        """
-        self.force_estimate = _NO_FORCE
-        if momentum is None:
-            return False
-        side = self.side
-        self.force_estimate = self.observer.update(momentum, reading.joint_torque_nm[self._legs[side]],
-                                                   state.jacobians, side, self._leg_dofs[side], weight_n).copy()
-        fz, base = float(self.force_estimate[2]), self._baseline
-        if self._phase < self._window[1]:
-            if self._phase >= self._window[0]:
-                base[0] += 1
-                base[1] += fz
-                base[2] += fz * fz
-            return False
-        mean = spread = 0.0
-        if base[0] > 1:
-            mean = base[1] / base[0]
-            spread = max(base[2] / base[0] - mean * mean, 0.0) ** 0.5
-        cfg = self.config
-        if cfg.touchdown.after_horizontal and self._phase * self.trajectory.duration_s < self._shift_to_s[0]:
-            return False  # a retarget's shift still moves the sole: its acceleration reads as contact
-        threshold = max(cfg.touchdown.force_n, cfg.touchdown.noise_factor * spread)
-        return contact_ends_swing(cfg.touchdown) and fz - mean > threshold
+        """Is the foot pressing on something? (TouchdownDetector.touchdown, from measured torques
+        only: ``momentum`` is the generalised momentum M[dofs, :] qvel [kg m^2/s] of the columns
+        :meth:`observed_dofs` gave, None when it gave None; ``weight_n``: the robot's weight [N].)"""
+        duration_s = self.trajectory.duration_s if self.trajectory is not None else 0.0
+        return self.detector.touchdown(state, reading, momentum, weight_n, self.side, duration_s, self._shift_to_s[0])
 
     def add_torque(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading) -> None:
         """Add the swing PD (or its fade-out after touchdown) to ``tau`` (12,) [N m]."""
