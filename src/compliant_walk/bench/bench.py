@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from compliant_walk.bench.solvers import compare_solvers, recorder
+from compliant_walk.bench.tail import replayed_tail, tail_lines
 from compliant_walk.bench.tsid_peer import measure_peer_cost
 from compliant_walk.controller.controller import CompliantWalkController
 from compliant_walk.controller.interface.enums import Support
@@ -150,6 +151,7 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
     try:
         out["solver"] = compare_solvers(problems) if solvers else {"skipped": True, "failures": 0}
         out["peer"] = measure_peer_cost(log, between=replay.up_to, robot=scenario.robot)
+        out["tail"] = replayed_tail(lambda: _Replay(scenario, readings), len(readings))
     finally:
         resume_collector(collector)
     peer = out["peer"].get("per_cycle_us", {}).get("median") if out["peer"].get("available") else None
@@ -221,6 +223,7 @@ def format_table(bench: dict[str, Any]) -> str:
                       f"{bench['ratio_controller_in_loop_to_peer']:.2f} with ours timed in the closed loop"]
     else:
         lines += ["", f"peer: not measured: {peer.get('why', 'unknown')}"]
+    lines += tail_lines(bench.get("tail"))
     lines += ["", "budgets:"]
     for name, b in bench["budgets"].items():
         if b["value"] is None:

@@ -1,0 +1,52 @@
+"""The tail of the controller's own cost, apart from the host's: the same run's sensor
+readings replayed through fresh controllers a few times, every cycle timed.
+
+A cycle that is slow because of what it computes (a phase's set-up, a daqp fallback) is slow
+in every replay; one that a busy host slowed is slow in one replay only. So the per-cycle
+minimum over the replays is the controller's own cost, and how many of one replay's slowest
+1 % of cycles are among another's says how much of the closed loop's tail is the host's
+(docs/benchmarks.md, "The p99 and the host").
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+TOP_SHARE = 0.01  # the tail compared: the slowest 1 % of cycles
+
+
+def replayed_tail(replay_factory, cycles: int, repeats: int = 3) -> dict[str, Any]:
+    """``replay_factory()``: a fresh replay (bench._Replay) of the run's readings; ``cycles``:
+    how many. Returns each replay's median and p99 [us], the per-cycle minimum's median and
+    p99 [us] and its p99 / median, and the share of the first replay's slowest 1 % of cycles
+    that are also among the second's."""
+    times = []
+    for _ in range(max(repeats, 2)):
+        replay = replay_factory()
+        replay.up_to(cycles - 1)
+        times.append(np.asarray(replay.times_us, dtype=float))
+    n = min(len(t) for t in times)
+    runs = np.vstack([t[:n] for t in times])
+    least = runs.min(axis=0)
+    tops = [t >= np.percentile(t, 100 * (1 - TOP_SHARE)) for t in runs[:2]]
+    return {"repeats": len(times), "cycles": n,
+            "median_us": [float(np.median(t)) for t in runs], "p99_us": [float(np.percentile(t, 99)) for t in runs],
+            "least_median_us": float(np.median(least)), "least_p99_us": float(np.percentile(least, 99)),
+            "least_p99_over_median": float(np.percentile(least, 99) / np.median(least)),
+            "top_shared": float((tops[0] & tops[1]).sum() / max(tops[0].sum(), 1))}
+
+
+def tail_lines(tail: dict[str, Any] | None) -> list[str]:
+    """The tail as the bench table's lines."""
+    if not tail:
+        return []
+    medians = ", ".join(f"{m:.1f}" for m in tail["median_us"])
+    p99s = ", ".join(f"{p:.1f}" for p in tail["p99_us"])
+    return ["", f"the controller's own tail ({tail['repeats']} replays of the run's readings, fresh controllers):",
+            f"  each replay: median {medians} us, p99 {p99s} us",
+            f"  per-cycle minimum: median {tail['least_median_us']:.1f} us, p99 {tail['least_p99_us']:.1f} us "
+            f"(p99 / median {tail['least_p99_over_median']:.2f})",
+            f"  slowest 1 % of cycles shared by two replays: {100 * tail['top_shared']:.0f} % "
+            "(the rest of the closed loop's tail is the host's)"]
