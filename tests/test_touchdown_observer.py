@@ -160,3 +160,22 @@ def test_observer_finds_no_touchdown_in_free_swing_with_the_leg_moving_fast(phas
     threshold = ControllerConfig().touchdown.force_n
     assert not found.any(), f"touchdown found in free swing at t = {times[np.argmax(found)]:.3f} s"
     assert estimates[:, 2].max() < threshold, f"free swing: estimated vertical force reached {estimates[:, 2].max():.1f} N"
+
+
+def test_the_observer_refuses_arrays_its_kernel_would_read_out_of_bounds_in_every_swing():
+    """The observer's kernel reads by index without bounds checks, so each swing's first update
+    checks what it is handed (in full once per leg, dofs and shapes): a dof column beyond the
+    Jacobians, a wrong dtype or a short momentum raise ValueError, also after a good swing of
+    the same leg."""
+    from compliant_walk.controller.swing.contact_estimation import SwingContactObserver
+
+    observer = SwingContactObserver(100.0, 0.002)
+    jac, good = np.zeros((9, 3, 18)), np.arange(7, 12, dtype=np.int64)
+    for _ in range(2):  # the second swing's first update skips the full check of the same arguments
+        observer.reset()
+        observer.update(np.zeros(5), np.zeros(5), jac, LEFT, good, 900.0)
+    for dofs, momentum in ((np.arange(14, 19, dtype=np.int64), np.zeros(5)), (good.astype(np.int32), np.zeros(5)),
+                           (good, np.zeros(4))):
+        observer.reset()
+        with pytest.raises(ValueError):
+            observer.update(momentum, np.zeros(5), jac, LEFT, dofs, 900.0)

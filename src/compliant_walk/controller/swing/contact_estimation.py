@@ -72,6 +72,7 @@ class SwingContactObserver:
         self.p0, self.integral, self.residual = r.p0, r.integral, r.residual  # views
         self.force = r.force  # the sole force estimate of the last update [N]
         self._checked = False  # whether this swing's arrays were checked (an attribute: a record's field costs ~1 us)
+        self._seen: set[tuple] = set()  # the legs' arguments (foot, dofs, shapes) already checked in full
 
     @property
     def started(self) -> bool:
@@ -92,8 +93,11 @@ class SwingContactObserver:
         CoM's) and the robot's weight m g [N]. Updates the external-torque residual and
         returns the ground force on the sole [N] that best explains it, low-passed (a view
         of :attr:`force`, refilled next cycle)."""
-        if not self._checked:  # once a swing: what the kernel reads by index (it checks no bounds)
-            _check(momentum, tau_measured, jacobians, foot, dofs)
+        if not self._checked:  # once a swing: what the kernel reads by index (it checks no bounds) ...
+            key = (foot, dofs.dtype.str, dofs.tobytes(), momentum.shape, tau_measured.shape, jacobians.shape)
+            if key not in self._seen:  # ... checked in full once per leg and shapes (about 9 us)
+                _check(momentum, tau_measured, jacobians, foot, dofs)
+                self._seen.add(key)
             self._checked = True
         # the kernel's unchecked entry (kernels/jit.py): the arrays are the estimator's and the
         # reading's, and their shapes were checked above at the swing's first update
