@@ -9,8 +9,11 @@ others the KKT system H_ff f_f + c_f + H_fx f_x + lambda 1 = 0, 1'f_f = f_zP - 1
 solved by one Cholesky factorisation of H_ff. If the free corners lie within their bounds
 and every fixed corner's multiplier has the right sign (mu = (Hf + c)_j + lambda >= 0 at a
 lower bound, <= 0 at an upper one), the KKT conditions of the whole problem hold: this is
-its optimum, the point daqp would return. Otherwise the caller hands the problem to daqp
-and takes its active set as the next guess. On a walk most cycles pass the check.
+its optimum, the point daqp would return. Otherwise the check names the corner most wrongly
+placed, which is moved into or out of the guess, and the closed form is tried again, up to
+ACTIVE_SET_MOVES times (:func:`optimum_from_active_set`); what is still declined the caller
+hands to daqp, whose active set is the next guess. On a walk about 99 % of cycles pass the
+first check and the moves solve the rest (on `level` and `g1-level` daqp is never called).
 """
 
 from __future__ import annotations
