@@ -281,14 +281,39 @@ def test_active_set_moves_reach_daqps_optimum_from_a_wrong_guess():
         guess = np.zeros(8, dtype=np.int64)
         active_set_of(before, lower, upper, guess)
         plain += bool(optimum_on_active_set(hessian, linear, lower, upper, total_next, guess, np.empty(8)))
-        x = np.empty(8)
+        x, start = np.empty(8), guess.copy()
         if optimum_from_active_set(hessian, linear, lower, upper, total_next, guess, x, ACTIVE_SET_MOVES):
             moved += 1
             np.testing.assert_allclose(x, best, rtol=0, atol=1e-6, err_msg="accepted solution differs from daqp")
-        else:
-            assert set(np.unique(guess)) <= {-1, 0, 1}
+        assert np.count_nonzero(guess != start) <= ACTIVE_SET_MOVES
     assert moved >= 0.99 * tried, f"{tried - moved} of {tried} declined after {ACTIVE_SET_MOVES} moves"
-    assert plain < 0.9 * moved, f"the plain guess was accepted {plain} times, with moves {moved}: nothing to test"
+    assert plain < 0.8 * tried, f"the plain guess was accepted {plain} of {tried} times: nothing to test"
+
+
+def test_active_set_moves_stop_at_their_count_and_decline_nan():
+    """From an empty guess (every corner free) with the CoP far over one foot, the optimum needs
+    several corners at their floor: one move is not enough, and it leaves exactly one entry of
+    the guess changed (the last guess tried); enough moves reach daqp's optimum. A nan bound or
+    total is declined, never accepted."""
+    import daqp
+
+    from compliant_walk.controller.forces.equality_qp import optimum_from_active_set
+    from compliant_walk.controller.forces.force_distribution import DAQP_SENSE, SUM_ROW, vertical_qp
+
+    lower, upper = bounds(FLOOR_N)
+    total = 600.0
+    hessian, linear = vertical_qp(CORNERS, total, cop_point((0.0, 0.2)))
+    best, _, flag, _ = daqp.solve(hessian, linear, SUM_ROW, np.append(upper, total), np.append(lower, total), DAQP_SENSE)
+    assert flag >= 1 and np.count_nonzero(best <= lower + 1e-6) >= 2
+    guess, x = np.zeros(8, dtype=np.int64), np.empty(8)
+    assert not optimum_from_active_set(hessian, linear, lower, upper, total, guess, x, 1)
+    assert np.count_nonzero(guess) == 1
+    guess[:] = 0
+    assert optimum_from_active_set(hessian, linear, lower, upper, total, guess, x, 8)
+    np.testing.assert_allclose(x, best, rtol=0, atol=1e-6)
+    for bad_upper, bad_total in ((np.where(np.arange(8) == 0, np.nan, upper), total), (upper, np.nan)):
+        assert not optimum_from_active_set(hessian, linear, lower, bad_upper, bad_total, np.zeros(8, dtype=np.int64),
+                                           x, 8)
 
 
 def test_smoothing_spreads_a_switch_of_the_allocation_over_cycles_and_settles_on_the_unsmoothed_optimum():

@@ -240,7 +240,8 @@ def test_the_swing_legs_momentum_rows_are_mujocos_mass_matrix_times_qvel(model, 
     """The touchdown observer's generalised momentum M[dofs, :] qvel comes from a kernel that
     multiplies only the rows asked for out of MuJoCo's sparse mass matrix (kernels/linalg.py);
     at random poses and velocities every row equals mj_mulM's (1e-9 relative), on TaeMu (also
-    through the estimator, both legs' rows) and on the G1, whose tree has other dofs too."""
+    through the estimator, both legs' rows; columns outside the model or not int64 are refused)
+    and on the G1, whose tree has other dofs too."""
     from compliant_walk.controller.kernels.linalg import symmetric_rows_times
     from compliant_walk.robot.description import load_robot
 
@@ -272,6 +273,9 @@ def test_the_swing_legs_momentum_rows_are_mujocos_mass_matrix_times_qvel(model, 
         mujoco.mj_mulM(estimator.model, estimator.data, full, estimator.data.qvel)
         for leg in (estimator.dof_adr[:6], estimator.dof_adr[6:]):
             np.testing.assert_allclose(estimator.momentum(leg), full[leg], rtol=1e-9, atol=1e-12)
+        for bad in (np.array([0, model.nv], dtype=np.int64), estimator.dof_adr[:6].astype(np.int32)):
+            with pytest.raises(ValueError, match="int64 dof columns"):  # the kernel reads by index, unchecked
+                estimator.momentum(bad)
 
 
 @pytest.mark.parametrize("seed", [7, 8])

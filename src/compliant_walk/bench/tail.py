@@ -10,6 +10,8 @@ minimum over the replays is the controller's own cost, and how many of one repla
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -17,11 +19,18 @@ import numpy as np
 TOP_SHARE = 0.01  # the tail compared: the slowest 1 % of cycles
 
 
-def replayed_tail(replay_factory, cycles: int, repeats: int = 3) -> dict[str, Any]:
-    """``replay_factory()``: a fresh replay (bench._Replay) of the run's readings; ``cycles``:
-    how many. Returns each replay's median and p99 [us], the per-cycle minimum's median and
-    p99 [us] and its p99 / median, and the share of the first replay's slowest 1 % of cycles
-    that are also among the second's."""
+def slowest(times_us: np.ndarray, share: float = TOP_SHARE) -> np.ndarray:
+    """A mask of the ``share`` of cycles that took longest (ceil(share n) of them; ties by order)."""
+    mask = np.zeros(times_us.size, dtype=bool)
+    mask[np.argsort(times_us, kind="stable")[times_us.size - math.ceil(share * times_us.size):]] = True
+    return mask
+
+
+def replayed_tail(replay_factory: Callable[[], Any], cycles: int, repeats: int = 3) -> dict[str, Any]:
+    """``replay_factory()``: a fresh replay of the run's readings, with ``up_to(row)`` and its
+    ``times_us`` (the bench's); ``cycles``: how many readings. Returns each replay's median and
+    p99 [us], the per-cycle minimum's median and p99 [us] and its p99 / median, and the share of
+    the first replay's slowest 1 % of cycles that are also among the second's."""
     times = []
     for _ in range(max(repeats, 2)):
         replay = replay_factory()
@@ -30,7 +39,7 @@ def replayed_tail(replay_factory, cycles: int, repeats: int = 3) -> dict[str, An
     n = min(len(t) for t in times)
     runs = np.vstack([t[:n] for t in times])
     least = runs.min(axis=0)
-    tops = [t >= np.percentile(t, 100 * (1 - TOP_SHARE)) for t in runs[:2]]
+    tops = [slowest(t) for t in runs[:2]]
     return {"repeats": len(times), "cycles": n,
             "median_us": [float(np.median(t)) for t in runs], "p99_us": [float(np.percentile(t, 99)) for t in runs],
             "least_median_us": float(np.median(least)), "least_p99_us": float(np.percentile(least, 99)),

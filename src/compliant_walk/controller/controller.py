@@ -238,8 +238,8 @@ class CompliantWalkController(SafetyStatus):
                                 phase.swing_index, weight - f_p[2], b.trunk_yaw.at(t) if b.drive_yaw else 0.0)
         leaving, share = leaving_top_up(bounds)                          # a leaving leg's part of the swing top-up
         if leaving >= 0:
-            add_top_up.unchecked(tau, state.jacobians[N_CORNERS], b.estimator.dof_adr, leaving,  # the record's dof_adr
-                                 share * (weight - f_p[2]))  # (b.torques[0].dof_adr: a field read, 3.6 us)
+            add_top_up.unchecked(tau, state.jacobians[N_CORNERS], b.estimator.dof_adr, leaving,  # the estimator's
+                                 share * (weight - f_p[2]))  # (the torque record's field: the same, 3.6 us a read)
         if self.toe_off is not None:
             self.toe_off.add_push(tau, state.joint_pos)
         t6 = clock()

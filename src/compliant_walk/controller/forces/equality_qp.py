@@ -13,7 +13,8 @@ its optimum, the point daqp would return. Otherwise the check names the corner m
 placed, which is moved into or out of the guess, and the closed form is tried again, up to
 ACTIVE_SET_MOVES times (:func:`optimum_from_active_set`); what is still declined the caller
 hands to daqp, whose active set is the next guess. On a walk about 99 % of cycles pass the
-first check and the moves solve the rest (on `level` and `g1-level` daqp is never called).
+first check, and the moves solve nearly all the rest (on `level`, `rocker-across`,
+`talos-level` and `g1-level` daqp is never called; on `dynamic` in 15 of 8651 cycles).
 """
 
 from __future__ import annotations
@@ -83,10 +84,10 @@ def kkt_on_active_set(hessian, linear, lower, upper, total, active, x):
     for a in range(m):
         j = free[a]
         x[j] = y[a] - lam * z[a]
-        by = max(lower[j] - x[j], x[j] - upper[j])
-        if not by <= 0.0:
-            if not by == by:
-                return DECLINED              # nan
+        if not lower[j] <= x[j] <= upper[j]:
+            by = max(lower[j] - x[j], x[j] - upper[j])
+            if not by > 0.0:
+                return DECLINED              # nan (in x or a bound)
             if by > worst_by:
                 worst, worst_by = j, by      # primal infeasible
     if worst != ACCEPTED:
@@ -120,11 +121,11 @@ def optimum_from_active_set(hessian, linear, lower, upper, total, active, x, mov
     into or out of it one at a time (a primal-dual active-set step: the corner
     :func:`kkt_on_active_set` names is fixed at the bound it crossed, or freed); True once
     the KKT conditions hold. On False ``active`` holds the last guess tried (daqp takes over)."""
-    for _ in range(moves + 1):
+    for tried in range(moves + 1):
         j = kkt_on_active_set(hessian, linear, lower, upper, total, active, x)
         if j == ACCEPTED:
             return True
-        if j == DECLINED:
+        if j == DECLINED or tried == moves:
             return False
         if active[j] != 0:
             active[j] = 0

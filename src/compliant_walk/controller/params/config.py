@@ -179,20 +179,19 @@ class ControllerConfig:
         """A copy with the values of these flat keys replaced (validated as :meth:`from_flat`)."""
         return ControllerConfig.from_flat({**self.flat(), **values})
 
-    def check_mode(self, mode: GaitMode, *, prefix: str = "controller.", source: str | None = None) -> None:
+    def check_mode(self, mode: GaitMode | str, *, prefix: str = "controller.", source: str | None = None) -> None:
         """Keys that act in some gaits only, set where the gait ``mode`` would ignore them.
 
         Raises:
             ConfigError: ``reach_down_m`` > 0 with the dynamic gait, whose late touchdown waits
                 (at most 0.15 s, dcm_gait.LATE_TOUCHDOWN_MAX_S) with the swing at its goal.
         """
-        if mode is GaitMode.DYNAMIC and self.touchdown.reach_down_m > 0.0:
-            raise ConfigError(f"{self.touchdown.reach_down_m!r} m: reaching down for a late touchdown is the static "
-                              "and quasi-dynamic gaits' (the dynamic gait's late touchdown waits with the swing at "
-                              "its goal); valid with the dynamic gait: 0", key=prefix + _FLAT_OF[("touchdown",
-                                                                                                   "reach_down_m")],
-                              source=source)
-
+        reach_m = self.touchdown.reach_down_m
+        if choice(GaitMode, mode, "gait.mode") is GaitMode.DYNAMIC and reach_m > 0.0:
+            key = prefix + _FLAT_OF[("touchdown", "reach_down_m")]
+            raise ConfigError(f"{reach_m!r} m: reaching down for a late touchdown is the static and quasi-dynamic "
+                              "gaits' (the dynamic gait's late touchdown waits with the swing at its goal); valid with "
+                              "the dynamic gait: 0", key=key, source=source)
 
 
 _BLOCK_TYPES: dict[str, type] = {"com_plan": ComPlanParams, "com_regulator": ComRegulatorParams,

@@ -251,8 +251,10 @@ class SwingLeg:
         """Is the foot pressing on something? (TouchdownDetector.touchdown, from measured torques
         only: ``momentum`` is the generalised momentum M[dofs, :] qvel [kg m^2/s] of the columns
         :meth:`observed_dofs` gave, None when it gave None; ``weight_n``: the robot's weight [N].)"""
-        duration_s = self.trajectory.duration_s if self.trajectory is not None else 0.0
-        return self.detector.touchdown(state, reading, momentum, weight_n, self.side, duration_s, self._shift_to_s[0])
+        if momentum is None:
+            return self.detector.no_observation()
+        return self.detector.touchdown(state, reading, momentum, weight_n, self.side, self.trajectory.duration_s,
+                                       self._shift_to_s[0])
 
     def add_torque(self, tau: np.ndarray, t: float, state: KinematicState, reading: SensorReading) -> None:
         """Add the swing PD (or its fade-out after touchdown) to ``tau`` (12,) [N m]."""

@@ -66,8 +66,14 @@ class TouchdownDetector:
             return None
         return self._leg_dofs[side]
 
+    def no_observation(self) -> bool:
+        """A cycle without an observation (outside the observer's part of a swing): no force
+        estimate, no touchdown (False)."""
+        self.force_estimate = _NO_FORCE
+        return False
+
     def touchdown(self, state: KinematicState, reading: SensorReading, momentum: np.ndarray | None,
-                  weight_n: float, side: Foot | None, duration_s: float, shift_done_s: float) -> bool:
+                  weight_n: float, side: Foot, duration_s: float, shift_done_s: float) -> bool:
         """Is the ``side`` foot pressing on something? ``momentum``: the generalised momentum
         M[dofs, :] qvel [kg m^2/s] of the columns :meth:`observed_dofs` gave (None when it gave
         None); ``weight_n``: the robot's weight [N] (the controller's estimate); ``duration_s``:
@@ -76,9 +82,8 @@ class TouchdownDetector:
         The observer's vertical force must exceed its free-swing mean by ``touchdown_force_n``
         and by ``touchdown_noise_factor`` free-swing standard deviations, and with
         ``touchdown_after_horizontal`` not while a retarget's shift runs."""
-        self.force_estimate = _NO_FORCE
         if momentum is None:
-            return False
+            return self.no_observation()
         self.force_estimate = self.observer.update(momentum, reading.joint_torque_nm[self._legs[side]],
                                                    state.jacobians, side, self._leg_dofs[side], weight_n).copy()
         fz, base = float(self.force_estimate[2]), self._baseline
