@@ -145,7 +145,9 @@ class KinematicEstimator:
                                np.zeros((len(self.corner_bodies), 2, 3, nv)), int(self.trunk_id),
                                float(1.0 / model.body_subtreemass[self.trunk_id]))  # as mj_jacSubtreeCom scales
         self._mass = d.M  # the mass matrix's lower triangle (mj_crb), CSR in MjModel's M_rowadr, M_rownnz, M_colind
-        self._dofs_seen: set[tuple] = set()  # the dofs momentum() was asked for and checked
+        # the last two dofs arrays momentum() checked (the legs'; the same objects are taken as checked: the
+        # controller's own, whose values never change)
+        self._dofs_seen: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
         self._mass_layout = tuple(np.asarray(a, dtype=np.int64) for a in (model.M_rowadr, model.M_rownnz, model.M_colind))
         self.state = KinematicState(nv)
 
@@ -172,11 +174,11 @@ class KinematicEstimator:
 
     def momentum(self, dofs: np.ndarray) -> np.ndarray:
         """Generalised momentum M[dofs, :] qvel of the last pose [kg m^2/s]."""
-        key = (dofs.dtype.str, dofs.ndim, dofs.tobytes())
-        if key not in self._dofs_seen:  # the kernel's unchecked entry reads by index: each dofs checked once
+        seen = self._dofs_seen  # the unchecked kernel reads by index: each dofs array is checked when first seen
+        if dofs is not seen[0] and dofs is not seen[1]:
             if dofs.dtype != np.int64 or dofs.ndim != 1 or (dofs.size and not (0 <= dofs.min() and dofs.max() < self.model.nv)):
                 raise ValueError(f"momentum: int64 dof columns in [0, {self.model.nv}) expected, got {dofs!r}")
-            self._dofs_seen.add(key)
+            self._dofs_seen = (seen[1], dofs)
         mujoco.mj_crb(self.model, self.data)
         out = np.empty(dofs.shape[0])
         symmetric_rows_times.unchecked(self._mass, *self._mass_layout, self._qvel, dofs, out)  # views taken once
