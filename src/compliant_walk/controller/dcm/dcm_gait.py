@@ -72,7 +72,9 @@ class DcmGait:
         self._f_p, self._cop = law.f_p, law.cop  # what update returns (views)
         self._xi_measured, self._xi_desired = law.xi, self.reference[0].xi  # views
         self._index, self._phase_start_s = sequencer.index, sequencer.phase_start_s  # the phase of last cycle
-        self._row = self.table[self._index:self._index + 1]  # its row of the plan (a one-element view)
+        # the table as a plain structured array: a recarray's slice or row field costs 4-100 us a phase change
+        self._plan = self.table.view(np.ndarray)
+        self._row = self._plan[self._index:self._index + 1]  # its row of the plan (a one-element view)
         self._scratch = new_dcm_reference()
         self._held_s = 0.0  # how long this double support is held after an early touchdown [s]
         self._pending: Hold | None = None  # the hold update found, for the sequencer's next advance
@@ -109,14 +111,15 @@ class DcmGait:
         its planned end, ahead of it, and lasts d longer: the reference keeps the plan's timing
         and does not jump. The sequencer's double support is held for those d seconds with
         both feet loaded (:meth:`_hold`; docs/design.md, "Dynamic gait on terrain")."""
-        table, previous = self.table, self._index
+        table, plan, previous = self.table, self._plan, self._index
         self._index, self._phase_start_s, began_s = index, start_s, self._phase_start_s
-        self._row = self.table[index:index + 1]
+        self._row = plan[index:index + 1]
         self._held_s = 0.0
-        if index != previous + 1 or table[index].kind != K_HERMITE or table[previous].kind != K_EXP:
+        kinds = plan["kind"]
+        if index != previous + 1 or kinds[index] != K_HERMITE or kinds[previous] != K_EXP:
             return
         lasted_s = start_s - began_s
-        early_s = table[previous].duration - lasted_s
+        early_s = float(plan["duration"][previous]) - lasted_s
         if early_s < EARLY_TOUCHDOWN_S:
             return
         scratch, row = self._scratch, table[index]
@@ -134,7 +137,8 @@ class DcmGait:
         """Follow ``table`` from now on: a commanded walk's replanning (dcm/commanded_walk.py),
         whose rows up to the current phase are this table's."""
         self.table = table
-        self._row = table[self._index:self._index + 1]
+        self._plan = table.view(np.ndarray)
+        self._row = self._plan[self._index:self._index + 1]
 
     def restart_piece(self, t: float) -> None:
         """The current phase's row of the table was replaced (dcm/double_support_rest.py): its
@@ -143,12 +147,13 @@ class DcmGait:
 
     def left_weight(self, t: float) -> float:
         """The left foot's share of the plan-to-G offset at ``t`` [s] (dcm_plan.dcm_reference's blend)."""
-        row = self._row[0]
+        row = self._row
+        duration, w0, w1 = float(row["duration"][0]), float(row["weight0"][0]), float(row["weight1"][0])
         s = 1.0
-        if row.duration > 0.0:
-            u = min(max((t - self._phase_start_s) / row.duration, 0.0), 1.0)
+        if duration > 0.0:
+            u = min(max((t - self._phase_start_s) / duration, 0.0), 1.0)
             s = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)
-        return float(row.weight0 + s * (row.weight1 - row.weight0))
+        return float(w0 + s * (w1 - w0))
 
     def take_hold(self) -> Hold | None:
         """The early touchdown's hold that the last :meth:`update` found (then forgotten): the
