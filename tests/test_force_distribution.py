@@ -293,8 +293,9 @@ def test_active_set_moves_reach_daqps_optimum_from_a_wrong_guess():
 def test_active_set_moves_stop_at_their_count_and_decline_nan():
     """From an empty guess (every corner free) with the CoP far over one foot, the optimum needs
     several corners at their floor: one move is not enough, and it leaves exactly one entry of
-    the guess changed (the last guess tried); enough moves reach daqp's optimum. A nan bound or
-    total is declined, never accepted."""
+    the guess changed (the last guess tried); enough moves reach daqp's optimum, also from every
+    corner on its floor (no corner free: the cheapest is freed). A nan bound or total is
+    declined, never accepted."""
     import daqp
 
     from compliant_walk.controller.forces.equality_qp import optimum_from_active_set
@@ -309,7 +310,10 @@ def test_active_set_moves_stop_at_their_count_and_decline_nan():
     assert not optimum_from_active_set(hessian, linear, lower, upper, total, guess, x, 1)
     assert np.count_nonzero(guess) == 1
     guess[:] = 0
-    assert optimum_from_active_set(hessian, linear, lower, upper, total, guess, x, 8)
+    assert optimum_from_active_set(hessian, linear, lower, upper, total, guess, x, 16)
+    np.testing.assert_allclose(x, best, rtol=0, atol=1e-6)
+    guess[:] = -1  # every corner on its floor (80 N of the 600): one must be freed before any closed form
+    assert optimum_from_active_set(hessian, linear, lower, upper, total, guess, x, 16)
     np.testing.assert_allclose(x, best, rtol=0, atol=1e-6)
     for bad_upper, bad_total in ((np.where(np.arange(8) == 0, np.nan, upper), total), (upper, np.nan)):
         assert not optimum_from_active_set(hessian, linear, lower, bad_upper, bad_total, np.zeros(8, dtype=np.int64),

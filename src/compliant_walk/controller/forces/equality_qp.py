@@ -13,8 +13,8 @@ its optimum, the point daqp would return. Otherwise the check names the corner m
 placed, which is moved into or out of the guess, and the closed form is tried again, up to
 ACTIVE_SET_MOVES times (:func:`optimum_from_active_set`); what is still declined the caller
 hands to daqp, whose active set is the next guess. On a walk about 99 % of cycles pass the
-first check, and the moves solve nearly all the rest (on `level`, `rocker-across`,
-`talos-level` and `g1-level` daqp is never called; on `dynamic` in 15 of 8651 cycles).
+first check, and the moves solve the rest (on `level`, `rocker-across`, `talos-level`,
+`g1-level` and `dynamic` daqp is never called).
 """
 
 from __future__ import annotations
@@ -27,10 +27,31 @@ from compliant_walk.controller.kernels.linalg import cholesky_solve
 FIXED_TOL_N = 1e-9      # a corner with upper - lower below this is held at its bound [N]
 ACTIVE_TOL_N = 1e-6     # a solution this close to a bound is taken as on it [N]
 MULTIPLIER_TOL = 1e-9   # accepted wrong-sign multiplier (round-off) [N]
-ACTIVE_SET_MOVES = 8    # corners the controller's solve may move into or out of last cycle's active set
+ACTIVE_SET_MOVES = 16   # corners the controller's solve may move into or out of last cycle's active set
 
 
 ACCEPTED, DECLINED = -1, -2  # kkt_on_active_set's verdicts besides a corner to move
+
+
+@kernel("i8(f8[:, :], f8[:], f8[:], f8[:], i8[:], f8[:], f8)")
+def corner_to_free(hessian, linear, lower, upper, active, x, remaining):
+    """With every corner at a bound (``x``) and the sum short by ``remaining`` [N]: the corner to
+    free, one at its lower bound with the smallest gradient (Hx + c)_j when the sum must rise, at
+    its upper bound with the largest when it must fall; DECLINED when there is none."""
+    n = x.shape[0]
+    best, best_g = DECLINED, 0.0
+    for j in range(n):
+        if upper[j] - lower[j] < FIXED_TOL_N or active[j] == 0 or (active[j] < 0) != (remaining >= 0.0):
+            continue
+        g = linear[j]
+        for k in range(n):
+            g += hessian[j, k] * x[k]
+        if not g == g:
+            return DECLINED
+        g = g if remaining >= 0.0 else -g  # the cost of moving the sum the way it must go
+        if best == DECLINED or g < best_g:
+            best, best_g = j, g
+    return best
 
 
 @kernel("i8(f8[:, :], f8[:], f8[:], f8[:], f8, i8[:], f8[:])", writes=("x",))
@@ -39,8 +60,9 @@ def kkt_on_active_set(hessian, linear, lower, upper, total, active, x):
     (upper) bound and the others are free. Returns ACCEPTED if the KKT conditions hold;
     otherwise the corner whose place in the active set is most wrong: the free corner
     farthest outside its bounds (``x`` then holds its unclipped value), or, when every free
-    corner is inside, the fixed corner whose multiplier has the wrong sign by most; DECLINED
-    when nothing is free or H_ff is not positive definite (or nan)."""
+    corner is inside, the fixed corner whose multiplier has the wrong sign by most; with no
+    corner free, the one to free (:func:`corner_to_free`); DECLINED when there is none or
+    H_ff is not positive definite (or nan)."""
     n = x.shape[0]
     free = np.empty(n, dtype=np.int64)
     m = 0
@@ -55,8 +77,8 @@ def kkt_on_active_set(hessian, linear, lower, upper, total, active, x):
             m += 1
             continue
         remaining -= x[j]
-    if m == 0:
-        return DECLINED
+    if m == 0:  # every corner fixed: free the one that meets the sum at least cost (none: leave it to daqp)
+        return corner_to_free(hessian, linear, lower, upper, active, x, remaining)
     # right-hand side -(c_f + H_fx f_x), and the Cholesky factor of H_ff (lower triangle)
     chol = np.zeros((m, m))
     rhs = np.empty(m)
