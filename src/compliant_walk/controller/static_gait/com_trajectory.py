@@ -85,12 +85,14 @@ class ComSegment:
             value = getattr(self, name)
             if np.shape(value) != (3,) or np.asarray(value).dtype != np.float64:
                 raise ValueError(f"ComSegment.{name} must be a float64 array of shape (3,), got {value!r}")
-        self.record = new_record(SEGMENT)  # the kernel's copy; the three arrays become views of it
-        r = self.record[0]
-        r.duration, r.start, r.goal, r.target_entry = (self.duration_s, self.start_rel_anchor, self.goal_rel_target,
-                                                       self.target_rel_anchor_entry)
-        r.midpoint, r.quintic = (1 if self.midpoint else 0), (1 if self.profile == ComProfile.QUINTIC else 0)
-        self.start_rel_anchor, self.goal_rel_target, self.target_rel_anchor_entry = r.start, r.goal, r.target_entry
+        # the kernel's copy (a plain structured array, the kernel's record type: a recarray's field writes
+        # cost about 2.3 us each, 74 us a segment); the three arrays become views of it
+        self.record = rec = np.zeros(1, SEGMENT)
+        rec["duration"], rec["midpoint"] = self.duration_s, (1 if self.midpoint else 0)
+        rec["quintic"] = 1 if self.profile == ComProfile.QUINTIC else 0
+        start, goal, entry = rec["start"][0], rec["goal"][0], rec["target_entry"][0]
+        start[:], goal[:], entry[:] = self.start_rel_anchor, self.goal_rel_target, self.target_rel_anchor_entry
+        self.start_rel_anchor, self.goal_rel_target, self.target_rel_anchor_entry = start, goal, entry
 
     def desired(self, t_s: float, target_rel_anchor_now: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired CoM relative to the anchor, its velocity and acceleration, at ``t_s``."""
