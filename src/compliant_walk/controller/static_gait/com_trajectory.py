@@ -98,10 +98,9 @@ class ComSegment:
         """Desired CoM relative to the anchor, its velocity and acceleration, at ``t_s``."""
         feet = np.zeros((2, 3))
         feet[1] = target_rel_anchor_now
-        out = new_com_reference()
+        out = np.zeros(1, COM_REFERENCE)  # plain structured: a recarray's fields cost microseconds each
         self.desired_into(t_s, feet, out, anchor=Foot.LEFT, target=Foot.RIGHT)
-        r = out[0]
-        return r.rel, r.vel, r.acc
+        return out["rel"][0], out["vel"][0], out["acc"][0]
 
     def desired_into(self, t_s: float, sole_centres: np.ndarray, out: np.ndarray, anchor: Foot | None = None,
                      target: Foot | None = None) -> None:
