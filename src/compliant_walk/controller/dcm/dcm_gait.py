@@ -29,6 +29,7 @@ from compliant_walk.controller.estimation.model_error import MODEL_ERROR
 from compliant_walk.controller.interface.enums import SINGLE
 from compliant_walk.controller.interface.gait import Hold, HoldReason
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.records import as_kernel_record
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.params.loop_budget import loop_delay_s
 from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
@@ -73,7 +74,7 @@ class DcmGait:
         self._xi_measured, self._xi_desired = law.xi, self.reference[0].xi  # views
         self._index, self._phase_start_s = sequencer.index, sequencer.phase_start_s  # the phase of last cycle
         # the table as a plain structured array: a recarray's slice or row field costs 4-100 us a phase change
-        self._plan = self.table.view(np.ndarray)
+        self._plan = as_kernel_record(self.table.view(np.ndarray))
         self._row = self._plan[self._index:self._index + 1]  # its row of the plan (a one-element view)
         self._scratch = new_dcm_reference()
         self._held_s = 0.0  # how long this double support is held after an early touchdown [s]
@@ -137,7 +138,7 @@ class DcmGait:
         """Follow ``table`` from now on: a commanded walk's replanning (dcm/commanded_walk.py),
         whose rows up to the current phase are this table's."""
         self.table = table
-        self._plan = table.view(np.ndarray)
+        self._plan = as_kernel_record(table.view(np.ndarray))
         self._row = self._plan[self._index:self._index + 1]
 
     def restart_piece(self, t: float) -> None:

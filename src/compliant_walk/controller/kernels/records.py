@@ -34,6 +34,14 @@ def new_record(dtype: np.dtype) -> np.recarray:
     return np.zeros(1, dtype).view(np.recarray)
 
 
+def as_kernel_record(array: np.ndarray) -> np.ndarray:
+    """A structured ``array`` (a plain ndarray: its slices and fields are cheap from Python, where
+    a recarray's cost microseconds each) as the kernels take it: itself when they are compiled
+    (numba types it as :func:`new_record`'s recarray), a recarray view of it when they run as
+    plain Python (``NUMBA_DISABLE_JIT=1``), whose elements read their fields as attributes."""
+    return array.view(np.recarray) if numba.config.DISABLE_JIT else array
+
+
 def record_type(dtype: np.dtype) -> numba.types.Array:
     """The numba type of :func:`new_record`'s arrays (for a kernel's signature)."""
     return numba.typeof(new_record(dtype))

@@ -22,7 +22,7 @@ import numpy as np
 from compliant_walk.controller.interface.enums import Foot
 from compliant_walk.controller.kernels.cubic import cubic_blend, quintic_blend
 from compliant_walk.controller.kernels.jit import kernel
-from compliant_walk.controller.kernels.records import new_record, record_dtype
+from compliant_walk.controller.kernels.records import as_kernel_record, new_record, record_dtype
 from compliant_walk.controller.params.modes import ComProfile
 
 # the CoM reference that segment_reference fills and the CoM regulator reads (kernels/records.py)
@@ -87,18 +87,19 @@ class ComSegment:
                 raise ValueError(f"ComSegment.{name} must be a float64 array of shape (3,), got {value!r}")
         # the kernel's copy (a plain structured array, the kernel's record type: a recarray's field writes
         # cost about 2.3 us each, 74 us a segment); the three arrays become views of it
-        self.record = rec = np.zeros(1, SEGMENT)
+        rec = np.zeros(1, SEGMENT)
         rec["duration"], rec["midpoint"] = self.duration_s, (1 if self.midpoint else 0)
         rec["quintic"] = 1 if self.profile == ComProfile.QUINTIC else 0
         start, goal, entry = rec["start"][0], rec["goal"][0], rec["target_entry"][0]
         start[:], goal[:], entry[:] = self.start_rel_anchor, self.goal_rel_target, self.target_rel_anchor_entry
         self.start_rel_anchor, self.goal_rel_target, self.target_rel_anchor_entry = start, goal, entry
+        self.record = as_kernel_record(rec)
 
     def desired(self, t_s: float, target_rel_anchor_now: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired CoM relative to the anchor, its velocity and acceleration, at ``t_s``."""
         feet = np.zeros((2, 3))
         feet[1] = target_rel_anchor_now
-        out = np.zeros(1, COM_REFERENCE)  # plain structured: a recarray's fields cost microseconds each
+        out = as_kernel_record(np.zeros(1, COM_REFERENCE))  # plain structured: a recarray's fields cost us each
         self.desired_into(t_s, feet, out, anchor=Foot.LEFT, target=Foot.RIGHT)
         return out["rel"][0], out["vel"][0], out["acc"][0]
 
