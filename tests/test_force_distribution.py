@@ -207,7 +207,7 @@ def test_closed_form_on_a_guessed_active_set_is_daqps_optimum_or_declines():
     none, every accepted solution equals daqp's to 1e-6 N, and the right guess is accepted."""
     import daqp
 
-    from compliant_walk.controller.forces.equality_qp import active_set_of, optimum_on_active_set
+    from compliant_walk.controller.forces.equality_qp import active_set_of, optimum_from_active_set
     from compliant_walk.controller.forces.force_distribution import DAQP_SENSE, SUM_ROW, vertical_qp
 
     rng = np.random.default_rng(7)
@@ -231,12 +231,12 @@ def test_closed_form_on_a_guessed_active_set_is_daqps_optimum_or_declines():
         elif kind == 1:
             guess = rng.integers(-1, 2, 8).astype(np.int64)
         x = np.empty(8)
-        if optimum_on_active_set(hessian, linear, lower, upper, total, guess, x):
+        if optimum_from_active_set(hessian, linear, lower, upper, total, guess, x, 0):  # no moves: the guess alone
             accepted += 1
             np.testing.assert_allclose(x, best, rtol=0, atol=1e-6, err_msg="accepted closed form differs from daqp")
         if kind == 0:
             right_guesses += 1
-            right_accepted += bool(optimum_on_active_set(hessian, linear, lower, upper, total, guess, np.empty(8)))
+            right_accepted += bool(optimum_from_active_set(hessian, linear, lower, upper, total, guess, np.empty(8), 0))
     assert accepted > 500
     assert right_accepted >= 0.99 * right_guesses, f"the right active set was declined {right_guesses - right_accepted} times"
 
@@ -254,7 +254,6 @@ def test_active_set_moves_reach_daqps_optimum_from_a_wrong_guess():
         ACTIVE_SET_MOVES,
         active_set_of,
         optimum_from_active_set,
-        optimum_on_active_set,
     )
     from compliant_walk.controller.forces.force_distribution import DAQP_SENSE, SUM_ROW, vertical_qp
 
@@ -280,7 +279,7 @@ def test_active_set_moves_reach_daqps_optimum_from_a_wrong_guess():
         hessian, linear, best = optimum(cop_point(xy_next), total_next, lower, upper)
         guess = np.zeros(8, dtype=np.int64)
         active_set_of(before, lower, upper, guess)
-        plain += bool(optimum_on_active_set(hessian, linear, lower, upper, total_next, guess, np.empty(8)))
+        plain += bool(optimum_from_active_set(hessian, linear, lower, upper, total_next, guess, np.empty(8), 0))
         x, start = np.empty(8), guess.copy()
         if optimum_from_active_set(hessian, linear, lower, upper, total_next, guess, x, ACTIVE_SET_MOVES):
             moved += 1

@@ -130,13 +130,6 @@ def kkt_on_active_set(hessian, linear, lower, upper, total, active, x):
     return worst
 
 
-@kernel("b1(f8[:, :], f8[:], f8[:], f8[:], f8, i8[:], f8[:])", writes=("x",))
-def optimum_on_active_set(hessian, linear, lower, upper, total, active, x):
-    """Fill ``x`` with the optimum when the corners with ``active`` -1 (+1) sit at their lower
-    (upper) bound and the others are free; True if the KKT conditions hold."""
-    return kkt_on_active_set(hessian, linear, lower, upper, total, active, x) == ACCEPTED
-
-
 @kernel("b1(f8[:, :], f8[:], f8[:], f8[:], f8, i8[:], f8[:], i8)", writes=("active", "x"))
 def optimum_from_active_set(hessian, linear, lower, upper, total, active, x, moves):
     """The optimum into ``x`` from the guess ``active``, moving at most ``moves`` corners
