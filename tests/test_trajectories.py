@@ -166,6 +166,19 @@ def test_com_segment_starts_where_the_last_desired_com_was_and_reaches_its_goal(
                                    err_msg="quintic starts without an acceleration step (1e-12 m/s^2)")
 
 
+def test_com_segment_refuses_an_output_that_is_not_a_com_reference_record_each_new_buffer_checked():
+    from compliant_walk.controller.static_gait.com_trajectory import new_com_reference
+    seg = hold(RIGHT, 1.0, np.array([0.04, 0.04, 0.76]))
+    feet = np.zeros((2, 3))
+    good = new_com_reference()
+    seg.desired_into(1.5, feet, good)  # checked once, then taken as checked
+    seg.desired_into(1.6, feet, good)
+    np.testing.assert_allclose(good["rel"][0], [0.04, 0.04, 0.76], atol=TOL)
+    for bad in (np.zeros(1, dtype=[("rel", "f8", 3)]), np.zeros((2,), dtype=good.dtype)):
+        with pytest.raises(ValueError, match="COM_REFERENCE"):
+            seg.desired_into(1.7, feet, bad)  # a different buffer is checked again
+
+
 def test_com_hold_stays_put_and_stance_targets_lie_toward_the_other_foot():
     point = np.array([0.04, 0.04, 0.76])
     seg = hold(RIGHT, 1.0, point)

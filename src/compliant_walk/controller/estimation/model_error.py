@@ -74,7 +74,7 @@ class ModelErrorEstimate:
     @property
     def weight_n(self) -> float:
         """The estimated weight m (g + a_z) [N]."""
-        return self.mass_kg * (self.gravity_m_s2 + float(self.accel[2]))
+        return self.mass_kg * (self.gravity_m_s2 + self.accel.item(2))
 
     def corrected(self, com_desired: np.ndarray, com: np.ndarray, f_p: np.ndarray, cop: np.ndarray) -> np.ndarray:
         """Integrate this cycle's error (desired ``com_desired`` and estimated ``com`` (3,) in G

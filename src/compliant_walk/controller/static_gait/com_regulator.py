@@ -100,18 +100,18 @@ class ComRegulator:
         regulator's state and the estimator's ``state`` (see :meth:`ground_force` for the
         arguments); with ``estimate``, f_P corrected by it. Call :meth:`loads_applied` once the
         corner forces are known."""
-        f_p, cop = self.f_p.copy(), np.empty(3)
+        cop = np.empty(3)
         if not self._checked:  # the controller passes the same buffers every cycle: their shapes once
             _check(reference, state.com, state.com_vel, state.corners, state.corner_vel, self.corner_loads, supporting,
-                   f_p, cop)
+                   self.f_p, cop)
             self._checked = True
-        self.f_p = f_p
-        if estimate is None:
+        if estimate is None:  # f_P itself is returned: a fresh array, the next cycle's low-pass state
+            self.f_p = f_p = self.f_p.copy()
             regulate.unchecked(self.record, reference, state.record, self.corner_loads, supporting, f_p, cop)
             return f_p, cop
         corrected = np.empty(3)  # one call for both blocks (numba's dispatch costs about 1 us per call here)
         regulate_corrected.unchecked(self.record, estimate.record, reference, state.record, self.corner_loads,
-                                     supporting, f_p, cop, corrected)
+                                     supporting, self.f_p, cop, corrected)  # the low-pass's state, in place
         return corrected, cop
 
     def loads_applied(self, corner_fz: np.ndarray) -> None:

@@ -94,6 +94,7 @@ class ComSegment:
         start[:], goal[:], entry[:] = self.start_rel_anchor, self.goal_rel_target, self.target_rel_anchor_entry
         self.start_rel_anchor, self.goal_rel_target, self.target_rel_anchor_entry = start, goal, entry
         self.record = as_kernel_record(rec)
+        self._checked: np.ndarray | None = None  # the last ``out`` desired_into checked
 
     def desired(self, t_s: float, target_rel_anchor_now: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired CoM relative to the anchor, its velocity and acceleration, at ``t_s``."""
@@ -109,7 +110,9 @@ class ComSegment:
         ``out`` (a :data:`COM_REFERENCE` record) with the desired CoM relative to the anchor, its
         velocity, its acceleration and the desired CoM in G [m, m/s, m/s^2, m]. ``anchor``,
         ``target``: which rows of ``sole_centres`` are the two feet (None: the segment's own)."""
-        check_com_reference(out)  # the unchecked kernel writes it (sole_centres: the estimator's)
+        if out is not self._checked:  # the unchecked kernel writes it (sole_centres: the estimator's); the
+            check_com_reference(out)  # controller passes one buffer every cycle: checked once (a recarray's
+            self._checked = out        # dtype read and compare cost about 1.5 us a cycle)
         segment_reference.unchecked(self.record, t_s - self.t0_s, sole_centres,
                                     int(self.anchor if anchor is None else anchor),
                                     int(self.target if target is None else target), out)
