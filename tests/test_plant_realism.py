@@ -21,8 +21,9 @@ from compliant_walk.plant.plant import MujocoPlant
 from compliant_walk.plant.sensors import tilt_quaternion
 from compliant_walk.robot import load_robot_model, names
 from compliant_walk.scenarios import load_scenario
+from compliant_walk.scenarios.key_docs import scenario_key_docs
 from compliant_walk.scenarios.loader import scenario_from_dict
-from compliant_walk.scenarios.schema import PlantSpec, scenario_key_docs
+from compliant_walk.scenarios.schema import PlantSpec
 from compliant_walk.sim.closed_loop import plant_options, simulate, terrain_of
 from compliant_walk.sim.standing_pose import standing_pose
 

@@ -4,6 +4,7 @@ Shipped scenarios are the ``*.toml`` files of this package; ``compliant-walk des
 prints every key with its default, valid range and unit.
 """
 
+from compliant_walk.scenarios.key_docs import scenario_key_docs
 from compliant_walk.scenarios.loader import (
     load_scenario,
     load_scenario_file,
@@ -20,7 +21,6 @@ from compliant_walk.scenarios.schema import (
     PushSpec,
     Scenario,
     SimSpec,
-    scenario_key_docs,
 )
 from compliant_walk.scenarios.terrain import RockerSpec, StepSpec, TerrainSpec
 

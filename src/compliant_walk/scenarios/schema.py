@@ -13,16 +13,15 @@ from __future__ import annotations
 import dataclasses
 import re
 from dataclasses import dataclass
-from typing import Any
 
-from compliant_walk.controller.params.config import ControllerConfig, GaitParams, controller_key_docs
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
 from compliant_walk.controller.params.modes import GaitMode
-from compliant_walk.controller.params.presets import MODE_CONTROLLER, MODE_GAIT, STATIC_GAIT
+from compliant_walk.controller.params.presets import MODE_GAIT
 from compliant_walk.controller.params.robot_defaults import com_height_range_m, robot_defaults
 from compliant_walk.errors import ConfigError
-from compliant_walk.params import describe_range, field_docs, param
+from compliant_walk.params import describe_range, param
 from compliant_walk.robot.description import TAEMU, RobotDescription
-from compliant_walk.scenarios.terrain import TerrainSpec, terrain_key_docs, validate_fields
+from compliant_walk.scenarios.terrain import TerrainSpec, validate_fields
 
 #: TOML key of ``[gait]`` -> field of :class:`GaitParams`.
 GAIT_KEYS: dict[str, str] = {
@@ -306,44 +305,3 @@ def _field(cls: type, name: str) -> dataclasses.Field:
 def gait_field(toml_key: str) -> dataclasses.Field:
     """The :class:`GaitParams` field behind a TOML ``[gait]`` key."""
     return _field(GaitParams, GAIT_KEYS[toml_key])
-
-
-def _fmt_default(value: Any) -> str:
-    if value is None:
-        return "unset"
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return f'"{value}"'
-    if isinstance(value, tuple):
-        return "[" + ", ".join(_fmt_default(v) for v in value) + "]"
-    return repr(value) if isinstance(value, float) else str(value)
-
-
-def scenario_key_docs() -> list[tuple[str, str, str, str]]:
-    """(dotted TOML key, default, valid range, description) of every scenario key.
-
-    The reference of the scenario format, used by ``compliant-walk describe``.
-    """
-    rows: list[tuple[str, Any, str, str]] = [
-        ("name", "file name stem", "letters, digits, '.', '_', '-'", "short identifier, used in output paths"),
-        ("description", "", "a string", "one line for humans"),
-        ("robot.model", "taemu", '"taemu", "talos", "g1" or a robot TOML path',
-         "the robot (README.md, 'Use it on your own robot'); gait and gain defaults follow it"),
-    ]
-    for key, name in GAIT_KEYS.items():
-        f = gait_field(key)
-        doc = f.metadata.get("doc", "")
-        for mode, defaults in MODE_DEFAULTS.items():
-            if key in defaults:
-                doc += f" ({mode} default {defaults[key]:g})"
-        rows.append((f"gait.{key}", STATIC_GAIT.get(name, f.default), describe_range(f.metadata), doc))
-    rows += terrain_key_docs()
-    for section, cls in (("plant", PlantSpec), ("push", PushSpec), ("command", CommandSpec), ("sim", SimSpec)):
-        rows += [(f"{section}.{name}", default, valid, doc) for name, default, valid, doc in field_docs(cls)]
-    rows += [(f"controller.{name}", default, valid,
-              doc + (f" (dynamic default {_fmt_default(MODE_CONTROLLER[GaitMode.DYNAMIC][name])})"
-                     if name in MODE_CONTROLLER[GaitMode.DYNAMIC] else ""))
-             for name, default, valid, doc in controller_key_docs()]
-    return [(key, _fmt_default(default), "true or false" if isinstance(default, bool) else valid, doc)
-            for key, default, valid, doc in rows]
