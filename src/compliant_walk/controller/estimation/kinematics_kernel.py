@@ -21,7 +21,7 @@ from compliant_walk.controller.kernels.records import record_dtype
 from compliant_walk.controller.kernels.rotations import matrix_to_rpy
 from compliant_walk.robot import names
 
-# KinematicState's small arrays, one record (kernels/records.py): a kernel takes them as one argument
+# KinematicState's (estimation.py) small arrays, one record (kernels/records.py): a kernel takes them as one argument
 KINEMATIC_STATE = record_dtype(
     ("com", "f8", 3),                    # CoM in G [m]
     ("corners", "f8", (8, 3)),           # sole corners in G [m], order names.CORNER_SITES
@@ -59,7 +59,7 @@ class TrunkTree(NamedTuple):
     points: np.ndarray        # (10,) int64: the 8 corner and 2 sole-centre sites
     corner_slots: np.ndarray  # (8,) int64: each corner's slot in ``slot_bodies``
     slot_bodies: np.ndarray   # (n,) int64: the bodies that carry corners
-    chain: np.ndarray         # (nb, nv) int64: each subtree body's dof chain, then -1 (:func:`_dof_chains`)
+    chain: np.ndarray         # (nb, nv) int64: each subtree body's dof chain, then -1 (:func:`dof_chains`)
     subtree_mass: np.ndarray  # (nb,) their masses [kg]
     dof_adr: np.ndarray       # (12,) int64: each joint's column in qvel
     body_jac: np.ndarray      # (n, 2, 3, nv) scratch: each slot body's translational and rotational Jacobian
