@@ -84,3 +84,37 @@ def test_warming_the_kernels_up_leaves_the_controller_unchanged(monkeypatch):
     for k in range(200):
         r = dataclasses.replace(reading, time_s=0.002 * k)
         np.testing.assert_array_equal(warmed.step(r), cold.step(r))
+
+
+def test_checked_once_checks_each_new_buffer_once_and_keeps_none_that_fail():
+    """kernels/jit.CheckedOnce, what the cycle uses before an unchecked kernel: the same array
+    is checked once; another array is checked when first seen; one whose check raises is not
+    taken as checked; the oldest of more than ``slots`` arrays is checked again."""
+    import pytest
+
+    from compliant_walk.controller.kernels.jit import CheckedOnce
+
+    calls = []
+
+    def check(a):
+        calls.append(a)
+        if a.dtype != np.float64:
+            raise ValueError("float64 expected")
+
+    checked = CheckedOnce(check, slots=2)
+    a, b, c, bad = np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3, dtype=np.int64)
+    for _ in range(3):
+        checked(a)
+    assert len(calls) == 1, "the same array: checked once"
+    checked(b)
+    checked(a)
+    assert len(calls) == 2, "a second array: checked when first seen, the first still taken as checked"
+    for _ in range(2):
+        with pytest.raises(ValueError):
+            checked(bad)
+    assert len(calls) == 4, "an array that fails is checked (and refused) every time"
+    checked(c)  # a third: the oldest (a) leaves the two slots
+    checked(a)
+    assert len(calls) == 6
+    with pytest.raises(ValueError):
+        CheckedOnce(check, slots=0)

@@ -25,6 +25,7 @@ from compliant_walk.controller.estimation.kinematics_kernel import (  # noqa: F4
     fill_state,
 )
 from compliant_walk.controller.interface.types import SensorReading
+from compliant_walk.controller.kernels.jit import CheckedOnce
 from compliant_walk.controller.kernels.linalg import symmetric_rows_times
 from compliant_walk.controller.kernels.records import new_record
 from compliant_walk.robot import names, require_id
@@ -99,7 +100,7 @@ class KinematicEstimator:
         self._mass = d.M  # the mass matrix's lower triangle (mj_crb), CSR in MjModel's M_rowadr, M_rownnz, M_colind
         # the last two dofs arrays momentum() checked (the legs'; the same objects are taken as checked: the
         # controller's own, whose values never change)
-        self._dofs_seen: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
+        self._dofs_checked = CheckedOnce(self._check_dofs, slots=2)
         self._mass_layout = tuple(np.asarray(a, dtype=np.int64) for a in (model.M_rowadr, model.M_rownnz, model.M_colind))
         self.state = KinematicState(nv)
 
@@ -124,13 +125,13 @@ class KinematicEstimator:
         """(3, 3) orientation in G of foot ``side`` (0 left, 1 right) in the last pose."""
         return self.data.xmat[self.foot_ids[side]].reshape(3, 3).copy()
 
+    def _check_dofs(self, dofs: np.ndarray) -> None:
+        if dofs.dtype != np.int64 or dofs.ndim != 1 or (dofs.size and not (0 <= dofs.min() and dofs.max() < self.model.nv)):
+            raise ValueError(f"momentum: int64 dof columns in [0, {self.model.nv}) expected, got {dofs!r}")
+
     def momentum(self, dofs: np.ndarray) -> np.ndarray:
         """Generalised momentum M[dofs, :] qvel of the last pose [kg m^2/s]."""
-        seen = self._dofs_seen  # the unchecked kernel reads by index: each dofs array is checked when first seen
-        if dofs is not seen[0] and dofs is not seen[1]:
-            if dofs.dtype != np.int64 or dofs.ndim != 1 or (dofs.size and not (0 <= dofs.min() and dofs.max() < self.model.nv)):
-                raise ValueError(f"momentum: int64 dof columns in [0, {self.model.nv}) expected, got {dofs!r}")
-            self._dofs_seen = (seen[1], dofs)
+        self._dofs_checked(dofs)  # the unchecked kernel reads by index: each dofs array is checked when first seen
         mujoco.mj_crb(self.model, self.data)
         out = np.empty(dofs.shape[0])
         symmetric_rows_times.unchecked(self._mass, *self._mass_layout, self._qvel, dofs, out)  # views taken once

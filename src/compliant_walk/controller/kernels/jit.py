@@ -99,3 +99,23 @@ def kernel(signature: str, writes: tuple[str, ...] = (), records: dict[str, np.d
         compiled.unchecked = compiled if overloads is None else overloads[compiled.signatures[0]].entry_point
         return compiled
     return compile_kernel
+
+
+class CheckedOnce:
+    """The last ``slots`` arrays a ``check`` passed, by identity: a caller that hands an unchecked
+    kernel the same buffers every cycle (its own) checks each once, not every cycle. Each array is
+    kept referenced, so its id cannot be reused by another; a different array is checked when first
+    seen, and one that fails the check (it raises) is not kept."""
+
+    def __init__(self, check, slots: int = 2):
+        if slots < 1:
+            raise ValueError(f"CheckedOnce: slots must be >= 1, got {slots}")
+        self._check, self._slots = check, slots
+        self._seen: tuple = ()
+
+    def __call__(self, array) -> None:
+        for seen in self._seen:
+            if array is seen:
+                return
+        self._check(array)
+        self._seen = (*self._seen, array)[-self._slots:]

@@ -21,7 +21,7 @@ import numpy as np
 
 from compliant_walk.controller.interface.enums import Foot
 from compliant_walk.controller.kernels.cubic import cubic_blend, quintic_blend
-from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.kernels.jit import CheckedOnce, kernel
 from compliant_walk.controller.kernels.records import as_kernel_record, new_record, record_dtype
 from compliant_walk.controller.params.modes import ComProfile
 
@@ -53,6 +53,11 @@ def check_com_reference(reference: np.ndarray) -> None:
     if reference.dtype != COM_REFERENCE or reference.shape != (1,):
         raise ValueError(f"a CoM reference must be a one-element COM_REFERENCE record (new_com_reference), got "
                          f"{reference.dtype} {reference.shape}")
+
+
+# the gaits' own reference buffers, each checked once (a recarray's dtype read and compare costs about
+# 1.5 us: every cycle's desired_into, and the quasi-dynamic gait's lift-off goal, pass one of a few)
+_checked_references = CheckedOnce(check_com_reference, slots=8)
 
 
 @dataclass
@@ -94,7 +99,6 @@ class ComSegment:
         start[:], goal[:], entry[:] = self.start_rel_anchor, self.goal_rel_target, self.target_rel_anchor_entry
         self.start_rel_anchor, self.goal_rel_target, self.target_rel_anchor_entry = start, goal, entry
         self.record = as_kernel_record(rec)
-        self._checked: np.ndarray | None = None  # the last ``out`` desired_into checked
 
     def desired(self, t_s: float, target_rel_anchor_now: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Desired CoM relative to the anchor, its velocity and acceleration, at ``t_s``."""
@@ -110,9 +114,7 @@ class ComSegment:
         ``out`` (a :data:`COM_REFERENCE` record) with the desired CoM relative to the anchor, its
         velocity, its acceleration and the desired CoM in G [m, m/s, m/s^2, m]. ``anchor``,
         ``target``: which rows of ``sole_centres`` are the two feet (None: the segment's own)."""
-        if out is not self._checked:  # the unchecked kernel writes it (sole_centres: the estimator's); the
-            check_com_reference(out)  # controller passes one buffer every cycle: checked once (a recarray's
-            self._checked = out        # dtype read and compare cost about 1.5 us a cycle)
+        _checked_references(out)  # the unchecked kernel writes it (sole_centres: the estimator's)
         segment_reference.unchecked(self.record, t_s - self.t0_s, sole_centres,
                                     int(self.anchor if anchor is None else anchor),
                                     int(self.target if target is None else target), out)
