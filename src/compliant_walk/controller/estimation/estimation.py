@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 
 from compliant_walk.controller.estimation.imu_mount import pose_trunk_and_joints
-from compliant_walk.controller.estimation.kinematics_kernel import (  # noqa: F401  (KINEMATIC_STATE: the blocks import it from here)
+from compliant_walk.controller.estimation.kinematics_kernel import (  # the blocks import KINEMATIC_STATE from here too
     COM_JAC,
     KINEMATIC_STATE,
     N_POINT_SITES,
