@@ -4,6 +4,8 @@ reference and law of dcm_gait.py in place of (1a) and (1b) (docs/design.md, "Dyn
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from compliant_walk.controller.dcm.dcm_gait import LATE_TOUCHDOWN_MAX_S, DcmGait, contact_ramp_s
@@ -13,6 +15,7 @@ from compliant_walk.controller.dcm.toe_off import sole_half_length_m
 from compliant_walk.controller.interface.enums import SINGLE, Foot
 from compliant_walk.controller.interface.gait import Gait, GaitContext, Hold
 from compliant_walk.controller.static_gait.com_trajectory import new_com_reference
+from compliant_walk.controller.static_gait.floor_relief import FloorRelief
 from compliant_walk.controller.swing.contact_estimation import waits_for_contact
 
 # a late touchdown's wait: a goal follow_ground raised is back at the plan's after this share of it, the rest
@@ -38,7 +41,8 @@ class DynamicGait(Gait):
         self.ramp_s = contact_ramp_s(cfg, ctx.gait.double_support_s)  # the corner-force ramps [s]
         self.reference = new_com_reference()  # the CoM reference of this cycle's DCM reference
         self.com_desired = self.reference[0].pos  # its desired CoM in G [m] (a view)
-        self.trunk_gains = ctx.torque_gains  # the configured, every cycle
+        self.trunk_gains = ctx.torque_gains  # the configured, or lowered at rest under a push (ground_force)
+        self.floor = FloorRelief(cfg.floor_relief, ctx.torque_gains, ctx.period_s)  # at rest only
         self.waits = waits_for_contact(cfg.touchdown)  # a late touchdown may hold the single support
 
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:
@@ -81,4 +85,12 @@ class DynamicGait(Gait):
         if remaining_s >= 0.0:
             recovery.update(self.dcm.largest_error_m, elapsed_s, phase.duration_s, t, phase.other, self.swing,
                             state.corners, bounds.supporting)
-        return f_p, cop, bounds.lower
+        if phase.kind == SINGLE or phase.lifts_next is not None:  # walking: the law's CoP sits on the support's
+            return f_p, cop, bounds.lower                            # edge by design (most cycles of `dynamic`)
+        # the double support to rest and the stance after it: the floor and the trunk give way while a push asks
+        # for a CoP outside the support, as the static gait's (the law's CoP asked for against its clipped one)
+        law = self.regulator.law[0]
+        lower = self.floor.lower_bounds_at(math.hypot(law.p_cmd[0] - law.p_clipped[0], law.p_cmd[1] - law.p_clipped[1]),
+                                           bounds)
+        self.trunk_gains = self.floor.gains
+        return f_p, cop, lower

@@ -14,7 +14,9 @@ forces realised,
 
 (d [m] the horizontal distance; nominal walks stay below ``start``), moved toward its
 target by at most ``rate`` per cycle so the bounds, and the torques with them, change
-smoothly (the static and quasi-dynamic gaits; the dynamic gait keeps its floor). While
+smoothly (the static and quasi-dynamic gaits; the dynamic gait in its double support to rest and the
+stance after it, from its DCM law's CoP asked for against the one it clipped, :meth:`FloorRelief.lower_bounds_at`:
+while it walks, the law's CoP sits on the support's edge by design). While
 both feet support, the trunk's roll/pitch PD of (1d) gives way with it (:func:`trunk_gains`;
 in single support that cost backward pushes, so it is kept there).
 """
@@ -53,6 +55,14 @@ def floor_scale(last_fz, corners_from_com, cop_from_com, last_scale, start_m, sp
     return min(max(target, last_scale - rate), last_scale + rate)
 
 
+@kernel("f8(f8, f8, f8, f8, f8, f8)")
+def scale_at_distance(distance_m, last_scale, start_m, span_m, least, rate):
+    """:func:`floor_scale` where the distance between the desired CoP and the one the support
+    gives is known, ``distance_m`` [m] (the dynamic gait's: its DCM law clips the CoP itself)."""
+    target = 1.0 - (1.0 - least) * min(max((distance_m - start_m) / span_m, 0.0), 1.0)
+    return min(max(target, last_scale - rate), last_scale + rate)
+
+
 def trunk_gains(configured: np.recarray, buffer: np.recarray, scale: float, least: float,
                 trunk_least: float) -> np.recarray:
     """The gains record (joint_torques.GAINS) of (1d)'s trunk PD for this cycle: ``configured`` while the floor
@@ -79,7 +89,9 @@ def scale_trunk_gains(configured, buffer, factor):
 
 
 class FloorRelief:
-    """The floor factor and the trunk gains of one static or quasi-dynamic gait, per cycle."""
+    """The floor factor and the trunk gains of one gait, per cycle: the static and quasi-dynamic
+    gaits' (:meth:`lower_bounds`), and the dynamic gait's double support to rest
+    (:meth:`lower_bounds_at`)."""
 
     def __init__(self, params: FloorReliefParams, torque_gains: np.ndarray, period_s: float):
         """``params``: this block's (``ControllerConfig.floor_relief``); ``torque_gains``: the
@@ -103,10 +115,24 @@ class FloorRelief:
         p = self.params
         self.scale = s = floor_scale.unchecked(last_fz, corners_from_com, cop_from_com, self.scale,
                                                p.start_m, p.span_m, p.least, self._rate)
+        return self._applied(s, bounds)
+
+    def lower_bounds_at(self, distance_m: float, bounds) -> np.ndarray:
+        """:meth:`lower_bounds` where the distance [m] between the CoP asked for and the one the
+        support gives is known (:func:`scale_at_distance`)."""
+        if not self.enabled:
+            return bounds.lower
+        p = self.params
+        self.scale = s = scale_at_distance(distance_m, self.scale, p.start_m, p.span_m, p.least, self._rate)
+        return self._applied(s, bounds)
+
+    def _applied(self, s: float, bounds) -> np.ndarray:
+        """The lower bounds times the floor factor ``s`` and the trunk gains that go with it."""
         lower = bounds.lower
         if s < 1.0:
             lower = np.multiply(lower, s, out=self._lower)
         if s < 1.0 or self.gains is not self._configured:  # the trunk's PD gives way with it
             both = bounds.feet[0] and bounds.feet[1]  # in single support it cost backward pushes: kept there
-            self.gains = trunk_gains(self._configured, self._gains_now, s if both else 1.0, p.least, p.trunk_least)
+            self.gains = trunk_gains(self._configured, self._gains_now, s if both else 1.0, self.params.least,
+                                     self.params.trunk_least)
         return lower
