@@ -22,7 +22,8 @@ from compliant_walk.sim.closed_loop import simulate
 
 PUSH_TARGET = 0.7  # the largest survived impulse / the capture-point bound m omega d
 CASES = [(PushPhase.CLOSING_SINGLE, PushDirection.FORWARD), (PushPhase.CLOSING_SINGLE, PushDirection.LEFT),
-         (PushPhase.FIRST_DOUBLE, PushDirection.BACKWARD), (PushPhase.CLOSING_DOUBLE, PushDirection.BACKWARD)]
+         (PushPhase.FIRST_DOUBLE, PushDirection.BACKWARD), (PushPhase.CLOSING_DOUBLE, PushDirection.BACKWARD),
+         (PushPhase.CLOSING_DOUBLE, PushDirection.FORWARD)]  # the last with the floor's relief at rest
 _references: dict[PushPhase, tuple] = {}
 
 
@@ -65,3 +66,19 @@ def test_a_push_of_0_7_of_its_bound_is_survived_and_the_soles_stay_apart(phase, 
     result = simulate(pushed)
     assert not result.fell and result.error is None, (phase.value, direction.value, result.fall_time)
     assert plan_gap_m(np.asarray(result.log["corner_pos_world"])).min() > 0.01
+
+
+def test_the_double_support_to_rest_gives_way_under_a_forward_push_as_the_static_gait():
+    """The closing double support's forward push of 0.7 of its bound (17.7 of 25.3 N s) is
+    survived because the corner floor gives way while the DCM law asks for a CoP beyond the toes
+    (FloorRelief.lower_bounds_at): with the relief off (floor_relief_least = 1) the same push
+    falls (the DCM creeps past the clipped CoP and topples the robot 1-2 s later)."""
+    scenario, at, log = _unpushed(PushPhase.CLOSING_DOUBLE)
+    bound = push_bound(log, at, PushDirection.FORWARD.unit, model_mass_kg(scenario.robot))
+    force = PUSH_TARGET * bound.bound_ns / 0.1
+    push = PushSpec(start=at, duration=0.1, force=(float(force), 0.0, 0.0))
+    pushed = dataclasses.replace(scenario, pushes=(push,),
+                                 sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S))
+    off = dataclasses.replace(pushed, controller=pushed.controller.with_flat(floor_relief_least=1.0))
+    assert not simulate(pushed).fell
+    assert simulate(off).fell

@@ -41,8 +41,8 @@ class DynamicGait(Gait):
         self.ramp_s = contact_ramp_s(cfg, ctx.gait.double_support_s)  # the corner-force ramps [s]
         self.reference = new_com_reference()  # the CoM reference of this cycle's DCM reference
         self.com_desired = self.reference[0].pos  # its desired CoM in G [m] (a view)
-        self.trunk_gains = ctx.torque_gains  # the configured, or lowered at rest under a push (ground_force)
-        self.floor = FloorRelief(cfg.floor_relief, ctx.torque_gains, ctx.period_s)  # at rest only
+        self.trunk_gains = ctx.torque_gains  # the configured, every cycle
+        self.floor = FloorRelief(cfg.floor_relief, ctx.torque_gains, ctx.period_s)  # the corner floor at rest only
         self.waits = waits_for_contact(cfg.touchdown)  # a late touchdown may hold the single support
 
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:
@@ -87,10 +87,10 @@ class DynamicGait(Gait):
                             state.corners, bounds.supporting)
         if phase.kind == SINGLE or phase.lifts_next is not None:  # walking: the law's CoP sits on the support's
             return f_p, cop, bounds.lower                            # edge by design (most cycles of `dynamic`)
-        # the double support to rest and the stance after it: the floor and the trunk give way while a push asks
-        # for a CoP outside the support, as the static gait's (the law's CoP asked for against its clipped one)
+        # the double support to rest and the stance after it: the corner floor gives way while a push asks for a
+        # CoP outside the support, as the static gait's (the law's CoP asked for against its clipped one); the
+        # trunk's gains stay (lowered too, a backward push in the closing single support held 25.3 against 29.4 N s)
         law = self.regulator.law[0]
         lower = self.floor.lower_bounds_at(math.hypot(law.p_cmd[0] - law.p_clipped[0], law.p_cmd[1] - law.p_clipped[1]),
-                                           bounds)
-        self.trunk_gains = self.floor.gains
+                                           bounds, trunk=False)
         return f_p, cop, lower

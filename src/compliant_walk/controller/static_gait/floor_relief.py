@@ -14,9 +14,10 @@ forces realised,
 
 (d [m] the horizontal distance; nominal walks stay below ``start``), moved toward its
 target by at most ``rate`` per cycle so the bounds, and the torques with them, change
-smoothly (the static and quasi-dynamic gaits; the dynamic gait in its double support to rest and the
-stance after it, from its DCM law's CoP asked for against the one it clipped, :meth:`FloorRelief.lower_bounds_at`:
-while it walks, the law's CoP sits on the support's edge by design). While
+smoothly (the static and quasi-dynamic gaits; the dynamic gait's floor alone, in its double support
+to rest and the stance after it, from its DCM law's CoP asked for against the one it clipped,
+:meth:`FloorRelief.lower_bounds_at`: while it walks, the law's CoP sits on the support's edge by
+design). While
 both feet support, the trunk's roll/pitch PD of (1d) gives way with it (:func:`trunk_gains`;
 in single support that cost backward pushes, so it is kept there).
 """
@@ -117,21 +118,22 @@ class FloorRelief:
                                                p.start_m, p.span_m, p.least, self._rate)
         return self._applied(s, bounds)
 
-    def lower_bounds_at(self, distance_m: float, bounds) -> np.ndarray:
+    def lower_bounds_at(self, distance_m: float, bounds, trunk: bool = True) -> np.ndarray:
         """:meth:`lower_bounds` where the distance [m] between the CoP asked for and the one the
-        support gives is known (:func:`scale_at_distance`)."""
+        support gives is known (:func:`scale_at_distance`); ``trunk`` False: the floor alone gives
+        way (:attr:`gains` stay the configured)."""
         if not self.enabled:
             return bounds.lower
         p = self.params
         self.scale = s = scale_at_distance(distance_m, self.scale, p.start_m, p.span_m, p.least, self._rate)
-        return self._applied(s, bounds)
+        return self._applied(s, bounds, trunk)
 
-    def _applied(self, s: float, bounds) -> np.ndarray:
-        """The lower bounds times the floor factor ``s`` and the trunk gains that go with it."""
+    def _applied(self, s: float, bounds, trunk: bool = True) -> np.ndarray:
+        """The lower bounds times the floor factor ``s`` and (``trunk``) the trunk gains that go with it."""
         lower = bounds.lower
         if s < 1.0:
             lower = np.multiply(lower, s, out=self._lower)
-        if s < 1.0 or self.gains is not self._configured:  # the trunk's PD gives way with it
+        if trunk and (s < 1.0 or self.gains is not self._configured):  # the trunk's PD gives way with it
             both = bounds.feet[0] and bounds.feet[1]  # in single support it cost backward pushes: kept there
             self.gains = trunk_gains(self._configured, self._gains_now, s if both else 1.0, self.params.least,
                                      self.params.trunk_least)
