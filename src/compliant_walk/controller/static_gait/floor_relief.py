@@ -35,6 +35,15 @@ from compliant_walk.controller.torques.joint_torques import GAINS
 N_CORNERS = 8
 
 
+@kernel("f8(f8, f8, f8, f8, f8, f8)")
+def scale_at_distance(distance_m, last_scale, start_m, span_m, least, rate):
+    """The floor factor of :func:`floor_scale` from the distance [m] between the desired CoP and
+    the one the support gives, ``distance_m`` (also the dynamic gait's: its DCM law clips the CoP
+    itself, so it knows the distance)."""
+    target = 1.0 - (1.0 - least) * min(max((distance_m - start_m) / span_m, 0.0), 1.0)
+    return min(max(target, last_scale - rate), last_scale + rate)
+
+
 @kernel("f8(f8[:], f8[:, :], f8[:], f8, f8, f8, f8, f8)")
 def floor_scale(last_fz, corners_from_com, cop_from_com, last_scale, start_m, span_m, least, rate):
     """This cycle's floor factor in [least, 1]: ``last_fz`` (8,) last cycle's vertical corner
@@ -49,19 +58,9 @@ def floor_scale(last_fz, corners_from_com, cop_from_com, last_scale, start_m, sp
         px += f * corners_from_com[j, 0]
         py += f * corners_from_com[j, 1]
     if total <= 1e-9:
-        target = 1.0
-    else:
-        d = math.hypot(cop_from_com[0] - px / total, cop_from_com[1] - py / total)
-        target = 1.0 - (1.0 - least) * min(max((d - start_m) / span_m, 0.0), 1.0)
-    return min(max(target, last_scale - rate), last_scale + rate)
-
-
-@kernel("f8(f8, f8, f8, f8, f8, f8)")
-def scale_at_distance(distance_m, last_scale, start_m, span_m, least, rate):
-    """:func:`floor_scale` where the distance between the desired CoP and the one the support
-    gives is known, ``distance_m`` [m] (the dynamic gait's: its DCM law clips the CoP itself)."""
-    target = 1.0 - (1.0 - least) * min(max((distance_m - start_m) / span_m, 0.0), 1.0)
-    return min(max(target, last_scale - rate), last_scale + rate)
+        return min(max(1.0, last_scale - rate), last_scale + rate)
+    d = math.hypot(cop_from_com[0] - px / total, cop_from_com[1] - py / total)
+    return scale_at_distance(d, last_scale, start_m, span_m, least, rate)
 
 
 def trunk_gains(configured: np.recarray, buffer: np.recarray, scale: float, least: float,
