@@ -43,6 +43,8 @@ class DynamicGait(Gait):
         self.com_desired = self.reference[0].pos  # its desired CoM in G [m] (a view)
         self.trunk_gains = ctx.torque_gains  # the configured, every cycle
         self.floor = FloorRelief(cfg.floor_relief, ctx.torque_gains, ctx.period_s)  # the corner floor at rest only
+        law = self.regulator.law[0]  # the law's CoP asked for and clipped, in G [m] (views: a recarray's field
+        self._p_cmd, self._p_clipped = law.p_cmd, law.p_clipped  # read costs about a microsecond each cycle)
         self.waits = waits_for_contact(cfg.touchdown)  # a late touchdown may hold the single support
 
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:
@@ -90,7 +92,7 @@ class DynamicGait(Gait):
         # the double support to rest and the stance after it: the corner floor gives way while a push asks for a
         # CoP outside the support, as the static gait's (the law's CoP asked for against its clipped one); the
         # trunk's gains stay (lowered too, a backward push in the closing single support held 25.3 against 29.4 N s)
-        law = self.regulator.law[0]
-        lower = self.floor.lower_bounds_at(math.hypot(law.p_cmd[0] - law.p_clipped[0], law.p_cmd[1] - law.p_clipped[1]),
-                                           bounds, trunk=False)
+        p_cmd, p_clipped = self._p_cmd, self._p_clipped
+        lower = self.floor.lower_bounds_at(math.hypot(p_cmd[0] - p_clipped[0], p_cmd[1] - p_clipped[1]), bounds,
+                                           trunk=False)
         return f_p, cop, lower

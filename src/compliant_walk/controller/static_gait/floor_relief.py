@@ -124,7 +124,8 @@ class FloorRelief:
         if not self.enabled:
             return bounds.lower
         p = self.params
-        self.scale = s = scale_at_distance(distance_m, self.scale, p.start_m, p.span_m, p.least, self._rate)
+        self.scale = s = scale_at_distance.unchecked(float(distance_m), self.scale, p.start_m, p.span_m, p.least,
+                                                     self._rate)  # floats only
         return self._applied(s, bounds, trunk)
 
     def _applied(self, s: float, bounds, trunk: bool = True) -> np.ndarray:
