@@ -147,3 +147,43 @@ def test_the_peer_on_talos_stands_on_the_controllers_model_and_carries_its_weigh
     assert sum(peer.normal_forces().values()) == pytest.approx(weight, rel=0.01)
     corners = tsid_peer._sole_corners_in_feet(load_robot_model(), RobotNames())
     np.testing.assert_allclose(corners["left"], tsid_peer.SOLE_CORNERS_M, atol=1e-12)
+
+
+def test_the_peer_on_the_g1_reads_the_logs_joints_by_name(tsid_installed: None) -> None:
+    """`bench g1-level`'s peer: pinocchio orders the G1's hip joints pitch, roll, yaw (its
+    tree), the log yaw, roll, pitch (the robot's names). From a logged standing state the
+    peer's feet are where the controller's own MjModel puts them with each logged angle written
+    to its joint by name (to 1e-9 m), and its contact forces carry the weight to 1 %."""
+    import pinocchio as pin
+
+    from compliant_walk.robot.adapter import robot_names
+    from compliant_walk.scenarios import load_scenario
+    from compliant_walk.sim.closed_loop import simulate
+
+    scenario = load_scenario("g1-level").with_steps(0)
+    scenario = dataclasses.replace(scenario, sim=dataclasses.replace(scenario.sim, duration=0.3))
+    log = simulate(scenario).log
+    peer = tsid_peer.TsidBalancePeer(scenario.robot)
+    rn = robot_names(scenario.robot)
+    states = list(tsid_peer.log_states(log, np.array([50, 100, 140])))
+    assert [peer.model.names[i] for i in range(2, 5)] != list(rn.joints[:3])  # the orders differ
+    peer.set_reference(states[0][0])
+    for qpos, qvel, t in states:
+        peer.step(qpos, qvel, t)
+    model = load_robot_model(scenario.robot)
+    weight = float(sum(model.body_mass)) * -model.opt.gravity[2]
+    assert peer.status == 0
+    assert sum(peer.normal_forces().values()) == pytest.approx(weight, rel=0.01)
+    qpos = states[-1][0]
+    data = mujoco.MjData(model)
+    data.qpos[:7] = qpos[:7]
+    for name, angle in zip(rn.joints, qpos[7:], strict=True):
+        data.qpos[model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)]] = angle
+    mujoco.mj_kinematics(model, data)
+    q, _ = peer._to_pinocchio(qpos, states[-1][1])
+    kin = peer.model.createData()
+    pin.framesForwardKinematics(peer.model, kin, q)
+    for side in ("left", "right"):
+        body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, rn.foot_body[side])
+        np.testing.assert_allclose(kin.oMf[peer.model.getFrameId(rn.foot_body[side])].translation,
+                                   data.xpos[body], atol=1e-9)

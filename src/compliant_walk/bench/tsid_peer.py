@@ -12,8 +12,9 @@ free-joint qpos is the trunk pose itself; the root joint placement is reset to i
 both configurations mean the same pose. Quaternions go from MuJoCo (w, x, y, z) to pinocchio
 (x, y, z, w). MuJoCo's free-joint qvel is (linear velocity of the trunk origin in the world
 frame, angular velocity in the trunk frame); pinocchio's is (linear, angular), both in the
-trunk (LOCAL) frame, so the linear part is rotated by R^T. Joint order is ``names.JOINTS`` in
-both models. Armature (0.05 kg m^2) is parsed by pinocchio and added by its CRBA.
+trunk (LOCAL) frame, so the linear part is rotated by R^T. The log's joints are in the robot's
+names' order (``names.JOINTS`` on TaeMu), pinocchio's in its tree's (the G1's hips: pitch, roll,
+yaw); the peer maps them by name. Armature (0.05 kg m^2) is parsed by pinocchio and added by its CRBA.
 """
 
 from __future__ import annotations
@@ -167,8 +168,12 @@ class TsidBalancePeer:
             raise ValueError(f"root joint became {model.joints[root].shortname()}, expected a free flyer")
         model.jointPlacements[root] = pin.SE3.Identity()
         order = [model.names[i] for i in range(root + 1, model.njoints)]
-        if tuple(order) != rn.joints:
-            raise ValueError(f"pinocchio joint order {order} differs from the robot's leg joints {rn.joints}")
+        if sorted(order) != sorted(rn.joints):
+            raise ValueError(f"pinocchio's joints {order} are not the robot's leg joints {rn.joints}")
+        # pinocchio orders the joints as its tree (the G1: hip pitch, roll, yaw), the log as the
+        # robot's names (hip yaw, roll, pitch): pinocchio's joint i is the log's joint _to_pin[i]
+        self._to_pin = np.array([rn.joints.index(j) for j in order])
+        self._from_pin = np.argsort(self._to_pin)
         sole_corners = _sole_corners_in_feet(load_robot_model(robot), rn)
         self.model = model
         self._kin = model.createData()
@@ -216,7 +221,7 @@ class TsidBalancePeer:
     def anchor(self, q_mj: np.ndarray) -> None:
         """Hold the feet where they are and the CoM where it is (zero velocity reference)."""
         pin = self._pin
-        q, _ = mujoco_to_pinocchio(q_mj, np.zeros(self.model.nv))
+        q, _ = self._to_pinocchio(q_mj, np.zeros(self.model.nv))
         pin.framesForwardKinematics(self.model, self._kin, q)
         for side, c in self.contacts.items():
             c.setReference(self._kin.oMf[self._foot_ids[side]])
@@ -227,19 +232,20 @@ class TsidBalancePeer:
         self.anchor(q_mj)
         trunk = self._kin.oMf[self._trunk_id]
         self.trunk_task.setReference(self._sample(self._tsid.SE3ToVector(trunk), 6))
-        self.posture_task.setReference(self._sample(np.asarray(q_mj[7:19], dtype=float), self.robot.na))
+        posture = np.asarray(q_mj[7:19], dtype=float)[self._to_pin]
+        self.posture_task.setReference(self._sample(posture, self.robot.na))
         self._referenced = True
 
     def step(self, q_mj: np.ndarray, v_mj: np.ndarray, t: float) -> tuple[np.ndarray, float, float]:
         """One control cycle from a MuJoCo state at time ``t`` [s].
 
-        Returns (joint torques (12,) [N m] in ``names.JOINTS`` order, solve time [us], cycle
+        Returns (joint torques (12,) [N m] in the robot's leg-joint order, solve time [us], cycle
         time [us]); the cycle is computeProblemData + solve + getActuatorForces (the state
         conversion is not timed). ``self.status`` is the solver status (0: solved).
         """
         if not self._referenced:
             self.set_reference(q_mj)
-        q, v = mujoco_to_pinocchio(q_mj, v_mj)
+        q, v = self._to_pinocchio(q_mj, v_mj)
         t0 = time.perf_counter_ns()
         data = self.form.computeProblemData(float(t), q, v)
         t1 = time.perf_counter_ns()
@@ -249,7 +255,13 @@ class TsidBalancePeer:
         t3 = time.perf_counter_ns()
         self._sol = sol
         self.status = int(sol.status)
-        return np.asarray(tau), (t2 - t1) * 1e-3, (t3 - t0) * 1e-3
+        return np.asarray(tau)[self._from_pin], (t2 - t1) * 1e-3, (t3 - t0) * 1e-3
+
+    def _to_pinocchio(self, q_mj: np.ndarray, v_mj: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`mujoco_to_pinocchio` with the joints in pinocchio's order."""
+        q, v = mujoco_to_pinocchio(q_mj, v_mj)
+        q[7:], v[6:] = q[7:][self._to_pin], v[6:][self._to_pin]
+        return q, v
 
     def normal_forces(self) -> dict[str, float]:
         """Normal contact force [N] of each foot in the last solution (sum of its 4 corners)."""
