@@ -58,5 +58,13 @@ def test_bench_writes_every_field_of_the_budget(tmp_path, capsys):
     assert (peer["per_cycle_us"]["median"] > 0 and bench["ratio_controller_to_peer"] > 0) if peer["available"] else peer["why"]
     for key in ("cpu", "cores", "python", "numpy_blas"):
         assert bench["machine"][key]
+    # the host's interruptions, measured around the timed run, against the controller's median
+    host = bench["host"]
+    assert host["spun_s"] >= 1.9 and host["rate_per_s"] >= 0 and host["cycle_us"] == bench["controller_us"]["median"]
+    assert 0.0 <= host["cycle_hit_chance"] < 1.0 and host["p99_host_bound"] == (host["cycle_hit_chance"] >= 0.01)
+    assert bench["mj_step_tail_us"]["median"] == bench["mj_step_us"] and "interruptions a second" in table
+    loop = bench["loop_tail"]  # the timed run and two identical ones: the per-cycle minimum
+    assert loop["runs"] == 3 and loop["identical_runs"] and loop["least_p99_us"] <= min(loop["p99_us"])
+    assert loop["least_median_us"] <= bench["controller_us"]["median"] and "closed loop's own tail" in table
     assert set(bench["budgets"]) and all({"value", "limit", "met"} <= set(b) for b in bench["budgets"].values())
     assert "budgets:" in table and "mj_step" in table

@@ -35,7 +35,6 @@ Exit codes of ``reproduce``: 0 every experiment ran (a fall is a result), 1 one 
 from __future__ import annotations
 
 import argparse
-import json
 import signal
 import sys
 import threading
@@ -43,9 +42,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from compliant_walk.bench.command import add_bench_command
 from compliant_walk.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK, ConfigError
 from compliant_walk.experiments.commands import add_study_commands
 from compliant_walk.outputs.console import progress_printer
+from compliant_walk.scenarios.commands import add_scenario_commands
 from compliant_walk.viewer.command import add_view_command
 
 PROG = "compliant-walk"
@@ -170,69 +171,6 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     return reproduce(out_dir, quick=args.quick, video=args.video)
 
 
-def cmd_scenarios(args: argparse.Namespace) -> int:
-    """One line per shipped scenario: name and description."""
-    from compliant_walk.robot.description import ROBOT_DATA_PACKAGE
-    from compliant_walk.scenarios import load_scenario, shipped_names
-
-    lines = []
-    for name in shipped_names():
-        try:
-            lines.append((name, load_scenario(name).description))
-        except ConfigError as err:
-            if ROBOT_DATA_PACKAGE not in str(err):
-                return _error(str(err))
-            lines.append((name, "(its robot needs the optional extra: pip install 'compliant-walk[robots]')"))
-    width = max((len(name) for name, _ in lines), default=0)
-    for name, description in lines:
-        print(f"{name:<{width}}  {description}")
-    return EXIT_OK
-
-
-def cmd_describe(args: argparse.Namespace) -> int:
-    """Every scenario key with its default, valid range and meaning."""
-    from compliant_walk.scenarios import scenario_key_docs
-
-    rows = scenario_key_docs()
-    key_w = max(len(r[0]) for r in rows)
-    default_w = min(max(len(r[1]) for r in rows), 32)
-    print("Scenario file keys (TOML). A file states only what differs from the defaults.")
-    print("[[push]] tables state at least start and force.\n")
-    section = None
-    for key, default, valid, doc in rows:
-        head = key.split(".", 1)[0] if "." in key else ""
-        if head != section:
-            section = head
-            print(f"[{head}]" if head else "(top level)")
-        print(f"  {key:<{key_w}}  {default:<{default_w}}  {valid}  -- {doc}")
-    return EXIT_OK
-
-
-def cmd_bench(args: argparse.Namespace) -> int:
-    """Simulate a scenario, timing every control cycle; print a table, optionally write JSON.
-
-    With ``--memory``: resident memory at 1 and 10 simulated minutes and the log's size instead.
-    """
-    from compliant_walk.bench.bench import format_table, run_benchmark, run_memory_check
-    from compliant_walk.scenarios import load_scenario_with_steps
-
-    try:
-        scenario = load_scenario_with_steps(args.scenario, args.steps)
-    except ConfigError as err:
-        return _error(str(err))
-    if args.memory:
-        bench = run_memory_check(scenario)
-        print(json.dumps(bench, indent=2))
-    else:
-        print(f"benchmarking {scenario.name}: a timed run, then a run with smooth allocation off ...", file=sys.stderr)
-        bench = run_benchmark(scenario)
-        print(format_table(bench))
-    if args.json:
-        Path(args.json).write_text(json.dumps(bench, indent=2) + "\n")
-        print(f"\nwrote {args.json}")
-    return EXIT_OK
-
-
 def cmd_robot_check(args: argparse.Namespace) -> int:
     """Print what is derived for a robot and whether it can walk: exit 0 it can, 2 it cannot."""
     from compliant_walk.robot.description import load_robot
@@ -274,15 +212,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="a reduced version for tests: 3 steps per experiment (6 across the board) and smaller pictures")
     rep.add_argument("--video", action="store_true", help="also write each experiment's video.mp4")
     rep.set_defaults(func=cmd_reproduce)
-    scen = sub.add_parser("scenarios", help="list the shipped scenarios")
-    scen.set_defaults(func=cmd_scenarios)
-    bench = sub.add_parser("bench", help="time the controller per cycle and per block against mj_step")
-    bench.add_argument("scenario", nargs="?", default="level", metavar="SCENARIO")
-    bench.add_argument("--steps", type=int, default=None, metavar="N", help="override gait.steps")
-    bench.add_argument("--json", default=None, metavar="FILE", help="also write the results as JSON")
-    bench.add_argument("--memory", action="store_true",
-                       help="report resident memory at 1 and 10 simulated minutes and the log size (use long-walk)")
-    bench.set_defaults(func=cmd_bench)
+    add_scenario_commands(sub, _error)
+    add_bench_command(sub, _error)
     robot = sub.add_parser("robot", help="robot descriptions: robot check ROBOT")
     robot_sub = robot.add_subparsers(dest="robot_command", metavar="ROBOT_COMMAND", required=True)
     check = robot_sub.add_parser("check", help="what is derived for a robot, every fix and warning, and whether it "
@@ -292,8 +223,6 @@ def build_parser() -> argparse.ArgumentParser:
                                  "0: it can walk; 2: it cannot (the reason is printed).")
     check.add_argument("robot", metavar="ROBOT", help="taemu, talos, g1 or the path of a robot TOML")
     check.set_defaults(func=cmd_robot_check)
-    desc = sub.add_parser("describe", help="every scenario key with default, valid range and unit")
-    desc.set_defaults(func=cmd_describe)
     add_study_commands(sub, _error)
     add_view_command(sub, _error)
     return parser

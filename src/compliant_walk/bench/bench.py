@@ -14,8 +14,9 @@ from typing import Any
 
 import numpy as np
 
+from compliant_walk.bench.host import combined, host_lines, measure_host
 from compliant_walk.bench.solvers import compare_solvers, recorder
-from compliant_walk.bench.tail import replayed_tail, tail_lines
+from compliant_walk.bench.tail import closed_loop_tail, loop_tail_lines, replayed_tail, tail_lines
 from compliant_walk.bench.tsid_peer import measure_peer_cost
 from compliant_walk.controller.controller import CompliantWalkController
 from compliant_walk.controller.interface.enums import Support
@@ -39,7 +40,10 @@ BUDGETS = (
     ("ratio controller / mj_step <= 2.2", ("ratio_controller_to_mj_step",), 2.2, "<="),
     ("controller <= 0.35 x the TSID peer's cost", ("ratio_controller_to_peer",), 0.35, "<="),
     ("ratio controller p99 / mj_step <= 4", ("ratio_p99_to_mj_step",), 4.0, "<="),
+    # the same p99 with the host's interruptions left out (the per-cycle minimum of identical runs)
+    ("ratio closed-loop p99, least of 3 runs / mj_step <= 4", ("loop_tail", "ratio_least_p99_to_mj_step"), 4.0, "<="),
 )
+LOOP_RUNS = 3  # identical timed runs of the closed loop, for its own tail
 
 
 def _stats(values: np.ndarray) -> dict[str, float]:
@@ -115,10 +119,15 @@ class _Replay:
 
 
 def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
-    """Simulate ``scenario`` and measure every cycle; then, in a second run with smooth
-    allocation off, record the force-distribution problems and compare solvers on them."""
+    """Simulate ``scenario`` and measure every cycle (the host's interruptions measured before
+    and after, the same run timed ``LOOP_RUNS - 1`` times more for the loop's own tail); then,
+    in a run with smooth allocation off, record the force-distribution problems and compare
+    solvers on them; then replay the run's readings beside the TSID peer and alone."""
+    host_before = measure_host()
     result = simulate(scenario)
+    host = combined(host_before, measure_host())
     log = result.log
+    repeats = [simulate(scenario).log for _ in range(LOOP_RUNS - 1)]
     blocks = [str(b) for b in log["controller_blocks"]]
     block_us = np.asarray(log["controller_block_us"], dtype=float)
     controller = _stats(log["controller_time_us"])
@@ -131,6 +140,7 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
         "controller_us": controller,
         "controller_blocks_us": {name: _stats(block_us[:, i]) for i, name in enumerate(blocks)},
         "mj_step_us": mj_step,
+        "mj_step_tail_us": _stats(log["physics_step_us"]),
         "ratio_controller_to_mj_step": controller["median"] / mj_step if mj_step > 0 else None,
         "ratio_p99_to_mj_step": controller["p99"] / mj_step if mj_step > 0 else None,
         "controller_by_phase_us": by_phase(log),
@@ -138,7 +148,11 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
         "torque_jump_max": _jump(log),
         "torque_max": float(np.abs(log["tau_desired"]).max()),
         "machine": machine(),
+        "host": host.summary(controller["median"]),
+        "loop_tail": closed_loop_tail([x["controller_time_us"] for x in (log, *repeats)],
+                                      [x["physics_step_us"] for x in (log, *repeats)]),
     }
+    out["loop_tail"]["identical_runs"] = all(np.array_equal(x["tau_desired"], log["tau_desired"]) for x in repeats)
     out["torque_jump_fraction"] = out["torque_jump_max"] / out["torque_max"] if out["torque_max"] else None
     problems: list = []
     rough = simulate(without_smooth_allocation(scenario),
@@ -224,6 +238,8 @@ def format_table(bench: dict[str, Any]) -> str:
     else:
         lines += ["", f"peer: not measured: {peer.get('why', 'unknown')}"]
     lines += tail_lines(bench.get("tail"))
+    lines += loop_tail_lines(bench.get("loop_tail"))
+    lines += host_lines(bench.get("host"), bench.get("mj_step_tail_us"))
     lines += ["", "budgets:"]
     for name, b in bench["budgets"].items():
         if b["value"] is None:

@@ -5,7 +5,8 @@ A cycle that is slow because of what it computes (a phase's set-up, a daqp fallb
 in every replay; one that a busy host slowed is slow in one replay only. So the per-cycle
 minimum over the replays is the controller's own cost, and how many of one replay's slowest
 1 % of cycles are among another's says how much of the closed loop's tail is the host's
-(docs/benchmarks.md, "The p99 and the host").
+(docs/benchmarks.md, "The p99 and the host"). The closed loop itself, timed in identical runs,
+gives the same per-cycle minimum with the caches the physics step leaves (:func:`closed_loop_tail`).
 """
 
 from __future__ import annotations
@@ -45,6 +46,31 @@ def replayed_tail(replay_factory: Callable[[], Any], cycles: int, repeats: int =
             "least_median_us": float(np.median(least)), "least_p99_us": float(np.percentile(least, 99)),
             "least_p99_over_median": float(np.percentile(least, 99) / np.median(least)),
             "top_shared": float((tops[0] & tops[1]).sum() / max(tops[0].sum(), 1))}
+
+
+def closed_loop_tail(controller_us: list[np.ndarray], mj_step_us: list[np.ndarray]) -> dict[str, Any]:
+    """The same closed loop timed in several identical runs (the run is deterministic: cycle k
+    computes the same thing in each): the per-cycle minimum of the controller's cost and of
+    ``mj_step``'s [us], with caches as the loop leaves them, the host's interruptions mostly
+    left out; its p99 over the minimum's ``mj_step`` median."""
+    n = min(len(t) for t in controller_us)
+    least = np.vstack([np.asarray(t[:n], dtype=float) for t in controller_us]).min(axis=0)
+    step = float(np.median(np.vstack([np.asarray(t[:n], dtype=float) for t in mj_step_us]).min(axis=0)))
+    p99 = float(np.percentile(least, 99))
+    return {"runs": len(controller_us), "cycles": n, "least_median_us": float(np.median(least)), "least_p99_us": p99,
+            "mj_step_least_median_us": step, "ratio_least_p99_to_mj_step": p99 / step if step > 0 else None,
+            "p99_us": [float(np.percentile(np.asarray(t, dtype=float), 99)) for t in controller_us]}
+
+
+def loop_tail_lines(loop: dict[str, Any] | None) -> list[str]:
+    """The closed loop's own tail as the bench table's lines."""
+    if not loop:
+        return []
+    p99s = ", ".join(f"{p:.1f}" for p in loop["p99_us"])
+    return ["", f"the closed loop's own tail (the timed run and {loop['runs'] - 1} identical runs, per-cycle minimum):",
+            f"  each run's p99 {p99s} us; the minimum's median {loop['least_median_us']:.1f} us, "
+            f"p99 {loop['least_p99_us']:.1f} us, {loop['ratio_least_p99_to_mj_step']:.2f} x mj_step "
+            f"({loop['mj_step_least_median_us']:.1f} us, its minimum's median)"]
 
 
 def tail_lines(tail: dict[str, Any] | None) -> list[str]:
