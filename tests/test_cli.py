@@ -8,6 +8,7 @@ One test runs the real simulator for 2 steps once ``compliant_walk.sim.closed_lo
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import types
@@ -180,3 +181,22 @@ def test_a_real_two_step_run_writes_its_outputs(tmp_path: Path, capsys: pytest.C
         assert "time" in log.files and log["time"].size > 0
     assert list((out / "figures").glob("*.png"))
     assert code == 0, f"the robot fell in 2 steps of level walking: {summary}"
+
+
+def test_a_reader_that_stops_early_ends_the_command_quietly() -> None:
+    """`compliant-walk describe | head -1`: once its reader closes the pipe, the command stops
+    with exit 1 and no traceback on stderr (describe writes about 30 kB; the pipe is made to
+    hold 4 kB, so the command is still writing when the reader closes it)."""
+    fcntl = pytest.importorskip("fcntl")
+    if not hasattr(fcntl, "F_SETPIPE_SZ"):
+        pytest.skip("the pipe's size cannot be set here (Linux only)")
+    read_end, write_end = os.pipe()
+    fcntl.fcntl(write_end, fcntl.F_SETPIPE_SZ, 4096)
+    proc = subprocess.Popen([sys.executable, "-m", "compliant_walk", "describe"], stdout=write_end, stderr=subprocess.PIPE)
+    os.close(write_end)
+    assert proc.stderr is not None
+    with os.fdopen(read_end, "rb") as reader:
+        assert reader.readline().startswith(b"Scenario file keys")
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 1
+    assert "Traceback" not in err and "BrokenPipe" not in err, err

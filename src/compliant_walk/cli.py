@@ -35,6 +35,7 @@ Exit codes of ``reproduce``: 0 every experiment ran (a fall is a result), 1 one 
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import threading
@@ -43,7 +44,7 @@ from pathlib import Path
 from typing import Any
 
 from compliant_walk.bench.command import add_bench_command
-from compliant_walk.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK, ConfigError
+from compliant_walk.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, ConfigError
 from compliant_walk.experiments.commands import add_study_commands
 from compliant_walk.outputs.console import progress_printer
 from compliant_walk.scenarios.commands import add_scenario_commands
@@ -250,6 +251,15 @@ def _interrupted() -> int:
     return EXIT_INTERRUPTED
 
 
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's flush at exit does not fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # no file descriptor (stdout replaced from Python)
+        pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``compliant-walk`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code.
 
@@ -268,6 +278,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return args.func(args)
     except KeyboardInterrupt:  # anywhere a command does not handle it itself: start-up, say
         return _interrupted()
+    except BrokenPipeError:  # stdout closed by its reader (`compliant-walk scenarios | head`): stop quietly
+        _silence_stdout()
+        return EXIT_FAILED
     except Exception as err:  # a Ctrl-C that a C extension's import turned into an ImportError
         if not _caused_by_interrupt(err):
             raise
