@@ -1,5 +1,6 @@
 """A walk that stops on both feet when the next stance foot cannot hold the DCM
-(controller/dcm/double_support_rest.py, ``recovery_double_rest``)."""
+(controller/dcm/double_support_rest.py): in any double support with ``recovery_double_rest``
+(off by default), in the first one, the start from rest, with ``recovery_first_rest`` (on)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import pytest
 from compliant_walk.controller.dcm.dcm_plan import K_HOLD
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.errors import ConfigError
+from compliant_walk.experiments.push_bound import model_mass_kg, push_bound
 from compliant_walk.experiments.push_limit import SURVIVE_S, PushDirection, PushPhase, base_scenario, push_time_s
 from compliant_walk.scenarios import PushSpec
 from compliant_walk.sim.closed_loop import simulate
@@ -63,3 +65,32 @@ def test_a_sideways_push_in_double_support_that_fells_the_walk_is_survived_stand
     support = np.asarray(result.log["support"])
     time = np.asarray(result.log["time"])
     assert np.all(support[time > time[-1] - SURVIVE_S] == 0)  # both feet down to the end
+
+
+def test_the_first_rest_is_on_by_default():
+    assert ControllerConfig().recovery.first_rest is True
+    with pytest.raises(ConfigError, match="first_rest"):
+        ControllerConfig().with_flat(recovery_first_rest="yes")
+
+
+def test_a_push_the_start_cannot_hold_leaves_the_robot_standing_in_its_first_double_support():
+    """A push to the right in the middle of the first double support (the start from rest, the
+    right foot about to lift) of 0.7 of its capture-point bound (43 of 61.6 N s): with the first
+    rest (the default) the walk never starts, and the robot stands on both feet for the 2 s
+    watched after the push; with it off the first swing lifts and the robot falls."""
+    scenario = base_scenario("dynamic", PushPhase.FIRST_DOUBLE)
+    reference = simulate(scenario)
+    at = push_time_s(reference.log, PushPhase.FIRST_DOUBLE)
+    bound = push_bound(reference.log, at, PushDirection.RIGHT.unit, model_mass_kg(scenario.robot))
+    assert bound.bound_ns > 50.0
+    force = 0.7 * bound.bound_ns / 0.1 * PushDirection.RIGHT.unit
+    push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
+    pushed = dataclasses.replace(scenario, pushes=(push,), sim=dataclasses.replace(scenario.sim,
+                                                                                   duration=at + 0.1 + SURVIVE_S))
+    gaits = []
+    result = simulate(pushed, on_controller=lambda c: gaits.append(c.strategy))
+    assert not result.fell and result.error is None and result.steps_completed == 0
+    assert gaits[0].rest.rests == 1 and gaits[0].sequencer.index == 0
+    assert np.all(np.asarray(result.log["support"]) == 0)  # both feet down throughout
+    off = dataclasses.replace(pushed, controller=pushed.controller.with_flat(recovery_first_rest=False))
+    assert simulate(off).fell

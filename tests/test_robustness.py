@@ -138,3 +138,23 @@ def test_a_tiny_hardware_suite_runs_no_limits_and_reports_its_set(tmp_path):
     report = (tmp_path / "robustness.md").read_text()
     assert "set `hardware`" in report and "`plant.ground_stiffness` 0.01 to 0.04" in report
     assert "`controller.actuator_bandwidth_hz` = 40" in report
+
+
+def test_a_scenario_file_runs_under_its_stem(tmp_path, monkeypatch):
+    """`robustness --scenarios walks/my-level.toml`: the sweep file and its run directory are
+    named after the file's stem, and the sweep names the scenario by its absolute path (the
+    sweep file lives in the output directory)."""
+    from pathlib import Path
+
+    import compliant_walk.scenarios
+
+    walks = tmp_path / "walks"
+    walks.mkdir()
+    (walks / "my-level.toml").write_text((Path(compliant_walk.scenarios.__file__).parent / "level.toml").read_text())
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "out"
+    opts = SuiteOptions(out_dir=out, runs=1, workers=1, steps=1, scenarios=("walks/my-level.toml",), set_name="hardware")
+    _, outcomes, interrupted = run_suite(opts, show_progress=False)
+    assert not interrupted and outcomes[0].planned == 1 and outcomes[0].errors == 0
+    assert (out / "my-level.sweep.toml").exists() and (out / "my-level").is_dir()
+    assert f'scenario = "{(walks / "my-level.toml").resolve().as_posix()}"' in (out / "my-level.sweep.toml").read_text()

@@ -50,8 +50,10 @@ class DoubleSupportRest:
     """Per double support of the dynamic gait: call :meth:`update` every cycle before the
     sequencer advances (DynamicGait.hold); ``dcm`` is the gait's DcmGait."""
 
-    def __init__(self, config: ControllerConfig, sequencer, dcm):
+    def __init__(self, config: ControllerConfig, sequencer, dcm, first_only: bool = False):
+        """``first_only``: in the walk's first double support only (the start from rest)."""
         self.sequencer, self.dcm = sequencer, dcm
+        self.first_only = first_only
         self.config = config
         self.band_m = DEADBAND_SHARE * config.recovery.trigger_m
         self.single_s = sequencer.gait.single_support_s
@@ -71,6 +73,8 @@ class DoubleSupportRest:
         seq = self.sequencer
         phase = seq.phase
         if phase.kind != DOUBLE or phase.lifts_next is None or not math.isfinite(phase.duration_s):
+            return False
+        if self.first_only and seq.index != 0:
             return False
         if not self._cannot_hold(state, phase):
             return False

@@ -34,8 +34,9 @@ class DynamicGait(Gait):
                            sole_half_length_m(ctx.estimator.model, ctx.estimator.corner_ids))
         self.recovery = (StepRecovery(cfg, self.dcm.touchdown_error, self.dcm.regulator.law, self.dcm.reference)
                          if cfg.recovery.enabled else None)
-        self.rest = (DoubleSupportRest(cfg, ctx.sequencer, self.dcm)
-                     if cfg.recovery.enabled and cfg.recovery.double_rest else None)
+        rests = cfg.recovery.enabled and (cfg.recovery.double_rest or cfg.recovery.first_rest)
+        self.rest = (DoubleSupportRest(cfg, ctx.sequencer, self.dcm, first_only=not cfg.recovery.double_rest)
+                     if rests else None)
         self.regulator = self.dcm.regulator
         self.closing = cfg.recovery.closing  # whether the closing swing steps to recover
         self.ramp_s = contact_ramp_s(cfg, ctx.gait.double_support_s)  # the corner-force ramps [s]

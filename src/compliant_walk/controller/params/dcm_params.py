@@ -69,6 +69,10 @@ class StepRecoveryParams:
                                          "foot cannot hold (the error it predicts at touchdown grows) and no step "
                                          "reaches stops the walk there, at rest on both feet under the capture point "
                                          "(controller/dcm/double_support_rest.py)")
+    first_rest: bool = param(True, doc="dynamic gait: double_rest's stop in the walk's first double support "
+                                       "only, the start from rest: a push there that the first stance foot cannot "
+                                       "hold and no step reaches leaves the robot standing (on every double support "
+                                       "with double_rest)")
     min_single_share: float = param(0.5, lo=0.1, hi=1.0,
                                     doc="dynamic gait: step timing shortens a single support to no less than "
                                         "this share of its planned duration (the swing's touchdown observer "

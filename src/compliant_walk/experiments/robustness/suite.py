@@ -49,9 +49,21 @@ class SuiteOptions:
         return self.random_set.scenarios if self.scenarios is None else self.scenarios
 
 
+def run_name(scenario: str) -> str:
+    """The name of a scenario's sweep file and run directory: a shipped name, or a .toml path's stem."""
+    return Path(scenario).stem if _is_path(scenario) else scenario
+
+
+def _is_path(scenario: str) -> bool:
+    """As the scenario loader reads it: a .toml file or a path (a shipped name has neither)."""
+    return scenario.endswith(".toml") or "/" in scenario or "\\" in scenario
+
+
 def sweep_text(scenario: str, opts: SuiteOptions, vary: dict[str, Draw]) -> str:
-    """The sweep file of one scenario's randomised runs."""
-    lines = [f'scenario = "{scenario}"', f"runs = {opts.runs}", f"seed = {opts.seed}", "[vary]"]
+    """The sweep file of one scenario's randomised runs (a .toml path as an absolute one: the
+    sweep file lives in the output directory)."""
+    named = Path(scenario).resolve().as_posix() if _is_path(scenario) else scenario
+    lines = [f'scenario = "{named}"', f"runs = {opts.runs}", f"seed = {opts.seed}", "[vary]"]
     if opts.steps is not None:
         lines.append(f'"gait.steps" = {{ grid = [{opts.steps}] }}')
     for key, d in vary.items():
@@ -113,9 +125,9 @@ def run_suite(opts: SuiteOptions, *, show_progress: bool | None = None) -> tuple
                                               seeds=opts.limit_seeds, depth=opts.depth, steps=opts.steps)
         vary = set_vary(opts, factors)
         for scenario in opts.scenario_names if not interrupted else ():
-            path = opts.out_dir / f"{scenario}.sweep.toml"
+            path = opts.out_dir / f"{run_name(scenario)}.sweep.toml"
             path.write_text(sweep_text(scenario, opts, vary))
-            outcome = execute(load_sweep(path), opts.out_dir / scenario, workers=workers, use_ray=opts.use_ray,
+            outcome = execute(load_sweep(path), opts.out_dir / run_name(scenario), workers=workers, use_ray=opts.use_ray,
                               ray_address=opts.ray_address, resume=True, show_progress=show_progress)
             outcomes.append(outcome)
             if outcome.interrupted:
