@@ -130,21 +130,8 @@ def test_the_peer_on_talos_stands_on_the_controllers_model_and_carries_its_weigh
     only, the upper body held). Standing, its contact forces carry the model's weight
     (885.6 N) to 1 %, and the solver succeeds; TaeMu's corners from its model are the constant."""
     from compliant_walk.robot.robot_names import RobotNames
-    from compliant_walk.scenarios import load_scenario
-    from compliant_walk.sim.closed_loop import simulate
 
-    scenario = load_scenario("talos-level").with_steps(0)
-    scenario = dataclasses.replace(scenario, sim=dataclasses.replace(scenario.sim, duration=0.3))
-    log = simulate(scenario).log
-    peer = tsid_peer.TsidBalancePeer(scenario.robot)
-    states = list(tsid_peer.log_states(log, np.array([50, 100, 140])))
-    peer.set_reference(states[0][0])
-    for qpos, qvel, t in states:
-        peer.step(qpos, qvel, t)
-    model = load_robot_model(scenario.robot)
-    weight = float(sum(model.body_mass)) * -model.opt.gravity[2]
-    assert peer.status == 0
-    assert sum(peer.normal_forces().values()) == pytest.approx(weight, rel=0.01)
+    _standing_peer_carries_the_weight("talos-level")
     corners = tsid_peer._sole_corners_in_feet(load_robot_model(), RobotNames())
     np.testing.assert_allclose(corners["left"], tsid_peer.SOLE_CORNERS_M, atol=1e-12)
 
@@ -157,23 +144,10 @@ def test_the_peer_on_the_g1_reads_the_logs_joints_by_name(tsid_installed: None) 
     import pinocchio as pin
 
     from compliant_walk.robot.adapter import robot_names
-    from compliant_walk.scenarios import load_scenario
-    from compliant_walk.sim.closed_loop import simulate
 
-    scenario = load_scenario("g1-level").with_steps(0)
-    scenario = dataclasses.replace(scenario, sim=dataclasses.replace(scenario.sim, duration=0.3))
-    log = simulate(scenario).log
-    peer = tsid_peer.TsidBalancePeer(scenario.robot)
-    rn = robot_names(scenario.robot)
-    states = list(tsid_peer.log_states(log, np.array([50, 100, 140])))
+    scenario, peer, states = _standing_peer_carries_the_weight("g1-level")
+    model, rn = load_robot_model(scenario.robot), robot_names(scenario.robot)
     assert [peer.model.names[i] for i in range(2, 5)] != list(rn.joints[:3])  # the orders differ
-    peer.set_reference(states[0][0])
-    for qpos, qvel, t in states:
-        peer.step(qpos, qvel, t)
-    model = load_robot_model(scenario.robot)
-    weight = float(sum(model.body_mass)) * -model.opt.gravity[2]
-    assert peer.status == 0
-    assert sum(peer.normal_forces().values()) == pytest.approx(weight, rel=0.01)
     qpos = states[-1][0]
     data = mujoco.MjData(model)
     data.qpos[:7] = qpos[:7]
@@ -187,3 +161,25 @@ def test_the_peer_on_the_g1_reads_the_logs_joints_by_name(tsid_installed: None) 
         body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, rn.foot_body[side])
         np.testing.assert_allclose(kin.oMf[peer.model.getFrameId(rn.foot_body[side])].translation,
                                    data.xpos[body], atol=1e-9)
+
+
+def _standing_peer_carries_the_weight(name: str):
+    """The peer built for scenario ``name``'s robot, stepped through three states of 0.3 s of its
+    standing: the solver succeeds and the contact forces carry the model's weight to 1 %.
+    Returns (the scenario, the peer, the states)."""
+    from compliant_walk.scenarios import load_scenario
+    from compliant_walk.sim.closed_loop import simulate
+
+    scenario = load_scenario(name).with_steps(0)
+    scenario = dataclasses.replace(scenario, sim=dataclasses.replace(scenario.sim, duration=0.3))
+    log = simulate(scenario).log
+    peer = tsid_peer.TsidBalancePeer(scenario.robot)
+    states = list(tsid_peer.log_states(log, np.array([50, 100, 140])))
+    peer.set_reference(states[0][0])
+    for qpos, qvel, t in states:
+        peer.step(qpos, qvel, t)
+    model = load_robot_model(scenario.robot)
+    weight = float(sum(model.body_mass)) * -model.opt.gravity[2]
+    assert peer.status == 0
+    assert sum(peer.normal_forces().values()) == pytest.approx(weight, rel=0.01)
+    return scenario, peer, states
