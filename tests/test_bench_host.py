@@ -57,3 +57,14 @@ def test_the_bench_table_says_when_the_p99_is_the_hosts() -> None:
 def test_a_spin_must_last() -> None:
     with pytest.raises(ValueError, match="spun_s must be > 0"):
         HostGaps(spun_s=0.0, gaps_us=())
+
+
+def test_a_missed_p99_is_called_the_hosts_only_when_the_loops_own_meets_the_limit() -> None:
+    from compliant_walk.bench.bench import LOOP_P99_BUDGET, P99_BUDGET, _why
+
+    missed = {"met": False, "value": 4.6}
+    own_met = {"budgets": {LOOP_P99_BUDGET: {"met": True, "value": 2.1}}}
+    own_missed = {"budgets": {LOOP_P99_BUDGET: {"met": False, "value": 4.2}}}
+    assert _why(own_met, P99_BUDGET, missed) == ": the host's interruptions; the closed loop's own p99 is 2.1"
+    assert _why(own_missed, P99_BUDGET, missed) == "" and _why(own_met, P99_BUDGET, {"met": True, "value": 3.0}) == ""
+    assert _why(own_met, "controller max <= 1000 us", missed) == ""
