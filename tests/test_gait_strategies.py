@@ -15,7 +15,7 @@ from compliant_walk.controller.controller import CompliantWalkController
 from compliant_walk.controller.dcm.dynamic_gait import DynamicGait
 from compliant_walk.controller.forces.force_distribution import distribute_forces
 from compliant_walk.controller.interface.gait import Gait, Hold, HoldReason
-from compliant_walk.controller.params.config import GaitParams
+from compliant_walk.controller.params.config import ControllerConfig, GaitParams
 from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
 from compliant_walk.controller.static_gait.quasi_dynamic import QuasiDynamicGait
 from compliant_walk.controller.static_gait.static_gait import StaticGait
@@ -77,7 +77,9 @@ def test_the_observer_sees_every_reading_and_its_torques_and_the_distribution_ca
 
 
 def test_the_dynamic_gait_hands_an_early_touchdowns_hold_over_once():
-    strategy = CompliantWalkController(DYNAMIC, warm_up=False).strategy
+    # the first double support's rest off: it reads the sole corners, which this stand-in state lacks
+    config = ControllerConfig().with_flat(recovery_first_rest=False)
+    strategy = CompliantWalkController(DYNAMIC, config, warm_up=False).strategy
     hold = Hold(HoldReason.EARLY_TOUCHDOWN, 0.002, 1.0, 0.0)
     strategy.dcm._pending = hold
     state = type("State", (), {"sole_centres": np.zeros((2, 3))})()
