@@ -68,3 +68,19 @@ def test_a_missed_p99_is_called_the_hosts_only_when_the_loops_own_meets_the_limi
     assert _why(own_met, P99_BUDGET, missed) == ": the host's interruptions; the closed loop's own p99 is 2.1"
     assert _why(own_missed, P99_BUDGET, missed) == "" and _why(own_met, P99_BUDGET, {"met": True, "value": 3.0}) == ""
     assert _why(own_met, "controller max <= 1000 us", missed) == ""
+
+
+def test_the_loops_own_tail_is_the_per_cycle_minimum_and_not_taken_from_differing_runs() -> None:
+    """Three runs, each slowed in a different cycle by 50 us: the minimum is the undisturbed
+    cost (10 us in every cycle, 2 x a 5 us mj_step); runs that differ print no minimum."""
+    from compliant_walk.bench.tail import closed_loop_tail, loop_tail_lines
+
+    runs = [np.full(300, 10.0) for _ in range(3)]
+    for k, run in enumerate(runs):
+        run[k * 100:k * 100 + 3] += 50.0  # 1 % of each run's cycles
+    loop = closed_loop_tail(runs, [np.full(300, 5.0)] * 3)
+    assert loop["least_p99_us"] == 10.0 and loop["ratio_least_p99_to_mj_step"] == 2.0
+    assert all(p > 10.0 for p in loop["p99_us"])
+    assert "2.00 x mj_step" in "\n".join(loop_tail_lines(loop))
+    loop["ratio_least_p99_to_mj_step"] = None
+    assert "not measured" in "\n".join(loop_tail_lines(loop))

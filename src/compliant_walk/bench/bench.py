@@ -154,7 +154,10 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
         "loop_tail": closed_loop_tail([x["controller_time_us"] for x in (log, *repeats)],
                                       [x["physics_step_us"] for x in (log, *repeats)]),
     }
-    out["loop_tail"]["identical_runs"] = all(np.array_equal(x["tau_desired"], log["tau_desired"]) for x in repeats)
+    identical = all(np.array_equal(x["tau_desired"], log["tau_desired"]) for x in repeats)
+    out["loop_tail"]["identical_runs"] = identical
+    if not identical:  # cycle k is not the same computation in each run: no per-cycle minimum to take
+        out["loop_tail"]["ratio_least_p99_to_mj_step"] = None
     out["torque_jump_fraction"] = out["torque_jump_max"] / out["torque_max"] if out["torque_max"] else None
     problems: list = []
     rough = simulate(without_smooth_allocation(scenario),

@@ -41,7 +41,8 @@ def cmd_bench(args: argparse.Namespace, error: ErrorFn) -> int:
         bench = run_memory_check(scenario)
         print(json.dumps(bench, indent=2))
     else:
-        print(f"benchmarking {scenario.name}: a timed run, then a run with smooth allocation off ...", file=sys.stderr)
+        print(f"benchmarking {scenario.name}: three timed runs, a run with smooth allocation off, then replays "
+              "beside the TSID peer and alone ...", file=sys.stderr)
         bench = run_benchmark(scenario)
         print(format_table(bench))
     if args.json:

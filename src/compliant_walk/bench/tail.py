@@ -67,6 +67,9 @@ def loop_tail_lines(loop: dict[str, Any] | None) -> list[str]:
     if not loop:
         return []
     p99s = ", ".join(f"{p:.1f}" for p in loop["p99_us"])
+    if loop["ratio_least_p99_to_mj_step"] is None:
+        return ["", f"the closed loop's own tail: not measured, the {loop['runs']} timed runs' torques differ "
+                f"(each run's p99 {p99s} us)"]
     return ["", f"the closed loop's own tail (the timed run and {loop['runs'] - 1} identical runs, per-cycle minimum):",
             f"  each run's p99 {p99s} us; the minimum's median {loop['least_median_us']:.1f} us, "
             f"p99 {loop['least_p99_us']:.1f} us, {loop['ratio_least_p99_to_mj_step']:.2f} x mj_step "
