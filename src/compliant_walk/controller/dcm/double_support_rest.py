@@ -20,6 +20,10 @@ cycle of the double support, :class:`DoubleSupportRest`
   no foot lifts). A commanded walk (dcm/commanded_walk.py) starts again from it on its
   next non-zero command, as from any final stance.
 
+With ``recovery_double_rest`` (off by default) it watches every double support that leads to a
+swing; with ``recovery_first_rest`` alone (on), only the walk's first (the sequencer's first
+phase, the start from rest), where stopping costs the walk nothing it had begun.
+
 Going on with the planned walk from such a rest was tried: the next swing (the rear foot, a
 whole stride of travel from standing) kicks the measured DCM about 7 cm forward within 50 ms
 of its lift-off, which the nominal walk's lag at lift-off (the DCM up to 9 cm behind its
