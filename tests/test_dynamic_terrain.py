@@ -75,8 +75,8 @@ def test_the_dynamic_walk_across_a_blind_rocker_board_tips_it_and_walks_off_its_
     corners = np.asarray(result.log["corner_pos_world"])[-1]
     assert corners[:, 0].min() > board.position[0] + 0.5 * board.length and np.abs(corners[:, 2]).max() < 0.003
     com = np.asarray(result.log["com_true_world"])
-    travel = com[-1, :2] - com[0, :2]  # measured 3.384 m forward, 0.9 cm sideways
-    assert travel[0] == pytest.approx(3.38, abs=0.02) and abs(travel[1]) <= 0.03, travel
+    travel = com[-1, :2] - com[0, :2]  # measured 3.403 m forward, 1.0 cm sideways (the slip watch slows its swings)
+    assert travel[0] == pytest.approx(3.40, abs=0.02) and abs(travel[1]) <= 0.03, travel
 
 
 def test_the_rocker_board_at_the_gaits_own_step_length_falls_on_the_board():

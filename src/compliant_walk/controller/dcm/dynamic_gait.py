@@ -10,6 +10,7 @@ import numpy as np
 
 from compliant_walk.controller.dcm.dcm_gait import LATE_TOUCHDOWN_MAX_S, DcmGait, contact_ramp_s
 from compliant_walk.controller.dcm.double_support_rest import DoubleSupportRest
+from compliant_walk.controller.dcm.slip_watch import SlipWatch
 from compliant_walk.controller.dcm.step_recovery import StepRecovery
 from compliant_walk.controller.dcm.toe_off import sole_half_length_m
 from compliant_walk.controller.interface.enums import SINGLE, Foot
@@ -47,6 +48,7 @@ class DynamicGait(Gait):
         law = self.regulator.law[0]  # the law's CoP asked for and clipped, in G [m] (views: a recarray's field
         self._p_cmd, self._p_clipped = law.p_cmd, law.p_clipped  # read costs about a microsecond each cycle)
         self.waits = waits_for_contact(cfg.touchdown)  # a late touchdown may hold the single support
+        self.slip = SlipWatch(cfg.swing.slip_turn_deg, cfg.swing.slip_horizontal_fraction)  # slows the swings
 
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:
         """The early touchdown's hold the last cycle's law found, step timing's advance, or a late
@@ -65,7 +67,9 @@ class DynamicGait(Gait):
         return late
 
     def enter_phase(self, t: float, state, phase, landed: Foot | None) -> None:
-        """At a lift-off, stepping to recover starts on the new swing."""
+        """At a lift-off, stepping to recover starts on the new swing; at every phase the slip
+        watch measures the stance foot's turn (dcm/slip_watch.py)."""
+        self.slip.enter_phase(state, phase, self.swing)
         if phase.kind != SINGLE or self.recovery is None:
             return
         seq = self.sequencer

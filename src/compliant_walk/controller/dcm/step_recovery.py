@@ -225,7 +225,7 @@ class StepRecovery:
         self.active = True
         self.foothold[:] = goal
         self.largest_shift_m = max(self.largest_shift_m, float(np.hypot(*(goal - self.planned))))
-        horizontal = self.config.swing.horizontal_fraction * duration_s
+        horizontal = swing_leg.horizontal_fraction * duration_s
         by_s = min(max(horizontal, elapsed_s + SETTLE_S), HORIZONTAL_CAP_SHARE * duration_s)
         self._keep_clear(swing_leg)
         swing_leg.retarget(t, goal, by_s)

@@ -54,6 +54,7 @@ class SwingLeg:
         IK only, with the hip yaw axis through the hip point; docs/design.md, "Turning")."""
         cfg = config
         self.config = cfg
+        self.horizontal_fraction = cfg.swing.horizontal_fraction  # the next swings' (dcm/slip_watch.py may raise it)
         self.lift_height_m = lift_height_m
         self.period_s = control_period_s
         self.ik = [leg_ik(model, s, robot) for s in names.SIDES]
@@ -130,7 +131,7 @@ class SwingLeg:
         self.followed_m = max(float(goal[2]) - float(goal_rel_stance[2]), 0.0)
         self.trajectory = traj = SwingTrajectory(
             t0_s=t, duration_s=duration_s, start=start, goal=goal, lift_height_m=self.lift_height_m,
-            horizontal_fraction=self.config.swing.horizontal_fraction, start_roll_pitch=np.array([roll, pitch]),
+            horizontal_fraction=self.horizontal_fraction, start_roll_pitch=np.array([roll, pitch]),
             climb_clearance_m=climb_m)
         self.side, self.stance = swing, stance
         scalars = (yaw, yaw + np.arctan2(np.sin(turn), np.cos(turn)), climb_m, traj.duration_s,  # sc.LIFT_OFF

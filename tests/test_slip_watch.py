@@ -1,0 +1,80 @@
+"""The dynamic gait's slip watch (controller/dcm/slip_watch.py): a stance foot that turned on the
+floor over a single support slows the later swings' forward motion."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from compliant_walk.controller.dcm.slip_watch import SlipWatch, sole_yaw_rad
+from compliant_walk.controller.interface.enums import DOUBLE, LEFT, SINGLE
+
+SOLE = np.array([[0.15, 0.075], [0.15, -0.075], [-0.10, -0.075], [-0.10, 0.075]])  # FL, FR, BR, BL [m]
+
+
+def corners_at(yaw_deg: float) -> np.ndarray:
+    """(8, 3) sole corners in G: the left foot turned by ``yaw_deg``, the right one straight."""
+    c, s = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
+    left = SOLE @ np.array([[c, s], [-s, c]]) + (0.0, 0.125)
+    out = np.zeros((8, 3))
+    out[:4, :2], out[4:, :2] = left, SOLE + (0.0, -0.125)
+    return out
+
+
+def phase(kind):
+    return type("Phase", (), {"kind": kind, "stance": LEFT})()
+
+
+def test_the_soles_yaw_is_its_back_to_front_direction():
+    """To 1e-12 rad, both ways and past 90 deg."""
+    for yaw in (0.0, 7.5, -30.0, 135.0):
+        assert sole_yaw_rad(corners_at(yaw), 0) == pytest.approx(math.radians(yaw), abs=1e-12)
+    assert sole_yaw_rad(corners_at(40.0), 1) == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize(("turn_deg", "slowed"), [(3.9, False), (-4.1, True), (12.0, True)])
+def test_a_stance_foot_that_turns_past_the_limit_slows_the_next_swings(turn_deg, slowed):
+    """A single support whose stance foot turns by more than 4 deg (either way) raises the
+    swing's horizontal fraction from 0.7 to 0.8, once, for the rest of the walk."""
+    watch, swing = SlipWatch(4.0, 0.8), type("Swing", (), {"horizontal_fraction": 0.7})()
+    watch.enter_phase(type("S", (), {"corners": corners_at(1.0)})(), phase(SINGLE), swing)
+    watch.enter_phase(type("S", (), {"corners": corners_at(1.0 + turn_deg)})(), phase(DOUBLE), swing)
+    assert watch.slowed is slowed and swing.horizontal_fraction == (0.8 if slowed else 0.7)
+    assert watch.turns_rad == [pytest.approx(math.radians(turn_deg), abs=1e-12)]
+
+
+def test_a_limit_of_zero_never_slows():
+    watch, swing = SlipWatch(0.0, 0.8), type("Swing", (), {"horizontal_fraction": 0.7})()
+    watch.enter_phase(type("S", (), {"corners": corners_at(0.0)})(), phase(SINGLE), swing)
+    watch.enter_phase(type("S", (), {"corners": corners_at(30.0)})(), phase(DOUBLE), swing)
+    assert not watch.slowed and swing.horizontal_fraction == 0.7 and watch.turns_rad == []
+
+
+@pytest.mark.slow
+def test_a_low_friction_hardware_draw_walks_its_20_steps_with_the_slip_watch_and_falls_without(tmp_path):
+    """The hardware set's first draw (seed 0: friction 0.51, every imperfection at once): with the
+    slip watch (the default) `dynamic` walks its 20 steps; with it off the stance foot turns 6-12
+    deg a step and the walk falls in its 11th step."""
+    from compliant_walk.experiments.robustness.factors import FACTORS
+    from compliant_walk.experiments.robustness.suite import SuiteOptions, set_vary, sweep_text
+    from compliant_walk.experiments.sweep.config import load_sweep
+    from compliant_walk.experiments.sweep.plan import plan_runs, run_data
+    from compliant_walk.scenarios import scenario_from_dict
+    from compliant_walk.sim.closed_loop import simulate
+
+    opts = SuiteOptions(out_dir=tmp_path, runs=1, set_name="hardware")
+    path = tmp_path / "dynamic.sweep.toml"
+    path.write_text(sweep_text("dynamic", opts, set_vary(opts, FACTORS)))
+    config = load_sweep(path)
+    data = run_data(config, plan_runs(config)[0])
+    scenario = scenario_from_dict(data)
+    assert scenario.plant.friction == pytest.approx(0.508, abs=0.001)
+    gaits = []
+    watched = simulate(scenario, on_controller=lambda c: gaits.append(c.strategy))
+    assert not watched.fell and watched.error is None and watched.steps_completed == 20
+    assert gaits[0].slip.slowed
+    off = dataclasses.replace(scenario, controller=scenario.controller.with_flat(swing_slip_turn_deg=0.0))
+    assert simulate(off).fell
