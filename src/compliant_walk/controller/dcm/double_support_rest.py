@@ -69,6 +69,15 @@ class DoubleSupportRest:
         self._law = dcm.regulator.law.copy()  # the DCM law's record, its CoP margin the rest's
         self._both = np.ones(N_CORNERS, dtype=bool)
         self._foot = [np.arange(N_CORNERS) // 4 == side for side in (0, 1)]  # each foot's corners
+        # views taken once (a recarray's field read builds its access in Python, microseconds each):
+        # the law's record as bytes (copied whole each cycle), the reference's DCM, the scratch's
+        self._law_bytes = self._law.view(np.ndarray).view(np.uint8)
+        self._source_bytes = dcm.regulator.law.view(np.ndarray).view(np.uint8)
+        law, ref, scratch = self._law.view(np.ndarray), dcm.reference.view(np.ndarray), self._scratch.view(np.ndarray)
+        self._law_margin, self._law_touchdown, self._law_xi = law["margin"], law["touchdown"][0], law["xi"][0]
+        self._ref_xi, self._scratch_xi, self._scratch_vrp = ref["xi"][0], scratch["xi"][0], scratch["vrp"][0]
+        self._phase_key: tuple | None = None  # (index, phase) the next four are of
+        self._stance, self._swing, self._width = 0, None, 0.0  # the next stance foot, the swing, its sole's width [m]
 
     def update(self, t: float, state) -> bool:
         """At ``t`` [s] (``state``: the estimator's KinematicState), in a double support that
@@ -91,21 +100,23 @@ class DoubleSupportRest:
         centre, grows past the error now and past half the trigger, and no step reaches it:
         toward the stance side, or toward the swing foot's side beyond the foothold box of
         stepping to recover (step_recovery.foothold_box)."""
-        seq, dcm = self.sequencer, self.dcm
-        stance = int(phase.lifts_next.other)
-        swing = seq.phases[seq.index + 1] if seq.index + 1 < len(seq.phases) else None
-        self._yaw = seq.planned_yaw_rad(seq.stance_foothold(swing)) if swing is not None and swing.foothold else 0.0
-        scratch, ref = self._scratch[0], dcm.reference[0]
-        scratch.xi[:] = ref.xi
-        scratch.vrp[:] = state.sole_centres[stance]
-        law = self._law
-        law[:] = dcm.regulator.law
-        _, width = sole_size(state.corners, self._foot[stance], self._yaw)
-        law[0].margin = REST_MARGIN_SHARE * width
-        touchdown_dcm_error(law, self._scratch, state.corners, self._foot[stance], self.single_s)
-        e, now = law[0].touchdown, law[0].xi[:2] - ref.xi[:2]
+        seq = self.sequencer
+        if self._phase_key is None or self._phase_key[0] != seq.index or self._phase_key[1] is not phase:
+            self._phase_key = (seq.index, phase)  # the next stance foot, the swing and its planned yaw
+            self._stance = int(phase.lifts_next.other)
+            swing = seq.phases[seq.index + 1] if seq.index + 1 < len(seq.phases) else None
+            self._swing = swing
+            self._yaw = seq.planned_yaw_rad(seq.stance_foothold(swing)) if swing is not None and swing.foothold else 0.0
+            self._width = sole_size(state.corners, self._foot[self._stance], self._yaw)[1]  # at the phase's first check
+        stance, swing = self._stance, self._swing
+        self._scratch_xi[:] = self._ref_xi
+        self._scratch_vrp[:] = state.sole_centres[stance]
+        self._law_bytes[:] = self._source_bytes  # this cycle's law: its DCM, integral and gains
+        self._law_margin[0] = REST_MARGIN_SHARE * self._width
+        touchdown_dcm_error(self._law, self._scratch, state.corners, self._foot[stance], self.single_s)
+        e, xi, ref_xi = self._law_touchdown, self._law_xi, self._ref_xi
         self.predicted = rotate_xy(float(e[0]), float(e[1]), -self._yaw)
-        current = rotate_xy(float(now[0]), float(now[1]), -self._yaw)
+        current = rotate_xy(float(xi[0] - ref_xi[0]), float(xi[1] - ref_xi[1]), -self._yaw)
         if abs(self.predicted[1]) <= max(abs(current[1]), self.band_m):
             return False
         if (1.0 if phase.lifts_next == LEFT else -1.0) * self.predicted[1] < 0.0:
