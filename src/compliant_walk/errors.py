@@ -7,9 +7,13 @@ came from (file, key) and what would have been valid.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 #: Exit codes of the ``compliant-walk`` commands: done; failed (or the robot fell); bad input
 #: (nothing written); interrupted by Ctrl-C (what ran is written).
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+#: A command's bad-input report: prints the message, returns the exit code (EXIT_BAD_INPUT).
+ErrorFn = Callable[[str], int]
 
 
 class CompliantWalkError(Exception):

@@ -6,12 +6,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Callable
 from pathlib import Path
 
-from compliant_walk.errors import EXIT_OK, ConfigError
-
-ErrorFn = Callable[[str], int]
+from compliant_walk.errors import EXIT_OK, ConfigError, ErrorFn
 
 
 def add_bench_command(sub, error: ErrorFn) -> None:

@@ -27,6 +27,13 @@ def slowest(times_us: np.ndarray, share: float = TOP_SHARE) -> np.ndarray:
     return mask
 
 
+def per_cycle_least(times_us: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """The runs (k, n) [us], cut to the shortest's n cycles, and their per-cycle minimum (n,)."""
+    n = min(len(t) for t in times_us)
+    runs = np.vstack([np.asarray(t[:n], dtype=float) for t in times_us])
+    return runs, runs.min(axis=0)
+
+
 def replayed_tail(replay_factory: Callable[[], Any], cycles: int, repeats: int = 3) -> dict[str, Any]:
     """``replay_factory()``: a fresh replay of the run's readings, with ``up_to(row)`` and its
     ``times_us`` (the bench's); ``cycles``: how many readings. Returns each replay's median and
@@ -37,11 +44,9 @@ def replayed_tail(replay_factory: Callable[[], Any], cycles: int, repeats: int =
         replay = replay_factory()
         replay.up_to(cycles - 1)
         times.append(np.asarray(replay.times_us, dtype=float))
-    n = min(len(t) for t in times)
-    runs = np.vstack([t[:n] for t in times])
-    least = runs.min(axis=0)
+    runs, least = per_cycle_least(times)
     tops = [slowest(t) for t in runs[:2]]
-    return {"repeats": len(times), "cycles": n,
+    return {"repeats": len(times), "cycles": runs.shape[1],
             "median_us": [float(np.median(t)) for t in runs], "p99_us": [float(np.percentile(t, 99)) for t in runs],
             "least_median_us": float(np.median(least)), "least_p99_us": float(np.percentile(least, 99)),
             "least_p99_over_median": float(np.percentile(least, 99) / np.median(least)),
@@ -53,11 +58,10 @@ def closed_loop_tail(controller_us: list[np.ndarray], mj_step_us: list[np.ndarra
     computes the same thing in each): the per-cycle minimum of the controller's cost and of
     ``mj_step``'s [us], with caches as the loop leaves them, the host's interruptions mostly
     left out; its p99 over the minimum's ``mj_step`` median."""
-    n = min(len(t) for t in controller_us)
-    least = np.vstack([np.asarray(t[:n], dtype=float) for t in controller_us]).min(axis=0)
-    step = float(np.median(np.vstack([np.asarray(t[:n], dtype=float) for t in mj_step_us]).min(axis=0)))
+    _, least = per_cycle_least(controller_us)
+    step = float(np.median(per_cycle_least(mj_step_us)[1]))
     p99 = float(np.percentile(least, 99))
-    return {"runs": len(controller_us), "cycles": n, "least_median_us": float(np.median(least)), "least_p99_us": p99,
+    return {"runs": len(controller_us), "cycles": least.size, "least_median_us": float(np.median(least)), "least_p99_us": p99,
             "mj_step_least_median_us": step, "ratio_least_p99_to_mj_step": p99 / step if step > 0 else None,
             "p99_us": [float(np.percentile(np.asarray(t, dtype=float), 99)) for t in controller_us]}
 

@@ -11,13 +11,11 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable
 from pathlib import Path
 
-from compliant_walk.errors import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, ConfigError
+from compliant_walk.errors import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, ConfigError, ErrorFn
 
 PROG = "compliant-walk"
-ErrorFn = Callable[[str], int]
 
 
 def _check_ray(args: argparse.Namespace) -> None:

@@ -4,11 +4,8 @@ scenario key with its default, valid range and meaning)."""
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
 
-from compliant_walk.errors import EXIT_OK, ConfigError
-
-ErrorFn = Callable[[str], int]
+from compliant_walk.errors import EXIT_OK, ConfigError, ErrorFn
 
 
 def add_scenario_commands(sub, error: ErrorFn) -> None:

@@ -268,7 +268,8 @@ def shipped_scenarios() -> list[Scenario]:
     return sorted(scenarios, key=lambda s: s.name)
 
 
-def _looks_like_path(text: str) -> bool:
+def looks_like_path(text: str) -> bool:
+    """Whether :func:`load_scenario` reads ``text`` as a path (a shipped name matched first)."""
     return text.endswith(".toml") or "/" in text or "\\" in text
 
 
@@ -288,7 +289,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     shipped = _shipped_files()
     if text in shipped:
         return load_scenario_file(shipped[text])
-    if _looks_like_path(text) or Path(text).is_file():
+    if looks_like_path(text) or Path(text).is_file():
         return load_scenario_file(text)
     raise UnknownScenarioError(f"unknown scenario {text!r}; shipped scenarios: {', '.join(shipped)} "
                                "(or give the path of a .toml file)")

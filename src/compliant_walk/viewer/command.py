@@ -10,13 +10,11 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable
 
-from compliant_walk.errors import EXIT_INTERRUPTED, ConfigError
+from compliant_walk.errors import EXIT_INTERRUPTED, ConfigError, ErrorFn
 
 PROG = "compliant-walk"
 SPEED_RANGE = (0.05, 20.0)  # simulated seconds per wall-clock second
-ErrorFn = Callable[[str], int]
 
 
 def _instead(scenario: str) -> str:

@@ -98,6 +98,5 @@ class DynamicGait(Gait):
         # CoP outside the support, as the static gait's (the law's CoP asked for against its clipped one); the
         # trunk's gains stay (lowered too, a backward push in the closing single support held 25.3 against 29.4 N s)
         p_cmd, p_clipped = self._p_cmd, self._p_clipped
-        lower = self.floor.lower_bounds_at(math.hypot(p_cmd[0] - p_clipped[0], p_cmd[1] - p_clipped[1]), bounds,
-                                           trunk=False)
+        lower = self.floor.lower_bounds_at(math.hypot(p_cmd[0] - p_clipped[0], p_cmd[1] - p_clipped[1]), bounds)
         return f_p, cop, lower

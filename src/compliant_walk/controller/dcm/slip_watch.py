@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from compliant_walk.controller.interface.enums import SINGLE
+from compliant_walk.controller.torques.turning import wrap_rad
 
 CORNERS_PER_FOOT = 4  # front left, front right, back right, back left (robot/names.CORNER_KINDS)
 
@@ -52,8 +53,7 @@ class SlipWatch:
             return
         if self._stance is None:
             return
-        turn = sole_yaw_rad(state.corners, self._stance) - self._yaw0
-        turn = math.atan2(math.sin(turn), math.cos(turn))
+        turn = wrap_rad(sole_yaw_rad(state.corners, self._stance) - self._yaw0)
         self._stance = None
         self.turns_rad.append(turn)
         if abs(turn) > self.turn_rad and not self.slowed:

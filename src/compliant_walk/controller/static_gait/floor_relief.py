@@ -115,20 +115,20 @@ class FloorRelief:
         p = self.params
         self.scale = s = floor_scale.unchecked(last_fz, corners_from_com, cop_from_com, self.scale,
                                                p.start_m, p.span_m, p.least, self._rate)
-        return self._applied(s, bounds)
+        return self._applied(s, bounds, trunk=True)
 
-    def lower_bounds_at(self, distance_m: float, bounds, trunk: bool = True) -> np.ndarray:
+    def lower_bounds_at(self, distance_m: float, bounds) -> np.ndarray:
         """:meth:`lower_bounds` where the distance [m] between the CoP asked for and the one the
-        support gives is known (:func:`scale_at_distance`); ``trunk`` False: the floor alone gives
-        way (:attr:`gains` stay the configured)."""
+        support gives is known (:func:`scale_at_distance`), the floor alone giving way (:attr:`gains`
+        stay the configured: the dynamic gait's)."""
         if not self.enabled:
             return bounds.lower
         p = self.params
         self.scale = s = scale_at_distance.unchecked(float(distance_m), self.scale, p.start_m, p.span_m, p.least,
                                                      self._rate)  # floats only
-        return self._applied(s, bounds, trunk)
+        return self._applied(s, bounds, trunk=False)
 
-    def _applied(self, s: float, bounds, trunk: bool = True) -> np.ndarray:
+    def _applied(self, s: float, bounds, trunk: bool) -> np.ndarray:
         """The lower bounds times the floor factor ``s`` and (``trunk``) the trunk gains that go with it."""
         lower = bounds.lower
         if s < 1.0:

@@ -16,6 +16,7 @@ from compliant_walk.experiments.robustness.sets import HALF, SETS, Draw, Law, Ra
 from compliant_walk.experiments.sweep.config import load_sweep
 from compliant_walk.experiments.sweep.executor import run_local, run_ray, start_ray
 from compliant_walk.experiments.sweep.runner import SweepOutcome, default_workers, execute
+from compliant_walk.scenarios.loader import looks_like_path
 
 SCENARIOS = HALF.scenarios
 DEFAULT_RUNS = 100
@@ -51,18 +52,13 @@ class SuiteOptions:
 
 def run_name(scenario: str) -> str:
     """The name of a scenario's sweep file and run directory: a shipped name, or a .toml path's stem."""
-    return Path(scenario).stem if _is_path(scenario) else scenario
-
-
-def _is_path(scenario: str) -> bool:
-    """As the scenario loader reads it: a .toml file or a path (a shipped name has neither)."""
-    return scenario.endswith(".toml") or "/" in scenario or "\\" in scenario
+    return Path(scenario).stem if looks_like_path(scenario) else scenario
 
 
 def sweep_text(scenario: str, opts: SuiteOptions, vary: dict[str, Draw]) -> str:
     """The sweep file of one scenario's randomised runs (a .toml path as an absolute one: the
     sweep file lives in the output directory)."""
-    named = Path(scenario).resolve().as_posix() if _is_path(scenario) else scenario
+    named = Path(scenario).resolve().as_posix() if looks_like_path(scenario) else scenario
     lines = [f'scenario = "{named}"', f"runs = {opts.runs}", f"seed = {opts.seed}", "[vary]"]
     if opts.steps is not None:
         lines.append(f'"gait.steps" = {{ grid = [{opts.steps}] }}')
