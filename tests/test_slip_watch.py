@@ -46,6 +46,33 @@ def test_a_stance_foot_that_turns_past_the_limit_slows_the_next_swings(turn_deg,
     assert watch.turns_rad == [pytest.approx(math.radians(turn_deg), abs=1e-12)]
 
 
+def turn_over_single_supports(watch, swing, turns_deg):
+    """Each turn over one single support of the left foot, from where the last one ended."""
+    yaw = 0.0
+    for turn in turns_deg:
+        watch.enter_phase(type("S", (), {"corners": corners_at(yaw)})(), phase(SINGLE), swing)
+        yaw += turn
+        watch.enter_phase(type("S", (), {"corners": corners_at(yaw)})(), phase(DOUBLE), swing)
+
+
+def test_every_later_turn_past_the_limit_slows_the_swings_again_up_to_the_most():
+    """Limit 2.5 deg, 0.7 -> 0.8 at the first turn, then by as much (0.1, to 1e-12) at each later
+    turn up to 0.9: turns of 1, 3, 1, -3 and 3 deg leave the swings at 0.8, 0.8, 0.9 and 0.9."""
+    watch, swing = SlipWatch(2.5, 0.8, 0.9), type("Swing", (), {"horizontal_fraction": 0.7})()
+    fractions = []
+    for turn in (1.0, 3.0, 1.0, -3.0, 3.0):
+        turn_over_single_supports(watch, swing, [turn])
+        fractions.append(swing.horizontal_fraction)
+    assert fractions == pytest.approx([0.7, 0.8, 0.8, 0.9, 0.9], abs=1e-12)
+    assert watch.slowed
+
+
+def test_with_the_most_at_the_first_raise_the_swings_slow_once():
+    watch, swing = SlipWatch(2.5, 0.8, 0.8), type("Swing", (), {"horizontal_fraction": 0.7})()
+    turn_over_single_supports(watch, swing, [5.0, -5.0, 5.0])
+    assert swing.horizontal_fraction == pytest.approx(0.8, abs=1e-12)
+
+
 def test_a_limit_of_zero_never_slows():
     watch, swing = SlipWatch(0.0, 0.8), type("Swing", (), {"horizontal_fraction": 0.7})()
     watch.enter_phase(type("S", (), {"corners": corners_at(0.0)})(), phase(SINGLE), swing)

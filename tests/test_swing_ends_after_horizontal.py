@@ -37,8 +37,8 @@ def swings_ended_in_the_air(log) -> list[float]:
     return [float(time[i]) for i in ends if corners[i, :, 2].reshape(2, 4).min(axis=1).max() > IN_AIR_M]
 
 
-def _walk(scenario, after_horizontal: bool):
-    controller = scenario.controller.with_flat(touchdown_after_horizontal=after_horizontal)
+def _walk(scenario, after_horizontal: bool, **keys):
+    controller = scenario.controller.with_flat(touchdown_after_horizontal=after_horizontal, **keys)
     result = simulate(dataclasses.replace(scenario, controller=controller))
     assert result.error is None, result.error
     return result
@@ -48,11 +48,13 @@ def _walk(scenario, after_horizontal: bool):
 @pytest.mark.parametrize("after_horizontal", [True, False], ids=["after-horizontal", "armed-at-half"])
 def test_a_dynamic_swing_is_not_ended_in_the_air_by_its_own_deceleration(after_horizontal):
     """The half set's draw: armed from the middle of the swing, a single support ends with the foot
-    in the air and the walk falls; armed at the horizontal motion's end it walks its 6 steps."""
+    in the air and the walk falls; armed at the horizontal motion's end it walks its 6 steps. The slip
+    watch is off in both, as when the fall was found: armed at half, this draw's stance foot turns 2.8
+    deg in its third single support, and the swings slowed from then on walk it."""
     base = load_scenario("dynamic").with_steps(6)
     scenario = dataclasses.replace(base, plant=dataclasses.replace(base.plant, **HALF_SET_DRAW),
                                    sim=dataclasses.replace(base.sim, seed=HALF_SET_SEED))
-    result = _walk(scenario, after_horizontal)
+    result = _walk(scenario, after_horizontal, swing_slip_turn_deg=0.0)
     in_air = swings_ended_in_the_air(result.log)
     if after_horizontal:
         assert not result.fell and result.steps_completed == 6, (result.fall_time, in_air)

@@ -48,7 +48,8 @@ class DynamicGait(Gait):
         law = self.regulator.law[0]  # the law's CoP asked for and clipped, in G [m] (views: a recarray's field
         self._p_cmd, self._p_clipped = law.p_cmd, law.p_clipped  # read costs about a microsecond each cycle)
         self.waits = waits_for_contact(cfg.touchdown)  # a late touchdown may hold the single support
-        self.slip = SlipWatch(cfg.swing.slip_turn_deg, cfg.swing.slip_horizontal_fraction)  # slows the swings
+        self.slip = SlipWatch(cfg.swing.slip_turn_deg, cfg.swing.slip_horizontal_fraction,
+                              cfg.swing.slip_most_fraction)  # slows the swings
 
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:
         """The early touchdown's hold the last cycle's law found, step timing's advance, or a late

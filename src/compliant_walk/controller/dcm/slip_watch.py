@@ -5,10 +5,12 @@ that only the stance sole's friction gives (the hip yaws are locked). The horizo
 rest-to-rest cubic over ``horizontal_fraction`` of the swing, whose acceleration peaks at
 6 d / T_h^2, so the moment it asks falls with the square of that time (docs/design.md, "The
 swing's horizontal motion and the sole's friction"). A stance foot that turned more than
-``swing_slip_turn_deg`` over one single support, its yaw in G from its sole corners (the
+``swing_slip_turn_deg`` (2.5) over one single support, its yaw in G from its sole corners (the
 controller's own kinematics and IMU), says the floor holds less than the swing asks: every later
 swing ends its horizontal motion at ``swing_slip_horizontal_fraction`` of the swing instead (the
-dynamic mode: 0.8 for 0.7, 0.77 of the peak acceleration), for the rest of the walk.
+dynamic mode: 0.8 for 0.7, 0.77 of the peak acceleration). Each later single support that turns as
+much again raises it by as much (0.1) up to ``swing_slip_most_fraction`` (0.9, 0.6 of the mode's
+peak acceleration): a floor that still slips under the slowed swing gets a slower one.
 """
 
 from __future__ import annotations
@@ -35,9 +37,11 @@ class SlipWatch:
     """Call :meth:`enter_phase` at every phase's start (DynamicGait.enter_phase, after the swing's
     lift-off): it measures each single support's turn of the stance foot and slows the swings."""
 
-    def __init__(self, turn_deg: float, slowed_fraction: float):
+    def __init__(self, turn_deg: float, slowed_fraction: float, most_fraction: float | None = None):
         self.turn_rad = math.radians(turn_deg)   # 0: never slows
         self.slowed_fraction = slowed_fraction
+        self.most_fraction = slowed_fraction if most_fraction is None else max(most_fraction, slowed_fraction)
+        self._raise = 0.0                        # each later raise [swing fraction]: the first one's
         self.turns_rad: list[float] = []         # each single support's turn of its stance foot [rad]
         self.slowed = False                      # the swings are slowed (from the next lift-off on)
         self._stance: int | None = None
@@ -56,6 +60,11 @@ class SlipWatch:
         turn = wrap_rad(sole_yaw_rad(state.corners, self._stance) - self._yaw0)
         self._stance = None
         self.turns_rad.append(turn)
-        if abs(turn) > self.turn_rad and not self.slowed:
+        if abs(turn) <= self.turn_rad:
+            return
+        if not self.slowed:
             self.slowed = True
+            self._raise = max(self.slowed_fraction - swing.horizontal_fraction, 0.0)
             swing.horizontal_fraction = max(swing.horizontal_fraction, self.slowed_fraction)
+        elif swing.horizontal_fraction < self.most_fraction:
+            swing.horizontal_fraction = min(swing.horizontal_fraction + self._raise, self.most_fraction)

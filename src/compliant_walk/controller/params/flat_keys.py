@@ -61,6 +61,7 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "swing_horizontal_fraction": ("swing", "horizontal_fraction"),
     "swing_slip_turn_deg": ("swing", "slip_turn_deg"),
     "swing_slip_horizontal_fraction": ("swing", "slip_horizontal_fraction"),
+    "swing_slip_most_fraction": ("swing", "slip_most_fraction"),
     "swing_pd_ramp_s": ("swing", "pd_ramp_s"),
     "swing_anchor_filter_s": ("swing", "anchor_filter_s"),
     "swing_follow_ground": ("swing", "follow_ground"),

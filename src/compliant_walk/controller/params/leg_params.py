@@ -48,13 +48,17 @@ class SwingParams:
     soften_leg_scale: float = param(0.3, lo=0.0, hi=1.0, doc="hip and knee gain factor at touchdown")
     soften_ankle_scale: float = param(0.1, lo=0.0, hi=1.0, doc="ankle gain factor at touchdown")
     horizontal_fraction: float = param(0.85, lo=0.3, hi=1.0, doc="swing phase fraction by which the horizontal motion ends")
-    slip_turn_deg: float = param(4.0, lo=0.0, hi=90.0, unit="deg",
+    slip_turn_deg: float = param(2.5, lo=0.0, hi=90.0, unit="deg",
                                  doc="dynamic gait: a stance foot that turns more than this over one single support "
                                      "slows every later swing's forward motion to slip_horizontal_fraction "
                                      "(0: never; controller/dcm/slip_watch.py)")
     slip_horizontal_fraction: float = param(0.8, lo=0.3, hi=1.0,
                                             doc="dynamic gait: the horizontal_fraction of the swings after a "
                                                 "stance foot turned by slip_turn_deg")
+    slip_most_fraction: float = param(0.9, lo=0.3, hi=1.0,
+                                      doc="dynamic gait: each later single support whose stance foot turns by "
+                                          "slip_turn_deg raises the swings' horizontal_fraction again, by as much as "
+                                          "the first raise, up to this (slip_horizontal_fraction: raised once)")
     pd_ramp_s: float = param(0.1, lo=0.0, hi=1.0, unit="s", doc="swing PD ramp-in after lift-off")
     anchor_filter_s: float = param(0.05, lo=0.0, hi=0.5, unit="s",
                                    doc="time constant of the low-pass on the stance sole that anchors the swing reference")
