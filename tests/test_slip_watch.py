@@ -73,6 +73,14 @@ def test_with_the_most_at_the_first_raise_the_swings_slow_once():
     assert swing.horizontal_fraction == pytest.approx(0.8, abs=1e-12)
 
 
+def test_a_most_below_the_first_raise_is_a_config_error_naming_the_key_and_range():
+    from compliant_walk.controller.params.config import ControllerConfig
+    from compliant_walk.errors import ConfigError
+
+    with pytest.raises(ConfigError, match=r"slip_most_fraction.*valid: slip_horizontal_fraction to 1.0"):
+        ControllerConfig().with_flat(swing_slip_horizontal_fraction=0.8, swing_slip_most_fraction=0.75)
+
+
 def test_a_limit_of_zero_never_slows():
     watch, swing = SlipWatch(0.0, 0.8), type("Swing", (), {"horizontal_fraction": 0.7})()
     watch.enter_phase(type("S", (), {"corners": corners_at(0.0)})(), phase(SINGLE), swing)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from compliant_walk.errors import ConfigError
 from compliant_walk.params import check_fields, param
 
 FIVE = 5  # gains per leg, in the order hip roll, hip pitch, knee, ankle pitch, ankle roll
@@ -84,6 +85,10 @@ class SwingParams:
 
     def __post_init__(self) -> None:
         check_fields(self, "controller.swing.")
+        if self.slip_most_fraction < self.slip_horizontal_fraction:
+            raise ConfigError(f"{self.slip_most_fraction!r} is below slip_horizontal_fraction "
+                              f"{self.slip_horizontal_fraction!r}; valid: slip_horizontal_fraction to 1.0 (equal: "
+                              "the swings slow once)", key="controller.swing.slip_most_fraction")
 
 
 @dataclass(frozen=True)
