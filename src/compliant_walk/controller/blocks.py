@@ -16,6 +16,7 @@ import numpy as np
 from compliant_walk.controller.dcm.commanded_walk import CommandedWalk
 from compliant_walk.controller.dcm.dynamic_gait import DynamicGait
 from compliant_walk.controller.estimation.estimation import KinematicEstimator
+from compliant_walk.controller.estimation.imu_levelling import ImuLevelling
 from compliant_walk.controller.estimation.model_error import ModelErrorEstimate
 from compliant_walk.controller.forces.force_distribution import DistributionWeights, VerticalSolver
 from compliant_walk.controller.interface.gait import Gait, GaitContext
@@ -88,7 +89,11 @@ def build_blocks(model: mujoco.MjModel, names: RobotNames, gait: GaitParams, con
     drive_yaw = cfg.torques.drive_hip_yaw
     if gait.turns and not drive_yaw:
         raise ValueError("a plan that turns needs the hip yaw driven (ControllerConfig.torques.drive_hip_yaw)")
-    estimator = KinematicEstimator(model, gyro_alpha=alpha_of(cfg.estimation.gyro_filter_s, period_s), robot=names)
+    est = cfg.estimation
+    levelling = ImuLevelling(window_s=est.level_window_s, min_deg=est.level_min_deg, max_deg=est.level_max_deg,
+                             enabled=est.level_start)
+    estimator = KinematicEstimator(model, gyro_alpha=alpha_of(est.gyro_filter_s, period_s), robot=names,
+                                   levelling=levelling)
     sequencer = GaitSequencer(gait)
     mass_kg, g = estimator.total_mass_kg, gravity_m_s2(model)
     model_error = ModelErrorEstimate(

@@ -14,6 +14,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from compliant_walk.controller.estimation.imu_levelling import ImuLevelling, Levelling
 from compliant_walk.controller.estimation.imu_mount import pose_trunk_and_joints
 from compliant_walk.controller.estimation.kinematics_kernel import (  # the blocks import KINEMATIC_STATE from here too
     COM_JAC,
@@ -54,12 +55,16 @@ class KinematicState:
 class KinematicEstimator:
     """Poses the controller's own model from a :class:`SensorReading`."""
 
-    def __init__(self, model: mujoco.MjModel, gyro_alpha: float = 1.0, robot: RobotNames = TAEMU_NAMES):
+    def __init__(self, model: mujoco.MjModel, gyro_alpha: float = 1.0, robot: RobotNames = TAEMU_NAMES,
+                 levelling: ImuLevelling | None = None):
         """``gyro_alpha``: the per-cycle gain of a first-order low-pass on the gyro (1: none);
         the filtered rate is what every velocity of the state sees (CoM and corner
-        velocities, the trunk rate, the swing leg's momentum). ``robot``: the names in ``model``."""
+        velocities, the trunk rate, the swing leg's momentum). ``robot``: the names in ``model``.
+        ``levelling``: the IMU's tilt levelled at the start from the soles (imu_levelling.py;
+        None: the IMU's orientation as it reads)."""
         self.model = model
         self.gyro_alpha = gyro_alpha
+        self.levelling = levelling
         self._gyro_started = False
         self.data = d = mujoco.MjData(model)
         obj = mujoco.mjtObj
@@ -112,7 +117,13 @@ class KinematicEstimator:
                                         not self.imu_aligned, self._mount, self._qpos, self.qpos_adr, self._gyro)
         alpha = self.gyro_alpha if self._gyro_started else 1.0  # the first reading starts the low-pass
         self._gyro_started = True
+        levelling = self.levelling
+        if levelling is not None:
+            levelling.correct(self._qpos[3:7], reading.time_s)
         mujoco.mj_kinematics(m, d)
+        if levelling is not None and levelling.state is Levelling.MEASURING:
+            xmat = d.xmat
+            levelling.observe(xmat[self.foot_ids[0]][2::3], xmat[self.foot_ids[1]][2::3], reading.time_s)
         mujoco.mj_comPos(m, d)  # the Jacobians need its cdof (docs/design.md, "Jacobians, boards and other pitfalls")
         # the Jacobians are the kernel's, from cdof as mj_jacSubtreeCom and mj_jacBody compute them (the same
         # arithmetic, three MuJoCo calls fewer; docs/design.md, "Cost per cycle"); qvel (the gyro low-passed,

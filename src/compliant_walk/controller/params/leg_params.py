@@ -96,6 +96,19 @@ class EstimationParams:
     """The state estimate's filters (controller/estimation/)."""
 
     gyro_filter_s: float = param(0.01, lo=0.0, hi=0.1, unit="s", doc="time constant of the low-pass on the gyro (0: none)")
+    level_start: bool = param(True, doc="level the IMU's roll and pitch at the start from the soles' normal, the "
+                                        "floor under both feet taken as level (estimation/imu_levelling.py)")
+    level_window_s: float = param(0.2, lo=0.01, hi=2.0, unit="s",
+                                  doc="level_start: the soles' normal averaged over this long from the first "
+                                      "cycle, the correction then blended in over as long again")
+    level_min_deg: float = param(0.1, lo=0.0, hi=5.0, unit="deg",
+                                 doc="level_start: a smaller tilt is left as it is (a compliant floor's)")
+    level_max_deg: float = param(3.0, lo=0.1, hi=20.0, unit="deg",
+                                 doc="level_start: a larger tilt is left as it is (not the IMU's: a floor not "
+                                     "level, or feet not flat)")
 
     def __post_init__(self) -> None:
         check_fields(self, "controller.estimation.")
+        if self.level_max_deg <= self.level_min_deg:
+            raise ConfigError(f"{self.level_max_deg!r} is not above level_min_deg {self.level_min_deg!r}; valid: "
+                              f"above level_min_deg up to 20 deg", key="controller.estimation.level_max_deg")
