@@ -70,19 +70,18 @@ class ImuLevelling:
         """Rotate ``trunk_quat`` (w, x, y, z, in place: the pose's) by this cycle's correction."""
         if self.start_s is None:
             self.start_s = time_s
-        if self.state in (Levelling.MEASURING, Levelling.UNCHANGED):
+        state = self.state
+        if state is Levelling.MEASURING or state is Levelling.UNCHANGED:
             return
-        elapsed = time_s - self.start_s - self.window_s
-        share = 1.0
-        if self.state is Levelling.BLENDING:
-            share = cubic_blend(elapsed, self.window_s)[0]
+        if state is Levelling.BLENDING:
+            elapsed = time_s - self.start_s - self.window_s
+            half = 0.5 * cubic_blend(elapsed, self.window_s)[0] * self.angle_rad
+            q = self._quat  # from here on the full correction once the blend is done
+            q[0] = math.cos(half)
+            q[1:] = math.sin(half) * self.axis
             if elapsed >= self.window_s:
                 self.state = Levelling.LEVELLED
-        half = 0.5 * share * self.angle_rad
-        q = self._quat
-        q[0] = math.cos(half)
-        q[1:] = math.sin(half) * self.axis
-        mujoco.mju_mulQuat(self._product, q, trunk_quat)
+        mujoco.mju_mulQuat(self._product, self._quat, trunk_quat)
         trunk_quat[:] = self._product
 
     def observe(self, left_normal: np.ndarray, right_normal: np.ndarray, time_s: float) -> None:
