@@ -43,7 +43,7 @@ def test_a_stance_foot_that_turns_past_the_limit_slows_the_next_swings(turn_deg,
     watch.enter_phase(type("S", (), {"corners": corners_at(1.0)})(), phase(SINGLE), swing)
     watch.enter_phase(type("S", (), {"corners": corners_at(1.0 + turn_deg)})(), phase(DOUBLE), swing)
     assert watch.slowed is slowed and swing.horizontal_fraction == (0.8 if slowed else 0.7)
-    assert watch.turns_rad == [pytest.approx(math.radians(turn_deg), abs=1e-12)]
+    assert list(watch.turns_rad) == [pytest.approx(math.radians(turn_deg), abs=1e-12)]
 
 
 def turn_over_single_supports(watch, swing, turns_deg):
@@ -85,7 +85,7 @@ def test_a_limit_of_zero_never_slows():
     watch, swing = SlipWatch(0.0, 0.8), type("Swing", (), {"horizontal_fraction": 0.7})()
     watch.enter_phase(type("S", (), {"corners": corners_at(0.0)})(), phase(SINGLE), swing)
     watch.enter_phase(type("S", (), {"corners": corners_at(30.0)})(), phase(DOUBLE), swing)
-    assert not watch.slowed and swing.horizontal_fraction == 0.7 and watch.turns_rad == []
+    assert not watch.slowed and swing.horizontal_fraction == 0.7 and not watch.turns_rad
 
 
 @pytest.mark.slow
@@ -113,3 +113,14 @@ def test_a_low_friction_hardware_draw_walks_its_20_steps_with_the_slip_watch_and
     assert gaits[0].slip.slowed
     off = dataclasses.replace(scenario, controller=scenario.controller.with_flat(swing_slip_turn_deg=0.0))
     assert simulate(off).fell
+
+
+def test_a_long_walk_keeps_only_the_last_turns():
+    """40 single supports turning 0.1, 0.2, ... 4.0 deg: the last 32 are kept, newest last."""
+    from compliant_walk.controller.dcm.slip_watch import TURNS_KEPT
+
+    watch, swing = SlipWatch(2.5, 0.8, 0.9), type("Swing", (), {"horizontal_fraction": 0.7})()
+    turns = [0.1 * (k + 1) for k in range(40)]
+    turn_over_single_supports(watch, swing, turns)
+    assert TURNS_KEPT == 32 and len(watch.turns_rad) == TURNS_KEPT
+    assert list(watch.turns_rad) == pytest.approx([math.radians(t) for t in turns[-TURNS_KEPT:]], abs=1e-9)

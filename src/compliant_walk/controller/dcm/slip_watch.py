@@ -16,12 +16,14 @@ peak acceleration): a floor that still slips under the slowed swing gets a slowe
 from __future__ import annotations
 
 import math
+from collections import deque
 
 import numpy as np
 
 from compliant_walk.controller.interface.enums import SINGLE
 from compliant_walk.controller.torques.turning import wrap_rad
 
+TURNS_KEPT = 32  # the single supports whose turn SlipWatch.turns_rad keeps (the last ones: a long walk allocates nothing)
 CORNERS_PER_FOOT = 4  # front left, front right, back right, back left (robot/names.CORNER_KINDS)
 
 
@@ -42,7 +44,7 @@ class SlipWatch:
         self.slowed_fraction = slowed_fraction
         self.most_fraction = slowed_fraction if most_fraction is None else max(most_fraction, slowed_fraction)
         self._raise = 0.0                        # each later raise [swing fraction]: the first one's
-        self.turns_rad: list[float] = []         # each single support's turn of its stance foot [rad]
+        self.turns_rad: deque[float] = deque(maxlen=TURNS_KEPT)  # the last single supports' turns of their stance foot [rad]
         self.slowed = False                      # the swings are slowed (from the next lift-off on)
         self._stance: int | None = None
         self._yaw0 = 0.0
