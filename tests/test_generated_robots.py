@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from compliant_walk.controller.params.robot_defaults import robot_size
+from compliant_walk.controller.params.robot_size import robot_size
 from compliant_walk.robot.adapter import imported_robot
 from compliant_walk.robot.description import load_robot
 from compliant_walk.robot.generate import FOOT_FORMATS, KINDS, draw, write_biped

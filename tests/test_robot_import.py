@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from compliant_walk.cli import main
-from compliant_walk.controller.params.robot_defaults import fall_trunk_height_m, robot_size
+from compliant_walk.controller.params.robot_size import fall_trunk_height_m, robot_size
 from compliant_walk.controller.safety.robot_limits import safety_limits
 from compliant_walk.errors import EXIT_BAD_INPUT, ConfigError
 from compliant_walk.robot import import_fixes

@@ -13,7 +13,8 @@ import pytest
 
 from compliant_walk.analysis.gait_speed import mean_speed_m_s
 from compliant_walk.cli import main
-from compliant_walk.controller.params.robot_defaults import robot_size, scaled_defaults
+from compliant_walk.controller.params.robot_defaults import scaled_defaults
+from compliant_walk.controller.params.robot_size import robot_size
 from compliant_walk.controller.swing.differential_ik import DifferentialLegIK, leg_ik
 from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.errors import EXIT_BAD_INPUT, ConfigError

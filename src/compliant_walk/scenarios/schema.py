@@ -17,7 +17,8 @@ from dataclasses import dataclass
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.params.presets import MODE_GAIT
-from compliant_walk.controller.params.robot_defaults import com_height_range_m, robot_defaults
+from compliant_walk.controller.params.robot_defaults import robot_defaults
+from compliant_walk.controller.params.robot_size import com_height_range_m
 from compliant_walk.errors import ConfigError
 from compliant_walk.params import describe_range, param
 from compliant_walk.robot.description import TAEMU, RobotDescription

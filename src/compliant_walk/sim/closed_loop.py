@@ -16,7 +16,7 @@ from typing import Protocol
 import numpy as np
 
 from compliant_walk.controller.controller import BLOCKS, CompliantWalkController
-from compliant_walk.controller.params.robot_defaults import fall_trunk_height_m
+from compliant_walk.controller.params.robot_size import fall_trunk_height_m
 from compliant_walk.controller.safety.robot_limits import safety_limits
 from compliant_walk.controller.safety.safe_mode import SafeReason
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder

@@ -13,17 +13,15 @@ from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.controller.params.gait_region import KEYS as REGION_KEYS
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.params.robot_defaults import (
-    com_height_range_m,
     derating,
-    fall_trunk_height_m,
     gait_region,
     robot_defaults,
-    robot_size,
     scaled_defaults,
     scaled_mode_controller,
     taemu_dynamic_joint_use,
 )
 from compliant_walk.controller.params.robot_ranges import most_used
+from compliant_walk.controller.params.robot_size import com_height_range_m, fall_trunk_height_m, robot_size
 from compliant_walk.controller.params.robot_torques import WALK_HEADROOM
 from compliant_walk.controller.safety.robot_limits import safety_limits
 from compliant_walk.errors import ConfigError

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from compliant_walk.controller.params.robot_defaults import fall_com_height_m
+from compliant_walk.controller.params.robot_size import fall_com_height_m
 from compliant_walk.controller.safety.sensor_check import SafetyLimits
 from compliant_walk.robot.description import RobotDescription
 
