@@ -145,3 +145,17 @@ def test_a_dynamic_walk_that_falls_on_a_tilted_imu_walks_20_steps_levelled(com_y
         outcomes[level] = (result.fell, result.steps_completed)
     assert outcomes[False][0] and outcomes[False][1] <= 5, outcomes
     assert outcomes[True] == (False, base.gait.steps), outcomes
+
+
+def test_a_2_9_deg_roll_starts_the_dynamic_walk_once_levelled():
+    """Read as it is, 2.9 deg of roll puts the estimated DCM 3 cm aside, and the first double
+    support's stop at rest (recovery_first_rest) would keep the robot standing before the
+    levelling is in: the stop waits for it, and the walk goes its 20 steps; unlevelled, it does not."""
+    base = load_scenario("dynamic")
+    plant = dataclasses.replace(base.plant, imu_tilt_bias_deg=(2.9, 0.0))
+    walks = {}
+    for level in (True, False):
+        result = simulate(dataclasses.replace(base, plant=plant, controller=base.controller.with_flat(imu_level_start=level)))
+        assert result.error is None, result.error
+        walks[level] = not result.fell and result.steps_completed == base.gait.steps
+    assert walks == {True: True, False: False}

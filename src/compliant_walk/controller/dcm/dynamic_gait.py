@@ -50,11 +50,14 @@ class DynamicGait(Gait):
         self.waits = waits_for_contact(cfg.touchdown)  # a late touchdown may hold the single support
         self.slip = SlipWatch(cfg.swing.slip_turn_deg, cfg.swing.slip_horizontal_fraction,
                               cfg.swing.slip_most_fraction)  # slows the swings
+        self.levelling = ctx.estimator.levelling  # no stop at rest on an estimate still being levelled
 
     def hold(self, t: float, state, touchdown: bool) -> Hold | None:
         """The early touchdown's hold the last cycle's law found, step timing's advance, or a late
-        touchdown's wait; none when a double support stops the walk at rest (double_support_rest.py)."""
-        if self.rest is not None and self.rest.update(t, state):
+        touchdown's wait; none when a double support stops the walk at rest (double_support_rest.py;
+        not while the IMU is being levelled at the start: its tilt reads as a DCM error)."""
+        settled = self.levelling is None or self.levelling.settled
+        if self.rest is not None and settled and self.rest.update(t, state):
             return None
         late = None if touchdown or not self.waits else self.dcm.wait_for_touchdown(t, self.period_s,
                                                                                      state.sole_centres)

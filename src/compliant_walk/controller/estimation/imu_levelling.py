@@ -62,6 +62,11 @@ class ImuLevelling:
         self._product = np.zeros(4)
 
     @property
+    def settled(self) -> bool:
+        """Whether the estimate is as it will stay: levelled in full, or left as it reads."""
+        return self.state is Levelling.LEVELLED or self.state is Levelling.UNCHANGED
+
+    @property
     def correction_deg(self) -> float:
         """The tilt corrected [deg] (0 until measured, or when left unchanged)."""
         return math.degrees(self.angle_rad)
