@@ -122,8 +122,7 @@ class KinematicEstimator:
             levelling.correct(self._qpos[3:7], reading.time_s)
         mujoco.mj_kinematics(m, d)
         if levelling is not None and levelling.state is Levelling.MEASURING:
-            xmat = d.xmat
-            levelling.observe(xmat[self.foot_ids[0]][2::3], xmat[self.foot_ids[1]][2::3], reading.time_s)
+            levelling.observe_corners(d.site_xpos[self.corner_ids], reading.time_s)
         mujoco.mj_comPos(m, d)  # the Jacobians need its cdof (docs/design.md, "Jacobians, boards and other pitfalls")
         # the Jacobians are the kernel's, from cdof as mj_jacSubtreeCom and mj_jacBody compute them (the same
         # arithmetic, three MuJoCo calls fewer; docs/design.md, "Cost per cycle"); qvel (the gyro low-passed,

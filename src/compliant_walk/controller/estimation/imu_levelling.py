@@ -89,6 +89,12 @@ class ImuLevelling:
         mujoco.mju_mulQuat(self._product, self._quat, trunk_quat)
         trunk_quat[:] = self._product
 
+    def observe_corners(self, corners: np.ndarray, time_s: float) -> None:
+        """:meth:`observe` with each sole's normal from its four corners in G ((8, 3), four per
+        foot, front left, front right, back right, back left: the diagonals' cross product)."""
+        if self.state is Levelling.MEASURING:
+            self.observe(sole_normal(corners[:4]), sole_normal(corners[4:]), time_s)
+
     def observe(self, left_normal: np.ndarray, right_normal: np.ndarray, time_s: float) -> None:
         """The two soles' unit normals in G this cycle (the pose :meth:`correct` left, uncorrected
         while measuring)."""
@@ -113,3 +119,11 @@ class ImuLevelling:
         if not self.min_rad <= angle <= self.max_rad:
             return
         self.axis, self.angle_rad, self.state = axis / sin, angle, Levelling.BLENDING
+
+
+def sole_normal(corners: np.ndarray) -> np.ndarray:
+    """The unit normal, pointing up, of a sole given by its four corners ((4, 3): front left,
+    front right, back right, back left)."""
+    n = np.cross(corners[0] - corners[2], corners[1] - corners[3])
+    n /= np.linalg.norm(n)
+    return n if n[2] >= 0.0 else -n
