@@ -159,3 +159,19 @@ def test_a_2_9_deg_roll_starts_the_dynamic_walk_once_levelled():
         assert result.error is None, result.error
         walks[level] = not result.fell and result.steps_completed == base.gait.steps
     assert walks == {True: True, False: False}
+
+
+def test_each_soles_normal_comes_from_its_four_corners():
+    """A 0.2 x 0.1 m sole with its toes 1 cm up, corners in CORNER_KINDS order: its normal leans
+    back by atan(0.01 / 0.2); the levelling measures both feet's tilt from the 8 corners (to 1e-12)."""
+    from compliant_walk.controller.estimation.imu_levelling import sole_normal
+
+    sole = np.array([[0.1, 0.05, 0.01], [0.1, -0.05, 0.01], [-0.1, -0.05, 0.0], [-0.1, 0.05, 0.0]])
+    tilt = math.atan2(0.01, 0.2)
+    np.testing.assert_allclose(sole_normal(sole), [-math.sin(tilt), 0.0, math.cos(tilt)], atol=1e-12)
+    lev = new_levelling()
+    corners = np.vstack([sole + [0.0, 0.1, 0.0], sole + [0.0, -0.1, 0.0]])
+    for k in range(int(round(WINDOW_S / PERIOD_S)) + 1):
+        lev.correct(np.array([1.0, 0.0, 0.0, 0.0]), k * PERIOD_S)
+        lev.observe_corners(corners, k * PERIOD_S)
+    assert lev.state is Levelling.BLENDING and lev.measured_rad == pytest.approx(tilt, abs=1e-12)
