@@ -110,5 +110,5 @@ class EstimationParams:
     def __post_init__(self) -> None:
         check_fields(self, "controller.estimation.")
         if self.level_max_deg <= self.level_min_deg:
-            raise ConfigError(f"{self.level_max_deg!r} is not above level_min_deg {self.level_min_deg!r}; valid: "
-                              f"above level_min_deg up to 20 deg", key="controller.estimation.level_max_deg")
+            raise ConfigError(f"{self.level_max_deg!r} is not above imu_level_min_deg {self.level_min_deg!r}; valid: "
+                              f"above imu_level_min_deg up to 20 deg", key="controller.estimation.level_max_deg")
