@@ -36,6 +36,7 @@ from compliant_walk.controller.planning.velocity_planner import (
 from compliant_walk.controller.static_gait.quasi_dynamic import QuasiDynamicGait
 from compliant_walk.controller.static_gait.static_gait import StaticGait
 from compliant_walk.controller.swing.swing_leg import SwingLeg
+from compliant_walk.controller.torques.joint_friction import FrictionFeedForward
 from compliant_walk.controller.torques.joint_torques import torque_gains, torque_record
 from compliant_walk.controller.torques.turning import TrunkYawReference
 from compliant_walk.robot.robot_names import RobotNames
@@ -77,6 +78,7 @@ class Blocks:
     torques: np.recarray  # (1d) eq. (6)'s record (torques/joint_torques.py)
     drive_yaw: bool  # whether the hip yaw is driven (to turn), config.torques.drive_hip_yaw
     commands: CommandedWalk | None = None  # the dynamic gait's replanning on velocity commands
+    friction: FrictionFeedForward | None = None  # the joints' told Coulomb friction (None: none told)
 
 
 def build_blocks(model: mujoco.MjModel, names: RobotNames, gait: GaitParams, config: ControllerConfig,
@@ -114,8 +116,11 @@ def build_blocks(model: mujoco.MjModel, names: RobotNames, gait: GaitParams, con
                                                         period_s, gains))
     dcm = getattr(strategy, "dcm", None)
     commands = None if dcm is None else CommandedWalk(sequencer, dcm, limits_of(gait, cfg, legs))
+    act = cfg.actuator
+    friction = (FrictionFeedForward(friction_nm=act.friction_nm, velocity_rad_s=act.friction_velocity_rad_s)
+                if act.friction_nm > 0.0 else None)
     return Blocks(gait, cfg, estimator, sequencer, model_error, swing, TrunkYawReference(), strategy,
-                  DistributionWeights.from_config(cfg), VerticalSolver(), torques, drive_yaw, commands)
+                  DistributionWeights.from_config(cfg), VerticalSolver(), torques, drive_yaw, commands, friction)
 
 
 def limits_of(gait: GaitParams, cfg: ControllerConfig, legs: LegGeometry) -> CommandLimits:

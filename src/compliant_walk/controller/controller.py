@@ -244,6 +244,8 @@ class CompliantWalkController(SafetyStatus):
             self.toe_off.add_push(tau, state.joint_pos)
         t6 = clock()
         swing.add_torque(tau, t, state, reading)                         # (2) swing leg (clamped by the safety layer)
+        if b.friction is not None:                                       # the told joint friction, fed forward
+            b.friction.add(tau, reading.joint_vel_rad_s)
         gait.regulator.loads_applied(fz)
         self.odometry.update(state.sole_centres, state.com, fz, sup)
         self.diag.record(phase.support, phase.step, state.corners, gait.com_desired, state.com, cop, fz, sup, f_p)

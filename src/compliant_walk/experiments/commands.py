@@ -201,7 +201,7 @@ def add_study_commands(sub, error: ErrorFn) -> None:
                         "rocker-across-dynamic with every factor drawn at once within half of its range; with --set "
                         "hardware level, rocker-across, step-down and dynamic with every imperfection of a real robot "
                         "drawn at once over its hardware range, the controller told the middle of the actuator's "
-                        "ranges (40 Hz, 2 + 2 ms; experiments/robustness/sets.py). Writes "
+                        "ranges (40 Hz, 2 + 2 ms, 1.5 N m of joint friction; experiments/robustness/sets.py). Writes "
                         "DIR/robustness.md, limits.csv and a sweep per scenario.")
     rb.add_argument("--runs", type=int, default=100, metavar="N", help="randomised runs per scenario (default 100)")
     rb.add_argument("--workers", type=int, default=None, metavar="N", help="parallel runs (default: the CPU count)")

@@ -1,8 +1,8 @@
 """The actuator and loop the controller assumes it drives (controller/params/loop_budget.py).
 
 A hydraulic-like servo delivers a torque command through a first-order lag and transport
-delays; the controller cannot measure them, but may be told their nominal values. All
-zero (the default) is the ideal actuator: the gains are used as given.
+delays, and its joint has friction; the controller cannot measure them, but may be told their
+nominal values. All zero (the default) is the ideal actuator: the gains are used as given.
 """
 
 from __future__ import annotations
@@ -34,6 +34,15 @@ class ActuatorParams:
                                              "mode crosses over where its joints were budgeted to "
                                              "(params/loop_design.py; false: each joint's PD its own torque; on in "
                                              "the dynamic gait, params/presets.py)")
+
+    friction_nm: float = param(0.0, lo=0.0, hi=20.0, unit="N m",
+                               doc="assumed Coulomb friction of every leg joint, fed forward as friction_nm "
+                                   "tanh(qd / friction_velocity_rad_s) (controller/torques/joint_friction.py); "
+                                   "0: none")
+    friction_velocity_rad_s: float = param(0.1, lo=0.001, hi=1.0, unit="rad/s",
+                                           doc="friction_nm: the joint speed over which its feed-forward "
+                                               "turns from one sign to the other (the encoders' noise stays "
+                                               "inside it)")
 
     def __post_init__(self) -> None:
         check_fields(self, "controller.actuator.")

@@ -106,4 +106,6 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "actuator_phase_margin_deg": ("actuator", "phase_margin_deg"),
     "actuator_coupled_budget": ("actuator", "coupled_budget"),
     "actuator_decoupled_servo": ("actuator", "decoupled_servo"),
+    "actuator_friction_nm": ("actuator", "friction_nm"),
+    "actuator_friction_velocity_rad_s": ("actuator", "friction_velocity_rad_s"),
 }

@@ -6,7 +6,7 @@ log-uniformly, whether the single-factor limits run first. ``hardware``: every i
 of a real robot at once, each uniformly over a hardware-like range (a hydraulic servo of
 20-60 Hz with up to 4 ms of torque and 4 ms of sensor delay among them); no limits; the
 controller is told the nominal actuator, the middle of each of its ranges (:func:`nominal_actuator`:
-40 Hz, 2 + 2 ms), as a robot's maker would know it (``--ideal-actuator``: told nothing).
+40 Hz, 2 + 2 ms, 1.5 N m of joint friction), as a robot's maker would know it (``--ideal-actuator``: told nothing).
 """
 
 from __future__ import annotations
@@ -58,7 +58,8 @@ class RandomSet:
 #: the plant's actuator draws and the controller key that assumes each
 ACTUATOR_KEYS = (("plant.torque_bandwidth_hz", "controller.actuator_bandwidth_hz"),
                  ("plant.sensor_delay_s", "controller.actuator_sensor_delay_s"),
-                 ("plant.torque_delay_s", "controller.actuator_torque_delay_s"))
+                 ("plant.torque_delay_s", "controller.actuator_torque_delay_s"),
+                 ("plant.joint_friction", "controller.actuator_friction_nm"))
 
 
 def nominal_actuator(draws: tuple[Draw, ...]) -> tuple[tuple[str, float], ...]:
