@@ -92,7 +92,9 @@ def test_a_limit_of_zero_never_slows():
 def test_a_low_friction_hardware_draw_walks_its_20_steps_with_the_slip_watch_and_falls_without(tmp_path):
     """The hardware set's first draw (seed 0: friction 0.51, every imperfection at once): with the
     slip watch (the default) `dynamic` walks its 20 steps; with it off the stance foot turns 6-12
-    deg a step and the walk falls in its 11th step."""
+    deg a step and the walk falls in its 11th step. Both run as when this was found, with the IMU
+    not levelled and no joint friction told: told the set's 1.5 N m, the draw walks without the
+    watch too (docs/design.md, "Joint friction fed forward")."""
     from compliant_walk.experiments.robustness.factors import FACTORS
     from compliant_walk.experiments.robustness.suite import SuiteOptions, set_vary, sweep_text
     from compliant_walk.experiments.sweep.config import load_sweep
@@ -105,6 +107,7 @@ def test_a_low_friction_hardware_draw_walks_its_20_steps_with_the_slip_watch_and
     path.write_text(sweep_text("dynamic", opts, set_vary(opts, FACTORS)))
     config = load_sweep(path)
     data = run_data(config, plan_runs(config)[0])
+    data["controller"].update(imu_level_start=False, actuator_friction_nm=0.0)
     scenario = scenario_from_dict(data)
     assert scenario.plant.friction == pytest.approx(0.508, abs=0.001)
     gaits = []
