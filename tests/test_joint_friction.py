@@ -10,11 +10,9 @@ import pytest
 
 from compliant_walk.controller.torques.joint_friction import FrictionFeedForward
 from compliant_walk.experiments.robustness.sets import HARDWARE
-from compliant_walk.experiments.robustness.suite import SuiteOptions, set_vary, sweep_text
-from compliant_walk.experiments.sweep.config import load_sweep
-from compliant_walk.experiments.sweep.plan import plan_runs, run_data
 from compliant_walk.scenarios import scenario_from_dict
 from compliant_walk.sim.closed_loop import simulate
+from suite_draws import hardware_draw
 
 
 def test_the_feed_forward_pushes_each_joint_along_its_motion_by_the_told_friction():
@@ -35,15 +33,6 @@ def test_no_friction_told_adds_no_block():
 
 def test_the_hardware_set_tells_the_middle_of_its_joint_friction_range():
     assert dict(HARDWARE.told)["controller.actuator_friction_nm"] == pytest.approx(1.5, abs=1e-12)
-
-
-def hardware_draw(tmp_path, seed: int, index: int) -> dict:
-    """Draw ``index`` of the hardware set's 20-step `dynamic` walks with ``seed``, as the suite draws it."""
-    opts = SuiteOptions(out_dir=tmp_path, set_name=HARDWARE.name, seed=seed, scenarios=("dynamic",))
-    path = tmp_path / "dynamic.sweep.toml"
-    path.write_text(sweep_text("dynamic", opts, set_vary(opts, ())))
-    cfg = load_sweep(path)
-    return run_data(cfg, plan_runs(cfg)[index])
 
 
 def test_a_hardware_draw_with_2_9_n_m_of_joint_friction_walks_when_told_the_nominal_1_5(tmp_path):

@@ -95,18 +95,11 @@ def test_a_low_friction_hardware_draw_walks_its_20_steps_with_the_slip_watch_and
     deg a step and the walk falls in its 11th step. Both run as when this was found, with the IMU
     not levelled and no joint friction told: told the set's 1.5 N m, the draw walks without the
     watch too (docs/design.md, "Joint friction fed forward")."""
-    from compliant_walk.experiments.robustness.factors import FACTORS
-    from compliant_walk.experiments.robustness.suite import SuiteOptions, set_vary, sweep_text
-    from compliant_walk.experiments.sweep.config import load_sweep
-    from compliant_walk.experiments.sweep.plan import plan_runs, run_data
     from compliant_walk.scenarios import scenario_from_dict
     from compliant_walk.sim.closed_loop import simulate
+    from suite_draws import hardware_draw
 
-    opts = SuiteOptions(out_dir=tmp_path, runs=1, set_name="hardware")
-    path = tmp_path / "dynamic.sweep.toml"
-    path.write_text(sweep_text("dynamic", opts, set_vary(opts, FACTORS)))
-    config = load_sweep(path)
-    data = run_data(config, plan_runs(config)[0])
+    data = hardware_draw(tmp_path, runs=1)
     data["controller"].update(imu_level_start=False, actuator_friction_nm=0.0)
     scenario = scenario_from_dict(data)
     assert scenario.plant.friction == pytest.approx(0.508, abs=0.001)
