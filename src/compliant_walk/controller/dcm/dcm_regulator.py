@@ -16,6 +16,12 @@ regulator's low-pass (``force_filter_s``) and the weight estimate's vertical cor
 (controller/estimation/model_error.py; its horizontal integral is not used here), and the CoP it
 implies is clipped to the support polygon (the hull of the supporting corners, shrunk by
 ``CLIP_MARGIN_M``): the force distribution (1c) and the torques (1d) then run unchanged.
+
+The swing leg's moment: a swing leg accelerating below the CoM needs a moment k_dot about it
+(controller/swing/swing_momentum.py) that the pendulum's CoP does not give. The CoP handed to the
+distribution is shifted by s = (-k_dot_y, k_dot_x) / f_z, so the ground gives that moment, while
+f_xy still follows the law's CoP: f_xy = f_z (x - (p - s)) / h. The clip applies to the shifted
+CoP, the one the ground must realise (a swing's moment takes part of the sole from the law).
 """
 
 from __future__ import annotations
@@ -60,6 +66,7 @@ DCM_LAW = record_dtype(
     ("cop", "f8", 3),          # its CoP from the CoM [m] (z: the ground's depth)
     ("touchdown", "f8", 2),    # the DCM error predicted at touchdown (step_recovery.touchdown_dcm_error) [m, G]
     ("ahead", "f8"),           # exp(omega T) - 1: the measured DCM is taken the loop delay T ahead (0: T = 0)
+    ("shift", "f8", 2),        # this cycle's CoP shift for the swing leg's moment (x, y) [m] (below)
 )
 N_CORNERS = 8
 
@@ -93,13 +100,14 @@ class DcmRegulator:
         w.integral_limit, w.period = integral_limit_m, period_s
         w.ahead = math.expm1(self.omega_per_s * loop_delay_s)
         self.corner_loads = np.ones(N_CORNERS)  # last cycle's vertical corner forces [N]
+        self._no_moment = np.zeros(3)  # update()'s swing moment: none
 
     def update(self, reference: np.ndarray, state: KinematicState, supporting: np.ndarray,
                estimate: ModelErrorEstimate) -> tuple[np.ndarray, np.ndarray]:
         """This cycle's f_P (3,) [N] and CoP (3,) [m, from the CoM] (fresh arrays) from the
         reference of ``dcm_plan.dcm_reference`` (a DCM_REFERENCE record), the estimator's ``state``
         and the model-error estimate; call :meth:`loads_applied` once the corner forces are known."""
-        dcm_force(self.law, estimate.record, reference, state.record, self.corner_loads, supporting)
+        dcm_force(self.law, estimate.record, reference, state.record, self.corner_loads, supporting, self._no_moment)
         w = self.law[0]
         return w.f_p.copy(), w.cop.copy()
 
@@ -190,14 +198,15 @@ def clip_to_support(x, y, corners, supporting, margin):
     return bx, by
 
 
-@kernel("void(law, estimate, reference, kinematics, f8[:], b1[:])", writes=("law", "estimate"),
+@kernel("void(law, estimate, reference, kinematics, f8[:], b1[:], f8[:])", writes=("law", "estimate"),
         records={"law": DCM_LAW, "estimate": MODEL_ERROR, "reference": DCM_REFERENCE, "kinematics": KINEMATIC_STATE})
-def dcm_force(law, estimate, reference, kinematics, last_fz, supporting):
+def dcm_force(law, estimate, reference, kinematics, last_fz, supporting, moment):
     """One cycle of :class:`DcmRegulator` (a kernel): ``law`` its gains and state (:data:`DCM_LAW`:
     the low-pass's f_P and the integral kept across cycles; f_P [N] into ``f_p``, its CoP from the
     CoM [m] into ``cop``), ``estimate`` the model-error estimate's record (its own kernel,
     correct_f_p, corrects f_P), ``reference`` this cycle's (dcm_plan.DCM_REFERENCE), ``kinematics``
-    the estimator's record."""
+    the estimator's record, ``moment`` (3,) the swing leg's k_dot about the CoM in G [N m] (zeros: none;
+    the module doc)."""
     w, k, ref = law[0], kinematics[0], reference[0]
     com, com_vel, corners, corner_vel = k.com, k.com_vel, k.corners, k.corner_vel
     f_p, integral, desired, out, cop = w.filtered, w.integral, w.desired, w.f_p, w.cop
@@ -216,7 +225,7 @@ def dcm_force(law, estimate, reference, kinematics, last_fz, supporting):
         # xi_dot = omega (xi - p): the DCM a loop delay on, about last cycle's clipped CoP (in last cycle's G,
         # which the trunk has moved by v dt since: 1 mm at 0.5 m/s, against the 7 % it corrects)
         if w.ahead != 0.0 and f_p[2] > 0.0:
-            xi += w.ahead * (xi - p_clipped[i])
+            xi += w.ahead * (xi - (p_clipped[i] - w.shift[i]))
         error = xi - ref.xi[i]
         integral[i] += w.period * (error - w.leak * integral[i])
         bound = w.integral_limit
@@ -232,7 +241,11 @@ def dcm_force(law, estimate, reference, kinematics, last_fz, supporting):
     desired[0], desired[1], desired[2] = com[0], com[1], ref.com[2]  # the weight only
     cop[2] = ground - com[2]
     correct_f_p(estimate, desired, com, f_p, out, cop)
-    px, py = clip_to_support(com[0] + cop[0], com[1] + cop[1], corners, supporting, w.margin)
+    shift = w.shift
+    shift[0], shift[1] = 0.0, 0.0
+    if out[2] > 0.0:
+        shift[0], shift[1] = -moment[1] / out[2], moment[0] / out[2]
+    px, py = clip_to_support(com[0] + cop[0] + shift[0], com[1] + cop[1] + shift[1], corners, supporting, w.margin)
     p_clipped[0], p_clipped[1], p_clipped[2] = px, py, ground
     cop[0], cop[1] = px - com[0], py - com[1]
-    out[0], out[1] = out[2] * cop[0] / cop[2], out[2] * cop[1] / cop[2]
+    out[0], out[1] = out[2] * (cop[0] - shift[0]) / cop[2], out[2] * (cop[1] - shift[1]) / cop[2]

@@ -24,6 +24,14 @@ class DcmParams:
     heel_to_toe: float = param(0.0, lo=0.0, hi=1.0,
                                doc="dynamic gait: each single support's planned VRP rolls from this share of the "
                                    "sole's half length behind the sole centre to as far ahead (0: fixed on the centre)")
+    swing_momentum: float = param(0.0, lo=0.0, hi=1.5,
+                                  doc="dynamic gait: the share of the swing leg's centroidal angular momentum "
+                                      "rate (its planned motion through the model, swing/swing_momentum.py) "
+                                      "the CoP handed to the force distribution moves by, the law's CoP clip "
+                                      "with it (0: none, 1: the model's; the closed-form swing IK only)")
+    swing_momentum_filter_s: float = param(0.03, lo=0.0, hi=0.2, unit="s",
+                                           doc="dynamic gait: the swing momentum rate's low-pass time constant "
+                                               "(the servo follows the planned acceleration with a lag)")
     hold_before_leaving: bool = param(True, doc="dynamic gait: a double support held after an early touchdown "
                                                  "waits before the leaving foot's load ramp begins, not at its "
                                                  "first instant, so the leaving foot's corners are not capped at "

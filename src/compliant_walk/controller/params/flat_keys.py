@@ -87,6 +87,8 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "dcm_gain_per_s": ("dcm", "gain_per_s"),
     "dcm_ki_per_s2": ("dcm", "ki_per_s2"),
     "dcm_heel_to_toe": ("dcm", "heel_to_toe"),
+    "dcm_swing_momentum": ("dcm", "swing_momentum"),
+    "dcm_swing_momentum_filter_s": ("dcm", "swing_momentum_filter_s"),
     "dcm_hold_before_leaving": ("dcm", "hold_before_leaving"),
     "step_recovery": ("recovery", "enabled"),
     "recovery_trigger_m": ("recovery", "trigger_m"),

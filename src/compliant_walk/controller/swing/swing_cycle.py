@@ -10,6 +10,8 @@ joint readings, since numba's dispatch costs about 0.1 us per argument.
 
 from __future__ import annotations
 
+import numpy as np
+
 from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE
 from compliant_walk.controller.kernels.cubic import cubic_blend
 from compliant_walk.controller.kernels.filters import low_pass
@@ -18,9 +20,11 @@ from compliant_walk.controller.kernels.records import record_dtype
 from compliant_walk.controller.swing.joint_servo import N_JOINTS, SERVO, servo_torque
 from compliant_walk.controller.swing.retarget import SHIFT, add_shift
 from compliant_walk.controller.swing.swing_ik import sole_ik_in_g, sole_ik_in_g_yaw
+from compliant_walk.controller.swing.swing_momentum import LEG_CHAIN, momentum_rate
 from compliant_walk.controller.swing.swing_trajectory import SOLE_REFERENCE, swing_reference
 
 CORNERS_PER_FOOT = 4
+LEG_SIZE = 6  # joints per leg in the (12,) torques (names.LEG)
 # SwingLeg's buffer (kernels/records.py): what swing_cycle reads and keeps from cycle to cycle
 SWING = record_dtype(
     # this swing, set at lift-off
@@ -59,8 +63,12 @@ SWING = record_dtype(
     ("q_plan", "f8", (3, N_JOINTS)),  # the planned joints a period ahead, now and a period behind [rad]
     ("qdd_plan", "f8", N_JOINTS),     # their acceleration [rad/s^2]
     ("feedforward", "f8", N_JOINTS),  # M_held qdd_plan + D_ref qd_des [N m], in ``pd``
+    # the swing leg's centroidal angular momentum rate (swing_momentum.py), from the planned joints
+    ("momentum", "f8"),               # its scale (0: not computed, the rate stays 0)
+    ("momentum_alpha", "f8"),         # the rate's low-pass gain per cycle (1: none)
+    ("momentum_rate", "f8", 3),       # k_dot of the swing leg about the CoM, in G, scaled [N m] (0 when not swinging)
+    ("leg_q", "f8", (3, LEG_SIZE)),   # the leg's planned joints a period ahead, now and behind, its hip yaw first [rad]
 )
-LEG_SIZE = 6  # joints per leg in the (12,) torques (names.LEG)
 # lift_off's ``scalars``, in order
 LIFT_OFF = ("yaw_start", "yaw_goal", "climb", "duration", "lift", "horizontal", "stance", "first_joint")
 
@@ -96,6 +104,31 @@ def planned_joints(elapsed_s, swing, scratch, servo, anchor, trunk_rot, trunk_ya
         for i in range(N_JOINTS):
             acc += inertia[j, i] * qdd[i]
         ff[j] = acc + g.ref_damping[j] * b.qd_des[j]
+
+
+@kernel("void(swing, chain, state, f8)", writes=("swing",),
+        records={"swing": SWING, "chain": LEG_CHAIN, "state": KINEMATIC_STATE})
+def swing_momentum(swing, chain, state, ramp_in):
+    """The swing leg's centroidal angular momentum rate (swing_momentum.momentum_rate) from the
+    planned joints of :func:`planned_joints` (``q_plan``, called first) and the measured hip yaw,
+    into ``momentum_rate`` of ``swing`` (:data:`SWING`), in G, times ``momentum`` and the PD's
+    lift-off ramp ``ramp_in`` (the leg follows its plan only as the PD comes in), low-passed by
+    ``momentum_alpha`` (the servo follows the plan's acceleration with a lag, not at once)."""
+    b, k = swing[0], state[0]
+    side = 1 - b.stance
+    rot, q = k.trunk_rot, b.leg_q
+    for row in range(3):
+        q[row, 0] = k.joint_pos[b.first_joint - 1]
+        for j in range(N_JOINTS):
+            q[row, 1 + j] = b.q_plan[row, j]
+    com = np.empty(3)
+    for i in range(3):  # the CoM in the trunk frame
+        com[i] = rot[0, i] * k.com[0] + rot[1, i] * k.com[1] + rot[2, i] * k.com[2]
+    rate = np.empty(3)
+    momentum_rate(chain, side, q, com, b.period, rate)
+    for i in range(3):
+        new = ramp_in * b.momentum * (rot[i, 0] * rate[0] + rot[i, 1] * rate[1] + rot[i, 2] * rate[2])
+        b.momentum_rate[i] += b.momentum_alpha * (new - b.momentum_rate[i])
 
 
 @kernel("void(f8, swing, shift, state, sole)", writes=("swing", "sole"),
@@ -166,9 +199,10 @@ def servo_cycle(elapsed_s, swing, servo, state, tau):
     b.has_prev = 1
 
 
-@kernel("void(f8, swing, shift, sole, servo, state, f8[:], sole)", writes=("swing", "sole", "tau", "scratch"),
-        records={"swing": SWING, "shift": SHIFT, "sole": SOLE_REFERENCE, "servo": SERVO, "state": KINEMATIC_STATE})
-def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
+@kernel("void(f8, swing, shift, sole, servo, state, f8[:], sole, chain)", writes=("swing", "sole", "tau", "scratch"),
+        records={"swing": SWING, "shift": SHIFT, "sole": SOLE_REFERENCE, "servo": SERVO, "state": KINEMATIC_STATE,
+                 "chain": LEG_CHAIN})
+def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch, chain):
     """The swing PD (``pd``) [N m], added to ``tau`` (12,) at ``first_joint``, ``elapsed_s`` [s]
     after lift-off. ``swing``: SwingLeg's record (:data:`SWING`), ``shift``: its retarget's
     (retarget.SHIFT), ``servo``: the servo's gains
@@ -185,7 +219,9 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
     to the hold of joint_torques.py. With the servo's ``feedforward`` set (a slow actuator,
     params/loop_design.py) the planned motion's torque (:func:`planned_joints`, into the record
     ``scratch``) joins the PD, and the stance hip gets the swing hip's torque back through the
-    servo's ``reaction`` map."""
+    servo's ``reaction`` map. With ``momentum`` set, the swing leg's centroidal angular momentum
+    rate of the planned motion goes into ``momentum_rate`` (:func:`swing_momentum`; ``chain`` both
+    legs' swing_momentum.LEG_CHAIN)."""
     b, k, g = swing[0], state[0], servo[0]
     stance, first_joint, has_prev = b.stance, b.first_joint, b.has_prev != 0
     anchor, ref = b.anchor, sole[0]
@@ -207,6 +243,10 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch):
             pd[j] += ff[j]
         for i in range(2):
             tau[stance_hip + i] += react[i, 0] * pd[0] + react[i, 1] * pd[1]
+    if b.momentum != 0.0:
+        if g.feedforward == 0:
+            planned_joints(elapsed_s, swing, scratch, servo, anchor, trunk_rot, k.trunk_rpy[2])
+        swing_momentum(swing, chain, state, ramp_in)
     for j in range(N_JOINTS):
         tau[first_joint + j] += pd[j]
     if drive_yaw:  # the hip yaw's PD, scaled as the hip's (servo_torque)

@@ -26,6 +26,7 @@ from compliant_walk.controller.swing import swing_cycle as sc
 from compliant_walk.controller.swing.differential_ik import leg_ik
 from compliant_walk.controller.swing.joint_servo import SERVO, SwingServo
 from compliant_walk.controller.swing.swing_ik import LegIK
+from compliant_walk.controller.swing.swing_momentum import LEG_CHAIN, new_chain
 from compliant_walk.controller.swing.swing_trajectory import CLIMB_MIN_RISE_M, SwingTrajectory, new_sole_reference
 from compliant_walk.controller.swing.touchdown_detector import TouchdownDetector
 from compliant_walk.robot import names
@@ -95,6 +96,13 @@ class SwingLeg:
             raise ValueError("driving the hip yaw needs the closed-form IK with the hip yaw axis through the hip point")
         self.drive_yaw = drive_yaw
         b.drive_yaw = 1 if drive_yaw else 0
+        # the swing leg's centroidal angular momentum rate for the DCM law (swing_momentum.py): the closed-form
+        # IK's planned joints only (a leg the differential IK solves leaves it 0)
+        scale = cfg.dcm.swing_momentum if all(self._closed_form) else 0.0
+        self._chain = new_chain(model, robot) if scale > 0.0 else new_record(LEG_CHAIN)
+        b.momentum = scale
+        b.momentum_alpha = alpha_of(cfg.dcm.swing_momentum_filter_s, control_period_s)
+        self.momentum_rate = b.momentum_rate  # (3,) a view: the swing leg's k_dot in G [N m], 0 when not swinging
         b.yaw_kp, b.yaw_kd = cfg.swing.yaw_kp_nm_rad, cfg.swing.yaw_kd_nms_rad
         b.climb = self._climb_m
         self._legs = [slice(names.LEG * side + 1, names.LEG * side + names.LEG) for side in Foot]  # active joints of a leg
@@ -144,6 +152,7 @@ class SwingLeg:
         self._servo_now = None
         self.detector.start(climb_m > 0.0 and traj.goal[2] - traj.start[2] > CLIMB_MIN_RISE_M, traj.horizontal_fraction)
         self._anchor[:] = state.sole_centres[stance]
+        self.momentum_rate[:] = 0.0
 
     def start_goal(self, start_rel_stance: np.ndarray, goal_rel_stance: np.ndarray) -> tuple[np.ndarray, float]:
         """This swing's goal from the stance sole [m] and its climb's clearance [m] (0: no climb).
@@ -201,6 +210,7 @@ class SwingLeg:
         """Touchdown (planned or found): stop tracking; the PD fades out from here."""
         self.trajectory = None
         self.landed_at_s = t
+        self.momentum_rate[:] = 0.0
 
     def reach_down(self, t: float, most_m: float = float("inf")) -> bool:
         """A swing whose time is up and whose foot is not yet felt on the ground reaches down
@@ -274,7 +284,7 @@ class SwingLeg:
             self._swing_steps(tau, t, state, reading, leg)
             return
         sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._record, self._shift, self._reference,
-                                 self._servo_record(), state.record, tau, self._scratch)  # (2a)-(2c)
+                                 self._servo_record(), state.record, tau, self._scratch, self._chain)  # (2a)-(2c)
 
     def _servo_record(self) -> np.recarray:
         """The servo's record this cycle's PD uses: its own, or while reaching down the copy with
