@@ -86,7 +86,7 @@ def test_python_dash_m_compliant_walk_lists_the_scenarios() -> None:
 def test_describe_documents_every_section_with_ranges(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["describe"]) == 0
     out = capsys.readouterr().out
-    for text in ("gait.step_length", "[-0.2, 0.45] m", "terrain.max_slope_deg", "plant.friction",
+    for text in ("gait.step_length", "[-0.2, 0.52] m", "terrain.max_slope_deg", "plant.friction",
                  "push.force", "sim.control_period", "controller.com_kp_xy"):
         assert text in out
 

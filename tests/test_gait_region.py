@@ -17,6 +17,7 @@ from compliant_walk.controller.params.config import GaitParams
 from compliant_walk.controller.params.gait_region import (
     BACKWARD_WIDTH_M,
     FAR_QD_MIN_LIFT_M,
+    FAST_DYNAMIC_STEP,
     LONG_DYNAMIC_STEP_M,
     MAX_BACKWARD_LIFT_M,
     RANGES,
@@ -54,13 +55,14 @@ def _walks(gait: GaitParams) -> None:
 
 BOUNDS = [(mode, key, end) for mode in RANGES for key in RANGES[mode] for end in (0, 1)]
 LONG = ("dynamic", "step_length", 1)  # past it, a long step (LONG_DYNAMIC_STEP_M) is accepted when narrow enough
+FAST = ("dynamic", "single_support", 0)  # past it, a fast step (FAST_DYNAMIC_STEP) is accepted when narrow enough
 
 
 @pytest.mark.parametrize(("mode", "key", "end"), BOUNDS)
 def test_a_value_just_outside_a_bound_is_rejected_naming_the_key(mode, key, end):
     bound = RANGES[mode][key][end]
     outside = bound - OUTSIDE_BY if end == 0 else bound + OUTSIDE_BY
-    wide = {"step_width_m": LONG_DYNAMIC_STEP_M[1] + OUTSIDE_BY} if (mode, key, end) == LONG else {}
+    wide = {"step_width_m": LONG_DYNAMIC_STEP_M[1] + OUTSIDE_BY} if (mode, key, end) in (LONG, FAST) else {}
     with pytest.raises(ConfigError, match="valid") as info:
         _gait(mode, **{FIELDS[key]: outside}, **wide)
     assert info.value.key == f"gait.{FIELDS[key]}"
@@ -77,7 +79,8 @@ def test_a_value_at_a_bound_of_the_dynamic_gait_walks(mode, key, end):
 def test_a_long_dynamic_step_is_accepted_up_to_its_length_at_most_its_width_and_walks():
     longest, widest = LONG_DYNAMIC_STEP_M
     _walks(_gait("dynamic", step_length_m=longest, step_width_m=widest))
-    for values in ({"step_length_m": longest + OUTSIDE_BY, "step_width_m": widest},
+    # longer, a fast step (FAST_DYNAMIC_STEP, with its controller values: tests/test_dynamic_fast.py) up to its length
+    for values in ({"step_length_m": FAST_DYNAMIC_STEP[0] + OUTSIDE_BY, "step_width_m": widest},
                    {"step_length_m": longest, "step_width_m": widest + OUTSIDE_BY}):
         with pytest.raises(ConfigError, match="valid") as info:
             _gait("dynamic", **values)

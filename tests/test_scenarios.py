@@ -143,7 +143,7 @@ def test_an_unknown_key_is_named_with_the_valid_keys(tmp_path: Path, text: str, 
 
 
 @pytest.mark.parametrize(("text", "key", "expected"), [
-    ('[gait]\nstep_length = "long"', "gait.step_length", "[-0.2, 0.45] m"),
+    ('[gait]\nstep_length = "long"', "gait.step_length", "[-0.2, 0.52] m"),
     ("[gait]\nsteps = 2.5", "gait.steps", "[0, 10000]"),
     ('[gait]\nmode = "run"', "gait.mode", '"static", "quasi-dynamic"'),
     ("[plant]\nlock_hip_yaw = 1", "plant.lock_hip_yaw", "true or false"),
@@ -158,7 +158,7 @@ def test_a_wrong_type_is_named_with_what_was_expected(tmp_path: Path, text: str,
 
 
 @pytest.mark.parametrize(("text", "key", "valid"), [
-    ("[gait]\nstep_length = 0.9", "gait.step_length", "valid range [-0.2, 0.45] m"),
+    ("[gait]\nstep_length = 0.9", "gait.step_length", "valid range [-0.2, 0.52] m"),
     ("[gait]\nsteps = -1", "gait.steps", "[0, 10000]"),
     ("[gait]\ndouble_support = 0.05", "gait.double_support", "[0.1, 5.0] s"),
     ("[plant]\nfriction = 0", "plant.friction", "(0.0, 3.0]"),
@@ -174,7 +174,7 @@ def test_an_out_of_range_value_is_named_with_its_valid_range(tmp_path: Path, tex
 
 def test_the_message_reads_file_key_value_and_range(tmp_path: Path) -> None:
     message = config_error(tmp_path, "[gait]\nstep_length = 0.9")
-    assert message == f"{tmp_path / 'my.toml'}: key 'gait.step_length': 0.9 is out of range; valid range [-0.2, 0.45] m"
+    assert message == f"{tmp_path / 'my.toml'}: key 'gait.step_length': 0.9 is out of range; valid range [-0.2, 0.52] m"
 
 
 @pytest.mark.parametrize(("lines", "key", "valid"), [

@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from compliant_walk.controller.swing.swing_momentum import leg_pose, momentum_rate, new_chain
+from compliant_walk.controller.swing.swing_momentum import MAX_BODIES, leg_pose, momentum_rate, new_chain
 from compliant_walk.robot import load_robot_model, names
 from compliant_walk.robot.robot_names import TAEMU_NAMES
 
@@ -49,8 +49,8 @@ def test_leg_chain_places_each_link_as_mujoco_does(side):
     adr = _leg_qpos(model, side)
     q = np.array([0.1, -0.2, -0.7, 1.1, -0.4, 0.15])
     _posed(model, data, adr, q)
-    com, rot = np.zeros((8, 3)), np.zeros((8, 3, 3))
-    leg_pose(chain, side, q, com, rot)
+    com, rot = np.zeros((MAX_BODIES, 3)), np.zeros((MAX_BODIES, 3, 3))
+    leg_pose(chain, side, q, com, rot, np.zeros((MAX_BODIES, 3)))
     root = int(model.jnt_bodyid[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT,
                                                    TAEMU_NAMES.joints[names.LEG * side])])
     n = int(chain[0].n[side])
@@ -84,7 +84,8 @@ def test_momentum_rate_is_the_time_derivative_of_mujocos_angular_momentum(side):
     rows = np.array([at(PERIOD_S)[0], at(0.0)[0], at(-PERIOD_S)[0]])
     _, com = _whole_momentum(model, data, adr, *at(0.0))
     rate = np.zeros(3)
-    momentum_rate(chain, side, rows, com, PERIOD_S, rate)
+    momentum_rate(chain, side, rows, com, PERIOD_S, np.zeros((3, MAX_BODIES, 3)), np.zeros((3, MAX_BODIES, 3, 3)),
+                  np.zeros((MAX_BODIES, 3)), rate)
     ahead, _ = _whole_momentum(model, data, adr, *at(FD_S))
     behind, _ = _whole_momentum(model, data, adr, *at(-FD_S))
     expected = (ahead - behind) / (2.0 * FD_S)

@@ -22,6 +22,7 @@ from compliant_walk.controller.forces.force_distribution import DistributionWeig
 from compliant_walk.controller.interface.gait import Gait, GaitContext
 from compliant_walk.controller.kernels.filters import alpha_of
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.gait_region import check_fast_controller
 from compliant_walk.controller.params.loop_design import design_loop
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.planning.gait_sequencer import GaitSequencer
@@ -86,6 +87,7 @@ def build_blocks(model: mujoco.MjModel, names: RobotNames, gait: GaitParams, con
     """Every block ``gait`` needs on the robot ``model`` (named by ``names``) at ``config``'s gains, one
     cycle every ``period_s`` [s], each clock unstarted (``steerable``: see :func:`strategy_of`)."""
     config.check_mode(gait.mode)
+    check_fast_controller(gait, config)
     legs = LegGeometry.from_model(model, names)
     cfg = walking_config(config, gait, legs)
     drive_yaw = cfg.torques.drive_hip_yaw

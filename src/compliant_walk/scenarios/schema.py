@@ -15,6 +15,7 @@ import re
 from dataclasses import dataclass
 
 from compliant_walk.controller.params.config import ControllerConfig, GaitParams
+from compliant_walk.controller.params.gait_region import check_fast_controller
 from compliant_walk.controller.params.modes import GaitMode
 from compliant_walk.controller.params.presets import MODE_GAIT
 from compliant_walk.controller.params.robot_defaults import robot_defaults
@@ -226,6 +227,7 @@ class Scenario:
             if not isinstance(push, PushSpec):
                 raise TypeError(f"Scenario.pushes must hold PushSpec, got {type(push).__name__}")
         self.controller.check_mode(self.gait.mode, source=self.source)
+        check_fast_controller(self.gait, self.controller, source=self.source)
         self._check_commands()
         self._check_turning()
         lo, hi = com_height_range_m(self.robot)

@@ -53,10 +53,8 @@ class DcmGait:
     reports its time under com_regulator)."""
 
     def __init__(self, sequencer: GaitSequencer, config: ControllerConfig, mass_kg: float, gravity_m_s2: float,
-                 period_s: float, sole_half_length_m: float = 0.0, swing_moment: np.ndarray | None = None):
-        """``sole_half_length_m`` [m]: what ``config.dcm.heel_to_toe`` is a share of (dcm/toe_off.py);
-        ``swing_moment``: (3,) the swing leg's k_dot about the CoM in G [N m], read each cycle (SwingLeg's
-        ``momentum_rate``; None: none), the moment the law's CoP is shifted for (dcm_regulator.py)."""
+                 period_s: float, sole_half_length_m: float = 0.0):
+        """``sole_half_length_m`` [m]: what ``config.dcm.heel_to_toe`` is a share of (dcm/toe_off.py)."""
         self.omega_per_s = math.sqrt(gravity_m_s2 / config.com_plan.height_m)
         self.com_height_m = config.com_plan.height_m
         self.sequencer = sequencer
@@ -86,7 +84,7 @@ class DcmGait:
         self._period_s = period_s
         self._before_leaving = config.dcm.hold_before_leaving
         self.early_touchdowns = 0  # double supports re-planned after an early touchdown
-        self.swing_moment = np.zeros(3) if swing_moment is None else swing_moment
+        self.swing_moment = law.moment  # the swing leg's k_dot the law's CoP is shifted for (a view; SwingLeg writes it)
 
     def update(self, t: float, state, supporting: np.ndarray, estimate, com_reference: np.ndarray,
                remaining_s: float = -1.0) -> tuple[np.ndarray, np.ndarray]:
@@ -105,7 +103,7 @@ class DcmGait:
             self._pending = self._hold(t, elapsed)
         self.largest_error_m = dcm_cycle.unchecked(self._row, elapsed, state.record, reg.corner_loads,
                                                    supporting, reg.law, self.reference, estimate.record,
-                                                   com_reference, remaining_s, self.swing_moment)
+                                                   com_reference, remaining_s)
         return self._f_p, self._cop
 
     def _phase_changed(self, index: int, start_s: float) -> None:
@@ -222,12 +220,11 @@ class DcmGait:
         return self._xi_desired
 
 
-@kernel("f8(row, f8, kinematics, f8[:], b1[:], law, reference, estimate, com_reference, f8, f8[:])",
+@kernel("f8(row, f8, kinematics, f8[:], b1[:], law, reference, estimate, com_reference, f8)",
         writes=("law", "reference", "estimate", "com_reference"),
         records={"row": PHASE, "kinematics": KINEMATIC_STATE, "law": DCM_LAW, "reference": DCM_REFERENCE,
                  "estimate": MODEL_ERROR, "com_reference": COM_REFERENCE})
-def dcm_cycle(row, elapsed_s, kinematics, last_fz, supporting, law, reference, estimate, com_reference, remaining_s,
-              moment):
+def dcm_cycle(row, elapsed_s, kinematics, last_fz, supporting, law, reference, estimate, com_reference, remaining_s):
     """``dcm_plan.dcm_reference`` (``row``: the phase's row of the plan table, a one-element view) then
     ``dcm_regulator.dcm_force``, one call (the arguments are theirs; the estimate's sole centres, CoM, CoM
     velocity, corners and corner velocities come as ``kinematics``, ``KinematicState.record``: one argument
@@ -235,7 +232,7 @@ def dcm_cycle(row, elapsed_s, kinematics, last_fz, supporting, law, reference, e
     the touchdown error's prediction (into ``law.touchdown``; returns its largest component [m], else 0)."""
     k, w = kinematics[0], law[0]
     dcm_reference(row, 0, elapsed_s, w.omega, w.com_height, k.sole_centres, reference, com_reference)
-    dcm_force(law, estimate, reference, kinematics, last_fz, supporting, moment)
+    dcm_force(law, estimate, reference, kinematics, last_fz, supporting)
     if remaining_s < 0.0:
         return 0.0
     return touchdown_dcm_error(law, reference, k.corners, supporting, remaining_s)

@@ -66,7 +66,8 @@ DCM_LAW = record_dtype(
     ("cop", "f8", 3),          # its CoP from the CoM [m] (z: the ground's depth)
     ("touchdown", "f8", 2),    # the DCM error predicted at touchdown (step_recovery.touchdown_dcm_error) [m, G]
     ("ahead", "f8"),           # exp(omega T) - 1: the measured DCM is taken the loop delay T ahead (0: T = 0)
-    ("shift", "f8", 2),        # this cycle's CoP shift for the swing leg's moment (x, y) [m] (below)
+    ("moment", "f8", 3),       # the swing leg's k_dot about the CoM in G [N m] (SwingLeg writes it; 0: none)
+    ("shift", "f8", 2),        # this cycle's CoP shift for that moment (x, y) [m] (below)
 )
 N_CORNERS = 8
 
@@ -100,14 +101,13 @@ class DcmRegulator:
         w.integral_limit, w.period = integral_limit_m, period_s
         w.ahead = math.expm1(self.omega_per_s * loop_delay_s)
         self.corner_loads = np.ones(N_CORNERS)  # last cycle's vertical corner forces [N]
-        self._no_moment = np.zeros(3)  # update()'s swing moment: none
 
     def update(self, reference: np.ndarray, state: KinematicState, supporting: np.ndarray,
                estimate: ModelErrorEstimate) -> tuple[np.ndarray, np.ndarray]:
         """This cycle's f_P (3,) [N] and CoP (3,) [m, from the CoM] (fresh arrays) from the
         reference of ``dcm_plan.dcm_reference`` (a DCM_REFERENCE record), the estimator's ``state``
         and the model-error estimate; call :meth:`loads_applied` once the corner forces are known."""
-        dcm_force(self.law, estimate.record, reference, state.record, self.corner_loads, supporting, self._no_moment)
+        dcm_force(self.law, estimate.record, reference, state.record, self.corner_loads, supporting)
         w = self.law[0]
         return w.f_p.copy(), w.cop.copy()
 
@@ -198,15 +198,14 @@ def clip_to_support(x, y, corners, supporting, margin):
     return bx, by
 
 
-@kernel("void(law, estimate, reference, kinematics, f8[:], b1[:], f8[:])", writes=("law", "estimate"),
+@kernel("void(law, estimate, reference, kinematics, f8[:], b1[:])", writes=("law", "estimate"),
         records={"law": DCM_LAW, "estimate": MODEL_ERROR, "reference": DCM_REFERENCE, "kinematics": KINEMATIC_STATE})
-def dcm_force(law, estimate, reference, kinematics, last_fz, supporting, moment):
+def dcm_force(law, estimate, reference, kinematics, last_fz, supporting):
     """One cycle of :class:`DcmRegulator` (a kernel): ``law`` its gains and state (:data:`DCM_LAW`:
     the low-pass's f_P and the integral kept across cycles; f_P [N] into ``f_p``, its CoP from the
     CoM [m] into ``cop``), ``estimate`` the model-error estimate's record (its own kernel,
     correct_f_p, corrects f_P), ``reference`` this cycle's (dcm_plan.DCM_REFERENCE), ``kinematics``
-    the estimator's record, ``moment`` (3,) the swing leg's k_dot about the CoM in G [N m] (zeros: none;
-    the module doc)."""
+    the estimator's record; the law's ``moment``, the swing leg's k_dot, shifts the CoP (module doc)."""
     w, k, ref = law[0], kinematics[0], reference[0]
     com, com_vel, corners, corner_vel = k.com, k.com_vel, k.corners, k.corner_vel
     f_p, integral, desired, out, cop = w.filtered, w.integral, w.desired, w.f_p, w.cop
@@ -244,7 +243,7 @@ def dcm_force(law, estimate, reference, kinematics, last_fz, supporting, moment)
     shift = w.shift
     shift[0], shift[1] = 0.0, 0.0
     if out[2] > 0.0:
-        shift[0], shift[1] = -moment[1] / out[2], moment[0] / out[2]
+        shift[0], shift[1] = -w.moment[1] / out[2], w.moment[0] / out[2]
     px, py = clip_to_support(com[0] + cop[0] + shift[0], com[1] + cop[1] + shift[1], corners, supporting, w.margin)
     p_clipped[0], p_clipped[1], p_clipped[2] = px, py, ground
     cop[0], cop[1] = px - com[0], py - com[1]

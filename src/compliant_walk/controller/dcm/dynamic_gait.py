@@ -32,8 +32,8 @@ class DynamicGait(Gait):
         cfg = ctx.config
         self.sequencer, self.swing, self.model_error, self.period_s = ctx.sequencer, ctx.swing, ctx.model_error, ctx.period_s
         self.dcm = DcmGait(ctx.sequencer, cfg, ctx.mass_kg, ctx.gravity_m_s2, ctx.period_s,
-                           sole_half_length_m(ctx.estimator.model, ctx.estimator.corner_ids),
-                           swing_moment=ctx.swing.momentum_rate)
+                           sole_half_length_m(ctx.estimator.model, ctx.estimator.corner_ids))
+        ctx.swing.use_momentum_buffer(self.dcm.swing_moment)  # the swing leg's moment, straight into the law
         self.recovery = (StepRecovery(cfg, self.dcm.touchdown_error, self.dcm.regulator.law, self.dcm.reference)
                          if cfg.recovery.enabled else None)
         rests = cfg.recovery.enabled and (cfg.recovery.double_rest or cfg.recovery.first_rest)

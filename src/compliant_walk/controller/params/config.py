@@ -46,7 +46,7 @@ class GaitParams:
     steps: int = param(10, lo=0, hi=10000, doc="number of swing steps; 0 stands in double support")
     # the ranges are the union over the modes of what walks; check_gait_region narrows them per mode.
     # Unset (None): the mode's default (controller/params/presets.py).
-    step_length_m: float = param(None, lo=-0.2, hi=0.45, unit="m", doc="forward distance between successive footholds")
+    step_length_m: float = param(None, lo=-0.2, hi=0.52, unit="m", doc="forward distance between successive footholds")
     step_width_m: float = param(None, lo=0.125, hi=0.45, unit="m", doc="lateral distance between the feet")
     lift_height_m: float = param(None, lo=0.03, hi=0.3, unit="m", doc="swing-foot lift above the planned ground")
     double_support_s: float = param(None, lo=0.1, hi=5.0, unit="s", doc="double support / CoM transfer time")

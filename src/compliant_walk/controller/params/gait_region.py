@@ -51,6 +51,17 @@ RANGES: dict[GaitMode, dict[str, tuple[float, float]]] = {
 # wide (0.45 m: the 16 corners of the other keys at 0.2 m and 0.25 m width walked 6 steps; at
 # 0.3 m width a 0.03 m lift with 0.6 s single support fell in the 3rd step)
 LONG_DYNAMIC_STEP_M = (0.45, 0.25)
+# the dynamic gait's fast steps, on TaeMu only: a step longer than its long steps, up to [0] [m], or a single
+# support shorter than its range, down to [1] [s], at most [2] [m] wide (docs/design.md, "A fast dynamic gait");
+# they walk only with the controller values of FAST_DYNAMIC_CONTROLLER (dynamic-fast's): without the swing leg's
+# momentum 0.52 m per 0.55 + 0.1 s fell in its 3rd step, with a CoM 0.64 or 0.66 m high in its 4th and 13th;
+# 0.56 m walked with a 0.06 or 0.1 m lift but fell with 0.03 and 0.045 m, or a 0.2 s double support and a 0.06 m
+# lift; 0.58 m fell in its 2nd step, a 0.5 s single support in its 5th
+FAST_DYNAMIC_STEP = (0.52, 0.55, 0.25)
+# the fast steps' controller: each value at least this (TOML key of [controller], field path, value, unit)
+FAST_DYNAMIC_CONTROLLER = (("dcm_swing_momentum", ("dcm", "swing_momentum"), 1.0, ""),
+                           ("swing_horizontal_fraction", ("swing", "horizontal_fraction"), 0.8, ""),
+                           ("com_height_m", ("com_plan", "height_m"), 0.68, " m"))
 # double + single support [s]: static 1.0 + 0.75 s fell in the first step
 MIN_STEP_TIME_S = {GaitMode.STATIC: 2.0, GaitMode.QUASI_DYNAMIC: 1.5}
 # what makes a step short, per mode: double support below [0], single support below [1], or
@@ -159,8 +170,13 @@ def region_text(mode: GaitMode | str, region: GaitRegion = TAEMU_REGION) -> str:
                                   f"{region.hip_spacing_m:.3f} m apart)")
     if mode not in MIN_STEP_TIME_S:
         longest, widest = region.long_dynamic_step_m
+        fast = ""
+        if region.taemu:
+            length, single, width = FAST_DYNAMIC_STEP
+            fast = (f"; a fast step, step_length up to {length} m or single_support down to {single} s with "
+                    f"step_width <= {width} m, with {fast_controller_text()}")
         return (f"the {mode} gait walks{on} with {ranges}; step_length up to {longest} m when "
-                f"step_width <= {widest} m")
+                f"step_width <= {widest} m{fast}")
     r = region
     short = " or ".join(part for part in (_short_words(mode, region)) if part)
     lift_lo, lift_hi = (r.length(x) for x in SHORT_QD_LIFT_M)
@@ -196,6 +212,38 @@ def _long_dynamic_step(gait, hi: float) -> bool:
             and gait.step_width_m <= widest + _EPS)
 
 
+def is_fast_dynamic_step(gait) -> bool:
+    """Is ``gait`` a dynamic gait's fast step (:data:`FAST_DYNAMIC_STEP`, TaeMu only): longer than its long
+    steps or with a single support shorter than its range, within the fast step's bounds?"""
+    if gait.mode != GaitMode.DYNAMIC or not region_of(gait).taemu:
+        return False
+    length, single, width = FAST_DYNAMIC_STEP
+    shortest_single = RANGES[GaitMode.DYNAMIC]["single_support"][0]
+    faster = gait.step_length_m > LONG_DYNAMIC_STEP_M[0] + _EPS or gait.single_support_s < shortest_single - _EPS
+    return (faster and 0.0 <= gait.step_length_m <= length + _EPS and gait.single_support_s >= single - _EPS
+            and gait.step_width_m <= width + _EPS)
+
+
+def fast_controller_text() -> str:
+    """The controller values a fast dynamic step walks with, in words."""
+    return "[controller] " + ", ".join(f"{key} >= {value:g}{unit}" for key, _, value, unit in FAST_DYNAMIC_CONTROLLER)
+
+
+def check_fast_controller(gait, config, source: str | None = None) -> None:
+    """Raise a :class:`ConfigError` naming the key when ``gait`` is a fast dynamic step
+    (:func:`is_fast_dynamic_step`) and ``config`` (a ControllerConfig) lacks one of
+    :data:`FAST_DYNAMIC_CONTROLLER`'s values."""
+    if gait.steps == 0 or not is_fast_dynamic_step(gait):
+        return
+    for key, (block, name), least, unit in FAST_DYNAMIC_CONTROLLER:
+        value = getattr(getattr(config, block), name)
+        if value < least - _EPS:
+            raise ConfigError(f"{value!r}{unit} with a fast dynamic step (gait.step_length {gait.step_length_m!r} m, "
+                              f"gait.single_support {gait.single_support_s!r} s): a fast step walks with "
+                              f"{fast_controller_text()} (as the scenario dynamic-fast)",
+                              key=f"controller.{key}", source=source)
+
+
 def _fail(gait, what: str, key: str, other: str) -> None:
     raise ConfigError(f"{what}: in the {gait.mode} gait {other} "
                       f"(valid region: {region_text(gait.mode, region_of(gait))})", key=f"gait.{KEYS[key][0]}")
@@ -210,6 +258,8 @@ def check_gait_region(gait) -> None:
     for key, (lo, hi) in r.ranges(mode).items():
         value = getattr(gait, KEYS[key][0])
         if key == "step_length" and _long_dynamic_step(gait, hi):
+            continue
+        if key in ("step_length", "single_support") and is_fast_dynamic_step(gait):
             continue
         if not lo - _EPS <= value <= hi + _EPS:
             on = "" if r.taemu else f" on the robot {r.robot}"

@@ -10,8 +10,6 @@ joint readings, since numba's dispatch costs about 0.1 us per argument.
 
 from __future__ import annotations
 
-import numpy as np
-
 from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE
 from compliant_walk.controller.kernels.cubic import cubic_blend
 from compliant_walk.controller.kernels.filters import low_pass
@@ -20,7 +18,7 @@ from compliant_walk.controller.kernels.records import record_dtype
 from compliant_walk.controller.swing.joint_servo import N_JOINTS, SERVO, servo_torque
 from compliant_walk.controller.swing.retarget import SHIFT, add_shift
 from compliant_walk.controller.swing.swing_ik import sole_ik_in_g, sole_ik_in_g_yaw
-from compliant_walk.controller.swing.swing_momentum import LEG_CHAIN, momentum_rate
+from compliant_walk.controller.swing.swing_momentum import LEG_CHAIN, MAX_BODIES, momentum_rate
 from compliant_walk.controller.swing.swing_trajectory import SOLE_REFERENCE, swing_reference
 
 CORNERS_PER_FOOT = 4
@@ -66,8 +64,12 @@ SWING = record_dtype(
     # the swing leg's centroidal angular momentum rate (swing_momentum.py), from the planned joints
     ("momentum", "f8"),               # its scale (0: not computed, the rate stays 0)
     ("momentum_alpha", "f8"),         # the rate's low-pass gain per cycle (1: none)
-    ("momentum_rate", "f8", 3),       # k_dot of the swing leg about the CoM, in G, scaled [N m] (0 when not swinging)
     ("leg_q", "f8", (3, LEG_SIZE)),   # the leg's planned joints a period ahead, now and behind, its hip yaw first [rad]
+    ("momentum_coms", "f8", (3, MAX_BODIES, 3)),     # swing_momentum.momentum_rate's scratch
+    ("momentum_rots", "f8", (3, MAX_BODIES, 3, 3)),
+    ("momentum_frames", "f8", (MAX_BODIES, 3)),
+    ("trunk_com", "f8", 3),           # the CoM in the trunk frame [m] (scratch)
+    ("rate", "f8", 3),                # k_dot in the trunk frame [N m] (scratch)
 )
 # lift_off's ``scalars``, in order
 LIFT_OFF = ("yaw_start", "yaw_goal", "climb", "duration", "lift", "horizontal", "stance", "first_joint")
@@ -106,12 +108,12 @@ def planned_joints(elapsed_s, swing, scratch, servo, anchor, trunk_rot, trunk_ya
         ff[j] = acc + g.ref_damping[j] * b.qd_des[j]
 
 
-@kernel("void(swing, chain, state, f8)", writes=("swing",),
+@kernel("void(swing, chain, state, f8, f8[:])", writes=("swing", "out"),
         records={"swing": SWING, "chain": LEG_CHAIN, "state": KINEMATIC_STATE})
-def swing_momentum(swing, chain, state, ramp_in):
+def swing_momentum(swing, chain, state, ramp_in, out):
     """The swing leg's centroidal angular momentum rate (swing_momentum.momentum_rate) from the
     planned joints of :func:`planned_joints` (``q_plan``, called first) and the measured hip yaw,
-    into ``momentum_rate`` of ``swing`` (:data:`SWING`), in G, times ``momentum`` and the PD's
+    into ``out`` (3,) [N m], in G, times ``momentum`` of ``swing`` (:data:`SWING`) and the PD's
     lift-off ramp ``ramp_in`` (the leg follows its plan only as the PD comes in), low-passed by
     ``momentum_alpha`` (the servo follows the plan's acceleration with a lag, not at once)."""
     b, k = swing[0], state[0]
@@ -121,14 +123,13 @@ def swing_momentum(swing, chain, state, ramp_in):
         q[row, 0] = k.joint_pos[b.first_joint - 1]
         for j in range(N_JOINTS):
             q[row, 1 + j] = b.q_plan[row, j]
-    com = np.empty(3)
+    com, rate = b.trunk_com, b.rate
     for i in range(3):  # the CoM in the trunk frame
         com[i] = rot[0, i] * k.com[0] + rot[1, i] * k.com[1] + rot[2, i] * k.com[2]
-    rate = np.empty(3)
-    momentum_rate(chain, side, q, com, b.period, rate)
+    momentum_rate(chain, side, q, com, b.period, b.momentum_coms, b.momentum_rots, b.momentum_frames, rate)
     for i in range(3):
         new = ramp_in * b.momentum * (rot[i, 0] * rate[0] + rot[i, 1] * rate[1] + rot[i, 2] * rate[2])
-        b.momentum_rate[i] += b.momentum_alpha * (new - b.momentum_rate[i])
+        out[i] += b.momentum_alpha * (new - out[i])
 
 
 @kernel("void(f8, swing, shift, state, sole)", writes=("swing", "sole"),
@@ -199,10 +200,11 @@ def servo_cycle(elapsed_s, swing, servo, state, tau):
     b.has_prev = 1
 
 
-@kernel("void(f8, swing, shift, sole, servo, state, f8[:], sole, chain)", writes=("swing", "sole", "tau", "scratch"),
+@kernel("void(f8, swing, shift, sole, servo, state, f8[:], sole, chain, f8[:])",
+        writes=("swing", "sole", "tau", "scratch", "moment"),
         records={"swing": SWING, "shift": SHIFT, "sole": SOLE_REFERENCE, "servo": SERVO, "state": KINEMATIC_STATE,
                  "chain": LEG_CHAIN})
-def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch, chain):
+def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch, chain, moment):
     """The swing PD (``pd``) [N m], added to ``tau`` (12,) at ``first_joint``, ``elapsed_s`` [s]
     after lift-off. ``swing``: SwingLeg's record (:data:`SWING`), ``shift``: its retarget's
     (retarget.SHIFT), ``servo``: the servo's gains
@@ -220,7 +222,7 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch, chain
     params/loop_design.py) the planned motion's torque (:func:`planned_joints`, into the record
     ``scratch``) joins the PD, and the stance hip gets the swing hip's torque back through the
     servo's ``reaction`` map. With ``momentum`` set, the swing leg's centroidal angular momentum
-    rate of the planned motion goes into ``momentum_rate`` (:func:`swing_momentum`; ``chain`` both
+    rate of the planned motion goes into ``moment`` (3,) [N m] (:func:`swing_momentum`; ``chain`` both
     legs' swing_momentum.LEG_CHAIN)."""
     b, k, g = swing[0], state[0], servo[0]
     stance, first_joint, has_prev = b.stance, b.first_joint, b.has_prev != 0
@@ -246,7 +248,7 @@ def swing_cycle(elapsed_s, swing, shift, sole, servo, state, tau, scratch, chain
     if b.momentum != 0.0:
         if g.feedforward == 0:
             planned_joints(elapsed_s, swing, scratch, servo, anchor, trunk_rot, k.trunk_rpy[2])
-        swing_momentum(swing, chain, state, ramp_in)
+        swing_momentum(swing, chain, state, ramp_in, moment)
     for j in range(N_JOINTS):
         tau[first_joint + j] += pd[j]
     if drive_yaw:  # the hip yaw's PD, scaled as the hip's (servo_torque)

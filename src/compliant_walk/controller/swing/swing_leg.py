@@ -102,13 +102,23 @@ class SwingLeg:
         self._chain = new_chain(model, robot) if scale > 0.0 else new_record(LEG_CHAIN)
         b.momentum = scale
         b.momentum_alpha = alpha_of(cfg.dcm.swing_momentum_filter_s, control_period_s)
-        self.momentum_rate = b.momentum_rate  # (3,) a view: the swing leg's k_dot in G [N m], 0 when not swinging
+        # the swing leg's k_dot in G [N m], 0 when not swinging: where the swing cycle writes it (the dynamic gait
+        # hands the DCM law's field, dcm_regulator.DCM_LAW's ``moment``, with use_momentum_buffer)
+        self.momentum_rate = np.zeros(3)
         b.yaw_kp, b.yaw_kd = cfg.swing.yaw_kp_nm_rad, cfg.swing.yaw_kd_nms_rad
         b.climb = self._climb_m
         self._legs = [slice(names.LEG * side + 1, names.LEG * side + names.LEG) for side in Foot]  # active joints of a leg
         self._first_joint = [names.LEG * int(side) + 1 for side in Foot]  # a leg's first active joint (the hip roll)
         self._leg_dofs = [np.ascontiguousarray(dof_adr[leg], dtype=np.int64) for leg in self._legs]
         self.detector = TouchdownDetector(cfg, control_period_s, self._legs, self._leg_dofs)
+
+    def use_momentum_buffer(self, buffer: np.ndarray) -> None:
+        """Write the swing leg's centroidal angular momentum rate into ``buffer`` (3,) [N m] from now
+        (zeroed now, at each lift-off and touchdown)."""
+        if buffer.shape != (3,) or buffer.dtype != np.float64:
+            raise ValueError(f"the momentum buffer must be a float64 array of shape (3,), got {buffer.dtype} {buffer.shape}")
+        buffer[:] = 0.0
+        self.momentum_rate = buffer
 
     @property
     def force_estimate(self) -> np.ndarray:
@@ -284,7 +294,8 @@ class SwingLeg:
             self._swing_steps(tau, t, state, reading, leg)
             return
         sc.swing_cycle.unchecked(t - self.trajectory.t0_s, self._record, self._shift, self._reference,
-                                 self._servo_record(), state.record, tau, self._scratch, self._chain)  # (2a)-(2c)
+                                 self._servo_record(), state.record, tau, self._scratch, self._chain,
+                                 self.momentum_rate)  # (2a)-(2c)
 
     def _servo_record(self) -> np.recarray:
         """The servo's record this cycle's PD uses: its own, or while reaching down the copy with

@@ -101,112 +101,104 @@ def _matrix(quat: np.ndarray) -> np.ndarray:
     return m.reshape(3, 3)
 
 
-@kernel("void(chain, i8, f8[:], f8[:, :], f8[:, :, :])", writes=("com", "rot"), records={"chain": LEG_CHAIN})
-def leg_pose(chain, side, q, com, rot):
+@kernel("void(chain, i8, f8[:], f8[:, :], f8[:, :, :], f8[:, :])", writes=("com", "rot", "origin"),
+        records={"chain": LEG_CHAIN})
+def leg_pose(chain, side, q, com, rot, origin):
     """Forward kinematics of leg ``side``'s chain (:data:`LEG_CHAIN`) at the leg's joints ``q``
     (names.LEG, its hip yaw first) [rad], the trunk's frame fixed: each body's CoM into ``com``
-    (MAX_BODIES, 3) [m] and its orientation into ``rot`` (MAX_BODIES, 3, 3), in the trunk frame."""
+    (MAX_BODIES, 3) [m] and its orientation into ``rot`` (MAX_BODIES, 3, 3), in the trunk frame;
+    ``origin`` (MAX_BODIES, 3) receives the bodies' frames [m] (scratch: no allocation here)."""
     ch = chain[0]
-    origin = np.empty((MAX_BODIES, 3))
-    parent_rot = np.empty((3, 3))
-    parent_pos = np.empty(3)
-    hinge = np.empty((3, 3))
-    moved = np.empty(3)
     for s in range(ch.n[side]):
         p = ch.parent[side, s]
-        for i in range(3):
-            parent_pos[i] = 0.0 if p < 0 else origin[p, i]
-            for k in range(3):
-                parent_rot[i, k] = (1.0 if i == k else 0.0) if p < 0 else rot[p, i, k]
-        body_rot = ch.rot[side, s]
-        for i in range(3):  # x = x_parent + R_parent pos, R = R_parent R_body
-            origin[s, i] = parent_pos[i]
-            for k in range(3):
-                origin[s, i] += parent_rot[i, k] * ch.pos[side, s, k]
-                rot[s, i, k] = parent_rot[i, 0] * body_rot[0, k] + parent_rot[i, 1] * body_rot[1, k] \
-                    + parent_rot[i, 2] * body_rot[2, k]
-        j = ch.joint[side, s]
-        if j >= 0:  # the hinge turns the body about its anchor a: x += R (a - H a), R = R H (mj_kinematics)
-            c, si = np.cos(q[j]), np.sin(q[j])
-            u, a = ch.axis[side, s], ch.anchor[side, s]
-            for i in range(3):
+        body, pos = ch.rot[side, s], ch.pos[side, s]
+        for i in range(3):  # x = x_parent + R_parent pos, R = R_parent R_body (the trunk's: identity)
+            if p < 0:
+                origin[s, i] = pos[i]
                 for k in range(3):
-                    hinge[i, k] = (c if i == k else 0.0) + (1.0 - c) * u[i] * u[k]
-            hinge[0, 1] -= si * u[2]
-            hinge[0, 2] += si * u[1]
-            hinge[1, 0] += si * u[2]
-            hinge[1, 2] -= si * u[0]
-            hinge[2, 0] -= si * u[1]
-            hinge[2, 1] += si * u[0]
-            for i in range(3):
-                moved[i] = a[i] - (hinge[i, 0] * a[0] + hinge[i, 1] * a[1] + hinge[i, 2] * a[2])
-            for i in range(3):
-                origin[s, i] += rot[s, i, 0] * moved[0] + rot[s, i, 1] * moved[1] + rot[s, i, 2] * moved[2]
+                    rot[s, i, k] = body[i, k]
+            else:
+                origin[s, i] = origin[p, i] + rot[p, i, 0] * pos[0] + rot[p, i, 1] * pos[1] + rot[p, i, 2] * pos[2]
+                for k in range(3):
+                    rot[s, i, k] = rot[p, i, 0] * body[0, k] + rot[p, i, 1] * body[1, k] + rot[p, i, 2] * body[2, k]
+        j = ch.joint[side, s]
+        if j >= 0:  # the hinge H turns the body about its anchor a: x += R (a - H a), R = R H (mj_kinematics)
+            c, si = np.cos(q[j]), np.sin(q[j])
+            u0, u1, u2 = ch.axis[side, s, 0], ch.axis[side, s, 1], ch.axis[side, s, 2]
+            a0, a1, a2 = ch.anchor[side, s, 0], ch.anchor[side, s, 1], ch.anchor[side, s, 2]
+            v = 1.0 - c
+            h00, h01, h02 = c + v * u0 * u0, v * u0 * u1 - si * u2, v * u0 * u2 + si * u1
+            h10, h11, h12 = v * u1 * u0 + si * u2, c + v * u1 * u1, v * u1 * u2 - si * u0
+            h20, h21, h22 = v * u2 * u0 - si * u1, v * u2 * u1 + si * u0, c + v * u2 * u2
+            m0 = a0 - (h00 * a0 + h01 * a1 + h02 * a2)
+            m1 = a1 - (h10 * a0 + h11 * a1 + h12 * a2)
+            m2 = a2 - (h20 * a0 + h21 * a1 + h22 * a2)
             for i in range(3):
                 r0, r1, r2 = rot[s, i, 0], rot[s, i, 1], rot[s, i, 2]
-                for k in range(3):
-                    rot[s, i, k] = r0 * hinge[0, k] + r1 * hinge[1, k] + r2 * hinge[2, k]
+                origin[s, i] += r0 * m0 + r1 * m1 + r2 * m2
+                rot[s, i, 0] = r0 * h00 + r1 * h10 + r2 * h20
+                rot[s, i, 1] = r0 * h01 + r1 * h11 + r2 * h21
+                rot[s, i, 2] = r0 * h02 + r1 * h12 + r2 * h22
         ipos = ch.ipos[side, s]
         for i in range(3):
             com[s, i] = origin[s, i] + rot[s, i, 0] * ipos[0] + rot[s, i, 1] * ipos[1] + rot[s, i, 2] * ipos[2]
 
 
-@kernel("void(f8[:, :], f8[:, :], f8, f8[:])", writes=("w",))
-def _rate(later, earlier, h, w):
-    """The angular rate [rad/s] that turns ``earlier`` into ``later`` in ``h`` [s] (frame of the
-    rotations), from the skew part of later earlier^T (small angles)."""
-    d = np.empty((3, 3))
-    for i in range(3):
-        for k in range(3):
-            d[i, k] = later[i, 0] * earlier[k, 0] + later[i, 1] * earlier[k, 1] + later[i, 2] * earlier[k, 2]
-    w[0] = 0.5 * (d[2, 1] - d[1, 2]) / h
-    w[1] = 0.5 * (d[0, 2] - d[2, 0]) / h
-    w[2] = 0.5 * (d[1, 0] - d[0, 1]) / h
+@kernel("UniTuple(f8, 3)(f8[:, :], f8[:, :], f8)")
+def _rate(later, earlier, h):
+    """The angular rate [rad/s] that turns ``earlier`` into ``later`` in ``h`` [s] (in the frame of
+    the rotations), from the skew part of later earlier^T (small angles)."""
+    d21 = later[2, 0] * earlier[1, 0] + later[2, 1] * earlier[1, 1] + later[2, 2] * earlier[1, 2]
+    d12 = later[1, 0] * earlier[2, 0] + later[1, 1] * earlier[2, 1] + later[1, 2] * earlier[2, 2]
+    d02 = later[0, 0] * earlier[2, 0] + later[0, 1] * earlier[2, 1] + later[0, 2] * earlier[2, 2]
+    d20 = later[2, 0] * earlier[0, 0] + later[2, 1] * earlier[0, 1] + later[2, 2] * earlier[0, 2]
+    d10 = later[1, 0] * earlier[0, 0] + later[1, 1] * earlier[0, 1] + later[1, 2] * earlier[0, 2]
+    d01 = later[0, 0] * earlier[1, 0] + later[0, 1] * earlier[1, 1] + later[0, 2] * earlier[1, 2]
+    return 0.5 * (d21 - d12) / h, 0.5 * (d02 - d20) / h, 0.5 * (d10 - d01) / h
 
 
-@kernel("void(f8[:, :], f8[:, :], f8[:], f8[:])", writes=("out",))
-def _world_inertia_times(rot, inertia, v, out):
-    """R I R^T v into ``out``."""
-    local = np.empty(3)
-    for k in range(3):
-        local[k] = rot[0, k] * v[0] + rot[1, k] * v[1] + rot[2, k] * v[2]
-    turned = np.empty(3)
-    for i in range(3):
-        turned[i] = inertia[i, 0] * local[0] + inertia[i, 1] * local[1] + inertia[i, 2] * local[2]
-    for i in range(3):
-        out[i] = rot[i, 0] * turned[0] + rot[i, 1] * turned[1] + rot[i, 2] * turned[2]
+@kernel("UniTuple(f8, 3)(f8[:, :], f8[:, :], f8, f8, f8)")
+def _turned_inertia_times(rot, inertia, v0, v1, v2):
+    """R I R^T v: a body's inertia ``inertia`` (in its frame) turned by ``rot``, times v."""
+    l0 = rot[0, 0] * v0 + rot[1, 0] * v1 + rot[2, 0] * v2
+    l1 = rot[0, 1] * v0 + rot[1, 1] * v1 + rot[2, 1] * v2
+    l2 = rot[0, 2] * v0 + rot[1, 2] * v1 + rot[2, 2] * v2
+    t0 = inertia[0, 0] * l0 + inertia[0, 1] * l1 + inertia[0, 2] * l2
+    t1 = inertia[1, 0] * l0 + inertia[1, 1] * l1 + inertia[1, 2] * l2
+    t2 = inertia[2, 0] * l0 + inertia[2, 1] * l1 + inertia[2, 2] * l2
+    return (rot[0, 0] * t0 + rot[0, 1] * t1 + rot[0, 2] * t2, rot[1, 0] * t0 + rot[1, 1] * t1 + rot[1, 2] * t2,
+            rot[2, 0] * t0 + rot[2, 1] * t1 + rot[2, 2] * t2)
 
 
-@kernel("void(chain, i8, f8[:, :], f8[:], f8, f8[:])", writes=("out",), records={"chain": LEG_CHAIN})
-def momentum_rate(chain, side, q_rows, com, period_s, out):
+@kernel("void(chain, i8, f8[:, :], f8[:], f8, f8[:, :, :], f8[:, :, :, :], f8[:, :], f8[:])",
+        writes=("coms", "rots", "origin", "out"), records={"chain": LEG_CHAIN})
+def momentum_rate(chain, side, q_rows, com, period_s, coms, rots, origin, out):
     """Leg ``side``'s centroidal angular momentum rate k_dot [N m] into ``out`` (3,), in the trunk
     frame, the trunk held: ``q_rows`` (3, names.LEG) the leg's joints a period ``period_s`` [s] ahead,
-    now and a period behind [rad]; ``com`` (3,) the robot's CoM in the trunk frame [m] (module doc)."""
+    now and a period behind [rad]; ``com`` (3,) the robot's CoM in the trunk frame [m] (module doc).
+    Scratch (no allocation here): ``coms`` (3, MAX_BODIES, 3) and ``rots`` (3, MAX_BODIES, 3, 3), the
+    bodies' CoMs and orientations at each row, ``origin`` (MAX_BODIES, 3) their frames."""
     ch = chain[0]
     n, h = ch.n[side], period_s
-    coms = np.empty((3, MAX_BODIES, 3))
-    rots = np.empty((3, MAX_BODIES, 3, 3))
     for row in range(3):
-        leg_pose(chain, side, q_rows[row], coms[row], rots[row])
-    for i in range(3):
-        out[i] = 0.0
-    w_ahead, w_behind, w, alpha, iw, ia = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+        leg_pose(chain, side, q_rows[row], coms[row], rots[row], origin)
+    k0, k1, k2 = 0.0, 0.0, 0.0
     for s in range(n):
-        m = ch.mass[side, s]
-        r, a = np.empty(3), np.empty(3)
-        for i in range(3):
-            r[i] = coms[1, s, i] - com[i]
-            a[i] = m * (coms[0, s, i] - 2.0 * coms[1, s, i] + coms[2, s, i]) / (h * h)
-        out[0] += r[1] * a[2] - r[2] * a[1]
-        out[1] += r[2] * a[0] - r[0] * a[2]
-        out[2] += r[0] * a[1] - r[1] * a[0]
-        _rate(rots[0, s], rots[1, s], h, w_ahead)  # the angular rate over each half step, in the trunk frame
-        _rate(rots[1, s], rots[2, s], h, w_behind)
-        for i in range(3):
-            w[i] = 0.5 * (w_ahead[i] + w_behind[i])
-            alpha[i] = (w_ahead[i] - w_behind[i]) / h
-        _world_inertia_times(rots[1, s], ch.inertia[side, s], w, iw)  # I w and I alpha, I = R I_body R^T
-        _world_inertia_times(rots[1, s], ch.inertia[side, s], alpha, ia)
-        out[0] += ia[0] + w[1] * iw[2] - w[2] * iw[1]
-        out[1] += ia[1] + w[2] * iw[0] - w[0] * iw[2]
-        out[2] += ia[2] + w[0] * iw[1] - w[1] * iw[0]
+        m = ch.mass[side, s] / (h * h)
+        r0, r1, r2 = coms[1, s, 0] - com[0], coms[1, s, 1] - com[1], coms[1, s, 2] - com[2]
+        a0 = m * (coms[0, s, 0] - 2.0 * coms[1, s, 0] + coms[2, s, 0])
+        a1 = m * (coms[0, s, 1] - 2.0 * coms[1, s, 1] + coms[2, s, 1])
+        a2 = m * (coms[0, s, 2] - 2.0 * coms[1, s, 2] + coms[2, s, 2])
+        k0 += r1 * a2 - r2 * a1
+        k1 += r2 * a0 - r0 * a2
+        k2 += r0 * a1 - r1 * a0
+        p0, p1, p2 = _rate(rots[0, s], rots[1, s], h)  # the angular rate over each half step
+        q0, q1, q2 = _rate(rots[1, s], rots[2, s], h)
+        w0, w1, w2 = 0.5 * (p0 + q0), 0.5 * (p1 + q1), 0.5 * (p2 + q2)
+        inertia = ch.inertia[side, s]
+        i0, i1, i2 = _turned_inertia_times(rots[1, s], inertia, w0, w1, w2)  # I w and I alpha
+        j0, j1, j2 = _turned_inertia_times(rots[1, s], inertia, (p0 - q0) / h, (p1 - q1) / h, (p2 - q2) / h)
+        k0 += j0 + w1 * i2 - w2 * i1
+        k1 += j1 + w2 * i0 - w0 * i2
+        k2 += j2 + w0 * i1 - w1 * i0
+    out[0], out[1], out[2] = k0, k1, k2
