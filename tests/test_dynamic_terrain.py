@@ -44,12 +44,12 @@ def test_the_dynamic_walk_up_a_blind_3_cm_step_ends_standing_on_the_platform():
     assert abs(com[-1, 2] - com[0, 2] - platform) <= COM_RISE_TOL_M
 
 
-def test_the_dynamic_walk_down_a_blind_5_cm_step_with_0_3_m_steps_ends_standing_on_the_lower_floor():
+def test_the_dynamic_walk_down_a_blind_5_cm_step_with_its_own_0_4_m_steps_ends_standing_on_the_lower_floor():
     """``step-down-dynamic``: every sole corner at the lower floor's -5 cm within 3 mm, 5 cm
     beyond the edge, loaded (>= 20 N); the true CoM down by 5 cm within 1 cm."""
     scenario = load_scenario("step-down-dynamic")
     step = scenario.terrain.step
-    assert scenario.gait.mode == "dynamic" and step.height == -0.05 and scenario.gait.step_length_m == 0.3
+    assert scenario.gait.mode == "dynamic" and step.height == -0.05 and scenario.gait.step_length_m == 0.4
     result = simulate(scenario)
     assert result.error is None and not result.fell, result.fall_time
     assert result.steps_completed == scenario.gait.steps
