@@ -11,13 +11,23 @@ Tolerances:
 
 from __future__ import annotations
 
+import dataclasses
+
 import mujoco
 import numpy as np
 import pytest
 
+from compliant_walk.controller.controller import CompliantWalkController
+from compliant_walk.controller.dcm.dcm_regulator import CLIP_MARGIN_M, clip_to_support, dcm_force
 from compliant_walk.controller.swing.swing_momentum import MAX_BODIES, leg_pose, momentum_rate, new_chain
+from compliant_walk.errors import ConfigError
 from compliant_walk.robot import load_robot_model, names
+from compliant_walk.robot.adapter import robot_names
+from compliant_walk.robot.description import load_robot
 from compliant_walk.robot.robot_names import TAEMU_NAMES
+from compliant_walk.scenarios import load_scenario
+from compliant_walk.sim.closed_loop import simulate
+from robot_data import has_robot_data
 
 FK_TOL = 1e-12
 RATE_REL_TOL = 1e-4
@@ -91,3 +101,86 @@ def test_momentum_rate_is_the_time_derivative_of_mujocos_angular_momentum(side):
     expected = (ahead - behind) / (2.0 * FD_S)
     assert np.linalg.norm(expected) > 5.0  # N m: a motion that asks for a moment
     assert np.linalg.norm(rate - expected) < RATE_REL_TOL * np.linalg.norm(expected), (rate, expected)
+
+
+needs_robot_data = pytest.mark.skipif(not has_robot_data(), reason="needs example-robot-data (extra 'robots')")
+
+
+@needs_robot_data
+def test_talos_legs_chain_matches_mujoco_and_its_dynamic_walk_takes_the_swing_momentum():
+    """Any biped's chain comes from its model: TALOS's leg placed as mj_kinematics does (1e-12), and
+    its dynamic walk with the swing momentum on walks its 20 steps (measured: ends 0.2 deg off its
+    heading, 6.9 deg without)."""
+    desc = load_robot("talos")
+    model = load_robot_model(desc)
+    names_ = robot_names(desc)
+    data = mujoco.MjData(model)
+    chain = new_chain(model, names_)
+    joints = names_.joints[:names.LEG]
+    adr = np.array([model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in joints])
+    q = np.array([0.1, 0.05, -0.5, 0.9, -0.4, -0.05])
+    data.qpos[:] = model.qpos0
+    data.qpos[adr] = q
+    mujoco.mj_kinematics(model, data)
+    com, rot = np.zeros((MAX_BODIES, 3)), np.zeros((MAX_BODIES, 3, 3))
+    leg_pose(chain, 0, q, com, rot, np.zeros((MAX_BODIES, 3)))
+    root = int(model.jnt_bodyid[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joints[0])])
+    trunk_pos, trunk_rot = data.xpos[model.body_parentid[root]], data.xmat[model.body_parentid[root]].reshape(3, 3)
+    assert int(chain[0].n[0]) == 6
+    for slot, body in enumerate(range(root, root + 6)):  # a subtree's bodies are consecutive (depth first)
+        assert np.abs(trunk_rot @ com[slot] + trunk_pos - data.xipos[body]).max() < FK_TOL
+    scenario = load_scenario("talos-dynamic")
+    scenario = dataclasses.replace(scenario, controller=scenario.controller.with_flat(dcm_swing_momentum=1.0))
+    result = simulate(scenario)
+    assert result.error is None and not result.fell and result.steps_completed == scenario.gait.steps
+
+
+@needs_robot_data
+def test_the_swing_momentum_on_a_leg_the_differential_ik_solves_is_a_config_error():
+    scenario = load_scenario("g1-dynamic")
+    with pytest.raises(ConfigError, match="controller.dcm_swing_momentum.*differential IK"):
+        CompliantWalkController(scenario.gait, scenario.controller.with_flat(dcm_swing_momentum=1.0),
+                                model=load_robot_model(scenario.robot), robot=robot_names(scenario.robot),
+                                warm_up=False)
+
+
+SHIFT_TOL_M = 1e-9  # the law's arithmetic, compared with itself
+
+
+def test_the_dcm_law_hands_the_distribution_a_cop_shifted_by_the_swing_moment_and_keeps_its_force():
+    """Mid-swing in `dynamic-fast`, the law's cycle repeated on copies of its record with the swing
+    moment and without: f_P is the same, and the CoP moves by (-k_dot_y, k_dot_x) / f_z (the moment
+    balance about the CoM; docs/design.md, "A fast dynamic gait") where that point is inside the sole."""
+    checked = []
+
+    def hook(controller):
+        def observe(reading, tau):
+            dcm = controller.dcm
+            law = dcm.regulator.law
+            moment = np.array(law[0].moment)
+            if checked or controller.sequencer.phase.kind == 0 or np.linalg.norm(moment) < 20.0:
+                return
+            state = controller.estimator.state
+            supporting = controller.sequencer.phase.stance == np.arange(8) // 4
+            outputs = []
+            for k_dot in (moment, np.zeros(3)):
+                copy = law.copy()
+                copy[0].moment = k_dot
+                dcm_force(copy, controller.model_error.record.copy(), dcm.reference, state.record,
+                          dcm.regulator.corner_loads, supporting)
+                outputs.append((np.array(copy[0].f_p), np.array(copy[0].cop), np.array(copy[0].shift)))
+            (f_with, cop_with, shift), (f_without, cop_without, none) = outputs
+            com = state.record[0].com
+            for cop in (cop_with, cop_without):  # at the clip a CoP is not free to move: another cycle
+                x, y = clip_to_support(com[0] + cop[0], com[1] + cop[1], state.corners, supporting, CLIP_MARGIN_M + 1e-3)
+                if np.hypot(x - com[0] - cop[0], y - com[1] - cop[1]) > 1e-12:
+                    return
+            assert np.abs(f_with - f_without).max() < 1e-9
+            assert np.abs(none).max() == 0.0
+            assert shift == pytest.approx([-moment[1] / f_with[2], moment[0] / f_with[2]], abs=SHIFT_TOL_M)
+            assert cop_with[:2] - cop_without[:2] == pytest.approx(shift, abs=SHIFT_TOL_M)
+            checked.append(np.linalg.norm(shift))
+        controller.add_observer(observe)
+
+    simulate(load_scenario("dynamic-fast").with_steps(2), on_controller=hook)
+    assert checked and checked[0] > 0.02  # m: a shift worth the name

@@ -29,6 +29,7 @@ from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.controller.swing.swing_momentum import LEG_CHAIN, new_chain
 from compliant_walk.controller.swing.swing_trajectory import CLIMB_MIN_RISE_M, SwingTrajectory, new_sole_reference
 from compliant_walk.controller.swing.touchdown_detector import TouchdownDetector
+from compliant_walk.errors import ConfigError
 from compliant_walk.robot import names
 from compliant_walk.robot.robot_names import TAEMU_NAMES, RobotNames
 
@@ -96,9 +97,12 @@ class SwingLeg:
             raise ValueError("driving the hip yaw needs the closed-form IK with the hip yaw axis through the hip point")
         self.drive_yaw = drive_yaw
         b.drive_yaw = 1 if drive_yaw else 0
-        # the swing leg's centroidal angular momentum rate for the DCM law (swing_momentum.py): the closed-form
-        # IK's planned joints only (a leg the differential IK solves leaves it 0)
-        scale = cfg.dcm.swing_momentum if all(self._closed_form) else 0.0
+        # the swing leg's centroidal angular momentum rate for the DCM law (swing_momentum.py), from the
+        # closed-form IK's planned joints (a leg the differential IK solves has none)
+        scale = cfg.dcm.swing_momentum
+        if scale > 0.0 and not all(self._closed_form):
+            raise ConfigError(f"{scale!r}: the swing momentum needs the closed-form swing IK's planned joints, and "
+                              f"this robot's legs take the differential IK; valid here: 0", key="controller.dcm_swing_momentum")
         self._chain = new_chain(model, robot) if scale > 0.0 else new_record(LEG_CHAIN)
         b.momentum = scale
         b.momentum_alpha = alpha_of(cfg.dcm.swing_momentum_filter_s, control_period_s)
