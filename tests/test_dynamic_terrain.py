@@ -1,9 +1,9 @@
-"""The dynamic gait on terrain, blind: ``step-up-dynamic`` (3 cm), ``step-down-dynamic`` (5 cm), ``rocker-across-dynamic``.
+"""The dynamic gait on terrain, blind: ``step-up-dynamic`` (5 cm), ``step-down-dynamic`` (5 cm), ``rocker-across-dynamic``.
 
 What is asserted is what was measured to work (README, docs/design.md "Dynamic gait on
 terrain"): the step-up walk ends standing on the platform, judged by true heights (every
-sole corner at the platform's 3 cm within 3 mm, 5 cm beyond the edge, loaded; the true CoM
-risen by 3 cm within 1 cm); the rocker-board walk (0.25 m steps) does not fall, tips the
+sole corner at the platform's 5 cm within 3 mm, 5 cm beyond the edge, loaded; the true CoM
+risen by 5 cm within 1 cm); the rocker-board walk (0.25 m steps) does not fall, tips the
 board limit to limit and ends on the floor beyond it, its true CoM 3.33 m forward (2 cm).
 With the gait's own 0.4 m steps the board walk falls at every position measured; that
 run is asserted to end with a result, the fall and its feet on the board. The swing's
@@ -29,9 +29,10 @@ CORNER_LOAD_MIN_N = 20.0
 COM_RISE_TOL_M = 0.01
 
 
-def test_the_dynamic_walk_up_a_blind_3_cm_step_ends_standing_on_the_platform():
+def test_the_dynamic_walk_up_a_blind_5_cm_step_with_its_own_0_4_m_steps_ends_standing_on_the_platform():
     scenario = load_scenario("step-up-dynamic")
-    assert scenario.gait.mode == "dynamic" and scenario.terrain.step.height == 0.03
+    assert scenario.gait.mode == "dynamic" and scenario.terrain.step.height == 0.05
+    assert scenario.gait.step_length_m == 0.4
     result = simulate(scenario)
     assert result.error is None and not result.fell, result.fall_time
     assert result.steps_completed == scenario.gait.steps

@@ -17,8 +17,11 @@ def _step_up(hold_before_leaving: bool):
     scenario = load_scenario("step-up-dynamic")
     terrain = dataclasses.replace(scenario.terrain, step=dataclasses.replace(scenario.terrain.step, height=0.05,
                                                                             position=1.85))
-    return dataclasses.replace(scenario.with_steps(8), terrain=terrain,
-                               controller=scenario.controller.with_flat(dcm_hold_before_leaving=hold_before_leaving))
+    eight = scenario.with_steps(8)
+    gait = dataclasses.replace(eight.gait, single_support_s=0.6)  # as when found: the mode's, no swing momentum
+    return dataclasses.replace(eight, terrain=terrain, gait=gait,
+                               controller=scenario.controller.with_flat(dcm_hold_before_leaving=hold_before_leaving,
+                                                                        dcm_swing_momentum=0.0))
 
 
 def test_it_is_on_by_default():
