@@ -45,6 +45,17 @@ def test_the_dynamic_walk_up_a_blind_5_cm_step_with_its_own_0_4_m_steps_ends_sta
     assert abs(com[-1, 2] - com[0, 2] - platform) <= COM_RISE_TOL_M
 
 
+@pytest.mark.slow
+def test_a_10_percent_heavier_robot_walks_up_the_5_cm_step_with_the_0_7_s_single_support():
+    """Mass x 1.1 with 0.003 rad of joint noise: with the mode's 0.6 s single support it fell at every
+    edge between the footholds (README, docs/design.md "A fast dynamic gait")."""
+    scenario = load_scenario("step-up-dynamic")
+    scenario = dataclasses.replace(scenario, plant=dataclasses.replace(scenario.plant, mass_scale=1.1, joint_noise=0.003),
+                                   sim=dataclasses.replace(scenario.sim, seed=4))
+    result = simulate(scenario)
+    assert result.error is None and not result.fell and result.steps_completed == scenario.gait.steps, result.fall_time
+
+
 def test_the_dynamic_walk_down_a_blind_5_cm_step_with_its_own_0_4_m_steps_ends_standing_on_the_lower_floor():
     """``step-down-dynamic``: every sole corner at the lower floor's -5 cm within 3 mm, 5 cm
     beyond the edge, loaded (>= 20 N); the true CoM down by 5 cm within 1 cm."""
