@@ -12,7 +12,7 @@ import numpy as np
 from compliant_walk.errors import ModelError
 from compliant_walk.robot import names
 
-__all__ = ["names", "robot_xml_path", "load_robot_model", "require_id", "as_slice"]
+__all__ = ["names", "robot_xml_path", "load_robot_model", "require_id", "as_slice", "subtree_bodies"]
 
 
 
@@ -55,3 +55,15 @@ def as_slice(index: np.ndarray) -> slice | np.ndarray:
     and increasing (assigning through a slice is faster), else unchanged."""
     start = int(index[0])
     return slice(start, start + len(index)) if np.array_equal(index, np.arange(start, start + len(index))) else index
+
+
+def subtree_bodies(model: mujoco.MjModel, root: int) -> list[int]:
+    """The ids of ``root`` and every body below it, in id order (parents before children)."""
+    out = []
+    for b in range(model.nbody):
+        a = b
+        while a > 0 and a != root:
+            a = int(model.body_parentid[a])
+        if a == root:
+            out.append(b)
+    return out

@@ -10,7 +10,7 @@ from functools import lru_cache
 import mujoco
 import numpy as np
 
-from compliant_walk.robot import load_robot_model
+from compliant_walk.robot import load_robot_model, subtree_bodies
 from compliant_walk.robot.adapter import robot_names
 from compliant_walk.robot.description import TAEMU, RobotDescription
 
@@ -47,12 +47,7 @@ def robot_size(desc: RobotDescription) -> RobotSize:
     hips = [data.xanchor[model.joint(names.leg_joints[s][2]).id] for s in ("left", "right")]
     hip_body = int(model.jnt_bodyid[model.joint(names.leg_joints["left"][0]).id])
     inertia = 0.0
-    for b in range(model.nbody):
-        parent = b
-        while parent > 0 and parent != hip_body:
-            parent = int(model.body_parentid[parent])
-        if parent != hip_body:
-            continue
+    for b in subtree_bodies(model, hip_body):
         d = data.xipos[b] - hips[0]
         rot = data.ximat[b].reshape(3, 3)
         inertia += float(model.body_mass[b] * (d[0] ** 2 + d[2] ** 2) + (rot @ np.diag(model.body_inertia[b]) @ rot.T)[1, 1])

@@ -26,7 +26,8 @@ import numpy as np
 
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.records import new_record, record_dtype
-from compliant_walk.robot import names, require_id
+from compliant_walk.robot import names, require_id, subtree_bodies
+from compliant_walk.robot.frames import mat_of_quat
 from compliant_walk.robot.robot_names import RobotNames
 
 MAX_BODIES = 8  # bodies of one leg's chain, its hip's first (TaeMu: 6)
@@ -59,7 +60,7 @@ def new_chain(model: mujoco.MjModel, robot: RobotNames) -> np.recarray:
         joints = [require_id(model, mujoco.mjtObj.mjOBJ_JOINT, j)
                   for j in robot.joints[names.LEG * side:names.LEG * side + names.LEG]]
         root = int(model.jnt_bodyid[joints[0]])
-        bodies = [b for b in range(model.nbody) if _under(model, b, root)]
+        bodies = subtree_bodies(model, root)
         if len(bodies) > MAX_BODIES:
             raise ValueError(f"the {names.SIDES[side]} leg has {len(bodies)} bodies; the swing momentum takes at "
                              f"most {MAX_BODIES}")
@@ -69,7 +70,7 @@ def new_chain(model: mujoco.MjModel, robot: RobotNames) -> np.recarray:
         for slot, b in enumerate(bodies):
             parent = int(model.body_parentid[b])
             c.parent[side, slot] = bodies.index(parent) if parent in bodies else -1
-            c.pos[side, slot], c.rot[side, slot] = model.body_pos[b], _matrix(model.body_quat[b])
+            c.pos[side, slot], c.rot[side, slot] = model.body_pos[b], mat_of_quat(model.body_quat[b])
             n, first = int(model.body_jntnum[b]), int(model.body_jntadr[b])
             name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b)
             if n > 1 or (n == 1 and model.jnt_type[first] != mujoco.mjtJoint.mjJNT_HINGE):
@@ -81,24 +82,10 @@ def new_chain(model: mujoco.MjModel, robot: RobotNames) -> np.recarray:
                 c.joint[side, slot] = joints.index(first)
                 c.anchor[side, slot], c.axis[side, slot] = model.jnt_pos[first], model.jnt_axis[first]
             c.mass[side, slot], c.ipos[side, slot] = model.body_mass[b], model.body_ipos[b]
-            r = _matrix(model.body_iquat[b])
+            r = mat_of_quat(model.body_iquat[b])
             c.inertia[side, slot] = r @ np.diag(model.body_inertia[b]) @ r.T
     record.flags.writeable = False
     return record
-
-
-def _under(model: mujoco.MjModel, body: int, root: int) -> bool:
-    while body > 0:
-        if body == root:
-            return True
-        body = int(model.body_parentid[body])
-    return False
-
-
-def _matrix(quat: np.ndarray) -> np.ndarray:
-    m = np.empty(9)
-    mujoco.mju_quat2Mat(m, np.asarray(quat, dtype=float))
-    return m.reshape(3, 3)
 
 
 @kernel("void(chain, i8, f8[:], f8[:, :], f8[:, :, :], f8[:, :])", writes=("com", "rot", "origin"),
