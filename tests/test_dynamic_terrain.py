@@ -3,10 +3,12 @@
 What is asserted is what was measured to work (README, docs/design.md "Dynamic gait on
 terrain"): the step-up walk ends standing on the platform, judged by true heights (every
 sole corner at the platform's 5 cm within 3 mm, 5 cm beyond the edge, loaded; the true CoM
-risen by 5 cm within 1 cm); the rocker-board walk (0.25 m steps) does not fall, tips the
-board limit to limit and ends on the floor beyond it, its true CoM 3.33 m forward (2 cm).
-With the gait's own 0.4 m steps the board walk falls at every position measured; that
-run is asserted to end with a result, the fall and its feet on the board. The swing's
+risen by 5 cm within 1 cm); the rocker-board walk (the gait's own 0.4 m steps, with its
+scenario's lift, timing and controller values) does not fall, tips the board limit to limit
+and ends on the floor beyond it, its true CoM 5.31 m forward (2 cm), also where the board
+was measured to fall before those values, and with a lighter robot and joint noise. With the
+mode's own lift, timing and controller values the 0.4 m board walk falls at every position
+measured; that run is asserted to end with a result, the fall and its feet on the board. The swing's
 climb is checked on the trajectory itself, the early-touchdown re-plan on the DCM plan's
 rows and the late-touchdown wait on the sequencer's clock.
 """
@@ -87,19 +89,23 @@ def test_the_dynamic_walk_across_a_blind_rocker_board_tips_it_and_walks_off_its_
     corners = np.asarray(result.log["corner_pos_world"])[-1]
     assert corners[:, 0].min() > board.position[0] + 0.5 * board.length and np.abs(corners[:, 2]).max() < 0.003
     com = np.asarray(result.log["com_true_world"])
-    travel = com[-1, :2] - com[0, :2]  # measured 3.403 m forward, 1.0 cm sideways (the slip watch slows its swings)
-    assert travel[0] == pytest.approx(3.40, abs=0.02) and abs(travel[1]) <= 0.03, travel
+    travel = com[-1, :2] - com[0, :2]  # measured 5.311 m forward, 0.2 cm sideways
+    assert scenario.gait.step_length_m == 0.4
+    assert travel[0] == pytest.approx(5.31, abs=0.02) and abs(travel[1]) <= 0.03, travel
 
 
-def test_the_rocker_board_at_the_gaits_own_step_length_falls_on_the_board():
-    """0.4 m steps fall on the board (README): the run ends with a result, not a traceback,
-    and the fall is the robot's on the board: a foot reached it (measured: the right foot's centre
-    at 2.09 m, the board 1.4-2.6 m; the feet then slide back off its near end as it falls)."""
+def test_the_rocker_board_at_the_gaits_own_step_length_falls_with_the_modes_own_values():
+    """The 0.4 m board walk with the mode's own lift, timing and controller values (the
+    `dynamic` scenario's, on the same board) falls on the board (README): the run ends with a
+    result, not a traceback, and the fall is the robot's on the board: a foot reached it
+    (measured: the right foot's centre at 2.09 m, the board 1.4-2.6 m; the feet then slide back
+    off its near end as it falls)."""
     scenario = load_scenario("rocker-across-dynamic")
-    gait = dataclasses.replace(scenario.gait, step_length_m=0.4, steps=6)
-    result = simulate(dataclasses.replace(scenario, gait=gait))
+    mode = load_scenario("dynamic")
+    gait = dataclasses.replace(mode.gait, step_length_m=0.4, steps=6)
+    result = simulate(dataclasses.replace(scenario, gait=gait, controller=mode.controller))
     assert result.error is None and len(result.log["time"]) > 0
-    assert result.fell, "0.4 m steps walked across the board: the README says they fall"
+    assert result.fell, "the mode's own values walked across the board: the README says they fall"
     board = scenario.terrain.rocker
     feet_x = np.asarray(result.log["corner_pos_world"]).reshape(-1, 2, 4, 3)[:, :, :, 0].mean(axis=2)
     farthest = feet_x.max()
@@ -211,14 +217,19 @@ def test_a_single_support_waits_for_a_swing_sole_still_above_the_stance_sole_for
     assert ended_s == pytest.approx(expected, abs=0.005)
 
 
-@pytest.mark.parametrize("centre_x", [1.6, 2.4])
-def test_the_dynamic_board_walk_tips_the_board_at_the_ends_of_its_measured_positions(centre_x):
-    """The shipped walk (0.25 m steps) with the board centre at 1.6 and 2.4 m, the ends of the
-    nine positions measured (1.6-2.4 m every 0.1 m, 9 of 9 walk; 2.0 m is the test above):
-    every step walked, the board tipped at least once."""
+@pytest.mark.parametrize(("centre_x", "mass_scale", "joint_noise_rad"),
+                         [(1.6, 1.0, 0.0), (1.8, 1.0, 0.0), (2.2, 1.0, 0.0), (2.4, 1.0, 0.0), (2.2, 0.9, 0.003)])
+def test_the_dynamic_board_walk_tips_the_board_wherever_it_lies(centre_x, mass_scale, joint_noise_rad):
+    """The shipped walk (0.4 m steps) with the board centre at 1.6 and 2.4 m, the ends of the
+    positions measured (1.6-2.4 m every 2 cm, 41 of 41 walk; 2.0 m is the test above), at 1.8
+    and 2.2 m, where it fell before its follow-ground swing, its heel-to-toe VRP and its 0.2 s
+    double support (the board tipping with the stance sole 0.31 m past its axis), and at 2.2 m
+    with a 10 % lighter robot and 0.003 rad of joint noise: every step walked, the board tipped
+    at least once."""
     scenario = load_scenario("rocker-across-dynamic")
     board = dataclasses.replace(scenario.terrain.rocker, position=[centre_x, 0.0])
-    scenario = dataclasses.replace(scenario, terrain=dataclasses.replace(scenario.terrain, rocker=board))
+    plant = dataclasses.replace(scenario.plant, mass_scale=mass_scale, joint_noise=joint_noise_rad)
+    scenario = dataclasses.replace(scenario, terrain=dataclasses.replace(scenario.terrain, rocker=board), plant=plant)
     result = simulate(scenario)
     assert result.error is None and not result.fell, result.fall_time
     assert result.steps_completed == scenario.gait.steps
