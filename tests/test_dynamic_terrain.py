@@ -222,8 +222,8 @@ def test_a_single_support_waits_for_a_swing_sole_still_above_the_stance_sole_for
 def test_the_dynamic_board_walk_tips_the_board_wherever_it_lies(centre_x, mass_scale, joint_noise_rad):
     """The shipped walk (0.4 m steps) with the board centre at 1.6 and 2.4 m, the ends of the
     positions measured (1.6-2.4 m every 2 cm, 41 of 41 walk; 2.0 m is the test above), at 1.8
-    and 2.2 m, where it fell before its follow-ground swing, its heel-to-toe VRP and its 0.2 s
-    double support (the board tipping with the stance sole 0.31 m past its axis), and at 2.2 m
+    and 2.2 m, where it fell before its follow-ground swing and its heel-to-toe VRP (the board
+    tipping with the stance sole 0.31 m past its axis), and at 2.2 m
     with a 10 % lighter robot and 0.003 rad of joint noise: every step walked, the board tipped
     at least once."""
     scenario = load_scenario("rocker-across-dynamic")
