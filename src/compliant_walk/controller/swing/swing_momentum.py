@@ -3,7 +3,7 @@
 The DCM law's linear inverted pendulum carries no angular momentum: it puts the CoP where the
 CoM's acceleration alone asks. A swing leg that accelerates forward below the CoM needs a moment
 about the CoM, k_dot, that the ground gives only if the CoP moves too (by -k_dot_y / f_z
-forward and +k_dot_x / f_z to the left; dcm/dcm_regulator.py's ``swing_momentum``). Without it
+forward and +k_dot_x / f_z to the left; the DCM law's ``moment``, dcm/dcm_regulator.py). Without it
 the swing hip's reaction pitches the trunk, and the trunk's PD moves the CoP after it, late.
 
 Each link of the swing leg is placed by the leg's forward kinematics at the planned joints a
