@@ -74,6 +74,7 @@ class CommandedWalk:
         if self.command.is_zero or math.isfinite(phase.duration_s) or phase.kind != DOUBLE:
             return
         elapsed = 0.0 if t_s is None or not seq.started else max(0.0, t_s - seq.phase_start_s)
+        self.dcm.regulator.unfiltered(False)  # a stop at rest under a push dropped the f_P low-pass
         stance = first_swing(self.command).other
         now = dataclasses.replace(phase, duration_s=elapsed)
         start = Phase(DOUBLE, DYNAMIC_START_S, stance, stance, phase.step, lifts_next=stance.other)

@@ -101,6 +101,13 @@ class DcmRegulator:
         w.integral_limit, w.period = integral_limit_m, period_s
         w.ahead = math.expm1(self.omega_per_s * loop_delay_s)
         self.corner_loads = np.ones(N_CORNERS)  # last cycle's vertical corner forces [N]
+        self._alpha = float(w.alpha)  # the low-pass's gain as configured (unfiltered restores it)
+
+    def unfiltered(self, on: bool) -> None:
+        """``on``: f_P as the law asks for it, without the low-pass (a walk stopped at rest under a
+        push, double_support_rest.py: the filter, there for the walk's smooth torques, delays the CoP's
+        reaching the sole's edge by about 20 ms); off: the low-pass as configured."""
+        self.law[0].alpha = 1.0 if on else self._alpha
 
     def update(self, reference: np.ndarray, state: KinematicState, supporting: np.ndarray,
                estimate: ModelErrorEstimate) -> tuple[np.ndarray, np.ndarray]:

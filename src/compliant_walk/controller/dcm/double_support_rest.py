@@ -149,3 +149,4 @@ class DoubleSupportRest:
                    [stance])
         dcm.replan(dcm.table[:index + 1])
         self.rests += 1
+        dcm.regulator.unfiltered(True)  # standing the push out: f_P as the law asks, at once
