@@ -94,3 +94,45 @@ def test_a_push_the_start_cannot_hold_leaves_the_robot_standing_in_its_first_dou
     assert np.all(np.asarray(result.log["support"]) == 0)  # both feet down throughout
     off = dataclasses.replace(pushed, controller=pushed.controller.with_flat(recovery_first_rest=False))
     assert simulate(off).fell
+
+
+def test_a_stop_at_rest_drops_the_f_p_low_pass_and_a_new_command_restores_it():
+    """The law's low-pass gain per cycle is 1 (none) from the rest on, the configured one again once a
+    commanded walk starts from that stance."""
+    scenario = base_scenario("dynamic", PushPhase.FIRST_DOUBLE)
+    reference = simulate(scenario)
+    at = push_time_s(reference.log, PushPhase.FIRST_DOUBLE)
+    bound = push_bound(reference.log, at, PushDirection.LEFT.unit, model_mass_kg(scenario.robot))
+    force = 0.7 * bound.bound_ns / 0.1 * PushDirection.LEFT.unit
+    push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
+    pushed = dataclasses.replace(scenario, pushes=(push,), sim=dataclasses.replace(scenario.sim,
+                                                                                   duration=at + 0.1 + SURVIVE_S))
+    controllers = []
+    result = simulate(pushed, on_controller=controllers.append)
+    assert not result.fell and result.error is None and controllers[0].strategy.rest.rests == 1
+    regulator = controllers[0].strategy.dcm.regulator
+    configured = regulator._alpha
+    assert 0.0 < configured < 1.0 and regulator.law[0].alpha == 1.0
+    controllers[0].command(0.2, 0.0, 0.0)
+    assert regulator.law[0].alpha == configured
+
+
+def test_the_first_double_support_pushed_toward_the_first_stance_foot_needs_the_low_pass_dropped(monkeypatch):
+    """0.7 of the capture-point bound to the left in the first double support (toward the first stance
+    foot, 25.1 of 35.9 N s) is survived standing; with the f_P low-pass kept through the rest, the DCM
+    passes that sole's outer edge while the commanded CoP is still on its way there, and it falls."""
+    from compliant_walk.controller.dcm.dcm_regulator import DcmRegulator
+
+    scenario = base_scenario("dynamic", PushPhase.FIRST_DOUBLE)
+    reference = simulate(scenario)
+    at = push_time_s(reference.log, PushPhase.FIRST_DOUBLE)
+    bound = push_bound(reference.log, at, PushDirection.LEFT.unit, model_mass_kg(scenario.robot))
+    assert 34.0 < bound.bound_ns < 38.0
+    force = 0.7 * bound.bound_ns / 0.1 * PushDirection.LEFT.unit
+    push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
+    pushed = dataclasses.replace(scenario, pushes=(push,), sim=dataclasses.replace(scenario.sim,
+                                                                                   duration=at + 0.1 + SURVIVE_S))
+    result = simulate(pushed)
+    assert not result.fell and result.error is None and result.steps_completed == 0
+    monkeypatch.setattr(DcmRegulator, "unfiltered", lambda self, on: None)
+    assert simulate(pushed).fell

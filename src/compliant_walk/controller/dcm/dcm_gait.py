@@ -169,13 +169,10 @@ class DcmGait:
         """How long this single support has waited for a late touchdown [s] (wait_for_touchdown)."""
         return self._late_s
 
-    def wait_for_touchdown(self, t: float, period_s: float, sole_centres: np.ndarray,
-                           stance_height_m: float | None = None) -> Hold | None:
+    def wait_for_touchdown(self, t: float, period_s: float, sole_centres: np.ndarray) -> Hold | None:
         """A single support whose time is up while its swing sole is still more than
         ``LATE_HEIGHT_M`` above the stance sole (``sole_centres`` (2, 3) in G [m], the
-        controller's kinematics; ``stance_height_m`` [m, G]: the stance sole's height to take instead
-        of its centre's, the swing's ground anchor with ``swing_anchor_ground``) and no touchdown was
-        seen goes on for at most
+        controller's kinematics) and no touchdown was seen goes on for at most
         ``LATE_TOUCHDOWN_MAX_S`` (the hold returned keeps the sequencer's clock just short of
         its end; the swing holds its foothold, the DCM reference its end): a swing that lags
         its reference lands before its load ramps up (docs/design.md, "Dynamic gait on terrain")."""
@@ -187,8 +184,7 @@ class DcmGait:
         target = phase.duration_s - 0.5 * period_s
         elapsed = seq.elapsed_s(t)
         if (elapsed > target and self._late_s < LATE_TOUCHDOWN_MAX_S
-                and sole_centres[int(phase.other), 2] - (sole_centres[int(phase.stance), 2] if stance_height_m is None
-                                                         else stance_height_m) > LATE_HEIGHT_M):
+                and sole_centres[int(phase.other), 2] - sole_centres[int(phase.stance), 2] > LATE_HEIGHT_M):
             self._late_s += elapsed - target
             return Hold(HoldReason.LATE_TOUCHDOWN, elapsed - target, t, 0.0)
         return None

@@ -60,8 +60,8 @@ class DynamicGait(Gait):
         settled = self.levelling is None or self.levelling.settled
         if self.rest is not None and settled and self.rest.update(t, state):
             return None
-        late = None if touchdown or not self.waits else self.dcm.wait_for_touchdown(
-            t, self.period_s, state.sole_centres, self.swing.ground_height_m())
+        late = None if touchdown or not self.waits else self.dcm.wait_for_touchdown(t, self.period_s,
+                                                                                     state.sole_centres)
         if late is not None:  # a goal follow_ground raised comes down to the plan's over the wait's first part
             self.swing.expect_less(self.dcm.late_s / (FOLLOWED_DOWN_SHARE * LATE_TOUCHDOWN_MAX_S))
         early = self.dcm.take_hold()

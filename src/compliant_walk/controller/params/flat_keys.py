@@ -64,7 +64,6 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "swing_slip_most_fraction": ("swing", "slip_most_fraction"),
     "swing_pd_ramp_s": ("swing", "pd_ramp_s"),
     "swing_anchor_filter_s": ("swing", "anchor_filter_s"),
-    "swing_anchor_ground": ("swing", "anchor_ground"),
     "swing_follow_ground": ("swing", "follow_ground"),
     "swing_follow_ground_share": ("swing", "follow_ground_share"),
     "swing_follow_ground_climbs": ("swing", "follow_ground_climbs"),

@@ -63,11 +63,6 @@ class SwingParams:
     pd_ramp_s: float = param(0.1, lo=0.0, hi=1.0, unit="s", doc="swing PD ramp-in after lift-off")
     anchor_filter_s: float = param(0.05, lo=0.0, hi=0.5, unit="s",
                                    doc="time constant of the low-pass on the stance sole that anchors the swing reference")
-    anchor_ground: bool = param(False, doc="the swing's anchor is where the stance foot meets the ground: its "
-                                "lowest corner plus that corner's offset to the sole centre at lift-off (turned with "
-                                "the sole's yaw), so a stance foot rolling onto its toe or heel does not carry the "
-                                "swing's goal up with its sole centre (controller/swing/swing_cycle.py; off: the "
-                                "stance sole centre)")
     follow_ground: bool = param(False, doc="a swing whose stance sole stands more than 1 cm above or below its own "
                                 "sole at lift-off aims follow_ground_share of that rise above (below) the planned "
                                 "foothold, and in the dynamic gait a raised goal comes back down over a late "

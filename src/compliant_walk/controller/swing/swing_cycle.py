@@ -15,7 +15,6 @@ from compliant_walk.controller.kernels.cubic import cubic_blend
 from compliant_walk.controller.kernels.filters import low_pass
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.records import record_dtype
-from compliant_walk.controller.swing.ground_anchor import ground_anchor
 from compliant_walk.controller.swing.joint_servo import N_JOINTS, SERVO, servo_torque
 from compliant_walk.controller.swing.retarget import SHIFT, add_shift
 from compliant_walk.controller.swing.swing_ik import sole_ik_in_g, sole_ik_in_g_yaw
@@ -51,9 +50,6 @@ SWING = record_dtype(
     # kept from cycle to cycle
     ("has_prev", "i8"),               # 1: q_prev, yaw_prev hold last cycle's targets (else the rates are 0)
     ("anchor", "f8", 3),              # the stance sole centre in G, low-passed [m]
-    ("ground", "i8"),                 # 1: the anchor follows the stance foot's lowest corner (swing_anchor_ground)
-    ("ground_offsets", "f8", (CORNERS_PER_FOOT, 3)),  # the stance sole centre from each of its corners at lift-off [m, G]
-    ("ground_yaw", "f8"),             # the stance sole's yaw in G at lift-off [rad]
     ("q_prev", "f8", N_JOINTS),       # last cycle's joint targets [rad]
     ("q_des", "f8", N_JOINTS),        # this cycle's [rad]
     ("qd_des", "f8", N_JOINTS),       # their rates [rad/s]
@@ -149,18 +145,14 @@ def sole_target(elapsed_s, swing, shift, state, sole):
     stance, anchor = b.stance, b.anchor
     swing_reference(elapsed_s, b.duration, b.start, b.goal, b.lift, b.horizontal, b.roll_pitch, b.climb, sole)
     add_shift(elapsed_s, shift, sole)
-    if b.ground != 0:
-        ground_anchor(anchor, b.ground_offsets, b.ground_yaw, stance, b.predict, b.period, b.alpha,
-                      k.corners, k.corner_vel, k.sole_centres)
-    else:
-        if b.predict != 0:
-            dt, corner_vel = b.period, k.corner_vel
-            for i in range(3):
-                v = 0.0
-                for c in range(CORNERS_PER_FOOT * stance, CORNERS_PER_FOOT * (stance + 1)):
-                    v += corner_vel[c, i]
-                anchor[i] += dt * v / CORNERS_PER_FOOT
-        low_pass(anchor, k.sole_centres[stance], b.alpha)
+    if b.predict != 0:
+        dt, corner_vel = b.period, k.corner_vel
+        for i in range(3):
+            v = 0.0
+            for c in range(CORNERS_PER_FOOT * stance, CORNERS_PER_FOOT * (stance + 1)):
+                v += corner_vel[c, i]
+            anchor[i] += dt * v / CORNERS_PER_FOOT
+    low_pass(anchor, k.sole_centres[stance], b.alpha)
     for i in range(3):
         ref.pos[i] += anchor[i]
     if b.drive_yaw != 0:

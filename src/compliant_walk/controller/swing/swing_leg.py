@@ -24,7 +24,6 @@ from compliant_walk.controller.swing import differential_ik as dik
 from compliant_walk.controller.swing import retarget as rt
 from compliant_walk.controller.swing import swing_cycle as sc
 from compliant_walk.controller.swing.differential_ik import leg_ik
-from compliant_walk.controller.swing.ground_anchor import ground_lift_off
 from compliant_walk.controller.swing.joint_servo import SERVO, SwingServo
 from compliant_walk.controller.swing.swing_ik import LegIK
 from compliant_walk.controller.swing.swing_momentum import LEG_CHAIN, new_chain
@@ -162,21 +161,12 @@ class SwingLeg:
         sc.lift_off.unchecked(self._record, np.array(scalars, dtype=float), traj.start, traj.goal,
                               traj.start_roll_pitch, self._leg_geometry[swing])  # swing_cycle's fields of this swing
         self._swing.predict = self._predict[swing]
-        self._swing.ground = 1 if self.config.swing.anchor_ground else 0
-        if self.config.swing.anchor_ground:
-            self._swing.ground_yaw = ground_lift_off(self._swing.ground_offsets, state.corners, state.sole_centres,
-                                                     int(stance))
         rt.clear_shift(self._shift)
         self.lowered_m = self.reached_m = 0.0
         self._servo_now = None
         self.detector.start(climb_m > 0.0 and traj.goal[2] - traj.start[2] > CLIMB_MIN_RISE_M, traj.horizontal_fraction)
         self._anchor[:] = state.sole_centres[stance]
         self.momentum_rate[:] = 0.0
-
-    def ground_height_m(self) -> float | None:
-        """With ``swing_anchor_ground``, the height in G [m] of this swing's ground anchor (where the
-        stance foot meets the ground: swing_cycle.ground_anchor); None otherwise."""
-        return float(self._anchor[2]) if self.config.swing.anchor_ground else None
 
     def start_goal(self, start_rel_stance: np.ndarray, goal_rel_stance: np.ndarray) -> tuple[np.ndarray, float]:
         """This swing's goal from the stance sole [m] and its climb's clearance [m] (0: no climb).
