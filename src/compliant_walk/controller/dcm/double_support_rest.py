@@ -18,7 +18,11 @@ cycle of the double support, :class:`DoubleSupportRest`
   rest: xi = the rest point, xi_dot = 0, the VRP on it; the CoM comes to rest under it);
 * and ends the walk there: the double support becomes the final stance (both feet loaded,
   no foot lifts). A commanded walk (dcm/commanded_walk.py) starts again from it on its
-  next non-zero command, as from any final stance.
+  next non-zero command, as from any final stance;
+* and hands the DCM law's f_P to the distribution without its low-pass from then on
+  (DcmRegulator.unfiltered; the walk's smooth torques are what the filter is for, and standing
+  the push out needs the CoP at the sole's edge first), until such a command starts a walk
+  (docs/design.md, "Stepping to recover": the low-pass dropped at rest).
 
 With ``recovery_double_rest`` (off by default) it watches every double support that leads to a
 swing; with ``recovery_first_rest`` alone (on), only the walk's first (the sequencer's first
