@@ -234,3 +234,25 @@ def test_the_dynamic_board_walk_tips_the_board_wherever_it_lies(centre_x, mass_s
     assert result.error is None and not result.fell, result.fall_time
     assert result.steps_completed == scenario.gait.steps
     assert summarize(result)["board_tip_count"] >= 1
+
+
+def test_a_heavy_half_set_draw_walks_the_board_with_the_momentum_at_1_2_and_a_6_cm_trigger(tmp_path):
+    """The half set's draw 90 (seed 0; mass x 1.063, the trunk's CoM 1.2 cm back, a 270 Hz servo)
+    walks the shipped board walk's 14 steps; with either value back at its former one (the swing
+    momentum at 1.0 of the model's, the mode's 8 cm trigger) it falls after the board has tipped,
+    its stance foot rolling onto its toes (docs/design.md, "The rocker board at the gait's own step
+    length")."""
+    from compliant_walk.scenarios import scenario_from_dict
+    from suite_draws import half_draw
+
+    data = half_draw(tmp_path, scenario="rocker-across-dynamic", index=90)
+    assert data["plant"]["mass_scale"] == pytest.approx(1.0629, abs=1e-4)
+    assert data["controller"]["dcm_swing_momentum"] == 1.2 and data["controller"]["recovery_trigger_m"] == 0.06
+    outcomes = {}
+    for name, change in (("shipped", {}), ("momentum 1.0", {"dcm_swing_momentum": 1.0}),
+                         ("trigger 0.08", {"recovery_trigger_m": 0.08})):
+        run = {**data, "controller": {**data["controller"], **change}}
+        result = simulate(scenario_from_dict(run))
+        assert result.error is None
+        outcomes[name] = result.fell
+    assert outcomes == {"shipped": False, "momentum 1.0": True, "trigger 0.08": True}
