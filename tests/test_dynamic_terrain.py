@@ -239,9 +239,9 @@ def test_the_dynamic_board_walk_tips_the_board_wherever_it_lies(centre_x, mass_s
 def test_a_heavy_half_set_draw_walks_the_board_with_the_momentum_at_1_2_and_a_6_cm_trigger(tmp_path):
     """The half set's draw 90 (seed 0; mass x 1.063, the trunk's CoM 1.2 cm back, a 270 Hz servo)
     walks the shipped board walk's 14 steps; with either value back at its former one (the swing
-    momentum at 1.0 of the model's, the mode's 8 cm trigger) it falls after the board has tipped,
-    its stance foot rolling onto its toes (docs/design.md, "The rocker board at the gait's own step
-    length")."""
+    momentum at 1.0 of the model's, the mode's 8 cm trigger) it falls after the board has tipped
+    (measured: at 7.6 s either way, a stance foot turning 100 and 21 deg; docs/design.md, "The rocker
+    board at the gait's own step length")."""
     from compliant_walk.scenarios import scenario_from_dict
     from suite_draws import half_draw
 
