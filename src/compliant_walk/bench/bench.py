@@ -133,7 +133,8 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
     blocks = [str(b) for b in log["controller_blocks"]]
     block_us = np.asarray(log["controller_block_us"], dtype=float)
     controller = _stats(log["controller_time_us"])
-    mj_step = float(np.median(log["physics_step_us"]))
+    mj_step_tail = _stats(log["physics_step_us"])  # the log's float32 times, their median taken in float64
+    mj_step = mj_step_tail["median"]
     out: dict[str, Any] = {
         "scenario": scenario.name,
         "cycles": int(len(log["time"])),
@@ -142,7 +143,7 @@ def run_benchmark(scenario, *, solvers: bool = True) -> dict[str, Any]:
         "controller_us": controller,
         "controller_blocks_us": {name: _stats(block_us[:, i]) for i, name in enumerate(blocks)},
         "mj_step_us": mj_step,
-        "mj_step_tail_us": _stats(log["physics_step_us"]),
+        "mj_step_tail_us": mj_step_tail,
         "ratio_controller_to_mj_step": controller["median"] / mj_step if mj_step > 0 else None,
         "ratio_p99_to_mj_step": controller["p99"] / mj_step if mj_step > 0 else None,
         "controller_by_phase_us": by_phase(log),
