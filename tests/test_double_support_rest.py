@@ -37,6 +37,21 @@ def _pushed(rest: bool, impulse_ns: float):
     return result, gaits[0]
 
 
+def _pushed_in_first_double(direction: PushDirection, share: float = 0.7):
+    """`dynamic`'s 4-step walk pushed for 0.1 s in the middle of its first double support (the start
+    from rest) with ``share`` of the capture-point bound there, watched for SURVIVE_S after the push;
+    and that bound [N s]."""
+    scenario = base_scenario("dynamic", PushPhase.FIRST_DOUBLE)
+    reference = simulate(scenario)
+    at = push_time_s(reference.log, PushPhase.FIRST_DOUBLE)
+    bound = push_bound(reference.log, at, direction.unit, model_mass_kg(scenario.robot))
+    force = share * bound.bound_ns / 0.1 * direction.unit
+    push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
+    pushed = dataclasses.replace(scenario, pushes=(push,), sim=dataclasses.replace(scenario.sim,
+                                                                                   duration=at + 0.1 + SURVIVE_S))
+    return pushed, bound.bound_ns
+
+
 def test_the_rest_is_off_by_default_and_its_key_is_a_bool():
     assert ControllerConfig().recovery.double_rest is False
     with pytest.raises(ConfigError, match="double_rest"):
@@ -78,15 +93,8 @@ def test_a_push_the_start_cannot_hold_leaves_the_robot_standing_in_its_first_dou
     right foot about to lift) of 0.7 of its capture-point bound (43 of 61.6 N s): with the first
     rest (the default) the walk never starts, and the robot stands on both feet for the 2 s
     watched after the push; with it off the first swing lifts and the robot falls."""
-    scenario = base_scenario("dynamic", PushPhase.FIRST_DOUBLE)
-    reference = simulate(scenario)
-    at = push_time_s(reference.log, PushPhase.FIRST_DOUBLE)
-    bound = push_bound(reference.log, at, PushDirection.RIGHT.unit, model_mass_kg(scenario.robot))
-    assert bound.bound_ns > 50.0
-    force = 0.7 * bound.bound_ns / 0.1 * PushDirection.RIGHT.unit
-    push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
-    pushed = dataclasses.replace(scenario, pushes=(push,), sim=dataclasses.replace(scenario.sim,
-                                                                                   duration=at + 0.1 + SURVIVE_S))
+    pushed, bound_ns = _pushed_in_first_double(PushDirection.RIGHT)
+    assert bound_ns > 50.0
     gaits = []
     result = simulate(pushed, on_controller=lambda c: gaits.append(c.strategy))
     assert not result.fell and result.error is None and result.steps_completed == 0
@@ -99,14 +107,7 @@ def test_a_push_the_start_cannot_hold_leaves_the_robot_standing_in_its_first_dou
 def test_a_stop_at_rest_drops_the_f_p_low_pass_and_a_new_command_restores_it():
     """The law's low-pass gain per cycle is 1 (none) from the rest on, the configured one again once a
     commanded walk starts from that stance."""
-    scenario = base_scenario("dynamic", PushPhase.FIRST_DOUBLE)
-    reference = simulate(scenario)
-    at = push_time_s(reference.log, PushPhase.FIRST_DOUBLE)
-    bound = push_bound(reference.log, at, PushDirection.LEFT.unit, model_mass_kg(scenario.robot))
-    force = 0.7 * bound.bound_ns / 0.1 * PushDirection.LEFT.unit
-    push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
-    pushed = dataclasses.replace(scenario, pushes=(push,), sim=dataclasses.replace(scenario.sim,
-                                                                                   duration=at + 0.1 + SURVIVE_S))
+    pushed, _ = _pushed_in_first_double(PushDirection.LEFT)
     controllers = []
     result = simulate(pushed, on_controller=controllers.append)
     assert not result.fell and result.error is None and controllers[0].strategy.rest.rests == 1
@@ -123,15 +124,8 @@ def test_the_first_double_support_pushed_toward_the_first_stance_foot_needs_the_
     passes that sole's outer edge while the commanded CoP is still on its way there, and it falls."""
     from compliant_walk.controller.dcm.dcm_regulator import DcmRegulator
 
-    scenario = base_scenario("dynamic", PushPhase.FIRST_DOUBLE)
-    reference = simulate(scenario)
-    at = push_time_s(reference.log, PushPhase.FIRST_DOUBLE)
-    bound = push_bound(reference.log, at, PushDirection.LEFT.unit, model_mass_kg(scenario.robot))
-    assert 34.0 < bound.bound_ns < 38.0
-    force = 0.7 * bound.bound_ns / 0.1 * PushDirection.LEFT.unit
-    push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
-    pushed = dataclasses.replace(scenario, pushes=(push,), sim=dataclasses.replace(scenario.sim,
-                                                                                   duration=at + 0.1 + SURVIVE_S))
+    pushed, bound_ns = _pushed_in_first_double(PushDirection.LEFT)
+    assert 34.0 < bound_ns < 38.0
     result = simulate(pushed)
     assert not result.fell and result.error is None and result.steps_completed == 0
     monkeypatch.setattr(DcmRegulator, "unfiltered", lambda self, on: None)
