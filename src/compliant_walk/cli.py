@@ -7,7 +7,8 @@
     compliant-walk robot check ROBOT
     compliant-walk bench [SCENARIO] [--json FILE]
     compliant-walk sweep SWEEP.toml [--workers N] [--ray [ADDRESS]] [--out DIR] [--resume]
-    compliant-walk push-limit [SCENARIO] [--phase P] [--direction D] [--duration S] [--all] [--step-recovery on|off] [--out DIR]
+    compliant-walk push-limit [SCENARIO] [--phase P] [--direction D] [--duration S] [--all] [--step-recovery on|off]
+                              [--known-push] [--out DIR]
     compliant-walk robustness [--set half|hardware] [--ideal-actuator] [--runs N] [--workers N] [--ray [ADDRESS]] [--out DIR]
     compliant-walk tune SCENARIO... [--gains A,B] [--bound K=LO:HI] [--budget N] [--workers N] [--ray [ADDRESS]]
                        [--out DIR] [--resume]

@@ -157,6 +157,24 @@ class CompliantWalkController(SafetyStatus):
             self._start(self.gait, self.config, steerable=True)
         self.blocks.commands.set(command, self.safety.check.last_time_s)
 
+    def known_external_force(self, force_n) -> None:
+        """Tell the dynamic gait an external force on the robot, (3,) [N] in the estimate's world
+        axes (x, y horizontal, z up), from the next cycle until changed or :meth:`reset` (zeros:
+        none): the DCM law asks the ground for that much less (dcm/dcm_regulator.py). For a force
+        the robot measures (a tether's load cell); a scenario's ``[[push]] known = true`` tells it a
+        push, the upper bound of what a push observer could give.
+
+        Raises:
+            ConfigError: not the dynamic gait, or not 3 finite numbers.
+        """
+        if self.dcm is None:
+            raise ConfigError(f"a known external force goes to the dynamic gait's DCM law; the {self.gait.mode} "
+                              'gait has none (valid here: mode = "dynamic")', key="gait.mode")
+        try:
+            self.dcm.regulator.known_force(force_n)
+        except ValueError as exc:
+            raise ConfigError(str(exc), key="known_external_force") from None
+
     @property
     def command_limits(self):
         """The velocity commands the plan walks (planning/velocity_planner.py's CommandLimits)."""

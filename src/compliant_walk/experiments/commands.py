@@ -66,8 +66,8 @@ def cmd_push_limit(args: argparse.Namespace, error: ErrorFn) -> int:
         out_dir = chosen_out_dir(args.out, "push-limit")
     except ConfigError as err:
         return error(str(err))
-    cases = ([(p, d) for p in PushPhase for d in PushDirection] if args.all
-             else [(PushPhase(args.phase), PushDirection(args.direction))])
+    cases = ([(p, d) for p in PushPhase for d in PushDirection if not (args.known_push and p is PushPhase.STANDING)]
+             if args.all else [(PushPhase(args.phase), PushDirection(args.direction))])
     limits: list = []
 
     def show(limit) -> None:
@@ -76,7 +76,8 @@ def cmd_push_limit(args: argparse.Namespace, error: ErrorFn) -> int:
 
     try:
         recovery = None if args.step_recovery is None else args.step_recovery == "on"
-        limits = push_limits(cases, args.scenario, args.duration, args.depth, args.workers, show, recovery)
+        limits = push_limits(cases, args.scenario, args.duration, args.depth, args.workers, show, recovery,
+                             args.known_push)
     except ConfigError as err:
         return error(str(err))
     except KeyboardInterrupt:
@@ -192,6 +193,9 @@ def add_study_commands(sub, error: ErrorFn) -> None:
     pl.add_argument("--all", action="store_true", help="every phase and direction, and push_limits.png")
     pl.add_argument("--step-recovery", choices=("on", "off"), default=None,
                     help="set the walk's [controller] step_recovery (dynamic gait; default: the scenario's)")
+    pl.add_argument("--known-push", action="store_true",
+                    help="tell the controller each push's force ([[push]] known = true; dynamic gait, no standing "
+                    "cases): the upper bound of what a push observer could give, not the controller's own limit")
     pl.add_argument("--workers", type=int, default=1, metavar="N", help="cases in parallel with --all (default 1)")
     pl.add_argument("--out", default=None, metavar="DIR", help="output directory (default: runs/push-limit-<time>/)")
     pl.set_defaults(func=lambda args: cmd_push_limit(args, error))

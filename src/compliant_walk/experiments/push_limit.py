@@ -93,6 +93,7 @@ class PushLimit:
     bound: PushBound
     trials: tuple[tuple[float, bool], ...]
     step_recovery: bool | None = None  # [controller] step_recovery as run (None: the scenario's own)
+    known_push: bool = False  # the controller was told the push (PushSpec.known: an oracle)
 
     @property
     def ratio(self) -> float | None:
@@ -124,7 +125,7 @@ class PushLimit:
                 "bound_ns": self.bound.bound_ns, "ratio": self.ratio, "bound_parts": dataclasses.asdict(self.bound),
                 "com_bound_ns": self.bound.com_bound_ns,
                 "standing_bound_ns": self.bound.standing_bound_ns, "ratio_to_standing_bound": self.standing_ratio,
-                "step_recovery": self.step_recovery,
+                "step_recovery": self.step_recovery, "known_push": self.known_push,
                 "ratio_to_com_bound": (self.survived_ns / self.bound.com_bound_ns
                                        if self.bound.com_bound_ns > 0 else None),
                 "held_all_impulse_ns": self.held_all_ns, "monotone": self.monotone,
@@ -133,7 +134,8 @@ class PushLimit:
     def line(self) -> str:
         ratio = "n/a" if self.ratio is None else f"{self.ratio:.2f}"
         standing = "n/a" if self.standing_ratio is None else f"{self.standing_ratio:.2f}"
-        return (f"{self.phase.value:8s} {self.direction.value:8s} largest survived {self.survived_ns:6.1f} N s, "
+        return (("(known) " if self.known_push else "")
+                + f"{self.phase.value:8s} {self.direction.value:8s} largest survived {self.survived_ns:6.1f} N s, "
                 f"bound {self.bound.bound_ns:6.1f} N s (m {self.bound.mass_kg:.2f} kg, omega "
                 f"{self.bound.omega_1_s:.2f} 1/s, d {self.bound.distance_m * 100:.1f} cm from the capture point, "
                 f"{self.bound.distance_from_com_m * 100:.1f} cm from the CoM), ratio {ratio}; standing still on "
@@ -179,12 +181,14 @@ def push_time_s(log: dict, phase: PushPhase) -> float:
     return float(0.5 * (time[a] + time[b - 1]))
 
 
-def survives(scenario: Scenario, at_s: float, direction: PushDirection, impulse_ns: float, duration_s: float) -> bool:
-    """One pushed run: True when it neither falls nor fails within SURVIVE_S after the push."""
+def survives(scenario: Scenario, at_s: float, direction: PushDirection, impulse_ns: float, duration_s: float,
+             known: bool = False) -> bool:
+    """One pushed run: True when it neither falls nor fails within SURVIVE_S after the push
+    (``known``: the controller is told the push, PushSpec.known)."""
     from compliant_walk.sim.closed_loop import simulate
 
     force = impulse_ns / duration_s * direction.unit
-    push = PushSpec(start=at_s, duration=duration_s, force=(float(force[0]), float(force[1]), 0.0))
+    push = PushSpec(start=at_s, duration=duration_s, force=(float(force[0]), float(force[1]), 0.0), known=known)
     result = simulate(_with(scenario, at_s + duration_s + SURVIVE_S, (push,)))
     if result.interrupted:
         raise KeyboardInterrupt
@@ -193,13 +197,19 @@ def survives(scenario: Scenario, at_s: float, direction: PushDirection, impulse_
 
 def push_limit(scenario_name: str = "level", phase: PushPhase = PushPhase.STANDING,
                direction: PushDirection = PushDirection.FORWARD, duration_s: float = 0.1,
-               depth: int = DEFAULT_DEPTH, step_recovery: bool | None = None) -> PushLimit:
+               depth: int = DEFAULT_DEPTH, step_recovery: bool | None = None, known_push: bool = False) -> PushLimit:
     """Bisect the largest survived impulse of one phase and direction (``step_recovery``: see
-    :func:`base_scenario`), then push with CHECK_SHARES of it: a smaller push that falls shows
-    the survival is not monotone (:attr:`PushLimit.held_all_ns`)."""
+    :func:`base_scenario`; ``known_push``: the controller is told each push, the upper bound of
+    a push observer), then push with CHECK_SHARES of it: a smaller push that falls shows the
+    survival is not monotone (:attr:`PushLimit.held_all_ns`)."""
+    from compliant_walk.controller.params.modes import GaitMode
     from compliant_walk.sim.closed_loop import simulate
 
     scenario = base_scenario(scenario_name, phase, step_recovery)
+    if known_push and scenario.gait.mode is not GaitMode.DYNAMIC:
+        raise ConfigError(f"a known push is told to the dynamic gait's DCM law; {scenario.name} walks the "
+                          f"{scenario.gait.mode} gait (standing pushes `stand`, the static gait)", key="push.known",
+                          source=scenario.source)
     probe_end = STAND_PUSH_S + SURVIVE_S if phase is PushPhase.STANDING else None
     reference = simulate(_with(scenario, probe_end) if probe_end else scenario)
     if reference.fell or reference.error:
@@ -209,7 +219,7 @@ def push_limit(scenario_name: str = "level", phase: PushPhase = PushPhase.STANDI
     trials: list[tuple[float, bool]] = []
     lo, hi = 0.0, max(bound.bound_ns, 5.0)
     for _ in range(MAX_BRACKET_DOUBLINGS):  # find an impulse that topples it
-        ok = survives(scenario, at, direction, hi, duration_s)
+        ok = survives(scenario, at, direction, hi, duration_s, known_push)
         trials.append((hi, ok))
         if not ok:
             break
@@ -219,25 +229,25 @@ def push_limit(scenario_name: str = "level", phase: PushPhase = PushPhase.STANDI
     if hi is not None:
         for _ in range(depth):
             mid = 0.5 * (lo + hi)
-            ok = survives(scenario, at, direction, mid, duration_s)
+            ok = survives(scenario, at, direction, mid, duration_s, known_push)
             trials.append((mid, ok))
             lo, hi = (mid, hi) if ok else (lo, mid)
     for share in CHECK_SHARES if lo > 0.0 else ():
         impulse = share * lo
-        trials.append((impulse, survives(scenario, at, direction, impulse, duration_s)))
+        trials.append((impulse, survives(scenario, at, direction, impulse, duration_s, known_push)))
     return PushLimit(scenario=scenario.name, phase=phase, direction=direction, duration_s=duration_s,
                      push_time_s=at, survived_ns=lo, failed_ns=hi, bound=bound, trials=tuple(trials),
-                     step_recovery=step_recovery)
+                     step_recovery=step_recovery, known_push=known_push)
 
 
-def _case(args: tuple[str, str, str, float, int, bool | None]) -> PushLimit:
-    name, phase, direction, duration_s, depth, step_recovery = args
-    return push_limit(name, PushPhase(phase), PushDirection(direction), duration_s, depth, step_recovery)
+def _case(args: tuple[str, str, str, float, int, bool | None, bool]) -> PushLimit:
+    name, phase, direction, duration_s, depth, step_recovery, known_push = args
+    return push_limit(name, PushPhase(phase), PushDirection(direction), duration_s, depth, step_recovery, known_push)
 
 
 def push_limits(cases: list[tuple[PushPhase, PushDirection]], scenario_name: str, duration_s: float, depth: int,
                 workers: int, on_result: Callable[[PushLimit], None],
-                step_recovery: bool | None = None) -> list[PushLimit]:
+                step_recovery: bool | None = None, known_push: bool = False) -> list[PushLimit]:
     """Every case, on ``workers`` spawned processes (one case each at a time); results in case order.
 
     Ctrl-C stops the workers and raises KeyboardInterrupt after ``on_result`` saw what finished.
@@ -247,13 +257,13 @@ def push_limits(cases: list[tuple[PushPhase, PushDirection]], scenario_name: str
     if workers <= 1 or len(cases) <= 1:
         out = []
         for phase, direction in cases:
-            out.append(push_limit(scenario_name, phase, direction, duration_s, depth, step_recovery))
+            out.append(push_limit(scenario_name, phase, direction, duration_s, depth, step_recovery, known_push))
             on_result(out[-1])
         return out
     os.environ.update(THREAD_ENV)
     pool = ProcessPoolExecutor(max_workers=min(workers, len(cases)), mp_context=get_context("spawn"),
                                initializer=init_worker)
-    futures = [pool.submit(_case, (scenario_name, p.value, d.value, duration_s, depth, step_recovery))
+    futures = [pool.submit(_case, (scenario_name, p.value, d.value, duration_s, depth, step_recovery, known_push))
                for p, d in cases]
     try:
         for future in as_completed(futures):

@@ -44,7 +44,8 @@ def plot_limits(limits: list[PushLimit], path: Path) -> Path:
     ax.set_ylim(0.0, 1.1 * Y_TOP)
     ax.set_xticks(np.arange(len(phases)), [p.value for p in phases], fontsize=8)
     ax.set_ylabel("largest survived / m omega d")
-    ax.set_title("push limits against the capture-point bound (0.1 s pushes on the trunk)")
+    known = " told to the controller" if any(lim.known_push for lim in limits) else ""
+    ax.set_title(f"push limits against the capture-point bound (0.1 s pushes on the trunk{known})")
     ax.legend(fontsize=8, ncol=5, loc="upper center", bbox_to_anchor=(0.5, -0.12))
     fig.tight_layout()
     fig.savefig(path)
@@ -70,7 +71,9 @@ def limits_table(limits: list[PushLimit]) -> str:
         found = {lim.direction: lim for lim in limits if lim.phase is phase}
         if found:
             rows.append(f"| {phase.value} | " + " | ".join(cell(found.get(d)) for d in PushDirection) + " |")
-    return "\n".join(rows) + "\n"
+    known = ("\nEach push was told to the controller (`--known-push`): the upper bound of a push observer, "
+             "not the controller's own limit.\n" if any(lim.known_push for lim in limits) else "")
+    return "\n".join(rows) + "\n" + known
 
 
 def write_limits(limits: list[PushLimit], out_dir: Path, plot: bool) -> Path:

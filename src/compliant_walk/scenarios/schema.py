@@ -106,6 +106,8 @@ class PushSpec:
     duration: float = param(0.1, lo=0.0, lo_open=True, hi=5.0, unit="s", doc="how long the push lasts")
     force: tuple = param((0.0, 0.0, 0.0), lo=-2000.0, hi=2000.0, length=3, unit="N",
                          doc="force on the trunk, world frame x, y, z (required in a file)")
+    known: bool = param(False, doc="tell the dynamic gait's controller the force while it lasts "
+                                   "(known_external_force): an oracle, the upper bound of a push observer")
 
     def __post_init__(self) -> None:
         validate_fields(self, "push.")
@@ -226,6 +228,9 @@ class Scenario:
         for push in self.pushes:
             if not isinstance(push, PushSpec):
                 raise TypeError(f"Scenario.pushes must hold PushSpec, got {type(push).__name__}")
+            if push.known and self.gait.mode is not GaitMode.DYNAMIC:
+                raise ConfigError(f"a known push is told to the dynamic gait's DCM law; this scenario walks the "
+                                  f"{self.gait.mode} gait (valid here: false)", key="push.known", source=self.source)
         self.controller.check_mode(self.gait.mode, source=self.source)
         check_fast_controller(self.gait, self.controller, source=self.source)
         self._check_commands()

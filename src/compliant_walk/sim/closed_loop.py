@@ -99,6 +99,7 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     terrain, board = terrain_of(scenario)
     plant = MujocoPlant(plant_options(scenario), terrain=terrain, pushes=pushes, robot=scenario.robot)
     plant.reset(*start_pose(plant.model, scenario.gait, scenario.controller, robot=plant.names))
+    known, told = tuple(p for p in scenario.pushes if p.known), None
     commands = tuple(scenario.commands)  # [[command]]: given to the controller at their times
     controller = CompliantWalkController(scenario.gait, scenario.controller, model=load_robot_model(scenario.robot),
                                          control_period_s=sim.control_period, robot=robot_names(scenario.robot),
@@ -138,6 +139,8 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
                 controller.command(*commands[next_command].velocity)
                 next_command += 1
                 next_command_s = commands[next_command].time if next_command < len(commands) else math.inf
+            if known:  # [[push]] known = true: the scenario tells the controller the push (an oracle)
+                told = _known_force(known, reading.time_s, told, controller)
             fallen = _fallen(plant.trunk_pose(), ground_z, fall_height)
             t0 = clock()
             torque = controller.step(reading)
@@ -182,6 +185,15 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
                            stopped_early=stopped)
     result.interrupted = result.interrupted or late.requested
     return result
+
+
+def _known_force(pushes, time_s: float, told, controller) -> tuple:
+    """Hand ``controller`` the sum of the known ``pushes`` acting over this cycle (from
+    ``time_s``) when it differs from what it was ``told``; returns what it is told now."""
+    force = tuple(float(sum(p.force[i] for p in pushes if p.start <= time_s + 1e-9 < p.end)) for i in range(3))
+    if force != told:
+        controller.known_external_force(force)
+    return force
 
 
 def _fallen(base: list[float], ground_z: float = 0.0, height_m: float = FALL_TRUNK_HEIGHT_M) -> bool:

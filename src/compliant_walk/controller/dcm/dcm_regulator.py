@@ -22,6 +22,10 @@ The swing leg's moment: a swing leg accelerating below the CoM needs a moment k_
 distribution is shifted by s = (-k_dot_y, k_dot_x) / f_z, so the ground gives that moment, while
 f_xy still follows the law's CoP: f_xy = f_z (x - (p - s)) / h. The clip applies to the shifted
 CoP, the one the ground must realise (a swing's moment takes part of the sole from the law).
+
+A known external force F on the robot (:meth:`DcmRegulator.known_force`: a tether's load cell, a
+payload; the push-limit experiment's oracle) is taken from the ground force after the low-pass,
+f_P - F, so the CoM accelerates as the law asks (its CoP moves by F / (m omega^2) at once).
 """
 
 from __future__ import annotations
@@ -68,6 +72,7 @@ DCM_LAW = record_dtype(
     ("ahead", "f8"),           # exp(omega T) - 1: the measured DCM is taken the loop delay T ahead (0: T = 0)
     ("moment", "f8", 3),       # the swing leg's k_dot about the CoM in G [N m] (SwingLeg writes it; 0: none)
     ("shift", "f8", 2),        # this cycle's CoP shift for that moment (x, y) [m] (below)
+    ("known_force", "f8", 3),  # a known external force on the robot in G [N] (known_force; 0: none)
 )
 N_CORNERS = 8
 
@@ -108,6 +113,14 @@ class DcmRegulator:
         push, double_support_rest.py: the filter, there for the walk's smooth torques, delays the CoP's
         reaching the sole's edge by about 20 ms); off: the low-pass as configured."""
         self.law[0].alpha = 1.0 if on else self._alpha
+
+    def known_force(self, force_n) -> None:
+        """A known external force (3,) [N] on the robot, in G's axes (x, y horizontal, z up), from
+        the next cycle until changed; zeros: none. The ground is asked for f_P less it (module doc)."""
+        force = np.asarray(force_n, dtype=float)
+        if force.shape != (3,) or not np.isfinite(force).all():
+            raise ValueError(f"a known force must be 3 finite numbers [N], got {force_n!r}")
+        self.law[0].known_force[:] = force
 
     def update(self, reference: np.ndarray, state: KinematicState, supporting: np.ndarray,
                estimate: ModelErrorEstimate) -> tuple[np.ndarray, np.ndarray]:
@@ -247,6 +260,11 @@ def dcm_force(law, estimate, reference, kinematics, last_fz, supporting):
     desired[0], desired[1], desired[2] = com[0], com[1], ref.com[2]  # the weight only
     cop[2] = ground - com[2]
     correct_f_p(estimate, desired, com, f_p, out, cop)
+    known = w.known_force
+    if known[0] != 0.0 or known[1] != 0.0 or known[2] != 0.0:  # the ground gives f_P less it
+        out[2] = min(max(out[2] - known[2], w.min_fraction * weight), w.max_fraction * weight)
+        out[0], out[1] = out[0] - known[0], out[1] - known[1]
+        cop[0], cop[1] = cop[2] * out[0] / out[2], cop[2] * out[1] / out[2]
     shift = w.shift
     shift[0], shift[1] = 0.0, 0.0
     if out[2] > 0.0:
