@@ -184,3 +184,16 @@ def test_cli_writes_json(tmp_path):
     assert main(["push-limit", "--phase", "standing", "--direction", "left", "--depth", "0", "--out", str(out)]) == 0
     (entry,) = json.loads((out / "push_limits.json").read_text())
     assert entry["phase"] == "standing" and entry["direction"] == "left" and entry["bound_ns"] > 0
+
+
+def test_a_table_of_pushes_told_to_the_controller_says_so():
+    told = dataclasses.replace(_limit(((20.0, True), (30.0, False))), known_push=True)
+    assert "told to the controller" in limits_table([told]) and told.line().startswith("(known)")
+    assert told.to_json()["known_push"] is True
+    assert "told" not in limits_table([_limit(((20.0, True), (30.0, False)))])
+
+
+def test_cli_a_known_push_on_the_static_stand_is_exit_2(tmp_path, capsys):
+    """`stand`, pushed standing, walks the static gait: there is no DCM law to tell."""
+    assert main(["push-limit", "--phase", "standing", "--known-push", "--out", str(tmp_path / "o")]) == 2
+    assert "push.known" in capsys.readouterr().err
