@@ -76,3 +76,14 @@ def test_a_forward_push_in_double_support_told_to_the_controller_is_survived_whe
     at = push_time_s(simulate(scenario).log, PushPhase.DOUBLE)
     assert not survives(scenario, at, PushDirection.FORWARD, 27.0, 0.1)
     assert survives(scenario, at, PushDirection.FORWARD, 27.0, 0.1, known=True)
+
+
+def test_a_steady_forward_pull_told_to_the_controller_is_walked_through_where_untold_it_falls():
+    """A 40 N pull forward on the trunk from 0.5 s to 5.5 s (6.5 % of the weight; a tether a user's
+    loop measures): told, the walk's 10 steps are walked; untold, it falls within the pull."""
+    base = load_scenario("dynamic").with_steps(10)
+    results = {known: simulate(dataclasses.replace(base, pushes=(PushSpec(start=0.5, duration=5.0,
+                                                                          force=(40.0, 0.0, 0.0), known=known),)))
+               for known in (False, True)}
+    assert results[False].fell and results[False].fall_time < 5.5
+    assert not results[True].fell and results[True].error is None and results[True].steps_completed == 10
