@@ -7,12 +7,12 @@ import numpy as np
 import pytest
 
 from compliant_walk.controller.controller import CompliantWalkController
-from compliant_walk.controller.dcm.dcm_regulator import CLIP_MARGIN_M, clip_to_support, dcm_force
 from compliant_walk.errors import ConfigError
 from compliant_walk.experiments.push_limit import PushDirection, PushPhase, base_scenario, push_time_s, survives
 from compliant_walk.robot import load_robot_model
 from compliant_walk.scenarios import PushSpec, load_scenario
 from compliant_walk.sim.closed_loop import simulate
+from law_rerun import cop_is_free, rerun_law
 
 FORCE_TOL_N = 1e-9  # the law's arithmetic, compared with itself
 KNOWN_N = np.array([40.0, -25.0, 30.0])  # a force small enough to leave the CoP inside the sole
@@ -26,26 +26,13 @@ def test_the_dcm_law_takes_a_known_force_from_the_ground_force_it_asks_for():
 
     def hook(controller):
         def observe(reading, tau):
-            dcm = controller.dcm
             if checked or controller.sequencer.phase.kind == 0 or reading.time_s < 1.5:
                 return
-            law, state = dcm.regulator.law, controller.estimator.state
-            supporting = controller.sequencer.phase.stance == np.arange(8) // 4
-            outputs = []
-            for known in (KNOWN_N, np.zeros(3)):
-                copy = law.copy()
-                copy[0].known_force = known
-                dcm_force(copy, controller.model_error.record.copy(), dcm.reference, state.record,
-                          dcm.regulator.corner_loads, supporting)
-                outputs.append((np.array(copy[0].f_p), np.array(copy[0].cop)))
-            (f_known, cop_known), (f_none, cop_none) = outputs
-            com = state.record[0].com
-            for cop in (cop_known, cop_none):  # at the clip a CoP is not free to move: another cycle
-                x, y = clip_to_support(com[0] + cop[0], com[1] + cop[1], state.corners, supporting, CLIP_MARGIN_M + 1e-3)
-                if np.hypot(x - com[0] - cop[0], y - com[1] - cop[1]) > 1e-12:
-                    return
+            (f_known, cop_known, _), (f_none, cop_none, _) = rerun_law(controller, "known_force", (KNOWN_N, np.zeros(3)))
+            if not (cop_is_free(controller, cop_known) and cop_is_free(controller, cop_none)):
+                return  # another cycle
             assert f_known == pytest.approx(f_none - KNOWN_N, abs=FORCE_TOL_N)
-            assert np.array_equal(law[0].known_force, np.zeros(3))
+            assert np.array_equal(controller.dcm.regulator.law[0].known_force, np.zeros(3))
             checked.append(reading.time_s)
         controller.add_observer(observe)
 

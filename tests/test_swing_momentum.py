@@ -18,7 +18,6 @@ import numpy as np
 import pytest
 
 from compliant_walk.controller.controller import CompliantWalkController
-from compliant_walk.controller.dcm.dcm_regulator import CLIP_MARGIN_M, clip_to_support, dcm_force
 from compliant_walk.controller.swing.swing_momentum import MAX_BODIES, leg_pose, momentum_rate, new_chain
 from compliant_walk.errors import ConfigError
 from compliant_walk.robot import load_robot_model, names
@@ -27,6 +26,7 @@ from compliant_walk.robot.description import load_robot
 from compliant_walk.robot.robot_names import TAEMU_NAMES
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.sim.closed_loop import simulate
+from law_rerun import cop_is_free, rerun_law
 from robot_data import has_robot_data
 
 FK_TOL = 1e-12
@@ -155,26 +155,13 @@ def test_the_dcm_law_hands_the_distribution_a_cop_shifted_by_the_swing_moment_an
 
     def hook(controller):
         def observe(reading, tau):
-            dcm = controller.dcm
-            law = dcm.regulator.law
-            moment = np.array(law[0].moment)
+            moment = np.array(controller.dcm.regulator.law[0].moment)
             if checked or controller.sequencer.phase.kind == 0 or np.linalg.norm(moment) < 20.0:
                 return
-            state = controller.estimator.state
-            supporting = controller.sequencer.phase.stance == np.arange(8) // 4
-            outputs = []
-            for k_dot in (moment, np.zeros(3)):
-                copy = law.copy()
-                copy[0].moment = k_dot
-                dcm_force(copy, controller.model_error.record.copy(), dcm.reference, state.record,
-                          dcm.regulator.corner_loads, supporting)
-                outputs.append((np.array(copy[0].f_p), np.array(copy[0].cop), np.array(copy[0].shift)))
-            (f_with, cop_with, shift), (f_without, cop_without, none) = outputs
-            com = state.record[0].com
-            for cop in (cop_with, cop_without):  # at the clip a CoP is not free to move: another cycle
-                x, y = clip_to_support(com[0] + cop[0], com[1] + cop[1], state.corners, supporting, CLIP_MARGIN_M + 1e-3)
-                if np.hypot(x - com[0] - cop[0], y - com[1] - cop[1]) > 1e-12:
-                    return
+            (f_with, cop_with, shift), (f_without, cop_without, none) = rerun_law(controller, "moment",
+                                                                                (moment, np.zeros(3)))
+            if not (cop_is_free(controller, cop_with) and cop_is_free(controller, cop_without)):
+                return  # at the clip a CoP is not free to move: another cycle
             assert np.abs(f_with - f_without).max() < 1e-9
             assert np.abs(none).max() == 0.0
             assert shift == pytest.approx([-moment[1] / f_with[2], moment[0] / f_with[2]], abs=SHIFT_TOL_M)
