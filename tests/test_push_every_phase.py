@@ -82,3 +82,21 @@ def test_the_double_support_to_rest_gives_way_under_a_forward_push_as_the_static
     off = dataclasses.replace(pushed, controller=pushed.controller.with_flat(floor_relief_least=1.0))
     assert not simulate(pushed).fell
     assert simulate(off).fell
+
+
+def test_a_push_toward_the_stance_side_is_stepped_across_with_recovery_crossing_and_the_soles_stay_apart():
+    """Mid single support on the right foot, pushed right with 0.7 of the bound (20.2 of 28.9 N s): with
+    `recovery_crossing` the swing lands in front of the stance foot, the next swing goes around it (the
+    soles' guard), and the walk goes on with the soles at least 1 cm apart seen from above; without the
+    crossing step the same push falls."""
+    scenario, at, log = _unpushed(PushPhase.SINGLE)
+    bound = push_bound(log, at, PushDirection.RIGHT.unit, model_mass_kg(scenario.robot))
+    assert 27.0 < bound.bound_ns < 31.0
+    force = PUSH_TARGET * bound.bound_ns / 0.1 * PushDirection.RIGHT.unit
+    pushed = dataclasses.replace(scenario, pushes=(PushSpec(start=at, duration=0.1, force=(*force, 0.0)),),
+                                 sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S))
+    assert simulate(pushed).fell
+    crossing = dataclasses.replace(pushed, controller=pushed.controller.with_flat(recovery_crossing=True))
+    result = simulate(crossing)
+    assert not result.fell and result.error is None
+    assert plan_gap_m(np.asarray(result.log["corner_pos_world"])).min() > 0.01

@@ -166,9 +166,10 @@ def test_a_negative_hold_advances_the_sequencer_clock():
     assert sequencer.held_s[HoldReason.STEP_TIMING] == pytest.approx(-0.2, abs=1e-12)
 
 
-def test_a_crossing_swing_keeps_its_sole_beside_the_stance_sole_until_it_has_passed_it():
-    """The guard: a reference shifted in line with the stance foot is held min_width beside it
-    while within a sole length (0.25 m) ahead, and free from a sole length plus half a width on."""
+def test_the_soles_guard_holds_a_swing_beside_the_stance_sole_until_it_has_passed_it():
+    """The guard (for the swing after a crossing step): a reference shifted in line with the stance
+    foot is held min_width (0.18 m) beside it while within a sole length plus the 3 cm clearance
+    (0.28 m) ahead, ramped out over another sole length (free from 0.53 m); exact arithmetic."""
     shift = rt.new_shift()
     rt.retarget(shift, 0.0, 1e-3, np.array([0.0, -0.25]))  # the whole way inward at once
     rt.keep_clear(shift, 1.0, 0.18, 2 * HALF_LENGTH, 2 * HALF_WIDTH)
@@ -179,6 +180,7 @@ def test_a_crossing_swing_keeps_its_sole_beside_the_stance_sole_until_it_has_pas
         rt.add_shift(0.1, shift, ref)
         return ref[0].pos[1]
 
-    assert y_at(-0.1) == pytest.approx(0.18) and y_at(0.2) == pytest.approx(0.18)
-    assert y_at(0.25 + 0.5 * HALF_WIDTH) == pytest.approx(0.09)
-    assert y_at(0.4) == pytest.approx(0.0)
+    clear = 0.18 - 2 * HALF_WIDTH
+    assert y_at(-0.1) == pytest.approx(0.18) and y_at(-(0.25 + clear) + 1e-6) == pytest.approx(0.18, abs=1e-5)
+    assert y_at(0.25 + clear + HALF_LENGTH) == pytest.approx(0.09)
+    assert y_at(0.6) == pytest.approx(0.0)

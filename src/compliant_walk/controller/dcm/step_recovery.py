@@ -173,6 +173,7 @@ class StepRecovery:
         self.planned = np.zeros(2)  # its planned foothold, from the stance sole [m]
         self.heading_rad = 0.0  # the stance foot's planned yaw, along which the limits lie [rad]
         self._over = 0  # cycles in a row the trigger was exceeded (before this swing's first retarget)
+        self._unchecked = False  # whether this swing's need of the soles' guard is still to be decided
         self.steps = 0  # swings retargeted so far
         self.largest_shift_m = 0.0  # the largest distance a foothold was moved [m]
 
@@ -188,6 +189,7 @@ class StepRecovery:
         self.heading_rad = heading_rad
         self._over = 0
         self.planned[:] = planned_rel_stance[:2]
+        self._unchecked = self.config.recovery.crossing  # the soles' guard is decided at the swing's first update
 
     def remaining_s(self, elapsed_s: float, duration_s: float) -> float:
         """In a single-support cycle ``elapsed_s`` [s] into a swing of ``duration_s``: the time
@@ -203,6 +205,8 @@ class StepRecovery:
         :func:`touchdown_dcm_error` returns it): retarget ``swing_leg`` (a SwingLeg) when it needs it;
         with step timing (``corners`` (8, 3) in G and the ``supporting`` mask: the stance foot) land it
         early when the planned touchdown's foothold is out of reach (:meth:`_land_early`)."""
+        if self._unchecked and corners is not None and supporting is not None:
+            self._guard_after_crossing(swing_foot, swing_leg, corners, supporting)
         trigger = self.config.recovery.trigger_m
         if not self.active:
             self._over = self._over + 1 if largest >= trigger else 0
@@ -227,7 +231,6 @@ class StepRecovery:
         self.largest_shift_m = max(self.largest_shift_m, float(np.hypot(*(goal - self.planned))))
         horizontal = swing_leg.horizontal_fraction * duration_s
         by_s = min(max(horizontal, elapsed_s + SETTLE_S), HORIZONTAL_CAP_SHARE * duration_s)
-        self._keep_clear(swing_leg)
         swing_leg.retarget(t, goal, by_s)
 
     def _land_early(self, elapsed_s: float, duration_s: float, t: float, swing_foot: Foot, swing_leg,
@@ -257,15 +260,25 @@ class StepRecovery:
         self.timed_steps += 1
         self.foothold[:] = goal
         self.largest_shift_m = max(self.largest_shift_m, float(np.hypot(*(goal - self.planned))))
-        self._keep_clear(swing_leg)
         swing_leg.land_by(t, goal, after)
         self.advance = Hold(HoldReason.STEP_TIMING, after - remaining, t, 0.0)
         return True
 
-    def _keep_clear(self, swing_leg) -> None:
-        """With ``recovery_crossing``: the swing's path keeps its sole beside the stance sole
-        until it has passed it (retarget.keep_clear)."""
-        if self.config.recovery.crossing and self.foot_m[0] > 0.0:
+    def _guard_after_crossing(self, swing_foot: Foot, swing_leg, corners: np.ndarray, supporting: np.ndarray) -> None:
+        """With ``recovery_crossing``, once per swing: a swing that starts less than ``min_width_m``
+        beside its stance sole (it follows a crossing step) keeps its sole beside the stance sole
+        until it has passed it (retarget.keep_clear). The crossing swing itself is not guarded: it
+        starts beside its stance sole at the gait's width, and any guard on it (ramped out over 1
+        to 7.5 cm) made every push toward the stance side fall, from 12 N s (docs/design.md,
+        "Stepping to recover")."""
+        self._unchecked = False
+        if self.foot_m[0] == 0.0:
+            self.foot_m = sole_size(corners, supporting, self.heading_rad)
+        side = 1.0 if swing_foot == LEFT else -1.0
+        beside = float(corners[~supporting, 1].mean() - corners[supporting, 1].mean())
+        c, s = np.cos(self.heading_rad), np.sin(self.heading_rad)
+        beside = float(-s * (corners[~supporting, 0].mean() - corners[supporting, 0].mean()) + c * beside)
+        if side * beside < self.config.recovery.min_width_m:
             swing_leg.keep_clear(self.config.recovery.min_width_m, *self.foot_m)
 
     def take_advance(self) -> Hold | None:

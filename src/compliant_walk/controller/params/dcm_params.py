@@ -66,8 +66,8 @@ class StepRecoveryParams:
                                    "sole centre")
     crossing: bool = param(False, doc="dynamic gait: a recovery foothold more than a sole length ahead of or "
                                       "behind the stance sole may come inward, down to in line with the stance "
-                                      "foot, its path kept beside the stance sole until it has passed it "
-                                      "(a step toward the stance side; step_recovery.inward_share)")
+                                      "foot (a step toward the stance side; step_recovery.inward_share); the "
+                                      "swing after it is kept beside the crossed foot until it has passed it")
     closing: bool = param(True, doc="dynamic gait: the walk's closing swing (it lands beside the other foot) "
                                      "steps to recover too (else its double support to rest absorbs the error)")
     step_timing: bool = param(False, doc="dynamic gait: when the recovery foothold the planned touchdown needs "

@@ -13,11 +13,12 @@ foothold (the swing's goal plus the shift's ``p1``, at the goal's height), with 
 zero rate at both ends, and stays there: it touches down by ``land_to_s`` instead of at the
 end of its planned swing. ``land_to_s`` = 0: no early landing.
 
-A swing that may cross toward the stance side (step_recovery.capture_foothold with
-``recovery_crossing``) keeps its soles clear on the way: wherever the shifted reference is
-less than a sole length plus half a sole width ahead of or behind the stance sole, it stays at
-least ``min_width`` beside it, as the foothold's own limit (step_recovery.inward_share), so
-the swing sole passes the stance sole beside it before it comes inward. ``side`` = 0: no guard.
+The soles' guard (with ``recovery_crossing``, for the swing after a crossing step, which starts
+closer beside its stance sole than ``min_width``): wherever the shifted reference is within a
+sole length plus the clearance (``min_width`` less a sole width) ahead of or behind the stance
+sole, it stays at least ``min_width`` beside it, the guard ramped out over the next sole length
+(a swing that starts one step behind starts inside the ramp, not against the guard), so the swing
+sole passes the stance sole beside it. ``side`` = 0: no guard.
 """
 
 from __future__ import annotations
@@ -41,7 +42,8 @@ SHIFT = record_dtype(
     ("goal", "f8", 3),      # the swing's planned goal from the stance sole (an early landing's, without p1) [m]
     ("side", "f8"),         # the swing foot's side, +1 left, -1 right, for the soles' guard (0: none)
     ("min_width", "f8"),    # the guard's width beside the stance sole [m] ...
-    ("sole", "f8", 2),      # ... within a sole length ahead or behind, ramped out over a sole width [m]
+    ("sole", "f8", 2),      # ... within a sole length ahead or behind, ramped out over another [m]
+    ("clear", "f8"),        # ... and this clearance beyond the sole length (min_width less the sole width) [m]
 )
 
 
@@ -76,7 +78,7 @@ def add_shift(elapsed_s, shift, ref):
             vel[i] = (1.0 - b) * vel[i] + db * (target - pos[i])
             pos[i] = (1.0 - b) * pos[i] + b * target
     if r.side != 0.0 and r.sole[0] > 0.0 and r.sole[1] > 0.0:
-        share = min(max((abs(pos[0]) - r.sole[0]) / (0.5 * r.sole[1]), 0.0), 1.0)
+        share = min(max((abs(pos[0]) - r.sole[0] - r.clear) / r.sole[0], 0.0), 1.0)
         floor = (1.0 - share) * r.min_width
         if r.side * pos[1] < floor:
             pos[1] = r.side * floor
@@ -107,10 +109,12 @@ def land_by(shift: np.recarray, elapsed_s: float, end_s: float, goal: np.ndarray
 
 def keep_clear(shift: np.recarray, side: float, min_width_m: float, foot_length_m: float, foot_width_m: float) -> None:
     """Guard the soles (module docstring): the swing foot on ``side`` (+1 left, -1 right) stays
-    ``min_width_m`` [m] beside the stance sole within ``foot_length_m`` ahead or behind, the
-    guard ramped out over half of ``foot_width_m`` [m]."""
+    ``min_width_m`` [m] beside the stance sole within ``foot_length_m`` plus the clearance
+    (``min_width_m`` less ``foot_width_m``) ahead or behind, the guard ramped out over another
+    ``foot_length_m`` [m]."""
     r = shift[0]
     r.side, r.min_width = side, min_width_m
+    r.clear = max(min_width_m - foot_width_m, 0.0)
     r.sole[:] = (foot_length_m, foot_width_m)
 
 
