@@ -23,7 +23,8 @@ from compliant_walk.sim.closed_loop import simulate
 PUSH_TARGET = 0.7  # the largest survived impulse / the capture-point bound m omega d
 CASES = [(PushPhase.CLOSING_SINGLE, PushDirection.FORWARD), (PushPhase.CLOSING_SINGLE, PushDirection.LEFT),
          (PushPhase.FIRST_DOUBLE, PushDirection.BACKWARD), (PushPhase.CLOSING_DOUBLE, PushDirection.BACKWARD),
-         (PushPhase.CLOSING_DOUBLE, PushDirection.FORWARD)]  # the last with the floor's relief at rest
+         (PushPhase.CLOSING_DOUBLE, PushDirection.FORWARD),  # with the floor's relief at rest
+         (PushPhase.SINGLE, PushDirection.RIGHT), (PushPhase.FIRST_SINGLE, PushDirection.LEFT)]  # crossing steps
 _references: dict[PushPhase, tuple] = {}
 
 
@@ -84,19 +85,17 @@ def test_the_double_support_to_rest_gives_way_under_a_forward_push_as_the_static
     assert simulate(off).fell
 
 
-def test_a_push_toward_the_stance_side_is_stepped_across_with_recovery_crossing_and_the_soles_stay_apart():
-    """Mid single support on the right foot, pushed right with 0.7 of the bound (20.2 of 28.9 N s): with
-    `recovery_crossing` the swing lands in front of the stance foot, the next swing goes around it (the
-    soles' guard), and the walk goes on with the soles at least 1 cm apart seen from above; without the
-    crossing step the same push falls."""
-    scenario, at, log = _unpushed(PushPhase.SINGLE)
-    bound = push_bound(log, at, PushDirection.RIGHT.unit, model_mass_kg(scenario.robot))
+@pytest.mark.parametrize("phase", [PushPhase.SINGLE, PushPhase.FIRST_SINGLE], ids=lambda v: v.value)
+def test_a_push_toward_the_stance_side_falls_without_the_crossing_step(phase):
+    """0.7 of the bound toward the stance foot (mid single support on the right foot pushed right, the
+    first single support on the left pushed left; 20.2 and 20.9 N s), survived with the crossing step
+    (above), falls with `recovery_crossing = false`: no foothold beside the stance foot catches the DCM."""
+    direction = PushDirection.RIGHT if phase is PushPhase.SINGLE else PushDirection.LEFT
+    scenario, at, log = _unpushed(phase)
+    bound = push_bound(log, at, direction.unit, model_mass_kg(scenario.robot))
     assert 27.0 < bound.bound_ns < 31.0
-    force = PUSH_TARGET * bound.bound_ns / 0.1 * PushDirection.RIGHT.unit
+    force = PUSH_TARGET * bound.bound_ns / 0.1 * direction.unit
     pushed = dataclasses.replace(scenario, pushes=(PushSpec(start=at, duration=0.1, force=(*force, 0.0)),),
-                                 sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S))
+                                 sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S),
+                                 controller=scenario.controller.with_flat(recovery_crossing=False))
     assert simulate(pushed).fell
-    crossing = dataclasses.replace(pushed, controller=pushed.controller.with_flat(recovery_crossing=True))
-    result = simulate(crossing)
-    assert not result.fell and result.error is None
-    assert plan_gap_m(np.asarray(result.log["corner_pos_world"])).min() > 0.01

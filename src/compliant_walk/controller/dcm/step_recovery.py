@@ -48,6 +48,7 @@ EARLIEST_SHARE = 0.1  # no retarget before this share of the single support (the
 LATEST_SHARE = 0.85  # ... nor after this share ...
 SETTLE_S = 0.12      # ... and a retarget's shift is done this long after it (at least) ...
 HORIZONTAL_CAP_SHARE = 0.9  # ... and by this share of the single support at the latest
+SOLE_CLEARANCE_M = 0.03  # the soles' guard keeps this gap between the soles seen from above [m]
 PERSIST_CYCLES = 5  # a swing is first retargeted once the trigger was exceeded this many cycles in a row
 DEADBAND_SHARE = 0.5  # the foothold moves by the predicted error less this share of the trigger, per axis
 EARLIER_S = 0.03  # step timing lands a swing early only when this much (or more) sooner than planned [s]
@@ -265,9 +266,9 @@ class StepRecovery:
         return True
 
     def _guard_after_crossing(self, swing_foot: Foot, swing_leg, corners: np.ndarray, supporting: np.ndarray) -> None:
-        """With ``recovery_crossing``, once per swing: a swing that starts less than ``min_width_m``
-        beside its stance sole (it follows a crossing step) keeps its sole beside the stance sole
-        until it has passed it (retarget.keep_clear). The crossing swing itself is not guarded: it
+        """With ``recovery_crossing``, once per swing: a swing that starts less than a sole width plus
+        SOLE_CLEARANCE_M beside its stance sole (it follows a crossing step) keeps its sole that far
+        beside the stance sole until it has passed it (retarget.keep_clear). The crossing swing itself is not guarded: it
         starts beside its stance sole at the gait's width, and any guard on it (ramped out over 1
         to 7.5 cm) made every push toward the stance side fall, from 12 N s (docs/design.md,
         "Stepping to recover")."""
@@ -275,11 +276,11 @@ class StepRecovery:
         if self.foot_m[0] == 0.0:
             self.foot_m = sole_size(corners, supporting, self.heading_rad)
         side = 1.0 if swing_foot == LEFT else -1.0
-        beside = float(corners[~supporting, 1].mean() - corners[supporting, 1].mean())
-        c, s = np.cos(self.heading_rad), np.sin(self.heading_rad)
-        beside = float(-s * (corners[~supporting, 0].mean() - corners[supporting, 0].mean()) + c * beside)
-        if side * beside < self.config.recovery.min_width_m:
-            swing_leg.keep_clear(self.config.recovery.min_width_m, *self.foot_m)
+        dx, dy = corners[~supporting, :2].mean(axis=0) - corners[supporting, :2].mean(axis=0)
+        beside = float(-np.sin(self.heading_rad) * dx + np.cos(self.heading_rad) * dy)
+        width = self.foot_m[1] + SOLE_CLEARANCE_M
+        if side * beside < width:
+            swing_leg.keep_clear(width, *self.foot_m, (float(dx), float(dy)))
 
     def take_advance(self) -> Hold | None:
         """The clock's advance :meth:`update` asked for last (then forgotten)."""

@@ -17,8 +17,9 @@ The soles' guard (with ``recovery_crossing``, for the swing after a crossing ste
 closer beside its stance sole than ``min_width``): wherever the shifted reference is within a
 sole length plus the clearance (``min_width`` less a sole width) ahead of or behind the stance
 sole, it stays at least ``min_width`` beside it, the guard ramped out over the next sole length
-(a swing that starts one step behind starts inside the ramp, not against the guard), so the swing
-sole passes the stance sole beside it. ``side`` = 0: no guard.
+ahead; behind, it rises from where the guard began (``start``, the sole's own width beside then),
+so the reference does not jump. The swing sole passes the stance sole beside it. ``side`` = 0: no
+guard.
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ SHIFT = record_dtype(
     ("min_width", "f8"),    # the guard's width beside the stance sole [m] ...
     ("sole", "f8", 2),      # ... within a sole length ahead or behind, ramped out over another [m]
     ("clear", "f8"),        # ... and this clearance beyond the sole length (min_width less the sole width) [m]
+    ("start", "f8", 2),     # the swing sole's x, y from the stance sole where the guard began [m] (0, 0: none)
 )
 
 
@@ -78,8 +80,12 @@ def add_shift(elapsed_s, shift, ref):
             vel[i] = (1.0 - b) * vel[i] + db * (target - pos[i])
             pos[i] = (1.0 - b) * pos[i] + b * target
     if r.side != 0.0 and r.sole[0] > 0.0 and r.sole[1] > 0.0:
-        share = min(max((abs(pos[0]) - r.sole[0] - r.clear) / r.sole[0], 0.0), 1.0)
-        floor = (1.0 - share) * r.min_width
+        inner, far, ax = r.sole[0] + r.clear, abs(r.start[0]), abs(pos[0])
+        if inner < ax < far and pos[0] * r.start[0] > 0.0:  # on the way in from where the guard began
+            share = (ax - inner) / (far - inner)
+            floor = (1.0 - share) * r.min_width + share * min(r.side * r.start[1], r.min_width)
+        else:
+            floor = (1.0 - min(max((ax - inner) / r.sole[0], 0.0), 1.0)) * r.min_width
         if r.side * pos[1] < floor:
             pos[1] = r.side * floor
             vel[1] = 0.0
@@ -107,12 +113,15 @@ def land_by(shift: np.recarray, elapsed_s: float, end_s: float, goal: np.ndarray
     r.goal[:] = goal[:3]
 
 
-def keep_clear(shift: np.recarray, side: float, min_width_m: float, foot_length_m: float, foot_width_m: float) -> None:
+def keep_clear(shift: np.recarray, side: float, min_width_m: float, foot_length_m: float, foot_width_m: float,
+               start_m: tuple[float, float] = (0.0, 0.0)) -> None:
     """Guard the soles (module docstring): the swing foot on ``side`` (+1 left, -1 right) stays
     ``min_width_m`` [m] beside the stance sole within ``foot_length_m`` plus the clearance
     (``min_width_m`` less ``foot_width_m``) ahead or behind, the guard ramped out over another
-    ``foot_length_m`` [m]."""
+    ``foot_length_m`` [m]; from ``start_m`` (the swing sole's x, y from the stance sole [m] now) to
+    that zone the guard rises from the sole's own width beside it, so it starts without a jump."""
     r = shift[0]
+    r.start[:] = start_m
     r.side, r.min_width = side, min_width_m
     r.clear = max(min_width_m - foot_width_m, 0.0)
     r.sole[:] = (foot_length_m, foot_width_m)

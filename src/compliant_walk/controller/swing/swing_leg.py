@@ -215,10 +215,12 @@ class SwingLeg:
         self.retarget(t, goal_rel_stance, elapsed + after_s)
         rt.land_by(self._shift, elapsed, elapsed + after_s, self._swing.goal)
 
-    def keep_clear(self, min_width_m: float, foot_length_m: float, foot_width_m: float) -> None:
+    def keep_clear(self, min_width_m: float, foot_length_m: float, foot_width_m: float,
+                   start_m: tuple[float, float] = (0.0, 0.0)) -> None:
         """For this swing: keep its sole beside the stance sole on the way (retarget.keep_clear)."""
         if self.trajectory is not None:
-            rt.keep_clear(self._shift, 1.0 if self.side == Foot.LEFT else -1.0, min_width_m, foot_length_m, foot_width_m)
+            rt.keep_clear(self._shift, 1.0 if self.side == Foot.LEFT else -1.0, min_width_m, foot_length_m, foot_width_m,
+                          start_m)
 
     def land(self, t: float) -> None:
         """Touchdown (planned or found): stop tracking; the PD fades out from here."""
