@@ -23,8 +23,7 @@ from compliant_walk.sim.closed_loop import simulate
 PUSH_TARGET = 0.7  # the largest survived impulse / the capture-point bound m omega d
 CASES = [(PushPhase.CLOSING_SINGLE, PushDirection.FORWARD), (PushPhase.CLOSING_SINGLE, PushDirection.LEFT),
          (PushPhase.FIRST_DOUBLE, PushDirection.BACKWARD), (PushPhase.CLOSING_DOUBLE, PushDirection.BACKWARD),
-         (PushPhase.CLOSING_DOUBLE, PushDirection.FORWARD),  # with the floor's relief at rest
-         (PushPhase.SINGLE, PushDirection.RIGHT), (PushPhase.FIRST_SINGLE, PushDirection.LEFT)]  # crossing steps
+         (PushPhase.CLOSING_DOUBLE, PushDirection.FORWARD)]  # the last with the floor's relief at rest
 _references: dict[PushPhase, tuple] = {}
 
 
@@ -86,16 +85,19 @@ def test_the_double_support_to_rest_gives_way_under_a_forward_push_as_the_static
 
 
 @pytest.mark.parametrize("phase", [PushPhase.SINGLE, PushPhase.FIRST_SINGLE], ids=lambda v: v.value)
-def test_a_push_toward_the_stance_side_falls_without_the_crossing_step(phase):
+def test_a_push_toward_the_stance_side_is_stepped_across_with_recovery_crossing_and_the_soles_stay_apart(phase):
     """0.7 of the bound toward the stance foot (mid single support on the right foot pushed right, the
-    first single support on the left pushed left; 20.2 and 20.9 N s), survived with the crossing step
-    (above), falls with `recovery_crossing = false`: no foothold beside the stance foot catches the DCM."""
+    first single support on the left pushed left; 20.2 and 20.9 N s): with `recovery_crossing` (off by
+    default) the swing lands in front of the stance foot, the next swing goes around it, and the walk
+    survives with the soles at least 1 cm apart seen from above; without it the same push falls."""
     direction = PushDirection.RIGHT if phase is PushPhase.SINGLE else PushDirection.LEFT
     scenario, at, log = _unpushed(phase)
     bound = push_bound(log, at, direction.unit, model_mass_kg(scenario.robot))
     assert 27.0 < bound.bound_ns < 31.0
     force = PUSH_TARGET * bound.bound_ns / 0.1 * direction.unit
     pushed = dataclasses.replace(scenario, pushes=(PushSpec(start=at, duration=0.1, force=(*force, 0.0)),),
-                                 sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S),
-                                 controller=scenario.controller.with_flat(recovery_crossing=False))
+                                 sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S))
     assert simulate(pushed).fell
+    crossing = simulate(dataclasses.replace(pushed, controller=pushed.controller.with_flat(recovery_crossing=True)))
+    assert not crossing.fell and crossing.error is None
+    assert plan_gap_m(np.asarray(crossing.log["corner_pos_world"])).min() > 0.01

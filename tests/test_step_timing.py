@@ -184,3 +184,24 @@ def test_the_soles_guard_holds_a_swing_beside_the_stance_sole_until_it_has_passe
     assert y_at(-0.1) == pytest.approx(0.18) and y_at(-(0.25 + clear) + 1e-6) == pytest.approx(0.18, abs=1e-5)
     assert y_at(0.25 + clear + HALF_LENGTH) == pytest.approx(0.09)
     assert y_at(0.6) == pytest.approx(0.0)
+
+
+def test_the_soles_guard_rises_from_where_the_swing_starts_so_its_reference_does_not_jump():
+    """A swing starting 0.4 m behind a crossed stance foot and 0.5 cm beside it (a tandem stance):
+    behind the guard's zone the width it must keep rises from those 0.5 cm at the start (and behind
+    it) to the full 0.18 m at 0.28 m behind, linearly; ahead the ramp is the sole length's (exact
+    arithmetic)."""
+    shift = rt.new_shift()
+    rt.keep_clear(shift, 1.0, 0.18, 2 * HALF_LENGTH, 2 * HALF_WIDTH, (-0.4, 0.005))
+
+    def y_at(x, y=0.0):
+        ref = new_sole_reference()
+        ref[0].pos[:] = (x, y, 0.05)
+        rt.add_shift(0.1, shift, ref)
+        return ref[0].pos[1]
+
+    inner = 0.25 + 0.18 - 2 * HALF_WIDTH
+    assert y_at(-0.4) == pytest.approx(0.005) and y_at(-0.45) == pytest.approx(0.005)  # behind the start: held
+    assert y_at(-0.5 * (0.4 + inner)) == pytest.approx(0.5 * (0.005 + 0.18))
+    assert y_at(-inner) == pytest.approx(0.18) and y_at(-0.1) == pytest.approx(0.18)
+    assert y_at(inner + HALF_LENGTH) == pytest.approx(0.09)

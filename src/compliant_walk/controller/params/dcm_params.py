@@ -64,10 +64,10 @@ class StepRecoveryParams:
     max_width_m: float = param(0.45, lo=0.0, hi=0.8, unit="m",
                                doc="dynamic gait: a recovery foothold at most this far beside the stance "
                                    "sole centre")
-    crossing: bool = param(True, doc="dynamic gait: a recovery foothold more than a sole length ahead of or "
-                                     "behind the stance sole may come inward, down to in line with the stance "
-                                     "foot (a step toward the stance side; step_recovery.inward_share); the "
-                                     "swing after it is kept beside the crossed foot until it has passed it")
+    crossing: bool = param(False, doc="dynamic gait: a recovery foothold more than a sole length ahead of or "
+                                      "behind the stance sole may come inward, down to in line with the stance "
+                                      "foot (a step toward the stance side; step_recovery.inward_share); the "
+                                      "swing after it is kept beside the crossed foot until it has passed it")
     closing: bool = param(True, doc="dynamic gait: the walk's closing swing (it lands beside the other foot) "
                                      "steps to recover too (else its double support to rest absorbs the error)")
     step_timing: bool = param(False, doc="dynamic gait: when the recovery foothold the planned touchdown needs "

@@ -81,8 +81,8 @@ def add_shift(elapsed_s, shift, ref):
             pos[i] = (1.0 - b) * pos[i] + b * target
     if r.side != 0.0 and r.sole[0] > 0.0 and r.sole[1] > 0.0:
         inner, far, ax = r.sole[0] + r.clear, abs(r.start[0]), abs(pos[0])
-        if inner < ax < far and pos[0] * r.start[0] > 0.0:  # on the way in from where the guard began
-            share = (ax - inner) / (far - inner)
+        if inner < ax and inner < far and pos[0] * r.start[0] > 0.0:  # on the way in from where the guard began
+            share = min((ax - inner) / (far - inner), 1.0)
             floor = (1.0 - share) * r.min_width + share * min(r.side * r.start[1], r.min_width)
         else:
             floor = (1.0 - min(max((ax - inner) / r.sole[0], 0.0), 1.0)) * r.min_width
