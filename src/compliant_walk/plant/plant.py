@@ -43,6 +43,15 @@ class Push:
     force_n: tuple[float, float, float]
 
 
+def push_force(pushes: tuple[Push, ...], t: float) -> np.ndarray:
+    """(3,) the sum of the ``pushes`` acting at time ``t`` [s] (from start_s, before its end) [N, world]."""
+    force = np.zeros(3)
+    for push in pushes:
+        if push.start_s <= t < push.start_s + push.duration_s:
+            force += push.force_n
+    return force
+
+
 @dataclass
 class Truth:
     """Simulator state for analysis, world frame [m, N]."""
@@ -195,11 +204,7 @@ class MujocoPlant:
         return self.data.actuator_force[self.motor_ids]  # fancy indexing copies
 
     def _push_force(self, t: float) -> np.ndarray:
-        force = np.zeros(3)
-        for push in self.pushes:
-            if push.start_s <= t < push.start_s + push.duration_s:
-                force += push.force_n
-        return force
+        return push_force(self.pushes, t)
 
     def _apply_pushes(self) -> None:
         self.data.xfrc_applied[self.trunk_id, :3] = self._push_force(self.data.time)

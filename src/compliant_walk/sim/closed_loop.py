@@ -22,7 +22,7 @@ from compliant_walk.controller.safety.safe_mode import SafeReason
 from compliant_walk.plant.build import PlantOptions, TerrainBuilder
 from compliant_walk.plant.ground import terrain_builder
 from compliant_walk.plant.ground_shape import lowest_height, terrain_meta
-from compliant_walk.plant.plant import MujocoPlant, Push
+from compliant_walk.plant.plant import MujocoPlant, Push, push_force
 from compliant_walk.plant.terrain import BoardGeometry
 from compliant_walk.robot import load_robot_model
 from compliant_walk.robot.adapter import robot_names
@@ -99,7 +99,8 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     terrain, board = terrain_of(scenario)
     plant = MujocoPlant(plant_options(scenario), terrain=terrain, pushes=pushes, robot=scenario.robot)
     plant.reset(*start_pose(plant.model, scenario.gait, scenario.controller, robot=plant.names))
-    known, told = tuple(p for p in scenario.pushes if p.known), None
+    known = tuple(push for push, spec in zip(pushes, scenario.pushes, strict=True) if spec.known)
+    told = None
     commands = tuple(scenario.commands)  # [[command]]: given to the controller at their times
     controller = CompliantWalkController(scenario.gait, scenario.controller, model=load_robot_model(scenario.robot),
                                          control_period_s=sim.control_period, robot=robot_names(scenario.robot),
@@ -187,10 +188,11 @@ def simulate(scenario, *, progress: ProgressFn | None = None,
     return result
 
 
-def _known_force(pushes, time_s: float, told, controller) -> tuple:
+def _known_force(pushes: tuple[Push, ...], time_s: float, told, controller) -> tuple:
     """Hand ``controller`` the sum of the known ``pushes`` acting over this cycle (from
-    ``time_s``) when it differs from what it was ``told``; returns what it is told now."""
-    force = tuple(float(sum(p.force[i] for p in pushes if p.start <= time_s + 1e-9 < p.end)) for i in range(3))
+    ``time_s``, the plant's rule: plant.push_force) when it differs from what it was ``told``;
+    returns what it is told now."""
+    force = tuple(float(f) for f in push_force(pushes, time_s + 1e-9))
     if force != told:
         controller.known_external_force(force)
     return force

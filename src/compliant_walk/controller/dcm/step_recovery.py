@@ -215,8 +215,6 @@ class StepRecovery:
                 return
         band = DEADBAND_SHARE * trigger
         moved = self.error - np.clip(self.error, -band, band)
-        if self.config.recovery.crossing and corners is not None and self.foot_m[0] == 0.0:
-            self.foot_m = sole_size(corners, supporting, self.heading_rad)
         goal = capture_foothold(self.planned, moved, swing_foot, self.config, self.heading_rad, *self.foot_m)
         if (self.timing and not self.timed and corners is not None
                 and float(np.hypot(*(self.planned + moved - goal))) > OUT_OF_REACH_M
