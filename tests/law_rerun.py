@@ -4,12 +4,13 @@ that compare the law's output with an input and without it)."""
 import numpy as np
 
 from compliant_walk.controller.dcm.dcm_regulator import CLIP_MARGIN_M, clip_to_support, dcm_force
+from compliant_walk.controller.interface.enums import DOUBLE
 
 
 def supporting_corners(controller) -> np.ndarray:
     """(8,) which corners support in the controller's current phase (both feet in a double support)."""
     phase = controller.sequencer.phase
-    return phase.stance == np.arange(8) // 4 if phase.kind != 0 else np.ones(8, dtype=bool)
+    return phase.stance == np.arange(8) // 4 if phase.kind != DOUBLE else np.ones(8, dtype=bool)
 
 
 def rerun_law(controller, field: str, values) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:

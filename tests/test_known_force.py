@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from compliant_walk.controller.controller import CompliantWalkController
+from compliant_walk.controller.interface.enums import DOUBLE
 from compliant_walk.errors import ConfigError
 from compliant_walk.experiments.push_limit import PushDirection, PushPhase, base_scenario, push_time_s, survives
 from compliant_walk.robot import load_robot_model
@@ -26,7 +27,7 @@ def test_the_dcm_law_takes_a_known_force_from_the_ground_force_it_asks_for():
 
     def hook(controller):
         def observe(reading, tau):
-            if checked or controller.sequencer.phase.kind == 0 or reading.time_s < 1.5:
+            if checked or controller.sequencer.phase.kind == DOUBLE or reading.time_s < 1.5:
                 return
             (f_known, cop_known, _), (f_none, cop_none, _) = rerun_law(controller, "known_force", (KNOWN_N, np.zeros(3)))
             if not (cop_is_free(controller, cop_known) and cop_is_free(controller, cop_none)):

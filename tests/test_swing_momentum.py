@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from compliant_walk.controller.controller import CompliantWalkController
+from compliant_walk.controller.interface.enums import DOUBLE
 from compliant_walk.controller.swing.swing_momentum import MAX_BODIES, leg_pose, momentum_rate, new_chain
 from compliant_walk.errors import ConfigError
 from compliant_walk.robot import load_robot_model, names
@@ -156,7 +157,7 @@ def test_the_dcm_law_hands_the_distribution_a_cop_shifted_by_the_swing_moment_an
     def hook(controller):
         def observe(reading, tau):
             moment = np.array(controller.dcm.regulator.law[0].moment)
-            if checked or controller.sequencer.phase.kind == 0 or np.linalg.norm(moment) < 20.0:
+            if checked or controller.sequencer.phase.kind == DOUBLE or np.linalg.norm(moment) < 20.0:
                 return
             (f_with, cop_with, shift), (f_without, cop_without, none) = rerun_law(controller, "moment",
                                                                                 (moment, np.zeros(3)))
