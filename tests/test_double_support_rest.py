@@ -17,7 +17,7 @@ from compliant_walk.experiments.push_limit import SURVIVE_S, PushDirection, Push
 from compliant_walk.scenarios import PushSpec
 from compliant_walk.sim.closed_loop import simulate
 
-PUSH_NS = 12.0  # a push to the right in the second double support: off, the walk falls (limit 9.5 N s)
+PUSH_NS = 14.0  # a push to the right in the second double support: off, the walk falls (limit 12.4 N s)
 
 
 def _walk(rest: bool):
@@ -66,7 +66,7 @@ def test_an_unpushed_walk_never_rests():
 
 
 def test_a_sideways_push_in_double_support_that_fells_the_walk_is_survived_standing():
-    """12 N s to the right (toward the next stance foot, past what it holds): off, the walk
+    """14 N s to the right (toward the next stance foot, past what it holds): off, the walk
     falls; on, the walk stops in that double support, on both feet with the DCM at rest, and
     stands for the 2 s watched after the push."""
     fallen, _ = _pushed(False, PUSH_NS)

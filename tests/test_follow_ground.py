@@ -14,6 +14,7 @@ from compliant_walk.controller.swing.swing_leg import CLIMB_CLEARANCE_M, SwingLe
 from compliant_walk.robot import load_robot_model
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.sim.closed_loop import simulate
+from found_before import AS_FOUND
 
 PLANNED = np.array([0.3, -0.25, 0.0])  # a foothold from the stance sole [m]
 
@@ -42,12 +43,13 @@ def test_a_step_of_more_than_a_centimetre_is_half_expected_again_without_a_climb
 
 def test_with_it_the_dynamic_gait_walks_up_the_5_degree_ramp_with_03_m_steps() -> None:
     """ramp-up-dynamic with 0.3 m steps, 8 steps: following the ground it walks all 8 without a
-    fall; with the plan's flat goals it falls before its 8th step."""
+    fall; with the plan's flat goals it falls before its 8th step (with the settings it was found with,
+    tests/found_before.py: with today's both walk these 8 steps)."""
     base = load_scenario("ramp-up-dynamic").with_steps(8)
     base = dataclasses.replace(base, gait=dataclasses.replace(base.gait, step_length_m=0.3))
     results = {}
     for follow in (False, True):
-        ctrl = base.controller
+        ctrl = base.controller.with_flat(**AS_FOUND)
         scenario = dataclasses.replace(base, controller=dataclasses.replace(
             ctrl, swing=dataclasses.replace(ctrl.swing, follow_ground=follow)))
         results[follow] = simulate(scenario)

@@ -2,7 +2,8 @@
 after an early touchdown waits before the leaving foot's load ramp, not at its first instant,
 where that foot's corners stay capped at their loads of that instant (the force distribution then
 cannot put the CoP where the DCM law asks). Shown on the walk it mends: ``step-up-dynamic`` with a
-5 cm step, its edge at 1.85 m (the first foot on the platform lands early)."""
+5 cm step, its edge at 1.85 m (the first foot on the platform lands early), with the settings it was
+found with (tests/found_before.py: with today's defaults it walks either way)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import dataclasses
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.scenarios import load_scenario
 from compliant_walk.sim.closed_loop import simulate
+from found_before import AS_FOUND
 
 
 def _step_up(hold_before_leaving: bool):
@@ -21,7 +23,8 @@ def _step_up(hold_before_leaving: bool):
     gait = dataclasses.replace(eight.gait, single_support_s=0.6)  # as when found: the mode's, no swing momentum
     return dataclasses.replace(eight, terrain=terrain, gait=gait,
                                controller=scenario.controller.with_flat(dcm_hold_before_leaving=hold_before_leaving,
-                                                                        dcm_swing_momentum=0.0))
+                                                                        dcm_swing_momentum=0.0,
+                                                                        **AS_FOUND))  # as found
 
 
 def test_it_is_on_by_default():

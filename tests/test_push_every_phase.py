@@ -87,9 +87,10 @@ def test_the_double_support_to_rest_gives_way_under_a_forward_push_as_the_static
 @pytest.mark.parametrize("phase", [PushPhase.SINGLE, PushPhase.FIRST_SINGLE], ids=lambda v: v.value)
 def test_a_push_toward_the_stance_side_is_stepped_across_with_recovery_crossing_and_the_soles_stay_apart(phase):
     """0.7 of the bound toward the stance foot (mid single support on the right foot pushed right, the
-    first single support on the left pushed left; 20.2 and 20.9 N s): with `recovery_crossing` (off by
-    default) the swing lands in front of the stance foot, the next swing goes around it, and the walk
-    survives with the soles at least 1 cm apart seen from above; without it the same push falls."""
+    first single support on the left pushed left; 20.2 and 20.9 N s): with `recovery_crossing` (the
+    dynamic gait's default) the swing lands in front of the stance foot, the next swing goes around it,
+    and the walk survives with the soles at least 1 cm apart seen from above; without it the same push
+    falls."""
     direction = PushDirection.RIGHT if phase is PushPhase.SINGLE else PushDirection.LEFT
     scenario, at, log = _unpushed(phase)
     bound = push_bound(log, at, direction.unit, model_mass_kg(scenario.robot))
@@ -97,7 +98,7 @@ def test_a_push_toward_the_stance_side_is_stepped_across_with_recovery_crossing_
     force = PUSH_TARGET * bound.bound_ns / 0.1 * direction.unit
     pushed = dataclasses.replace(scenario, pushes=(PushSpec(start=at, duration=0.1, force=(*force, 0.0)),),
                                  sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S))
-    assert simulate(pushed).fell
-    crossing = simulate(dataclasses.replace(pushed, controller=pushed.controller.with_flat(recovery_crossing=True)))
+    assert simulate(dataclasses.replace(pushed, controller=pushed.controller.with_flat(recovery_crossing=False))).fell
+    crossing = simulate(pushed)
     assert not crossing.fell and crossing.error is None
     assert plan_gap_m(np.asarray(crossing.log["corner_pos_world"])).min() > 0.01

@@ -125,7 +125,7 @@ def test_a_crossing_step_comes_in_line_only_a_sole_length_and_half_a_width_ahead
     assert capture_foothold(planned, np.array([0.0, -0.1]), LEFT, config, 0.0, length, width)[1] == pytest.approx(0.15)
     beside = capture_foothold(np.array([0.1, 0.25]), np.array([0.0, -0.4]), LEFT, config, 0.0, length, width)
     assert beside[1] == pytest.approx(0.25)  # the soles would touch: not inward (recovery_max_inward_m = 0)
-    off = ControllerConfig()
+    off = ControllerConfig.from_flat({"recovery_crossing": False})
     assert capture_foothold(planned, np.array([0.0, -0.4]), LEFT, off, 0.0, length, width)[1] == pytest.approx(0.25)
     right = capture_foothold(np.array([0.4, -0.25]), np.array([0.0, 0.4]), RIGHT, config, 0.0, length, width)
     assert right[1] == pytest.approx(0.0)

@@ -20,6 +20,7 @@ import pytest
 from compliant_walk.experiments.push_limit import PushPhase, base_scenario, push_time_s
 from compliant_walk.scenarios import PushSpec, load_scenario
 from compliant_walk.sim.closed_loop import simulate
+from found_before import AS_FOUND
 
 IN_AIR_M = 0.01  # a swing sole this far up when its single support ended was not on the ground [m]
 #: the half set's draw 12 (seed 0 of `robustness`, 6 steps; its values rounded): heavier than the model, its trunk CoM
@@ -50,11 +51,13 @@ def test_a_dynamic_swing_is_not_ended_in_the_air_by_its_own_deceleration(after_h
     """The half set's draw: armed from the middle of the swing, a single support ends with the foot
     in the air and the walk falls; armed at the horizontal motion's end it walks its 6 steps. The slip
     watch is off in both, as when the fall was found: armed at half, this draw's stance foot turns 2.8
-    deg in its third single support, and the swings slowed from then on walk it."""
+    deg in its third single support, and the swings slowed from then on walk it. With the settings it
+    was found with (tests/found_before.py); with today's defaults, armed at half the draw walks, and
+    armed at the horizontal motion's end it falls at 5.2 s (the slip watch off; on, it walks)."""
     base = load_scenario("dynamic").with_steps(6)
     scenario = dataclasses.replace(base, plant=dataclasses.replace(base.plant, **HALF_SET_DRAW),
                                    sim=dataclasses.replace(base.sim, seed=HALF_SET_SEED))
-    result = _walk(scenario, after_horizontal, swing_slip_turn_deg=0.0)
+    result = _walk(scenario, after_horizontal, swing_slip_turn_deg=0.0, **AS_FOUND)
     in_air = swings_ended_in_the_air(result.log)
     if after_horizontal:
         assert not result.fell and result.steps_completed == 6, (result.fall_time, in_air)

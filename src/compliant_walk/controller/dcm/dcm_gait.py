@@ -68,6 +68,7 @@ class DcmGait:
                                       filter_s=config.com_regulator.force_filter_s if config.actuator.ideal else 0.0,
                                       period_s=period_s, integral=(config.dcm.ki_per_s2, DCM_INTEGRAL_LEAK_S, 0.1),
                                       loop_delay_s=loop_delay_s(config.actuator, period_s))
+        self.regulator.weigh_support_by_agreement(config.dcm.support_agreement_m_s)
         law = self.regulator.law[0]
         self.touchdown_error = law.touchdown  # the predicted touchdown DCM error [m, G] (a view)
         self._f_p, self._cop = law.f_p, law.cop  # what update returns (views)

@@ -35,11 +35,11 @@ import math
 import numpy as np
 
 from compliant_walk.controller.dcm.dcm_plan import DCM_REFERENCE
+from compliant_walk.controller.dcm.support_velocity import standing_support_motion
 from compliant_walk.controller.estimation.estimation import KINEMATIC_STATE, KinematicState
 from compliant_walk.controller.estimation.model_error import MODEL_ERROR, ModelErrorEstimate, correct_f_p
 from compliant_walk.controller.kernels.jit import kernel
 from compliant_walk.controller.kernels.records import new_record, record_dtype
-from compliant_walk.controller.static_gait.com_regulator import support_motion
 
 CLIP_MARGIN_M = 0.01  # the commanded CoP stays this far inside the support polygon [m]
 # the law's record (kernels/records.py): its gains, fixed at construction, then its state across
@@ -73,6 +73,8 @@ DCM_LAW = record_dtype(
     ("moment", "f8", 3),       # the swing leg's k_dot about the CoM in G [N m] (SwingLeg writes it; 0: none)
     ("shift", "f8", 2),        # this cycle's CoP shift for that moment (x, y) [m] (below)
     ("known_force", "f8", 3),  # a known external force on the robot in G [N] (known_force; 0: none)
+    ("support_vel", "f8", 3),  # last cycle's support velocity in G [m/s] (support_velocity.py; nan: none yet)
+    ("agreement", "f8"),       # the support corners' agreement tolerance [m/s] (0: the loads alone weigh)
 )
 N_CORNERS = 8
 
@@ -90,7 +92,8 @@ class DcmRegulator:
         leak's time constant [s] (0: none) and the bound [m s] of the DCM error's integral;
         ``vertical_fraction``: f_zP's bounds (min, max) in m g; ``loop_delay_s``: the delay [s] of an
         assumed slow actuator (params/loop_budget.loop_delay_s) the DCM is measured that far ahead
-        (0: as measured)."""
+        (0: as measured). The support's velocity weighs the loaded corners by their loads alone until
+        :meth:`weigh_support_by_agreement` is called."""
         if min(mass_kg, gravity_m_s2, com_height_m, period_s) <= 0.0 or min(gain_per_s, filter_s, loop_delay_s) < 0.0:
             raise ValueError("mass, gravity, CoM height and period must be > 0, gain, filter and loop delay >= 0")
         ki_per_s2, leak_s, integral_limit_m = integral
@@ -105,8 +108,17 @@ class DcmRegulator:
         w.ki, w.leak = ki_per_s2, 1.0 / leak_s if leak_s > 0.0 else 0.0
         w.integral_limit, w.period = integral_limit_m, period_s
         w.ahead = math.expm1(self.omega_per_s * loop_delay_s)
+        w.support_vel[:] = np.nan  # last cycle's support velocity: none yet
         self.corner_loads = np.ones(N_CORNERS)  # last cycle's vertical corner forces [N]
         self._alpha = float(w.alpha)  # the low-pass's gain as configured (unfiltered restores it)
+
+    def weigh_support_by_agreement(self, tolerance_m_s: float) -> None:
+        """From the next cycle, each loaded corner counts in the support's velocity by its load over
+        1 + (its horizontal velocity's distance from last cycle's support velocity / ``tolerance_m_s``)^4,
+        so a sliding or airborne corner drops out (support_velocity.py); 0: by the loads alone."""
+        if not (math.isfinite(tolerance_m_s) and tolerance_m_s >= 0.0):
+            raise ValueError(f"the support agreement tolerance must be finite and >= 0 [m/s], got {tolerance_m_s!r}")
+        self.law[0].agreement = tolerance_m_s
 
     def unfiltered(self, on: bool) -> None:
         """``on``: f_P as the law asks for it, without the low-pass (a walk stopped at rest under a
@@ -232,7 +244,7 @@ def dcm_force(law, estimate, reference, kinematics, last_fz, supporting):
     xi_measured, p_cmd_out, p_clipped = w.xi, w.p_cmd, w.p_clipped
     gain, omega, mass, gravity = w.gain, w.omega, w.mass, w.gravity
     support_vel = np.zeros(3)
-    ground = support_motion(corners, corner_vel, last_fz, supporting, support_vel)
+    ground = standing_support_motion(corners, corner_vel, last_fz, supporting, w.support_vel, w.agreement, support_vel)
     height = max(com[2] - ground, 0.1)
     weight = mass * gravity
     vz = com_vel[2] - support_vel[2]

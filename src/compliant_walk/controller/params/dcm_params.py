@@ -32,6 +32,11 @@ class DcmParams:
     swing_momentum_filter_s: float = param(0.03, lo=0.0, hi=0.2, unit="s",
                                            doc="dynamic gait: the swing momentum rate's low-pass time constant "
                                                "(the servo follows the planned acceleration with a lag)")
+    support_agreement_m_s: float = param(0.3, lo=0.0, hi=5.0, unit="m/s",
+                                         doc="dynamic gait: the measured DCM's support velocity weighs each loaded "
+                                             "corner by its load over 1 + (its velocity's distance from last "
+                                             "cycle's support velocity / this)^2, so a sliding or airborne loaded "
+                                             "corner drops out (dcm/support_velocity.py; 0: the loads alone)")
     hold_before_leaving: bool = param(True, doc="dynamic gait: a double support held after an early touchdown "
                                                  "waits before the leaving foot's load ramp begins, not at its "
                                                  "first instant, so the leaving foot's corners are not capped at "
@@ -64,7 +69,7 @@ class StepRecoveryParams:
     max_width_m: float = param(0.45, lo=0.0, hi=0.8, unit="m",
                                doc="dynamic gait: a recovery foothold at most this far beside the stance "
                                    "sole centre")
-    crossing: bool = param(False, doc="dynamic gait: a recovery foothold more than a sole length ahead of or "
+    crossing: bool = param(True, doc="dynamic gait: a recovery foothold more than a sole length ahead of or "
                                       "behind the stance sole may come inward, down to in line with the stance "
                                       "foot (a step toward the stance side; step_recovery.inward_share); the "
                                       "swing after it is kept beside the crossed foot until it has passed it")

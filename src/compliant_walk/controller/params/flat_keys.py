@@ -90,6 +90,7 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "dcm_swing_momentum": ("dcm", "swing_momentum"),
     "dcm_swing_momentum_filter_s": ("dcm", "swing_momentum_filter_s"),
     "dcm_hold_before_leaving": ("dcm", "hold_before_leaving"),
+    "dcm_support_agreement_m_s": ("dcm", "support_agreement_m_s"),
     "step_recovery": ("recovery", "enabled"),
     "recovery_trigger_m": ("recovery", "trigger_m"),
     "recovery_max_step_m": ("recovery", "max_step_m"),

@@ -42,7 +42,8 @@ MODE_CONTROLLER: dict[GaitMode, dict[str, object]] = {
                        "swing_kp": (800.0, 800.0, 800.0, 200.0, 60.0), "swing_kd": (60.0, 60.0, 45.0, 6.0, 2.0),
                        "swing_horizontal_fraction": 0.7, "soften_from": 0.85,
                        "contact_ramp_from_load": True, "actuator_decoupled_servo": True,
-                       "actuator_phase_margin_deg": 45.0, "touchdown_after_horizontal": True},
+                       "actuator_phase_margin_deg": 45.0, "touchdown_after_horizontal": True,
+                       "gyro_filter_s": 0.002},
 }
 
 
