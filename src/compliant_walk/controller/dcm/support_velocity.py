@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from compliant_walk.controller.kernels.jit import kernel
+from compliant_walk.controller.static_gait.com_regulator import supporting_loads, weighted_motion
 
 N_CORNERS = 8
 MIN_AGREEING_SHARE = 1e-9  # with at most this share of the load agreeing (none), the loads alone weigh
@@ -39,15 +40,7 @@ def standing_support_motion(corners, corner_vel, last_fz, supporting, previous, 
     the loads alone)."""
     weights = np.zeros(N_CORNERS)
     loads = np.zeros(N_CORNERS)
-    total = 0.0
-    for k in range(N_CORNERS):
-        if supporting[k]:
-            loads[k] = max(last_fz[k], 0.0)
-            total += loads[k]
-    if total <= 1e-9:  # no load known yet: the supporting corners alike
-        for k in range(N_CORNERS):
-            loads[k] = 1.0 if supporting[k] else 0.0
-            total += loads[k]
+    total = supporting_loads(last_fz, supporting, loads)
     agreeing = 0.0
     if tolerance_m_s > 0.0 and np.isfinite(previous[0]):
         for k in range(N_CORNERS):
@@ -62,14 +55,7 @@ def standing_support_motion(corners, corner_vel, last_fz, supporting, previous, 
         agreeing = total
         for k in range(N_CORNERS):
             weights[k] = loads[k]
-    for i in range(3):
-        support_vel[i] = 0.0
-    height = 0.0
-    for k in range(N_CORNERS):
-        w = weights[k] / agreeing
-        for i in range(3):
-            support_vel[i] += w * corner_vel[k, i]
-        height += w * corners[k, 2]
+    height = weighted_motion(corners, corner_vel, weights, agreeing, support_vel)
     for i in range(3):
         previous[i] = support_vel[i]
     return height

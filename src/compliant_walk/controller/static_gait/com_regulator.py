@@ -168,22 +168,26 @@ def _check(reference: np.ndarray, *arrays: np.ndarray) -> None:
         raise ValueError(f"ComRegulator.ground_force: shapes {shapes}, expected {_SHAPES}")
 
 
-@kernel("f8(f8[:, :], f8[:, :], f8[:], b1[:], f8[:])", writes=("support_vel",))
-def support_motion(corners, corner_vel, last_fz, supporting, support_vel):
-    """The support's velocity (into ``support_vel`` (3,), [m/s]) and height [m] in G: the
-    supporting corners' velocities and heights weighted by last cycle's vertical loads (by
-    the corners alike while no load is known yet). Shared with the DCM law."""
-    weights = np.zeros(N_CORNERS)
+@kernel("f8(f8[:], b1[:], f8[:])", writes=("loads",))
+def supporting_loads(last_fz, supporting, loads):
+    """Into ``loads`` (8,): last cycle's vertical load [N] of each supporting corner (0 for the others;
+    the supporting corners alike, 1 each, while no load is known yet); returns their sum."""
     total = 0.0
     for k in range(N_CORNERS):
-        if supporting[k]:
-            weights[k] = max(last_fz[k], 0.0)
-            total += weights[k]
+        loads[k] = max(last_fz[k], 0.0) if supporting[k] else 0.0
+        total += loads[k]
     if total <= 1e-9:  # no load known yet: the supporting corners alike
         total = 0.0
         for k in range(N_CORNERS):
-            weights[k] = 1.0 if supporting[k] else 0.0
-            total += weights[k]
+            loads[k] = 1.0 if supporting[k] else 0.0
+            total += loads[k]
+    return total
+
+
+@kernel("f8(f8[:, :], f8[:, :], f8[:], f8, f8[:])", writes=("support_vel",))
+def weighted_motion(corners, corner_vel, weights, total, support_vel):
+    """The corners' velocities and heights weighted by ``weights`` (8,) over their sum ``total``: the
+    velocity into ``support_vel`` (3,) [m/s], the height [m] returned."""
     for i in range(3):
         support_vel[i] = 0.0
     height = 0.0
@@ -193,6 +197,16 @@ def support_motion(corners, corner_vel, last_fz, supporting, support_vel):
             support_vel[i] += w * corner_vel[k, i]
         height += w * corners[k, 2]
     return height
+
+
+@kernel("f8(f8[:, :], f8[:, :], f8[:], b1[:], f8[:])", writes=("support_vel",))
+def support_motion(corners, corner_vel, last_fz, supporting, support_vel):
+    """The support's velocity (into ``support_vel`` (3,), [m/s]) and height [m] in G: the
+    supporting corners' velocities and heights weighted by last cycle's vertical loads (by
+    the corners alike while no load is known yet). Shared with the DCM law (dcm/support_velocity.py)."""
+    weights = np.zeros(N_CORNERS)
+    total = supporting_loads(last_fz, supporting, weights)
+    return weighted_motion(corners, corner_vel, weights, total, support_vel)
 
 
 @kernel("void(regulator, reference, kinematics, f8[:], b1[:], f8[:], f8[:])", writes=("regulator", "f_p", "cop"),
