@@ -43,7 +43,7 @@ MODE_CONTROLLER: dict[GaitMode, dict[str, object]] = {
                        "swing_horizontal_fraction": 0.7, "soften_from": 0.85,
                        "contact_ramp_from_load": True, "actuator_decoupled_servo": True,
                        "actuator_phase_margin_deg": 45.0, "touchdown_after_horizontal": True,
-                       "gyro_filter_s": 0.002},
+                       "gyro_filter_s": 0.005},
 }
 
 
