@@ -3,7 +3,7 @@
 Before the support's velocity came from the loaded corners that stand still
 (controller/dcm/support_velocity.py), the dynamic gait's gyro low-pass went from 10 to 5 ms and its
 crossing steps came on, these walks fell without the mechanism each test shows, and walked with it.
-With today's defaults some of them walk without it, and one walks neither way (docs/design.md, "The
+With today's defaults some of them walk without it, and one falls either way (docs/design.md, "The
 support's velocity"): so these tests pin the settings they were found with, and say so.
 """
 

@@ -12,7 +12,6 @@ from compliant_walk.controller.torques.joint_friction import FrictionFeedForward
 from compliant_walk.experiments.robustness.sets import HARDWARE
 from compliant_walk.scenarios import scenario_from_dict
 from compliant_walk.sim.closed_loop import simulate
-from found_before import AS_FOUND
 from suite_draws import hardware_draw
 
 
@@ -38,12 +37,10 @@ def test_the_hardware_set_tells_the_middle_of_its_joint_friction_range():
 
 def test_a_hardware_draw_with_2_9_n_m_of_joint_friction_walks_when_told_the_nominal_1_5(tmp_path):
     """Seed 1's draw 15 (friction 0.55, joint friction 2.9 N m, a 21 Hz servo): told no friction it
-    falls in its 19th step; told the set's 1.5 N m it walks 20 (with the settings it was found with,
-    tests/found_before.py: with today's it walks told either)."""
+    falls before its 20th step; told the set's 1.5 N m it walks 20."""
     data = hardware_draw(tmp_path, seed=1, index=15)
     assert data["plant"]["joint_friction"] == pytest.approx(2.8934, abs=1e-4)
     outcomes = {}
-    data["controller"].update(AS_FOUND)
     for told in (0.0, 1.5):
         data["controller"]["actuator_friction_nm"] = told
         result = simulate(scenario_from_dict(data))

@@ -11,6 +11,7 @@ import pytest
 
 from compliant_walk.controller.dcm.slip_watch import SlipWatch, sole_yaw_rad
 from compliant_walk.controller.interface.enums import DOUBLE, LEFT, SINGLE
+from found_before import AS_FOUND
 
 SOLE = np.array([[0.15, 0.075], [0.15, -0.075], [-0.10, -0.075], [-0.10, 0.075]])  # FL, FR, BR, BL [m]
 
@@ -93,14 +94,15 @@ def test_a_low_friction_hardware_draw_walks_its_20_steps_with_the_slip_watch_and
     """The hardware set's first draw (seed 0: friction 0.51, every imperfection at once): with the
     slip watch (the default) `dynamic` walks its 20 steps; with it off the stance foot turns 6-12
     deg a step and the walk falls in its 11th step. Both run as when this was found, with the IMU
-    not levelled and no joint friction told: told the set's 1.5 N m, the draw walks without the
-    watch too (docs/design.md, "Joint friction fed forward")."""
+    not levelled, no joint friction told and the settings of tests/found_before.py: told the set's
+    1.5 N m, or with today's support velocity and gyro low-pass, the draw walks without the watch too
+    (docs/design.md, "Joint friction fed forward", "The support's velocity")."""
     from compliant_walk.scenarios import scenario_from_dict
     from compliant_walk.sim.closed_loop import simulate
     from suite_draws import hardware_draw
 
     data = hardware_draw(tmp_path, runs=1)
-    data["controller"].update(imu_level_start=False, actuator_friction_nm=0.0)
+    data["controller"].update(imu_level_start=False, actuator_friction_nm=0.0, **AS_FOUND)
     scenario = scenario_from_dict(data)
     assert scenario.plant.friction == pytest.approx(0.508, abs=0.001)
     gaits = []

@@ -52,8 +52,8 @@ def test_a_dynamic_swing_is_not_ended_in_the_air_by_its_own_deceleration(after_h
     in the air and the walk falls; armed at the horizontal motion's end it walks its 6 steps. The slip
     watch is off in both, as when the fall was found: armed at half, this draw's stance foot turns 2.8
     deg in its third single support, and the swings slowed from then on walk it. With the settings it
-    was found with (tests/found_before.py); with today's defaults, armed at half the draw walks, and
-    armed at the horizontal motion's end it falls at 5.2 s (the slip watch off; on, it walks)."""
+    was found with (tests/found_before.py); with today's defaults and the slip watch off it falls
+    either way, after its 6 steps (on, it walks either way)."""
     base = load_scenario("dynamic").with_steps(6)
     scenario = dataclasses.replace(base, plant=dataclasses.replace(base.plant, **HALF_SET_DRAW),
                                    sim=dataclasses.replace(base.sim, seed=HALF_SET_SEED))
