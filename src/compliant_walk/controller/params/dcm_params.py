@@ -34,9 +34,10 @@ class DcmParams:
                                                "(the servo follows the planned acceleration with a lag)")
     support_agreement_m_s: float = param(0.3, lo=0.0, hi=5.0, unit="m/s",
                                          doc="dynamic gait: the measured DCM's support velocity weighs each loaded "
-                                             "corner by its load over 1 + (its velocity's distance from last "
-                                             "cycle's support velocity / this)^2, so a sliding or airborne loaded "
-                                             "corner drops out (dcm/support_velocity.py; 0: the loads alone)")
+                                             "corner by its load over 1 + (its horizontal velocity's distance "
+                                             "from last cycle's support velocity / this)^4, so a sliding or "
+                                             "airborne loaded corner drops out (dcm/support_velocity.py; 0: the "
+                                             "loads alone)")
     hold_before_leaving: bool = param(True, doc="dynamic gait: a double support held after an early touchdown "
                                                  "waits before the leaving foot's load ramp begins, not at its "
                                                  "first instant, so the leaving foot's corners are not capped at "
