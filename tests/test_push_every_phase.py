@@ -68,6 +68,24 @@ def test_a_push_of_0_7_of_its_bound_is_survived_and_the_soles_stay_apart(phase, 
     assert plan_gap_m(np.asarray(result.log["corner_pos_world"])).min() > 0.01
 
 
+def test_the_first_single_support_backward_push_at_0_7_walks_with_the_support_velocity_of_the_still_corners():
+    """0.7 of its bound backward in the first single support (39.8 N s) is survived with the
+    defaults, and falls with the support's velocity weighed by the loads alone and the 10 ms gyro
+    low-pass (docs/design.md, "The support's velocity"). Not checked here, and measured: seen from
+    above the soles overlap by 0.5 cm as the retargeted swing passes the stance foot (by 5.8 cm before,
+    falling); the plant's legs do not collide."""
+    scenario, at, log = _unpushed(PushPhase.FIRST_SINGLE)
+    bound = push_bound(log, at, PushDirection.BACKWARD.unit, model_mass_kg(scenario.robot))
+    force = PUSH_TARGET * bound.bound_ns / 0.1 * PushDirection.BACKWARD.unit
+    push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
+    pushed = dataclasses.replace(scenario, pushes=(push,),
+                                 sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S))
+    result = simulate(pushed)
+    assert not result.fell and result.error is None, result.fall_time
+    by_loads = scenario.controller.with_flat(dcm_support_agreement_m_s=0.0, gyro_filter_s=0.01)
+    assert simulate(dataclasses.replace(pushed, controller=by_loads)).fell
+
+
 def test_the_double_support_to_rest_gives_way_under_a_forward_push_as_the_static_gait():
     """The closing double support's forward push of 0.7 of its bound (17.7 of 25.3 N s) is
     survived because the corner floor gives way while the DCM law asks for a CoP beyond the toes
