@@ -39,23 +39,22 @@ def standing_support_motion(corners, corner_vel, last_fz, supporting, previous, 
     cycle's support velocity [m/s] (nan: none yet; updated in place), at ``tolerance_m_s`` [m/s] (0:
     the loads alone)."""
     weights = np.zeros(N_CORNERS)
-    loads = np.zeros(N_CORNERS)
-    total = supporting_loads(last_fz, supporting, loads)
-    agreeing = 0.0
+    total = supporting_loads(last_fz, supporting, weights)
     if tolerance_m_s > 0.0 and np.isfinite(previous[0]):
+        agreeing = 0.0
         for k in range(N_CORNERS):
-            if loads[k] > 0.0:
+            if weights[k] > 0.0:
                 d2 = 0.0
                 for i in range(2):  # horizontal: a contact slips along the ground, a board moves it up and down
                     d2 += (corner_vel[k, i] - previous[i]) ** 2
                 r2 = d2 / tolerance_m_s ** 2
-                weights[k] = loads[k] / (1.0 + r2 * r2)
+                weights[k] /= 1.0 + r2 * r2
                 agreeing += weights[k]
-    if agreeing <= MIN_AGREEING_SHARE * total:
-        agreeing = total
-        for k in range(N_CORNERS):
-            weights[k] = loads[k]
-    height = weighted_motion(corners, corner_vel, weights, agreeing, support_vel)
+        if agreeing > MIN_AGREEING_SHARE * total:
+            total = agreeing
+        else:  # no load agrees: the loads alone
+            supporting_loads(last_fz, supporting, weights)
+    height = weighted_motion(corners, corner_vel, weights, total, support_vel)
     for i in range(3):
         previous[i] = support_vel[i]
     return height
