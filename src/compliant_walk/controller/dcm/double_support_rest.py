@@ -26,7 +26,13 @@ cycle of the double support, :class:`DoubleSupportRest`
 
 With ``recovery_double_rest`` (off by default) it watches every double support that leads to a
 swing; with ``recovery_first_rest`` alone (on), only the walk's first (the sequencer's first
-phase, the start from rest), where stopping costs the walk nothing it had begun.
+phase, the start from rest), where stopping costs the walk nothing it had begun. With
+``recovery_backward_rest`` (on) it also stops in every such double support for the error along
+the heading, when the foothold it would need, less half the trigger, lies on the other side of the
+stance sole centre from the planned one: a forward step turned into a step back. In a forward walk
+the leaving foot already stands there, behind the DCM, and both feet hold it; the swing, whose
+reference first carries it forward, would have to reverse (the retarget of a swing moving forward
+lands it sliding: docs/design.md, "Stopping for a step reversed").
 
 Going on with the planned walk from such a rest was tried: the next swing (the rear foot, a
 whole stride of travel from standing) kicks the measured DCM about 7 cm forward within 50 ms
@@ -58,10 +64,12 @@ class DoubleSupportRest:
     """Per double support of the dynamic gait: call :meth:`update` every cycle before the
     sequencer advances (DynamicGait.hold); ``dcm`` is the gait's DcmGait."""
 
-    def __init__(self, config: ControllerConfig, sequencer, dcm, first_only: bool = False):
-        """``first_only``: in the walk's first double support only (the start from rest)."""
+    def __init__(self, config: ControllerConfig, sequencer, dcm, first_only: bool = False, lateral: bool = True,
+                 along: bool = False):
+        """``lateral``: the lateral test, with ``first_only`` in the walk's first double support only (the
+        start from rest); ``along``: the test along the heading (a reversed step), in every double support."""
         self.sequencer, self.dcm = sequencer, dcm
-        self.first_only = first_only
+        self.first_only, self.lateral, self.along = first_only, lateral, along
         self.config = config
         self.band_m = DEADBAND_SHARE * config.recovery.trigger_m
         self.single_s = sequencer.gait.single_support_s
@@ -82,6 +90,8 @@ class DoubleSupportRest:
         self._ref_xi, self._scratch_xi, self._scratch_vrp = ref["xi"][0], scratch["xi"][0], scratch["vrp"][0]
         self._phase_key: tuple | None = None  # (index, phase) the next four are of
         self._stance, self._swing, self._width = 0, None, 0.0  # the next stance foot, the swing, its sole's width [m]
+        self._current = (0.0, 0.0)  # the DCM error now, along and across the heading [m]
+        self._planned = np.zeros(2)  # the swing's planned foothold from the stance foot's [m, plan frame]
 
     def update(self, t: float, state) -> bool:
         """At ``t`` [s] (``state``: the estimator's KinematicState), in a double support that
@@ -91,19 +101,19 @@ class DoubleSupportRest:
         phase = seq.phase
         if phase.kind != DOUBLE or phase.lifts_next is None or not math.isfinite(phase.duration_s):
             return False
-        if self.first_only and seq.index != 0:
+        lateral = self.lateral and (not self.first_only or seq.index == 0)
+        if not (lateral or self.along):
             return False
-        if not self._cannot_hold(state, phase):
+        self._predict(state, phase)
+        if not ((lateral and self._lateral_cannot_hold(phase)) or (self.along and self._step_reversed())):
             return False
         self._rest(t, state, phase)
         return True
 
-    def _cannot_hold(self, state, phase) -> bool:
-        """Whether the lateral DCM error predicted at the next touchdown, from the DCM law's
-        last measured DCM and reference with the next stance sole's CoP clip about its
-        centre, grows past the error now and past half the trigger, and no step reaches it:
-        toward the stance side, or toward the swing foot's side beyond the foothold box of
-        stepping to recover (step_recovery.foothold_box)."""
+    def _predict(self, state, phase) -> None:
+        """The DCM error predicted at the next touchdown (``predicted``, along and across the next
+        stance foot's planned yaw), from the DCM law's last measured DCM and reference with the
+        next stance sole's CoP clip about its centre."""
         seq = self.sequencer
         if self._phase_key is None or self._phase_key[0] != seq.index or self._phase_key[1] is not phase:
             self._phase_key = (seq.index, phase)  # the next stance foot, the swing and its planned yaw
@@ -120,15 +130,33 @@ class DoubleSupportRest:
         touchdown_dcm_error(self._law, self._scratch, state.corners, self._foot[stance], self.single_s)
         e, xi, ref_xi = self._law_touchdown, self._law_xi, self._ref_xi
         self.predicted = rotate_xy(float(e[0]), float(e[1]), -self._yaw)
-        current = rotate_xy(float(xi[0] - ref_xi[0]), float(xi[1] - ref_xi[1]), -self._yaw)
-        if abs(self.predicted[1]) <= max(abs(current[1]), self.band_m):
+        self._current = rotate_xy(float(xi[0] - ref_xi[0]), float(xi[1] - ref_xi[1]), -self._yaw)
+        self._planned = (seq.foothold_offset(swing)[:2] if swing is not None and swing.foothold is not None
+                         else np.zeros(2))
+
+    def _lateral_cannot_hold(self, phase) -> bool:
+        """Whether the lateral error predicted grows past the error now and past half the
+        trigger, and no step reaches it: toward the stance side, or toward the swing foot's side
+        beyond the foothold box of stepping to recover (step_recovery.foothold_box)."""
+        if abs(self.predicted[1]) <= max(abs(self._current[1]), self.band_m):
             return False
         if (1.0 if phase.lifts_next == LEFT else -1.0) * self.predicted[1] < 0.0:
             return True  # toward the stance side: no step reaches it
-        planned = seq.foothold_offset(swing)[:2] if swing is not None and swing.foothold is not None else np.zeros(2)
-        lo, hi = foothold_box(planned, phase.lifts_next, self.config, self._yaw)
+        lo, hi = foothold_box(self._planned, phase.lifts_next, self.config, self._yaw)
         shift = self.predicted[1] - math.copysign(self.band_m, self.predicted[1])
         return not lo[1] <= shift <= hi[1]  # toward the swing foot's side: only beyond its reach
+
+    def _step_reversed(self) -> bool:
+        """Whether the error predicted along the heading, less half the trigger, would move the
+        swing's foothold to the other side of the stance sole centre from the planned one: a
+        forward step turned into a step back (the leaving foot already stands behind, and both
+        feet hold the DCM), or a backward one into a step forward."""
+        error = self.predicted[0]
+        if abs(error) <= self.band_m:
+            return False
+        planned = rotate_xy(float(self._planned[0]), float(self._planned[1]), -self._yaw)[0]
+        needed = planned + error - math.copysign(self.band_m, error)
+        return planned * needed < 0.0
 
     def _rest(self, t: float, state, phase) -> None:
         """The phase's DCM piece a rest at the capture point, projected into the soles' hull,

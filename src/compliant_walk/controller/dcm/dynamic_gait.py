@@ -36,8 +36,10 @@ class DynamicGait(Gait):
         ctx.swing.use_momentum_buffer(self.dcm.swing_moment)  # the swing leg's moment, straight into the law
         self.recovery = (StepRecovery(cfg, self.dcm.touchdown_error, self.dcm.regulator.law, self.dcm.reference)
                          if cfg.recovery.enabled else None)
-        rests = cfg.recovery.enabled and (cfg.recovery.double_rest or cfg.recovery.first_rest)
-        self.rest = (DoubleSupportRest(cfg, ctx.sequencer, self.dcm, first_only=not cfg.recovery.double_rest)
+        rec = cfg.recovery
+        rests = rec.enabled and (rec.double_rest or rec.first_rest or rec.backward_rest)
+        self.rest = (DoubleSupportRest(cfg, ctx.sequencer, self.dcm, first_only=not rec.double_rest,
+                                       lateral=rec.double_rest or rec.first_rest, along=rec.backward_rest)
                      if rests else None)
         self.regulator = self.dcm.regulator
         self.closing = cfg.recovery.closing  # whether the closing swing steps to recover
