@@ -27,12 +27,13 @@ cycle of the double support, :class:`DoubleSupportRest`
 With ``recovery_double_rest`` (off by default) it watches every double support that leads to a
 swing; with ``recovery_first_rest`` alone (on), only the walk's first (the sequencer's first
 phase, the start from rest), where stopping costs the walk nothing it had begun. With
-``recovery_backward_rest`` (on) it also stops in every such double support for the error along
-the heading, when the foothold it would need, less half the trigger, lies on the other side of the
-stance sole centre from the planned one: a forward step turned into a step back. In a forward walk
+``recovery_backward_rest`` (off by default) it also stops in every such double support for the error
+along the heading, when the foothold it would need, less half the trigger, lies past the far edge of
+the stance sole from the planned one: a forward step turned into a step back. In a forward walk
 the leaving foot already stands there, behind the DCM, and both feet hold it; the swing, whose
 reference first carries it forward, would have to reverse (the retarget of a swing moving forward
-lands it sliding: docs/design.md, "Stopping for a step reversed").
+lands it sliding). The prediction for it runs the double support's remaining time first, with the
+CoP anywhere under both soles (docs/design.md, "Stopping for a step reversed").
 
 Going on with the planned walk from such a rest was tried: the next swing (the rear foot, a
 whole stride of travel from standing) kicks the measured DCM about 7 cm forward within 50 ms
@@ -90,7 +91,9 @@ class DoubleSupportRest:
         self._ref_xi, self._scratch_xi, self._scratch_vrp = ref["xi"][0], scratch["xi"][0], scratch["vrp"][0]
         self._phase_key: tuple | None = None  # (index, phase) the next four are of
         self._stance, self._swing, self._width = 0, None, 0.0  # the next stance foot, the swing, its sole's width [m]
+        self._length = 0.0  # ... and its sole's length [m]
         self._current = (0.0, 0.0)  # the DCM error now, along and across the heading [m]
+        self.predicted_along = 0.0  # the touchdown error along the heading after the rest of the double support [m]
         self._planned = np.zeros(2)  # the swing's planned foothold from the stance foot's [m, plan frame]
 
     def update(self, t: float, state) -> bool:
@@ -104,16 +107,18 @@ class DoubleSupportRest:
         lateral = self.lateral and (not self.first_only or seq.index == 0)
         if not (lateral or self.along):
             return False
-        self._predict(state, phase)
+        self._predict(state, phase, t)
         if not ((lateral and self._lateral_cannot_hold(phase)) or (self.along and self._step_reversed())):
             return False
         self._rest(t, state, phase)
         return True
 
-    def _predict(self, state, phase) -> None:
+    def _predict(self, state, phase, t: float) -> None:
         """The DCM error predicted at the next touchdown (``predicted``, along and across the next
         stance foot's planned yaw), from the DCM law's last measured DCM and reference with the
-        next stance sole's CoP clip about its centre."""
+        next stance sole's CoP clip about its centre; with ``along``, also ``predicted_along``: the
+        same after the double support's remaining time with the CoP clipped to both soles (at
+        ``t`` [s]), the along-heading component."""
         seq = self.sequencer
         if self._phase_key is None or self._phase_key[0] != seq.index or self._phase_key[1] is not phase:
             self._phase_key = (seq.index, phase)  # the next stance foot, the swing and its planned yaw
@@ -121,7 +126,7 @@ class DoubleSupportRest:
             swing = seq.phases[seq.index + 1] if seq.index + 1 < len(seq.phases) else None
             self._swing = swing
             self._yaw = seq.planned_yaw_rad(seq.stance_foothold(swing)) if swing is not None and swing.foothold else 0.0
-            self._width = sole_size(state.corners, self._foot[self._stance], self._yaw)[1]  # at the phase's first check
+            self._length, self._width = sole_size(state.corners, self._foot[self._stance], self._yaw)  # at its first check
         stance, swing = self._stance, self._swing
         self._scratch_xi[:] = self._ref_xi
         self._scratch_vrp[:] = state.sole_centres[stance]
@@ -133,6 +138,14 @@ class DoubleSupportRest:
         self._current = rotate_xy(float(xi[0] - ref_xi[0]), float(xi[1] - ref_xi[1]), -self._yaw)
         self._planned = (seq.foothold_offset(swing)[:2] if swing is not None and swing.foothold is not None
                          else np.zeros(2))
+        if self.along:  # the double support's rest first: the CoP anywhere under both soles, then the stance
+            remaining_s = max(phase.duration_s - seq.elapsed_s(t), 0.0)
+            self._law_bytes[:] = self._source_bytes
+            self._law_margin[0] = REST_MARGIN_SHARE * self._width
+            touchdown_dcm_error(self._law, self._scratch, state.corners, self._both, remaining_s)
+            self._law_xi[:2] = self._ref_xi[:2] + self._law_touchdown
+            touchdown_dcm_error(self._law, self._scratch, state.corners, self._foot[stance], self.single_s)
+            self.predicted_along = rotate_xy(float(e[0]), float(e[1]), -self._yaw)[0]
 
     def _lateral_cannot_hold(self, phase) -> bool:
         """Whether the lateral error predicted grows past the error now and past half the
@@ -148,15 +161,16 @@ class DoubleSupportRest:
 
     def _step_reversed(self) -> bool:
         """Whether the error predicted along the heading, less half the trigger, would move the
-        swing's foothold to the other side of the stance sole centre from the planned one: a
+        swing's foothold to the other side of the stance sole from the planned one, past its far
+        edge (more than half a sole length from its centre; nearer, the step lands beside it): a
         forward step turned into a step back (the leaving foot already stands behind, and both
         feet hold the DCM), or a backward one into a step forward."""
-        error = self.predicted[0]
+        error = self.predicted_along
         if abs(error) <= self.band_m:
             return False
         planned = rotate_xy(float(self._planned[0]), float(self._planned[1]), -self._yaw)[0]
         needed = planned + error - math.copysign(self.band_m, error)
-        return planned * needed < 0.0
+        return planned * needed < 0.0 and abs(needed) > 0.5 * self._length
 
     def _rest(self, t: float, state, phase) -> None:
         """The phase's DCM piece a rest at the capture point, projected into the soles' hull,
