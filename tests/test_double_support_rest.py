@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -132,8 +133,8 @@ def test_the_first_double_support_pushed_toward_the_first_stance_foot_needs_the_
     assert simulate(pushed).fell
 
 
-def test_the_backward_rest_is_off_by_default_and_its_key_is_a_bool():
-    assert ControllerConfig().recovery.backward_rest is False
+def test_the_backward_rest_is_on_by_default_and_its_key_is_a_bool():
+    assert ControllerConfig().recovery.backward_rest is True
     with pytest.raises(ConfigError, match="backward_rest"):
         ControllerConfig().with_flat(recovery_backward_rest=1.0)
 
@@ -141,34 +142,37 @@ def test_the_backward_rest_is_off_by_default_and_its_key_is_a_bool():
 def _rest_of_a_walk():
     gaits = []
     scenario = base_scenario("dynamic", PushPhase.DOUBLE).with_steps(3)
-    scenario = dataclasses.replace(scenario, controller=scenario.controller.with_flat(recovery_backward_rest=True))
     simulate(scenario, on_controller=lambda c: gaits.append(c.strategy))
     return gaits[0].rest
 
 
-@pytest.mark.parametrize(("planned_m", "error_m", "reversed_"), [
-    (0.4, -0.65, True),   # a forward step whose foothold the error takes behind the stance sole: reversed
-    (0.4, -0.3, False),   # ... to 0.14 m ahead of it (0.4 - 0.3 + 0.04, half the 8 cm trigger back): shorter
-    (0.4, -0.5, False),   # ... to 0.06 m behind its centre: within its half length (12.5 cm), beside it
-    (0.4, -0.6, True),    # ... to 0.16 m behind it: past its heel
-    (-0.2, -0.5, False),  # a backward step sent further back: not reversed
-    (-0.2, 0.4, True),    # a backward step the error takes ahead of the stance sole: reversed
-    (0.0, -0.5, False),   # a step beside the stance foot: behind it is no reversal
-    (0.4, -0.03, False),  # within half the trigger: no step moves
+@pytest.mark.parametrize(("planned_m", "error_m", "rate_m_s", "reversed_"), [
+    (0.4, -0.65, -2.0, True),    # a forward step the error takes behind the stance sole, the DCM moving back: reversed
+    (0.4, -0.3, -2.0, False),    # ... to 0.14 m ahead of it (0.4 - 0.3 + 0.04, half the 8 cm trigger back): shorter
+    (0.4, -0.5, -2.0, False),    # ... to 0.06 m behind its centre: within its half length (12.5 cm), beside it
+    (0.4, -0.6, -2.0, True),     # ... to 0.16 m behind it: past its heel
+    (0.4, -0.65, -0.5, False),   # the DCM moving back at 0.5 m/s, as it lags on the rocker board: no push
+    (0.4, -0.65, math.nan, False),  # the double support not yet checked for 30 ms: no rate
+    (-0.2, -0.5, -2.0, False),   # a backward step sent further back: not reversed
+    (-0.2, 0.4, 2.0, True),      # a backward step the error takes ahead of the stance sole: reversed
+    (0.0, -0.5, -2.0, False),    # a step beside the stance foot: behind it is no reversal
+    (0.4, -0.03, -2.0, False),   # within half the trigger: no step moves
 ])
-def test_a_step_counts_as_reversed_only_when_the_error_takes_its_foothold_across_the_stance_sole(
-        planned_m, error_m, reversed_):
+def test_a_step_counts_as_reversed_only_when_a_push_takes_its_foothold_across_the_stance_sole(
+        planned_m, error_m, rate_m_s, reversed_):
+    """Tolerance: none (comparisons of exact inputs; the stance sole of the walk is 0.25 m long)."""
     rest = _rest_of_a_walk()
     rest.predicted_along, rest._planned, rest._yaw = error_m, np.array([planned_m, 0.1]), 0.0
+    rest.dcm_rate = rate_m_s
     assert rest._step_reversed() is reversed_
 
 
 def test_a_backward_push_in_double_support_that_fells_the_walk_is_survived_standing():
     """Half the capture-point bound backward (28 of 56.7 N s) in the middle of the second double
     support: the foothold the next swing (the rear foot, about to swing forward) would need lies
-    behind the stance sole, where that foot stands. With the backward rest the walk stops there on
-    both feet and stands the 2 s watched after the push; without it (the default) the swing lifts,
-    is sent back, and the robot falls."""
+    behind the stance sole, where that foot stands, and the DCM moves back at more than 1 m/s. With
+    the backward rest (the default) the walk stops there on both feet and stands the 2 s watched
+    after the push; without it the swing lifts, is sent back, and the robot falls."""
     scenario = base_scenario("dynamic", PushPhase.DOUBLE)
     reference = simulate(scenario)
     at = push_time_s(reference.log, PushPhase.DOUBLE)
@@ -176,8 +180,8 @@ def test_a_backward_push_in_double_support_that_fells_the_walk_is_survived_stand
     assert 50.0 < bound.bound_ns < 62.0
     force = 0.5 * bound.bound_ns / 0.1 * PushDirection.BACKWARD.unit
     push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
-    pushed = dataclasses.replace(scenario, pushes=(push,), controller=scenario.controller.with_flat(
-        recovery_backward_rest=True), sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S))
+    pushed = dataclasses.replace(scenario, pushes=(push,),
+                                 sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S))
     gaits = []
     result = simulate(pushed, on_controller=lambda c: gaits.append(c.strategy))
     assert not result.fell and result.error is None

@@ -27,13 +27,14 @@ cycle of the double support, :class:`DoubleSupportRest`
 With ``recovery_double_rest`` (off by default) it watches every double support that leads to a
 swing; with ``recovery_first_rest`` alone (on), only the walk's first (the sequencer's first
 phase, the start from rest), where stopping costs the walk nothing it had begun. With
-``recovery_backward_rest`` (off by default) it also stops in every such double support for the error
-along the heading, when the foothold it would need, less half the trigger, lies past the far edge of
-the stance sole from the planned one: a forward step turned into a step back. In a forward walk
-the leaving foot already stands there, behind the DCM, and both feet hold it; the swing, whose
-reference first carries it forward, would have to reverse (the retarget of a swing moving forward
-lands it sliding). The prediction for it runs the double support's remaining time first, with the
-CoP anywhere under both soles (docs/design.md, "Stopping for a step reversed").
+``recovery_backward_rest`` (on) it also stops in every such double support for the error along
+the heading, when the foothold it would need, less half the trigger, lies past the far edge of
+the stance sole from the planned one (a forward step turned into a step back) while the measured
+DCM moves that way faster than ``recovery_backward_rest_speed_m_s`` (1 m/s over 30 ms: a push).
+In a forward walk the leaving foot already stands there, behind the DCM, and both feet hold it;
+the swing, whose reference first carries it forward, would have to reverse (the retarget of a
+swing moving forward lands it sliding). The prediction for it runs the double support's remaining
+time first, with the CoP anywhere under both soles (docs/design.md, "Stopping for a step reversed").
 
 Going on with the planned walk from such a rest was tried: the next swing (the rear foot, a
 whole stride of travel from standing) kicks the measured DCM about 7 cm forward within 50 ms
@@ -59,6 +60,7 @@ from compliant_walk.controller.planning.gait_sequencer import FootstepPlan
 N_CORNERS = 8
 REST_MARGIN_SHARE = 0.25  # the prediction's CoP this share of a sole width inside the sole's edges
 REST_POINT_SHARE = 0.5  # the rest point this share of a sole width inside the soles' hull (no farther out than a sole centre)
+DCM_RATE_WINDOW_S = 0.03  # the measured DCM's velocity along the heading is taken over this long [s]
 
 
 class DoubleSupportRest:
@@ -95,6 +97,10 @@ class DoubleSupportRest:
         self._current = (0.0, 0.0)  # the DCM error now, along and across the heading [m]
         self.predicted_along = 0.0  # the touchdown error along the heading after the rest of the double support [m]
         self._planned = np.zeros(2)  # the swing's planned foothold from the stance foot's [m, plan frame]
+        window = max(2, int(round(DCM_RATE_WINDOW_S / float(dcm.regulator.law[0].period))) + 1)
+        self._track = np.zeros((window, 2))  # this double support's last (t [s], measured DCM along the heading [m])
+        self._tracked = 0  # checks of this double support so far
+        self.dcm_rate = math.nan  # the measured DCM's velocity along the heading over the window [m/s] (nan: not yet)
 
     def update(self, t: float, state) -> bool:
         """At ``t`` [s] (``state``: the estimator's KinematicState), in a double support that
@@ -127,6 +133,7 @@ class DoubleSupportRest:
             self._swing = swing
             self._yaw = seq.planned_yaw_rad(seq.stance_foothold(swing)) if swing is not None and swing.foothold else 0.0
             self._length, self._width = sole_size(state.corners, self._foot[self._stance], self._yaw)  # at its first check
+            self._tracked = 0
         stance, swing = self._stance, self._swing
         self._scratch_xi[:] = self._ref_xi
         self._scratch_vrp[:] = state.sole_centres[stance]
@@ -136,6 +143,7 @@ class DoubleSupportRest:
         e, xi, ref_xi = self._law_touchdown, self._law_xi, self._ref_xi
         self.predicted = rotate_xy(float(e[0]), float(e[1]), -self._yaw)
         self._current = rotate_xy(float(xi[0] - ref_xi[0]), float(xi[1] - ref_xi[1]), -self._yaw)
+        self._track_dcm(t, rotate_xy(float(xi[0]), float(xi[1]), -self._yaw)[0])
         self._planned = (seq.foothold_offset(swing)[:2] if swing is not None and swing.foothold is not None
                          else np.zeros(2))
         if self.along:  # the double support's rest first: the CoP anywhere under both soles, then the stance
@@ -146,6 +154,16 @@ class DoubleSupportRest:
             self._law_xi[:2] = self._ref_xi[:2] + self._law_touchdown
             touchdown_dcm_error(self._law, self._scratch, state.corners, self._foot[stance], self.single_s)
             self.predicted_along = rotate_xy(float(e[0]), float(e[1]), -self._yaw)[0]
+
+    def _track_dcm(self, t: float, xi_along_m: float) -> None:
+        """Keep this check's measured DCM along the heading; ``dcm_rate`` [m/s] once the double support
+        has been checked for DCM_RATE_WINDOW_S (the oldest of the window's checks to this one)."""
+        track, n = self._track, len(self._track)
+        oldest = track[self._tracked % n]  # the slot this check overwrites holds the window's oldest
+        self.dcm_rate = ((xi_along_m - oldest[1]) / (t - oldest[0]) if self._tracked >= n and t > oldest[0]
+                         else math.nan)
+        oldest[0], oldest[1] = t, xi_along_m
+        self._tracked += 1
 
     def _lateral_cannot_hold(self, phase) -> bool:
         """Whether the lateral error predicted grows past the error now and past half the
@@ -164,13 +182,17 @@ class DoubleSupportRest:
         swing's foothold to the other side of the stance sole from the planned one, past its far
         edge (more than half a sole length from its centre; nearer, the step lands beside it): a
         forward step turned into a step back (the leaving foot already stands behind, and both
-        feet hold the DCM), or a backward one into a step forward."""
+        feet hold the DCM), or a backward one into a step forward; and whether the measured DCM
+        moves against the planned step (``dcm_rate``: backward in a forward walk) faster than
+        ``recovery_backward_rest_speed_m_s``: a push. A DCM that lags its reference on the rocker
+        board (12-33 cm behind, moving back at up to 0.5 m/s) is the swing's to catch up."""
         error = self.predicted_along
         if abs(error) <= self.band_m:
             return False
         planned = rotate_xy(float(self._planned[0]), float(self._planned[1]), -self._yaw)[0]
         needed = planned + error - math.copysign(self.band_m, error)
-        return planned * needed < 0.0 and abs(needed) > 0.5 * self._length
+        return (planned * needed < 0.0 and abs(needed) > 0.5 * self._length
+                and -math.copysign(1.0, planned) * self.dcm_rate > self.config.recovery.backward_rest_speed_m_s)
 
     def _rest(self, t: float, state, phase) -> None:
         """The phase's DCM piece a rest at the capture point, projected into the soles' hull,

@@ -87,11 +87,17 @@ class StepRecoveryParams:
                                        "only, the start from rest: a push there that the first stance foot cannot "
                                        "hold and no step reaches leaves the robot standing (on every double support "
                                        "with double_rest)")
-    backward_rest: bool = param(False, doc="dynamic gait: in every double support that leads to a swing, a DCM "
-                                           "error along the heading that would need the swing's foothold past the far "
-                                           "edge of the stance sole from the planned one (a step reversed; behind it in "
-                                           "a forward walk, where the leaving foot already stands) stops the walk there, "
-                                           "at rest on both feet (controller/dcm/double_support_rest.py)")
+    backward_rest: bool = param(True, doc="dynamic gait: in every double support that leads to a swing, a DCM "
+                                          "error along the heading that would need the swing's foothold past the far "
+                                          "edge of the stance sole from the planned one (a step reversed; behind it in "
+                                          "a forward walk, where the leaving foot already stands), while the DCM moves "
+                                          "that way faster than backward_rest_speed_m_s, stops the walk there, at rest "
+                                          "on both feet (controller/dcm/double_support_rest.py)")
+    backward_rest_speed_m_s: float = param(1.0, lo=0.0, hi=5.0, unit="m/s",
+                                           doc="dynamic gait: backward_rest stops the walk only while the measured "
+                                               "DCM moves against the planned step faster than this (over 30 ms): a "
+                                               "push (m omega times it: 240 N on TaeMu), where a DCM that lags on "
+                                               "the rocker board moves back at up to 0.5 m/s and the walk goes on")
     min_single_share: float = param(0.5, lo=0.1, hi=1.0,
                                     doc="dynamic gait: step timing shortens a single support to no less than "
                                         "this share of its planned duration (the swing's touchdown observer "

@@ -103,6 +103,7 @@ FLAT_KEYS: dict[str, tuple[str, str]] = {
     "recovery_double_rest": ("recovery", "double_rest"),
     "recovery_first_rest": ("recovery", "first_rest"),
     "recovery_backward_rest": ("recovery", "backward_rest"),
+    "recovery_backward_rest_speed_m_s": ("recovery", "backward_rest_speed_m_s"),
     "recovery_min_single_share": ("recovery", "min_single_share"),
     "actuator_bandwidth_hz": ("actuator", "bandwidth_hz"),
     "actuator_sensor_delay_s": ("actuator", "sensor_delay_s"),
