@@ -190,3 +190,23 @@ def test_a_backward_push_in_double_support_that_fells_the_walk_is_survived_stand
     assert np.all(support[time > time[-1] - SURVIVE_S] == 0)  # both feet down to the end
     off = dataclasses.replace(pushed, controller=pushed.controller.with_flat(recovery_backward_rest=False))
     assert simulate(off).fell
+
+
+def test_a_rocker_board_draw_whose_dcm_lags_and_moves_back_slowly_walks_on(tmp_path):
+    """A half-set draw on the rocker board (index 53, noise seed 1): 34 ms into its 11th double support
+    the DCM lags its reference by 22 cm and the step it predicts is reversed, but the DCM moves back at
+    0.29 m/s. With the push speed (1 m/s) the walk goes on to its last step; without it (0 m/s) it stops
+    there on both feet after 10 steps, a walk that needed no stop."""
+    from compliant_walk.scenarios import scenario_from_dict
+    from suite_draws import half_draw
+
+    data = half_draw(tmp_path, scenario="rocker-across-dynamic", index=53)
+    data.setdefault("sim", {})["seed"] = 1
+    scenario = scenario_from_dict(data)
+    gaits = []
+    walked = simulate(scenario, on_controller=lambda c: gaits.append(c.strategy))
+    assert not walked.fell and walked.error is None and walked.steps_completed == scenario.gait.steps
+    assert gaits[0].rest.rests == 0
+    eager = dataclasses.replace(scenario, controller=scenario.controller.with_flat(recovery_backward_rest_speed_m_s=0.0))
+    stopped = simulate(eager, on_controller=lambda c: gaits.append(c.strategy))
+    assert not stopped.fell and stopped.steps_completed < scenario.gait.steps and gaits[1].rest.rests == 1
