@@ -72,12 +72,13 @@ def test_the_dynamic_gait_told_half_the_corners_delay_walks_with_the_swing_servo
     joint, the swing's hip pitch and knee moving against each other cross over 1.4 x higher than
     either, and the walk falls in its 4th step; with the servo decoupled (params/loop_design.py, 7.)
     every mode crosses over where it was budgeted to and the walk goes on for 8 steps (both at a 35 deg
-    margin: with the dynamic gait's 45 both walk)."""
+    margin: with the dynamic gait's 45 both walk). Since the backward rest (recovery_backward_rest) the
+    joint-by-joint walk stops on both feet after its 3rd step instead of falling in its 4th."""
     result = walk("dynamic", 8, 40.0, 0.002, 0.002, actuator_decoupled_servo=decoupled, actuator_phase_margin_deg=35.0)
     if walks:
         assert not result.fell and result.steps_completed == 8, (result.fall_time, result.steps_completed)
-    else:
-        assert result.fell and result.steps_completed <= 4, (result.fall_time, result.steps_completed)
+    else:  # it does not walk on: it falls, or stops at rest
+        assert result.steps_completed <= 4, (result.fall_time, result.steps_completed)
 
 
 @pytest.mark.parametrize("name", ["level-hydraulic", "dynamic-hydraulic"])

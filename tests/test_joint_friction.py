@@ -37,7 +37,8 @@ def test_the_hardware_set_tells_the_middle_of_its_joint_friction_range():
 
 def test_a_hardware_draw_with_2_9_n_m_of_joint_friction_walks_when_told_the_nominal_1_5(tmp_path):
     """Seed 1's draw 15 (friction 0.55, joint friction 2.9 N m, a 21 Hz servo): told no friction it
-    falls before its 20th step; told the set's 1.5 N m it walks 20."""
+    does not walk its 20 steps (it stops on both feet after 17, by the backward rest; it fell before
+    it); told the set's 1.5 N m it walks 20."""
     data = hardware_draw(tmp_path, seed=1, index=15)
     assert data["plant"]["joint_friction"] == pytest.approx(2.8934, abs=1e-4)
     outcomes = {}
@@ -46,5 +47,5 @@ def test_a_hardware_draw_with_2_9_n_m_of_joint_friction_walks_when_told_the_nomi
         result = simulate(scenario_from_dict(data))
         assert result.error is None, result.error
         outcomes[told] = (result.fell, result.steps_completed)
-    assert outcomes[0.0][0] and outcomes[0.0][1] < 20, outcomes
+    assert outcomes[0.0][1] < 20, outcomes
     assert outcomes[1.5] == (False, 20), outcomes
