@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from compliant_walk.controller.dcm.dcm_plan import K_HOLD
+from compliant_walk.controller.interface.enums import LEFT
 from compliant_walk.controller.params.config import ControllerConfig
 from compliant_walk.errors import ConfigError
 from compliant_walk.experiments.push_bound import model_mass_kg, push_bound
@@ -207,6 +208,54 @@ def test_a_rocker_board_draw_whose_dcm_lags_and_moves_back_slowly_walks_on(tmp_p
     walked = simulate(scenario, on_controller=lambda c: gaits.append(c.strategy))
     assert not walked.fell and walked.error is None and walked.steps_completed == scenario.gait.steps
     assert gaits[0].rest.rests == 0
-    eager = dataclasses.replace(scenario, controller=scenario.controller.with_flat(recovery_backward_rest_speed_m_s=0.0))
+    eager = dataclasses.replace(scenario, controller=scenario.controller.with_flat(recovery_push_speed_m_s=0.0))
     stopped = simulate(eager, on_controller=lambda c: gaits.append(c.strategy))
     assert not stopped.fell and stopped.steps_completed < scenario.gait.steps and gaits[1].rest.rests == 1
+
+
+def test_the_side_rest_is_on_by_default_and_its_key_is_a_bool():
+    assert ControllerConfig().recovery.side_rest is True
+    with pytest.raises(ConfigError, match="side_rest"):
+        ControllerConfig().with_flat(recovery_side_rest="on")
+
+
+@pytest.mark.parametrize(("predicted_m", "rate_m_s", "stops"), [
+    (0.30, 1.5, True),     # 0.26 m out (less half the 8 cm trigger), beyond the 0.2 m the box gives a 0.25 m wide step
+    (0.20, 1.5, False),    # 0.16 m out: the swing reaches it
+    (0.30, 0.5, False),    # the error moving out at 0.5 m/s: no push
+    (0.30, math.nan, False),  # not yet 30 ms into the double support: no rate
+    (-0.30, -1.5, False),  # toward the stance side: left to a crossing step
+])
+def test_the_side_rest_stops_only_for_a_push_toward_the_swing_side_beyond_its_reach(predicted_m, rate_m_s, stops):
+    """The left foot about to swing (a 0.4 m step, 0.25 m wide: `recovery_max_width_m` 0.45 leaves it 0.2 m
+    further out); the error now 5 cm. Tolerance: none (comparisons of exact inputs)."""
+    rest = _rest_of_a_walk()
+    phase = next(p for p in rest.sequencer.phases if p.lifts_next is not None and p.lifts_next == LEFT)
+    rest.predicted, rest._current = (0.0, predicted_m), (0.0, 0.05)
+    rest._planned, rest._yaw, rest.error_rate = np.array([0.4, 0.25]), 0.0, rate_m_s
+    assert rest._pushed_beyond_reach(phase) is stops
+
+
+def test_a_push_toward_the_lifting_foot_in_double_support_that_fells_the_walk_is_survived_standing():
+    """0.55 of the capture-point bound to the left (21 of 38.9 N s) in the middle of the second double
+    support, toward the rear foot about to lift: the next stance foot cannot hold the DCM and the swing
+    cannot reach it (0.45 m beside the stance foot at most), and the error moves out at more than 1 m/s.
+    With the side rest (the default) the walk stops there on both feet and stands the 2 s watched after
+    the push; without it the left foot swings out as far as it may, lands inside the DCM, and the robot falls."""
+    scenario = base_scenario("dynamic", PushPhase.DOUBLE)
+    reference = simulate(scenario)
+    at = push_time_s(reference.log, PushPhase.DOUBLE)
+    bound = push_bound(reference.log, at, PushDirection.LEFT.unit, model_mass_kg(scenario.robot))
+    assert 35.0 < bound.bound_ns < 43.0
+    force = 0.55 * bound.bound_ns / 0.1 * PushDirection.LEFT.unit
+    push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
+    pushed = dataclasses.replace(scenario, pushes=(push,),
+                                 sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S))
+    gaits = []
+    result = simulate(pushed, on_controller=lambda c: gaits.append(c.strategy))
+    assert not result.fell and result.error is None
+    assert gaits[0].rest.rests == 1 and gaits[0].sequencer.phase.lifts_next is None
+    support, time = np.asarray(result.log["support"]), np.asarray(result.log["time"])
+    assert np.all(support[time > time[-1] - SURVIVE_S] == 0)  # both feet down to the end
+    off = dataclasses.replace(pushed, controller=pushed.controller.with_flat(recovery_side_rest=False))
+    assert simulate(off).fell

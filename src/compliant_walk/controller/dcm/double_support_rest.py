@@ -30,11 +30,14 @@ phase, the start from rest), where stopping costs the walk nothing it had begun.
 ``recovery_backward_rest`` (on) it also stops in every such double support for the error along
 the heading, when the foothold it would need, less half the trigger, lies past the far edge of
 the stance sole from the planned one (a forward step turned into a step back) while the measured
-DCM moves that way faster than ``recovery_backward_rest_speed_m_s`` (1 m/s over 30 ms: a push).
+DCM moves that way faster than ``recovery_push_speed_m_s`` (1 m/s over 30 ms: a push).
 In a forward walk the leaving foot already stands there, behind the DCM, and both feet hold it;
 the swing, whose reference first carries it forward, would have to reverse (the retarget of a
 swing moving forward lands it sliding). The prediction for it runs the double support's remaining
 time first, with the CoP anywhere under both soles (docs/design.md, "Stopping for a step reversed").
+With ``recovery_side_rest`` (on), beyond the double supports the lateral test watches, its part toward
+the swing foot's side (beyond the foothold box's outer reach) stops the walk too, while the lateral
+error moves out faster than the same speed; toward the stance side a crossing step may reach.
 
 Going on with the planned walk from such a rest was tried: the next swing (the rear foot, a
 whole stride of travel from standing) kicks the measured DCM about 7 cm forward within 50 ms
@@ -68,11 +71,12 @@ class DoubleSupportRest:
     sequencer advances (DynamicGait.hold); ``dcm`` is the gait's DcmGait."""
 
     def __init__(self, config: ControllerConfig, sequencer, dcm, first_only: bool = False, lateral: bool = True,
-                 along: bool = False):
+                 along: bool = False, side: bool = False):
         """``lateral``: the lateral test, with ``first_only`` in the walk's first double support only (the
-        start from rest); ``along``: the test along the heading (a reversed step), in every double support."""
+        start from rest); ``along``: the test along the heading (a reversed step), in every double support;
+        ``side``: where the lateral test does not run, its part toward the swing foot's side under a push."""
         self.sequencer, self.dcm = sequencer, dcm
-        self.first_only, self.lateral, self.along = first_only, lateral, along
+        self.first_only, self.lateral, self.along, self.side = first_only, lateral, along, side
         self.config = config
         self.band_m = DEADBAND_SHARE * config.recovery.trigger_m
         self.single_s = sequencer.gait.single_support_s
@@ -98,9 +102,10 @@ class DoubleSupportRest:
         self.predicted_along = 0.0  # the touchdown error along the heading after the rest of the double support [m]
         self._planned = np.zeros(2)  # the swing's planned foothold from the stance foot's [m, plan frame]
         window = max(2, int(round(DCM_RATE_WINDOW_S / float(dcm.regulator.law[0].period))) + 1)
-        self._track = np.zeros((window, 2))  # this double support's last (t [s], measured DCM along the heading [m])
+        self._track = np.zeros((window, 3))  # this double support's last (t [s], DCM along, its error across [m])
         self._tracked = 0  # checks of this double support so far
         self.dcm_rate = math.nan  # the measured DCM's velocity along the heading over the window [m/s] (nan: not yet)
+        self.error_rate = math.nan  # ... and its error's across the heading [m/s]
 
     def update(self, t: float, state) -> bool:
         """At ``t`` [s] (``state``: the estimator's KinematicState), in a double support that
@@ -111,10 +116,12 @@ class DoubleSupportRest:
         if phase.kind != DOUBLE or phase.lifts_next is None or not math.isfinite(phase.duration_s):
             return False
         lateral = self.lateral and (not self.first_only or seq.index == 0)
-        if not (lateral or self.along):
+        side = self.side and not lateral
+        if not (lateral or side or self.along):
             return False
         self._predict(state, phase, t)
-        if not ((lateral and self._lateral_cannot_hold(phase)) or (self.along and self._step_reversed())):
+        if not ((lateral and self._lateral_cannot_hold(phase)) or (side and self._pushed_beyond_reach(phase))
+                or (self.along and self._step_reversed())):
             return False
         self._rest(t, state, phase)
         return True
@@ -143,7 +150,7 @@ class DoubleSupportRest:
         e, xi, ref_xi = self._law_touchdown, self._law_xi, self._ref_xi
         self.predicted = rotate_xy(float(e[0]), float(e[1]), -self._yaw)
         self._current = rotate_xy(float(xi[0] - ref_xi[0]), float(xi[1] - ref_xi[1]), -self._yaw)
-        self._track_dcm(t, rotate_xy(float(xi[0]), float(xi[1]), -self._yaw)[0])
+        self._track_dcm(t, rotate_xy(float(xi[0]), float(xi[1]), -self._yaw)[0], self._current[1])
         self._planned = (seq.foothold_offset(swing)[:2] if swing is not None and swing.foothold is not None
                          else np.zeros(2))
         if self.along:  # the double support's rest first: the CoP anywhere under both soles, then the stance
@@ -155,14 +162,16 @@ class DoubleSupportRest:
             touchdown_dcm_error(self._law, self._scratch, state.corners, self._foot[stance], self.single_s)
             self.predicted_along = rotate_xy(float(e[0]), float(e[1]), -self._yaw)[0]
 
-    def _track_dcm(self, t: float, xi_along_m: float) -> None:
-        """Keep this check's measured DCM along the heading; ``dcm_rate`` [m/s] once the double support
-        has been checked for DCM_RATE_WINDOW_S (the oldest of the window's checks to this one)."""
+    def _track_dcm(self, t: float, xi_along_m: float, error_across_m: float) -> None:
+        """Keep this check's measured DCM along the heading and its error across it; ``dcm_rate`` and
+        ``error_rate`` [m/s] once the double support has been checked for DCM_RATE_WINDOW_S (the oldest
+        of the window's checks to this one)."""
         track, n = self._track, len(self._track)
         oldest = track[self._tracked % n]  # the slot this check overwrites holds the window's oldest
-        self.dcm_rate = ((xi_along_m - oldest[1]) / (t - oldest[0]) if self._tracked >= n and t > oldest[0]
-                         else math.nan)
-        oldest[0], oldest[1] = t, xi_along_m
+        ready = self._tracked >= n and t > oldest[0]
+        self.dcm_rate = (xi_along_m - oldest[1]) / (t - oldest[0]) if ready else math.nan
+        self.error_rate = (error_across_m - oldest[2]) / (t - oldest[0]) if ready else math.nan
+        oldest[0], oldest[1], oldest[2] = t, xi_along_m, error_across_m
         self._tracked += 1
 
     def _lateral_cannot_hold(self, phase) -> bool:
@@ -177,6 +186,18 @@ class DoubleSupportRest:
         shift = self.predicted[1] - math.copysign(self.band_m, self.predicted[1])
         return not lo[1] <= shift <= hi[1]  # toward the swing foot's side: only beyond its reach
 
+    def _pushed_beyond_reach(self, phase) -> bool:
+        """The lateral test's part toward the swing foot's side (its error predicted beyond the foothold
+        box's outer reach) while the lateral error moves that way faster than ``recovery_push_speed_m_s``.
+        Toward the stance side a crossing step may reach it (step_recovery.inward_share), and the
+        hardware set's lateral errors swing that way at up to 2 m/s (2 of its 100 draws stopped there)."""
+        toward = 1.0 if phase.lifts_next == LEFT else -1.0
+        if toward * self.predicted[1] <= 0.0 or abs(self.predicted[1]) <= max(abs(self._current[1]), self.band_m):
+            return False
+        lo, hi = foothold_box(self._planned, phase.lifts_next, self.config, self._yaw)
+        shift = self.predicted[1] - math.copysign(self.band_m, self.predicted[1])
+        return not lo[1] <= shift <= hi[1] and toward * self.error_rate > self.config.recovery.push_speed_m_s
+
     def _step_reversed(self) -> bool:
         """Whether the error predicted along the heading, less half the trigger, would move the
         swing's foothold to the other side of the stance sole from the planned one, past its far
@@ -184,7 +205,7 @@ class DoubleSupportRest:
         forward step turned into a step back (the leaving foot already stands behind, and both
         feet hold the DCM), or a backward one into a step forward; and whether the measured DCM
         moves against the planned step (``dcm_rate``: backward in a forward walk) faster than
-        ``recovery_backward_rest_speed_m_s``: a push. A DCM that lags its reference on the rocker
+        ``recovery_push_speed_m_s``: a push. A DCM that lags its reference on the rocker
         board (12-33 cm behind, moving back at up to 0.5 m/s) is the swing's to catch up."""
         error = self.predicted_along
         if abs(error) <= self.band_m:
@@ -192,7 +213,7 @@ class DoubleSupportRest:
         planned = rotate_xy(float(self._planned[0]), float(self._planned[1]), -self._yaw)[0]
         needed = planned + error - math.copysign(self.band_m, error)
         return (planned * needed < 0.0 and abs(needed) > 0.5 * self._length
-                and -math.copysign(1.0, planned) * self.dcm_rate > self.config.recovery.backward_rest_speed_m_s)
+                and -math.copysign(1.0, planned) * self.dcm_rate > self.config.recovery.push_speed_m_s)
 
     def _rest(self, t: float, state, phase) -> None:
         """The phase's DCM piece a rest at the capture point, projected into the soles' hull,

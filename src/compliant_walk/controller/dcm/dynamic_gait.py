@@ -37,9 +37,10 @@ class DynamicGait(Gait):
         self.recovery = (StepRecovery(cfg, self.dcm.touchdown_error, self.dcm.regulator.law, self.dcm.reference)
                          if cfg.recovery.enabled else None)
         rec = cfg.recovery
-        rests = rec.enabled and (rec.double_rest or rec.first_rest or rec.backward_rest)
+        rests = rec.enabled and (rec.double_rest or rec.first_rest or rec.backward_rest or rec.side_rest)
         self.rest = (DoubleSupportRest(cfg, ctx.sequencer, self.dcm, first_only=not rec.double_rest,
-                                       lateral=rec.double_rest or rec.first_rest, along=rec.backward_rest)
+                                       lateral=rec.double_rest or rec.first_rest, along=rec.backward_rest,
+                                       side=rec.side_rest)
                      if rests else None)
         self.regulator = self.dcm.regulator
         self.closing = cfg.recovery.closing  # whether the closing swing steps to recover

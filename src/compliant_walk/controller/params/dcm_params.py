@@ -91,13 +91,19 @@ class StepRecoveryParams:
                                           "error along the heading that would need the swing's foothold past the far "
                                           "edge of the stance sole from the planned one (a step reversed; behind it in "
                                           "a forward walk, where the leaving foot already stands), while the DCM moves "
-                                          "that way faster than backward_rest_speed_m_s, stops the walk there, at rest "
+                                          "that way faster than push_speed_m_s, stops the walk there, at rest "
                                           "on both feet (controller/dcm/double_support_rest.py)")
-    backward_rest_speed_m_s: float = param(1.0, lo=0.0, hi=5.0, unit="m/s",
-                                           doc="dynamic gait: backward_rest stops the walk only while the measured "
-                                               "DCM moves against the planned step faster than this (over 30 ms): a "
-                                               "push (m omega times it: 240 N on TaeMu), where a DCM that lags on "
-                                               "the rocker board moves back at up to 0.5 m/s and the walk goes on")
+    side_rest: bool = param(True, doc="dynamic gait: in every double support beyond where the lateral stop "
+                                      "runs (first_rest: the first), a lateral DCM error the next stance foot cannot "
+                                      "hold toward the swing foot's side, beyond the recovery foothold's reach, while "
+                                      "that error moves out faster than push_speed_m_s, stops the walk there, at "
+                                      "rest on both feet (controller/dcm/double_support_rest.py)")
+    push_speed_m_s: float = param(1.0, lo=0.0, hi=5.0, unit="m/s",
+                                  doc="dynamic gait: backward_rest and side_rest stop the walk only while the "
+                                      "measured DCM moves against the planned step (side_rest: its error, toward "
+                                      "the swing foot's side) faster than this over 30 ms: a push (m omega times "
+                                      "it: 240 N on TaeMu), where a DCM that lags on the rocker board moves back "
+                                      "at up to 0.5 m/s and the walk goes on")
     min_single_share: float = param(0.5, lo=0.1, hi=1.0,
                                     doc="dynamic gait: step timing shortens a single support to no less than "
                                         "this share of its planned duration (the swing's touchdown observer "
