@@ -94,7 +94,8 @@ def test_a_push_the_start_cannot_hold_leaves_the_robot_standing_in_its_first_dou
     """A push to the right in the middle of the first double support (the start from rest, the
     right foot about to lift) of 0.7 of its capture-point bound (43 of 61.6 N s): with the first
     rest (the default) the walk never starts, and the robot stands on both feet for the 2 s
-    watched after the push; with it off the first swing lifts and the robot falls."""
+    watched after the push; with it off (and the side rest, which then watches the first double
+    support too) the first swing lifts and the robot falls."""
     pushed, bound_ns = _pushed_in_first_double(PushDirection.RIGHT)
     assert bound_ns > 50.0
     gaits = []
@@ -102,8 +103,9 @@ def test_a_push_the_start_cannot_hold_leaves_the_robot_standing_in_its_first_dou
     assert not result.fell and result.error is None and result.steps_completed == 0
     assert gaits[0].rest.rests == 1 and gaits[0].sequencer.index == 0
     assert np.all(np.asarray(result.log["support"]) == 0)  # both feet down throughout
-    off = dataclasses.replace(pushed, controller=pushed.controller.with_flat(recovery_first_rest=False))
-    assert simulate(off).fell
+    off = dataclasses.replace(pushed, controller=pushed.controller.with_flat(recovery_first_rest=False,
+                                                                             recovery_side_rest=False))
+    assert simulate(off).fell  # (the side rest alone, in the first double support too without the first rest, stands it)
 
 
 def test_a_stop_at_rest_drops_the_f_p_low_pass_and_a_new_command_restores_it():
@@ -174,23 +176,8 @@ def test_a_backward_push_in_double_support_that_fells_the_walk_is_survived_stand
     behind the stance sole, where that foot stands, and the DCM moves back at more than 1 m/s. With
     the backward rest (the default) the walk stops there on both feet and stands the 2 s watched
     after the push; without it the swing lifts, is sent back, and the robot falls."""
-    scenario = base_scenario("dynamic", PushPhase.DOUBLE)
-    reference = simulate(scenario)
-    at = push_time_s(reference.log, PushPhase.DOUBLE)
-    bound = push_bound(reference.log, at, PushDirection.BACKWARD.unit, model_mass_kg(scenario.robot))
-    assert 50.0 < bound.bound_ns < 62.0
-    force = 0.5 * bound.bound_ns / 0.1 * PushDirection.BACKWARD.unit
-    push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
-    pushed = dataclasses.replace(scenario, pushes=(push,),
-                                 sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S))
-    gaits = []
-    result = simulate(pushed, on_controller=lambda c: gaits.append(c.strategy))
-    assert not result.fell and result.error is None
-    assert gaits[0].rest.rests == 1 and gaits[0].sequencer.phase.lifts_next is None
-    support, time = np.asarray(result.log["support"]), np.asarray(result.log["time"])
-    assert np.all(support[time > time[-1] - SURVIVE_S] == 0)  # both feet down to the end
-    off = dataclasses.replace(pushed, controller=pushed.controller.with_flat(recovery_backward_rest=False))
-    assert simulate(off).fell
+    _stands_pushed_in_double_and_falls_without(PushDirection.BACKWARD, 0.5, (50.0, 62.0),
+                                               {"recovery_backward_rest": False})
 
 
 def test_a_rocker_board_draw_whose_dcm_lags_and_moves_back_slowly_walks_on(tmp_path):
@@ -242,12 +229,20 @@ def test_a_push_toward_the_lifting_foot_in_double_support_that_fells_the_walk_is
     cannot reach it (0.45 m beside the stance foot at most), and the error moves out at more than 1 m/s.
     With the side rest (the default) the walk stops there on both feet and stands the 2 s watched after
     the push; without it the left foot swings out as far as it may, lands inside the DCM, and the robot falls."""
+    _stands_pushed_in_double_and_falls_without(PushDirection.LEFT, 0.55, (35.0, 43.0), {"recovery_side_rest": False})
+
+
+def _stands_pushed_in_double_and_falls_without(direction: PushDirection, share: float, bounds_ns: tuple[float, float],
+                                               off: dict) -> None:
+    """`dynamic`'s 4-step walk pushed for 0.1 s in the middle of its second double support with ``share``
+    of the capture-point bound (within ``bounds_ns`` [N s]): it stops there on both feet (one rest, the
+    final stance) and stands the SURVIVE_S watched; with ``off`` (flat keys) it falls."""
     scenario = base_scenario("dynamic", PushPhase.DOUBLE)
     reference = simulate(scenario)
     at = push_time_s(reference.log, PushPhase.DOUBLE)
-    bound = push_bound(reference.log, at, PushDirection.LEFT.unit, model_mass_kg(scenario.robot))
-    assert 35.0 < bound.bound_ns < 43.0
-    force = 0.55 * bound.bound_ns / 0.1 * PushDirection.LEFT.unit
+    bound = push_bound(reference.log, at, direction.unit, model_mass_kg(scenario.robot))
+    assert bounds_ns[0] < bound.bound_ns < bounds_ns[1]
+    force = share * bound.bound_ns / 0.1 * direction.unit
     push = PushSpec(start=at, duration=0.1, force=(float(force[0]), float(force[1]), 0.0))
     pushed = dataclasses.replace(scenario, pushes=(push,),
                                  sim=dataclasses.replace(scenario.sim, duration=at + 0.1 + SURVIVE_S))
@@ -257,5 +252,4 @@ def test_a_push_toward_the_lifting_foot_in_double_support_that_fells_the_walk_is
     assert gaits[0].rest.rests == 1 and gaits[0].sequencer.phase.lifts_next is None
     support, time = np.asarray(result.log["support"]), np.asarray(result.log["time"])
     assert np.all(support[time > time[-1] - SURVIVE_S] == 0)  # both feet down to the end
-    off = dataclasses.replace(pushed, controller=pushed.controller.with_flat(recovery_side_rest=False))
-    assert simulate(off).fell
+    assert simulate(dataclasses.replace(pushed, controller=pushed.controller.with_flat(**off))).fell
