@@ -68,10 +68,12 @@ def test_a_forward_push_in_double_support_told_to_the_controller_is_survived_whe
 
 def test_a_steady_forward_pull_told_to_the_controller_is_walked_through_where_untold_it_falls():
     """A 40 N pull forward on the trunk from 0.5 s to 5.5 s (6.5 % of the weight; a tether a user's
-    loop measures): told, the walk's 10 steps are walked; untold, it falls within the pull."""
+    loop measures): told, the walk's 10 steps are walked; untold, they are not: the walk stops on both
+    feet after its first step (a rest of controller/dcm/double_support_rest.py; before the backward
+    and side rests it fell within the pull)."""
     base = load_scenario("dynamic").with_steps(10)
     results = {known: simulate(dataclasses.replace(base, pushes=(PushSpec(start=0.5, duration=5.0,
                                                                           force=(40.0, 0.0, 0.0), known=known),)))
                for known in (False, True)}
-    assert results[False].fell and results[False].fall_time < 5.5
+    assert results[False].steps_completed < 10 and (not results[False].fell or results[False].fall_time < 5.5)
     assert not results[True].fell and results[True].error is None and results[True].steps_completed == 10
