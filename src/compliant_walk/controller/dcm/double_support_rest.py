@@ -63,7 +63,7 @@ from compliant_walk.controller.planning.gait_sequencer import FootstepPlan
 N_CORNERS = 8
 REST_MARGIN_SHARE = 0.25  # the prediction's CoP this share of a sole width inside the sole's edges
 REST_POINT_SHARE = 0.5  # the rest point this share of a sole width inside the soles' hull (no farther out than a sole centre)
-DCM_RATE_WINDOW_S = 0.03  # the measured DCM's velocity along the heading is taken over this long [s]
+DCM_RATE_WINDOW_S = 0.03  # the measured DCM's velocity (along the heading; across: its error's) over this long [s]
 
 
 class DoubleSupportRest:
@@ -182,9 +182,14 @@ class DoubleSupportRest:
             return False
         if (1.0 if phase.lifts_next == LEFT else -1.0) * self.predicted[1] < 0.0:
             return True  # toward the stance side: no step reaches it
+        return self._beyond_reach(phase)  # toward the swing foot's side: only beyond its reach
+
+    def _beyond_reach(self, phase) -> bool:
+        """Whether the lateral error predicted, less half the trigger, moves the swing's foothold out
+        of the foothold box of stepping to recover (step_recovery.foothold_box)."""
         lo, hi = foothold_box(self._planned, phase.lifts_next, self.config, self._yaw)
         shift = self.predicted[1] - math.copysign(self.band_m, self.predicted[1])
-        return not lo[1] <= shift <= hi[1]  # toward the swing foot's side: only beyond its reach
+        return not lo[1] <= shift <= hi[1]
 
     def _pushed_beyond_reach(self, phase) -> bool:
         """The lateral test's part toward the swing foot's side (its error predicted beyond the foothold
@@ -194,9 +199,7 @@ class DoubleSupportRest:
         toward = 1.0 if phase.lifts_next == LEFT else -1.0
         if toward * self.predicted[1] <= 0.0 or abs(self.predicted[1]) <= max(abs(self._current[1]), self.band_m):
             return False
-        lo, hi = foothold_box(self._planned, phase.lifts_next, self.config, self._yaw)
-        shift = self.predicted[1] - math.copysign(self.band_m, self.predicted[1])
-        return not lo[1] <= shift <= hi[1] and toward * self.error_rate > self.config.recovery.push_speed_m_s
+        return self._beyond_reach(phase) and toward * self.error_rate > self.config.recovery.push_speed_m_s
 
     def _step_reversed(self) -> bool:
         """Whether the error predicted along the heading, less half the trigger, would move the
