@@ -142,7 +142,9 @@ def test_the_backward_rest_is_on_by_default_and_its_key_is_a_bool():
         ControllerConfig().with_flat(recovery_backward_rest=1.0)
 
 
-def _rest_of_a_walk():
+@pytest.fixture(scope="module")
+def walk_rest():
+    """The DoubleSupportRest of a 3-step `dynamic` walk, once per module (the tests set each input they read)."""
     gaits = []
     scenario = base_scenario("dynamic", PushPhase.DOUBLE).with_steps(3)
     simulate(scenario, on_controller=lambda c: gaits.append(c.strategy))
@@ -162,9 +164,9 @@ def _rest_of_a_walk():
     (0.4, -0.03, -2.0, False),   # within half the trigger: no step moves
 ])
 def test_a_step_counts_as_reversed_only_when_a_push_takes_its_foothold_across_the_stance_sole(
-        planned_m, error_m, rate_m_s, reversed_):
+        walk_rest, planned_m, error_m, rate_m_s, reversed_):
     """Tolerance: none (comparisons of exact inputs; the stance sole of the walk is 0.25 m long)."""
-    rest = _rest_of_a_walk()
+    rest = walk_rest
     rest.predicted_along, rest._planned, rest._yaw = error_m, np.array([planned_m, 0.1]), 0.0
     rest.dcm_rate = rate_m_s
     assert rest._step_reversed() is reversed_
@@ -213,10 +215,11 @@ def test_the_side_rest_is_on_by_default_and_its_key_is_a_bool():
     (0.30, math.nan, False),  # not yet 30 ms into the double support: no rate
     (-0.30, -1.5, False),  # toward the stance side: left to a crossing step
 ])
-def test_the_side_rest_stops_only_for_a_push_toward_the_swing_side_beyond_its_reach(predicted_m, rate_m_s, stops):
+def test_the_side_rest_stops_only_for_a_push_toward_the_swing_side_beyond_its_reach(walk_rest, predicted_m, rate_m_s,
+                                                                                      stops):
     """The left foot about to swing (a 0.4 m step, 0.25 m wide: `recovery_max_width_m` 0.45 leaves it 0.2 m
     further out); the error now 5 cm. Tolerance: none (comparisons of exact inputs)."""
-    rest = _rest_of_a_walk()
+    rest = walk_rest
     phase = next(p for p in rest.sequencer.phases if p.lifts_next is not None and p.lifts_next == LEFT)
     rest.predicted, rest._current = (0.0, predicted_m), (0.0, 0.05)
     rest._planned, rest._yaw, rest.error_rate = np.array([0.4, 0.25]), 0.0, rate_m_s

@@ -154,9 +154,7 @@ class DoubleSupportRest:
         self._planned = (seq.foothold_offset(swing)[:2] if swing is not None and swing.foothold is not None
                          else np.zeros(2))
         if self.along:  # the double support's rest first: the CoP anywhere under both soles, then the stance
-            remaining_s = max(phase.duration_s - seq.elapsed_s(t), 0.0)
-            self._law_bytes[:] = self._source_bytes
-            self._law_margin[0] = REST_MARGIN_SHARE * self._width
+            remaining_s = max(phase.duration_s - seq.elapsed_s(t), 0.0)  # (the call above wrote only the touchdown)
             touchdown_dcm_error(self._law, self._scratch, state.corners, self._both, remaining_s)
             self._law_xi[:2] = self._ref_xi[:2] + self._law_touchdown
             touchdown_dcm_error(self._law, self._scratch, state.corners, self._foot[stance], self.single_s)
@@ -178,11 +176,15 @@ class DoubleSupportRest:
         """Whether the lateral error predicted grows past the error now and past half the
         trigger, and no step reaches it: toward the stance side, or toward the swing foot's side
         beyond the foothold box of stepping to recover (step_recovery.foothold_box)."""
-        if abs(self.predicted[1]) <= max(abs(self._current[1]), self.band_m):
+        if not self._lateral_grows():
             return False
         if (1.0 if phase.lifts_next == LEFT else -1.0) * self.predicted[1] < 0.0:
             return True  # toward the stance side: no step reaches it
         return self._beyond_reach(phase)  # toward the swing foot's side: only beyond its reach
+
+    def _lateral_grows(self) -> bool:
+        """Whether the lateral error predicted at touchdown is larger than the error now and than half the trigger."""
+        return abs(self.predicted[1]) > max(abs(self._current[1]), self.band_m)
 
     def _beyond_reach(self, phase) -> bool:
         """Whether the lateral error predicted, less half the trigger, moves the swing's foothold out
@@ -197,7 +199,7 @@ class DoubleSupportRest:
         Toward the stance side a crossing step may reach it (step_recovery.inward_share), and the
         hardware set's lateral errors swing that way at up to 2 m/s (2 of its 100 draws stopped there)."""
         toward = 1.0 if phase.lifts_next == LEFT else -1.0
-        if toward * self.predicted[1] <= 0.0 or abs(self.predicted[1]) <= max(abs(self._current[1]), self.band_m):
+        if toward * self.predicted[1] <= 0.0 or not self._lateral_grows():
             return False
         return self._beyond_reach(phase) and toward * self.error_rate > self.config.recovery.push_speed_m_s
 
